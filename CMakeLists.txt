@@ -22,6 +22,7 @@ include(StabilisWarnings)
 
 add_subdirectory(lib)
 add_subdirectory(tools)
+include(StabilisInstall)
 if(STABILIS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,12 +1,16 @@
 # The core library: every module under lib/stabilis/ except runtime (header-only, its own target).
-set(STABILIS_MODULES model analysis design certify report)
+set(STABILIS_MODULES model analysis design certify homotopy sim report)
 set(core_sources)
 foreach(module IN LISTS STABILIS_MODULES)
   file(GLOB_RECURSE module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stabilis/${module}/*.cpp)
   list(APPEND core_sources ${module_sources})
 endforeach()
 
-add_library(stabilis_core ${core_sources})
+# Shared, so that an installed Stabilis::core carries only its public dependencies (Eigen,
+# GiNaC, nlohmann_json) into a consumer's link line; the solvers stay private.
+add_library(stabilis_core SHARED ${core_sources})
+set_target_properties(stabilis_core PROPERTIES EXPORT_NAME core OUTPUT_NAME stabilis
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(Stabilis::core ALIAS stabilis_core)
 target_include_directories(stabilis_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
@@ -15,5 +19,23 @@ target_compile_definitions(stabilis_core PUBLIC STABILIS_VERSION="${PROJECT_VERS
 target_link_libraries(stabilis_core
   PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp Ceres::ceres NLopt::nlopt PkgConfig::IPOPT stabilis_suitesparse
-          ${LAPACKE_LIBRARY} LAPACK::LAPACK BLAS::BLAS fmt::fmt Threads::Threads OpenSSL::Crypto)
+          ${LAPACKE_LIBRARY} LAPACK::LAPACK BLAS::BLAS fmt::fmt Threads::Threads OpenSSL::Crypto
+          SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+          SUNDIALS::sunlinsoldense_shared)
 stabilis_warnings(stabilis_core)
+
+# The embedded runtime: header-only C++17, no dependencies (lib/stabilis/runtime).
+add_library(stabilis_runtime INTERFACE)
+add_library(Stabilis::runtime ALIAS stabilis_runtime)
+set_target_properties(stabilis_runtime PROPERTIES EXPORT_NAME runtime)
+target_include_directories(stabilis_runtime INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
+target_compile_features(stabilis_runtime INTERFACE cxx_std_17)
+
+# Optional loader of exported runtime JSON (desktop / ROS): runtime + nlohmann_json.
+add_library(stabilis_runtime_json INTERFACE)
+add_library(Stabilis::runtime_json ALIAS stabilis_runtime_json)
+set_target_properties(stabilis_runtime_json PROPERTIES EXPORT_NAME runtime_json)
+target_link_libraries(stabilis_runtime_json INTERFACE stabilis_runtime nlohmann_json::nlohmann_json)
+
+target_link_libraries(stabilis_core PUBLIC stabilis_runtime)

@@ -22,3 +22,47 @@ foreach(dir IN LISTS test_dirs)
   endif()
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
+
+# The runtime as a microcontroller build uses it: only its headers, -fno-exceptions -fno-rtti,
+# C++17 (STYLE.md habit 8).
+add_executable(runtime_freestanding_check runtime/freestanding_check.cpp)
+target_link_libraries(runtime_freestanding_check PRIVATE stabilis_runtime)
+target_compile_options(runtime_freestanding_check PRIVATE -fno-exceptions -fno-rtti)
+set_target_properties(runtime_freestanding_check PROPERTIES CXX_STANDARD 17)
+stabilis_warnings(runtime_freestanding_check)
+add_test(NAME runtime.freestanding COMMAND runtime_freestanding_check)
+set_tests_properties(runtime.freestanding PROPERTIES LABELS runtime)
+
+# Export round trip (tests/export): design + export of tests/export/fuel_cell_embedded.yaml at
+# build time with the freshly built CLI; the C header must compile as strict C99 on its own.
+set(export_dir ${PROJECT_BINARY_DIR}/generated/export)
+set(export_spec ${CMAKE_CURRENT_SOURCE_DIR}/export/fuel_cell_embedded.yaml)
+add_custom_command(
+  OUTPUT ${export_dir}/design.json ${export_dir}/fuel_cell_embedded.h
+         ${export_dir}/fuel_cell_embedded.hpp ${export_dir}/fuel_cell_embedded.json
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${export_dir}
+  COMMAND $<TARGET_FILE:stabilis> design ${export_spec} -o ${export_dir}
+  COMMAND $<TARGET_FILE:stabilis> export ${export_dir}/design.json --format c-header -o ${export_dir}/fuel_cell_embedded.h
+  COMMAND $<TARGET_FILE:stabilis> export ${export_dir}/design.json --format cpp-header -o ${export_dir}/fuel_cell_embedded.hpp
+  COMMAND $<TARGET_FILE:stabilis> export ${export_dir}/design.json --format json -o ${export_dir}/fuel_cell_embedded.json
+  DEPENDS stabilis ${export_spec}
+  COMMENT "Designing and exporting tests/export/fuel_cell_embedded.yaml")
+add_custom_target(export_generated DEPENDS ${export_dir}/fuel_cell_embedded.hpp)
+
+add_executable(export_c99_dump export/c99_dump.c ${export_dir}/fuel_cell_embedded.h)
+set_target_properties(export_c99_dump PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(export_c99_dump PRIVATE ${export_dir})
+target_compile_options(export_c99_dump PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(export_c99_dump PRIVATE m)
+
+target_include_directories(test_export PRIVATE ${export_dir})
+target_link_libraries(test_export PRIVATE stabilis_runtime_json)
+target_compile_definitions(test_export PRIVATE STABILIS_EXPORT_DIR="${export_dir}"
+                           STABILIS_EXPORT_C99_DUMP="$<TARGET_FILE:export_c99_dump>")
+add_dependencies(test_export export_generated export_c99_dump)
+
+# Packaging: an outside project builds against the installed tree (tests/package).
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
+set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)

@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Stabilis: design controllers for nonlinear plants and prove them stable"};
   app.set_version_flag("--version", std::string("stabilis ") + STABILIS_VERSION);
   app.require_subcommand(1);
-  std::vector<Command> commands = {AddCheckCommand(app), AddDesignCommand(app), AddVerifyCommand(app), AddLyapCommand(app), AddTuneCommand(app)};
+  std::vector<Command> commands = {AddCheckCommand(app), AddDesignCommand(app), AddVerifyCommand(app), AddLyapCommand(app), AddTuneCommand(app),
+                                   AddExportCommand(app)};
   for (auto& command : commands) command.app->set_version_flag("--version", std::string("stabilis ") + STABILIS_VERSION);
 
   g_command_line = CommandLine(argc, argv);

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <limits>
 #include <regex>
 
 #include "stabilis/model/yaml_helpers.hpp"
@@ -31,8 +32,10 @@ class ControllerReader {
     if (!node) return std::nullopt;
     ControllerSpec c;
     c.where = Where(file_, node);
-    CheckedKeys(file_, node, "controller", {"structure", "gains", "eigenvalues", "pick"});
+    CheckedKeys(file_, node, "controller",
+                {"structure", "gains", "eigenvalues", "pick", "sample_period", "rate_limits"});
     ReadStructure(node["structure"], c);
+    ReadTiming(node, c);
     const int modes = !!node["gains"] + !!node["eigenvalues"] + !!node["pick"];
     if (modes != 1) {
       throw InputError(c.where, modes == 0 ? "controller needs one of 'gains', 'eigenvalues' or 'pick'"
@@ -66,6 +69,26 @@ class ControllerReader {
     const int j = IndexOf(spec_.inputs, node.Scalar());
     if (j < 0) throw InputError(Where(file_, node), "'" + node.Scalar() + "' is not a declared input");
     return j;
+  }
+
+  void ReadTiming(const YAML::Node& node, ControllerSpec& c) {
+    c.rate_limits = Eigen::VectorXd::Constant(spec_.m(), std::numeric_limits<double>::infinity());
+    if (const YAML::Node ts = node["sample_period"]) {
+      c.sample_period = ScalarDouble(file_, ts, "sample_period");
+      if (c.sample_period < 0) throw InputError(Where(file_, ts), "sample_period must be >= 0 s (0: continuous)");
+    }
+    const YAML::Node rates = node["rate_limits"];
+    if (!rates) return;
+    CheckedKeys(file_, rates, "rate_limits", {});
+    for (auto it = rates.begin(); it != rates.end(); ++it) {
+      const int j = Input(it->first);
+      const double r = ScalarDouble(file_, it->second, "a rate limit");
+      if (!(r > 0)) throw InputError(Where(file_, it->second), "a rate limit must be > 0 (units/s)");
+      c.rate_limits(j) = r;
+    }
+    if (c.sample_period == 0) {
+      throw InputError(Where(file_, rates), "rate_limits need a sample_period > 0: a rate limit acts per sample");
+    }
   }
 
   void ReadStructure(const YAML::Node& node, ControllerSpec& c) {

@@ -5,6 +5,10 @@
 //     gains: {u1: {x1: 1}, u2: {x2: 2}, u3: {x3: 10}}   # exactly one of gains,
 //     # eigenvalues: [-56.15, -451.8, -453.0]           # eigenvalues (complex: "-1+2i")
 //     # pick: {objective: max_decay, gain_bounds: [0, 1000], ...}   # or pick
+//     sample_period: 0.001        # optional: Ts in s of the embedded controller (0: continuous)
+//     rate_limits: {u1: 50}       # optional: |du/dt| bound per input, units/s (needs Ts > 0)
+//
+// Command magnitude limits are the inputs' own `bounds` in the plant part of the spec.
 //
 // Read from the spec's own text so that every mistake has its position; the plant part of
 // the spec was checked before (model::ReadPlantSpec).
@@ -38,6 +42,8 @@ struct ControllerSpec {
   // certify stage optimises gains and ψ jointly, starting from the `pick.objective` design
   // (largest decay margin). Empty for the spectral objectives.
   std::string certified_objective;
+  double sample_period = 0;      // s; 0 = continuous
+  Eigen::VectorXd rate_limits;   // m entries, +inf where unlimited (empty until read)
   SourcePosition where;          // of the section, for messages
   SourcePosition mode_where;     // of the gains / eigenvalues / pick entry
 };

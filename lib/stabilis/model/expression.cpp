@@ -1,6 +1,8 @@
 #include "stabilis/model/expression.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <exception>
 #include <utility>
 #include <vector>
 
@@ -10,6 +12,37 @@ namespace {
 bool IsNameStart(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
 bool IsNameChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
 bool IsDigit(char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; }
+
+// Limits that keep a few bytes of input from costing minutes or gigabytes (found by fuzzing,
+// tools/fuzz/RESULTS.md). No physical model comes near them.
+// - Nesting: parentheses, unary signs and exponents nest at most this deep (the parser is
+//   recursive; 10^4 '(' would overflow the stack).
+constexpr int kMaxNesting = 256;
+// - Exact powers: GiNaC computes n^k of numbers at once, also inside products ((2*x)^k is
+//   2^k*x^k). A power is refused when |k| times the bit length of the largest number in the
+//   base exceeds this (2^65536, 10^19728 and (3*x)^41347 are about the largest allowed).
+constexpr int kMaxPowerBits = 65536;
+// - Powers of non-numbers: |k| <= this, so that x^1000000 or (x + 1)^1000000 never reaches a
+//   later expand() (operating points, linearization) as an exponential blowup.
+constexpr int kMaxSymbolicExponent = 1000;
+
+// Bit length of the largest numerator or denominator of the numbers in `e` (real and imaginary
+// parts); 0 if there are none.
+long MaxNumberBits(const GiNaC::ex& e) {
+  if (GiNaC::is_a<GiNaC::numeric>(e)) {
+    const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(e);
+    long bits = 0;
+    for (const GiNaC::numeric& part : {n.real(), n.imag()}) {
+      if (!part.is_rational()) continue;  // (the parser makes no floats)
+      bits = std::max<long>(bits, part.numer().int_length());
+      bits = std::max<long>(bits, part.denom().int_length());
+    }
+    return bits;
+  }
+  long bits = 0;
+  for (size_t i = 0; i < e.nops(); ++i) bits = std::max(bits, MaxNumberBits(e.op(i)));
+  return bits;
+}
 
 // Length of the decimal literal at the start of `s` (no sign), 0 if there is none.
 size_t ScanDecimal(std::string_view s) {
@@ -116,10 +149,40 @@ class Parser {
     }
   }
 
+  // Every recursion of the grammar passes through Unary (a '(' or an exponent starts one).
   GiNaC::ex Unary() {
+    struct Depth {
+      explicit Depth(int& d) : depth(++d) {}
+      ~Depth() { --depth; }
+      int& depth;
+    } nested(depth_);
+    if (depth_ > kMaxNesting) {
+      Fail(pos_, "expression nested too deeply (more than " + std::to_string(kMaxNesting) +
+                     " levels of parentheses, signs or exponents)");
+    }
     if (Accept("-")) return -Unary();
     if (Accept("+")) return Unary();
     return Power();
+  }
+
+  // Refuses powers whose exact evaluation would be huge (see kMaxPowerBits).
+  void CheckPowerSize(const GiNaC::ex& base, const GiNaC::ex& exponent, size_t at) const {
+    if (!GiNaC::is_a<GiNaC::numeric>(exponent)) return;
+    const GiNaC::numeric& k = GiNaC::ex_to<GiNaC::numeric>(exponent);
+    if (!k.real().is_rational() || !k.imag().is_rational()) return;
+    const GiNaC::numeric magnitude = GiNaC::abs(k.real()) + GiNaC::abs(k.imag());
+    if (GiNaC::is_a<GiNaC::numeric>(base)) {
+      const GiNaC::numeric& b = GiNaC::ex_to<GiNaC::numeric>(base);
+      // 0^k, 1^k, (-1)^k, I^k: no growth.
+      if (b.is_zero() || GiNaC::abs(b) == 1 || b == GiNaC::I || b == -GiNaC::I) return;
+    } else if (magnitude > kMaxSymbolicExponent) {
+      Fail(at, "exponent too large: at most " + std::to_string(kMaxSymbolicExponent) +
+                   " in magnitude for a power of an expression");
+    }
+    if (magnitude * std::max<long>(1, MaxNumberBits(base)) > kMaxPowerBits) {
+      Fail(at, "exponent too large: the exact value of this power would need more than " +
+                   std::to_string(kMaxPowerBits) + " bits");
+    }
   }
 
   GiNaC::ex Power() {
@@ -132,7 +195,18 @@ class Parser {
           GiNaC::ex_to<GiNaC::numeric>(exponent).is_negative()) {
         Fail(at, "zero raised to a negative power");
       }
-      return GiNaC::pow(base, exponent);
+      CheckPowerSize(base, exponent, at);
+      GiNaC::ex power;
+      try {
+        power = GiNaC::pow(base, exponent);
+      } catch (const std::exception& e) {  // GiNaC: 0^I, (0^(1/2))^(-1), ...
+        Fail(at, std::string("this power is undefined (") + e.what() + ")");
+      }
+      // (a^j)^k evaluates to a^(j*k): keep the result within the same limit.
+      if (GiNaC::is_a<GiNaC::power>(power) && !GiNaC::is_a<GiNaC::numeric>(power.op(0))) {
+        CheckPowerSize(power.op(0), power.op(1), at);
+      }
+      return power;
     }
     return base;
   }
@@ -188,7 +262,11 @@ class Parser {
       if (args.size() != 1) {
         Fail(start, "'" + name + "' takes 1 argument, found " + std::to_string(args.size()));
       }
-      return fn(args[0]);
+      try {
+        return fn(args[0]);
+      } catch (const std::exception& e) {  // GiNaC: log(0), tan(pi/2), atan(I), ...
+        Fail(start, "'" + name + "' is undefined at this argument (" + e.what() + ")");
+      }
     };
     if (name == "sin") return one([](const GiNaC::ex& a) { return GiNaC::sin(a); });
     if (name == "cos") return one([](const GiNaC::ex& a) { return GiNaC::cos(a); });
@@ -207,6 +285,7 @@ class Parser {
   SourcePosition where_;
   const SymbolLookup& lookup_;
   size_t pos_ = 0;
+  int depth_ = 0;
 };
 
 }  // namespace

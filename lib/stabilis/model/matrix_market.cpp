@@ -158,8 +158,15 @@ Eigen::MatrixXd ParseMatrixMarket(std::string_view text, const std::string& file
   const long rows = in.Integer("the number of rows");
   const long cols = in.Integer("the number of columns");
   if (rows < 0 || cols < 0) in.Fail(size_at, "matrix dimensions must be non-negative");
-  if (static_cast<double>(rows) * static_cast<double>(cols) > 2.0e9)
-    in.Fail(size_at, "matrix of " + std::to_string(rows) + "x" + std::to_string(cols) + " is too large for a dense matrix");
+  // The matrix is allocated (and zeroed) before its entries are read, so a header of a few bytes
+  // must not ask for gigabytes (found by fuzzing): at most kMaxDenseEntries entries (200 MB of
+  // doubles, e.g. 5000x5000, far beyond what the O(n^3) dense solvers handle) and dimensions.
+  constexpr long kMaxDenseEntries = 25'000'000;
+  if (rows > kMaxDenseEntries || cols > kMaxDenseEntries ||
+      static_cast<double>(rows) * static_cast<double>(cols) > static_cast<double>(kMaxDenseEntries))
+    in.Fail(size_at, "matrix of " + std::to_string(rows) + "x" + std::to_string(cols) +
+                         " is too large for a dense matrix (at most " + std::to_string(kMaxDenseEntries) +
+                         " entries)");
   if (symmetric && rows != cols)
     in.Fail(size_at, "a symmetric matrix must be square, found " + std::to_string(rows) + "x" + std::to_string(cols));
 

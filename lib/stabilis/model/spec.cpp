@@ -1,6 +1,5 @@
 #include "stabilis/model/spec.hpp"
 
-#include <openssl/evp.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "stabilis/model/sha256.hpp"
 #include "stabilis/model/yaml_helpers.hpp"
 
 namespace stabilis::model {
@@ -27,19 +27,6 @@ const std::vector<std::string> kTopLevelKeys = {
 
 const std::set<std::string> kReservedNames = {"sin", "cos",  "tan",  "exp", "log", "sqrt",
                                               "tanh", "atan", "abs", "pi",  "t"};
-
-std::string Sha256Hex(const std::string& bytes) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr);
-  static const char* hex = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < length; ++i) {
-    out += hex[digest[i] >> 4];
-    out += hex[digest[i] & 15];
-  }
-  return out;
-}
 
 bool IsIdentifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;

@@ -1,6 +1,8 @@
 #include "stabilis/report/design_json.hpp"
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "stabilis/report/json_values.hpp"
@@ -32,6 +34,27 @@ json SpectrumToJson(const analysis::Spectrum& spectrum) {
   return {{"modes", modes},
           {"spectral_abscissa", DoubleToJson(spectrum.spectral_abscissa)},
           {"status", analysis::SpectrumInfoToString(spectrum.info)}};
+}
+
+// What the embedded controller enforces: command bounds from the inputs' `bounds`, the rate
+// limits and sample period from the controller section.
+json LimitsToJson(const model::PlantSpec& spec, const design::Design& d) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd lower = Eigen::VectorXd::Constant(spec.m(), -inf);
+  Eigen::VectorXd upper = Eigen::VectorXd::Constant(spec.m(), inf);
+  for (int j = 0; j < spec.m(); ++j) {
+    if (spec.inputs[j].bounds) {
+      lower(j) = spec.inputs[j].bounds->lower;
+      upper(j) = spec.inputs[j].bounds->upper;
+    }
+  }
+  Eigen::VectorXd rate = d.controller.rate_limits.size() == spec.m()
+                             ? d.controller.rate_limits
+                             : Eigen::VectorXd::Constant(spec.m(), inf);
+  return {{"u_min", VectorToJson(lower)},
+          {"u_max", VectorToJson(upper)},
+          {"rate_limit", VectorToJson(rate)},
+          {"sample_period", DoubleToJson(d.controller.sample_period)}};
 }
 
 json ControllerToJson(const design::Design& d) {
@@ -94,6 +117,33 @@ const json& Field(const json& object, const std::string& key, const std::string&
   return object.at(key);
 }
 
+// 1-based byte offset of the first character of the number that makes json::parse(text) throw
+// out_of_range (406, a number that overflows a double).
+size_t NumberOverflowOffset(const std::string& text) {
+  struct Locator : nlohmann::json_sax<json> {
+    size_t offset = 0;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return true; }
+    bool key(string_t&) override { return true; }
+    bool end_object() override { return true; }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    bool parse_error(std::size_t position, const std::string& token,
+                     const nlohmann::detail::exception&) override {
+      offset = position >= token.size() ? position - token.size() + 1 : 1;
+      return false;
+    }
+  } locator;
+  json::sax_parse(text, &locator);
+  return locator.offset;
+}
+
 }  // namespace
 
 json CertificateToJson(const certify::Certificate& c) {
@@ -142,18 +192,17 @@ json BuildDesignDocument(const DesignDocumentInput& in) {
   doc["linearization"] = {{"A", MatrixToJson(lin.A)}, {"B", MatrixToJson(lin.B)}, {"exact", lin.exact}};
   doc["controller"] = ControllerToJson(d);
   doc["closed_loop"] = {{"A_C", MatrixToJson(d.A_C)}, {"spectrum", SpectrumToJson(d.spectrum)}};
+  doc["limits"] = LimitsToJson(spec, d);
   if (in.certificate) doc["certificate"] = CertificateToJson(*in.certificate);
   return doc;
 }
 
 DesignDocument ParseDesignDocument(const std::string& text, const std::string& path) {
   DesignDocument d;
-  try {
-    d.raw = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // nlohmann reports a byte offset: turn it into line:column.
+  // nlohmann reports a byte offset: turn it into line:column.
+  auto at = [&](size_t byte) -> SourcePosition {
     size_t line = 1, column = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+    for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
       if (text[i] == '\n') {
         ++line;
         column = 1;
@@ -161,8 +210,16 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
         ++column;
       }
     }
-    throw InputError({path, static_cast<int>(line), static_cast<int>(column)},
-                     std::string("JSON syntax: ") + e.what());
+    return {path, static_cast<int>(line), static_cast<int>(column)};
+  };
+  try {
+    d.raw = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(at(e.byte), std::string("JSON syntax: ") + e.what());
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double (1e999): the exception has no position, the SAX
+    // interface has (found by fuzzing).
+    throw InputError(at(NumberOverflowOffset(text)), std::string("JSON number: ") + e.what());
   }
   const json& doc = d.raw;
   try {
@@ -193,6 +250,27 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
         d.B.rows() != n || d.B.cols() != m || d.K.rows() != m || d.K.cols() != n ||
         d.A_C.rows() != n || d.A_C.cols() != n) {
       Bad(path, "plant", "matrix sizes do not match the numbers of states and inputs");
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    d.u_min = Eigen::VectorXd::Constant(m, -inf);
+    d.u_max = Eigen::VectorXd::Constant(m, inf);
+    d.rate_limit = Eigen::VectorXd::Constant(m, inf);
+    if (doc.contains("limits")) {
+      const json& l = doc["limits"];
+      d.u_min = VectorFromJson(Field(l, "u_min", path, "limits."));
+      d.u_max = VectorFromJson(Field(l, "u_max", path, "limits."));
+      d.rate_limit = VectorFromJson(Field(l, "rate_limit", path, "limits."));
+      d.sample_period = DoubleFromJson(Field(l, "sample_period", path, "limits."));
+      if (d.u_min.size() != m || d.u_max.size() != m || d.rate_limit.size() != m) {
+        Bad(path, "limits", "needs one entry per input in u_min, u_max and rate_limit");
+      }
+      for (Eigen::Index j = 0; j < m; ++j) {
+        if (!(d.u_min(j) <= d.u_max(j))) Bad(path, "limits", "u_min must not exceed u_max");
+        if (!(d.rate_limit(j) > 0)) Bad(path, "limits.rate_limit", "rate limits must be > 0");
+      }
+      if (!(d.sample_period >= 0) || !std::isfinite(d.sample_period)) {
+        Bad(path, "limits.sample_period", "must be a finite number >= 0");
+      }
     }
     if (doc.contains("certificate")) {
       const json& c = doc["certificate"];

@@ -45,6 +45,9 @@ struct DesignDocument {
   std::vector<std::string> states, inputs;
   Eigen::VectorXd x_star, u_star;
   Eigen::MatrixXd A, B, K, A_C;
+  // The embedded controller's limits (section `limits`; ±inf / 0 when the document has none).
+  Eigen::VectorXd u_min, u_max, rate_limit;
+  double sample_period = 0;
   bool has_certificate = false;
   double psi = 0;
   Eigen::MatrixXd R, S;

@@ -1,0 +1,32 @@
+// Fault flags of the runtime controllers (lib/stabilis/runtime): a bit set, returned by every
+// update() for that call and accumulated ("sticky") until clear_faults().
+//
+// Runtime rules (this whole folder): C++17, header-only, no heap, no exceptions, no RTTI, no
+// I/O, no Eigen; every buffer is sized by template parameters. Usable on a microcontroller.
+#pragma once
+
+namespace stabilis::runtime {
+
+enum Fault : unsigned {
+  kFaultNone = 0,
+  // A measurement (or reference) was NaN or ±Inf: the last valid command was held.
+  kFaultNonFiniteInput = 1u << 0,
+  // The computed command was not finite (e.g. huge finite measurements overflowing the gain
+  // product): the last valid command was held.
+  kFaultNonFiniteCommand = 1u << 1,
+  // At least one output was clipped to its magnitude limits.
+  kFaultSaturated = 1u << 2,
+  // At least one output was clipped by its rate limit.
+  kFaultRateLimited = 1u << 3,
+  // A matrix the law must invert was (numerically) rank deficient: see the law's documentation
+  // for what it commanded instead.
+  kFaultSingular = 1u << 4,
+  // The parameters failed their own check (valid() == false): the command is the held one.
+  kFaultBadParameters = 1u << 5,
+};
+
+// Faults that mean the command is not the law's output (as opposed to a clipped one).
+inline constexpr unsigned kFaultCommandHeld =
+    kFaultNonFiniteInput | kFaultNonFiniteCommand | kFaultBadParameters;
+
+}  // namespace stabilis::runtime

@@ -1,0 +1,121 @@
+// The homotopy-continuation control law of Borisevich & Schullerus (seed 2), eq. (13):
+//
+//   w = [u; λ^(r_max)] = α τ + A⁺ (v − B),   A ∈ ℝ^{M×(M+1)}, B, v ∈ ℝ^M,
+//
+// with τ the unit vector spanning ker A, oriented so that det([A; τᵀ]) > 0, and A⁺(v − B) the
+// least-norm solution of A w = v − B. Both come from one Householder QR of Aᵀ = Q [R; 0]:
+// the last column q of Q spans ker A and [A; qᵀ] = [Rᵀ 0; 0 1] Qᵀ, so
+// det([A; qᵀ]) = det R · det Q with det Q = (−1)^(reflections applied). τ's sign is therefore a
+// pure function of the current A — no orientation is carried from step to step (an unoriented
+// null vector flips at a fold and stalls the continuation). The least-norm term is
+// Q [R⁻ᵀ(v − B); 0]: orthogonal, no normal equations.
+//
+// Rank test: |R_kk| ≤ rank_tol · max |R_jj| (or A = 0) makes A rank deficient: the function then
+// returns kFaultSingular and leaves w and tau untouched (the caller holds its last command).
+// min |R_kk| / max |R_jj| is returned as a cheap conditioning monitor; it is an upper bound
+// of σ_min(A)/σ_max(A) up to a factor √M.
+//
+// Cost: about 2M²(M+1) flops; no heap. The controller that drives this law from generated
+// model functions (seed-2 issue) evaluates A(x, z, Λ) and B(x, z, Λ) and calls this per step.
+#pragma once
+
+#include <cmath>
+
+#include "stabilis/runtime/fault.hpp"
+#include "stabilis/runtime/numeric.hpp"
+
+namespace stabilis::runtime {
+
+template <int M>
+struct HomotopyLawOutput {
+  double w[M + 1];    // [u; λ^(r_max)]
+  double tau[M + 1];  // oriented unit kernel vector of A
+  double conditioning;  // min |R_kk| / max |R_jj| ∈ [0, 1]
+};
+
+template <int M>
+unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const double (&v)[M],
+                     double alpha, HomotopyLawOutput<M>& out, double rank_tol = 1e-12) {
+  static_assert(M > 0, "HomotopyLaw needs at least one output");
+  constexpr int P = M + 1;
+  for (int i = 0; i < M; ++i) {
+    if (!internal::IsFinite(B[i]) || !internal::IsFinite(v[i])) return kFaultNonFiniteInput;
+    for (int j = 0; j < P; ++j)
+      if (!internal::IsFinite(A[i][j])) return kFaultNonFiniteInput;
+  }
+  if (!internal::IsFinite(alpha)) return kFaultBadParameters;
+
+  // T = Aᵀ (P×M), reduced in place to R; reflectors kept in V (column k uses rows k..P-1).
+  double T[P][M];
+  for (int i = 0; i < P; ++i)
+    for (int j = 0; j < M; ++j) T[i][j] = A[j][i];
+  double V[M][P] = {};
+  bool applied[M] = {};
+  int reflections = 0;
+  for (int k = 0; k < M; ++k) {
+    double norm2 = 0;
+    for (int i = k; i < P; ++i) norm2 += T[i][k] * T[i][k];
+    const double norm = std::sqrt(norm2);
+    if (norm == 0) continue;  // zero column: R_kk = 0, caught by the rank test
+    const double diag = T[k][k] >= 0 ? -norm : norm;  // avoids cancellation in v_k
+    for (int i = k; i < P; ++i) V[k][i] = T[i][k];
+    V[k][k] -= diag;
+    double vnorm2 = 0;
+    for (int i = k; i < P; ++i) vnorm2 += V[k][i] * V[k][i];
+    applied[k] = true;
+    ++reflections;
+    for (int j = k; j < M; ++j) {
+      double dot = 0;
+      for (int i = k; i < P; ++i) dot += V[k][i] * T[i][j];
+      const double s = 2 * dot / vnorm2;
+      for (int i = k; i < P; ++i) T[i][j] -= s * V[k][i];
+    }
+    for (int i = k + 1; i < P; ++i) T[i][k] = 0;
+  }
+
+  double rmax = 0, rmin = 0;
+  for (int k = 0; k < M; ++k) {
+    const double r = std::fabs(T[k][k]);
+    rmax = r > rmax ? r : rmax;
+    rmin = (k == 0 || r < rmin) ? r : rmin;
+  }
+  if (rmax == 0 || rmin <= rank_tol * rmax) return kFaultSingular;
+
+  // y = R⁻ᵀ (v − B): forward substitution with Rᵀ (lower triangular).
+  double y[P];
+  for (int k = 0; k < M; ++k) {
+    double acc = v[k] - B[k];
+    for (int j = 0; j < k; ++j) acc -= T[j][k] * y[j];
+    y[k] = acc / T[k][k];
+  }
+  y[M] = 0;
+  // Q·y and Q·e_M, with Q = H_0 H_1 ⋯ H_{M−1}: apply the reflectors last to first.
+  double q[P] = {};
+  q[M] = 1;
+  for (int k = M - 1; k >= 0; --k) {
+    if (!applied[k]) continue;
+    double vnorm2 = 0, dq = 0, dy = 0;
+    for (int i = k; i < P; ++i) {
+      vnorm2 += V[k][i] * V[k][i];
+      dq += V[k][i] * q[i];
+      dy += V[k][i] * y[i];
+    }
+    for (int i = k; i < P; ++i) {
+      q[i] -= 2 * dq / vnorm2 * V[k][i];
+      y[i] -= 2 * dy / vnorm2 * V[k][i];
+    }
+  }
+  double det_sign = (reflections % 2 == 0) ? 1.0 : -1.0;
+  for (int k = 0; k < M; ++k) det_sign *= T[k][k] > 0 ? 1.0 : -1.0;
+  double qnorm2 = 0;
+  for (int i = 0; i < P; ++i) qnorm2 += q[i] * q[i];
+  const double scale = det_sign / std::sqrt(qnorm2);  // ‖q‖ = 1 up to rounding
+  for (int i = 0; i < P; ++i) {
+    out.tau[i] = scale * q[i];
+    out.w[i] = alpha * out.tau[i] + y[i];
+  }
+  out.conditioning = rmin / rmax;
+  return kFaultNone;
+}
+
+}  // namespace stabilis::runtime

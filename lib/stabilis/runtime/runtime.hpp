@@ -1,0 +1,7 @@
+// Everything a controller embeds (header-only, C++17, no heap, no exceptions, no RTTI).
+#pragma once
+
+#include "stabilis/runtime/fault.hpp"
+#include "stabilis/runtime/homotopy_law.hpp"
+#include "stabilis/runtime/pi_controller.hpp"
+#include "stabilis/runtime/state_feedback.hpp"

@@ -1,0 +1,91 @@
+// PIController: the discrete PI law, anti-windup by back-calculation, bumpless reset.
+#include "stabilis/runtime/pi_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace stabilis::runtime {
+namespace {
+
+PIParams Params() {
+  PIParams p;
+  p.kp = 2;
+  p.ki = 5;
+  p.kt = 2.5;  // ki / kp
+  p.sample_period = 0.001;
+  p.u_min = -1;
+  p.u_max = 1;
+  return p;
+}
+
+TEST(PIController, UnsaturatedLawIsProportionalPlusForwardEulerIntegral) {
+  PIController c(Params());
+  double integral = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double e = 0.1 * std::sin(0.3 * k);
+    const double u = c.update(e, 0.0);
+    EXPECT_NEAR(u, 2 * e + integral, 1e-15);
+    integral += 0.001 * 5 * e;
+  }
+  EXPECT_EQ(c.faults(), kFaultNone);
+}
+
+// A first-order plant y' = −y + u asked for more than it can give (|u| ≤ 1 holds y ≤ 1), then
+// for a reachable 0.5. Without back-calculation the integrator has wound up to ≈ 50 and keeps
+// u at its limit for ~20 s after the reference drops; with it, the loop responds at once.
+int SaturatedSamplesAfterDrop(double kt) {
+  PIParams p = Params();
+  p.kt = kt;
+  PIController c(p);
+  double y = 0;
+  const double ts = p.sample_period;
+  for (int k = 0; k < 5000; ++k) y += ts * (-y + c.update(3.0, y));
+  int saturated = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const double u = c.update(0.5, y);
+    saturated += u == p.u_max;
+    y += ts * (-y + u);
+  }
+  return saturated;
+}
+
+TEST(PIController, BackCalculationPreventsWindup) {
+  EXPECT_LT(SaturatedSamplesAfterDrop(2.5), 10);
+  EXPECT_EQ(SaturatedSamplesAfterDrop(0.0), 5000);  // the windup this guards against is real
+}
+
+TEST(PIController, ResetIsBumpless) {
+  PIController c(Params());
+  for (int k = 0; k < 10; ++k) c.update(0.4, 0.1);
+  c.reset(-0.35, 0.5, 0.2);
+  EXPECT_NEAR(c.update(0.5, 0.2), -0.35, 1e-15);
+}
+
+TEST(PIController, NonFiniteInputsHoldAndFreeze) {
+  PIController c(Params());
+  const double u0 = c.update(0.2, 0.0);
+  const double i0 = c.integral();
+  unsigned f = 0;
+  EXPECT_EQ(c.update(std::numeric_limits<double>::quiet_NaN(), 0.0, &f), u0);
+  EXPECT_EQ(f, kFaultNonFiniteInput);
+  EXPECT_EQ(c.update(0.0, std::numeric_limits<double>::infinity(), &f), u0);
+  EXPECT_EQ(c.integral(), i0);
+}
+
+TEST(PIController, RejectsBadParameters) {
+  PIParams p = Params();
+  p.sample_period = 0;
+  EXPECT_FALSE(IsValid(p));
+  p = Params();
+  p.u_min = 2;
+  EXPECT_FALSE(IsValid(p));
+  PIController c(p);
+  unsigned f = 0;
+  EXPECT_EQ(c.update(1, 0, &f), 0.0);
+  EXPECT_EQ(f, kFaultBadParameters);
+}
+
+}  // namespace
+}  // namespace stabilis::runtime
