@@ -43,3 +43,25 @@ controller:
 certificate:
   psi: 0.1
   S: identity
+# Sec. 5.1.4-5.1.5, Figs. 4-5, Table 2: x0 = 5*1 over 1 s, u + 0.2 rand and x' = f + 5 rand with
+# rand MATLAB's uniform [0, 1]. The paper states neither the rate at which rand is redrawn nor a
+# seed: held 1 ms here (see reports/fuel_cell/report.md for what that choice does).
+simulation:
+  x0: 5
+  t_final: 1
+  output_step: 1e-3
+  rtol: 1e-8
+  atol: 1e-10
+  disturbances:
+    input: {distribution: uniform01, amplitude: 0.2, hold: 1e-3}
+    state: {distribution: uniform01, amplitude: 5, hold: 1e-3}
+  seed: 1
+  monte_carlo: 100
+# Sec. 5.1.3: "SMC of [12]" with ks1 = [0.175, 0, 0], ks2 = [0, 0.35, 0], ks3 = [0, 0, 1.75]. The
+# paper does not define its SMC: the boundary-layer law u = -rho sat(ks x / Phi) with
+# rho = Phi = |ks x0| is the linear law -ks x inside its layer, which x0 starts on.
+baseline:
+  sliding_mode:
+    surfaces: {u1: {x1: 0.175}, u2: {x2: 0.35}, u3: {x3: 1.75}}
+    switching_gain: [0.875, 1.75, 8.75]
+    boundary_layer: [0.875, 1.75, 8.75]

@@ -58,3 +58,25 @@ controller:
 certificate:
   psi: 0.1
   S: identity
+# Sec. 5.2.4-5.2.5, Figs. 6-7, Table 4: x0 = 5*1 over 10 s, u + 0.2 rand on every input and
+# 5 rand on the velocity equations; rand held 1 ms (the paper gives no rate). Tolerances are
+# looser than the fuel cell's: 10^4 restarts per run (tools/bench/bench_sim measures what the
+# tighter 1e-8 costs and changes: the RMSE moves by 1e-5 relative).
+simulation:
+  x0: 5
+  t_final: 10
+  output_step: 1e-3
+  rtol: 1e-6
+  atol: 1e-8
+  disturbances:
+    input: {distribution: uniform01, amplitude: 0.2, hold: 1e-3}
+    state: {distribution: uniform01, amplitude: 5, hold: 1e-3, channels: [x2, x4, x6]}
+  seed: 1
+  monte_carlo: 100
+# Sec. 5.2.3: ks1 = [35, 35, 0...], ks2 = [0, 0, 87.5, 87.5, 0, 0], ks3 = [0..., 105, 105]: the
+# surfaces s = ks (x - x*) (s1 = 35(e1 + e2), the classical s = e + e'), rho = Phi = |s(x0)|.
+baseline:
+  sliding_mode:
+    surfaces: {u1: {x1: 35, x2: 35}, u2: {x3: 87.5, x4: 87.5}, u3: {x5: 105, x6: 105}}
+    switching_gain: [350, 875, 1050]
+    boundary_layer: [350, 875, 1050]

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "design_pipeline.hpp"
 #include "pipeline.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
@@ -49,16 +50,17 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
   return cl;
 }
 
-int RunDesign(const DesignArgs& args) {
-  const LoadedPlant p = LoadPlant(args.spec, true);
+DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) {
   const auto controller = design::ReadControllerSpec(p.spec);
   if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section to design from");
   certify::CertificateSpec cert_spec = certify::ReadCertificateSpec(p.spec);
-  if (args.psi > 0) cert_spec.psi = args.psi;
+  if (request.psi > 0) cert_spec.psi = request.psi;
 
   design::DesignOptions options;
-  options.allow_approximate = args.allow_approximate;
-  design::Design d = design::DesignController(*controller, p.lin.A, p.lin.B, options);
+  options.allow_approximate = request.allow_approximate;
+  DesignOutcome out;
+  design::Design& d = out.design;
+  d = design::DesignController(*controller, p.lin.A, p.lin.B, options);
 
   // Certified objectives: optimise gains and ψ jointly on the interval-proved certificate,
   // starting from the decay-optimal pick (Hurwitz) at ψ = ψ_max/2.
@@ -85,20 +87,29 @@ int RunDesign(const DesignArgs& args) {
                       {"message", r.message}};
   }
 
-  std::optional<certify::Certificate> certificate;
-  if (!args.no_certificate) {
+  if (request.certificate) {
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
-    certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, copt);
-    certify::RoundOutwardForVerification(d.A_C, &*certificate);
+    out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, copt);
+    certify::RoundOutwardForVerification(d.A_C, &*out.certificate);
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
-                                 certificate ? &*certificate : nullptr, g_command_line};
-  nlohmann::json doc = report::BuildDesignDocument(in);
-  if (!certified_pick.is_null()) doc["controller"]["certified_pick"] = certified_pick;
-  const bool certified = !certificate || certificate->certified;
-  const int code = d.accepted && certified ? kSuccess : kNegativeVerdict;
+                                 out.certificate ? &*out.certificate : nullptr, g_command_line};
+  out.document = report::BuildDesignDocument(in);
+  if (!certified_pick.is_null()) out.document["controller"]["certified_pick"] = certified_pick;
+  out.accepted = d.accepted;
+  out.certified = !out.certificate || out.certificate->certified;
+  return out;
+}
+
+int RunDesign(const DesignArgs& args) {
+  const LoadedPlant p = LoadPlant(args.spec, true);
+  DesignOutcome outcome = ComputeDesign(p, {args.psi, args.allow_approximate, !args.no_certificate});
+  const design::Design& d = outcome.design;
+  const std::optional<certify::Certificate>& certificate = outcome.certificate;
+  nlohmann::json& doc = outcome.document;
+  const int code = outcome.accepted && outcome.certified ? kSuccess : kNegativeVerdict;
 
   if (!args.out_dir.empty()) {
     std::filesystem::create_directories(args.out_dir);

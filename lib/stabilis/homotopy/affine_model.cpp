@@ -1,0 +1,103 @@
+#include "stabilis/homotopy/affine_model.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <stdexcept>
+
+#include "stabilis/model/yaml_helpers.hpp"
+
+namespace stabilis::homotopy {
+namespace {
+
+std::string Text(const GiNaC::ex& e) { return model::PlantModel::ToText(e); }
+
+// Position of the `outputs` section (the spec keeps no position for it), else the file.
+SourcePosition OutputsWhere(const model::PlantSpec& spec) {
+  try {
+    const YAML::Node node = YAML::Load(spec.raw_text)["outputs"];
+    if (node) return model::yaml::Where(spec.file, node);
+  } catch (const YAML::Exception&) {
+    // The spec reader has parsed this text already; fall through to the file position.
+  }
+  return {spec.file, 0, 0};
+}
+
+}  // namespace
+
+std::vector<GiNaC::ex> AffineModel::g_column(int i) const {
+  std::vector<GiNaC::ex> column(static_cast<size_t>(n()));
+  for (int k = 0; k < n(); ++k) column[static_cast<size_t>(k)] = g(k, i);
+  return column;
+}
+
+AffineModel MakeAffineModel(const model::PlantSpec& spec) {
+  const model::PlantModel plant(spec);
+  AffineModel a;
+  a.x = plant.x();
+  a.u = plant.u();
+  a.state_names = plant.state_names();
+  a.input_names = plant.input_names();
+  a.output_names = spec.output_names;
+  a.h = plant.h();
+  const int n = plant.n(), m = plant.m();
+  if (static_cast<int>(a.h.size()) != m) {
+    throw InputError(OutputsWhere(spec),
+                     "MakeAffineModel: feedback linearization needs as many outputs as inputs "
+                     "(Borisevich & Schullerus eq. (1)); found " +
+                         std::to_string(a.h.size()) + " outputs and " + std::to_string(m) +
+                         " inputs");
+  }
+  GiNaC::exmap u_zero;
+  for (const auto& ui : a.u) u_zero[ui] = 0;
+  a.g = model::ExprMatrix(n, m);
+  a.f.resize(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const GiNaC::ex& fk = plant.f()[static_cast<size_t>(k)];
+    const std::string state = "'" + a.state_names[static_cast<size_t>(k)] + "'";
+    for (int i = 0; i < m; ++i) {
+      const GiNaC::ex gi = GiNaC::normal(fk.diff(a.u[static_cast<size_t>(i)]));
+      for (int j = i; j < m; ++j) {
+        const GiNaC::ex second = GiNaC::normal(gi.diff(a.u[static_cast<size_t>(j)]));
+        if (second.is_zero()) continue;
+        const std::string ui = a.input_names[static_cast<size_t>(i)];
+        const std::string uj = a.input_names[static_cast<size_t>(j)];
+        const std::string what =
+            i == j ? "the input '" + ui + "' enters the dynamics of " + state + " non-affinely"
+                   : "the inputs '" + ui + "' and '" + uj + "' enter the dynamics of " + state +
+                         " as a product";
+        throw InputError(spec.dynamics_where[static_cast<size_t>(k)],
+                         "MakeAffineModel: " + what + " (d^2 f/d" + ui + " d" + uj + " = " +
+                             Text(second) +
+                             "); the homotopy method needs x' = f(x) + sum_i g_i(x) u_i "
+                             "(Borisevich & Schullerus eq. (1))");
+      }
+      a.g(k, i) = gi;
+    }
+    a.f[static_cast<size_t>(k)] = GiNaC::normal(fk.subs(u_zero));
+    // Safeguard: f_k must be recovered exactly (catches functions whose second derivative
+    // GiNaC cannot decide, e.g. abs(u)).
+    GiNaC::ex rebuilt = a.f[static_cast<size_t>(k)];
+    for (int i = 0; i < m; ++i) rebuilt += a.g(k, i) * a.u[static_cast<size_t>(i)];
+    if (!GiNaC::normal(fk - rebuilt).is_zero()) {
+      throw InputError(spec.dynamics_where[static_cast<size_t>(k)],
+                       "MakeAffineModel: the dynamics of " + state +
+                           " are not affine in the inputs (f(x,0) + sum_i df/du_i u_i differs "
+                           "from f by " +
+                           Text(GiNaC::normal(fk - rebuilt)) + ")");
+    }
+  }
+  return a;
+}
+
+AffineModel ShiftOutputs(const AffineModel& model, const std::vector<double>& y_ref) {
+  if (y_ref.size() != model.h.size()) {
+    throw std::invalid_argument("ShiftOutputs: y_ref needs one value per output");
+  }
+  AffineModel shifted = model;
+  for (size_t j = 0; j < y_ref.size(); ++j) {
+    shifted.h[j] = model.h[j] - model::ExactRational(y_ref[j]);
+  }
+  return shifted;
+}
+
+}  // namespace stabilis::homotopy

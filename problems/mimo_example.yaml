@@ -1,0 +1,42 @@
+# The 2x2 MIMO example of Borisevich & Schullerus, Sec. 5.1, eq. (20):
+#   x1' = u1 + x2^3, x2' = u2 + x1^3, y1 = x1^3 - x1 + 1, y2 = x2^4 cos(2 x2),
+# x(0) = (1, 1), output zeroing y -> 0. Relative degrees (1, 1) (eq. 21) with
+# a11 = 3 x1^2 - 1 and a22 = 4 x2^3 cos(2 x2) - 2 x2^4 sin(2 x2), both of which vanish
+# inside [0, 1]^2, so A(x) = diag(a11, a22) is singular there.
+#
+# `homotopy` section (read by lib/stabilis/homotopy/homotopy_spec.hpp):
+#   alpha       alpha > 0 of eq. (13): the paper's alpha = 20
+#   outer_gain  c_0 of the outer loop v = -c_0 H (r_max = 1): the paper's P gain 100
+#   x0          the plant's initial state x(0) = (1, 1)
+#   y_ref       output set point (y -> 0)
+#   u_max       |u_i| bound for switching to the plain law (5) (not in the paper; our choice)
+# The paper's robustness test adds Delta y = (1, sin(20 t)) to the measured output; that is a
+# simulation setting, not part of the plant.
+stabilis: 1
+name: mimo_example
+title: 2x2 MIMO system with singular decoupling matrix (Borisevich & Schullerus, eq. 20)
+source: "A. Borisevich, G. Schullerus, Parameter homotopy continuation for feedback linearization of non-regular affine systems, Sec. 5.1, eqs. (20)-(23)"
+notes: >
+  The operating point is an equilibrium on the target y = 0: x1 = the real root of
+  x^3 - x + 1 (16-digit decimal), x2 = 0, with u1 = -x2^3 = 0 and u2 = -x1^3.
+states:
+  - x1
+  - x2
+inputs:
+  - u1
+  - u2
+dynamics:
+  x1: u1 + x2^3
+  x2: u2 + x1^3
+outputs:
+  y1: x1^3 - x1 + 1
+  y2: x2^4*cos(2*x2)
+operating_point:
+  states: [-1.324717957244746, 0]
+  inputs: [0, 1.324717957244746^3]
+homotopy:
+  alpha: 20
+  outer_gain: 100
+  x0: [1, 1]
+  y_ref: [0, 0]
+  u_max: [100, 100]

@@ -1,0 +1,95 @@
+// `stabilis simulate SPEC [--design DESIGN.json] [--seeds N] [-o DIR]`: the designed controller
+// (the runtime library's code, fed from design.json) and the spec's sliding-mode baseline in
+// closed loop with the plant under the spec's disturbances; a recorded run and a Monte Carlo
+// over N seeds. Writes DIR/simulation.json, DIR/trajectory.csv (and baseline_trajectory.csv).
+// Exit 0; 1 when a nominal run diverged or the solver failed; 2 on bad input.
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "design_pipeline.hpp"
+#include "pipeline.hpp"
+#include "simulate_pipeline.hpp"
+
+namespace stabilis::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string spec, design, out_dir;
+  int seeds = 0;
+  bool json = false;
+};
+
+std::string Line(const char* name, const ControllerRuns& r) {
+  const auto& mc = r.monte_carlo;
+  return fmt::format("  {:<14} RMSE {:.4f} (noise-free {:.4f}; {} seeds: {:.4f} ± {:.4f}, [{:.4f}, {:.4f}])  "
+                     "max|u| {:.4g}  settled {}/{}\n",
+                     name, r.nominal.rmse, r.noise_free.rmse, mc.runs, mc.rmse.mean, mc.rmse.std, mc.rmse.min,
+                     mc.rmse.max, r.nominal.max_abs_u, mc.settled, mc.runs);
+}
+
+int RunSimulate(const SimulateArgs& args) {
+  const LoadedPlant p = LoadPlant(args.spec, true);
+  report::DesignDocument design;
+  if (!args.design.empty()) {
+    design = report::ReadDesignDocument(args.design);
+    if (design.spec_sha256 != p.spec.hash) {
+      throw InputError({args.design, 0, 0}, "this design was made from another version of the spec (sha256 " +
+                                                design.spec_sha256.substr(0, 12) + "..., the spec is " +
+                                                p.spec.hash.substr(0, 12) + "...)");
+    }
+  } else {
+    const DesignOutcome outcome = ComputeDesign(p, {});
+    design = report::ParseDesignDocument(outcome.document.dump(), p.spec.file + " (design)");
+  }
+  const SimulationOutcome out = RunSimulations(p, design, args.seeds, !args.json);
+  const bool ok = out.proposed.nominal.status == sim::SimulationResult::Status::kOk &&
+                  (!out.baseline || out.baseline->nominal.status == sim::SimulationResult::Status::kOk);
+  if (!args.out_dir.empty()) {
+    namespace fs = std::filesystem;
+    fs::create_directories(args.out_dir);
+    const fs::path dir(args.out_dir);
+    WriteFileAtomically((dir / "simulation.json").string(), out.document.dump(1) + "\n");
+    WriteFileAtomically((dir / "trajectory.csv").string(), TrajectoryCsv(out.proposed.nominal.trajectory, p));
+    if (out.baseline) {
+      WriteFileAtomically((dir / "baseline_trajectory.csv").string(), TrajectoryCsv(out.baseline->nominal.trajectory, p));
+    }
+  }
+  if (args.json) {
+    PrintJson(out.document);
+    return ok ? kSuccess : kNegativeVerdict;
+  }
+  std::string text = fmt::format("simulation of {} from x0 over {:g} s (seed {}):\n", p.spec.name, out.spec.options.t_final,
+                                 out.spec.seed);
+  text += Line("proposed", out.proposed);
+  if (out.baseline) text += Line("sliding mode", *out.baseline);
+  const auto& m = out.proposed.nominal_metrics;
+  if (m.claim_checked) {
+    text += fmt::format("  certificate: e(0) in the region; max e'Re/c = {:.3g}, max |e|^2/envelope = {:.3g}: {}\n",
+                        m.max_region_level, m.max_envelope_ratio, m.claim_held ? "held" : "VIOLATED");
+  } else {
+    text += "  certificate: not checked (no certified region, or x0 outside it)\n";
+  }
+  if (!ok) text += "  a nominal run did not finish: " + out.proposed.nominal.message + "\n";
+  std::cout << text;
+  return ok ? kSuccess : kNegativeVerdict;
+}
+
+}  // namespace
+
+Command AddSimulateCommand(CLI::App& parent) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* app = parent.add_subcommand("simulate", "Simulate the designed controller and the baseline, with Monte Carlo");
+  app->add_option("SPEC", args->spec, "plant spec (YAML) with a simulation section")->required();
+  app->add_option("--design", args->design, "design.json (default: design from the spec now)");
+  app->add_option("--seeds", args->seeds, "Monte Carlo runs (default: the spec's monte_carlo)")->check(CLI::Range(1, 1000000));
+  app->add_option("-o,--output", args->out_dir, "folder for simulation.json and the trajectories");
+  app->add_flag("--json", args->json, "print simulation.json on stdout");
+  return {app, [args] { return RunSimulate(*args); }};
+}
+
+}  // namespace stabilis::cli

@@ -1,0 +1,186 @@
+#include "simulate_pipeline.hpp"
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "stabilis/report/json_values.hpp"
+
+namespace stabilis::cli {
+namespace {
+
+using nlohmann::json;
+using report::DoubleToJson;
+
+json StatisticToJson(const sim::Statistic& s) {
+  return {{"count", s.count}, {"mean", DoubleToJson(s.mean)}, {"std", DoubleToJson(s.std)},
+          {"min", DoubleToJson(s.min)}, {"max", DoubleToJson(s.max)}};
+}
+
+json MetricsToJson(const sim::RunMetrics& m) {
+  json j = {{"rmse", DoubleToJson(m.rmse)},
+            {"settled", m.settled},
+            {"settling_time", DoubleToJson(m.settling_time)},
+            {"overshoot_percent", DoubleToJson(m.overshoot_percent)},
+            {"max_abs_u", DoubleToJson(m.max_abs_u)}};
+  j["certificate_check"] = {{"checked", m.claim_checked},
+                            {"initial_in_region", m.initial_in_region},
+                            {"max_region_level", DoubleToJson(m.max_region_level)},
+                            {"max_envelope_ratio", DoubleToJson(m.max_envelope_ratio)},
+                            {"held", m.claim_held}};
+  return j;
+}
+
+json RunToJson(const sim::SimulationResult& r) {
+  return {{"status", sim::SimulationStatusToString(r.status)},
+          {"message", r.message},
+          {"t_end", DoubleToJson(r.t_end)},
+          {"x_end", report::VectorToJson(r.x_end)},
+          {"rmse", DoubleToJson(r.rmse)},
+          {"max_abs_u", DoubleToJson(r.max_abs_u)},
+          {"controller_faults", r.controller_faults},
+          {"steps", r.stats.steps},
+          {"rhs_evaluations", r.stats.rhs_evaluations},
+          {"jacobian_evaluations", r.stats.jacobian_evaluations},
+          {"segments", r.stats.segments}};
+}
+
+json ChannelToJson(const sim::DisturbanceChannel& c) {
+  return {{"distribution", sim::DistributionToString(c.distribution)},
+          {"amplitude", c.amplitude},
+          {"hold", DoubleToJson(c.hold)},
+          {"active", c.active()}};
+}
+
+class ProgressBar {
+ public:
+  ProgressBar(bool enabled, std::string label) : enabled_(enabled && isatty(STDERR_FILENO)), label_(std::move(label)) {}
+  void operator()(int done, int total) const {
+    if (!enabled_) return;
+    const int width = 30, filled = done * width / total;
+    std::fprintf(stderr, "\r%-28s [%s%s] %d/%d", label_.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  std::string label_;
+};
+
+ControllerRuns RunController(const sim::ClosedLoopSimulator& simulator, sim::Controller& controller,
+                             const sim::SimulationSpec& s, const sim::CertificateClaim* claim, int runs,
+                             bool progress, const std::string& label) {
+  ControllerRuns out;
+  out.description = controller.Describe();
+  out.nominal = simulator.Run(controller, s.x0, s.options, s.seed);
+  out.nominal_metrics = sim::ComputeMetrics(out.nominal, simulator.x_star(), s.metrics, claim);
+  sim::SimulationOptions quiet = s.options;
+  quiet.input.amplitude.assign(quiet.input.amplitude.size(), 0.0);
+  quiet.state.amplitude.assign(quiet.state.amplitude.size(), 0.0);
+  quiet.record = false;
+  out.noise_free = simulator.Run(controller, s.x0, quiet, s.seed);
+  sim::MonteCarloOptions mc;
+  mc.runs = runs;
+  mc.first_seed = s.seed;
+  mc.metrics = s.metrics;
+  mc.claim = claim;
+  const ProgressBar bar(progress, label);
+  mc.progress = [&bar](int done, int total) { bar(done, total); };
+  sim::SimulationOptions mc_options = s.options;
+  mc_options.output_step = std::max(mc_options.output_step, s.options.t_final / 2000);  // metrics grid
+  out.monte_carlo = sim::RunMonteCarlo(simulator, controller, s.x0, mc_options, mc);
+  return out;
+}
+
+json ControllerRunsToJson(const ControllerRuns& r) {
+  const auto& mc = r.monte_carlo;
+  return {{"controller", r.description},
+          {"nominal", RunToJson(r.nominal)},
+          {"nominal_metrics", MetricsToJson(r.nominal_metrics)},
+          {"noise_free", RunToJson(r.noise_free)},
+          {"monte_carlo",
+           {{"runs", mc.runs},
+            {"threads", mc.threads},
+            {"failed", mc.failed},
+            {"settled", mc.settled},
+            {"rmse", StatisticToJson(mc.rmse)},
+            {"settling_time", StatisticToJson(mc.settling_time)},
+            {"overshoot_percent", StatisticToJson(mc.overshoot_percent)},
+            {"max_abs_u", StatisticToJson(mc.max_abs_u)},
+            {"certificate_claims_checked", mc.claims_checked},
+            {"certificate_claims_held", mc.claims_held}}}};
+}
+
+}  // namespace
+
+SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocument& d, int runs, bool progress) {
+  SimulationOutcome out;
+  const auto spec = sim::ReadSimulationSpec(p.spec);
+  if (!spec) throw InputError({p.spec.file, 1, 1}, "the spec has no 'simulation' section");
+  out.spec = *spec;
+  const sim::SimulationSpec& s = out.spec;
+  if (runs <= 0) runs = s.monte_carlo;
+  if (d.K.rows() != p.spec.m() || d.K.cols() != p.spec.n()) {
+    throw InputError({p.spec.file, 1, 1}, "the design's gains do not fit this plant");
+  }
+  sim::StateFeedbackData fb{d.K, d.x_star, d.u_star, d.u_min, d.u_max, d.rate_limit, d.sample_period};
+  sim::RuntimeStateFeedback proposed(fb);
+  const sim::ClosedLoopSimulator simulator(*p.model, d.x_star);
+
+  sim::CertificateClaim claim;
+  claim.certified = d.has_certificate && d.certified;
+  claim.R = d.R;
+  claim.c = d.region_c;
+  claim.mu = d.mu;
+  claim.phi = d.phi;
+  claim.eps = d.eps;
+  out.proposed = RunController(simulator, proposed, s, claim.certified ? &claim : nullptr, runs, progress,
+                               "proposed (Monte Carlo)");
+
+  if (const auto b = sim::ReadBaselineSpec(p.spec)) {
+    sim::SlidingModeData smc{b->C, b->rho, b->phi, d.x_star, d.u_star, d.u_min, d.u_max};
+    sim::SlidingModeController baseline(smc);
+    out.baseline = RunController(simulator, baseline, s, nullptr, runs, progress, "sliding mode (Monte Carlo)");
+  }
+
+  json& doc = out.document;
+  doc["schema"] = "stabilis.simulation";
+  doc["schema_version"] = 1;
+  doc["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
+  doc["spec"] = {{"file", p.spec.file}, {"name", p.spec.name}, {"sha256", p.spec.hash}};
+  doc["setup"] = {{"x0", report::VectorToJson(s.x0)},
+                  {"t_final", DoubleToJson(s.options.t_final)},
+                  {"output_step", DoubleToJson(s.options.output_step)},
+                  {"rtol", DoubleToJson(s.options.rtol)},
+                  {"atol", DoubleToJson(s.options.atol)},
+                  {"input_disturbance", ChannelToJson(s.options.input)},
+                  {"state_disturbance", ChannelToJson(s.options.state)},
+                  {"seed", s.seed},
+                  {"monte_carlo_runs", runs},
+                  {"settling_band", DoubleToJson(s.metrics.settling_band)},
+                  {"integrator", "SUNDIALS CVODE BDF, dense direct solver, exact Jacobian; restart at every "
+                                 "controller sample and disturbance hold boundary"},
+                  {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"}};
+  doc["proposed"] = ControllerRunsToJson(out.proposed);
+  if (out.baseline) doc["baseline"] = ControllerRunsToJson(*out.baseline);
+  return out;
+}
+
+std::string TrajectoryCsv(const sim::Trajectory& tr, const LoadedPlant& p) {
+  std::string s = "t";
+  for (const auto& name : p.model->state_names()) s += "," + name;
+  for (const auto& name : p.model->input_names()) s += "," + name;
+  s += "\n";
+  for (size_t k = 0; k < tr.size(); ++k) {
+    s += fmt::format("{:.17g}", tr.t[k]);
+    for (int i = 0; i < tr.n; ++i) s += fmt::format(",{:.17g}", tr.X(k, i));
+    for (int j = 0; j < tr.m; ++j) s += fmt::format(",{:.17g}", tr.U(k, j));
+    s += "\n";
+  }
+  return s;
+}
+
+}  // namespace stabilis::cli
