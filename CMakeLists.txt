@@ -20,10 +20,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StabilisDependencies)
 include(StabilisWarnings)
 
+if(STABILIS_BUILD_TESTS)
+  enable_testing()  # before tools/: the embedding example registers a test
+endif()
 add_subdirectory(lib)
 add_subdirectory(tools)
 include(StabilisInstall)
 if(STABILIS_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()

@@ -57,6 +57,18 @@ simulation:
     state: {distribution: uniform01, amplitude: 5, hold: 1e-3}
   seed: 1
   monte_carlo: 100
+  published:
+    proposed: 0.4238
+    baseline: 2.2727
+    source: "Rubio 2018 Table 2"
+    note: >
+      The published PC RMSE (0.4238) cannot be reached with the paper's model, gains and disturbance
+      class, whatever the unstated redraw rate or seed: along eq. (43) with u = -Kx + d_u,
+      x3' = -a(t) x3 + (b33 d_u3 + d_x3) with a non-negative forcing and a(t) <= 56.40 while
+      |x2|, |x3| <= 50, so x3(t) >= 5 exp(-56.40 t) and RMSE >= 0.4708 from x3 alone
+      (tests/sim/paper_tables_test.cpp, PaperTables.FuelCellTable2). The SMC of the paper is
+      undefined; ours (the linear ks law inside its boundary layer) gives 1.66 against the
+      published 2.27. The ordering PC < SMC holds on every seed.
 # Sec. 5.1.3: "SMC of [12]" with ks1 = [0.175, 0, 0], ks2 = [0, 0.35, 0], ks3 = [0, 0, 1.75]. The
 # paper does not define its SMC: the boundary-layer law u = -rho sat(ks x / Phi) with
 # rho = Phi = |ks x0| is the linear law -ks x inside its layer, which x0 starts on.

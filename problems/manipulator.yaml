@@ -73,6 +73,17 @@ simulation:
     state: {distribution: uniform01, amplitude: 5, hold: 1e-3, channels: [x2, x4, x6]}
   seed: 1
   monte_carlo: 100
+  published:
+    proposed: 2.0022
+    baseline: 14.1122
+    source: "Rubio 2018 Table 4"
+    note: >
+      The paper's gains leave three closed-loop modes at about -1 (the eigenvalues it prints are not
+      those of its gains: tests/certify/seed_numbers_test.cpp), so six states decay like 5 exp(-t)
+      and give RMSE of about 2.74 over 10 s before any disturbance; the noise-free run gives 2.927,
+      the Monte Carlo 2.94. The published 2.0022 would need faster modes than the stated gains
+      produce. The SMC is undefined in the paper (ours: the ks surfaces with a boundary layer) and
+      gives 4.1 against the published 14.1. The ordering PC < SMC holds on every seed.
 # Sec. 5.2.3: ks1 = [35, 35, 0...], ks2 = [0, 0, 87.5, 87.5, 0, 0], ks3 = [0..., 105, 105]: the
 # surfaces s = ks (x - x*) (s1 = 35(e1 + e2), the classical s = e + e'), rho = Phi = |s(x0)|.
 baseline:

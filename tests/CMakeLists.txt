@@ -17,8 +17,8 @@ foreach(dir IN LISTS test_dirs)
   target_compile_definitions(test_${module} PRIVATE
     STABILIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STABILIS_BINARY_DIR="${PROJECT_BINARY_DIR}")
   stabilis_warnings(test_${module})
-  if(module STREQUAL "cli")
-    add_dependencies(test_cli stabilis)  # these tests run the binary
+  if(module STREQUAL "cli" OR module STREQUAL "reports")
+    add_dependencies(test_${module} stabilis)  # these tests run the binary
   endif()
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()

@@ -6,3 +6,5 @@ stabilis_warnings(stabilis)
 if(STABILIS_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+add_subdirectory(examples)

@@ -46,7 +46,7 @@ TEST(RuntimeAllocations, UpdateNeverAllocates) {
   PIController loop(pi);
   double x[6] = {0.1, -0.2, 0.3, 1e308, 0, 0}, u[3];
   const double A[2][3] = {{1, 2, 0.5}, {0, 1, -1}}, B[2] = {0.1, 0.2}, v[2] = {1, -1};
-  HomotopyLawOutput<2> w;
+  HomotopyLawOutput<2> w{};
 
   const long before = g_allocations.load();
   double sink = 0;

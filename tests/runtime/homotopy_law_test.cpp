@@ -71,7 +71,9 @@ TEST(HomotopyLaw, OrientationIsContinuousThroughFolds) {
     const double A[1][2] = {{std::cos(s), std::sin(s)}}, B[1] = {0}, v[1] = {0};
     HomotopyLawOutput<1> out;
     ASSERT_EQ(HomotopyLaw<1>(A, B, v, 1.0, out), kFaultNone);
-    if (k > 0) EXPECT_LT(std::hypot(out.tau[0] - previous[0], out.tau[1] - previous[1]), 0.01);
+    if (k > 0) {
+      EXPECT_LT(std::hypot(out.tau[0] - previous[0], out.tau[1] - previous[1]), 0.01);
+    }
     previous[0] = out.tau[0];
     previous[1] = out.tau[1];
   }

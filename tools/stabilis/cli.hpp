@@ -28,6 +28,7 @@ Command AddLyapCommand(CLI::App& parent);
 Command AddTuneCommand(CLI::App& parent);
 Command AddExportCommand(CLI::App& parent);
 Command AddSimulateCommand(CLI::App& parent);
+Command AddReportCommand(CLI::App& parent);
 
 // Writes `text` to `path` atomically: a temporary file in the same folder, then rename, so a
 // reader never sees a partial file and a failure leaves no file. @throws InputError.

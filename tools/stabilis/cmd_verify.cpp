@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "verify_pipeline.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
@@ -60,10 +61,19 @@ verify::ExactMatrix RebuildClosedLoop(const model::PlantModel& plant, const repo
   return A_C;
 }
 
-int RunVerify(const VerifyArgs& args) {
+}  // namespace
+
+VerifyOutcome VerifyDesignFile(const std::string& design_path, const std::string& spec_override,
+                               const std::string& method_name) {
+  VerifyArgs args;
+  args.design = design_path;
+  args.spec = spec_override;
+  args.method = method_name;
   const report::DesignDocument doc = report::ReadDesignDocument(args.design);
   if (!doc.has_certificate) throw InputError({args.design, 0, 0}, "the design has no certificate section to verify");
-  const std::string spec_path = ResolveSpecPath(args, doc);
+  VerifyOutcome out;
+  out.spec_path = ResolveSpecPath(args, doc);
+  const std::string& spec_path = out.spec_path;
   const model::PlantSpec spec = model::ReadPlantSpec(spec_path);
   std::vector<std::string> pre_failures;
   if (spec.hash != doc.spec_sha256) {
@@ -74,8 +84,7 @@ int RunVerify(const VerifyArgs& args) {
     throw InputError({args.design, 0, 0}, "the design's sizes do not match the spec's");
   }
   const model::PlantModel plant(spec);
-  bool exact_data = false;
-  const verify::ExactMatrix A_C = RebuildClosedLoop(plant, doc, &exact_data);
+  const verify::ExactMatrix A_C = RebuildClosedLoop(plant, doc, &out.exact_data);
 
   verify::CertificateClaim claim;
   claim.psi = doc.psi;
@@ -91,18 +100,30 @@ int RunVerify(const VerifyArgs& args) {
   verify::VerifyOptions options;
   if (args.method == "exact") options.method = verify::VerifyOptions::MethodChoice::kExact;
   if (args.method == "rigorous") options.method = verify::VerifyOptions::MethodChoice::kRigorous;
-  verify::VerificationReport report = verify::VerifyCertificate(A_C, claim, options);
+  out.report = verify::VerifyCertificate(A_C, claim, options);
   if (!doc.certified) {
     // The numbers may all hold, but the design itself claims no certified region: nothing
     // about the nonlinear plant is asserted, so nothing may be printed as verified.
     pre_failures.push_back("certificate: the design reports no certified region (certificate.certified is false)");
   }
   if (!pre_failures.empty()) {
-    report.verdict = verify::VerificationReport::Verdict::kRefuted;
-    report.first_failure = pre_failures.front();
+    out.report.verdict = verify::VerificationReport::Verdict::kRefuted;
+    out.report.first_failure = pre_failures.front();
   }
-  const bool verified = report.verified();
-  const std::string method = verify::MethodToString(report.method);
+  out.verified = out.report.verified();
+  out.method = verify::MethodToString(out.report.method);
+  return out;
+}
+
+namespace {
+
+int RunVerify(const VerifyArgs& args) {
+  const VerifyOutcome outcome = VerifyDesignFile(args.design, args.spec, args.method);
+  const verify::VerificationReport& report = outcome.report;
+  const bool verified = outcome.verified;
+  const std::string& method = outcome.method;
+  const std::string& spec_path = outcome.spec_path;
+  const bool exact_data = outcome.exact_data;
 
   if (args.json) {
     nlohmann::json out = {{"command", "verify"},

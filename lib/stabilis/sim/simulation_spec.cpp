@@ -80,7 +80,8 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
   SimulationSpec s;
   s.where = Where(file, node);
   CheckedKeys(file, node, "simulation",
-              {"x0", "t_final", "output_step", "rtol", "atol", "disturbances", "seed", "monte_carlo", "settling_band"});
+              {"x0", "t_final", "output_step", "rtol", "atol", "disturbances", "seed", "monte_carlo", "settling_band",
+               "published"});
   if (!node["x0"]) throw InputError(s.where, "simulation needs x0 (the initial state)");
   s.x0 = PerChannel(file, node["x0"], spec.n(), "x0");
   SimulationOptions& o = s.options;
@@ -108,6 +109,13 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
       throw InputError(Where(file, node["monte_carlo"]), "monte_carlo must be a whole number of runs in [1, 1e6]");
     }
     s.monte_carlo = static_cast<int>(runs);
+  }
+  if (const YAML::Node pub = node["published"]) {
+    CheckedKeys(file, pub, "published", {"proposed", "baseline", "source", "note"});
+    if (pub["proposed"]) s.published_proposed = ScalarDouble(file, pub["proposed"], "published proposed RMSE");
+    if (pub["baseline"]) s.published_baseline = ScalarDouble(file, pub["baseline"], "published baseline RMSE");
+    if (pub["source"]) s.published_source = pub["source"].Scalar();
+    if (pub["note"]) s.published_note = pub["note"].Scalar();
   }
   if (node["settling_band"]) s.metrics.settling_band = Positive(file, node["settling_band"], "settling_band");
   std::string error;

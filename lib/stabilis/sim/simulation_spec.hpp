@@ -12,6 +12,7 @@
 //     seed: 1                    # first seed; run k of a Monte Carlo uses seed + k
 //     monte_carlo: 100           # runs for the statistics
 //     settling_band: 0.02        # of ‖e(0)‖
+//     published: {proposed: 0.4238, baseline: 2.2727, source: "Table 2"}   # for the report
 //
 //   baseline:                    # the seeds' comparison controller (controller.hpp)
 //     sliding_mode:
@@ -38,6 +39,10 @@ struct SimulationSpec {
   std::uint64_t seed = 1;
   int monte_carlo = 100;
   MetricsOptions metrics;
+  // The paper's RMSE for this setup, for the report's comparison (`published:` entry).
+  std::optional<double> published_proposed, published_baseline;
+  std::string published_source;
+  std::string published_note;  // the spec author's explanation of any difference
   SourcePosition where;
 };
 

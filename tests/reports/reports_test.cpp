@@ -1,0 +1,83 @@
+// reports/ is what the code produces: each checked-in report is regenerated into the build
+// folder (tools/make_reports.sh's command for one problem) and its summary.json compared with
+// the checked-in one — numbers to a relative 1e-6 (the figures are deterministic per seed;
+// the tolerance absorbs libm / BLAS differences between machines), everything else exactly.
+// Regenerate after an intended change with tools/make_reports.sh and commit reports/.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json Load(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return json::parse(s.str());
+}
+
+void Compare(const json& want, const json& got, const std::string& where, std::vector<std::string>* diffs) {
+  if (want.is_number() && got.is_number()) {
+    const double a = want.get<double>(), b = got.get<double>();
+    if (std::fabs(a - b) > 1e-6 * std::max(std::fabs(a), std::fabs(b)) + 1e-12) {
+      diffs->push_back(where + ": checked in " + want.dump() + ", produced " + got.dump());
+    }
+  } else if (want.is_object() && got.is_object()) {
+    for (auto it = want.begin(); it != want.end(); ++it) {
+      if (!got.contains(it.key())) {
+        diffs->push_back(where + "." + it.key() + ": missing from the produced report");
+      } else {
+        Compare(it.value(), got[it.key()], where + "." + it.key(), diffs);
+      }
+    }
+    for (auto it = got.begin(); it != got.end(); ++it) {
+      if (!want.contains(it.key())) diffs->push_back(where + "." + it.key() + ": not in the checked-in report");
+    }
+  } else if (want.is_array() && got.is_array() && want.size() == got.size()) {
+    for (size_t i = 0; i < want.size(); ++i) Compare(want[i], got[i], where + "[" + std::to_string(i) + "]", diffs);
+  } else if (want != got) {
+    diffs->push_back(where + ": checked in " + want.dump() + ", produced " + got.dump());
+  }
+}
+
+class ReportsUpToDate : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ReportsUpToDate, SummaryMatchesWhatTheCodeProduces) {
+  const std::string name = GetParam();
+  const fs::path out = fs::path(STABILIS_BINARY_DIR) / "reports-check" / name;
+  const std::string command = std::string("cd ") + STABILIS_SOURCE_DIR + " && " + STABILIS_BINARY_DIR +
+                              "/bin/stabilis report problems/" + name + ".yaml -o " + out.string() + " > /dev/null";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) <= 1) << command;
+  std::vector<std::string> diffs;
+  Compare(Load(fs::path(STABILIS_SOURCE_DIR) / "reports" / name / "summary.json"), Load(out / "summary.json"), name,
+          &diffs);
+  std::string all;
+  for (const auto& d : diffs) all += "  " + d + "\n";
+  EXPECT_TRUE(diffs.empty()) << "reports/" << name << " is stale (run tools/make_reports.sh):\n" << all;
+  for (const char* file : {"report.md", "design.json"}) EXPECT_TRUE(fs::exists(out / file)) << file;
+}
+
+std::vector<std::string> CheckedInReports() {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(fs::path(STABILIS_SOURCE_DIR) / "reports")) {
+    if (entry.is_directory() && fs::exists(entry.path() / "summary.json")) names.push_back(entry.path().filename());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Reports, ReportsUpToDate, ::testing::ValuesIn(CheckedInReports()),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+}  // namespace
