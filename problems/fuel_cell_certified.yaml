@@ -47,3 +47,14 @@ controller:
     input_limits: [2000, 2000, 2000]
     state_radius: 8.660254
     seed: 1
+# The paper's robustness test (Sec. 5.1.4) on the certified design: the report checks the
+# certificate's region and envelope along every Monte Carlo run.
+simulation:
+  x0: 5
+  t_final: 1
+  output_step: 1e-3
+  disturbances:
+    input: {distribution: uniform01, amplitude: 0.2, hold: 1e-3}
+    state: {distribution: uniform01, amplitude: 5, hold: 1e-3}
+  seed: 1
+  monte_carlo: 100

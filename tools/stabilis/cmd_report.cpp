@@ -260,6 +260,10 @@ int RunReport(const ReportArgs& args) {
     } else {
       md += "Certificate along the run: not checked — the design certifies no region, or x0 lies outside it.\n\n";
     }
+    if (s.proposed.monte_carlo.claims_checked > 0) {
+      md += fmt::format("Over the Monte Carlo: the certificate's claim was checked on {} runs and held on {}.\n\n",
+                        s.proposed.monte_carlo.claims_checked, s.proposed.monte_carlo.claims_held);
+    }
     const auto stat = [](const sim::Statistic& st) {
       return json{{"mean", DoubleToJson(st.mean)}, {"std", DoubleToJson(st.std)}, {"min", DoubleToJson(st.min)},
                   {"max", DoubleToJson(st.max)}};

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -137,6 +138,21 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
   claim.mu = d.mu;
   claim.phi = d.phi;
   claim.eps = d.eps;
+  // The certificate covers disturbances with ‖d_u‖ ≤ input_norm and ‖d_x‖ ≤ state_norm (the
+  // spec's uncertainty): a simulated disturbance outside that class is not what it speaks of.
+  std::string claim_scope = claim.certified ? "the simulated disturbances lie in the certified class" : "no certified region";
+  auto within = [](const sim::DisturbanceChannel& c, double bound) {
+    if (!c.active()) return true;
+    if (c.distribution == sim::Distribution::kGaussian) return false;  // unbounded
+    double sq = 0;
+    for (double a : c.amplitude) sq += a * a;
+    return std::sqrt(sq) <= bound * (1 + 1e-12);
+  };
+  if (claim.certified && (!within(s.options.input, p.spec.uncertainty.input_norm) ||
+                          !within(s.options.state, p.spec.uncertainty.state_norm))) {
+    claim.certified = false;
+    claim_scope = "not checked: the simulated disturbances exceed the spec's uncertainty bounds the certificate assumes";
+  }
   out.proposed = RunController(simulator, proposed, s, claim.certified ? &claim : nullptr, runs, progress,
                                "proposed (Monte Carlo)");
 
@@ -165,6 +181,7 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
                                  "controller sample and disturbance hold boundary"},
                   {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"}};
   doc["proposed"] = ControllerRunsToJson(out.proposed);
+  doc["proposed"]["certificate_scope"] = claim_scope;
   if (out.baseline) doc["baseline"] = ControllerRunsToJson(*out.baseline);
   return out;
 }

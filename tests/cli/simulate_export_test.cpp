@@ -1,0 +1,81 @@
+// CLI contract of simulate, export and report: results on good input, exit 2 with a positioned
+// error and nothing written on bad input.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "cli/cli_test_util.hpp"
+
+namespace stabilis::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Scratch(const std::string& name) {
+  const fs::path dir = fs::path(STABILIS_BINARY_DIR) / "cli-scratch" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(SimulateCommand, WritesTheRunsAndTheCertificateCheck) {
+  const fs::path dir = Scratch("simulate");
+  const RunResult r = RunStabilis("simulate " + Problem("fuel_cell_certified.yaml") + " --seeds 2 --json -o " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["schema"], "stabilis.simulation");
+  EXPECT_EQ(doc["proposed"]["monte_carlo"]["runs"], 2);
+  EXPECT_TRUE(doc["proposed"]["nominal_metrics"]["certificate_check"]["held"].get<bool>());
+  EXPECT_TRUE(fs::exists(dir / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(dir / "simulation.json"));
+}
+
+TEST(SimulateCommand, SpecWithoutSimulationSectionIsBadInput) {
+  const fs::path dir = Scratch("simulate-bad");
+  const RunResult r = RunStabilis("simulate " + Problem("fuel_cell_eigenvalues.yaml") + " -o " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("fuel_cell_eigenvalues.yaml:1:1: error: the spec has no 'simulation' section"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(SimulateCommand, RefusesADesignOfAnotherSpec) {
+  const fs::path dir = Scratch("simulate-hash");
+  ASSERT_EQ(RunStabilis("design " + Problem("fuel_cell.yaml") + " --psi 38.2 -o " + dir.string()).exit_code, 0);
+  const RunResult r = RunStabilis("simulate " + Problem("fuel_cell_certified.yaml") + " --design " +
+                                  (dir / "design.json").string() + " --seeds 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("another version of the spec"), std::string::npos) << r.err;
+}
+
+TEST(ExportCommand, BadFormatWritesNothing) {
+  const fs::path dir = Scratch("export-bad");
+  ASSERT_EQ(RunStabilis("design " + Problem("fuel_cell.yaml") + " --psi 38.2 -o " + dir.string()).exit_code, 0);
+  const RunResult r = RunStabilis("export " + (dir / "design.json").string() + " --format rust -o " + (dir / "g.rs").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--format must be c-header, cpp-header or json"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "g.rs"));
+}
+
+TEST(ExportCommand, BrokenDesignJsonIsPositioned) {
+  const fs::path dir = Scratch("export-json");
+  {
+    std::ofstream out(dir / "design.json");
+    out << "{\n  \"schema\": \"stabilis.design\",\n  oops\n}\n";
+  }
+  const RunResult r = RunStabilis("export " + (dir / "design.json").string() + " --format json -o " +
+                                  (dir / "out.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("design.json:3:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.json"));
+}
+
+TEST(ReportCommand, NeedsAnOutputFolder) {
+  const RunResult r = RunStabilis("report " + Problem("fuel_cell.yaml"));
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace stabilis::testing
