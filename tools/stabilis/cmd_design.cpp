@@ -119,7 +119,7 @@ int RunDesign(const DesignArgs& args) {
     PrintJson(doc);
     return code;
   }
-  std::string out = fmt::format("design of {} ({} gains, structure {})\n", p.spec.name,
+  std::string out = fmt::format("design of {} (mode {}, structure {})\n", p.spec.name,
                                 design::DesignModeToString(d.controller.mode),
                                 design::StructureKindToString(d.controller.structure));
   out += "  " + d.message + "\n  K =\n";
