@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <exception>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -13,14 +14,14 @@ bool IsNameStart(char c) { return std::isalpha(static_cast<unsigned char>(c)) ||
 bool IsNameChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
 bool IsDigit(char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; }
 
-// Limits that keep a few bytes of input from costing minutes or gigabytes (found by fuzzing,
-// tools/fuzz/RESULTS.md). No physical model comes near them.
+// Limits that keep a few bytes of input from costing minutes or gigabytes or overflowing the
+// stack (tools/fuzz/RESULTS.md). No physical model comes near them.
 // - Nesting: parentheses, unary signs and exponents nest at most this deep (the parser is
 //   recursive; 10^4 '(' would overflow the stack).
 constexpr int kMaxNesting = 256;
 // - Exact powers: GiNaC computes n^k of numbers at once, also inside products ((2*x)^k is
 //   2^k*x^k). A power is refused when |k| times the bit length of the largest number in the
-//   base exceeds this (2^65536, 10^19728 and (3*x)^41347 are about the largest allowed).
+//   base exceeds this (2^65536 and 10^19728 are about the largest allowed; (1e4000*x)^5 is not).
 constexpr int kMaxPowerBits = 65536;
 // - Powers of non-numbers: |k| <= this, so that x^1000000 or (x + 1)^1000000 never reaches a
 //   later expand() (operating points, linearization) as an exponential blowup.
@@ -89,18 +90,26 @@ class Parser {
     throw InputError(At(at), message);
   }
 
+  // The scalar may span several lines: count newlines before `at`. Every name lookup asks for
+  // its position, so the count resumes from the previous call (positions mostly increase):
+  // restarting from 0 each time made a 1 MB sum of names quadratic (minutes; tests/hardening).
   SourcePosition At(size_t at) const {
-    SourcePosition p = where_;
-    // The scalar may span several lines: count newlines before `at`.
-    for (size_t i = 0; i < at && i < text_.size(); ++i) {
-      if (text_[i] == '\n') {
-        ++p.line;
-        p.column = 0;
+    if (at < at_index_) {
+      at_index_ = 0;
+      at_line_ = where_.line;
+      at_column_ = where_.column;
+    }
+    for (; at_index_ < at && at_index_ < text_.size(); ++at_index_) {
+      if (text_[at_index_] == '\n') {
+        ++at_line_;
+        at_column_ = 0;
       } else {
-        ++p.column;
+        ++at_column_;
       }
     }
-    if (p.column == 0) p.column = 1;
+    SourcePosition p = where_;
+    p.line = at_line_;
+    p.column = at_column_ == 0 ? 1 : at_column_;
     return p;
   }
 
@@ -117,36 +126,40 @@ class Parser {
     return false;
   }
 
+  // Sums and products are built once from all their operands: `e += term` in a loop rebuilds
+  // (and re-sorts) the whole sum at every step, which made a 1 MB sum of distinct terms take
+  // hours (tests/hardening). GiNaC's canonical form is the same either way.
   GiNaC::ex Expr() {
-    GiNaC::ex e = Term();
+    GiNaC::exvector terms{Term()};
     for (;;) {
       Skip();
       if (Accept("+")) {
-        e += Term();
+        terms.push_back(Term());
       } else if (Accept("-")) {
-        e -= Term();
+        terms.push_back(-Term());
       } else {
-        return e;
+        return terms.size() == 1 ? terms[0] : GiNaC::ex(GiNaC::add(terms));
       }
     }
   }
 
   GiNaC::ex Term() {
-    GiNaC::ex e = Unary();
+    GiNaC::exvector factors{Unary()};
     for (;;) {
       Skip();
-      if (text_.substr(pos_, 2) == "**") return e;  // handled by Power
+      if (text_.substr(pos_, 2) == "**") break;  // handled by Power
       if (Accept("*")) {
-        e *= Unary();
+        factors.push_back(Unary());
       } else if (pos_ < text_.size() && text_[pos_] == '/') {
         size_t at = ++pos_;
         GiNaC::ex d = Unary();
         if (d.is_zero()) Fail(at, "division by an expression that is identically zero");
-        e /= d;
+        factors.push_back(GiNaC::pow(d, -1));
       } else {
-        return e;
+        break;
       }
     }
+    return factors.size() == 1 ? factors[0] : GiNaC::ex(GiNaC::mul(factors));
   }
 
   // Every recursion of the grammar passes through Unary (a '(' or an exponent starts one).
@@ -191,9 +204,11 @@ class Parser {
     if (Accept("**") || Accept("^")) {
       size_t at = pos_;
       GiNaC::ex exponent = Unary();
-      if (base.is_zero() && GiNaC::is_a<GiNaC::numeric>(exponent) &&
-          GiNaC::ex_to<GiNaC::numeric>(exponent).is_negative()) {
-        Fail(at, "zero raised to a negative power");
+      if (base.is_zero() && GiNaC::is_a<GiNaC::numeric>(exponent)) {
+        // Caught here, not from GiNaC's exception: GiNaC leaks the power when it throws.
+        const GiNaC::numeric& k = GiNaC::ex_to<GiNaC::numeric>(exponent);
+        if (k.real().is_negative()) Fail(at, "zero raised to a negative power");
+        if (k.real().is_zero()) Fail(at, "zero raised to the power " + ToText(k) + " is undefined");
       }
       CheckPowerSize(base, exponent, at);
       GiNaC::ex power;
@@ -281,11 +296,21 @@ class Parser {
                     "' (known: sin, cos, tan, exp, log, sqrt, tanh, atan, abs)");
   }
 
+  static std::string ToText(const GiNaC::ex& e) {
+    std::ostringstream out;
+    out << e;
+    return out.str();
+  }
+
   std::string_view text_;
   SourcePosition where_;
   const SymbolLookup& lookup_;
   size_t pos_ = 0;
   int depth_ = 0;
+  // At()'s resumable count: the position of text_[at_index_].
+  mutable size_t at_index_ = 0;
+  mutable int at_line_ = where_.line;
+  mutable int at_column_ = where_.column;
 };
 
 }  // namespace

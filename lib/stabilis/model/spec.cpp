@@ -37,10 +37,61 @@ bool IsIdentifier(const std::string& s) {
 }
 
 bool IsFiniteReal(const GiNaC::ex& value) {
-  GiNaC::ex v = GiNaC::evalf(value);
+  GiNaC::ex v;
+  try {
+    v = GiNaC::evalf(value);
+  } catch (const std::exception&) {  // CLN: floating-point underflow/overflow (exp(-1e4000))
+    return false;
+  }
   if (!GiNaC::is_a<GiNaC::numeric>(v)) return false;
   const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(v);
   return n.is_real() && std::isfinite(n.to_double());
+}
+
+// Exact values (parameters, operating points) must stay small enough to evaluate: each derived
+// parameter can double the size of an expression (p2: sin(p1) + cos(p1)) or multiply the length
+// of its numbers (p2: p1*p1*p1), and evalf() then runs for ever (tools/fuzz/RESULTS.md). Limits:
+constexpr size_t kMaxValueNodes = 10000;  // nodes of the expression, as a tree
+constexpr int kMaxValueBits = 65536;      // bits of a numerator or denominator in it
+
+// Whether `e` has more than `budget` nodes as a tree (shared subexpressions count each time).
+bool MoreNodesThan(const GiNaC::ex& e, size_t& budget) {
+  if (budget == 0) return true;
+  --budget;
+  for (size_t i = 0; i < e.nops(); ++i) {
+    if (MoreNodesThan(e.op(i), budget)) return true;
+  }
+  return false;
+}
+
+bool HasHugeNumber(const GiNaC::ex& e) {
+  if (GiNaC::is_a<GiNaC::numeric>(e)) {
+    const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(e);
+    for (const GiNaC::numeric& part : {n.real(), n.imag()}) {
+      if (part.is_rational() &&
+          (part.numer().int_length() > kMaxValueBits || part.denom().int_length() > kMaxValueBits)) {
+        return true;
+      }
+    }
+    return false;
+  }
+  for (size_t i = 0; i < e.nops(); ++i) {
+    if (HasHugeNumber(e.op(i))) return true;
+  }
+  return false;
+}
+
+// Empty if `value` is within the limits above, else what is wrong with it.
+std::string ValueSizeProblem(const GiNaC::ex& value) {
+  size_t budget = kMaxValueNodes;
+  if (MoreNodesThan(value, budget)) {
+    return "its exact value is too large an expression (more than " +
+           std::to_string(kMaxValueNodes) + " nodes)";
+  }
+  if (HasHugeNumber(value)) {
+    return "its exact value holds a number of more than " + std::to_string(kMaxValueBits) + " bits";
+  }
+  return {};
 }
 
 class SpecReader {
@@ -186,18 +237,32 @@ class SpecReader {
       }
       state[i] = 1;
       stack.push_back(i);
-      GiNaC::exmap values;
-      for (size_t j : uses[i]) {
-        visit(j);
-        values[spec_.parameters[j].symbol] = spec_.parameters[j].value;
-      }
+      for (size_t j : uses[i]) visit(j);
       stack.pop_back();
       Parameter& p = spec_.parameters[i];
+      // The value is the definition parsed again with each parameter it uses bound to its
+      // value (not definition.subs(values)), so that the expression parser's checks apply to
+      // the values: a division by zero, or an exact power too large to compute (p^p with
+      // p = 10^300 hung in subs(), see tools/fuzz/RESULTS.md).
+      SymbolLookup resolved = [&](const std::string& name,
+                                  const SourcePosition&) -> std::optional<GiNaC::ex> {
+        auto found = param_index_.find(name);
+        if (found == param_index_.end()) return std::nullopt;
+        return spec_.parameters[found->second].value;
+      };
       try {
-        p.value = p.definition.subs(values);
+        p.value = ScalarExpression(file_, definition_nodes_[i], "parameter '" + p.name + "'",
+                                   resolved);
+      } catch (const InputError& e) {
+        throw InputError(Where(file_, definition_nodes_[i]),
+                         "parameter '" + p.name + "' cannot be evaluated: " + e.message());
       } catch (const std::exception& e) {
         throw InputError(Where(file_, definition_nodes_[i]),
                          "parameter '" + p.name + "' cannot be evaluated: " + e.what());
+      }
+      if (std::string problem = ValueSizeProblem(p.value); !problem.empty()) {
+        throw InputError(Where(file_, definition_nodes_[i]),
+                         "parameter '" + p.name + "' cannot be used: " + problem);
       }
       if (!IsFiniteReal(p.value)) {
         throw InputError(Where(file_, definition_nodes_[i]),
@@ -405,6 +470,9 @@ class SpecReader {
         return std::nullopt;
       };
       values[i] = ScalarExpression(file_, entries[i], item, lookup);
+      if (std::string problem = ValueSizeProblem(values[i]); !problem.empty()) {
+        throw InputError(Where(file_, entries[i]), item + " cannot be used: " + problem);
+      }
       if (!IsFiniteReal(values[i])) {
         throw InputError(Where(file_, entries[i]), item + " is not a finite real number");
       }

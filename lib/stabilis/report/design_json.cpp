@@ -226,7 +226,11 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
     if (!doc.is_object() || doc.value("schema", std::string()) != kDesignSchema) {
       Bad(path, "schema", "this is not a Stabilis design document");
     }
-    if (doc.value("schema_version", 0) != kDesignSchemaVersion) {
+    // Read as a JSON number, not with value<int>(): converting 1e300 to int is undefined
+    // behaviour (see tools/fuzz/RESULTS.md).
+    const auto version = doc.find("schema_version");
+    if (version == doc.end() || !version->is_number() ||
+        version->get<double>() != kDesignSchemaVersion) {
       Bad(path, "schema_version", "unsupported version (this Stabilis reads 1)");
     }
     const json& spec = Field(doc, "spec", path, "");

@@ -20,7 +20,11 @@ double DoubleFromJson(const nlohmann::json& value) {
     if (s == "inf") return std::numeric_limits<double>::infinity();
     if (s == "-inf") return -std::numeric_limits<double>::infinity();
   }
-  throw std::invalid_argument("expected a number, found " + value.dump());
+  // A structured value is named, not dumped: dump() recurses once per level of nesting, and a
+  // deeply nested array overflowed the stack (see tools/fuzz/RESULTS.md).
+  throw std::invalid_argument("expected a number, found " +
+                              (value.is_structured() ? std::string("an ") + value.type_name()
+                                                     : value.dump()));
 }
 
 nlohmann::json MatrixToJson(const Eigen::MatrixXd& M) {
@@ -37,11 +41,15 @@ Eigen::MatrixXd MatrixFromJson(const nlohmann::json& rows) {
   if (!rows.is_array()) throw std::invalid_argument("expected a matrix (array of rows)");
   const size_t r = rows.size();
   const size_t c = r == 0 ? 0 : (rows[0].is_array() ? rows[0].size() : 0);
-  Eigen::MatrixXd M(r, c);
+  // Every row is checked before M is allocated: a long first row and many short ones would
+  // otherwise allocate r*c doubles from about 2(r + c) bytes (see tools/fuzz/RESULTS.md).
   for (size_t i = 0; i < r; ++i) {
     if (!rows[i].is_array() || rows[i].size() != c) {
       throw std::invalid_argument("matrix row " + std::to_string(i + 1) + " has the wrong length");
     }
+  }
+  Eigen::MatrixXd M(r, c);
+  for (size_t i = 0; i < r; ++i) {
     for (size_t j = 0; j < c; ++j) M(i, j) = DoubleFromJson(rows[i][j]);
   }
   return M;

@@ -1,0 +1,48 @@
+states: [x]
+inputs: [u]
+dynamics: {x: u}
+operating_point: {states: [0], inputs: [0]}
+stabilis: 1
+name: t
+parameters:
+  p0: 2
+  p1: sin(p0) + cos(p0)
+  p2: sin(p1) + cos(p1)
+  p3: sin(p2) + cos(p2)
+  p4: sin(p3) + cos(p3)
+  p5: sin(p4) + cos(p4)
+  p6: sin(p5) + cos(p5)
+  p7: sin(p6) + cos(p6)
+  p8: sin(p7) + cos(p7)
+  p9: sin(p8) + cos(p8)
+  p10: sin(p9) + cos(p9)
+  p11: sin(p10) + cos(p10)
+  p12: sin(p11) + cos(p11)
+  p13: sin(p12) + cos(p12)
+  p14: sin(p13) + cos(p13)
+  p15: sin(p14) + cos(p14)
+  p16: sin(p15) + cos(p15)
+  p17: sin(p16) + cos(p16)
+  p18: sin(p17) + cos(p17)
+  p19: sin(p18) + cos(p18)
+  p20: sin(p19) + cos(p19)
+  p21: sin(p20) + cos(p20)
+  p22: sin(p21) + cos(p21)
+  p23: sin(p22) + cos(p22)
+  p24: sin(p23) + cos(p23)
+  p25: sin(p24) + cos(p24)
+  p26: sin(p25) + cos(p25)
+  p27: sin(p26) + cos(p26)
+  p28: sin(p27) + cos(p27)
+  p29: sin(p28) + cos(p28)
+  p30: sin(p29) + cos(p29)
+  p31: sin(p30) + cos(p30)
+  p32: sin(p31) + cos(p31)
+  p33: sin(p32) + cos(p32)
+  p34: sin(p33) + cos(p33)
+  p35: sin(p34) + cos(p34)
+  p36: sin(p35) + cos(p35)
+  p37: sin(p36) + cos(p36)
+  p38: sin(p37) + cos(p37)
+  p39: sin(p38) + cos(p38)
+  p40: sin(p39) + cos(p39)

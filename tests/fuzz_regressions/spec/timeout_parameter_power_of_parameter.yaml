@@ -1,0 +1,9 @@
+states: [x]
+inputs: [u]
+dynamics: {x: u}
+operating_point: {states: [0], inputs: [0]}
+stabilis: 1
+name: t
+parameters:
+  p: 10^300
+  q: p^p

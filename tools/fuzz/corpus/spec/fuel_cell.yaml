@@ -1,0 +1,45 @@
+# PEM fuel cell of Rubio 2018, Sec. 3: model eq. (43), parameters Table 1.
+stabilis: 1
+name: fuel_cell
+title: PEM fuel cell partial pressures (Rubio 2018, eq. 43)
+source: "J. J. Rubio, Robust feedback linearization for nonlinear processes control, ISA Trans. 74 (2018) 155-164, eq. (43), Table 1"
+notes: >
+  States are the partial pressures of hydrogen, oxygen and cathode water; inputs the hydrogen
+  and oxygen inlet flows and the current density. Units are as printed in Table 1 (the paper
+  gives the volumes VA and VC in cm2); the model is used exactly as printed.
+parameters:
+  Rm:  {value: 8.3144, unit: J/(mol K), description: gas constant}
+  Tm:  {value: 353, unit: K}
+  VA:  {value: 6.495, unit: cm2}
+  VC:  {value: 12.96, unit: cm2}
+  Nm:  {value: 35}
+  Fm:  {value: 96485, unit: C/mol}
+  Pop: {value: 101e3, unit: Pa}
+  Ac:  {value: 136.7, unit: cm2}
+  Kr:  Nm/(4*Fm)
+states:
+  - {name: x1, unit: Pa, description: hydrogen partial pressure P_H2}
+  - {name: x2, unit: Pa, description: oxygen partial pressure P_O2}
+  - {name: x3, unit: Pa, description: "cathode water partial pressure P_H2O,C"}
+inputs:
+  - {name: u1, description: hydrogen inlet flow H2_in}
+  - {name: u2, description: oxygen inlet flow O2_in}
+  - {name: u3, description: current density i}
+dynamics:
+  x1: Rm*Tm/VA*u1 - Rm*Tm/VA*2*Kr*Ac*u3 + Rm*Tm/VA*(-u1/Pop + 2*Kr*Ac*u3/Pop)*x1
+  x2: Rm*Tm/VC*u2 - Rm*Tm/VC*Kr*Ac*u3 + Rm*Tm/VC*(-u2/Pop + Kr*Ac*u3/Pop)*x2
+  x3: Rm*Tm/VC*2*Kr*Ac*u3 + Rm*Tm/VC*(-u2/Pop - 2*Kr*Ac*u3/Pop)*x3
+operating_point:
+  states: [0, 0, 0]
+  inputs: [0, 0, 0]
+# Sec. 5.1.4: u_i = -k_i x + 0.2 rand and x_i' = f_i + 5 rand, rand uniform on [0, 1].
+uncertainty:
+  input: [0.2, 0.2, 0.2]
+  state: [5, 5, 5]
+# Sec. 5.1.2-5.1.3: main-state feedback u_i = -k_i x_i with K = diag(1, 2, 10); psi = 0.1, S = I.
+controller:
+  structure: {u1: [x1], u2: [x2], u3: [x3]}
+  gains: {u1: {x1: 1}, u2: {x2: 2}, u3: {x3: 10}}
+certificate:
+  psi: 0.1
+  S: identity
