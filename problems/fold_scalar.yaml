@@ -5,13 +5,17 @@
 #
 # `homotopy` section (read by lib/stabilis/homotopy/homotopy_spec.hpp):
 #   alpha       alpha > 0 of eq. (13), the speed along the continuation curve (not given in
-#               the paper for this example; 1 is our choice)
+#               the paper for this example; 1 is our choice). With no drift max |u| = alpha
+#               exactly and lambda = 1 at t = 2.694/alpha, so `stabilis tune --param alpha`
+#               picks alpha = u_max = 10 (lambda = 1 at t = 0.269 s)
 #   outer_gain  c_0..c_{r_max-1} of the outer loop v = -sum_k c_k H^(k); here r = 1 and
 #               v = -y is the paper's "v = -y" of Sec. 2, so c_0 = 1
 #   x0          the plant's initial state (Sec. 2: x(0) = 1)
 #   y_ref       output set point (y -> 0)
-#   u_max       |u| bound for the switch between the plain law (5) and the homotopy law (13)
-#               (the paper gives none; 10 is our choice)
+#   u_max       |u| bound of the plain law (5): plain FL is used at lambda = 1 only while its
+#               |u| <= u_max (lib/stabilis/homotopy/homotopy_simulation.hpp), and the alpha
+#               tuning keeps max |u| <= u_max over the whole run (the paper gives none; 10 is
+#               our choice)
 stabilis: 1
 name: fold_scalar
 title: Scalar fold x' = u, y = x(x^2 - 1) + 1 (Borisevich & Schullerus, Sec. 2)

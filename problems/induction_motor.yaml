@@ -33,8 +33,13 @@
 #               undefined at phi_r = 0 because of omega_s)
 #   y_ref       set points: flux^2 = 0.31^2 Wb^2 (Figure 8), mechanical speed 100 rad/s
 #               (Figure 7, reached there by a 2 s ramp; a constant here)
-#   u_max       |V_sd|, |V_sq| bound for switching between (5) and (13): 400 V (our choice;
-#               the paper names u_max but gives no value)
+#   u_max       |V_sd|, |V_sq| bound of the plain law (5) used once lambda = 1: 400 V (our
+#               choice; the paper names u_max but gives no value)
+# Measured (tests/homotopy/motor_simulation_test.cpp, speed ramp 0 -> 100 rad/s in 2 s as a
+# measured-output offset, load 2 N m): lambda = 1 at t = 0.23 s from phi_r(0) = 1 mWb (or
+# 1 nWb), max |V| = 77 V (plain FL alone from 1 mWb needs 1691 V at t = 0); with current noise
+# of variance 0.005 A^2 held for 1 ms, over the last of 4 s: speed error 0.23 %, flux error
+# 1.9 % with these gains, 0.14 % and 1.0 % with outer_gain [900, 60].
 stabilis: 1
 name: induction_motor
 title: Induction motor, reduced rotor-flux model (Borisevich & Schullerus, eqs. 24-27)

@@ -5,11 +5,15 @@
 # inside [0, 1]^2, so A(x) = diag(a11, a22) is singular there.
 #
 # `homotopy` section (read by lib/stabilis/homotopy/homotopy_spec.hpp):
-#   alpha       alpha > 0 of eq. (13): the paper's alpha = 20
+#   alpha       alpha > 0 of eq. (13): the paper's alpha = 20 (lambda = 1 at t = 0.42 s). With
+#               alpha <= 13.0 lambda never arrives: the plant comes to rest near
+#               x = (4.15, 3.53), y ~ (68, 110), while the companion eta grows and lambda -> 1
+#               only as 1 - c/t; alpha = 13.2 arrives at t = 18.4 s (measured, rtol 1e-9)
 #   outer_gain  c_0 of the outer loop v = -c_0 H (r_max = 1): the paper's P gain 100
 #   x0          the plant's initial state x(0) = (1, 1)
 #   y_ref       output set point (y -> 0)
-#   u_max       |u_i| bound for switching to the plain law (5) (not in the paper; our choice)
+#   u_max       |u_i| bound of the plain law (5) used at lambda = 1, and the constraint of
+#               `stabilis tune --param alpha` (not in the paper; our choice)
 # The paper's robustness test adds Delta y = (1, sin(20 t)) to the measured output; that is a
 # simulation setting, not part of the plant.
 stabilis: 1

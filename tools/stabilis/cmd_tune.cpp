@@ -1,10 +1,14 @@
-// `stabilis tune SPEC --param psi|eigenvalues [-o DIR]`: optimise a design parameter and write
-// the resulting design.
+// `stabilis tune SPEC --param psi|alpha|eigenvalues [-o DIR]`: optimise a design parameter and
+// write the result.
 //   eigenvalues  pick the structured gains (NLopt) with the spec's `controller.pick` options,
 //                or the defaults over the spec's mask when the spec gives gains/eigenvalues;
 //   psi          choose ψ ∈ (0, ψ_max) minimising the certified ε (or maximising the region),
-//                and report ε(ψ) sampled for a plot (Rubio 2018 Remark 2 is checked by it).
-// (`--param alpha` belongs to the homotopy controller, which this build does not have yet.)
+//                and report ε(ψ) sampled for a plot (Rubio 2018 Remark 2 is checked by it);
+//   alpha        choose α of the homotopy law (Borisevich & Schullerus eq. (13)) minimising the
+//                time λ needs to reach 1 subject to max |u_i| ≤ u_max_i (the spec's `homotopy`
+//                section), print the trade-off curve (α, time to λ = 1 or "never", max |u|) and
+//                write it to DIR/alpha_tuning.json; exit 1 when no α satisfies the bound
+//                (lib/stabilis/homotopy/alpha_tuning.hpp).
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -16,6 +20,8 @@
 #include "stabilis/certify/psi_tuning.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/design/designer.hpp"
+#include "stabilis/homotopy/alpha_tuning.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/report/design_json.hpp"
 #include "stabilis/report/json_values.hpp"
 
@@ -27,10 +33,76 @@ namespace {
 
 struct TuneArgs {
   std::string spec, param, out_dir, objective = "eps";
+  double alpha_min = 0, alpha_max = 0;  // --param alpha: 0 = spec alpha / 100, * 100
+  int alpha_points = 13;
   bool json = false;
 };
 
+nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& s) {
+  return {{"alpha", report::DoubleToJson(s.alpha)},
+          {"time_to_lambda_1", s.arrived ? report::DoubleToJson(s.t_arrival) : nlohmann::json("never")},
+          {"max_abs_u", report::DoubleToJson(s.max_abs_u)},
+          {"max_u_ratio", report::DoubleToJson(s.max_u_ratio)},
+          {"status", homotopy::HomotopyRunStatusToString(s.status)},
+          {"feasible", s.feasible},
+          {"refinement", s.refinement}};
+}
+
+int RunTuneAlpha(const TuneArgs& args) {
+  const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(model::ReadPlantSpec(args.spec));
+  homotopy::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);
+  const homotopy::HomotopyRunOptions base = homotopy::RunOptionsFromSpec(problem);
+  homotopy::AlphaTuningOptions topt;
+  topt.alpha_min = args.alpha_min;
+  topt.alpha_max = args.alpha_max;
+  topt.curve_points = args.alpha_points;
+  std::string error;
+  if (!topt.IsValid(&error)) throw std::invalid_argument(error);
+  const homotopy::AlphaTuningResult r = homotopy::TuneAlpha(simulator, base, topt);
+
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& s : r.curve) curve.push_back(AlphaSampleToJson(s));
+  nlohmann::json doc;
+  doc["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
+  doc["spec"] = {{"file", problem.spec.file}, {"name", problem.spec.name}, {"sha256", problem.spec.hash}};
+  doc["tuning"] = {{"param", "alpha"},
+                   {"objective", "min time to lambda = 1 subject to max |u_i| <= u_max_i"},
+                   {"optimizer", r.optimizer},
+                   {"evaluations", r.evaluations},
+                   {"ok", r.ok},
+                   {"alpha_spec", report::DoubleToJson(problem.settings.alpha)},
+                   {"u_max", report::VectorToJson(problem.settings.u_max)},
+                   {"curve", curve},
+                   {"message", r.message}};
+  if (r.ok) {
+    doc["tuning"]["alpha_best"] = report::DoubleToJson(r.alpha_best);
+    doc["tuning"]["best"] = AlphaSampleToJson(r.best);
+  }
+  if (!args.out_dir.empty()) {
+    std::filesystem::create_directories(args.out_dir);
+    WriteFileAtomically((std::filesystem::path(args.out_dir) / "alpha_tuning.json").string(), doc.dump(1) + "\n");
+  }
+  if (args.json) {
+    PrintJson(doc);
+  } else {
+    std::string out = fmt::format("tune alpha of {}: min time to lambda = 1 subject to max |u| <= u_max\n",
+                                  problem.spec.name);
+    out += fmt::format("  {:>12}  {:>16}  {:>12}  {:>12}  {}\n", "alpha", "time to lambda=1", "max|u|",
+                       "max|u|/u_max", "");
+    for (const auto& s : r.curve) {
+      out += fmt::format("  {:>12.6g}  {:>16}  {:>12.6g}  {:>12.4g}  {}{}\n", s.alpha,
+                         s.arrived ? fmt::format("{:.6g} s", s.t_arrival) : std::string("never"), s.max_abs_u,
+                         s.max_u_ratio, s.feasible ? "feasible" : "infeasible",
+                         s.arrived ? "" : fmt::format(" ({})", homotopy::HomotopyRunStatusToString(s.status)));
+    }
+    out += fmt::format("  {} evaluations by {}\n  {}\n", r.evaluations, r.optimizer, r.message);
+    std::cout << out;
+  }
+  return r.ok ? kSuccess : kNegativeVerdict;
+}
+
 int RunTune(const TuneArgs& args) {
+  if (args.param == "alpha") return RunTuneAlpha(args);
   const LoadedPlant p = LoadPlant(args.spec, true);
   auto controller = design::ReadControllerSpec(p.spec);
   if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section");
@@ -120,13 +192,18 @@ int RunTune(const TuneArgs& args) {
 
 Command AddTuneCommand(CLI::App& parent) {
   auto args = std::make_shared<TuneArgs>();
-  CLI::App* app = parent.add_subcommand("tune", "Optimise psi or the structured gains and write the design");
+  CLI::App* app = parent.add_subcommand("tune", "Optimise psi, alpha or the structured gains and write the result");
   app->add_option("SPEC", args->spec, "plant spec (YAML) with a controller section")->required();
-  app->add_option("--param", args->param, "psi | eigenvalues")->required()->check(CLI::IsMember({"psi", "eigenvalues"}));
+  app->add_option("--param", args->param, "psi | alpha | eigenvalues")
+      ->required()
+      ->check(CLI::IsMember({"psi", "alpha", "eigenvalues"}));
+  app->add_option("--alpha-min", args->alpha_min, "for alpha: smallest alpha tried (default: spec alpha / 100)");
+  app->add_option("--alpha-max", args->alpha_max, "for alpha: largest alpha tried (default: spec alpha * 100)");
+  app->add_option("--alpha-points", args->alpha_points, "for alpha: log-spaced samples of the curve (>= 3)");
   app->add_option("--objective", args->objective, "for psi: eps (smallest) | region (largest)")
       ->check(CLI::IsMember({"eps", "region"}));
-  app->add_option("-o,--output", args->out_dir, "folder for design.json");
-  app->add_flag("--json", args->json, "print design.json (with a tuning section) on stdout");
+  app->add_option("-o,--output", args->out_dir, "folder for design.json (alpha: alpha_tuning.json)");
+  app->add_flag("--json", args->json, "print design.json (alpha: alpha_tuning.json) on stdout");
   return {app, [args] { return RunTune(*args); }};
 }
 

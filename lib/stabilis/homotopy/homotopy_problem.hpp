@@ -1,0 +1,34 @@
+// A plant spec prepared for the homotopy controller: the affine model with its outputs shifted
+// to the set point (Definition 1: output zeroing of y − y_ref), the feedback-linearization
+// analysis (eqs. (2)-(4)), the `homotopy` section (homotopy_spec.hpp), and the scale σ_ref of
+// the conditioning monitor (homotopy_controller.hpp): σ_max of the plant decoupling matrix
+// A(x) (eq. (3)) at the spec's operating point when it is given explicitly, else at x0
+// (1 if that is zero or not finite).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "stabilis/homotopy/affine_model.hpp"
+#include "stabilis/homotopy/feedback_linearization.hpp"
+#include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/homotopy/homotopy_spec.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::homotopy {
+
+struct HomotopyProblem {
+  model::PlantSpec spec;
+  AffineModel model;         // outputs h − y_ref
+  FeedbackLinearization fl;  // of the shifted model (A and B do not depend on the shift)
+  HomotopySpec settings;     // the `homotopy` section
+  double sigma_ref = 1;      // > 0
+};
+
+// @throws InputError for a spec the method cannot use (non-affine, not square, no relative
+//         degree, no or bad `homotopy` section), with the position of the problem.
+HomotopyProblem LoadHomotopyProblem(const model::PlantSpec& spec);
+
+// Run options from the spec: α, outer gains, σ_ref, x0, u_max; the rest at their defaults.
+HomotopyRunOptions RunOptionsFromSpec(const HomotopyProblem& problem);
+
+}  // namespace stabilis::homotopy
