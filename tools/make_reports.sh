@@ -1,6 +1,7 @@
 #!/bin/sh
 # Regenerates reports/<problem>/ for every problem in problems/ that has a controller section
-# (the seed-2 homotopy problems have none yet: see reports/README.md). Run from anywhere after
+# or a homotopy section (the seed-2 problems: the homotopy report, tools/stabilis/
+# homotopy_report.cpp). Run from anywhere after
 # a build:  tools/make_reports.sh [OUTPUT_ROOT]   (default: reports/ of this checkout)
 # CI regenerates into build/ and compares the numbers (tests/reports/reports_test.cpp).
 set -eu
@@ -10,8 +11,9 @@ stabilis=${STABILIS:-$root/build/bin/stabilis}
 cd "$root"   # the reports name their spec as problems/NAME.yaml
 for spec in problems/*.yaml; do
   name=$(basename "$spec" .yaml)
-  grep -q '^controller:' "$spec" || continue
-  # Exit 1 (design not certified or not verified) is a finding the report explains, not an error.
+  grep -q -e '^controller:' -e '^homotopy:' "$spec" || continue
+  # Exit 1 (design not certified or not verified; homotopy: lambda never reaches 1 or no alpha
+  # meets the |u| bound) is a finding the report explains, not an error.
   "$stabilis" report "$spec" -o "$out/$name" > /dev/null || [ $? -eq 1 ]
   echo "report: $out/$name"
 done

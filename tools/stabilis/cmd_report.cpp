@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "design_pipeline.hpp"
+#include "homotopy_report.hpp"
 #include "pipeline.hpp"
 #include "simulate_pipeline.hpp"
 #include "stabilis/analysis/controllability.hpp"
@@ -96,6 +97,10 @@ std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<doub
 }
 
 int RunReport(const ReportArgs& args) {
+  // Seed-2 specs (homotopy section, no controller section) get the homotopy report.
+  if (SpecHasHomotopySection(model::ReadPlantSpec(args.spec).raw_text)) {
+    return RunHomotopyReport(args.spec, args.out_dir);
+  }
   const LoadedPlant p = LoadPlant(args.spec, true);
   const auto& names_x = p.model->state_names();
   const auto& names_u = p.model->input_names();

@@ -1,0 +1,550 @@
+// `stabilis report` for the homotopy problems (seed 2, Borisevich & Schullerus): see
+// homotopy_report.hpp. Everything is rendered in memory and the files are written at the end.
+#include "homotopy_report.hpp"
+
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <random>
+#include <regex>
+
+#include "cli.hpp"
+#include "pipeline.hpp"
+#include "stabilis/homotopy/affine_model.hpp"
+#include "stabilis/homotopy/alpha_tuning.hpp"
+#include "stabilis/homotopy/feedback_linearization.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/model/plant_model.hpp"
+#include "stabilis/model/spec.hpp"
+#include "stabilis/report/json_values.hpp"
+#include "stabilis/report/svg_plot.hpp"
+
+namespace stabilis::cli {
+namespace {
+
+namespace fs = std::filesystem;
+namespace hm = stabilis::homotopy;
+using nlohmann::json;
+using report::DoubleToJson;
+using report::VectorToJson;
+
+std::string Num(double v) { return fmt::format("{:.6g}", v); }
+std::string Txt(const GiNaC::ex& e) { return model::PlantModel::ToText(e); }
+// For a markdown table cell.
+std::string Cell(const std::string& text) {
+  std::string s;
+  for (char c : text) {
+    if (c == '|') s += '\\';
+    s += c;
+  }
+  return s;
+}
+std::string Vec(const Eigen::VectorXd& v) {
+  std::vector<std::string> s;
+  for (Eigen::Index i = 0; i < v.size(); ++i) s.push_back(Num(v(i)));
+  return "(" + fmt::format("{}", fmt::join(s, ", ")) + ")";
+}
+
+using SampleValue = std::function<double(const hm::HomotopySample&)>;
+
+// At most ~1500 points a series: every sample of the first 2 %, then thinned.
+report::PlotSeries Series(const hm::HomotopyRunResult& r, const std::string& title, const SampleValue& value,
+                          bool dashed = false) {
+  report::PlotSeries s;
+  s.title = title;
+  s.dashed = dashed;
+  const auto& samples = r.samples;
+  const size_t head = samples.size() / 50, stride = std::max<size_t>(1, samples.size() / 1500);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    if (k > head && k % stride != 0 && k + 1 != samples.size()) continue;
+    const double v = value(samples[k]);
+    if (!std::isfinite(v)) continue;
+    s.x.push_back(samples[k].t);
+    s.y.push_back(v);
+  }
+  return s;
+}
+
+report::PlotSpec Plot(const std::string& title, const std::string& ylabel) {
+  report::PlotSpec p;
+  p.title = title;
+  p.xlabel = "t [s]";
+  p.ylabel = ylabel;
+  return p;
+}
+
+json RunToJson(const hm::HomotopyRunResult& r) {
+  json events = json::array();
+  for (const auto& e : r.events) {
+    events.push_back({{"t", DoubleToJson(e.t)},
+                      {"from", hm::ControlModeToString(e.from)},
+                      {"to", hm::ControlModeToString(e.to)}});
+  }
+  return {{"status", hm::HomotopyRunStatusToString(r.status)},
+          {"arrived", r.arrived},
+          {"t_arrival", r.arrived ? DoubleToJson(r.t_arrival) : json(nullptr)},
+          {"t_end", DoubleToJson(r.t_end)},
+          {"x_end", VectorToJson(r.x_end)},
+          {"y_end", VectorToJson(r.y_end)},
+          {"lambda_end", r.Lambda_end.size() > 0 ? DoubleToJson(r.Lambda_end(0)) : json(nullptr)},
+          {"lambda_max", DoubleToJson(r.lambda_max)},
+          {"max_abs_u", DoubleToJson(r.max_abs_u)},
+          {"max_u_ratio", DoubleToJson(r.max_u_ratio)},
+          {"arrivals", r.arrivals},
+          {"restarts_at_zero", r.restarts_at_zero},
+          {"events", events}};
+}
+
+std::string RunMd(const std::string& what, const hm::HomotopyRunResult& r, const std::vector<std::string>& names_x,
+                  const std::vector<std::string>& names_y) {
+  std::string s = fmt::format("**{}**: status `{}`, stopped at t = {} s", what, hm::HomotopyRunStatusToString(r.status),
+                              Num(r.t_end));
+  if (r.arrived) s += fmt::format(", λ = 1 first at t = {} s ({} landing(s), {} restart(s) at λ = 0)", Num(r.t_arrival),
+                                  r.arrivals, r.restarts_at_zero);
+  s += fmt::format("; final x = {} ({}), y = {} ({}); max λ = {}, max |u| = {}{}.\n\n", Vec(r.x_end),
+                   fmt::join(names_x, ", "), Vec(r.y_end), fmt::join(names_y, ", "), Num(r.lambda_max),
+                   Num(r.max_abs_u), r.max_u_ratio > 0 ? fmt::format(" (max |u|/u_max = {})", Num(r.max_u_ratio)) : "");
+  if (!r.message.empty()) s += "> " + r.message + "\n\n";
+  if (!r.events.empty()) {
+    s += "| t [s] | from | to | reason | control jump |\n|---|---|---|---|---|\n";
+    for (const auto& e : r.events) {
+      s += fmt::format("| {} | {} | {} | {} | {} |\n", Num(e.t), hm::ControlModeToString(e.from),
+                       hm::ControlModeToString(e.to), Cell(e.reason), Num(e.control_jump));
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+// y(t), u(t), λ(t), σ_min(A) of one run, into `files` under prefix; returns the markdown.
+std::string RunPlots(const std::string& prefix, const std::string& what, const hm::HomotopyRunResult& r,
+                     const std::vector<std::string>& names_y, const std::vector<std::string>& names_u,
+                     std::map<std::string, std::string>* files, bool with_measured = false) {
+  std::string md;
+  {
+    report::PlotSpec p = Plot(what + ": outputs y(t)", "y");
+    for (size_t j = 0; j < names_y.size(); ++j) {
+      const int jj = static_cast<int>(j);
+      p.series.push_back(Series(r, names_y[j], [jj](const hm::HomotopySample& s) { return s.y(jj); }));
+      if (with_measured) {
+        p.series.push_back(Series(
+            r, names_y[j] + " + Δy (measured)",
+            [jj](const hm::HomotopySample& s) { return s.y(jj) + (s.dy.size() > jj ? s.dy(jj) : 0.0); }, true));
+      }
+    }
+    (*files)[prefix + "_y.svg"] = report::RenderSvg(p);
+  }
+  {
+    report::PlotSpec p = Plot(what + ": inputs u(t)", "u");
+    for (size_t i = 0; i < names_u.size(); ++i) {
+      const int ii = static_cast<int>(i);
+      p.series.push_back(Series(r, names_u[i], [ii](const hm::HomotopySample& s) { return s.control.u()(ii); }));
+    }
+    (*files)[prefix + "_u.svg"] = report::RenderSvg(p);
+  }
+  {
+    report::PlotSpec p = Plot(what + ": homotopy parameter lambda(t)", "lambda");
+    p.series.push_back(Series(r, "lambda", [](const hm::HomotopySample& s) { return s.lambda(); }));
+    (*files)[prefix + "_lambda.svg"] = report::RenderSvg(p);
+  }
+  {
+    report::PlotSpec p = Plot(what + ": sigma_min of the homotopy matrix A (eq. 11)", "sigma_min");
+    p.log_y = true;
+    p.series.push_back(Series(r, "sigma_min(A)", [](const hm::HomotopySample& s) {
+      return s.control.kernel.sigma_min > 0 ? s.control.kernel.sigma_min : NAN;
+    }));
+    (*files)[prefix + "_sigma.svg"] = report::RenderSvg(p);
+  }
+  md += fmt::format("![y]({0}_y.svg)\n\n![u]({0}_u.svg)\n\n![lambda]({0}_lambda.svg)\n\n![sigma_min]({0}_sigma.svg)\n\n",
+                    prefix);
+  return md;
+}
+
+json AlphaSampleToJson(const hm::AlphaSample& s) {
+  return {{"alpha", DoubleToJson(s.alpha)},
+          {"time_to_lambda_1", s.arrived ? DoubleToJson(s.t_arrival) : json("never")},
+          {"max_abs_u", DoubleToJson(s.max_abs_u)},
+          {"max_u_ratio", DoubleToJson(s.max_u_ratio)},
+          {"status", hm::HomotopyRunStatusToString(s.status)},
+          {"feasible", s.feasible},
+          {"refinement", s.refinement}};
+}
+
+// Steady-state accuracy of the motor: max relative errors of speed (y2) and flux (√y1) over
+// the last second.
+struct MotorErrors {
+  double speed = 0, flux = 0, ramp_lag = 0;
+};
+
+MotorErrors MotorAccuracy(const hm::HomotopyRunResult& r, const Eigen::VectorXd& y_ref, double t_final,
+                          double ramp_time) {
+  MotorErrors e;
+  const double speed_ref = y_ref(1), flux_ref = std::sqrt(y_ref(0));
+  for (const auto& s : r.samples) {
+    const double speed = s.y(1), flux = std::sqrt(std::max(0.0, s.y(0)));
+    if (s.t <= ramp_time) e.ramp_lag = std::max(e.ramp_lag, std::fabs(speed - speed_ref * s.t / ramp_time));
+    if (s.t >= t_final - 1) {
+      e.speed = std::max(e.speed, std::fabs(speed - speed_ref) / speed_ref);
+      e.flux = std::max(e.flux, std::fabs(flux - flux_ref) / flux_ref);
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
+bool SpecHasHomotopySection(const std::string& raw_text) {
+  // A top-level key in block style (the stabilis spec format, problems/README.md); yaml-cpp is
+  // private to stabilis_core, and ReadHomotopySpec checks the section itself.
+  static const std::regex homotopy_key(R"((^|\n)homotopy[ \t]*:)");
+  static const std::regex controller_key(R"((^|\n)controller[ \t]*:)");
+  return std::regex_search(raw_text, homotopy_key) && !std::regex_search(raw_text, controller_key);
+}
+
+int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) {
+  const model::PlantSpec spec = model::ReadPlantSpec(spec_path);
+  const hm::HomotopyProblem problem = hm::LoadHomotopyProblem(spec);
+  const hm::AffineModel plant = hm::MakeAffineModel(spec);  // outputs not shifted, for printing
+  const hm::FeedbackLinearization& fl = problem.fl;
+  const auto& names_x = plant.state_names;
+  const auto& names_u = plant.input_names;
+  const auto& names_y = plant.output_names;
+  const int n = plant.n(), m = plant.m();
+  const hm::HomotopySpec& hs = problem.settings;
+  const bool is_fold = spec.name == "fold_scalar", is_mimo = spec.name == "mimo_example",
+             is_motor = spec.name == "induction_motor";
+
+  std::map<std::string, std::string> files;
+  json summary = {{"schema", "stabilis.report-summary"}, {"schema_version", 1}, {"spec", spec.name},
+                  {"kind", "homotopy"}};
+  std::string md;
+  md += fmt::format("# {} — Stabilis report (homotopy continuation)\n\n", spec.title.empty() ? spec.name : spec.title);
+  md += fmt::format("> GENERATED by stabilis {} — do not edit. Command: `{}`. Spec `{}`, sha256 `{}`.\n\n",
+                    STABILIS_VERSION, g_command_line, spec.file, spec.hash);
+  if (!spec.source.empty()) md += "Source: " + spec.source + "\n\n";
+
+  // Plant.
+  md += "## Plant (affine: ẋ = f(x) + g(x) u, y = h(x))\n\n";
+  md += fmt::format("{} states ({}), {} inputs ({}), {} outputs ({}); parameters replaced by their values.\n\n", n,
+                    fmt::join(names_x, ", "), m, fmt::join(names_u, ", "), m, fmt::join(names_y, ", "));
+  md += "| state | f(x) |";
+  for (const auto& u : names_u) md += fmt::format(" g_{}(x) |", u);
+  md += "\n|---|---|";
+  for (int i = 0; i < m; ++i) md += "---|";
+  md += "\n";
+  for (int k = 0; k < n; ++k) {
+    md += fmt::format("| {} | `{}` |", names_x[k], Txt(plant.f[k]));
+    for (int i = 0; i < m; ++i) md += fmt::format(" `{}` |", Txt(plant.g(k, i)));
+    md += "\n";
+  }
+  md += "\n| output | h(x) | set point |\n|---|---|---|\n";
+  for (int j = 0; j < m; ++j) md += fmt::format("| {} | `{}` | {} |\n", names_y[j], Txt(plant.h[j]), Num(hs.y_ref(j)));
+
+  // Feedback linearization.
+  md += "\n## Feedback linearization (eqs. (2)-(4))\n\n";
+  md += fmt::format("Analysis status: `{}`. Relative degrees r = ({}), Σ r_j = {}, r_max = {}.\n\n",
+                    hm::FeedbackLinearizationStatusToString(fl.status), fmt::join(fl.relative_degrees(), ", "),
+                    fl.total_degree, fl.max_degree);
+  md += "Decoupling matrix A(x) (eq. (3)), A_ji = L_{g_i} L_f^{r_j−1} h_j:\n\n";
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < m; ++i) {
+      md += fmt::format("- A[{}, {}] = `{}`\n", names_y[j], names_u[i], Txt(fl.A(j, i)));
+    }
+  }
+  md += "\nDrift term B(x) = L_f^{r_j} h_j (eq. (4)):\n\n";
+  for (int j = 0; j < m; ++j) md += fmt::format("- B[{}] = `{}`\n", names_y[j], Txt(fl.B[j]));
+  md += fmt::format("\ndet A(x) = `{}`\n\n", Txt(fl.det_A));
+  md += fmt::format("Singular set (plain feedback linearization (5) divides by zero there): `{} = 0`.\n\n",
+                    Txt(fl.singular_condition));
+  for (int j = 0; j < m; ++j) {
+    const auto& od = fl.outputs[j];
+    std::vector<std::string> eqs;
+    for (const auto& e : od.drop_equations) eqs.push_back("`" + Txt(e) + " = 0`");
+    md += fmt::format("- {}: relative degree {} except where {}\n", names_y[j], od.r,
+                      eqs.empty() ? std::string("(nowhere)") : fmt::format("{}", fmt::join(eqs, " and ")));
+  }
+  md += fl.has_zero_dynamics
+            ? fmt::format("\nZero dynamics: Σ r_j = {} < n = {}: {} internal state(s) are not controlled by the output "
+                          "loop.\n\n",
+                          fl.total_degree, n, fl.zero_dynamics_dimension)
+            : fmt::format("\nZero dynamics: none (Σ r_j = n = {}).\n\n", n);
+  json degrees = fl.relative_degrees();
+  summary["relative_degrees"] = degrees;
+  summary["zero_dynamics_dimension"] = fl.zero_dynamics_dimension;
+  // The symbolic det A and singular set stay in report.md only: GiNaC's term order depends on
+  // the order symbols were created in, so the text is not reproducible across runs.
+
+  // Controller settings and switching rule.
+  md += "## Controller (the spec's `homotopy` section)\n\n";
+  md += fmt::format("α = {}, outer gains c = ({}) (v = −Σ c_k H^(k)), x0 = {}, u_max = {}, σ_ref = {}.\n\n",
+                    Num(hs.alpha), fmt::join(hs.outer_gain, ", "), Vec(hs.x0), Vec(hs.u_max), Num(problem.sigma_ref));
+  md += "Switching rule (ours — the paper leaves what happens at λ = 1 unstated; "
+        "`lib/stabilis/homotopy/homotopy_simulation.hpp`):\n\n"
+        "1. Start with the homotopy law (13), z(0) = 0, Λ(0) = 0 (Theorem 1).\n"
+        "2. Landing: once λ is within δ = 0.02 of 1 and moving toward it, with A_u and A(x) well conditioned "
+        "(c ≥ 1e-2) and the plain law's |u_i| ≤ 0.9 u_max,i, λ is brought to 1 along a smooth profile (at most 1/α s); "
+        "u and w stay continuous. The landing is abandoned if conditioning drops below 1e-3 or |u_plain,i| > u_max,i.\n"
+        "3. Arrival: λ ≡ 1 and the controller is plain feedback linearization (5) while c(A(x)) ≥ 1e-3 and "
+        "|u_i| ≤ u_max,i.\n"
+        "4. Leaving plain FL (conditioning or |u| bound violated): the homotopy restarts from the current x with "
+        "z = 0, Λ = 0 (a new continuation curve, Theorem 1 applies again).\n"
+        "5. λ falling back to 0 stops the run (`returned_to_zero`); 6. the plant at rest away from the set point "
+        "while λ < 1 stops it (`never_arrives`).\n\n"
+        "Plain feedback linearization alone (λ ≡ 1 from t = 0) stops where c(A(x)) < 1e-6 (`singular_decoupling`).\n\n";
+  summary["alpha_spec"] = DoubleToJson(hs.alpha);
+
+  hm::HomotopySimulator simulator(problem.model, problem.fl, hs.y_ref);
+  const hm::HomotopyRunOptions base = hm::RunOptionsFromSpec(problem);
+  const double t_final = is_fold ? 8 : is_mimo ? 3 : 4;
+  std::function<Eigen::VectorXd(double)> ramp;  // motor: speed ramp 0 → ref in 2 s as a measured-output offset
+  const double ramp_time = 2;
+  if (is_motor) {
+    const double speed_ref = hs.y_ref(1);
+    ramp = [speed_ref, ramp_time](double t) {
+      Eigen::VectorXd d(2);
+      d << 0, speed_ref - speed_ref * std::min(t / ramp_time, 1.0);
+      return d;
+    };
+  }
+
+  // Plain FL alone.
+  md += "## Plain feedback linearization alone\n\n";
+  hm::HomotopyRunOptions plain_o = base;
+  plain_o.start_mode = hm::ControlMode::kPlain;
+  plain_o.t_final = is_fold ? 2 : t_final;
+  if (is_motor) plain_o.output_perturbation = ramp;
+  const hm::HomotopyRunResult plain = simulator.Run(plain_o);
+  md += fmt::format("x0 = {}, {} s{}.\n\n", Vec(base.x0), Num(plain_o.t_final),
+                    is_motor ? ", speed set point ramped 0 → 100 rad/s in 2 s (measured-output offset)" : "");
+  md += RunMd("plain FL", plain, names_x, names_y);
+  summary["plain_fl"] = RunToJson(plain);
+  if (is_fold) {
+    md += fmt::format("Plain FL follows ẏ = −y until h'(x) = 3x² − 1 = 0 at x = 1/√3 = {}; predicted failure time "
+                      "−ln(1 − 2/(3√3)) = {} s.\n\n",
+                      Num(1 / std::sqrt(3.0)), Num(-std::log(1 - 2 / (3 * std::sqrt(3.0)))));
+  }
+  if (is_motor) {
+    md += fmt::format("A(x) ∝ φ_r is small but not singular at φ_r(0) = 1 mWb, so plain FL runs, but its voltages "
+                      "reach max |u| = {} V against u_max = 400 V.\n\n",
+                      Num(plain.max_abs_u));
+  }
+
+  // Homotopy run.
+  md += "## Homotopy controller\n\n";
+  hm::HomotopyRunOptions hom_o = base;
+  hom_o.t_final = t_final;
+  if (is_motor) hom_o.output_perturbation = ramp;
+  const hm::HomotopyRunResult hom = simulator.Run(hom_o);
+  md += fmt::format("x0 = {}, {} s, CVODE BDF rtol {} atol {}, samples every {} s{}.\n\n", Vec(base.x0),
+                    Num(hom_o.t_final), Num(hom_o.rtol), Num(hom_o.atol), Num(hom_o.output_step),
+                    is_motor ? ", speed set point ramped 0 → 100 rad/s in 2 s (measured-output offset), load 2 N m, "
+                               "no noise"
+                             : "");
+  md += RunMd("homotopy", hom, names_x, names_y);
+  md += "(Paper Figs. 3–5: outputs, inputs, λ.)\n\n";
+  md += RunPlots("homotopy", "homotopy", hom, names_y, names_u, &files);
+  summary["homotopy"] = RunToJson(hom);
+  bool ok = hom.arrived;
+
+  if (is_mimo) {
+    md += "### With the output perturbation Δy = (1, sin 20t) (Sec. 5.1)\n\n";
+    hm::HomotopyRunOptions o = base;
+    o.t_final = t_final;
+    o.output_perturbation = [](double t) {
+      Eigen::VectorXd dy(2);
+      dy << 1, std::sin(20 * t);
+      return dy;
+    };
+    const hm::HomotopyRunResult r = simulator.Run(o);
+    md += RunMd("homotopy, Δy = (1, sin 20t)", r, names_x, names_y);
+    double max_e1 = 0, max_e2 = 0;
+    for (const auto& s : r.samples) {
+      if (!r.arrived || s.t < r.t_arrival + 0.5) continue;
+      max_e1 = std::max(max_e1, std::fabs(s.y(0) + s.dy(0)));
+      max_e2 = std::max(max_e2, std::fabs(s.y(1) + s.dy(1)));
+    }
+    md += fmt::format("From 0.5 s after λ = 1 on, the controller regulates the measured y + Δy: max |y1 + Δy1| = {}, "
+                      "max |y2 + Δy2| = {} (expected 20/√(100² + 20²) = {} for the first-order loop s/(s + 100) "
+                      "driven by sin 20t). The true y1 settles at −1: a constant measurement offset cannot be told "
+                      "from the output.\n\n",
+                      Num(max_e1), Num(max_e2), Num(20 / std::sqrt(100.0 * 100 + 20 * 20)));
+    md += RunPlots("perturbed", "dy = (1, sin 20t)", r, names_y, names_u, &files, true);
+    summary["perturbed"] = RunToJson(r);
+    summary["perturbed"]["max_abs_measured_error"] = {DoubleToJson(max_e1), DoubleToJson(max_e2)};
+  }
+
+  if (is_motor) {
+    md += "### Steady-state accuracy (Sec. 5.3: speed error ≤ 0.2 %, flux error ≤ 2 %)\n\n";
+    const MotorErrors clean = MotorAccuracy(hom, hs.y_ref, hom_o.t_final, ramp_time);
+    // The paper's current noise: variance 0.005 A² on i_sd, i_sq, held 1 ms, seeded.
+    hm::HomotopyRunOptions o = hom_o;
+    const double hold = 1e-3, variance = 0.005;
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> normal(0, std::sqrt(variance));
+    std::vector<double> noise(2 * (static_cast<size_t>(o.t_final / hold) + 2));
+    for (double& e : noise) e = normal(rng);
+    o.perturbation_hold = hold;
+    o.state_perturbation = [noise, hold, n](double t) {
+      const auto k = static_cast<size_t>(t / hold + 1e-9);
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+      d(2) = noise[std::min(2 * k, noise.size() - 2)];
+      d(3) = noise[std::min(2 * k + 1, noise.size() - 1)];
+      return d;
+    };
+    const hm::HomotopyRunResult noisy = simulator.Run(o);
+    const MotorErrors ne = MotorAccuracy(noisy, hs.y_ref, o.t_final, ramp_time);
+    md += RunMd("homotopy with current noise", noisy, names_x, names_y);
+    md += "Max relative errors over the last second of the 4 s run (speed = y2, flux = √y1):\n\n"
+          "| run | speed error | flux error | max lag behind the ramp [rad/s] | meets 0.2 % / 2 % |\n|---|---|---|---|---|\n";
+    auto row = [&](const char* who, const MotorErrors& e) {
+      md += fmt::format("| {} | {:.4g} % | {:.4g} % | {} | {} |\n", who, 100 * e.speed, 100 * e.flux, Num(e.ramp_lag),
+                        e.speed <= 2e-3 && e.flux <= 2e-2 ? "yes" : "no");
+    };
+    // The same noise with the faster outer loop of tests/homotopy/motor_simulation_test.cpp.
+    hm::HomotopyRunOptions of = o;
+    of.controller.outer_gain = {900, 60};
+    const hm::HomotopyRunResult faster = simulator.Run(of);
+    const MotorErrors fe = MotorAccuracy(faster, hs.y_ref, of.t_final, ramp_time);
+    row("no noise", clean);
+    row("current noise 0.005 A², held 1 ms (seed 7)", ne);
+    row("same noise, outer gains (900, 60) instead of the spec's", fe);
+    md += fmt::format("\nWith gains (900, 60): status `{}`, λ = 1 at t = {} s, max |u| = {} V.\n",
+                      hm::HomotopyRunStatusToString(faster.status), faster.arrived ? Num(faster.t_arrival) : "—",
+                      Num(faster.max_abs_u));
+    md += "\nThe ramp enters as a measured-output offset with no feed-forward of its slope, hence a lag of about "
+          "c₁·50/c₀ = 5 rad/s during the ramp (the paper reaches its speed by the same 2 s ramp, Fig. 7). The paper's "
+          "outer loop is a PI loop on a reduced model behind a current loop; ours is (s + 20)² on the full "
+          "voltage-input model, so the noise rejection differs.\n\n";
+    md += RunPlots("noisy", "current noise", noisy, names_y, names_u, &files);
+    summary["noisy"] = RunToJson(noisy);
+    summary["accuracy"] = {{"no_noise", {{"speed_error", DoubleToJson(clean.speed)},
+                                         {"flux_error", DoubleToJson(clean.flux)},
+                                         {"ramp_lag", DoubleToJson(clean.ramp_lag)}}},
+                           {"noise", {{"speed_error", DoubleToJson(ne.speed)},
+                                      {"flux_error", DoubleToJson(ne.flux)},
+                                      {"ramp_lag", DoubleToJson(ne.ramp_lag)}}},
+                           {"noise_gains_900_60", {{"status", hm::HomotopyRunStatusToString(faster.status)},
+                                                   {"speed_error", DoubleToJson(fe.speed)},
+                                                   {"flux_error", DoubleToJson(fe.flux)},
+                                                   {"max_abs_u", DoubleToJson(faster.max_abs_u)}}},
+                           {"targets", {{"speed_error", 2e-3}, {"flux_error", 2e-2}}}};
+  }
+
+  // α trade-off.
+  md += "## Choice of α (Remark 2): time to λ = 1 against max |u|\n\n";
+  hm::AlphaTuningOptions topt;
+  const hm::AlphaTuningResult tune = hm::TuneAlpha(simulator, base, topt);
+  md += fmt::format("Minimise the time at which λ ≡ 1 subject to max_i max_t |u_i|/u_max,i ≤ 1 over α ∈ [α/100, α·100] "
+                    "({} log-spaced samples, then {}; {} simulations). Runs in which λ never reaches 1 are "
+                    "infeasible and marked \"never\".{}\n\n",
+                    topt.curve_points, tune.optimizer, tune.evaluations,
+                    is_motor ? " The tuning runs use the spec's constant set points (no ramp, no noise), from the "
+                               "spec's x0."
+                             : "");
+  {
+    report::PlotSpec p;
+    p.title = "alpha trade-off: time to lambda = 1 (never: drawn at the top)";
+    p.xlabel = "log10 alpha";
+    p.ylabel = "time to lambda = 1 [s]";
+    p.log_y = true;
+    report::PlotSeries arrived, never, ratio;
+    arrived.title = "time to lambda = 1";
+    never.title = "never arrives";
+    never.dashed = true;
+    double t_top = 0;
+    for (const auto& s : tune.curve) if (s.arrived) t_top = std::max(t_top, s.t_arrival);
+    t_top = t_top > 0 ? 2 * t_top : 1;
+    for (const auto& s : tune.curve) {
+      if (s.arrived) {
+        arrived.x.push_back(std::log10(s.alpha));
+        arrived.y.push_back(s.t_arrival);
+      } else {
+        never.x.push_back(std::log10(s.alpha));
+        never.y.push_back(t_top);
+      }
+    }
+    p.series.push_back(arrived);
+    if (!never.x.empty()) p.series.push_back(never);
+    files["alpha_tradeoff.svg"] = report::RenderSvg(p);
+    report::PlotSpec q;
+    q.title = "alpha trade-off: max |u| / u_max";
+    q.xlabel = "log10 alpha";
+    q.ylabel = "max |u| / u_max";
+    q.log_y = true;
+    ratio.title = "max |u| / u_max";
+    for (const auto& s : tune.curve) {
+      if (s.max_u_ratio > 0) {
+        ratio.x.push_back(std::log10(s.alpha));
+        ratio.y.push_back(s.max_u_ratio);
+      }
+    }
+    q.series.push_back(ratio);
+    if (!ratio.x.empty()) files["alpha_u.svg"] = report::RenderSvg(q);
+    md += "![alpha trade-off](alpha_tradeoff.svg)\n\n";
+    if (!ratio.x.empty()) md += "![max |u| / u_max](alpha_u.svg)\n\n";
+  }
+  md += "| α | time to λ = 1 | max \\|u\\| | max \\|u\\|/u_max | status | feasible | sample |\n|---|---|---|---|---|---|---|\n";
+  json curve = json::array();
+  for (const auto& s : tune.curve) {
+    md += fmt::format("| {} | {} | {} | {:.4g} | {} | {} | {} |\n", Num(s.alpha),
+                      s.arrived ? Num(s.t_arrival) + " s" : std::string("never"), Num(s.max_abs_u), s.max_u_ratio,
+                      hm::HomotopyRunStatusToString(s.status), s.feasible ? "yes" : "no",
+                      s.refinement ? "refinement" : "curve");
+    curve.push_back(AlphaSampleToJson(s));
+  }
+  md += "\n" + tune.message + "\n\n";
+  if (tune.ok) {
+    md += fmt::format("**Chosen α = {}**: λ = 1 at t = {} s, max |u|/u_max = {} (the spec's α = {}).\n\n",
+                      Num(tune.alpha_best), Num(tune.best.t_arrival), Num(tune.best.max_u_ratio), Num(hs.alpha));
+  } else {
+    md += "**No α satisfies the bound.**\n\n";
+  }
+  summary["alpha_tuning"] = {{"ok", tune.ok},
+                             {"alpha_best", tune.ok ? DoubleToJson(tune.alpha_best) : json(nullptr)},
+                             {"time_to_lambda_1", tune.ok ? DoubleToJson(tune.best.t_arrival) : json(nullptr)},
+                             {"max_u_ratio", tune.ok ? DoubleToJson(tune.best.max_u_ratio) : json(nullptr)},
+                             {"curve", curve}};
+  ok = ok && tune.ok;
+
+  // design.json (the homotopy controller's settings and the chosen α) and alpha_tuning.json.
+  json design;
+  design["schema"] = "stabilis.homotopy-design";
+  design["schema_version"] = 1;
+  design["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
+  design["spec"] = {{"file", spec.file}, {"name", spec.name}, {"sha256", spec.hash}};
+  design["controller"] = {{"law", "homotopy continuation (Borisevich & Schullerus eq. (13)), switching to eq. (5)"},
+                          {"alpha_spec", DoubleToJson(hs.alpha)},
+                          {"alpha_tuned", tune.ok ? DoubleToJson(tune.alpha_best) : json(nullptr)},
+                          {"outer_gain", hs.outer_gain},
+                          {"x0", VectorToJson(hs.x0)},
+                          {"y_ref", VectorToJson(hs.y_ref)},
+                          {"u_max", VectorToJson(hs.u_max)},
+                          {"sigma_ref", DoubleToJson(problem.sigma_ref)},
+                          {"relative_degrees", degrees}};
+  files["design.json"] = design.dump(1) + "\n";
+  json tuning_doc;
+  tuning_doc["generator"] = design["generator"];
+  tuning_doc["spec"] = design["spec"];
+  tuning_doc["tuning"] = {{"param", "alpha"},  {"optimizer", tune.optimizer}, {"evaluations", tune.evaluations},
+                          {"ok", tune.ok},     {"curve", curve},              {"message", tune.message},
+                          {"u_max", VectorToJson(hs.u_max)}};
+  if (tune.ok) tuning_doc["tuning"]["alpha_best"] = DoubleToJson(tune.alpha_best);
+  files["alpha_tuning.json"] = tuning_doc.dump(1) + "\n";
+
+  if (!spec.notes.empty()) md += "## Notes from the spec\n\n" + spec.notes + "\n";
+  files["report.md"] = md;
+  files["summary.json"] = summary.dump(1) + "\n";
+  fs::create_directories(out_dir);
+  for (const auto& [name, text] : files) WriteFileAtomically((fs::path(out_dir) / name).string(), text);
+  std::cout << "wrote " << files.size() << " files to " << out_dir << "\n";
+  return ok ? kSuccess : kNegativeVerdict;
+}
+
+}  // namespace stabilis::cli

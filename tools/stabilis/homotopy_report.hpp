@@ -1,0 +1,19 @@
+// `stabilis report SPEC -o DIR` for a spec with a `homotopy` section and no `controller`
+// section (Borisevich & Schullerus): plant, relative degrees, decoupling matrix and its
+// singular set, plain FL against the homotopy controller, the α trade-off, plots (gnuplot)
+// and summary.json (the numbers tests/reports/reports_test.cpp compares).
+#pragma once
+
+#include <string>
+
+namespace stabilis::cli {
+
+// Writes DIR/report.md, DIR/*.svg, DIR/design.json, DIR/alpha_tuning.json and DIR/summary.json
+// (rendered in memory, each written atomically at the end). Exit 0; 1 when the homotopy run
+// does not arrive at λ = 1 or no α satisfies the |u| bound. @throws InputError for a bad spec.
+int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir);
+
+// True when the spec's YAML has a top-level `homotopy` key.
+bool SpecHasHomotopySection(const std::string& raw_text);
+
+}  // namespace stabilis::cli
