@@ -79,3 +79,20 @@ TEST(ReportCommand, NeedsAnOutputFolder) {
 
 }  // namespace
 }  // namespace stabilis::testing
+
+namespace stabilis::testing {
+namespace {
+
+// A folder that cannot be created is bad input (exit 2, "DIR: error: ..."), not an internal error.
+TEST(OutputFolders, UncreatableFolderIsBadInput) {
+  const fs::path dir = Scratch("uncreatable");
+  { std::ofstream(dir / "a_file") << "x"; }
+  for (const std::string& out : {std::string("/proc/stabilis_out"), (dir / "a_file").string()}) {
+    const RunResult r = RunStabilis("design " + Problem("fuel_cell.yaml") + " --no-certificate -o " + out);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.rfind(out + ": error: ", 0), 0u) << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace stabilis::testing

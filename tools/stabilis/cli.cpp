@@ -41,6 +41,15 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   }
 }
 
+void CreateOutputFolder(const std::string& path) {
+  std::error_code error;
+  std::filesystem::create_directories(path, error);
+  if (error || !std::filesystem::is_directory(path)) {
+    throw InputError({path, 0, 0}, "cannot create the output folder: " +
+                                       (error ? error.message() : std::string("a file is in the way")));
+  }
+}
+
 void PrintJson(const nlohmann::json& document) { std::cout << document.dump(2) << "\n"; }
 
 }  // namespace stabilis::cli

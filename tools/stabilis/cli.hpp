@@ -34,6 +34,10 @@ Command AddReportCommand(CLI::App& parent);
 // reader never sees a partial file and a failure leaves no file. @throws InputError.
 void WriteFileAtomically(const std::string& path, const std::string& text);
 
+// Creates an output folder (and its parents) if it is missing. @throws InputError naming the
+// folder when it cannot be created (a file in the way, no permission, a read-only file system).
+void CreateOutputFolder(const std::string& path);
+
 // Prints a JSON document on stdout (the only thing printed there under --json).
 void PrintJson(const nlohmann::json& document);
 

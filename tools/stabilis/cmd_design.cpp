@@ -112,7 +112,7 @@ int RunDesign(const DesignArgs& args) {
   const int code = outcome.accepted && outcome.certified ? kSuccess : kNegativeVerdict;
 
   if (!args.out_dir.empty()) {
-    std::filesystem::create_directories(args.out_dir);
+    CreateOutputFolder(args.out_dir);
     WriteFileAtomically((std::filesystem::path(args.out_dir) / "design.json").string(), doc.dump(1) + "\n");
   }
   if (args.json) {

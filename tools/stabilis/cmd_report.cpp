@@ -285,7 +285,7 @@ int RunReport(const ReportArgs& args) {
   files["report.md"] = md;
   files["summary.json"] = summary.dump(1) + "\n";
 
-  fs::create_directories(args.out_dir);
+  CreateOutputFolder(args.out_dir);
   for (const auto& [name, text] : files) WriteFileAtomically((fs::path(args.out_dir) / name).string(), text);
   std::cout << "wrote " << files.size() << " files to " << args.out_dir << "\n";
   return outcome.accepted && (!outcome.certificate || verified) ? kSuccess : kNegativeVerdict;

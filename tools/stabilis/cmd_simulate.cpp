@@ -51,7 +51,7 @@ int RunSimulate(const SimulateArgs& args) {
                   (!out.baseline || out.baseline->nominal.status == sim::SimulationResult::Status::kOk);
   if (!args.out_dir.empty()) {
     namespace fs = std::filesystem;
-    fs::create_directories(args.out_dir);
+    CreateOutputFolder(args.out_dir);
     const fs::path dir(args.out_dir);
     WriteFileAtomically((dir / "simulation.json").string(), out.document.dump(1) + "\n");
     WriteFileAtomically((dir / "trajectory.csv").string(), TrajectoryCsv(out.proposed.nominal.trajectory, p));

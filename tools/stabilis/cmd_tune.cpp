@@ -79,7 +79,7 @@ int RunTuneAlpha(const TuneArgs& args) {
     doc["tuning"]["best"] = AlphaSampleToJson(r.best);
   }
   if (!args.out_dir.empty()) {
-    std::filesystem::create_directories(args.out_dir);
+    CreateOutputFolder(args.out_dir);
     WriteFileAtomically((std::filesystem::path(args.out_dir) / "alpha_tuning.json").string(), doc.dump(1) + "\n");
   }
   if (args.json) {
@@ -159,7 +159,7 @@ int RunTune(const TuneArgs& args) {
   nlohmann::json doc = report::BuildDesignDocument(in);
   doc["tuning"] = tuning;
   if (!args.out_dir.empty()) {
-    std::filesystem::create_directories(args.out_dir);
+    CreateOutputFolder(args.out_dir);
     WriteFileAtomically((std::filesystem::path(args.out_dir) / "design.json").string(), doc.dump(1) + "\n");
   }
   const bool ok = d.accepted && certificate.certified;

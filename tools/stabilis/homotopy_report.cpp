@@ -541,7 +541,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   if (!spec.notes.empty()) md += "## Notes from the spec\n\n" + spec.notes + "\n";
   files["report.md"] = md;
   files["summary.json"] = summary.dump(1) + "\n";
-  fs::create_directories(out_dir);
+  CreateOutputFolder(out_dir);
   for (const auto& [name, text] : files) WriteFileAtomically((fs::path(out_dir) / name).string(), text);
   std::cout << "wrote " << files.size() << " files to " << out_dir << "\n";
   return ok ? kSuccess : kNegativeVerdict;

@@ -119,7 +119,10 @@ class ControllerReader {
         throw InputError(Where(file_, it->second), "the states fed back to '" + it->first.Scalar() +
                                                        "' must be a list, found " + KindName(it->second));
       }
-      for (const YAML::Node& s : it->second) {
+      // A named copy: `for (... : it->second)` iterates a member of the iterator's temporary
+      // proxy, destroyed before the loop body runs (ASan: stack-use-after-scope).
+      const YAML::Node states = it->second;
+      for (const YAML::Node& s : states) {
         const int i = State(s);
         if (c.mask(j, i)) throw InputError(Where(file_, s), "state '" + s.Scalar() + "' listed twice");
         c.mask(j, i) = true;
