@@ -3,6 +3,9 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "stabilis/model/tape.hpp"
 
@@ -66,8 +69,88 @@ class TrimCost final : public ceres::CostFunction {
   mutable std::vector<double> out_, work_;
 };
 
-void Evaluate(const model::PlantModel& model, OperatingPoint& op) {
+// One expression that must be a finite real number at the operating point, and where to say so.
+struct PointCheck {
+  const GiNaC::ex* e;
+  const SourcePosition* where;
+  std::string what;
+};
+
+[[noreturn]] void NotFiniteAt(const PointCheck& c, const std::string& problem) {
+  throw InputError(*c.where, c.what + " cannot be evaluated at the operating point: " + problem);
+}
+
+// f, ∂f/∂x, ∂f/∂u and ∂h/∂x must be finite real numbers at the point, or every later stage
+// fails without saying where (division by zero at x*, 10^400·x): reported at the dynamics entry
+// (the outputs, whose positions the spec does not keep, at the operating point).
+//
+// First in double precision by the compiled tape, which never throws: GiNaC's subs() leaks the
+// terms it was building when an evaluation throws (0^(-1), log(0)), so it must not be the test
+// for the usual singularities. The simulator and the runtime evaluate these expressions in
+// doubles too, so a value that is not a finite double there is unusable even if its exact value
+// exists (exp(1000)·exp(−1000)). Then exactly, for what doubles cannot see (an exact zero of an
+// irrational expression, complex values).
+void CheckDefinedAt(const model::PlantSpec& spec, const model::PlantModel& model,
+                    const OperatingPoint& op, const GiNaC::exmap& at) {
+  const auto& xs = model.state_names();
+  const auto& us = model.input_names();
+  std::vector<PointCheck> checks;
+  for (int i = 0; i < model.n(); ++i) {
+    const SourcePosition* where = &spec.dynamics_where[i];
+    const std::string what = "the dynamics of '" + xs[i] + "'";
+    checks.push_back({&model.f()[i], where, what});
+    for (int j = 0; j < model.n(); ++j) {
+      checks.push_back({&model.dfdx()(i, j), where, "the derivative by '" + xs[j] + "' of " + what});
+    }
+    for (int j = 0; j < model.m(); ++j) {
+      checks.push_back({&model.dfdu()(i, j), where, "the derivative by '" + us[j] + "' of " + what});
+    }
+  }
+  for (int i = 0; i < model.dhdx().rows; ++i) {
+    for (int j = 0; j < model.n(); ++j) {
+      checks.push_back({&model.dhdx()(i, j), &spec.operating_point.where,
+                        "the derivative by '" + xs[j] + "' of output '" + spec.output_names.at(i) + "'"});
+    }
+  }
+
+  std::vector<GiNaC::ex> outputs;
+  outputs.reserve(checks.size());
+  for (const auto& c : checks) outputs.push_back(*c.e);
+  std::vector<GiNaC::symbol> z_symbols(model.x());
+  z_symbols.insert(z_symbols.end(), model.u().begin(), model.u().end());
+  std::vector<double> z(op.x.data(), op.x.data() + op.x.size());
+  z.insert(z.end(), op.u.data(), op.u.data() + op.u.size());
+  try {
+    const model::Tape tape = model::Tape::Compile(outputs, z_symbols);
+    std::vector<double> values(tape.num_outputs()), work(tape.workspace_size());
+    tape.Evaluate(z.data(), values.data(), work.data());
+    for (size_t k = 0; k < checks.size(); ++k) {
+      if (!std::isfinite(values[k])) {
+        NotFiniteAt(checks[k], "its value is not a finite double there (a division by zero, the log "
+                               "or a fractional power of zero or of a negative number, or an overflow)");
+      }
+    }
+  } catch (const std::invalid_argument&) {
+    // Not compilable to doubles (e.g. a complex constant): the exact test below decides.
+  }
+
+  for (const auto& c : checks) {
+    std::string problem;
+    try {
+      const double value = model::ToDouble(c.e->subs(at));
+      if (!std::isfinite(value)) problem = "its value does not fit in a double";
+    } catch (const std::exception& error) {  // GiNaC: exact 1/0; ToDouble: complex value
+      problem = std::string("it is undefined there (") + error.what() + ")";
+    }
+    if (!problem.empty()) NotFiniteAt(c, problem);
+  }
+}
+
+void Evaluate(const model::PlantSpec& spec, const model::PlantModel& model, OperatingPoint& op) {
   const GiNaC::exmap at = model.PointMap(op.x_exact, op.u_exact);
+  op.x = model::PlantModel::ToDouble(op.x_exact);
+  op.u = model::PlantModel::ToDouble(op.u_exact);
+  CheckDefinedAt(spec, model, op, at);
   std::vector<GiNaC::ex> residual;
   op.exact = true;
   for (const auto& fi : model.f()) {
@@ -79,8 +162,6 @@ void Evaluate(const model::PlantModel& model, OperatingPoint& op) {
   }
   for (const auto& v : op.x_exact) op.exact &= GiNaC::is_a<GiNaC::numeric>(v);
   for (const auto& v : op.u_exact) op.exact &= GiNaC::is_a<GiNaC::numeric>(v);
-  op.x = model::PlantModel::ToDouble(op.x_exact);
-  op.u = model::PlantModel::ToDouble(op.u_exact);
   op.residual = model::PlantModel::ToDouble(residual);
   op.residual_norm = op.residual.norm();
   const double scale = TermScale(model.f(), at);
@@ -113,7 +194,7 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
   op.x_exact = ops.x;
   op.u_exact = ops.u;
   if (ops.kind == model::OperatingPointSpec::Kind::kExplicit) {
-    Evaluate(model, op);
+    Evaluate(spec, model, op);
     return op;
   }
 
@@ -160,7 +241,7 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
       op.u_exact[free[k] - n] = value;
     }
   }
-  Evaluate(model, op);
+  Evaluate(spec, model, op);
   op.trim.attempted = true;
   op.trim.iterations = static_cast<int>(summary.iterations.size());
   op.trim.initial_residual = std::sqrt(2 * summary.initial_cost);

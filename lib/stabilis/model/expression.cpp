@@ -92,7 +92,7 @@ class Parser {
 
   // The scalar may span several lines: count newlines before `at`. Every name lookup asks for
   // its position, so the count resumes from the previous call (positions mostly increase):
-  // restarting from 0 each time made a 1 MB sum of names quadratic (minutes; tests/hardening).
+  // restarting from 0 each time made a 1 MB sum of names quadratic (> 5 min; tests/hardening).
   SourcePosition At(size_t at) const {
     if (at < at_index_) {
       at_index_ = 0;
@@ -127,8 +127,8 @@ class Parser {
   }
 
   // Sums and products are built once from all their operands: `e += term` in a loop rebuilds
-  // (and re-sorts) the whole sum at every step, which made a 1 MB sum of distinct terms take
-  // hours (tests/hardening). GiNaC's canonical form is the same either way.
+  // (and re-sorts) the whole sum at every step: quadratic, a 1 MB sum of 50 000 terms took 90 s
+  // to parse (tests/hardening). GiNaC's canonical form is the same either way.
   GiNaC::ex Expr() {
     GiNaC::exvector terms{Term()};
     for (;;) {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "stabilis/model/sha256.hpp"
 #include "stabilis/model/yaml_helpers.hpp"
@@ -94,6 +95,46 @@ std::string ValueSizeProblem(const GiNaC::ex& value) {
   return {};
 }
 
+// Sizes that keep `stabilis check` bounded in time and memory (tests/hardening): the exact
+// Jacobians are dense n × (n + m) matrices of expressions and cost about (n + m) times the size
+// of the dynamics to build, and GiNaC's normal() there grows quadratically with the number of
+// terms of a sum (measured: 3000 distinct terms 0.7 s, 10 000 11 s, 50 000 polynomial terms
+// 185 s). No physical model comes near.
+constexpr size_t kMaxVariables = 1000;                // states, and inputs
+constexpr size_t kMaxExpressionNodes = 20000;         // one dynamics or output expression
+constexpr size_t kMaxTotalExpressionNodes = 100000;   // all of them together
+
+// Line and column (1-based, in characters) of the first byte of `text` that is not part of
+// well-formed UTF-8 (YAML streams are Unicode; free text goes into JSON, which must be UTF-8),
+// or {0, 0} when all of it is.
+std::pair<int, int> FirstInvalidUtf8(const std::string& text) {
+  int line = 1, column = 1;
+  for (size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (len == 0 || i + len > text.size()) return {line, column};
+    unsigned long code = len == 1 ? c : c & (0x7F >> len);
+    for (size_t k = 1; k < len; ++k) {
+      const auto d = static_cast<unsigned char>(text[i + k]);
+      if ((d >> 6) != 0x2) return {line, column};
+      code = (code << 6) | (d & 0x3F);
+    }
+    // Overlong forms, UTF-16 surrogates and values beyond U+10FFFF are not UTF-8 either.
+    const unsigned long min_code[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < min_code[len] || (code >= 0xD800 && code <= 0xDFFF) || code > 0x10FFFF) {
+      return {line, column};
+    }
+    if (c == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+    i += len;
+  }
+  return {0, 0};
+}
+
 class SpecReader {
  public:
   SpecReader(const std::string& text, const std::string& file) : file_(file) {
@@ -103,6 +144,10 @@ class SpecReader {
   }
 
   PlantSpec Read() {
+    if (auto [line, column] = FirstInvalidUtf8(spec_.raw_text); line > 0) {
+      throw InputError({file_, line, column}, "the file is not valid UTF-8 (a byte sequence that "
+                                              "encodes no character starts here)");
+    }
     YAML::Node root;
     try {
       root = YAML::Load(spec_.raw_text);
@@ -287,6 +332,11 @@ class SpecReader {
                                                KindName(node));
     }
     const std::string kind = what == "states" ? "state" : "input";
+    if (node.size() > kMaxVariables) {
+      throw InputError(Where(file_, node[kMaxVariables]),
+                       "too many " + what + ": at most " + std::to_string(kMaxVariables) +
+                           " are supported, found " + std::to_string(node.size()));
+    }
     for (const YAML::Node& item : node) {
       Variable v;
       YAML::Node name_node = item;
@@ -342,6 +392,22 @@ class SpecReader {
     };
   }
 
+  // Enforces kMaxExpressionNodes and kMaxTotalExpressionNodes (dynamics and outputs).
+  void CheckExpressionSize(const GiNaC::ex& e, const YAML::Node& at, const std::string& what) {
+    size_t budget = kMaxExpressionNodes;
+    if (MoreNodesThan(e, budget)) {
+      throw InputError(Where(file_, at), what + " is too large: more than " +
+                                             std::to_string(kMaxExpressionNodes) +
+                                             " nodes (terms, factors, numbers and names)");
+    }
+    expression_nodes_ += kMaxExpressionNodes - budget;
+    if (expression_nodes_ > kMaxTotalExpressionNodes) {
+      throw InputError(Where(file_, at), "the dynamics and outputs are too large together: more "
+                                         "than " + std::to_string(kMaxTotalExpressionNodes) +
+                                         " nodes (reached at " + what + ")");
+    }
+  }
+
   void ReadDynamics(const YAML::Node& node) {
     const size_t n = spec_.states.size();
     spec_.dynamics.assign(n, GiNaC::ex());
@@ -384,6 +450,7 @@ class SpecReader {
     for (size_t i = 0; i < n; ++i) {
       const std::string what = "the dynamics of '" + spec_.states[i].name + "'";
       spec_.dynamics[i] = ScalarExpression(file_, entries[i], what, ModelLookup(true, what));
+      CheckExpressionSize(spec_.dynamics[i], entries[i], what);
       spec_.dynamics_where[i] = Where(file_, entries[i]);
     }
   }
@@ -410,6 +477,7 @@ class SpecReader {
       const std::string what = "output '" + name + "'";
       spec_.output_names.push_back(name);
       spec_.outputs.push_back(ScalarExpression(file_, value, what, ModelLookup(false, what)));
+      CheckExpressionSize(spec_.outputs.back(), value, what);
     }
   }
 
@@ -594,6 +662,7 @@ class SpecReader {
   std::map<std::string, std::string> declared_;  // name -> kind
   std::map<std::string, size_t> param_index_;
   std::vector<YAML::Node> definition_nodes_;
+  size_t expression_nodes_ = 0;  // of the dynamics and outputs read so far
 };
 
 }  // namespace
