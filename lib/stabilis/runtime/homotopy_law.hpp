@@ -15,6 +15,12 @@
 // min |R_kk| / max |R_jj| is returned as a cheap conditioning monitor; it is an upper bound
 // of σ_min(A)/σ_max(A) up to a factor √M.
 //
+// Range: A is scaled by the power of two nearest max |A_ij| before the QR (exact, so w, τ and the
+// rank test are unchanged), so entries from denormal to 1e308 neither overflow nor underflow the
+// column norms. A result that is still not finite (huge v − B or α, or a tiny A whose A⁺(v − B)
+// exceeds the double range) returns kFaultNonFiniteCommand and, like kFaultSingular, leaves
+// `out` untouched.
+//
 // Cost: about 2M²(M+1) flops; no heap. The controller that drives this law from generated
 // model functions (seed-2 issue) evaluates A(x, z, Λ) and B(x, z, Λ) and calls this per step.
 #pragma once
@@ -45,10 +51,18 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   }
   if (!internal::IsFinite(alpha)) return kFaultBadParameters;
 
-  // T = Aᵀ (P×M), reduced in place to R; reflectors kept in V (column k uses rows k..P-1).
+  // Scale: A_s = A·2^(−e), 2^(e−1) ≤ max |A_ij| < 2^e, and (v − B)·2^(−e) below (A_s w = rhs_s).
+  double amax = 0;
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < P; ++j) amax = std::fabs(A[i][j]) > amax ? std::fabs(A[i][j]) : amax;
+  if (amax == 0) return kFaultSingular;
+  int e = 0;
+  (void)std::frexp(amax, &e);
+
+  // T = A_sᵀ (P×M), reduced in place to R; reflectors kept in V (column k uses rows k..P-1).
   double T[P][M];
   for (int i = 0; i < P; ++i)
-    for (int j = 0; j < M; ++j) T[i][j] = A[j][i];
+    for (int j = 0; j < M; ++j) T[i][j] = std::ldexp(A[j][i], -e);
   double V[M][P] = {};
   bool applied[M] = {};
   int reflections = 0;
@@ -81,10 +95,11 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   }
   if (rmax == 0 || rmin <= rank_tol * rmax) return kFaultSingular;
 
-  // y = R⁻ᵀ (v − B): forward substitution with Rᵀ (lower triangular).
+  // y = R⁻ᵀ (v − B)·2^(−e): forward substitution with Rᵀ (lower triangular). Scaling down
+  // before the subtraction keeps v − B from overflowing when A is large.
   double y[P];
   for (int k = 0; k < M; ++k) {
-    double acc = v[k] - B[k];
+    double acc = e > 0 ? std::ldexp(v[k], -e) - std::ldexp(B[k], -e) : std::ldexp(v[k] - B[k], -e);
     for (int j = 0; j < k; ++j) acc -= T[j][k] * y[j];
     y[k] = acc / T[k][k];
   }
@@ -110,9 +125,15 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   double qnorm2 = 0;
   for (int i = 0; i < P; ++i) qnorm2 += q[i] * q[i];
   const double scale = det_sign / std::sqrt(qnorm2);  // ‖q‖ = 1 up to rounding
+  double tau[P], w[P];
   for (int i = 0; i < P; ++i) {
-    out.tau[i] = scale * q[i];
-    out.w[i] = alpha * out.tau[i] + y[i];
+    tau[i] = scale * q[i];
+    w[i] = alpha * tau[i] + y[i];
+    if (!internal::IsFinite(w[i]) || !internal::IsFinite(tau[i])) return kFaultNonFiniteCommand;
+  }
+  for (int i = 0; i < P; ++i) {
+    out.tau[i] = tau[i];
+    out.w[i] = w[i];
   }
   out.conditioning = rmin / rmax;
   return kFaultNone;

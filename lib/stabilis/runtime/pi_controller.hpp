@@ -30,7 +30,7 @@ struct PIParams {
 inline bool IsValid(const PIParams& p) {
   return internal::IsFinite(p.kp) && internal::IsFinite(p.ki) && internal::IsFinite(p.kt) &&
          p.kt >= 0 && internal::IsFinite(p.sample_period) && p.sample_period > 0 &&
-         p.u_min <= p.u_max;
+         p.u_min <= p.u_max && p.u_min != kUnlimited && p.u_max != -kUnlimited;
 }
 
 class PIController {
@@ -65,12 +65,16 @@ class PIController {
   }
 
   // Bumpless transfer: the output of update(r, y) will be u_now (clipped to the limits).
+  // Ignored (nothing changes) when an argument is not finite or the integrator state it needs
+  // is not (huge kp·(r − y)): a non-finite integrator would hold every later command.
   void reset(double u_now, double r, double y) {
     if (!valid_ || !internal::IsFinite(u_now) || !internal::IsFinite(r) ||
         !internal::IsFinite(y))
       return;
     const double u = internal::Clamp(u_now, params_.u_min, params_.u_max);
-    integral_ = u - params_.kp * (r - y);
+    const double integral = u - params_.kp * (r - y);
+    if (!internal::IsFinite(integral)) return;
+    integral_ = integral;
     last_ = u;
   }
 

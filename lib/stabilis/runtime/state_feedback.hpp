@@ -37,14 +37,16 @@ struct StateFeedbackParams {
   double sample_period;   // Ts in s; 0 = evaluated continuously (rate limits then unused)
 };
 
-// Checks what update() relies on: finite K, x*, u*; u_min ≤ u_max, not NaN; rate limits > 0 or
-// +inf; Ts ≥ 0 and finite; finite rate limits need Ts > 0.
+// Checks what update() relies on: finite K, x*, u*; u_min ≤ u_max, not NaN, and neither both
+// +inf nor both −inf (the clipped command would be infinite); rate limits > 0 or +inf; Ts ≥ 0
+// and finite; finite rate limits need Ts > 0.
 template <int N, int M>
 inline bool IsValid(const StateFeedbackParams<N, M>& p) {
   if (!(p.sample_period >= 0) || !internal::IsFinite(p.sample_period)) return false;
   for (int i = 0; i < M; ++i) {
     if (!internal::IsFinite(p.u_star[i])) return false;
     if (!(p.u_min[i] <= p.u_max[i])) return false;  // also rejects NaN
+    if (p.u_min[i] == kUnlimited || p.u_max[i] == -kUnlimited) return false;
     if (!(p.rate_limit[i] > 0)) return false;
     if (p.rate_limit[i] != kUnlimited && p.sample_period == 0) return false;
     for (int j = 0; j < N; ++j)
@@ -77,6 +79,7 @@ inline bool IsValid(const StateFeedbackView& p) {
   if (!(p.sample_period >= 0) || !internal::IsFinite(p.sample_period)) return false;
   for (int i = 0; i < p.m; ++i) {
     if (!internal::IsFinite(p.u_star[i]) || !(p.u_min[i] <= p.u_max[i]) || !(p.rate_limit[i] > 0)) return false;
+    if (p.u_min[i] == kUnlimited || p.u_max[i] == -kUnlimited) return false;
     if (p.rate_limit[i] != kUnlimited && p.sample_period == 0) return false;
     for (int j = 0; j < p.n; ++j)
       if (!internal::IsFinite(p.K[static_cast<long>(i) * p.n + j])) return false;
