@@ -19,6 +19,7 @@ option(STABILIS_BUILD_BENCHMARKS "Build tools/bench" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StabilisDependencies)
 include(StabilisWarnings)
+include(StabilisSanitizers)
 
 if(STABILIS_BUILD_TESTS)
   enable_testing()  # before tools/: the embedding example registers a test
