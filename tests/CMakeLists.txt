@@ -66,3 +66,24 @@ add_test(NAME package.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
 set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
+
+# Tape code generation (tests/codegen): a generator program prints the fixture tapes as C++ at
+# build time; test_codegen compiles that header and compares it with Tape::Evaluate bit for bit.
+set(codegen_dir ${PROJECT_BINARY_DIR}/generated/codegen)
+add_executable(generate_codegen_fixtures codegen/generate_codegen_fixtures.cpp)
+target_link_libraries(generate_codegen_fixtures PRIVATE stabilis_core)
+target_include_directories(generate_codegen_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+stabilis_warnings(generate_codegen_fixtures)
+add_custom_command(
+  OUTPUT ${codegen_dir}/codegen_fixtures_generated.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${codegen_dir}
+  COMMAND generate_codegen_fixtures ${PROJECT_SOURCE_DIR} ${codegen_dir}/codegen_fixtures_generated.hpp
+  DEPENDS generate_codegen_fixtures ${PROJECT_SOURCE_DIR}/problems/fold_scalar.yaml
+          ${PROJECT_SOURCE_DIR}/problems/mimo_example.yaml ${PROJECT_SOURCE_DIR}/problems/induction_motor.yaml
+          ${PROJECT_SOURCE_DIR}/problems/manipulator.yaml
+  COMMENT "Generating C++ from the code-generation fixture tapes")
+add_custom_target(codegen_generated DEPENDS ${codegen_dir}/codegen_fixtures_generated.hpp)
+target_sources(test_codegen PRIVATE ${codegen_dir}/codegen_fixtures_generated.hpp)
+target_include_directories(test_codegen PRIVATE ${codegen_dir})
+add_dependencies(test_codegen codegen_generated)
+

@@ -72,6 +72,11 @@ class HomotopySystem {
   void Evaluate(const Eigen::VectorXd& x, const Eigen::VectorXd& z, const Eigen::VectorXd& Lambda,
                 Eigen::MatrixXd* A, Eigen::VectorXd* B, Eigen::VectorXd* H = nullptr);
 
+  // The compiled tape Evaluate runs: inputs (x, z, Λ) (n + nz() + r_max()), outputs A row-major
+  // ((m+1) per row), then B (m), then H (nz()). `stabilis export` prints this very tape as C++
+  // (model/tape_codegen.hpp), so the exported model functions are the simulated ones.
+  const model::Tape& tape() const { return tape_; }
+
   // The controller's own dynamics: ż (chains with η_j^(r_j) = u_j) and Λ̇ (chain ending in w),
   // for control = [u; w] of size m + 1.
   void ControllerDerivative(const Eigen::VectorXd& z, const Eigen::VectorXd& Lambda,

@@ -157,11 +157,9 @@ class Tape {
   std::size_t workspace_size() const { return workspace_size_; }
   const std::vector<TapeInstruction>& instructions() const { return code_; }
 
-  // Human-readable program, one instruction per line ("r7 = MulAxpy r3 + (-2) * r5 * r6"),
-  // then the output assignments. For debugging and documentation.
-  std::string Listing() const;
-
- private:
+  // Where each output comes from after the instructions ran: a register (OutputStore) or a
+  // folded constant (ConstantStore); together they cover every output once. For code
+  // generators (tape_codegen.hpp) that must reproduce Evaluate exactly.
   struct Store {
     std::uint32_t output;
     std::uint32_t reg;
@@ -170,6 +168,14 @@ class Tape {
     std::uint32_t output;
     double value;
   };
+  const std::vector<Store>& stores() const { return stores_; }
+  const std::vector<ConstantStore>& constant_stores() const { return constant_stores_; }
+
+  // Human-readable program, one instruction per line ("r7 = MulAxpy r3 + (-2) * r5 * r6"),
+  // then the output assignments. For debugging and documentation.
+  std::string Listing() const;
+
+ private:
   friend class TapeCompiler;
 
   std::size_t num_inputs_ = 0;
