@@ -62,5 +62,31 @@ TEST(RuntimeAllocations, UpdateNeverAllocates) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
+// The fold of Borisevich & Schullerus Sec. 2 by hand (see homotopy_controller_test.cpp).
+struct FoldModel {
+  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
+  static constexpr int kRelativeDegree[1] = {1};
+  static void Evaluate(const double* in, double* out) noexcept {
+    const double x = in[0], eta = in[1], l = in[2], y = x * (x * x - 1) + 1;
+    out[0] = l * (3 * x * x - 1) + 1 - l;
+    out[1] = y - eta;
+    out[2] = 0;
+    out[3] = (1 - l) * eta + l * y;
+  }
+};
+
+TEST(RuntimeAllocations, HomotopyControllerNeverAllocates) {
+  HomotopyController<FoldModel> controller({1.0, {1.0}, {10.0}, 1e-3, 2.0});
+  const long before = g_allocations.load();
+  double x[1] = {1}, u[1];
+  for (int k = 0; k < 10000; ++k) {  // through the fold, the landing and plain FL
+    double measured[1] = {k % 97 == 0 ? std::numeric_limits<double>::quiet_NaN() : x[0]};
+    controller.update(measured, u);
+    x[0] += u[0] * 1e-3;
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(controller.mode(), HomotopyMode::kPlain);
+}
+
 }  // namespace
 }  // namespace stabilis::runtime

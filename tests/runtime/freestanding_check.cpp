@@ -4,6 +4,19 @@
 
 namespace rt = stabilis::runtime;
 
+// The fold x' = u, y = x(x^2 - 1) + 1 of Borisevich & Schullerus, eq. (11) by hand.
+struct FoldModel {
+  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
+  static constexpr int kRelativeDegree[1] = {1};
+  static void Evaluate(const double* in, double* out) noexcept {
+    const double x = in[0], eta = in[1], l = in[2], y = x * (x * x - 1) + 1;
+    out[0] = l * (3 * x * x - 1) + 1 - l;
+    out[1] = y - eta;
+    out[2] = 0;
+    out[3] = (1 - l) * eta + l * y;
+  }
+};
+
 int main() {
   rt::StateFeedbackParams<3, 3> p{};
   for (int i = 0; i < 3; ++i) {
@@ -27,5 +40,13 @@ int main() {
   const double A[1][2] = {{3, -4}}, B[1] = {0}, v[1] = {0};
   rt::HomotopyLawOutput<1> out;
   if (rt::HomotopyLaw<1>(A, B, v, 1.0, out) != rt::kFaultNone) return 5;
-  return out.tau[0] > 0 ? 0 : 6;
+  if (!(out.tau[0] > 0)) return 6;
+  rt::HomotopyControllerParams<FoldModel> hp{1.0, {1.0}, {10.0}, 1e-3, 2.0};
+  rt::HomotopyController<FoldModel> homotopy(hp);
+  double xf[1] = {1}, uf[1];
+  for (int k = 0; k < 5000; ++k) {  // through the fold x = 1/sqrt(3) to lambda = 1
+    if (homotopy.update(xf, uf) != rt::kFaultNone) return 7;
+    xf[0] += uf[0] * 1e-3;
+  }
+  return homotopy.mode() == rt::HomotopyMode::kPlain && homotopy.lambda() == 1.0 ? 0 : 8;
 }

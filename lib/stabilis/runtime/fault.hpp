@@ -23,6 +23,10 @@ enum Fault : unsigned {
   kFaultSingular = 1u << 4,
   // The parameters failed their own check (valid() == false): the command is the held one.
   kFaultBadParameters = 1u << 5,
+  // The homotopy parameter λ fell back below 0 (runtime/homotopy_controller.hpp): the
+  // continuation curve returned to λ = 0 (Borisevich & Schullerus, Theorem 1 claim 2 fails
+  // there); λ is held at 0.
+  kFaultHomotopyReturned = 1u << 6,
 };
 
 // Faults that mean the command is not the law's output (as opposed to a clipped one).

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "stabilis/runtime/fault.hpp"
+#include "stabilis/runtime/homotopy_controller.hpp"
 #include "stabilis/runtime/homotopy_law.hpp"
 #include "stabilis/runtime/pi_controller.hpp"
 #include "stabilis/runtime/state_feedback.hpp"

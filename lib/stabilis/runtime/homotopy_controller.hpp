@@ -1,0 +1,483 @@
+// The sampled homotopy-continuation controller of Borisevich & Schullerus (seed 2) for the
+// embedded runtime: the law (13) (runtime/homotopy_law.hpp) over generated model functions
+// (`stabilis export SPEC.yaml --format cpp-header`), with its own states z and Λ integrated
+// over the sample period, and the switching rule of the continuous controller
+// (homotopy/homotopy_simulation.hpp, rules 1-5) ported to sampled time.
+//
+// Model (what the exported header's `Model` struct provides; sizes as constexpr):
+//   kStates n, kInputs m (= number of outputs), kCompanion Σ r_j, kRMax r_max,
+//   kRelativeDegree[m], and
+//   static void Evaluate(const double* in, double* out) noexcept
+//     in  = (x (n), z (Σ r_j), Λ (r_max)),
+//     out = (A row-major m×(m+1) (eq. (11)), B (m), H_j^(k) for k < r_j stacked like z),
+//   the symbolic Lie-derivative expressions of homotopy/homotopy_system.hpp printed as C++
+//   from the tape the continuous simulator evaluates (model/tape_codegen.hpp).
+//
+// One update() at sample t_k = k·Ts, measured x_k, controller state (z_k, Λ_k):
+//   A, B, H = Model::Evaluate(x_k, z_k, Λ_k),   v_j = −Σ_{k<r_j} c_k H_j^(k) (outer loop)
+//   kHomotopy  [u; w] = α τ + A⁺(v − B)                    eq. (13), one QR of Aᵀ
+//   kLanding   w from the landing profile below, u = A_u⁻¹(v − B − a_λ w)
+//   kPlain     Λ ≡ (1, 0, …, 0), w = 0, u = A_u⁻¹(v − B) = A(x)⁻¹(v − B(x))   eq. (5)
+// (A = [A_u a_λ]); u is sent and held (zero-order hold) until t_{k+1}, and (z, Λ) is advanced
+// to t_{k+1} exactly: both are integrator chains q^(r) = input with the input held, so
+//   q_i(t_{k+1}) = Σ_{l=0}^{r−1−i} q_{i+l}(t_k) Ts^l / l! + input · Ts^(r−i) / (r−i)!
+// — the companion is driven by the u the plant really receives. No other discretisation
+// error enters the controller's states; the closed loop's error is the hold of u (O(Ts)).
+//
+// Switching (the continuous rule, homotopy_simulation.hpp, evaluated at the samples):
+//   1. Start in kHomotopy with z = 0, Λ = 0 (Theorem 1).
+//   2. Landing: at a sample with |1 − λ| ≤ landing_band, λ moving toward 1 (w·(1 − λ) > 0
+//      for r_max = 1, λ̇·(1 − λ) > 0 otherwise), c(A_u) ≥ enter_conditioning, and the plain law
+//      at Λ = (1, 0, …) well defined (c(A(x)) ≥ enter_conditioning, |u_plain,i| ≤
+//      u_margin·u_max_i), λ is brought to 1 along the polynomial p(s) of
+//      homotopy/landing_profile.hpp: p^(l)(0) = Λ_l, p^(r)(0) = w₀, p(T) = 1, p^(l)(T) = 0,
+//      with T = min(2^(3/4) T₀, 1/α), T₀ = |1 − λ₀| / |λ̇₀|. The held w over [t_k, t_{k+1}] is
+//      (p^(r−1)(s_{k+1}) − Λ_{r−1}(t_k)) / Ts, so the top of the λ chain follows the profile
+//      at the samples (for r_max = 1, λ itself: it reaches 1 exactly). The landing is
+//      abandoned for kHomotopy when c(A_u) < leave_conditioning or some |u_plain,i| > u_max_i.
+//   3. Arrival: at the first sample with s ≥ T the chain is set to (1, 0, …, 0) (for r_max = 1
+//      it is already there) and the controller is plain FL.
+//   4. Leaving plain FL: when c(A(x)) < leave_conditioning or some |u_i| > u_max_i, restart
+//      the continuation with z = 0, Λ = 0 from the current x (ReentryRule::kRestart).
+//   5. λ ≥ 0: if λ falls below 0 it is held at 0 and kFaultHomotopyReturned is raised (the
+//      continuous simulator stops the run there).
+// Not ported: the duration search of the landing for r_max ≥ 2 (the continuous planner tries
+// 29 durations for a monotone, gentlest profile; here T = min(2^(3/4) T₀, 1/α), which for
+// r_max = 1 is exactly the continuous choice), the retry delay after an abandoned landing,
+// max_switches, the "never arrives" detection (rule 6: a supervisor's job), and the measured
+// output perturbation Δy.
+//
+// Conditioning monitor, as in homotopy_controller.hpp: c(M) = σ_min(M) / max(σ_max(M), σ_ref)
+// for the m×m matrices A_u and A(x), σ² from a cyclic Jacobi eigen-decomposition of MᵀM.
+//
+// Faults per update() (and sticky until clear_faults()): kFaultNonFiniteInput (x not finite:
+// the last command is held and the internal states advance with it, since the plant keeps
+// receiving it), kFaultNonFiniteCommand (A, B, H or the command not finite at this state:
+// likewise held), kFaultSingular (rank A < m in kHomotopy, or A_u singular in a square
+// solve: held), kFaultBadParameters, kFaultHomotopyReturned. Before the first valid update the
+// held command is u = 0, w = 0.
+//
+// Cost per update: one or two evaluations of the generated functions (two while a landing is
+// being considered or flown), O(m³) for the QR, the square solve and the Jacobi sweeps; no heap.
+#pragma once
+
+#include <cmath>
+
+#include "stabilis/runtime/fault.hpp"
+#include "stabilis/runtime/homotopy_law.hpp"
+#include "stabilis/runtime/numeric.hpp"
+
+namespace stabilis::runtime {
+
+enum class HomotopyMode { kHomotopy, kLanding, kPlain };
+
+inline const char* HomotopyModeToString(HomotopyMode mode) {
+  switch (mode) {
+    case HomotopyMode::kHomotopy:
+      return "homotopy";
+    case HomotopyMode::kLanding:
+      return "landing";
+    case HomotopyMode::kPlain:
+      return "plain";
+  }
+  return "unknown";
+}
+
+template <class Model>
+struct HomotopyControllerParams {
+  double alpha;                                // α > 0 of eq. (13)
+  double outer_gain[Model::kRMax];             // c_0..c_{r_max−1}, finite
+  double u_max[Model::kInputs];                // > 0 (may be +inf): |u_i| bound of plain FL
+  double sample_period;                        // Ts > 0, s
+  double sigma_ref;                            // > 0: scale of the conditioning monitor
+  double landing_band = 0.02;                  // δ ∈ (0, 1)
+  double enter_conditioning = 1e-2;            // landing needs c ≥ this
+  double leave_conditioning = 1e-3;            // ∈ (0, enter): landing / plain FL end below
+  double u_margin = 0.9;                       // ∈ (0, 1]
+  double rank_tol = 1e-12;                     // HomotopyLaw's rank test, ∈ [0, 1)
+};
+
+template <class Model>
+inline bool IsValid(const HomotopyControllerParams<Model>& p) {
+  auto positive = [](double v) { return v > 0 && internal::IsFinite(v); };
+  if (!positive(p.alpha) || !positive(p.sample_period) || !positive(p.sigma_ref)) return false;
+  for (int k = 0; k < Model::kRMax; ++k)
+    if (!internal::IsFinite(p.outer_gain[k])) return false;
+  for (int i = 0; i < Model::kInputs; ++i)
+    if (!(p.u_max[i] > 0)) return false;  // also rejects NaN
+  if (!(p.landing_band > 0 && p.landing_band < 1)) return false;
+  if (!(p.leave_conditioning > 0 && p.leave_conditioning < p.enter_conditioning)) return false;
+  if (!(p.enter_conditioning <= 1)) return false;
+  if (!(p.u_margin > 0 && p.u_margin <= 1)) return false;
+  if (!(p.rank_tol >= 0 && p.rank_tol < 1)) return false;
+  return true;
+}
+
+namespace internal {
+
+// Solves M y = b in place (b becomes y) by Gaussian elimination with partial pivoting.
+// Returns false for a zero pivot or a non-finite result; M is destroyed.
+template <int K>
+inline bool SolveSquare(double (&M)[K][K], double (&b)[K]) {
+  for (int c = 0; c < K; ++c) {
+    int pivot = c;
+    for (int r = c + 1; r < K; ++r)
+      if (std::fabs(M[r][c]) > std::fabs(M[pivot][c])) pivot = r;
+    if (M[pivot][c] == 0) return false;
+    if (pivot != c) {
+      for (int j = 0; j < K; ++j) {
+        const double t = M[c][j];
+        M[c][j] = M[pivot][j];
+        M[pivot][j] = t;
+      }
+      const double t = b[c];
+      b[c] = b[pivot];
+      b[pivot] = t;
+    }
+    for (int r = c + 1; r < K; ++r) {
+      const double f = M[r][c] / M[c][c];
+      for (int j = c; j < K; ++j) M[r][j] -= f * M[c][j];
+      b[r] -= f * b[c];
+    }
+  }
+  for (int r = K - 1; r >= 0; --r) {
+    double acc = b[r];
+    for (int j = r + 1; j < K; ++j) acc -= M[r][j] * b[j];
+    b[r] = acc / M[r][r];
+    if (!IsFinite(b[r])) return false;
+  }
+  return true;
+}
+
+// c(M) = σ_min / max(σ_max, sigma_ref) of a K×K matrix; the squared singular values are the
+// eigenvalues of MᵀM, found by cyclic Jacobi rotations (at most 30 sweeps; K is small).
+template <int K>
+inline double Conditioning(const double (&M)[K][K], double sigma_ref) {
+  double S[K][K];
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j < K; ++j) {
+      double acc = 0;
+      for (int l = 0; l < K; ++l) acc += M[l][i] * M[l][j];
+      S[i][j] = acc;
+    }
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    double off = 0, diag = 0;
+    for (int i = 0; i < K; ++i) {
+      diag += S[i][i] * S[i][i];
+      for (int j = i + 1; j < K; ++j) off += S[i][j] * S[i][j];
+    }
+    if (off <= 1e-32 * diag) break;
+    for (int p = 0; p < K; ++p)
+      for (int q = p + 1; q < K; ++q) {
+        if (S[p][q] == 0) continue;
+        const double theta = (S[q][q] - S[p][p]) / (2 * S[p][q]);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < K; ++k) {  // S ← Jᵀ S J
+          const double a = S[k][p], b = S[k][q];
+          S[k][p] = c * a - s * b;
+          S[k][q] = s * a + c * b;
+        }
+        for (int k = 0; k < K; ++k) {
+          const double a = S[p][k], b = S[q][k];
+          S[p][k] = c * a - s * b;
+          S[q][k] = s * a + c * b;
+        }
+      }
+  }
+  double lo = S[0][0], hi = S[0][0];
+  for (int i = 1; i < K; ++i) {
+    lo = S[i][i] < lo ? S[i][i] : lo;
+    hi = S[i][i] > hi ? S[i][i] : hi;
+  }
+  if (!IsFinite(lo) || !IsFinite(hi)) return 0;
+  const double smin = std::sqrt(lo > 0 ? lo : 0), smax = std::sqrt(hi > 0 ? hi : 0);
+  return smin / (smax > sigma_ref ? smax : sigma_ref);
+}
+
+}  // namespace internal
+
+template <class Model>
+class HomotopyController {
+ public:
+  static constexpr int N = Model::kStates;
+  static constexpr int M = Model::kInputs;
+  static constexpr int NZ = Model::kCompanion;
+  static constexpr int R = Model::kRMax;
+  static_assert(N > 0 && M > 0 && R > 0 && NZ >= M, "HomotopyController: bad model sizes");
+  using Params = HomotopyControllerParams<Model>;
+
+  explicit HomotopyController(const Params& params) : params_(params), valid_(IsValid(params)) {
+    reset();
+  }
+
+  // Theorem 1's start: z = 0, Λ = 0, kHomotopy, held command 0. Faults are kept.
+  void reset() {
+    for (double& v : z_) v = 0;
+    for (double& v : Lambda_) v = 0;
+    for (double& v : command_) v = 0;
+    mode_ = HomotopyMode::kHomotopy;
+    landing_s_ = landing_T_ = 0;
+    for (double& v : tau_) v = 0;
+    conditioning_ = 0;
+  }
+
+  // One sample: the command u (held until the next call) for the measurement x; advances
+  // (z, Λ) by one sample period. Returns this call's faults.
+  unsigned update(const double (&x)[N], double (&u)[M]) {
+    unsigned faults = kFaultNone;
+    if (!valid_) {
+      faults = kFaultBadParameters;
+    } else if (!internal::AllFinite(x)) {
+      faults = kFaultNonFiniteInput;
+    } else {
+      faults = Compute(x);
+    }
+    if (valid_) faults |= Advance();
+    for (int i = 0; i < M; ++i) u[i] = command_[i];
+    faults_ |= faults;
+    return faults;
+  }
+
+  HomotopyMode mode() const { return mode_; }
+  double lambda() const { return Lambda_[0]; }
+  const double (&z() const)[NZ] { return z_; }
+  const double (&Lambda() const)[R] { return Lambda_; }
+  // [u; w] held over the current sample (w = λ^(r_max)).
+  const double (&command() const)[M + 1] { return command_; }
+  const double (&tau() const)[M + 1] { return tau_; }  // τ of the last kHomotopy sample
+  double conditioning() const { return conditioning_; }  // c(A_u) at the last valid sample
+  double landing_duration() const { return landing_T_; }  // T of the current/last landing
+  int arrivals() const { return arrivals_; }
+  int restarts() const { return restarts_; }
+  unsigned faults() const { return faults_; }
+  void clear_faults() { faults_ = kFaultNone; }
+  bool valid() const { return valid_; }
+  const Params& params() const { return params_; }
+
+ private:
+  static constexpr int kIn = N + NZ + R;
+  static constexpr int kOut = M * (M + 1) + M + NZ;
+
+  struct Functions {
+    double A[M][M + 1], B[M], v[M];
+    bool finite;
+  };
+
+  void Evaluate(const double (&x)[N], const double* z, const double* Lambda, Functions& f) const {
+    double in[kIn], out[kOut];
+    for (int i = 0; i < N; ++i) in[i] = x[i];
+    for (int i = 0; i < NZ; ++i) in[N + i] = z[i];
+    for (int l = 0; l < R; ++l) in[N + NZ + l] = Lambda[l];
+    Model::Evaluate(in, out);
+    int at = 0;
+    for (int j = 0; j < M; ++j)
+      for (int i = 0; i <= M; ++i) f.A[j][i] = out[at++];
+    for (int j = 0; j < M; ++j) f.B[j] = out[at++];
+    const double* H = out + at;
+    int offset = 0;
+    for (int j = 0; j < M; ++j) {
+      double vj = 0;
+      for (int k = 0; k < Model::kRelativeDegree[j]; ++k) vj -= params_.outer_gain[k] * H[offset + k];
+      f.v[j] = vj;
+      offset += Model::kRelativeDegree[j];
+    }
+    f.finite = true;
+    for (int i = 0; i < kOut; ++i) f.finite = f.finite && internal::IsFinite(out[i]);
+  }
+
+  // u = A_u⁻¹(v − B − a_λ w); false if A_u is singular or the result not finite.
+  static bool SquareLaw(const Functions& f, double w, double (&u)[M]) {
+    double Au[M][M];
+    for (int j = 0; j < M; ++j) {
+      for (int i = 0; i < M; ++i) Au[j][i] = f.A[j][i];
+      u[j] = f.v[j] - f.B[j] - f.A[j][M] * w;
+    }
+    return internal::SolveSquare(Au, u);
+  }
+
+  static double SquareConditioning(const Functions& f, double sigma_ref) {
+    double Au[M][M];
+    for (int j = 0; j < M; ++j)
+      for (int i = 0; i < M; ++i) Au[j][i] = f.A[j][i];
+    return internal::Conditioning(Au, sigma_ref);
+  }
+
+  // The plain law at Λ = (1, 0, …, 0): c(A(x)) and whether |u_plain| ≤ margin · u_max.
+  bool PlainAcceptable(const double (&x)[N], double margin, double threshold) const {
+    double plain[R] = {};
+    plain[0] = 1;
+    Functions f;
+    Evaluate(x, z_, plain, f);
+    if (!f.finite || SquareConditioning(f, params_.sigma_ref) < threshold) return false;
+    double u[M];
+    if (!SquareLaw(f, 0, u)) return false;
+    for (int i = 0; i < M; ++i)
+      if (!(std::fabs(u[i]) <= margin * params_.u_max[i])) return false;
+    return true;
+  }
+
+  // The landing profile q(σ) = Σ a_k σ^k, σ = s/T (landing_profile.hpp's conditions).
+  bool PlanLanding(double w0) {
+    const double lambda_dot = R == 1 ? w0 : Lambda_[1];
+    const double T0 = std::fabs(1 - Lambda_[0]) / std::fabs(lambda_dot);
+    double T = 1.6817928305074290 * T0;  // 2^(3/4) T₀
+    const double T_max = 1 / params_.alpha;
+    if (!(T <= T_max)) T = T_max;
+    if (!(T > 0) || !internal::IsFinite(T)) return false;
+    constexpr int kDeg = 2 * R + 1;
+    double a[kDeg + 1] = {};
+    double Tl = 1, factorial = 1;
+    for (int l = 0; l <= R; ++l) {
+      if (l > 0) {
+        Tl *= T;
+        factorial *= l;
+      }
+      a[l] = (l < R ? Lambda_[l] : w0) * Tl / factorial;
+    }
+    // q^(l)(1) = [l = 0] for l = 0..R: solve for a_{R+1..2R+1}.
+    double S[R + 1][R + 1], rhs[R + 1];
+    for (int l = 0; l <= R; ++l) {
+      rhs[l] = l == 0 ? 1.0 : 0.0;
+      for (int k = l; k <= R; ++k) rhs[l] -= a[k] * FallingFactorial(k, l);
+      for (int c = 0; c <= R; ++c) S[l][c] = FallingFactorial(R + 1 + c, l);
+    }
+    if (!internal::SolveSquare(S, rhs)) return false;
+    for (int c = 0; c <= R; ++c) a[R + 1 + c] = rhs[c];
+    for (int k = 0; k <= kDeg; ++k) landing_a_[k] = a[k];
+    landing_T_ = T;
+    landing_s_ = 0;
+    return true;
+  }
+
+  static double FallingFactorial(int k, int l) {  // k!/(k−l)!, 0 for l > k
+    double f = 1;
+    for (int i = 0; i < l; ++i) f *= (k - i);
+    return f;
+  }
+
+  // p^(l)(s) for s clamped to [0, T].
+  double LandingValue(double s, int l) const {
+    const double sigma = s <= 0 ? 0 : (s >= landing_T_ ? 1 : s / landing_T_);
+    double acc = 0, power = 1;
+    for (int k = l; k <= 2 * R + 1; ++k) {
+      acc += landing_a_[k] * FallingFactorial(k, l) * power;
+      power *= sigma;
+    }
+    return acc / std::pow(landing_T_, l);
+  }
+
+  void SetPlainChain() {
+    Lambda_[0] = 1;
+    for (int l = 1; l < R; ++l) Lambda_[l] = 0;
+  }
+
+  unsigned Compute(const double (&x)[N]) {
+    Functions f;
+    if (mode_ == HomotopyMode::kLanding && landing_s_ >= landing_T_) {  // rule 3: arrival
+      SetPlainChain();
+      mode_ = HomotopyMode::kPlain;
+      ++arrivals_;
+    }
+    if (mode_ == HomotopyMode::kPlain) {
+      Evaluate(x, z_, Lambda_, f);
+      if (!f.finite) return kFaultNonFiniteCommand;
+      double u[M];
+      conditioning_ = SquareConditioning(f, params_.sigma_ref);
+      bool keep = conditioning_ >= params_.leave_conditioning && SquareLaw(f, 0, u);
+      for (int i = 0; keep && i < M; ++i) keep = std::fabs(u[i]) <= params_.u_max[i];
+      if (keep) {
+        for (int i = 0; i < M; ++i) command_[i] = u[i];
+        command_[M] = 0;
+        return kFaultNone;
+      }
+      for (double& v : z_) v = 0;  // rule 4: restart the continuation from the current x
+      for (double& v : Lambda_) v = 0;
+      mode_ = HomotopyMode::kHomotopy;
+      ++restarts_;
+    }
+    Evaluate(x, z_, Lambda_, f);
+    if (!f.finite) return kFaultNonFiniteCommand;
+    conditioning_ = SquareConditioning(f, params_.sigma_ref);
+    if (mode_ == HomotopyMode::kLanding) {
+      const double s_next = landing_s_ + params_.sample_period;
+      const double w = (LandingValue(s_next, R - 1) - Lambda_[R - 1]) / params_.sample_period;
+      double u[M];
+      if (conditioning_ >= params_.leave_conditioning && SquareLaw(f, w, u) &&
+          PlainAcceptable(x, 1.0, params_.leave_conditioning)) {
+        for (int i = 0; i < M; ++i) command_[i] = u[i];
+        command_[M] = w;
+        return kFaultNone;
+      }
+      mode_ = HomotopyMode::kHomotopy;  // rule 2: landing abandoned
+    }
+    HomotopyLawOutput<M> law;
+    const unsigned law_faults = HomotopyLaw<M>(f.A, f.B, f.v, params_.alpha, law, params_.rank_tol);
+    if (law_faults != kFaultNone) return law_faults;
+    for (int i = 0; i <= M; ++i)
+      if (!internal::IsFinite(law.w[i])) return kFaultNonFiniteCommand;
+    for (int i = 0; i <= M; ++i) {
+      command_[i] = law.w[i];
+      tau_[i] = law.tau[i];
+    }
+    const double lambda = Lambda_[0];
+    const double toward = (R == 1 ? law.w[M] : Lambda_[1]) * (1 - lambda);
+    if (std::fabs(1 - lambda) <= params_.landing_band && toward > 0 &&
+        conditioning_ >= params_.enter_conditioning &&
+        PlainAcceptable(x, params_.u_margin, params_.enter_conditioning) && PlanLanding(law.w[M])) {
+      // Rule 2: the landing starts bumplessly (p^(r)(0) = w₀); the first held w already
+      // follows the profile over this sample.
+      mode_ = HomotopyMode::kLanding;
+      const double w = (LandingValue(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
+      double u[M];
+      if (SquareLaw(f, w, u)) {
+        for (int i = 0; i < M; ++i) command_[i] = u[i];
+        command_[M] = w;
+      }
+    }
+    return kFaultNone;
+  }
+
+  // (z, Λ) ← exact solution of the integrator chains over Ts with the held command.
+  unsigned Advance() {
+    const double Ts = params_.sample_period;
+    int offset = 0;
+    for (int j = 0; j < M; ++j) {
+      AdvanceChain(z_ + offset, Model::kRelativeDegree[j], command_[j], Ts);
+      offset += Model::kRelativeDegree[j];
+    }
+    if (mode_ != HomotopyMode::kPlain) AdvanceChain(Lambda_, R, command_[M], Ts);
+    if (mode_ == HomotopyMode::kLanding) landing_s_ += Ts;
+    if (Lambda_[0] < 0) {  // rule 5
+      Lambda_[0] = 0;
+      return kFaultHomotopyReturned;
+    }
+    return kFaultNone;
+  }
+
+  static void AdvanceChain(double* q, int r, double input, double Ts) {
+    for (int i = 0; i < r; ++i) {  // q_i uses q_{i..r−1} of the old state: ascending i is safe
+      double acc = 0, term = 1;      // term = Ts^l / l!
+      for (int l = 0; l < r - i; ++l) {
+        acc += q[i + l] * term;
+        term *= Ts / (l + 1);
+      }
+      q[i] = acc + input * term;
+    }
+  }
+
+  Params params_;
+  bool valid_;
+  double z_[NZ];
+  double Lambda_[R];
+  double command_[M + 1];
+  double tau_[M + 1];
+  double conditioning_ = 0;
+  HomotopyMode mode_ = HomotopyMode::kHomotopy;
+  double landing_a_[2 * R + 2] = {};
+  double landing_s_ = 0, landing_T_ = 0;
+  int arrivals_ = 0, restarts_ = 0;
+  unsigned faults_ = kFaultNone;
+};
+
+}  // namespace stabilis::runtime

@@ -1,0 +1,171 @@
+// The sampled homotopy controller (runtime/homotopy_controller.hpp) on hand-written models:
+// the exact discretisation of the companion and λ chains, the path through the fold, the
+// landing for r_max = 2, the restart when plain FL leaves its bounds, and the failure paths.
+// (The exported models of the seed's problems are tested in tests/homotopy_runtime.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "stabilis/runtime/homotopy_controller.hpp"
+#include "stabilis/runtime/state_feedback.hpp"  // kUnlimited
+
+namespace stabilis::runtime {
+namespace {
+
+// The fold of Borisevich & Schullerus Sec. 2 (x' = u, y = x(x² − 1) + 1, r = 1), eq. (11) by
+// hand: A = [λ(3x² − 1) + 1 − λ, y − η], B = 0, H = (1 − λ) η + λ y.
+struct FoldModel {
+  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
+  static constexpr int kRelativeDegree[1] = {1};
+  static void Evaluate(const double* in, double* out) noexcept {
+    const double x = in[0], eta = in[1], l = in[2], y = x * (x * x - 1) + 1;
+    out[0] = l * (3 * x * x - 1) + 1 - l;
+    out[1] = y - eta;
+    out[2] = 0;
+    out[3] = (1 - l) * eta + l * y;
+  }
+};
+
+// A double integrator x1' = x2, x2' = u, y = x1 (r = 2), by hand from homotopy_system.hpp:
+// A = [1, y − η], B = 2 λ̇ (x2 − η̇), H⁽⁰⁾ = (1 − λ)η + λ x1, H⁽¹⁾ = (1 − λ)η̇ + λ x2 + λ̇ (x1 − η).
+struct DoubleIntegratorModel {
+  static constexpr int kStates = 2, kInputs = 1, kCompanion = 2, kRMax = 2;
+  static constexpr int kRelativeDegree[1] = {2};
+  static void Evaluate(const double* in, double* out) noexcept {
+    const double x1 = in[0], x2 = in[1], eta = in[2], eta_d = in[3], l = in[4], l_d = in[5];
+    out[0] = 1;
+    out[1] = x1 - eta;
+    out[2] = 2 * l_d * (x2 - eta_d);
+    out[3] = (1 - l) * eta + l * x1;
+    out[4] = (1 - l) * eta_d + l * x2 + l_d * (x1 - eta);
+  }
+};
+
+HomotopyControllerParams<FoldModel> FoldParams(double Ts) {
+  return {1.0, {1.0}, {10.0}, Ts, 2.0};
+}
+
+TEST(HomotopyController, ChainsAreAdvancedExactlyWithTheHeldCommand) {
+  HomotopyControllerParams<DoubleIntegratorModel> p{4.0, {4.0, 4.0}, {kUnlimited}, 0.01, 1.0};
+  HomotopyController<DoubleIntegratorModel> c(p);
+  const double x[2] = {1, 0};
+  double u[1];
+  ASSERT_EQ(c.update(x, u), kFaultNone);
+  const double Ts = 0.01, w = c.command()[1];
+  // z'' = u, Λ'' = w from rest: z = (u Ts²/2, u Ts), Λ = (w Ts²/2, w Ts).
+  EXPECT_DOUBLE_EQ(c.z()[0], u[0] * Ts * Ts / 2);
+  EXPECT_DOUBLE_EQ(c.z()[1], u[0] * Ts);
+  EXPECT_DOUBLE_EQ(c.Lambda()[0], w * Ts * Ts / 2);
+  EXPECT_DOUBLE_EQ(c.Lambda()[1], w * Ts);
+  EXPECT_GT(w, 0);  // λ leaves 0 upward (τ oriented)
+}
+
+TEST(HomotopyController, FoldPassesTheSingularityAndLands) {
+  HomotopyController<FoldModel> c(FoldParams(1e-3));
+  double x[1] = {1}, u[1];
+  bool passed_fold = false;
+  for (long k = 0; k < 20000; ++k) {
+    ASSERT_EQ(c.update(x, u), kFaultNone) << "k = " << k;
+    ASSERT_GE(c.lambda(), 0);
+    x[0] += u[0] * 1e-3;
+    passed_fold = passed_fold || x[0] < -1 / std::sqrt(3.0);
+  }
+  EXPECT_TRUE(passed_fold);
+  EXPECT_EQ(c.mode(), HomotopyMode::kPlain);
+  EXPECT_EQ(c.lambda(), 1.0);
+  EXPECT_EQ(c.arrivals(), 1);
+  EXPECT_NEAR(x[0], -1.324717957244746, 1e-9);
+  // The landing lasted 2^(3/4) T₀ (≤ 1/α), as the continuous planner's choice for r = 1.
+  EXPECT_GT(c.landing_duration(), 0);
+  EXPECT_LE(c.landing_duration(), 1.0);
+}
+
+TEST(HomotopyController, DoubleIntegratorLandsWithRmaxTwo) {
+  HomotopyControllerParams<DoubleIntegratorModel> p{4.0, {4.0, 4.0}, {kUnlimited}, 1e-3, 1.0};
+  HomotopyController<DoubleIntegratorModel> c(p);
+  double x[2] = {1, 0}, u[1];
+  const double Ts = 1e-3;
+  for (long k = 0; k < 20000; ++k) {
+    ASSERT_EQ(c.update(x, u), kFaultNone) << "k = " << k;
+    const double x1 = x[0], x2 = x[1];  // exact ZOH of the double integrator
+    x[0] = x1 + x2 * Ts + u[0] * Ts * Ts / 2;
+    x[1] = x2 + u[0] * Ts;
+  }
+  EXPECT_EQ(c.mode(), HomotopyMode::kPlain);
+  EXPECT_EQ(c.Lambda()[0], 1.0);
+  EXPECT_EQ(c.Lambda()[1], 0.0);
+  EXPECT_LT(std::fabs(x[0]), 1e-6);  // y = x1 → 0 under the outer loop s² + 4s + 4
+}
+
+TEST(HomotopyController, NonFiniteMeasurementHoldsTheCommand) {
+  HomotopyController<FoldModel> c(FoldParams(1e-3));
+  double x[1] = {1}, u[1];
+  ASSERT_EQ(c.update(x, u), kFaultNone);
+  const double held = u[0];
+  const double lambda_before = c.lambda();
+  for (double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    x[0] = bad;
+    EXPECT_EQ(c.update(x, u), kFaultNonFiniteInput);
+    EXPECT_EQ(std::memcmp(&u[0], &held, sizeof held), 0);
+  }
+  EXPECT_GT(c.lambda(), lambda_before);  // the internal states advance with the held command
+  EXPECT_EQ(c.faults(), kFaultNonFiniteInput);
+  c.clear_faults();
+  EXPECT_EQ(c.faults(), kFaultNone);
+}
+
+TEST(HomotopyController, RejectsBadParameters) {
+  auto p = FoldParams(1e-3);
+  EXPECT_TRUE(IsValid(p));
+  auto bad = p;
+  bad.alpha = 0;
+  EXPECT_FALSE(IsValid(bad));
+  bad = p;
+  bad.sample_period = std::nan("");
+  EXPECT_FALSE(IsValid(bad));
+  bad = p;
+  bad.leave_conditioning = bad.enter_conditioning;
+  EXPECT_FALSE(IsValid(bad));
+  bad = p;
+  bad.u_max[0] = 0;
+  EXPECT_FALSE(IsValid(bad));
+  HomotopyController<FoldModel> c(bad);
+  double x[1] = {1}, u[1] = {7};
+  EXPECT_EQ(c.update(x, u), kFaultBadParameters);
+  EXPECT_EQ(u[0], 0.0);
+}
+
+TEST(HomotopyController, PlainLawBeyondUMaxRestartsTheContinuation) {
+  auto p = FoldParams(1e-3);
+  HomotopyController<FoldModel> c(p);
+  double x[1] = {1}, u[1];
+  for (long k = 0; k < 5000; ++k) {
+    c.update(x, u);
+    x[0] += u[0] * 1e-3;
+  }
+  ASSERT_EQ(c.mode(), HomotopyMode::kPlain);
+  // A measurement near the fold where the plain law needs |u| = y/h'(x) = 0.615/0.0443 ≈ 13.9
+  // > u_max = 10 while c(A(x)) = 0.022 is still acceptable: the controller restarts at λ = 0
+  // (rule 4) instead of commanding it.
+  x[0] = 0.59;
+  ASSERT_EQ(c.update(x, u), kFaultNone);
+  EXPECT_EQ(c.mode(), HomotopyMode::kHomotopy);
+  EXPECT_EQ(c.restarts(), 1);
+  EXPECT_LE(std::fabs(u[0]), 1.0 + 1e-12);  // the homotopy law's |u| is about α = 1 here
+}
+
+TEST(HomotopyConditioning, MatchesSingularValuesOfSmallMatrices) {
+  const double M1[1][1] = {{-0.5}};
+  EXPECT_DOUBLE_EQ(internal::Conditioning(M1, 2.0), 0.25);
+  const double M2[2][2] = {{3, 0}, {0, 0.5}};  // σ = 3, 0.5
+  EXPECT_NEAR(internal::Conditioning(M2, 1.0), 0.5 / 3, 1e-15);
+  const double R[2][2] = {{1, 2}, {3, 4}};  // σ² = 15 ± √221
+  const double expected = std::sqrt((15 - std::sqrt(221.0)) / (15 + std::sqrt(221.0)));
+  EXPECT_NEAR(internal::Conditioning(R, 1.0), expected, 1e-14);
+  const double S[2][2] = {{1, 2}, {2, 4}};
+  EXPECT_LT(internal::Conditioning(S, 1.0), 1e-7);
+}
+
+}  // namespace
+}  // namespace stabilis::runtime
