@@ -1,7 +1,10 @@
 // `stabilis export DESIGN.json --format c-header|cpp-header|json -o FILE`: the gains, operating
 // point, limits, sample period and certificate summary of a design, as something an embedded
-// controller includes (lib/stabilis/report/export.hpp). Exit 0, or 2 on bad input (nothing
-// is written then).
+// controller includes (lib/stabilis/report/export.hpp).
+// `stabilis export SPEC.yaml --format cpp-header [--sample-period TS] -o FILE` for a plant spec
+// with a `homotopy:` section: the generated model functions and parameters of the sampled
+// homotopy controller (lib/stabilis/report/homotopy_export.hpp); a spec is recognised by its
+// .yaml / .yml extension. Exit 0, or 2 on bad input (nothing is written then).
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -11,7 +14,10 @@
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/sha256.hpp"
 #include "stabilis/report/design_json.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/model/spec.hpp"
 #include "stabilis/report/export.hpp"
+#include "stabilis/report/homotopy_export.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -20,9 +26,39 @@ struct ExportArgs {
   std::string design;
   std::string format;
   std::string output;
+  double sample_period = 1e-3;  // homotopy specs only
 };
 
+bool IsPlantSpec(const std::string& path) {
+  auto ends_with = [&](const std::string& suffix) {
+    return path.size() >= suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  return ends_with(".yaml") || ends_with(".yml");
+}
+
+void Emit(const ExportArgs& args, const std::string& text) {
+  if (args.output.empty() || args.output == "-") {
+    std::cout << text;
+  } else {
+    WriteFileAtomically(args.output, text);
+    std::cerr << "wrote " << args.output << "\n";
+  }
+}
+
+int RunHomotopyExport(const ExportArgs& args) {
+  if (args.format != "cpp-header") {
+    throw InputError({args.design, 0, 0},
+                     "a homotopy spec exports only as --format cpp-header, found '" + args.format + "'");
+  }
+  const model::PlantSpec spec = model::ReadPlantSpec(args.design);
+  const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(spec);
+  report::HomotopyExportInput input{&problem, args.sample_period, g_command_line};
+  Emit(args, report::ExportHomotopyHeader(input));
+  return kSuccess;
+}
+
 int RunExport(const ExportArgs& args) {
+  if (IsPlantSpec(args.design)) return RunHomotopyExport(args);
   std::ifstream in(args.design, std::ios::binary);
   if (!in) throw InputError({args.design, 0, 0}, "cannot read the file");
   std::stringstream buffer;
@@ -34,13 +70,7 @@ int RunExport(const ExportArgs& args) {
   }
   const report::DesignDocument doc = report::ParseDesignDocument(bytes, args.design);
   report::ExportInput input{&doc, model::Sha256Hex(bytes), g_command_line};
-  const std::string text = report::ExportDesign(input, format);
-  if (args.output.empty() || args.output == "-") {
-    std::cout << text;
-  } else {
-    WriteFileAtomically(args.output, text);
-    std::cerr << "wrote " << args.output << "\n";
-  }
+  Emit(args, report::ExportDesign(input, format));
   return kSuccess;
 }
 
@@ -49,9 +79,13 @@ int RunExport(const ExportArgs& args) {
 Command AddExportCommand(CLI::App& parent) {
   auto args = std::make_shared<ExportArgs>();
   CLI::App* app = parent.add_subcommand("export", "Export a design for the embedded runtime (C/C++ header or JSON)");
-  app->add_option("DESIGN", args->design, "design.json written by stabilis design")->required();
+  app->add_option("DESIGN", args->design,
+                  "design.json written by stabilis design, or a plant spec (.yaml) with a homotopy section")
+      ->required();
   app->add_option("--format", args->format, "c-header | cpp-header | json")->required();
   app->add_option("-o,--output", args->output, "output file ('-' or none: stdout)");
+  app->add_option("--sample-period", args->sample_period,
+                  "homotopy specs: sample period Ts of the runtime controller, s (default 1e-3)");
   return {app, [args] { return RunExport(*args); }};
 }
 
