@@ -87,3 +87,20 @@ target_sources(test_codegen PRIVATE ${codegen_dir}/codegen_fixtures_generated.hp
 target_include_directories(test_codegen PRIVATE ${codegen_dir})
 add_dependencies(test_codegen codegen_generated)
 
+# Sampled homotopy controller over exported model functions (tests/homotopy_runtime): the CLI
+# exports the fold and the MIMO example at build time; the closed-loop test includes the headers.
+set(homotopy_export_dir ${PROJECT_BINARY_DIR}/generated/homotopy_runtime)
+set(homotopy_export_headers)
+foreach(problem fold_scalar mimo_example)
+  add_custom_command(
+    OUTPUT ${homotopy_export_dir}/${problem}.hpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${homotopy_export_dir}
+    COMMAND $<TARGET_FILE:stabilis> export ${PROJECT_SOURCE_DIR}/problems/${problem}.yaml --format cpp-header
+            --sample-period 1e-3 -o ${homotopy_export_dir}/${problem}.hpp
+    DEPENDS stabilis ${PROJECT_SOURCE_DIR}/problems/${problem}.yaml
+    COMMENT "Exporting the homotopy controller of problems/${problem}.yaml")
+  list(APPEND homotopy_export_headers ${homotopy_export_dir}/${problem}.hpp)
+endforeach()
+add_custom_target(homotopy_export_generated DEPENDS ${homotopy_export_headers})
+target_include_directories(test_homotopy_runtime PRIVATE ${homotopy_export_dir})
+add_dependencies(test_homotopy_runtime homotopy_export_generated)

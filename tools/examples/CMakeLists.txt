@@ -1,1 +1,2 @@
 add_subdirectory(embed_fuel_cell)
+add_subdirectory(embed_homotopy)
