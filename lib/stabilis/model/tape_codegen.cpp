@@ -10,6 +10,14 @@
 namespace stabilis::model {
 namespace {
 
+// "r<index>" (appended rather than operator+(const char*, string&&), which trips GCC 12's
+// false -Wrestrict positive).
+std::string RegisterName(std::size_t index) {
+  std::string name = "r";
+  name += std::to_string(index);
+  return name;
+}
+
 bool IsIdentifier(const std::string& name) {
   if (name.empty()) return false;
   if (!(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_')) return false;
@@ -98,7 +106,7 @@ std::string GenerateTapeFunction(const Tape& tape, const std::string& function_n
   const auto& code = tape.instructions();
   // name[reg]: the value register `reg` holds at the current point of the program.
   std::vector<std::string> name(tape.workspace_size());
-  for (std::size_t i = 0; i < n; ++i) name[i] = "r" + std::to_string(i);
+  for (std::size_t i = 0; i < n; ++i) name[i] = RegisterName(i);
   // Which inputs and results are read, so that no unused variable is declared.
   std::vector<bool> input_read(n, false), result_read(code.size(), false);
   {
@@ -137,7 +145,7 @@ std::string GenerateTapeFunction(const Tape& tape, const std::string& function_n
   for (std::size_t k = 0; k < code.size(); ++k) {
     const TapeInstruction& ins = code[k];
     const int reads = Reads(ins.op);
-    const std::string result = "r" + std::to_string(n + k);
+    const std::string result = RegisterName(n + k);
     out << in << "const double " << result << " = "
         << Expression(ins, name[ins.a], reads >= 2 ? name[ins.b] : std::string(),
                       reads >= 3 ? name[ins.c] : std::string())
