@@ -72,7 +72,8 @@ inline std::vector<NamedTape> BuildFixtureTapes(const std::string& source_dir) {
         GiNaC::log(a) * GiNaC::abs(b),
         GiNaC::sqrt(a) + GiNaC::pow(a, b),
         GiNaC::pow(2, b) - 3 * a * b,
-        GiNaC::pow(a, GiNaC::numeric(3, 10)) + GiNaC::pow(a, -3) + GiNaC::pow(a, GiNaC::numeric(5, 2)),
+        GiNaC::pow(a, GiNaC::numeric(3, 10)) + GiNaC::pow(a, -3) +
+            GiNaC::pow(a, GiNaC::numeric(5, 2)),
         GiNaC::numeric(13, 4),
         GiNaC::Pi * a + GiNaC::numeric(1, 3) * b * b - a / (1 + b * b),
         GiNaC::numeric(-7, 10) * a + GiNaC::numeric(2, 9) * b,

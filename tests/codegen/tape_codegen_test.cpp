@@ -2,6 +2,8 @@
 // random points, for the homotopy problems' A/B/H tapes, the manipulator's f and Jacobians,
 // and a tape that uses every operation. The generated header is written at build time by
 // generate_codegen_fixtures (tests/CMakeLists.txt) and compiled into this test.
+#include "stabilis/model/tape_codegen.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +14,6 @@
 
 #include "codegen/codegen_fixtures.hpp"
 #include "codegen_fixtures_generated.hpp"
-#include "stabilis/model/tape_codegen.hpp"
 
 namespace stabilis::codegen_testing {
 namespace {
@@ -54,8 +55,8 @@ TEST(TapeCodegen, GeneratedFunctionsAreBitIdenticalToEvaluate) {
       generated(in.data(), actual.data());
       for (std::size_t j = 0; j < p; ++j) {
         ASSERT_TRUE(SameBits(expected[j], actual[j]))
-            << "output " << j << " at point " << point << ": tape " << expected[j]
-            << ", generated " << actual[j];
+            << "output " << j << " at point " << point << ": tape " << expected[j] << ", generated "
+            << actual[j];
         ++compared;
         if (std::isfinite(expected[j])) ++finite;
       }

@@ -2,12 +2,13 @@
 // the exact discretisation of the companion and λ chains, the path through the fold, the
 // landing for r_max = 2, the restart when plain FL leaves its bounds, and the failure paths.
 // (The exported models of the seed's problems are tested in tests/homotopy_runtime.)
+#include "stabilis/runtime/homotopy_controller.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 
-#include "stabilis/runtime/homotopy_controller.hpp"
 #include "stabilis/runtime/state_feedback.hpp"  // kUnlimited
 
 namespace stabilis::runtime {
@@ -42,9 +43,7 @@ struct DoubleIntegratorModel {
   }
 };
 
-HomotopyControllerParams<FoldModel> FoldParams(double Ts) {
-  return {1.0, {1.0}, {10.0}, Ts, 2.0};
-}
+HomotopyControllerParams<FoldModel> FoldParams(double Ts) { return {1.0, {1.0}, {10.0}, Ts, 2.0}; }
 
 TEST(HomotopyController, ChainsAreAdvancedExactlyWithTheHeldCommand) {
   HomotopyControllerParams<DoubleIntegratorModel> p{4.0, {4.0, 4.0}, {kUnlimited}, 0.01, 1.0};

@@ -52,30 +52,54 @@ std::string Expression(const TapeInstruction& ins, const std::string& a, const s
                        const std::string& c) {
   const std::string k0 = CppDoubleLiteral(ins.k0), k1 = CppDoubleLiteral(ins.k1);
   switch (ins.op) {
-    case TapeOp::kAdd: return a + " + " + b;
-    case TapeOp::kSub: return a + " - " + b;
-    case TapeOp::kMul: return a + " * " + b;
-    case TapeOp::kMulK: return k0 + " * " + a + " * " + b;
-    case TapeOp::kSquare: return a + " * " + a;
-    case TapeOp::kRecip: return "1.0 / " + a;
-    case TapeOp::kAffine: return k0 + " * " + a + " + " + k1;
-    case TapeOp::kAxpy: return a + " + " + k0 + " * " + b;
-    case TapeOp::kLinComb: return k0 + " * " + a + " + " + k1 + " * " + b;
-    case TapeOp::kMulAdd: return a + " + " + b + " * " + c;
-    case TapeOp::kMulSub: return a + " - " + b + " * " + c;
-    case TapeOp::kMulAxpy: return a + " + " + k0 + " * " + b + " * " + c;
-    case TapeOp::kPowK: return "std::pow(" + a + ", " + k0 + ")";
-    case TapeOp::kKPow: return "std::pow(" + k0 + ", " + a + ")";
-    case TapeOp::kPow: return "std::pow(" + a + ", " + b + ")";
-    case TapeOp::kSqrt: return "std::sqrt(" + a + ")";
-    case TapeOp::kExp: return "std::exp(" + a + ")";
-    case TapeOp::kLog: return "std::log(" + a + ")";
-    case TapeOp::kSin: return "std::sin(" + a + ")";
-    case TapeOp::kCos: return "std::cos(" + a + ")";
-    case TapeOp::kTan: return "std::tan(" + a + ")";
-    case TapeOp::kTanh: return "std::tanh(" + a + ")";
-    case TapeOp::kAtan: return "std::atan(" + a + ")";
-    case TapeOp::kAbs: return "std::fabs(" + a + ")";
+    case TapeOp::kAdd:
+      return a + " + " + b;
+    case TapeOp::kSub:
+      return a + " - " + b;
+    case TapeOp::kMul:
+      return a + " * " + b;
+    case TapeOp::kMulK:
+      return k0 + " * " + a + " * " + b;
+    case TapeOp::kSquare:
+      return a + " * " + a;
+    case TapeOp::kRecip:
+      return "1.0 / " + a;
+    case TapeOp::kAffine:
+      return k0 + " * " + a + " + " + k1;
+    case TapeOp::kAxpy:
+      return a + " + " + k0 + " * " + b;
+    case TapeOp::kLinComb:
+      return k0 + " * " + a + " + " + k1 + " * " + b;
+    case TapeOp::kMulAdd:
+      return a + " + " + b + " * " + c;
+    case TapeOp::kMulSub:
+      return a + " - " + b + " * " + c;
+    case TapeOp::kMulAxpy:
+      return a + " + " + k0 + " * " + b + " * " + c;
+    case TapeOp::kPowK:
+      return "std::pow(" + a + ", " + k0 + ")";
+    case TapeOp::kKPow:
+      return "std::pow(" + k0 + ", " + a + ")";
+    case TapeOp::kPow:
+      return "std::pow(" + a + ", " + b + ")";
+    case TapeOp::kSqrt:
+      return "std::sqrt(" + a + ")";
+    case TapeOp::kExp:
+      return "std::exp(" + a + ")";
+    case TapeOp::kLog:
+      return "std::log(" + a + ")";
+    case TapeOp::kSin:
+      return "std::sin(" + a + ")";
+    case TapeOp::kCos:
+      return "std::cos(" + a + ")";
+    case TapeOp::kTan:
+      return "std::tan(" + a + ")";
+    case TapeOp::kTanh:
+      return "std::tanh(" + a + ")";
+    case TapeOp::kAtan:
+      return "std::atan(" + a + ")";
+    case TapeOp::kAbs:
+      return "std::fabs(" + a + ")";
   }
   throw std::logic_error("GenerateTapeFunction: unknown tape operation");
 }
@@ -133,8 +157,8 @@ std::string GenerateTapeFunction(const Tape& tape, const std::string& function_n
   std::ostringstream out;
   out << (options.inline_function ? "inline " : "") << "void " << function_name
       << "(const double* in, double* out) noexcept {\n";
-  out << in << "// " << n << " inputs, " << code.size() << " instructions, "
-      << tape.num_outputs() << " outputs (generated from a stabilis::model::Tape)\n";
+  out << in << "// " << n << " inputs, " << code.size() << " instructions, " << tape.num_outputs()
+      << " outputs (generated from a stabilis::model::Tape)\n";
   bool any_input = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (!input_read[i]) continue;

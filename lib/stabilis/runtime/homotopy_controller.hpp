@@ -85,16 +85,16 @@ inline const char* HomotopyModeToString(HomotopyMode mode) {
 
 template <class Model>
 struct HomotopyControllerParams {
-  double alpha;                                // α > 0 of eq. (13)
-  double outer_gain[Model::kRMax];             // c_0..c_{r_max−1}, finite
-  double u_max[Model::kInputs];                // > 0 (may be +inf): |u_i| bound of plain FL
-  double sample_period;                        // Ts > 0, s
-  double sigma_ref;                            // > 0: scale of the conditioning monitor
-  double landing_band = 0.02;                  // δ ∈ (0, 1)
-  double enter_conditioning = 1e-2;            // landing needs c ≥ this
-  double leave_conditioning = 1e-3;            // ∈ (0, enter): landing / plain FL end below
-  double u_margin = 0.9;                       // ∈ (0, 1]
-  double rank_tol = 1e-12;                     // HomotopyLaw's rank test, ∈ [0, 1)
+  double alpha;                      // α > 0 of eq. (13)
+  double outer_gain[Model::kRMax];   // c_0..c_{r_max−1}, finite
+  double u_max[Model::kInputs];      // > 0 (may be +inf): |u_i| bound of plain FL
+  double sample_period;              // Ts > 0, s
+  double sigma_ref;                  // > 0: scale of the conditioning monitor
+  double landing_band = 0.02;        // δ ∈ (0, 1)
+  double enter_conditioning = 1e-2;  // landing needs c ≥ this
+  double leave_conditioning = 1e-3;  // ∈ (0, enter): landing / plain FL end below
+  double u_margin = 0.9;             // ∈ (0, 1]
+  double rank_tol = 1e-12;           // HomotopyLaw's rank test, ∈ [0, 1)
 };
 
 template <class Model>
@@ -171,7 +171,8 @@ inline double Conditioning(const double (&M)[K][K], double sigma_ref) {
       for (int q = p + 1; q < K; ++q) {
         if (S[p][q] == 0) continue;
         const double theta = (S[q][q] - S[p][p]) / (2 * S[p][q]);
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        const double t =
+            (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
         const double c = 1 / std::sqrt(t * t + 1), s = t * c;
         for (int k = 0; k < K; ++k) {  // S ← Jᵀ S J
           const double a = S[k][p], b = S[k][q];
@@ -245,8 +246,8 @@ class HomotopyController {
   const double (&Lambda() const)[R] { return Lambda_; }
   // [u; w] held over the current sample (w = λ^(r_max)).
   const double (&command() const)[M + 1] { return command_; }
-  const double (&tau() const)[M + 1] { return tau_; }  // τ of the last kHomotopy sample
-  double conditioning() const { return conditioning_; }  // c(A_u) at the last valid sample
+  const double (&tau() const)[M + 1] { return tau_; }     // τ of the last kHomotopy sample
+  double conditioning() const { return conditioning_; }   // c(A_u) at the last valid sample
   double landing_duration() const { return landing_T_; }  // T of the current/last landing
   int arrivals() const { return arrivals_; }
   int restarts() const { return restarts_; }
@@ -278,7 +279,8 @@ class HomotopyController {
     int offset = 0;
     for (int j = 0; j < M; ++j) {
       double vj = 0;
-      for (int k = 0; k < Model::kRelativeDegree[j]; ++k) vj -= params_.outer_gain[k] * H[offset + k];
+      for (int k = 0; k < Model::kRelativeDegree[j]; ++k)
+        vj -= params_.outer_gain[k] * H[offset + k];
       f.v[j] = vj;
       offset += Model::kRelativeDegree[j];
     }
@@ -428,7 +430,8 @@ class HomotopyController {
       // Rule 2: the landing starts bumplessly (p^(r)(0) = w₀); the first held w already
       // follows the profile over this sample.
       mode_ = HomotopyMode::kLanding;
-      const double w = (LandingValue(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
+      const double w =
+          (LandingValue(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
       double u[M];
       if (SquareLaw(f, w, u)) {
         for (int i = 0; i < M; ++i) command_[i] = u[i];
@@ -457,7 +460,7 @@ class HomotopyController {
 
   static void AdvanceChain(double* q, int r, double input, double Ts) {
     for (int i = 0; i < r; ++i) {  // q_i uses q_{i..r−1} of the old state: ascending i is safe
-      double acc = 0, term = 1;      // term = Ts^l / l!
+      double acc = 0, term = 1;    // term = Ts^l / l!
       for (int l = 0; l < r - i; ++l) {
         acc += q[i + l] * term;
         term *= Ts / (l + 1);

@@ -27,7 +27,8 @@ int main() {
     const unsigned faults = controller.update(measured, u);
     if (k == 500) {
       if (faults != rt::kFaultNonFiniteInput || std::memcmp(&u[0], &held, sizeof held) != 0) {
-        std::fprintf(stderr, "NaN measurement: faults %u, u %.17g, held %.17g\n", faults, u[0], held);
+        std::fprintf(stderr, "NaN measurement: faults %u, u %.17g, held %.17g\n", faults, u[0],
+                     held);
         ++failures;
       }
     } else if (faults != rt::kFaultNone) {
