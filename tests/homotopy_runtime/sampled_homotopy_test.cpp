@@ -23,6 +23,7 @@
 
 #include "fold_scalar.hpp"
 #include "mimo_example.hpp"
+#include "stabilis/homotopy/homotopy_controller.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/homotopy_system.hpp"
@@ -210,6 +211,36 @@ void ExpectExportedModelIsTheSimulators(const std::string& name) {
 TEST(HomotopyRuntime, ExportedModelFunctionsAreTheSimulatorsBitForBit) {
   ExpectExportedModelIsTheSimulators<stabilis_generated::fold_scalar::Export>("fold_scalar");
   ExpectExportedModelIsTheSimulators<stabilis_generated::mimo_example::Export>("mimo_example");
+}
+
+// The first sample (z = 0, Λ = 0, x = x0) against the continuous controller's eq. (13) at the
+// same state: the same [u; w] up to rounding (QR of Aᵀ here, a complete orthogonal
+// decomposition and signed minors there).
+template <class Ns>
+void ExpectFirstCommandIsTheContinuousOne(const std::string& name) {
+  using Model = typename Ns::Model;
+  const HomotopyProblem problem = Load(name);
+  HomotopySystem system(problem.model, problem.fl);
+  HomotopyController continuous(&system, RunOptionsFromSpec(problem).controller);
+  ControlEvaluation e;
+  const Eigen::VectorXd z = Eigen::VectorXd::Zero(system.nz());
+  const Eigen::VectorXd L = Eigen::VectorXd::Zero(system.r_max());
+  continuous.Evaluate(0, problem.settings.x0, z, L, ControlMode::kHomotopy, nullptr, 0, nullptr,
+                      &e);
+  ASSERT_EQ(e.status, ControlStatus::kOk);
+  typename Ns::Controller sampled(Ns::kParams);
+  double x[Model::kStates], u[Model::kInputs];
+  for (int i = 0; i < Model::kStates; ++i) x[i] = problem.settings.x0(i);
+  ASSERT_EQ(sampled.update(x, u), 0u);
+  for (int i = 0; i <= Model::kInputs; ++i) {
+    EXPECT_NEAR(sampled.command()[i], e.control(i), 1e-13 * e.control.lpNorm<Eigen::Infinity>())
+        << name << " component " << i;
+  }
+}
+
+TEST(HomotopyRuntime, FirstCommandIsTheContinuousControllers) {
+  ExpectFirstCommandIsTheContinuousOne<stabilis_generated::fold_scalar::Export>("fold_scalar");
+  ExpectFirstCommandIsTheContinuousOne<stabilis_generated::mimo_example::Export>("mimo_example");
 }
 
 TEST(HomotopyRuntime, FoldReachesTheRealRootAndLambdaOne) {
