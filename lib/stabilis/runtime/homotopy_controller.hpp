@@ -31,7 +31,8 @@
 //      at Λ = (1, 0, …) well defined (c(A(x)) ≥ enter_conditioning, |u_plain,i| ≤
 //      u_margin·u_max_i), λ is brought to 1 along the polynomial p(s) of
 //      homotopy/landing_profile.hpp: p^(l)(0) = Λ_l, p^(r)(0) = w₀, p(T) = 1, p^(l)(T) = 0,
-//      with T = min(2^(3/4) T₀, 1/α), T₀ = |1 − λ₀| / |λ̇₀|. The held w over [t_k, t_{k+1}] is
+//      with T ≤ 1/α chosen by the continuous planner's rule (runtime/landing_plan.hpp: the
+//      monotone candidate with the gentlest p^(r)). The held w over [t_k, t_{k+1}] is
 //      (p^(r−1)(s_{k+1}) − Λ_{r−1}(t_k)) / Ts, so the top of the λ chain follows the profile
 //      at the samples (for r_max = 1, λ itself: it reaches 1 exactly). The landing is
 //      abandoned for kHomotopy when c(A_u) < leave_conditioning or some |u_plain,i| > u_max_i.
@@ -41,9 +42,7 @@
 //      the continuation with z = 0, Λ = 0 from the current x (ReentryRule::kRestart).
 //   5. λ ≥ 0: if λ falls below 0 it is held at 0 and kFaultHomotopyReturned is raised (the
 //      continuous simulator stops the run there).
-// Not ported: the duration search of the landing for r_max ≥ 2 (the continuous planner tries
-// 29 durations for a monotone, gentlest profile; here T = min(2^(3/4) T₀, 1/α), which for
-// r_max = 1 is exactly the continuous choice), the retry delay after an abandoned landing,
+// Not ported: the retry delay after an abandoned landing,
 // max_switches, the "never arrives" detection (rule 6: a supervisor's job), and the measured
 // output perturbation Δy.
 //
@@ -65,6 +64,7 @@
 
 #include "stabilis/runtime/fault.hpp"
 #include "stabilis/runtime/homotopy_law.hpp"
+#include "stabilis/runtime/landing_plan.hpp"
 #include "stabilis/runtime/numeric.hpp"
 
 namespace stabilis::runtime {
@@ -114,40 +114,6 @@ inline bool IsValid(const HomotopyControllerParams<Model>& p) {
 }
 
 namespace internal {
-
-// Solves M y = b in place (b becomes y) by Gaussian elimination with partial pivoting.
-// Returns false for a zero pivot or a non-finite result; M is destroyed.
-template <int K>
-inline bool SolveSquare(double (&M)[K][K], double (&b)[K]) {
-  for (int c = 0; c < K; ++c) {
-    int pivot = c;
-    for (int r = c + 1; r < K; ++r)
-      if (std::fabs(M[r][c]) > std::fabs(M[pivot][c])) pivot = r;
-    if (M[pivot][c] == 0) return false;
-    if (pivot != c) {
-      for (int j = 0; j < K; ++j) {
-        const double t = M[c][j];
-        M[c][j] = M[pivot][j];
-        M[pivot][j] = t;
-      }
-      const double t = b[c];
-      b[c] = b[pivot];
-      b[pivot] = t;
-    }
-    for (int r = c + 1; r < K; ++r) {
-      const double f = M[r][c] / M[c][c];
-      for (int j = c; j < K; ++j) M[r][j] -= f * M[c][j];
-      b[r] -= f * b[c];
-    }
-  }
-  for (int r = K - 1; r >= 0; --r) {
-    double acc = b[r];
-    for (int j = r + 1; j < K; ++j) acc -= M[r][j] * b[j];
-    b[r] = acc / M[r][r];
-    if (!IsFinite(b[r])) return false;
-  }
-  return true;
-}
 
 // c(M) = σ_min / max(σ_max, sigma_ref) of a K×K matrix; the squared singular values are the
 // eigenvalues of MᵀM, found by cyclic Jacobi rotations (at most 30 sweeps; K is small).
@@ -218,7 +184,8 @@ class HomotopyController {
     for (double& v : Lambda_) v = 0;
     for (double& v : command_) v = 0;
     mode_ = HomotopyMode::kHomotopy;
-    landing_s_ = landing_T_ = 0;
+    landing_ = LandingPlan<R>();
+    landing_s_ = 0;
     for (double& v : tau_) v = 0;
     conditioning_ = 0;
   }
@@ -248,7 +215,7 @@ class HomotopyController {
   const double (&command() const)[M + 1] { return command_; }
   const double (&tau() const)[M + 1] { return tau_; }     // τ of the last kHomotopy sample
   double conditioning() const { return conditioning_; }   // c(A_u) at the last valid sample
-  double landing_duration() const { return landing_T_; }  // T of the current/last landing
+  double landing_duration() const { return landing_.T; }  // T of the current/last landing
   int arrivals() const { return arrivals_; }
   int restarts() const { return restarts_; }
   unsigned faults() const { return faults_; }
@@ -319,54 +286,13 @@ class HomotopyController {
     return true;
   }
 
-  // The landing profile q(σ) = Σ a_k σ^k, σ = s/T (landing_profile.hpp's conditions).
-  bool PlanLanding(double w0) {
-    const double lambda_dot = R == 1 ? w0 : Lambda_[1];
-    const double T0 = std::fabs(1 - Lambda_[0]) / std::fabs(lambda_dot);
-    double T = 1.6817928305074290 * T0;  // 2^(3/4) T₀
-    const double T_max = 1 / params_.alpha;
-    if (!(T <= T_max)) T = T_max;
-    if (!(T > 0) || !internal::IsFinite(T)) return false;
-    constexpr int kDeg = 2 * R + 1;
-    double a[kDeg + 1] = {};
-    double Tl = 1, factorial = 1;
-    for (int l = 0; l <= R; ++l) {
-      if (l > 0) {
-        Tl *= T;
-        factorial *= l;
-      }
-      a[l] = (l < R ? Lambda_[l] : w0) * Tl / factorial;
-    }
-    // q^(l)(1) = [l = 0] for l = 0..R: solve for a_{R+1..2R+1}.
-    double S[R + 1][R + 1], rhs[R + 1];
-    for (int l = 0; l <= R; ++l) {
-      rhs[l] = l == 0 ? 1.0 : 0.0;
-      for (int k = l; k <= R; ++k) rhs[l] -= a[k] * FallingFactorial(k, l);
-      for (int c = 0; c <= R; ++c) S[l][c] = FallingFactorial(R + 1 + c, l);
-    }
-    if (!internal::SolveSquare(S, rhs)) return false;
-    for (int c = 0; c <= R; ++c) a[R + 1 + c] = rhs[c];
-    for (int k = 0; k <= kDeg; ++k) landing_a_[k] = a[k];
-    landing_T_ = T;
+  // Rule 2's profile from the current chain and w₀ (landing_plan.hpp), at most 1/α long.
+  bool PlanLandingFrom(double w0) {
+    const LandingPlan<R> plan = PlanLanding<R>(Lambda_, w0, 1 / params_.alpha);
+    if (!plan.ok) return false;
+    landing_ = plan;
     landing_s_ = 0;
     return true;
-  }
-
-  static double FallingFactorial(int k, int l) {  // k!/(k−l)!, 0 for l > k
-    double f = 1;
-    for (int i = 0; i < l; ++i) f *= (k - i);
-    return f;
-  }
-
-  // p^(l)(s) for s clamped to [0, T].
-  double LandingValue(double s, int l) const {
-    const double sigma = s <= 0 ? 0 : (s >= landing_T_ ? 1 : s / landing_T_);
-    double acc = 0, power = 1;
-    for (int k = l; k <= 2 * R + 1; ++k) {
-      acc += landing_a_[k] * FallingFactorial(k, l) * power;
-      power *= sigma;
-    }
-    return acc / std::pow(landing_T_, l);
   }
 
   void SetPlainChain() {
@@ -376,7 +302,7 @@ class HomotopyController {
 
   unsigned Compute(const double (&x)[N]) {
     Functions f;
-    if (mode_ == HomotopyMode::kLanding && landing_s_ >= landing_T_) {  // rule 3: arrival
+    if (mode_ == HomotopyMode::kLanding && landing_s_ >= landing_.T) {  // rule 3: arrival
       SetPlainChain();
       mode_ = HomotopyMode::kPlain;
       ++arrivals_;
@@ -403,7 +329,7 @@ class HomotopyController {
     conditioning_ = SquareConditioning(f, params_.sigma_ref);
     if (mode_ == HomotopyMode::kLanding) {
       const double s_next = landing_s_ + params_.sample_period;
-      const double w = (LandingValue(s_next, R - 1) - Lambda_[R - 1]) / params_.sample_period;
+      const double w = (landing_.Value(s_next, R - 1) - Lambda_[R - 1]) / params_.sample_period;
       double u[M];
       if (conditioning_ >= params_.leave_conditioning && SquareLaw(f, w, u) &&
           PlainAcceptable(x, 1.0, params_.leave_conditioning)) {
@@ -426,12 +352,13 @@ class HomotopyController {
     const double toward = (R == 1 ? law.w[M] : Lambda_[1]) * (1 - lambda);
     if (std::fabs(1 - lambda) <= params_.landing_band && toward > 0 &&
         conditioning_ >= params_.enter_conditioning &&
-        PlainAcceptable(x, params_.u_margin, params_.enter_conditioning) && PlanLanding(law.w[M])) {
+        PlainAcceptable(x, params_.u_margin, params_.enter_conditioning) &&
+        PlanLandingFrom(law.w[M])) {
       // Rule 2: the landing starts bumplessly (p^(r)(0) = w₀); the first held w already
       // follows the profile over this sample.
       mode_ = HomotopyMode::kLanding;
       const double w =
-          (LandingValue(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
+          (landing_.Value(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
       double u[M];
       if (SquareLaw(f, w, u)) {
         for (int i = 0; i < M; ++i) command_[i] = u[i];
@@ -477,8 +404,8 @@ class HomotopyController {
   double tau_[M + 1];
   double conditioning_ = 0;
   HomotopyMode mode_ = HomotopyMode::kHomotopy;
-  double landing_a_[2 * R + 2] = {};
-  double landing_s_ = 0, landing_T_ = 0;
+  LandingPlan<R> landing_;
+  double landing_s_ = 0;
   int arrivals_ = 0, restarts_ = 0;
   unsigned faults_ = kFaultNone;
 };
