@@ -43,6 +43,33 @@ struct DoubleIntegratorModel {
   }
 };
 
+// A model whose A loses rank at x = 0 (A = [x, x]) and whose functions are infinite at x = 2.
+struct DegenerateModel {
+  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
+  static constexpr int kRelativeDegree[1] = {1};
+  static void Evaluate(const double* in, double* out) noexcept {
+    const double x = in[0];
+    out[0] = x;
+    out[1] = x;
+    out[2] = x == 2 ? HUGE_VAL : 0.0;  // B
+    out[3] = 0;
+  }
+};
+
+TEST(HomotopyController, RankDeficientAHoldsTheCommandWithKFaultSingular) {
+  HomotopyController<DegenerateModel> c({1.0, {1.0}, {kUnlimited}, 1e-3, 1.0});
+  double x[1] = {1}, u[1];
+  ASSERT_EQ(c.update(x, u), kFaultNone);
+  const double held = u[0];
+  x[0] = 0;  // A = [0, 0]: condition (12) fails, τ undefined
+  EXPECT_EQ(c.update(x, u), kFaultSingular);
+  EXPECT_EQ(std::memcmp(&u[0], &held, sizeof held), 0);
+  x[0] = 2;  // B not finite
+  EXPECT_EQ(c.update(x, u), kFaultNonFiniteCommand);
+  EXPECT_EQ(std::memcmp(&u[0], &held, sizeof held), 0);
+  EXPECT_EQ(c.faults(), kFaultSingular | kFaultNonFiniteCommand);
+}
+
 HomotopyControllerParams<FoldModel> FoldParams(double Ts) { return {1.0, {1.0}, {10.0}, Ts, 2.0}; }
 
 TEST(HomotopyController, ChainsAreAdvancedExactlyWithTheHeldCommand) {

@@ -52,9 +52,10 @@
 // Faults per update() (and sticky until clear_faults()): kFaultNonFiniteInput (x not finite:
 // the last command is held and the internal states advance with it, since the plant keeps
 // receiving it), kFaultNonFiniteCommand (A, B, H or the command not finite at this state:
-// likewise held), kFaultSingular (rank A < m in kHomotopy, or A_u singular in a square
-// solve: held), kFaultBadParameters, kFaultHomotopyReturned. Before the first valid update the
-// held command is u = 0, w = 0.
+// likewise held), kFaultSingular (rank A < m in kHomotopy, condition (12) fails: held; a
+// singular or ill-conditioned A_u in kLanding / kPlain is no fault but rule 2's abandonment or
+// rule 4's restart), kFaultBadParameters, kFaultHomotopyReturned. Before the first valid
+// update the held command is u = 0, w = 0.
 //
 // Cost per update: one or two evaluations of the generated functions (two while a landing is
 // being considered or flown), O(m³) for the QR, the square solve and the Jacobi sweeps; no heap.
