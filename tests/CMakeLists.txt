@@ -66,3 +66,42 @@ add_test(NAME package.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
 set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
+
+# Tape code generation (tests/codegen): a generator program prints the fixture tapes as C++ at
+# build time; test_codegen compiles that header and compares it with Tape::Evaluate bit for bit.
+set(codegen_dir ${PROJECT_BINARY_DIR}/generated/codegen)
+add_executable(generate_codegen_fixtures codegen/generate_codegen_fixtures.cpp)
+target_link_libraries(generate_codegen_fixtures PRIVATE stabilis_core)
+target_include_directories(generate_codegen_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+stabilis_warnings(generate_codegen_fixtures)
+add_custom_command(
+  OUTPUT ${codegen_dir}/codegen_fixtures_generated.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${codegen_dir}
+  COMMAND generate_codegen_fixtures ${PROJECT_SOURCE_DIR} ${codegen_dir}/codegen_fixtures_generated.hpp
+  DEPENDS generate_codegen_fixtures ${PROJECT_SOURCE_DIR}/problems/fold_scalar.yaml
+          ${PROJECT_SOURCE_DIR}/problems/mimo_example.yaml ${PROJECT_SOURCE_DIR}/problems/induction_motor.yaml
+          ${PROJECT_SOURCE_DIR}/problems/manipulator.yaml
+  COMMENT "Generating C++ from the code-generation fixture tapes")
+add_custom_target(codegen_generated DEPENDS ${codegen_dir}/codegen_fixtures_generated.hpp)
+target_sources(test_codegen PRIVATE ${codegen_dir}/codegen_fixtures_generated.hpp)
+target_include_directories(test_codegen PRIVATE ${codegen_dir})
+add_dependencies(test_codegen codegen_generated)
+
+# Sampled homotopy controller over exported model functions (tests/homotopy_runtime): the CLI
+# exports the fold and the MIMO example at build time; the closed-loop test includes the headers.
+set(homotopy_export_dir ${PROJECT_BINARY_DIR}/generated/homotopy_runtime)
+set(homotopy_export_headers)
+foreach(problem fold_scalar mimo_example)
+  add_custom_command(
+    OUTPUT ${homotopy_export_dir}/${problem}.hpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${homotopy_export_dir}
+    COMMAND $<TARGET_FILE:stabilis> export ${PROJECT_SOURCE_DIR}/problems/${problem}.yaml --format cpp-header
+            --sample-period 1e-3 -o ${homotopy_export_dir}/${problem}.hpp
+    DEPENDS stabilis ${PROJECT_SOURCE_DIR}/problems/${problem}.yaml
+    COMMENT "Exporting the homotopy controller of problems/${problem}.yaml")
+  list(APPEND homotopy_export_headers ${homotopy_export_dir}/${problem}.hpp)
+endforeach()
+add_custom_target(homotopy_export_generated DEPENDS ${homotopy_export_headers})
+target_include_directories(test_homotopy_runtime PRIVATE ${homotopy_export_dir})
+add_dependencies(test_homotopy_runtime homotopy_export_generated)
+target_compile_definitions(test_homotopy_runtime PRIVATE STABILIS_HOMOTOPY_EXPORT_DIR="${homotopy_export_dir}")
