@@ -237,13 +237,34 @@ void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* c, dou
   if (pencil.info() == Eigen::Success) phi = std::min(phi, pencil.eigenvalues()(0));
   const double up = 1 + relative_margin, down = 1 - relative_margin;
   const double inf = std::numeric_limits<double>::infinity();
-  c->lambda_min_R = std::nextafter(c->lambda_min_R * down, 0.0);
+  // Backward-stable symmetric eigensolvers err by about n·u·‖M‖ in absolute terms, i.e. by
+  // n·u·κ(R) relative to λ_min(R): the relative margin alone is too thin once κ(R) ≳ 1e7
+  // (tools/soak found stored λ_min(R) and φ that were provably false there). So absolute terms
+  // are subtracted as well: 10·n·u·‖R‖ from λ_min(R), and the pencil solver's error
+  // n·u·(‖S′‖ + |φ|·‖R‖)/λ_min(R) from φ (Frobenius norms bound the 2-norms). Measured by
+  // tools/soak (4000 checks, seed 7): honest claims the verifier could not prove fell from 353 to
+  // 42, verified ones rose from 1709 to 2058, and 1102 instead of 1019 loops got no certificate.
+  // Adding the error of S′ itself (n·u·(2‖A_C‖ + ψ)‖R‖, a worst case for non-normal A_C) left 0
+  // unproven but refused 1700 more loops that the verifier does prove.
+  const double n_u = static_cast<double>(c->R.rows()) * std::numeric_limits<double>::epsilon();
+  const double norm_R = c->R.norm();
+  const double lambda_min_slack = 10 * n_u * norm_R;
+  const double phi_slack = n_u * (S_actual.norm() + std::fabs(phi) * norm_R) / c->lambda_min_R;
+  c->lambda_min_R = std::nextafter(c->lambda_min_R * down - lambda_min_slack, 0.0);
   c->lambda_max_R = std::nextafter(c->lambda_max_R * up, inf);
-  c->phi = std::nextafter(phi * down, 0.0);
+  c->phi = std::nextafter(phi * down - phi_slack, 0.0);
+  if (!(c->lambda_min_R > 0)) {
+    c->certified = false;
+    c->status = Certificate::Status::kNumericalFailure;
+    c->message = "R is singular to working precision (lambda_min(R) is below the eigensolver's error "
+                 "n*u*|R|): no bound of the form mu = lambda_max/lambda_min can be stored";
+    return;
+  }
   if (!(c->phi > 0)) {
     c->certified = false;
     c->status = Certificate::Status::kNumericalFailure;
-    c->message = "phi of the S that the stored R certifies is not positive";
+    c->message = "phi of the S that the stored R certifies is not positive beyond the eigensolver's "
+                 "error n*u*(|S| + phi*|R|)/lambda_min(R)";
     return;
   }
   // μ and ε are quotients of the rounded numbers; a relative 1e-12 covers the few roundings.

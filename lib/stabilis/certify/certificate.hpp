@@ -122,9 +122,11 @@ Certificate ComputeLinearCertificate(const Eigen::MatrixXd& A_C, const Eigen::Ma
 // (DESIGN.md: "the numbers printed are proven bounds"): φ is recomputed for the S′ =
 // −(A_CᵀR + RA_C + ψR) that the stored R actually certifies (a floating-point R never solves
 // (15) exactly) and the smaller of the two is kept; then λ_min(R) and φ are lowered, λ_max(R)
-// raised by `relative_margin` (far above the O(n·u·κ) error of the eigensolvers for the
-// condition numbers where a certificate is meaningful), and μ, η, ε recomputed from them and
-// rounded up. The region level is left as found. Call it on what is written to design.json.
+// raised by `relative_margin`, λ_min(R) and φ further by an absolute slack of 10·n·u times the
+// norms the eigensolvers' errors scale with (so that ill-conditioned R, κ(R) ≳ 1e7, does not
+// store a λ_min(R) the verifier can refute), and μ, η, ε recomputed from them and rounded up.
+// A λ_min(R) or φ that the slack makes non-positive ends as kNumericalFailure. The region level
+// is left as found. Call it on what is written to design.json.
 void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* certificate,
                                  double relative_margin = 1e-9);
 
