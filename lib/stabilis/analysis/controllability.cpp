@@ -154,8 +154,15 @@ double PbhSmallestSingularValue(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   // times faster than a Jacobi SVD at n ≳ 20); the real routine when λ is real. If LAPACK
   // reports no convergence, Eigen's Jacobi SVD (which always converges) answers instead.
   Eigen::VectorXd sigma(n), superb(std::max<Eigen::Index>(n, 2));
+  // The matrix handed to LAPACK lives in a buffer with `slack` spare entries after it: OpenBLAS
+  // 0.3.21's AVX zgemv_n kernels (Debian 12), reached from zgesvd, read past the end of the
+  // matrix (up to a few KB; tests/hardening/openblas_zgesvd_overread.cpp reproduces it). Where
+  // the block ends at an unmapped page that is a SEGV (ASan's allocator; a large malloc'd block
+  // in a Release build), so the over-read must land in memory we own.
+  const Eigen::Index slack = 512 + 4 * (n + m);
   if (lambda.imag() == 0) {
-    Eigen::MatrixXd M(n, n + m);
+    std::vector<double> buffer(static_cast<size_t>(n * (n + m) + slack));
+    Eigen::Map<Eigen::MatrixXd> M(buffer.data(), n, n + m);
     M.leftCols(n) = A;
     M.leftCols(n).diagonal().array() -= lambda.real();
     M.rightCols(m) = B;
@@ -165,7 +172,8 @@ double PbhSmallestSingularValue(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
       return sigma(n - 1);
     }
   } else {
-    Eigen::MatrixXcd M(n, n + m);
+    std::vector<std::complex<double>> buffer(static_cast<size_t>(n * (n + m) + slack));
+    Eigen::Map<Eigen::MatrixXcd> M(buffer.data(), n, n + m);
     M.leftCols(n) = A.cast<std::complex<double>>();
     M.leftCols(n).diagonal().array() -= lambda;
     M.rightCols(m) = B.cast<std::complex<double>>();
