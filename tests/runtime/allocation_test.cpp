@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "runtime/fold_model.hpp"
 #include "stabilis/runtime/runtime.hpp"
 
 namespace {
@@ -62,18 +63,7 @@ TEST(RuntimeAllocations, UpdateNeverAllocates) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
-// The fold of Borisevich & Schullerus Sec. 2 by hand (see homotopy_controller_test.cpp).
-struct FoldModel {
-  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
-  static constexpr int kRelativeDegree[1] = {1};
-  static void Evaluate(const double* in, double* out) noexcept {
-    const double x = in[0], eta = in[1], l = in[2], y = x * (x * x - 1) + 1;
-    out[0] = l * (3 * x * x - 1) + 1 - l;
-    out[1] = y - eta;
-    out[2] = 0;
-    out[3] = (1 - l) * eta + l * y;
-  }
-};
+using test_models::FoldModel;
 
 TEST(RuntimeAllocations, HomotopyControllerNeverAllocates) {
   HomotopyController<FoldModel> controller({1.0, {1.0}, {10.0}, 1e-3, 2.0});

@@ -1,21 +1,11 @@
 // Built with -fno-exceptions -fno-rtti and nothing but the runtime headers (tests/CMakeLists):
 // the runtime must compile and work the way a microcontroller build uses it. Exit 0 on success.
+#include "fold_model.hpp"
 #include "stabilis/runtime/runtime.hpp"
 
 namespace rt = stabilis::runtime;
+using stabilis::runtime::test_models::FoldModel;
 
-// The fold x' = u, y = x(x^2 - 1) + 1 of Borisevich & Schullerus, eq. (11) by hand.
-struct FoldModel {
-  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
-  static constexpr int kRelativeDegree[1] = {1};
-  static void Evaluate(const double* in, double* out) noexcept {
-    const double x = in[0], eta = in[1], l = in[2], y = x * (x * x - 1) + 1;
-    out[0] = l * (3 * x * x - 1) + 1 - l;
-    out[1] = y - eta;
-    out[2] = 0;
-    out[3] = (1 - l) * eta + l * y;
-  }
-};
 
 int main() {
   rt::StateFeedbackParams<3, 3> p{};

@@ -9,24 +9,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "runtime/fold_model.hpp"
 #include "stabilis/runtime/state_feedback.hpp"  // kUnlimited
 
 namespace stabilis::runtime {
 namespace {
 
-// The fold of Borisevich & Schullerus Sec. 2 (x' = u, y = x(x² − 1) + 1, r = 1), eq. (11) by
-// hand: A = [λ(3x² − 1) + 1 − λ, y − η], B = 0, H = (1 − λ) η + λ y.
-struct FoldModel {
-  static constexpr int kStates = 1, kInputs = 1, kCompanion = 1, kRMax = 1;
-  static constexpr int kRelativeDegree[1] = {1};
-  static void Evaluate(const double* in, double* out) noexcept {
-    const double x = in[0], eta = in[1], l = in[2], y = x * (x * x - 1) + 1;
-    out[0] = l * (3 * x * x - 1) + 1 - l;
-    out[1] = y - eta;
-    out[2] = 0;
-    out[3] = (1 - l) * eta + l * y;
-  }
-};
+using test_models::FoldModel;
+
 
 // A double integrator x1' = x2, x2' = u, y = x1 (r = 2), by hand from homotopy_system.hpp:
 // A = [1, y − η], B = 2 λ̇ (x2 − η̇), H⁽⁰⁾ = (1 − λ)η + λ x1, H⁽¹⁾ = (1 − λ)η̇ + λ x2 + λ̇ (x1 − η).

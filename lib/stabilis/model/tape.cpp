@@ -13,10 +13,7 @@
 
 namespace stabilis::model {
 
-namespace {
-
-// Number of register operands each operation reads (a, then b, then c).
-int Arity(TapeOp op) {
+int TapeOpArity(TapeOp op) {
   switch (op) {
     case TapeOp::kAdd:
     case TapeOp::kSub:
@@ -34,6 +31,8 @@ int Arity(TapeOp op) {
       return 1;
   }
 }
+
+namespace {
 
 std::string Print(const GiNaC::ex& e) {
   std::ostringstream out;
@@ -490,7 +489,7 @@ class TapeCompiler {
     for (std::size_t i = code_.size(); i-- > 0;) {
       const TapeInstruction& ins = code_[i];
       if (!live[ins.d]) continue;
-      const int arity = Arity(ins.op);
+      const int arity = TapeOpArity(ins.op);
       live[ins.a] = 1;
       if (arity >= 2) live[ins.b] = 1;
       if (arity >= 3) live[ins.c] = 1;
@@ -503,7 +502,7 @@ class TapeCompiler {
     constexpr std::size_t kForever = std::numeric_limits<std::size_t>::max();
     std::vector<std::size_t> last_use(num_virtual, 0);
     for (std::size_t i = 0; i < code.size(); ++i) {
-      const int arity = Arity(code[i].op);
+      const int arity = TapeOpArity(code[i].op);
       last_use[code[i].a] = i;
       if (arity >= 2) last_use[code[i].b] = i;
       if (arity >= 3) last_use[code[i].c] = i;
@@ -519,7 +518,7 @@ class TapeCompiler {
     // An input that nobody reads is free from the start.
     std::vector<char> read(num_virtual, 0);
     for (const TapeInstruction& ins : code) {
-      const int arity = Arity(ins.op);
+      const int arity = TapeOpArity(ins.op);
       read[ins.a] = 1;
       if (arity >= 2) read[ins.b] = 1;
       if (arity >= 3) read[ins.c] = 1;
@@ -529,7 +528,7 @@ class TapeCompiler {
     }
     for (std::size_t i = 0; i < code.size(); ++i) {
       TapeInstruction& ins = code[i];
-      const int arity = Arity(ins.op);
+      const int arity = TapeOpArity(ins.op);
       const std::uint32_t operands[3] = {ins.a, ins.b, ins.c};
       ins.a = slot[operands[0]];
       if (arity >= 2) ins.b = slot[operands[1]];
@@ -645,7 +644,7 @@ std::string Tape::Listing() const {
       << ", " << code_.size() << " instructions, " << workspace_size_ << " registers\n";
   for (const TapeInstruction& ins : code_) {
     out << "r" << ins.d << " = " << TapeOpToString(ins.op) << " r" << ins.a;
-    const int arity = Arity(ins.op);
+    const int arity = TapeOpArity(ins.op);
     if (arity >= 2) out << " r" << ins.b;
     if (arity >= 3) out << " r" << ins.c;
     if (ins.op == TapeOp::kMulK || ins.op == TapeOp::kAffine || ins.op == TapeOp::kAxpy ||

@@ -114,6 +114,9 @@ enum class TapeOp : std::uint8_t {
 // Mnemonic of an operation ("Add", "MulAxpy", ...), for listings.
 const char* TapeOpToString(TapeOp op);
 
+// Number of register operands `op` reads: a, then b, then c (1 to 3).
+int TapeOpArity(TapeOp op);
+
 struct TapeInstruction {
   TapeOp op = TapeOp::kAdd;
   std::uint32_t d = 0;  // destination register

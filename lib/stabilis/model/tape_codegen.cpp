@@ -27,26 +27,6 @@ bool IsIdentifier(const std::string& name) {
   return true;
 }
 
-// Operands each operation reads (registers a, b, c), as Tape::Evaluate does.
-int Reads(TapeOp op) {
-  switch (op) {
-    case TapeOp::kAdd:
-    case TapeOp::kSub:
-    case TapeOp::kMul:
-    case TapeOp::kMulK:
-    case TapeOp::kAxpy:
-    case TapeOp::kLinComb:
-    case TapeOp::kPow:
-      return 2;
-    case TapeOp::kMulAdd:
-    case TapeOp::kMulSub:
-    case TapeOp::kMulAxpy:
-      return 3;
-    default:
-      return 1;
-  }
-}
-
 // The right-hand side Tape::Evaluate computes for `ins`, over the names of its operands.
 std::string Expression(const TapeInstruction& ins, const std::string& a, const std::string& b,
                        const std::string& c) {
@@ -144,7 +124,7 @@ std::string GenerateTapeFunction(const Tape& tape, const std::string& function_n
     };
     for (std::size_t k = 0; k < code.size(); ++k) {
       const TapeInstruction& ins = code[k];
-      const int reads = Reads(ins.op);
+      const int reads = TapeOpArity(ins.op);
       read(ins.a);
       if (reads >= 2) read(ins.b);
       if (reads >= 3) read(ins.c);
@@ -168,7 +148,7 @@ std::string GenerateTapeFunction(const Tape& tape, const std::string& function_n
   if (!any_input) out << in << "static_cast<void>(in);\n";
   for (std::size_t k = 0; k < code.size(); ++k) {
     const TapeInstruction& ins = code[k];
-    const int reads = Reads(ins.op);
+    const int reads = TapeOpArity(ins.op);
     const std::string result = RegisterName(n + k);
     out << in << "const double " << result << " = "
         << Expression(ins, name[ins.a], reads >= 2 ? name[ins.b] : std::string(),
