@@ -1,0 +1,60 @@
+// Rodas4 allocates nothing while it integrates (STYLE.md habit 8): every global operator new
+// of this test binary is counted, and Integrate must not move the count.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "stabilis/sim/rosenbrock.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace stabilis::sim {
+namespace {
+
+// A stiff Van der Pol oscillator (μ = 100): many accepted and rejected steps.
+class VanDerPol final : public RosenbrockSystem {
+ public:
+  bool Rhs(const double* y, double* dy) override {
+    dy[0] = y[1];
+    dy[1] = 100 * (1 - y[0] * y[0]) * y[1] - y[0];
+    return true;
+  }
+  void Jacobian(const double* y, Eigen::MatrixXd& J) override {
+    J(0, 0) = 0;
+    J(0, 1) = 1;
+    J(1, 0) = -200 * y[0] * y[1] - 1;
+    J(1, 1) = 100 * (1 - y[0] * y[0]);
+  }
+};
+
+TEST(Rodas4Allocations, IntegrateNeverAllocates) {
+  VanDerPol s;
+  RosenbrockOptions o;
+  o.rtol = 1e-6;
+  o.atol = Eigen::VectorXd::Constant(2, 1e-8);
+  Rodas4 rodas(2, o);
+  double y[2] = {2, 0}, h = 0, t = 0;
+  const long before = g_allocations.load();
+  for (int k = 1; k <= 100; ++k) ASSERT_EQ(rodas.Integrate(s, t, 3.0 * k, y, &h, &t), Rodas4::Status::kOk);
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_GT(rodas.stats().steps, 1000);
+  EXPECT_GT(rodas.stats().rejected, 0);
+}
+
+}  // namespace
+}  // namespace stabilis::sim
