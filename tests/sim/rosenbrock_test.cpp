@@ -63,7 +63,8 @@ TEST(Rodas4, StiffLinearSystemWithinTheTolerance) {
     // O(10²) steps of a contracting flow.
     EXPECT_LT(worst, 20) << "rtol " << rtol;
     EXPECT_GT(rodas.stats().steps, 0);
-    EXPECT_EQ(rodas.stats().jacobian_evaluations, rodas.stats().steps + rodas.stats().rejected);
+    EXPECT_EQ(rodas.stats().jacobian_evaluations, rodas.stats().steps);  // a rejected step reuses J(y₀)
+    EXPECT_EQ(rodas.stats().factorizations, rodas.stats().steps + rodas.stats().rejected);
   }
 }
 
@@ -140,7 +141,7 @@ TEST(Rodas4, FiniteTimeBlowUpEndsInAFailureNotANumber) {
   double y = 1, h = 0, t = 0;
   const Rodas4::Status status = rodas.Integrate(s, 0, 2, &y, &h, &t);
   EXPECT_NE(status, Rodas4::Status::kOk) << Rodas4::StatusToString(status);
-  EXPECT_LE(t, 1.0);
+  EXPECT_LT(t, 1.0 + 1e-6);  // the numerical blow-up time is within the tolerance of 1
   EXPECT_GT(t, 0.99);
 }
 

@@ -223,9 +223,18 @@ int RunReport(const ReportArgs& args) {
     files["inputs.svg"] = report::RenderSvg(TrajectoryPlot("inputs (PC solid, SMC dashed)", "u", s.proposed, smc, names_u, true));
     const auto& o = s.spec.options;
     md += "## Simulation\n\n";
-    md += fmt::format("x0 = ({}), {} s, CVODE BDF rtol {} atol {}; input disturbance {} × {} held {} s, state "
+    const sim::Integrator run_integrator = s.proposed.nominal.integrator;
+    const sim::Integrator clean_integrator = s.proposed.noise_free.integrator;
+    const auto short_name = [](sim::Integrator i) {
+      return i == sim::Integrator::kRosenbrock ? std::string("Rodas4 Rosenbrock") : std::string("CVODE BDF");
+    };
+    const std::string integrators = run_integrator == clean_integrator
+                                        ? short_name(run_integrator)
+                                        : short_name(run_integrator) + " (noise-free runs: " +
+                                              short_name(clean_integrator) + ")";
+    md += fmt::format("x0 = ({}), {} s, {} rtol {} atol {}; input disturbance {} × {} held {} s, state "
                       "disturbance {} × {} held {} s; seed {}; Monte Carlo over {} seeds.\n\n",
-                      fmt::join(s.spec.x0, ", "), Num(o.t_final), Num(o.rtol), Num(o.atol),
+                      fmt::join(s.spec.x0, ", "), Num(o.t_final), integrators, Num(o.rtol), Num(o.atol),
                       sim::DistributionToString(o.input.distribution), fmt::join(o.input.amplitude, "/"), Num(o.input.hold),
                       sim::DistributionToString(o.state.distribution), fmt::join(o.state.amplitude, "/"), Num(o.state.hold),
                       s.spec.seed, s.proposed.monte_carlo.runs);

@@ -37,6 +37,7 @@ json MetricsToJson(const sim::RunMetrics& m) {
 json RunToJson(const sim::SimulationResult& r) {
   return {{"status", sim::SimulationStatusToString(r.status)},
           {"message", r.message},
+          {"integrator", sim::IntegratorToString(r.integrator)},
           {"t_end", DoubleToJson(r.t_end)},
           {"x_end", report::VectorToJson(r.x_end)},
           {"rmse", DoubleToJson(r.rmse)},
@@ -177,8 +178,9 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
                   {"seed", s.seed},
                   {"monte_carlo_runs", runs},
                   {"settling_band", DoubleToJson(s.metrics.settling_band)},
-                  {"integrator", "SUNDIALS CVODE BDF, dense direct solver, exact Jacobian; restart at every "
-                                 "controller sample and disturbance hold boundary"},
+                  {"integrator", sim::IntegratorToString(s.options.integrator)},
+                  {"integrator_runs", sim::DescribeIntegrator(out.proposed.nominal.integrator)},
+                  {"integrator_noise_free", sim::DescribeIntegrator(out.proposed.noise_free.integrator)},
                   {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"}};
   doc["proposed"] = ControllerRunsToJson(out.proposed);
   doc["proposed"]["certificate_scope"] = claim_scope;

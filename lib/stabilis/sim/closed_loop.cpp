@@ -1,110 +1,16 @@
 #include "stabilis/sim/closed_loop.hpp"
 
-#include <cvode/cvode.h>
 #include <fmt/core.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "stabilis/sim/internal/loop_system.hpp"
+#include "stabilis/sim/internal/segment_integrator.hpp"
+
 namespace stabilis::sim {
 namespace {
-
-// What the CVODE callbacks see: the plant tapes, the controller, and the data held constant
-// over the current segment (disturbances; the command when sampled).
-struct LoopData {
-  const model::Tape* f = nullptr;
-  const model::Tape* jac = nullptr;
-  Controller* controller = nullptr;
-  int n = 0, m = 0;
-  bool sampled = false;
-  const double* x_star = nullptr;
-  const double* d_u = nullptr;  // m, or null
-  const double* d_x = nullptr;  // n, or null
-  std::vector<double> u_held;   // m: the sampled command
-  std::vector<double> in;       // n + m: (x, u_applied)
-  std::vector<double> out;      // n·n + n·m
-  std::vector<double> work_f, work_j;
-  std::vector<double> u, dudx;  // m, m·n
-  unsigned faults = 0;
-  double max_abs_u = 0;
-
-  void Inputs(const double* x) {
-    std::copy(x, x + n, in.begin());
-    if (sampled) {
-      std::copy(u_held.begin(), u_held.end(), u.begin());
-    } else {
-      faults |= controller->Update(x, u.data());
-    }
-    for (int j = 0; j < m; ++j) in[n + j] = u[j] + (d_u ? d_u[j] : 0.0);
-  }
-};
-
-int Rhs(sunrealtype, N_Vector y, N_Vector ydot, void* user) {
-  auto& d = *static_cast<LoopData*>(user);
-  const double* x = N_VGetArrayPointer(y);
-  double* dx = N_VGetArrayPointer(ydot);
-  d.Inputs(x);
-  d.f->Evaluate(d.in.data(), dx, d.work_f.data());
-  double q = 0;
-  for (int i = 0; i < d.n; ++i) {
-    if (d.d_x) dx[i] += d.d_x[i];
-    const double e = x[i] - d.x_star[i];
-    q += e * e;
-  }
-  dx[d.n] = q;
-  for (int i = 0; i <= d.n; ++i) {
-    if (!std::isfinite(dx[i])) return 1;  // recoverable: CVODE retries with a smaller step
-  }
-  return 0;
-}
-
-int Jac(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
-  auto& d = *static_cast<LoopData*>(user);
-  const double* x = N_VGetArrayPointer(y);
-  const int n = d.n, m = d.m;
-  d.Inputs(x);
-  d.jac->Evaluate(d.in.data(), d.out.data(), d.work_j.data());
-  const double* dfdx = d.out.data();
-  const double* dfdu = d.out.data() + static_cast<size_t>(n) * n;
-  if (!d.sampled) d.controller->Jacobian(x, d.dudx.data());
-  SUNMatZero(J);
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) {
-      double v = dfdx[i * n + k];
-      if (!d.sampled) {
-        for (int j = 0; j < m; ++j) v += dfdu[i * m + j] * d.dudx[j * n + k];
-      }
-      SM_ELEMENT_D(J, i, k) = v;
-    }
-  }
-  for (int k = 0; k < n; ++k) SM_ELEMENT_D(J, n, k) = 2 * (x[k] - d.x_star[k]);
-  return 0;
-}
-
-// RAII for the SUNDIALS objects of one run.
-struct Cvode {
-  SUNContext ctx = nullptr;
-  N_Vector y = nullptr;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver LS = nullptr;
-  void* mem = nullptr;
-  ~Cvode() {
-    if (mem) CVodeFree(&mem);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (y) N_VDestroy(y);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
-
-void Check(int flag, const char* what) {
-  if (flag < 0) throw std::runtime_error(fmt::format("CVODE {} failed: {}", what, CVodeGetReturnFlagName(flag)));
-}
 
 // Sorted union of k·h over the active periods, within (0, T).
 std::vector<double> Breakpoints(double T, const std::vector<double>& periods) {
@@ -135,6 +41,43 @@ std::string SimulationStatusToString(SimulationResult::Status status) {
     case SimulationResult::Status::kSolverFailure: return "solver_failure";
   }
   return "?";
+}
+
+std::string IntegratorToString(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::kAuto: return "auto";
+    case Integrator::kCvode: return "cvode";
+    case Integrator::kRosenbrock: return "rosenbrock";
+  }
+  return "?";
+}
+
+bool StringToIntegrator(const std::string& text, Integrator* integrator) {
+  for (Integrator i : {Integrator::kAuto, Integrator::kCvode, Integrator::kRosenbrock}) {
+    if (text == IntegratorToString(i)) {
+      *integrator = i;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string DescribeIntegrator(Integrator resolved) {
+  switch (resolved) {
+    case Integrator::kCvode:
+      return "SUNDIALS CVODE BDF, dense direct solver, exact Jacobian; restart at every controller sample and "
+             "disturbance hold boundary";
+    case Integrator::kRosenbrock:
+      return "Rodas4 Rosenbrock (order 4(3), L-stable), exact Jacobian, one LU per step; steps land on every "
+             "controller sample and disturbance hold boundary, step size kept across them";
+    case Integrator::kAuto: break;
+  }
+  return "auto (Rosenbrock with breakpoints, CVODE without)";
+}
+
+Integrator SimulationOptions::Resolve(double ts) const {
+  if (integrator != Integrator::kAuto) return integrator;
+  return ts > 0 || input.active() || state.active() ? Integrator::kRosenbrock : Integrator::kCvode;
 }
 
 bool SimulationOptions::IsValid(int n, int m, std::string* error) const {
@@ -186,23 +129,10 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
   const DisturbanceSignal du(o.input, T, seed, 1), dx(o.state, T, seed, 2);
   const double ts = controller.sample_period();
 
-  LoopData d;
-  d.f = &f_tape_;
-  d.jac = &jac_tape_;
-  d.controller = &controller;
-  d.n = n_;
-  d.m = m_;
-  d.sampled = ts > 0;
-  d.x_star = x_star_.data();
-  d.u_held.assign(m_, 0.0);
-  d.in.assign(n_ + m_, 0.0);
-  d.out.assign(jac_tape_.num_outputs(), 0.0);
-  d.work_f.assign(f_tape_.workspace_size(), 0.0);
-  d.work_j.assign(jac_tape_.workspace_size(), 0.0);
-  d.u.assign(m_, 0.0);
-  d.dudx.assign(static_cast<size_t>(m_) * n_, 0.0);
+  internal::LoopSystem d(f_tape_, jac_tape_, controller, n_, m_, x_star_.data());
 
   SimulationResult r;
+  r.integrator = o.Resolve(ts);
   Trajectory& tr = r.trajectory;
   tr.n = n_;
   tr.m = m_;
@@ -213,51 +143,26 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
     tr.u.reserve(static_cast<size_t>(samples + 1) * m_);
   }
 
-  Cvode cv;
-  Check(SUNContext_Create(nullptr, &cv.ctx), "context");
-  cv.y = N_VNew_Serial(n_ + 1, cv.ctx);
-  double* y = N_VGetArrayPointer(cv.y);
+  std::vector<double> state(n_ + 1);  // y = (x, q)
+  double* y = state.data();
   for (int i = 0; i < n_; ++i) y[i] = x0(i);
   y[n_] = 0;
-  cv.mem = CVodeCreate(CV_BDF, cv.ctx);
-  if (!cv.mem) throw std::runtime_error("CVodeCreate failed");
-  Check(CVodeInit(cv.mem, Rhs, 0.0, cv.y), "init");
-  N_Vector abstol = N_VNew_Serial(n_ + 1, cv.ctx);
-  for (int i = 0; i < n_; ++i) NV_Ith_S(abstol, i) = o.atol;
-  NV_Ith_S(abstol, n_) = o.atol * std::max(1.0, T);
-  Check(CVodeSVtolerances(cv.mem, o.rtol, abstol), "tolerances");
-  N_VDestroy(abstol);
-  Check(CVodeSetUserData(cv.mem, &d), "user data");
-  cv.A = SUNDenseMatrix(n_ + 1, n_ + 1, cv.ctx);
-  cv.LS = SUNLinSol_Dense(cv.y, cv.A, cv.ctx);
-  Check(CVodeSetLinearSolver(cv.mem, cv.LS, cv.A), "linear solver");
-  Check(CVodeSetJacFn(cv.mem, Jac), "Jacobian");
-  Check(CVodeSetMaxNumSteps(cv.mem, o.max_steps), "max steps");
+  const std::unique_ptr<internal::SegmentIntegrator> integrator = r.integrator == Integrator::kRosenbrock
+                                                                      ? internal::MakeRosenbrockIntegrator(d, y, o)
+                                                                      : internal::MakeCvodeIntegrator(d, y, o);
 
   std::vector<double> periods;
-  if (d.sampled) periods.push_back(ts);
+  if (d.sampled()) periods.push_back(ts);
   if (du.active()) periods.push_back(du.hold());
   if (dx.active()) periods.push_back(dx.hold());
   const std::vector<double> breaks = Breakpoints(T, periods);
 
-  long next_sample = 0;        // controller samples taken: next at next_sample·Ts
-  long out_k = 0;              // next output index: time out_k·output_step
-  double t = 0, h_last = 0;
+  long next_sample = 0;  // controller samples taken: next at next_sample·Ts
+  long out_k = 0;        // next output index: time out_k·output_step
+  double t = 0;
   auto output_time = [&](long k) { return static_cast<double>(k) * o.output_step; };
-  // CVodeReInit zeroes CVODE's counters: add them up segment by segment.
-  auto accumulate = [&] {
-    long nst = 0, nfe = 0, nje = 0, netf = 0;
-    CVodeGetNumSteps(cv.mem, &nst);
-    CVodeGetNumRhsEvals(cv.mem, &nfe);
-    CVodeGetNumJacEvals(cv.mem, &nje);
-    CVodeGetNumErrTestFails(cv.mem, &netf);
-    r.stats.steps += nst;
-    r.stats.rhs_evaluations += nfe;
-    r.stats.jacobian_evaluations += nje;
-    r.stats.error_test_failures += netf;
-  };
   auto record = [&](double at, const double* x) {
-    if (d.sampled) {
+    if (d.sampled()) {
       std::copy(d.u_held.begin(), d.u_held.end(), d.u.begin());
     } else {
       d.faults |= controller.Update(x, d.u.data());
@@ -272,7 +177,7 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
   auto start_segment = [&](double a) {
     d.d_u = du.active() ? du.Value(du.Interval(a + 1e-12 * T)) : nullptr;
     d.d_x = dx.active() ? dx.Value(dx.Interval(a + 1e-12 * T)) : nullptr;
-    if (d.sampled && static_cast<double>(next_sample) * ts <= a + 1e-12 * T) {
+    if (d.sampled() && static_cast<double>(next_sample) * ts <= a + 1e-12 * T) {
       d.faults |= controller.Update(y, d.u_held.data());
       next_sample = static_cast<long>(std::floor(a / ts + 1e-9)) + 1;
     }
@@ -281,54 +186,47 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
       ++out_k;
     }
   };
+  auto fail = [&](SimulationResult::Status status, std::string message) {
+    r.status = status;
+    r.message = std::move(message);
+  };
 
-  size_t b = 0;
   start_segment(0.0);
   try {
-    for (; b < breaks.size(); ++b) {
+    for (size_t b = 0; b < breaks.size() && r.status == SimulationResult::Status::kOk; ++b) {
       const double end = breaks[b];
       ++r.stats.segments;
-      if (b > 0) {
-        accumulate();
-        if (r.stats.steps > o.max_steps) throw std::runtime_error(fmt::format("more than {} steps", o.max_steps));
-        Check(CVodeReInit(cv.mem, t, cv.y), "reinit");
-        if (h_last > 0) Check(CVodeSetInitStep(cv.mem, std::min(h_last, end - t)), "initial step");
+      std::string message;
+      if (!integrator->BeginSegment(t, end, &message)) {
+        fail(SimulationResult::Status::kSolverFailure, message);
+        break;
       }
-      Check(CVodeSetStopTime(cv.mem, end), "stop time");
       while (t < end) {
         const double tout = out_k < samples ? std::min(output_time(out_k), end) : end;
-        double reached = t;
-        const int flag = CVode(cv.mem, tout, cv.y, &reached, CV_NORMAL);
-        if (flag < 0) {
-          r.status = SimulationResult::Status::kSolverFailure;
-          r.message = fmt::format("CVODE stopped at t = {:.6g} s: {}", reached, CVodeGetReturnFlagName(flag));
-          t = reached;
-          throw std::runtime_error(r.message);
+        if (!integrator->AdvanceTo(tout, &t, &message)) {
+          fail(SimulationResult::Status::kSolverFailure, message);
+          break;
         }
-        t = reached;
         double norm = 0;
         for (int i = 0; i < n_; ++i) norm = std::max(norm, std::fabs(y[i]));
         if (!(norm <= o.divergence_norm)) {
-          r.status = SimulationResult::Status::kDiverged;
-          r.message = fmt::format("the state left |x| <= {:g} at t = {:.6g} s", o.divergence_norm, t);
-          throw std::runtime_error(r.message);
+          fail(SimulationResult::Status::kDiverged,
+               fmt::format("the state left |x| <= {:g} at t = {:.6g} s", o.divergence_norm, t));
+          break;
         }
         if (t < end && out_k < samples && t >= output_time(out_k) - 1e-12 * T) {
           record(t, y);
           ++out_k;
         }
       }
-      CVodeGetLastStep(cv.mem, &h_last);
+      if (r.status != SimulationResult::Status::kOk) break;
       t = end;
       start_segment(end);
     }
-  } catch (const std::runtime_error& e) {
-    if (r.status == SimulationResult::Status::kOk) {
-      r.status = SimulationResult::Status::kSolverFailure;
-      r.message = e.what();
-    }
+  } catch (const std::runtime_error& e) {  // SUNDIALS refused a call
+    if (r.status == SimulationResult::Status::kOk) fail(SimulationResult::Status::kSolverFailure, e.what());
   }
-  accumulate();
+  integrator->AddStats(&r.stats);
   r.t_end = t;
   r.x_end = Eigen::Map<const Eigen::VectorXd>(y, n_);
   r.ise = y[n_];

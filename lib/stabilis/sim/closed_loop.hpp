@@ -1,6 +1,6 @@
 // Closed-loop simulation of ẋ = f(x, u + d_u(t)) + d_x(t) with u from a Controller
-// (lib/stabilis/sim/controller.hpp), integrated by SUNDIALS CVODE (BDF, Newton iteration with
-// the dense direct solver fed the exact Jacobian from the symbolic model):
+// (lib/stabilis/sim/controller.hpp). Both integrators are fed the exact Jacobian from the
+// symbolic model:
 //
 //   continuous controller   J = ∂f/∂x + ∂f/∂u · ∂u/∂x      (u evaluated in every f evaluation)
 //   sampled controller      J = ∂f/∂x                       (u held between samples, ZOH)
@@ -10,13 +10,26 @@
 // quadrature of samples.
 //
 // Discontinuities: every controller sample and every disturbance hold boundary is a
-// breakpoint; the integration stops exactly there (CVodeSetStopTime) and restarts
-// (CVodeReInit) with the last step size as the first, since a BDF history across a jump in
-// ẋ is wrong. Outputs are CVODE's dense output on a fixed grid; at a sample instant the
-// recorded command is the one computed from x at that instant.
+// breakpoint; the integration stops exactly there, and between breakpoints the right-hand
+// side is smooth (u and the disturbances are held constant, or u is a smooth law of x).
+//
+// Integrators (SimulationOptions::integrator):
+//   kCvode       SUNDIALS CVODE (BDF, Newton with the dense direct solver). At a breakpoint
+//                the BDF history is wrong, so it restarts (CVodeReInit, last step size as the
+//                first) at order 1: with the seeds' noise held 1 ms that is 10⁴ restarts per
+//                10 s and most of the cost (tens of steps per hold at rtol 1e-8).
+//                Outputs are CVODE's dense output on the grid.
+//   kRosenbrock  Rodas4 (rosenbrock.hpp; Hairer & Wanner §IV.7): one-step, L-stable, order 4,
+//                one LU per step. Having no history, it crosses a breakpoint with its step
+//                size intact; its steps are clipped to land on breakpoints and on the output
+//                grid, so outputs are solution points, not interpolants.
+//   kAuto        (default) Rosenbrock when the run has breakpoints (a sampled controller or
+//                an active disturbance), CVODE otherwise: on a smooth run CVODE's variable
+//                order takes fewer, cheaper steps (tools/bench/bench_sim.cpp has the figures).
+// At a sample instant the recorded command is the one computed from x at that instant.
 //
 // A ClosedLoopSimulator compiles the model once (tapes of f, ∂f/∂x, ∂f/∂u) and is shared
-// read-only by threads; each Run creates its own CVODE memory and workspace.
+// read-only by threads; each Run creates its own integrator memory and workspace.
 #pragma once
 
 #include <Eigen/Dense>
@@ -32,18 +45,27 @@
 
 namespace stabilis::sim {
 
+enum class Integrator { kAuto, kCvode, kRosenbrock };
+std::string IntegratorToString(Integrator integrator);  // "auto", "cvode", "rosenbrock"
+bool StringToIntegrator(const std::string& text, Integrator* integrator);
+// One line naming the method, for reports ("SUNDIALS CVODE BDF ...", "Rodas4 ...").
+std::string DescribeIntegrator(Integrator resolved);
+
 struct SimulationOptions {
   double t_final = 1.0;       // s
   double output_step = 1e-3;  // s, grid of the recorded trajectory
-  double rtol = 1e-8;         // CVODE relative tolerance
-  double atol = 1e-10;        // CVODE absolute tolerance (states; q uses atol·T)
+  double rtol = 1e-8;         // relative tolerance of the integrator
+  double atol = 1e-10;        // absolute tolerance (states; q uses atol·max(1, T))
+  Integrator integrator = Integrator::kAuto;  // see the header comment
   DisturbanceChannel input;   // d_u: m amplitudes (empty: none)
   DisturbanceChannel state;   // d_x: n amplitudes (empty: none)
-  long max_steps = 1000000;   // total CVODE steps before giving up
+  long max_steps = 1000000;   // total integrator steps before giving up
   double divergence_norm = 1e12;  // ‖x‖ above this ends the run as diverged
   bool record = true;         // keep the trajectory (off for Monte Carlo statistics)
   // Names the first broken field, its value and the bound. n, m: the plant's sizes.
   bool IsValid(int n, int m, std::string* error) const;
+  // kAuto resolved for a controller with sample period ts (0: continuous).
+  Integrator Resolve(double ts) const;
 };
 
 struct Trajectory {
@@ -57,7 +79,9 @@ struct Trajectory {
 };
 
 struct SimulationStats {
-  long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0, error_test_failures = 0;
+  long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0;  // steps: accepted
+  // Rosenbrock: one Jacobian per accepted step, one LU per step tried (steps + failures).
+  long error_test_failures = 0;  // rejected steps (Rosenbrock: also non-finite right-hand sides)
   long segments = 0;  // integrations between breakpoints
 };
 
@@ -71,6 +95,7 @@ struct SimulationResult {
   double rmse = 0;         // √(ise / t_end)   (Rubio 2018 eq. (58))
   double max_abs_u = 0;    // over the recorded samples (or all updates when not recording)
   unsigned controller_faults = 0;
+  Integrator integrator = Integrator::kCvode;  // the one used (never kAuto)
   SimulationStats stats;
   Trajectory trajectory;
 };

@@ -76,6 +76,24 @@ Rodas4::Rodas4(int size, const RosenbrockOptions& options)
   for (auto& u : u_) u.resize(size);
 }
 
+// x = W⁻¹ b from P W = L U: x = P b, then L and U substitutions in place. Plain loops over the
+// factors: at N ≈ 7 Eigen's general triangular solver costs about four times as much.
+void Rodas4::Solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  const Eigen::MatrixXd& LU = lu_.matrixLU();
+  const auto& p = lu_.permutationP().indices();
+  for (int i = 0; i < n_; ++i) x(p(i)) = b(i);
+  for (int i = 1; i < n_; ++i) {
+    double v = x(i);
+    for (int k = 0; k < i; ++k) v -= LU(i, k) * x(k);
+    x(i) = v;
+  }
+  for (int i = n_ - 1; i >= 0; --i) {
+    double v = x(i);
+    for (int k = i + 1; k < n_; ++k) v -= LU(i, k) * x(k);
+    x(i) = v / LU(i, i);
+  }
+}
+
 double Rodas4::ErrorNorm(const double* y0, const double* y1, const double* e) const {
   double sum = 0;
   for (int i = 0; i < n_; ++i) {
@@ -153,9 +171,10 @@ Rodas4::Status Rodas4::Integrate(RosenbrockSystem& system, double t, double t_en
     W_ = -J_;
     W_.diagonal().array() += 1.0 / (hs * kGamma);
     lu_.compute(W_);
+    ++stats_.factorizations;
     const double inv_h = 1.0 / hs;
     auto stage = [&](int i) {  // u_i = W⁻¹ rhs_, rhs_ = F(stage_) + (Σ c_ij u_j) / h set by the caller
-      u_[i] = lu_.solve(rhs_);
+      Solve(rhs_, u_[i]);
     };
     auto f = [&]() {
       ++stats_.rhs_evaluations;

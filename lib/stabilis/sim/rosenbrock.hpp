@@ -63,7 +63,8 @@ struct RosenbrockStats {
   long steps = 0;                 // accepted
   long rejected = 0;              // error test failures and non-finite F
   long rhs_evaluations = 0;
-  long jacobian_evaluations = 0;  // = LU factorisations
+  long jacobian_evaluations = 0;  // one per accepted step (a rejected step reuses J(y₀))
+  long factorizations = 0;        // LUs of W: one per step tried
 };
 
 class Rodas4 {
@@ -85,6 +86,7 @@ class Rodas4 {
   static constexpr double kGamma = 0.25;
 
  private:
+  void Solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
   double ErrorNorm(const double* y0, const double* y1, const double* e) const;
   double InitialStep(RosenbrockSystem& system, const double* y, double span);
 

@@ -80,8 +80,8 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
   SimulationSpec s;
   s.where = Where(file, node);
   CheckedKeys(file, node, "simulation",
-              {"x0", "t_final", "output_step", "rtol", "atol", "disturbances", "seed", "monte_carlo", "settling_band",
-               "published"});
+              {"x0", "t_final", "output_step", "rtol", "atol", "integrator", "disturbances", "seed", "monte_carlo",
+               "settling_band", "published"});
   if (!node["x0"]) throw InputError(s.where, "simulation needs x0 (the initial state)");
   s.x0 = PerChannel(file, node["x0"], spec.n(), "x0");
   SimulationOptions& o = s.options;
@@ -91,6 +91,13 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
   if (node["output_step"]) o.output_step = Positive(file, node["output_step"], "output_step");
   if (node["rtol"]) o.rtol = Positive(file, node["rtol"], "rtol");
   if (node["atol"]) o.atol = Positive(file, node["atol"], "atol");
+  if (const YAML::Node i = node["integrator"]) {
+    if (!i.IsScalar() || !StringToIntegrator(i.Scalar(), &o.integrator)) {
+      throw InputError(Where(file, i), "integrator must be auto (Rosenbrock when the run has breakpoints, CVODE "
+                                       "otherwise), cvode or rosenbrock, found " +
+                                           (i.IsScalar() ? "'" + i.Scalar() + "'" : KindName(i)));
+    }
+  }
   if (const YAML::Node d = node["disturbances"]) {
     CheckedKeys(file, d, "disturbances", {"input", "state"});
     if (d["input"]) o.input = ReadChannel(file, d["input"], spec.inputs, "input");

@@ -1,0 +1,62 @@
+// Rodas4 behind SegmentIntegrator: nothing to restart at a breakpoint; the step size proposed at
+// the end of one segment is the first tried in the next.
+#include <fmt/core.h>
+
+#include <algorithm>
+
+#include "stabilis/sim/internal/segment_integrator.hpp"
+
+namespace stabilis::sim::internal {
+namespace {
+
+RosenbrockOptions Options(int n, const SimulationOptions& o) {
+  RosenbrockOptions r;
+  r.rtol = o.rtol;
+  r.atol = Eigen::VectorXd::Constant(n + 1, o.atol);
+  r.atol(n) = o.atol * std::max(1.0, o.t_final);  // q, as for CVODE
+  r.max_steps = o.max_steps;
+  return r;
+}
+
+class RosenbrockIntegrator final : public SegmentIntegrator {
+ public:
+  RosenbrockIntegrator(LoopSystem& system, double* y, const SimulationOptions& o)
+      : system_(system), y_(y), rodas_(system.n() + 1, Options(system.n(), o)) {}
+
+  bool BeginSegment(double t, double, std::string*) override {
+    t_ = t;
+    return true;
+  }
+
+  bool AdvanceTo(double tout, double* t_reached, std::string* message) override {
+    const Rodas4::Status status = rodas_.Integrate(system_, t_, tout, y_, &h_, &t_);
+    *t_reached = t_;
+    if (status == Rodas4::Status::kOk) return true;
+    *message = fmt::format("Rosenbrock (Rodas4) stopped at t = {:.6g} s: {} (h = {:.3g} s after {} steps)", t_,
+                           Rodas4::StatusToString(status), h_, rodas_.stats().steps);
+    return false;
+  }
+
+  void AddStats(SimulationStats* stats) override {
+    const RosenbrockStats& s = rodas_.stats();
+    stats->steps += s.steps;
+    stats->rhs_evaluations += s.rhs_evaluations;
+    stats->jacobian_evaluations += s.jacobian_evaluations;
+    stats->error_test_failures += s.rejected;
+  }
+
+ private:
+  LoopSystem& system_;
+  double* y_;
+  Rodas4 rodas_;
+  double t_ = 0, h_ = 0;  // h_ ≤ 0: Rodas4 estimates the first step
+};
+
+}  // namespace
+
+std::unique_ptr<SegmentIntegrator> MakeRosenbrockIntegrator(LoopSystem& system, double* y,
+                                                            const SimulationOptions& o) {
+  return std::make_unique<RosenbrockIntegrator>(system, y, o);
+}
+
+}  // namespace stabilis::sim::internal

@@ -1,0 +1,37 @@
+// The two integrators of the closed loop behind one interface (closed_loop.hpp): the driver
+// walks the breakpoints (controller samples, disturbance holds) and the output grid, and asks
+// the integrator to advance the augmented state y (n + 1 values, owned by the driver) to each
+// stop.
+//
+//   CvodeIntegrator       SUNDIALS CVODE BDF; restarts (CVodeReInit) at every breakpoint.
+//   RosenbrockIntegrator  Rodas4 (rosenbrock.hpp); keeps its step size across breakpoints.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "stabilis/sim/closed_loop.hpp"
+#include "stabilis/sim/internal/loop_system.hpp"
+
+namespace stabilis::sim::internal {
+
+class SegmentIntegrator {
+ public:
+  virtual ~SegmentIntegrator() = default;
+  // A segment [t, end] on which F is smooth starts (y holds the state at t). False (with
+  // *message) when the run cannot go on, e.g. the step budget is spent.
+  virtual bool BeginSegment(double t, double end, std::string* message) = 0;
+  // Advances y to tout ≤ end of the current segment. False on failure, with *message saying
+  // where and why; *t_reached is where y is.
+  virtual bool AdvanceTo(double tout, double* t_reached, std::string* message) = 0;
+  // Adds the counters so far to *stats (call once, at the end of the run).
+  virtual void AddStats(SimulationStats* stats) = 0;
+};
+
+// y: n + 1 values that outlive the integrator. @throws std::runtime_error when SUNDIALS fails
+// to set up.
+std::unique_ptr<SegmentIntegrator> MakeCvodeIntegrator(LoopSystem& system, double* y, const SimulationOptions& o);
+std::unique_ptr<SegmentIntegrator> MakeRosenbrockIntegrator(LoopSystem& system, double* y,
+                                                            const SimulationOptions& o);
+
+}  // namespace stabilis::sim::internal
