@@ -3,12 +3,16 @@
 //   noise-free                         ≤ 1.0 × scipy LSODA at the same tolerances (5.5 ms there)
 //   seeds' noise held 1 ms (10⁴ holds) ≤ 20 ms
 //   100 Monte Carlo runs               ≤ 2 s on 2 cores
-// Prints ms per run (best of `repeats`) and the final state, so that tools/bench/sim_vs_scipy.sh
-// can compare accuracy against a tight reference. Usage:
+// Each for both integrators (CVODE BDF, Rodas4 Rosenbrock; closed_loop.hpp): ms per run (best of
+// `repeats`), steps, f evaluations, Jacobians (= LUs for Rodas4), ns per step, and the error of
+// x(T) and of the RMSE against a tight CVODE reference (rtol 1e-12); the final states let
+// tools/bench/sim_vs_scipy.sh compare with scipy on the same footing. Usage:
 //   bench_sim [--python-model FILE] [--repeats N]
 #include <fmt/core.h>
 
 #include <chrono>
+#include <cmath>
+#include <utility>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -100,48 +104,88 @@ int main(int argc, char** argv) {
     }
     return best;
   };
+  auto name = [](sim::Integrator i) { return sim::IntegratorToString(i); };
+  // Error of a run against a reference: final state (max-norm over max(1, |x|)) and RMSE, relative.
+  auto errors = [](const sim::SimulationResult& r, const sim::SimulationResult& ref) {
+    const double scale = std::max(1.0, ref.x_end.cwiseAbs().maxCoeff());
+    return std::pair{(r.x_end - ref.x_end).cwiseAbs().maxCoeff() / scale, std::fabs(r.rmse - ref.rmse) / ref.rmse};
+  };
+  auto stats_line = [](const sim::SimulationResult& r, double ms) {
+    return fmt::format("steps {:6d} (rejected {:4d})  rhs {:7d}  jac/LU {:6d}  {:6.0f} ns/step", r.stats.steps,
+                       r.stats.error_test_failures, r.stats.rhs_evaluations, r.stats.jacobian_evaluations,
+                       ms * 1e6 / std::max(1L, r.stats.steps));
+  };
+  const sim::Integrator integrators[] = {sim::Integrator::kCvode, sim::Integrator::kRosenbrock};
+
+  // Noise-free: the default (auto) is CVODE; its figures feed sim_vs_scipy.sh's LSODA ratio.
   sim::SimulationOptions clean;
   clean.t_final = 10;
   clean.output_step = 10;  // only the end point: the cost is the integration
   clean.rtol = 1e-8;
   clean.atol = 1e-10;
-  sim::SimulationResult r;
-  const double t_clean = best_of(clean, &r);
-  fmt::print("noise-free  {:8.3f} ms  steps {:6d}  rhs {:6d}  jac {:5d}  status {}\n", t_clean, r.stats.steps,
-             r.stats.rhs_evaluations, r.stats.jacobian_evaluations, sim::SimulationStatusToString(r.status));
-  fmt::print("final_state");
-  for (int i = 0; i < 6; ++i) fmt::print(" {:.17g}", r.x_end(i));
-  fmt::print("\n");
+  sim::SimulationOptions clean_reference = clean;
+  clean_reference.rtol = 1e-12;
+  clean_reference.atol = 1e-14;
+  clean_reference.integrator = sim::Integrator::kCvode;
+  clean_reference.max_steps = 100000000;
+  sim::SimulationResult r, ref;
+  best_of(clean_reference, &ref);
+  for (sim::Integrator integrator : integrators) {
+    clean.integrator = integrator;
+    const double t_clean = best_of(clean, &r);
+    const auto [x_err, rmse_err] = errors(r, ref);
+    const std::string suffix = integrator == sim::Integrator::kCvode ? "" : "-" + name(integrator);
+    fmt::print("noise-free{} {:8.3f} ms  {:10}  {}  x(T) err {:.1e}  rmse err {:.1e}  status {}\n", suffix, t_clean,
+               name(integrator), stats_line(r, t_clean), x_err, rmse_err, sim::SimulationStatusToString(r.status));
+    fmt::print("final_state{}", suffix);
+    for (int i = 0; i < 6; ++i) fmt::print(" {:.17g}", r.x_end(i));
+    fmt::print("\n");
+  }
 
+  // The seeds' noise held 1 ms (10⁴ breakpoints), against a tight CVODE reference.
   sim::SimulationOptions noisy = clean;
   noisy.input.amplitude = {0.2, 0.2, 0.2};
   noisy.input.hold = 1e-3;
   noisy.state.amplitude = {0, 5, 0, 5, 0, 5};
   noisy.state.hold = 1e-3;
-  // The same run at the Monte Carlo tolerances (problems/manipulator.yaml's simulation section)
-  // and at a tight reference, to state what the looser tolerance costs in RMSE.
   sim::SimulationOptions reference = noisy;
-  reference.rtol = 1e-11;
-  reference.atol = 1e-13;
-  sim::SimulationResult ref;
-  best_of(reference, &ref);
-  for (double rtol : {1e-8, 1e-6}) {
-    noisy.rtol = rtol;
-    noisy.atol = rtol * 1e-2;
-    const double t_noisy = best_of(noisy, &r);
-    fmt::print("noisy 1 ms  {:8.3f} ms  rtol {:g}  steps {:6d} ({:.1f}/hold)  rhs {:6d}  jac {:5d}  segments {}  "
-               "rmse {:.10f} (reference {:.10f})  (target <= 20 ms: ratio {:.2f})\n",
-               t_noisy, rtol, r.stats.steps, double(r.stats.steps) / r.stats.segments, r.stats.rhs_evaluations,
-               r.stats.jacobian_evaluations, r.stats.segments, r.rmse, ref.rmse, t_noisy / 20.0);
+  reference.rtol = 1e-12;
+  reference.atol = 1e-14;
+  reference.integrator = sim::Integrator::kCvode;
+  reference.max_steps = 100000000;  // about 10⁶ steps
+  const auto t_ref0 = Clock::now();
+  ref = simulator.Run(controller, x0, reference, 1);
+  fmt::print("noisy reference (CVODE rtol 1e-12): {:.0f} ms, rmse {:.12f}, {} steps, status {}\n",
+             Ms(Clock::now() - t_ref0), ref.rmse, ref.stats.steps, sim::SimulationStatusToString(ref.status));
+  for (sim::Integrator integrator : integrators) {
+    for (double rtol : {1e-8, 1e-6}) {
+      noisy.integrator = integrator;
+      noisy.rtol = rtol;
+      noisy.atol = rtol * 1e-2;
+      const double t_noisy = best_of(noisy, &r);
+      const auto [x_err, rmse_err] = errors(r, ref);
+      fmt::print("noisy 1 ms  {:8.3f} ms  {:10}  rtol {:g}  {}  ({:.1f} steps/hold)  x(T) err {:.1e}  rmse err {:.1e}"
+                 "  (target <= 20 ms: ratio {:.2f})\n",
+                 t_noisy, name(integrator), rtol, stats_line(r, t_noisy), double(r.stats.steps) / r.stats.segments,
+                 x_err, rmse_err, t_noisy / 20.0);
+    }
   }
 
-  sim::MonteCarloOptions mc;
-  mc.runs = 100;
-  mc.threads = 0;  // all cores
-  const auto t0 = Clock::now();
-  const sim::MonteCarloResult m = sim::RunMonteCarlo(simulator, controller, x0, noisy, mc);
-  const double t_mc = Ms(Clock::now() - t0);
-  fmt::print("monte carlo {:8.1f} ms  for {} runs on {} threads, rmse {:.4f} ± {:.4f}  (target <= 2000 ms: ratio {:.2f})\n",
-             t_mc, m.runs, m.threads, m.rmse.mean, m.rmse.std, t_mc / 2000.0);
+  for (sim::Integrator integrator : integrators) {
+    for (double rtol : {1e-8, 1e-6}) {
+      noisy.integrator = integrator;
+      noisy.rtol = rtol;
+      noisy.atol = rtol * 1e-2;
+      sim::MonteCarloOptions mc;
+      mc.runs = 100;
+      mc.threads = 2;  // the target's 2 cores
+      const auto t0 = Clock::now();
+      const sim::MonteCarloResult m = sim::RunMonteCarlo(simulator, controller, x0, noisy, mc);
+      const double t_mc = Ms(Clock::now() - t0);
+      fmt::print("monte carlo {:8.1f} ms  {:10}  rtol {:g}  {} runs on {} threads, rmse {:.6f} ± {:.6f}  "
+                 "(target <= 2000 ms: ratio {:.2f})\n",
+                 t_mc, name(integrator), rtol, m.runs, m.threads, m.rmse.mean, m.rmse.std, t_mc / 2000.0);
+    }
+  }
   return 0;
 }
