@@ -1,5 +1,5 @@
 // Monte Carlo over disturbance seeds: N runs of one closed loop, spread over threads (each
-// with its own controller clone and CVODE memory; the simulator's compiled model is shared),
+// with its own controller clone and integrator memory; the simulator's compiled model is shared),
 // summarised as mean ± standard deviation and min / max of each metric. Seeds are
 // first_seed, first_seed + 1, …, so run k is reproducible on its own.
 #pragma once
