@@ -1,4 +1,5 @@
-// ClosedLoopSimulator: CVODE against closed forms, reproducibility, the sampled controller.
+// ClosedLoopSimulator with CVODE (named explicitly where `auto` would pick Rodas4): closed forms,
+// reproducibility, the sampled controller. Rodas4: closed_loop_rosenbrock_test.cpp.
 #include "stabilis/sim/closed_loop.hpp"
 
 #include <gtest/gtest.h>
@@ -93,6 +94,7 @@ TEST(ClosedLoop, SampledControllerIsAZeroOrderHold) {
   o.output_step = ts;
   o.rtol = 1e-11;
   o.atol = 1e-13;
+  o.integrator = Integrator::kCvode;
   const Eigen::Vector2d x0(1, -0.5);
   const SimulationResult r = sim.Run(c, x0, o, 1);
   ASSERT_EQ(r.status, SimulationResult::Status::kOk) << r.message;
@@ -110,6 +112,7 @@ TEST(ClosedLoop, SampledControllerIsAZeroOrderHold) {
     EXPECT_NEAR(r.trajectory.X(k + 1, 1), x(1), 1e-8 * (1 + x.norm())) << k;
   }
   EXPECT_GE(r.stats.segments, 200);
+  EXPECT_EQ(r.integrator, Integrator::kCvode);
 }
 
 TEST(ClosedLoop, SameSeedSameBitsOtherSeedOtherRun) {
@@ -122,12 +125,14 @@ TEST(ClosedLoop, SameSeedSameBitsOtherSeedOtherRun) {
   o.input.hold = 1e-3;
   o.state.amplitude = {5, 5};
   o.state.hold = 1e-3;
+  o.integrator = Integrator::kCvode;
   const Eigen::Vector2d x0(1, 1);
   const auto a = sim.Run(c, x0, o, 42), b = sim.Run(c, x0, o, 42), other = sim.Run(c, x0, o, 43);
   ASSERT_EQ(a.trajectory.x.size(), b.trajectory.x.size());
   EXPECT_EQ(0, std::memcmp(a.trajectory.x.data(), b.trajectory.x.data(), a.trajectory.x.size() * sizeof(double)));
   EXPECT_EQ(a.ise, b.ise);
   EXPECT_NE(a.ise, other.ise);
+  EXPECT_EQ(a.integrator, Integrator::kCvode);
 }
 
 TEST(ClosedLoop, DivergenceIsReportedNotHidden) {
