@@ -221,6 +221,10 @@ TEST(HostileSpec, NonFiniteParametersArePositioned) {
   ExpectError(Spec("-a*x + u", "1/0"), kParamLine, kParamColumn + 2, "identically zero");
   ExpectError(Spec("-a*x + u", "sqrt(-1)"), kParamLine, kParamColumn, "not a finite real number");
   ExpectError(Spec("-a*x + u", "log(0)"), kParamLine, kParamColumn, "undefined");
+  // CLN's evalf says exp(10^3000) = 1 and sin(10^400) = 0; in doubles both are not finite.
+  for (const char* wrong : {"exp(10^3000)", "sin(10^400)"}) {
+    ExpectError(Spec("-a*x + u", wrong), kParamLine, kParamColumn, "not a finite real number");
+  }
 }
 
 TEST(HostileSpec, NonFiniteBoundsAndOperatingPointsArePositioned) {

@@ -124,6 +124,11 @@ TEST(MatrixMarket, EntryErrors) {
   ExpectError("%%MatrixMarket matrix array real general\n1 1\n-inf\n", 3, 1, "finite");
   ExpectError("%%MatrixMarket matrix array real general\n1 1\n1e999\n", 3, 1, "out of the double range");
   ExpectError("%%MatrixMarket matrix coordinate real general\n2 2 1\n1.5 1 1\n", 3, 1, "row index");
+  // Two signs are no number (found by fuzzing: "+-1" used to be read as -1).
+  ExpectError("%%MatrixMarket matrix array real general\n1 1\n+-1\n", 3, 1, "found '+-1'");
+  ExpectError("%%MatrixMarket matrix array real general\n1 1\n++1\n", 3, 1, "found '++1'");
+  ExpectError("%%MatrixMarket matrix array real general\n+-1 1\n", 2, 1, "found '+-1'");
+  EXPECT_EQ(ParseMatrixMarket("%%MatrixMarket matrix array real general\n+1 1\n+2.5\n", "m.mtx")(0, 0), 2.5);
 }
 
 TEST(MatrixMarket, FileErrors) {

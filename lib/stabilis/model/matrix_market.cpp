@@ -77,7 +77,8 @@ class Scanner {
     if (token.empty()) Fail(at, std::string("unexpected end of file: expected ") + what);
     long value = 0;
     const char* first = token.data();
-    if (*first == '+') ++first;
+    // from_chars takes no '+'; skip one, but not before a second sign ("+-1" is not a number).
+    if (*first == '+' && token.size() > 1 && first[1] != '-' && first[1] != '+') ++first;
     const auto [ptr, ec] = std::from_chars(first, token.data() + token.size(), value);
     if (ec != std::errc() || ptr != token.data() + token.size())
       Fail(at, std::string("expected ") + what + " (an integer), found '" + std::string(token) + "'");
@@ -90,7 +91,7 @@ class Scanner {
     if (token.empty()) Fail(at, std::string("unexpected end of file: expected ") + what);
     double value = 0.0;
     const char* first = token.data();
-    if (*first == '+' && token.size() > 1) ++first;
+    if (*first == '+' && token.size() > 1 && first[1] != '-' && first[1] != '+') ++first;
     const auto [ptr, ec] = std::from_chars(first, token.data() + token.size(), value);
     if (ec == std::errc::result_out_of_range)
       Fail(at, std::string("value '") + std::string(token) + "' of " + what + " is out of the double range");

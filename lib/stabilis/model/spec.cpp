@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "stabilis/model/sha256.hpp"
+#include "stabilis/model/tape.hpp"
 #include "stabilis/model/yaml_helpers.hpp"
 
 namespace stabilis::model {
@@ -46,7 +47,20 @@ bool IsFiniteReal(const GiNaC::ex& value) {
   }
   if (!GiNaC::is_a<GiNaC::numeric>(v)) return false;
   const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(v);
-  return n.is_real() && std::isfinite(n.to_double());
+  if (!n.is_real() || !std::isfinite(n.to_double())) return false;
+  // CLN's floats have a huge exponent range but no exact argument reduction: evalf gives
+  // exp(10^4000) = 1.0 and sin(10^4000) = 0.0 without an error (tools/fuzz/RESULTS.md). The same
+  // value in doubles, as the tape, the simulator and the runtime compute it, overflows to a
+  // non-finite number there, so it is required to be finite too. Values the tape cannot compile
+  // (functions it does not know) keep the CLN answer alone.
+  try {
+    Tape tape = Tape::Compile({value}, {});
+    double in_doubles = 0;
+    tape.Evaluate(nullptr, &in_doubles);
+    return std::isfinite(in_doubles);
+  } catch (const std::invalid_argument&) {
+    return true;
+  }
 }
 
 // Exact values (parameters, operating points) must stay small enough to evaluate: each derived
