@@ -3,9 +3,9 @@
 # STABILIS_SANITIZE: compile and link every target of the project (library, CLI, tests, examples)
 # with AddressSanitizer + UndefinedBehaviorSanitizer. UB is fatal (-fno-sanitize-recover), so a
 # finding fails the test that triggers it. -O1 keeps the run time bearable and the stack traces
-# readable; it comes after CMAKE_CXX_FLAGS_<CONFIG> on the command line and so overrides -O2.
+# readable; it comes after CMAKE_CXX_FLAGS_<CONFIG> on the command line and so overrides -O3.
 #   cmake -S . -B build-asan -DSTABILIS_SANITIZE=ON -DSTABILIS_BUILD_BENCHMARKS=OFF \
-#         -DCMAKE_BUILD_TYPE=RelWithDebInfo
+#         -DCMAKE_BUILD_TYPE=Release
 #   export LSAN_OPTIONS=suppressions=$PWD/tests/hardening/lsan.supp  # libcln start-up allocation
 #   ctest --test-dir build-asan -E ...                                 # see .ci/run for the selection
 # The environment must be set while building too: gtest_discover_tests runs every test binary
@@ -19,8 +19,10 @@ if(STABILIS_SANITIZE)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     message(FATAL_ERROR "STABILIS_SANITIZE needs GCC or Clang, not ${CMAKE_CXX_COMPILER_ID}")
   endif()
+  # -g1: line tables and function names, enough for the sanitizers' stack traces, at a fraction of
+  # the compile and link time of full debug information (CI builds this tree from scratch).
   set(STABILIS_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
-      -fno-omit-frame-pointer -g -O1)
+      -fno-omit-frame-pointer -g1 -O1)
   add_compile_options(${STABILIS_SANITIZER_FLAGS})
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
   message(STATUS "Stabilis: sanitizers on (${STABILIS_SANITIZER_FLAGS})")

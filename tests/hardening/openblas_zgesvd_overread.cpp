@@ -5,11 +5,12 @@
 // The matrix is placed so that it ends PAD bytes before a PROT_NONE page; each size whose call
 // touches that page is printed. analysis::PbhSmallestSingularValue makes exactly this call, so under
 // ASan (whose allocator may end a block at an unmapped page) test_analysis died with SEGV in
-// zgemv_n; in Release the over-read lands in mapped heap memory and goes unnoticed.
+// zgemv_n; in Release the over-read usually lands in mapped heap memory and goes unnoticed.
+// PbhSmallestSingularValue now passes a buffer with spare entries after the matrix.
 //
 //   g++ -O1 tests/hardening/openblas_zgesvd_overread.cpp -llapacke -o /tmp/overread
 //   /tmp/overread                          # "56 of 64 sizes read past the end of A" (n, m ≤ 16, 4)
-//   OPENBLAS_CORETYPE=Nehalem /tmp/overread  # "0 of 64 ..." (SSE kernels: the .ci/run workaround)
+//   OPENBLAS_CORETYPE=Nehalem /tmp/overread  # "0 of 64 ..." (the SSE kernels do not over-read)
 //   PAD=4096 NMAX=120 /tmp/overread       # 0: the over-read stays below 4 KB up to n = 120
 // LAPACKE_dgesvd (real) does not over-read at these sizes.
 #include <lapacke.h>
