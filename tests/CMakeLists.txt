@@ -17,6 +17,11 @@ foreach(dir IN LISTS test_dirs)
   target_compile_definitions(test_${module} PRIVATE
     STABILIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STABILIS_BINARY_DIR="${PROJECT_BINARY_DIR}")
   stabilis_warnings(test_${module})
+  if(STABILIS_SANITIZE)
+    # The test code itself at -O0 (the library stays at the sanitizer build's -O1): the sanitized
+    # test executables compile in a fraction of the time, and CI builds them from scratch.
+    target_compile_options(test_${module} PRIVATE -O0)
+  endif()
   if(module STREQUAL "cli" OR module STREQUAL "reports")
     add_dependencies(test_${module} stabilis)  # these tests run the binary
   endif()
@@ -105,3 +110,16 @@ add_custom_target(homotopy_export_generated DEPENDS ${homotopy_export_headers})
 target_include_directories(test_homotopy_runtime PRIVATE ${homotopy_export_dir})
 add_dependencies(test_homotopy_runtime homotopy_export_generated)
 target_compile_definitions(test_homotopy_runtime PRIVATE STABILIS_HOMOTOPY_EXPORT_DIR="${homotopy_export_dir}")
+
+# What the sanitizer half of .ci/run builds and runs (labels of the same names): the modules with
+# parsers, hand-written numerics or the CLI, in one target so that make schedules all of it in
+# parallel. Left out to keep CI under 30 minutes: design, homotopy, homotopy_runtime, codegen,
+# reports (and the examples and package, which the Release run checks).
+if(STABILIS_SANITIZE)
+  set(STABILIS_SANITIZER_MODULES model analysis certify runtime hardening fuzz_regressions export cli sim)
+  add_custom_target(sanitizer_suite)
+  add_dependencies(sanitizer_suite stabilis runtime_freestanding_check)
+  foreach(module IN LISTS STABILIS_SANITIZER_MODULES)
+    add_dependencies(sanitizer_suite test_${module})
+  endforeach()
+endif()
