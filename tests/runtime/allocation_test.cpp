@@ -2,6 +2,8 @@
 // binary is counted, and update() must not move the count (STYLE.md habit 8).
 #include <gtest/gtest.h>
 
+#include "common/allocation_counter.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -10,21 +12,6 @@
 
 #include "runtime/fold_model.hpp"
 #include "stabilis/runtime/runtime.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace stabilis::runtime {
 namespace {

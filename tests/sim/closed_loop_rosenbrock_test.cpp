@@ -10,6 +10,7 @@
 
 #include "stabilis/analysis/operating_point.hpp"
 #include "stabilis/model/error.hpp"
+#include "sim/linear_loop.hpp"
 #include "stabilis/model/spec.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 #include "stabilis/sim/simulation_spec.hpp"
@@ -19,42 +20,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The stiff linear plant of closed_loop_test.cpp (closed-loop eigenvalues about −1 and −1000).
-const char* kLinear = R"(stabilis: 1
-name: linear
-states: [{name: x1}, {name: x2}]
-inputs: [{name: u1}]
-dynamics:
-  x1: -x1 + 50*x2
-  x2: 3*x1 - 2*x2 + u1
-operating_point:
-  states: [0, 0]
-  inputs: [0]
-)";
-
-struct Linear {
-  model::PlantSpec spec = model::ParsePlantSpec(kLinear, "linear.yaml");
-  model::PlantModel model{spec};
-  Eigen::Matrix2d A{{-1, 50}, {3, -2}};
-  Eigen::Vector2d B{0, 1};
-  Eigen::RowVector2d K{{5, 1000}};
-};
-
-StateFeedbackData Feedback(const Eigen::MatrixXd& K, const Eigen::VectorXd& x_star, const Eigen::VectorXd& u_star,
-                           double ts = 0) {
-  StateFeedbackData d;
-  d.K = K;
-  d.x_star = x_star;
-  d.u_star = u_star;
-  d.u_min = Eigen::VectorXd::Constant(K.rows(), -kInf);
-  d.u_max = Eigen::VectorXd::Constant(K.rows(), kInf);
-  d.rate_limit = Eigen::VectorXd::Constant(K.rows(), kInf);
-  d.sample_period = ts;
-  return d;
-}
-StateFeedbackData Feedback(const Eigen::MatrixXd& K, double ts = 0) {
-  return Feedback(K, Eigen::VectorXd::Zero(K.cols()), Eigen::VectorXd::Zero(K.rows()), ts);
-}
+using test_plants::Feedback;
+using test_plants::kLinear;
+using test_plants::Linear;
 
 TEST(ClosedLoopRosenbrock, MatchesTheMatrixExponentialOfALinearLoop) {
   Linear p;

@@ -10,45 +10,14 @@
 #include <cstring>
 #include <limits>
 
+#include "sim/linear_loop.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::sim {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// A stiff linear plant (eigenvalues of A_C about −1 and −1000, non-normal).
-const char* kLinear = R"(stabilis: 1
-name: linear
-states: [{name: x1}, {name: x2}]
-inputs: [{name: u1}]
-dynamics:
-  x1: -x1 + 50*x2
-  x2: 3*x1 - 2*x2 + u1
-operating_point:
-  states: [0, 0]
-  inputs: [0]
-)";
-
-struct Linear {
-  model::PlantSpec spec = model::ParsePlantSpec(kLinear, "linear.yaml");
-  model::PlantModel model{spec};
-  Eigen::Matrix2d A{{-1, 50}, {3, -2}};
-  Eigen::Vector2d B{0, 1};
-  Eigen::RowVector2d K{{5, 1000}};
-};
-
-StateFeedbackData Feedback(const Eigen::MatrixXd& K, double ts = 0) {
-  StateFeedbackData d;
-  d.K = K;
-  d.x_star = Eigen::VectorXd::Zero(K.cols());
-  d.u_star = Eigen::VectorXd::Zero(K.rows());
-  d.u_min = Eigen::VectorXd::Constant(K.rows(), -kInf);
-  d.u_max = Eigen::VectorXd::Constant(K.rows(), kInf);
-  d.rate_limit = Eigen::VectorXd::Constant(K.rows(), kInf);
-  d.sample_period = ts;
-  return d;
-}
+using test_plants::Feedback;
+using test_plants::Linear;
 
 TEST(ClosedLoop, MatchesTheMatrixExponentialOfALinearLoop) {
   Linear p;

@@ -2,26 +2,13 @@
 // of this test binary is counted, and Integrate must not move the count.
 #include <gtest/gtest.h>
 
+#include "common/allocation_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
 #include "stabilis/sim/rosenbrock.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace stabilis::sim {
 namespace {
