@@ -21,7 +21,7 @@ void CheckRandom(std::mt19937_64& rng) {
     v[i] = d(rng);
   }
   const double alpha = 3.5;
-  HomotopyLawOutput<M> out;
+  HomotopyLawOutput<M> out{};
   ASSERT_EQ(HomotopyLaw<M>(A, B, v, alpha, out), kFaultNone);
   Eigen::Matrix<double, M + 1, 1> tau, w;
   for (int i = 0; i < M + 1; ++i) {

@@ -42,6 +42,9 @@
 //      the continuation with z = 0, Λ = 0 from the current x (ReentryRule::kRestart).
 //   5. λ ≥ 0: if λ falls below 0 it is held at 0 and kFaultHomotopyReturned is raised (the
 //      continuous simulator stops the run there).
+// Outer loop: v_j = −Σ_k c_k H_j^(k), optionally with the integral term −k_I ξ_j, ξ_j = ∫ H_j^(0)
+// advanced by Ts·H_j^(0) per sample (a PI outer loop as the paper's eq. (37) for r = 1); ξ is
+// reset with z and Λ at a restart (rule 4).
 // Not ported: the retry delay after an abandoned landing,
 // max_switches, the "never arrives" detection (rule 6: a supervisor's job), and the measured
 // output perturbation Δy.
@@ -56,6 +59,11 @@
 // singular or ill-conditioned A_u in kLanding / kPlain is no fault but rule 2's abandonment or
 // rule 4's restart), kFaultBadParameters, kFaultHomotopyReturned. Before the first valid
 // update the held command is u = 0, w = 0.
+//
+// Sizes: HomotopyController<Model> has the exported model's sizes as constants;
+// BasicHomotopyController is the same code over storage bounds with the sizes given at run time
+// (HomotopyShape) and any evaluator of the model functions; the simulator runs that form over
+// the tape the exported header is printed from.
 //
 // Cost per update: one or two evaluations of the generated functions (two while a landing is
 // being considered or flown), O(m³) for the QR, the square solve and the Jacobi sweeps; no heap.
@@ -84,11 +92,13 @@ inline const char* HomotopyModeToString(HomotopyMode mode) {
   return "unknown";
 }
 
-template <class Model>
-struct HomotopyControllerParams {
+// Storage for MaxM outputs and r_max ≤ MaxR; HomotopyControllerParams<Model> is the form sized
+// for one exported model.
+template <int MaxM, int MaxR>
+struct BasicHomotopyControllerParams {
   double alpha;                      // α > 0 of eq. (13)
-  double outer_gain[Model::kRMax];   // c_0..c_{r_max−1}, finite
-  double u_max[Model::kInputs];      // > 0 (may be +inf): |u_i| bound of plain FL
+  double outer_gain[MaxR];           // c_0..c_{r_max−1}, finite
+  double u_max[MaxM];                // > 0 (may be +inf): |u_i| bound of plain FL
   double sample_period;              // Ts > 0, s
   double sigma_ref;                  // > 0: scale of the conditioning monitor
   double landing_band = 0.02;        // δ ∈ (0, 1)
@@ -96,65 +106,76 @@ struct HomotopyControllerParams {
   double leave_conditioning = 1e-3;  // ∈ (0, enter): landing / plain FL end below
   double u_margin = 0.9;             // ∈ (0, 1]
   double rank_tol = 1e-12;           // HomotopyLaw's rank test, ∈ [0, 1)
+  // k_I ≥ 0 of the outer loop's integral term (a PI outer loop, the paper's eq. (37)):
+  // v_j = −k_I ξ_j − Σ_k c_k H_j^(k), ξ_j = ∫ H_j^(0) (forward Euler over the samples).
+  double outer_integral_gain = 0;
 };
 
 template <class Model>
-inline bool IsValid(const HomotopyControllerParams<Model>& p) {
+using HomotopyControllerParams = BasicHomotopyControllerParams<Model::kInputs, Model::kRMax>;
+
+// Valid for m ≤ MaxM outputs and r_max ≤ MaxR.
+template <int MaxM, int MaxR>
+inline bool IsValid(const BasicHomotopyControllerParams<MaxM, MaxR>& p, int m = MaxM,
+                    int r_max = MaxR) {
   auto positive = [](double v) { return v > 0 && internal::IsFinite(v); };
+  if (!(m >= 1 && m <= MaxM && r_max >= 1 && r_max <= MaxR)) return false;
   if (!positive(p.alpha) || !positive(p.sample_period) || !positive(p.sigma_ref)) return false;
-  for (int k = 0; k < Model::kRMax; ++k)
+  for (int k = 0; k < r_max; ++k)
     if (!internal::IsFinite(p.outer_gain[k])) return false;
-  for (int i = 0; i < Model::kInputs; ++i)
+  for (int i = 0; i < m; ++i)
     if (!(p.u_max[i] > 0)) return false;  // also rejects NaN
   if (!(p.landing_band > 0 && p.landing_band < 1)) return false;
   if (!(p.leave_conditioning > 0 && p.leave_conditioning < p.enter_conditioning)) return false;
   if (!(p.enter_conditioning <= 1)) return false;
   if (!(p.u_margin > 0 && p.u_margin <= 1)) return false;
   if (!(p.rank_tol >= 0 && p.rank_tol < 1)) return false;
+  if (!(p.outer_integral_gain >= 0 && internal::IsFinite(p.outer_integral_gain))) return false;
   return true;
 }
 
 namespace internal {
 
-// c(M) = σ_min / max(σ_max, sigma_ref) of a K×K matrix; the squared singular values are the
-// eigenvalues of MᵀM, found by cyclic Jacobi rotations (at most 30 sweeps; K is small).
+// c(M) = σ_min / max(σ_max, sigma_ref) of the leading k×k block of M (storage K ≥ k); the
+// squared singular values are the eigenvalues of MᵀM, found by cyclic Jacobi rotations (at
+// most 30 sweeps; k is small).
 template <int K>
-inline double Conditioning(const double (&M)[K][K], double sigma_ref) {
+inline double Conditioning(int k, const double (&M)[K][K], double sigma_ref) {
   double S[K][K];
-  for (int i = 0; i < K; ++i)
-    for (int j = 0; j < K; ++j) {
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
       double acc = 0;
-      for (int l = 0; l < K; ++l) acc += M[l][i] * M[l][j];
+      for (int l = 0; l < k; ++l) acc += M[l][i] * M[l][j];
       S[i][j] = acc;
     }
   for (int sweep = 0; sweep < 30; ++sweep) {
     double off = 0, diag = 0;
-    for (int i = 0; i < K; ++i) {
+    for (int i = 0; i < k; ++i) {
       diag += S[i][i] * S[i][i];
-      for (int j = i + 1; j < K; ++j) off += S[i][j] * S[i][j];
+      for (int j = i + 1; j < k; ++j) off += S[i][j] * S[i][j];
     }
     if (off <= 1e-32 * diag) break;
-    for (int p = 0; p < K; ++p)
-      for (int q = p + 1; q < K; ++q) {
+    for (int p = 0; p < k; ++p)
+      for (int q = p + 1; q < k; ++q) {
         if (S[p][q] == 0) continue;
         const double theta = (S[q][q] - S[p][p]) / (2 * S[p][q]);
         const double t =
             (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
-        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
-        for (int k = 0; k < K; ++k) {  // S ← Jᵀ S J
-          const double a = S[k][p], b = S[k][q];
-          S[k][p] = c * a - s * b;
-          S[k][q] = s * a + c * b;
+        const double cs = 1 / std::sqrt(t * t + 1), sn = t * cs;
+        for (int c = 0; c < k; ++c) {  // S ← Jᵀ S J
+          const double a = S[c][p], b = S[c][q];
+          S[c][p] = cs * a - sn * b;
+          S[c][q] = sn * a + cs * b;
         }
-        for (int k = 0; k < K; ++k) {
-          const double a = S[p][k], b = S[q][k];
-          S[p][k] = c * a - s * b;
-          S[q][k] = s * a + c * b;
+        for (int c = 0; c < k; ++c) {
+          const double a = S[p][c], b = S[q][c];
+          S[p][c] = cs * a - sn * b;
+          S[q][c] = sn * a + cs * b;
         }
       }
   }
   double lo = S[0][0], hi = S[0][0];
-  for (int i = 1; i < K; ++i) {
+  for (int i = 1; i < k; ++i) {
     lo = S[i][i] < lo ? S[i][i] : lo;
     hi = S[i][i] > hi ? S[i][i] : hi;
   }
@@ -163,58 +184,87 @@ inline double Conditioning(const double (&M)[K][K], double sigma_ref) {
   return smin / (smax > sigma_ref ? smax : sigma_ref);
 }
 
+template <int K>
+inline double Conditioning(const double (&M)[K][K], double sigma_ref) {
+  return Conditioning<K>(K, M, sigma_ref);
+}
+
 }  // namespace internal
 
-template <class Model>
-class HomotopyController {
- public:
-  static constexpr int N = Model::kStates;
-  static constexpr int M = Model::kInputs;
-  static constexpr int NZ = Model::kCompanion;
-  static constexpr int R = Model::kRMax;
-  static_assert(N > 0 && M > 0 && R > 0 && NZ >= M, "HomotopyController: bad model sizes");
-  using Params = HomotopyControllerParams<Model>;
+// The sizes of one homotopy model at run time: n states, m outputs (= inputs), the relative
+// degrees r_j, nz = Σ r_j and r_max = max r_j.
+template <int MaxM>
+struct HomotopyShape {
+  int n = 0, m = 0, nz = 0, r_max = 0;
+  int relative_degree[MaxM] = {};
+};
 
-  explicit HomotopyController(const Params& params) : params_(params), valid_(IsValid(params)) {
+// The controller over storage for at most MaxN states, MaxM outputs, MaxNZ companion states and
+// r_max ≤ MaxR, for a model whose sizes are known at run time (the simulator runs it over the
+// interpreted tape, with the same instructions the exported header compiles). `Evaluator` is a
+// copyable callable `void(const double* in, double* out) const` with the layout of
+// Model::Evaluate above. HomotopyController<Model> below is this class sized exactly for one
+// exported model; with exact sizes every loop runs the same operations in the same order, so the
+// two forms compute the same bits. A shape that does not fit the storage, or whose nz and r_max
+// are not Σ r_j and max r_j, makes the controller invalid (kFaultBadParameters on every update).
+// kExactSizes: the shape is exactly the storage (n = MaxN, …), so the loop bounds are constants.
+template <class Evaluator, int MaxN, int MaxM, int MaxNZ, int MaxR, bool kExactSizes = false>
+class BasicHomotopyController {
+ public:
+  static_assert(MaxN > 0 && MaxM > 0 && MaxR > 0 && MaxNZ >= MaxM,
+                "HomotopyController: bad storage sizes");
+  using Params = BasicHomotopyControllerParams<MaxM, MaxR>;
+  using Shape = HomotopyShape<MaxM>;
+
+  BasicHomotopyController(const Params& params, const Shape& shape, const Evaluator& evaluate)
+      : params_(params), shape_(shape), evaluate_(evaluate) {
+    valid_ = ShapeFits(shape) && IsValid(params, shape.m, shape.r_max) &&
+             (!kExactSizes || (shape.n == MaxN && shape.m == MaxM && shape.nz == MaxNZ &&
+                               shape.r_max == MaxR));
     reset();
   }
 
-  // Theorem 1's start: z = 0, Λ = 0, kHomotopy, held command 0. Faults are kept.
+  // Theorem 1's start: z = 0, Λ = 0, ξ = 0, kHomotopy, held command 0. Faults are kept.
   void reset() {
     for (double& v : z_) v = 0;
     for (double& v : Lambda_) v = 0;
     for (double& v : command_) v = 0;
+    for (double& v : integral_) v = 0;
     mode_ = HomotopyMode::kHomotopy;
-    landing_ = LandingPlan<R>();
+    landing_ = LandingPlan<MaxR>();
     landing_s_ = 0;
     for (double& v : tau_) v = 0;
     conditioning_ = 0;
   }
 
-  // One sample: the command u (held until the next call) for the measurement x; advances
-  // (z, Λ) by one sample period. Returns this call's faults.
-  unsigned update(const double (&x)[N], double (&u)[M]) {
+  // One sample: the command u (m values, held until the next call) for the measurement x (n
+  // values); advances (z, Λ, ξ) by one sample period. Returns this call's faults.
+  unsigned update(const double* x, double* u) {
     unsigned faults = kFaultNone;
+    bool finite = true;
+    for (int i = 0; i < n_(); ++i) finite = finite && internal::IsFinite(x[i]);
     if (!valid_) {
       faults = kFaultBadParameters;
-    } else if (!internal::AllFinite(x)) {
+    } else if (!finite) {
       faults = kFaultNonFiniteInput;
     } else {
       faults = Compute(x);
     }
     if (valid_) faults |= Advance();
-    for (int i = 0; i < M; ++i) u[i] = command_[i];
+    for (int i = 0; i < m_(); ++i) u[i] = command_[i];
     faults_ |= faults;
     return faults;
   }
 
   HomotopyMode mode() const { return mode_; }
   double lambda() const { return Lambda_[0]; }
-  const double (&z() const)[NZ] { return z_; }
-  const double (&Lambda() const)[R] { return Lambda_; }
-  // [u; w] held over the current sample (w = λ^(r_max)).
-  const double (&command() const)[M + 1] { return command_; }
-  const double (&tau() const)[M + 1] { return tau_; }     // τ of the last kHomotopy sample
+  const double (&z() const)[MaxNZ] { return z_; }
+  const double (&Lambda() const)[MaxR] { return Lambda_; }
+  // [u; w] held over the current sample (w = λ^(r_max)): entries 0..m.
+  const double (&command() const)[MaxM + 1] { return command_; }
+  const double (&tau() const)[MaxM + 1] { return tau_; }  // τ of the last kHomotopy sample
+  // ξ_j = ∫ H_j^(0) of the outer loop's integral term (0 without one).
+  const double (&integral() const)[MaxM] { return integral_; }
   double conditioning() const { return conditioning_; }   // c(A_u) at the last valid sample
   double landing_duration() const { return landing_.T; }  // T of the current/last landing
   int arrivals() const { return arrivals_; }
@@ -223,73 +273,97 @@ class HomotopyController {
   void clear_faults() { faults_ = kFaultNone; }
   bool valid() const { return valid_; }
   const Params& params() const { return params_; }
+  const Shape& shape() const { return shape_; }
 
  private:
-  static constexpr int kIn = N + NZ + R;
-  static constexpr int kOut = M * (M + 1) + M + NZ;
+  static constexpr int kIn = MaxN + MaxNZ + MaxR;
+  int n_() const { return kExactSizes ? MaxN : shape_.n; }
+  int m_() const { return kExactSizes ? MaxM : shape_.m; }
+  int nz_() const { return kExactSizes ? MaxNZ : shape_.nz; }
+  int r_() const { return kExactSizes ? MaxR : shape_.r_max; }
+  static constexpr int kOut = MaxM * (MaxM + 1) + MaxM + MaxNZ;
 
   struct Functions {
-    double A[M][M + 1], B[M], v[M];
+    double A[MaxM][MaxM + 1], B[MaxM], v[MaxM], H0[MaxM];  // H0: H_j^(0)
     bool finite;
   };
 
-  void Evaluate(const double (&x)[N], const double* z, const double* Lambda, Functions& f) const {
+  static bool ShapeFits(const Shape& shape) {
+    if (!(shape.n >= 1 && shape.n <= MaxN && shape.m >= 1 && shape.m <= MaxM)) return false;
+    int nz = 0, r_max = 0;
+    for (int j = 0; j < shape.m; ++j) {
+      const int r = shape.relative_degree[j];
+      if (!(r >= 1)) return false;
+      nz += r;
+      r_max = r > r_max ? r : r_max;
+    }
+    return nz == shape.nz && r_max == shape.r_max && nz <= MaxNZ && r_max <= MaxR;
+  }
+
+  void Evaluate(const double* x, const double* z, const double* Lambda, Functions& f) const {
+    const int n = n_(), m = m_(), nz = nz_(), r = r_();
     double in[kIn], out[kOut];
-    for (int i = 0; i < N; ++i) in[i] = x[i];
-    for (int i = 0; i < NZ; ++i) in[N + i] = z[i];
-    for (int l = 0; l < R; ++l) in[N + NZ + l] = Lambda[l];
-    Model::Evaluate(in, out);
+    for (int i = 0; i < n; ++i) in[i] = x[i];
+    for (int i = 0; i < nz; ++i) in[n + i] = z[i];
+    for (int l = 0; l < r; ++l) in[n + nz + l] = Lambda[l];
+    evaluate_(in, out);
     int at = 0;
-    for (int j = 0; j < M; ++j)
-      for (int i = 0; i <= M; ++i) f.A[j][i] = out[at++];
-    for (int j = 0; j < M; ++j) f.B[j] = out[at++];
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i <= m; ++i) f.A[j][i] = out[at++];
+    for (int j = 0; j < m; ++j) f.B[j] = out[at++];
     const double* H = out + at;
     int offset = 0;
-    for (int j = 0; j < M; ++j) {
+    for (int j = 0; j < m; ++j) {
       double vj = 0;
-      for (int k = 0; k < Model::kRelativeDegree[j]; ++k)
+      for (int k = 0; k < shape_.relative_degree[j]; ++k)
         vj -= params_.outer_gain[k] * H[offset + k];
+      if (params_.outer_integral_gain != 0) vj -= params_.outer_integral_gain * integral_[j];
       f.v[j] = vj;
-      offset += Model::kRelativeDegree[j];
+      f.H0[j] = H[offset];
+      offset += shape_.relative_degree[j];
     }
     f.finite = true;
-    for (int i = 0; i < kOut; ++i) f.finite = f.finite && internal::IsFinite(out[i]);
+    const int outputs = m * (m + 1) + m + nz;
+    for (int i = 0; i < outputs; ++i) f.finite = f.finite && internal::IsFinite(out[i]);
   }
 
   // u = A_u⁻¹(v − B − a_λ w); false if A_u is singular or the result not finite.
-  static bool SquareLaw(const Functions& f, double w, double (&u)[M]) {
-    double Au[M][M];
-    for (int j = 0; j < M; ++j) {
-      for (int i = 0; i < M; ++i) Au[j][i] = f.A[j][i];
-      u[j] = f.v[j] - f.B[j] - f.A[j][M] * w;
+  bool SquareLaw(const Functions& f, double w, double* u) const {
+    const int m = m_();
+    double Au[MaxM][MaxM];
+    for (int j = 0; j < m; ++j) {
+      for (int i = 0; i < m; ++i) Au[j][i] = f.A[j][i];
+      u[j] = f.v[j] - f.B[j] - f.A[j][m] * w;
     }
-    return internal::SolveSquare(Au, u);
+    return internal::SolveSquare<MaxM>(m, Au, u);
   }
 
-  static double SquareConditioning(const Functions& f, double sigma_ref) {
-    double Au[M][M];
-    for (int j = 0; j < M; ++j)
-      for (int i = 0; i < M; ++i) Au[j][i] = f.A[j][i];
-    return internal::Conditioning(Au, sigma_ref);
+  double SquareConditioning(const Functions& f) const {
+    const int m = m_();
+    double Au[MaxM][MaxM];
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) Au[j][i] = f.A[j][i];
+    return internal::Conditioning<MaxM>(m, Au, params_.sigma_ref);
   }
 
   // The plain law at Λ = (1, 0, …, 0): c(A(x)) and whether |u_plain| ≤ margin · u_max.
-  bool PlainAcceptable(const double (&x)[N], double margin, double threshold) const {
-    double plain[R] = {};
+  bool PlainAcceptable(const double* x, double margin, double threshold) const {
+    double plain[MaxR] = {};
     plain[0] = 1;
     Functions f;
     Evaluate(x, z_, plain, f);
-    if (!f.finite || SquareConditioning(f, params_.sigma_ref) < threshold) return false;
-    double u[M];
+    if (!f.finite || SquareConditioning(f) < threshold) return false;
+    double u[MaxM];
     if (!SquareLaw(f, 0, u)) return false;
-    for (int i = 0; i < M; ++i)
+    for (int i = 0; i < m_(); ++i)
       if (!(std::fabs(u[i]) <= margin * params_.u_max[i])) return false;
     return true;
   }
 
   // Rule 2's profile from the current chain and w₀ (landing_plan.hpp), at most 1/α long.
   bool PlanLandingFrom(double w0) {
-    const LandingPlan<R> plan = PlanLanding<R>(Lambda_, w0, 1 / params_.alpha);
+    const LandingPlan<MaxR> plan =
+        PlanLandingSized<MaxR>(r_(), Lambda_, w0, 1 / params_.alpha);
     if (!plan.ok) return false;
     landing_ = plan;
     landing_s_ = 0;
@@ -298,10 +372,17 @@ class HomotopyController {
 
   void SetPlainChain() {
     Lambda_[0] = 1;
-    for (int l = 1; l < R; ++l) Lambda_[l] = 0;
+    for (int l = 1; l < r_(); ++l) Lambda_[l] = 0;
   }
 
-  unsigned Compute(const double (&x)[N]) {
+  // The sample's command is final: its H^(0) feeds the outer integral in Advance().
+  void Accept(const Functions& f) {
+    for (int j = 0; j < m_(); ++j) H0_[j] = f.H0[j];
+    h0_fresh_ = true;
+  }
+
+  unsigned Compute(const double* x) {
+    const int m = m_(), R = r_();
     Functions f;
     if (mode_ == HomotopyMode::kLanding && landing_s_ >= landing_.T) {  // rule 3: arrival
       SetPlainChain();
@@ -311,73 +392,84 @@ class HomotopyController {
     if (mode_ == HomotopyMode::kPlain) {
       Evaluate(x, z_, Lambda_, f);
       if (!f.finite) return kFaultNonFiniteCommand;
-      double u[M];
-      conditioning_ = SquareConditioning(f, params_.sigma_ref);
+      double u[MaxM];
+      conditioning_ = SquareConditioning(f);
       bool keep = conditioning_ >= params_.leave_conditioning && SquareLaw(f, 0, u);
-      for (int i = 0; keep && i < M; ++i) keep = std::fabs(u[i]) <= params_.u_max[i];
+      for (int i = 0; keep && i < m; ++i) keep = std::fabs(u[i]) <= params_.u_max[i];
       if (keep) {
-        for (int i = 0; i < M; ++i) command_[i] = u[i];
-        command_[M] = 0;
+        for (int i = 0; i < m; ++i) command_[i] = u[i];
+        command_[m] = 0;
+        Accept(f);
         return kFaultNone;
       }
       for (double& v : z_) v = 0;  // rule 4: restart the continuation from the current x
       for (double& v : Lambda_) v = 0;
+      for (double& v : integral_) v = 0;
       mode_ = HomotopyMode::kHomotopy;
       ++restarts_;
     }
     Evaluate(x, z_, Lambda_, f);
     if (!f.finite) return kFaultNonFiniteCommand;
-    conditioning_ = SquareConditioning(f, params_.sigma_ref);
+    conditioning_ = SquareConditioning(f);
     if (mode_ == HomotopyMode::kLanding) {
       const double s_next = landing_s_ + params_.sample_period;
       const double w = (landing_.Value(s_next, R - 1) - Lambda_[R - 1]) / params_.sample_period;
-      double u[M];
+      double u[MaxM];
       if (conditioning_ >= params_.leave_conditioning && SquareLaw(f, w, u) &&
           PlainAcceptable(x, 1.0, params_.leave_conditioning)) {
-        for (int i = 0; i < M; ++i) command_[i] = u[i];
-        command_[M] = w;
+        for (int i = 0; i < m; ++i) command_[i] = u[i];
+        command_[m] = w;
+        Accept(f);
         return kFaultNone;
       }
       mode_ = HomotopyMode::kHomotopy;  // rule 2: landing abandoned
     }
-    HomotopyLawOutput<M> law;
-    const unsigned law_faults = HomotopyLaw<M>(f.A, f.B, f.v, params_.alpha, law, params_.rank_tol);
+    HomotopyLawOutput<MaxM> law;
+    const unsigned law_faults =
+        HomotopyLawSized<MaxM>(m, f.A, f.B, f.v, params_.alpha, law, params_.rank_tol);
     if (law_faults != kFaultNone) return law_faults;
-    for (int i = 0; i <= M; ++i)
+    for (int i = 0; i <= m; ++i)
       if (!internal::IsFinite(law.w[i])) return kFaultNonFiniteCommand;
-    for (int i = 0; i <= M; ++i) {
+    for (int i = 0; i <= m; ++i) {
       command_[i] = law.w[i];
       tau_[i] = law.tau[i];
     }
+    Accept(f);
     const double lambda = Lambda_[0];
-    const double toward = (R == 1 ? law.w[M] : Lambda_[1]) * (1 - lambda);
+    const double toward = (R == 1 ? law.w[m] : Lambda_[1]) * (1 - lambda);
     if (std::fabs(1 - lambda) <= params_.landing_band && toward > 0 &&
         conditioning_ >= params_.enter_conditioning &&
         PlainAcceptable(x, params_.u_margin, params_.enter_conditioning) &&
-        PlanLandingFrom(law.w[M])) {
+        PlanLandingFrom(law.w[m])) {
       // Rule 2: the landing starts bumplessly (p^(r)(0) = w₀); the first held w already
       // follows the profile over this sample.
       mode_ = HomotopyMode::kLanding;
       const double w =
           (landing_.Value(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
-      double u[M];
+      double u[MaxM];
       if (SquareLaw(f, w, u)) {
-        for (int i = 0; i < M; ++i) command_[i] = u[i];
-        command_[M] = w;
+        for (int i = 0; i < m; ++i) command_[i] = u[i];
+        command_[m] = w;
       }
     }
     return kFaultNone;
   }
 
-  // (z, Λ) ← exact solution of the integrator chains over Ts with the held command.
+  // (z, Λ) ← exact solution of the integrator chains over Ts with the held command; the outer
+  // integral ξ ← ξ + Ts·H^(0) at a sample that computed its command (held at a fault, like
+  // the command).
   unsigned Advance() {
     const double Ts = params_.sample_period;
+    const int m = m_();
     int offset = 0;
-    for (int j = 0; j < M; ++j) {
-      AdvanceChain(z_ + offset, Model::kRelativeDegree[j], command_[j], Ts);
-      offset += Model::kRelativeDegree[j];
+    for (int j = 0; j < m; ++j) {
+      AdvanceChain(z_ + offset, shape_.relative_degree[j], command_[j], Ts);
+      offset += shape_.relative_degree[j];
     }
-    if (mode_ != HomotopyMode::kPlain) AdvanceChain(Lambda_, R, command_[M], Ts);
+    if (mode_ != HomotopyMode::kPlain) AdvanceChain(Lambda_, r_(), command_[m], Ts);
+    if (params_.outer_integral_gain != 0 && h0_fresh_)
+      for (int j = 0; j < m; ++j) integral_[j] += Ts * H0_[j];
+    h0_fresh_ = false;
     if (mode_ == HomotopyMode::kLanding) landing_s_ += Ts;
     if (Lambda_[0] < 0) {  // rule 5
       Lambda_[0] = 0;
@@ -398,17 +490,63 @@ class HomotopyController {
   }
 
   Params params_;
-  bool valid_;
-  double z_[NZ];
-  double Lambda_[R];
-  double command_[M + 1];
-  double tau_[M + 1];
+  Shape shape_;
+  Evaluator evaluate_;
+  bool valid_ = false;
+  double z_[MaxNZ];
+  double Lambda_[MaxR];
+  double command_[MaxM + 1];
+  double tau_[MaxM + 1];
+  double integral_[MaxM];
+  double H0_[MaxM] = {};
+  bool h0_fresh_ = false;
   double conditioning_ = 0;
   HomotopyMode mode_ = HomotopyMode::kHomotopy;
-  LandingPlan<R> landing_;
+  LandingPlan<MaxR> landing_;
   double landing_s_ = 0;
   int arrivals_ = 0, restarts_ = 0;
   unsigned faults_ = kFaultNone;
+};
+
+namespace internal {
+
+template <class Model>
+struct StaticModelEvaluator {
+  void operator()(const double* in, double* out) const { Model::Evaluate(in, out); }
+};
+
+template <class Model>
+constexpr HomotopyShape<Model::kInputs> ShapeOf() {
+  HomotopyShape<Model::kInputs> shape;
+  shape.n = Model::kStates;
+  shape.m = Model::kInputs;
+  shape.nz = Model::kCompanion;
+  shape.r_max = Model::kRMax;
+  for (int j = 0; j < Model::kInputs; ++j) shape.relative_degree[j] = Model::kRelativeDegree[j];
+  return shape;
+}
+
+}  // namespace internal
+
+// The controller for one exported model (sizes as constexpr in Model).
+template <class Model>
+class HomotopyController
+    : public BasicHomotopyController<internal::StaticModelEvaluator<Model>, Model::kStates,
+                                     Model::kInputs, Model::kCompanion, Model::kRMax, true> {
+  using Base = BasicHomotopyController<internal::StaticModelEvaluator<Model>, Model::kStates,
+                                       Model::kInputs, Model::kCompanion, Model::kRMax, true>;
+
+ public:
+  static constexpr int N = Model::kStates;
+  static constexpr int M = Model::kInputs;
+  static constexpr int NZ = Model::kCompanion;
+  static constexpr int R = Model::kRMax;
+  using Params = HomotopyControllerParams<Model>;
+
+  explicit HomotopyController(const Params& params)
+      : Base(params, internal::ShapeOf<Model>(), internal::StaticModelEvaluator<Model>()) {}
+
+  unsigned update(const double (&x)[N], double (&u)[M]) { return Base::update(x, u); }
 };
 
 }  // namespace stabilis::runtime

@@ -39,11 +39,18 @@ struct HomotopyLawOutput {
   double conditioning;  // min |R_kk| / max |R_jj| ∈ [0, 1]
 };
 
-template <int M>
-unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const double (&v)[M],
-                     double alpha, HomotopyLawOutput<M>& out, double rank_tol = 1e-12) {
-  static_assert(M > 0, "HomotopyLaw needs at least one output");
-  constexpr int P = M + 1;
+// HomotopyLawSized is the law for the leading m×(m+1) block of storage sized for MaxM ≥ m
+// outputs (a controller whose sizes are known at run time only, as in the simulator);
+// HomotopyLaw<M> is the fixed-size form. With m = MaxM both execute the same operations in the
+// same order, so they agree bit for bit. m outside [1, MaxM] returns kFaultBadParameters.
+template <int MaxM>
+unsigned HomotopyLawSized(int m, const double (&A)[MaxM][MaxM + 1], const double* B,
+                          const double* v, double alpha, HomotopyLawOutput<MaxM>& out,
+                          double rank_tol = 1e-12) {
+  static_assert(MaxM > 0, "HomotopyLaw needs at least one output");
+  if (!(m >= 1 && m <= MaxM)) return kFaultBadParameters;
+  const int M = m, P = m + 1;
+  constexpr int kP = MaxM + 1;
   for (int i = 0; i < M; ++i) {
     if (!internal::IsFinite(B[i]) || !internal::IsFinite(v[i])) return kFaultNonFiniteInput;
     for (int j = 0; j < P; ++j)
@@ -60,11 +67,11 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   (void)std::frexp(amax, &e);
 
   // T = A_sᵀ (P×M), reduced in place to R; reflectors kept in V (column k uses rows k..P-1).
-  double T[P][M];
+  double T[kP][MaxM];
   for (int i = 0; i < P; ++i)
     for (int j = 0; j < M; ++j) T[i][j] = std::ldexp(A[j][i], -e);
-  double V[M][P] = {};
-  bool applied[M] = {};
+  double V[MaxM][kP] = {};
+  bool applied[MaxM] = {};
   int reflections = 0;
   for (int k = 0; k < M; ++k) {
     double norm2 = 0;
@@ -97,7 +104,7 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
 
   // y = R⁻ᵀ (v − B)·2^(−e): forward substitution with Rᵀ (lower triangular). Scaling down
   // before the subtraction keeps v − B from overflowing when A is large.
-  double y[P];
+  double y[kP];
   for (int k = 0; k < M; ++k) {
     double acc = e > 0 ? std::ldexp(v[k], -e) - std::ldexp(B[k], -e) : std::ldexp(v[k] - B[k], -e);
     for (int j = 0; j < k; ++j) acc -= T[j][k] * y[j];
@@ -105,7 +112,7 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   }
   y[M] = 0;
   // Q·y and Q·e_M, with Q = H_0 H_1 ⋯ H_{M−1}: apply the reflectors last to first.
-  double q[P] = {};
+  double q[kP] = {};
   q[M] = 1;
   for (int k = M - 1; k >= 0; --k) {
     if (!applied[k]) continue;
@@ -125,7 +132,7 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   double qnorm2 = 0;
   for (int i = 0; i < P; ++i) qnorm2 += q[i] * q[i];
   const double scale = det_sign / std::sqrt(qnorm2);  // ‖q‖ = 1 up to rounding
-  double tau[P], w[P];
+  double tau[kP], w[kP];
   for (int i = 0; i < P; ++i) {
     tau[i] = scale * q[i];
     w[i] = alpha * tau[i] + y[i];
@@ -137,6 +144,12 @@ unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const do
   }
   out.conditioning = rmin / rmax;
   return kFaultNone;
+}
+
+template <int M>
+unsigned HomotopyLaw(const double (&A)[M][M + 1], const double (&B)[M], const double (&v)[M],
+                     double alpha, HomotopyLawOutput<M>& out, double rank_tol = 1e-12) {
+  return HomotopyLawSized<M>(M, A, B, v, alpha, out, rank_tol);
 }
 
 }  // namespace stabilis::runtime

@@ -21,17 +21,18 @@ namespace stabilis::runtime {
 
 namespace internal {
 
-// Solves M y = b in place (b becomes y) by Gaussian elimination with partial pivoting.
+// Solves M y = b in place (b becomes y) by Gaussian elimination with partial pivoting, for
+// the leading k×k block of M (k ≤ K: storage sized for the largest case, run-time size).
 // Returns false for a zero pivot or a non-finite result; M is destroyed.
 template <int K>
-inline bool SolveSquare(double (&M)[K][K], double (&b)[K]) {
-  for (int c = 0; c < K; ++c) {
+inline bool SolveSquare(int k, double (&M)[K][K], double* b) {
+  for (int c = 0; c < k; ++c) {
     int pivot = c;
-    for (int r = c + 1; r < K; ++r)
+    for (int r = c + 1; r < k; ++r)
       if (std::fabs(M[r][c]) > std::fabs(M[pivot][c])) pivot = r;
     if (M[pivot][c] == 0) return false;
     if (pivot != c) {
-      for (int j = 0; j < K; ++j) {
+      for (int j = 0; j < k; ++j) {
         const double t = M[c][j];
         M[c][j] = M[pivot][j];
         M[pivot][j] = t;
@@ -40,19 +41,24 @@ inline bool SolveSquare(double (&M)[K][K], double (&b)[K]) {
       b[c] = b[pivot];
       b[pivot] = t;
     }
-    for (int r = c + 1; r < K; ++r) {
+    for (int r = c + 1; r < k; ++r) {
       const double f = M[r][c] / M[c][c];
-      for (int j = c; j < K; ++j) M[r][j] -= f * M[c][j];
+      for (int j = c; j < k; ++j) M[r][j] -= f * M[c][j];
       b[r] -= f * b[c];
     }
   }
-  for (int r = K - 1; r >= 0; --r) {
+  for (int r = k - 1; r >= 0; --r) {
     double acc = b[r];
-    for (int j = r + 1; j < K; ++j) acc -= M[r][j] * b[j];
+    for (int j = r + 1; j < k; ++j) acc -= M[r][j] * b[j];
     b[r] = acc / M[r][r];
     if (!IsFinite(b[r])) return false;
   }
   return true;
+}
+
+template <int K>
+inline bool SolveSquare(double (&M)[K][K], double (&b)[K]) {
+  return SolveSquare<K>(K, M, b);
 }
 
 // k!/(k − l)!, 0 when l > k: the l-th derivative of σ^k at σ = 1.
@@ -65,18 +71,20 @@ inline double FallingFactorial(int k, int l) {
 
 }  // namespace internal
 
+// R is the storage (the largest r_max); r ≤ R the chain length actually planned.
 template <int R>
 struct LandingPlan {
   static_assert(R > 0, "LandingPlan needs r_max >= 1");
   bool ok = false;
+  int r = R;                 // r_max of the plan, 1 ≤ r ≤ R
   double T = 0;              // duration, s
   double max_w = 0;          // max |p^(r)| over [0, T]
-  double a[2 * R + 2] = {};  // q(σ) = Σ a_k σ^k
+  double a[2 * R + 2] = {};  // q(σ) = Σ a_k σ^k, k ≤ 2r + 1
 
   // q^(l)(σ) by Horner's rule.
   double QDerivative(double sigma, int l) const {
     double value = 0;
-    for (int k = 2 * R + 1; k >= l; --k)
+    for (int k = 2 * r + 1; k >= l; --k)
       value = value * sigma + a[k] * internal::FallingFactorial(k, l);
     return value;
   }
@@ -90,27 +98,27 @@ struct LandingPlan {
 namespace internal {
 
 template <int R>
-inline bool LandingCoefficients(const double (&Lambda)[R], double w0, double T,
+inline bool LandingCoefficients(int r, const double* Lambda, double w0, double T,
                                 double (&a)[2 * R + 2]) {
   double scale = 1, factorial = 1;  // T^l, l!
-  for (int l = 0; l <= R; ++l) {
+  for (int l = 0; l <= r; ++l) {
     if (l > 0) {
       scale *= T;
       factorial *= l;
     }
-    a[l] = scale * (l < R ? Lambda[l] : w0) / factorial;
+    a[l] = scale * (l < r ? Lambda[l] : w0) / factorial;
   }
   double M[R + 1][R + 1], rhs[R + 1];
-  for (int l = 0; l <= R; ++l) {
+  for (int l = 0; l <= r; ++l) {
     double known = 0;
-    for (int k = 0; k <= R; ++k) known += a[k] * FallingFactorial(k, l);
+    for (int k = 0; k <= r; ++k) known += a[k] * FallingFactorial(k, l);
     rhs[l] = (l == 0 ? 1.0 : 0.0) - known;
-    for (int j = 0; j <= R; ++j) M[l][j] = FallingFactorial(R + 1 + j, l);
+    for (int j = 0; j <= r; ++j) M[l][j] = FallingFactorial(r + 1 + j, l);
   }
-  if (!SolveSquare(M, rhs)) return false;
-  for (int j = 0; j <= R; ++j) a[R + 1 + j] = rhs[j];
-  for (double v : a)
-    if (!IsFinite(v)) return false;
+  if (!SolveSquare<R + 1>(r + 1, M, rhs)) return false;
+  for (int j = 0; j <= r; ++j) a[r + 1 + j] = rhs[j];
+  for (int k = 0; k < 2 * r + 2; ++k)
+    if (!IsFinite(a[k])) return false;
   return true;
 }
 
@@ -119,12 +127,19 @@ inline bool LandingCoefficients(const double (&Lambda)[R], double w0, double T,
 // Plans the landing from the chain Λ = (λ, λ̇, …, λ^(r−1)) and the input w₀ = λ^(r), lasting at
 // most max_duration (> 0, may be +inf). plan.ok is false when λ is not moving toward 1, the
 // data are not finite, or no candidate duration gives a monotone profile.
+// PlanLandingSized plans a chain of run-time length r ≤ R (storage R); PlanLanding<R> is the
+// fixed-size form (r = R).
 template <int R>
-inline LandingPlan<R> PlanLanding(const double (&Lambda)[R], double w0, double max_duration) {
+inline LandingPlan<R> PlanLandingSized(int r, const double* Lambda, double w0,
+                                       double max_duration) {
   LandingPlan<R> best;
+  best.r = r;
+  if (!(r >= 1 && r <= R)) return best;
+  for (int l = 0; l < r; ++l)
+    if (!internal::IsFinite(Lambda[l])) return best;
+  if (!internal::IsFinite(w0)) return best;
   const double gap = 1 - Lambda[0];
-  const double speed = R == 1 ? w0 : Lambda[R == 1 ? 0 : 1];
-  if (!internal::AllFinite(Lambda) || !internal::IsFinite(w0)) return best;
+  const double speed = r == 1 ? w0 : Lambda[1];
   if (!(speed * gap > 0)) return best;
   const double T0 = std::fabs(gap / speed);
   double candidates[30];
@@ -148,14 +163,15 @@ inline LandingPlan<R> PlanLanding(const double (&Lambda)[R], double w0, double m
   constexpr int kSamples = 256;
   for (int c = 0; c < count; ++c) {
     LandingPlan<R> plan;
+    plan.r = r;
     plan.T = candidates[c];
-    if (!internal::LandingCoefficients(Lambda, w0, plan.T, plan.a)) continue;
+    if (!internal::LandingCoefficients<R>(r, Lambda, w0, plan.T, plan.a)) continue;
     bool monotone = true;
     double max_w = 0;
     for (int i = 0; i <= kSamples && monotone; ++i) {
       const double sigma = static_cast<double>(i) / kSamples;
       monotone = gap * plan.QDerivative(sigma, 1) >= -1e-12 * std::fabs(gap);
-      const double w = std::fabs(plan.QDerivative(sigma, R)) / std::pow(plan.T, R);
+      const double w = std::fabs(plan.QDerivative(sigma, r)) / std::pow(plan.T, r);
       max_w = w > max_w ? w : max_w;
     }
     if (!monotone) continue;
@@ -166,6 +182,11 @@ inline LandingPlan<R> PlanLanding(const double (&Lambda)[R], double w0, double m
     }
   }
   return best;
+}
+
+template <int R>
+inline LandingPlan<R> PlanLanding(const double (&Lambda)[R], double w0, double max_duration) {
+  return PlanLandingSized<R>(R, Lambda, w0, max_duration);
 }
 
 }  // namespace stabilis::runtime
