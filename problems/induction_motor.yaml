@@ -35,6 +35,8 @@
 #               (Figure 7, reached there by a 2 s ramp; a constant here)
 #   u_max       |V_sd|, |V_sq| bound of the plain law (5) used once lambda = 1: 400 V (our
 #               choice; the paper names u_max but gives no value)
+#   sample_period  Ts of the embedded (sampled) controller: 1e-4 s (at 1e-3 s the sampled loop
+#               diverges in the first samples: the plain-law voltages change too fast for a hold)
 # Measured (tests/homotopy/motor_simulation_test.cpp, speed ramp 0 -> 100 rad/s in 2 s as a
 # measured-output offset, load 2 N m): lambda = 1 at t = 0.23 s from phi_r(0) = 1 mWb (or
 # 1 nWb), max |V| = 77 V (plain FL alone from 1 mWb needs 1691 V at t = 0); with current noise
@@ -98,3 +100,4 @@ homotopy:
   x0: {omega: 0, phi_r: 0.001, i_sd: 0, i_sq: 0}
   y_ref: [phi_ref^2, speed_ref]
   u_max: 400
+  sample_period: 1e-4

@@ -26,7 +26,7 @@ struct ExportArgs {
   std::string design;
   std::string format;
   std::string output;
-  double sample_period = 1e-3;  // homotopy specs only
+  double sample_period = 0;  // homotopy specs only; 0: the spec's homotopy.sample_period
 };
 
 bool IsPlantSpec(const std::string& path) {
@@ -52,7 +52,8 @@ int RunHomotopyExport(const ExportArgs& args) {
   }
   const model::PlantSpec spec = model::ReadPlantSpec(args.design);
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(spec);
-  report::HomotopyExportInput input{&problem, args.sample_period, g_command_line};
+  const double Ts = args.sample_period > 0 ? args.sample_period : problem.settings.sample_period;
+  report::HomotopyExportInput input{&problem, Ts, g_command_line};
   Emit(args, report::ExportHomotopyHeader(input));
   return kSuccess;
 }
@@ -85,7 +86,9 @@ Command AddExportCommand(CLI::App& parent) {
   app->add_option("--format", args->format, "c-header | cpp-header | json")->required();
   app->add_option("-o,--output", args->output, "output file ('-' or none: stdout)");
   app->add_option("--sample-period", args->sample_period,
-                  "homotopy specs: sample period Ts of the runtime controller, s (default 1e-3)");
+                  "homotopy specs: sample period Ts of the runtime controller, s (default: the spec's "
+                  "homotopy.sample_period, 1e-3 when absent)")
+      ->check(CLI::PositiveNumber);
   return {app, [args] { return RunExport(*args); }};
 }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <random>
 #include <regex>
@@ -21,6 +22,7 @@
 #include "stabilis/homotopy/feedback_linearization.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
 #include "stabilis/report/json_values.hpp"
@@ -167,6 +169,41 @@ std::string RunPlots(const std::string& prefix, const std::string& what, const h
   return md;
 }
 
+
+// A series of a sampled run, thinned to about 1500 points.
+report::PlotSeries SampledSeries(const hm::SampledRunResult& r, const std::string& title,
+                                 const std::function<double(const hm::SampledSample&)>& value) {
+  report::PlotSeries s;
+  s.title = title;
+  const std::size_t stride = std::max<std::size_t>(1, r.samples.size() / 1500);
+  for (std::size_t k = 0; k < r.samples.size(); k += stride) {
+    s.x.push_back(r.samples[k].t);
+    s.y.push_back(value(r.samples[k]));
+  }
+  return s;
+}
+
+json SampledToJson(const hm::SampledRunResult& r) {
+  return {{"status", hm::SampledRunStatusToString(r.status)},
+          {"sample_period", DoubleToJson(r.sample_period)},
+          {"arrived", r.arrived},
+          {"t_arrival", r.arrived ? DoubleToJson(r.t_arrival) : json(nullptr)},
+          {"lambda_end", DoubleToJson(r.lambda_end)},
+          {"x_end", VectorToJson(r.x_end)},
+          {"y_end", VectorToJson(r.y_end)},
+          {"max_abs_u", DoubleToJson(r.max_abs_u)},
+          {"max_abs_command", DoubleToJson(r.max_abs_command)},
+          {"faults", r.faults},
+          {"arrivals", r.arrivals},
+          {"restarts", r.restarts}};
+}
+
+std::string SampledRow(const std::string& what, const hm::SampledRunResult& r) {
+  return fmt::format("| {} | `{}` | {} | {} | {} | {} | {} | 0x{:x} |\n", what, hm::SampledRunStatusToString(r.status),
+                     r.arrived ? Num(r.t_arrival) + " s" : std::string("never"), Num(r.lambda_end), Vec(r.y_end),
+                     Num(r.max_abs_command), Num(r.max_abs_u), r.faults);
+}
+
 json AlphaSampleToJson(const hm::AlphaSample& s) {
   return {{"alpha", DoubleToJson(s.alpha)},
           {"time_to_lambda_1", s.arrived ? DoubleToJson(s.t_arrival) : json("never")},
@@ -220,6 +257,8 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   const hm::HomotopySpec& hs = problem.settings;
   const bool is_fold = spec.name == "fold_scalar", is_mimo = spec.name == "mimo_example",
              is_motor = spec.name == "induction_motor";
+  // The motor with the paper's cascade: the speed ramp of Sec. 5.3 as well (outputs (φ_r², ω/p)).
+  const bool motor_like = is_motor || spec.name == "induction_motor_cascade";
 
   std::map<std::string, std::string> files;
   json summary = {{"schema", "stabilis.report-summary"}, {"schema_version", 1}, {"spec", spec.name},
@@ -247,6 +286,24 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   md += "\n| output | h(x) | set point |\n|---|---|---|\n";
   for (int j = 0; j < m; ++j) md += fmt::format("| {} | `{}` | {} |\n", names_y[j], Txt(plant.h[j]), Num(hs.y_ref(j)));
 
+  // From here on: the model the homotopy controller is designed on, the whole plant or, with an
+  // inner loop, the outer model whose inputs are the inner-loop states.
+  const auto& ctl_x = problem.model.state_names;
+  const auto& ctl_u = problem.model.input_names;
+  const int n_ctl = problem.model.n();
+  if (problem.cascade()) {
+    md += fmt::format(
+        "\n## Cascade (the spec's `homotopy.inner_loop`, the paper's Sec. 5.2 structure)\n\n"
+        "The homotopy controller works on the outer model: states ({}) with the inner-loop states ({}) as its "
+        "inputs (the paper's eq. (34)); it commands references for them. An inner PI loop per state, "
+        "ν = kp (r − x_I) + ki ∫(r − x_I) with kp = {}, ki = {}, drives them through the exact decoupling "
+        "u = g_I(x)⁻¹(ν − f_I(x)) (f_I, g_I: their rows of the plant above), so that ẋ_I = ν "
+        "(`lib/stabilis/homotopy/sampled_simulation.hpp`). The continuous runs below treat the inner loop as "
+        "ideal (x_I = command); the sampled run of the embedded controller closes both loops around the whole "
+        "plant.\n\n",
+        fmt::join(ctl_x, ", "), fmt::join(ctl_u, ", "), Vec(hs.inner_kp), Vec(hs.inner_ki));
+  }
+
   // Feedback linearization.
   md += "\n## Feedback linearization (eqs. (2)-(4))\n\n";
   md += fmt::format("Analysis status: `{}`. Relative degrees r = ({}), Σ r_j = {}, r_max = {}.\n\n",
@@ -255,7 +312,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   md += "Decoupling matrix A(x) (eq. (3)), A_ji = L_{g_i} L_f^{r_j−1} h_j:\n\n";
   for (int j = 0; j < m; ++j) {
     for (int i = 0; i < m; ++i) {
-      md += fmt::format("- A[{}, {}] = `{}`\n", names_y[j], names_u[i], Txt(fl.A(j, i)));
+      md += fmt::format("- A[{}, {}] = `{}`\n", names_y[j], ctl_u[i], Txt(fl.A(j, i)));
     }
   }
   md += "\nDrift term B(x) = L_f^{r_j} h_j (eq. (4)):\n\n";
@@ -273,8 +330,8 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   md += fl.has_zero_dynamics
             ? fmt::format("\nZero dynamics: Σ r_j = {} < n = {}: {} internal state(s) are not controlled by the output "
                           "loop.\n\n",
-                          fl.total_degree, n, fl.zero_dynamics_dimension)
-            : fmt::format("\nZero dynamics: none (Σ r_j = n = {}).\n\n", n);
+                          fl.total_degree, n_ctl, fl.zero_dynamics_dimension)
+            : fmt::format("\nZero dynamics: none (Σ r_j = n = {}).\n\n", n_ctl);
   json degrees = fl.relative_degrees();
   summary["relative_degrees"] = degrees;
   summary["zero_dynamics_dimension"] = fl.zero_dynamics_dimension;
@@ -305,7 +362,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   const double t_final = is_fold ? 8 : is_mimo ? 3 : 4;
   std::function<Eigen::VectorXd(double)> ramp;  // motor: speed ramp 0 → ref in 2 s as a measured-output offset
   const double ramp_time = 2;
-  if (is_motor) {
+  if (motor_like) {
     const double speed_ref = hs.y_ref(1);
     ramp = [speed_ref, ramp_time](double t) {
       Eigen::VectorXd d(2);
@@ -319,11 +376,11 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   hm::HomotopyRunOptions plain_o = base;
   plain_o.start_mode = hm::ControlMode::kPlain;
   plain_o.t_final = is_fold ? 2 : t_final;
-  if (is_motor) plain_o.output_perturbation = ramp;
+  if (motor_like) plain_o.output_perturbation = ramp;
   const hm::HomotopyRunResult plain = simulator.Run(plain_o);
   md += fmt::format("x0 = {}, {} s{}.\n\n", Vec(base.x0), Num(plain_o.t_final),
-                    is_motor ? ", speed set point ramped 0 → 100 rad/s in 2 s (measured-output offset)" : "");
-  md += RunMd("plain FL", plain, names_x, names_y);
+                    motor_like ? ", speed set point ramped 0 → 100 rad/s in 2 s (measured-output offset)" : "");
+  md += RunMd("plain FL", plain, ctl_x, names_y);
   summary["plain_fl"] = RunToJson(plain);
   if (is_fold) {
     md += fmt::format("Plain FL follows ẏ = −y until h'(x) = 3x² − 1 = 0 at x = 1/√3 = {}; predicted failure time "
@@ -340,16 +397,16 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   md += "## Homotopy controller\n\n";
   hm::HomotopyRunOptions hom_o = base;
   hom_o.t_final = t_final;
-  if (is_motor) hom_o.output_perturbation = ramp;
+  if (motor_like) hom_o.output_perturbation = ramp;
   const hm::HomotopyRunResult hom = simulator.Run(hom_o);
   md += fmt::format("x0 = {}, {} s, CVODE BDF rtol {} atol {}, samples every {} s{}.\n\n", Vec(base.x0),
                     Num(hom_o.t_final), Num(hom_o.rtol), Num(hom_o.atol), Num(hom_o.output_step),
-                    is_motor ? ", speed set point ramped 0 → 100 rad/s in 2 s (measured-output offset), load 2 N m, "
-                               "no noise"
-                             : "");
-  md += RunMd("homotopy", hom, names_x, names_y);
+                    motor_like ? ", speed set point ramped 0 → 100 rad/s in 2 s (measured-output offset), load 2 N m, "
+                                 "no noise"
+                               : "");
+  md += RunMd("homotopy", hom, ctl_x, names_y);
   md += "(Paper Figs. 3–5: outputs, inputs, λ.)\n\n";
-  md += RunPlots("homotopy", "homotopy", hom, names_y, names_u, &files);
+  md += RunPlots("homotopy", "homotopy", hom, names_y, ctl_u, &files);
   summary["homotopy"] = RunToJson(hom);
   bool ok = hom.arrived;
 
@@ -363,7 +420,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
       return dy;
     };
     const hm::HomotopyRunResult r = simulator.Run(o);
-    md += RunMd("homotopy, Δy = (1, sin 20t)", r, names_x, names_y);
+    md += RunMd("homotopy, Δy = (1, sin 20t)", r, ctl_x, names_y);
     double max_e1 = 0, max_e2 = 0;
     for (const auto& s : r.samples) {
       if (!r.arrived || s.t < r.t_arrival + 0.5) continue;
@@ -375,7 +432,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
                       "driven by sin 20t). The true y1 settles at −1: a constant measurement offset cannot be told "
                       "from the output.\n\n",
                       Num(max_e1), Num(max_e2), Num(20 / std::sqrt(100.0 * 100 + 20 * 20)));
-    md += RunPlots("perturbed", "dy = (1, sin 20t)", r, names_y, names_u, &files, true);
+    md += RunPlots("perturbed", "dy = (1, sin 20t)", r, names_y, ctl_u, &files, true);
     summary["perturbed"] = RunToJson(r);
     summary["perturbed"]["max_abs_measured_error"] = {DoubleToJson(max_e1), DoubleToJson(max_e2)};
   }
@@ -400,7 +457,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
     };
     const hm::HomotopyRunResult noisy = simulator.Run(o);
     const MotorErrors ne = MotorAccuracy(noisy, hs.y_ref, o.t_final, ramp_time);
-    md += RunMd("homotopy with current noise", noisy, names_x, names_y);
+    md += RunMd("homotopy with current noise", noisy, ctl_x, names_y);
     md += "Max relative errors over the last second of the 4 s run (speed = y2, flux = √y1):\n\n"
           "| run | speed error | flux error | max lag behind the ramp [rad/s] | meets 0.2 % / 2 % |\n|---|---|---|---|---|\n";
     auto row = [&](const char* who, const MotorErrors& e) {
@@ -422,7 +479,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
           "c₁·50/c₀ = 5 rad/s during the ramp (the paper reaches its speed by the same 2 s ramp, Fig. 7). The paper's "
           "outer loop is a PI loop on a reduced model behind a current loop; ours is (s + 20)² on the full "
           "voltage-input model, so the noise rejection differs.\n\n";
-    md += RunPlots("noisy", "current noise", noisy, names_y, names_u, &files);
+    md += RunPlots("noisy", "current noise", noisy, names_y, ctl_u, &files);
     summary["noisy"] = RunToJson(noisy);
     summary["accuracy"] = {{"no_noise", {{"speed_error", DoubleToJson(clean.speed)},
                                          {"flux_error", DoubleToJson(clean.flux)},
@@ -437,6 +494,136 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
                            {"targets", {{"speed_error", 2e-3}, {"flux_error", 2e-2}}}};
   }
 
+  // The embedded controller: the runtime library's sampled controller over the exported model
+  // functions' tape, around the whole plant.
+  {
+    md += "## The embedded controller (sampled, runtime library)\n\n";
+    hm::SampledHomotopySimulator sampled(problem);
+    const double Ts = hs.sample_period;
+    md += fmt::format(
+        "The controller `stabilis export {} --format cpp-header` generates (`runtime::HomotopyController` over "
+        "the generated model functions) is run here on the tape those functions are printed from — the same "
+        "operations, bit for bit (`tests/homotopy_runtime`) — sampled with Ts = {} s (the spec's "
+        "`sample_period`) and a zero-order hold, around the whole plant integrated between samples by Rodas4 "
+        "(rtol 1e-9, exact Jacobian). {}z and Λ are advanced exactly over each sample; the switching rule is "
+        "rules 1–5 above evaluated at the samples (not ported: the retry delay, `max_switches`, rule 6).\n\n",
+        spec.file, Num(Ts),
+        problem.cascade() ? "The inner PI loops and the decoupling run at the same Ts; the command column is the "
+                            "outer controller's (the inner references), max |u| is the plant input's. "
+                          : "");
+    hm::SampledRunOptions so;
+    so.t_final = t_final;
+    so.record_every = std::max(1, static_cast<int>(std::lround(1e-3 / Ts)));
+    const double speed_ref = motor_like ? hs.y_ref(1) : 0;
+    // The ramp as an offset of the measured ω equals the measured-output offset Δy₂ only where
+    // no model function the controller evaluates depends on ω: true of the cascade's outer
+    // model (ω̇ and φ̇_r do not contain ω), false of the voltage model (ω enters L_f² h through
+    // the current equations), whose sampled run therefore regulates to the constant set point.
+    const bool sampled_ramp = motor_like && problem.cascade();
+    if (sampled_ramp) {
+      const int omega_at = 0;  // ω electrical, y2 = ω/p with p = 2
+      so.reference_offset = [speed_ref, ramp_time, omega_at, n](double t) {
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+        d(omega_at) = 2 * (speed_ref - speed_ref * std::min(t / ramp_time, 1.0));
+        return d;
+      };
+    }
+    const hm::SampledRunResult sr = sampled.Run(so);
+    md += "| run | status | λ = 1 at | λ at the end | y at the end | max \\|command\\| | max \\|u\\| (plant) | faults |\n"
+          "|---|---|---|---|---|---|---|---|\n";
+    const std::string setpoint = sampled_ramp ? "speed ramp" : "constant set point";
+    md += SampledRow(motor_like ? "sampled, " + setpoint + ", no noise" : std::string("sampled"), sr);
+    summary["sampled"] = SampledToJson(sr);
+    ok = ok && sr.arrived && sr.status == hm::SampledRunStatus::kCompleted;
+    if (!motor_like) {
+      // Gap to the continuous run at the common instants.
+      double gap = 0;
+      for (const auto& c : hom.samples) {
+        const long k = std::lround(c.t / Ts);
+        if (std::fabs(k * Ts - c.t) > 1e-9 || k % so.record_every != 0) continue;
+        const std::size_t at = static_cast<std::size_t>(k / so.record_every);
+        if (at >= sr.samples.size()) break;
+        gap = std::max(gap, (sr.samples[at].x - c.x).cwiseAbs().maxCoeff());
+      }
+      md += fmt::format("\nmax ‖x_sampled − x_continuous‖∞ over the run: {} (it shrinks in proportion to Ts: the "
+                        "hold of u is the only approximation).\n\n",
+                        Num(gap));
+      summary["sampled"]["max_gap_to_continuous"] = DoubleToJson(gap);
+    } else {
+      hm::SampledRunOptions no = so;
+      no.noise_stddev = Eigen::VectorXd::Zero(n);
+      no.noise_stddev(2) = no.noise_stddev(3) = std::sqrt(0.005);
+      no.seed = 7;
+      const hm::SampledRunResult nr = sampled.Run(no);
+      md += SampledRow("sampled, " + setpoint + ", current noise 0.005 A² (seed 7)", nr);
+      auto errors = [&](const hm::SampledRunResult& r) {
+        MotorErrors e;
+        if (r.status != hm::SampledRunStatus::kCompleted || !r.arrived) {  // no steady state to judge
+          e.speed = e.flux = e.ramp_lag = std::numeric_limits<double>::quiet_NaN();
+          return e;
+        }
+        const double flux_ref = std::sqrt(hs.y_ref(0));
+        for (const auto& smp : r.samples) {
+          const double speed = smp.y(1), flux = std::sqrt(std::max(0.0, smp.y(0)));
+          if (sampled_ramp && smp.t <= ramp_time)
+            e.ramp_lag = std::max(e.ramp_lag, std::fabs(speed - speed_ref * smp.t / ramp_time));
+          if (smp.t >= so.t_final - 1) {
+            e.speed = std::max(e.speed, std::fabs(speed - speed_ref) / speed_ref);
+            e.flux = std::max(e.flux, std::fabs(flux - flux_ref) / flux_ref);
+          }
+        }
+        return e;
+      };
+      const MotorErrors ce = errors(sr), ne = errors(nr);
+      md += "\nSteady-state accuracy of the embedded controller, max relative errors over the last second "
+            "(Sec. 5.3 targets: speed ≤ 0.2 %, flux ≤ 2 %); the current noise is redrawn every sample and seen by "
+            "every loop:\n\n"
+            "| run | speed error | flux error | max lag behind the ramp [rad/s] | meets 0.2 % / 2 % |\n|---|---|---|---|---|\n";
+      for (const auto& [who, e] : {std::pair<const char*, MotorErrors>{"no noise", ce}, {"current noise (seed 7)", ne}}) {
+        md += fmt::format("| {} | {:.4g} % | {:.4g} % | {} | {} |\n", who, 100 * e.speed, 100 * e.flux, Num(e.ramp_lag),
+                          e.speed <= 2e-3 && e.flux <= 2e-2 ? "yes" : "no");  // NaN: no
+      }
+      md += "\n";
+      summary["sampled_noisy"] = SampledToJson(nr);
+      summary["sampled_accuracy"] = {{"no_noise", {{"speed_error", DoubleToJson(ce.speed)},
+                                                   {"flux_error", DoubleToJson(ce.flux)},
+                                                   {"ramp_lag", DoubleToJson(ce.ramp_lag)}}},
+                                     {"noise", {{"speed_error", DoubleToJson(ne.speed)},
+                                                {"flux_error", DoubleToJson(ne.flux)},
+                                                {"ramp_lag", DoubleToJson(ne.ramp_lag)}}},
+                                     {"targets", {{"speed_error", 2e-3}, {"flux_error", 2e-2}}}};
+      const hm::SampledRunResult& pr = nr;
+      {
+        report::PlotSpec p = Plot("embedded controller, current noise: speed and flux", "speed [rad/s], flux x 100 [Wb]");
+        p.series.push_back(SampledSeries(pr, "speed omega/p", [](const hm::SampledSample& q) { return q.y(1); }));
+        p.series.push_back(SampledSeries(pr, "100 phi_r", [](const hm::SampledSample& q) { return 100 * q.x(1); }));
+        files["sampled_y.svg"] = report::RenderSvg(p);
+      }
+      {
+        report::PlotSpec p = Plot("embedded controller, current noise: plant inputs", "u");
+        for (std::size_t i = 0; i < names_u.size(); ++i) {
+          const int ii = static_cast<int>(i);
+          p.series.push_back(SampledSeries(pr, names_u[i], [ii](const hm::SampledSample& q) { return q.u(ii); }));
+        }
+        files["sampled_u.svg"] = report::RenderSvg(p);
+      }
+      {
+        report::PlotSpec p = Plot("embedded controller, current noise: states", "x");
+        for (int i = 2; i < n; ++i) {
+          p.series.push_back(SampledSeries(pr, names_x[static_cast<std::size_t>(i)], [i](const hm::SampledSample& q) { return q.x(i); }));
+        }
+        files["sampled_x.svg"] = report::RenderSvg(p);
+      }
+      md += "![sampled y](sampled_y.svg)\n\n![sampled u](sampled_u.svg)\n\n![sampled x](sampled_x.svg)\n\n";
+    }
+    {
+      report::PlotSpec p = Plot("embedded controller: lambda at the samples", "lambda");
+      p.series.push_back(SampledSeries(sr, "lambda", [](const hm::SampledSample& q) { return q.lambda; }));
+      files["sampled_lambda.svg"] = report::RenderSvg(p);
+      md += "![sampled lambda](sampled_lambda.svg)\n\n";
+    }
+  }
+
   // α trade-off.
   md += "## Choice of α (Remark 2): time to λ = 1 against max |u|\n\n";
   hm::AlphaTuningOptions topt;
@@ -445,7 +632,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
                     "({} log-spaced samples, then {}; {} simulations). Runs in which λ never reaches 1 are "
                     "infeasible and marked \"never\".{}\n\n",
                     topt.curve_points, tune.optimizer, tune.evaluations,
-                    is_motor ? " The tuning runs use the spec's constant set points (no ramp, no noise), from the "
+                    motor_like ? " The tuning runs use the spec's constant set points (no ramp, no noise), from the "
                                "spec's x0."
                              : "");
   {

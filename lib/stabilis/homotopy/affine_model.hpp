@@ -42,6 +42,13 @@ struct AffineModel {
 //         the number of inputs (the method of the paper is for square systems, eq. (1)).
 AffineModel MakeAffineModel(const model::PlantSpec& spec);
 
+// The outer model of a cascade (homotopy.inner_loop): the states not in `inner` (spec state
+// indices) with the `inner` states as its inputs, in that order (the paper's eq. (28) with the
+// currents as inputs, eq. (34)). @throws InputError when a plant input enters an outer state's
+// dynamics, an inner state enters non-affinely, an output depends on an inner state, or the
+// numbers of outputs and inner states differ.
+AffineModel MakeCascadeAffineModel(const model::PlantSpec& spec, const std::vector<int>& inner);
+
 // The same plant with outputs h_j − y_ref_j, so that output zeroing (Definition 1) regulates y
 // to the set point y_ref (each double taken as the exact rational it is).
 // @pre y_ref.size() == model.m().

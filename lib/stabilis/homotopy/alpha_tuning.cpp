@@ -47,7 +47,9 @@ class Evaluator {
     HomotopyRunOptions o = base_;
     o.controller.alpha = alpha;
     o.t_final = std::max(base_.t_final, options_.horizon / alpha);
-    o.output_step = std::min(base_.output_step, 0.005 / alpha);
+    // 0.005/α resolves the continuation's time scale; at most 2·10⁶ samples per run (the
+    // simulator refuses more than 10⁷).
+    o.output_step = std::max(std::min(base_.output_step, 0.005 / alpha), o.t_final / 2e6);
     o.stop_after_arrival = options_.settle_after_arrival;
     o.record = false;
     const HomotopyRunResult r = simulator_->Run(o);

@@ -16,19 +16,30 @@
 
 namespace stabilis::homotopy {
 
+// With an inner loop (homotopy.inner_loop, the paper's Sec. 5.2 cascade) `model` is the outer
+// model (MakeCascadeAffineModel: the inner states are its inputs) and `plant` the whole spec;
+// without one both are the spec's plant (`plant` with unshifted outputs).
 struct HomotopyProblem {
   model::PlantSpec spec;
-  AffineModel model;         // outputs h − y_ref
+  AffineModel model;         // outputs h − y_ref (the outer model of a cascade)
+  AffineModel plant;         // the spec's whole plant ẋ = f(x) + g(x)u, outputs unshifted
+  std::vector<int> outer_states;  // spec state indices of model.x (all states without a cascade)
   FeedbackLinearization fl;  // of the shifted model (A and B do not depend on the shift)
   HomotopySpec settings;     // the `homotopy` section
   double sigma_ref = 1;      // > 0
+
+  bool cascade() const { return !settings.inner_states.empty(); }
+  // The entries of a plant state x (spec order) that the outer model sees.
+  Eigen::VectorXd OuterState(const Eigen::VectorXd& x) const;
 };
 
 // @throws InputError for a spec the method cannot use (non-affine, not square, no relative
 //         degree, no or bad `homotopy` section), with the position of the problem.
 HomotopyProblem LoadHomotopyProblem(const model::PlantSpec& spec);
 
-// Run options from the spec: α, outer gains, σ_ref, x0, u_max; the rest at their defaults.
+// Run options of the continuous simulator from the spec: α, outer gains, σ_ref, x0 (the outer
+// states of a cascade: the continuous run treats the inner loop as ideal, x_inner = command),
+// u_max; the rest at their defaults.
 HomotopyRunOptions RunOptionsFromSpec(const HomotopyProblem& problem);
 
 }  // namespace stabilis::homotopy

@@ -77,6 +77,13 @@ class SectionReader {
   const std::string& file_;
 };
 
+// Index of a declared state, or −1.
+int StateIndex(const model::PlantSpec& spec, const std::string& name) {
+  for (int i = 0; i < spec.n(); ++i)
+    if (spec.states[static_cast<size_t>(i)].name == name) return i;
+  return -1;
+}
+
 // True when s^r + c_{r−1} s^{r−1} + … + c_0 has all roots in the open left half-plane.
 bool IsHurwitz(const std::vector<double>& c) {
   const int r = static_cast<int>(c.size());
@@ -88,6 +95,49 @@ bool IsHurwitz(const std::vector<double>& c) {
 
 }  // namespace
 
+std::vector<int> ReadInnerLoopStates(const model::PlantSpec& spec) {
+  const std::string& file = spec.file;
+  const YAML::Node inner = YAML::Load(spec.raw_text)["homotopy"]["inner_loop"];
+  if (!inner) return {};
+  if (!inner.IsMap()) {
+    throw InputError(Where(file, inner),
+                     "homotopy.inner_loop must be a mapping with 'states', 'kp' and 'ki'");
+  }
+  model::yaml::CheckedKeys(file, inner, "inner_loop", {"states", "kp", "ki"});
+  for (const char* key : {"states", "kp", "ki"}) {
+    if (!inner[key]) {
+      throw InputError(Where(file, inner), std::string("homotopy.inner_loop needs '") + key + "'");
+    }
+  }
+  const YAML::Node states = inner["states"];
+  const int m = spec.m();
+  if (!states.IsSequence() || static_cast<int>(states.size()) != m) {
+    throw InputError(Where(file, states),
+                     "inner_loop.states must list " + std::to_string(m) +
+                         " states (one per plant input; the outer loop commands them in "
+                         "output order), found " + model::yaml::KindName(states));
+  }
+  std::vector<int> indices;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const YAML::Node entry = states[k];
+    const int i = entry.IsScalar() ? StateIndex(spec, entry.Scalar()) : -1;
+    if (i < 0) {
+      throw InputError(Where(file, entry), "inner_loop.states: '" +
+                                               (entry.IsScalar() ? entry.Scalar() : "?") +
+                                               "' is not a declared state");
+    }
+    for (int j : indices) {
+      if (j == i) throw InputError(Where(file, entry), "inner_loop.states lists '" + entry.Scalar() + "' twice");
+    }
+    indices.push_back(i);
+  }
+  if (static_cast<int>(indices.size()) >= spec.n()) {
+    throw InputError(Where(file, states),
+                     "inner_loop.states leaves no state for the outer loop");
+  }
+  return indices;
+}
+
 HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
   const std::string& file = spec.file;
   const YAML::Node root = YAML::Load(spec.raw_text);
@@ -95,7 +145,9 @@ HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
   if (!node) {
     throw InputError({file, 0, 0}, "ReadHomotopySpec: the spec has no 'homotopy' section");
   }
-  model::yaml::CheckedKeys(file, node, "homotopy", {"alpha", "outer_gain", "x0", "y_ref", "u_max"});
+  model::yaml::CheckedKeys(file, node, "homotopy",
+                           {"alpha", "outer_gain", "x0", "y_ref", "u_max", "sample_period",
+                            "inner_loop"});
   const SectionReader read(spec);
   HomotopySpec h;
   h.where = Where(file, node);
@@ -117,7 +169,21 @@ HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
                      "Hurwitz (all roots with negative real part)");
   }
   h.x0 = read.State(node["x0"]);
-  const int m = spec.m();
+  if (const YAML::Node ts = node["sample_period"]) {
+    h.sample_period = read.Value(ts, "sample_period");
+    if (!(h.sample_period > 0)) throw InputError(Where(file, ts), "sample_period must be > 0");
+  }
+  h.inner_states = ReadInnerLoopStates(spec);
+  const int m = h.inner_states.empty() ? spec.m() : static_cast<int>(h.inner_states.size());
+  if (!h.inner_states.empty()) {
+    const YAML::Node inner = node["inner_loop"];
+    h.inner_kp = read.List(inner["kp"], m, "inner_loop.kp", true);
+    h.inner_ki = read.List(inner["ki"], m, "inner_loop.ki", true);
+    if (!(h.inner_kp.minCoeff() > 0) || !(h.inner_ki.minCoeff() > 0)) {
+      throw InputError(Where(file, inner),
+                       "inner_loop.kp and inner_loop.ki must be > 0 (s^2 + kp s + ki Hurwitz)");
+    }
+  }
   h.y_ref = node["y_ref"] ? read.List(node["y_ref"], m, "y_ref", false) : Eigen::VectorXd::Zero(m);
   h.u_max = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::infinity());
   if (const YAML::Node u_max = node["u_max"]) {

@@ -10,6 +10,15 @@
 //                               # name -> value (missing states 0); values may use parameters
 //     y_ref: [0, 0]             # optional output set point (default 0), list in output order
 //     u_max: [100, 100]         # optional |u_i| ≤ u_max_i (a number for all; default none)
+//     sample_period: 1e-3       # optional Ts of the runtime (sampled) controller, s (default
+//                               # 1e-3): the sampled runs of `stabilis report` and the export
+//     inner_loop:               # optional cascade (the paper's Sec. 5.2 motor structure):
+//       states: [i_sd, i_sq]    #   plant states the outer homotopy loop commands as its inputs,
+//                               #   one per plant input, in output order; the outer model is the
+//                               #   remaining states with these as inputs (they must enter it
+//                               #   affinely, and the outputs must not depend on them)
+//       kp: [2000, 2000]        #   inner PI per state on ν = ẋ_inner after exact decoupling,
+//       ki: [1e6, 1e6]          #   plant input = g_I(x)⁻¹(ν − f_I(x)): s² + kp s + ki per state
 //
 // Values may be expressions of parameters (read exactly, then rounded to double).
 #pragma once
@@ -27,6 +36,9 @@ struct HomotopySpec {
   Eigen::VectorXd x0;              // n
   Eigen::VectorXd y_ref;           // m (zeros when absent)
   Eigen::VectorXd u_max;           // m (+inf when absent)
+  double sample_period = 1e-3;     // Ts of the runtime controller, s
+  std::vector<int> inner_states;   // cascade: commanded plant states (empty: none)
+  Eigen::VectorXd inner_kp, inner_ki;  // PI gains per inner state (cascade only)
   SourcePosition where;            // the section
 };
 
@@ -35,5 +47,9 @@ struct HomotopySpec {
 // @throws InputError (with the offending entry's position) when the section is missing, a key
 //         is unknown or missing (alpha, outer_gain, x0 are required), or a value is out of range.
 HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max);
+
+// The `inner_loop.states` of the section as state indices (empty without an inner loop).
+// @throws InputError for an unknown or repeated state, a wrong count or a missing key.
+std::vector<int> ReadInnerLoopStates(const model::PlantSpec& spec);
 
 }  // namespace stabilis::homotopy

@@ -110,7 +110,7 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
        ",\n";
   s += "    /* u_margin */ " + model::CppDoubleLiteral(switching.u_margin) + ",\n";
   s += "    /* rank_tol */ 1e-12};\n\n";
-  s += "inline constexpr double kX0[Model::kStates] = " + List(p.settings.x0) + ";\n";
+  s += "inline constexpr double kX0[Model::kStates] = " + List(p.OuterState(p.settings.x0)) + ";\n";
   s += "inline constexpr double kYRef[Model::kInputs] = " + List(p.settings.y_ref) + ";\n";
   s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n,
                    Names(p.model.state_names));

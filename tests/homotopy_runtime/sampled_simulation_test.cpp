@@ -1,0 +1,178 @@
+// SampledHomotopySimulator (homotopy/sampled_simulation.hpp): the runtime controller over the
+// tape the export prints, around the plant integrated by Rodas4 — what `stabilis report` shows
+// as the embedded controller.
+//   * it is the exported controller: replaying the recorded measurements through the header's
+//     HomotopyController<Model> gives the same commands bit for bit;
+//   * the fold reaches the real root of x³ − x + 1 (1e-6), the MIMO example y = 0;
+//   * the motor with the paper's cascade (inner PI current loops, outer homotopy loop) starts
+//     from φ_r ≈ 0 and meets the paper's accuracy (speed ≤ 0.2 %, flux ≤ 2 %) with current
+//     noise of variance 0.005 A² on a fixed seed;
+//   * bad options are refused by name.
+#include "stabilis/homotopy/sampled_simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+
+#include "fold_scalar.hpp"
+#include "mimo_example.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::homotopy {
+namespace {
+
+constexpr double kRoot = -1.324717957244746;  // real root of x³ − x + 1
+
+HomotopyProblem Load(const std::string& name) {
+  return LoadHomotopyProblem(
+      model::ReadPlantSpec(std::string(STABILIS_SOURCE_DIR) + "/problems/" + name + ".yaml"));
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Replays the simulator's recorded measurements through the exported controller.
+template <class Ns>
+void ExpectSameCommandsAsTheExportedController(const std::string& name, double t_final) {
+  using Model = typename Ns::Model;
+  constexpr int N = Model::kStates, M = Model::kInputs;
+  const HomotopyProblem problem = Load(name);
+  SampledHomotopySimulator simulator(problem);
+  SampledRunOptions o;
+  o.sample_period = Ns::kParams.sample_period;
+  o.t_final = t_final;
+  const SampledRunResult run = simulator.Run(o);
+  ASSERT_EQ(run.status, SampledRunStatus::kCompleted) << run.BriefReport();
+  ASSERT_EQ(static_cast<long>(run.samples.size()), run.samples_run);
+  typename Ns::Controller exported(Ns::kParams);
+  long compared = 0, plain = 0;
+  for (const SampledSample& s : run.samples) {
+    double x[N], u[M];
+    for (int i = 0; i < N; ++i) x[i] = s.x(i);
+    exported.update(x, u);
+    for (int i = 0; i < M; ++i) {
+      ASSERT_TRUE(SameBits(u[i], s.command(i)))
+          << name << " t = " << s.t << ": exported " << u[i] << ", simulated " << s.command(i);
+    }
+    ++compared;
+    plain += exported.mode() == runtime::HomotopyMode::kPlain;
+  }
+  EXPECT_GT(plain, 0) << name << ": the replay never reached plain FL";
+  std::cout << "[measured] " << name << ": " << compared
+            << " commands of the exported header equal the simulator's bit for bit; "
+            << run.BriefReport() << "\n";
+}
+
+TEST(SampledSimulation, IsTheExportedControllerBitForBit) {
+  ExpectSameCommandsAsTheExportedController<stabilis_generated::fold_scalar::Export>("fold_scalar",
+                                                                                    4.0);
+  ExpectSameCommandsAsTheExportedController<stabilis_generated::mimo_example::Export>(
+      "mimo_example", 1.0);
+}
+
+TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
+  {
+    const HomotopyProblem p = Load("fold_scalar");
+    SampledHomotopySimulator simulator(p);
+    SampledRunOptions o;
+    o.sample_period = 1e-3;
+    o.t_final = 20;
+    const SampledRunResult r = simulator.Run(o);
+    ASSERT_EQ(r.status, SampledRunStatus::kCompleted) << r.BriefReport();
+    EXPECT_TRUE(r.arrived);
+    EXPECT_NEAR(r.x_end(0), kRoot, 1e-6);
+    EXPECT_EQ(r.lambda_end, 1.0);
+    EXPECT_NEAR(r.t_arrival, 2.694, 0.01);  // the continuous run: 2.6939 s
+    EXPECT_EQ(r.faults, 0u);
+  }
+  {
+    const HomotopyProblem p = Load("mimo_example");
+    SampledHomotopySimulator simulator(p);
+    SampledRunOptions o;
+    o.sample_period = 1e-4;
+    o.t_final = 2;
+    o.record_every = 100;
+    const SampledRunResult r = simulator.Run(o);
+    ASSERT_EQ(r.status, SampledRunStatus::kCompleted) << r.BriefReport();
+    EXPECT_TRUE(r.arrived);
+    EXPECT_LT(r.y_end.cwiseAbs().maxCoeff(), 1e-6);
+    EXPECT_NEAR(r.t_arrival, 0.4197, 2e-3);  // continuous: 0.4196 s
+  }
+}
+
+struct MotorAccuracy {
+  SampledRunResult run;
+  double speed_error = 0, flux_error = 0;  // max relative errors over the last second
+  double ramp_lag = 0;                     // max |speed − ramp| on [0, 2] s, rad/s
+};
+
+// The paper's Sec. 5.3 test: speed ramp 0 → 100 rad/s in 2 s (entered as an offset of the
+// measured speed, so the controller regulates ω/p to the ramp), flux 0.31 Wb, load 2 N·m,
+// Gaussian noise of variance `variance` A² on the measured currents.
+MotorAccuracy RunMotor(double variance, double t_final = 4) {
+  const HomotopyProblem p = Load("induction_motor_cascade");
+  SampledHomotopySimulator simulator(p);
+  SampledRunOptions o;
+  o.t_final = t_final;
+  o.record_every = 10;
+  o.seed = 7;
+  o.reference_offset = [](double t) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(4);
+    d(0) = 2 * (100 - 100 * std::min(t / 2, 1.0));  // ω is electrical: p = 2
+    return d;
+  };
+  if (variance > 0) {
+    o.noise_stddev = Eigen::VectorXd::Zero(4);
+    o.noise_stddev(2) = o.noise_stddev(3) = std::sqrt(variance);
+  }
+  MotorAccuracy a;
+  a.run = simulator.Run(o);
+  for (const SampledSample& s : a.run.samples) {
+    const double speed = s.x(0) / 2, flux = s.x(1);
+    if (s.t <= 2) a.ramp_lag = std::max(a.ramp_lag, std::fabs(speed - 50 * s.t));
+    if (s.t >= t_final - 1) {
+      a.speed_error = std::max(a.speed_error, std::fabs(speed - 100) / 100);
+      a.flux_error = std::max(a.flux_error, std::fabs(flux - 0.31) / 0.31);
+    }
+  }
+  std::cout << "[measured] motor cascade, noise variance " << variance << ": "
+            << a.run.BriefReport() << "\n[measured]   ramp lag " << a.ramp_lag
+            << " rad/s; last second: speed error " << 100 * a.speed_error << " %, flux error "
+            << 100 * a.flux_error << " %\n";
+  return a;
+}
+
+TEST(SampledSimulation, MotorCascadeMeetsThePapersAccuracyWithCurrentNoise) {
+  const MotorAccuracy clean = RunMotor(0);
+  ASSERT_EQ(clean.run.status, SampledRunStatus::kCompleted) << clean.run.BriefReport();
+  EXPECT_TRUE(clean.run.arrived);
+  EXPECT_LT(clean.speed_error, 1e-4);
+  EXPECT_LT(clean.flux_error, 1e-4);
+  const MotorAccuracy noisy = RunMotor(0.005);
+  ASSERT_EQ(noisy.run.status, SampledRunStatus::kCompleted) << noisy.run.BriefReport();
+  EXPECT_TRUE(noisy.run.arrived);
+  EXPECT_LE(noisy.speed_error, 0.002);  // the paper's 0.2 %
+  EXPECT_LE(noisy.flux_error, 0.02);    // and 2 %
+}
+
+TEST(SampledSimulation, RefusesBadOptionsByName) {
+  const HomotopyProblem p = Load("fold_scalar");
+  SampledHomotopySimulator simulator(p);
+  SampledRunOptions o;
+  o.t_final = -1;
+  try {
+    simulator.Run(o);
+    FAIL() << "accepted t_final = -1";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("t_final"), std::string::npos) << e.what();
+  }
+  o = SampledRunOptions();
+  o.noise_stddev = Eigen::VectorXd::Constant(1, -1);
+  EXPECT_THROW(simulator.Run(o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stabilis::homotopy
