@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "homotopy_fixtures.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_system.hpp"
 #include "stabilis/model/plant_model.hpp"
 
@@ -119,6 +120,66 @@ TEST(HomotopySpec, AcceptsTheShortForms) {
   EXPECT_EQ(h.alpha, 2);
   EXPECT_TRUE(std::isinf(h.u_max(0)));
   EXPECT_EQ(h.y_ref(0), 0);
+}
+
+// A cascade: x1' = x2 (outer), x2' = u (inner, commanded), y = x1.
+const char* kCascade = R"(stabilis: 1
+name: c
+states: [x1, x2]
+inputs: [u]
+dynamics: [x2, u]
+outputs: [x1]
+operating_point: {states: [0, 0], inputs: [0]}
+homotopy:
+  alpha: 2
+  outer_gain: 1
+  x0: [1, 0]
+  sample_period: 1e-3
+)";
+
+void ExpectCascadeError(const std::string& text, int line, const std::string& fragment) {
+  const auto spec = model::ParsePlantSpec(text, "c.yaml");
+  try {
+    LoadHomotopyProblem(spec);
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().line, line) << e.what();
+    EXPECT_NE(e.message().find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(HomotopySpec, CascadeBuildsTheOuterModelWithTheInnerStatesAsInputs) {
+  const std::string text = std::string(kCascade) + "  inner_loop: {states: [x2], kp: 20, ki: 100}\n";
+  const HomotopyProblem p = LoadHomotopyProblem(model::ParsePlantSpec(text, "c.yaml"));
+  ASSERT_TRUE(p.cascade());
+  EXPECT_EQ(p.model.n(), 1);  // x1
+  EXPECT_EQ(p.model.input_names, std::vector<std::string>{"x2"});
+  EXPECT_EQ(p.outer_states, std::vector<int>{0});
+  EXPECT_EQ(p.fl.relative_degrees(), std::vector<int>{1});  // y' = x2: degree 1 in the outer model
+  EXPECT_EQ(p.plant.n(), 2);
+  EXPECT_EQ(p.settings.inner_kp(0), 20);
+  EXPECT_EQ(p.settings.inner_ki(0), 100);
+  EXPECT_EQ(p.settings.sample_period, 1e-3);
+  EXPECT_EQ(RunOptionsFromSpec(p).x0, Eigen::VectorXd::Constant(1, 1.0));  // the outer states
+}
+
+TEST(HomotopySpec, CascadeErrorsArePositioned) {
+  const std::string base = kCascade;
+  ExpectCascadeError(base + "  inner_loop: {states: [x3], kp: 1, ki: 1}\n", 13, "not a declared state");
+  ExpectCascadeError(base + "  inner_loop: {states: [x1, x2], kp: 1, ki: 1}\n", 13, "must list 1");
+  ExpectCascadeError(base + "  inner_loop: {states: [x2], kp: 1}\n", 13, "needs 'ki'");
+  ExpectCascadeError(base + "  inner_loop: {states: [x2], kp: 0, ki: 1}\n", 13, "must be > 0");
+  ExpectCascadeError(base + "  inner_loop: [x2]\n", 13, "must be a mapping");
+  // The output depends on the inner state.
+  std::string text = base;
+  text.replace(text.find("outputs: [x1]"), 13, "outputs: [x2]");
+  ExpectCascadeError(text + "  inner_loop: {states: [x2], kp: 1, ki: 1}\n", 6, "depends on the inner-loop state");
+  // A plant input drives an outer state.
+  text = base;
+  text.replace(text.find("dynamics: [x2, u]"), 17, "dynamics: [x2 + u, u]");
+  ExpectCascadeError(text + "  inner_loop: {states: [x2], kp: 1, ki: 1}\n", 5, "enters the dynamics of the outer state");
+  ExpectSectionError("  alpha: 1\n  outer_gain: 1\n  x0: [1]\n  sample_period: 0\n", 12,
+                     "sample_period must be > 0");
 }
 
 }  // namespace

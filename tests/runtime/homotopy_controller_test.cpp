@@ -97,6 +97,38 @@ TEST(HomotopyController, FoldPassesTheSingularityAndLands) {
   EXPECT_LE(c.landing_duration(), 1.0);
 }
 
+// The outer integral term (a PI outer loop): the fold with a constant input disturbance d
+// (ẋ = u + d) gives ẏ = v + h'(x) d, so the P loop keeps y = h'(x) d / c₀ and the PI loop
+// (s² + c₀ s + k_I) removes it, with k_I ξ = h'(x) d at rest.
+TEST(HomotopyController, OuterIntegralRemovesTheOffsetOfAConstantDisturbance) {
+  const double d = 0.05;
+  struct End {
+    double x, y, integral;
+  };
+  auto run = [d](double ki) {
+    auto p = FoldParams(1e-3);
+    p.outer_integral_gain = ki;
+    HomotopyController<FoldModel> c(p);
+    double x[1] = {1}, u[1];
+    for (long k = 0; k < 40000; ++k) {
+      EXPECT_EQ(c.update(x, u), kFaultNone) << "k = " << k;
+      x[0] += (u[0] + d) * 1e-3;
+    }
+    EXPECT_EQ(c.mode(), HomotopyMode::kPlain);
+    return End{x[0], x[0] * (x[0] * x[0] - 1) + 1, c.integral()[0]};
+  };
+  const double c0 = FoldParams(1e-3).outer_gain[0];
+  const End p = run(0), pi = run(1.0);
+  const double slope_p = 3 * p.x * p.x - 1, slope_pi = 3 * pi.x * pi.x - 1;
+  EXPECT_NEAR(p.y, slope_p * d / c0, 0.01 * slope_p * d / c0);  // P: the offset (Euler, Ts)
+  EXPECT_EQ(p.integral, 0.0);
+  EXPECT_LT(std::fabs(pi.y), 1e-6);                                 // PI: none
+  EXPECT_NEAR(pi.integral * 1.0, slope_pi * d, 1e-3 * slope_pi * d);  // k_I ξ = h'(x) d
+  auto bad = FoldParams(1e-3);
+  bad.outer_integral_gain = -1;
+  EXPECT_FALSE(IsValid(bad));
+}
+
 TEST(HomotopyController, DoubleIntegratorLandsWithRmaxTwo) {
   HomotopyControllerParams<DoubleIntegratorModel> p{4.0, {4.0, 4.0}, {kUnlimited}, 1e-3, 1.0};
   HomotopyController<DoubleIntegratorModel> c(p);
