@@ -71,6 +71,14 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
       "without\n",
       system.tape().num_instructions());
   s += "//          FMA contraction (ISO C++ mode on x86-64, or -ffp-contract=off).\n";
+  if (p.cascade()) {
+    std::vector<std::string> inner;
+    for (const auto& name : p.model.input_names) inner.push_back(name);
+    s += "// cascade: this is the OUTER controller of the spec's homotopy.inner_loop; its commands are\n"
+         "//          references for the plant states (" + fmt::format("{}", fmt::join(inner, ", ")) +
+         "), and Model's states are the outer ones.\n"
+         "//          The inner PI loops and their decoupling are not part of this header.\n";
+  }
   s += "#pragma once\n\n#include <cmath>\n#include <limits>\n\n#include "
        "\"stabilis/runtime/homotopy_controller.hpp\"\n\n";
   s += "namespace stabilis_generated::" + id + " {\n\n";
