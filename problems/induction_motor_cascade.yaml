@@ -23,11 +23,12 @@
 #     noise is Gaussian with variance 0.005 A^2 (sigma = 71 mA; the paper says 15 mA), drawn
 #     afresh at every sample.
 #   * u_max bounds the outer command, |i_ref| <= 150 A (the plain law (38) at phi_r = 1 mWb would
-#     need i_sd ~ 2e3 A, so the run starts on the homotopy law). With |i_ref| <= 20 A no alpha works
-#     (see the report's alpha table): the load turns the motor backwards before the flux is built.
+#     need i_sd ~ 2e3 A, so the run starts on the homotopy law). The homotopy law itself commands
+#     up to 65 A at alpha = 100 (the report's tables), so a tighter bound leaves no feasible alpha.
 #   * alpha = 100, not the paper's lambda'(0) = 1: with alpha = 1 lambda stalls at 0.0056 (the
 #     load drives the speed error up at zero flux, and the kernel direction tau then moves the
-#     companion eta_2 instead of lambda; measured in tests/homotopy_runtime). alpha = 100 reaches
+#     companion eta_2 instead of lambda; so does alpha = 10: tests/homotopy_runtime/
+#     sampled_simulation_test.cpp). alpha = 100 reaches
 #     lambda = 1 at 11.5 ms on the sampled controller.
 stabilis: 1
 name: induction_motor_cascade

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "fold_scalar.hpp"
+#include "homotopy_runtime_fixtures.hpp"
 #include "mimo_example.hpp"
 #include "stabilis/homotopy/homotopy_controller.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
@@ -33,12 +34,10 @@
 namespace stabilis::homotopy {
 namespace {
 
-constexpr double kRoot = -1.324717957244746;  // real root of x³ − x + 1
+constexpr double kRoot = testing::kFoldRoot;
+using testing::SameBits;
 
-HomotopyProblem Load(const std::string& name) {
-  return LoadHomotopyProblem(
-      model::ReadPlantSpec(std::string(STABILIS_SOURCE_DIR) + "/problems/" + name + ".yaml"));
-}
+HomotopyProblem Load(const std::string& name) { return testing::LoadBundled(name); }
 
 // ẋ = f(x) + g(x) u from the problem's affine model (compiled tape), integrated by RK4 with u
 // held over one sample.
@@ -168,9 +167,6 @@ double MaxDifference(const SampledRun& sampled, const HomotopyRunResult& continu
   return worst;
 }
 
-bool SameBits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
-}
 
 template <class Ns>
 void ExpectExportedModelIsTheSimulators(const std::string& name) {

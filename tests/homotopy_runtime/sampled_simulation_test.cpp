@@ -17,22 +17,21 @@
 #include <iostream>
 
 #include "fold_scalar.hpp"
+#include "homotopy_runtime_fixtures.hpp"
 #include "mimo_example.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/model/error.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::homotopy {
 namespace {
 
-constexpr double kRoot = -1.324717957244746;  // real root of x³ − x + 1
+constexpr double kRoot = testing::kFoldRoot;
+using testing::SameBits;
 
-HomotopyProblem Load(const std::string& name) {
-  return LoadHomotopyProblem(
-      model::ReadPlantSpec(std::string(STABILIS_SOURCE_DIR) + "/problems/" + name + ".yaml"));
-}
+HomotopyProblem Load(const std::string& name) { return testing::LoadBundled(name); }
 
-bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // Replays the simulator's recorded measurements through the exported controller.
 template <class Ns>
@@ -112,8 +111,9 @@ struct MotorAccuracy {
 // The paper's Sec. 5.3 test: speed ramp 0 → 100 rad/s in 2 s (entered as an offset of the
 // measured speed, so the controller regulates ω/p to the ramp), flux 0.31 Wb, load 2 N·m,
 // Gaussian noise of variance `variance` A² on the measured currents.
-MotorAccuracy RunMotor(double variance, double t_final = 4) {
-  const HomotopyProblem p = Load("induction_motor_cascade");
+MotorAccuracy RunMotor(double variance, double t_final = 4, double alpha = 0) {
+  HomotopyProblem p = Load("induction_motor_cascade");
+  if (alpha > 0) p.settings.alpha = alpha;
   SampledHomotopySimulator simulator(p);
   SampledRunOptions o;
   o.t_final = t_final;
@@ -158,6 +158,18 @@ TEST(SampledSimulation, MotorCascadeMeetsThePapersAccuracyWithCurrentNoise) {
   EXPECT_LE(noisy.flux_error, 0.02);    // and 2 %
 }
 
+// The paper's λ̇(0) = 1 (α = 1, and α = 10) never arrives on the cascade: the load turns the
+// unfluxed motor backwards and τ moves the companion η₂ (i_sq ≈ α) instead of λ.
+TEST(SampledSimulation, MotorCascadeStallsWithThePapersSlowAlpha) {
+  for (double alpha : {1.0, 10.0}) {
+    const MotorAccuracy slow = RunMotor(0, 0.3, alpha);
+    ASSERT_EQ(slow.run.status, SampledRunStatus::kCompleted) << slow.run.BriefReport();
+    EXPECT_FALSE(slow.run.arrived) << "alpha = " << alpha;
+    EXPECT_LT(slow.run.lambda_end, 0.1) << "alpha = " << alpha;
+    EXPECT_LT(slow.run.x_end(0), 0) << "alpha = " << alpha;  // turning backwards
+  }
+}
+
 TEST(SampledSimulation, RefusesBadOptionsByName) {
   const HomotopyProblem p = Load("fold_scalar");
   SampledHomotopySimulator simulator(p);
@@ -172,6 +184,9 @@ TEST(SampledSimulation, RefusesBadOptionsByName) {
   o = SampledRunOptions();
   o.noise_stddev = Eigen::VectorXd::Constant(1, -1);
   EXPECT_THROW(simulator.Run(o), std::invalid_argument);
+  o = SampledRunOptions();
+  o.sample_period = 2.0;  // α·Ts = 2 ≥ 1, as the export refuses it
+  EXPECT_THROW(simulator.Run(o), InputError);
 }
 
 }  // namespace

@@ -220,19 +220,46 @@ struct MotorErrors {
   double speed = 0, flux = 0, ramp_lag = 0;
 };
 
-MotorErrors MotorAccuracy(const hm::HomotopyRunResult& r, const Eigen::VectorXd& y_ref, double t_final,
-                          double ramp_time) {
+// Over any run's samples: `point(sample)` gives (t, speed, flux); ramp_time ≤ 0: no ramp lag.
+struct MotorPoint {
+  double t, speed, flux;
+};
+template <class Samples, class Point>
+MotorErrors MotorAccuracyOf(const Samples& samples, const Point& point, const Eigen::VectorXd& y_ref,
+                            double t_final, double ramp_time) {
   MotorErrors e;
   const double speed_ref = y_ref(1), flux_ref = std::sqrt(y_ref(0));
-  for (const auto& s : r.samples) {
-    const double speed = s.y(1), flux = std::sqrt(std::max(0.0, s.y(0)));
-    if (s.t <= ramp_time) e.ramp_lag = std::max(e.ramp_lag, std::fabs(speed - speed_ref * s.t / ramp_time));
-    if (s.t >= t_final - 1) {
-      e.speed = std::max(e.speed, std::fabs(speed - speed_ref) / speed_ref);
-      e.flux = std::max(e.flux, std::fabs(flux - flux_ref) / flux_ref);
+  for (const auto& sample : samples) {
+    const MotorPoint q = point(sample);
+    if (ramp_time > 0 && q.t <= ramp_time)
+      e.ramp_lag = std::max(e.ramp_lag, std::fabs(q.speed - speed_ref * q.t / ramp_time));
+    if (q.t >= t_final - 1) {
+      e.speed = std::max(e.speed, std::fabs(q.speed - speed_ref) / speed_ref);
+      e.flux = std::max(e.flux, std::fabs(q.flux - flux_ref) / flux_ref);
     }
   }
   return e;
+}
+
+MotorErrors MotorAccuracy(const hm::HomotopyRunResult& r, const Eigen::VectorXd& y_ref, double t_final,
+                          double ramp_time) {
+  return MotorAccuracyOf(
+      r.samples,
+      [](const hm::HomotopySample& s) { return MotorPoint{s.t, s.y(1), std::sqrt(std::max(0.0, s.y(0)))}; },
+      y_ref, t_final, ramp_time);
+}
+
+// A sampled run without a steady state to judge (failed or never at λ = 1) gets NaN errors.
+MotorErrors MotorAccuracy(const hm::SampledRunResult& r, const Eigen::VectorXd& y_ref, double t_final,
+                          double ramp_time) {
+  if (r.status != hm::SampledRunStatus::kCompleted || !r.arrived) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return MotorErrors{nan, nan, nan};
+  }
+  return MotorAccuracyOf(
+      r.samples,
+      [](const hm::SampledSample& s) { return MotorPoint{s.t, s.y(1), std::sqrt(std::max(0.0, s.y(0)))}; },
+      y_ref, t_final, ramp_time);
 }
 
 }  // namespace
@@ -556,25 +583,9 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
       no.seed = 7;
       const hm::SampledRunResult nr = sampled.Run(no);
       md += SampledRow("sampled, " + setpoint + ", current noise 0.005 A² (seed 7)", nr);
-      auto errors = [&](const hm::SampledRunResult& r) {
-        MotorErrors e;
-        if (r.status != hm::SampledRunStatus::kCompleted || !r.arrived) {  // no steady state to judge
-          e.speed = e.flux = e.ramp_lag = std::numeric_limits<double>::quiet_NaN();
-          return e;
-        }
-        const double flux_ref = std::sqrt(hs.y_ref(0));
-        for (const auto& smp : r.samples) {
-          const double speed = smp.y(1), flux = std::sqrt(std::max(0.0, smp.y(0)));
-          if (sampled_ramp && smp.t <= ramp_time)
-            e.ramp_lag = std::max(e.ramp_lag, std::fabs(speed - speed_ref * smp.t / ramp_time));
-          if (smp.t >= so.t_final - 1) {
-            e.speed = std::max(e.speed, std::fabs(speed - speed_ref) / speed_ref);
-            e.flux = std::max(e.flux, std::fabs(flux - flux_ref) / flux_ref);
-          }
-        }
-        return e;
-      };
-      const MotorErrors ce = errors(sr), ne = errors(nr);
+      const double lag_time = sampled_ramp ? ramp_time : 0;
+      const MotorErrors ce = MotorAccuracy(sr, hs.y_ref, so.t_final, lag_time),
+                        ne = MotorAccuracy(nr, hs.y_ref, so.t_final, lag_time);
       md += "\nSteady-state accuracy of the embedded controller, max relative errors over the last second "
             "(Sec. 5.3 targets: speed ≤ 0.2 %, flux ≤ 2 %); the current noise is redrawn every sample and seen by "
             "every loop:\n\n"

@@ -167,21 +167,35 @@ SampledHomotopySimulator::SampledHomotopySimulator(const HomotopyProblem& proble
 
 SampledHomotopySimulator::~SampledHomotopySimulator() = default;
 
-runtime::BasicHomotopyControllerParams<kM, kR> SampledHomotopySimulator::ControllerParams(
-    double Ts) const {
-  const HomotopySpec& s = problem_.settings;
-  const SwitchingOptions switching;  // the continuous simulator's defaults, as the export
-  runtime::BasicHomotopyControllerParams<kM, kR> p{};
+RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts) {
+  const HomotopySpec& s = problem.settings;
+  if (!(Ts > 0) || !std::isfinite(Ts)) {
+    throw InputError(s.where, fmt::format("the sample period must be > 0 and finite, found {}", Ts));
+  }
+  if (!(s.alpha * Ts < 1)) {
+    throw InputError(s.where,
+                     fmt::format("alpha * Ts = {} * {} must be < 1 (one sample may not move more "
+                                 "than a unit path length along the continuation curve)",
+                                 s.alpha, Ts));
+  }
+  if (s.outer_gain.size() > static_cast<std::size_t>(kR) || s.u_max.size() > kM) {
+    throw InputError(s.where, fmt::format("the runtime controller holds at most {} outputs and "
+                                          "r_max = {}",
+                                          kM, kR));
+  }
+  const SwitchingOptions switching;  // the continuous simulator's defaults
+  RuntimeParams p{};
   p.alpha = s.alpha;
   for (std::size_t k = 0; k < s.outer_gain.size(); ++k) p.outer_gain[k] = s.outer_gain[k];
   for (Eigen::Index i = 0; i < s.u_max.size(); ++i) p.u_max[i] = s.u_max(i);
   p.sample_period = Ts;
-  p.sigma_ref = problem_.sigma_ref;
+  p.sigma_ref = problem.sigma_ref;
   p.landing_band = switching.landing_band;
   p.enter_conditioning = switching.enter_conditioning;
   p.leave_conditioning = switching.leave_conditioning;
   p.u_margin = switching.u_margin;
   p.rank_tol = 1e-12;
+  p.outer_integral_gain = 0;  // the spec has no integral term (the continuous simulator neither)
   return p;
 }
 
@@ -192,7 +206,7 @@ SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
   const double Ts = o.sample_period > 0 ? o.sample_period : problem_.settings.sample_period;
   const HomotopySystem& hs = *c_->system;
   std::vector<double> controller_work(hs.tape().workspace_size());
-  Controller controller(ControllerParams(Ts), c_->shape,
+  Controller controller(RuntimeControllerParams(problem_, Ts), c_->shape,
                         TapeEvaluator{&hs.tape(), controller_work.data()});
   if (!controller.valid()) {
     throw std::invalid_argument("SampledHomotopySimulator: the runtime controller rejects the "

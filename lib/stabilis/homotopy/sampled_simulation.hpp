@@ -45,6 +45,17 @@ namespace stabilis::homotopy {
 inline constexpr int kSampledMaxStates = 16, kSampledMaxOutputs = 4, kSampledMaxCompanion = 16,
                      kSampledMaxRelativeDegree = 8;
 
+using RuntimeParams =
+    runtime::BasicHomotopyControllerParams<kSampledMaxOutputs, kSampledMaxRelativeDegree>;
+
+// The runtime controller's parameters for sample period Ts: α, the outer gains, u_max and σ_ref
+// from the problem, the switching thresholds at the continuous simulator's defaults. The one
+// source of what `stabilis export` writes and what the sampled simulator runs.
+// @throws InputError (at the homotopy section) unless Ts > 0 is finite and α·Ts < 1 (one
+//         sample may not move more than a unit path length along the continuation curve), or
+//         when the problem has more outputs or a larger r_max than the storage above.
+RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts);
+
 struct SampledRunOptions {
   double sample_period = 0;  // Ts, s; 0: the spec's homotopy.sample_period
   double t_final = 10;       // s
@@ -106,11 +117,8 @@ class SampledHomotopySimulator {
   SampledHomotopySimulator(const SampledHomotopySimulator&) = delete;
   SampledHomotopySimulator& operator=(const SampledHomotopySimulator&) = delete;
 
-  // The controller's parameters as `stabilis export` writes them for sample period Ts.
-  runtime::BasicHomotopyControllerParams<kSampledMaxOutputs, kSampledMaxRelativeDegree>
-  ControllerParams(double Ts) const;
-
-  // @throws std::invalid_argument for invalid options (message names the field).
+  // @throws std::invalid_argument for invalid options (message names the field); InputError
+  // from RuntimeControllerParams for a sample period the controller cannot use.
   SampledRunResult Run(const SampledRunOptions& options);
 
  private:

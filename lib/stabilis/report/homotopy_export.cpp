@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stabilis/homotopy/homotopy_system.hpp"
+#include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/model/tape_codegen.hpp"
@@ -38,20 +39,10 @@ std::string Names(const std::vector<std::string>& names) {
 
 std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   const homotopy::HomotopyProblem& p = *input.problem;
-  const SourcePosition where{p.spec.file, 0, 0};
   const double Ts = input.sample_period;
-  if (!(Ts > 0) || !std::isfinite(Ts)) {
-    throw InputError(where, fmt::format("--sample-period must be > 0 and finite, found {}", Ts));
-  }
-  if (!(p.settings.alpha * Ts < 1)) {
-    throw InputError(where,
-                     fmt::format("alpha * Ts = {} * {} must be < 1 (one sample may not move more "
-                                 "than a unit path length along the continuation curve)",
-                                 p.settings.alpha, Ts));
-  }
+  const homotopy::RuntimeParams params = homotopy::RuntimeControllerParams(p, Ts);
   const homotopy::HomotopySystem system(p.model, p.fl);
   const model::Tape output_tape = model::Tape::Compile(p.model.h, p.model.x);
-  const homotopy::SwitchingOptions switching;  // the simulator's defaults
   const std::string id = ExportIdentifier(p.spec.name);
   const int n = system.n(), m = system.m(), nz = system.nz(), r_max = system.r_max();
 
@@ -106,18 +97,19 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   s += "using Params = stabilis::runtime::HomotopyControllerParams<Model>;\n";
   s += "using Controller = stabilis::runtime::HomotopyController<Model>;\n\n";
   s += "inline constexpr Params kParams = {\n";
-  s += "    /* alpha */ " + model::CppDoubleLiteral(p.settings.alpha) + ",\n";
-  s += "    /* outer_gain */ " + List(p.settings.outer_gain) + ",\n";
-  s += "    /* u_max */ " + List(p.settings.u_max) + ",\n";
-  s += "    /* sample_period */ " + model::CppDoubleLiteral(Ts) + ",\n";
-  s += "    /* sigma_ref */ " + model::CppDoubleLiteral(p.sigma_ref) + ",\n";
-  s += "    /* landing_band */ " + model::CppDoubleLiteral(switching.landing_band) + ",\n";
-  s += "    /* enter_conditioning */ " + model::CppDoubleLiteral(switching.enter_conditioning) +
+  s += "    /* alpha */ " + model::CppDoubleLiteral(params.alpha) + ",\n";
+  s += "    /* outer_gain */ " + List(std::vector<double>(params.outer_gain, params.outer_gain + r_max)) + ",\n";
+  s += "    /* u_max */ " + List(std::vector<double>(params.u_max, params.u_max + m)) + ",\n";
+  s += "    /* sample_period */ " + model::CppDoubleLiteral(params.sample_period) + ",\n";
+  s += "    /* sigma_ref */ " + model::CppDoubleLiteral(params.sigma_ref) + ",\n";
+  s += "    /* landing_band */ " + model::CppDoubleLiteral(params.landing_band) + ",\n";
+  s += "    /* enter_conditioning */ " + model::CppDoubleLiteral(params.enter_conditioning) +
        ",\n";
-  s += "    /* leave_conditioning */ " + model::CppDoubleLiteral(switching.leave_conditioning) +
+  s += "    /* leave_conditioning */ " + model::CppDoubleLiteral(params.leave_conditioning) +
        ",\n";
-  s += "    /* u_margin */ " + model::CppDoubleLiteral(switching.u_margin) + ",\n";
-  s += "    /* rank_tol */ 1e-12};\n\n";
+  s += "    /* u_margin */ " + model::CppDoubleLiteral(params.u_margin) + ",\n";
+  s += "    /* rank_tol */ " + model::CppDoubleLiteral(params.rank_tol) + ",\n";
+  s += "    /* outer_integral_gain */ " + model::CppDoubleLiteral(params.outer_integral_gain) + "};\n\n";
   s += "inline constexpr double kX0[Model::kStates] = " + List(p.OuterState(p.settings.x0)) + ";\n";
   s += "inline constexpr double kYRef[Model::kInputs] = " + List(p.settings.y_ref) + ";\n";
   s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n,
