@@ -1,5 +1,5 @@
-// ClosedLoopSimulator with CVODE (named explicitly where `auto` would pick Rodas4): closed forms,
-// reproducibility, the sampled controller. Rodas4: closed_loop_rosenbrock_test.cpp.
+// ClosedLoopSimulator with CVODE (named explicitly where `auto` would pick ExpRK4): closed forms,
+// reproducibility, the sampled controller. Rodas4 and ExpRK4: closed_loop_one_step_test.cpp.
 #include "stabilis/sim/closed_loop.hpp"
 
 #include <gtest/gtest.h>

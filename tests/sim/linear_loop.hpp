@@ -1,6 +1,6 @@
 // The stiff linear plant of the closed-loop tests (eigenvalues of A_C about −1 and −1000,
 // non-normal) and an unlimited continuous or sampled state feedback for it. Shared by
-// closed_loop_test.cpp (CVODE) and closed_loop_rosenbrock_test.cpp (Rodas4).
+// closed_loop_test.cpp (CVODE) and closed_loop_one_step_test.cpp (Rodas4, ExpRK4).
 #pragma once
 
 #include <Eigen/Dense>

@@ -9,8 +9,14 @@
 #include <cmath>
 #include <limits>
 
+#include "sim/one_step_systems.hpp"
+
 namespace stabilis::sim {
 namespace {
+
+using test_systems::BlowUp;
+using test_systems::Nonlinear;
+using test_systems::Tolerances;
 
 // ẏ = A y with eigenvalues −1, −10, −1000 (non-normal).
 class LinearSystem final : public RosenbrockSystem {
@@ -23,28 +29,6 @@ class LinearSystem final : public RosenbrockSystem {
   }
   void Jacobian(const double*, Eigen::MatrixXd& J) override { J = A; }
 };
-
-// A smooth nonlinear system with a closed form: y₁ = 1/(1+t), y₂ = e^{−t}/(1+t)², from y(0) = (1, 1):
-//   ẏ₁ = −y₁²,   ẏ₂ = −(2 y₁ + 1) y₂.
-class Nonlinear final : public RosenbrockSystem {
- public:
-  bool Rhs(const double* y, double* dy) override {
-    dy[0] = -y[0] * y[0];
-    dy[1] = -(2 * y[0] + 1) * y[1];
-    return true;
-  }
-  void Jacobian(const double* y, Eigen::MatrixXd& J) override {
-    J << -2 * y[0], 0, -2 * y[1], -(2 * y[0] + 1);
-  }
-  static Eigen::Vector2d Exact(double t) { return {1 / (1 + t), std::exp(-t) / ((1 + t) * (1 + t))}; }
-};
-
-RosenbrockOptions Tolerances(int n, double rtol, double atol) {
-  RosenbrockOptions o;
-  o.rtol = rtol;
-  o.atol = Eigen::VectorXd::Constant(n, atol);
-  return o;
-}
 
 TEST(Rodas4, StiffLinearSystemWithinTheTolerance) {
   LinearSystem s;
@@ -124,16 +108,6 @@ TEST(Rodas4, TooManyStepsIsAStatus) {
   EXPECT_GT(t, 0);
   EXPECT_TRUE(y.allFinite());
 }
-
-// ẏ = y²: blows up at t = 1 from y(0) = 1.
-class BlowUp final : public RosenbrockSystem {
- public:
-  bool Rhs(const double* y, double* dy) override {
-    dy[0] = y[0] * y[0];
-    return std::isfinite(dy[0]);
-  }
-  void Jacobian(const double* y, Eigen::MatrixXd& J) override { J(0, 0) = 2 * y[0]; }
-};
 
 TEST(Rodas4, FiniteTimeBlowUpEndsInAFailureNotANumber) {
   BlowUp s;

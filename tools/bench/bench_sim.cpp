@@ -3,8 +3,9 @@
 //   noise-free                         ≤ 1.0 × scipy LSODA at the same tolerances (5.5 ms there)
 //   seeds' noise held 1 ms (10⁴ holds) ≤ 20 ms
 //   100 Monte Carlo runs               ≤ 2 s on 2 cores
-// Each for both integrators (CVODE BDF, Rodas4 Rosenbrock; closed_loop.hpp): ms per run (best of
-// `repeats`), steps, f evaluations, Jacobians (= LUs for Rodas4), ns per step, and the error of
+// Each for the three integrators (CVODE BDF, Rodas4 Rosenbrock, ExpRK4 exponential;
+// closed_loop.hpp): ms per run (best of `repeats`), steps, f evaluations, Jacobians (= LUs for
+// Rodas4; for ExpRK4 refreshes of L and checks of its drift), ns per step, and the error of
 // x(T) and of the RMSE against a tight CVODE reference (rtol 1e-12); the final states let
 // tools/bench/sim_vs_scipy.sh compare with scipy on the same footing. Usage:
 //   bench_sim [--python-model FILE] [--repeats N]
@@ -115,7 +116,8 @@ int main(int argc, char** argv) {
                        r.stats.error_test_failures, r.stats.rhs_evaluations, r.stats.jacobian_evaluations,
                        ms * 1e6 / std::max(1L, r.stats.steps));
   };
-  const sim::Integrator integrators[] = {sim::Integrator::kCvode, sim::Integrator::kRosenbrock};
+  const sim::Integrator integrators[] = {sim::Integrator::kCvode, sim::Integrator::kRosenbrock,
+                                         sim::Integrator::kExponential};
 
   // Noise-free: the default (auto) is CVODE; its figures feed sim_vs_scipy.sh's LSODA ratio.
   sim::SimulationOptions clean;

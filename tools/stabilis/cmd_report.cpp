@@ -226,7 +226,11 @@ int RunReport(const ReportArgs& args) {
     const sim::Integrator run_integrator = s.proposed.nominal.integrator;
     const sim::Integrator clean_integrator = s.proposed.noise_free.integrator;
     const auto short_name = [](sim::Integrator i) {
-      return i == sim::Integrator::kRosenbrock ? std::string("Rodas4 Rosenbrock") : std::string("CVODE BDF");
+      switch (i) {
+        case sim::Integrator::kRosenbrock: return std::string("Rodas4 Rosenbrock");
+        case sim::Integrator::kExponential: return std::string("ExpRK4 exponential");
+        default: return std::string("CVODE BDF");
+      }
     };
     const std::string integrators = run_integrator == clean_integrator
                                         ? short_name(run_integrator)

@@ -48,12 +48,13 @@ std::string IntegratorToString(Integrator integrator) {
     case Integrator::kAuto: return "auto";
     case Integrator::kCvode: return "cvode";
     case Integrator::kRosenbrock: return "rosenbrock";
+    case Integrator::kExponential: return "exponential";
   }
   return "?";
 }
 
 bool StringToIntegrator(const std::string& text, Integrator* integrator) {
-  for (Integrator i : {Integrator::kAuto, Integrator::kCvode, Integrator::kRosenbrock}) {
+  for (Integrator i : {Integrator::kAuto, Integrator::kCvode, Integrator::kRosenbrock, Integrator::kExponential}) {
     if (text == IntegratorToString(i)) {
       *integrator = i;
       return true;
@@ -70,14 +71,18 @@ std::string DescribeIntegrator(Integrator resolved) {
     case Integrator::kRosenbrock:
       return "Rodas4 Rosenbrock (order 4(3), L-stable), exact Jacobian, one LU per step; steps land on every "
              "controller sample and disturbance hold boundary, step size kept across them";
+    case Integrator::kExponential:
+      return "ExpRK4 exponential Runge-Kutta (Hochbruck-Ostermann, stiff order 4(3)), linear part from the exact "
+             "Jacobian, refreshed when a step fails; steps land on every controller sample and disturbance hold "
+             "boundary";
     case Integrator::kAuto: break;
   }
-  return "auto (Rosenbrock with breakpoints, CVODE without)";
+  return "auto (exponential with breakpoints, CVODE without)";
 }
 
 Integrator SimulationOptions::Resolve(double ts) const {
   if (integrator != Integrator::kAuto) return integrator;
-  return ts > 0 || input.active() || state.active() ? Integrator::kRosenbrock : Integrator::kCvode;
+  return ts > 0 || input.active() || state.active() ? Integrator::kExponential : Integrator::kCvode;
 }
 
 bool SimulationOptions::IsValid(int n, int m, std::string* error) const {
@@ -147,9 +152,12 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
   double* y = state.data();
   for (int i = 0; i < n_; ++i) y[i] = x0(i);
   y[n_] = 0;
-  const std::unique_ptr<internal::SegmentIntegrator> integrator = r.integrator == Integrator::kRosenbrock
-                                                                      ? internal::MakeRosenbrockIntegrator(d, y, o)
-                                                                      : internal::MakeCvodeIntegrator(d, y, o);
+  std::unique_ptr<internal::SegmentIntegrator> integrator;
+  switch (r.integrator) {
+    case Integrator::kRosenbrock: integrator = internal::MakeRosenbrockIntegrator(d, y, o); break;
+    case Integrator::kExponential: integrator = internal::MakeExponentialIntegrator(d, y, o); break;
+    default: integrator = internal::MakeCvodeIntegrator(d, y, o); break;
+  }
 
   std::vector<double> periods;
   if (d.sampled()) periods.push_back(ts);

@@ -23,9 +23,18 @@
 //                one LU per step. Having no history, it crosses a breakpoint with its step
 //                size intact; its steps are clipped to land on breakpoints and on the output
 //                grid, so outputs are solution points, not interpolants.
-//   kAuto        (default) Rosenbrock when the run has breakpoints (a sampled controller or
+//   kExponential ExpRK4 (exponential.hpp; Hochbruck & Ostermann's exponential Runge–Kutta of
+//                stiff order 4): the linear part L (the exact Jacobian, kept while it serves)
+//                is integrated exactly, so a held segment of a nearly linear loop is one step
+//                however stiff the loop; no LU. Lands on breakpoints and output times as
+//                Rodas4. q is not an ODE component here: ∫‖x − x*‖² is integrated exactly
+//                along each step's linear flow (the stages' quadrature cannot see the fast
+//                transient inside a step the exponential jumps over).
+//   kAuto        (default) exponential when the run has breakpoints (a sampled controller or
 //                an active disturbance), CVODE otherwise: on a smooth run CVODE's variable
-//                order takes fewer, cheaper steps (tools/bench/bench_sim.cpp has the figures).
+//                order takes fewer, cheaper steps (tools/bench/bench_sim.cpp has the figures:
+//                on the seeds' noisy manipulator run ExpRK4 is 15× faster than Rodas4 at rtol
+//                1e-8 and as accurate in the RMSE).
 // At a sample instant the recorded command is the one computed from x at that instant.
 //
 // A ClosedLoopSimulator compiles the model once (tapes of f, ∂f/∂x, ∂f/∂u) and is shared
@@ -45,8 +54,9 @@
 
 namespace stabilis::sim {
 
-enum class Integrator { kAuto, kCvode, kRosenbrock };
-std::string IntegratorToString(Integrator integrator);  // "auto", "cvode", "rosenbrock"
+enum class Integrator { kAuto, kCvode, kRosenbrock, kExponential };
+// "auto", "cvode", "rosenbrock", "exponential"
+std::string IntegratorToString(Integrator integrator);
 bool StringToIntegrator(const std::string& text, Integrator* integrator);
 // One line naming the method, for reports ("SUNDIALS CVODE BDF ...", "Rodas4 ...").
 std::string DescribeIntegrator(Integrator resolved);

@@ -94,14 +94,15 @@ void Rodas4::Solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
   }
 }
 
-double Rodas4::ErrorNorm(const double* y0, const double* y1, const double* e) const {
+double RosenbrockOptions::ErrorNorm(const double* y0, const double* y1, const double* e) const {
+  const int n = static_cast<int>(atol.size());
   double sum = 0;
-  for (int i = 0; i < n_; ++i) {
-    const double s = o_.atol(i) + o_.rtol * std::max(std::fabs(y0[i]), std::fabs(y1[i]));
+  for (int i = 0; i < n; ++i) {
+    const double s = atol(i) + rtol * std::max(std::fabs(y0[i]), std::fabs(y1[i]));
     const double r = e[i] / s;
     sum += r * r;
   }
-  return std::sqrt(sum / n_);
+  return std::sqrt(sum / n);
 }
 
 // h₀ = 0.01 ‖y‖ / ‖F(y)‖ in the error norm's weights (Hairer & Wanner I, §II.4, first part of
@@ -214,7 +215,7 @@ Rodas4::Status Rodas4::Integrate(RosenbrockSystem& system, double t, double t_en
       rhs_ += inv_h * (c61 * u_[0] + c62 * u_[1] + c63 * u_[2] + c64 * u_[3] + c65 * u_[4]);
       stage(5);
       y_new_ = stage_ + u_[5];
-      if (AllFinite(y_new_)) err = ErrorNorm(y, y_new_.data(), u_[5].data());
+      if (AllFinite(y_new_)) err = o_.ErrorNorm(y, y_new_.data(), u_[5].data());
     }
 
     if (!finite || !std::isfinite(err)) {  // F not finite in a stage, or a singular W

@@ -57,6 +57,8 @@ struct RosenbrockOptions {
   long max_steps = 1000000;  // accepted + rejected steps over the integrator's lifetime
   // Names the first broken field, its value and the bound. size: N.
   bool IsValid(int size, std::string* error) const;
+  // √((1/N) Σ (eᵢ/sᵢ)²), sᵢ = atolᵢ + rtol · max(|y₀ᵢ|, |y₁ᵢ|): a step is accepted at ≤ 1.
+  double ErrorNorm(const double* y0, const double* y1, const double* e) const;
 };
 
 struct RosenbrockStats {
@@ -87,7 +89,6 @@ class Rodas4 {
 
  private:
   void Solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
-  double ErrorNorm(const double* y0, const double* y1, const double* e) const;
   double InitialStep(RosenbrockSystem& system, const double* y, double span);
 
   int n_;

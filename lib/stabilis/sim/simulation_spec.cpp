@@ -93,8 +93,8 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
   if (node["atol"]) o.atol = Positive(file, node["atol"], "atol");
   if (const YAML::Node i = node["integrator"]) {
     if (!i.IsScalar() || !StringToIntegrator(i.Scalar(), &o.integrator)) {
-      throw InputError(Where(file, i), "integrator must be auto (Rosenbrock when the run has breakpoints, CVODE "
-                                       "otherwise), cvode or rosenbrock, found " +
+      throw InputError(Where(file, i), "integrator must be auto (exponential when the run has breakpoints, "
+                                       "CVODE otherwise), cvode, rosenbrock or exponential, found " +
                                            (i.IsScalar() ? "'" + i.Scalar() + "'" : KindName(i)));
     }
   }

@@ -6,8 +6,8 @@
 //     output_step: 1e-3          # s, recorded grid
 //     rtol: 1e-8                 # integrator tolerances
 //     atol: 1e-10
-//     integrator: auto           # auto | cvode | rosenbrock (closed_loop.hpp; auto: Rosenbrock
-//                                # when the run has breakpoints, CVODE otherwise)
+//     integrator: auto           # auto | cvode | rosenbrock | exponential (closed_loop.hpp;
+//                                # auto: exponential when the run has breakpoints, else CVODE)
 //     disturbances:              # Rubio 2018 Secs. 5.1.4 / 5.2.4: u + 0.2 rand, ẋ = f + 5 rand
 //       input: {distribution: uniform01, amplitude: 0.2, hold: 1e-3}
 //       state: {distribution: uniform01, amplitude: 5, hold: 1e-3, channels: [x2, x4, x6]}

@@ -34,6 +34,7 @@ class LoopSystem final : public RosenbrockSystem {
   int n() const { return n_; }
   int m() const { return m_; }
   bool sampled() const { return sampled_; }
+  const double* x_star() const { return x_star_; }
 
   // Held over the current segment: disturbances (null: none) and the sampled command.
   const double* d_u = nullptr;  // m

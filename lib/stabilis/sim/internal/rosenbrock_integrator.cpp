@@ -7,9 +7,7 @@
 #include "stabilis/sim/internal/segment_integrator.hpp"
 
 namespace stabilis::sim::internal {
-namespace {
-
-RosenbrockOptions Options(int n, const SimulationOptions& o) {
+RosenbrockOptions OneStepOptions(int n, const SimulationOptions& o) {
   RosenbrockOptions r;
   r.rtol = o.rtol;
   r.atol = Eigen::VectorXd::Constant(n + 1, o.atol);
@@ -18,10 +16,12 @@ RosenbrockOptions Options(int n, const SimulationOptions& o) {
   return r;
 }
 
+namespace {
+
 class RosenbrockIntegrator final : public SegmentIntegrator {
  public:
   RosenbrockIntegrator(LoopSystem& system, double* y, const SimulationOptions& o)
-      : system_(system), y_(y), rodas_(system.n() + 1, Options(system.n(), o)) {}
+      : system_(system), y_(y), rodas_(system.n() + 1, OneStepOptions(system.n(), o)) {}
 
   bool BeginSegment(double t, double, std::string*) override {
     t_ = t;

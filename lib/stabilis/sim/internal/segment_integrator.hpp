@@ -1,10 +1,12 @@
-// The two integrators of the closed loop behind one interface (closed_loop.hpp): the driver
+// The integrators of the closed loop behind one interface (closed_loop.hpp): the driver
 // walks the breakpoints (controller samples, disturbance holds) and the output grid, and asks
 // the integrator to advance the augmented state y (n + 1 values, owned by the driver) to each
 // stop.
 //
 //   CvodeIntegrator       SUNDIALS CVODE BDF; restarts (CVodeReInit) at every breakpoint.
 //   RosenbrockIntegrator  Rodas4 (rosenbrock.hpp); keeps its step size across breakpoints.
+//   ExponentialIntegrator ExponentialRK4 (exponential.hpp); keeps its step size and its linear
+//                         part (L and the φ-matrices) across breakpoints.
 #pragma once
 
 #include <memory>
@@ -33,5 +35,10 @@ class SegmentIntegrator {
 std::unique_ptr<SegmentIntegrator> MakeCvodeIntegrator(LoopSystem& system, double* y, const SimulationOptions& o);
 std::unique_ptr<SegmentIntegrator> MakeRosenbrockIntegrator(LoopSystem& system, double* y,
                                                             const SimulationOptions& o);
+std::unique_ptr<SegmentIntegrator> MakeExponentialIntegrator(LoopSystem& system, double* y,
+                                                             const SimulationOptions& o);
+// The one-step integrators' tolerances for y = (x, q): atol for x, atol·max(1, T) for q (as
+// CVODE's), the run's step budget.
+RosenbrockOptions OneStepOptions(int n, const SimulationOptions& o);
 
 }  // namespace stabilis::sim::internal

@@ -1,6 +1,7 @@
-// ClosedLoopSimulator with the Rosenbrock integrator (closed_loop.hpp): closed forms of a
-// linear loop, agreement with a tight CVODE reference on the seeds' noisy manipulator run,
-// bit reproducibility, the failure statuses, the `auto` choice and the spec key.
+// ClosedLoopSimulator with the one-step integrators (closed_loop.hpp), Rodas4 and the
+// exponential ExpRK4, each through the same tests: closed forms of a linear loop (its ISE
+// too), agreement with a tight CVODE reference on the seeds' noisy manipulator run, bit
+// reproducibility, the failure statuses; then the `auto` choice and the spec key.
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -20,11 +21,13 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+class ClosedLoopOneStep : public testing::TestWithParam<Integrator> {};
+
 using test_plants::Feedback;
 using test_plants::kLinear;
 using test_plants::Linear;
 
-TEST(ClosedLoopRosenbrock, MatchesTheMatrixExponentialOfALinearLoop) {
+TEST_P(ClosedLoopOneStep, MatchesTheMatrixExponentialOfALinearLoop) {
   Linear p;
   const Eigen::Matrix2d A_C = p.A - p.B * p.K;
   ClosedLoopSimulator sim(p.model, Eigen::Vector2d::Zero());
@@ -36,10 +39,10 @@ TEST(ClosedLoopRosenbrock, MatchesTheMatrixExponentialOfALinearLoop) {
     o.output_step = 0.01;
     o.rtol = rtol;
     o.atol = rtol * 1e-2;
-    o.integrator = Integrator::kRosenbrock;
+    o.integrator = GetParam();
     const SimulationResult r = sim.Run(c, x0, o, 1);
     ASSERT_EQ(r.status, SimulationResult::Status::kOk) << r.message;
-    ASSERT_EQ(r.integrator, Integrator::kRosenbrock);
+    ASSERT_EQ(r.integrator, GetParam());
     ASSERT_EQ(r.trajectory.size(), 201u);
     double worst = 0;
     for (size_t k = 0; k < r.trajectory.size(); ++k) {
@@ -69,7 +72,7 @@ TEST(ClosedLoopRosenbrock, MatchesTheMatrixExponentialOfALinearLoop) {
   }
 }
 
-TEST(ClosedLoopRosenbrock, SampledControllerIsAZeroOrderHold) {
+TEST_P(ClosedLoopOneStep, SampledControllerIsAZeroOrderHold) {
   Linear p;
   const double ts = 1e-3;
   ClosedLoopSimulator sim(p.model, Eigen::Vector2d::Zero());
@@ -79,11 +82,11 @@ TEST(ClosedLoopRosenbrock, SampledControllerIsAZeroOrderHold) {
   o.output_step = ts;
   o.rtol = 1e-10;
   o.atol = 1e-12;
-  ASSERT_EQ(o.Resolve(ts), Integrator::kRosenbrock);  // auto: a sampled controller has breakpoints
+  o.integrator = GetParam();
   const Eigen::Vector2d x0(1, -0.5);
   const SimulationResult r = sim.Run(c, x0, o, 1);
   ASSERT_EQ(r.status, SimulationResult::Status::kOk) << r.message;
-  EXPECT_EQ(r.integrator, Integrator::kRosenbrock);
+  EXPECT_EQ(r.integrator, GetParam());
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   M.topLeftCorner<2, 2>() = p.A * ts;
   M.topRightCorner<2, 1>() = p.B * ts;
@@ -126,32 +129,34 @@ struct Manipulator {
   }
 };
 
-TEST(ClosedLoopRosenbrock, NoisyManipulatorAgreesWithATightCvodeReference) {
+TEST_P(ClosedLoopOneStep, NoisyManipulatorAgreesWithATightCvodeReference) {
   Manipulator p;
   RuntimeStateFeedback c = p.Controller();
-  SimulationOptions tight = Manipulator::Noisy(1e-12, Integrator::kCvode);
-  tight.max_steps = 100000000;  // about 10⁶ steps: CVODE restarts 10⁴ times at order 1
-  const SimulationResult ref = p.simulator.Run(c, p.x0, tight, 1);
+  static const SimulationResult ref = [&] {  // about 2 s: computed once for both integrators
+    SimulationOptions tight = Manipulator::Noisy(1e-12, Integrator::kCvode);
+    tight.max_steps = 100000000;  // about 10⁶ steps: CVODE restarts 10⁴ times at order 1
+    return p.simulator.Run(c, p.x0, tight, 1);
+  }();
   ASSERT_EQ(ref.status, SimulationResult::Status::kOk) << ref.message;
   for (double rtol : {1e-6, 1e-8}) {
-    const SimulationResult r = p.simulator.Run(c, p.x0, Manipulator::Noisy(rtol, Integrator::kAuto), 1);
+    const SimulationResult r = p.simulator.Run(c, p.x0, Manipulator::Noisy(rtol, GetParam()), 1);
     ASSERT_EQ(r.status, SimulationResult::Status::kOk) << r.message;
-    EXPECT_EQ(r.integrator, Integrator::kRosenbrock);
+    EXPECT_EQ(r.integrator, GetParam());
     EXPECT_EQ(r.stats.segments, 10000);
     // x(T) is near x* (|x*| ≈ 1): errors relative to max(1, |x|).
     const double x_error = (r.x_end - ref.x_end).cwiseAbs().maxCoeff() / std::max(1.0, ref.x_end.cwiseAbs().maxCoeff());
     const double rmse_error = std::fabs(r.rmse - ref.rmse) / ref.rmse;
-    std::printf("rtol %g: |x(T) - ref| / max(1, |x|) = %.3g, |RMSE - ref| / RMSE = %.3g, %ld steps\n", rtol, x_error,
-                rmse_error, r.stats.steps);
+    std::printf("%s rtol %g: |x(T) - ref| / max(1, |x|) = %.3g, |RMSE - ref| / RMSE = %.3g, %ld steps\n",
+                IntegratorToString(GetParam()).c_str(), rtol, x_error, rmse_error, r.stats.steps);
     EXPECT_LT(x_error, 10 * rtol) << "rtol " << rtol;
     EXPECT_LT(rmse_error, 10 * rtol) << "rtol " << rtol;
   }
 }
 
-TEST(ClosedLoopRosenbrock, SameSeedSameBitsOtherSeedOtherRun) {
+TEST_P(ClosedLoopOneStep, SameSeedSameBitsOtherSeedOtherRun) {
   Manipulator p;
   RuntimeStateFeedback c = p.Controller();
-  SimulationOptions o = Manipulator::Noisy(1e-6, Integrator::kRosenbrock);
+  SimulationOptions o = Manipulator::Noisy(1e-6, GetParam());
   o.t_final = 1;
   o.output_step = 1e-3;
   const auto a = p.simulator.Run(c, p.x0, o, 42), b = p.simulator.Run(c, p.x0, o, 42),
@@ -164,24 +169,24 @@ TEST(ClosedLoopRosenbrock, SameSeedSameBitsOtherSeedOtherRun) {
   EXPECT_NE(a.ise, other.ise);
 }
 
-TEST(ClosedLoopRosenbrock, DivergenceIsReportedNotHidden) {
+TEST_P(ClosedLoopOneStep, DivergenceIsReportedNotHidden) {
   Linear p;
   ClosedLoopSimulator sim(p.model, Eigen::Vector2d::Zero());
   RuntimeStateFeedback c(Feedback(Eigen::RowVector2d(0, -100)));  // destabilising
   SimulationOptions o;
   o.t_final = 100;
   o.divergence_norm = 1e6;
-  o.integrator = Integrator::kRosenbrock;
+  o.integrator = GetParam();
   const auto r = sim.Run(c, Eigen::Vector2d(1, 1), o, 1);
   EXPECT_EQ(r.status, SimulationResult::Status::kDiverged);
   EXPECT_LT(r.t_end, 100);
   EXPECT_NE(r.message.find("left"), std::string::npos) << r.message;
 }
 
-TEST(ClosedLoopRosenbrock, TooManyStepsIsASolverFailure) {
+TEST_P(ClosedLoopOneStep, TooManyStepsIsASolverFailure) {
   Manipulator p;
   RuntimeStateFeedback c = p.Controller();
-  SimulationOptions o = Manipulator::Noisy(1e-8, Integrator::kRosenbrock);
+  SimulationOptions o = Manipulator::Noisy(1e-8, GetParam());
   o.max_steps = 500;
   const auto r = p.simulator.Run(c, p.x0, o, 1);
   EXPECT_EQ(r.status, SimulationResult::Status::kSolverFailure);
@@ -201,7 +206,7 @@ operating_point:
   inputs: [0]
 )";
 
-TEST(ClosedLoopRosenbrock, FiniteTimeBlowUpIsASolverFailure) {
+TEST_P(ClosedLoopOneStep, FiniteTimeBlowUpIsASolverFailure) {
   const model::PlantSpec spec = model::ParsePlantSpec(kBlowUp, "blow_up.yaml");
   const model::PlantModel plant(spec);
   ClosedLoopSimulator sim(plant, Eigen::VectorXd::Zero(1));
@@ -210,26 +215,33 @@ TEST(ClosedLoopRosenbrock, FiniteTimeBlowUpIsASolverFailure) {
   o.t_final = 2;
   o.output_step = 2;  // no output stop near the blow-up at t = 1
   o.divergence_norm = kInf;
-  o.integrator = Integrator::kRosenbrock;
+  o.integrator = GetParam();
   const auto r = sim.Run(c, Eigen::VectorXd::Ones(1), o, 1);
   EXPECT_EQ(r.status, SimulationResult::Status::kSolverFailure) << r.message;
-  EXPECT_NE(r.message.find("Rodas4"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find(GetParam() == Integrator::kRosenbrock ? "Rodas4" : "ExpRK4"), std::string::npos)
+      << r.message;
   EXPECT_LT(r.t_end, 1.0 + 1e-6);  // the numerical blow-up time is within the tolerance of 1
 }
 
-TEST(ClosedLoopRosenbrock, AutoPicksRosenbrockOnlyWithBreakpoints) {
+INSTANTIATE_TEST_SUITE_P(Integrators, ClosedLoopOneStep,
+                         testing::Values(Integrator::kRosenbrock, Integrator::kExponential),
+                         [](const testing::TestParamInfo<Integrator>& info) { return IntegratorToString(info.param); });
+
+TEST(ClosedLoopIntegrator, AutoPicksExponentialOnlyWithBreakpoints) {
   SimulationOptions o;
   EXPECT_EQ(o.Resolve(0), Integrator::kCvode);
-  EXPECT_EQ(o.Resolve(1e-3), Integrator::kRosenbrock);
+  EXPECT_EQ(o.Resolve(1e-3), Integrator::kExponential);
   o.state.amplitude = {0, 1};
-  EXPECT_EQ(o.Resolve(0), Integrator::kRosenbrock);
+  EXPECT_EQ(o.Resolve(0), Integrator::kExponential);
   o.state.amplitude = {0, 0};  // present but zero: no breakpoints
   EXPECT_EQ(o.Resolve(0), Integrator::kCvode);
   o.integrator = Integrator::kRosenbrock;
   EXPECT_EQ(o.Resolve(0), Integrator::kRosenbrock);
   o.integrator = Integrator::kCvode;
   EXPECT_EQ(o.Resolve(1e-3), Integrator::kCvode);
-  for (Integrator i : {Integrator::kAuto, Integrator::kCvode, Integrator::kRosenbrock}) {
+  o.integrator = Integrator::kExponential;
+  EXPECT_EQ(o.Resolve(0), Integrator::kExponential);
+  for (Integrator i : {Integrator::kAuto, Integrator::kCvode, Integrator::kRosenbrock, Integrator::kExponential}) {
     Integrator back = Integrator::kAuto;
     EXPECT_TRUE(StringToIntegrator(IntegratorToString(i), &back));
     EXPECT_EQ(back, i);
@@ -240,13 +252,16 @@ std::string Spec(const std::string& integrator_line) {
   return std::string(kLinear) + "simulation:\n  x0: 1\n  t_final: 1\n" + integrator_line;
 }
 
-TEST(ClosedLoopRosenbrock, SpecKeyReadsAndRejectsWithAPosition) {
+TEST(ClosedLoopIntegrator, SpecKeyReadsAndRejectsWithAPosition) {
   EXPECT_EQ(ReadSimulationSpec(model::ParsePlantSpec(Spec(""), "s.yaml"))->options.integrator, Integrator::kAuto);
   EXPECT_EQ(ReadSimulationSpec(model::ParsePlantSpec(Spec("  integrator: cvode\n"), "s.yaml"))->options.integrator,
             Integrator::kCvode);
   EXPECT_EQ(
       ReadSimulationSpec(model::ParsePlantSpec(Spec("  integrator: rosenbrock\n"), "s.yaml"))->options.integrator,
       Integrator::kRosenbrock);
+  EXPECT_EQ(
+      ReadSimulationSpec(model::ParsePlantSpec(Spec("  integrator: exponential\n"), "s.yaml"))->options.integrator,
+      Integrator::kExponential);
   for (const char* bad : {"  integrator: rk45\n", "  integrator: [cvode]\n"}) {
     try {
       ReadSimulationSpec(model::ParsePlantSpec(Spec(bad), "s.yaml"));
