@@ -82,55 +82,77 @@ int PhiFunctions::Compute(const Eigen::MatrixXd& Z) {
   return s;
 }
 
-EulerPathGramian::EulerPathGramian(int n)
-    : gram(n, n),
-      half_gram(n, n),
-      n_(n),
-      a_(2 * n, 2 * n),
-      e_(2 * n, 2 * n),
-      g_(2 * n, 2 * n),
-      term_(2 * n, 2 * n),
-      next_(2 * n, 2 * n),
-      t_(2 * n, 2 * n) {}
+EulerPathGramian::EulerPathGramian(int n) : gram(n, n), half_gram(n, n) {
+  for (Eigen::MatrixXd* m : {&x_, &p_, &w_, &g11_, &g12_, &a_, &b_, &c_, &t1_, &t2_, &t3_}) m->resize(n, n);
+}
 
 void EulerPathGramian::Compute(const Eigen::MatrixXd& Z) {
-  const int n = n_;
-  a_.setZero();
-  a_.topLeftCorner(n, n) = Z;
-  a_.topRightCorner(n, n).setIdentity();
   const double norm = std::max(1.0, Z.cwiseAbs().colwise().sum().maxCoeff());
   const int m = std::max(1, static_cast<int>(std::ceil(std::log2(8 * norm))));
-  a_ *= std::ldexp(1.0, -m);  // X = θ₀ Ā, ‖X‖₁ ≤ 1/8
-  constexpr int kTerms = 13;  // (1/4)^13 / 14! < 1e-19: ‖ℒ_X‖ ≤ 2‖X‖ ≤ 1/4
-  // E = e^X by Horner on its Taylor polynomial of degree kTerms.
-  e_.setIdentity();
-  for (int k = kTerms; k >= 1; --k) {
-    t_.noalias() = a_ * e_;
-    e_ = t_ / k;
-    e_.diagonal().array() += 1.0;
+  const double theta0 = std::ldexp(1.0, -m);  // θ₀ ‖Ā‖₁ ≤ 1/8
+  x_ = theta0 * Z;
+  // E(θ₀) = [P W; 0 I]: W = θ₀ φ₁(X) by Horner on φ₁'s Taylor polynomial (degree 10:
+  // (1/8)^11 / 12! < 1e-18), P = I + X W / θ₀.
+  constexpr int kDegree = 10;
+  double factorial = 1;  // (j + 1)!
+  for (int k = 2; k <= kDegree + 1; ++k) factorial *= k;
+  w_.setIdentity();
+  w_ /= factorial;
+  for (int j = kDegree - 1; j >= 0; --j) {
+    factorial /= (j + 2);
+    t1_.noalias() = x_ * w_;
+    w_ = t1_;
+    w_.diagonal().array() += 1.0 / factorial;
   }
-  // G(θ₀)/θ₀ = Σ_k ℒ_Xᵏ(Ē)/(k+1)!.
-  term_.setZero();
-  term_.topLeftCorner(n, n).setIdentity();
-  g_ = term_;
-  double factorial = 1;
+  p_.noalias() = x_ * w_;
+  p_.diagonal().array() += 1.0;
+  w_ *= theta0;
+  // G(θ₀) = θ₀ Σ_k Y_k/(k+1)!, Y₀ = Ē, Y_{k+1} = X̄ᵀY_k + Y_k X̄ with X̄ = θ₀Ā = [X θ₀I; 0 0]; in
+  // blocks Y = [A B; Bᵀ C]: A' = XᵀA + AX, B' = XᵀB + θ₀A, C' = θ₀(B + Bᵀ). ‖ℒ_X̄‖ ≤ 1/4:
+  // 15 terms leave (1/4)^15/16! < 1e-21.
+  constexpr int kTerms = 15;
+  a_.setIdentity();
+  b_.setZero();
+  c_.setZero();
+  g11_ = a_;
+  g12_ = b_;
+  gram = c_;
+  factorial = 1;
   for (int k = 1; k <= kTerms; ++k) {
-    next_.noalias() = a_.transpose() * term_;
-    next_.noalias() += term_ * a_;
-    term_ = next_;
+    t1_.noalias() = x_.transpose() * a_;
+    t2_.noalias() = x_.transpose() * b_;
+    c_ = theta0 * (b_ + b_.transpose());
+    b_ = t2_ + theta0 * a_;
+    a_ = t1_ + t1_.transpose();
     factorial *= (k + 1);
-    g_ += term_ / factorial;
+    g11_ += a_ / factorial;
+    g12_ += b_ / factorial;
+    gram += c_ / factorial;
   }
-  g_ *= std::ldexp(1.0, -m);
-  for (int k = 0; k < m; ++k) {  // G(2θ) = G(θ) + E(θ)ᵀ G(θ) E(θ), E(2θ) = E(θ)²
-    if (k == m - 1)
-      half_gram = 0.5 * (g_.bottomRightCorner(n, n) + g_.bottomRightCorner(n, n).transpose());
-    t_.noalias() = g_ * e_;
-    g_.noalias() += e_.transpose() * t_;
-    t_.noalias() = e_ * e_;
-    e_ = t_;
+  g11_ *= theta0;
+  g12_ *= theta0;
+  gram *= theta0;
+  // m doublings: G(2θ) = G + EᵀGE, E(2θ) = E², in blocks (G₁₁, G₁₂, G₂₂ = gram):
+  //   G₁₁ += PᵀG₁₁P,  G₁₂ += Pᵀ(G₁₁W + G₁₂),  G₂₂ = 2G₂₂ + Wᵀ(G₁₁W + G₁₂) + G₁₂ᵀW,
+  //   W = PW + W,  P = P².
+  for (int k = 0; k < m; ++k) {
+    if (k == m - 1) half_gram = 0.5 * (gram + gram.transpose());
+    t2_ = g12_;
+    t2_.noalias() += g11_ * w_;        // G₁₁W + G₁₂ (old)
+    t3_.noalias() = g12_.transpose() * w_;  // G₁₂ᵀW (old)
+    gram *= 2;
+    gram.noalias() += w_.transpose() * t2_;
+    gram += t3_;
+    g12_.noalias() += p_.transpose() * t2_;
+    t1_.noalias() = g11_ * p_;
+    g11_.noalias() += p_.transpose() * t1_;
+    t1_ = w_;
+    t1_.noalias() += p_ * w_;
+    w_ = t1_;
+    t1_.noalias() = p_ * p_;
+    p_ = t1_;
   }
-  gram = 0.5 * (g_.bottomRightCorner(n, n) + g_.bottomRightCorner(n, n).transpose());
+  gram = 0.5 * (gram + gram.transpose());
 }
 
 ExponentialRK4::ExponentialRK4(int size, const RosenbrockOptions& options)

@@ -98,19 +98,20 @@ class PhiFunctions {
   std::array<Eigen::MatrixXd, kHalfPhi> half_;
 };
 
-// G = ∫₀¹ W(θ)ᵀ W(θ) dθ with W(θ) = θ φ₁(θZ) (N×N, symmetric positive semidefinite): the
-// bottom-right block of the Gramian ∫₀¹ e^{θĀᵀ} Ē e^{θĀ} dθ of Ā = [Z I; 0 0], Ē = diag(I, 0)
-// (2N×2N). Computed at θ₀ = 2^−m with θ₀‖Ā‖₁ ≤ 1/8 by the Taylor series Σ θ₀^{k+1}/(k+1)! ℒᵏ(Ē),
-// ℒ(X) = ĀᵀX + XĀ (13 terms), then m doublings G(2θ) = G(θ) + E(θ)ᵀ G(θ) E(θ), E = e^{θĀ}
-// (Van Loan's integral by squaring). Allocates nothing.
+// G = ∫₀¹ W(θ)ᵀ W(θ) dθ with W(θ) = θ φ₁(θZ) (N×N, symmetric positive semidefinite), and the
+// same integral over [0, ½]: the bottom-right block of the Gramian ∫ e^{θĀᵀ} Ē e^{θĀ} dθ of
+// Ā = [Z I; 0 0], Ē = diag(I, 0), whose e^{θĀ} = [e^{θZ} W(θ); 0 I]. Computed at θ₀ = 2^−m
+// with θ₀‖Ā‖₁ ≤ 1/8 by the Taylor series Σ θ₀^{k+1}/(k+1)! ℒᵏ(Ē), ℒ(Y) = ĀᵀY + YĀ (15 terms),
+// then m doublings G(2θ) = G(θ) + E(θ)ᵀ G(θ) E(θ) (Van Loan's integral by squaring, which stays
+// stable where his block exponential with e^{−Āᵀθ} overflows for a stiff Z), all in N×N blocks:
+// about 2·15 + 11 + 8m products of N×N matrices. Allocates nothing.
 struct EulerPathGramian {
   Eigen::MatrixXd gram, half_gram;  // over θ ∈ [0, 1] and [0, ½]
   explicit EulerPathGramian(int n);
   void Compute(const Eigen::MatrixXd& Z);
 
  private:
-  int n_;
-  Eigen::MatrixXd a_, e_, g_, term_, next_, t_;
+  Eigen::MatrixXd x_, p_, w_, g11_, g12_, a_, b_, c_, t1_, t2_, t3_;
 };
 
 struct ExponentialStats {
