@@ -174,8 +174,8 @@ ExponentialRK4::ExponentialRK4(int size, const RosenbrockOptions& options)
       m->resize(size, size);
     }
   }
-  for (Eigen::VectorXd* v : {&y0_, &f0_, &y_new_, &f_new_, &u_, &fu_, &d2_, &d3_, &d23_, &d4_, &d5_,
-                             &d6_, &ye_, &tmp_, &u2_, &mid_}) {
+  for (Eigen::VectorXd* v :
+       {&y0_, &f0_, &y_new_, &f_new_, &u_, &fu_, &d2_, &d3_, &d23_, &d4_, &d5_, &d6_, &ye_, &tmp_}) {
     v->resize(size);
   }
 }
@@ -184,8 +184,7 @@ void ExponentialRK4::IntegrateSquaredDeviation(const Eigen::VectorXd& center, do
   if (center.size() != n_ || !center.allFinite() || !(atol > 0) || !std::isfinite(atol)) {
     throw std::invalid_argument(
         fmt::format("ExponentialRK4::IntegrateSquaredDeviation: center has {} entries for {} "
-                    "components (must be equal and "
-                    "finite), atol = {} (must be > 0)",
+                    "components (must be equal and finite), atol = {} (must be > 0)",
                     center.size(), n_, atol));
   }
   center_ = center;
@@ -292,10 +291,9 @@ double ExponentialRK4::Step(RosenbrockSystem& system, double h, double* incremen
     ++stats_.rhs_evaluations;
     return system.Rhs(at.data(), out.data()) && out.allFinite();
   };
-  // U₂ (kept in y_new_ while U₃ and U₅ need it, and in u2_), D₂.
+  // U₂ (kept in y_new_ while U₃ and U₅ need it), D₂.
   y_new_ = y0_;
   AddMatVec(m.half_phi1, f0_, y_new_);
-  u2_ = y_new_;
   if (!f(y_new_, fu_)) return inf;
   Remainder(y_new_, fu_, d2_);
   // U₃ = U₂ + h φ_{2,½} D₂, D₃.
@@ -313,11 +311,10 @@ double ExponentialRK4::Step(RosenbrockSystem& system, double h, double* incremen
   AddMatVec(m.phi2, d23_, u_);
   if (!f(u_, fu_)) return inf;
   Remainder(u_, fu_, d4_);
-  // U₅ = U₂ + h a₅₂ (D₂ + D₃) + h a₅₄ D₄, D₅; U₅ and F(U₅) stay in mid_ and fu_.
+  // U₅ = U₂ + h a₅₂ (D₂ + D₃) + h a₅₄ D₄, D₅.
   AddMatVec(m.a54, d4_, y_new_);
   if (!f(y_new_, fu_)) return inf;
   Remainder(y_new_, fu_, d5_);
-  mid_ = y_new_;
   // y₁ = y₀ + h φ₁ F₀ + h b₄ D₄ + h b₅ D₅, F(y₁), D₆.
   y_new_ = ye_;
   AddMatVec(m.b4, d4_, y_new_);
@@ -345,12 +342,11 @@ ExponentialRK4::Status ExponentialRK4::Integrate(RosenbrockSystem& system, doubl
   const double proposal = *h > 0 ? *h : span;
   int level = 0;
   while (level < 60 && std::ldexp(span, -level) > proposal * (1 + kSameStep)) ++level;
-  long remaining =
-      level < 62 ? (1L << level) : 0;  // steps of the current size left to land on t_end
+  long remaining = 1L << level;  // steps of the current size left to land on t_end
   double h_prop = proposal;
-  if (span <= 0 || remaining == 0) {
+  if (!(span > 0)) {
     *t_reached = t;
-    return span <= 0 ? Status::kOk : Status::kStepSizeUnderflow;
+    return Status::kOk;
   }
   ++stats_.rhs_evaluations;
   if (!system.Rhs(y, f0_.data()) || !f0_.allFinite()) {

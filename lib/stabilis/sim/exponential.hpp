@@ -18,8 +18,9 @@
 //   U₂ = y₀ + (h/2) φ_{1,½} F₀
 //   U₃ = U₂ + h φ_{2,½} D₂
 //   U₄ = y₀ + h φ₁ F₀ + h φ₂ (D₂ + D₃)
-//   U₅ = U₂ + h a₅₂ (D₂ + D₃) + h a₅₄ D₄,   a₅₂ = ½φ_{2,½} − φ₃ + ¼φ₂ − ½φ_{3,½},  a₅₄ = ¼φ_{2,½} −
-//   a₅₂ y₁ = y₀ + h φ₁ F₀ + h (4φ₃ − φ₂) D₄ + h (4φ₂ − 8φ₃) D₅
+//   U₅ = U₂ + h a₅₂ (D₂ + D₃) + h a₅₄ D₄,
+//        a₅₂ = ½φ_{2,½} − φ₃ + ¼φ₂ − ½φ_{3,½},  a₅₄ = ¼φ_{2,½} − a₅₂
+//   y₁ = y₀ + h φ₁ F₀ + h (4φ₃ − φ₂) D₄ + h (4φ₂ − 8φ₃) D₅
 //
 // The stiff order conditions hold for any L, so the order is 4 whether L is fresh or stale;
 // what a stale L costs is a larger remainder N, which the error estimate sees.
@@ -33,7 +34,9 @@
 // the pair being 4(3) as Rodas4's; the norm and the acceptance err ≤ 1 are Rodas4's.
 //
 // Linear part and step sizes: L is refreshed (one Jacobian and one evaluation of the
-// φ-functions) only when a step fails with a stale L; a failure with a fresh L halves the step.
+// φ-functions) when a step fails with a stale L (a failure with a fresh L halves the step), and
+// when a step too short to finish the interval finds h‖J(y₁) − L‖₁ > 0.05 (one Jacobian to
+// check; the φ's only if it is taken): a run that settles near an operating point keeps one L.
 // The steps of one Integrate call are equal divisions of [t, t_end] by powers of two (doubled
 // or halved as the error allows), so a run of equal holds uses the same few step sizes, and
 // the φ-matrices of each (L, h) are kept in a small cache: in the seeds' noisy runs nearly
@@ -43,30 +46,39 @@
 // error that adds is below kSameStep of the step's increment.
 //
 // φ-functions (φ₀ = exp, φ_k(z) = Σ_j z^j/(j+k)!): scaling and modified squaring (Skaflestad
-// & Wright, Appl. Numer. Math. 59 (2009)): X = Z/2^s with ‖X‖₁ ≤ ½ and s ≥ 1, φ₃(X) by its
-// Taylor polynomial of degree 11 (truncation below 2e-16 relative), φ₂, φ₁, φ₀ by
+// & Wright, Appl. Numer. Math. 59 (2009)): X = Z/2^s with ‖X‖₁ ≤ ½ and s ≥ 1, φ₅(X) by its
+// Taylor polynomial of degree 11 (truncation below 1e-16 relative), φ₄ … φ₀ by
 // φ_k = X φ_{k+1} + I/k!, then s doublings
 //
 //   φ_k(2X) = 2^{−k} ( φ₀(X) φ_k(X) + Σ_{j=1..k} φ_j(X)/(k−j)! ),
 //
-// the last one passing through Z/2, which gives the half-step matrices for free: about
-// 4s + 14 products of N×N matrices (s = 3 for the manipulator's 1 ms holds).
+// the last one passing through Z/2, which gives the half-step matrices for free: 6s + 16
+// products of N×N matrices (s = 3 for the manipulator's 1 ms holds; 4 µs at N = 6).
 //
 // The squared deviation I = ∫ ‖y(τ) − c‖² dτ (the closed loop's ISE, Rubio 2018 eq. (58)) is
 // optional and is not a component of the ODE: appended as q̇ = ‖y − c‖² it would be integrated by
 // the stages' quadrature, which cannot see the fast transient a stiff mode makes within a step
 // that the exponential step jumps over exactly (on ẏ = Ay + b with A's modes at −1, −1000 and
-// h = 10 ms that quadrature is 2e-4 off, with an error estimate of zero). Instead, along the
+// h = 10 ms that quadrature is 2e-4 off, and no step is rejected even at rtol 1e-10). Instead, along the
 // exponential-Euler path y_E(τ) = y₀ + τ φ₁(τL) F₀, exact for the linear part,
 //
 //   ∫₀ʰ ‖y_E − c‖² dτ = h ‖z₀‖² + 2 z₀ᵀ h² φ₂ F₀ + F₀ᵀ h³ G F₀,   z₀ = y₀ − c,
 //   G = ∫₀¹ W(θ)ᵀ W(θ) dθ,  W(θ) = θ φ₁(θZ)        (EulerPathGramian, cached with the φ's),
 //
-// and the step's departure from that path, R = y₁ − y_E(h), enters to first order with the
-// model r(τ) = (τ/h) R:  2 (h²/2 z₀ + h³(φ₂ − φ₃) F₀)ᵀ R / h + h ‖R‖²/3. That correction is also
-// the increment's error estimate: it is weighed against atol_I + rtol·|ΔI| (the increment,
-// not the integral, so that the integral's global error stays within rtol of it) and joins the
-// step's error norm as one more component.
+// plus the step's departure from that path, r(τ) = y(τ) − y_E(τ), which is smooth where y_E
+// carries the fast modes: r(0) = 0, r'(0) = 0 (both paths start with slope F₀), r(h) = y₁ − y_E(h)
+// and r(h/2) from the method's dense output (weights θ^{k−1}φ_k(θZ) in place of φ_k(Z), order 3)
+// fix the cubic r = β s² + γ s³, s = τ/h, and
+//
+//   ∫₀ʰ ‖y − c‖² = ∫‖y_E − c‖² + 2 βᵀ ∫s² z_E + 2 γᵀ ∫s³ z_E + h (‖β‖²/5 + βᵀγ/3 + ‖γ‖²/7),
+//   ∫₀ʰ s² z_E = h/3 z₀ + h²(φ₂ − 2φ₃ + 2φ₄) F₀,   ∫₀ʰ s³ z_E = h/4 z₀ + h²(φ₂ − 3φ₃ + 6φ₄ − 6φ₅) F₀.
+//
+// The increment's error estimate is the difference to the quadratic model r = s² R (which
+// ignores r(h/2)), weighed against atol_I + rtol·|ΔI| (the increment, not the integral, so that
+// the integral's global error stays within about rtol of it); it joins the step's error norm as
+// one more component. On the seeds' noisy manipulator run the ISE so integrated is within
+// 1.5e-10 of a CVODE rtol 1e-12 reference at rtol 1e-8; with the linear model r = s R and the
+// whole correction as the estimate it needed 1.6 steps per hold instead of 1.1.
 //
 // Allocation: all storage is sized at construction (and by IntegrateSquaredDeviation);
 // Integrate allocates nothing.
@@ -190,8 +202,7 @@ class ExponentialRK4 {
   double ise_ = 0, ise_atol_ = 0;
   Eigen::VectorXd center_;
   EulerPathGramian gramian_;
-  Eigen::VectorXd y0_, f0_, y_new_, f_new_, u_, fu_, d2_, d3_, d23_, d4_, d5_, d6_, ye_, tmp_, u2_,
-      mid_;
+  Eigen::VectorXd y0_, f0_, y_new_, f_new_, u_, fu_, d2_, d3_, d23_, d4_, d5_, d6_, ye_, tmp_;
 };
 
 }  // namespace stabilis::sim
