@@ -93,15 +93,20 @@ target_include_directories(test_codegen PRIVATE ${codegen_dir})
 add_dependencies(test_codegen codegen_generated)
 
 # Sampled homotopy controller over exported model functions (tests/homotopy_runtime): the CLI
-# exports the fold and the MIMO example at build time; the closed-loop test includes the headers.
+# exports the fold and the MIMO example (at Ts = 1 ms) and the motor cascade (at its spec's Ts,
+# inner loop included) at build time; the closed-loop test includes the headers.
 set(homotopy_export_dir ${PROJECT_BINARY_DIR}/generated/homotopy_runtime)
 set(homotopy_export_headers)
-foreach(problem fold_scalar mimo_example)
+foreach(problem fold_scalar mimo_example induction_motor_cascade)
+  set(sample_period_flag --sample-period 1e-3)
+  if(problem STREQUAL "induction_motor_cascade")
+    set(sample_period_flag)
+  endif()
   add_custom_command(
     OUTPUT ${homotopy_export_dir}/${problem}.hpp
     COMMAND ${CMAKE_COMMAND} -E make_directory ${homotopy_export_dir}
     COMMAND $<TARGET_FILE:stabilis> export ${PROJECT_SOURCE_DIR}/problems/${problem}.yaml --format cpp-header
-            --sample-period 1e-3 -o ${homotopy_export_dir}/${problem}.hpp
+            ${sample_period_flag} -o ${homotopy_export_dir}/${problem}.hpp
     DEPENDS stabilis ${PROJECT_SOURCE_DIR}/problems/${problem}.yaml
     COMMENT "Exporting the homotopy controller of problems/${problem}.yaml")
   list(APPEND homotopy_export_headers ${homotopy_export_dir}/${problem}.hpp)

@@ -2,7 +2,8 @@
 // tape the export prints, around the plant integrated by Rodas4 — what `stabilis report` shows
 // as the embedded controller.
 //   * it is the exported controller: replaying the recorded measurements through the header's
-//     HomotopyController<Model> gives the same commands bit for bit;
+//     HomotopyController<Model> gives the same commands bit for bit, and for the motor cascade
+//     the header's InnerLoop gives the same plant inputs (voltages) bit for bit;
 //   * the fold reaches the real root of x³ − x + 1 (1e-6), the MIMO example y = 0;
 //   * the motor with the paper's cascade (inner PI current loops, outer homotopy loop) starts
 //     from φ_r ≈ 0 and meets the paper's accuracy (speed ≤ 0.2 %, flux ≤ 2 %) with current
@@ -17,6 +18,7 @@
 #include <iostream>
 
 #include "fold_scalar.hpp"
+#include "induction_motor_cascade.hpp"
 #include "homotopy_runtime_fixtures.hpp"
 #include "mimo_example.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
@@ -72,6 +74,50 @@ TEST(SampledSimulation, IsTheExportedControllerBitForBit) {
       "mimo_example", 1.0);
 }
 
+// The paper's Sec. 5.3 speed ramp 0 → 100 rad/s in 2 s, entered as an offset of the measured
+// (electrical, p = 2) speed, so the controller regulates ω/p to the ramp.
+Eigen::VectorXd MotorRamp(double t) {
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(4);
+  d(0) = 2 * (100 - 100 * std::min(t / 2, 1.0));
+  return d;
+}
+
+TEST(SampledSimulation, IsTheExportedCascadeBitForBitInBothLoops) {
+  using Ns = stabilis_generated::induction_motor_cascade::Export;
+  constexpr int N = Ns::InnerModel::kStates, NO = Ns::Model::kStates, M = Ns::Model::kInputs;
+  static_assert(Ns::InnerModel::kInputs == M, "one inner state per outer command");
+  const HomotopyProblem problem = Load("induction_motor_cascade");
+  SampledHomotopySimulator simulator(problem);
+  SampledRunOptions o;
+  o.t_final = 0.05;  // 500 samples at the spec's Ts = 1e-4 s; λ = 1 at 11.5 ms
+  o.reference_offset = MotorRamp;
+  const SampledRunResult run = simulator.Run(o);
+  ASSERT_EQ(run.status, SampledRunStatus::kCompleted) << run.BriefReport();
+  ASSERT_TRUE(run.arrived) << run.BriefReport();
+  ASSERT_EQ(Ns::kParams.sample_period, run.sample_period);
+  typename Ns::Controller outer(Ns::kParams);
+  typename Ns::InnerLoop inner(Ns::kInnerParams);
+  ASSERT_TRUE(inner.valid());
+  long compared = 0;
+  for (const SampledSample& s : run.samples) {
+    double x[N], xo[NO], r[M], u[M];
+    for (int i = 0; i < N; ++i) x[i] = s.x(i);
+    const Eigen::VectorXd offset = MotorRamp(s.t);
+    for (int i = 0; i < NO; ++i) xo[i] = x[Ns::kOuterStates[i]] + offset(Ns::kOuterStates[i]);
+    outer.update(xo, r);
+    inner.update(r, x, u);
+    for (int j = 0; j < M; ++j) {
+      ASSERT_TRUE(SameBits(r[j], s.command(j))) << "t = " << s.t << ": reference " << j;
+      ASSERT_TRUE(SameBits(u[j], s.u(j))) << "t = " << s.t << ": exported " << u[j] << ", simulated " << s.u(j);
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, 501);
+  std::cout << "[measured] induction_motor_cascade: " << compared
+            << " current references and voltages of the exported header equal the simulator's bit for bit; "
+            << run.BriefReport() << "\n";
+}
+
 TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
   {
     const HomotopyProblem p = Load("fold_scalar");
@@ -119,11 +165,7 @@ MotorAccuracy RunMotor(double variance, double t_final = 4, double alpha = 0) {
   o.t_final = t_final;
   o.record_every = 10;
   o.seed = 7;
-  o.reference_offset = [](double t) {
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(4);
-    d(0) = 2 * (100 - 100 * std::min(t / 2, 1.0));  // ω is electrical: p = 2
-    return d;
-  };
+  o.reference_offset = MotorRamp;
   if (variance > 0) {
     o.noise_stddev = Eigen::VectorXd::Zero(4);
     o.noise_stddev(2) = o.noise_stddev(3) = std::sqrt(variance);

@@ -6,6 +6,14 @@
 namespace rt = stabilis::runtime;
 using stabilis::runtime::test_models::FoldModel;
 
+// ẋ₁ = −x₁ + 2u (an inner state with gain 2), x₀ any: f_I = −x₁, g_I = 2.
+struct InnerModel {
+  static constexpr int kStates = 2, kInputs = 1;
+  static void Evaluate(const double* x, double* out) {
+    out[0] = -x[1];
+    out[1] = 2;
+  }
+};
 
 int main() {
   rt::StateFeedbackParams<3, 3> p{};
@@ -38,5 +46,11 @@ int main() {
     if (homotopy.update(xf, uf) != rt::kFaultNone) return 7;
     xf[0] += uf[0] * 1e-3;
   }
-  return homotopy.mode() == rt::HomotopyMode::kPlain && homotopy.lambda() == 1.0 ? 0 : 8;
+  if (homotopy.mode() != rt::HomotopyMode::kPlain || homotopy.lambda() != 1.0) return 8;
+  const rt::BasicCascadeInnerParams<1> ip{1, 2, {1}, {3.0}, {0.0}, 1e-3};
+  rt::CascadeInnerLoop<InnerModel> inner(ip);
+  const double r[1] = {1}, xi[2] = {0, 0.5};
+  double ui[1];
+  if (inner.update(r, xi, ui) != rt::kFaultNone) return 9;
+  return ui[0] == (3.0 * 0.5 + 0.5) / 2 ? 0 : 10;  // ν = 3·(1 − 0.5), u = (ν − (−0.5))/2
 }

@@ -535,8 +535,9 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
         "(rtol 1e-9, exact Jacobian). {}z and Λ are advanced exactly over each sample; the switching rule is "
         "rules 1–5 above evaluated at the samples (not ported: the retry delay, `max_switches`, rule 6).\n\n",
         spec.file, Num(Ts),
-        problem.cascade() ? "The inner PI loops and the decoupling run at the same Ts; the command column is the "
-                            "outer controller's (the inner references), max |u| is the plant input's. "
+        problem.cascade() ? "The inner PI loops and the decoupling (`runtime::CascadeInnerLoop`, exported in the same "
+                            "header) run at the same Ts; the command column is the outer controller's (the inner "
+                            "references), max |u| is the plant input's. "
                           : "");
     hm::SampledRunOptions so;
     so.t_final = t_final;

@@ -26,6 +26,7 @@ struct TapeEvaluator {
 };
 
 using Controller = runtime::BasicHomotopyController<TapeEvaluator, kN, kM, kNZ, kR>;
+using InnerLoop = runtime::BasicCascadeInnerLoop<TapeEvaluator, kM>;
 
 // ẋ = f(x) + g(x)u with u held, and ∂/∂x of it: tapes over (x, u).
 class HeldInputPlant final : public sim::RosenbrockSystem {
@@ -150,19 +151,52 @@ SampledHomotopySimulator::SampledHomotopySimulator(const HomotopyProblem& proble
   c_->rhs = model::Tape::Compile(F, xu);
   c_->jacobian = model::Tape::Compile(J, xu);
   c_->outputs = model::Tape::Compile(plant.h, plant.x);
-  if (problem.cascade()) {
-    const std::vector<int>& inner = problem.settings.inner_states;
-    if (static_cast<int>(inner.size()) != m_u) {
-      throw InputError(where, fmt::format("the inner loop needs one plant input per inner state "
-                                          "(found {} states and {} inputs)",
-                                          inner.size(), m_u));
-    }
-    std::vector<GiNaC::ex> out;
-    for (int i : inner) out.push_back(plant.f[static_cast<size_t>(i)]);
-    for (int i : inner)
-      for (int j = 0; j < m_u; ++j) out.push_back(plant.g(i, j));
-    c_->inner = model::Tape::Compile(out, plant.x);
+  if (problem.cascade()) c_->inner = InnerLoopTape(problem);
+}
+
+model::Tape InnerLoopTape(const HomotopyProblem& problem) {
+  const AffineModel& plant = problem.plant;
+  const SourcePosition where = problem.settings.where;
+  const std::vector<int>& inner = problem.settings.inner_states;
+  const int m_u = static_cast<int>(plant.u.size());
+  if (!problem.cascade()) throw InputError(where, "the problem has no homotopy.inner_loop");
+  if (static_cast<int>(inner.size()) != m_u) {
+    throw InputError(where, fmt::format("the inner loop needs one plant input per inner state "
+                                        "(found {} states and {} inputs)",
+                                        inner.size(), m_u));
   }
+  if (m_u > kSampledMaxOutputs) {
+    throw InputError(where, fmt::format("the inner loop has {} states; at most {} are supported",
+                                        m_u, kSampledMaxOutputs));
+  }
+  std::vector<GiNaC::ex> out;
+  for (int i : inner) out.push_back(plant.f[static_cast<size_t>(i)]);
+  for (int i : inner)
+    for (int j = 0; j < m_u; ++j) out.push_back(plant.g(i, j));
+  return model::Tape::Compile(out, plant.x);
+}
+
+InnerLoopParams RuntimeInnerLoopParams(const HomotopyProblem& problem, double Ts) {
+  const SourcePosition where = problem.settings.where;
+  if (!problem.cascade()) throw InputError(where, "the problem has no homotopy.inner_loop");
+  const std::vector<int>& inner = problem.settings.inner_states;
+  InnerLoopParams p;
+  p.inputs = static_cast<int>(inner.size());
+  p.states = static_cast<int>(problem.plant.x.size());
+  p.sample_period = Ts;
+  if (p.inputs > kSampledMaxOutputs) {
+    throw InputError(where, fmt::format("the inner loop has {} states; at most {} are supported",
+                                        p.inputs, kSampledMaxOutputs));
+  }
+  for (int j = 0; j < p.inputs; ++j) {
+    p.inner_state[j] = inner[static_cast<size_t>(j)];
+    p.kp[j] = problem.settings.inner_kp(j);
+    p.ki[j] = problem.settings.inner_ki(j);
+  }
+  if (!runtime::IsValid(p)) {
+    throw InputError(where, fmt::format("the inner loop's parameters are invalid at Ts = {} s", Ts));
+  }
+  return p;
 }
 
 SampledHomotopySimulator::~SampledHomotopySimulator() = default;
@@ -213,17 +247,9 @@ SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
                                 "parameters (check alpha, gains, u_max and Ts)");
   }
   const bool cascade = problem_.cascade();
-  std::vector<runtime::PIController> inner_pi;
-  if (cascade) {
-    for (int j = 0; j < m; ++j) {
-      runtime::PIParams pp;
-      pp.kp = problem_.settings.inner_kp(j);
-      pp.ki = problem_.settings.inner_ki(j);
-      pp.sample_period = Ts;
-      inner_pi.emplace_back(pp);
-    }
-  }
-  const std::vector<int>& inner = problem_.settings.inner_states;
+  std::vector<double> inner_work(cascade ? c_->inner.workspace_size() : 0);
+  InnerLoop inner_loop(cascade ? RuntimeInnerLoopParams(problem_, Ts) : InnerLoopParams{},
+                       TapeEvaluator{&c_->inner, inner_work.data()});
   const std::vector<int>& outer = problem_.outer_states;
 
   sim::DisturbanceSignal noise;
@@ -245,8 +271,6 @@ SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
   Eigen::VectorXd x = o.x0.size() == n ? o.x0 : problem_.settings.x0;
   std::vector<double> measured(static_cast<size_t>(n)), xo(kN), command(kM), u(static_cast<size_t>(m_u));
   std::vector<double> y(static_cast<size_t>(m)), out_work(c_->outputs.workspace_size());
-  std::vector<double> inner_out(cascade ? c_->inner.num_outputs() : 0),
-      inner_work(cascade ? c_->inner.workspace_size() : 0);
 
   SampledRunResult result;
   result.sample_period = Ts;
@@ -269,22 +293,7 @@ SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
     const double lambda_before = controller.lambda();
     unsigned faults = controller.update(xo.data(), command.data());
     if (cascade) {
-      // ν = PI(r − x̃_I), then u = g_I(x̃)⁻¹(ν − f_I(x̃)).
-      c_->inner.Evaluate(measured.data(), inner_out.data(), inner_work.data());
-      double G[kM][kM], rhs[kM];
-      for (int j = 0; j < m; ++j) {
-        unsigned f = 0;
-        const double nu = inner_pi[static_cast<size_t>(j)].update(
-            command[static_cast<size_t>(j)], measured[static_cast<size_t>(inner[static_cast<size_t>(j)])], &f);
-        faults |= f;
-        rhs[j] = nu - inner_out[static_cast<size_t>(j)];
-        for (int i = 0; i < m_u; ++i) G[j][i] = inner_out[static_cast<size_t>(m + j * m_u + i)];
-      }
-      if (runtime::internal::SolveSquare<kM>(m_u, G, rhs)) {
-        for (int i = 0; i < m_u; ++i) u[static_cast<size_t>(i)] = rhs[i];
-      } else {
-        faults |= runtime::kFaultSingular;  // hold the last plant input
-      }
+      faults |= inner_loop.update(command.data(), measured.data(), u.data());  // ν = PI(r − x̃_I), u = g_I⁻¹(ν − f_I)
     } else {
       for (int i = 0; i < m_u; ++i) u[static_cast<size_t>(i)] = command[static_cast<size_t>(i)];
     }

@@ -37,6 +37,7 @@
 
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/model/tape.hpp"
+#include "stabilis/runtime/cascade_inner_loop.hpp"
 #include "stabilis/runtime/homotopy_controller.hpp"
 
 namespace stabilis::homotopy {
@@ -55,6 +56,15 @@ using RuntimeParams =
 //         sample may not move more than a unit path length along the continuation curve), or
 //         when the problem has more outputs or a larger r_max than the storage above.
 RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts);
+
+// A cascade's inner loop (homotopy.inner_loop; runtime/cascade_inner_loop.hpp): its model
+// functions x → (f_I(x), g_I(x) row-major) as a tape over the plant state, and its parameters
+// for sample period Ts. The one source of what the export prints and the simulator runs.
+// @throws InputError (at the homotopy section) when the problem is not a cascade, when g_I is not
+//         square (one plant input per inner state) or larger than the storage above.
+model::Tape InnerLoopTape(const HomotopyProblem& problem);
+using InnerLoopParams = runtime::BasicCascadeInnerParams<kSampledMaxOutputs>;
+InnerLoopParams RuntimeInnerLoopParams(const HomotopyProblem& problem, double Ts);
 
 struct SampledRunOptions {
   double sample_period = 0;  // Ts, s; 0: the spec's homotopy.sample_period

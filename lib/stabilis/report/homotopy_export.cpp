@@ -65,19 +65,27 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   if (p.cascade()) {
     std::vector<std::string> inner;
     for (const auto& name : p.model.input_names) inner.push_back(name);
-    s += "// cascade: this is the OUTER controller of the spec's homotopy.inner_loop; its commands are\n"
-         "//          references for the plant states (" + fmt::format("{}", fmt::join(inner, ", ")) +
-         "), and Model's states are the outer ones.\n"
-         "//          The inner PI loops and their decoupling are not part of this header.\n";
+    s += "// cascade: the spec's homotopy.inner_loop. Controller is the OUTER loop: Model's states are the\n"
+         "//          outer plant states (kOuterStates), its commands the references for the inner states (" +
+         fmt::format("{}", fmt::join(inner, ", ")) + ").\n"
+         "//          InnerLoop is the inner loop (lib/stabilis/runtime/cascade_inner_loop.hpp): a PI per inner\n"
+         "//          state and the decoupling u = g_I(x)^-1 (nu - f_I(x)) over the whole measured plant state.\n"
+         "//          Each sample, with the same Ts: pick x_outer = x[kOuterStates]; controller.update(x_outer, r);\n"
+         "//          inner.update(r, x, u); apply u. This is what the sampled simulator runs, bit for bit.\n";
   }
-  s += "#pragma once\n\n#include <cmath>\n#include <limits>\n\n#include "
-       "\"stabilis/runtime/homotopy_controller.hpp\"\n\n";
+  s += "#pragma once\n\n#include <cmath>\n#include <limits>\n\n";
+  if (p.cascade()) s += "#include \"stabilis/runtime/cascade_inner_loop.hpp\"\n";
+  s += "#include \"stabilis/runtime/homotopy_controller.hpp\"\n\n";
   s += "namespace stabilis_generated::" + id + " {\n\n";
   s += "namespace generated {\n\n";
   s += "// in = (x, z, Lambda); out = (A row-major m x (m+1), B, H_j^(k) for k < r_j).\n";
   s += model::GenerateTapeFunction(system.tape(), "HomotopyFunctions") + "\n";
   s += "// in = x; out = h(x) - y_ref.\n";
   s += model::GenerateTapeFunction(output_tape, "OutputError") + "\n";
+  if (p.cascade()) {
+    s += "// in = the plant state; out = (f_I (m_I), g_I row-major m_I x m_I) of the inner states' rows.\n";
+    s += model::GenerateTapeFunction(homotopy::InnerLoopTape(p), "InnerFunctions") + "\n";
+  }
   s += "}  // namespace generated\n\n";
   std::vector<std::string> degrees;
   for (int r : system.r()) degrees.push_back(std::to_string(r));
@@ -96,6 +104,27 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   s += "};\n\n";
   s += "using Params = stabilis::runtime::HomotopyControllerParams<Model>;\n";
   s += "using Controller = stabilis::runtime::HomotopyController<Model>;\n\n";
+  if (p.cascade()) {
+    const homotopy::InnerLoopParams ip = homotopy::RuntimeInnerLoopParams(p, Ts);
+    const std::vector<double> kp(ip.kp, ip.kp + ip.inputs), ki(ip.ki, ip.ki + ip.inputs);
+    const std::vector<int> states(ip.inner_state, ip.inner_state + ip.inputs);
+    s += "struct InnerModel {\n";
+    s += fmt::format("  static constexpr int kStates = {};  // the plant's\n", ip.states);
+    s += fmt::format("  static constexpr int kInputs = {};  // inner states = plant inputs\n", ip.inputs);
+    s += "  static void Evaluate(const double* x, double* out) noexcept { generated::InnerFunctions(x, out); }\n";
+    s += "};\n\n";
+    s += "using InnerParams = stabilis::runtime::BasicCascadeInnerParams<InnerModel::kInputs>;\n";
+    s += "using InnerLoop = stabilis::runtime::CascadeInnerLoop<InnerModel>;\n\n";
+    s += fmt::format("inline constexpr InnerParams kInnerParams = {{\n    /* inputs */ {},\n    /* states */ {},\n"
+                     "    /* inner_state */ {{{}}},\n    /* kp */ {},\n    /* ki */ {},\n    /* sample_period */ {}}};\n",
+                     ip.inputs, ip.states, fmt::join(states, ", "), List(kp), List(ki),
+                     model::CppDoubleLiteral(ip.sample_period));
+    s += fmt::format("inline constexpr int kOuterStates[Model::kStates] = {{{}}};  // indices in the plant state\n",
+                     fmt::join(p.outer_states, ", "));
+    s += "inline constexpr double kPlantX0[InnerModel::kStates] = " + List(p.settings.x0) + ";\n";
+    s += fmt::format("inline constexpr const char* kPlantStateNames[{}] = {};\n\n", ip.states,
+                     Names(p.plant.state_names));
+  }
   s += "inline constexpr Params kParams = {\n";
   s += "    /* alpha */ " + model::CppDoubleLiteral(params.alpha) + ",\n";
   s += "    /* outer_gain */ " + List(std::vector<double>(params.outer_gain, params.outer_gain + r_max)) + ",\n";
@@ -122,6 +151,12 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   s +=
       "struct Export {\n  using Model = " + id + "::Model;\n  using Params = " + id + "::Params;\n";
   s += "  using Controller = " + id + "::Controller;\n";
+  if (p.cascade()) {
+    s += "  using InnerModel = " + id + "::InnerModel;\n  using InnerParams = " + id + "::InnerParams;\n";
+    s += "  using InnerLoop = " + id + "::InnerLoop;\n";
+    s += "  static constexpr const InnerParams& kInnerParams = " + id + "::kInnerParams;\n";
+    s += "  static constexpr const int (&kOuterStates)[Model::kStates] = " + id + "::kOuterStates;\n";
+  }
   s += "  static constexpr const Params& kParams = " + id + "::kParams;\n";
   s += "  static constexpr const double (&kX0)[Model::kStates] = " + id + "::kX0;\n};\n\n";
   s += "}  // namespace stabilis_generated::" + id + "\n";

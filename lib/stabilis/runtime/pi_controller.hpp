@@ -35,6 +35,7 @@ inline bool IsValid(const PIParams& p) {
 
 class PIController {
  public:
+  PIController() : PIController(PIParams{}) {}  // invalid (Ts = 0) until assigned
   explicit PIController(const PIParams& params) : params_(params), valid_(IsValid(params)) {
     if (valid_) last_ = internal::Clamp(0.0, params_.u_min, params_.u_max);
   }
