@@ -203,6 +203,74 @@ TEST(HomotopyController, PlainLawBeyondUMaxRestartsTheContinuation) {
   EXPECT_LE(std::fabs(u[0]), 1.0 + 1e-12);  // the homotopy law's |u| is about α = 1 here
 }
 
+// Runs the fold's closed loop (ẋ = u, Ts = 1 ms) until the controller is in `mode`, at most
+// `limit` samples; returns the samples taken (limit + 1 when it never got there).
+long RunFoldUntil(HomotopyController<FoldModel>& c, double (&x)[1], HomotopyMode mode, long limit) {
+  double u[1];
+  for (long k = 0; k < limit; ++k) {
+    if (c.mode() == mode) return k;
+    c.update(x, u);
+    x[0] += u[0] * 1e-3;
+  }
+  return c.mode() == mode ? limit : limit + 1;
+}
+
+// One sample that abandons a landing: near the fold the plain law needs |u| ≈ 13.9 > u_max = 10.
+void AbandonLanding(HomotopyController<FoldModel>& c) {
+  const double bad[1] = {0.59};
+  double u[1];
+  ASSERT_EQ(c.mode(), HomotopyMode::kLanding);
+  c.update(bad, u);
+  ASSERT_EQ(c.mode(), HomotopyMode::kHomotopy);
+}
+
+TEST(HomotopyController, AbandonedLandingIsRetriedAfterTheDelayDoubledEachTime) {
+  auto p = FoldParams(1e-3);
+  p.landing_retry_delay = 5e-3;  // 5 samples, then 10
+  HomotopyController<FoldModel> c(p);
+  double x[1] = {1};
+  ASSERT_LT(RunFoldUntil(c, x, HomotopyMode::kLanding, 20000), 20000);
+  const double lambda = c.lambda();
+  EXPECT_GT(lambda, 0.97);
+  AbandonLanding(c);
+  EXPECT_EQ(c.switches(), 2);  // the landing's start and its abandonment
+  // λ is still in the band and moving toward 1, x where the plain law is fine: the landing is
+  // tried again at the first sample 5 ms after the abandonment, not before.
+  EXPECT_EQ(RunFoldUntil(c, x, HomotopyMode::kLanding, 100), 5);
+  AbandonLanding(c);
+  EXPECT_EQ(RunFoldUntil(c, x, HomotopyMode::kLanding, 100), 10);  // the second one: 2 × 5 ms
+  // An arrival renews it: after the landing completes, a restart and a new approach wait
+  // only the single delay again (tested through the counters: one arrival, no more waits).
+  ASSERT_LT(RunFoldUntil(c, x, HomotopyMode::kPlain, 5000), 5000);
+  EXPECT_EQ(c.arrivals(), 1);
+  EXPECT_EQ(c.switches(), 6);
+  EXPECT_EQ(c.faults() & kFaultTooManySwitches, 0u);
+}
+
+TEST(HomotopyController, NoLandingAfterMaxSwitches) {
+  auto p = FoldParams(1e-3);
+  p.max_switches = 3;  // landing, arrival, restart: then no landing any more
+  HomotopyController<FoldModel> c(p);
+  double x[1] = {1}, u[1];
+  ASSERT_LT(RunFoldUntil(c, x, HomotopyMode::kPlain, 20000), 20000);
+  x[0] = 0.59;  // the plain law beyond u_max: rule 4's restart
+  c.update(x, u);
+  ASSERT_EQ(c.mode(), HomotopyMode::kHomotopy);
+  ASSERT_EQ(c.switches(), 3);
+  c.clear_faults();
+  // The new continuation from x = 0.59 comes back to λ ≈ 1 (it did in 2.7 s from x = 1) but
+  // may not land: it stays on the homotopy law and says why.
+  EXPECT_EQ(RunFoldUntil(c, x, HomotopyMode::kLanding, 20000), 20001);
+  EXPECT_EQ(c.arrivals(), 1);
+  EXPECT_NE(c.faults() & kFaultTooManySwitches, 0u);
+  EXPECT_GT(c.lambda(), 0.9);
+  // reset() renews the budget.
+  c.reset();
+  EXPECT_EQ(c.switches(), 0);
+  x[0] = 1;
+  EXPECT_LT(RunFoldUntil(c, x, HomotopyMode::kPlain, 20000), 20000);
+}
+
 TEST(HomotopyConditioning, MatchesSingularValuesOfSmallMatrices) {
   const double M1[1][1] = {{-0.5}};
   EXPECT_DOUBLE_EQ(internal::Conditioning(M1, 2.0), 0.25);

@@ -533,7 +533,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
         "operations, bit for bit (`tests/homotopy_runtime`) — sampled with Ts = {} s (the spec's "
         "`sample_period`) and a zero-order hold, around the whole plant integrated between samples by Rodas4 "
         "(rtol 1e-9, exact Jacobian). {}z and Λ are advanced exactly over each sample; the switching rule is "
-        "rules 1–5 above evaluated at the samples (not ported: the retry delay, `max_switches`, rule 6).\n\n",
+        "rules 1–5 above evaluated at the samples, with the retry delay and `max_switches` (not ported: rule 6).\n\n",
         spec.file, Num(Ts),
         problem.cascade() ? "The inner PI loops and the decoupling (`runtime::CascadeInnerLoop`, exported in the same "
                             "header) run at the same Ts; the command column is the outer controller's (the inner "

@@ -230,6 +230,8 @@ RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts)
   p.u_margin = switching.u_margin;
   p.rank_tol = 1e-12;
   p.outer_integral_gain = 0;  // the spec has no integral term (the continuous simulator neither)
+  p.landing_retry_delay = switching.landing_retry_delay;  // 0: 1/α, in both
+  p.max_switches = switching.max_switches;
   return p;
 }
 

@@ -138,7 +138,9 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
        ",\n";
   s += "    /* u_margin */ " + model::CppDoubleLiteral(params.u_margin) + ",\n";
   s += "    /* rank_tol */ " + model::CppDoubleLiteral(params.rank_tol) + ",\n";
-  s += "    /* outer_integral_gain */ " + model::CppDoubleLiteral(params.outer_integral_gain) + "};\n\n";
+  s += "    /* outer_integral_gain */ " + model::CppDoubleLiteral(params.outer_integral_gain) + ",\n";
+  s += "    /* landing_retry_delay */ " + model::CppDoubleLiteral(params.landing_retry_delay) + ",\n";
+  s += fmt::format("    /* max_switches */ {}}};\n\n", params.max_switches);
   s += "inline constexpr double kX0[Model::kStates] = " + List(p.OuterState(p.settings.x0)) + ";\n";
   s += "inline constexpr double kYRef[Model::kInputs] = " + List(p.settings.y_ref) + ";\n";
   s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n,

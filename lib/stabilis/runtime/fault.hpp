@@ -27,6 +27,9 @@ enum Fault : unsigned {
   // continuation curve returned to λ = 0 (Borisevich & Schullerus, Theorem 1 claim 2 fails
   // there); λ is held at 0.
   kFaultHomotopyReturned = 1u << 6,
+  // The homotopy controller has made max_switches mode changes: it no longer starts a landing
+  // (it stays on the homotopy law until reset()), as the continuous simulator stops its run.
+  kFaultTooManySwitches = 1u << 7,
 };
 
 // Faults that mean the command is not the law's output (as opposed to a clipped one).

@@ -45,9 +45,11 @@
 // Outer loop: v_j = −Σ_k c_k H_j^(k), optionally with the integral term −k_I ξ_j, ξ_j = ∫ H_j^(0)
 // advanced by Ts·H_j^(0) per sample (a PI outer loop as the paper's eq. (37) for r = 1); ξ is
 // reset with z and Λ at a restart (rule 4).
-// Not ported: the retry delay after an abandoned landing,
-// max_switches, the "never arrives" detection (rule 6: a supervisor's job), and the measured
-// output perturbation Δy.
+// An abandoned landing is retried no sooner than landing_retry_delay later (doubled per
+// consecutive abandonment, as the continuous rule); after max_switches mode changes no landing
+// starts (kFaultTooManySwitches), where the continuous simulator ends its run.
+// Not ported: the "never arrives" detection (rule 6: a supervisor's job, it needs the plant at
+// rest over a window) and the measured output perturbation Δy.
 //
 // Conditioning monitor, as in homotopy_controller.hpp: c(M) = σ_min(M) / max(σ_max(M), σ_ref)
 // for the m×m matrices A_u and A(x), σ² from a cyclic Jacobi eigen-decomposition of MᵀM.
@@ -57,7 +59,8 @@
 // receiving it), kFaultNonFiniteCommand (A, B, H or the command not finite at this state:
 // likewise held), kFaultSingular (rank A < m in kHomotopy, condition (12) fails: held; a
 // singular or ill-conditioned A_u in kLanding / kPlain is no fault but rule 2's abandonment or
-// rule 4's restart), kFaultBadParameters, kFaultHomotopyReturned. Before the first valid
+// rule 4's restart), kFaultBadParameters, kFaultHomotopyReturned, kFaultTooManySwitches (at
+// every kHomotopy sample once the budget is spent). Before the first valid
 // update the held command is u = 0, w = 0.
 //
 // Sizes: HomotopyController<Model> has the exported model's sizes as constants;
@@ -109,6 +112,12 @@ struct BasicHomotopyControllerParams {
   // k_I ≥ 0 of the outer loop's integral term (a PI outer loop, the paper's eq. (37)):
   // v_j = −k_I ξ_j − Σ_k c_k H_j^(k), ξ_j = ∫ H_j^(0) (forward Euler over the samples).
   double outer_integral_gain = 0;
+  // After an abandoned landing no landing starts for this long (s, ≥ 0; 0: 1/α), doubled after
+  // each consecutive abandonment (2^12 at most) and back to once at an arrival (rule 2's retry).
+  double landing_retry_delay = 0;
+  // Mode changes (landing starts, abandonments, arrivals, restarts) after which no landing
+  // starts any more, ≥ 1 (kFaultTooManySwitches; reset() renews the budget).
+  int max_switches = 200;
 };
 
 template <class Model>
@@ -131,6 +140,8 @@ inline bool IsValid(const BasicHomotopyControllerParams<MaxM, MaxR>& p, int m = 
   if (!(p.u_margin > 0 && p.u_margin <= 1)) return false;
   if (!(p.rank_tol >= 0 && p.rank_tol < 1)) return false;
   if (!(p.outer_integral_gain >= 0 && internal::IsFinite(p.outer_integral_gain))) return false;
+  if (!(p.landing_retry_delay >= 0 && internal::IsFinite(p.landing_retry_delay))) return false;
+  if (!(p.max_switches >= 1)) return false;
   return true;
 }
 
@@ -235,6 +246,9 @@ class BasicHomotopyController {
     landing_s_ = 0;
     for (double& v : tau_) v = 0;
     conditioning_ = 0;
+    retry_samples_ = 0;
+    abandoned_ = 0;
+    switches_ = 0;
   }
 
   // One sample: the command u (m values, held until the next call) for the measurement x (n
@@ -269,6 +283,7 @@ class BasicHomotopyController {
   double landing_duration() const { return landing_.T; }  // T of the current/last landing
   int arrivals() const { return arrivals_; }
   int restarts() const { return restarts_; }
+  int switches() const { return switches_; }  // mode changes since reset()
   unsigned faults() const { return faults_; }
   void clear_faults() { faults_ = kFaultNone; }
   bool valid() const { return valid_; }
@@ -383,11 +398,14 @@ class BasicHomotopyController {
 
   unsigned Compute(const double* x) {
     const int m = m_(), R = r_();
+    unsigned faults = kFaultNone;
     Functions f;
     if (mode_ == HomotopyMode::kLanding && landing_s_ >= landing_.T) {  // rule 3: arrival
       SetPlainChain();
       mode_ = HomotopyMode::kPlain;
       ++arrivals_;
+      ++switches_;
+      abandoned_ = 0;
     }
     if (mode_ == HomotopyMode::kPlain) {
       Evaluate(x, z_, Lambda_, f);
@@ -407,6 +425,7 @@ class BasicHomotopyController {
       for (double& v : integral_) v = 0;
       mode_ = HomotopyMode::kHomotopy;
       ++restarts_;
+      ++switches_;
     }
     Evaluate(x, z_, Lambda_, f);
     if (!f.finite) return kFaultNonFiniteCommand;
@@ -422,7 +441,13 @@ class BasicHomotopyController {
         Accept(f);
         return kFaultNone;
       }
-      mode_ = HomotopyMode::kHomotopy;  // rule 2: landing abandoned
+      mode_ = HomotopyMode::kHomotopy;  // rule 2: landing abandoned, retried after the delay
+      ++switches_;
+      const double delay =
+          (params_.landing_retry_delay > 0 ? params_.landing_retry_delay : 1 / params_.alpha) *
+          static_cast<double>(1L << (abandoned_ < 12 ? abandoned_ : 12));
+      ++abandoned_;
+      retry_samples_ = static_cast<long>(std::ceil(delay / params_.sample_period - 1e-9));
     }
     HomotopyLawOutput<MaxM> law;
     const unsigned law_faults =
@@ -437,13 +462,16 @@ class BasicHomotopyController {
     Accept(f);
     const double lambda = Lambda_[0];
     const double toward = (R == 1 ? law.w[m] : Lambda_[1]) * (1 - lambda);
-    if (std::fabs(1 - lambda) <= params_.landing_band && toward > 0 &&
+    const bool may_land = retry_samples_ <= 0 && switches_ < params_.max_switches;
+    if (switches_ >= params_.max_switches) faults = kFaultTooManySwitches;
+    if (may_land && std::fabs(1 - lambda) <= params_.landing_band && toward > 0 &&
         conditioning_ >= params_.enter_conditioning &&
         PlainAcceptable(x, params_.u_margin, params_.enter_conditioning) &&
         PlanLandingFrom(law.w[m])) {
       // Rule 2: the landing starts bumplessly (p^(r)(0) = w₀); the first held w already
       // follows the profile over this sample.
       mode_ = HomotopyMode::kLanding;
+      ++switches_;
       const double w =
           (landing_.Value(params_.sample_period, R - 1) - Lambda_[R - 1]) / params_.sample_period;
       double u[MaxM];
@@ -452,7 +480,7 @@ class BasicHomotopyController {
         command_[m] = w;
       }
     }
-    return kFaultNone;
+    return faults;
   }
 
   // (z, Λ) ← exact solution of the integrator chains over Ts with the held command; the outer
@@ -471,6 +499,7 @@ class BasicHomotopyController {
       for (int j = 0; j < m; ++j) integral_[j] += Ts * H0_[j];
     h0_fresh_ = false;
     if (mode_ == HomotopyMode::kLanding) landing_s_ += Ts;
+    if (retry_samples_ > 0) --retry_samples_;
     if (Lambda_[0] < 0) {  // rule 5
       Lambda_[0] = 0;
       return kFaultHomotopyReturned;
@@ -504,7 +533,8 @@ class BasicHomotopyController {
   HomotopyMode mode_ = HomotopyMode::kHomotopy;
   LandingPlan<MaxR> landing_;
   double landing_s_ = 0;
-  int arrivals_ = 0, restarts_ = 0;
+  int arrivals_ = 0, restarts_ = 0, switches_ = 0, abandoned_ = 0;
+  long retry_samples_ = 0;  // samples before a landing may start again (rule 2's retry)
   unsigned faults_ = kFaultNone;
 };
 
