@@ -22,6 +22,7 @@
 #include "stabilis/homotopy/feedback_linearization.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/homotopy/outer_loop_certificate.hpp"
 #include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
@@ -383,6 +384,33 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
         "while λ < 1 stops it (`never_arrives`).\n\n"
         "Plain feedback linearization alone (λ ≡ 1 from t = 0) stops where c(A(x)) < 1e-6 (`singular_decoupling`).\n\n";
   summary["alpha_spec"] = DoubleToJson(hs.alpha);
+
+  // The outer loop's certificate (homotopy/outer_loop_certificate.hpp).
+  {
+    const hm::OuterLoopCertificate outer = hm::CertifyOuterLoop(problem);
+    const certify::Certificate& k = outer.certificate;
+    md += "### Certificate of the outer loop\n\n"
+          "Along the law H_j^(r_j) = v_j (Theorem 1, claim 1; eq. (5) in plain FL, where H = y − y_ref), so "
+          "ζ = (H_j^(k)) obeys ζ̇ = A_C ζ with one companion block of the gains per output, in every mode. "
+          "Shifted Lyapunov equation A_CᵀR + RA_C + ψR = −I with ψ = ψ_max/2 "
+          "(`lib/stabilis/homotopy/outer_loop_certificate.hpp`), numbers rounded outward and re-proven by the "
+          "independent verifier on the controller's doubles:\n\n";
+    if (outer.certified()) {
+      md += fmt::format("‖ζ(t)‖² ≤ μ e^(−φt) ‖ζ(0)‖² with μ = {}, φ = {} (ψ = {}, λ(R) ∈ [{}, {}]); {}. "
+                        "Not covered: x itself (the zero dynamics, the path of λ) and the sampled controller, "
+                        "whose hold breaks H^(r) = v by O(Ts). With Theorem 1's start z(0) = 0, H(0) = 0 and the "
+                        "bound says H ≡ 0; it has content after a restart or a perturbation of H.\n\n",
+                        Num(k.mu), Num(k.phi), Num(k.psi), Num(k.lambda_min_R), Num(k.lambda_max_R),
+                        outer.verification.BriefReport());
+    } else {
+      md += "**Not certified:** " + outer.BriefReport() + "\n\n";
+    }
+    summary["outer_loop_certificate"] = {{"certified", outer.certified()},
+                                         {"mu", DoubleToJson(k.mu)},
+                                         {"phi", DoubleToJson(k.phi)},
+                                         {"psi", DoubleToJson(k.psi)},
+                                         {"verification", outer.verification.BriefReport()}};
+  }
 
   hm::HomotopySimulator simulator(problem.model, problem.fl, hs.y_ref);
   const hm::HomotopyRunOptions base = hm::RunOptionsFromSpec(problem);

@@ -1,0 +1,45 @@
+// The certificate of the homotopy controller's outer linear loop (Borisevich & Schullerus,
+// Theorem 1 claim 1, with the shifted-Lyapunov machinery of lib/certify).
+//
+// Along the homotopy law (13) the blended output H = (1 − λ)η + λy obeys H_j^(r_j) = v_j exactly
+// (Theorem 1, claim 1; the continuous simulator reports the residual of that identity), and the
+// outer loop is v_j = −Σ_{k<r_j} c_k H_j^(k). So ζ = (H_1, …, H_1^(r_1−1), H_2, …) evolves as
+//
+//   ζ̇ = A_C ζ,   A_C = blockdiag(C(r_1), …, C(r_m)),   C(r) = companion of s^r + c_{r−1}s^{r−1} + … + c_0,
+//
+// the same closed loop in every mode (homotopy, landing, plain FL, where H = y − y_ref). Its
+// certificate is the linear one of the certificate issue: R from A_CᵀR + RA_C + ψR = −S with
+// S = I and ψ = ψ_max/2 unless given, μ = λ_max(R)/λ_min(R), φ = λ_min(S, R), no disturbance
+// (δ̄ = 0, so ε = 0 and the region is all of ℝ^Σr): ‖ζ(t)‖² ≤ μ e^{−φt} ‖ζ(0)‖². The numbers are
+// rounded outward (certify::RoundOutwardForVerification) and re-proven by the independent
+// verifier in exact rational arithmetic on the doubles c_k the controller uses.
+//
+// What it does not say: anything about x (the zero dynamics and the path of λ are not part of
+// this loop), or about the sampled controller, whose hold breaks H^(r) = v by O(Ts).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <string>
+
+#include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/verify_certificate.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
+
+namespace stabilis::homotopy {
+
+struct OuterLoopCertificate {
+  Eigen::MatrixXd A_C;                              // Σr × Σr
+  certify::Certificate certificate;                 // rounded outward
+  certify::verify::VerificationReport verification;  // of the rounded numbers
+  bool certified() const { return certificate.certified && verification.verified(); }
+  std::string BriefReport() const;
+};
+
+// A_C of the outer loop: one companion block per output, coefficients c_0 … c_{r_j−1}.
+Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const std::vector<double>& outer_gain);
+
+// psi ≤ 0: ψ_max/2. @throws InputError (from certify) on bad sizes.
+OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi = 0);
+
+}  // namespace stabilis::homotopy
