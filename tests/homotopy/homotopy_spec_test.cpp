@@ -112,6 +112,16 @@ TEST(HomotopySpec, ErrorsArePositioned) {
   ExpectSectionError("  alpha: 1\n  x0: [1]\n", 9, "needs 'outer_gain'");
   ExpectSectionError("  alpha: 1\n  outer_gain: 1\n  x0: [1]\n  u_max: 0\n", 12,
                      "u_max must be > 0");
+  // A PI outer loop: k_I ≥ 0, and s³ + c₁s² + c₀s + k_I Hurwitz needs k_I < c₀c₁ = 8 here.
+  ExpectSectionError("  alpha: 1\n  outer_gain: 1\n  outer_integral_gain: -1\n  x0: [1]\n", 11, "k_I must be >= 0");
+  ExpectSectionError("  alpha: 1\n  outer_gain: [4, 2]\n  outer_integral_gain: 9\n  x0: [1]\n", 11, "Hurwitz", 2);
+}
+
+TEST(HomotopySpec, ReadsThePiOuterLoop) {
+  std::string text = kBase;
+  text += "  outer_integral_gain: 0.25\n";
+  EXPECT_EQ(ReadHomotopySpec(model::ParsePlantSpec(text, "h.yaml"), 1).outer_integral_gain, 0.25);
+  EXPECT_EQ(ReadHomotopySpec(model::ParsePlantSpec(kBase, "h.yaml"), 1).outer_integral_gain, 0);
 }
 
 TEST(HomotopySpec, AcceptsTheShortForms) {

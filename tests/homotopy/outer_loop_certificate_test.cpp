@@ -33,6 +33,17 @@ TEST(OuterLoopCertificate, CompanionBlocksOfTheGains) {
   for (int i = 0; i < 3; ++i) EXPECT_LT(ev(i).real(), -19.99);
 }
 
+TEST(OuterLoopCertificate, PiBlocksCarryTheIntegralFirst) {
+  // ζ = (ξ, H): ξ' = H, H' = −k_I ξ − c₀ H; r = 2: (ξ, H, Ḣ) with s³ + c₁s² + c₀s + k_I.
+  Eigen::MatrixXd expected(5, 5);
+  expected << 0, 1, 0, 0, 0,  //
+      0, 0, 1, 0, 0,          //
+      -3, -4, -2, 0, 0,       //
+      0, 0, 0, 0, 1,          //
+      0, 0, 0, -3, -4;
+  EXPECT_EQ(OuterLoopMatrix({2, 1}, {4, 2}, 3), expected);
+}
+
 TEST(OuterLoopCertificate, EveryBundledProblemIsCertifiedAndVerifiedExactly) {
   for (const char* name : {"fold_scalar", "mimo_example", "induction_motor", "induction_motor_cascade"}) {
     const HomotopyProblem p = Load(name);
@@ -93,6 +104,43 @@ TEST(OuterLoopCertificate, HoldsAlongTheContinuousClosedLoop) {
     std::printf("[measured] %s: max ‖ζ‖² / (μ e^(−φt) ‖ζ0‖²) = %.6f over %zu samples; %s\n", name, worst,
                 run.samples.size(), c.BriefReport().c_str());
   }
+}
+
+TEST(OuterLoopCertificate, PiOuterLoopHoldsAlongTheContinuousClosedLoop) {
+  // The fold with k_I = 0.2 (s² + s + 0.2: roots −0.28, −0.72): ζ = (ξ, H), ξ(0) = 0 and
+  // H(0) = z(0) = 0.5; the simulator now integrates ξ' = H^(0) and feeds −k_I ξ into v.
+  HomotopyProblem p = Load("fold_scalar");
+  p.settings.outer_integral_gain = 0.2;
+  const OuterLoopCertificate c = CertifyOuterLoop(p);
+  ASSERT_TRUE(c.certified()) << c.BriefReport();
+  ASSERT_EQ(c.A_C.rows(), 2);
+  HomotopySimulator simulator(p.model, p.fl, p.settings.y_ref);
+  HomotopyRunOptions o = RunOptionsFromSpec(p);
+  ASSERT_EQ(o.controller.outer_integral_gain, 0.2);
+  o.t_final = 6;
+  o.z0 = Eigen::VectorXd::Constant(1, 0.5);
+  const HomotopyRunResult run = simulator.Run(o);
+  ASSERT_FALSE(run.samples.empty());
+  ASSERT_EQ(run.restarts_at_zero, 0) << run.BriefReport();
+  auto zeta = [](const HomotopySample& s) {
+    Eigen::Vector2d z(s.xi(0), s.control.H(0));
+    return z;
+  };
+  ASSERT_EQ(run.samples.front().xi.size(), 1);
+  const Eigen::Vector2d z0 = zeta(run.samples.front());
+  double worst = 0, xi_moved = 0, off_flow = 0;
+  for (const HomotopySample& s : run.samples) {
+    if (!s.control.H.allFinite()) continue;
+    worst = std::max(worst, zeta(s).squaredNorm() / c.certificate.Envelope(s.t, z0.squaredNorm()));
+    xi_moved = std::max(xi_moved, std::fabs(s.xi(0)));
+    // Theorem 1's claim 1 with the PI loop: ζ follows the linear flow e^{A_C t} ζ(0) exactly.
+    off_flow = std::max(off_flow, (zeta(s) - (c.A_C * s.t).exp() * z0).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(xi_moved, 0.1);  // the integral did something
+  EXPECT_LT(off_flow, 1e-6) << "ζ leaves the flow of the certified loop";
+  EXPECT_LE(worst, 1 + 1e-6) << run.BriefReport();
+  std::printf("[measured] fold with k_I = 0.2: max ‖ζ‖² / envelope = %.6f; %s; %s\n", worst,
+              c.BriefReport().c_str(), run.BriefReport().c_str());
 }
 
 }  // namespace

@@ -118,6 +118,39 @@ TEST(SampledSimulation, IsTheExportedCascadeBitForBitInBothLoops) {
             << run.BriefReport() << "\n";
 }
 
+// A PI outer loop (homotopy.outer_integral_gain; the runtime's ξ by forward Euler, the continuous
+// simulator's as an ODE state): the sampled run converges to the continuous one at first order.
+TEST(SampledSimulation, PiOuterLoopConvergesToTheContinuousOne) {
+  HomotopyProblem p = Load("fold_scalar");
+  p.settings.outer_integral_gain = 0.2;
+  HomotopySimulator continuous_simulator(p.model, p.fl, p.settings.y_ref);
+  HomotopyRunOptions co = RunOptionsFromSpec(p);
+  co.t_final = 5;
+  co.output_step = 1e-3;
+  const HomotopyRunResult continuous = continuous_simulator.Run(co);
+  ASSERT_TRUE(continuous.arrived) << continuous.BriefReport();
+  SampledHomotopySimulator simulator(p);
+  double gap[2] = {0, 0};
+  const double periods[2] = {1e-3, 1e-4};
+  for (int i = 0; i < 2; ++i) {
+    SampledRunOptions o;
+    o.sample_period = periods[i];
+    o.t_final = 5;
+    const SampledRunResult run = simulator.Run(o);
+    ASSERT_EQ(run.status, SampledRunStatus::kCompleted) << run.BriefReport();
+    ASSERT_TRUE(run.arrived) << run.BriefReport();
+    for (const HomotopySample& c : continuous.samples) {
+      const long k = std::lround(c.t / periods[i]);
+      if (k >= static_cast<long>(run.samples.size())) break;
+      gap[i] = std::max(gap[i], std::fabs(run.samples[static_cast<size_t>(k)].x(0) - c.x(0)));
+    }
+  }
+  std::cout << "[measured] fold with k_I = 0.2: max |x_sampled - x_continuous| = " << gap[0] << " (Ts = 1e-3), "
+            << gap[1] << " (Ts = 1e-4)\n";
+  EXPECT_LT(gap[1], gap[0] / 5);
+  EXPECT_LT(gap[0], 1e-2);
+}
+
 TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
   {
     const HomotopyProblem p = Load("fold_scalar");

@@ -368,8 +368,12 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
 
   // Controller settings and switching rule.
   md += "## Controller (the spec's `homotopy` section)\n\n";
-  md += fmt::format("α = {}, outer gains c = ({}) (v = −Σ c_k H^(k)), x0 = {}, u_max = {}, σ_ref = {}.\n\n",
-                    Num(hs.alpha), fmt::join(hs.outer_gain, ", "), Vec(hs.x0), Vec(hs.u_max), Num(problem.sigma_ref));
+  md += fmt::format("α = {}, outer gains c = ({}) (v = −Σ c_k H^(k){}), x0 = {}, u_max = {}, σ_ref = {}.\n\n",
+                    Num(hs.alpha), fmt::join(hs.outer_gain, ", "),
+                    hs.outer_integral_gain > 0 ? fmt::format(" − k_I ∫H^(0), k_I = {}: a PI outer loop, eq. (37)",
+                                                              Num(hs.outer_integral_gain))
+                                               : std::string(),
+                    Vec(hs.x0), Vec(hs.u_max), Num(problem.sigma_ref));
   md += "Switching rule (ours — the paper leaves what happens at λ = 1 unstated; "
         "`lib/stabilis/homotopy/homotopy_simulation.hpp`):\n\n"
         "1. Start with the homotopy law (13), z(0) = 0, Λ(0) = 0 (Theorem 1).\n"
@@ -750,6 +754,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
                           {"alpha_spec", DoubleToJson(hs.alpha)},
                           {"alpha_tuned", tune.ok ? DoubleToJson(tune.alpha_best) : json(nullptr)},
                           {"outer_gain", hs.outer_gain},
+                          {"outer_integral_gain", DoubleToJson(hs.outer_integral_gain)},
                           {"x0", VectorToJson(hs.x0)},
                           {"y_ref", VectorToJson(hs.y_ref)},
                           {"u_max", VectorToJson(hs.u_max)},

@@ -54,6 +54,9 @@ bool ControllerParameters::IsValid(int r_max, std::string* error) const {
   for (double c : outer_gain) {
     if (!std::isfinite(c)) return bad("outer_gain entries must be finite");
   }
+  if (!(outer_integral_gain >= 0) || !std::isfinite(outer_integral_gain)) {
+    return bad("outer_integral_gain = " + std::to_string(outer_integral_gain) + " must be >= 0 and finite");
+  }
   if (!(sigma_ref > 0) || !std::isfinite(sigma_ref)) {
     return bad("sigma_ref = " + std::to_string(sigma_ref) + " must be > 0 and finite");
   }
@@ -82,7 +85,8 @@ HomotopyController::HomotopyController(HomotopySystem* system,
 void HomotopyController::Evaluate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& z,
                                   const Eigen::VectorXd& Lambda, ControlMode mode,
                                   const LandingProfile* landing, double t_landing,
-                                  const Eigen::VectorXd* dy, ControlEvaluation* out) {
+                                  const Eigen::VectorXd* dy, ControlEvaluation* out,
+                                  const Eigen::VectorXd* xi) {
   HomotopySystem& hs = *system_;
   const int m = hs.m(), r_max = hs.r_max();
   ControlEvaluation& e = *out;
@@ -107,6 +111,7 @@ void HomotopyController::Evaluate(double t, const Eigen::VectorXd& x, const Eige
     for (int k = 0; k < hs.r()[static_cast<size_t>(j)]; ++k) {
       vj -= parameters_.outer_gain[static_cast<size_t>(k)] * e.H(hs.z_index(j, k));
     }
+    if (xi != nullptr && parameters_.outer_integral_gain != 0) vj -= parameters_.outer_integral_gain * (*xi)(j);
     e.v(j) = vj;
   }
   e.control = Eigen::VectorXd::Constant(m + 1, kNaN);

@@ -58,6 +58,7 @@ const char* ControlStatusToString(ControlStatus status);
 struct ControllerParameters {
   double alpha = 1;                // α > 0 of eq. (13)
   std::vector<double> outer_gain;  // c_0..c_{r_max−1} of the outer loop
+  double outer_integral_gain = 0;  // k_I ≥ 0: v_j −= k_I ξ_j, ξ_j = ∫ H_j^(0) (a PI outer loop)
   double sigma_ref = 1;            // > 0, scale of the conditioning monitor c(·)
   KernelOptions kernel;            // rank test of A for τ
   // Names the first broken field. r_max fixes the number of gains.
@@ -96,10 +97,12 @@ class HomotopyController {
   const ControllerParameters& parameters() const { return parameters_; }
 
   // The control at time t in `mode`. `landing` (with its start time t_landing) is used in
-  // kLanding only; `dy` (size m) is the measured output perturbation, or null.
+  // kLanding only; `dy` (size m) is the measured output perturbation, or null; `xi` (size m)
+  // the outer loop's integrals ξ_j = ∫ H_j^(0) (used when outer_integral_gain > 0), or null.
   void Evaluate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& z,
                 const Eigen::VectorXd& Lambda, ControlMode mode, const LandingProfile* landing,
-                double t_landing, const Eigen::VectorXd* dy, ControlEvaluation* out);
+                double t_landing, const Eigen::VectorXd* dy, ControlEvaluation* out,
+                const Eigen::VectorXd* xi = nullptr);
 
  private:
   HomotopySystem* system_;

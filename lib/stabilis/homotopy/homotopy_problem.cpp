@@ -82,6 +82,7 @@ HomotopyRunOptions RunOptionsFromSpec(const HomotopyProblem& problem) {
   HomotopyRunOptions o;
   o.controller.alpha = problem.settings.alpha;
   o.controller.outer_gain = problem.settings.outer_gain;
+  o.controller.outer_integral_gain = problem.settings.outer_integral_gain;
   o.controller.sigma_ref = problem.sigma_ref;
   o.x0 = problem.OuterState(problem.settings.x0);
   o.u_max = problem.settings.u_max;

@@ -23,11 +23,12 @@ struct Loop {
   const model::Tape* plant = nullptr;
   const HomotopyRunOptions* options = nullptr;
   int n = 0, m = 0, nz = 0, r_max = 0;
+  int n_xi = 0;  // m with a PI outer loop (ξ after Λ in the state), else 0
   bool plain_only = false;
   ControlMode mode = ControlMode::kHomotopy;
   LandingProfile landing;
   double t_landing = 0;
-  Eigen::VectorXd x, z, L, dy, dx, u_max, z_dot, L_dot;  // dx: held state perturbation
+  Eigen::VectorXd x, z, L, xi, dy, dx, u_max, z_dot, L_dot;  // dx: held state perturbation
   std::vector<double> plant_out;                         // f (n), g (n×m row-major), h (m)
   std::vector<double> plant_work;
   ControlEvaluation eval;
@@ -41,10 +42,11 @@ struct Loop {
     }
     z = Eigen::Map<const Eigen::VectorXd>(s + n, nz);
     L = Eigen::Map<const Eigen::VectorXd>(s + n + nz, r_max);
+    if (n_xi > 0) xi = Eigen::Map<const Eigen::VectorXd>(s + n + nz + r_max, n_xi);
     const bool perturbed = static_cast<bool>(options->output_perturbation);
     if (perturbed) dy = options->output_perturbation(t);
     controller->Evaluate(t, x, z, L, at_mode, &landing, t_landing, perturbed ? &dy : nullptr,
-                         &eval);
+                         &eval, n_xi > 0 ? &xi : nullptr);
   }
   // Largest |u_i| / u_max_i of an evaluation (0 without bounds, +inf for a failed one).
   double URatio(const ControlEvaluation& e) const {
@@ -59,7 +61,7 @@ struct Loop {
   // The plain law (5) at the plant state of s, i.e. with Λ = (1, 0, …, 0), into `plain`: what
   // the controller would command at λ = 1 (the quantity u_max bounds, rules 2-4).
   void EvaluatePlainAt(double t, const double* s) {
-    s_plain.assign(s, s + n + nz + r_max);
+    s_plain.assign(s, s + n + nz + r_max + n_xi);
     s_plain[static_cast<size_t>(n + nz)] = 1;
     for (int l = 1; l < r_max; ++l) s_plain[static_cast<size_t>(n + nz + l)] = 0;
     ControlEvaluation keep = eval;
@@ -93,7 +95,9 @@ int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
   if (d.mode == ControlMode::kPlain) d.L_dot.setZero();  // λ ≡ 1, derivatives 0
   for (int k = 0; k < d.nz; ++k) ds[n + k] = d.z_dot(k);
   for (int l = 0; l < d.r_max; ++l) ds[n + d.nz + l] = d.L_dot(l);
-  for (int k = 0; k < n + d.nz + d.r_max; ++k) {
+  const HomotopySystem& hs = d.controller->system();
+  for (int j = 0; j < d.n_xi; ++j) ds[n + d.nz + d.r_max + j] = d.eval.H(hs.z_index(j, 0));  // ξ' = H^(0)
+  for (int k = 0; k < n + d.nz + d.r_max + d.n_xi; ++k) {
     if (!std::isfinite(ds[k])) {
       d.last_failure = ControlStatus::kNonFinite;
       return 1;
@@ -278,7 +282,8 @@ HomotopySimulator::HomotopySimulator(const AffineModel& model, const FeedbackLin
 
 HomotopyRunResult HomotopySimulator::Run(const HomotopyRunOptions& o) {
   const int n = this->n(), m = this->m(), nz = this->nz(), r_max = this->r_max();
-  const int N = n + nz + r_max;
+  const int n_xi = o.controller.outer_integral_gain > 0 ? m : 0;
+  const int N = n + nz + r_max + n_xi;
   std::string error;
   if (!o.IsValid(n, m, nz, r_max, &error))
     throw std::invalid_argument("HomotopySimulator: " + error);
@@ -293,6 +298,7 @@ HomotopyRunResult HomotopySimulator::Run(const HomotopyRunOptions& o) {
   d.m = m;
   d.nz = nz;
   d.r_max = r_max;
+  d.n_xi = n_xi;
   d.plain_only = o.start_mode == ControlMode::kPlain;
   d.mode = d.plain_only ? ControlMode::kPlain : ControlMode::kHomotopy;
   d.u_max = o.u_max.size() == m ? o.u_max : Eigen::VectorXd::Constant(m, kInf);
@@ -426,6 +432,7 @@ HomotopyRunResult HomotopySimulator::Run(const HomotopyRunOptions& o) {
     sample.x = Eigen::Map<const Eigen::VectorXd>(y, n);  // the plant's, not the measured x
     sample.z = d.z;
     sample.Lambda = d.L;
+    if (n_xi > 0) sample.xi = Eigen::Map<const Eigen::VectorXd>(y + lambda_at + r_max, n_xi);
     d.plant->Evaluate(y, d.plant_out.data(), d.plant_work.data());
     sample.y = Eigen::Map<const Eigen::VectorXd>(d.plant_out.data() + n + n * m, m) + y_ref_;
     if (o.output_perturbation) sample.dy = d.dy;
@@ -451,7 +458,7 @@ HomotopyRunResult HomotopySimulator::Run(const HomotopyRunOptions& o) {
   // Rule 4: back to the homotopy law from λ = 1, restarting it (or continuing past λ = 1).
   auto leave_lambda_one = [&](const std::string& reason) {
     if (sw.reentry == ReentryRule::kRestart) {
-      for (int k = n; k < N; ++k) y[k] = 0;  // z = 0, Λ = 0: Theorem 1 from the current x
+      for (int k = n; k < N; ++k) y[k] = 0;  // z = 0, Λ = 0 (and ξ = 0): Theorem 1 from the current x
       ++r.restarts_at_zero;
       seeking = true;
       switch_to(ControlMode::kHomotopy, reason + "; homotopy restarted at lambda = 0, z = 0");

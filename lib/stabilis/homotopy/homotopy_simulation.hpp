@@ -1,5 +1,6 @@
 // Closed-loop simulation of a plant ẋ = f(x) + g(x) u (eq. (1)) with the homotopy controller
-// (homotopy_controller.hpp): the ODE state is s = (x, z, Λ) of size n + Σ r_j + r_max, with
+// (homotopy_controller.hpp): the ODE state is s = (x, z, Λ) of size n + Σ r_j + r_max (and ξ,
+// m more, with a PI outer loop: ξ̇_j = H_j^(0), v_j −= k_I ξ_j; reset with z and Λ by rule 4), with
 //   ẋ = f(x) + g(x) u,   z and Λ by the companion and λ chains (HomotopySystem::
 //   ControllerDerivative),   [u; w] from the controller in the current mode.
 // Integrated by SUNDIALS CVODE: BDF, Newton iteration, dense direct solver with CVODE's own
@@ -147,6 +148,7 @@ struct HomotopySample {
   double t = 0;
   ControlMode mode = ControlMode::kHomotopy;
   Eigen::VectorXd x, z, Lambda;  // state (λ = Lambda(0))
+  Eigen::VectorXd xi;            // ξ of a PI outer loop (empty without one)
   Eigen::VectorXd y;             // plant output h(x) (not shifted, without Δy)
   Eigen::VectorXd dy;            // Δy(t) (empty when none)
   ControlEvaluation control;     // u, w, A, B, H, v, τ, σ_min, det[A; τᵀ], c(A_u), residual

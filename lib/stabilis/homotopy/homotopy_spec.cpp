@@ -146,8 +146,8 @@ HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
     throw InputError({file, 0, 0}, "ReadHomotopySpec: the spec has no 'homotopy' section");
   }
   model::yaml::CheckedKeys(file, node, "homotopy",
-                           {"alpha", "outer_gain", "x0", "y_ref", "u_max", "sample_period",
-                            "inner_loop"});
+                           {"alpha", "outer_gain", "outer_integral_gain", "x0", "y_ref", "u_max",
+                            "sample_period", "inner_loop"});
   const SectionReader read(spec);
   HomotopySpec h;
   h.where = Where(file, node);
@@ -167,6 +167,16 @@ HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
     throw InputError(Where(file, gain),
                      "outer_gain must make s^r + c_{r-1} s^{r-1} + ... + c_0 "
                      "Hurwitz (all roots with negative real part)");
+  }
+  if (const YAML::Node ki = node["outer_integral_gain"]) {
+    h.outer_integral_gain = read.Value(ki, "outer_integral_gain");
+    std::vector<double> augmented{h.outer_integral_gain};
+    augmented.insert(augmented.end(), h.outer_gain.begin(), h.outer_gain.end());
+    if (!(h.outer_integral_gain >= 0) || (h.outer_integral_gain > 0 && !IsHurwitz(augmented))) {
+      throw InputError(Where(file, ki),
+                       "outer_integral_gain k_I must be >= 0 and make s^(r+1) + c_{r-1} s^r + ... + "
+                       "c_0 s + k_I Hurwitz");
+    }
   }
   h.x0 = read.State(node["x0"]);
   if (const YAML::Node ts = node["sample_period"]) {

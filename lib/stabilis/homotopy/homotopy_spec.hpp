@@ -10,6 +10,9 @@
 //                               # name -> value (missing states 0); values may use parameters
 //     y_ref: [0, 0]             # optional output set point (default 0), list in output order
 //     u_max: [100, 100]         # optional |u_i| ≤ u_max_i (a number for all; default none)
+//     outer_integral_gain: 0    # optional k_I ≥ 0: a PI outer loop (the paper's eq. (37) for
+//                               # r = 1), v_j = −k_I ξ_j − Σ_k c_k H_j^(k), ξ_j = ∫ H_j^(0) dt;
+//                               # s^(r+1) + c_{r−1}s^r + … + c_0 s + k_I must be Hurwitz
 //     sample_period: 1e-3       # optional Ts of the runtime (sampled) controller, s (default
 //                               # 1e-3): the sampled runs of `stabilis report` and the export
 //     inner_loop:               # optional cascade (the paper's Sec. 5.2 motor structure):
@@ -33,6 +36,7 @@ namespace stabilis::homotopy {
 struct HomotopySpec {
   double alpha = 1;                // α > 0
   std::vector<double> outer_gain;  // r_max coefficients c_0..c_{r_max−1}, Hurwitz
+  double outer_integral_gain = 0;  // k_I ≥ 0 (0: a P outer loop)
   Eigen::VectorXd x0;              // n
   Eigen::VectorXd y_ref;           // m (zeros when absent)
   Eigen::VectorXd u_max;           // m (+inf when absent)

@@ -8,22 +8,30 @@
 
 namespace stabilis::homotopy {
 
-Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const std::vector<double>& outer_gain) {
+Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const std::vector<double>& outer_gain,
+                                double integral_gain) {
+  const bool pi = integral_gain > 0;
   int size = 0;
-  for (int r : relative_degrees) size += r;
+  for (int r : relative_degrees) size += r + (pi ? 1 : 0);
   Eigen::MatrixXd A_C = Eigen::MatrixXd::Zero(size, size);
   int at = 0;
-  for (int r : relative_degrees) {  // ζ = (H, Ḣ, …, H^(r−1)): ζ_k' = ζ_{k+1}, ζ_{r−1}' = −Σ c_k ζ_k
-    for (int k = 0; k + 1 < r; ++k) A_C(at + k, at + k + 1) = 1;
-    for (int k = 0; k < r; ++k) A_C(at + r - 1, at + k) = -outer_gain[static_cast<size_t>(k)];
-    at += r;
+  for (int r : relative_degrees) {
+    // ζ = ([ξ,] H, Ḣ, …, H^(r−1)): ζ_k' = ζ_{k+1}, last' = −[k_I ξ] − Σ c_k H^(k).
+    std::vector<double> coefficients;
+    if (pi) coefficients.push_back(integral_gain);
+    coefficients.insert(coefficients.end(), outer_gain.begin(), outer_gain.begin() + r);
+    const int d = static_cast<int>(coefficients.size());
+    for (int k = 0; k + 1 < d; ++k) A_C(at + k, at + k + 1) = 1;
+    for (int k = 0; k < d; ++k) A_C(at + d - 1, at + k) = -coefficients[static_cast<size_t>(k)];
+    at += d;
   }
   return A_C;
 }
 
 OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi) {
   OuterLoopCertificate out;
-  out.A_C = OuterLoopMatrix(problem.fl.relative_degrees(), problem.settings.outer_gain);
+  out.A_C = OuterLoopMatrix(problem.fl.relative_degrees(), problem.settings.outer_gain,
+                            problem.settings.outer_integral_gain);
   const Eigen::Index n = out.A_C.rows();
   if (!(psi > 0)) {
     const double abscissa = Eigen::EigenSolver<Eigen::MatrixXd>(out.A_C, false).eigenvalues().real().maxCoeff();

@@ -7,7 +7,9 @@
 //
 //   ζ̇ = A_C ζ,   A_C = blockdiag(C(r_1), …, C(r_m)),   C(r) = companion of s^r + c_{r−1}s^{r−1} + … + c_0,
 //
-// the same closed loop in every mode (homotopy, landing, plain FL, where H = y − y_ref). Its
+// the same closed loop in every mode (homotopy, landing, plain FL, where H = y − y_ref). With a
+// PI outer loop (outer_integral_gain k_I > 0, v_j −= k_I ξ_j, ξ̇_j = H_j) each block also holds
+// ξ_j, first: ζ_j = (ξ_j, H_j, …, H_j^(r_j−1)), companion of s^(r+1) + c_{r−1}s^r + … + c_0 s + k_I. Its
 // certificate is the linear one of the certificate issue: R from A_CᵀR + RA_C + ψR = −S with
 // S = I and ψ = ψ_max/2 unless given, μ = λ_max(R)/λ_min(R), φ = λ_min(S, R), no disturbance
 // (δ̄ = 0, so ε = 0 and the region is all of ℝ^Σr): ‖ζ(t)‖² ≤ μ e^{−φt} ‖ζ(0)‖². The numbers are
@@ -36,8 +38,10 @@ struct OuterLoopCertificate {
   std::string BriefReport() const;
 };
 
-// A_C of the outer loop: one companion block per output, coefficients c_0 … c_{r_j−1}.
-Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const std::vector<double>& outer_gain);
+// A_C of the outer loop: one companion block per output, coefficients c_0 … c_{r_j−1} (with
+// k_I > 0: (k_I, c_0, …, c_{r_j−1}), one more state per output).
+Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const std::vector<double>& outer_gain,
+                                double integral_gain = 0);
 
 // psi ≤ 0: ψ_max/2. @throws InputError (from certify) on bad sizes.
 OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi = 0);

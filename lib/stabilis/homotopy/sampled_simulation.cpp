@@ -229,7 +229,7 @@ RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts)
   p.leave_conditioning = switching.leave_conditioning;
   p.u_margin = switching.u_margin;
   p.rank_tol = 1e-12;
-  p.outer_integral_gain = 0;  // the spec has no integral term (the continuous simulator neither)
+  p.outer_integral_gain = s.outer_integral_gain;
   p.landing_retry_delay = switching.landing_retry_delay;  // 0: 1/α, in both
   p.max_switches = switching.max_switches;
   return p;
