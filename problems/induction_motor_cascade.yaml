@@ -19,6 +19,11 @@
 #     the current rows of (24): every term is cancelled, so i' = nu up to the measurement noise;
 #     the paper's (31) cancels the cross-coupling only and leaves -i/tau_1 (and beta phi_r/tau_r)
 #     to the PI. kp = 2000 /s, ki = 1e6 /s^2: s^2 + kp s + ki = (s + 1000)^2.
+#   * input_limit: the inverter's |V_sd|, |V_sq| <= 400 V (our choice; the paper gives no
+#     rating). Unlimited, the start commands 4.56 kV for a few samples; clipped at 400 V, lambda = 1
+#     comes at 12.0 ms instead of 11.5 ms, the current references peak at 67 A instead of 65 A,
+#     and the steady-state accuracy is unchanged. The PIs do not integrate while the voltage is
+#     clipped (no windup; lib/stabilis/runtime/cascade_inner_loop.hpp).
 #   * Both loops run at Ts = 1e-4 s (the paper's Simulink rates are not stated). The current
 #     noise is Gaussian with variance 0.005 A^2 (sigma = 71 mA; the paper says 15 mA), drawn
 #     afresh at every sample.
@@ -29,7 +34,7 @@
 #     load drives the speed error up at zero flux, and the kernel direction tau then moves the
 #     companion eta_2 instead of lambda; so does alpha = 10: tests/homotopy_runtime/
 #     sampled_simulation_test.cpp). alpha = 100 reaches
-#     lambda = 1 at 11.5 ms on the sampled controller.
+#     lambda = 1 at 12.0 ms on the sampled controller (11.5 ms without the voltage limit).
 stabilis: 1
 name: induction_motor_cascade
 title: Induction motor with the paper's cascade, inner current PI loops and outer homotopy loop (Borisevich & Schullerus, Sec. 5.2)
@@ -93,3 +98,4 @@ homotopy:
     states: [i_sd, i_sq]
     kp: [2000, 2000]
     ki: [1e6, 1e6]
+    input_limit: [400, 400]

@@ -180,6 +180,8 @@ TEST(HomotopySpec, CascadeErrorsArePositioned) {
   ExpectCascadeError(base + "  inner_loop: {states: [x2], kp: 1}\n", 13, "needs 'ki'");
   ExpectCascadeError(base + "  inner_loop: {states: [x2], kp: 0, ki: 1}\n", 13, "must be > 0");
   ExpectCascadeError(base + "  inner_loop: [x2]\n", 13, "must be a mapping");
+  ExpectCascadeError(base + "  inner_loop: {states: [x2], kp: 1, ki: 1, input_limit: 0}\n", 13,
+                     "input_limit must be > 0");
   // The output depends on the inner state.
   std::string text = base;
   text.replace(text.find("outputs: [x1]"), 13, "outputs: [x2]");

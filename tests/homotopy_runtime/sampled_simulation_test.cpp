@@ -89,7 +89,7 @@ TEST(SampledSimulation, IsTheExportedCascadeBitForBitInBothLoops) {
   const HomotopyProblem problem = Load("induction_motor_cascade");
   SampledHomotopySimulator simulator(problem);
   SampledRunOptions o;
-  o.t_final = 0.05;  // 500 samples at the spec's Ts = 1e-4 s; λ = 1 at 11.5 ms
+  o.t_final = 0.05;  // 500 samples at the spec's Ts = 1e-4 s; λ = 1 at 12.0 ms
   o.reference_offset = MotorRamp;
   const SampledRunResult run = simulator.Run(o);
   ASSERT_EQ(run.status, SampledRunStatus::kCompleted) << run.BriefReport();
@@ -231,6 +231,11 @@ TEST(SampledSimulation, MotorCascadeMeetsThePapersAccuracyWithCurrentNoise) {
   EXPECT_TRUE(noisy.run.arrived);
   EXPECT_LE(noisy.speed_error, 0.002);  // the paper's 0.2 %
   EXPECT_LE(noisy.flux_error, 0.02);    // and 2 %
+  // The spec's 400 V inverter limit is active at the start (the unlimited loop commands 4.56 kV)
+  // and respected: the voltages never exceed it, the saturation is reported.
+  EXPECT_LE(clean.run.max_abs_u, 400.0);
+  EXPECT_NE(clean.run.faults & runtime::kFaultSaturated, 0u);
+  EXPECT_NEAR(clean.run.t_arrival, 0.0120, 2e-4);
 }
 
 // The paper's λ̇(0) = 1 (α = 1, and α = 10) never arrives on the cascade: the load turns the

@@ -1,5 +1,6 @@
 // PIController: the discrete PI law, anti-windup by back-calculation, bumpless reset.
 #include "stabilis/runtime/pi_controller.hpp"
+#include "stabilis/runtime/cascade_inner_loop.hpp"
 
 #include <gtest/gtest.h>
 
@@ -85,6 +86,50 @@ TEST(PIController, RejectsBadParameters) {
   unsigned f = 0;
   EXPECT_EQ(c.update(1, 0, &f), 0.0);
   EXPECT_EQ(f, kFaultBadParameters);
+}
+
+// The cascade's inner loop (cascade_inner_loop.hpp) on ẋ₁ = −x₁ + 2u (an inner state with gain 2;
+// x₀ is an outer state): f_I = −x₁, g_I = 2.
+struct FirstOrderInner {
+  static constexpr int kStates = 2, kInputs = 1;
+  static void Evaluate(const double* x, double* out) {
+    out[0] = -x[1];
+    out[1] = 2;
+  }
+};
+
+TEST(CascadeInnerLoop, DecouplesAndClipsWithoutWindup) {
+  BasicCascadeInnerParams<1> p;
+  p.inputs = 1;
+  p.states = 2;
+  p.inner_state[0] = 1;
+  p.kp[0] = 10;
+  p.ki[0] = 100;
+  p.sample_period = 1e-3;
+  CascadeInnerLoop<FirstOrderInner> free_loop(p);
+  p.u_limit[0] = 1;
+  CascadeInnerLoop<FirstOrderInner> limited(p);
+  ASSERT_TRUE(free_loop.valid() && limited.valid());
+  const double x[2] = {0, 0.5};
+  double u[1];
+  // Unlimited: ν = kp e + Ts·0 (first sample), u = (ν − f_I)/g_I = (10·0.5 + 0.5)/2.
+  const double r[1] = {1.0};
+  EXPECT_EQ(free_loop.update(r, x, u), kFaultNone);
+  EXPECT_DOUBLE_EQ(u[0], (10 * 0.5 + 0.5) / 2);
+  // A large reference saturates the limited loop: |u| = 1 and kFaultSaturated at every sample,
+  // and the PI does not integrate meanwhile (conditional integration): its integrator stays 0,
+  // where integrating e = 99.5 for 1 s would have reached ki·e·t = 9950.
+  const double big[1] = {100.0};
+  for (int k = 0; k < 1000; ++k) {
+    EXPECT_EQ(limited.update(big, x, u), kFaultSaturated);
+    EXPECT_EQ(u[0], 1.0);
+  }
+  EXPECT_EQ(limited.pi(0).integral(), 0.0);
+  // Back to a reachable reference: the command is the unsaturated law at once (a wound-up
+  // integrator would hold u at the limit): e = 0.05, ν = kp·e + Ts·0 = 0.5, u = (0.5 + 0.5)/2.
+  const double near[1] = {0.55};
+  EXPECT_EQ(limited.update(near, x, u), kFaultNone);
+  EXPECT_DOUBLE_EQ(u[0], 0.5);
 }
 
 }  // namespace

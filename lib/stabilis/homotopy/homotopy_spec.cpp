@@ -103,7 +103,7 @@ std::vector<int> ReadInnerLoopStates(const model::PlantSpec& spec) {
     throw InputError(Where(file, inner),
                      "homotopy.inner_loop must be a mapping with 'states', 'kp' and 'ki'");
   }
-  model::yaml::CheckedKeys(file, inner, "inner_loop", {"states", "kp", "ki"});
+  model::yaml::CheckedKeys(file, inner, "inner_loop", {"states", "kp", "ki", "input_limit"});
   for (const char* key : {"states", "kp", "ki"}) {
     if (!inner[key]) {
       throw InputError(Where(file, inner), std::string("homotopy.inner_loop needs '") + key + "'");
@@ -192,6 +192,13 @@ HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
     if (!(h.inner_kp.minCoeff() > 0) || !(h.inner_ki.minCoeff() > 0)) {
       throw InputError(Where(file, inner),
                        "inner_loop.kp and inner_loop.ki must be > 0 (s^2 + kp s + ki Hurwitz)");
+    }
+    h.inner_input_limit = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::infinity());
+    if (const YAML::Node limit = inner["input_limit"]) {
+      h.inner_input_limit = read.List(limit, m, "inner_loop.input_limit", true);
+      if (!(h.inner_input_limit.minCoeff() > 0)) {
+        throw InputError(Where(file, limit), "inner_loop.input_limit must be > 0");
+      }
     }
   }
   h.y_ref = node["y_ref"] ? read.List(node["y_ref"], m, "y_ref", false) : Eigen::VectorXd::Zero(m);

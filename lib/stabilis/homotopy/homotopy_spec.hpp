@@ -22,6 +22,8 @@
 //                               #   affinely, and the outputs must not depend on them)
 //       kp: [2000, 2000]        #   inner PI per state on ν = ẋ_inner after exact decoupling,
 //       ki: [1e6, 1e6]          #   plant input = g_I(x)⁻¹(ν − f_I(x)): s² + kp s + ki per state
+//       input_limit: [400, 400] #   optional |plant input| bounds (e.g. the inverter's voltage):
+//                               #   the input is clipped, the PIs track what it realises
 //
 // Values may be expressions of parameters (read exactly, then rounded to double).
 #pragma once
@@ -43,6 +45,7 @@ struct HomotopySpec {
   double sample_period = 1e-3;     // Ts of the runtime controller, s
   std::vector<int> inner_states;   // cascade: commanded plant states (empty: none)
   Eigen::VectorXd inner_kp, inner_ki;  // PI gains per inner state (cascade only)
+  Eigen::VectorXd inner_input_limit;   // |plant input i| ≤ this (cascade only; +inf: none)
   SourcePosition where;            // the section
 };
 

@@ -192,6 +192,8 @@ InnerLoopParams RuntimeInnerLoopParams(const HomotopyProblem& problem, double Ts
     p.inner_state[j] = inner[static_cast<size_t>(j)];
     p.kp[j] = problem.settings.inner_kp(j);
     p.ki[j] = problem.settings.inner_ki(j);
+    const double limit = problem.settings.inner_input_limit.size() > j ? problem.settings.inner_input_limit(j) : 0.0;
+    p.u_limit[j] = std::isfinite(limit) ? limit : 0.0;  // 0: none
   }
   if (!runtime::IsValid(p)) {
     throw InputError(where, fmt::format("the inner loop's parameters are invalid at Ts = {} s", Ts));

@@ -108,6 +108,7 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
     const homotopy::InnerLoopParams ip = homotopy::RuntimeInnerLoopParams(p, Ts);
     const std::vector<double> kp(ip.kp, ip.kp + ip.inputs), ki(ip.ki, ip.ki + ip.inputs);
     const std::vector<int> states(ip.inner_state, ip.inner_state + ip.inputs);
+    const std::vector<double> limits(ip.u_limit, ip.u_limit + ip.inputs);
     s += "struct InnerModel {\n";
     s += fmt::format("  static constexpr int kStates = {};  // the plant's\n", ip.states);
     s += fmt::format("  static constexpr int kInputs = {};  // inner states = plant inputs\n", ip.inputs);
@@ -116,9 +117,10 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
     s += "using InnerParams = stabilis::runtime::BasicCascadeInnerParams<InnerModel::kInputs>;\n";
     s += "using InnerLoop = stabilis::runtime::CascadeInnerLoop<InnerModel>;\n\n";
     s += fmt::format("inline constexpr InnerParams kInnerParams = {{\n    /* inputs */ {},\n    /* states */ {},\n"
-                     "    /* inner_state */ {{{}}},\n    /* kp */ {},\n    /* ki */ {},\n    /* sample_period */ {}}};\n",
+                     "    /* inner_state */ {{{}}},\n    /* kp */ {},\n    /* ki */ {},\n    /* sample_period */ {},\n"
+                     "    /* u_limit (0: none) */ {}}};\n",
                      ip.inputs, ip.states, fmt::join(states, ", "), List(kp), List(ki),
-                     model::CppDoubleLiteral(ip.sample_period));
+                     model::CppDoubleLiteral(ip.sample_period), List(limits));
     s += fmt::format("inline constexpr int kOuterStates[Model::kStates] = {{{}}};  // indices in the plant state\n",
                      fmt::join(p.outer_states, ", "));
     s += "inline constexpr double kPlantX0[InnerModel::kStates] = " + List(p.settings.x0) + ";\n";

@@ -14,6 +14,12 @@
 // generated header); the sampled simulator (homotopy/sampled_simulation.hpp) runs this class over
 // the tape that code is printed from, so the simulated inner loop is the exported one bit for bit.
 //
+// Input limits: each u_i with u_limit_i > 0 is clipped to |u_i| ≤ u_limit_i (kFaultSaturated).
+// At a sample that clips, no PI integrates (conditional integration, Åström & Hägglund,
+// "Advanced PID Control", §3.5): every integrator keeps its value from before the sample, so
+// none winds up while the voltage is saturated. (Tracking ν̂ = f_I + g_I u instead would load
+// the integrators with −kp·e and kick the other way when the error drops.)
+//
 // Faults: a singular or non-finite g_I, or a non-finite solution, holds the last plant input
 // (kFaultSingular); the PIs' faults are passed on. No heap, no exceptions.
 #pragma once
@@ -33,6 +39,7 @@ struct BasicCascadeInnerParams {
   double kp[MaxM] = {};        // PI gains per inner state
   double ki[MaxM] = {};        // 1/s
   double sample_period = 0;    // Ts in s, > 0 (the outer controller's)
+  double u_limit[MaxM] = {};   // |u_i| ≤ u_limit_i when > 0; 0: no limit
 };
 
 template <int MaxM>
@@ -42,6 +49,7 @@ inline bool IsValid(const BasicCascadeInnerParams<MaxM>& p) {
   for (int j = 0; j < p.inputs; ++j) {
     if (p.inner_state[j] < 0 || p.inner_state[j] >= p.states) return false;
     if (!internal::IsFinite(p.kp[j]) || !internal::IsFinite(p.ki[j])) return false;
+    if (!(p.u_limit[j] >= 0)) return false;  // also rejects NaN
   }
   return true;
 }
@@ -76,15 +84,30 @@ class BasicCascadeInnerLoop {
     evaluate_(x, out);
     double G[MaxM][MaxM], rhs[MaxM];
     unsigned faults = kFaultNone;
+    double integral_before[MaxM];
     for (int j = 0; j < m; ++j) {
       unsigned f = kFaultNone;
+      integral_before[j] = pi_[j].integral();
       const double nu = pi_[j].update(r[j], x[params_.inner_state[j]], &f);
       faults |= f;
       rhs[j] = nu - out[j];
       for (int i = 0; i < m; ++i) G[j][i] = out[m + j * m + i];
     }
     if (internal::SolveSquare<MaxM>(m, G, rhs)) {
-      for (int i = 0; i < m; ++i) u_[i] = rhs[i];
+      bool clipped = false;
+      for (int i = 0; i < m; ++i) {
+        const double limit = params_.u_limit[i] > 0 ? params_.u_limit[i] : kUnlimited;
+        const double v = internal::Clamp(rhs[i], -limit, limit);
+        clipped = clipped || v != rhs[i];
+        u_[i] = v;
+      }
+      if (clipped) {  // conditional integration: undo this sample's integration
+        faults |= kFaultSaturated;
+        for (int j = 0; j < m; ++j) {
+          const double e = r[j] - x[params_.inner_state[j]];
+          pi_[j].reset(params_.kp[j] * e + integral_before[j], r[j], x[params_.inner_state[j]]);
+        }
+      }
     } else {
       faults |= kFaultSingular;  // hold the last plant input
     }
