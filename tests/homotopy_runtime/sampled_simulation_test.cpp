@@ -151,6 +151,50 @@ TEST(SampledSimulation, PiOuterLoopConvergesToTheContinuousOne) {
   EXPECT_LT(gap[0], 1e-2);
 }
 
+// The paper's Sec. 5.1 robustness test, Δy = (1, sin 20t) on the MIMO example, with the runtime
+// controller given Δy at each sample: it converges to the continuous run with the same Δy at
+// first order in Ts (both feed Δy into H, A and B the same way; neither feeds back its
+// derivatives).
+TEST(SampledSimulation, OutputPerturbationConvergesToTheContinuousRun) {
+  const HomotopyProblem p = Load("mimo_example");
+  auto dy = [](double t) { return Eigen::Vector2d(1, std::sin(20 * t)).eval(); };
+  HomotopySimulator continuous_simulator(p.model, p.fl, p.settings.y_ref);
+  HomotopyRunOptions co = RunOptionsFromSpec(p);
+  co.t_final = 1;
+  co.output_step = 1e-3;
+  co.output_perturbation = [&](double t) { return Eigen::VectorXd(dy(t)); };
+  const HomotopyRunResult continuous = continuous_simulator.Run(co);
+  ASSERT_NE(continuous.samples.size(), 0u) << continuous.BriefReport();
+  SampledHomotopySimulator simulator(p);
+  double gap[2] = {0, 0}, unperturbed_gap = 0;
+  const double periods[2] = {1e-3, 1e-4};
+  for (int i = 0; i < 2; ++i) {
+    SampledRunOptions o;
+    o.sample_period = periods[i];
+    o.t_final = 1;
+    o.output_perturbation = [&](double t) { return Eigen::VectorXd(dy(t)); };
+    const SampledRunResult run = simulator.Run(o);
+    ASSERT_EQ(run.status, SampledRunStatus::kCompleted) << run.BriefReport();
+    SampledRunOptions plain = o;
+    plain.output_perturbation = nullptr;
+    const SampledRunResult without = simulator.Run(plain);
+    for (const HomotopySample& c : continuous.samples) {
+      const long k = std::lround(c.t / periods[i]);
+      if (k >= static_cast<long>(run.samples.size())) break;
+      gap[i] = std::max(gap[i], (run.samples[static_cast<size_t>(k)].x - c.x).cwiseAbs().maxCoeff());
+      if (i == 1) {
+        unperturbed_gap = std::max(unperturbed_gap,
+                                   (without.samples[static_cast<size_t>(k)].x - c.x).cwiseAbs().maxCoeff());
+      }
+    }
+  }
+  std::cout << "[measured] mimo_example with Δy = (1, sin 20t): max |x_sampled - x_continuous| = " << gap[0]
+            << " (Ts = 1e-3), " << gap[1] << " (Ts = 1e-4); without Δy given to the runtime: " << unperturbed_gap
+            << "\n";
+  EXPECT_LT(gap[1], gap[0] / 5);
+  EXPECT_GT(unperturbed_gap, 100 * gap[1]);  // Δy matters: ignoring it is far off
+}
+
 TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
   {
     const HomotopyProblem p = Load("fold_scalar");

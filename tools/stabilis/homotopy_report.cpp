@@ -565,7 +565,8 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
         "operations, bit for bit (`tests/homotopy_runtime`) — sampled with Ts = {} s (the spec's "
         "`sample_period`) and a zero-order hold, around the whole plant integrated between samples by Rodas4 "
         "(rtol 1e-9, exact Jacobian). {}z and Λ are advanced exactly over each sample; the switching rule is "
-        "rules 1–5 above evaluated at the samples, with the retry delay and `max_switches` (not ported: rule 6).\n\n",
+        "rules 1–5 above evaluated at the samples, with the retry delay and `max_switches` (not ported: rule 6); a "
+        "measured-output perturbation Δy enters as in the continuous law.\n\n",
         spec.file, Num(Ts),
         problem.cascade() ? "The inner PI loops and the decoupling (`runtime::CascadeInnerLoop`, exported in the same "
                             "header) run at the same Ts; the command column is the outer controller's (the inner "
@@ -595,6 +596,17 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
     md += SampledRow(motor_like ? "sampled, " + setpoint + ", no noise" : std::string("sampled"), sr);
     summary["sampled"] = SampledToJson(sr);
     ok = ok && sr.arrived && sr.status == hm::SampledRunStatus::kCompleted;
+    if (is_mimo) {  // Sec. 5.1's Δy, given to the runtime controller at every sample
+      hm::SampledRunOptions po = so;
+      po.output_perturbation = [](double t) {
+        Eigen::VectorXd dy(2);
+        dy << 1, std::sin(20 * t);
+        return dy;
+      };
+      const hm::SampledRunResult pr = sampled.Run(po);
+      md += SampledRow("sampled, Δy = (1, sin 20t)", pr);
+      summary["sampled_output_perturbation"] = SampledToJson(pr);
+    }
     if (!motor_like) {
       // Gap to the continuous run at the common instants.
       double gap = 0;

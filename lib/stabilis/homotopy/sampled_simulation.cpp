@@ -295,7 +295,13 @@ SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
     }
     const runtime::HomotopyMode mode_before = controller.mode();
     const double lambda_before = controller.lambda();
-    unsigned faults = controller.update(xo.data(), command.data());
+    double dy[kM];
+    const bool perturbed = static_cast<bool>(o.output_perturbation);
+    if (perturbed) {
+      const Eigen::VectorXd d = o.output_perturbation(t);
+      for (int j = 0; j < m; ++j) dy[j] = d.size() == m ? d(j) : 0.0;
+    }
+    unsigned faults = controller.update(xo.data(), command.data(), perturbed ? dy : nullptr);
     if (cascade) {
       faults |= inner_loop.update(command.data(), measured.data(), u.data());  // ν = PI(r − x̃_I), u = g_I⁻¹(ν − f_I)
     } else {

@@ -74,6 +74,9 @@ struct SampledRunOptions {
   // ramp as an offset of the measured speed: the controller then regulates the speed to the
   // ramp), or empty. The inner loop of a cascade does not see it.
   std::function<Eigen::VectorXd(double)> reference_offset;
+  // Measured-output perturbation Δy(t) (m values) given to the homotopy controller at each
+  // sample (runtime update's dy; the paper's Sec. 5.1 test), or empty.
+  std::function<Eigen::VectorXd(double)> output_perturbation;
   Eigen::VectorXd noise_stddev;  // n, ≥ 0: Gaussian measurement noise per state; empty: none
   std::uint64_t seed = 1;
   double rtol = 1e-9, atol = 1e-11;  // plant integrator (Rodas4)

@@ -48,8 +48,9 @@
 // An abandoned landing is retried no sooner than landing_retry_delay later (doubled per
 // consecutive abandonment, as the continuous rule); after max_switches mode changes no landing
 // starts (kFaultTooManySwitches), where the continuous simulator ends its run.
+// A measured-output perturbation Δy enters as in the continuous controller (update's dy).
 // Not ported: the "never arrives" detection (rule 6: a supervisor's job, it needs the plant at
-// rest over a window) and the measured output perturbation Δy.
+// rest over a window).
 //
 // Conditioning monitor, as in homotopy_controller.hpp: c(M) = σ_min(M) / max(σ_max(M), σ_ref)
 // for the m×m matrices A_u and A(x), σ² from a cyclic Jacobi eigen-decomposition of MᵀM.
@@ -252,8 +253,13 @@ class BasicHomotopyController {
   }
 
   // One sample: the command u (m values, held until the next call) for the measurement x (n
-  // values); advances (z, Λ, ξ) by one sample period. Returns this call's faults.
-  unsigned update(const double* x, double* u) {
+  // values); advances (z, Λ, ξ) by one sample period. Returns this call's faults. dy (m values,
+  // or null): a measured-output perturbation Δy, the controller acting on y + Δy (Borisevich &
+  // Schullerus Sec. 5.1's robustness test) as the continuous controller does: H_j^(k) += λ^(k) Δy_j
+  // for k < r_j and λ^(r_j) Δy_j added to A's λ column (r_j = r_max) or to B_j (Δy held constant
+  // over the sample, its derivatives not fed back).
+  unsigned update(const double* x, double* u, const double* dy = nullptr) {
+    dy_ = dy;
     unsigned faults = kFaultNone;
     bool finite = true;
     for (int i = 0; i < n_(); ++i) finite = finite && internal::IsFinite(x[i]);
@@ -267,6 +273,7 @@ class BasicHomotopyController {
     if (valid_) faults |= Advance();
     for (int i = 0; i < m_(); ++i) u[i] = command_[i];
     faults_ |= faults;
+    dy_ = nullptr;
     return faults;
   }
 
@@ -326,7 +333,20 @@ class BasicHomotopyController {
     for (int j = 0; j < m; ++j)
       for (int i = 0; i <= m; ++i) f.A[j][i] = out[at++];
     for (int j = 0; j < m; ++j) f.B[j] = out[at++];
-    const double* H = out + at;
+    double* H = out + at;
+    if (dy_ != nullptr) {  // the controller measures y + Δy (see update)
+      int o = 0;
+      for (int j = 0; j < m; ++j) {
+        const int rj = shape_.relative_degree[j];
+        for (int k = 0; k < rj; ++k) H[o + k] += Lambda[k] * dy_[j];
+        if (rj == r) {
+          f.A[j][m] += dy_[j];
+        } else {
+          f.B[j] += Lambda[rj] * dy_[j];
+        }
+        o += rj;
+      }
+    }
     int offset = 0;
     for (int j = 0; j < m; ++j) {
       double vj = 0;
@@ -536,6 +556,7 @@ class BasicHomotopyController {
   int arrivals_ = 0, restarts_ = 0, switches_ = 0, abandoned_ = 0;
   long retry_samples_ = 0;  // samples before a landing may start again (rule 2's retry)
   unsigned faults_ = kFaultNone;
+  const double* dy_ = nullptr;  // Δy of the current update (null: none)
 };
 
 namespace internal {
@@ -577,6 +598,10 @@ class HomotopyController
       : Base(params, internal::ShapeOf<Model>(), internal::StaticModelEvaluator<Model>()) {}
 
   unsigned update(const double (&x)[N], double (&u)[M]) { return Base::update(x, u); }
+  // With a measured-output perturbation Δy (see BasicHomotopyController::update).
+  unsigned update(const double (&x)[N], double (&u)[M], const double (&dy)[M]) {
+    return Base::update(x, u, dy);
+  }
 };
 
 }  // namespace stabilis::runtime
