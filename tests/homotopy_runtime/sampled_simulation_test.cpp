@@ -195,6 +195,33 @@ TEST(SampledSimulation, OutputPerturbationConvergesToTheContinuousRun) {
   EXPECT_GT(unperturbed_gap, 100 * gap[1]);  // Δy matters: ignoring it is far off
 }
 
+// Rule 6 on the runtime: the MIMO example with α = 5 (the continuous run never arrives for
+// α ≤ 13: the plant rests at an equilibrium with y ≠ y_ref while η grows) raises
+// kFaultNeverArrives; the spec's α = 20 arrives and does not.
+TEST(SampledSimulation, RuntimeSaysWhenLambdaWillNeverArrive) {
+  HomotopyProblem slow = Load("mimo_example");
+  slow.settings.alpha = 5;
+  SampledHomotopySimulator simulator(slow);
+  SampledRunOptions o;
+  o.t_final = 10;
+  o.record_every = 100;
+  const SampledRunResult never = simulator.Run(o);
+  ASSERT_EQ(never.status, SampledRunStatus::kCompleted) << never.BriefReport();
+  EXPECT_FALSE(never.arrived) << never.BriefReport();
+  EXPECT_NE(never.faults & runtime::kFaultNeverArrives, 0u) << never.BriefReport();
+  double first = -1;  // when the runtime first said so
+  for (const SampledSample& s : never.samples)
+    if (first < 0 && (s.faults & runtime::kFaultNeverArrives)) first = s.t;
+  std::cout << "[measured] mimo_example, alpha = 5: kFaultNeverArrives first recorded at t = " << first << " s; "
+            << never.BriefReport() << "\n";
+  const HomotopyProblem normal = Load("mimo_example");
+  SampledHomotopySimulator fast(normal);
+  o.t_final = 3;
+  const SampledRunResult arrives = fast.Run(o);
+  EXPECT_TRUE(arrives.arrived);
+  EXPECT_EQ(arrives.faults & runtime::kFaultNeverArrives, 0u);
+}
+
 TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
   {
     const HomotopyProblem p = Load("fold_scalar");

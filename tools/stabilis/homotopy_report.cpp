@@ -565,7 +565,8 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
         "operations, bit for bit (`tests/homotopy_runtime`) — sampled with Ts = {} s (the spec's "
         "`sample_period`) and a zero-order hold, around the whole plant integrated between samples by Rodas4 "
         "(rtol 1e-9, exact Jacobian). {}z and Λ are advanced exactly over each sample; the switching rule is "
-        "rules 1–5 above evaluated at the samples, with the retry delay and `max_switches` (not ported: rule 6); a "
+        "rules 1–5 above evaluated at the samples, with the retry delay and `max_switches`; rule 6 raises a fault bit "
+        "(`kFaultNeverArrives`) instead of stopping; a "
         "measured-output perturbation Δy enters as in the continuous law.\n\n",
         spec.file, Num(Ts),
         problem.cascade() ? "The inner PI loops and the decoupling (`runtime::CascadeInnerLoop`, exported in the same "

@@ -234,6 +234,9 @@ RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts)
   p.outer_integral_gain = s.outer_integral_gain;
   p.landing_retry_delay = switching.landing_retry_delay;  // 0: 1/α, in both
   p.max_switches = switching.max_switches;
+  const HomotopyRunOptions run_defaults;  // rule 6 as the continuous simulator's
+  p.rest_rate = run_defaults.rest_rate;
+  p.rest_window = run_defaults.rest_window;  // 0: 10/α, in both
   return p;
 }
 

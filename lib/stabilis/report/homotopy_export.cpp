@@ -142,7 +142,9 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   s += "    /* rank_tol */ " + model::CppDoubleLiteral(params.rank_tol) + ",\n";
   s += "    /* outer_integral_gain */ " + model::CppDoubleLiteral(params.outer_integral_gain) + ",\n";
   s += "    /* landing_retry_delay */ " + model::CppDoubleLiteral(params.landing_retry_delay) + ",\n";
-  s += fmt::format("    /* max_switches */ {}}};\n\n", params.max_switches);
+  s += fmt::format("    /* max_switches */ {},\n", params.max_switches);
+  s += "    /* rest_rate */ " + model::CppDoubleLiteral(params.rest_rate) + ",\n";
+  s += "    /* rest_window */ " + model::CppDoubleLiteral(params.rest_window) + "};\n\n";
   s += "inline constexpr double kX0[Model::kStates] = " + List(p.OuterState(p.settings.x0)) + ";\n";
   s += "inline constexpr double kYRef[Model::kInputs] = " + List(p.settings.y_ref) + ";\n";
   s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n,

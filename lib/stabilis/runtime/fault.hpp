@@ -30,6 +30,9 @@ enum Fault : unsigned {
   // The homotopy controller has made max_switches mode changes: it no longer starts a landing
   // (it stays on the homotopy law until reset()), as the continuous simulator stops its run.
   kFaultTooManySwitches = 1u << 7,
+  // The homotopy controller is seeking λ = 1 while the plant rests away from the set point
+  // (rule 6 of homotopy/homotopy_simulation.hpp): λ will not reach 1; a supervisor's call.
+  kFaultNeverArrives = 1u << 8,
 };
 
 // Faults that mean the command is not the law's output (as opposed to a clipped one).

@@ -49,8 +49,8 @@
 // consecutive abandonment, as the continuous rule); after max_switches mode changes no landing
 // starts (kFaultTooManySwitches), where the continuous simulator ends its run.
 // A measured-output perturbation Δy enters as in the continuous controller (update's dy).
-// Not ported: the "never arrives" detection (rule 6: a supervisor's job, it needs the plant at
-// rest over a window).
+// Rule 6 ("never arrives") raises kFaultNeverArrives (the controller goes on: stopping is a
+// supervisor's decision), from the measured x and the output recovered from H^(0).
 //
 // Conditioning monitor, as in homotopy_controller.hpp: c(M) = σ_min(M) / max(σ_max(M), σ_ref)
 // for the m×m matrices A_u and A(x), σ² from a cyclic Jacobi eigen-decomposition of MᵀM.
@@ -119,6 +119,12 @@ struct BasicHomotopyControllerParams {
   // Mode changes (landing starts, abandonments, arrivals, restarts) after which no landing
   // starts any more, ≥ 1 (kFaultTooManySwitches; reset() renews the budget).
   int max_switches = 200;
+  // Rule 6, "never arrives": kFaultNeverArrives while in kHomotopy the measured state has moved
+  // by at most rest_rate·max(1, ‖x‖∞)·Ts per sample (1/s, ≥ 0) and the output, recovered as
+  // y = (H^(0) − (1 − λ)η)/λ (λ ≥ 0.01), is off its set point by more than 1e-6, for
+  // rest_window (s, ≥ 0; 0: 10/α). Measurement noise above the rest rate keeps it quiet.
+  double rest_rate = 1e-4;
+  double rest_window = 0;
 };
 
 template <class Model>
@@ -143,6 +149,8 @@ inline bool IsValid(const BasicHomotopyControllerParams<MaxM, MaxR>& p, int m = 
   if (!(p.outer_integral_gain >= 0 && internal::IsFinite(p.outer_integral_gain))) return false;
   if (!(p.landing_retry_delay >= 0 && internal::IsFinite(p.landing_retry_delay))) return false;
   if (!(p.max_switches >= 1)) return false;
+  if (!(p.rest_rate >= 0 && internal::IsFinite(p.rest_rate))) return false;
+  if (!(p.rest_window >= 0 && internal::IsFinite(p.rest_window))) return false;
   return true;
 }
 
@@ -250,6 +258,8 @@ class BasicHomotopyController {
     retry_samples_ = 0;
     abandoned_ = 0;
     switches_ = 0;
+    rest_samples_ = 0;
+    have_previous_ = false;
   }
 
   // One sample: the command u (m values, held until the next call) for the measurement x (n
@@ -269,6 +279,8 @@ class BasicHomotopyController {
       faults = kFaultNonFiniteInput;
     } else {
       faults = Compute(x);
+      for (int i = 0; i < n_(); ++i) x_previous_[i] = x[i];
+      have_previous_ = true;
     }
     if (valid_) faults |= Advance();
     for (int i = 0; i < m_(); ++i) u[i] = command_[i];
@@ -420,6 +432,7 @@ class BasicHomotopyController {
     const int m = m_(), R = r_();
     unsigned faults = kFaultNone;
     Functions f;
+    if (mode_ != HomotopyMode::kHomotopy) rest_samples_ = 0;  // rule 6 counts in kHomotopy only
     if (mode_ == HomotopyMode::kLanding && landing_s_ >= landing_.T) {  // rule 3: arrival
       SetPlainChain();
       mode_ = HomotopyMode::kPlain;
@@ -483,7 +496,8 @@ class BasicHomotopyController {
     const double lambda = Lambda_[0];
     const double toward = (R == 1 ? law.w[m] : Lambda_[1]) * (1 - lambda);
     const bool may_land = retry_samples_ <= 0 && switches_ < params_.max_switches;
-    if (switches_ >= params_.max_switches) faults = kFaultTooManySwitches;
+    if (switches_ >= params_.max_switches) faults |= kFaultTooManySwitches;
+    if (NeverArrives(x, f)) faults |= kFaultNeverArrives;
     if (may_land && std::fabs(1 - lambda) <= params_.landing_band && toward > 0 &&
         conditioning_ >= params_.enter_conditioning &&
         PlainAcceptable(x, params_.u_margin, params_.enter_conditioning) &&
@@ -501,6 +515,32 @@ class BasicHomotopyController {
       }
     }
     return faults;
+  }
+
+  // Rule 6 at a kHomotopy sample (see the parameters): counts the samples at rest away from the
+  // set point, true once they span rest_window.
+  bool NeverArrives(const double* x, const Functions& f) {
+    const double Ts = params_.sample_period, lambda = Lambda_[0];
+    bool stuck = have_previous_ && lambda >= 0.01;
+    if (stuck) {
+      double rate = 0, size = 1;
+      for (int i = 0; i < n_(); ++i) {
+        const double d = std::fabs(x[i] - x_previous_[i]) / Ts;
+        rate = d > rate ? d : rate;
+        size = std::fabs(x[i]) > size ? std::fabs(x[i]) : size;
+      }
+      double off = 0;
+      int offset = 0;
+      for (int j = 0; j < m_(); ++j) {
+        const double y = (f.H0[j] - (1 - lambda) * z_[offset]) / lambda;
+        off = std::fabs(y) > off ? std::fabs(y) : off;
+        offset += shape_.relative_degree[j];
+      }
+      stuck = rate <= params_.rest_rate * size && off > 1e-6;
+    }
+    rest_samples_ = stuck ? rest_samples_ + 1 : 0;
+    const double window = params_.rest_window > 0 ? params_.rest_window : 10 / params_.alpha;
+    return stuck && static_cast<double>(rest_samples_) * Ts >= window;
   }
 
   // (z, Λ) ← exact solution of the integrator chains over Ts with the held command; the outer
@@ -557,6 +597,9 @@ class BasicHomotopyController {
   long retry_samples_ = 0;  // samples before a landing may start again (rule 2's retry)
   unsigned faults_ = kFaultNone;
   const double* dy_ = nullptr;  // Δy of the current update (null: none)
+  double x_previous_[MaxN] = {};
+  bool have_previous_ = false;
+  long rest_samples_ = 0;  // consecutive kHomotopy samples at rest away from the set point
 };
 
 namespace internal {
