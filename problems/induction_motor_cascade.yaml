@@ -14,7 +14,11 @@
 #   * Outputs y1 = phi_r^2, y2 = omega/p (the order of (35)-(36); the text before (28) swaps them).
 #   * (35) drops Tm/J from y2'; we keep it, so the homotopy terms contain the load and the outer
 #     loop needs no integral action for a zero steady-state error (the paper's PI (37) is what
-#     compensates the dropped term). The outer loop is v_j = -c_0 H_j.
+#     compensates the dropped term). The outer loop is nevertheless the paper's PI (37),
+#     v_j = -c_0 H_j - k_I int H_j with c_0 = 20, k_I = 100: s^2 + 20 s + 100 = (s + 10)^2. It
+#     shortens the lag behind the speed ramp (1.9 rad/s, against 2.5 = 50/c_0 for the P loop) and
+#     would remove an offset from a model error; k_I = 25 (roots -1.3, -18.7) still leaves 0.7 %
+#     speed error at 4 s, from its slow mode.
 #   * Inner loop: nu_j = PI(i_ref_j - i_j) (33) and V = g_I(x)^-1 (nu - f_I(x)) with f_I, g_I
 #     the current rows of (24): every term is cancelled, so i' = nu up to the measurement noise;
 #     the paper's (31) cancels the cross-coupling only and leaves -i/tau_1 (and beta phi_r/tau_r)
@@ -90,6 +94,7 @@ operating_point:
 homotopy:
   alpha: 100
   outer_gain: [20]
+  outer_integral_gain: 100
   x0: {omega: 0, phi_r: 0.001, i_sd: 0, i_sq: 0}
   y_ref: [phi_ref^2, speed_ref]
   u_max: [150, 150]
