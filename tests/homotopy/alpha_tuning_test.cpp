@@ -62,6 +62,24 @@ TEST(AlphaTuning, ReportsWhenNoAlphaSatisfiesTheBound) {
   EXPECT_EQ(r.curve.size(), 3u);
 }
 
+TEST(AlphaTuning, KeepsAlphaTimesTsBelowTheRuntimesBound) {
+  // Ts = 0.05 s caps α at 0.99/Ts = 19.8 < alpha_max = 100: every run, NLopt's too, stays below,
+  // and the largest sample sits on the cap. A range entirely above the cap is refused.
+  Fold fold;
+  AlphaTuningOptions topt;
+  topt.alpha_min = 0.1;
+  topt.alpha_max = 100;
+  topt.curve_points = 5;
+  topt.max_evaluations = 5;
+  topt.sample_period = 0.05;
+  const AlphaTuningResult r = TuneAlpha(fold.simulator, fold.options, topt);
+  ASSERT_FALSE(r.curve.empty());
+  for (const AlphaSample& s : r.curve) EXPECT_LE(s.alpha * topt.sample_period, 0.99 * (1 + 1e-12)) << s.alpha;
+  EXPECT_NEAR(r.curve.back().alpha, 0.99 / 0.05, 1e-9);
+  topt.alpha_min = 30;
+  EXPECT_THROW(TuneAlpha(fold.simulator, fold.options, topt), std::invalid_argument);
+}
+
 TEST(AlphaTuning, RejectsABadRange) {
   Fold fold;
   AlphaTuningOptions topt;

@@ -56,6 +56,7 @@ int RunTuneAlpha(const TuneArgs& args) {
   topt.alpha_min = args.alpha_min;
   topt.alpha_max = args.alpha_max;
   topt.curve_points = args.alpha_points;
+  topt.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
   std::string error;
   if (!topt.IsValid(&error)) throw std::invalid_argument(error);
   const homotopy::AlphaTuningResult r = homotopy::TuneAlpha(simulator, base, topt);

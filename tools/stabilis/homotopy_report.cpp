@@ -684,6 +684,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   // α trade-off.
   md += "## Choice of α (Remark 2): time to λ = 1 against max |u|\n\n";
   hm::AlphaTuningOptions topt;
+  topt.sample_period = hs.sample_period;  // α·Ts < 1 for the exported controller
   const hm::AlphaTuningResult tune = hm::TuneAlpha(simulator, base, topt);
   md += fmt::format("Minimise the time at which λ ≡ 1 subject to max_i max_t |u_i|/u_max,i ≤ 1 over α ∈ [α/100, α·100] "
                     "({} log-spaced samples, then {}; {} simulations). Runs in which λ never reaches 1 are "

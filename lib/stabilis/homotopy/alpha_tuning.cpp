@@ -29,6 +29,9 @@ bool AlphaTuningOptions::IsValid(std::string* error) const {
     return bad(fmt::format("settle_after_arrival = {} must be >= 0 and horizon = {} > 0",
                            settle_after_arrival, horizon));
   }
+  if (!(sample_period >= 0) || !std::isfinite(sample_period)) {
+    return bad(fmt::format("sample_period = {} must be >= 0 and finite", sample_period));
+  }
   return true;
 }
 
@@ -106,9 +109,15 @@ AlphaTuningResult TuneAlpha(HomotopySimulator& simulator, const HomotopyRunOptio
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("TuneAlpha: " + error);
   const double lo = options.alpha_min > 0 ? options.alpha_min : base.controller.alpha / 100;
-  const double hi = options.alpha_max > 0 ? options.alpha_max : base.controller.alpha * 100;
+  double hi = options.alpha_max > 0 ? options.alpha_max : base.controller.alpha * 100;
+  if (options.sample_period > 0) hi = std::min(hi, AlphaTuningOptions::kAlphaTsLimit / options.sample_period);
   if (!(hi > lo) || !(lo > 0)) {
-    throw std::invalid_argument(fmt::format("TuneAlpha: empty range [{}, {}]", lo, hi));
+    throw std::invalid_argument(fmt::format("TuneAlpha: empty range [{}, {}]{}", lo, hi,
+                                            options.sample_period > 0
+                                                ? fmt::format(" (alpha * Ts < {} with Ts = {})",
+                                                              AlphaTuningOptions::kAlphaTsLimit,
+                                                              options.sample_period)
+                                                : ""));
   }
   Evaluator evaluate(&simulator, base, options);
   const int N = options.curve_points;

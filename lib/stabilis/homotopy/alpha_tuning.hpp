@@ -5,7 +5,7 @@
 //
 //   minimise  T₁(α) = time at which λ ≡ 1 (end of the landing, homotopy_simulation.hpp)
 //   subject to  max_i max_t |u_i(t)| / u_max_i ≤ 1   over the run and settle_after_arrival s
-//               after it,   α ∈ [alpha_min, alpha_max],
+//               after it,   α ∈ [alpha_min, alpha_max],   α · Ts < 1 (sample_period Ts > 0),
 //
 // over closed-loop simulations (one per α). Runs in which λ never arrives (stall, fall back to
 // 0, not within the horizon) are infeasible. Method: curve_points log-spaced samples of α give
@@ -35,6 +35,11 @@ struct AlphaTuningOptions {
   int max_evaluations = 30;           // NLopt refinement budget (≥ 0; 0: curve only)
   double settle_after_arrival = 1.0;  // s simulated after λ ≡ 1 (counts for max |u|)
   double horizon = 50;                // t_final ≥ horizon / α
+  // Ts of the sampled controller (s, ≥ 0; 0: none): α is kept below kAlphaTsLimit / Ts, the
+  // runtime's own bound α·Ts < 1 (one sample may not move more than a unit path length), so
+  // the tuned α is one `stabilis export` accepts.
+  double sample_period = 0;
+  static constexpr double kAlphaTsLimit = 0.99;
   bool IsValid(std::string* error) const;
 };
 
