@@ -340,8 +340,8 @@ ExponentialRK4::Status ExponentialRK4::Integrate(RosenbrockSystem& system, doubl
   // The call's steps are span / 2^level; the first level is the smallest whose step is within
   // the proposal.
   const double proposal = *h > 0 ? *h : span;
-  int level = 0;
-  while (level < 60 && std::ldexp(span, -level) > proposal * (1 + kSameStep)) ++level;
+  int level = 0;  // at most 52: a smaller step is below the rounding of t anyway
+  while (level < 52 && std::ldexp(span, -level) > proposal * (1 + kSameStep)) ++level;
   long remaining = 1L << level;  // steps of the current size left to land on t_end
   double h_prop = proposal;
   if (!(span > 0)) {
@@ -407,6 +407,10 @@ ExponentialRK4::Status ExponentialRK4::Integrate(RosenbrockSystem& system, doubl
       while (halvings < 4 && std::ldexp(1.0, halvings) * raw < 1) ++halvings;
     } else {
       halvings = 2;
+    }
+    if (remaining > (1L << 52)) {  // 2^52 steps to go: the step is below the rounding of t
+      status = Status::kStepSizeUnderflow;
+      break;
     }
     step = std::ldexp(step, -halvings);
     remaining <<= halvings;
