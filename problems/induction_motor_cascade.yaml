@@ -33,7 +33,7 @@
 #     afresh at every sample.
 #   * u_max bounds the outer command, |i_ref| <= 150 A (the plain law (38) at phi_r = 1 mWb would
 #     need i_sd ~ 2e3 A, so the run starts on the homotopy law). The homotopy law itself commands
-#     up to 65 A at alpha = 100 (the report's tables), so a tighter bound leaves no feasible alpha.
+#     up to 67 A at alpha = 100 (the report's tables).
 #   * alpha = 100, not the paper's lambda'(0) = 1: with alpha = 1 lambda stalls at 0.0056 (the
 #     load drives the speed error up at zero flux, and the kernel direction tau then moves the
 #     companion eta_2 instead of lambda; so does alpha = 10: tests/homotopy_runtime/

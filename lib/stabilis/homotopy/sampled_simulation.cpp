@@ -154,21 +154,32 @@ SampledHomotopySimulator::SampledHomotopySimulator(const HomotopyProblem& proble
   if (problem.cascade()) c_->inner = InnerLoopTape(problem);
 }
 
-model::Tape InnerLoopTape(const HomotopyProblem& problem) {
-  const AffineModel& plant = problem.plant;
+namespace {
+
+// What the inner loop needs of the problem: a cascade, one plant input per inner state (g_I
+// square), and no more of them than the runtime's storage. @throws InputError otherwise.
+void CheckInnerLoop(const HomotopyProblem& problem) {
   const SourcePosition where = problem.settings.where;
-  const std::vector<int>& inner = problem.settings.inner_states;
-  const int m_u = static_cast<int>(plant.u.size());
+  const std::size_t inner = problem.settings.inner_states.size(), m_u = problem.plant.u.size();
   if (!problem.cascade()) throw InputError(where, "the problem has no homotopy.inner_loop");
-  if (static_cast<int>(inner.size()) != m_u) {
+  if (inner != m_u) {
     throw InputError(where, fmt::format("the inner loop needs one plant input per inner state "
                                         "(found {} states and {} inputs)",
-                                        inner.size(), m_u));
+                                        inner, m_u));
   }
-  if (m_u > kSampledMaxOutputs) {
+  if (inner > static_cast<std::size_t>(kSampledMaxOutputs)) {
     throw InputError(where, fmt::format("the inner loop has {} states; at most {} are supported",
-                                        m_u, kSampledMaxOutputs));
+                                        inner, kSampledMaxOutputs));
   }
+}
+
+}  // namespace
+
+model::Tape InnerLoopTape(const HomotopyProblem& problem) {
+  CheckInnerLoop(problem);
+  const AffineModel& plant = problem.plant;
+  const std::vector<int>& inner = problem.settings.inner_states;
+  const int m_u = static_cast<int>(plant.u.size());
   std::vector<GiNaC::ex> out;
   for (int i : inner) out.push_back(plant.f[static_cast<size_t>(i)]);
   for (int i : inner)
@@ -177,17 +188,13 @@ model::Tape InnerLoopTape(const HomotopyProblem& problem) {
 }
 
 InnerLoopParams RuntimeInnerLoopParams(const HomotopyProblem& problem, double Ts) {
+  CheckInnerLoop(problem);
   const SourcePosition where = problem.settings.where;
-  if (!problem.cascade()) throw InputError(where, "the problem has no homotopy.inner_loop");
   const std::vector<int>& inner = problem.settings.inner_states;
   InnerLoopParams p;
   p.inputs = static_cast<int>(inner.size());
   p.states = static_cast<int>(problem.plant.x.size());
   p.sample_period = Ts;
-  if (p.inputs > kSampledMaxOutputs) {
-    throw InputError(where, fmt::format("the inner loop has {} states; at most {} are supported",
-                                        p.inputs, kSampledMaxOutputs));
-  }
   for (int j = 0; j < p.inputs; ++j) {
     p.inner_state[j] = inner[static_cast<size_t>(j)];
     p.kp[j] = problem.settings.inner_kp(j);

@@ -33,8 +33,8 @@
 //   kAuto        (default) exponential when the run has breakpoints (a sampled controller or
 //                an active disturbance), CVODE otherwise: on a smooth run CVODE's variable
 //                order takes fewer, cheaper steps (tools/bench/bench_sim.cpp has the figures:
-//                on the seeds' noisy manipulator run ExpRK4 is 15× faster than Rodas4 at rtol
-//                1e-8 and as accurate in the RMSE).
+//                on the seeds' noisy manipulator run ExpRK4 is 16× faster than Rodas4 at rtol
+//                1e-8, its RMSE within 1.5e-10 of a tight reference, Rodas4's within 1.3e-11).
 // At a sample instant the recorded command is the one computed from x at that instant.
 //
 // A ClosedLoopSimulator compiles the model once (tapes of f, ∂f/∂x, ∂f/∂u) and is shared
