@@ -59,6 +59,9 @@ set_target_properties(export_c99_dump PROPERTIES C_STANDARD 99 C_STANDARD_REQUIR
 target_include_directories(export_c99_dump PRIVATE ${export_dir})
 target_compile_options(export_c99_dump PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(export_c99_dump PRIVATE m)
+# The header is one of the export command's outputs: without this dependency, make runs that command
+# for this target and for export_generated at once, and the two write design.json together.
+add_dependencies(export_c99_dump export_generated)
 
 target_include_directories(test_export PRIVATE ${export_dir})
 target_link_libraries(test_export PRIVATE stabilis_runtime_json)
