@@ -380,7 +380,7 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
         std::max(result.max_relative_pole_error, denominator > 0 ? error / denominator : error);
   }
   const Eigen::MatrixXcd V = ComplexEigenvectors(X, num_real);
-  const Eigen::VectorXd sigma = Eigen::BDCSVD<Eigen::MatrixXcd>(V).singularValues();
+  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(V).singularValues();
   result.eigenvector_condition = sigma(0) / sigma(n - 1);
   result.abs_det_X = std::abs(V.partialPivLu().determinant());
   if (r == n || r == 1) {
