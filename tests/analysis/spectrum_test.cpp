@@ -13,7 +13,7 @@
 namespace stabilis::analysis {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kMachineEps = std::numeric_limits<double>::epsilon();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Real block-diagonal matrix: one 1×1 block per real value, one 2×2 block [σ ω; −ω σ]
@@ -78,7 +78,7 @@ TEST(SpectrumTest, RecoversEigenvaluesOfRotatedBlockDiagonalMatrixInDocumentedOr
   ExpectDocumentedOrder(s, SpectrumTieTolerance(A));
 
   // Orthogonal similarity: eigenvalues are well conditioned (normal D), error ≲ n·eps·‖A‖.
-  const double tol = 100 * kEps * A.norm();
+  const double tol = 100 * kMachineEps * A.norm();
   const std::vector<std::complex<double>> expected = {{-10, 0}, {-3, 0},    {-1, 4},      {-1, -4},   {-0.5, 0.5},
                                                       {-0.5, -0.5}, {-0.5, 2}, {-0.5, -2}, {0.25, 0}};
   for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -100,7 +100,7 @@ TEST(SpectrumTest, TiesInRealPartAreOrderedByImaginaryMagnitude) {
   const std::complex<double> expected[] = {{-1, 0}, {-1, 1}, {-1, -1}, {-1, 2}, {-1, -2}};
   for (int i = 0; i < 5; ++i) {
     EXPECT_EQ(s.modes[i].eigenvalue.real(), -1) << i;
-    EXPECT_LE(std::abs(s.modes[i].eigenvalue - expected[i]), 10 * kEps) << i << ": " << s.modes[i].eigenvalue;
+    EXPECT_LE(std::abs(s.modes[i].eigenvalue - expected[i]), 10 * kMachineEps) << i << ": " << s.modes[i].eigenvalue;
   }
   EXPECT_TRUE(s.IsHurwitz());
 }
@@ -108,17 +108,17 @@ TEST(SpectrumTest, TiesInRealPartAreOrderedByImaginaryMagnitude) {
 TEST(SpectrumTest, RealPartsEqualUpToRoundoffCountAsTied) {
   // −0.5 ± 2i and (−0.5 + 4 ulp) ± 0.5i: an exact sort would put the ±2i pair first; with the
   // roundoff tie the smaller |Im| comes first, as for exactly equal real parts.
-  const double nudged = -0.5 + 4 * kEps * 0.5;
+  const double nudged = -0.5 + 4 * kMachineEps * 0.5;
   ASSERT_NE(nudged, -0.5);
   const Eigen::MatrixXd A = BlockDiagonal({{-0.5, 2}, {nudged, 0.5}});
   ASSERT_LT(std::abs(nudged + 0.5), SpectrumTieTolerance(A));
   const Spectrum s = ComputeSpectrum(A);
   ASSERT_EQ(s.modes.size(), 4u);
   ExpectDocumentedOrder(s, SpectrumTieTolerance(A));
-  EXPECT_NEAR(s.modes[0].eigenvalue.imag(), 0.5, 10 * kEps);
-  EXPECT_NEAR(s.modes[1].eigenvalue.imag(), -0.5, 10 * kEps);
-  EXPECT_NEAR(s.modes[2].eigenvalue.imag(), 2, 10 * kEps);
-  EXPECT_NEAR(s.modes[3].eigenvalue.imag(), -2, 10 * kEps);
+  EXPECT_NEAR(s.modes[0].eigenvalue.imag(), 0.5, 10 * kMachineEps);
+  EXPECT_NEAR(s.modes[1].eigenvalue.imag(), -0.5, 10 * kMachineEps);
+  EXPECT_NEAR(s.modes[2].eigenvalue.imag(), 2, 10 * kMachineEps);
+  EXPECT_NEAR(s.modes[3].eigenvalue.imag(), -2, 10 * kMachineEps);
 }
 
 TEST(SpectrumTest, ModeNumbersOfSecondOrderSection) {
@@ -128,7 +128,7 @@ TEST(SpectrumTest, ModeNumbersOfSecondOrderSection) {
   A << 0, 1, -wn * wn, -2 * zeta * wn;
   const Spectrum s = ComputeSpectrum(A);
   ASSERT_EQ(s.modes.size(), 2u);
-  const double tol = 100 * kEps;
+  const double tol = 100 * kMachineEps;
   for (const Mode& mode : s.modes) {
     EXPECT_NEAR(mode.damping_ratio, zeta, tol);
     EXPECT_NEAR(mode.natural_frequency, wn, tol * wn);
@@ -187,11 +187,11 @@ TEST(SpectrumTest, EigenvaluesAreBackwardStableOnRandomMatrices) {
       Eigen::MatrixXcd M = A.cast<std::complex<double>>();
       M.diagonal().array() -= mode.eigenvalue;
       const double smin = Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues()(n - 1);
-      EXPECT_LE(smin, 10 * n * kEps * A.norm()) << "n = " << n << ", lambda = " << mode.eigenvalue;
+      EXPECT_LE(smin, 10 * n * kMachineEps * A.norm()) << "n = " << n << ", lambda = " << mode.eigenvalue;
       trace += mode.eigenvalue;
     }
-    EXPECT_NEAR(trace.real(), A.trace(), 10 * n * kEps * A.norm());
-    EXPECT_NEAR(trace.imag(), 0, 10 * n * kEps * A.norm());
+    EXPECT_NEAR(trace.real(), A.trace(), 10 * n * kMachineEps * A.norm());
+    EXPECT_NEAR(trace.imag(), 0, 10 * n * kMachineEps * A.norm());
   }
 }
 
@@ -207,7 +207,7 @@ TEST(SpectrumTest, BalancingKeepsRelativeAccuracyOnBadlyScaledMatrix) {
   ASSERT_EQ(s.modes.size(), 3u);
   ASSERT_GT(A.norm(), 1e9);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_LE(std::abs(s.modes[i].eigenvalue - reference.modes[i].eigenvalue), 1e3 * kEps * M.norm()) << i;
+    EXPECT_LE(std::abs(s.modes[i].eigenvalue - reference.modes[i].eigenvalue), 1e3 * kMachineEps * M.norm()) << i;
   }
 }
 

@@ -13,9 +13,9 @@
 namespace stabilis::certify::verify {
 namespace {
 
-constexpr double kU = std::numeric_limits<double>::epsilon() / 2.0;
+constexpr double kUnitRoundoff = std::numeric_limits<double>::epsilon() / 2.0;
 
-Eigen::MatrixXd RandomOrthogonal(int n, std::mt19937_64& rng) {
+Eigen::MatrixXd RandomOrthogonalMatrix(int n, std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
   Eigen::MatrixXd g(n, n);
   for (int i = 0; i < n; ++i) {
@@ -27,7 +27,7 @@ Eigen::MatrixXd RandomOrthogonal(int n, std::mt19937_64& rng) {
 // Q·diag(eigenvalues)·Qᵀ rounded to doubles and made exactly symmetric.
 Eigen::MatrixXd SymmetricWithSpectrum(const Eigen::VectorXd& eigenvalues, std::mt19937_64& rng) {
   const int n = static_cast<int>(eigenvalues.size());
-  const Eigen::MatrixXd q = RandomOrthogonal(n, rng);
+  const Eigen::MatrixXd q = RandomOrthogonalMatrix(n, rng);
   Eigen::MatrixXd a = q * eigenvalues.asDiagonal() * q.transpose();
   return Eigen::MatrixXd(0.5 * (a + a.transpose()));
 }
@@ -129,7 +129,7 @@ TEST(RigorousCholesky, ProvesWellConditionedAndReportsALowerBound) {
     EXPECT_EQ(r.method, Method::kRigorous);
     // The proven bound is a lower bound of the (floating) smallest eigenvalue, and not a silly one.
     const double computed = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues()(0);
-    EXPECT_LE(r.lambda_min_lower_bound, computed + 100 * n * kU * 10.0);
+    EXPECT_LE(r.lambda_min_lower_bound, computed + 100 * n * kUnitRoundoff * 10.0);
     EXPECT_GE(r.lambda_min_lower_bound, 0.0);
   }
 }
@@ -185,7 +185,7 @@ TEST(RigorousCholesky, NeverDisagreesWithExactArithmeticNearSingularity) {
     Eigen::VectorXd lambda(n);
     for (int i = 0; i < n; ++i) lambda(i) = scale * (0.1 + unit(rng));
     // Smallest eigenvalue: ±(1 … 1e6)·n·u·scale, around the resolution of the rigorous test.
-    const double tiny = scale * n * kU * std::pow(10.0, 6.0 * unit(rng));
+    const double tiny = scale * n * kUnitRoundoff * std::pow(10.0, 6.0 * unit(rng));
     lambda(0) = trial % 2 == 0 ? tiny : -tiny;
     const Eigen::MatrixXd a = SymmetricWithSpectrum(lambda, rng);
     const DefinitenessResult rigorous = ProvePositiveDefiniteRigorous(a, Zero(n));

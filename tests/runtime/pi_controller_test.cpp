@@ -10,7 +10,7 @@
 namespace stabilis::runtime {
 namespace {
 
-PIParams Params() {
+PIParams UnitPiParams() {
   PIParams p;
   p.kp = 2;
   p.ki = 5;
@@ -22,7 +22,7 @@ PIParams Params() {
 }
 
 TEST(PIController, UnsaturatedLawIsProportionalPlusForwardEulerIntegral) {
-  PIController c(Params());
+  PIController c(UnitPiParams());
   double integral = 0;
   for (int k = 0; k < 50; ++k) {
     const double e = 0.1 * std::sin(0.3 * k);
@@ -37,7 +37,7 @@ TEST(PIController, UnsaturatedLawIsProportionalPlusForwardEulerIntegral) {
 // for a reachable 0.5. Without back-calculation the integrator has wound up to ≈ 50 and keeps
 // u at its limit for ~20 s after the reference drops; with it, the loop responds at once.
 int SaturatedSamplesAfterDrop(double kt) {
-  PIParams p = Params();
+  PIParams p = UnitPiParams();
   p.kt = kt;
   PIController c(p);
   double y = 0;
@@ -58,14 +58,14 @@ TEST(PIController, BackCalculationPreventsWindup) {
 }
 
 TEST(PIController, ResetIsBumpless) {
-  PIController c(Params());
+  PIController c(UnitPiParams());
   for (int k = 0; k < 10; ++k) c.update(0.4, 0.1);
   c.reset(-0.35, 0.5, 0.2);
   EXPECT_NEAR(c.update(0.5, 0.2), -0.35, 1e-15);
 }
 
 TEST(PIController, NonFiniteInputsHoldAndFreeze) {
-  PIController c(Params());
+  PIController c(UnitPiParams());
   const double u0 = c.update(0.2, 0.0);
   const double i0 = c.integral();
   unsigned f = 0;
@@ -76,10 +76,10 @@ TEST(PIController, NonFiniteInputsHoldAndFreeze) {
 }
 
 TEST(PIController, RejectsBadParameters) {
-  PIParams p = Params();
+  PIParams p = UnitPiParams();
   p.sample_period = 0;
   EXPECT_FALSE(IsValid(p));
-  p = Params();
+  p = UnitPiParams();
   p.u_min = 2;
   EXPECT_FALSE(IsValid(p));
   PIController c(p);

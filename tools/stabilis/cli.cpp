@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <fmt/core.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -51,5 +53,7 @@ void CreateOutputFolder(const std::string& path) {
 }
 
 void PrintJson(const nlohmann::json& document) { std::cout << document.dump(2) << "\n"; }
+
+std::string Num(double value) { return fmt::format("{:.6g}", value); }
 
 }  // namespace stabilis::cli

@@ -41,4 +41,7 @@ void CreateOutputFolder(const std::string& path);
 // Prints a JSON document on stdout (the only thing printed there under --json).
 void PrintJson(const nlohmann::json& document);
 
+// A number for a report's text and tables: six significant digits ("{:.6g}").
+std::string Num(double value);
+
 }  // namespace stabilis::cli

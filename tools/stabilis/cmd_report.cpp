@@ -35,8 +35,6 @@ struct ReportArgs {
   int seeds = 0;
 };
 
-std::string Num(double v) { return fmt::format("{:.6g}", v); }
-
 std::string MatrixMd(const Eigen::MatrixXd& M, const std::vector<std::string>& rows,
                      const std::vector<std::string>& cols) {
   std::string s = "| |";

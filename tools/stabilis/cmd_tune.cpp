@@ -15,6 +15,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "homotopy_report.hpp"
 #include "pipeline.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
@@ -37,16 +38,6 @@ struct TuneArgs {
   int alpha_points = 13;
   bool json = false;
 };
-
-nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& s) {
-  return {{"alpha", report::DoubleToJson(s.alpha)},
-          {"time_to_lambda_1", s.arrived ? report::DoubleToJson(s.t_arrival) : nlohmann::json("never")},
-          {"max_abs_u", report::DoubleToJson(s.max_abs_u)},
-          {"max_u_ratio", report::DoubleToJson(s.max_u_ratio)},
-          {"status", homotopy::HomotopyRunStatusToString(s.status)},
-          {"feasible", s.feasible},
-          {"refinement", s.refinement}};
-}
 
 int RunTuneAlpha(const TuneArgs& args) {
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(model::ReadPlantSpec(args.spec));

@@ -38,7 +38,6 @@ using nlohmann::json;
 using report::DoubleToJson;
 using report::VectorToJson;
 
-std::string Num(double v) { return fmt::format("{:.6g}", v); }
 std::string Txt(const GiNaC::ex& e) { return model::PlantModel::ToText(e); }
 // For a markdown table cell.
 std::string Cell(const std::string& text) {
@@ -205,15 +204,6 @@ std::string SampledRow(const std::string& what, const hm::SampledRunResult& r) {
                      Num(r.max_abs_command), Num(r.max_abs_u), r.faults);
 }
 
-json AlphaSampleToJson(const hm::AlphaSample& s) {
-  return {{"alpha", DoubleToJson(s.alpha)},
-          {"time_to_lambda_1", s.arrived ? DoubleToJson(s.t_arrival) : json("never")},
-          {"max_abs_u", DoubleToJson(s.max_abs_u)},
-          {"max_u_ratio", DoubleToJson(s.max_u_ratio)},
-          {"status", hm::HomotopyRunStatusToString(s.status)},
-          {"feasible", s.feasible},
-          {"refinement", s.refinement}};
-}
 
 // Steady-state accuracy of the motor: max relative errors of speed (y2) and flux (√y1) over
 // the last second.
@@ -791,6 +781,16 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   for (const auto& [name, text] : files) WriteFileAtomically((fs::path(out_dir) / name).string(), text);
   std::cout << "wrote " << files.size() << " files to " << out_dir << "\n";
   return ok ? kSuccess : kNegativeVerdict;
+}
+
+nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& s) {
+  return {{"alpha", DoubleToJson(s.alpha)},
+          {"time_to_lambda_1", s.arrived ? DoubleToJson(s.t_arrival) : json("never")},
+          {"max_abs_u", DoubleToJson(s.max_abs_u)},
+          {"max_u_ratio", DoubleToJson(s.max_u_ratio)},
+          {"status", hm::HomotopyRunStatusToString(s.status)},
+          {"feasible", s.feasible},
+          {"refinement", s.refinement}};
 }
 
 }  // namespace stabilis::cli

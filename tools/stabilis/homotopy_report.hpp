@@ -4,7 +4,11 @@
 // and summary.json (the numbers tests/reports/reports_test.cpp compares).
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <string>
+
+#include "stabilis/homotopy/alpha_tuning.hpp"
 
 namespace stabilis::cli {
 
@@ -15,5 +19,8 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir);
 
 // True when the spec's YAML has a top-level `homotopy` key.
 bool SpecHasHomotopySection(const std::string& raw_text);
+
+// One point of the α trade-off curve as written to alpha_tuning.json and summary.json.
+nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& sample);
 
 }  // namespace stabilis::cli

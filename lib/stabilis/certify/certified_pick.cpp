@@ -14,7 +14,7 @@ namespace stabilis::certify {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfScore = std::numeric_limits<double>::infinity();
 // Scores of certified points are logarithms (|score| < 750); these penalties lie above all of them
 // and order the failures: not certified < not Hurwitz. A penalty is added to a distance so that
 // COBYLA's linear models still point back towards the feasible set.
@@ -32,9 +32,9 @@ std::string Num(double value) {
 }
 
 // One evaluated point.
-struct Evaluation {
+struct PickEvaluation {
   bool certified = false;  // the certificate is certified and the input limits hold
-  double score = kInf;     // minimised: log ε_att or −log r, or a penalty
+  double score = kInfScore;     // minimised: log ε_att or −log r, or a penalty
   double value = 0.0;      // natural objective: ε_att or region radius
   double psi = 0.0;
   Eigen::MatrixXd K;
@@ -55,7 +55,7 @@ class Problem {
   double SpectralAbscissa(const Eigen::MatrixXd& K) const {
     const Eigen::MatrixXd A_C = A_ - B_ * K;
     Eigen::EigenSolver<Eigen::MatrixXd> solver(A_C, false);
-    if (solver.info() != Eigen::Success) return kInf;
+    if (solver.info() != Eigen::Success) return kInfScore;
     return solver.eigenvalues().real().maxCoeff();
   }
 
@@ -75,10 +75,10 @@ class Problem {
   }
 
   // v = (free gains, t); ψ = t·ψ_max(K).
-  Evaluation Evaluate(const Eigen::VectorXd& v) {
+  PickEvaluation Evaluate(const Eigen::VectorXd& v) {
     ++evaluations_;
     const int p = static_cast<int>(v.size()) - 1;
-    Evaluation e;
+    PickEvaluation e;
     e.K = design::UnpackFree(v.head(p), mask_);
     const double alpha = SpectralAbscissa(e.K);
     if (!(alpha < 0.0)) {
@@ -129,7 +129,7 @@ class Problem {
 
 struct RunContext {
   Problem* problem;
-  Evaluation best;  // best returnable (certified, within limits) point
+  PickEvaluation best;  // best returnable (certified, within limits) point
   Eigen::VectorXd best_v;
   bool have_best = false;
 };
@@ -137,7 +137,7 @@ struct RunContext {
 double Objective(unsigned dim, const double* x, double*, void* data) {
   auto* ctx = static_cast<RunContext*>(data);
   const Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(x, dim);
-  Evaluation e = ctx->problem->Evaluate(v);
+  PickEvaluation e = ctx->problem->Evaluate(v);
   const double score = e.score;
   if (e.certified && (!ctx->have_best || e.score < ctx->best.score)) {
     ctx->best = std::move(e);
@@ -260,8 +260,8 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
   // The start exactly as given (ψ_start itself, unclamped when admissible).
   Eigen::VectorXd v_given = v_start;
   if (alpha_start < 0.0 && psi_start > 0.0) v_given(p) = t_start;
-  const Evaluation start = problem.Evaluate(v_given);
-  result.objective_before = start.certified ? start.value : (kmin ? kInf : 0.0);
+  const PickEvaluation start = problem.Evaluate(v_given);
+  result.objective_before = start.certified ? start.value : (kmin ? kInfScore : 0.0);
 
   RunContext ctx{&problem, {}, {}, false};
   if (start.certified) {

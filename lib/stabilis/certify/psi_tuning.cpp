@@ -14,15 +14,15 @@ namespace stabilis::certify {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfPsiScore = std::numeric_limits<double>::infinity();
 
 // Objective in "smaller is better" form plus the certificate that produced it.
-struct Evaluation {
-  double score = kInf;  // log ε or −radius
-  double value = kInf;  // the reported objective (ε or radius)
+struct PsiEvaluation {
+  double score = kInfPsiScore;  // log ε or −radius
+  double value = kInfPsiScore;  // the reported objective (ε or radius)
   Certificate certificate;
 };
-using Evaluator = std::function<Evaluation(double psi)>;
+using Evaluator = std::function<PsiEvaluation(double psi)>;
 
 PsiTuningResult Tune(const Evaluator& evaluate, double psi_max, const PsiTuningOptions& options) {
   PsiTuningResult result;
@@ -34,7 +34,7 @@ PsiTuningResult Tune(const Evaluator& evaluate, double psi_max, const PsiTuningO
   }
   const int N = options.curve_points;
   const double t0 = options.margin, t1 = 1.0 - options.margin;
-  std::vector<Evaluation> samples;
+  std::vector<PsiEvaluation> samples;
   int best = -1;
   for (int k = 0; k < N; ++k) {
     const double psi = psi_max * (t0 + (t1 - t0) * k / (N - 1));
@@ -54,13 +54,13 @@ PsiTuningResult Tune(const Evaluator& evaluate, double psi_max, const PsiTuningO
   const double hi = result.eps_curve[std::min(best + 1, N - 1)].first;
   struct Context {
     const Evaluator* evaluate;
-    Evaluation best;
+    PsiEvaluation best;
     double best_psi;
     int* evaluations;
   } context{&evaluate, samples[best], result.eps_curve[best].first, &result.evaluations};
   auto objective = [](unsigned, const double* x, double*, void* data) -> double {
     auto* ctx = static_cast<Context*>(data);
-    Evaluation e = (*ctx->evaluate)(x[0]);
+    PsiEvaluation e = (*ctx->evaluate)(x[0]);
     ++*ctx->evaluations;
     if (e.score < ctx->best.score) {
       ctx->best_psi = x[0];
@@ -140,7 +140,7 @@ PsiTuningResult TunePsi(const Eigen::MatrixXd& A_C, const Eigen::MatrixXd& S, do
   }
   const double alpha = Eigen::EigenSolver<Eigen::MatrixXd>(A_C, false).eigenvalues().real().maxCoeff();
   const Evaluator evaluate = [&](double psi) {
-    Evaluation e;
+    PsiEvaluation e;
     e.certificate = ComputeLinearCertificate(A_C, S, psi, delta_bar, options.lyapunov);
     if (e.certificate.certified && e.certificate.eps > 0.0 && std::isfinite(e.certificate.eps)) {
       e.value = e.certificate.eps;
@@ -160,11 +160,11 @@ PsiTuningResult TunePsi(const ClosedLoopModel& model, const Eigen::MatrixXd& S,
   const double alpha = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_C, false).eigenvalues().real().maxCoeff();
   const bool region = options.objective == PsiObjective::kMaximizeRegion;
   const Evaluator evaluate = [&](double psi) {
-    Evaluation e;
+    PsiEvaluation e;
     CertificateOptions o = certificate_options;
     o.psi = psi;
     e.certificate = CertifyClosedLoop(model, S, o);
-    e.value = region ? 0.0 : kInf;
+    e.value = region ? 0.0 : kInfPsiScore;
     if (!e.certificate.certified) return e;
     if (region) {
       e.value = e.certificate.region_radius;

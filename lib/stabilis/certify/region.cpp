@@ -14,7 +14,7 @@ namespace stabilis::certify {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 // Relative inflation of the few floating-point (non-interval) quantities of the proof.
 constexpr double kFloatMargin = 1e-10;
 
@@ -132,7 +132,7 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
     for (int a = 0; a < nz; ++a) J(i, a) = j_values[static_cast<std::size_t>(i * nz + a)];
   // ‖J M − A_C‖₂ ≤ ‖J M − A_C‖_F; zero (up to rounding) when A_C is the exact linearisation.
   linear_mismatch_ = (J * M_ - model.A_C).norm() * (1.0 + kFloatMargin);
-  if (!std::isfinite(linear_mismatch_)) linear_mismatch_ = kInf;
+  if (!std::isfinite(linear_mismatch_)) linear_mismatch_ = kUnbounded;
 }
 
 Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
@@ -143,7 +143,7 @@ Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
 
 DeltaBound RemainderBounder::Prove(double c) const {
   DeltaBound result;
-  result.value = kInf;
+  result.value = kUnbounded;
   if (!(c >= 0.0) || !std::isfinite(c)) {
     result.detail = "level c = " + std::to_string(c) + " is not a finite value >= 0";
     return result;
@@ -282,7 +282,7 @@ double RemainderBounder::DeltaNormAt(const Eigen::VectorXd& e) const {
 
 DeltaBound RemainderBounder::Estimate(double c, const EstimateOptions& options) const {
   DeltaBound result;
-  result.value = kInf;
+  result.value = kUnbounded;
   std::string error;
   if (!options.IsValid(&error)) throw InputError({}, error);
   if (!(c >= 0.0) || !std::isfinite(c)) {
@@ -371,8 +371,8 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
     sample.c = c;
     const DeltaBound bound = delta_bar(c);
     ++result.evaluations;
-    sample.delta_bar = bound.bounded ? bound.value : kInf;
-    sample.eta = bound.bounded ? lambda_max_R * bound.value * bound.value / psi : kInf;
+    sample.delta_bar = bound.bounded ? bound.value : kUnbounded;
+    sample.eta = bound.bounded ? lambda_max_R * bound.value * bound.value / psi : kUnbounded;
     sample.holds = bound.bounded && sample.eta < phi * c;
     result.samples.push_back(sample);
     if (!bound.bounded) result.detail = bound.detail;

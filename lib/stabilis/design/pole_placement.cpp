@@ -27,7 +27,7 @@ std::string FormatPole(Complex p) {
   return out.str();
 }
 
-[[noreturn]] void Fail(const std::string& what) {
+[[noreturn]] void FailPlacePoles(const std::string& what) {
   throw std::invalid_argument("PlacePoles: " + what);
 }
 
@@ -58,11 +58,11 @@ SortedPoles SortPoles(const Eigen::VectorXcd& poles) {
       }
     }
     if (!found)
-      Fail("pole " + FormatPole(p) + " has no complex conjugate among the requested poles");
+      FailPlacePoles("pole " + FormatPole(p) + " has no complex conjugate among the requested poles");
   }
   for (std::size_t k = 0; k < lower.size(); ++k) {
     if (!used[k])
-      Fail("pole " + FormatPole(lower[k]) + " has no complex conjugate among the requested poles");
+      FailPlacePoles("pole " + FormatPole(lower[k]) + " has no complex conjugate among the requested poles");
   }
   std::sort(sorted.real.begin(), sorted.real.end());
   std::sort(sorted.pairs.begin(), sorted.pairs.end(), [](Complex a, Complex b) {
@@ -78,7 +78,7 @@ void CheckMultiplicity(const SortedPoles& sorted, int rank_B) {
       std::size_t end = k;
       while (end < values.size() && values[end] == values[k]) ++end;
       if (static_cast<int>(end - k) > rank_B) {
-        Fail("pole " + FormatPole(Complex(values[k])) + " is requested " + std::to_string(end - k) +
+        FailPlacePoles("pole " + FormatPole(Complex(values[k])) + " is requested " + std::to_string(end - k) +
              " times but rank(B) = " + std::to_string(rank_B) +
              "; a pole can be repeated at most rank(B) times");
       }
@@ -135,7 +135,7 @@ Matrix NullSpace(const Matrix& M_adjoint, double rank_tolerance) {
 
 // Greedy one-to-one matching of `achieved` to `requested`: repeatedly pair the globally
 // closest remaining couple. O(n³), fine for the sizes pole placement is used at.
-Eigen::VectorXcd MatchPoles(const Eigen::VectorXcd& requested, const Eigen::VectorXcd& achieved) {
+Eigen::VectorXcd PairAchievedWithRequested(const Eigen::VectorXcd& requested, const Eigen::VectorXcd& achieved) {
   const Eigen::Index n = requested.size();
   Eigen::VectorXcd matched(n);
   std::vector<bool> req_used(n, false), ach_used(n, false);
@@ -177,23 +177,23 @@ Eigen::MatrixXcd ComplexEigenvectors(const Eigen::MatrixXd& X, int num_real) {
 void CheckInputs(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::VectorXcd& poles,
                  const PolePlacementOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) Fail("invalid options: " + error);
+  if (!options.IsValid(&error)) FailPlacePoles("invalid options: " + error);
   if (A.rows() == 0 || A.rows() != A.cols()) {
-    Fail("A must be square and non-empty, got " + std::to_string(A.rows()) + "x" +
+    FailPlacePoles("A must be square and non-empty, got " + std::to_string(A.rows()) + "x" +
          std::to_string(A.cols()));
   }
   const Eigen::Index n = A.rows();
   if (B.rows() != n || B.cols() == 0) {
-    Fail("B must be " + std::to_string(n) + "xm with m >= 1, got " + std::to_string(B.rows()) +
+    FailPlacePoles("B must be " + std::to_string(n) + "xm with m >= 1, got " + std::to_string(B.rows()) +
          "x" + std::to_string(B.cols()));
   }
   if (poles.size() != n) {
-    Fail(std::to_string(n) + " poles expected (one per state), got " +
+    FailPlacePoles(std::to_string(n) + " poles expected (one per state), got " +
          std::to_string(poles.size()));
   }
-  if (!A.allFinite()) Fail("A has a non-finite entry");
-  if (!B.allFinite()) Fail("B has a non-finite entry");
-  if (!poles.allFinite()) Fail("a requested pole is not finite");
+  if (!A.allFinite()) FailPlacePoles("A has a non-finite entry");
+  if (!B.allFinite()) FailPlacePoles("B has a non-finite entry");
+  if (!poles.allFinite()) FailPlacePoles("a requested pole is not finite");
 }
 
 }  // namespace
@@ -266,7 +266,7 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_B(B);
   qr_B.setThreshold(options.rank_tolerance);
   const int r = static_cast<int>(qr_B.rank());
-  if (r == 0) Fail("B has rank 0: no pole can be moved");
+  if (r == 0) FailPlacePoles("B has rank 0: no pole can be moved");
   CheckMultiplicity(sorted, r);
   CheckUncontrollableModes(A, B, poles, options);
   const Eigen::MatrixXd Q_B = qr_B.householderQ();
@@ -371,7 +371,7 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
   // Report: achieved poles and the conditioning of the unit-column eigenvector matrix.
   const Eigen::MatrixXd A_C = A - B * result.K;
   Eigen::EigenSolver<Eigen::MatrixXd> eig(A_C, /*computeEigenvectors=*/false);
-  result.achieved = MatchPoles(poles, eig.eigenvalues());
+  result.achieved = PairAchievedWithRequested(poles, eig.eigenvalues());
   const double pole_scale = poles.cwiseAbs().maxCoeff();
   for (Eigen::Index k = 0; k < n; ++k) {
     const double denominator = std::max(std::abs(poles(k)), std::sqrt(kEps) * pole_scale);

@@ -26,11 +26,11 @@ namespace {
 using Complex = std::complex<double>;
 constexpr double kPi = 3.14159265358979323846;
 
-[[noreturn]] void Fail(const std::string& message) {
+[[noreturn]] void FailPlaceStructured(const std::string& message) {
   throw InputError(SourcePosition{}, "PlaceStructured: " + message);
 }
 
-std::string Num(double v) {
+std::string FormatNumber(double v) {
   std::ostringstream out;
   out.precision(6);
   out << v;
@@ -232,8 +232,8 @@ void CheckConjugateClosed(const Eigen::VectorXcd& poles) {
   const auto sigma = internal::MinCostAssignment(cost);
   for (int i = 0; i < n; ++i)
     if (sigma.empty() || cost(i, sigma[i]) > 1e-10)
-      Fail("requested poles must be closed under complex conjugation (A − BK is real); pole " + Num(poles(i).real()) +
-           (poles(i).imag() >= 0 ? "+" : "") + Num(poles(i).imag()) + "i has no conjugate partner");
+      FailPlaceStructured("requested poles must be closed under complex conjugation (A − BK is real); pole " + FormatNumber(poles(i).real()) +
+           (poles(i).imag() >= 0 ? "+" : "") + FormatNumber(poles(i).imag()) + "i has no conjugate partner");
 }
 
 struct StartOutcome {
@@ -493,12 +493,12 @@ bool StructuredPlacementOptions::IsValid(std::string* error) const {
   };
   if (multistarts < 1) return fail("multistarts = " + std::to_string(multistarts) + ", expected >= 1");
   if (!(reachable_tolerance > 0 && reachable_tolerance < 1))
-    return fail("reachable_tolerance = " + Num(reachable_tolerance) + ", expected in (0, 1)");
+    return fail("reachable_tolerance = " + FormatNumber(reachable_tolerance) + ", expected in (0, 1)");
   if (!(cluster_tolerance >= 0 && cluster_tolerance <= 1e-2))
-    return fail("cluster_tolerance = " + Num(cluster_tolerance) + ", expected in [0, 1e-2]");
+    return fail("cluster_tolerance = " + FormatNumber(cluster_tolerance) + ", expected in [0, 1e-2]");
   if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + ", expected >= 1");
   if (!(distinct_tolerance > 0 && distinct_tolerance < 1))
-    return fail("distinct_tolerance = " + Num(distinct_tolerance) + ", expected in (0, 1)");
+    return fail("distinct_tolerance = " + FormatNumber(distinct_tolerance) + ", expected in (0, 1)");
   if (reference_K.has_value() && !reference_K->allFinite()) return fail("reference_K has non-finite entries");
   return true;
 }
@@ -520,13 +520,13 @@ Eigen::VectorXcd MatchPoles(const Eigen::VectorXcd& achieved, const Eigen::Vecto
 StructuredPlacementResult PlaceStructured(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const GainMask& mask,
                                           const Eigen::VectorXcd& poles, const StructuredPlacementOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) Fail(error);
+  if (!options.IsValid(&error)) FailPlaceStructured(error);
   CheckStructuredProblem("PlaceStructured", A, B, mask);
   const Eigen::Index n = A.rows(), m = B.cols();
-  if (poles.size() != n) Fail("expected " + std::to_string(n) + " poles, got " + std::to_string(poles.size()));
-  if (!poles.allFinite()) Fail("the poles must be finite");
+  if (poles.size() != n) FailPlaceStructured("expected " + std::to_string(n) + " poles, got " + std::to_string(poles.size()));
+  if (!poles.allFinite()) FailPlaceStructured("the poles must be finite");
   if (options.reference_K.has_value() && (options.reference_K->rows() != m || options.reference_K->cols() != n))
-    Fail("reference_K must be " + std::to_string(m) + "x" + std::to_string(n));
+    FailPlaceStructured("reference_K must be " + std::to_string(m) + "x" + std::to_string(n));
   CheckConjugateClosed(poles);
 
   const double floor = ScaleFloor(poles, A);
@@ -602,15 +602,15 @@ StructuredPlacementResult PlaceStructured(const Eigen::MatrixXd& A, const Eigen:
   std::ostringstream msg;
   if (result.reachable) {
     msg << "spectrum placed with mask " << MaskToString(mask) << " (max relative pole error "
-        << Num(result.max_relative_pole_error) << ", scaled residual " << Num(result.residual_max) << ")";
+        << FormatNumber(result.max_relative_pole_error) << ", scaled residual " << FormatNumber(result.residual_max) << ")";
     if (result.distinct_solutions > 1)
       msg << "; " << result.distinct_solutions << " distinct exact gains found (the spectrum does not fix the "
           << "pairing of poles to inputs), returned the one "
           << (options.reference_K.has_value() ? "nearest reference_K" : "of smallest norm");
   } else {
     msg << "spectrum NOT reachable with mask " << MaskToString(mask) << ": closest achieved spectrum has max "
-        << "relative pole error " << Num(result.max_relative_pole_error) << " (scaled residual "
-        << Num(result.residual_max) << " > " << Num(options.reachable_tolerance) << ") after " << result.starts_used
+        << "relative pole error " << FormatNumber(result.max_relative_pole_error) << " (scaled residual "
+        << FormatNumber(result.residual_max) << " > " << FormatNumber(options.reachable_tolerance) << ") after " << result.starts_used
         << " starts";
   }
   result.message = msg.str();

@@ -8,7 +8,7 @@
 namespace stabilis::homotopy {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNotANumber = std::numeric_limits<double>::quiet_NaN();
 constexpr double kSingularConditioning = 1e-14;  // c(A_u) at or below: no square solve
 
 }  // namespace
@@ -114,9 +114,9 @@ void HomotopyController::Evaluate(double t, const Eigen::VectorXd& x, const Eige
     if (xi != nullptr && parameters_.outer_integral_gain != 0) vj -= parameters_.outer_integral_gain * (*xi)(j);
     e.v(j) = vj;
   }
-  e.control = Eigen::VectorXd::Constant(m + 1, kNaN);
-  e.law_residual = kNaN;
-  e.det_oriented = kNaN;
+  e.control = Eigen::VectorXd::Constant(m + 1, kNotANumber);
+  e.law_residual = kNotANumber;
+  e.det_oriented = kNotANumber;
   if (!e.A.allFinite() || !e.B.allFinite() || !e.H.allFinite()) {
     e.status = ControlStatus::kNonFinite;
     e.kernel = ComputeKernelDirection(e.A, parameters_.kernel);

@@ -18,7 +18,7 @@ std::string RegisterName(std::size_t index) {
   return name;
 }
 
-bool IsIdentifier(const std::string& name) {
+bool IsCIdentifier(const std::string& name) {
   if (name.empty()) return false;
   if (!(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_')) return false;
   for (char c : name) {
@@ -102,7 +102,7 @@ std::string CppDoubleLiteral(double value) {
 
 std::string GenerateTapeFunction(const Tape& tape, const std::string& function_name,
                                  const TapeCodegenOptions& options) {
-  if (!IsIdentifier(function_name)) {
+  if (!IsCIdentifier(function_name)) {
     throw std::invalid_argument("GenerateTapeFunction: '" + function_name +
                                 "' is not a C++ identifier");
   }

@@ -27,7 +27,7 @@ std::string List(const Eigen::VectorXd& v) {
   return List(std::vector<double>(v.data(), v.data() + v.size()));
 }
 
-std::string Names(const std::vector<std::string>& names) {
+std::string NameList(const std::vector<std::string>& names) {
   std::string s = "{";
   for (std::size_t i = 0; i < names.size(); ++i) {
     s += (i > 0 ? ", " : "") + nlohmann::json(names[i]).dump();
@@ -125,7 +125,7 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
                      fmt::join(p.outer_states, ", "));
     s += "inline constexpr double kPlantX0[InnerModel::kStates] = " + List(p.settings.x0) + ";\n";
     s += fmt::format("inline constexpr const char* kPlantStateNames[{}] = {};\n\n", ip.states,
-                     Names(p.plant.state_names));
+                     NameList(p.plant.state_names));
   }
   s += "inline constexpr Params kParams = {\n";
   s += "    /* alpha */ " + model::CppDoubleLiteral(params.alpha) + ",\n";
@@ -148,11 +148,11 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   s += "inline constexpr double kX0[Model::kStates] = " + List(p.OuterState(p.settings.x0)) + ";\n";
   s += "inline constexpr double kYRef[Model::kInputs] = " + List(p.settings.y_ref) + ";\n";
   s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n,
-                   Names(p.model.state_names));
+                   NameList(p.model.state_names));
   s += fmt::format("inline constexpr const char* kInputNames[{}] = {};\n", m,
-                   Names(p.model.input_names));
+                   NameList(p.model.input_names));
   s += fmt::format("inline constexpr const char* kOutputNames[{}] = {};\n\n", m,
-                   Names(p.model.output_names));
+                   NameList(p.model.output_names));
   s += "// The whole export as one type, for code templated on the problem.\n";
   s +=
       "struct Export {\n  using Model = " + id + "::Model;\n  using Params = " + id + "::Params;\n";

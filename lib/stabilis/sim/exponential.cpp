@@ -10,7 +10,7 @@
 namespace stabilis::sim {
 namespace {
 
-constexpr double kSafety = 0.9;     // as Rodas4
+constexpr double kStepSafety = 0.9;     // as Rodas4
 constexpr double kMaxGrowth = 6.0;  // bound of the proposal h_new / h
 constexpr int kTaylorDegree = 11;  // of φ₅(X), ‖X‖₁ ≤ ½: 2^−12 · 5!/17! < 1e-16 relative
 constexpr double kScaledNorm = 0.5;
@@ -367,7 +367,7 @@ ExponentialRK4::Status ExponentialRK4::Integrate(RosenbrockSystem& system, doubl
     }
     double increment = 0;
     const double err = Step(system, step, &increment);
-    const double raw = err > 0 ? kSafety * std::pow(err, -0.25) : kMaxGrowth;
+    const double raw = err > 0 ? kStepSafety * std::pow(err, -0.25) : kMaxGrowth;
     if (err <= 1) {
       ++stats_.steps;
       --remaining;
