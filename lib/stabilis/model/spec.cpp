@@ -11,6 +11,7 @@
 
 #include "stabilis/model/sha256.hpp"
 #include "stabilis/model/tape.hpp"
+#include "stabilis/model/tape_codegen.hpp"
 #include "stabilis/model/yaml_helpers.hpp"
 
 namespace stabilis::model {
@@ -30,13 +31,6 @@ const std::vector<std::string> kTopLevelKeys = {
 const std::set<std::string> kReservedNames = {"sin", "cos",  "tan",  "exp", "log", "sqrt",
                                               "tanh", "atan", "abs", "pi",  "t"};
 
-bool IsIdentifier(const std::string& s) {
-  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-  for (char c : s) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-  }
-  return true;
-}
 
 bool IsFiniteReal(const GiNaC::ex& value) {
   GiNaC::ex v;
@@ -209,7 +203,7 @@ class SpecReader {
     }
     YAML::Node name = Required(root, "name");
     spec_.name = ScalarString(name, "name");
-    if (!IsIdentifier(spec_.name)) {
+    if (!IsCIdentifier(spec_.name)) {
       throw InputError(Where(file_, name), "name must be an identifier (letters, digits, '_'), "
                                            "found '" + spec_.name + "'");
     }
@@ -219,7 +213,7 @@ class SpecReader {
   }
 
   void Declare(const std::string& name, const YAML::Node& at, const std::string& kind) {
-    if (!IsIdentifier(name)) {
+    if (!IsCIdentifier(name)) {
       throw InputError(Where(file_, at), kind + " name must be an identifier, found '" + name + "'");
     }
     if (kReservedNames.count(name)) {

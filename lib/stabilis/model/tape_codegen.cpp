@@ -18,15 +18,6 @@ std::string RegisterName(std::size_t index) {
   return name;
 }
 
-bool IsCIdentifier(const std::string& name) {
-  if (name.empty()) return false;
-  if (!(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_')) return false;
-  for (char c : name) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-  }
-  return true;
-}
-
 // The right-hand side Tape::Evaluate computes for `ins`, over the names of its operands.
 std::string Expression(const TapeInstruction& ins, const std::string& a, const std::string& b,
                        const std::string& c) {
@@ -85,6 +76,15 @@ std::string Expression(const TapeInstruction& ins, const std::string& a, const s
 }
 
 }  // namespace
+
+bool IsCIdentifier(const std::string& name) {
+  if (name.empty()) return false;
+  if (!(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_')) return false;
+  for (char c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  }
+  return true;
+}
 
 std::string CppDoubleLiteral(double value) {
   if (std::isnan(value)) return "std::numeric_limits<double>::quiet_NaN()";

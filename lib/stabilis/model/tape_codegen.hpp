@@ -40,6 +40,10 @@ struct TapeCodegenOptions {
   bool inline_function = true;
 };
 
+// [A-Za-z_][A-Za-z0-9_]*: a name that can stand as a C or C++ identifier in generated code (the
+// spec's name and its symbols, the generated functions).
+bool IsCIdentifier(const std::string& name);
+
 // A double as a C++ literal that reads back as the same double: "%.17g" with ".0" appended to
 // integers, negative values in parentheses; ±Inf and NaN as std::numeric_limits expressions.
 std::string CppDoubleLiteral(double value);

@@ -42,15 +42,6 @@ std::string Matrix(const Eigen::MatrixXd& M, bool cpp, const std::string& indent
   return s + indent + "}";
 }
 
-std::string Names(const std::vector<std::string>& names) {
-  std::string s = "{";
-  for (size_t i = 0; i < names.size(); ++i) {
-    if (i > 0) s += ", ";
-    s += json(names[i]).dump();  // a valid C string literal for printable names
-  }
-  return s + "}";
-}
-
 struct CertificateSummary {
   bool present = false, certified = false;
   std::string status, bound, claim;
@@ -148,7 +139,7 @@ std::string CHeader(const ExportInput& in) {
   s += "  " + Vector(d.u_min, false) + ",\n  " + Vector(d.u_max, false) + ",\n";
   s += "  " + Vector(d.rate_limit, false) + ",\n";
   s += "  " + Number(d.sample_period, false) + ",\n";
-  s += "  " + Names(d.states) + ",\n  " + Names(d.inputs) + ",\n";
+  s += "  " + NameInitializer(d.states) + ",\n  " + NameInitializer(d.inputs) + ",\n";
   s += fmt::format("  {},\n", c.certified ? 1 : 0);
   s += "  " + Number(c.psi, false) + ", " + Number(c.mu, false) + ", " + Number(c.phi, false) + ", " +
        Number(c.eps, false) + ", " + Number(c.c, false) + ", " + Number(c.radius, false) + "\n";
@@ -175,8 +166,8 @@ std::string CppHeader(const ExportInput& in) {
   s += "    /* u_max */ " + Vector(d.u_max, true) + ",\n";
   s += "    /* rate_limit */ " + Vector(d.rate_limit, true) + ",\n";
   s += "    /* sample_period */ " + Number(d.sample_period, true) + "};\n\n";
-  s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n, Names(d.states));
-  s += fmt::format("inline constexpr const char* kInputNames[{}] = {};\n\n", m, Names(d.inputs));
+  s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n, NameInitializer(d.states));
+  s += fmt::format("inline constexpr const char* kInputNames[{}] = {};\n\n", m, NameInitializer(d.inputs));
   s += "// The certificate summary (see the banner for what it claims and how it was proven).\n";
   s += "struct Certificate {\n  bool present, certified;\n  double psi, mu, phi, eps, region_c, region_radius;\n};\n";
   s += fmt::format("inline constexpr Certificate kCertificate = {{{}, {}, {}, {}, {}, {}, {}, {}}};\n\n",
@@ -231,6 +222,15 @@ bool StringToExportFormat(const std::string& text, ExportFormat* format) {
     }
   }
   return false;
+}
+
+std::string NameInitializer(const std::vector<std::string>& names) {
+  std::string s = "{";
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) s += ", ";
+    s += json(names[i]).dump();  // a valid C string literal for printable names
+  }
+  return s + "}";
 }
 
 std::string ExportIdentifier(const std::string& spec_name) {

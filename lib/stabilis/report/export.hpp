@@ -13,6 +13,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "stabilis/report/design_json.hpp"
 
@@ -30,6 +31,10 @@ struct ExportInput {
   std::string design_sha256;  // of the design.json bytes
   std::string command;        // the command line, for the banner
 };
+
+// {"a", "b"}: names as a C/C++ initializer of string literals (each JSON-escaped, which is a
+// valid C string literal for printable names).
+std::string NameInitializer(const std::vector<std::string>& names);
 
 // The identifier stem used in generated names: the spec's name in lower case with every
 // character outside [a-z0-9_] replaced by '_' (and a leading '_' before a digit).

@@ -27,14 +27,6 @@ std::string List(const Eigen::VectorXd& v) {
   return List(std::vector<double>(v.data(), v.data() + v.size()));
 }
 
-std::string NameList(const std::vector<std::string>& names) {
-  std::string s = "{";
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    s += (i > 0 ? ", " : "") + nlohmann::json(names[i]).dump();
-  }
-  return s + "}";
-}
-
 }  // namespace
 
 std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
@@ -125,7 +117,7 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
                      fmt::join(p.outer_states, ", "));
     s += "inline constexpr double kPlantX0[InnerModel::kStates] = " + List(p.settings.x0) + ";\n";
     s += fmt::format("inline constexpr const char* kPlantStateNames[{}] = {};\n\n", ip.states,
-                     NameList(p.plant.state_names));
+                     NameInitializer(p.plant.state_names));
   }
   s += "inline constexpr Params kParams = {\n";
   s += "    /* alpha */ " + model::CppDoubleLiteral(params.alpha) + ",\n";
@@ -148,11 +140,11 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
   s += "inline constexpr double kX0[Model::kStates] = " + List(p.OuterState(p.settings.x0)) + ";\n";
   s += "inline constexpr double kYRef[Model::kInputs] = " + List(p.settings.y_ref) + ";\n";
   s += fmt::format("inline constexpr const char* kStateNames[{}] = {};\n", n,
-                   NameList(p.model.state_names));
+                   NameInitializer(p.model.state_names));
   s += fmt::format("inline constexpr const char* kInputNames[{}] = {};\n", m,
-                   NameList(p.model.input_names));
+                   NameInitializer(p.model.input_names));
   s += fmt::format("inline constexpr const char* kOutputNames[{}] = {};\n\n", m,
-                   NameList(p.model.output_names));
+                   NameInitializer(p.model.output_names));
   s += "// The whole export as one type, for code templated on the problem.\n";
   s +=
       "struct Export {\n  using Model = " + id + "::Model;\n  using Params = " + id + "::Params;\n";
