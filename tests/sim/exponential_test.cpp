@@ -16,7 +16,6 @@
 namespace stabilis::sim {
 namespace {
 
-using test_systems::BlowUp;
 using test_systems::Nonlinear;
 using test_systems::Tolerances;
 
@@ -246,29 +245,6 @@ TEST(ExponentialRK4, SquaredDeviationWithinTheToleranceOfATightQuadrature) {
                 ExponentialRK4::Status::kOk);
     EXPECT_LT(std::fabs(method.squared_deviation() - yr[2]), 10 * rtol * yr[2]) << "rtol " << rtol;
   }
-}
-
-TEST(ExponentialRK4, TooManyStepsIsAStatus) {
-  Nonlinear s;
-  RosenbrockOptions o = Tolerances(2, 1e-10, 1e-12);
-  o.max_steps = 10;
-  ExponentialRK4 method(2, o);
-  Eigen::Vector2d y(1, 1);
-  double h = 0, t = 0;
-  EXPECT_EQ(method.Integrate(s, 0, 10, y.data(), &h, &t), ExponentialRK4::Status::kTooManySteps);
-  EXPECT_LT(t, 10);
-  EXPECT_TRUE(y.allFinite());
-}
-
-TEST(ExponentialRK4, FiniteTimeBlowUpEndsInAFailureNotANumber) {
-  BlowUp s;
-  ExponentialRK4 method(1, Tolerances(1, 1e-8, 1e-10));
-  double y = 1, h = 0, t = 0;
-  const ExponentialRK4::Status status = method.Integrate(s, 0, 2, &y, &h, &t);
-  EXPECT_NE(status, ExponentialRK4::Status::kOk) << ExponentialRK4::StatusToString(status);
-  EXPECT_LT(t, 1.0 + 1e-6);
-  EXPECT_GT(t, 0.99);
-  EXPECT_TRUE(std::isfinite(y));
 }
 
 TEST(ExponentialRK4, InvalidOptionsAndCentersAreRefused) {

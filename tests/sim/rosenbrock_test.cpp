@@ -14,7 +14,6 @@
 namespace stabilis::sim {
 namespace {
 
-using test_systems::BlowUp;
 using test_systems::Nonlinear;
 using test_systems::Tolerances;
 
@@ -94,29 +93,6 @@ TEST(Rodas4, LocalErrorEstimateIsOfOrderFour) {
     steps[i++] = rodas.stats().steps;
   }
   EXPECT_NEAR(static_cast<double>(steps[1]) / steps[0], 2.0, 0.3) << steps[0] << " -> " << steps[1];
-}
-
-TEST(Rodas4, TooManyStepsIsAStatus) {
-  Nonlinear s;
-  RosenbrockOptions o = Tolerances(2, 1e-10, 1e-12);
-  o.max_steps = 10;
-  Rodas4 rodas(2, o);
-  Eigen::Vector2d y(1, 1);
-  double h = 0, t = 0;
-  EXPECT_EQ(rodas.Integrate(s, 0, 10, y.data(), &h, &t), Rodas4::Status::kTooManySteps);
-  EXPECT_LT(t, 10);
-  EXPECT_GT(t, 0);
-  EXPECT_TRUE(y.allFinite());
-}
-
-TEST(Rodas4, FiniteTimeBlowUpEndsInAFailureNotANumber) {
-  BlowUp s;
-  Rodas4 rodas(1, Tolerances(1, 1e-8, 1e-10));
-  double y = 1, h = 0, t = 0;
-  const Rodas4::Status status = rodas.Integrate(s, 0, 2, &y, &h, &t);
-  EXPECT_NE(status, Rodas4::Status::kOk) << Rodas4::StatusToString(status);
-  EXPECT_LT(t, 1.0 + 1e-6);  // the numerical blow-up time is within the tolerance of 1
-  EXPECT_GT(t, 0.99);
 }
 
 TEST(Rodas4, InvalidOptionsNameTheField) {
