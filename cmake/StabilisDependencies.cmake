@@ -28,3 +28,12 @@ target_link_libraries(stabilis_suitesparse INTERFACE ${UMFPACK_LIBRARY} ${AMD_LI
 
 find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
 find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+
+# Arb ball arithmetic (libflint-arb-dev, on FLINT): the independent verifier's enclosures. Debian
+# 12 ships neither a pkg-config file nor a CMake config for it.
+find_path(ARB_INCLUDE_DIR arb.h REQUIRED)
+find_library(ARB_LIBRARY flint-arb REQUIRED)
+find_library(FLINT_LIBRARY flint REQUIRED)
+add_library(stabilis_arb INTERFACE)
+target_include_directories(stabilis_arb SYSTEM INTERFACE ${ARB_INCLUDE_DIR})
+target_link_libraries(stabilis_arb INTERFACE ${ARB_LIBRARY} ${FLINT_LIBRARY})

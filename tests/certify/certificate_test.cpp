@@ -229,7 +229,9 @@ TEST(CertificateTest, CertifiesTheScalarExampleByIntervalProof) {
     ASSERT_TRUE(c.certified) << c.message;
     EXPECT_EQ(c.bound, Certificate::Bound::kIntervalProof);
     EXPECT_NEAR(c.R(0, 0), 1.0 / (2.0 - psi), 1e-12);
-    EXPECT_NEAR(c.phi, 2.0 - psi, 1e-12);
+    // Stored numbers are rounded outward by the relative margin 1e-9 (and never past the truth).
+    EXPECT_LE(c.phi, 2.0 - psi);
+    EXPECT_GE(c.phi, (2.0 - psi) * (1 - 2e-9));
     EXPECT_NEAR(c.region_c, psi * 1.0, 1e-6 * psi);
     EXPECT_NEAR(c.region_radius, std::sqrt(psi * (2.0 - psi)), 1e-6);
     EXPECT_NEAR(c.region_c_estimate, psi, 1e-6 * psi);

@@ -108,7 +108,9 @@ TEST(RegionTest, StateDisturbanceGivesABandOfLevels) {
   EXPECT_GE(c.attracting_c, y_minus * (1 - 1e-9));  // the chain cannot pass the lower fixed point
   EXPECT_LE(c.attracting_c, y_minus * 1.01);
   EXPECT_NEAR(c.eps_attracting, std::pow(c.attracting_c + d, 2), 1e-6);
-  EXPECT_NEAR(c.ultimate_c, c.eta / c.phi, 1e-15);
+  // Stored numbers are rounded outward by the relative margin 1e-9.
+  EXPECT_GE(c.ultimate_c, c.eta / c.phi);
+  EXPECT_LE(c.ultimate_c, c.eta / c.phi * (1 + 2e-9));
 }
 
 // The fuel cell is bilinear in (x, u): the remainder is a homogeneous quadratic, the Hessian constant,
@@ -265,7 +267,9 @@ TEST(RegionTest, LinearPlantIsLimitedOnlyByTheSearchRange) {
   EXPECT_NE(c.message.find("scanned range"), std::string::npos);
   // R = 1/3, φ = 3, η = R·1/ψ = 1/3: ultimate level η/φ = 1/9, and the chain descends to it.
   EXPECT_NEAR(c.attracting_c, 1.0 / 9.0, 1e-3);
-  EXPECT_NEAR(c.eps_attracting, (1.0 / 3.0) / ((1.0 / 3.0) * 3.0), 1e-12);
+  // ε there = η/(λ_min φ) = 1/3, rounded outward by the margin 1e-9 in λ_min, λ_max, φ and ε.
+  EXPECT_GE(c.eps_attracting, 1.0 / 3.0);
+  EXPECT_LE(c.eps_attracting, 1.0 / 3.0 * (1 + 6e-9));
 }
 
 }  // namespace

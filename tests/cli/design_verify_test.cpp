@@ -27,14 +27,16 @@ class DesignVerify : public ::testing::Test {
 
 TEST_F(DesignVerify, FuelCellAtPsiOneTenthHasNoRegionAndIsNotVerified) {
   // The paper's ψ = 0.1 with its disturbances (0.2 on each input, 5 on each state): η(c) =
-  // λ_max(R) δ̄(c)²/ψ stays above φ·c on every level, so there is no certificate to verify.
+  // λ_max(R) δ̄(c)²/ψ stays above φ·c on every level, so there is no certificate to verify: the
+  // design claims nothing, and verify says so (not REFUTED: nothing it states is false).
   const RunResult d = RunStabilis("design " + Problem("fuel_cell.yaml") + " -o " + Path("a"));
   EXPECT_EQ(d.exit_code, 1) << d.out << d.err;
   EXPECT_NE(d.out.find("no_region"), std::string::npos) << d.out;
   const RunResult v = RunStabilis("verify " + Path("a/design.json"));
   EXPECT_EQ(v.exit_code, 1) << v.out;
-  EXPECT_NE(v.out.find("REFUTED"), std::string::npos);
+  EXPECT_NE(v.out.find("NOT CERTIFIED"), std::string::npos) << v.out;
   EXPECT_EQ(v.out.find("VERIFIED"), std::string::npos);
+  EXPECT_EQ(v.out.find("REFUTED"), std::string::npos);
 }
 
 TEST_F(DesignVerify, FuelCellAtPsi38IsCertifiedAndVerifiedExactly) {

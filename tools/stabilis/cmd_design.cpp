@@ -6,12 +6,14 @@
 
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "cli.hpp"
 #include "design_pipeline.hpp"
 #include "pipeline.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
+#include "stabilis/certify/verify_design.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/design/designer.hpp"
@@ -47,7 +49,26 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
   cl.A_C = d.A_C;
   cl.input_bound = p.spec.uncertainty.input_norm;
   cl.state_bound = p.spec.uncertainty.state_norm;
+  const double inf = std::numeric_limits<double>::infinity();
+  cl.u_min = Eigen::VectorXd::Constant(p.spec.m(), -inf);
+  cl.u_max = Eigen::VectorXd::Constant(p.spec.m(), inf);
+  for (int j = 0; j < p.spec.m(); ++j) {
+    if (const auto& b = p.spec.inputs[static_cast<std::size_t>(j)].bounds) cl.u_min(j) = b->lower, cl.u_max(j) = b->upper;
+  }
   return cl;
+}
+
+certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
+                                           certify::CertificateOptions options) {
+  options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
+  options.prove = [&p, &d](const certify::Certificate& candidate) {
+    // Exactly the document that would be written, read back as the verifier reads it.
+    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, g_command_line};
+    const report::DesignDocument doc =
+        report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
+    return certify::verify::VerifyDesign(p.spec, doc.claim).report;
+  };
+  return options;
 }
 
 DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) {
@@ -91,8 +112,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
-    out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, copt);
-    certify::RoundOutwardForVerification(d.A_C, &*out.certificate);
+    out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt));
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                  out.certificate ? &*out.certificate : nullptr, g_command_line};

@@ -15,6 +15,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "design_pipeline.hpp"
 #include "homotopy_report.hpp"
 #include "pipeline.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
@@ -27,8 +28,6 @@
 #include "stabilis/report/json_values.hpp"
 
 namespace stabilis::cli {
-
-certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
 
 namespace {
 
@@ -142,11 +141,10 @@ int RunTune(const TuneArgs& args) {
               {"curve", curve},
               {"message", r.message}};
     copt.psi = r.psi_best;
-    certificate = r.ok ? certify::CertifyClosedLoop(cl, cert_spec.S, copt) : r.best;
+    certificate = r.ok ? certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt)) : r.best;
   } else {
-    certificate = certify::CertifyClosedLoop(cl, cert_spec.S, copt);
+    certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt));
   }
-  certify::RoundOutwardForVerification(d.A_C, &certificate);
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &certificate, g_command_line};
   nlohmann::json doc = report::BuildDesignDocument(in);
   doc["tuning"] = tuning;

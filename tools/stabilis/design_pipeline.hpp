@@ -33,4 +33,10 @@ DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& reque
 // The closed loop the certify stage works on (f, K, x*, u*, the spec's disturbance bounds).
 certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
 
+// `options` with the independent verifier wired in (certify::CertificateOptions::
+// independent_bound and ::prove): the certificate is certified only when `stabilis verify`
+// proves the design.json that would be written.
+certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
+                                           certify::CertificateOptions options);
+
 }  // namespace stabilis::cli

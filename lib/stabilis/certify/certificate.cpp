@@ -89,6 +89,8 @@ std::string CertificateStatusToString(Certificate::Status status) {
   switch (status) {
     case Certificate::Status::kCertified: return "certified";
     case Certificate::Status::kNoRegion: return "no_region";
+    case Certificate::Status::kEstimateOnly: return "estimate_only";
+    case Certificate::Status::kNotProvable: return "not_provable";
     case Certificate::Status::kNoSolution: return "no_solution";
     case Certificate::Status::kNumericalFailure: return "numerical_failure";
   }
@@ -115,6 +117,8 @@ bool CertificateOptions::IsValid(std::string* error) const {
   else if (!lyapunov.IsValid(&inner)) text << "lyapunov: " << inner;
   else if (!region.IsValid(&inner)) text << "region: " << inner;
   else if (!estimate_options.IsValid(&inner)) text << "estimate_options: " << inner;
+  else if (!(relative_margin > 0.0 && relative_margin < 0.01)) text << "relative_margin = " << relative_margin << ", expected in (0, 0.01)";
+  else if (prove_attempts < 1) text << "prove_attempts = " << prove_attempts << ", expected >= 1";
   else return true;
   if (error) *error = "CertificateOptions: " + text.str();
   return false;
@@ -228,15 +232,18 @@ Certificate ComputeLinearCertificate(const Eigen::MatrixXd& A_C, const Eigen::Ma
   return c;
 }
 
-void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* c, double relative_margin) {
-  if (c->R.size() == 0 || !(c->lambda_min_R > 0) || !(c->phi > 0)) return;
+namespace {
+
+// λ_min(R), λ_max(R), φ and μ rounded outward (see RoundOutwardForVerification); false (and the
+// status set) when λ_min(R) or φ does not survive the slack.
+bool RoundLinearNumbers(const Eigen::MatrixXd& A_C, double relative_margin, Certificate* c) {
+  if (c->R.size() == 0 || !(c->lambda_min_R > 0) || !(c->phi > 0)) return false;
   const Eigen::MatrixXd S_actual = -(A_C.transpose() * c->R + c->R * A_C + c->psi * c->R);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> pencil(0.5 * (S_actual + S_actual.transpose()), c->R,
                                                                   Eigen::EigenvaluesOnly | Eigen::Ax_lBx);
   double phi = c->phi;
   if (pencil.info() == Eigen::Success) phi = std::min(phi, pencil.eigenvalues()(0));
   const double up = 1 + relative_margin, down = 1 - relative_margin;
-  const double inf = std::numeric_limits<double>::infinity();
   // Backward-stable symmetric eigensolvers err by about n·u·‖M‖ in absolute terms, i.e. by
   // n·u·κ(R) relative to λ_min(R): the relative margin alone is too thin once κ(R) ≳ 1e7
   // (tools/soak found stored λ_min(R) and φ that were provably false there). So absolute terms
@@ -251,28 +258,171 @@ void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* c, dou
   const double lambda_min_slack = 10 * n_u * norm_R;
   const double phi_slack = n_u * (S_actual.norm() + std::fabs(phi) * norm_R) / c->lambda_min_R;
   c->lambda_min_R = std::nextafter(c->lambda_min_R * down - lambda_min_slack, 0.0);
-  c->lambda_max_R = std::nextafter(c->lambda_max_R * up, inf);
+  c->lambda_max_R = std::nextafter(c->lambda_max_R * up, kInf);
   c->phi = std::nextafter(phi * down - phi_slack, 0.0);
   if (!(c->lambda_min_R > 0)) {
     c->certified = false;
     c->status = Certificate::Status::kNumericalFailure;
     c->message = "R is singular to working precision (lambda_min(R) is below the eigensolver's error "
                  "n*u*|R|): no bound of the form mu = lambda_max/lambda_min can be stored";
-    return;
+    return false;
   }
   if (!(c->phi > 0)) {
     c->certified = false;
     c->status = Certificate::Status::kNumericalFailure;
     c->message = "phi of the S that the stored R certifies is not positive beyond the eigensolver's "
                  "error n*u*(|S| + phi*|R|)/lambda_min(R)";
+    return false;
+  }
+  // μ is a quotient of the rounded numbers; a relative 1e-12 covers the few roundings.
+  c->mu = c->lambda_max_R / c->lambda_min_R * (1 + 1e-12);
+  return true;
+}
+
+// The region part of CertifyClosedLoop on linear numbers already rounded outward by `margin`.
+void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& options,
+                   double margin, const std::string& warning, Certificate* out) {
+  Certificate& c = *out;
+  c.certified = false;
+  const double up = 1 + margin, down = 1 - margin;
+  // The search decides η(c) < φc with η raised and φ lowered by the margin once more than the
+  // stored numbers are, so the inequalities hold for the doubles written (not only before
+  // rounding): stored η = up·λ_max δ̄²/ψ < down·φ·c ≤ φ c.
+  const double phi_search = c.phi * down, lambda_max_search = c.lambda_max_R * up * up;
+  DeltaBoundFunction independent;
+  if (options.independent_bound) independent = options.independent_bound(c.R, c.lambda_min_R);
+  const DeltaBoundFunction proof_bound = [&](double level) {
+    DeltaBound designer = bounder.Prove(level);
+    if (!independent || !designer.bounded) return designer;
+    const DeltaBound verifier = independent(level);
+    if (!verifier.bounded) return verifier;
+    if (verifier.value > designer.value) {
+      designer.detail += "; the verifier's enclosure " + Number(verifier.value) + " is larger and is used";
+      designer.value = verifier.value;
+    }
+    return designer;
+  };
+  // The certificate is for the unclipped law: no level where u* − Ke reaches an input bound.
+  RegionOptions region = options.region;
+  const double input_level = bounder.InputBoundLevel(margin);
+  region.level_cap = std::min(region.level_cap, input_level);
+  RegionResult proof, estimate;
+  if (!(input_level > 0)) {
+    c.status = Certificate::Status::kNoRegion;
+    c.region_c = c.region_radius = 0.0;
+    c.bound = Certificate::Bound::kIntervalProof;
+    c.proof = "no level: the operating input u* lies on (or outside) an input bound";
+    c.message = warning + "not certified: the operating input u* lies on or outside an input bound";
     return;
   }
-  // μ and ε are quotients of the rounded numbers; a relative 1e-12 covers the few roundings.
-  c->mu = c->lambda_max_R / c->lambda_min_R * (1 + 1e-12);
+  if (options.interval_proof) {
+    proof = FindLargestRegion(proof_bound, phi_search, c.psi, c.lambda_min_R, lambda_max_search, region);
+    if (proof.found) c.region_c_proof = proof.region_c;
+  }
+  if (options.estimate) {
+    estimate = FindLargestRegion([&](double level) { return bounder.Estimate(level, options.estimate_options); },
+                                 phi_search, c.psi, c.lambda_min_R, lambda_max_search, region);
+    if (estimate.found) c.region_c_estimate = estimate.region_c;
+  }
+
+  const RegionResult* chosen = nullptr;
+  if (proof.found) {
+    chosen = &proof;
+    c.bound = Certificate::Bound::kIntervalProof;
+  } else if (estimate.found) {
+    chosen = &estimate;
+    c.bound = Certificate::Bound::kEstimate;
+  }
+  if (chosen == nullptr) {
+    c.status = Certificate::Status::kNoRegion;
+    c.region_c = 0.0;
+    c.region_radius = 0.0;
+    c.bound = options.interval_proof ? Certificate::Bound::kIntervalProof : Certificate::Bound::kEstimate;
+    c.proof = options.interval_proof ? "interval proof: " + proof.detail : "estimate: " + estimate.detail;
+    c.message = warning + "not certified: eta(c) >= phi*c on every scanned level Omega_c";
+    return;
+  }
+  const double lambda_min = c.lambda_min_R, lambda_max = c.lambda_max_R, phi = c.phi, psi = c.psi;
+  c.region_c = chosen->region_c;
+  c.region_radius = std::sqrt(c.region_c / lambda_max) * down;
+  c.stay_radius = std::sqrt(c.region_c / lambda_min) * up;
+  c.delta_bar = chosen->delta_bar;
+  c.eta = lambda_max * c.delta_bar * c.delta_bar / psi * up;
+  c.eps = c.eta / (lambda_min * phi) * up;
+  c.ultimate_c = c.eta / phi * up;
+  c.chain = chosen->chain;
+  c.attracting_c = chosen->attracting_c;
+  c.attracting_delta_bar = chosen->attracting_delta_bar;
+  c.eps_attracting = lambda_max * c.attracting_delta_bar * c.attracting_delta_bar / (psi * lambda_min * phi) * up;
+  c.final_radius = std::sqrt(c.attracting_c / lambda_min) * up;
+  c.finite_time = chosen->finite_time * up;
+  // The box's half-widths from the designer's R⁻¹, whose relative error grows like n·u·κ(R).
+  const double kappa = lambda_max / lambda_min;
+  const double box_up = up + 10 * static_cast<double>(c.R.rows()) * std::numeric_limits<double>::epsilon() * kappa;
+  c.final_box = bounder.BoxHalfWidths(c.attracting_c) * box_up;
+  std::ostringstream text;
+  if (c.bound == Certificate::Bound::kIntervalProof) {
+    text << "interval proof (Boost.Interval enclosures of every d2 f_i/dz_a dz_b over the box around Omega_c"
+         << (independent ? ", and the independent verifier's Arb enclosure where it is larger" : "")
+         << "): " << proof_bound(c.region_c).detail << "; " << chosen->detail;
+  } else {
+    text << "ESTIMATE, not a proof (NLopt global maximisation of |delta| over Omega_c): "
+         << bounder.Estimate(c.region_c, options.estimate_options).detail << "; " << chosen->detail;
+    if (options.interval_proof) text << "; interval proof failed: " << proof.detail;
+  }
+  c.proof = text.str();
+  std::ostringstream message;
+  if (c.bound == Certificate::Bound::kIntervalProof) {
+    c.status = Certificate::Status::kCertified;
+    c.certified = true;
+    message << warning << "certified on Omega_c = {e'Re <= " << Number(c.region_c) << "} (ball radius "
+            << Number(c.region_radius) << ") by interval proof: eps = " << Number(c.eps) << ", ultimate level "
+            << Number(c.ultimate_c) << "; reaches level " << Number(c.attracting_c) << " within "
+            << Number(c.finite_time) << " s (eps there " << Number(c.eps_attracting) << ")";
+    if (chosen->limited_by_cap) message << "; region limited by the input bounds (the law must not clip inside it)";
+    else if (chosen->limited_by_search) message << "; region limited by the scanned range";
+    if (c.region_c_estimate > 0.0) message << "; estimate suggests c up to " << Number(c.region_c_estimate);
+  } else {
+    c.status = Certificate::Status::kEstimateOnly;
+    message << warning << "not certified: only the optimised estimate of delta_bar (not a proof) finds a region, "
+            << "Omega_c = {e'Re <= " << Number(c.region_c) << "}; the interval proof finds none";
+  }
+  c.message = message.str();
+}
+
+}  // namespace
+
+void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* c, double relative_margin) {
+  if (!RoundLinearNumbers(A_C, relative_margin, c)) return;
   if (c->eta_form == EtaForm::kNorm && std::isfinite(c->delta_bar)) {
     c->eta = c->lambda_max_R * c->delta_bar * c->delta_bar / c->psi * (1 + 1e-12);
     c->eps = c->eta / (c->lambda_min_R * c->phi) * (1 + 1e-12);
   }
+}
+
+verify::VerificationReport ProveLinearCertificate(const Eigen::MatrixXd& A_C, Certificate* certificate,
+                                                  const CertificateProver& prove) {
+  const Certificate original = *certificate;
+  verify::VerificationReport report;
+  for (double margin : {1e-9, 1e-6, 1e-3}) {
+    *certificate = original;
+    RoundOutwardForVerification(A_C, certificate, margin);
+    if (certificate->status == Certificate::Status::kNumericalFailure) {
+      report = verify::VerificationReport{};
+      report.Add({"rounding", verify::Outcome::kUnproven, certificate->message, verify::Stage::kLinear, {}});
+      report.Conclude();
+      break;
+    }
+    report = prove(*certificate);
+    certificate->verification = report.BriefReport();
+    if (report.verified()) return report;
+  }
+  if (certificate->certified) {
+    certificate->certified = false;
+    certificate->status = Certificate::Status::kNotProvable;
+    certificate->message = "not provable at working precision: " + report.BriefReport();
+  }
+  return report;
 }
 
 Certificate CertifyClosedLoop(const ClosedLoopModel& model, const CertificateOptions& options) {
@@ -305,72 +455,31 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
     }
     psi = -alpha;  // half of psi_max = -2 alpha
   }
+  Certificate base;
+  if (!SolveAndNumber(model.A_C, S, psi, options.lyapunov, &base)) return base;
+  const std::string warning = base.message;
+  const RemainderBounder bounder(model, base.R);
+  double margin = options.relative_margin;
   Certificate c;
-  if (!SolveAndNumber(model.A_C, S, psi, options.lyapunov, &c)) return c;
-  const std::string warning = c.message;
-  c.certified = false;
-
-  const RemainderBounder bounder(model, c.R);
-  RegionResult proof, estimate;
-  if (options.interval_proof) {
-    proof = FindLargestRegion([&](double level) { return bounder.Prove(level); }, c.phi, c.psi, c.lambda_min_R,
-                              c.lambda_max_R, options.region);
-    if (proof.found) c.region_c_proof = proof.region_c;
+  for (int attempt = 0;; ++attempt) {
+    c = base;
+    if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
+    CertifyRegion(bounder, options, margin, warning, &c);
+    if (!c.certified || !options.prove) return c;
+    const verify::VerificationReport report = options.prove(c);
+    c.verification = report.BriefReport();
+    if (report.verified()) return c;
+    // A document that disagrees with its spec is not a matter of margins.
+    if (report.first_failure_stage == verify::Stage::kConsistency || attempt + 1 >= options.prove_attempts ||
+        margin * 1000 >= 0.1) {
+      c.certified = false;
+      c.status = Certificate::Status::kNotProvable;
+      c.message = warning + "not provable at working precision (margins up to " + Number(margin) +
+                  "): the independent verifier says " + report.BriefReport();
+      return c;
+    }
+    margin *= 1000;
   }
-  if (options.estimate) {
-    estimate = FindLargestRegion([&](double level) { return bounder.Estimate(level, options.estimate_options); },
-                                 c.phi, c.psi, c.lambda_min_R, c.lambda_max_R, options.region);
-    if (estimate.found) c.region_c_estimate = estimate.region_c;
-  }
-
-  const RegionResult* chosen = nullptr;
-  if (proof.found) {
-    chosen = &proof;
-    c.bound = Certificate::Bound::kIntervalProof;
-  } else if (estimate.found) {
-    chosen = &estimate;
-    c.bound = Certificate::Bound::kEstimate;
-  }
-  if (chosen == nullptr) {
-    c.status = Certificate::Status::kNoRegion;
-    c.region_c = 0.0;
-    c.region_radius = 0.0;
-    c.bound = options.interval_proof ? Certificate::Bound::kIntervalProof : Certificate::Bound::kEstimate;
-    c.proof = options.interval_proof ? "interval proof: " + proof.detail : "estimate: " + estimate.detail;
-    c.message = warning + "not certified: eta(c) >= phi*c on every scanned level Omega_c";
-    return c;
-  }
-  c.region_c = chosen->region_c;
-  c.region_radius = std::sqrt(c.region_c / c.lambda_max_R);
-  c.delta_bar = chosen->delta_bar;
-  c.eta = chosen->eta;
-  c.eps = c.eta / (c.lambda_min_R * c.phi);
-  c.ultimate_c = c.eta / c.phi;
-  c.attracting_c = chosen->attracting_c;
-  c.eps_attracting = chosen->attracting_eta / (c.lambda_min_R * c.phi);
-  c.status = Certificate::Status::kCertified;
-  c.certified = true;
-  std::ostringstream text;
-  if (c.bound == Certificate::Bound::kIntervalProof) {
-    text << "interval proof (Boost.Interval enclosures of every d2 f_i/dz_a dz_b over the box around Omega_c): "
-         << bounder.Prove(c.region_c).detail << "; " << chosen->detail;
-  } else {
-    text << "ESTIMATE, not a proof (NLopt global maximisation of |delta| over Omega_c): "
-         << bounder.Estimate(c.region_c, options.estimate_options).detail << "; " << chosen->detail;
-    if (options.interval_proof) text << "; interval proof failed: " << proof.detail;
-  }
-  c.proof = text.str();
-  std::ostringstream message;
-  message << warning << "certified on Omega_c = {e'Re <= " << Number(c.region_c) << "} (ball radius "
-          << Number(c.region_radius) << ") by " << (c.bound == Certificate::Bound::kIntervalProof ? "interval proof" : "estimate")
-          << ": eps = " << Number(c.eps) << ", ultimate level " << Number(c.ultimate_c) << "; reaches level "
-          << Number(c.attracting_c) << " in finite time (eps there " << Number(c.eps_attracting) << ")";
-  if (chosen->limited_by_search) message << "; region limited by the scanned range";
-  if (c.region_c_estimate > 0.0 && c.bound == Certificate::Bound::kIntervalProof) {
-    message << "; estimate suggests c up to " << Number(c.region_c_estimate);
-  }
-  c.message = message.str();
-  return c;
 }
 
 }  // namespace stabilis::certify

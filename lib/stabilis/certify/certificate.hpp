@@ -24,11 +24,13 @@
 
 #include <Eigen/Dense>
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/region.hpp"
+#include "stabilis/certify/verify_certificate.hpp"
 
 namespace stabilis::certify {
 
@@ -47,8 +49,11 @@ struct Certificate {
     kIntervalProof,  // δ̄(c) from interval enclosures of the second derivatives: a proof
   };
   enum class Status {
-    kCertified,      // all numbers valid and a region (or the given δ̄) certifies
+    kCertified,      // all numbers valid and a region (or the given δ̄) certifies; with a prover
+                     // (CertificateOptions::prove), the independent verifier proved the claim
     kNoRegion,       // R, μ, φ valid, but η(c) ≥ φ c on every scanned level
+    kEstimateOnly,   // only the optimised estimate of δ̄ finds a region: nothing is proven
+    kNotProvable,    // a region was found but the verifier could not prove it at working precision
     kNoSolution,     // no positive definite R: some Re λ(A_C) ≥ −ψ/2, or ψ ≤ 0; see psi_max
     kNumericalFailure,  // R or S not numerically positive definite, Lyapunov solve failed
   };
@@ -66,6 +71,12 @@ struct Certificate {
   double ultimate_c = 0.0;       // η/φ: trajectories from Ω_c enter {eᵀRe ≤ ultimate_c}
   double attracting_c = 0.0;     // level reached in finite time from Ω_c (region.hpp chain argument)
   double eps_attracting = 0.0;   // η(attracting_c)/(λ_min(R) φ): envelope once inside Ω_attracting
+  double attracting_delta_bar = 0.0;  // δ̄(attracting_c)
+  std::vector<double> chain;     // the descent's levels, region_c first, attracting_c last
+  double finite_time = 0.0;      // s: every trajectory from Ω_c is inside Ω_attracting_c after it
+  double stay_radius = 0.0;      // √(region_c/λ_min(R)): ‖e(t)‖ stays below it from Ω_c
+  double final_radius = 0.0;     // √(attracting_c/λ_min(R)): ‖e‖ once inside Ω_attracting_c
+  Eigen::VectorXd final_box;     // √(attracting_c (R⁻¹)_kk): |e_k| there, in each state's unit
   double delta_bar = 0.0;        // δ̄ at region_c (or the given one; ‖δ̄‖ for the quadratic form)
   double region_c_proof = 0.0;   // largest level proved by intervals (0: none)
   double region_c_estimate = 0.0;  // largest level by the optimised estimate (0: none / not run)
@@ -76,6 +87,7 @@ struct Certificate {
   std::string proof;             // how δ̄ was bounded, term by term
   bool certified = false;
   std::string message;           // one line for people
+  std::string verification;      // the independent verifier's verdict on the stored claim (with a prover)
 
   // ‖e(t)‖² bound: μ e^(−φt) ‖e0‖² + ε (valid for e0 ∈ Ω_c).
   double Envelope(double t, double e0_squared_norm) const;
@@ -83,6 +95,13 @@ struct Certificate {
 };
 std::string CertificateBoundToString(Certificate::Bound bound);
 std::string CertificateStatusToString(Certificate::Status status);
+
+// The verifier's own δ̄(c) for the stored R and its stored λ_min(R) lower bound (the design
+// stage builds it from the spec: verify_design.hpp, IndependentRemainderBound).
+using IndependentBoundFactory = std::function<DeltaBoundFunction(const Eigen::MatrixXd& R, double lambda_min_R)>;
+// Runs the independent verifier on a certificate as it would be written (the design stage
+// builds the document and calls verify::VerifyDesign).
+using CertificateProver = std::function<verify::VerificationReport(const Certificate& certificate)>;
 
 struct CertificateOptions {
   double psi = 0.0;              // ψ; 0 means ψ_max/2 (half the admissible range)
@@ -92,6 +111,17 @@ struct CertificateOptions {
   LyapunovOptions lyapunov;      // for the solve of (15)
   RegionOptions region;          // level scan
   EstimateOptions estimate_options;  // NLopt budget
+  // Relative margin by which the stored λ_min(R), φ are lowered and λ_max(R), η, ε raised, and
+  // the region inequalities kept strict, so that the verifier proves them on the stored doubles.
+  double relative_margin = 1e-9;
+  // With both set, the interval proof's δ̄(c) is max(designer's, verifier's) (a claim is as sound
+  // as the sounder of two independent enclosures, and the verifier accepts it), and the finished
+  // claim is handed to `prove`: when it does not verify, the margins grow a thousandfold and the
+  // region is searched again (at most `prove_attempts` times); a claim that never verifies is
+  // kNotProvable. `certified` then means: the independent verifier said VERIFIED.
+  IndependentBoundFactory independent_bound;
+  CertificateProver prove;
+  int prove_attempts = 4;
 
   bool IsValid(std::string* error) const;
 };
@@ -114,21 +144,32 @@ Certificate ComputeLinearCertificate(const Eigen::MatrixXd& A_C, const Eigen::Ma
                                      const Eigen::VectorXd& delta_bound, EtaForm form,
                                      const LyapunovOptions& options = {});
 
-// Certificate of the nonlinear closed loop with S = I: R from (15), δ̄(c) by interval proof and/or
-// estimate, the largest invariant Ω_c. Rests on the proof when it certifies a region, otherwise on the
-// estimate (bound kEstimate, said in the message).
-// @throws InputError for an invalid model or options.
-// Rounds the reported numbers outward so that an independent verifier can prove them
+// Rounds the linear numbers outward so that an independent verifier can prove them
 // (DESIGN.md: "the numbers printed are proven bounds"): φ is recomputed for the S′ =
 // −(A_CᵀR + RA_C + ψR) that the stored R actually certifies (a floating-point R never solves
 // (15) exactly) and the smaller of the two is kept; then λ_min(R) and φ are lowered, λ_max(R)
 // raised by `relative_margin`, λ_min(R) and φ further by an absolute slack of 10·n·u times the
 // norms the eigensolvers' errors scale with (so that ill-conditioned R, κ(R) ≳ 1e7, does not
-// store a λ_min(R) the verifier can refute), and μ, η, ε recomputed from them and rounded up.
-// A λ_min(R) or φ that the slack makes non-positive ends as kNumericalFailure. The region level
-// is left as found. Call it on what is written to design.json.
+// store a λ_min(R) the verifier can refute), and μ recomputed from them and rounded up. For a
+// given global δ̄ (ComputeLinearCertificate) η and ε are recomputed and rounded up too; a region
+// certificate (CertifyClosedLoop) does this itself before its region search. A λ_min(R) or φ
+// that the slack makes non-positive ends as kNumericalFailure.
 void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* certificate,
                                  double relative_margin = 1e-9);
+
+// RoundOutwardForVerification followed by `prove`; while the verifier does not say VERIFIED, the
+// margin grows a thousandfold (1e-9, 1e-6, 1e-3) from the unrounded numbers. Returns the last
+// verification; `certificate` holds the numbers it was about (certified = false unless verified).
+verify::VerificationReport ProveLinearCertificate(const Eigen::MatrixXd& A_C, Certificate* certificate,
+                                                  const CertificateProver& prove);
+
+// Certificate of the nonlinear closed loop with S = I: R from (15), its numbers rounded outward
+// (RoundOutwardForVerification), δ̄(c) by interval proof and/or estimate, the largest invariant
+// Ω_c found with those rounded numbers and strict margins (so that η(c) < φc holds for the
+// doubles written, not only before rounding), the descent to the attracting level and the finite
+// time it takes, and the radii. Rests on the proof when it certifies a region; a region found only
+// by the estimate is reported as kEstimateOnly (not certified). See CertificateOptions::prove for
+// the independent verification. @throws InputError for an invalid model or options.
 
 Certificate CertifyClosedLoop(const ClosedLoopModel& model, const CertificateOptions& options = {});
 // Same with a given S ≻ 0 (n×n).

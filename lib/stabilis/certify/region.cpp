@@ -47,6 +47,12 @@ void ClosedLoopModel::Validate() const {
   if (!(input_bound >= 0.0) || !std::isfinite(input_bound)) fail("input_bound = " + std::to_string(input_bound) + ", expected a finite value >= 0");
   if (!(state_bound >= 0.0) || !std::isfinite(state_bound)) fail("state_bound = " + std::to_string(state_bound) + ", expected a finite value >= 0");
   if (!x_star.allFinite() || !u_star.allFinite() || !K.allFinite() || !A_C.allFinite()) fail("non-finite entries in x_star, u_star, K or A_C");
+  if (u_min.size() != u_max.size() || (u_min.size() != 0 && u_min.size() != m)) {
+    fail("u_min and u_max need " + std::to_string(m) + " entries each, or none");
+  }
+  for (Eigen::Index j = 0; j < u_min.size(); ++j) {
+    if (!(u_min(j) <= u_max(j))) fail("u_min exceeds u_max for input " + std::to_string(j + 1));
+  }
 }
 
 bool EstimateOptions::IsValid(std::string* error) const {
@@ -67,6 +73,7 @@ bool RegionOptions::IsValid(std::string* error) const {
   else if (bisection_steps < 0) text << "bisection_steps = " << bisection_steps << ", expected >= 0";
   else if (chain_steps < 0) text << "chain_steps = " << chain_steps << ", expected >= 0";
   else if (!(chain_fraction > 0.0 && chain_fraction < 1.0)) text << "chain_fraction = " << chain_fraction << ", expected in (0, 1)";
+  else if (!(level_cap > 0.0)) text << "level_cap = " << level_cap << ", expected > 0";
   else return true;
   if (error) *error = "RegionOptions: " + text.str();
   return false;
@@ -133,6 +140,23 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   // ‖J M − A_C‖₂ ≤ ‖J M − A_C‖_F; zero (up to rounding) when A_C is the exact linearisation.
   linear_mismatch_ = (J * M_ - model.A_C).norm() * (1.0 + kFloatMargin);
   if (!std::isfinite(linear_mismatch_)) linear_mismatch_ = kUnbounded;
+}
+
+double RemainderBounder::InputBoundLevel(double margin) const {
+  double level = std::numeric_limits<double>::infinity();
+  if (model_.u_min.size() != m_ || model_.u_max.size() != m_) return level;
+  // R⁻¹ in floating point errs by about n·u·κ(R) relative.
+  const double kappa = R_.norm() * R_inv_.norm();
+  const double slack = margin + 10 * n_ * std::numeric_limits<double>::epsilon() * kappa;
+  for (int j = 0; j < m_; ++j) {
+    const double room = std::min(model_.u_max(j) - model_.u_star(j), model_.u_star(j) - model_.u_min(j));
+    if (!std::isfinite(room)) continue;
+    if (!(room > 0)) return 0.0;
+    const Eigen::RowVectorXd k = model_.K.row(j);
+    const double reach = (k * R_inv_ * k.transpose())(0, 0) * (1 + slack);
+    if (reach > 0) level = std::min(level, room * room / reach * (1 - slack));
+  }
+  return level;
 }
 
 Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
@@ -380,7 +404,8 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
   };
 
   const double c_min = lambda_min_R * options.radius_min * options.radius_min;
-  const double c_max = lambda_max_R * options.radius_max * options.radius_max;
+  const double c_max_scan = lambda_max_R * options.radius_max * options.radius_max;
+  const double c_max = std::min(c_max_scan, options.level_cap);
   const double step = options.grid_factor * options.grid_factor;
   double last_holding = 0.0, first_failing_after = 0.0;
   int failures_after_hold = 0;
@@ -410,6 +435,7 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
   }
   result.found = true;
   result.limited_by_search = top_holds;
+  result.limited_by_cap = top_holds && c_max < c_max_scan;
   double lo = last_holding, hi = first_failing_after;
   if (hi > 0.0) {
     for (int k = 0; k < options.bisection_steps && hi / lo > 1.0 + 1e-12; ++k) {
@@ -424,7 +450,8 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
   }
   // Chain argument: descend from region_c through levels c' < c with η(c) < φ c' and Ω_c' invariant.
   // Each step takes the smallest such sampled level, or evaluates η(c)/φ + fraction·(c − η(c)/φ).
-  double current = lo, current_eta = result.eta;
+  double current = lo, current_eta = result.eta, current_delta = result.delta_bar;
+  result.chain.push_back(current);
   for (int step = 0; step < options.chain_steps && current > c_min; ++step) {
     std::optional<RegionSample> candidate;
     for (const auto& s : result.samples) {
@@ -436,19 +463,25 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
     }
     const double floor_level = current_eta / phi;
     const double target = std::max(c_min, floor_level + options.chain_fraction * (current - floor_level));
-    double next = 0.0, next_eta = 0.0;
+    double next = 0.0, next_eta = 0.0, next_delta = 0.0;
     if (target < current && (!candidate || target < candidate->c)) {
       const RegionSample s = evaluate(target);
       std::sort(result.samples.begin(), result.samples.end(), [](auto& a, auto& b) { return a.c < b.c; });
-      if (s.holds) next = s.c, next_eta = s.eta;
+      if (s.holds) next = s.c, next_eta = s.eta, next_delta = s.delta_bar;
     }
-    if (next == 0.0 && candidate) next = candidate->c, next_eta = candidate->eta;
+    if (next == 0.0 && candidate) next = candidate->c, next_eta = candidate->eta, next_delta = candidate->delta_bar;
     if (next == 0.0) break;
+    // The band [next, current] takes at most ln((current − η/φ)/(next − η/φ))/φ, η = η(current),
+    // written with φ·next − η > 0, the link's own condition, so that it cannot round to 0.
+    result.finite_time += std::log1p(phi * (current - next) / (phi * next - current_eta)) / phi;
     current = next;
     current_eta = next_eta;
+    current_delta = next_delta;
+    result.chain.push_back(current);
   }
   result.attracting_c = current;
   result.attracting_eta = current_eta;
+  result.attracting_delta_bar = current_delta;
   std::ostringstream text;
   text << "largest invariant level c = " << lo << " (delta_bar = " << result.delta_bar << ", eta = " << result.eta
        << " < phi*c = " << phi * lo << ")" << (top_holds ? "; limited by the scanned range" : "")

@@ -72,7 +72,7 @@ CheckResult ExactDefiniteness(std::string name, const internal::IntegerMatrix& m
                               bool semidefinite) {
   std::string reason;
   const int failed = internal::BareissFirstFailure(m, semidefinite, &reason);
-  CheckResult c{std::move(name), failed < 0 ? Outcome::kProven : Outcome::kDisproven, ""};
+  CheckResult c{std::move(name), failed < 0 ? Outcome::kProven : Outcome::kDisproven, "", Stage::kLinear, {}};
   c.detail = failed < 0 ? std::string("exact LDL': all ") + std::to_string(m.n) + " pivots " +
                               (semidefinite ? ">= 0" : "> 0")
                         : "exact LDL': " + reason;
@@ -86,12 +86,19 @@ CheckResult ExactDefiniteness(std::string name, const RationalMatrix& m, bool se
 CheckResult RigorousDefiniteness(std::string name, const internal::IntervalMatrix& x) {
   const internal::MidRad m = internal::ToMidRad(x);
   const DefinitenessResult r = ProvePositiveDefiniteRigorous(m.mid, m.radius);
-  return CheckResult{std::move(name), r.outcome, r.detail};
+  return CheckResult{std::move(name), r.outcome, r.detail, Stage::kLinear, {}};
 }
 
 CheckResult Fact(std::string name, bool holds, std::string detail) {
-  return CheckResult{std::move(name), holds ? Outcome::kProven : Outcome::kDisproven,
-                     std::move(detail)};
+  return CheckResult{std::move(name), holds ? Outcome::kProven : Outcome::kDisproven, std::move(detail),
+                     Stage::kLinear, {}};
+}
+
+// `check` about the given design.json fields.
+CheckResult About(CheckResult check, std::vector<std::string> fields, Stage stage = Stage::kLinear) {
+  check.fields = std::move(fields);
+  check.stage = stage;
+  return check;
 }
 
 double RoundUp(const cln::cl_RA& q) { return internal::Enclose(q).hi; }
@@ -107,12 +114,58 @@ bool VerifyOptions::IsValid(std::string* error) const {
 }
 
 std::string VerdictToString(VerificationReport::Verdict verdict) {
-  return verdict == VerificationReport::Verdict::kVerified ? "VERIFIED" : "REFUTED";
+  switch (verdict) {
+    case VerificationReport::Verdict::kVerified: return "VERIFIED";
+    case VerificationReport::Verdict::kRefuted: return "REFUTED";
+    case VerificationReport::Verdict::kNotProven: return "NOT PROVEN";
+    case VerificationReport::Verdict::kNotCertified: return "NOT CERTIFIED";
+  }
+  return "REFUTED";
+}
+
+std::string StageToString(Stage stage) {
+  switch (stage) {
+    case Stage::kInput: return "input";
+    case Stage::kConsistency: return "consistency";
+    case Stage::kLinear: return "linear";
+    case Stage::kNonlinear: return "nonlinear";
+    case Stage::kRegion: return "region";
+    case Stage::kChain: return "chain";
+  }
+  return "input";
+}
+
+void VerificationReport::Add(CheckResult check) {
+  // The verdict rests on the first disproven check, or else on the first unproven one.
+  const bool replaces = !check.passed() && (first_failure.empty() || (check.outcome == Outcome::kDisproven &&
+                                                                      first_failure_outcome_ != Outcome::kDisproven));
+  if (replaces) {
+    first_failure = check.name + ": " + check.detail;
+    first_failure_fields = check.fields;
+    first_failure_stage = check.stage;
+    first_failure_outcome_ = check.outcome;
+  }
+  checks.push_back(std::move(check));
+}
+
+void VerificationReport::Conclude(bool claims_certificate) {
+  bool disproven = false, unproven = false;
+  for (const CheckResult& c : checks) {
+    disproven |= c.outcome == Outcome::kDisproven;
+    unproven |= c.outcome == Outcome::kUnproven;
+  }
+  if (disproven) verdict = Verdict::kRefuted;
+  else if (!claims_certificate) verdict = Verdict::kNotCertified;
+  else if (unproven) verdict = Verdict::kNotProven;
+  else verdict = Verdict::kVerified;
 }
 
 std::string VerificationReport::BriefReport() const {
   if (verified()) return "VERIFIED (" + MethodToString(method) + ")";
-  return "REFUTED: " + first_failure;
+  if (verdict == Verdict::kNotCertified && first_failure.empty()) {
+    return "NOT CERTIFIED: the design claims no certified region";
+  }
+  return VerdictToString(verdict) + ": " + first_failure;
 }
 
 std::string VerificationReport::FullReport() const {
@@ -120,6 +173,7 @@ std::string VerificationReport::FullReport() const {
   for (const CheckResult& c : checks) {
     text += "  [" + OutcomeToString(c.outcome) + "] " + c.name + ": " + c.detail + "\n";
   }
+  for (const std::string& note : notes) text += "  note: " + note + "\n";
   return text;
 }
 
@@ -127,8 +181,9 @@ VerificationReport VerifyCertificate(const Eigen::MatrixXd& A_C, const Certifica
                                      const VerifyOptions& options) {
   if (!A_C.allFinite()) {
     VerificationReport report;
-    report.checks.push_back(Fact("finite input", false, "A_C has a NaN or infinite entry"));
-    report.first_failure = report.checks.back().name + ": " + report.checks.back().detail;
+    report.Add(About(Fact("finite input", false, "A_C has a NaN or infinite entry"), {"closed_loop.A_C"},
+                     Stage::kInput));
+    report.Conclude();
     return report;
   }
   return VerifyCertificate(ExactMatrix::FromDouble(A_C), claim, options);
@@ -156,27 +211,29 @@ VerificationReport VerifyCertificate(const ExactMatrix& A_C, const CertificateCl
   bool exact = options.method == VerifyOptions::MethodChoice::kExact ||
                (options.method == VerifyOptions::MethodChoice::kAuto && n <= options.exact_max_n);
   report.method = exact ? Method::kExact : Method::kRigorous;
-  auto add = [&report](CheckResult c) {
-    if (!c.passed() && report.first_failure.empty())
-      report.first_failure = c.name + ": " + c.detail;
-    report.checks.push_back(std::move(c));
+  auto add = [&report](CheckResult c, std::vector<std::string> fields, Stage stage = Stage::kLinear) {
+    report.Add(About(std::move(c), std::move(fields), stage));
   };
   auto finish = [&report]() {
-    report.verdict = report.first_failure.empty() ? VerificationReport::Verdict::kVerified
-                                                  : VerificationReport::Verdict::kRefuted;
+    report.Conclude();
     return report;
   };
+  const std::string R = "certificate.R", psi_field = "certificate.psi", r_lo_field = "certificate.lambda_min_R",
+                    r_hi_field = "certificate.lambda_max_R", phi_field = "certificate.phi",
+                    k_field = "controller.K";
 
   // Well-formed numbers first: nothing below is meaningful without them.
   bool finite = claim.R.allFinite() && std::isfinite(claim.psi) && std::isfinite(claim.r_lo) &&
                 std::isfinite(claim.r_hi) && std::isfinite(claim.phi_lo);
   for (const auto* x : {&claim.mu, &claim.delta_bar, &claim.eps})
     finite = finite && (!*x || std::isfinite(**x));
-  add(Fact("finite input", finite,
-           finite ? "all numbers finite" : "a NaN or infinite number in the claim"));
+  add(Fact("finite input", finite, finite ? "all numbers finite" : "a NaN or infinite number in the claim"),
+      {R, psi_field, r_lo_field, r_hi_field, phi_field, "certificate.mu", "certificate.delta_bar", "certificate.eps"},
+      Stage::kInput);
   if (!finite) return finish();
   const bool symmetric = (claim.R.array() == claim.R.transpose().array()).all();
-  add(Fact("R symmetric", symmetric, symmetric ? "R = R' exactly as stored" : "R != R' as stored"));
+  add(Fact("R symmetric", symmetric, symmetric ? "R = R' exactly as stored" : "R != R' as stored"), {R},
+      Stage::kInput);
 
   ExactData d;
   d.A = internal::ToRationalMatrix(A_C);
@@ -187,18 +244,18 @@ VerificationReport VerifyCertificate(const ExactMatrix& A_C, const CertificateCl
   d.r_hi = internal::RationalFromDouble(claim.r_hi);
   d.phi_lo = internal::RationalFromDouble(claim.phi_lo);
 
-  add(Fact("psi > 0", cln::plusp(d.psi), "psi = " + Num(internal::Enclose(d.psi).lo)));
-  add(Fact("r_lo > 0", cln::plusp(d.r_lo), "r_lo = " + Num(claim.r_lo)));
-  add(Fact("phi_lo > 0", cln::plusp(d.phi_lo), "phi_lo = " + Num(claim.phi_lo)));
+  add(Fact("psi > 0", cln::plusp(d.psi), "psi = " + Num(internal::Enclose(d.psi).lo)), {psi_field}, Stage::kInput);
+  add(Fact("r_lo > 0", cln::plusp(d.r_lo), "r_lo = " + Num(claim.r_lo)), {r_lo_field}, Stage::kInput);
+  add(Fact("phi_lo > 0", cln::plusp(d.phi_lo), "phi_lo = " + Num(claim.phi_lo)), {phi_field}, Stage::kInput);
   if (!report.first_failure.empty()) return finish();  // the matrix checks assume R = Rᵀ, ψ > 0
 
   const std::string lmin = "lambda_min(R) >= r_lo", lmax = "lambda_max(R) <= r_hi";
   const std::string spd = "S' > 0", phi = "phi >= phi_lo";
   if (exact) {
-    add(ExactDefiniteness(lmin, ExactAffine(d.R, 1, -d.r_lo), true));
-    add(ExactDefiniteness(lmax, ExactAffine(d.R, -1, d.r_hi), true));
-    add(ExactDefiniteness(spd, ExactShiftedResidual(d, 0), false));
-    add(ExactDefiniteness(phi, ExactShiftedResidual(d, d.phi_lo), true));
+    add(ExactDefiniteness(lmin, ExactAffine(d.R, 1, -d.r_lo), true), {R, r_lo_field});
+    add(ExactDefiniteness(lmax, ExactAffine(d.R, -1, d.r_hi), true), {R, r_hi_field});
+    add(ExactDefiniteness(spd, ExactShiftedResidual(d, 0), false), {R, psi_field, k_field});
+    add(ExactDefiniteness(phi, ExactShiftedResidual(d, d.phi_lo), true), {R, psi_field, phi_field, k_field});
   } else {
     Eigen::MatrixXd A_lo(n, n), A_hi(n, n);
     for (int i = 0; i < n; ++i) {
@@ -209,12 +266,14 @@ VerificationReport VerifyCertificate(const ExactMatrix& A_C, const CertificateCl
       }
     }
     const internal::DoubleEnclosure psi = internal::Enclose(d.psi);
-    add(RigorousDefiniteness(lmin, internal::EncloseSignedShift(claim.R, 1.0, -claim.r_lo)));
-    add(RigorousDefiniteness(lmax, internal::EncloseSignedShift(claim.R, -1.0, claim.r_hi)));
+    add(RigorousDefiniteness(lmin, internal::EncloseSignedShift(claim.R, 1.0, -claim.r_lo)), {R, r_lo_field});
+    add(RigorousDefiniteness(lmax, internal::EncloseSignedShift(claim.R, -1.0, claim.r_hi)), {R, r_hi_field});
     add(RigorousDefiniteness(
-        spd, internal::EncloseShiftedLyapunovResidual(A_lo, A_hi, claim.R, psi.lo, psi.hi, 0.0)));
-    add(RigorousDefiniteness(phi, internal::EncloseShiftedLyapunovResidual(
-                                      A_lo, A_hi, claim.R, psi.lo, psi.hi, claim.phi_lo)));
+            spd, internal::EncloseShiftedLyapunovResidual(A_lo, A_hi, claim.R, psi.lo, psi.hi, 0.0)),
+        {R, psi_field, k_field});
+    add(RigorousDefiniteness(phi, internal::EncloseShiftedLyapunovResidual(A_lo, A_hi, claim.R, psi.lo, psi.hi,
+                                                                           claim.phi_lo)),
+        {R, psi_field, phi_field, k_field});
   }
 
   // Derived numbers: exact rationals, compared exactly, printed rounded up.
@@ -228,12 +287,15 @@ VerificationReport VerifyCertificate(const ExactMatrix& A_C, const CertificateCl
     add(Fact("mu <= claimed", ok,
              (ok ? "proven mu <= r_hi/r_lo <= "
                  : "overstated: claimed mu = " + Num(*claim.mu) + " < proven bound ") +
-                 Num(report.bounds.mu_upper) + (ok ? " <= claimed " + Num(*claim.mu) : "")));
+                 Num(report.bounds.mu_upper) + (ok ? " <= claimed " + Num(*claim.mu) : "")),
+        {"certificate.mu", r_lo_field, r_hi_field});
   }
   if (claim.eps && !claim.delta_bar) {
-    add(Fact("eps <= claimed", false, "eps is claimed but delta_bar is not given"));
+    add(Fact("eps <= claimed", false, "eps is claimed but delta_bar is not given"), {"certificate.eps"},
+        Stage::kRegion);
   } else if (claim.delta_bar && *claim.delta_bar < 0.0) {
-    add(Fact("eps <= claimed", false, "delta_bar = " + Num(*claim.delta_bar) + " must be >= 0"));
+    add(Fact("eps <= claimed", false, "delta_bar = " + Num(*claim.delta_bar) + " must be >= 0"),
+        {"certificate.delta_bar"}, Stage::kRegion);
   } else if (claim.delta_bar) {
     const cln::cl_RA delta = internal::RationalFromDouble(*claim.delta_bar);
     const cln::cl_RA eps_bound = d.r_hi * delta * delta / (d.psi * d.r_lo * d.phi_lo);
@@ -243,7 +305,8 @@ VerificationReport VerifyCertificate(const ExactMatrix& A_C, const CertificateCl
       add(Fact("eps <= claimed", ok,
                (ok ? "proven eps <= r_hi*delta_bar^2/(psi*r_lo*phi_lo) <= "
                    : "overstated: claimed eps = " + Num(*claim.eps) + " < proven bound ") +
-                   Num(*report.bounds.eps_upper) + (ok ? " <= claimed " + Num(*claim.eps) : "")));
+                   Num(*report.bounds.eps_upper) + (ok ? " <= claimed " + Num(*claim.eps) : "")),
+          {"certificate.eps", "certificate.delta_bar", psi_field, r_lo_field, r_hi_field, phi_field}, Stage::kRegion);
     }
   }
   return finish();

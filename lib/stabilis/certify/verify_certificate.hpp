@@ -27,9 +27,10 @@
 // std::nextafter) followed by Rump's shifted-Cholesky criterion. The verifier shares no code
 // with the design path (it includes no solver of lib/certify or lib/design).
 //
-// Verdict: VERIFIED (exact | rigorous) when every check is proven; REFUTED otherwise, naming the
-// first check that failed and whether it was disproven or merely could not be proven — a
-// certificate that cannot be proven is never reported as verified. Exit code 0 / 1.
+// Verdict: VERIFIED (exact | rigorous) when every check is proven; REFUTED when some check is
+// disproven, NOT PROVEN when none is but some could not be proven — a certificate that cannot be
+// proven is never reported as verified. Exit code 0 / 1. This file is the linear half; the whole
+// design (operating point, δ̄, region, chain) is verify_design.hpp.
 #pragma once
 
 #include <ginac/numeric.h>
@@ -70,10 +71,26 @@ struct VerifyOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Which part of a claim a check is about (the design path backs off by stage, see
+// certificate.hpp; reports group by it).
+enum class Stage {
+  kInput,        // well-formed numbers and sizes
+  kConsistency,  // the document against the spec: hash, operating point, gains, limits, uncertainty
+  kLinear,       // R, S′, φ, μ: the Lyapunov algebra
+  kNonlinear,    // δ̄ over the region: remainder, disturbances, residual, limits on the region
+  kRegion,       // η, ε, the level c and the inequalities on the stored numbers
+  kChain,        // the finite-time descent to the attracting level
+};
+std::string StageToString(Stage stage);
+
 struct CheckResult {
   std::string name;  // e.g. "phi >= phi_lo"
   Outcome outcome = Outcome::kUnproven;
   std::string detail;  // how it was decided
+  Stage stage = Stage::kLinear;
+  // The design.json fields the check reads (e.g. "certificate.phi"): a false check names what
+  // to look at.
+  std::vector<std::string> fields;
   bool passed() const { return outcome == Outcome::kProven; }
 };
 
@@ -87,21 +104,40 @@ struct ProvenBounds {
 };
 
 struct VerificationReport {
-  enum class Verdict { kVerified, kRefuted };
+  enum class Verdict {
+    kVerified,      // every check proven
+    kRefuted,       // some check provably false
+    kNotProven,     // nothing false, but some check could not be proven
+    kNotCertified,  // the document claims no certificate (and nothing it states is false)
+  };
   Verdict verdict = Verdict::kRefuted;
   Method method = Method::kExact;   // how the definiteness checks were proven
   std::vector<CheckResult> checks;  // in the order they were made
-  std::string first_failure;        // "name: detail" of the first failed check, empty if verified
+  // "name: detail" of the check the verdict rests on (the first disproven one, else the first
+  // unproven one); empty if verified.
+  std::string first_failure;
+  std::vector<std::string> first_failure_fields;  // that check's fields
+  Stage first_failure_stage = Stage::kInput;
+  std::vector<std::string> notes;   // what the claim does not cover (printed, no effect on the verdict)
   ProvenBounds bounds;              // meaningful only when verified
 
   bool verified() const { return verdict == Verdict::kVerified; }
   int ExitCode() const { return verified() ? 0 : 1; }
-  // "VERIFIED (exact)" or "REFUTED: <first failure>".
+  // Adds a check (keeps first_failure current; call Conclude() after the last one).
+  void Add(CheckResult check);
+  // Sets the verdict from the checks: REFUTED if any is disproven, else NOT PROVEN if any is
+  // unproven, else VERIFIED; `claims_certificate` false turns the last two into NOT CERTIFIED.
+  void Conclude(bool claims_certificate = true);
+  // "VERIFIED (exact)", "REFUTED: <failure>", "NOT PROVEN: <failure>", "NOT CERTIFIED: ...".
   std::string BriefReport() const;
   // One line per check.
   std::string FullReport() const;
+
+ private:
+  Outcome first_failure_outcome_ = Outcome::kProven;
 };
-std::string VerdictToString(VerificationReport::Verdict verdict);  // "VERIFIED" / "REFUTED"
+// "VERIFIED", "REFUTED", "NOT PROVEN", "NOT CERTIFIED".
+std::string VerdictToString(VerificationReport::Verdict verdict);
 
 // Verifies `claim` for the closed-loop matrix A_C given exactly (rational entries, e.g. from
 // exact decimal spec parameters). @throws InputError if A_C is not square and rational, R is not

@@ -144,34 +144,139 @@ size_t NumberOverflowOffset(const std::string& text) {
   return locator.offset;
 }
 
+std::vector<double> DoublesFromJson(const json& v) {
+  const Eigen::VectorXd x = VectorFromJson(v);
+  return std::vector<double>(x.data(), x.data() + x.size());
+}
+
+// The verifier's view of the document (certify::verify::DesignClaim); the common fields were
+// read into `d` already.
+void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
+  certify::verify::DesignClaim& claim = d->claim;
+  const Eigen::Index n = static_cast<Eigen::Index>(d->states.size());
+  const Eigen::Index m = static_cast<Eigen::Index>(d->inputs.size());
+  claim.source = path;
+  claim.spec_sha256 = d->spec_sha256;
+  claim.states = d->states;
+  claim.inputs = d->inputs;
+  claim.x_star = d->x_star;
+  claim.u_star = d->u_star;
+  claim.A = d->A;
+  claim.B = d->B;
+  claim.K = d->K;
+  claim.A_C = d->A_C;
+  const json& op = doc["operating_point"];
+  if (op.contains("residual")) {
+    claim.residual = VectorFromJson(op["residual"]);
+    if (claim.residual->size() != n) Bad(path, "operating_point.residual", "needs one entry per state");
+  }
+  const json& controller = doc["controller"];
+  claim.structure = controller.value("structure", std::string());
+  claim.mode = controller.value("mode", std::string());
+  if (controller.contains("mask")) {
+    for (const json& row : controller["mask"]) claim.mask.push_back(row.get<std::vector<bool>>());
+  }
+  claim.has_limits = doc.contains("limits");
+  claim.u_min = d->u_min;
+  claim.u_max = d->u_max;
+  claim.rate_limit = d->rate_limit;
+  claim.sample_period = d->sample_period;
+  if (doc.contains("uncertainty")) {
+    const json& u = doc["uncertainty"];
+    claim.has_uncertainty = true;
+    claim.input_norm = DoubleFromJson(Field(u, "input_norm", path, "uncertainty."));
+    claim.state_norm = DoubleFromJson(Field(u, "state_norm", path, "uncertainty."));
+    claim.input = DoublesFromJson(Field(u, "input", path, "uncertainty."));
+    claim.state = DoublesFromJson(Field(u, "state", path, "uncertainty."));
+    if (!claim.input.empty() && claim.input.size() != static_cast<std::size_t>(m)) {
+      Bad(path, "uncertainty.input", "needs one entry per input, or none");
+    }
+    if (!claim.state.empty() && claim.state.size() != static_cast<std::size_t>(n)) {
+      Bad(path, "uncertainty.state", "needs one entry per state, or none");
+    }
+  }
+  if (!d->has_certificate) return;
+  const json& c = doc["certificate"];
+  const json& region = Field(c, "region", path, "certificate.");
+  certify::verify::ClaimedCertificate& cert = claim.certificate.emplace();
+  cert.status = Field(c, "status", path, "certificate.").get<std::string>();
+  cert.certified = d->certified;
+  cert.psi = d->psi;
+  cert.R = d->R;
+  cert.lambda_min_R = d->lambda_min_R;
+  cert.lambda_max_R = d->lambda_max_R;
+  cert.mu = d->mu;
+  cert.phi = d->phi;
+  cert.eta = d->eta;
+  cert.eps = d->eps;
+  cert.delta_bar = d->delta_bar;
+  cert.eta_form = Field(c, "eta_form", path, "certificate.").get<std::string>();
+  cert.bound = d->bound;
+  const std::string r = "certificate.region.";
+  cert.c = d->region_c;
+  cert.radius = DoubleFromJson(Field(region, "radius", path, r));
+  cert.ultimate_c = DoubleFromJson(Field(region, "ultimate_c", path, r));
+  cert.attracting_c = DoubleFromJson(Field(region, "attracting_c", path, r));
+  cert.c_proof = DoubleFromJson(Field(region, "c_proof", path, r));
+  if (region.contains("chain")) cert.chain = DoublesFromJson(region["chain"]);
+  auto optional = [&](const char* key, std::optional<double>* out) {
+    if (region.contains(key)) *out = DoubleFromJson(region[key]);
+  };
+  optional("finite_time", &cert.finite_time);
+  optional("stay_radius", &cert.stay_radius);
+  optional("final_radius", &cert.final_radius);
+  optional("attracting_delta_bar", &cert.attracting_delta_bar);
+  optional("eps_attracting", &cert.eps_attracting);
+  if (region.contains("final_box")) {
+    cert.final_box = DoublesFromJson(region["final_box"]);
+    if (cert.final_box.size() != static_cast<std::size_t>(n)) Bad(path, r + "final_box", "needs one entry per state");
+  }
+}
+
 }  // namespace
 
 json CertificateToJson(const certify::Certificate& c) {
-  return {{"status", certify::CertificateStatusToString(c.status)},
-          {"certified", c.certified},
-          {"psi", DoubleToJson(c.psi)},
-          {"psi_max", DoubleToJson(c.psi_max)},
-          {"R", MatrixToJson(c.R)},
-          {"S", MatrixToJson(c.S)},
-          {"lambda_min_R", DoubleToJson(c.lambda_min_R)},
-          {"lambda_max_R", DoubleToJson(c.lambda_max_R)},
-          {"mu", DoubleToJson(c.mu)},
-          {"phi", DoubleToJson(c.phi)},
-          {"eta", DoubleToJson(c.eta)},
-          {"eps", DoubleToJson(c.eps)},
-          {"eta_form", certify::EtaFormToString(c.eta_form)},
-          {"delta_bar", DoubleToJson(c.delta_bar)},
-          {"region", {{"c", DoubleToJson(c.region_c)},
-                      {"radius", DoubleToJson(c.region_radius)},
-                      {"ultimate_c", DoubleToJson(c.ultimate_c)},
-                      {"attracting_c", DoubleToJson(c.attracting_c)},
-                      {"c_proof", DoubleToJson(c.region_c_proof)},
-                      {"c_estimate", DoubleToJson(c.region_c_estimate)}}},
-          {"bound", certify::CertificateBoundToString(c.bound)},
-          {"lyapunov_residual", DoubleToJson(c.lyapunov_residual)},
-          {"proof", c.proof},
-          {"message", c.message},
-          {"claim", "||e(t)||^2 <= mu*exp(-phi*t)*||e(0)||^2 + eps for e(0) in {e' R e <= c}"}};
+  json chain = json::array();
+  for (double level : c.chain) chain.push_back(DoubleToJson(level));
+  json region = {{"c", DoubleToJson(c.region_c)},
+                 {"radius", DoubleToJson(c.region_radius)},
+                 {"ultimate_c", DoubleToJson(c.ultimate_c)},
+                 {"attracting_c", DoubleToJson(c.attracting_c)},
+                 {"c_proof", DoubleToJson(c.region_c_proof)},
+                 {"c_estimate", DoubleToJson(c.region_c_estimate)}};
+  if (c.region_c > 0 && std::isfinite(c.region_c)) {
+    region["chain"] = chain;
+    region["finite_time"] = DoubleToJson(c.finite_time);
+    region["stay_radius"] = DoubleToJson(c.stay_radius);
+    region["final_radius"] = DoubleToJson(c.final_radius);
+    region["final_box"] = VectorToJson(c.final_box);
+    region["attracting_delta_bar"] = DoubleToJson(c.attracting_delta_bar);
+    region["eps_attracting"] = DoubleToJson(c.eps_attracting);
+  }
+  json out = {{"status", certify::CertificateStatusToString(c.status)},
+              {"certified", c.certified},
+              {"psi", DoubleToJson(c.psi)},
+              {"psi_max", DoubleToJson(c.psi_max)},
+              {"R", MatrixToJson(c.R)},
+              {"S", MatrixToJson(c.S)},
+              {"lambda_min_R", DoubleToJson(c.lambda_min_R)},
+              {"lambda_max_R", DoubleToJson(c.lambda_max_R)},
+              {"mu", DoubleToJson(c.mu)},
+              {"phi", DoubleToJson(c.phi)},
+              {"eta", DoubleToJson(c.eta)},
+              {"eps", DoubleToJson(c.eps)},
+              {"eta_form", certify::EtaFormToString(c.eta_form)},
+              {"delta_bar", DoubleToJson(c.delta_bar)},
+              {"region", region},
+              {"bound", certify::CertificateBoundToString(c.bound)},
+              {"lyapunov_residual", DoubleToJson(c.lyapunov_residual)},
+              {"proof", c.proof},
+              {"message", c.message},
+              {"claim", "for the continuous law u = u* - K (x - x*) and the spec's disturbances: e(0) in Omega_c = "
+                        "{e'Re <= c} stays in Omega_c, ||e(t)||^2 <= mu*exp(-phi*t)*||e(0)||^2 + eps, and e(t) is "
+                        "in Omega_attracting_c for t >= finite_time"}};
+  if (!c.verification.empty()) out["verification"] = c.verification;
+  return out;
 }
 
 json BuildDesignDocument(const DesignDocumentInput& in) {
@@ -193,6 +298,13 @@ json BuildDesignDocument(const DesignDocumentInput& in) {
   doc["controller"] = ControllerToJson(d);
   doc["closed_loop"] = {{"A_C", MatrixToJson(d.A_C)}, {"spectrum", SpectrumToJson(d.spectrum)}};
   doc["limits"] = LimitsToJson(spec, d);
+  const model::UncertaintySpec& u = spec.uncertainty;
+  doc["uncertainty"] = {{"input_norm", DoubleToJson(u.input_norm)},
+                        {"state_norm", DoubleToJson(u.state_norm)},
+                        {"input", VectorToJson(Eigen::Map<const Eigen::VectorXd>(u.input_components.data(),
+                                                                                 static_cast<Eigen::Index>(u.input_components.size())))},
+                        {"state", VectorToJson(Eigen::Map<const Eigen::VectorXd>(u.state_components.data(),
+                                                                                 static_cast<Eigen::Index>(u.state_components.size())))}};
   if (in.certificate) doc["certificate"] = CertificateToJson(*in.certificate);
   return doc;
 }
@@ -294,6 +406,7 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
       d.certified = Field(c, "certified", path, "certificate.").get<bool>();
       if (d.R.rows() != n || d.R.cols() != n) Bad(path, "certificate.R", "must be n×n");
     }
+    ReadClaim(doc, path, &d);
   } catch (const json::exception& e) {
     throw InputError({path, 0, 0}, std::string("design.json has a field of the wrong type: ") + e.what());
   } catch (const std::invalid_argument& e) {

@@ -15,6 +15,7 @@
 #include "stabilis/analysis/linearization.hpp"
 #include "stabilis/analysis/operating_point.hpp"
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
@@ -55,6 +56,8 @@ struct DesignDocument {
   double region_c = 0;
   std::string bound;  // "given", "estimate", "interval_proof"
   bool certified = false;
+  // Everything the independent verifier reads (verify_design.hpp), as stored.
+  certify::verify::DesignClaim claim;
 };
 DesignDocument ReadDesignDocument(const std::string& path);
 DesignDocument ParseDesignDocument(const std::string& text, const std::string& path);

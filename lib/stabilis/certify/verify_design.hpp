@@ -1,0 +1,111 @@
+// The independent verifier of a whole design (`stabilis verify DESIGN.json --spec SPEC`):
+// everything a certificate asserts about the nonlinear plant, recomputed from the spec and the
+// stored gains K alone (DESIGN.md, "The verifier trusts nothing but the spec and K").
+//
+// What it takes from the design document: the claim — the numbers to prove (ψ, R, λ bounds, φ,
+// μ, δ̄, η, ε, the level c and the chain of levels below it, the finite time, the radii) — and
+// the controller it is about: K, x*, u* and the limits the embedded controller enforces.
+// Everything else is recomputed or compared against the spec:
+//
+//  consistency   the spec's hash; x* and u* are the spec's operating point (explicit points to the
+//                nearest double, trim points in their fixed components); the stored residual,
+//                A, B and A_C agree with the verifier's own; K obeys the spec's gains and mask;
+//                the limits and the uncertainty are the spec's.
+//  linear        A_C = A − BK with A, B differentiated by the verifier (forward mode over exact
+//                rationals on the spec's expression tree, verify_internal/jets.hpp; never GiNaC's
+//                diff or the design path's tape); R ≻ 0, S′ = −(A_CᵀR + RA_C + ψR) ≻ 0, φ and
+//                μ by exact LDLᵀ or Rump's criterion (verify_certificate.hpp). When A, B are not
+//                rational (sin x* with x* ≠ 0), A_C is the stored matrix and the difference to the
+//                true linearisation is carried into δ̄.
+//  nonlinear     δ̄ ≥ sup ‖δ‖ over Ω_c = {eᵀRe ≤ c} with the spec's disturbances, by the
+//                verifier's own enclosure (verify_internal/remainder_prover.hpp, Arb balls);
+//                ‖f(x*, u*)‖ ≤ δ̄ (a non-equilibrium must be covered); u* − Ke within the
+//                input bounds on Ω_c (so the embedded controller never clips there).
+//  region        on the stored numbers, in exact rational arithmetic: η ≥ λ_max δ̄²/ψ,
+//                η < φ c (Ω_c invariant), ε ≥ η/(λ_min φ), radius² λ_max ≤ c, η/φ ≤ ultimate_c,
+//                stay_radius² λ_min ≥ c.
+//  chain         every link c_j → c_{j+1} of the stored descent has η(c_j) < φ c_{j+1} with the
+//                verifier's δ̄(c_j), so Ω_{attracting_c} is reached within
+//                T = Σ ln((c_j − η_j/φ)/(c_{j+1} − η_j/φ))/φ ≤ finite_time (ball arithmetic);
+//                the final radius, box and ε there.
+//
+// Verdict (VerificationReport): VERIFIED only when every check is proven; REFUTED when one is
+// false (an exact comparison, an exact definiteness test, or a point of Ω_c where ‖δ‖ exceeds
+// δ̄); NOT PROVEN when nothing is false but something could not be proven — including a claim
+// whose δ̄ is an optimised `estimate`; NOT CERTIFIED when the document claims no region.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/verify_certificate.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::certify::verify {
+
+// The certificate section of a claim (design.json `certificate`; lib/stabilis/report/
+// design_json.md says what each field means).
+struct ClaimedCertificate {
+  std::string status;  // "certified", "no_region", ...
+  bool certified = false;
+  double psi = 0;
+  Eigen::MatrixXd R;
+  double lambda_min_R = 0, lambda_max_R = 0, mu = 0, phi = 0;
+  double eta = 0, eps = 0, delta_bar = 0;
+  std::string eta_form = "norm";
+  std::string bound;  // "interval_proof", "estimate", "given"
+  // region
+  double c = 0, radius = 0, ultimate_c = 0, attracting_c = 0, c_proof = 0;
+  std::vector<double> chain;  // descending levels from c to attracting_c (empty: no chain)
+  std::optional<double> finite_time;          // T to reach Ω_attracting_c from Ω_c
+  std::optional<double> stay_radius;          // ‖e(t)‖ ≤ stay_radius for e(0) ∈ Ω_c
+  std::optional<double> final_radius;         // ‖e‖ ≤ final_radius on Ω_attracting_c
+  std::optional<double> attracting_delta_bar;  // δ̄ on Ω_attracting_c
+  std::optional<double> eps_attracting;       // the ultimate bound on ‖e‖² once there
+  std::vector<double> final_box;              // |e_k| ≤ final_box[k] on Ω_attracting_c
+};
+
+// What a design document claims (design.json; names as there).
+struct DesignClaim {
+  std::string source;  // the document's path, for messages
+  std::string spec_sha256;
+  std::vector<std::string> states, inputs;
+  Eigen::VectorXd x_star, u_star;
+  std::optional<Eigen::VectorXd> residual;  // operating_point.residual
+  Eigen::MatrixXd A, B, K, A_C;
+  std::string structure, mode;               // controller.structure, .mode
+  std::vector<std::vector<bool>> mask;       // m rows of n
+  bool has_limits = false;
+  Eigen::VectorXd u_min, u_max, rate_limit;  // m each
+  double sample_period = 0;
+  bool has_uncertainty = false;
+  double input_norm = 0, state_norm = 0;
+  std::vector<double> input, state;  // per-channel bounds, or empty
+  std::optional<ClaimedCertificate> certificate;
+};
+
+struct DesignVerification {
+  VerificationReport report;
+  bool exact_data = false;        // A and B at (x*, u*) are exact rationals
+  double residual_norm = 0;       // ‖f(x*, u*)‖, proven upper bound
+  std::optional<double> delta_bar_proven;  // the verifier's δ̄(c), when a region was checked
+  std::optional<double> finite_time_proven;
+};
+
+// Verifies `claim` against `spec`. @throws InputError when the claim's sizes do not fit the
+// spec (nothing to compare) or an option is invalid; every other problem is a check.
+DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim& claim,
+                                const VerifyOptions& options = {});
+
+// The verifier's own δ̄(c) for a design in progress (CertificateOptions::independent_bound): the
+// enclosure VerifyDesign will check the stored δ̄ against, for the spec, x*, u*, K and the
+// designer's A_C (used only where A, B are not rational). @throws InputError as VerifyDesign.
+IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
+                                                  const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
+                                                  const Eigen::MatrixXd& A_C);
+
+}  // namespace stabilis::certify::verify

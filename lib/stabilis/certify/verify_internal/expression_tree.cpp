@@ -1,0 +1,159 @@
+#include "stabilis/certify/verify_internal/expression_tree.hpp"
+
+#include <sstream>
+
+#include "stabilis/model/error.hpp"
+
+namespace stabilis::certify::verify::internal {
+namespace {
+
+using Node = ExpressionTree::Node;
+
+std::string Print(const GiNaC::ex& e) {
+  std::ostringstream text;
+  text << e;
+  return text.str();
+}
+
+[[noreturn]] void Fail(const std::string& what) { throw InputError({}, "verifier: " + what); }
+
+// GiNaC prints a rational as "p/q" or "p"; both are read back exactly.
+Rational ToRational(const GiNaC::numeric& q) {
+  if (!q.is_rational()) Fail("the number " + Print(q) + " is not an exact rational");
+  Rational r;
+  if (!Rational::FromString(Print(q), &r)) Fail("cannot read the number " + Print(q));
+  return r;
+}
+
+char FunctionCode(const std::string& name) {
+  if (name == "sin") return 's';
+  if (name == "cos") return 'c';
+  if (name == "tan") return 't';
+  if (name == "exp") return 'e';
+  if (name == "log") return 'l';
+  if (name == "tanh") return 'h';
+  if (name == "atan") return 'a';
+  if (name == "abs") return '|';
+  return 0;
+}
+
+class Compiler {
+ public:
+  Compiler(const std::vector<GiNaC::symbol>& variables,
+           const std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>& parameters, std::vector<Node>* nodes)
+      : parameters_(parameters), nodes_(nodes) {
+    for (std::size_t k = 0; k < variables.size(); ++k) variables_[variables[k]] = static_cast<int>(k);
+  }
+
+  int Visit(const GiNaC::ex& e) {
+    if (auto it = seen_.find(e); it != seen_.end()) return it->second;
+    const int index = Build(e);
+    seen_[e] = index;
+    return index;
+  }
+
+ private:
+  int Push(Node node) {
+    nodes_->push_back(std::move(node));
+    return static_cast<int>(nodes_->size()) - 1;
+  }
+
+  int Constant(const Rational& q) {
+    Node node;
+    node.op = Node::Op::kConstant;
+    node.number = q;
+    return Push(std::move(node));
+  }
+
+  int Sequence(Node::Op op, const GiNaC::ex& e) {
+    Node node;
+    node.op = op;
+    for (std::size_t i = 0; i < e.nops(); ++i) node.args.push_back(Visit(e.op(i)));
+    if (node.args.size() == 1) return node.args[0];
+    return Push(std::move(node));
+  }
+
+  int Build(const GiNaC::ex& e) {
+    if (GiNaC::is_a<GiNaC::numeric>(e)) return Constant(ToRational(GiNaC::ex_to<GiNaC::numeric>(e)));
+    if (GiNaC::is_a<GiNaC::symbol>(e)) {
+      if (auto it = variables_.find(e); it != variables_.end()) {
+        Node node;
+        node.op = Node::Op::kVariable;
+        node.variable = it->second;
+        return Push(std::move(node));
+      }
+      if (auto it = parameters_.find(e); it != parameters_.end()) {
+        if (++depth_ > 1000) Fail("parameters are nested more than 1000 deep");
+        const int index = Visit(it->second);
+        --depth_;
+        return index;
+      }
+      Fail("unknown symbol '" + Print(e) + "'");
+    }
+    if (GiNaC::is_a<GiNaC::constant>(e)) {
+      if (!e.is_equal(GiNaC::Pi)) Fail("unsupported constant '" + Print(e) + "'");
+      Node node;
+      node.op = Node::Op::kPi;
+      return Push(std::move(node));
+    }
+    if (GiNaC::is_a<GiNaC::add>(e)) return Sequence(Node::Op::kAdd, e);
+    if (GiNaC::is_a<GiNaC::mul>(e)) return Sequence(Node::Op::kMul, e);
+    if (GiNaC::is_a<GiNaC::power>(e)) {
+      const GiNaC::ex& base = e.op(0);
+      const GiNaC::ex& exponent = e.op(1);
+      if (GiNaC::is_a<GiNaC::numeric>(exponent)) {
+        Node node;
+        node.op = Node::Op::kPower;
+        node.number = ToRational(GiNaC::ex_to<GiNaC::numeric>(exponent));
+        node.args.push_back(Visit(base));
+        return Push(std::move(node));
+      }
+      // b^e = exp(e log b): defined for b > 0, which the enclosure of log checks.
+      Node log_node;
+      log_node.op = Node::Op::kFunction;
+      log_node.function = 'l';
+      log_node.args.push_back(Visit(base));
+      const int log_b = Push(std::move(log_node));
+      Node product;
+      product.op = Node::Op::kMul;
+      product.args = {Visit(exponent), log_b};
+      const int e_log_b = Push(std::move(product));
+      Node exp_node;
+      exp_node.op = Node::Op::kFunction;
+      exp_node.function = 'e';
+      exp_node.args.push_back(e_log_b);
+      return Push(std::move(exp_node));
+    }
+    if (GiNaC::is_a<GiNaC::function>(e) && !GiNaC::is_a<GiNaC::fderivative>(e)) {
+      const std::string name = GiNaC::ex_to<GiNaC::function>(e).get_name();
+      const char code = FunctionCode(name);
+      if (code == 0 || e.nops() != 1) Fail("unsupported function '" + name + "'");
+      Node node;
+      node.op = Node::Op::kFunction;
+      node.function = code;
+      node.args.push_back(Visit(e.op(0)));
+      return Push(std::move(node));
+    }
+    Fail("cannot evaluate '" + Print(e) + "'");
+  }
+
+  std::map<GiNaC::ex, int, GiNaC::ex_is_less> variables_;
+  const std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>& parameters_;
+  std::map<GiNaC::ex, int, GiNaC::ex_is_less> seen_;
+  std::vector<Node>* nodes_;
+  int depth_ = 0;
+};
+
+}  // namespace
+
+ExpressionTree ExpressionTree::Compile(const std::vector<GiNaC::ex>& outputs,
+                                       const std::vector<GiNaC::symbol>& variables,
+                                       const std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>& parameters) {
+  ExpressionTree tree;
+  tree.num_variables_ = static_cast<int>(variables.size());
+  Compiler compiler(variables, parameters, &tree.nodes_);
+  for (const GiNaC::ex& e : outputs) tree.outputs_.push_back(compiler.Visit(e));
+  return tree;
+}
+
+}  // namespace stabilis::certify::verify::internal
