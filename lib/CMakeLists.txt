@@ -1,5 +1,5 @@
 # The core library: every module under lib/stabilis/ except runtime (header-only, its own target).
-set(STABILIS_MODULES model analysis design certify homotopy sim report)
+set(STABILIS_MODULES model analysis design certify homotopy sim report pipeline)
 set(core_sources)
 foreach(module IN LISTS STABILIS_MODULES)
   file(GLOB_RECURSE module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stabilis/${module}/*.cpp)

@@ -6,18 +6,11 @@
 
 #include <filesystem>
 #include <iostream>
-#include <limits>
 
 #include "cli.hpp"
 #include "design_pipeline.hpp"
 #include "pipeline.hpp"
-#include "stabilis/certify/certificate_spec.hpp"
-#include "stabilis/certify/certified_pick.hpp"
-#include "stabilis/certify/verify_design.hpp"
-#include "stabilis/report/json_values.hpp"
-#include "stabilis/design/controller_spec.hpp"
 #include "stabilis/design/designer.hpp"
-#include "stabilis/report/design_json.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -38,94 +31,9 @@ std::string Complex(std::complex<double> z) {
 
 }  // namespace
 
-certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d) {
-  certify::ClosedLoopModel cl;
-  cl.f = p.model->f();
-  cl.x = p.model->x();
-  cl.u = p.model->u();
-  cl.x_star = p.point.x;
-  cl.u_star = p.point.u;
-  cl.K = d.K;
-  cl.A_C = d.A_C;
-  cl.input_bound = p.spec.uncertainty.input_norm;
-  cl.state_bound = p.spec.uncertainty.state_norm;
-  const double inf = std::numeric_limits<double>::infinity();
-  cl.u_min = Eigen::VectorXd::Constant(p.spec.m(), -inf);
-  cl.u_max = Eigen::VectorXd::Constant(p.spec.m(), inf);
-  for (int j = 0; j < p.spec.m(); ++j) {
-    if (const auto& b = p.spec.inputs[static_cast<std::size_t>(j)].bounds) cl.u_min(j) = b->lower, cl.u_max(j) = b->upper;
-  }
-  return cl;
-}
-
-certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
-                                           certify::CertificateOptions options) {
-  options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
-  options.prove = [&p, &d](const certify::Certificate& candidate) {
-    // Exactly the document that would be written, read back as the verifier reads it.
-    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, g_command_line};
-    const report::DesignDocument doc =
-        report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
-    return certify::verify::VerifyDesign(p.spec, doc.claim).report;
-  };
-  return options;
-}
-
-DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) {
-  const auto controller = design::ReadControllerSpec(p.spec);
-  if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section to design from");
-  certify::CertificateSpec cert_spec = certify::ReadCertificateSpec(p.spec);
-  if (request.psi > 0) cert_spec.psi = request.psi;
-
-  design::DesignOptions options;
-  options.allow_approximate = request.allow_approximate;
-  DesignOutcome out;
-  design::Design& d = out.design;
-  d = design::DesignController(*controller, p.lin.A, p.lin.B, options);
-
-  // Certified objectives: optimise gains and ψ jointly on the interval-proved certificate,
-  // starting from the decay-optimal pick (Hurwitz) at ψ = ψ_max/2.
-  nlohmann::json certified_pick;
-  if (!controller->certified_objective.empty()) {
-    certify::CertifiedPickOptions cpo;
-    certify::StringToCertifiedObjective(controller->certified_objective, &cpo.objective);
-    cpo.bounds = controller->pick;
-    const certify::CertifiedPickResult r = certify::PickCertifiedGains(
-        MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, d.mask, d.K, -d.spectrum.spectral_abscissa, cert_spec.S, cpo);
-    d.K = r.K;
-    d.A_C = p.lin.A - p.lin.B * d.K;
-    d.spectrum = analysis::ComputeSpectrum(d.A_C);
-    d.accepted = r.certificate.certified;
-    d.message = r.message;
-    if (r.certificate.certified) cert_spec.psi = r.psi;
-    certified_pick = {{"objective", controller->certified_objective},
-                      {"optimizer", r.optimizer},
-                      {"evaluations", r.evaluations},
-                      {"objective_before", report::DoubleToJson(r.objective_before)},
-                      {"objective_after", report::DoubleToJson(r.objective_after)},
-                      {"improved", r.improved},
-                      {"psi", report::DoubleToJson(r.psi)},
-                      {"message", r.message}};
-  }
-
-  if (request.certificate) {
-    certify::CertificateOptions copt;
-    copt.psi = cert_spec.psi.value_or(0.0);
-    copt.eta_form = cert_spec.eta_form;
-    out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt));
-  }
-  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
-                                 out.certificate ? &*out.certificate : nullptr, g_command_line};
-  out.document = report::BuildDesignDocument(in);
-  if (!certified_pick.is_null()) out.document["controller"]["certified_pick"] = certified_pick;
-  out.accepted = d.accepted;
-  out.certified = !out.certificate || out.certificate->certified;
-  return out;
-}
-
 int RunDesign(const DesignArgs& args) {
   const LoadedPlant p = LoadPlant(args.spec, true);
-  DesignOutcome outcome = ComputeDesign(p, {args.psi, args.allow_approximate, !args.no_certificate});
+  DesignOutcome outcome = RunDesignStage(p, {args.psi, args.allow_approximate, !args.no_certificate, ""});
   const design::Design& d = outcome.design;
   const std::optional<certify::Certificate>& certificate = outcome.certificate;
   nlohmann::json& doc = outcome.document;

@@ -132,7 +132,7 @@ int RunReport(const ReportArgs& args) {
   summary["controllable"] = ctrb.controllable;
 
   // Design and certificate.
-  DesignOutcome outcome = ComputeDesign(p, {});
+  DesignOutcome outcome = RunDesignStage(p, {});
   const design::Design& d = outcome.design;
   files["design.json"] = outcome.document.dump(1) + "\n";
   md += "## Gains\n\n" + d.message + "\n\nu = u* − K (x − x*), K =\n\n" + MatrixMd(d.K, names_u, names_x) + "\n";

@@ -43,7 +43,7 @@ int RunSimulate(const SimulateArgs& args) {
                                                 p.spec.hash.substr(0, 12) + "...)");
     }
   } else {
-    const DesignOutcome outcome = ComputeDesign(p, {});
+    const DesignOutcome outcome = RunDesignStage(p, {});
     design = report::ParseDesignDocument(outcome.document.dump(), p.spec.file + " (design)");
   }
   const SimulationOutcome out = RunSimulations(p, design, args.seeds, !args.json);

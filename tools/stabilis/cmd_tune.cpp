@@ -141,9 +141,9 @@ int RunTune(const TuneArgs& args) {
               {"curve", curve},
               {"message", r.message}};
     copt.psi = r.psi_best;
-    certificate = r.ok ? certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt)) : r.best;
+    certificate = r.ok ? certify::CertifyClosedLoop(cl, cert_spec.S, CliProvingOptions(p, d, copt)) : r.best;
   } else {
-    certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt));
+    certificate = certify::CertifyClosedLoop(cl, cert_spec.S, CliProvingOptions(p, d, copt));
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &certificate, g_command_line};
   nlohmann::json doc = report::BuildDesignDocument(in);

@@ -1,42 +1,23 @@
-// The design stage as a function, shared by `design`, `simulate` and `report`: gains from the
-// spec's controller section, the certificate, and the design.json document.
+// The design stage (lib/stabilis/pipeline/design_stage.hpp) with the CLI's command line.
 #pragma once
 
-#include <nlohmann/json.hpp>
-
-#include <optional>
-
 #include "pipeline.hpp"
-#include "stabilis/certify/certificate.hpp"
-#include "stabilis/certify/region.hpp"
-#include "stabilis/design/designer.hpp"
+#include "stabilis/pipeline/design_stage.hpp"
 
 namespace stabilis::cli {
 
-struct DesignRequest {
-  double psi = 0;                  // > 0 overrides the spec's certificate.psi
-  bool allow_approximate = false;  // accept an unreachable structured spectrum's closest K
-  bool certificate = true;         // run the certify stage
-};
+using pipeline::DesignOutcome;
+using pipeline::DesignRequest;
+using pipeline::MakeClosedLoopModel;
 
-struct DesignOutcome {
-  design::Design design;
-  std::optional<certify::Certificate> certificate;
-  nlohmann::json document;  // design.json
-  bool accepted = false;    // the design met its request
-  bool certified = false;   // no certificate asked, or it holds
-};
+inline DesignOutcome RunDesignStage(const LoadedPlant& p, DesignRequest request) {
+  request.command = g_command_line;
+  return pipeline::ComputeDesign(p, request);
+}
 
-// @throws InputError (no controller section, bad sections).
-DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& request);
-
-// The closed loop the certify stage works on (f, K, x*, u*, the spec's disturbance bounds).
-certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
-
-// `options` with the independent verifier wired in (certify::CertificateOptions::
-// independent_bound and ::prove): the certificate is certified only when `stabilis verify`
-// proves the design.json that would be written.
-certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
-                                           certify::CertificateOptions options);
+inline certify::CertificateOptions CliProvingOptions(const LoadedPlant& p, const design::Design& d,
+                                                  certify::CertificateOptions options) {
+  return pipeline::ProvingOptions(p, d, std::move(options), g_command_line);
+}
 
 }  // namespace stabilis::cli

@@ -1,0 +1,48 @@
+// The design stage as a library call, shared by `design`, `tune`, `simulate`, `report` and the
+// soak: gains from the spec's controller section, the certificate — certified only when the
+// independent verifier proves the design.json that is written — and that document.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+
+#include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/region.hpp"
+#include "stabilis/design/designer.hpp"
+#include "stabilis/pipeline/plant.hpp"
+#include "stabilis/report/design_json.hpp"
+
+namespace stabilis::pipeline {
+
+struct DesignRequest {
+  double psi = 0;                  // > 0 overrides the spec's certificate.psi
+  bool allow_approximate = false;  // accept an unreachable structured spectrum's closest K
+  bool certificate = true;         // run the certify stage
+  std::string command;             // the command line, for design.json's generator field
+};
+
+struct DesignOutcome {
+  design::Design design;
+  std::optional<certify::Certificate> certificate;
+  nlohmann::json document;  // design.json
+  bool accepted = false;    // the design met its request
+  bool certified = false;   // no certificate asked, or it holds
+};
+
+// @throws InputError (no controller section, bad sections).
+DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& request);
+
+// The closed loop the certify stage works on (f, K, x*, u*, the spec's disturbance and input
+// bounds).
+certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
+
+// `options` with the independent verifier wired in (certify::CertificateOptions::
+// independent_bound and ::prove): the certificate is certified only when `stabilis verify`
+// proves the design.json that would be written (with `command` as its generator). `p` and `d`
+// must outlive the options.
+certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
+                                           certify::CertificateOptions options, const std::string& command);
+
+}  // namespace stabilis::pipeline

@@ -1,0 +1,27 @@
+// The front of the pipeline every stage starts with: spec → model → operating point → exact
+// linearization (DESIGN.md, "Pipeline").
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "stabilis/analysis/linearization.hpp"
+#include "stabilis/analysis/operating_point.hpp"
+#include "stabilis/model/plant_model.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::pipeline {
+
+struct LoadedPlant {
+  model::PlantSpec spec;
+  std::unique_ptr<model::PlantModel> model;
+  analysis::OperatingPoint point;
+  analysis::Linearization lin;
+};
+
+// @throws InputError for a bad spec, and when trim fails (there is no point to design at).
+LoadedPlant LoadPlant(const std::string& spec_path, bool require_trim_success);
+// The same for a spec already parsed (e.g. from text).
+LoadedPlant LoadPlant(model::PlantSpec spec, bool require_trim_success);
+
+}  // namespace stabilis::pipeline
