@@ -232,8 +232,11 @@ TEST(CertificateTest, CertifiesTheScalarExampleByIntervalProof) {
     // Stored numbers are rounded outward by the relative margin 1e-9 (and never past the truth).
     EXPECT_LE(c.phi, 2.0 - psi);
     EXPECT_GE(c.phi, (2.0 - psi) * (1 - 2e-9));
-    EXPECT_NEAR(c.region_c, psi * 1.0, 1e-6 * psi);
-    EXPECT_NEAR(c.region_radius, std::sqrt(psi * (2.0 - psi)), 1e-6);
+    // The largest level is the hand-computed one; the claim sits RegionOptions::level_backoff
+    // (1e-3) below it.
+    EXPECT_NEAR(c.region_c_proof, psi * 1.0, 1e-6 * psi);
+    EXPECT_NEAR(c.region_c, psi * (1 - 1e-3), 1e-6 * psi);
+    EXPECT_NEAR(c.region_radius, std::sqrt(psi * (1 - 1e-3) * (2.0 - psi)), 1e-6);
     EXPECT_NEAR(c.region_c_estimate, psi, 1e-6 * psi);
     EXPECT_LE(c.region_c, psi);  // the proof never claims more than the truth
     EXPECT_LT(c.attracting_c, 1e-6 * c.region_c);  // asymptotic stability: the chain descends
@@ -247,7 +250,10 @@ TEST(CertificateTest, CertifiesTheScalarExampleByIntervalProof) {
   const Certificate e = CertifyClosedLoop(model, estimate_only);
   EXPECT_EQ(e.bound, Certificate::Bound::kEstimate);
   EXPECT_NE(e.proof.find("ESTIMATE"), std::string::npos);
-  EXPECT_NEAR(e.region_c, 1.0, 1e-6);
+  EXPECT_NEAR(e.region_c_estimate, 1.0, 1e-6);
+  // An estimate proves nothing: no certificate rests on it.
+  EXPECT_EQ(e.status, Certificate::Status::kEstimateOnly);
+  EXPECT_FALSE(e.certified);
 }
 
 TEST(CertificateTest, UnstableModelHasNoCertificate) {

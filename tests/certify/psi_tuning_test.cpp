@@ -73,10 +73,13 @@ TEST(PsiTuningTest, ScalarRegionIsMaximalAtPsiOne) {
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_NEAR(r.psi_max, 2.0, 1e-12);
   EXPECT_NEAR(r.psi_best, 1.0, 1e-3);
-  EXPECT_NEAR(r.eps_best, 1.0, 1e-6);
+  // The claimed level is RegionOptions::level_backoff (1e-3) below the largest one: the radius is
+  // √(1 − 1e-3) of the hand-computed √(ψ (2 − ψ)).
+  const double backoff = 1 - RegionOptions{}.level_backoff;
+  EXPECT_NEAR(r.eps_best, std::sqrt(backoff), 1e-6);
   EXPECT_LE(r.eps_best, 1.0);
   EXPECT_TRUE(r.interior_minimum);
-  for (const auto& [psi, radius] : r.eps_curve) EXPECT_NEAR(radius, std::sqrt(psi * (2 - psi)), 1e-6);
+  for (const auto& [psi, radius] : r.eps_curve) EXPECT_NEAR(radius, std::sqrt(psi * (2 - psi) * backoff), 1e-6);
   EXPECT_EQ(r.best.bound, Certificate::Bound::kIntervalProof);
 }
 

@@ -54,8 +54,9 @@ TEST(RegionTest, ScalarQuadraticHasTheHandComputedRegion) {
     const RegionResult proof =
         FindLargestRegion([&](double c) { return bounder.Prove(c); }, phi, psi, R, R);
     ASSERT_TRUE(proof.found) << proof.detail;
-    EXPECT_NEAR(proof.region_c, psi, 1e-7 * psi);
-    EXPECT_LE(proof.region_c, psi);
+    EXPECT_NEAR(proof.largest_c, psi, 1e-7 * psi);
+    EXPECT_LE(proof.largest_c, psi);
+    EXPECT_DOUBLE_EQ(proof.region_c, proof.largest_c * (1 - RegionOptions{}.level_backoff));  // the claim
     EXPECT_FALSE(proof.limited_by_search);
     // Just inside and just outside the region the inequality holds and fails.
     const double eta_in = R * std::pow(bounder.Prove(0.99 * psi).value, 2) / psi;
@@ -75,7 +76,7 @@ TEST(RegionTest, ScalarTrajectoriesStayInTheCertifiedRegion) {
   const Certificate c = CertifyClosedLoop(model, options);
   ASSERT_TRUE(c.certified);
   const double radius = std::sqrt(c.region_c / c.R(0, 0));
-  EXPECT_NEAR(radius, 1.0, 1e-6);
+  EXPECT_NEAR(radius, std::sqrt(1 - RegionOptions{}.level_backoff), 1e-6);  // the claim, below the largest
   EXPECT_LT(radius, 1.0);  // x = 1 is an equilibrium: no certificate may include it
   for (double x0 : {-radius, 0.999 * radius, 0.5}) {
     double e = x0, t = 0.0;
@@ -103,8 +104,9 @@ TEST(RegionTest, StateDisturbanceGivesABandOfLevels) {
   const Certificate c = CertifyClosedLoop(model, options);
   ASSERT_TRUE(c.certified) << c.message;
   const double y_plus = ((1 - 2 * d) + std::sqrt(1 - 4 * d)) / 2, y_minus = ((1 - 2 * d) - std::sqrt(1 - 4 * d)) / 2;
-  EXPECT_NEAR(c.region_c, y_plus, 1e-6);
-  EXPECT_LE(c.region_c, y_plus);
+  EXPECT_NEAR(c.region_c_proof, y_plus, 1e-6);
+  EXPECT_LE(c.region_c_proof, y_plus);
+  EXPECT_LT(c.region_c, c.region_c_proof);
   EXPECT_GE(c.attracting_c, y_minus * (1 - 1e-9));  // the chain cannot pass the lower fixed point
   EXPECT_LE(c.attracting_c, y_minus * 1.01);
   EXPECT_NEAR(c.eps_attracting, std::pow(c.attracting_c + d, 2), 1e-6);

@@ -11,6 +11,7 @@
 #include "design_pipeline.hpp"
 #include "pipeline.hpp"
 #include "stabilis/design/designer.hpp"
+#include "stabilis/report/guarantee.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -61,7 +62,15 @@ int RunDesign(const DesignArgs& args) {
     out += fmt::format("    {:>24}  ζ = {:.4f}  τ = {:.4g} s\n", Complex(mode.eigenvalue), mode.damping_ratio,
                        mode.time_constant);
   }
-  if (certificate) out += "certificate:\n  " + certificate->BriefReport() + "\n";
+  if (certificate && certificate->certified) {
+    out += "certificate: certified — stabilis verify: " + certificate->verification + "\n";
+    out += "  guarantee: " + report::GuaranteeHeadline(*certificate, p.spec) + "\n";
+    out += "  formal: " + report::FormalNumbers(*certificate) + "\n";
+    out += "  " + certificate->message + "\n";
+  } else if (certificate) {
+    out += "certificate: " + certify::CertificateStatusToString(certificate->status) + " — " + certificate->message + "\n";
+    out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";
+  }
   if (!d.accepted) out += "design NOT accepted: " + d.message + "\n";
   if (!args.out_dir.empty()) out += "wrote " + (std::filesystem::path(args.out_dir) / "design.json").string() + "\n";
   std::cout << out;

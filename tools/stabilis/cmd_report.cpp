@@ -19,6 +19,7 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
+#include "stabilis/report/guarantee.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/svg_plot.hpp"
 #include "verify_pipeline.hpp"
@@ -148,19 +149,9 @@ int RunReport(const ReportArgs& args) {
   summary["spectrum"] = spectrum;
   summary["accepted"] = outcome.accepted;
 
-  md += "\n## Certificate (Rubio 2018 Theorem 1, with DESIGN.md's region)\n\n";
   bool verified = false;
   if (outcome.certificate) {
     const certify::Certificate& c = *outcome.certificate;
-    md += "```\n" + c.BriefReport() + "\n```\n\n";
-    md += fmt::format("| ψ | μ | φ | η | ε | region c | ball radius | bound |\n|---|---|---|---|---|---|---|---|\n"
-                      "| {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
-                      Num(c.psi), Num(c.mu), Num(c.phi), Num(c.eta), Num(c.eps), Num(c.region_c), Num(c.region_radius),
-                      certify::CertificateBoundToString(c.bound));
-    md += "How δ̄ was bounded: " + c.proof + "\n\n";
-    summary["certificate"] = {{"status", certify::CertificateStatusToString(c.status)}, {"certified", c.certified},
-                              {"psi", DoubleToJson(c.psi)}, {"mu", DoubleToJson(c.mu)}, {"phi", DoubleToJson(c.phi)},
-                              {"eps", DoubleToJson(c.eps)}, {"region_c", DoubleToJson(c.region_c)}};
     // The independent re-check runs on the design.json as written.
     const fs::path scratch = fs::temp_directory_path() / fmt::format("stabilis-report-{}", ::getpid());
     fs::create_directories(scratch);
@@ -168,10 +159,31 @@ int RunReport(const ReportArgs& args) {
     const VerifyOutcome v = VerifyDesignFile((scratch / "design.json").string(), args.spec, "auto");
     fs::remove_all(scratch);
     verified = v.verified;
-    md += fmt::format("`stabilis verify`: **{}** ({}{}).{}\n\n", v.verified ? "VERIFIED" : "REFUTED", v.method,
-                      v.exact_data ? ", exact rational data" : ", rounded data",
-                      v.verified ? "" : " " + v.report.first_failure);
+    md += "\n## Guarantee\n\n";
+    if (c.certified && v.verified) {
+      md += "**Proven** (`stabilis verify`: " + v.report.BriefReport() + "): " + report::GuaranteeMarkdown(c, p.spec) +
+            "\n\n";
+    } else {
+      md += "**No guarantee.** " + c.message + "\n\n`stabilis verify`: **" + v.report.BriefReport() + "**\n\n";
+    }
+    md += "### Certificate (Rubio 2018 Theorem 1, with DESIGN.md's region)\n\n";
+    md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [s] | attracting level | bound |\n"
+                      "|---|---|---|---|---|---|---|---|---|---|---|\n"
+                      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
+                      Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta), Num(c.eps), Num(c.region_c),
+                      Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
+                      certify::CertificateBoundToString(c.bound));
+    md += "Status `" + certify::CertificateStatusToString(c.status) + "`: " + c.message + "\n\n";
+    md += "How δ̄ was bounded: " + c.proof + "\n\n";
+    md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n", v.method,
+                      v.exact_data ? ", exact rational data" : ", A and B irrational", v.report.BriefReport());
+    summary["certificate"] = {{"status", certify::CertificateStatusToString(c.status)}, {"certified", c.certified},
+                              {"psi", DoubleToJson(c.psi)}, {"mu", DoubleToJson(c.mu)}, {"phi", DoubleToJson(c.phi)},
+                              {"eps", DoubleToJson(c.eps)}, {"region_c", DoubleToJson(c.region_c)},
+                              {"finite_time", DoubleToJson(c.finite_time)},
+                              {"final_radius", DoubleToJson(c.final_radius)}};
     summary["verified"] = v.verified;
+    summary["verdict"] = certify::verify::VerdictToString(v.report.verdict);
 
     // ε(ψ): the interval-proved certificate over ψ ∈ (0, ψ_max).
     certify::CertificateSpec cs = certify::ReadCertificateSpec(p.spec);

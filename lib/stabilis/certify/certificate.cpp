@@ -317,12 +317,12 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
   }
   if (options.interval_proof) {
     proof = FindLargestRegion(proof_bound, phi_search, c.psi, c.lambda_min_R, lambda_max_search, region);
-    if (proof.found) c.region_c_proof = proof.region_c;
+    if (proof.found) c.region_c_proof = proof.largest_c;
   }
   if (options.estimate) {
     estimate = FindLargestRegion([&](double level) { return bounder.Estimate(level, options.estimate_options); },
                                  phi_search, c.psi, c.lambda_min_R, lambda_max_search, region);
-    if (estimate.found) c.region_c_estimate = estimate.region_c;
+    if (estimate.found) c.region_c_estimate = estimate.largest_c;
   }
 
   const RegionResult* chosen = nullptr;

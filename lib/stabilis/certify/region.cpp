@@ -74,6 +74,8 @@ bool RegionOptions::IsValid(std::string* error) const {
   else if (chain_steps < 0) text << "chain_steps = " << chain_steps << ", expected >= 0";
   else if (!(chain_fraction > 0.0 && chain_fraction < 1.0)) text << "chain_fraction = " << chain_fraction << ", expected in (0, 1)";
   else if (!(level_cap > 0.0)) text << "level_cap = " << level_cap << ", expected > 0";
+  else if (!(level_backoff >= 0.0 && level_backoff < 0.5)) text << "level_backoff = " << level_backoff << ", expected in [0, 0.5)";
+  else if (!(chain_stop >= 0.0 && chain_stop < 1.0)) text << "chain_stop = " << chain_stop << ", expected in [0, 1)";
   else return true;
   if (error) *error = "RegionOptions: " + text.str();
   return false;
@@ -444,13 +446,21 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
     }
   }
   std::sort(result.samples.begin(), result.samples.end(), [](auto& a, auto& b) { return a.c < b.c; });
+  result.largest_c = lo;
   result.region_c = lo;
   for (const auto& s : result.samples) {
     if (s.c == lo) result.delta_bar = s.delta_bar, result.eta = s.eta;
   }
+  // The claimed level sits a little below the largest one (when that still holds): at the largest
+  // level φc − η(c) is ~0, and the descent would spend most of its time leaving it.
+  if (hi > 0.0 && options.level_backoff > 0.0) {
+    const RegionSample s = evaluate(lo * (1 - options.level_backoff));
+    std::sort(result.samples.begin(), result.samples.end(), [](auto& a, auto& b) { return a.c < b.c; });
+    if (s.holds) result.region_c = s.c, result.delta_bar = s.delta_bar, result.eta = s.eta;
+  }
   // Chain argument: descend from region_c through levels c' < c with η(c) < φ c' and Ω_c' invariant.
   // Each step takes the smallest such sampled level, or evaluates η(c)/φ + fraction·(c − η(c)/φ).
-  double current = lo, current_eta = result.eta, current_delta = result.delta_bar;
+  double current = result.region_c, current_eta = result.eta, current_delta = result.delta_bar;
   result.chain.push_back(current);
   for (int step = 0; step < options.chain_steps && current > c_min; ++step) {
     std::optional<RegionSample> candidate;
@@ -471,6 +481,9 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
     }
     if (next == 0.0 && candidate) next = candidate->c, next_eta = candidate->eta, next_delta = candidate->delta_bar;
     if (next == 0.0) break;
+    // Near the lower fixed point of η(c)/φ = c the steps shrink geometrically, each costing
+    // ln(1/chain_fraction)/φ of time for a vanishing gain: stop there.
+    if (current - next < options.chain_stop * current && current < 0.5 * result.region_c) break;
     // The band [next, current] takes at most ln((current − η/φ)/(next − η/φ))/φ, η = η(current),
     // written with φ·next − η > 0, the link's own condition, so that it cannot round to 0.
     result.finite_time += std::log1p(phi * (current - next) / (phi * next - current_eta)) / phi;
@@ -483,7 +496,7 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
   result.attracting_eta = current_eta;
   result.attracting_delta_bar = current_delta;
   std::ostringstream text;
-  text << "largest invariant level c = " << lo << " (delta_bar = " << result.delta_bar << ", eta = " << result.eta
+  text << "largest invariant level " << lo << ", claimed c = " << result.region_c << " (delta_bar = " << result.delta_bar << ", eta = " << result.eta
        << " < phi*c = " << phi * lo << ")" << (top_holds ? "; limited by the scanned range" : "")
        << "; attracting level " << current << " after " << result.evaluations << " evaluations";
   result.detail = text.str();

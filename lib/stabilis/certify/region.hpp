@@ -149,6 +149,13 @@ struct RegionOptions {
   int chain_steps = 200;      // at most this many descent steps of the attracting-level chain
   double chain_fraction = 0.5;  // a chain step goes to η(c)/φ + chain_fraction·(c − η(c)/φ), in (0, 1)
   double level_cap = std::numeric_limits<double>::infinity();  // no level above it is scanned (> 0)
+  // The claimed level is (1 − level_backoff) × the largest one found, when that holds: at the
+  // largest level φc − η(c) ≈ 0, and the descent's time grows like ln(1/(c_max − c)); 1e-3 costs
+  // 0.05 % of the radius and cuts that part of the time roughly fourfold.
+  double level_backoff = 1e-3;
+  // The descent stops when a step lowers the level by less than chain_stop of it (below half of
+  // the region level, where the steps shrink towards the lower fixed point).
+  double chain_stop = 1e-3;
 
   bool IsValid(std::string* error) const;
 };
@@ -163,7 +170,8 @@ struct RegionSample {
 
 struct RegionResult {
   bool found = false;            // some scanned level satisfies η(c) < φ c
-  double region_c = 0.0;         // the largest certified level
+  double largest_c = 0.0;        // the largest level found
+  double region_c = 0.0;         // the claimed level (RegionOptions::level_backoff below largest_c)
   double delta_bar = 0.0;        // δ̄(region_c)
   double eta = 0.0;              // η(region_c)
   double attracting_c = 0.0;     // level reached in finite time from Ω_region_c (chain argument)

@@ -649,11 +649,10 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
              Stage::kRegion, {"certificate.eta_form"});
   const bool level_ok = c.c > 0 && std::isfinite(c.c) && std::isfinite(c.delta_bar) && std::isfinite(c.eta) &&
                         std::isfinite(c.eps) && c.delta_bar >= 0;
-  checks.Fact("region level", level_ok && c.c_proof == c.c,
-              level_ok ? (c.c_proof == c.c ? "c = " + Num(c.c) + " > 0, the level the interval proof found"
-                                           : "region.c_proof = " + Num(c.c_proof) + " differs from region.c = " + Num(c.c))
+  checks.Fact("region level", level_ok,
+              level_ok ? "c = " + Num(c.c) + " > 0"
                        : "c must be finite and > 0 with finite delta_bar, eta, eps (c = " + Num(c.c) + ")",
-              Stage::kRegion, {"certificate.region.c", "certificate.region.c_proof", "certificate.delta_bar"});
+              Stage::kRegion, {"certificate.region.c", "certificate.delta_bar"});
   if (!level_ok) {
     report.Conclude();
     return out;

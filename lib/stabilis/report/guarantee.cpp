@@ -1,0 +1,59 @@
+#include "stabilis/report/guarantee.hpp"
+
+#include <fmt/core.h>
+
+namespace stabilis::report {
+namespace {
+
+std::string G(double x) { return fmt::format("{:.4g}", x); }
+
+// The unit every state shares (" Pa"), or "" when they differ or have none.
+std::string CommonUnit(const model::PlantSpec& spec) {
+  if (spec.states.empty()) return "";
+  const std::string& first = spec.states.front().unit;
+  for (const auto& s : spec.states) {
+    if (s.unit != first) return "";
+  }
+  return first.empty() ? "" : " " + first;
+}
+
+std::string Guarantee(const certify::Certificate& c, const model::PlantSpec& spec, bool markdown) {
+  if (!c.certified) {
+    return "no guarantee: " + certify::CertificateStatusToString(c.status) + " (" + c.message + ")";
+  }
+  const std::string unit = CommonUnit(spec);
+  const std::string e = markdown ? "‖x − x*‖" : "||x - x*||";
+  const std::string le = markdown ? "≤" : "<=", minus = markdown ? "−" : "-";
+  std::string box;
+  for (int k = 0; k < spec.n() && k < c.final_box.size(); ++k) {
+    const auto& s = spec.states[static_cast<std::size_t>(k)];
+    const std::string& name = s.name;
+    box += fmt::format("{}|{} {} {}*| {} {}{}", k == 0 ? "" : ", ", name, minus, name, le, G(c.final_box(k)),
+                       s.unit.empty() ? "" : " " + s.unit);
+  }
+  return fmt::format(
+      "from every start with {} {} {}{}, the error stays within {} {} {}{}; after {} s it is inside {} {} {}{} "
+      "({}) and stays there. For the continuous law u = u* {} K (x {} x*) under the spec's disturbances.",
+      e, le, G(c.region_radius), unit, e, le, G(c.stay_radius), unit, G(c.finite_time), e, le, G(c.final_radius),
+      unit, box, minus, minus);
+}
+
+}  // namespace
+
+std::string GuaranteeHeadline(const certify::Certificate& c, const model::PlantSpec& spec) {
+  return Guarantee(c, spec, false);
+}
+
+std::string GuaranteeMarkdown(const certify::Certificate& c, const model::PlantSpec& spec) {
+  return Guarantee(c, spec, true);
+}
+
+std::string FormalNumbers(const certify::Certificate& c) {
+  if (!c.certified) return fmt::format("psi = {}, mu = {}, phi = {} (no region)", G(c.psi), G(c.mu), G(c.phi));
+  return fmt::format("psi = {}, mu = {}, phi = {}, delta_bar = {}, eta = {}, eps = {} (||e||^2 <= mu e^(-phi t) "
+                     "||e(0)||^2 + eps), Omega_c = {{e'Re <= {}}}, attracting level {}, eps there {}",
+                     G(c.psi), G(c.mu), G(c.phi), G(c.delta_bar), G(c.eta), G(c.eps), G(c.region_c), G(c.attracting_c),
+                     G(c.eps_attracting));
+}
+
+}  // namespace stabilis::report

@@ -1,0 +1,27 @@
+// What a certificate guarantees, said first and in the plant's units (states' names and units
+// from the spec); the formal numbers of Rubio 2018 Theorem 1 (μ, φ, η, ε, c) come after it.
+//
+// For a certified design (certify::Certificate, every number proven by the independent
+// verifier on the stored doubles):
+//   from every start with ‖x − x*‖ ≤ radius (the ball inside Ω_c), the error stays within
+//   ‖x − x*‖ ≤ stay_radius (Ω_c is invariant); after finite_time it is inside
+//   ‖x − x*‖ ≤ final_radius, |x_k − x_k*| ≤ final_box_k, and stays there (Ω_attracting_c is
+//   invariant) — for the continuous law u = u* − K (x − x*) and the spec's disturbances.
+#pragma once
+
+#include <string>
+
+#include "stabilis/certify/certificate.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::report {
+
+// One sentence, plain text; for a design that is not certified, what it lacks.
+std::string GuaranteeHeadline(const certify::Certificate& certificate, const model::PlantSpec& spec);
+// The same with Unicode symbols (‖x − x*‖ ≤ …), for Markdown.
+std::string GuaranteeMarkdown(const certify::Certificate& certificate, const model::PlantSpec& spec);
+// "psi = …, mu = …, phi = …, delta_bar = …, eta = …, eps = …, Omega_c …" (plain text); for a
+// design that is not certified only ψ, μ, φ.
+std::string FormalNumbers(const certify::Certificate& certificate);
+
+}  // namespace stabilis::report
