@@ -6,13 +6,17 @@
 #include <fmt/core.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "cli.hpp"
 #include "verify_pipeline.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/model/spec.hpp"
+#include "stabilis/homotopy/outer_loop_certificate.hpp"
 #include "stabilis/report/design_json.hpp"
+#include "stabilis/report/homotopy_design_json.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -35,6 +39,35 @@ std::string ResolveSpecPath(const VerifyArgs& args, const report::DesignDocument
   throw InputError({args.design, 0, 0}, "cannot find the spec '" + doc.spec_file + "' (pass --spec SPEC)");
 }
 
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError({path, 0, 0}, "cannot read the file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+// A homotopy design (schema stabilis.homotopy-design) rather than a state-feedback one.
+bool IsHomotopyDesign(const std::string& path) {
+  const nlohmann::json doc = nlohmann::json::parse(Slurp(path), nullptr, false);
+  return doc.is_object() && doc.value("schema", std::string()) == report::kHomotopyDesignSchema;
+}
+
+// The outer loop's certificate, with A_C rebuilt from the spec's gains (homotopy::VerifyOuterLoop).
+VerifyOutcome VerifyHomotopyDesign(const VerifyArgs& args) {
+  const nlohmann::json doc = nlohmann::json::parse(Slurp(args.design));
+  const homotopy::OuterLoopClaim claim = report::ParseOuterLoopClaim(doc, args.design);
+  report::DesignDocument names;
+  names.spec_file = doc["spec"].value("file", std::string());
+  VerifyOutcome out;
+  out.spec_path = ResolveSpecPath(args, names);
+  out.report = homotopy::VerifyOuterLoop(model::ReadPlantSpec(out.spec_path), claim);
+  out.exact_data = true;  // the gains are the controller's doubles
+  out.verified = out.report.verified();
+  out.method = verify::MethodToString(out.report.method);
+  return out;
+}
+
 }  // namespace
 
 VerifyOutcome VerifyDesignFile(const std::string& design_path, const std::string& spec_override,
@@ -43,6 +76,7 @@ VerifyOutcome VerifyDesignFile(const std::string& design_path, const std::string
   args.design = design_path;
   args.spec = spec_override;
   args.method = method_name;
+  if (IsHomotopyDesign(args.design)) return VerifyHomotopyDesign(args);
   const report::DesignDocument doc = report::ReadDesignDocument(args.design);
   VerifyOutcome out;
   out.spec_path = ResolveSpecPath(args, doc);

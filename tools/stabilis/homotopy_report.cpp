@@ -23,6 +23,7 @@
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/outer_loop_certificate.hpp"
+#include "stabilis/report/homotopy_design_json.hpp"
 #include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
@@ -380,8 +381,8 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   summary["alpha_spec"] = DoubleToJson(hs.alpha);
 
   // The outer loop's certificate (homotopy/outer_loop_certificate.hpp).
+  const hm::OuterLoopCertificate outer = hm::CertifyOuterLoop(problem);
   {
-    const hm::OuterLoopCertificate outer = hm::CertifyOuterLoop(problem);
     const certify::Certificate& k = outer.certificate;
     md += "### Certificate of the outer loop\n\n"
           "Along the law H_j^(r_j) = v_j (Theorem 1, claim 1; eq. (5) in plain FL, where H = y − y_ref), so "
@@ -750,7 +751,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
 
   // design.json (the homotopy controller's settings and the chosen α) and alpha_tuning.json.
   json design;
-  design["schema"] = "stabilis.homotopy-design";
+  design["schema"] = report::kHomotopyDesignSchema;
   design["schema_version"] = 1;
   design["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
   design["spec"] = {{"file", spec.file}, {"name", spec.name}, {"sha256", spec.hash}};
@@ -764,6 +765,7 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
                           {"u_max", VectorToJson(hs.u_max)},
                           {"sigma_ref", DoubleToJson(problem.sigma_ref)},
                           {"relative_degrees", degrees}};
+  design["certificate"] = report::OuterLoopCertificateToJson(outer);
   files["design.json"] = design.dump(1) + "\n";
   json tuning_doc;
   tuning_doc["generator"] = design["generator"];

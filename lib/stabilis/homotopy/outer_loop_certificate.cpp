@@ -28,6 +28,80 @@ Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const 
   return A_C;
 }
 
+OuterLoopClaim ClaimOf(const HomotopyProblem& problem, const OuterLoopCertificate& out) {
+  OuterLoopClaim claim;
+  claim.source = problem.spec.file + " (outer loop)";
+  claim.spec_sha256 = problem.spec.hash;
+  claim.relative_degrees = problem.fl.relative_degrees();
+  claim.outer_gain = problem.settings.outer_gain;
+  claim.outer_integral_gain = problem.settings.outer_integral_gain;
+  claim.alpha = problem.settings.alpha;
+  const certify::Certificate& k = out.certificate;
+  claim.has_certificate = k.R.size() > 0;
+  claim.certified = k.certified;
+  claim.status = certify::CertificateStatusToString(k.status);
+  claim.numbers.psi = k.psi;
+  claim.numbers.R = k.R;
+  claim.numbers.r_lo = k.lambda_min_R;
+  claim.numbers.r_hi = k.lambda_max_R;
+  claim.numbers.phi_lo = k.phi;
+  claim.numbers.mu = k.mu;
+  return claim;
+}
+
+namespace verify = certify::verify;
+
+verify::VerificationReport VerifyOuterLoop(const model::PlantSpec& spec, const OuterLoopClaim& claim) {
+  return VerifyOuterLoop(LoadHomotopyProblem(spec), claim);
+}
+
+verify::VerificationReport VerifyOuterLoop(const HomotopyProblem& problem, const OuterLoopClaim& claim) {
+  const model::PlantSpec& spec = problem.spec;
+  verify::VerificationReport report;
+  auto fact = [&](std::string name, bool holds, std::string detail, std::vector<std::string> fields) {
+    report.Add({std::move(name), holds ? verify::Outcome::kProven : verify::Outcome::kDisproven, std::move(detail),
+                verify::Stage::kConsistency, std::move(fields)});
+  };
+  fact("spec hash", claim.spec_sha256 == spec.hash,
+       claim.spec_sha256 == spec.hash ? "sha256 " + spec.hash.substr(0, 12) + " is the spec's"
+                                      : spec.file + " is not the spec the design was made from",
+       {"spec.sha256"});
+  const HomotopySpec& hs = problem.settings;
+  fact("outer gains are the spec's", claim.outer_gain == hs.outer_gain && claim.outer_integral_gain == hs.outer_integral_gain,
+       "homotopy.outer_gain and .outer_integral_gain of the spec, entry by entry",
+       {"controller.outer_gain", "controller.outer_integral_gain"});
+  fact("alpha is the spec's", claim.alpha == hs.alpha,
+       fmt::format("alpha = {} (it does not enter the outer loop's A_C)", claim.alpha), {"controller.alpha_spec"});
+  const std::vector<int>& degrees = problem.fl.relative_degrees();
+  fact("relative degrees are the plant's", claim.relative_degrees == degrees,
+       "the relative degrees of the spec's outputs (the structure the law is built on)",
+       {"controller.relative_degrees"});
+  if (!claim.has_certificate) {
+    report.notes.push_back("the design has no certificate section");
+    report.Conclude(false);
+    return report;
+  }
+  // A_C from the spec's own gains and the plant's relative degrees.
+  const Eigen::MatrixXd A_C = OuterLoopMatrix(degrees, hs.outer_gain, hs.outer_integral_gain);
+  if (claim.numbers.R.rows() != A_C.rows() || claim.numbers.R.cols() != A_C.rows()) {
+    fact("certificate size", false,
+         fmt::format("R is {}x{}, the outer loop has {} states", claim.numbers.R.rows(), claim.numbers.R.cols(),
+                     A_C.rows()),
+         {"certificate.R"});
+    report.Conclude();
+    return report;
+  }
+  verify::VerificationReport linear = verify::VerifyCertificate(verify::ExactMatrix::FromDouble(A_C), claim.numbers);
+  report.method = linear.method;
+  report.bounds = linear.bounds;
+  for (verify::CheckResult& check : linear.checks) report.Add(std::move(check));
+  fact("certificate status", claim.certified == (claim.status == "certified"),
+       "status '" + claim.status + "', certified " + (claim.certified ? "true" : "false"),
+       {"certificate.status", "certificate.certified"});
+  report.Conclude(claim.certified);
+  return report;
+}
+
 OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi) {
   OuterLoopCertificate out;
   out.A_C = OuterLoopMatrix(problem.fl.relative_degrees(), problem.settings.outer_gain,
@@ -38,20 +112,14 @@ OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi
     psi = -abscissa;  // ψ_max / 2 (the spec's gains are Hurwitz, so this is > 0)
   }
   out.certificate = certify::ComputeLinearCertificate(out.A_C, Eigen::MatrixXd::Identity(n, n), psi, 0.0);
-  certify::RoundOutwardForVerification(out.A_C, &out.certificate);
-  namespace verify = certify::verify;
-  verify::CertificateClaim claim;
-  claim.psi = out.certificate.psi;
-  claim.R = out.certificate.R;
-  claim.r_lo = out.certificate.lambda_min_R;
-  claim.r_hi = out.certificate.lambda_max_R;
-  claim.phi_lo = out.certificate.phi;
-  claim.mu = out.certificate.mu;
-  if (claim.R.size() > 0) {
-    claim.R = 0.5 * (claim.R + claim.R.transpose());  // the verifier wants exact symmetry
-    out.certificate.R = claim.R;
-    out.verification = verify::VerifyCertificate(verify::ExactMatrix::FromDouble(out.A_C), claim);
-  }
+  if (out.certificate.R.size() == 0) return out;
+  out.certificate.R = 0.5 * (out.certificate.R + out.certificate.R.transpose());  // exactly symmetric, as stored
+  out.verification = certify::ProveLinearCertificate(
+      out.A_C, &out.certificate, [&](const certify::Certificate& candidate) {
+        OuterLoopCertificate trial;
+        trial.certificate = candidate;
+        return VerifyOuterLoop(problem, ClaimOf(problem, trial));
+      });
   return out;
 }
 

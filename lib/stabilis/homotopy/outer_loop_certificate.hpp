@@ -14,7 +14,9 @@
 // S = I and ψ = ψ_max/2 unless given, μ = λ_max(R)/λ_min(R), φ = λ_min(S, R), no disturbance
 // (δ̄ = 0, so ε = 0 and the region is all of ℝ^Σr): ‖ζ(t)‖² ≤ μ e^{−φt} ‖ζ(0)‖². The numbers are
 // rounded outward (certify::RoundOutwardForVerification) and re-proven by the independent
-// verifier in exact rational arithmetic on the doubles c_k the controller uses.
+// verifier in exact rational arithmetic on the doubles c_k the controller uses, for the A_C it
+// rebuilds from the spec's gains (VerifyOuterLoop, also what `stabilis verify` runs on a homotopy
+// design.json).
 //
 // What it does not say: anything about x (the zero dynamics and the path of λ are not part of
 // this loop), or about the sampled controller, whose hold breaks H^(r) = v by O(Ts).
@@ -23,6 +25,7 @@
 #include <Eigen/Dense>
 
 #include <string>
+#include <vector>
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
@@ -43,7 +46,37 @@ struct OuterLoopCertificate {
 Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const std::vector<double>& outer_gain,
                                 double integral_gain = 0);
 
-// psi ≤ 0: ψ_max/2. @throws InputError (from certify) on bad sizes.
+// What a homotopy design.json states about its outer loop (section `certificate`, and the
+// controller's gains and relative degrees it is about).
+struct OuterLoopClaim {
+  std::string source;                  // the document's path, for messages
+  std::string spec_sha256;
+  std::vector<int> relative_degrees;   // controller.relative_degrees
+  std::vector<double> outer_gain;      // controller.outer_gain
+  double outer_integral_gain = 0;      // controller.outer_integral_gain
+  double alpha = 0;                    // controller.alpha_spec (α does not enter A_C)
+  bool has_certificate = false;
+  bool certified = false;
+  std::string status;
+  certify::verify::CertificateClaim numbers;  // ψ, R, λ bounds, φ, μ
+};
+
+// The independent check of `claim` against the spec alone: the hash, the controller's gains,
+// integral gain and α against the spec's `homotopy` section, the relative degrees against the
+// spec's plant (homotopy::LoadHomotopyProblem, the same derivation the law is built on), and the
+// numbers proven for A_C rebuilt from the spec's gains (OuterLoopMatrix) — never the designer's
+// matrix. NOT CERTIFIED when the document claims no certificate. @throws InputError when the
+// spec has no homotopy section.
+certify::verify::VerificationReport VerifyOuterLoop(const model::PlantSpec& spec, const OuterLoopClaim& claim);
+// The same against a problem as loaded (or altered) in process: its settings stand in for the
+// spec's `homotopy` section. `stabilis verify` uses the spec version.
+certify::verify::VerificationReport VerifyOuterLoop(const HomotopyProblem& problem, const OuterLoopClaim& claim);
+
+// The claim CertifyOuterLoop's result makes (for the document and for VerifyOuterLoop).
+OuterLoopClaim ClaimOf(const HomotopyProblem& problem, const OuterLoopCertificate& certificate);
+
+// psi ≤ 0: ψ_max/2. The numbers are rounded outward until VerifyOuterLoop proves the claim
+// (certify::ProveLinearCertificate). @throws InputError (from certify) on bad sizes.
 OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi = 0);
 
 }  // namespace stabilis::homotopy
