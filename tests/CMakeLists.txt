@@ -22,11 +22,14 @@ foreach(dir IN LISTS test_dirs)
     # test executables compile in a fraction of the time, and CI builds them from scratch.
     target_compile_options(test_${module} PRIVATE -O0)
   endif()
-  if(module STREQUAL "cli" OR module STREQUAL "reports")
+  if(module STREQUAL "cli" OR module STREQUAL "reports" OR module STREQUAL "pipeline")
     add_dependencies(test_${module} stabilis)  # these tests run the binary
   endif()
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
+
+# The verifier's internal arithmetic is tested directly (tests/certify/verify_internal_test.cpp).
+target_link_libraries(test_certify PRIVATE stabilis_arb)
 
 # The runtime as a microcontroller build uses it: only its headers, -fno-exceptions -fno-rtti,
 # C++17 (STYLE.md habit 8).

@@ -80,4 +80,28 @@ std::vector<std::string> CheckedInReports() {
 INSTANTIATE_TEST_SUITE_P(Reports, ReportsUpToDate, ::testing::ValuesIn(CheckedInReports()),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
+// Every checked-in design that calls itself certified is VERIFIED by `stabilis verify` against its
+// spec, and one that does not is NOT CERTIFIED (never REFUTED: what it does state is true).
+class CheckedInDesigns : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CheckedInDesigns, VerifyAgreesWithWhatTheyClaim) {
+  const std::string name = GetParam();
+  const fs::path design = fs::path(STABILIS_SOURCE_DIR) / "reports" / name / "design.json";
+  const json doc = Load(design);
+  const bool certified = doc.contains("certificate") && doc["certificate"]["certified"].get<bool>();
+  const fs::path out = fs::path(STABILIS_BINARY_DIR) / ("verify-" + name + ".json");
+  const std::string command = std::string(STABILIS_BINARY_DIR) + "/bin/stabilis verify --json --spec " +
+                              STABILIS_SOURCE_DIR + "/problems/" + name + ".yaml " + design.string() + " > " +
+                              out.string();
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << command;
+  const json verdict = Load(out);
+  fs::remove(out);
+  EXPECT_EQ(WEXITSTATUS(status), certified ? 0 : 1) << verdict.dump(1);
+  EXPECT_EQ(verdict["verdict"], certified ? "VERIFIED" : "NOT CERTIFIED") << verdict.dump(1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Reports, CheckedInDesigns, ::testing::ValuesIn(CheckedInReports()),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
 }  // namespace

@@ -492,8 +492,11 @@ class SpecReader {
   // --- operating point --------------------------------------------------------------------
   // Reads a list (exact length) or a mapping by name (a subset when `partial`) of values that
   // may be expressions of parameters. Unset entries stay empty expressions.
+  // The values of `node` (a list, or a mapping name -> value when `partial`); *given_out (may be
+  // null) says which were given: a value of 0 and an absent one are different things.
   std::vector<GiNaC::ex> ReadPoint(const YAML::Node& node, const std::vector<Variable>& vars,
-                                   const std::string& what, bool partial) {
+                                   const std::string& what, bool partial,
+                                   std::vector<bool>* given_out = nullptr) {
     std::vector<GiNaC::ex> values(vars.size());
     std::vector<YAML::Node> entries(vars.size());
     std::vector<bool> given(vars.size(), false);
@@ -553,6 +556,7 @@ class SpecReader {
         throw InputError(Where(file_, entries[i]), item + " is not a finite real number");
       }
     }
+    if (given_out) *given_out = given;
     return values;
   }
 
@@ -569,14 +573,16 @@ class SpecReader {
       YAML::Node trim = node["trim"];
       CheckedKeys(file_, trim, "trim", {"states", "inputs", "guess"});
       op.kind = OperatingPointSpec::Kind::kTrim;
-      op.x = trim["states"] ? ReadPoint(trim["states"], spec_.states, "trim states", true)
+      // A held value may be 0, which is also GiNaC::ex()'s value: freedom is read from what was given.
+      std::vector<bool> x_given(n, false), u_given(m, false);
+      op.x = trim["states"] ? ReadPoint(trim["states"], spec_.states, "trim states", true, &x_given)
                             : std::vector<GiNaC::ex>(n);
-      op.u = trim["inputs"] ? ReadPoint(trim["inputs"], spec_.inputs, "trim inputs", true)
+      op.u = trim["inputs"] ? ReadPoint(trim["inputs"], spec_.inputs, "trim inputs", true, &u_given)
                             : std::vector<GiNaC::ex>(m);
       op.x_guess.assign(n, 0.0);
       op.u_guess.assign(m, 0.0);
-      for (size_t i = 0; i < n; ++i) op.x_free.push_back(op.x[i].is_equal(GiNaC::ex()));
-      for (size_t j = 0; j < m; ++j) op.u_free.push_back(op.u[j].is_equal(GiNaC::ex()));
+      for (size_t i = 0; i < n; ++i) op.x_free.push_back(!x_given[i]);
+      for (size_t j = 0; j < m; ++j) op.u_free.push_back(!u_given[j]);
       if (trim["guess"]) {
         YAML::Node guess = trim["guess"];
         CheckedKeys(file_, guess, "trim guess", {});

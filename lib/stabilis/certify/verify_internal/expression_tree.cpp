@@ -1,5 +1,6 @@
 #include "stabilis/certify/verify_internal/expression_tree.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "stabilis/model/error.hpp"
@@ -65,10 +66,39 @@ class Compiler {
     return Push(std::move(node));
   }
 
+  // A canonical text of e that does not depend on GiNaC's term order. GiNaC orders the terms of
+  // sums and products by hashes seeded with the addresses of type names, so that order (and with
+  // it the rounding of every ball sum) changes from run to run; the verifier's answers must not.
+  const std::string& Key(const GiNaC::ex& e) {
+    if (auto it = keys_.find(e); it != keys_.end()) return it->second;
+    std::string key;
+    if (GiNaC::is_a<GiNaC::add>(e) || GiNaC::is_a<GiNaC::mul>(e)) {
+      std::vector<std::string> children;
+      for (std::size_t i = 0; i < e.nops(); ++i) children.push_back(Key(e.op(i)));
+      std::sort(children.begin(), children.end());
+      key = GiNaC::is_a<GiNaC::add>(e) ? "+(" : "*(";
+      for (const std::string& child : children) key += child + ",";
+      key += ")";
+    } else if (GiNaC::is_a<GiNaC::power>(e)) {
+      key = "^(" + Key(e.op(0)) + "," + Key(e.op(1)) + ")";
+    } else if (GiNaC::is_a<GiNaC::function>(e)) {
+      key = GiNaC::ex_to<GiNaC::function>(e).get_name() + "(";
+      for (std::size_t i = 0; i < e.nops(); ++i) key += Key(e.op(i)) + ",";
+      key += ")";
+    } else {
+      key = (GiNaC::is_a<GiNaC::numeric>(e) ? "#" : "$") + Print(e);
+    }
+    return keys_.emplace(e, std::move(key)).first->second;
+  }
+
   int Sequence(Node::Op op, const GiNaC::ex& e) {
+    std::vector<GiNaC::ex> operands;
+    for (std::size_t i = 0; i < e.nops(); ++i) operands.push_back(e.op(i));
+    std::stable_sort(operands.begin(), operands.end(),
+                     [&](const GiNaC::ex& a, const GiNaC::ex& b) { return Key(a) < Key(b); });
     Node node;
     node.op = op;
-    for (std::size_t i = 0; i < e.nops(); ++i) node.args.push_back(Visit(e.op(i)));
+    for (const GiNaC::ex& operand : operands) node.args.push_back(Visit(operand));
     if (node.args.size() == 1) return node.args[0];
     return Push(std::move(node));
   }
@@ -140,6 +170,7 @@ class Compiler {
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> variables_;
   const std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>& parameters_;
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> seen_;
+  std::map<GiNaC::ex, std::string, GiNaC::ex_is_less> keys_;
   std::vector<Node>* nodes_;
   int depth_ = 0;
 };

@@ -52,6 +52,14 @@ double MatrixNormUpper(const std::vector<double>& magnitudes, int rows, int cols
   return std::min(Up(Sqrt(frobenius)), Up(Sqrt(inf_norm * one_norm)));
 }
 
+// The smallest double ≥ x with at most 30 significant bits (x > 0 finite; others unchanged).
+double QuantizeUp(double x) {
+  if (!(x > 0) || !std::isfinite(x)) return x;
+  int exponent = 0;
+  const double mantissa = std::frexp(x, &exponent);  // x = mantissa · 2^exponent, mantissa in [0.5, 1)
+  return std::ldexp(std::ceil(std::ldexp(mantissa, 30)), exponent - 30);
+}
+
 }  // namespace
 
 PointLinearization LinearizeAt(const ExpressionTree& f, const std::vector<Real>& z_star) {
@@ -227,9 +235,12 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
       Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> pencil(mid, R_, Eigen::EigenvaluesOnly);
       if (pencil.info() == Eigen::Success && lambda_min_estimate_ > 0) {
         const double spectral = pencil.eigenvalues().cwiseAbs().maxCoeff();
-        double candidate = (spectral + rad.norm() / lambda_min_estimate_) * (1 + 1e-9) +
-                           1e-12 * mid.norm() / lambda_min_estimate_;
-        for (int attempt = 0; attempt < 3 && candidate < t; ++attempt, candidate *= 1 + std::pow(1e3, attempt) * 1e-6) {
+        // Quantised upward to 30 significant bits: estimates that differ in their last bits
+        // (another eigensolver path, another machine) try the same t.
+        double candidate = QuantizeUp((spectral + rad.norm() / lambda_min_estimate_) * (1 + 1e-9) +
+                                      1e-12 * mid.norm() / lambda_min_estimate_);
+        for (int attempt = 0; attempt < 3 && candidate < t;
+             ++attempt, candidate = QuantizeUp(candidate * (1 + std::pow(1e3, attempt) * 1e-6))) {
           bool proven = true;
           for (double sign : {-1.0, 1.0}) {
             Eigen::MatrixXd m_mid(n_, n_), m_rad(n_, n_);

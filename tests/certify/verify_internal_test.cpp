@@ -1,0 +1,291 @@
+// The independent verifier's own arithmetic (lib/stabilis/certify/verify_internal/): Arb balls
+// and FLINT rationals, exact-or-ball values, the expression tree and its forward-mode jets, and
+// the remainder bound over Ω_c. References are GiNaC's exact arithmetic and diff — the design
+// path's tools, independent of the code under test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "stabilis/certify/verify_internal/ball.hpp"
+#include "stabilis/certify/verify_internal/expression_tree.hpp"
+#include "stabilis/certify/verify_internal/jets.hpp"
+#include "stabilis/certify/verify_internal/real.hpp"
+#include "stabilis/certify/verify_internal/remainder_prover.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::certify::verify::internal {
+namespace {
+
+using ParameterMap = std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>;
+
+std::string Print(const GiNaC::ex& e) {
+  std::ostringstream text;
+  text << e;
+  return text.str();
+}
+
+Rational Q(const GiNaC::ex& e) {
+  Rational q;
+  EXPECT_TRUE(Rational::FromString(Print(e), &q)) << Print(e);
+  return q;
+}
+
+// a ≤ x ≤ b proven for the exact rational x.
+bool Brackets(const Ball& b, const Rational& x) {
+  return Rational::FromDouble(b.Lower()) <= x && x <= Rational::FromDouble(b.Upper());
+}
+
+TEST(VerifyBall, RationalsAreExact) {
+  // 0.1 as a double is 3602879701896397 / 2^55, not 1/10.
+  EXPECT_EQ(Rational::FromDouble(0.1).ToString(), "3602879701896397/36028797018963968");
+  Rational a;
+  ASSERT_TRUE(Rational::FromString("-3/4", &a));
+  EXPECT_EQ((a * a + Rational(1, 16)).ToString(), "5/8");
+  EXPECT_EQ(Power(a, -2).ToString(), "16/9");
+  EXPECT_TRUE(Rational(1, 3) < Rational(1, 2));
+  Rational b;
+  EXPECT_FALSE(Rational::FromString("0.5", &b));  // decimals are the parser's job, not FLINT's
+}
+
+TEST(VerifyBall, BoundsEncloseTheExactValues) {
+  const Ball third = Ball(1.0) / Ball(3.0);
+  EXPECT_TRUE(Brackets(third, Rational(1, 3)));
+  EXPECT_LT(third.Upper() - third.Lower(), 1e-15);
+  const Ball root = Sqrt(Ball(2.0));
+  const Rational lo = Rational::FromDouble(root.Lower()), hi = Rational::FromDouble(root.Upper());
+  EXPECT_TRUE(lo * lo <= Rational(2) && Rational(2) <= hi * hi);
+  // The double nearest π lies below π: the ball's upper end is above it.
+  EXPECT_GT(Ball::Pi().Upper(), M_PI);
+  EXPECT_LE(Ball::Pi().Lower(), M_PI);
+  // Domain errors are unbounded, never a number.
+  EXPECT_FALSE(Log(Ball(0.0)).IsFinite());
+  EXPECT_FALSE(Sqrt(Ball::Around(0.0, 1e-3)).IsFinite());
+  EXPECT_FALSE((Ball(1.0) / Ball::Around(0.0, 1.0)).IsFinite());
+  EXPECT_TRUE(DefinitelyLess(Ball(1.0), Ball(1.0 + 1e-15)));
+  EXPECT_FALSE(DefinitelyLess(Ball::Around(1.0, 1e-3), Ball(1.0)));
+}
+
+TEST(VerifyReal, StaysExactWhereTheArithmeticAllows) {
+  const Real x(Rational(4, 9));
+  EXPECT_TRUE(Sqrt(x).IsExact());
+  EXPECT_EQ(Sqrt(x).rational().ToString(), "2/3");
+  EXPECT_TRUE(Exp(Real(Rational(0))).IsExactOne());
+  EXPECT_TRUE(Cos(Real(Rational(0))).IsExactOne());
+  EXPECT_TRUE(Sin(Real(Rational(0))).IsExactZero());
+  EXPECT_TRUE(Power(Real(Rational(27, 8)), Rational(-2, 3)).IsExact());
+  EXPECT_EQ(Power(Real(Rational(27, 8)), Rational(-2, 3)).rational().ToString(), "4/9");
+  EXPECT_FALSE(Sqrt(Real(Rational(2))).IsExact());
+  EXPECT_FALSE(Sin(Real(Rational(1, 2))).IsExact());
+  EXPECT_NEAR(Sin(Real(Rational(1, 2))).ball().Mid(), std::sin(0.5), 1e-16);
+  EXPECT_FALSE((Real(Rational(1)) / Real(Rational(0))).ball().IsFinite());
+}
+
+// A spec's dynamics compiled by the verifier against GiNaC's exact evaluation and derivatives.
+struct Compiled {
+  model::PlantSpec spec;
+  std::vector<GiNaC::symbol> variables;
+  ParameterMap parameters;
+  ExpressionTree tree;
+};
+
+Compiled CompileSpec(const std::string& text) {
+  Compiled c{model::ParsePlantSpec(text, "test.yaml"), {}, {}, {}};
+  for (const auto& s : c.spec.states) c.variables.push_back(s.symbol);
+  for (const auto& s : c.spec.inputs) c.variables.push_back(s.symbol);
+  for (const auto& p : c.spec.parameters) c.parameters[p.symbol] = p.definition;
+  c.tree = ExpressionTree::Compile(c.spec.dynamics, c.variables, c.parameters);
+  return c;
+}
+
+const char* kRationalPlant = R"(stabilis: 1
+name: rational
+parameters:
+  a: 0.3
+  b: a^2 - 1/7
+states: [x1, x2]
+inputs: [u]
+dynamics:
+  x1: a*x1*x2^3 - x2/(1 + x1^2) + b*u
+  x2: (x1 - u)^2/3 + 2.5e-1*x1*u
+operating_point:
+  states: [0, 0]
+  inputs: [0]
+)";
+
+const char* kTranscendentalPlant = R"(stabilis: 1
+name: transcendental
+parameters:
+  k: 1.5
+states: [x1, x2]
+inputs: [u]
+dynamics:
+  x1: sin(x1)*cos(x2) + k*exp(-x1*u) - tanh(x2)
+  x2: atan(x1 - x2) + sqrt(2 + x1^2)*u - log(3 + cos(x1)) + pi*tan(x2/4)
+operating_point:
+  states: [0, 0]
+  inputs: [0]
+)";
+
+TEST(VerifyExpressionTree, ExactValuesAndGradientsAgreeWithGiNaC) {
+  const Compiled c = CompileSpec(kRationalPlant);
+  const std::vector<Rational> point = {Rational(2, 5), Rational(-7, 3), Rational(5, 11)};
+  GiNaC::exmap at;
+  for (std::size_t k = 0; k < point.size(); ++k) {
+    at[c.variables[k]] = GiNaC::numeric(point[k].ToString().c_str());
+  }
+  for (const auto& p : c.spec.parameters) at[p.symbol] = p.value;
+  std::vector<Real> z;
+  for (const Rational& q : point) z.emplace_back(q);
+  const PointLinearization lin = LinearizeAt(c.tree, z);
+  for (int i = 0; i < c.spec.n(); ++i) {
+    const GiNaC::ex f = c.spec.dynamics[static_cast<std::size_t>(i)];
+    ASSERT_TRUE(lin.f0[static_cast<std::size_t>(i)].IsExact());
+    EXPECT_EQ(lin.f0[static_cast<std::size_t>(i)].rational(), Q(f.subs(at).subs(at))) << i;
+    for (std::size_t k = 0; k < c.variables.size(); ++k) {
+      const Real& d = lin.J[static_cast<std::size_t>(i)][k];
+      ASSERT_TRUE(d.IsExact());
+      EXPECT_EQ(d.rational(), Q(f.diff(c.variables[k]).subs(at).subs(at))) << "d f" << i << "/dz" << k;
+    }
+  }
+}
+
+TEST(VerifyExpressionTree, HessianEnclosureOverABoxContainsEveryPointsHessian) {
+  for (const char* text : {kRationalPlant, kTranscendentalPlant}) {
+    const Compiled c = CompileSpec(text);
+    const std::size_t nz = c.variables.size(), packed = nz * (nz + 1) / 2;
+    const std::vector<double> center = {0.3, -0.2, 0.1}, width = {0.05, 0.02, 0.1};
+    const Ball zero(0.0);
+    std::vector<Taylor2<Ball>> box;
+    for (std::size_t k = 0; k < nz; ++k) {
+      Taylor2<Ball> t{Ball::Around(center[k], width[k]), std::vector<Ball>(nz, zero), std::vector<Ball>(packed, zero)};
+      t.grad[k] = Ball(1.0);
+      box.push_back(std::move(t));
+    }
+    const Taylor2<Ball> like{zero, std::vector<Ball>(nz, zero), std::vector<Ball>(packed, zero)};
+    const std::vector<Taylor2<Ball>> jets = c.tree.Evaluate(box, like);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (int trial = 0; trial < 20; ++trial) {
+      GiNaC::exmap at;
+      for (std::size_t k = 0; k < nz; ++k) at[c.variables[k]] = center[k] + width[k] * unit(rng);
+      for (const auto& p : c.spec.parameters) at[p.symbol] = p.value;
+      for (int i = 0; i < c.spec.n(); ++i) {
+        const GiNaC::ex f = c.spec.dynamics[static_cast<std::size_t>(i)];
+        const Taylor2<Ball>& jet = jets[static_cast<std::size_t>(i)];
+        const double value = GiNaC::ex_to<GiNaC::numeric>(GiNaC::evalf(f.subs(at).subs(at))).to_double();
+        EXPECT_LE(jet.value.Lower(), value + 1e-12 * std::fabs(value)) << text;
+        EXPECT_GE(jet.value.Upper(), value - 1e-12 * std::fabs(value));
+        for (std::size_t a = 0; a < nz; ++a) {
+          for (std::size_t b = a; b < nz; ++b) {
+            const double h = GiNaC::ex_to<GiNaC::numeric>(
+                                 GiNaC::evalf(f.diff(c.variables[a]).diff(c.variables[b]).subs(at).subs(at)))
+                                 .to_double();
+            const Ball& enclosure = jet.hess[Taylor2<Ball>::Index(a, b, nz)];
+            ASSERT_TRUE(enclosure.IsFinite());
+            EXPECT_LE(enclosure.Lower(), h + 1e-12 * std::fabs(h) + 1e-300) << i << " " << a << " " << b;
+            EXPECT_GE(enclosure.Upper(), h - 1e-12 * std::fabs(h) - 1e-300) << i << " " << a << " " << b;
+          }
+        }
+      }
+    }
+    // At a point (zero width) the enclosures are as narrow as their rounding to doubles.
+    std::vector<Taylor2<Ball>> point;
+    for (std::size_t k = 0; k < nz; ++k) {
+      Taylor2<Ball> t{Ball(center[k]), std::vector<Ball>(nz, zero), std::vector<Ball>(packed, zero)};
+      t.grad[k] = Ball(1.0);
+      point.push_back(std::move(t));
+    }
+    for (const auto& jet : c.tree.Evaluate(point, like)) {
+      for (const Ball& h : jet.hess) EXPECT_LE(h.Upper() - h.Lower(), 1e-15 * (1 + h.MagnitudeUpper()));
+    }
+  }
+}
+
+TEST(VerifyExpressionTree, NonSmoothAndUndefinedPointsAreUnbounded) {
+  const Compiled c = CompileSpec(R"(stabilis: 1
+name: edges
+states: [x]
+inputs: [u]
+dynamics:
+  x: abs(x) + log(x + 1) + u
+operating_point:
+  states: [0]
+  inputs: [0]
+)");
+  const Ball zero(0.0);
+  // abs has no second derivative at 0; a box reaching x = −1 leaves log's domain.
+  for (double width : {0.1, 1.5}) {
+    std::vector<Taylor2<Ball>> z = {{Ball::Around(0.0, width), {Ball(1.0), zero}, {zero, zero, zero}},
+                                    {zero, {zero, Ball(1.0)}, {zero, zero, zero}}};
+    const Taylor2<Ball> like{zero, {zero, zero}, {zero, zero, zero}};
+    EXPECT_FALSE(c.tree.Evaluate(z, like)[0].hess[0].IsFinite()) << width;
+  }
+}
+
+// ẋ = x² + u at x* = 0, u* = 0 with u = −x: A_C = −1, δ(e) = e² + d_u + d_x. On Ω_c = {R e² ≤ c}
+// the true supremum is c/R + input + state, attained at e = ±√(c/R) with both disturbances at
+// their bound: the verifier's upper bound and its witness must bracket it tightly.
+TEST(VerifyRemainder, ScalarBoundIsTightAndBracketsTheTruth) {
+  const Compiled c = CompileSpec(R"(stabilis: 1
+name: scalar
+states: [x]
+inputs: [u]
+dynamics:
+  x: x^2 + u
+operating_point:
+  states: [0]
+  inputs: [0]
+)");
+  const std::vector<Real> z_star = {Real(Rational(0)), Real(Rational(0))};
+  const Eigen::MatrixXd K = Eigen::MatrixXd::Constant(1, 1, 1.0);
+  const std::vector<std::vector<Real>> A_C = {{Real(Rational(-1))}};
+  const double r = 0.5;
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
+  const DisturbanceBounds disturbances{0.1, 0.2, {}, {}};
+  const RemainderProver prover(c.tree, z_star, K, A_C, R, r, disturbances);
+  for (double level : {1e-6, 1e-2, 1.0, 30.0}) {
+    const double truth = level / r + 0.1 + 0.2;
+    const DeltaEnclosure upper = prover.Bound(level);
+    ASSERT_TRUE(upper.bounded) << upper.detail;
+    const double lower = prover.WitnessLowerBound(level);
+    EXPECT_GE(upper.value, truth) << level;
+    EXPECT_LE(lower, truth) << level;
+    EXPECT_LE(upper.value, truth * (1 + 1e-8)) << level << ": " << upper.detail;
+    EXPECT_GE(lower, truth * (1 - 1e-8)) << level;
+  }
+  EXPECT_TRUE(prover.linear_part_exact());
+  EXPECT_EQ(prover.ResidualNormUpper(), 0.0);
+  // |k e| ≤ √(c/R) on Ω_c: the reach of the law.
+  EXPECT_NEAR(prover.GainReach(0, 2.0), 2.0, 1e-12);
+  EXPECT_GE(prover.GainReach(0, 2.0), 2.0);
+}
+
+// A wrong A_C is not trusted: its difference to the true linearisation is carried in δ̄.
+TEST(VerifyRemainder, AMismatchedClosedLoopMatrixEntersTheBound) {
+  const Compiled c = CompileSpec(R"(stabilis: 1
+name: scalar
+states: [x]
+inputs: [u]
+dynamics:
+  x: x^2 + u
+operating_point:
+  states: [0]
+  inputs: [0]
+)");
+  const std::vector<Real> z_star = {Real(Rational(0)), Real(Rational(0))};
+  const Eigen::MatrixXd K = Eigen::MatrixXd::Constant(1, 1, 1.0);
+  const std::vector<std::vector<Real>> A_C = {{Real(Rational(-9, 10))}};  // the truth is −1
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 1.0);
+  const RemainderProver prover(c.tree, z_star, K, A_C, R, 1.0, DisturbanceBounds{});
+  EXPECT_FALSE(prover.linear_part_exact());
+  // sup |e² − 0.1 e| over |e| ≤ 1 is 1.1 (at e = −1).
+  const DeltaEnclosure upper = prover.Bound(1.0);
+  EXPECT_GE(upper.value, 1.1);
+  EXPECT_LE(upper.value, 1.1 * (1 + 1e-8));
+  EXPECT_GE(prover.WitnessLowerBound(1.0), 1.1 * (1 - 1e-8));
+}
+
+}  // namespace
+}  // namespace stabilis::certify::verify::internal
