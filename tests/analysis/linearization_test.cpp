@@ -2,6 +2,8 @@
 // controllability ranks, and the manipulator's trim u3* = −m3·g (issue 2).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/analysis/linearization.hpp"
 #include "stabilis/analysis/operating_point.hpp"
@@ -122,6 +124,44 @@ TEST(Trim, ManipulatorGivesMinusM3G) {
   EXPECT_NEAR(arm.point.u(0), 0, 1e-12);
   EXPECT_NEAR(arm.point.u(1), 0, 1e-12);
   EXPECT_LT(arm.point.residual_norm, 1e-12);
+}
+
+TEST(Trim, AHeldZeroIsHeld) {
+  // GiNaC::ex() is the number 0: a held state of value 0 used to count as free, and the trim then
+  // moved it (here to ω* ≈ −7e-22 instead of 0).
+  const auto spec = model::ParsePlantSpec(R"(stabilis: 1
+name: pendulum
+states: [theta, omega]
+inputs: [tau]
+dynamics:
+  theta: omega
+  omega: -32.7*sin(theta) - 1.1*omega + 22.2*tau
+operating_point:
+  trim:
+    states: {theta: 0.5, omega: 0}
+    inputs: {}
+)", "pendulum.yaml");
+  EXPECT_EQ(spec.operating_point.x_free, (std::vector<bool>{false, false}));
+  EXPECT_EQ(spec.operating_point.u_free, (std::vector<bool>{true}));
+  const model::PlantModel plant(spec);
+  const OperatingPoint op = FindOperatingPoint(spec, plant);
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_EQ(op.x(1), 0.0);
+  EXPECT_EQ(op.x(0), 0.5);
+  EXPECT_NEAR(op.u(0), 32.7 * std::sin(0.5) / 22.2, 1e-12);
+  // With every variable held there is nothing to solve.
+  EXPECT_THROW(model::ParsePlantSpec(R"(stabilis: 1
+name: held
+states: [x]
+inputs: [u]
+dynamics:
+  x: u
+operating_point:
+  trim:
+    states: [0]
+    inputs: [0]
+)", "held.yaml"),
+               InputError);
 }
 
 TEST(Trim, ReportsFailureWhenNoEquilibriumExists) {
