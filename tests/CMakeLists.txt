@@ -127,7 +127,7 @@ target_compile_definitions(test_homotopy_runtime PRIVATE STABILIS_HOMOTOPY_EXPOR
 # parallel. Left out to keep CI under 30 minutes: design, homotopy, homotopy_runtime, codegen,
 # reports (and the examples and package, which the Release run checks).
 if(STABILIS_SANITIZE)
-  set(STABILIS_SANITIZER_MODULES model analysis certify runtime hardening fuzz_regressions export cli sim)
+  set(STABILIS_SANITIZER_MODULES model analysis certify runtime hardening fuzz_regressions export cli sim pipeline)
   add_custom_target(sanitizer_suite)
   add_dependencies(sanitizer_suite stabilis runtime_freestanding_check)
   foreach(module IN LISTS STABILIS_SANITIZER_MODULES)
