@@ -64,6 +64,53 @@ TEST_P(EveryBundledProblem, CertifiedMeansTheVerifierProvesIt) {
 INSTANTIATE_TEST_SUITE_P(Problems, EveryBundledProblem, ::testing::ValuesIn(ProblemsWithAController()),
                          [](const auto& info) { return info.param; });
 
+// Hostile numbers in any numeric field of a certified document (NaN, ±inf, 0, negative, huge,
+// subnormal) give a verdict, never a crash: FLINT aborts on a rational from NaN or a division by
+// zero, so the verifier must test before it converts.
+TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
+  const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/problems/fuel_cell_certified.yaml", true);
+  const DesignOutcome outcome = ComputeDesign(plant, {});
+  ASSERT_TRUE(outcome.certified);
+  const nlohmann::json honest = outcome.document;
+  // Every numeric leaf under these sections, as a JSON pointer.
+  std::vector<nlohmann::json::json_pointer> leaves;
+  const nlohmann::json flat = honest.flatten();
+  for (auto it = flat.begin(); it != flat.end(); ++it) {
+    const std::string key = it.key();
+    const bool wanted = key.rfind("/certificate/", 0) == 0 || key.rfind("/operating_point/", 0) == 0 ||
+                        key.rfind("/controller/K", 0) == 0 || key.rfind("/limits/", 0) == 0 ||
+                        key.rfind("/uncertainty/", 0) == 0;
+    // Fields the verifier takes as given (design_json.md): not part of the claim.
+    const bool informational = key.rfind("/certificate/S/", 0) == 0 || key == "/certificate/psi_max" ||
+                               key == "/certificate/lyapunov_residual" || key == "/certificate/region/c_proof" ||
+                               key == "/certificate/region/c_estimate";
+    if (wanted && !informational && it.value().is_number()) leaves.emplace_back(key);
+  }
+  ASSERT_GT(leaves.size(), 40u);
+  const std::vector<nlohmann::json> values = {"nan", "inf", "-inf", 0.0, -1.0, 1e308, 5e-324};
+  int runs = 0;
+  for (const auto& leaf : leaves) {
+    for (const nlohmann::json& value : values) {
+      nlohmann::json doc = honest;
+      doc[leaf] = value;
+      try {
+        const report::DesignDocument parsed = report::ParseDesignDocument(doc.dump(), "hostile.json");
+        const certify::verify::DesignVerification v = certify::verify::VerifyDesign(plant.spec, parsed.claim);
+        // Nothing hostile verifies, except the honest value itself and values that keep the claim
+        // true (a larger ε, a radius of 0, ...).
+        if (v.report.verified()) {
+          EXPECT_TRUE(value == honest[leaf] || (value.is_number() && value.get<double>() >= 0))
+              << leaf << " = " << value;
+        }
+      } catch (const InputError&) {
+        // A document the reader refuses (e.g. limits with u_min > u_max) is bad input: exit 2.
+      }
+      ++runs;
+    }
+  }
+  EXPECT_EQ(runs, static_cast<int>(leaves.size() * values.size()));
+}
+
 // The same answer in every process: GiNaC orders terms by address-seeded hashes, and the verifier
 // must not inherit that (it compiles sums and products in a canonical order).
 TEST(VerifyDesignDeterminism, TheVerdictDoesNotDependOnTheProcess) {

@@ -540,8 +540,10 @@ void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, cons
     if (!claim.has_limits || (claim.u_min(j) == -kInf && claim.u_max(j) == kInf)) continue;
     const double reach = prover.GainReach(j, c.c);
     const Ball lo = Ball(claim.u_star(j)) - Ball(reach), hi = Ball(claim.u_star(j)) + Ball(reach);
-    const bool inside = std::isfinite(reach) && DefinitelyLessEqual(Ball(claim.u_min(j)), lo) &&
-                        DefinitelyLessEqual(hi, Ball(claim.u_max(j)));
+    // Only the finite bounds are compared (a NaN bound compares false and is not inside).
+    const bool inside = std::isfinite(reach) &&
+                        (claim.u_min(j) == -kInf || DefinitelyLessEqual(Ball(claim.u_min(j)), lo)) &&
+                        (claim.u_max(j) == kInf || DefinitelyLessEqual(hi, Ball(claim.u_max(j))));
     checks->Add("the law stays within the bounds of " + claim.inputs[static_cast<std::size_t>(j)] + " on Omega_c",
                 inside ? Outcome::kProven : Outcome::kUnproven,
                 "u* -/+ max |k'e| = [" + Short(lo.Lower()) + ", " + Short(hi.Upper()) + "] against [" +
@@ -647,6 +649,16 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
              c.eta_form == "norm" ? "eta = lambda_max(R) delta_bar^2 / psi (norm bound)"
                                   : "'" + c.eta_form + "': the verifier proves the norm form only",
              Stage::kRegion, {"certificate.eta_form"});
+  // The exact comparisons below divide by ψ, λ_min(R), φ: the linear checks said whether these are
+  // positive numbers; without them nothing more is attempted.
+  const bool numbers_ok = std::isfinite(c.psi) && std::isfinite(c.lambda_min_R) && std::isfinite(c.lambda_max_R) &&
+                          std::isfinite(c.phi) && c.psi > 0 && c.lambda_min_R > 0 && c.lambda_max_R > 0 && c.phi > 0;
+  if (!numbers_ok) {
+    checks.Add("region", Outcome::kUnproven, "not attempted: psi, lambda_min_R, lambda_max_R and phi must be finite and > 0",
+               Stage::kRegion, {"certificate.psi", "certificate.lambda_min_R", "certificate.lambda_max_R", "certificate.phi"});
+    report.Conclude();
+    return out;
+  }
   const bool level_ok = c.c > 0 && std::isfinite(c.c) && std::isfinite(c.delta_bar) && std::isfinite(c.eta) &&
                         std::isfinite(c.eps) && c.delta_bar >= 0;
   checks.Fact("region level", level_ok,
@@ -654,6 +666,29 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
                        : "c must be finite and > 0 with finite delta_bar, eta, eps (c = " + Num(c.c) + ")",
               Stage::kRegion, {"certificate.region.c", "certificate.delta_bar"});
   if (!level_ok) {
+    report.Conclude();
+    return out;
+  }
+  // Every other stored number of the region must be a finite number before anything is proven
+  // with it (the exact comparisons need rationals).
+  std::vector<std::string> non_finite;
+  auto require_finite = [&](double x, const char* field) {
+    if (!std::isfinite(x)) non_finite.push_back(std::string("certificate.region.") + field);
+  };
+  require_finite(c.radius, "radius");
+  require_finite(c.ultimate_c, "ultimate_c");
+  require_finite(c.attracting_c, "attracting_c");
+  for (double level : c.chain) require_finite(level, "chain");
+  for (double w : c.final_box) require_finite(w, "final_box");
+  for (const auto& [x, field] : {std::pair{&c.finite_time, "finite_time"}, {&c.stay_radius, "stay_radius"},
+                                 {&c.final_radius, "final_radius"}, {&c.attracting_delta_bar, "attracting_delta_bar"},
+                                 {&c.eps_attracting, "eps_attracting"}}) {
+    if (*x) require_finite(**x, field);
+  }
+  checks.Fact("finite region numbers", non_finite.empty(),
+              non_finite.empty() ? "every stored number of the region is finite" : "a NaN or infinite " + non_finite.front(),
+              Stage::kInput, non_finite.empty() ? std::vector<std::string>{"certificate.region"} : non_finite);
+  if (!non_finite.empty()) {
     report.Conclude();
     return out;
   }

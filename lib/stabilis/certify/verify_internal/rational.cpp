@@ -84,6 +84,16 @@ DoubleEnclosure Enclose(const cln::cl_RA& q) {
   static const cln::cl_RA kMaxRational = RationalFromDouble(kMax);
   if (q > kMaxRational) return {kMax, kInf};
   if (q < -kMaxRational) return {-kInf, -kMax};
+  // Below the normal range the doubles are the multiples k·2^-1074 of the smallest subnormal:
+  // take k = ⌊q·2^1074⌋ exactly (|k| < 2^52). Correcting double_approx one ulp at a time from 0
+  // would take up to 2^52 steps there (a hostile φ = 1e-310 hung the verifier).
+  static const cln::cl_RA kMinNormal = RationalFromDouble(std::numeric_limits<double>::min());
+  if (q < kMinNormal && q > -kMinNormal) {
+    const cln::cl_RA scaled = q * cln::expt(cln::cl_RA(2), 1074);
+    const cln::cl_I k = cln::floor1(scaled);
+    const double lo = std::ldexp(cln::double_approx(k), -1074);
+    return scaled == k ? DoubleEnclosure{lo, lo} : DoubleEnclosure{lo, std::ldexp(cln::double_approx(k + 1), -1074)};
+  }
   double d = cln::double_approx(q);
   if (!std::isfinite(d)) d = q > 0 ? kMax : -kMax;
   DoubleEnclosure e{d, d};
