@@ -224,11 +224,7 @@ operating_point:
   }
 }
 
-// ẋ = x² + u at x* = 0, u* = 0 with u = −x: A_C = −1, δ(e) = e² + d_u + d_x. On Ω_c = {R e² ≤ c}
-// the true supremum is c/R + input + state, attained at e = ±√(c/R) with both disturbances at
-// their bound: the verifier's upper bound and its witness must bracket it tightly.
-TEST(VerifyRemainder, ScalarBoundIsTightAndBracketsTheTruth) {
-  const Compiled c = CompileSpec(R"(stabilis: 1
+const char* kScalarPlant = R"(stabilis: 1
 name: scalar
 states: [x]
 inputs: [u]
@@ -237,7 +233,13 @@ dynamics:
 operating_point:
   states: [0]
   inputs: [0]
-)");
+)";
+
+// ẋ = x² + u at x* = 0, u* = 0 with u = −x: A_C = −1, δ(e) = e² + d_u + d_x. On Ω_c = {R e² ≤ c}
+// the true supremum is c/R + input + state, attained at e = ±√(c/R) with both disturbances at
+// their bound: the verifier's upper bound and its witness must bracket it tightly.
+TEST(VerifyRemainder, ScalarBoundIsTightAndBracketsTheTruth) {
+  const Compiled c = CompileSpec(kScalarPlant);
   const std::vector<Real> z_star = {Real(Rational(0)), Real(Rational(0))};
   const Eigen::MatrixXd K = Eigen::MatrixXd::Constant(1, 1, 1.0);
   const std::vector<std::vector<Real>> A_C = {{Real(Rational(-1))}};
@@ -264,16 +266,7 @@ operating_point:
 
 // A wrong A_C is not trusted: its difference to the true linearisation is carried in δ̄.
 TEST(VerifyRemainder, AMismatchedClosedLoopMatrixEntersTheBound) {
-  const Compiled c = CompileSpec(R"(stabilis: 1
-name: scalar
-states: [x]
-inputs: [u]
-dynamics:
-  x: x^2 + u
-operating_point:
-  states: [0]
-  inputs: [0]
-)");
+  const Compiled c = CompileSpec(kScalarPlant);
   const std::vector<Real> z_star = {Real(Rational(0)), Real(Rational(0))};
   const Eigen::MatrixXd K = Eigen::MatrixXd::Constant(1, 1, 1.0);
   const std::vector<std::vector<Real>> A_C = {{Real(Rational(-9, 10))}};  // the truth is −1

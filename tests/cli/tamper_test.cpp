@@ -23,27 +23,23 @@ struct Edit {
   std::string field;                // the design.json field the first failure must name
 };
 
+// The JSON value at `path` (object keys, or array indices written as numbers).
+json& At(json& doc, const std::vector<std::string>& path) {
+  json* v = &doc;
+  for (const std::string& key : path) {
+    if (!key.empty() && std::isdigit(static_cast<unsigned char>(key[0]))) v = &(*v)[std::stoul(key)];
+    else v = &(*v)[key];
+  }
+  return *v;
+}
+
 // x·k for a JSON number.
 std::function<void(json&)> Scale(std::vector<std::string> path, double k) {
-  return [path, k](json& doc) {
-    json* v = &doc;
-    for (const std::string& key : path) {
-      if (!key.empty() && std::isdigit(static_cast<unsigned char>(key[0]))) v = &(*v)[std::stoul(key)];
-      else v = &(*v)[key];
-    }
-    *v = v->get<double>() * k;
-  };
+  return [path, k](json& doc) { At(doc, path) = At(doc, path).get<double>() * k; };
 }
 
 std::function<void(json&)> Set(std::vector<std::string> path, json value) {
-  return [path, value](json& doc) {
-    json* v = &doc;
-    for (const std::string& key : path) {
-      if (!key.empty() && std::isdigit(static_cast<unsigned char>(key[0]))) v = &(*v)[std::stoul(key)];
-      else v = &(*v)[key];
-    }
-    *v = value;
-  };
+  return [path, value](json& doc) { At(doc, path) = value; };
 }
 
 // The entry of largest magnitude of the matrix at doc[section][name], times k.

@@ -400,6 +400,21 @@ void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* c, dou
   }
 }
 
+verify::CertificateClaim LinearClaimOf(const Certificate& c) {
+  verify::CertificateClaim claim;
+  claim.psi = c.psi;
+  claim.R = c.R;
+  claim.r_lo = c.lambda_min_R;
+  claim.r_hi = c.lambda_max_R;
+  claim.phi_lo = c.phi;
+  claim.mu = c.mu;
+  if (c.bound == Certificate::Bound::kGiven && std::isfinite(c.delta_bar)) {
+    claim.delta_bar = c.delta_bar;
+    claim.eps = c.eps;
+  }
+  return claim;
+}
+
 verify::VerificationReport ProveLinearCertificate(const Eigen::MatrixXd& A_C, Certificate* certificate,
                                                   const CertificateProver& prove) {
   const Certificate original = *certificate;

@@ -157,6 +157,10 @@ Certificate ComputeLinearCertificate(const Eigen::MatrixXd& A_C, const Eigen::Ma
 void RoundOutwardForVerification(const Eigen::MatrixXd& A_C, Certificate* certificate,
                                  double relative_margin = 1e-9);
 
+// The linear numbers of a certificate as the verifier's claim (ψ, R, λ bounds, φ, μ; δ̄ and ε
+// when a global δ̄ was given, kGiven).
+verify::CertificateClaim LinearClaimOf(const Certificate& certificate);
+
 // RoundOutwardForVerification followed by `prove`; while the verifier does not say VERIFIED, the
 // margin grows a thousandfold (1e-9, 1e-6, 1e-3) from the unrounded numbers. Returns the last
 // verification; `certificate` holds the numbers it was about (certified = false unless verified).

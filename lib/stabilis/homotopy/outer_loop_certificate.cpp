@@ -40,12 +40,9 @@ OuterLoopClaim ClaimOf(const HomotopyProblem& problem, const OuterLoopCertificat
   claim.has_certificate = k.R.size() > 0;
   claim.certified = k.certified;
   claim.status = certify::CertificateStatusToString(k.status);
-  claim.numbers.psi = k.psi;
-  claim.numbers.R = k.R;
-  claim.numbers.r_lo = k.lambda_min_R;
-  claim.numbers.r_hi = k.lambda_max_R;
-  claim.numbers.phi_lo = k.phi;
-  claim.numbers.mu = k.mu;
+  claim.numbers = certify::LinearClaimOf(k);
+  claim.numbers.delta_bar.reset();  // no disturbance enters the outer loop's claim
+  claim.numbers.eps.reset();
   return claim;
 }
 

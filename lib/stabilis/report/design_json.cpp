@@ -107,16 +107,6 @@ json ControllerToJson(const design::Design& d) {
   return c;
 }
 
-[[noreturn]] void Bad(const std::string& path, const std::string& field, const std::string& what) {
-  throw InputError({path, 0, 0}, "design.json field '" + field + "': " + what);
-}
-
-const json& Field(const json& object, const std::string& key, const std::string& path,
-                  const std::string& where) {
-  if (!object.is_object() || !object.contains(key)) Bad(path, where + key, "missing");
-  return object.at(key);
-}
-
 // 1-based byte offset of the first character of the number that makes json::parse(text) throw
 // out_of_range (406, a number that overflows a double).
 size_t NumberOverflowOffset(const std::string& text) {
@@ -168,7 +158,7 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
   const json& op = doc["operating_point"];
   if (op.contains("residual")) {
     claim.residual = VectorFromJson(op["residual"]);
-    if (claim.residual->size() != n) Bad(path, "operating_point.residual", "needs one entry per state");
+    if (claim.residual->size() != n) BadField(path, "operating_point.residual", "needs one entry per state");
   }
   const json& controller = doc["controller"];
   claim.structure = controller.value("structure", std::string());
@@ -184,22 +174,22 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
   if (doc.contains("uncertainty")) {
     const json& u = doc["uncertainty"];
     claim.has_uncertainty = true;
-    claim.input_norm = DoubleFromJson(Field(u, "input_norm", path, "uncertainty."));
-    claim.state_norm = DoubleFromJson(Field(u, "state_norm", path, "uncertainty."));
-    claim.input = DoublesFromJson(Field(u, "input", path, "uncertainty."));
-    claim.state = DoublesFromJson(Field(u, "state", path, "uncertainty."));
+    claim.input_norm = DoubleFromJson(RequiredField(u, "input_norm", path, "uncertainty."));
+    claim.state_norm = DoubleFromJson(RequiredField(u, "state_norm", path, "uncertainty."));
+    claim.input = DoublesFromJson(RequiredField(u, "input", path, "uncertainty."));
+    claim.state = DoublesFromJson(RequiredField(u, "state", path, "uncertainty."));
     if (!claim.input.empty() && claim.input.size() != static_cast<std::size_t>(m)) {
-      Bad(path, "uncertainty.input", "needs one entry per input, or none");
+      BadField(path, "uncertainty.input", "needs one entry per input, or none");
     }
     if (!claim.state.empty() && claim.state.size() != static_cast<std::size_t>(n)) {
-      Bad(path, "uncertainty.state", "needs one entry per state, or none");
+      BadField(path, "uncertainty.state", "needs one entry per state, or none");
     }
   }
   if (!d->has_certificate) return;
   const json& c = doc["certificate"];
-  const json& region = Field(c, "region", path, "certificate.");
+  const json& region = RequiredField(c, "region", path, "certificate.");
   certify::verify::ClaimedCertificate& cert = claim.certificate.emplace();
-  cert.status = Field(c, "status", path, "certificate.").get<std::string>();
+  cert.status = RequiredField(c, "status", path, "certificate.").get<std::string>();
   cert.certified = d->certified;
   cert.psi = d->psi;
   cert.R = d->R;
@@ -210,14 +200,14 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
   cert.eta = d->eta;
   cert.eps = d->eps;
   cert.delta_bar = d->delta_bar;
-  cert.eta_form = Field(c, "eta_form", path, "certificate.").get<std::string>();
+  cert.eta_form = RequiredField(c, "eta_form", path, "certificate.").get<std::string>();
   cert.bound = d->bound;
   const std::string r = "certificate.region.";
   cert.c = d->region_c;
-  cert.radius = DoubleFromJson(Field(region, "radius", path, r));
-  cert.ultimate_c = DoubleFromJson(Field(region, "ultimate_c", path, r));
-  cert.attracting_c = DoubleFromJson(Field(region, "attracting_c", path, r));
-  cert.c_proof = DoubleFromJson(Field(region, "c_proof", path, r));
+  cert.radius = DoubleFromJson(RequiredField(region, "radius", path, r));
+  cert.ultimate_c = DoubleFromJson(RequiredField(region, "ultimate_c", path, r));
+  cert.attracting_c = DoubleFromJson(RequiredField(region, "attracting_c", path, r));
+  cert.c_proof = DoubleFromJson(RequiredField(region, "c_proof", path, r));
   if (region.contains("chain")) cert.chain = DoublesFromJson(region["chain"]);
   auto optional = [&](const char* key, std::optional<double>* out) {
     if (region.contains(key)) *out = DoubleFromJson(region[key]);
@@ -229,7 +219,7 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
   optional("eps_attracting", &cert.eps_attracting);
   if (region.contains("final_box")) {
     cert.final_box = DoublesFromJson(region["final_box"]);
-    if (cert.final_box.size() != static_cast<std::size_t>(n)) Bad(path, r + "final_box", "needs one entry per state");
+    if (cert.final_box.size() != static_cast<std::size_t>(n)) BadField(path, r + "final_box", "needs one entry per state");
   }
 }
 
@@ -336,36 +326,36 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
   const json& doc = d.raw;
   try {
     if (!doc.is_object() || doc.value("schema", std::string()) != kDesignSchema) {
-      Bad(path, "schema", "this is not a Stabilis design document");
+      BadField(path, "schema", "this is not a Stabilis design document");
     }
     // Read as a JSON number, not with value<int>(): converting 1e300 to int is undefined
     // behaviour (see tools/fuzz/RESULTS.md).
     const auto version = doc.find("schema_version");
     if (version == doc.end() || !version->is_number() ||
         version->get<double>() != kDesignSchemaVersion) {
-      Bad(path, "schema_version", "unsupported version (this Stabilis reads 1)");
+      BadField(path, "schema_version", "unsupported version (this Stabilis reads 1)");
     }
-    const json& spec = Field(doc, "spec", path, "");
-    d.spec_file = Field(spec, "file", path, "spec.").get<std::string>();
-    d.spec_name = Field(spec, "name", path, "spec.").get<std::string>();
-    d.spec_sha256 = Field(spec, "sha256", path, "spec.").get<std::string>();
-    const json& plant = Field(doc, "plant", path, "");
-    d.states = Field(plant, "states", path, "plant.").get<std::vector<std::string>>();
-    d.inputs = Field(plant, "inputs", path, "plant.").get<std::vector<std::string>>();
-    const json& op = Field(doc, "operating_point", path, "");
-    d.x_star = VectorFromJson(Field(op, "x", path, "operating_point."));
-    d.u_star = VectorFromJson(Field(op, "u", path, "operating_point."));
-    const json& lin = Field(doc, "linearization", path, "");
-    d.A = MatrixFromJson(Field(lin, "A", path, "linearization."));
-    d.B = MatrixFromJson(Field(lin, "B", path, "linearization."));
-    d.K = MatrixFromJson(Field(Field(doc, "controller", path, ""), "K", path, "controller."));
-    d.A_C = MatrixFromJson(Field(Field(doc, "closed_loop", path, ""), "A_C", path, "closed_loop."));
+    const json& spec = RequiredField(doc, "spec", path, "");
+    d.spec_file = RequiredField(spec, "file", path, "spec.").get<std::string>();
+    d.spec_name = RequiredField(spec, "name", path, "spec.").get<std::string>();
+    d.spec_sha256 = RequiredField(spec, "sha256", path, "spec.").get<std::string>();
+    const json& plant = RequiredField(doc, "plant", path, "");
+    d.states = RequiredField(plant, "states", path, "plant.").get<std::vector<std::string>>();
+    d.inputs = RequiredField(plant, "inputs", path, "plant.").get<std::vector<std::string>>();
+    const json& op = RequiredField(doc, "operating_point", path, "");
+    d.x_star = VectorFromJson(RequiredField(op, "x", path, "operating_point."));
+    d.u_star = VectorFromJson(RequiredField(op, "u", path, "operating_point."));
+    const json& lin = RequiredField(doc, "linearization", path, "");
+    d.A = MatrixFromJson(RequiredField(lin, "A", path, "linearization."));
+    d.B = MatrixFromJson(RequiredField(lin, "B", path, "linearization."));
+    d.K = MatrixFromJson(RequiredField(RequiredField(doc, "controller", path, ""), "K", path, "controller."));
+    d.A_C = MatrixFromJson(RequiredField(RequiredField(doc, "closed_loop", path, ""), "A_C", path, "closed_loop."));
     const Eigen::Index n = static_cast<Eigen::Index>(d.states.size());
     const Eigen::Index m = static_cast<Eigen::Index>(d.inputs.size());
     if (d.x_star.size() != n || d.u_star.size() != m || d.A.rows() != n || d.A.cols() != n ||
         d.B.rows() != n || d.B.cols() != m || d.K.rows() != m || d.K.cols() != n ||
         d.A_C.rows() != n || d.A_C.cols() != n) {
-      Bad(path, "plant", "matrix sizes do not match the numbers of states and inputs");
+      BadField(path, "plant", "matrix sizes do not match the numbers of states and inputs");
     }
     const double inf = std::numeric_limits<double>::infinity();
     d.u_min = Eigen::VectorXd::Constant(m, -inf);
@@ -373,38 +363,38 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
     d.rate_limit = Eigen::VectorXd::Constant(m, inf);
     if (doc.contains("limits")) {
       const json& l = doc["limits"];
-      d.u_min = VectorFromJson(Field(l, "u_min", path, "limits."));
-      d.u_max = VectorFromJson(Field(l, "u_max", path, "limits."));
-      d.rate_limit = VectorFromJson(Field(l, "rate_limit", path, "limits."));
-      d.sample_period = DoubleFromJson(Field(l, "sample_period", path, "limits."));
+      d.u_min = VectorFromJson(RequiredField(l, "u_min", path, "limits."));
+      d.u_max = VectorFromJson(RequiredField(l, "u_max", path, "limits."));
+      d.rate_limit = VectorFromJson(RequiredField(l, "rate_limit", path, "limits."));
+      d.sample_period = DoubleFromJson(RequiredField(l, "sample_period", path, "limits."));
       if (d.u_min.size() != m || d.u_max.size() != m || d.rate_limit.size() != m) {
-        Bad(path, "limits", "needs one entry per input in u_min, u_max and rate_limit");
+        BadField(path, "limits", "needs one entry per input in u_min, u_max and rate_limit");
       }
       for (Eigen::Index j = 0; j < m; ++j) {
-        if (!(d.u_min(j) <= d.u_max(j))) Bad(path, "limits", "u_min must not exceed u_max");
-        if (!(d.rate_limit(j) > 0)) Bad(path, "limits.rate_limit", "rate limits must be > 0");
+        if (!(d.u_min(j) <= d.u_max(j))) BadField(path, "limits", "u_min must not exceed u_max");
+        if (!(d.rate_limit(j) > 0)) BadField(path, "limits.rate_limit", "rate limits must be > 0");
       }
       if (!(d.sample_period >= 0) || !std::isfinite(d.sample_period)) {
-        Bad(path, "limits.sample_period", "must be a finite number >= 0");
+        BadField(path, "limits.sample_period", "must be a finite number >= 0");
       }
     }
     if (doc.contains("certificate")) {
       const json& c = doc["certificate"];
       d.has_certificate = true;
-      d.psi = DoubleFromJson(Field(c, "psi", path, "certificate."));
-      d.R = MatrixFromJson(Field(c, "R", path, "certificate."));
-      d.S = MatrixFromJson(Field(c, "S", path, "certificate."));
-      d.lambda_min_R = DoubleFromJson(Field(c, "lambda_min_R", path, "certificate."));
-      d.lambda_max_R = DoubleFromJson(Field(c, "lambda_max_R", path, "certificate."));
-      d.mu = DoubleFromJson(Field(c, "mu", path, "certificate."));
-      d.phi = DoubleFromJson(Field(c, "phi", path, "certificate."));
-      d.eta = DoubleFromJson(Field(c, "eta", path, "certificate."));
-      d.eps = DoubleFromJson(Field(c, "eps", path, "certificate."));
-      d.delta_bar = DoubleFromJson(Field(c, "delta_bar", path, "certificate."));
-      d.region_c = DoubleFromJson(Field(Field(c, "region", path, "certificate."), "c", path, "certificate.region."));
-      d.bound = Field(c, "bound", path, "certificate.").get<std::string>();
-      d.certified = Field(c, "certified", path, "certificate.").get<bool>();
-      if (d.R.rows() != n || d.R.cols() != n) Bad(path, "certificate.R", "must be n×n");
+      d.psi = DoubleFromJson(RequiredField(c, "psi", path, "certificate."));
+      d.R = MatrixFromJson(RequiredField(c, "R", path, "certificate."));
+      d.S = MatrixFromJson(RequiredField(c, "S", path, "certificate."));
+      d.lambda_min_R = DoubleFromJson(RequiredField(c, "lambda_min_R", path, "certificate."));
+      d.lambda_max_R = DoubleFromJson(RequiredField(c, "lambda_max_R", path, "certificate."));
+      d.mu = DoubleFromJson(RequiredField(c, "mu", path, "certificate."));
+      d.phi = DoubleFromJson(RequiredField(c, "phi", path, "certificate."));
+      d.eta = DoubleFromJson(RequiredField(c, "eta", path, "certificate."));
+      d.eps = DoubleFromJson(RequiredField(c, "eps", path, "certificate."));
+      d.delta_bar = DoubleFromJson(RequiredField(c, "delta_bar", path, "certificate."));
+      d.region_c = DoubleFromJson(RequiredField(RequiredField(c, "region", path, "certificate."), "c", path, "certificate.region."));
+      d.bound = RequiredField(c, "bound", path, "certificate.").get<std::string>();
+      d.certified = RequiredField(c, "certified", path, "certificate.").get<bool>();
+      if (d.R.rows() != n || d.R.cols() != n) BadField(path, "certificate.R", "must be n×n");
     }
     ReadClaim(doc, path, &d);
   } catch (const json::exception& e) {

@@ -3,20 +3,8 @@
 #include "stabilis/report/json_values.hpp"
 
 namespace stabilis::report {
-namespace {
 
 using nlohmann::json;
-
-[[noreturn]] void Bad(const std::string& path, const std::string& field, const std::string& what) {
-  throw InputError({path, 0, 0}, "design.json field '" + field + "': " + what);
-}
-
-const json& Field(const json& object, const std::string& key, const std::string& path, const std::string& where) {
-  if (!object.is_object() || !object.contains(key)) Bad(path, where + key, "missing");
-  return object.at(key);
-}
-
-}  // namespace
 
 json OuterLoopCertificateToJson(const homotopy::OuterLoopCertificate& outer) {
   const certify::Certificate& k = outer.certificate;
@@ -38,24 +26,24 @@ homotopy::OuterLoopClaim ParseOuterLoopClaim(const json& doc, const std::string&
   homotopy::OuterLoopClaim claim;
   claim.source = path;
   try {
-    claim.spec_sha256 = Field(Field(doc, "spec", path, ""), "sha256", path, "spec.").get<std::string>();
-    const json& controller = Field(doc, "controller", path, "");
-    claim.relative_degrees = Field(controller, "relative_degrees", path, "controller.").get<std::vector<int>>();
-    const Eigen::VectorXd gains = VectorFromJson(Field(controller, "outer_gain", path, "controller."));
+    claim.spec_sha256 = RequiredField(RequiredField(doc, "spec", path, ""), "sha256", path, "spec.").get<std::string>();
+    const json& controller = RequiredField(doc, "controller", path, "");
+    claim.relative_degrees = RequiredField(controller, "relative_degrees", path, "controller.").get<std::vector<int>>();
+    const Eigen::VectorXd gains = VectorFromJson(RequiredField(controller, "outer_gain", path, "controller."));
     claim.outer_gain.assign(gains.data(), gains.data() + gains.size());
-    claim.outer_integral_gain = DoubleFromJson(Field(controller, "outer_integral_gain", path, "controller."));
-    claim.alpha = DoubleFromJson(Field(controller, "alpha_spec", path, "controller."));
+    claim.outer_integral_gain = DoubleFromJson(RequiredField(controller, "outer_integral_gain", path, "controller."));
+    claim.alpha = DoubleFromJson(RequiredField(controller, "alpha_spec", path, "controller."));
     if (!doc.contains("certificate")) return claim;
     const json& c = doc["certificate"];
     claim.has_certificate = true;
-    claim.status = Field(c, "status", path, "certificate.").get<std::string>();
-    claim.certified = Field(c, "certified", path, "certificate.").get<bool>();
-    claim.numbers.psi = DoubleFromJson(Field(c, "psi", path, "certificate."));
-    claim.numbers.R = MatrixFromJson(Field(c, "R", path, "certificate."));
-    claim.numbers.r_lo = DoubleFromJson(Field(c, "lambda_min_R", path, "certificate."));
-    claim.numbers.r_hi = DoubleFromJson(Field(c, "lambda_max_R", path, "certificate."));
-    claim.numbers.phi_lo = DoubleFromJson(Field(c, "phi", path, "certificate."));
-    claim.numbers.mu = DoubleFromJson(Field(c, "mu", path, "certificate."));
+    claim.status = RequiredField(c, "status", path, "certificate.").get<std::string>();
+    claim.certified = RequiredField(c, "certified", path, "certificate.").get<bool>();
+    claim.numbers.psi = DoubleFromJson(RequiredField(c, "psi", path, "certificate."));
+    claim.numbers.R = MatrixFromJson(RequiredField(c, "R", path, "certificate."));
+    claim.numbers.r_lo = DoubleFromJson(RequiredField(c, "lambda_min_R", path, "certificate."));
+    claim.numbers.r_hi = DoubleFromJson(RequiredField(c, "lambda_max_R", path, "certificate."));
+    claim.numbers.phi_lo = DoubleFromJson(RequiredField(c, "phi", path, "certificate."));
+    claim.numbers.mu = DoubleFromJson(RequiredField(c, "mu", path, "certificate."));
   } catch (const json::exception& e) {
     throw InputError({path, 0, 0}, std::string("design.json has a field of the wrong type: ") + e.what());
   } catch (const std::invalid_argument& e) {

@@ -1,5 +1,7 @@
 #include "stabilis/report/json_values.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -86,6 +88,16 @@ Eigen::VectorXcd ComplexVectorFromJson(const nlohmann::json& v) {
     out(i) = {DoubleFromJson(v[i][0]), DoubleFromJson(v[i][1])};
   }
   return out;
+}
+
+void BadField(const std::string& path, const std::string& field, const std::string& what) {
+  throw InputError({path, 0, 0}, "design.json field '" + field + "': " + what);
+}
+
+const nlohmann::json& RequiredField(const nlohmann::json& object, const std::string& key, const std::string& path,
+                                    const std::string& where) {
+  if (!object.is_object() || !object.contains(key)) BadField(path, where + key, "missing");
+  return object.at(key);
 }
 
 }  // namespace stabilis::report

@@ -22,4 +22,12 @@ Eigen::VectorXd VectorFromJson(const nlohmann::json& v);
 nlohmann::json ComplexVectorToJson(const Eigen::VectorXcd& v);
 Eigen::VectorXcd ComplexVectorFromJson(const nlohmann::json& v);
 
+// Readers' errors name the file and the field: "design.json field 'certificate.R': missing".
+// @throws InputError at {path, 0, 0}.
+[[noreturn]] void BadField(const std::string& path, const std::string& field, const std::string& what);
+// object[key], where `where` is the JSON path of `object` ("certificate."). @throws InputError
+// (BadField "missing") when object is not an object or has no such key.
+const nlohmann::json& RequiredField(const nlohmann::json& object, const std::string& key, const std::string& path,
+                                    const std::string& where);
+
 }  // namespace stabilis::report
