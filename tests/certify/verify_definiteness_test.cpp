@@ -65,7 +65,8 @@ TEST(ExactNumbers, MethodAndOutcomeStrings) {
   for (Method m : {Method::kExact, Method::kRigorous})
     EXPECT_EQ(MethodFromString(MethodToString(m)), m);
   EXPECT_THROW(MethodFromString("approximate"), InputError);
-  EXPECT_EQ(OutcomeToString(Outcome::kDisproven), "disproven");
+  EXPECT_EQ(OutcomeToString(Outcome::kDisproven), "refuted");
+  EXPECT_EQ(OutcomeToString(Outcome::kUnproven), "not proven");
 }
 
 TEST(ExactLdlt, HilbertMatrixIsProvenAndItsShiftDisproven) {

@@ -298,7 +298,8 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
     if (!verifier.bounded) return verifier;
     if (verifier.value > designer.value) {
       designer.detail += "; the verifier's enclosure " + Number(verifier.value) + " is larger and is used";
-      designer.value = verifier.value;
+      // With 2^-40 to spare: the claim must not hinge on the verifier's last bits.
+      designer.value = verifier.value * (1 + 0x1p-40);
     }
     return designer;
   };
@@ -480,10 +481,20 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
     c = base;
     if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
     CertifyRegion(bounder, options, margin, warning, &c);
-    if (!c.certified || !options.prove) return c;
+    if (!options.prove) return c;
     const verify::VerificationReport report = options.prove(c);
     c.verification = report.BriefReport();
     if (report.verified()) return c;
+    if (!c.certified) {
+      // Nothing is claimed about a region, but the linear numbers written must still be true: a
+      // refuted λ bound or φ (κ(R) ≳ 1e8) gets wider margins like a certified claim.
+      const bool linear_refuted = report.verdict == verify::VerificationReport::Verdict::kRefuted &&
+                                  (report.first_failure_stage == verify::Stage::kLinear ||
+                                   report.first_failure_stage == verify::Stage::kInput);
+      if (!linear_refuted || attempt + 1 >= options.prove_attempts || margin * 1000 >= 0.1) return c;
+      margin *= 1000;
+      continue;
+    }
     // A document that disagrees with its spec is not a matter of margins.
     if (report.first_failure_stage == verify::Stage::kConsistency || attempt + 1 >= options.prove_attempts ||
         margin * 1000 >= 0.1) {

@@ -57,11 +57,11 @@ std::string OutcomeToString(Outcome outcome) {
     case Outcome::kProven:
       return "proven";
     case Outcome::kDisproven:
-      return "disproven";
+      return "refuted";
     case Outcome::kUnproven:
       break;
   }
-  return "unproven";
+  return "not proven";
 }
 
 GiNaC::numeric ExactFromDouble(double x) {

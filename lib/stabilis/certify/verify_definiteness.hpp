@@ -68,7 +68,8 @@ enum class Outcome {
   kDisproven,  // the property provably fails
   kUnproven,   // rigorous floating point could not decide; never to be reported as proven
 };
-std::string OutcomeToString(Outcome outcome);  // "proven" / "disproven" / "unproven"
+// "proven" / "refuted" / "not proven" (the verdicts' words, for one check).
+std::string OutcomeToString(Outcome outcome);
 
 // The exact value of a finite double (every double is a dyadic rational).
 // @throws InputError when x is NaN or infinite.

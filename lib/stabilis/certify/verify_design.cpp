@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -24,7 +25,7 @@ using internal::RemainderProver;
 using ParameterMap = std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>;
 using RealMatrix = std::vector<std::vector<Real>>;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNoLimit = std::numeric_limits<double>::infinity();
 // Stored A, B, A_C and residual against the verifier's values: the spec's operating point is a
 // decimal and the document holds its nearest double, so the two linearisations differ by the
 // Hessian times that rounding (≈ 1e-16 relative); anything beyond 1e-12 of the row's scale is a
@@ -33,14 +34,14 @@ constexpr double kAgreement = 1e-12;
 // Levels of a stored chain the verifier checks at most (each costs one enclosure of δ̄).
 constexpr std::size_t kMaxChain = 4096;
 
-std::string Num(double x) {
+std::string Digits17(double x) {
   std::ostringstream text;
   text.precision(17);
   text << x;
   return text.str();
 }
 
-std::string Short(double x) {
+std::string Digits6(double x) {
   std::ostringstream text;
   text.precision(6);
   text << x;
@@ -84,16 +85,36 @@ Real ConstantValue(const GiNaC::ex& e, const ParameterMap& parameters) {
 
 double Ulp(double x) {
   const double a = std::fabs(x);
-  return std::nextafter(a, kInf) - a;
+  return std::nextafter(a, kNoLimit) - a;
 }
 
 // |stored − exact| ≤ tolerance, proven in ball arithmetic.
-bool Agrees(double stored, const Real& exact, double tolerance) {
-  return DefinitelyLessEqual(Abs(Ball(stored) - exact.ball()), Ball(tolerance));
+// |stored − exact| ≤ tolerance: proven when it holds for the whole ball, refuted when it fails for
+// the whole ball (or stored is not finite), otherwise not proven.
+Outcome Agreement(double stored, const Real& exact, double tolerance) {
+  if (!std::isfinite(stored)) return Outcome::kDisproven;
+  const Ball difference = Abs(Ball(stored) - exact.ball());
+  if (DefinitelyLessEqual(difference, Ball(tolerance))) return Outcome::kProven;
+  if (DefinitelyLess(Ball(tolerance), difference)) return Outcome::kDisproven;
+  return Outcome::kUnproven;
 }
 
-std::string FieldAt(const std::string& field, int i, int j) {
-  return field + "[" + std::to_string(i) + "][" + std::to_string(j) + "]";
+// The worst of several entries' outcomes, with the first entry that gave it.
+struct WorstEntry {
+  Outcome outcome = Outcome::kProven;
+  std::string detail;
+  void Take(Outcome o, const std::function<std::string()>& describe) {
+    if (o == Outcome::kProven || outcome == Outcome::kDisproven) return;
+    if (o == Outcome::kDisproven || outcome == Outcome::kProven) outcome = o, detail = describe();
+  }
+};
+
+// "A_C(x1, x3)": an entry named by the spec's state and input names (column index ≥ n: an input).
+std::string NamedEntry(const std::string& matrix, const DesignClaim& claim, int i, int j) {
+  const std::size_t n = claim.states.size();
+  const std::string& column = static_cast<std::size_t>(j) < n ? claim.states[static_cast<std::size_t>(j)]
+                                                              : claim.inputs[static_cast<std::size_t>(j) - n];
+  return matrix + "(" + claim.states[static_cast<std::size_t>(i)] + ", " + column + ")";
 }
 
 GiNaC::numeric ToNumeric(const Rational& q) { return GiNaC::numeric(q.ToString().c_str()); }
@@ -172,24 +193,24 @@ void CheckOperatingPoint(const model::PlantSpec& spec, const DesignClaim& claim,
   const model::OperatingPointSpec& op = spec.operating_point;
   auto compare = [&](const std::vector<GiNaC::ex>& values, const std::vector<bool>& free, const Eigen::VectorXd& stored,
                      const std::vector<std::string>& names, const std::string& field) {
-    std::string mismatch;
+    WorstEntry worst;
     int fixed = 0;
     for (std::size_t k = 0; k < values.size(); ++k) {
       if (k < free.size() && free[k]) continue;
       ++fixed;
       const Real spec_value = ConstantValue(values[k], parameters);
       const double s = stored(static_cast<Eigen::Index>(k));
-      if (!std::isfinite(s) || !Agrees(s, spec_value, Ulp(s))) {
-        mismatch = names[k] + " = " + Num(s) + " in the design, " + spec_value.ball().ToString() + " in the spec";
-        break;
-      }
+      worst.Take(Agreement(s, spec_value, Ulp(s)), [&] {
+        return names[k] + " = " + Digits17(s) + " in the design, " + spec_value.ball().ToString() + " in the spec";
+      });
     }
     const std::string what = field == "operating_point.x" ? "x*" : "u*";
-    checks->Fact(what + " is the spec's operating point", mismatch.empty(),
-                 mismatch.empty() ? std::to_string(fixed) + " given value(s) match to the nearest double" +
-                                        (fixed < static_cast<int>(values.size()) ? "; the others are trimmed" : "")
-                                  : mismatch,
-                 Stage::kConsistency, {field});
+    checks->Add(what + " is the spec's operating point", worst.outcome,
+                worst.outcome == Outcome::kProven
+                    ? std::to_string(fixed) + " given value(s) match to the nearest double" +
+                          (fixed < static_cast<int>(values.size()) ? "; the others are trimmed" : "")
+                    : worst.detail,
+                Stage::kConsistency, {field});
   };
   std::vector<std::string> x_names, u_names;
   for (const auto& s : spec.states) x_names.push_back(s.name);
@@ -214,7 +235,7 @@ void CheckController(const model::PlantSpec& spec, const DesignClaim& claim,
       if (!claim.mask[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] && claim.K(j, k) != 0) {
         respects = false;
         detail = "K(" + claim.inputs[static_cast<std::size_t>(j)] + ", " + claim.states[static_cast<std::size_t>(k)] +
-                 ") = " + Num(claim.K(j, k)) + " lies outside the mask";
+                 ") = " + Digits17(claim.K(j, k)) + " lies outside the mask";
       }
     }
   }
@@ -238,8 +259,8 @@ void CheckController(const model::PlantSpec& spec, const DesignClaim& claim,
       for (int k = 0; k < n; ++k) {
         if (claim.K(j, k) != controller->gains(j, k)) {
           mismatch = "K(" + claim.inputs[static_cast<std::size_t>(j)] + ", " +
-                     claim.states[static_cast<std::size_t>(k)] + ") = " + Num(claim.K(j, k)) + " but the spec gives " +
-                     Num(controller->gains(j, k));
+                     claim.states[static_cast<std::size_t>(k)] + ") = " + Digits17(claim.K(j, k)) + " but the spec gives " +
+                     Digits17(controller->gains(j, k));
           break;
         }
       }
@@ -266,19 +287,19 @@ void CheckLimits(const model::PlantSpec& spec, const DesignClaim& claim,
   std::vector<std::string> fields;
   for (int j = 0; j < m && mismatch.empty(); ++j) {
     const auto& b = spec.inputs[static_cast<std::size_t>(j)].bounds;
-    const double lo = b ? b->lower : -kInf, hi = b ? b->upper : kInf;
+    const double lo = b ? b->lower : -kNoLimit, hi = b ? b->upper : kNoLimit;
     const std::string& name = spec.inputs[static_cast<std::size_t>(j)].name;
-    if (claim.u_min(j) != lo) mismatch = "u_min of " + name + " is " + Num(claim.u_min(j)) + ", the spec's " + Num(lo), fields = {"limits.u_min"};
-    else if (claim.u_max(j) != hi) mismatch = "u_max of " + name + " is " + Num(claim.u_max(j)) + ", the spec's " + Num(hi), fields = {"limits.u_max"};
-    const double rate = controller && controller->rate_limits.size() == m ? controller->rate_limits(j) : kInf;
+    if (claim.u_min(j) != lo) mismatch = "u_min of " + name + " is " + Digits17(claim.u_min(j)) + ", the spec's " + Digits17(lo), fields = {"limits.u_min"};
+    else if (claim.u_max(j) != hi) mismatch = "u_max of " + name + " is " + Digits17(claim.u_max(j)) + ", the spec's " + Digits17(hi), fields = {"limits.u_max"};
+    const double rate = controller && controller->rate_limits.size() == m ? controller->rate_limits(j) : kNoLimit;
     if (mismatch.empty() && claim.rate_limit(j) != rate) {
-      mismatch = "rate_limit of " + name + " is " + Num(claim.rate_limit(j)) + ", the spec's " + Num(rate);
+      mismatch = "rate_limit of " + name + " is " + Digits17(claim.rate_limit(j)) + ", the spec's " + Digits17(rate);
       fields = {"limits.rate_limit"};
     }
   }
   const double ts = controller ? controller->sample_period : 0.0;
   if (mismatch.empty() && claim.sample_period != ts) {
-    mismatch = "sample_period is " + Num(claim.sample_period) + " s, the spec's " + Num(ts) + " s";
+    mismatch = "sample_period is " + Digits17(claim.sample_period) + " s, the spec's " + Digits17(ts) + " s";
     fields = {"limits.sample_period"};
   }
   if (mismatch.empty()) fields = {"limits.u_min", "limits.u_max", "limits.rate_limit", "limits.sample_period"};
@@ -297,12 +318,12 @@ void CheckUncertainty(const model::PlantSpec& spec, const DesignClaim& claim, Ch
   }
   std::string mismatch;
   if (claim.input_norm != u.input_norm || claim.input != u.input_components) {
-    mismatch = "input bound " + Num(claim.input_norm) + " in the design, " + Num(u.input_norm) + " in the spec";
+    mismatch = "input bound " + Digits17(claim.input_norm) + " in the design, " + Digits17(u.input_norm) + " in the spec";
   } else if (claim.state_norm != u.state_norm || claim.state != u.state_components) {
-    mismatch = "state bound " + Num(claim.state_norm) + " in the design, " + Num(u.state_norm) + " in the spec";
+    mismatch = "state bound " + Digits17(claim.state_norm) + " in the design, " + Digits17(u.state_norm) + " in the spec";
   }
   checks->Fact("uncertainty is the spec's", mismatch.empty(),
-               mismatch.empty() ? "input bound " + Short(u.input_norm) + ", state bound " + Short(u.state_norm) +
+               mismatch.empty() ? "input bound " + Digits6(u.input_norm) + ", state bound " + Digits6(u.state_norm) +
                                       " (the verifier bounds delta with the spec's values)"
                                 : mismatch,
                Stage::kConsistency, {"uncertainty"});
@@ -322,18 +343,18 @@ void CheckLinearisation(const model::PlantSpec& spec, const DesignClaim& claim, 
     scale[static_cast<std::size_t>(i)] = s;
   }
   if (claim.residual) {
-    std::string mismatch;
-    for (int i = 0; i < n && mismatch.empty(); ++i) {
+    WorstEntry worst;
+    for (int i = 0; i < n; ++i) {
       const Real& f0 = loop.lin.f0[static_cast<std::size_t>(i)];
       const double stored = (*claim.residual)(i);
-      if (!std::isfinite(stored) || !Agrees(stored, f0, kAgreement * scale[static_cast<std::size_t>(i)] + Ulp(stored))) {
-        mismatch = "f_" + claim.states[static_cast<std::size_t>(i)] + "(x*, u*) = " + f0.ball().ToString() +
-                   ", stored " + Num(stored);
-      }
+      worst.Take(Agreement(stored, f0, kAgreement * scale[static_cast<std::size_t>(i)] + Ulp(stored)), [&] {
+        return "f_" + claim.states[static_cast<std::size_t>(i)] + "(x*, u*) = " + f0.ball().ToString() + ", stored " +
+               Digits17(stored);
+      });
     }
-    checks->Fact("operating_point.residual is f(x*, u*)", mismatch.empty(),
-                 mismatch.empty() ? "within 1e-12 of the scale of f's terms" : mismatch, Stage::kConsistency,
-                 {"operating_point.residual", "operating_point.x", "operating_point.u"});
+    checks->Add("operating_point.residual is f(x*, u*)", worst.outcome,
+                worst.outcome == Outcome::kProven ? "within 1e-12 of the scale of f's terms" : worst.detail,
+                Stage::kConsistency, {"operating_point.residual", "operating_point.x", "operating_point.u"});
   }
   auto row_scale = [&](int i, int from, int to) {
     double s = 0;
@@ -342,26 +363,27 @@ void CheckLinearisation(const model::PlantSpec& spec, const DesignClaim& claim, 
     return s;
   };
   auto compare = [&](const Eigen::MatrixXd& stored, int offset, int cols, const std::string& field, const std::string& what) {
-    std::string mismatch;
-    for (int i = 0; i < n && mismatch.empty(); ++i) {
+    WorstEntry worst;
+    for (int i = 0; i < n; ++i) {
       const double tol = kAgreement * row_scale(i, offset, offset + cols);
       for (int k = 0; k < cols; ++k) {
         const Real& exact = loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(offset + k)];
-        if (!std::isfinite(stored(i, k)) || !Agrees(stored(i, k), exact, tol + Ulp(stored(i, k)))) {
-          mismatch = FieldAt(what, i + 1, k + 1) + " = " + Num(stored(i, k)) + ", the verifier's " + exact.ball().ToString();
-          break;
-        }
+        worst.Take(Agreement(stored(i, k), exact, tol + Ulp(stored(i, k))), [&] {
+          return NamedEntry(what, claim, i, offset + k) + " = " + Digits17(stored(i, k)) + ", the verifier's " +
+                 exact.ball().ToString();
+        });
       }
     }
-    checks->Fact(field + " is the spec's Jacobian", mismatch.empty(),
-                 mismatch.empty() ? "differentiated by the verifier at (x*, u*), agrees to 1e-12" : mismatch,
-                 Stage::kConsistency, {field, "operating_point.x", "operating_point.u"});
+    checks->Add(field + " is the spec's Jacobian", worst.outcome,
+                worst.outcome == Outcome::kProven ? "differentiated by the verifier at (x*, u*), agrees to 1e-12"
+                                                  : worst.detail,
+                Stage::kConsistency, {field, "operating_point.x", "operating_point.u"});
   };
   compare(claim.A, 0, n, "linearization.A", "A");
   compare(claim.B, n, m, "linearization.B", "B");
   // A_C = A − BK: tolerance from |A| + |B||K|.
-  std::string mismatch;
-  for (int i = 0; i < n && mismatch.empty(); ++i) {
+  WorstEntry worst;
+  for (int i = 0; i < n; ++i) {
     for (int k = 0; k < n; ++k) {
       double s = loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].ball().MagnitudeUpper();
       for (int j = 0; j < m; ++j) {
@@ -369,20 +391,18 @@ void CheckLinearisation(const model::PlantSpec& spec, const DesignClaim& claim, 
              std::fabs(claim.K(j, k));
       }
       const double stored = claim.A_C(i, k);
-      if (!std::isfinite(stored) ||
-          !Agrees(stored, loop.A_C_exact[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)],
-                  kAgreement * s + Ulp(stored))) {
-        mismatch = FieldAt("A_C", i + 1, k + 1) + " = " + Num(stored) + ", but A - BK = " +
-                   loop.A_C_exact[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].ball().ToString();
-        break;
-      }
+      const Real& exact = loop.A_C_exact[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+      worst.Take(Agreement(stored, exact, kAgreement * s + Ulp(stored)), [&] {
+        return NamedEntry("A_C", claim, i, k) + " = " + Digits17(stored) + ", but A - BK = " + exact.ball().ToString();
+      });
     }
   }
-  checks->Fact("closed_loop.A_C is A - BK", mismatch.empty(),
-               mismatch.empty() ? std::string("agrees with the verifier's A - BK") +
-                                      (loop.exact ? " (exact rationals)" : " (balls: A or B is not rational)")
-                                : mismatch,
-               Stage::kConsistency, {"closed_loop.A_C", "controller.K"});
+  checks->Add("closed_loop.A_C is A - BK", worst.outcome,
+              worst.outcome == Outcome::kProven
+                  ? std::string("agrees with the verifier's A - BK") +
+                        (loop.exact ? " (exact rationals)" : " (balls: A or B is not rational)")
+                  : worst.detail,
+              Stage::kConsistency, {"closed_loop.A_C", "controller.K"});
 }
 
 // --- region -----------------------------------------------------------------------------------
@@ -393,24 +413,24 @@ void CheckRegionNumbers(const ClaimedCertificate& c, Checks* checks) {
   const Rational delta = Q(c.delta_bar), eta = Q(c.eta), level = Q(c.c);
   const Rational eta_needed = r_hi * delta * delta / psi;
   checks->Fact("eta >= lambda_max(R) delta_bar^2 / psi", eta_needed <= eta,
-               "needs " + Short(eta_needed.ToDoubleApproximation()) + ", claimed " + Num(c.eta), Stage::kRegion,
+               "needs " + Digits6(eta_needed.ToDoubleApproximation()) + ", claimed " + Digits17(c.eta), Stage::kRegion,
                {"certificate.eta", "certificate.delta_bar", "certificate.lambda_max_R", "certificate.psi"});
   checks->Fact("eta < phi c (Omega_c is invariant)", eta < phi * level,
-               "eta/(phi c) = " + Num((eta / (phi * level)).ToDoubleApproximation()) + " (exact rationals)",
+               "eta/(phi c) = " + Digits17((eta / (phi * level)).ToDoubleApproximation()) + " (exact rationals)",
                Stage::kRegion, {"certificate.eta", "certificate.phi", "certificate.region.c"});
   const Rational eps_needed = eta / (r_lo * phi);
   checks->Fact("eps >= eta / (lambda_min(R) phi)", eps_needed <= Q(c.eps),
-               "needs " + Short(eps_needed.ToDoubleApproximation()) + ", claimed " + Num(c.eps), Stage::kRegion,
+               "needs " + Digits6(eps_needed.ToDoubleApproximation()) + ", claimed " + Digits17(c.eps), Stage::kRegion,
                {"certificate.eps", "certificate.eta", "certificate.lambda_min_R", "certificate.phi"});
   checks->Fact("radius^2 lambda_max(R) <= c", Q(c.radius) * Q(c.radius) * r_hi <= level && c.radius >= 0,
-               "the ball of radius " + Short(c.radius) + " lies in Omega_c", Stage::kRegion,
+               "the ball of radius " + Digits6(c.radius) + " lies in Omega_c", Stage::kRegion,
                {"certificate.region.radius", "certificate.region.c", "certificate.lambda_max_R"});
   checks->Fact("eta / phi <= ultimate_c", eta / phi <= Q(c.ultimate_c),
-               "needs " + Short((eta / phi).ToDoubleApproximation()) + ", claimed " + Num(c.ultimate_c), Stage::kRegion,
+               "needs " + Digits6((eta / phi).ToDoubleApproximation()) + ", claimed " + Digits17(c.ultimate_c), Stage::kRegion,
                {"certificate.region.ultimate_c", "certificate.eta", "certificate.phi"});
   if (c.stay_radius) {
     checks->Fact("stay_radius^2 lambda_min(R) >= c", Q(*c.stay_radius) * Q(*c.stay_radius) * r_lo >= level,
-                 "Omega_c lies in the ball of radius " + Short(*c.stay_radius), Stage::kRegion,
+                 "Omega_c lies in the ball of radius " + Digits6(*c.stay_radius), Stage::kRegion,
                  {"certificate.region.stay_radius", "certificate.region.c", "certificate.lambda_min_R"});
   }
 }
@@ -444,15 +464,15 @@ void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Chec
     for (std::size_t j = 0; j + 1 < c.chain.size(); ++j) {
       const internal::DeltaEnclosure d = prover.Bound(c.chain[j]);
       if (!d.bounded) {
-        failure = "level " + Num(c.chain[j]) + ": " + d.detail;
+        failure = "level " + Digits17(c.chain[j]) + ": " + d.detail;
         break;
       }
       const Ball eta = r_hi * Square(Ball(d.value)) / psi;
       const Ball floor = eta / phi;
       const Ball gap_to = Ball(c.chain[j + 1]) - floor;
       if (!gap_to.IsPositive()) {
-        failure = "link " + std::to_string(j + 1) + ": eta(" + Short(c.chain[j]) + ")/phi = " + Short(floor.Upper()) +
-                  " is not below the next level " + Short(c.chain[j + 1]);
+        failure = "link " + std::to_string(j + 1) + ": eta(" + Digits6(c.chain[j]) + ")/phi = " + Digits6(floor.Upper()) +
+                  " is not below the next level " + Digits6(c.chain[j + 1]);
         break;
       }
       time += Log((Ball(c.chain[j]) - floor) / gap_to) / phi;
@@ -469,7 +489,7 @@ void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Chec
     if (c.finite_time) {
       const bool ok = DefinitelyLessEqual(time, Ball(*c.finite_time));
       checks->Add("finite_time", ok ? Outcome::kProven : Outcome::kUnproven,
-                  "proven T <= " + Short(time.Upper()) + " s, claimed " + Num(*c.finite_time) + " s", Stage::kChain,
+                  "proven T <= " + Digits6(time.Upper()) + " s, claimed " + Digits17(*c.finite_time) + " s", Stage::kChain,
                   {"certificate.region.finite_time", "certificate.region.chain"});
     }
   }
@@ -477,7 +497,7 @@ void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Chec
   if (c.final_radius) {
     checks->Fact("final_radius^2 lambda_min(R) >= attracting_c",
                  Q(*c.final_radius) * Q(*c.final_radius) * r_lo >= level,
-                 "Omega_attracting_c lies in the ball of radius " + Short(*c.final_radius), Stage::kChain,
+                 "Omega_attracting_c lies in the ball of radius " + Digits6(*c.final_radius), Stage::kChain,
                  {"certificate.region.final_radius", "certificate.region.attracting_c"});
   }
   if (!c.final_box.empty()) {
@@ -494,12 +514,12 @@ void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Chec
     const bool covered = d.bounded && d.value <= *c.attracting_delta_bar;
     checks->Add("attracting_delta_bar >= sup |delta| over Omega_attracting_c",
                 covered ? Outcome::kProven : Outcome::kUnproven,
-                "verifier's bound " + Short(d.value) + ", claimed " + Num(*c.attracting_delta_bar), Stage::kChain,
+                "verifier's bound " + Digits6(d.value) + ", claimed " + Digits17(*c.attracting_delta_bar), Stage::kChain,
                 {"certificate.region.attracting_delta_bar", "certificate.region.attracting_c"});
     const Rational delta = Q(*c.attracting_delta_bar);
     const Rational needed = Q(c.lambda_max_R) * delta * delta / (Q(c.psi) * r_lo * Q(c.phi));
     checks->Fact("eps_attracting >= lambda_max delta_bar^2 / (psi lambda_min phi)", needed <= Q(*c.eps_attracting),
-                 "needs " + Short(needed.ToDoubleApproximation()) + ", claimed " + Num(*c.eps_attracting), Stage::kChain,
+                 "needs " + Digits6(needed.ToDoubleApproximation()) + ", claimed " + Digits17(*c.eps_attracting), Stage::kChain,
                  {"certificate.region.eps_attracting", "certificate.region.attracting_delta_bar"});
   }
 }
@@ -511,43 +531,43 @@ void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, cons
   const double residual = prover.ResidualNormUpper();
   out->residual_norm = residual;
   checks->Add("delta_bar covers |f(x*, u*)|", residual <= c.delta_bar ? Outcome::kProven : Outcome::kUnproven,
-              "|f(x*, u*)| <= " + Short(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
-                  Short(c.delta_bar),
+              "|f(x*, u*)| <= " + Digits6(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
+                  Digits6(c.delta_bar),
               Stage::kNonlinear, {"certificate.delta_bar", "operating_point.x", "operating_point.u"});
   const internal::DeltaEnclosure bound = prover.Bound(c.c);
   out->delta_bar_proven = bound.value;
   const std::vector<std::string> delta_fields = {"certificate.delta_bar", "certificate.region.c", "uncertainty"};
   if (bound.bounded && bound.value <= c.delta_bar) {
     checks->Add("delta_bar >= sup |delta| over Omega_c", Outcome::kProven,
-                "verifier's enclosure " + Short(bound.value) + " <= claimed " + Num(c.delta_bar) + " (" + bound.detail + ")",
+                "verifier's enclosure " + Digits6(bound.value) + " <= claimed " + Digits17(c.delta_bar) + " (" + bound.detail + ")",
                 Stage::kNonlinear, delta_fields);
   } else {
     const double witness = prover.WitnessLowerBound(c.c);
     if (witness > c.delta_bar) {
       checks->Add("delta_bar >= sup |delta| over Omega_c", Outcome::kDisproven,
-                  "at a point of Omega_c, |delta| >= " + Short(witness) + " > claimed " + Num(c.delta_bar),
+                  "at a point of Omega_c, |delta| >= " + Digits6(witness) + " > claimed " + Digits17(c.delta_bar),
                   Stage::kNonlinear, delta_fields);
     } else {
       checks->Add("delta_bar >= sup |delta| over Omega_c", Outcome::kUnproven,
-                  "the verifier's enclosure " + (bound.bounded ? Short(bound.value) : std::string("(unbounded)")) +
-                      " exceeds the claimed " + Num(c.delta_bar) + " (" + bound.detail + "); the largest |delta| found is " +
-                      Short(witness),
+                  "the verifier's enclosure " + (bound.bounded ? Digits6(bound.value) : std::string("(unbounded)")) +
+                      " exceeds the claimed " + Digits17(c.delta_bar) + " (" + bound.detail + "); the largest |delta| found is " +
+                      Digits6(witness),
                   Stage::kNonlinear, delta_fields);
     }
   }
   // The embedded controller clips to the input bounds: on Ω_c it must never reach them.
   for (int j = 0; j < m; ++j) {
-    if (!claim.has_limits || (claim.u_min(j) == -kInf && claim.u_max(j) == kInf)) continue;
+    if (!claim.has_limits || (claim.u_min(j) == -kNoLimit && claim.u_max(j) == kNoLimit)) continue;
     const double reach = prover.GainReach(j, c.c);
     const Ball lo = Ball(claim.u_star(j)) - Ball(reach), hi = Ball(claim.u_star(j)) + Ball(reach);
     // Only the finite bounds are compared (a NaN bound compares false and is not inside).
     const bool inside = std::isfinite(reach) &&
-                        (claim.u_min(j) == -kInf || DefinitelyLessEqual(Ball(claim.u_min(j)), lo)) &&
-                        (claim.u_max(j) == kInf || DefinitelyLessEqual(hi, Ball(claim.u_max(j))));
+                        (claim.u_min(j) == -kNoLimit || DefinitelyLessEqual(Ball(claim.u_min(j)), lo)) &&
+                        (claim.u_max(j) == kNoLimit || DefinitelyLessEqual(hi, Ball(claim.u_max(j))));
     checks->Add("the law stays within the bounds of " + claim.inputs[static_cast<std::size_t>(j)] + " on Omega_c",
                 inside ? Outcome::kProven : Outcome::kUnproven,
-                "u* -/+ max |k'e| = [" + Short(lo.Lower()) + ", " + Short(hi.Upper()) + "] against [" +
-                    Short(claim.u_min(j)) + ", " + Short(claim.u_max(j)) + "]" +
+                "u* -/+ max |k'e| = [" + Digits6(lo.Lower()) + ", " + Digits6(hi.Upper()) + "] against [" +
+                    Digits6(claim.u_min(j)) + ", " + Digits6(claim.u_max(j)) + "]" +
                     (inside ? "" : ": the embedded controller would clip inside Omega_c, which the certificate does not cover"),
                 Stage::kNonlinear, {"limits.u_min", "limits.u_max", "certificate.region.c", "controller.K"});
   }
@@ -565,7 +585,8 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
       claim.A_C.rows() != n_ || claim.A_C.cols() != n_ || claim.A.rows() != n_ || claim.A.cols() != n_ ||
       claim.B.rows() != n_ || claim.B.cols() != m_ || (claim.residual && claim.residual->size() != n_) ||
       (claim.has_limits && (claim.u_min.size() != m_ || claim.u_max.size() != m_ || claim.rate_limit.size() != m_)) ||
-      (claim.certificate && (claim.certificate->R.rows() != n_ || claim.certificate->R.cols() != n_))) {
+      (claim.certificate && (claim.certificate->R.rows() != n_ || claim.certificate->R.cols() != n_) &&
+       !(claim.certificate->R.size() == 0 && !claim.certificate->certified))) {
     throw InputError({claim.source, 0, 0}, "the design's sizes do not match the spec's " + std::to_string(n) +
                                                " states and " + std::to_string(m) + " inputs");
   }
@@ -599,7 +620,7 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
   CheckLinearisation(spec, claim, loop, &checks);
   if (claim.has_limits && claim.sample_period > 0) {
     report.notes.push_back("the certificate is for the continuous law u = u* - K(x - x*); the sampled controller (Ts = " +
-                           Short(claim.sample_period) + " s) and its rate limits are not covered");
+                           Digits6(claim.sample_period) + " s) and its rate limits are not covered");
   }
 
   if (!claim.certificate) {
@@ -608,6 +629,14 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
     return out;
   }
   const ClaimedCertificate& c = *claim.certificate;
+  if (c.R.size() == 0 || (!c.certified && (c.status == "no_solution" || c.status == "numerical_failure"))) {
+    // No usable R: nothing is claimed about the loop, not even μ and φ.
+    checks.Fact("certificate status", !c.certified && c.status != "certified",
+                "status '" + c.status + "': the design claims no certificate", Stage::kInput,
+                {"certificate.status", "certificate.certified", "certificate.R"});
+    report.Conclude(false);
+    return out;
+  }
 
   // The Lyapunov algebra on the verifier's A_C.
   ExactMatrix A_C(n, n);
@@ -662,8 +691,8 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
   const bool level_ok = c.c > 0 && std::isfinite(c.c) && std::isfinite(c.delta_bar) && std::isfinite(c.eta) &&
                         std::isfinite(c.eps) && c.delta_bar >= 0;
   checks.Fact("region level", level_ok,
-              level_ok ? "c = " + Num(c.c) + " > 0"
-                       : "c must be finite and > 0 with finite delta_bar, eta, eps (c = " + Num(c.c) + ")",
+              level_ok ? "c = " + Digits17(c.c) + " > 0"
+                       : "c must be finite and > 0 with finite delta_bar, eta, eps (c = " + Digits17(c.c) + ")",
               Stage::kRegion, {"certificate.region.c", "certificate.delta_bar"});
   if (!level_ok) {
     report.Conclude();

@@ -394,7 +394,9 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
       d.region_c = DoubleFromJson(RequiredField(RequiredField(c, "region", path, "certificate."), "c", path, "certificate.region."));
       d.bound = RequiredField(c, "bound", path, "certificate.").get<std::string>();
       d.certified = RequiredField(c, "certified", path, "certificate.").get<bool>();
-      if (d.R.rows() != n || d.R.cols() != n) BadField(path, "certificate.R", "must be n×n");
+      // A certificate without a solution (no_solution, numerical_failure) stores no R.
+      const bool no_r = d.R.size() == 0 && !d.certified;
+      if (!no_r && (d.R.rows() != n || d.R.cols() != n)) BadField(path, "certificate.R", "must be n×n");
     }
     ReadClaim(doc, path, &d);
   } catch (const json::exception& e) {

@@ -8,7 +8,7 @@
 namespace stabilis::certify::verify::internal {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kBallInfinity = std::numeric_limits<double>::infinity();
 
 // Frees a string FLINT allocated.
 std::string TakeString(char* text) {
@@ -133,7 +133,7 @@ Ball Ball::Unbounded() {
 }
 
 double Ball::Upper() const {
-  if (!IsFinite()) return kInf;
+  if (!IsFinite()) return kBallInfinity;
   arf_t u;
   arf_init(u);
   arb_get_ubound_arf(u, b_, kBallPrecision);
@@ -143,7 +143,7 @@ double Ball::Upper() const {
 }
 
 double Ball::Lower() const {
-  if (!IsFinite()) return -kInf;
+  if (!IsFinite()) return -kBallInfinity;
   arf_t l;
   arf_init(l);
   arb_get_lbound_arf(l, b_, kBallPrecision);
@@ -153,7 +153,7 @@ double Ball::Lower() const {
 }
 
 double Ball::MagnitudeUpper() const {
-  if (!IsFinite()) return kInf;
+  if (!IsFinite()) return kBallInfinity;
   arf_t u;
   arf_init(u);
   arb_get_abs_ubound_arf(u, b_, kBallPrecision);

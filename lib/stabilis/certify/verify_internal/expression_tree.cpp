@@ -10,19 +10,19 @@ namespace {
 
 using Node = ExpressionTree::Node;
 
-std::string Print(const GiNaC::ex& e) {
+std::string ExpressionText(const GiNaC::ex& e) {
   std::ostringstream text;
   text << e;
   return text.str();
 }
 
-[[noreturn]] void Fail(const std::string& what) { throw InputError({}, "verifier: " + what); }
+[[noreturn]] void FailToCompile(const std::string& what) { throw InputError({}, "verifier: " + what); }
 
 // GiNaC prints a rational as "p/q" or "p"; both are read back exactly.
 Rational ToRational(const GiNaC::numeric& q) {
-  if (!q.is_rational()) Fail("the number " + Print(q) + " is not an exact rational");
+  if (!q.is_rational()) FailToCompile("the number " + ExpressionText(q) + " is not an exact rational");
   Rational r;
-  if (!Rational::FromString(Print(q), &r)) Fail("cannot read the number " + Print(q));
+  if (!Rational::FromString(ExpressionText(q), &r)) FailToCompile("cannot read the number " + ExpressionText(q));
   return r;
 }
 
@@ -86,7 +86,7 @@ class Compiler {
       for (std::size_t i = 0; i < e.nops(); ++i) key += Key(e.op(i)) + ",";
       key += ")";
     } else {
-      key = (GiNaC::is_a<GiNaC::numeric>(e) ? "#" : "$") + Print(e);
+      key = (GiNaC::is_a<GiNaC::numeric>(e) ? "#" : "$") + ExpressionText(e);
     }
     return keys_.emplace(e, std::move(key)).first->second;
   }
@@ -113,15 +113,15 @@ class Compiler {
         return Push(std::move(node));
       }
       if (auto it = parameters_.find(e); it != parameters_.end()) {
-        if (++depth_ > 1000) Fail("parameters are nested more than 1000 deep");
+        if (++depth_ > 1000) FailToCompile("parameters are nested more than 1000 deep");
         const int index = Visit(it->second);
         --depth_;
         return index;
       }
-      Fail("unknown symbol '" + Print(e) + "'");
+      FailToCompile("unknown symbol '" + ExpressionText(e) + "'");
     }
     if (GiNaC::is_a<GiNaC::constant>(e)) {
-      if (!e.is_equal(GiNaC::Pi)) Fail("unsupported constant '" + Print(e) + "'");
+      if (!e.is_equal(GiNaC::Pi)) FailToCompile("unsupported constant '" + ExpressionText(e) + "'");
       Node node;
       node.op = Node::Op::kPi;
       return Push(std::move(node));
@@ -157,14 +157,14 @@ class Compiler {
     if (GiNaC::is_a<GiNaC::function>(e) && !GiNaC::is_a<GiNaC::fderivative>(e)) {
       const std::string name = GiNaC::ex_to<GiNaC::function>(e).get_name();
       const char code = FunctionCode(name);
-      if (code == 0 || e.nops() != 1) Fail("unsupported function '" + name + "'");
+      if (code == 0 || e.nops() != 1) FailToCompile("unsupported function '" + name + "'");
       Node node;
       node.op = Node::Op::kFunction;
       node.function = code;
       node.args.push_back(Visit(e.op(0)));
       return Push(std::move(node));
     }
-    Fail("cannot evaluate '" + Print(e) + "'");
+    FailToCompile("cannot evaluate '" + ExpressionText(e) + "'");
   }
 
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> variables_;

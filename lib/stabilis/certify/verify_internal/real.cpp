@@ -49,6 +49,8 @@ Real operator-(const Real& a, const Real& b) {
 Real operator-(const Real& a) { return a.IsExact() ? Real(-a.rational()) : Real(-a.ball()); }
 
 Real operator*(const Real& a, const Real& b) {
+  // 0·x = 0 for every finite x (an unbounded ball, a value that could not be enclosed, stays so).
+  if ((a.IsExactZero() && b.ball().IsFinite()) || (b.IsExactZero() && a.ball().IsFinite())) return Real(Rational());
   if (a.IsExact() && b.IsExact()) return Real(a.rational() * b.rational());
   return Real(a.ball() * b.ball());
 }

@@ -13,7 +13,7 @@
 namespace stabilis::certify::verify::internal {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNoEnclosure = std::numeric_limits<double>::infinity();
 
 // √(Σ |x_k|²), an upper bound from the magnitudes' upper ends.
 Ball NormUpper(const std::vector<Ball>& x) {
@@ -29,7 +29,7 @@ double Up(const Ball& x) { return x.Upper(); }
 
 // The next double above / below a non-negative bound read from the spec (the decimal it came
 // from lies within half an ulp).
-double NextUp(double x) { return x == 0 ? 0.0 : std::nextafter(x, kInf); }
+double NextUp(double x) { return x == 0 ? 0.0 : std::nextafter(x, kNoEnclosure); }
 double NextDown(double x) { return x == 0 ? 0.0 : std::nextafter(x, 0.0); }
 
 // Upper bound of the 2-norm of a set of n × m matrices given by entrywise magnitude bounds:
@@ -140,7 +140,7 @@ RemainderProver::RemainderProver(const ExpressionTree& f, const std::vector<Real
 }
 
 std::vector<double> RemainderProver::BoxHalfWidths(double c) const {
-  std::vector<double> w(static_cast<std::size_t>(n_), kInf);
+  std::vector<double> w(static_cast<std::size_t>(n_), kNoEnclosure);
   if (!r_inverse_ok_) return w;
   for (int k = 0; k < n_; ++k) {
     w[static_cast<std::size_t>(k)] = Up(Sqrt(Ball(c) * r_inverse_[static_cast<std::size_t>(k * n_ + k)]));
@@ -149,7 +149,7 @@ std::vector<double> RemainderProver::BoxHalfWidths(double c) const {
 }
 
 double RemainderProver::GainReach(int j, double c) const {
-  if (!r_inverse_ok_) return kInf;
+  if (!r_inverse_ok_) return kNoEnclosure;
   Ball q(0.0);
   for (int a = 0; a < n_; ++a) {
     if (K_(j, a) == 0) continue;
@@ -163,7 +163,7 @@ double RemainderProver::GainReach(int j, double c) const {
 
 DeltaEnclosure RemainderProver::Bound(double c) const {
   DeltaEnclosure out;
-  out.value = kInf;
+  out.value = kNoEnclosure;
   if (!(c >= 0) || !std::isfinite(c)) {
     out.detail = "the level c is not a finite number >= 0";
     return out;
