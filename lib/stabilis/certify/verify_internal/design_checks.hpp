@@ -1,0 +1,105 @@
+// The checks of VerifyDesign (verify_design.hpp), by part: the document against the spec
+// (consistency_checks.cpp); the region's numbers, the remainder bound over Ω_c and the descent
+// to the attracting level (region_checks.cpp); both over the loop as the verifier sees it
+// (loop_under_test.cpp). Private to the verifier: include only from its .cpp files.
+#pragma once
+
+#include <ginac/ginac.h>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stabilis/certify/verify_design.hpp"
+#include "stabilis/certify/verify_internal/ball.hpp"
+#include "stabilis/certify/verify_internal/expression_tree.hpp"
+#include "stabilis/certify/verify_internal/real.hpp"
+#include "stabilis/certify/verify_internal/remainder_prover.hpp"
+#include "stabilis/design/controller_spec.hpp"
+
+namespace stabilis::certify::verify::internal {
+
+using ParameterMap = std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>;
+using RealMatrix = std::vector<std::vector<Real>>;
+
+// Numbers in messages: all 17 digits (what is stored) or 6 (for reading).
+std::string Digits17(double x);
+std::string Digits6(double x);
+// The exact value of a finite double. @pre std::isfinite(x).
+inline Rational Q(double x) { return Rational::FromDouble(x); }
+
+class Checks {
+ public:
+  explicit Checks(VerificationReport* report) : report_(report) {}
+  void Add(std::string name, Outcome outcome, std::string detail, Stage stage, std::vector<std::string> fields) {
+    report_->Add(CheckResult{std::move(name), outcome, std::move(detail), stage, std::move(fields)});
+  }
+  // Proven when `holds`, otherwise disproven (exact decisions).
+  void Fact(std::string name, bool holds, std::string detail, Stage stage, std::vector<std::string> fields) {
+    Add(std::move(name), holds ? Outcome::kProven : Outcome::kDisproven, std::move(detail), stage, std::move(fields));
+  }
+
+ private:
+  VerificationReport* report_;
+};
+
+// The spec's parameters (symbol → definition), and its states then inputs as the variables.
+ParameterMap ParametersOf(const model::PlantSpec& spec);
+std::vector<GiNaC::symbol> VariablesOf(const model::PlantSpec& spec);
+// A constant expression of the spec (an operating-point value) in the verifier's arithmetic.
+Real ConstantValue(const GiNaC::ex& e, const ParameterMap& parameters);
+
+// The loop the checks are about: the spec's f as the verifier's tree, the stored point and
+// gains as exact values, its own linearisation, and the A_C of the linear part.
+struct LoopUnderTest {
+  ExpressionTree f;
+  std::vector<Real> z_star;
+  internal::PointLinearization lin;
+  RealMatrix A_C_exact;  // A − BK from the verifier's A, B
+  bool exact = false;    // every entry of A_C_exact is rational
+  RealMatrix A_C_used;   // the exact A_C, or the stored one when that is not rational
+  internal::DisturbanceBounds disturbances;
+};
+
+// The loop for the spec and the stored x*, u*, K, with the stored A_C standing in for the exact
+// one when A, B are not rational.
+LoopUnderTest MakeLoop(const model::PlantSpec& spec, const Eigen::VectorXd& x_star, const Eigen::VectorXd& u_star,
+                       const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_C_stored);
+
+// --- the document against the spec (consistency_checks.cpp) ---------------------------------
+// Each adds one check of Stage::kConsistency naming the fields it compared.
+// plant.states / .inputs are the spec's names, in order.
+void CheckNames(const model::PlantSpec& spec, const DesignClaim& claim, Checks* checks);
+// x* and u* are the spec's operating point to the nearest double (trim: the held values).
+void CheckOperatingPoint(const model::PlantSpec& spec, const DesignClaim& claim, const ParameterMap& parameters,
+                         Checks* checks);
+// K is 0 outside the stored mask; the mask is the spec's structure; K is the spec's gains.
+void CheckController(const model::PlantSpec& spec, const DesignClaim& claim,
+                     const std::optional<design::ControllerSpec>& controller, Checks* checks);
+// limits are the spec's input bounds, rate limits and sample period.
+void CheckLimits(const model::PlantSpec& spec, const DesignClaim& claim,
+                 const std::optional<design::ControllerSpec>& controller, Checks* checks);
+// uncertainty is the spec's.
+void CheckUncertainty(const model::PlantSpec& spec, const DesignClaim& claim, Checks* checks);
+// The stored residual, A, B and A_C against the verifier's own linearisation (to 1e-12 of the
+// row's scale: the stored point is the spec's decimal rounded to a double).
+void CheckLinearisation(const model::PlantSpec& spec, const DesignClaim& claim, const LoopUnderTest& loop,
+                        Checks* checks);
+
+// --- the region (region_checks.cpp) -----------------------------------------------------------
+// η, ε, c, radius, stay_radius, ultimate_c: the inequalities between the stored numbers, in
+// exact rational arithmetic. @pre ψ, λ bounds, φ, c, δ̄, η, ε and the region's numbers finite,
+// ψ, λ bounds, φ, c > 0.
+void CheckRegionNumbers(const ClaimedCertificate& c, Checks* checks);
+// δ̄ against the verifier's enclosure over Ω_c (refuted by a witness point where it fails), the
+// residual covered, the law within the input bounds on Ω_c. Sets out->residual_norm and
+// out->delta_bar_proven.
+void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, const ClaimedCertificate& c,
+                    const RemainderProver& prover, Checks* checks, DesignVerification* out);
+// The stored descent: its shape, every link with the verifier's δ̄, the finite time (set in
+// *time_proven), the final radius and box, δ̄ and ε at the attracting level.
+void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Checks* checks,
+                std::optional<double>* time_proven);
+
+}  // namespace stabilis::certify::verify::internal
