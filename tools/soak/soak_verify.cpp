@@ -5,9 +5,11 @@
 //
 //  * honest: R from the shifted Lyapunov equation A_CᵀR + RA_C + ψR = −I
 //    (certify::ComputeLinearCertificate, the design path's solver) and the numbers the design
-//    path stores (certify::RoundOutwardForVerification, margin 1e-9). These should be VERIFIED;
-//    the ones that are not are counted ("honest unproven", by first failed check): near the
-//    boundary Re λ = −ψ/2 or for a very non-normal A_C the verifier may fail to prove a true claim.
+//    path stores, with its back-off (certify::ProveLinearCertificate: rounded outward by the
+//    relative margin 1e-9, then 1e-6, then 1e-3, until the verifier proves the claim). These
+//    should be VERIFIED; the ones that are not after the last margin are counted ("honest
+//    unproven", by first failed check and by n): near the boundary Re λ = −ψ/2 or for a very
+//    non-normal A_C the verifier may fail to prove a true claim. The target is < 1 % at n ≤ 20.
 //  * perturbed: the same certificate with one number, R, ψ or A_C nudged so that the claim is
 //    false. Falseness is established independently of the verifier by an exact witness: a vector
 //    x with xᵀMx < 0 (or a quotient bound) evaluated in exact rational arithmetic on the doubles as
@@ -21,6 +23,10 @@
 // strictly block upper triangular with a random norm up to 1e4 (non-normal). Sizes: most checks at
 // n ≤ 8, a share at 9 ≤ n ≤ 20 (the exact rational path) and at 21 ≤ n ≤ max_n (rigorous path).
 //
+// A check is one verifier call: an honest claim takes one to three (the back-off's margins), a
+// perturbed one takes one. The summary gives the honest-unproven rate per range of n (n ≤ 8,
+// 9..20, 21..max_n) and for n ≤ 20 together, with the verifier calls the back-off needed.
+//
 // Usage: soak_verify N [--seed S] [--max-n 50] [--report-every K] [--dump FILE] [--json]
 // Exit: 0 no false VERIFIED, 1 a false VERIFIED (verifier bug), 2 usage.
 #include <ginac/ginac.h>
@@ -31,6 +37,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -243,9 +250,37 @@ class Generator {
   int max_n_;
 };
 
-// The claim `stabilis design` would store for this loop (honest), or nullopt when the design
-// path itself finds no certificate (ψ beyond ψ_max after rounding, solver failure).
-std::optional<verify::CertificateClaim> HonestClaim(const Case& c) {
+// The linear claim the verifier reads for a certificate's stored numbers.
+verify::CertificateClaim ClaimOf(const certify::Certificate& cert, const std::optional<double>& delta_bar) {
+  verify::CertificateClaim claim;
+  claim.psi = cert.psi;
+  claim.R = cert.R;
+  claim.r_lo = cert.lambda_min_R;
+  claim.r_hi = cert.lambda_max_R;
+  claim.phi_lo = cert.phi;
+  claim.mu = cert.mu;
+  if (delta_bar) {
+    claim.delta_bar = *delta_bar;
+    claim.eps = cert.eps;
+  }
+  return claim;
+}
+
+// An honest claim: the numbers the design path stores after its back-off, and the verifier's
+// last verdict on them (`attempts` counts the verifier calls the back-off made).
+struct HonestResult {
+  verify::CertificateClaim claim;
+  verify::VerificationReport report;
+  int attempts = 0;
+};
+
+// The claim `stabilis design` would store for this loop, or nullopt when the design path itself
+// finds no certificate (ψ beyond ψ_max, solver failure, or a λ_min(R) or φ that the first
+// rounding, margin 1e-9, already makes non-positive). The back-off is
+// certify::ProveLinearCertificate with the linear verifier as its prover, so the claim returned
+// is the first of the margins 1e-9, 1e-6, 1e-3 that verifies, or the last one tried.
+using VerifyFunction = std::function<verify::VerificationReport(const MatrixXd&, const verify::CertificateClaim&)>;
+std::optional<HonestResult> HonestClaim(const Case& c, const VerifyFunction& verify_claim) {
   const int n = static_cast<int>(c.A_C.rows());
   certify::Certificate cert;
   try {
@@ -255,20 +290,17 @@ std::optional<verify::CertificateClaim> HonestClaim(const Case& c) {
     return std::nullopt;
   }
   if (cert.status != certify::Certificate::Status::kCertified) return std::nullopt;
-  certify::RoundOutwardForVerification(c.A_C, &cert);
-  if (cert.status != certify::Certificate::Status::kCertified || !(cert.phi > 0)) return std::nullopt;
-  verify::CertificateClaim claim;
-  claim.psi = cert.psi;
-  claim.R = cert.R;
-  claim.r_lo = cert.lambda_min_R;
-  claim.r_hi = cert.lambda_max_R;
-  claim.phi_lo = cert.phi;
-  claim.mu = cert.mu;
-  if (c.delta_bar) {
-    claim.delta_bar = *c.delta_bar;
-    claim.eps = cert.eps;
-  }
-  return claim;
+  certify::Certificate first = cert;
+  certify::RoundOutwardForVerification(c.A_C, &first);
+  if (first.status != certify::Certificate::Status::kCertified || !(first.phi > 0)) return std::nullopt;
+  HonestResult out;
+  const certify::CertificateProver prove = [&](const certify::Certificate& candidate) {
+    ++out.attempts;
+    return verify_claim(c.A_C, ClaimOf(candidate, c.delta_bar));
+  };
+  out.report = certify::ProveLinearCertificate(c.A_C, &cert, prove);
+  out.claim = ClaimOf(cert, c.delta_bar);
+  return out;
 }
 
 // Nudges: each returns the perturbed loop matrix (usually A_C itself) and claim.
@@ -347,13 +379,20 @@ struct Timing {
   }
 };
 
+// Honest claims of one range of n, and how many verifier calls the back-off needed.
+struct HonestTally {
+  long claims = 0, verified = 0;
+  std::map<int, long> attempts;  // verifier calls → claims (verified or not)
+};
+
 struct Stats {
   long generated = 0, no_honest = 0;
   long honest = 0, honest_verified = 0;
+  std::map<int, HonestTally> honest_by_bucket;  // 8, 20, 50 as by_n_bucket
   std::map<std::string, long> honest_unproven;  // first failed check → count
   std::map<std::string, long> honest_false;     // unproven honest claims an exact witness refutes
   std::map<std::string, long> honest_true_unproven;  // the others (no witness refutes them)
-  long perturbed = 0, perturbed_refuted = 0, false_verified = 0, uncertain = 0;
+  long perturbed = 0, perturbed_refuted = 0, perturbed_not_proven = 0, false_verified = 0, uncertain = 0;
   std::map<std::string, long> perturbed_by_kind;
   std::map<int, Timing> by_n_bucket;  // 1..8, 9..20, 21..50
   Timing all;
@@ -382,28 +421,51 @@ void DumpCase(const std::string& path, const MatrixXd& A_C, const verify::Certif
   out << report.FullReport();
 }
 
+// Honest-unproven rate over the buckets up to `max_bucket` (n ≤ 20: the issue's target range).
+double UnprovenPercent(const Stats& s, int max_bucket, long* claims) {
+  long total = 0, verified = 0;
+  for (const auto& [bucket, t] : s.honest_by_bucket) {
+    if (bucket > max_bucket) continue;
+    total += t.claims;
+    verified += t.verified;
+  }
+  *claims = total;
+  return total ? 100.0 * static_cast<double>(total - verified) / static_cast<double>(total) : 0.0;
+}
+
 void PrintSummary(const Stats& s, const Options& o, double wall, bool final) {
   auto ms = [](const Timing& t) { return t.count ? 1e3 * t.total / t.count : 0.0; };
+  long claims_20 = 0, claims_all = 0;
+  const double rate_20 = UnprovenPercent(s, 20, &claims_20), rate_all = UnprovenPercent(s, 1 << 30, &claims_all);
   if (o.json && final) {
     std::printf("{\"checks\": %ld, \"honest\": %ld, \"honest_verified\": %ld, \"honest_unproven\": %ld, "
-                "\"perturbed\": %ld, \"perturbed_refuted\": %ld, \"false_verified\": %ld, "
-                "\"uncertain_discarded\": %ld, \"no_honest_certificate\": %ld, \"mean_ms\": %.4f, "
-                "\"max_ms\": %.3f, \"wall_s\": %.1f}\n",
-                s.all.count, s.honest, s.honest_verified, s.honest - s.honest_verified, s.perturbed,
-                s.perturbed_refuted, s.false_verified, s.uncertain, s.no_honest, ms(s.all),
-                1e3 * s.all.max, wall);
+                "\"honest_unproven_percent_n_le_20\": %.4f, \"honest_claims_n_le_20\": %ld, "
+                "\"perturbed\": %ld, \"perturbed_refuted\": %ld, \"perturbed_not_proven\": %ld, "
+                "\"false_verified\": %ld, \"uncertain_discarded\": %ld, \"no_honest_certificate\": %ld, "
+                "\"mean_ms\": %.4f, \"max_ms\": %.3f, \"wall_s\": %.1f}\n",
+                s.all.count, s.honest, s.honest_verified, s.honest - s.honest_verified, rate_20, claims_20,
+                s.perturbed, s.perturbed_refuted, s.perturbed_not_proven, s.false_verified, s.uncertain,
+                s.no_honest, ms(s.all), 1e3 * s.all.max, wall);
     return;
   }
   std::printf("%s checks %ld (%.0f/s wall, verify mean %.3f ms, max %.1f ms) | honest %ld verified %ld "
-              "unproven %ld | perturbed %ld refuted %ld FALSE-VERIFIED %ld | uncertain nudges %ld, "
-              "no honest certificate %ld\n",
+              "unproven %ld (%.2f %% at n <= 20, %.2f %% overall) | perturbed %ld refuted %ld not proven %ld "
+              "FALSE-VERIFIED %ld | uncertain nudges %ld, no honest certificate %ld\n",
               final ? "final:" : "progress:", s.all.count, s.all.count / std::max(wall, 1e-9), ms(s.all),
-              1e3 * s.all.max, s.honest, s.honest_verified, s.honest - s.honest_verified, s.perturbed,
-              s.perturbed_refuted, s.false_verified, s.uncertain, s.no_honest);
+              1e3 * s.all.max, s.honest, s.honest_verified, s.honest - s.honest_verified, rate_20, rate_all,
+              s.perturbed, s.perturbed_refuted, s.perturbed_not_proven, s.false_verified, s.uncertain,
+              s.no_honest);
   if (final) {
     for (const auto& [bucket, t] : s.by_n_bucket) {
-      std::printf("  n <= %2d: %ld checks, verify mean %.3f ms, max %.1f ms\n", bucket, t.count, ms(t),
+      std::printf("  n <= %2d: %ld verifier calls, mean %.3f ms, max %.1f ms\n", bucket, t.count, ms(t),
                   1e3 * t.max);
+    }
+    for (const auto& [bucket, t] : s.honest_by_bucket) {
+      std::printf("  honest n <= %2d: %ld claims, %ld unproven (%.2f %%); verifier calls per claim:", bucket,
+                  t.claims, t.claims - t.verified,
+                  t.claims ? 100.0 * static_cast<double>(t.claims - t.verified) / static_cast<double>(t.claims) : 0.0);
+      for (const auto& [calls, count] : t.attempts) std::printf(" %d: %ld", calls, count);
+      std::printf("\n");
     }
     for (const auto& [why, count] : s.honest_unproven) std::printf("  honest unproven: %ld x %s\n", count, why.c_str());
     for (const auto& [why, count] : s.honest_false) {
@@ -459,17 +521,23 @@ int main(int argc, char** argv) {
     const int n = g.PickN();
     const Case c = g.Next(n);
     ++s.generated;
-    const std::optional<verify::CertificateClaim> honest = HonestClaim(c);
-    if (!honest) {
+    const std::optional<HonestResult> result =
+        HonestClaim(c, [&](const MatrixXd& A_C, const verify::CertificateClaim& claim) { return run(A_C, claim, n); });
+    if (!result) {
       ++s.no_honest;
       continue;
     }
-    // Honest claim.
-    const verify::VerificationReport hr = run(c.A_C, *honest, n);
+    // Honest claim: the back-off's last verdict.
+    const verify::CertificateClaim* honest = &result->claim;
+    const verify::VerificationReport& hr = result->report;
     ++s.honest;
+    HonestTally& tally = s.honest_by_bucket[Bucket(n)];
+    ++tally.claims;
+    ++tally.attempts[result->attempts];
     std::string honest_why;
     if (hr.verified()) {
       ++s.honest_verified;
+      ++tally.verified;
       // A sample of the verified honest claims is also checked for falseness (if the design
       // path's rounding ever stored a false number, a VERIFIED would be a verifier bug too).
       if (s.honest_verified % 16 == 1 && ProvablyFalse(c.A_C, *honest, &honest_why)) {
@@ -485,7 +553,9 @@ int main(int argc, char** argv) {
       // Unproven: is the stored claim actually false (a design-path rounding bug) or true?
       // Keyed by the decade of κ(R) = r_hi/r_lo: how ill-conditioned R was.
       const std::string decade =
-          " (kappa(R) ~ 1e" + std::to_string(static_cast<int>(std::floor(std::log10(honest->r_hi / honest->r_lo)))) + ")";
+          honest->r_lo > 0 && honest->r_hi > 0
+              ? " (kappa(R) ~ 1e" + std::to_string(static_cast<int>(std::floor(std::log10(honest->r_hi / honest->r_lo)))) + ")"
+              : " (a bound not positive after rounding)";
       if (ProvablyFalse(c.A_C, *honest, &honest_why)) ++s.honest_false[honest_why + decade];
       else ++s.honest_true_unproven[FailureKey(hr) + decade];
     }
@@ -510,7 +580,8 @@ int main(int argc, char** argv) {
         PrintSummary(s, o, wall(), true);
         return 1;
       }
-      ++s.perturbed_refuted;
+      if (pr.verdict == verify::VerificationReport::Verdict::kRefuted) ++s.perturbed_refuted;
+      else ++s.perturbed_not_proven;
     }
     if (s.all.count >= next_report) {
       PrintSummary(s, o, wall(), false);
