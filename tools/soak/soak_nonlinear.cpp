@@ -129,6 +129,7 @@ struct Stats {
   std::map<std::string, std::map<std::string, long>> honest_verdicts;  // status → verdict
   long certified_unverified = 0, honest_refuted_by_witness_tests = 0, honest_witness_tests = 0;
   std::map<std::string, std::string> first_messages;  // error kind → first message
+  std::map<std::string, long> kept;                   // cases written to --keep, by kind
   std::vector<KindStats> kinds =
       std::vector<KindStats>(static_cast<std::size_t>(soak::Tamper::kCount));
   std::map<std::string, std::pair<long, double>> design_time;  // status → designs, seconds
@@ -273,7 +274,7 @@ int main(int argc, char** argv) {
   };
   auto keep = [&](const std::string& what, const soak::RandomPlant& plant, const json& document,
                   const std::string& detail) {
-    if (o.keep.empty()) return;
+    if (o.keep.empty() || ++s.kept[what] > 20) return;  // the first 20 of each kind
     WriteCase(o.keep + "/" + what + "-" + std::to_string(o.seed) + "-" + std::to_string(s.rounds) +
                   ".txt",
               what, plant, document, detail,
@@ -353,6 +354,11 @@ int main(int argc, char** argv) {
     }
     if (honest.verdict.rfind("EXCEPTION", 0) == 0)
       keep("verify_exception", plant, document, honest.verdict);
+    if (honest.verdict.rfind("rejected", 0) == 0) {
+      note("honest document rejected",
+           status + ": " + honest.report.first_failure + " [" + reproduce + "]");
+      keep("honest_rejected", plant, document, honest.report.first_failure);
+    }
     if (!certified && (honest.verdict == "REFUTED" || honest.verdict == "VERIFIED")) {
       note("honest uncertified document " + honest.verdict,
            status + ": " + honest.report.first_failure);

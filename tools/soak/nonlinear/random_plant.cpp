@@ -389,7 +389,13 @@ RandomPlant MakeRandomPlant(Random& r, const PlantOptions& options, long index) 
       if (!gains) continue;
       p.gains = std::move(*gains);
     }
-    if (r.Chance(0.7)) p.psi = MakeDecimal(r.Uniform(0.03, 0.97) * p.psi_max_estimate, 3);
+    // ψ below ψ_max mostly, the default ψ_max/2 often, and a few beyond ψ_max (no certificate
+    // exists: the design must say so and the verifier must read what it writes).
+    const double psi_draw = r.Uniform(0, 1);
+    if (psi_draw < 0.03)
+      p.psi = MakeDecimal(r.Uniform(1.02, 1.5) * p.psi_max_estimate, 3);
+    else if (psi_draw < 0.73)
+      p.psi = MakeDecimal(r.Uniform(0.03, 0.97) * p.psi_max_estimate, 3);
     // Disturbances.
     Uncertainty& u = p.uncertainty;
     if (r.Chance(0.75)) {

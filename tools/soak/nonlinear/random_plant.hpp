@@ -84,7 +84,7 @@ struct RandomPlant {
   std::vector<std::pair<Decimal, Decimal>> eigenvalues;
   std::vector<std::vector<Decimal>> gains;
   double psi_max_estimate = 0;  // −2 × spectral abscissa of the intended closed loop
-  std::optional<Decimal> psi;   // certificate.psi, or the default ψ_max/2
+  std::optional<Decimal> psi;   // certificate.psi (3 % beyond ψ_max), or the default ψ_max/2
   std::string description;      // one line: what was drawn
   std::string yaml;             // the spec
 
