@@ -10,12 +10,14 @@
 // (pipeline::LoadPlant, pipeline::ComputeDesign). Then:
 //
 //  * honest: the design.json it writes, serialised and read back (report::ParseDesignDocument),
-//    goes to certify::verify::VerifyDesign. A document that says `certified: true` must be
-//    VERIFIED; designs are counted by certificate status, and the honest-but-unproven rate is
-//    not_provable / (certified + not_provable), the designs whose interval proof found a region
-//    that the verifier then did not prove. The honest certified claim is also put to the soak's
-//    own witnesses (tampering.hpp, RefuteHonest): one that refutes it would make its VERIFIED a
-//    verifier bug.
+//    goes to certify::verify::VerifyDesign with the spec parsed once more from the text (as
+//    `stabilis verify` reads it, in a process of its own), and again with the design's own parse;
+//    the two verdicts must agree (they are counted as two checks). A document that says `certified:
+//    true` must be VERIFIED; designs are counted by certificate status, and the honest-but-unproven
+//    rate is not_provable / (certified + not_provable), the designs whose interval proof found a
+//    region that the verifier then did not prove. The honest certified claim is also put to the
+//    soak's own witnesses (tampering.hpp, RefuteHonest): one that refutes it would make its
+//    VERIFIED a verifier bug.
 //  * tampered: for every certified design, each kind of nonlinear/tampering.hpp alters one field
 //    of the document by a random factor. The soak decides falseness by itself (exact rationals on
 //    the stored doubles, exact linear witnesses, δ̄ witnesses evaluated at 50 digits on the parsed
@@ -128,6 +130,8 @@ struct Stats {
   std::map<std::string, long> status_small, status_large;              // n ≤ 5, n ≥ 6
   std::map<std::string, std::map<std::string, long>> honest_verdicts;  // status → verdict
   long certified_unverified = 0, honest_refuted_by_witness_tests = 0, honest_witness_tests = 0;
+  long parse_dependent =
+      0;  // honest verdicts that differ between the design's parse and a fresh one
   std::map<std::string, std::string> first_messages;  // error kind → first message
   std::map<std::string, long> kept;                   // cases written to --keep, by kind
   std::vector<KindStats> kinds =
@@ -154,13 +158,14 @@ void PrintSummary(const Stats& s, double wall, bool final) {
   std::printf(
       "%s checks %ld (%.2f/s wall) in %ld designs | certified %ld, not_provable %ld: "
       "honest-unproven %.2f %% | "
-      "certified but not VERIFIED %ld | tampered %ld established-false (uncertain %ld), first "
+      "certified but not VERIFIED %ld, parse-dependent verdicts %ld | tampered %ld "
+      "established-false (uncertain %ld), first "
       "failure names "
       "the field %.1f %% | FALSE-VERIFIED %ld | design %.0f s, verify %.0f s, witnesses %.0f s\n",
       final ? "final:" : "progress:", s.checks, s.checks / std::max(wall, 1e-9), s.rounds,
       certified, not_provable, Percent(not_provable, certified + not_provable),
-      s.certified_unverified, established, uncertain, Percent(tampered_names, tampered),
-      s.false_verified, s.design_s, s.verify_s, s.witness_s);
+      s.certified_unverified, s.parse_dependent, established, uncertain,
+      Percent(tampered_names, tampered), s.false_verified, s.design_s, s.verify_s, s.witness_s);
   if (final) {
     std::printf("  designs by status (all n / n <= 5 / n >= 6):\n");
     for (const auto& [status, count] : s.status) {
@@ -336,15 +341,30 @@ int main(int argc, char** argv) {
     ++designs;
     seconds += design_seconds;
 
-    // Honest check.
+    // Honest check, as `stabilis verify` makes it: on a spec parsed again from the text (its own
+    // GiNaC symbols, so its own order of terms), and once more on the design's own parse (as the
+    // design stage's prover saw it); the two verdicts must agree.
     const Clock::time_point t_verify = Clock::now();
-    const Checked honest = Check(loaded.spec, document, path);
+    const stabilis::model::PlantSpec spec = stabilis::model::ParsePlantSpec(plant.yaml, path);
+    const Checked honest = Check(spec, document, path);
+    const Checked same_parse = Check(loaded.spec, document, path);
     s.verify_s += Seconds(t_verify);
+    ++s.checks;
+    if (same_parse.verdict != honest.verdict) {
+      ++s.parse_dependent;
+      note("verdict depends on the parse",
+           status + ": design's parse " + same_parse.verdict + ", fresh parse " + honest.verdict +
+               ": " + (honest.verdict == "VERIFIED" ? same_parse : honest).report.first_failure +
+               " [" + reproduce + "]");
+      keep("parse_dependent", plant, document,
+           "design's parse: " + same_parse.report.FullReport() +
+               "\nfresh parse: " + honest.report.FullReport());
+    }
     if (o.only > 0) {
       std::printf("status %s; honest verdict %s\n%s\n", status.c_str(), honest.verdict.c_str(),
                   honest.report.FullReport().c_str());
     }
-    ++s.checks;
+    ++s.checks;  // the second VerifyDesign call (same parse)
     ++s.honest_verdicts[status][honest.verdict];
     if (certified && honest.verdict != "VERIFIED") {
       ++s.certified_unverified;
@@ -433,7 +453,7 @@ int main(int argc, char** argv) {
         ++ks.established;
         ++ks.reasons[t.method];
         const Clock::time_point t_check = Clock::now();
-        const Checked result = Check(loaded.spec, t.document, path);
+        const Checked result = Check(spec, t.document, path);
         s.verify_s += Seconds(t_check);
         if (o.only > 0) {
           std::printf("%s: %s; false: %s -> %s (first failure: %s)\n", soak::TamperName(kind),
