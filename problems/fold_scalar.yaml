@@ -40,3 +40,21 @@ homotopy:
   x0: [1]
   y_ref: [0]
   u_max: 10
+# The experiments of `stabilis report` (lib/stabilis/homotopy/scenario_spec.hpp).
+scenarios:
+  plain_fl:
+    controller: plain
+    duration: 2
+    caption: >-
+      Plain FL follows y' = -y until h'(x) = 3x^2 - 1 = 0 at x = 1/sqrt(3) = 0.57735; predicted
+      failure time -ln(1 - 2/(3 sqrt 3)) = 0.485971 s.
+  homotopy:
+    duration: 8
+    plots: true
+    must_arrive: true
+  sampled:
+    simulator: sampled
+    duration: 8
+    plots: true
+    must_arrive: true
+    compare_to: homotopy

@@ -101,3 +101,79 @@ homotopy:
   y_ref: [phi_ref^2, speed_ref]
   u_max: 400
   sample_period: 1e-4
+# The experiments of `stabilis report` (lib/stabilis/homotopy/scenario_spec.hpp): Sec. 5.3's speed
+# ramp 0 -> 100 rad/s in 2 s enters as a measured-output offset (no feed-forward of its slope), its
+# current noise (variance 0.005 A^2, held 1 ms) as a measured-state perturbation, and the
+# steady-state targets (speed error <= 0.2 %, flux error <= 2 % over the last second) as
+# accuracy quantities.
+scenarios:
+  plain_fl:
+    controller: plain
+    duration: 4
+    output_offset: {y2: {table: [[0, speed_ref], [2, 0]]}}
+    caption: >-
+      Speed set point ramped 0 -> 100 rad/s in 2 s (measured-output offset). A(x) is proportional
+      to phi_r, small but not singular at phi_r(0) = 1 mWb, so plain FL runs, but its voltages far
+      exceed u_max = 400 V (max |u| above).
+  homotopy:
+    duration: 4
+    output_offset: {y2: {table: [[0, speed_ref], [2, 0]]}}
+    plots: true
+    must_arrive: true
+    caption: "Speed set point ramped 0 -> 100 rad/s in 2 s (measured-output offset), load 2 N m, no noise."
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3, track: {table: [[0, 0], [2, speed_ref]]}, track_until: 2}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}
+  noisy:
+    duration: 4
+    output_offset: {y2: {table: [[0, speed_ref], [2, 0]]}}
+    noise: {states: [i_sd, i_sq], variance: 0.005, hold: 1e-3, seed: 7}
+    plots: true
+    caption: >-
+      Sec. 5.3's current noise on i_sd and i_sq (variance 0.005 A^2, held 1 ms, seed 7), with the
+      ramp. The ramp enters with no feed-forward of its slope, hence a lag of about
+      c1*50/c0 = 5 rad/s during the ramp (the paper reaches its speed by the same 2 s ramp, Fig. 7).
+      The paper's outer loop is a PI loop on a reduced model behind a current loop; ours is
+      (s + 20)^2 on the full voltage-input model, so the noise rejection differs.
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3, track: {table: [[0, 0], [2, speed_ref]]}, track_until: 2}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}
+  noise_gains_900_60:
+    duration: 4
+    output_offset: {y2: {table: [[0, speed_ref], [2, 0]]}}
+    noise: {states: [i_sd, i_sq], variance: 0.005, hold: 1e-3, seed: 7}
+    outer_gain: [900, 60]
+    caption: "The same noise with the faster outer loop (s + 30)^2 of tests/homotopy/motor_simulation_test.cpp."
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3, track: {table: [[0, 0], [2, speed_ref]]}, track_until: 2}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}
+  sampled:
+    simulator: sampled
+    duration: 4
+    plots: true
+    must_arrive: true
+    caption: >-
+      Constant set point: the ramp as an offset of the measured states cannot stand for the
+      output offset here, because omega enters L_f^2 h through the current equations.
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}
+  sampled_noisy:
+    simulator: sampled
+    duration: 4
+    noise: {states: [i_sd, i_sq], variance: 0.005, seed: 7}
+    plots: true
+    caption: "Current noise 0.005 A^2 redrawn every sample (seed 7), seen by every loop."
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}

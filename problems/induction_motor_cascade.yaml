@@ -104,3 +104,43 @@ homotopy:
     kp: [2000, 2000]
     ki: [1e6, 1e6]
     input_limit: [400, 400]
+# The experiments of `stabilis report` (lib/stabilis/homotopy/scenario_spec.hpp): Sec. 5.3's speed
+# ramp 0 -> 100 rad/s in 2 s as a measured-output offset in the continuous runs and as an offset of
+# the measured electrical speed omega = p * 100 rad/s in the sampled ones (the same thing here: no
+# model function the outer controller evaluates depends on omega), and its current noise.
+scenarios:
+  plain_fl:
+    controller: plain
+    duration: 4
+    output_offset: {y2: {table: [[0, speed_ref], [2, 0]]}}
+    caption: "Speed set point ramped 0 -> 100 rad/s in 2 s (measured-output offset)."
+  homotopy:
+    duration: 4
+    output_offset: {y2: {table: [[0, speed_ref], [2, 0]]}}
+    plots: true
+    must_arrive: true
+    caption: "Speed set point ramped 0 -> 100 rad/s in 2 s (measured-output offset), load 2 N m, no noise."
+  sampled:
+    simulator: sampled
+    duration: 4
+    measured_state_offset: {omega: {table: [[0, p*speed_ref], [2, 0]]}}
+    plots: true
+    must_arrive: true
+    caption: "Speed ramp as an offset of the measured omega, no noise."
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3, track: {table: [[0, 0], [2, speed_ref]]}, track_until: 2}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}
+  sampled_noisy:
+    simulator: sampled
+    duration: 4
+    measured_state_offset: {omega: {table: [[0, p*speed_ref], [2, 0]]}}
+    noise: {states: [i_sd, i_sq], variance: 0.005, seed: 7}
+    plots: true
+    caption: "Current noise 0.005 A^2 redrawn every sample (seed 7), seen by every loop."
+    accuracy:
+      window: 1
+      quantities:
+        - {label: speed, value: y2, reference: speed_ref, tolerance: 2e-3, track: {table: [[0, 0], [2, speed_ref]]}, track_until: 2}
+        - {label: flux, value: sqrt(y1), reference: phi_ref, tolerance: 2e-2}

@@ -44,3 +44,34 @@ homotopy:
   x0: [1, 1]
   y_ref: [0, 0]
   u_max: [100, 100]
+# The experiments of `stabilis report` (lib/stabilis/homotopy/scenario_spec.hpp).
+scenarios:
+  plain_fl:
+    controller: plain
+    duration: 3
+  homotopy:
+    duration: 3
+    plots: true
+    must_arrive: true
+    caption: "(Paper Figs. 3-5: outputs, inputs, lambda.)"
+  perturbed:
+    duration: 3
+    output_offset: {y1: 1, y2: "sin(20*t)"}
+    measured_error_after_arrival: 0.5
+    plots: true
+    caption: >-
+      The output perturbation dy = (1, sin 20t) of Sec. 5.1. From 0.5 s after lambda = 1 on, the
+      controller regulates the measured y + dy: the second output's error is expected to be
+      20/sqrt(100^2 + 20^2) = 0.196116 for the first-order loop s/(s + 100) driven by sin 20t. The
+      true y1 settles at -1: a constant measurement offset cannot be told from the output.
+  sampled:
+    simulator: sampled
+    duration: 3
+    plots: true
+    must_arrive: true
+    compare_to: homotopy
+  sampled_output_perturbation:
+    simulator: sampled
+    duration: 3
+    output_offset: {y1: 1, y2: "sin(20*t)"}
+    caption: "Sec. 5.1's dy = (1, sin 20t), given to the runtime controller at every sample."

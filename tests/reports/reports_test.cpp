@@ -1,8 +1,10 @@
-// reports/ is what the code produces: each checked-in report is regenerated into the build
-// folder (tools/make_reports.sh's command for one problem) and its summary.json compared with
-// the checked-in one — numbers to a relative 1e-6 (the figures are deterministic per seed;
-// the tolerance absorbs libm / BLAS differences between machines), everything else exactly.
-// Regenerate after an intended change with tools/make_reports.sh and commit reports/.
+// reports/ is what the code produces, and nothing in it depends on a problem's name: each
+// checked-in report is regenerated into the build folder (tools/make_reports.sh's command for one
+// problem) from a copy of its spec whose `name:` is changed, and its summary.json compared with
+// the checked-in one — the name to the copy's, numbers to a relative 1e-6 (the figures are
+// deterministic per seed; the tolerance absorbs libm / BLAS differences between machines),
+// everything else exactly. Regenerate after an intended change with tools/make_reports.sh and
+// commit reports/.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -54,14 +56,32 @@ class ReportsUpToDate : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ReportsUpToDate, SummaryMatchesWhatTheCodeProduces) {
   const std::string name = GetParam();
-  const fs::path out = fs::path(STABILIS_BINARY_DIR) / "reports-check" / name;
-  const std::string command = std::string("cd ") + STABILIS_SOURCE_DIR + " && " + STABILIS_BINARY_DIR +
+  const fs::path check = fs::path(STABILIS_BINARY_DIR) / "reports-check";
+  const fs::path out = check / name;
+  // The renamed copy sits at the same relative path (problems/NAME.yaml) under its own root, so
+  // that everything but the name and the file's hash is what the original gives.
+  const std::string renamed = "renamed_" + name;
+  {
+    std::ifstream in(fs::path(STABILIS_SOURCE_DIR) / "problems" / (name + ".yaml"));
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string spec = text.str();
+    const std::string key = "\nname: " + name + "\n";
+    const std::size_t at = spec.find(key);
+    ASSERT_NE(at, std::string::npos) << "problems/" << name << ".yaml has no line 'name: " << name << "'";
+    spec.replace(at, key.size(), "\nname: " + renamed + "\n");
+    fs::create_directories(check / "renamed" / "problems");
+    std::ofstream(check / "renamed" / "problems" / (name + ".yaml")) << spec;
+  }
+  const std::string command = "cd " + (check / "renamed").string() + " && " + STABILIS_BINARY_DIR +
                               "/bin/stabilis report problems/" + name + ".yaml -o " + out.string() + " > /dev/null";
   const int status = std::system(command.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) <= 1) << command;
   std::vector<std::string> diffs;
-  Compare(Load(fs::path(STABILIS_SOURCE_DIR) / "reports" / name / "summary.json"), Load(out / "summary.json"), name,
-          &diffs);
+  json produced = Load(out / "summary.json");
+  EXPECT_EQ(produced.value("spec", ""), renamed);
+  produced["spec"] = name;
+  Compare(Load(fs::path(STABILIS_SOURCE_DIR) / "reports" / name / "summary.json"), produced, name, &diffs);
   std::string all;
   for (const auto& d : diffs) all += "  " + d + "\n";
   EXPECT_TRUE(diffs.empty()) << "reports/" << name << " is stale (run tools/make_reports.sh):\n" << all;

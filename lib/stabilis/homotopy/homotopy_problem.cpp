@@ -68,6 +68,7 @@ HomotopyProblem LoadHomotopyProblem(const model::PlantSpec& spec) {
   const Eigen::VectorXd& y_ref = p.settings.y_ref;
   p.model = ShiftOutputs(raw, std::vector<double>(y_ref.data(), y_ref.data() + y_ref.size()));
   p.fl = AnalyzeFeedbackLinearization(p.model);
+  p.scenarios = ReadScenarios(spec, p.settings, raw_fl.max_degree, p.model.state_names);
   p.sigma_ref = ReferenceScale(spec, p.model, p.fl, p.settings.x0, p.outer_states);
   return p;
 }

@@ -12,6 +12,7 @@
 #include "stabilis/homotopy/feedback_linearization.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/homotopy_spec.hpp"
+#include "stabilis/homotopy/scenario_spec.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::homotopy {
@@ -26,6 +27,7 @@ struct HomotopyProblem {
   std::vector<int> outer_states;  // spec state indices of model.x (all states without a cascade)
   FeedbackLinearization fl;  // of the shifted model (A and B do not depend on the shift)
   HomotopySpec settings;     // the `homotopy` section
+  std::vector<Scenario> scenarios;  // the `scenarios` section (or its defaults), checked
   double sigma_ref = 1;      // > 0
 
   bool cascade() const { return !settings.inner_states.empty(); }
@@ -34,7 +36,8 @@ struct HomotopyProblem {
 };
 
 // @throws InputError for a spec the method cannot use (non-affine, not square, no relative
-//         degree, no or bad `homotopy` section), with the position of the problem.
+//         degree, no or bad `homotopy` section, a bad `scenarios` section), with the position of
+//         the problem: the whole spec is checked before anything is simulated.
 HomotopyProblem LoadHomotopyProblem(const model::PlantSpec& spec);
 
 // Run options of the continuous simulator from the spec: α, outer gains, σ_ref, x0 (the outer

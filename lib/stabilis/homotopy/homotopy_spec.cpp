@@ -6,91 +6,21 @@
 #include <limits>
 #include <optional>
 
-#include "stabilis/model/plant_model.hpp"
+#include "stabilis/homotopy/internal/section_reader.hpp"
 #include "stabilis/model/yaml_helpers.hpp"
 
 namespace stabilis::homotopy {
 namespace {
 
 using model::yaml::Where;
-
-class SectionReader {
- public:
-  explicit SectionReader(const model::PlantSpec& spec) : spec_(spec), file_(spec.file) {}
-
-  // A scalar expression of parameters, as a finite double.
-  double Value(const YAML::Node& node, const std::string& what) const {
-    const model::SymbolLookup lookup = [this](const std::string& name,
-                                              const SourcePosition&) -> std::optional<GiNaC::ex> {
-      for (const auto& p : spec_.parameters) {
-        if (p.name == name) return p.value;
-      }
-      return std::nullopt;
-    };
-    const GiNaC::ex e = model::yaml::ScalarExpression(file_, node, what, lookup);
-    double value = std::numeric_limits<double>::quiet_NaN();
-    try {
-      value = model::ToDouble(e);
-    } catch (const std::exception&) {
-      // reported below
-    }
-    if (!std::isfinite(value)) {
-      throw InputError(Where(file_, node), what + " must be a finite real number");
-    }
-    return value;
-  }
-
-  // A list of `size` values, or (when `scalar_ok`) one value for all.
-  Eigen::VectorXd List(const YAML::Node& node, int size, const std::string& what,
-                       bool scalar_ok) const {
-    if (scalar_ok && node.IsScalar()) return Eigen::VectorXd::Constant(size, Value(node, what));
-    if (!node.IsSequence() || static_cast<int>(node.size()) != size) {
-      throw InputError(Where(file_, node), what + " must be a list of " + std::to_string(size) +
-                                               (scalar_ok ? " numbers or one number" : " numbers") +
-                                               ", found " + model::yaml::KindName(node));
-    }
-    Eigen::VectorXd v(size);
-    for (int i = 0; i < size; ++i) v(i) = Value(node[i], "an entry of " + what);
-    return v;
-  }
-
-  // x0: a list in state order, or a mapping state -> value (missing ones 0).
-  Eigen::VectorXd State(const YAML::Node& node) const {
-    const int n = spec_.n();
-    if (!node.IsMap()) return List(node, n, "x0", false);
-    model::yaml::CheckedKeys(file_, node, "x0", {});
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      int i = 0;
-      while (i < n && spec_.states[static_cast<size_t>(i)].name != it->first.Scalar()) ++i;
-      if (i == n) {
-        throw InputError(Where(file_, it->first),
-                         "x0 gives '" + it->first.Scalar() + "', which is not a declared state");
-      }
-      x(i) = Value(it->second, "x0 '" + it->first.Scalar() + "'");
-    }
-    return x;
-  }
-
- private:
-  const model::PlantSpec& spec_;
-  const std::string& file_;
-};
+using internal::IsHurwitz;
+using internal::SectionReader;
 
 // Index of a declared state, or −1.
 int StateIndex(const model::PlantSpec& spec, const std::string& name) {
   for (int i = 0; i < spec.n(); ++i)
     if (spec.states[static_cast<size_t>(i)].name == name) return i;
   return -1;
-}
-
-// True when s^r + c_{r−1} s^{r−1} + … + c_0 has all roots in the open left half-plane.
-bool IsHurwitz(const std::vector<double>& c) {
-  const int r = static_cast<int>(c.size());
-  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(r, r);
-  for (int k = 0; k + 1 < r; ++k) companion(k, k + 1) = 1;
-  for (int k = 0; k < r; ++k) companion(r - 1, k) = -c[static_cast<size_t>(k)];
-  return companion.eigenvalues().real().maxCoeff() < 0;
 }
 
 }  // namespace
@@ -178,7 +108,7 @@ HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
                        "c_0 s + k_I Hurwitz");
     }
   }
-  h.x0 = read.State(node["x0"]);
+  h.x0 = read.State(node["x0"], "x0");
   if (const YAML::Node ts = node["sample_period"]) {
     h.sample_period = read.Value(ts, "sample_period");
     if (!(h.sample_period > 0)) throw InputError(Where(file, ts), "sample_period must be > 0");

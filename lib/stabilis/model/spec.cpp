@@ -26,7 +26,8 @@ using yaml::Where;
 const std::vector<std::string> kTopLevelKeys = {
     "stabilis", "name",        "title",       "source",     "notes",      "parameters",
     "states",   "inputs",      "dynamics",    "outputs",    "operating_point",
-    "uncertainty", "controller", "certificate", "simulation", "baseline", "homotopy"};
+    "uncertainty", "controller", "certificate", "simulation", "baseline", "homotopy",
+    "scenarios"};
 
 const std::set<std::string> kReservedNames = {"sin", "cos",  "tan",  "exp", "log", "sqrt",
                                               "tanh", "atan", "abs", "pi",  "t"};
@@ -167,6 +168,11 @@ class SpecReader {
                                           KindName(root));
     }
     CheckedKeys(file_, root, "the spec", kTopLevelKeys);
+    if (root["scenarios"] && !root["homotopy"]) {
+      throw InputError(Where(file_, root["scenarios"]),
+                       "'scenarios' are the experiments of a homotopy spec's report; a state-feedback "
+                       "spec describes its experiments in 'simulation' and 'baseline'");
+    }
     ReadHeader(root);
     // States and inputs first, so that a parameter using one gets a precise message.
     ReadVariables(Required(root, "states"), "states", spec_.states);
