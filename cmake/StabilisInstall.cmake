@@ -10,8 +10,12 @@ install(TARGETS stabilis_core stabilis_runtime stabilis_runtime_json EXPORT Stab
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS stabilis RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Public headers only: internal/ and verify_internal/ folders are the library's private parts
+# (they may include private dependencies such as yaml-cpp); tests/package compiles every
+# installed header against the installed package alone.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/lib/stabilis DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp")
+        FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "internal" EXCLUDE PATTERN "verify_internal" EXCLUDE)
 
 set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/Stabilis)
 install(EXPORT StabilisTargets NAMESPACE Stabilis:: DESTINATION ${config_dir})

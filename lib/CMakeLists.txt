@@ -7,7 +7,8 @@ foreach(module IN LISTS STABILIS_MODULES)
 endforeach()
 
 # Shared, so that an installed Stabilis::core carries only its public dependencies (Eigen,
-# GiNaC, nlohmann_json) into a consumer's link line; the solvers stay private.
+# GiNaC, nlohmann_json, and Boost's header-only interval arithmetic, which certify/region.hpp
+# holds through certify/interval_eval.hpp) into a consumer's link line; the solvers stay private.
 add_library(stabilis_core SHARED ${core_sources})
 set_target_properties(stabilis_core PROPERTIES EXPORT_NAME core OUTPUT_NAME stabilis
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -17,7 +18,7 @@ target_include_directories(stabilis_core PUBLIC
 target_include_directories(stabilis_core SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})
 target_compile_definitions(stabilis_core PUBLIC STABILIS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(stabilis_core
-  PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json
+  PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json Boost::headers
   PRIVATE yaml-cpp stabilis_arb Ceres::ceres NLopt::nlopt PkgConfig::IPOPT stabilis_suitesparse
           ${LAPACKE_LIBRARY} LAPACK::LAPACK BLAS::BLAS fmt::fmt Threads::Threads OpenSSL::Crypto
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared

@@ -2,7 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::certify {
 

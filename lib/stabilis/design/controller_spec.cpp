@@ -5,7 +5,7 @@
 #include <limits>
 #include <regex>
 
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::design {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::homotopy {
 namespace {

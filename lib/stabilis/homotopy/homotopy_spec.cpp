@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "stabilis/homotopy/internal/section_reader.hpp"
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::homotopy {
 namespace {

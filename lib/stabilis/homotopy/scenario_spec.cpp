@@ -10,7 +10,7 @@
 #include "stabilis/homotopy/homotopy_spec.hpp"
 #include "stabilis/homotopy/internal/section_reader.hpp"
 #include "stabilis/model/plant_model.hpp"
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::homotopy {
 

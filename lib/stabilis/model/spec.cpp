@@ -12,7 +12,7 @@
 #include "stabilis/model/sha256.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/model/tape_codegen.hpp"
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::model {
 namespace {

@@ -13,3 +13,11 @@ set_target_properties(consumer_runtime PROPERTIES CXX_STANDARD 17 CXX_STANDARD_R
 add_executable(consumer_core core_main.cpp)
 target_link_libraries(consumer_core PRIVATE Stabilis::core)
 set_target_properties(consumer_core PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
+
+# Every installed header on its own (run_consumer.cmake writes one source per header).
+if(HEADER_DIR)
+  file(GLOB header_sources ${HEADER_DIR}/*.cpp)
+  add_library(consumer_headers OBJECT ${header_sources})
+  target_link_libraries(consumer_headers PRIVATE Stabilis::core)
+  set_target_properties(consumer_headers PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
+endif()

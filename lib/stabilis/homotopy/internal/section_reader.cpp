@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "stabilis/model/plant_model.hpp"
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 namespace stabilis::homotopy::internal {
 

@@ -1,4 +1,4 @@
-#include "stabilis/model/yaml_helpers.hpp"
+#include "stabilis/model/internal/yaml_helpers.hpp"
 
 #include <algorithm>
 #include <cmath>

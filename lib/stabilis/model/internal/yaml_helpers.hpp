@@ -1,5 +1,6 @@
 // Helpers for every reader of YAML inputs (plant specs and the sections later stages read
 // from the same file): positions, duplicate-key checks, scalars as numbers or exact expressions.
+// Private to the library (yaml-cpp is a private dependency): not installed.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
