@@ -77,6 +77,51 @@ TEST(ReportCommand, NeedsAnOutputFolder) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+TEST(ReportCommand, JsonListsTheFilesAndTheSummary) {
+  const fs::path dir = Scratch("report-json");
+  const RunResult r = RunStabilis("report " + Problem("fold_scalar.yaml") + " --json -o " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["exit_code"], 0);
+  EXPECT_EQ(doc["summary"]["spec"], "fold_scalar");
+  EXPECT_TRUE(doc["summary"]["scenarios"]["homotopy"]["arrived"].get<bool>());
+  ASSERT_FALSE(doc["files"].empty());
+  for (const auto& name : doc["files"]) EXPECT_TRUE(fs::exists(dir / name.get<std::string>())) << name;
+}
+
+TEST(ExportCommand, JsonDescribesTheFileWrittenAndNeedsOne) {
+  const fs::path dir = Scratch("export-json-flag");
+  ASSERT_EQ(RunStabilis("design " + Problem("fuel_cell.yaml") + " --psi 38.2 -o " + dir.string()).exit_code, 0);
+  const std::string design = (dir / "design.json").string();
+  const RunResult r = RunStabilis("export " + design + " --format c-header --json -o " + (dir / "g.h").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["bytes"].get<std::size_t>(), Slurp((dir / "g.h").string()).size());
+  EXPECT_EQ(doc["format"], "c-header");
+  const RunResult to_stdout = RunStabilis("export " + design + " --format c-header --json");
+  EXPECT_EQ(to_stdout.exit_code, 2);
+  EXPECT_NE(to_stdout.err.find("needs -o FILE"), std::string::npos) << to_stdout.err;
+  EXPECT_TRUE(to_stdout.out.empty());
+}
+
+TEST(SimulateCommand, RunsTheScenariosOfAHomotopySpec) {
+  const fs::path dir = Scratch("simulate-homotopy");
+  const RunResult r = RunStabilis("simulate " + Problem("fold_scalar.yaml") + " --json -o " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["schema"], "stabilis.homotopy-simulation");
+  EXPECT_EQ(doc["scenarios"]["plain_fl"]["status"], "singular_decoupling");  // the fold stops plain FL
+  EXPECT_TRUE(doc["scenarios"]["homotopy"]["arrived"].get<bool>());
+  EXPECT_EQ(doc["scenarios"]["sampled"]["simulator"], "sampled");
+  for (const char* file : {"simulation.json", "plain_fl.csv", "homotopy.csv", "sampled.csv"}) {
+    EXPECT_TRUE(fs::exists(dir / file)) << file;
+  }
+  EXPECT_EQ(Slurp((dir / "homotopy.csv").string()).rfind("t,lambda,x,y,u\n", 0), 0u);
+  const RunResult seeds = RunStabilis("simulate " + Problem("fold_scalar.yaml") + " --seeds 3");
+  EXPECT_EQ(seeds.exit_code, 2);
+  EXPECT_NE(seeds.err.find("part of its scenarios"), std::string::npos) << seeds.err;
+}
+
 }  // namespace
 }  // namespace stabilis::testing
 

@@ -43,6 +43,23 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   }
 }
 
+void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
+                      int exit_code) {
+  CreateOutputFolder(out_dir);
+  for (const auto& [name, text] : files) {
+    WriteFileAtomically((std::filesystem::path(out_dir) / name).string(), text);
+  }
+  if (!json) {
+    std::cout << "wrote " << files.size() << " files to " << out_dir << "\n";
+    return;
+  }
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& entry : files) names.push_back(entry.first);
+  nlohmann::json doc = {{"out_dir", out_dir}, {"files", names}, {"exit_code", exit_code}};
+  if (const auto it = files.find("summary.json"); it != files.end()) doc["summary"] = nlohmann::json::parse(it->second);
+  PrintJson(doc);
+}
+
 void CreateOutputFolder(const std::string& path) {
   std::error_code error;
   std::filesystem::create_directories(path, error);

@@ -5,12 +5,15 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <map>
 #include <string>
 
 namespace stabilis::cli {
 
-// Exit codes of the CLI contract (DESIGN.md).
-enum ExitCode : int { kSuccess = 0, kNegativeVerdict = 1, kBadInput = 2 };
+// Exit codes of the CLI contract (DESIGN.md, README.md): 0 success, 1 a negative verdict, 2 bad
+// input (nothing written), 3 an internal error (a bug or an unexpected failure of a dependency:
+// stabilis: internal error: ... on stderr).
+enum ExitCode : int { kSuccess = 0, kNegativeVerdict = 1, kBadInput = 2, kInternalError = 3 };
 
 // A subcommand's body returns its exit code; InputError and CLI usage errors are turned into
 // "FILE:LINE:COL: error: ..." on stderr and exit code 2 by the dispatcher.
@@ -37,6 +40,12 @@ void WriteFileAtomically(const std::string& path, const std::string& text);
 // Creates an output folder (and its parents) if it is missing. @throws InputError naming the
 // folder when it cannot be created (a file in the way, no permission, a read-only file system).
 void CreateOutputFolder(const std::string& path);
+
+// A report's last step: creates `out_dir`, writes every file of `files` (name → contents)
+// atomically, and prints "wrote N files to DIR" or, with `json`, one document {out_dir, files,
+// exit_code, summary} (summary: the parsed summary.json of `files`, if there is one).
+void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
+                      int exit_code);
 
 // Prints a JSON document on stdout (the only thing printed there under --json).
 void PrintJson(const nlohmann::json& document);

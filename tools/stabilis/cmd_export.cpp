@@ -27,6 +27,7 @@ struct ExportArgs {
   std::string format;
   std::string output;
   double sample_period = 0;  // homotopy specs only; 0: the spec's homotopy.sample_period
+  bool json = false;         // print what was written as JSON (needs -o FILE)
 };
 
 bool IsPlantSpec(const std::string& path) {
@@ -36,11 +37,18 @@ bool IsPlantSpec(const std::string& path) {
   return ends_with(".yaml") || ends_with(".yml");
 }
 
+bool ToStdout(const ExportArgs& args) { return args.output.empty() || args.output == "-"; }
+
 void Emit(const ExportArgs& args, const std::string& text) {
-  if (args.output.empty() || args.output == "-") {
+  if (ToStdout(args)) {
     std::cout << text;
+    return;
+  }
+  WriteFileAtomically(args.output, text);
+  if (args.json) {
+    PrintJson({{"output", args.output}, {"format", args.format}, {"bytes", text.size()},
+               {"sha256", model::Sha256Hex(text)}});
   } else {
-    WriteFileAtomically(args.output, text);
     std::cerr << "wrote " << args.output << "\n";
   }
 }
@@ -59,6 +67,10 @@ int RunHomotopyExport(const ExportArgs& args) {
 }
 
 int RunExport(const ExportArgs& args) {
+  if (args.json && ToStdout(args)) {
+    throw InputError({args.design, 0, 0}, "--json describes the file written: it needs -o FILE (without it the "
+                                          "export itself is printed on stdout)");
+  }
   if (IsPlantSpec(args.design)) return RunHomotopyExport(args);
   std::ifstream in(args.design, std::ios::binary);
   if (!in) throw InputError({args.design, 0, 0}, "cannot read the file");
@@ -89,6 +101,7 @@ Command AddExportCommand(CLI::App& parent) {
                   "homotopy specs: sample period Ts of the runtime controller, s (default: the spec's "
                   "homotopy.sample_period, 1e-3 when absent)")
       ->check(CLI::PositiveNumber);
+  app->add_flag("--json", args->json, "print {output, format, bytes, sha256} of the file written (needs -o)");
   return {app, [args] { return RunExport(*args); }};
 }
 

@@ -34,6 +34,7 @@ using report::DoubleToJson;
 struct ReportArgs {
   std::string spec, out_dir;
   int seeds = 0;
+  bool json = false;
 };
 
 std::string MatrixMd(const Eigen::MatrixXd& M, const std::vector<std::string>& rows,
@@ -98,7 +99,7 @@ std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<doub
 int RunReport(const ReportArgs& args) {
   // Seed-2 specs (homotopy section, no controller section) get the homotopy report.
   if (SpecHasHomotopySection(model::ReadPlantSpec(args.spec).raw_text)) {
-    return RunHomotopyReport(args.spec, args.out_dir);
+    return RunHomotopyReport(args.spec, args.out_dir, args.json);
   }
   const LoadedPlant p = LoadPlant(args.spec, true);
   const auto& names_x = p.model->state_names();
@@ -312,10 +313,9 @@ int RunReport(const ReportArgs& args) {
   files["report.md"] = md;
   files["summary.json"] = summary.dump(1) + "\n";
 
-  CreateOutputFolder(args.out_dir);
-  for (const auto& [name, text] : files) WriteFileAtomically((fs::path(args.out_dir) / name).string(), text);
-  std::cout << "wrote " << files.size() << " files to " << args.out_dir << "\n";
-  return outcome.accepted && (!outcome.certificate || verified) ? kSuccess : kNegativeVerdict;
+  const int code = outcome.accepted && (!outcome.certificate || verified) ? kSuccess : kNegativeVerdict;
+  WriteReportFiles(args.out_dir, files, args.json, code);
+  return code;
 }
 
 }  // namespace
@@ -326,6 +326,7 @@ Command AddReportCommand(CLI::App& parent) {
   app->add_option("SPEC", args->spec, "plant spec (YAML)")->required();
   app->add_option("-o,--output", args->out_dir, "folder for the report")->required();
   app->add_option("--seeds", args->seeds, "Monte Carlo runs (default: the spec's)")->check(CLI::Range(1, 1000000));
+  app->add_flag("--json", args->json, "print {out_dir, files, exit_code, summary} on stdout");
   return {app, [args] { return RunReport(*args); }};
 }
 

@@ -3,6 +3,9 @@
 // closed loop with the plant under the spec's disturbances; a recorded run and a Monte Carlo
 // over N seeds. Writes DIR/simulation.json, DIR/trajectory.csv (and baseline_trajectory.csv).
 // Exit 0; 1 when a nominal run diverged or the solver failed; 2 on bad input.
+// For a homotopy spec (a `homotopy` section and no `controller`): the spec's scenarios
+// (homotopy/scenario_spec.hpp), continuous and sampled, written as DIR/simulation.json
+// (report/homotopy_runs_json.hpp) and DIR/SCENARIO.csv; exit 1 when a must_arrive scenario fails.
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -11,9 +14,12 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "homotopy_report.hpp"
 #include "design_pipeline.hpp"
 #include "pipeline.hpp"
 #include "simulate_pipeline.hpp"
+#include "stabilis/homotopy/scenario_run.hpp"
+#include "stabilis/report/homotopy_runs_json.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -32,7 +38,47 @@ std::string Line(const char* name, const ControllerRuns& r) {
                      mc.rmse.max, r.nominal.max_abs_u, mc.settled, mc.runs);
 }
 
+int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) {
+  if (!args.design.empty()) {
+    throw InputError({args.design, 0, 0}, "a homotopy spec is simulated from its own 'homotopy' section; --design "
+                                          "takes a state-feedback design.json");
+  }
+  if (args.seeds > 0) {
+    throw InputError({args.spec, 0, 0}, "--seeds: a homotopy spec's noise and seeds are part of its scenarios");
+  }
+  const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(spec);
+  const std::vector<homotopy::ScenarioResult> results = homotopy::RunScenarios(problem);
+  const nlohmann::json doc = report::HomotopySimulationToJson(problem, results);
+  bool ok = true;
+  for (const auto& r : results) ok = ok && r.ok();
+  if (!args.out_dir.empty()) {
+    std::map<std::string, std::string> files{{"simulation.json", doc.dump(1) + "\n"}};
+    for (const auto& r : results) files[r.scenario->name + ".csv"] = report::ScenarioTrajectoryCsv(problem, r);
+    CreateOutputFolder(args.out_dir);
+    for (const auto& [name, text] : files) {
+      WriteFileAtomically((std::filesystem::path(args.out_dir) / name).string(), text);
+    }
+  }
+  if (args.json) {
+    PrintJson(doc);
+    return ok ? kSuccess : kNegativeVerdict;
+  }
+  std::string text = fmt::format("scenarios of {}:\n", spec.name);
+  for (const auto& r : results) {
+    const auto& j = doc["scenarios"][r.scenario->name];
+    text += fmt::format("  {:<28} {:<10} {:<20} {}{}\n", r.scenario->name, j["simulator"].get<std::string>(),
+                        j["status"].get<std::string>(),
+                        r.arrived() ? fmt::format("lambda = 1 at t = {:.4g} s", j["t_arrival"].get<double>())
+                                    : std::string("lambda never 1"),
+                        r.ok() ? "" : "  (must arrive: FAILED)");
+  }
+  std::cout << text;
+  return ok ? kSuccess : kNegativeVerdict;
+}
+
 int RunSimulate(const SimulateArgs& args) {
+  const model::PlantSpec spec = model::ReadPlantSpec(args.spec);
+  if (SpecHasHomotopySection(spec.raw_text)) return RunHomotopySimulate(args, spec);
   const LoadedPlant p = LoadPlant(args.spec, true);
   report::DesignDocument design;
   if (!args.design.empty()) {
@@ -84,7 +130,7 @@ int RunSimulate(const SimulateArgs& args) {
 Command AddSimulateCommand(CLI::App& parent) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* app = parent.add_subcommand("simulate", "Simulate the designed controller and the baseline, with Monte Carlo");
-  app->add_option("SPEC", args->spec, "plant spec (YAML) with a simulation section")->required();
+  app->add_option("SPEC", args->spec, "plant spec (YAML) with a simulation section, or a homotopy spec")->required();
   app->add_option("--design", args->design, "design.json (default: design from the spec now)");
   app->add_option("--seeds", args->seeds, "Monte Carlo runs (default: the spec's monte_carlo)")->check(CLI::Range(1, 1000000));
   app->add_option("-o,--output", args->out_dir, "folder for simulation.json and the trajectories");

@@ -23,6 +23,7 @@
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/outer_loop_certificate.hpp"
 #include "stabilis/report/homotopy_design_json.hpp"
+#include "stabilis/report/homotopy_runs_json.hpp"
 #include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/homotopy/scenario_run.hpp"
 #include "stabilis/model/plant_model.hpp"
@@ -81,28 +82,6 @@ report::PlotSpec Plot(const std::string& title, const std::string& ylabel) {
   p.xlabel = "t [s]";
   p.ylabel = ylabel;
   return p;
-}
-
-json RunToJson(const hm::HomotopyRunResult& r) {
-  json events = json::array();
-  for (const auto& e : r.events) {
-    events.push_back({{"t", DoubleToJson(e.t)},
-                      {"from", hm::ControlModeToString(e.from)},
-                      {"to", hm::ControlModeToString(e.to)}});
-  }
-  return {{"status", hm::HomotopyRunStatusToString(r.status)},
-          {"arrived", r.arrived},
-          {"t_arrival", r.arrived ? DoubleToJson(r.t_arrival) : json(nullptr)},
-          {"t_end", DoubleToJson(r.t_end)},
-          {"x_end", VectorToJson(r.x_end)},
-          {"y_end", VectorToJson(r.y_end)},
-          {"lambda_end", r.Lambda_end.size() > 0 ? DoubleToJson(r.Lambda_end(0)) : json(nullptr)},
-          {"lambda_max", DoubleToJson(r.lambda_max)},
-          {"max_abs_u", DoubleToJson(r.max_abs_u)},
-          {"max_u_ratio", DoubleToJson(r.max_u_ratio)},
-          {"arrivals", r.arrivals},
-          {"restarts_at_zero", r.restarts_at_zero},
-          {"events", events}};
 }
 
 std::string RunMd(const std::string& what, const hm::HomotopyRunResult& r, const std::vector<std::string>& names_x,
@@ -182,21 +161,6 @@ report::PlotSeries SampledSeries(const hm::SampledRunResult& r, const std::strin
     s.y.push_back(value(r.samples[k]));
   }
   return s;
-}
-
-json SampledToJson(const hm::SampledRunResult& r) {
-  return {{"status", hm::SampledRunStatusToString(r.status)},
-          {"sample_period", DoubleToJson(r.sample_period)},
-          {"arrived", r.arrived},
-          {"t_arrival", r.arrived ? DoubleToJson(r.t_arrival) : json(nullptr)},
-          {"lambda_end", DoubleToJson(r.lambda_end)},
-          {"x_end", VectorToJson(r.x_end)},
-          {"y_end", VectorToJson(r.y_end)},
-          {"max_abs_u", DoubleToJson(r.max_abs_u)},
-          {"max_abs_command", DoubleToJson(r.max_abs_command)},
-          {"faults", r.faults},
-          {"arrivals", r.arrivals},
-          {"restarts", r.restarts}};
 }
 
 std::string SampledRow(const std::string& what, const hm::SampledRunResult& r) {
@@ -444,40 +408,25 @@ std::string AccuracyTable(const hm::Scenario& s, const std::vector<hm::AccuracyR
   return md + "\n";
 }
 
-json AccuracyToJson(const std::vector<hm::AccuracyResult>& rows) {
-  json out = json::object();
-  for (const auto& r : rows) {
-    out[r.label] = {{"error", DoubleToJson(r.error)},
-                    {"tolerance", DoubleToJson(r.tolerance)},
-                    {"meets", r.meets()},
-                    {"track_error", std::isnan(r.track_error) ? json(nullptr) : DoubleToJson(r.track_error)}};
-  }
-  return out;
-}
-
 void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
   const hm::Scenario& s = *r.scenario;
   const hm::HomotopyProblem& problem = c->problem;
   std::string& md = c->md;
   md += fmt::format("### Scenario `{}`\n\n", s.name);
   md += ScenarioSetup(problem, s);
-  json doc;
   if (r.continuous) {
     md += RunMd(s.name, *r.continuous, problem.model.state_names, c->plant.output_names);
     if (s.plots) {
       md += RunPlots(s.name, s.name, *r.continuous, c->plant.output_names, problem.model.input_names, c->files,
                      !s.output_offset.empty());
     }
-    doc = RunToJson(*r.continuous);
   } else {
     md += "| run | status | λ = 1 at | λ at the end | y at the end | max \\|command\\| | max \\|u\\| (plant) | faults |\n"
           "|---|---|---|---|---|---|---|---|\n";
     md += SampledRow(s.name, *r.sampled) + "\n";
     if (!r.sampled->message.empty()) md += "> " + r.sampled->message + "\n\n";
     if (s.plots) md += SampledPlots(s.name, *r.sampled, problem, c->files);
-    doc = SampledToJson(*r.sampled);
   }
-  doc["simulator"] = hm::ScenarioSimulatorToString(s.simulator);
   if (!s.caption.empty()) md += s.caption + "\n\n";
   if (s.measured_error_after_arrival >= 0) {
     if (r.max_abs_measured_error.empty()) {
@@ -489,21 +438,14 @@ void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
       }
       md += fmt::format("From {} s after λ = 1 on: {}.\n\n", Num(s.measured_error_after_arrival), fmt::join(parts, ", "));
     }
-    json errors = json::array();
-    for (double e : r.max_abs_measured_error) errors.push_back(DoubleToJson(e));
-    doc["max_abs_measured_error"] = errors;
   }
-  if (s.accuracy) {
-    md += AccuracyTable(s, r.accuracy);
-    doc["accuracy"] = AccuracyToJson(r.accuracy);
-  }
+  if (s.accuracy) md += AccuracyTable(s, r.accuracy);
   if (r.gap_to_continuous) {
     md += fmt::format("max ‖x_sampled − x_continuous‖∞ against scenario `{}`: {} (it shrinks in proportion to Ts where "
                       "the two runs take the same path: the hold of u is the only approximation).\n\n",
                       s.compare_to, Num(*r.gap_to_continuous));
-    doc["max_gap_to_continuous"] = DoubleToJson(*r.gap_to_continuous);
   }
-  (*c->summary)["scenarios"][s.name] = doc;
+  (*c->summary)["scenarios"][s.name] = report::ScenarioResultToJson(r);
 }
 }  // namespace
 
@@ -633,7 +575,7 @@ void DesignDocuments(Context* c, const hm::OuterLoopCertificate& outer, const hm
 
 }  // namespace
 
-int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) {
+int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir, bool print_json) {
   const model::PlantSpec spec = model::ReadPlantSpec(spec_path);
   const hm::HomotopyProblem problem = hm::LoadHomotopyProblem(spec);  // the whole spec, scenarios included
   const hm::AffineModel plant = hm::MakeAffineModel(spec);
@@ -666,10 +608,9 @@ int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir) 
   if (!spec.notes.empty()) c.md += "## Notes from the spec\n\n" + spec.notes + "\n";
   files["report.md"] = c.md;
   files["summary.json"] = summary.dump(1) + "\n";
-  CreateOutputFolder(out_dir);
-  for (const auto& [name, text] : files) WriteFileAtomically((fs::path(out_dir) / name).string(), text);
-  std::cout << "wrote " << files.size() << " files to " << out_dir << "\n";
-  return ok ? kSuccess : kNegativeVerdict;
+  const int code = ok ? kSuccess : kNegativeVerdict;
+  WriteReportFiles(out_dir, files, print_json, code);
+  return code;
 }
 
 nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& s) {

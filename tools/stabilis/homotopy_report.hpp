@@ -14,10 +14,11 @@
 namespace stabilis::cli {
 
 // Writes DIR/report.md, DIR/*.svg, DIR/design.json, DIR/alpha_tuning.json and DIR/summary.json
-// (rendered in memory, each written atomically at the end). Exit 0; 1 when a scenario marked
+// (rendered in memory, each written atomically at the end; `print_json`: cli::WriteReportFiles' document
+// on stdout). Exit 0; 1 when a scenario marked
 // must_arrive does not reach λ = 1 (or a sampled one fails) or no α satisfies the |u| bound.
 // @throws InputError for a bad spec (the whole spec, scenarios included, is read first).
-int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir);
+int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir, bool print_json);
 
 // True when the spec's YAML has a top-level `homotopy` key.
 bool SpecHasHomotopySection(const std::string& raw_text);

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     return kBadInput;
   } catch (const std::exception& e) {
     std::cerr << "stabilis: internal error: " << e.what() << "\n";
-    return 3;
+    return kInternalError;
   }
   return kBadInput;
 }

@@ -44,7 +44,13 @@ CertificateSpec ReadCertificateSpec(const model::PlantSpec& spec) {
   }
   if (const YAML::Node f = node["eta_form"]) {
     if (!f.IsScalar() || !StringToEtaForm(f.Scalar(), &c.eta_form)) {
-      throw InputError(Where(file, f), "eta_form must be 'norm' or 'quadratic'");
+      throw InputError(Where(file, f), "eta_form must be 'norm'");
+    }
+    if (c.eta_form != EtaForm::kNorm) {
+      throw InputError(Where(file, f),
+                       "eta_form: quadratic (the paper's eta = dbar' R dbar / psi) needs componentwise bounds of "
+                       "the remainder, which the region proof does not produce; only 'norm' (eta = lambda_max(R) "
+                       "dbar^2 / psi) is implemented for a design");
     }
   }
   return c;

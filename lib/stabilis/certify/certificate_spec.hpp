@@ -3,7 +3,9 @@
 //   certificate:
 //     psi: 0.1          # the shift ψ > 0; omit for ψ_max/2, or `tune --param psi`
 //     S: identity       # or a list of diagonal entries, or rows of a symmetric matrix
-//     eta_form: norm    # norm (λ_max(R) δ̄²/ψ) | quadratic (the paper's δ̄ᵀRδ̄/ψ)
+//     eta_form: norm    # η = λ_max(R) δ̄²/ψ, the only form a design's region uses: the paper's
+//                       # δ̄ᵀRδ̄/ψ (`quadratic`) needs componentwise bounds of the remainder, which
+//                       # the region proof does not produce, and is refused with its position
 #pragma once
 
 #include <Eigen/Dense>
