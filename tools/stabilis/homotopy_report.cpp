@@ -266,19 +266,23 @@ void ControllerSection(Context* c) {
                                                               Num(hs.outer_integral_gain))
                                                : std::string(),
                     Vec(hs.x0), Vec(hs.u_max), Num(c->problem.sigma_ref));
-  md += "Switching rule (ours — the paper leaves what happens at λ = 1 unstated; "
-        "`lib/stabilis/homotopy/homotopy_simulation.hpp`):\n\n"
-        "1. Start with the homotopy law (13), z(0) = 0, Λ(0) = 0 (Theorem 1).\n"
-        "2. Landing: once λ is within δ = 0.02 of 1 and moving toward it, with A_u and A(x) well conditioned "
-        "(c ≥ 1e-2) and the plain law's |u_i| ≤ 0.9 u_max,i, λ is brought to 1 along a smooth profile (at most 1/α s); "
-        "u and w stay continuous. The landing is abandoned if conditioning drops below 1e-3 or |u_plain,i| > u_max,i.\n"
-        "3. Arrival: λ ≡ 1 and the controller is plain feedback linearization (5) while c(A(x)) ≥ 1e-3 and "
-        "|u_i| ≤ u_max,i.\n"
-        "4. Leaving plain FL (conditioning or |u| bound violated): the homotopy restarts from the current x with "
-        "z = 0, Λ = 0 (a new continuation curve, Theorem 1 applies again).\n"
-        "5. λ falling back to 0 stops the run (`returned_to_zero`); 6. the plant at rest away from the set point "
-        "while λ < 1 stops it (`never_arrives`).\n\n"
-        "Plain feedback linearization alone (λ ≡ 1 from t = 0) stops where c(A(x)) < 1e-6 (`singular_decoupling`).\n\n";
+  const hm::SwitchingOptions rule;  // the defaults (runtime::SwitchingDefaults) every run here uses
+  md += fmt::format(
+      "Switching rule (ours — the paper leaves what happens at λ = 1 unstated; "
+      "`lib/stabilis/homotopy/homotopy_simulation.hpp`):\n\n"
+      "1. Start with the homotopy law (13), z(0) = 0, Λ(0) = 0 (Theorem 1).\n"
+      "2. Landing: once λ is within δ = {0} of 1 and moving toward it, with A_u and A(x) well conditioned "
+      "(c ≥ {1}) and the plain law's |u_i| ≤ {2} u_max,i, λ is brought to 1 along a smooth profile (at most 1/α s); "
+      "u and w stay continuous. The landing is abandoned if conditioning drops below {3} or |u_plain,i| > u_max,i.\n"
+      "3. Arrival: λ ≡ 1 and the controller is plain feedback linearization (5) while c(A(x)) ≥ {3} and "
+      "|u_i| ≤ u_max,i.\n"
+      "4. Leaving plain FL (conditioning or |u| bound violated): the homotopy restarts from the current x with "
+      "z = 0, Λ = 0 (a new continuation curve, Theorem 1 applies again).\n"
+      "5. λ falling back to 0 stops the run (`returned_to_zero`); 6. the plant at rest away from the set point "
+      "while λ < 1 stops it (`never_arrives`).\n\n"
+      "Plain feedback linearization alone (λ ≡ 1 from t = 0) stops where c(A(x)) < {4} (`singular_decoupling`).\n\n",
+      Num(rule.landing_band), Num(rule.enter_conditioning), Num(rule.u_margin), Num(rule.leave_conditioning),
+      Num(rule.singular_conditioning));
   (*c->summary)["alpha_spec"] = DoubleToJson(hs.alpha);
 }
 

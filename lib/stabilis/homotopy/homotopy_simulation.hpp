@@ -74,6 +74,7 @@
 #include "stabilis/homotopy/homotopy_controller.hpp"
 #include "stabilis/homotopy/homotopy_system.hpp"
 #include "stabilis/model/tape.hpp"
+#include "stabilis/runtime/homotopy_controller.hpp"
 
 namespace stabilis::homotopy {
 
@@ -84,14 +85,15 @@ enum class ReentryRule {
 };
 
 struct SwitchingOptions {
-  double landing_band = 0.02;           // δ ∈ (0, 1): landing starts inside |1 − λ| ≤ δ
-  double enter_conditioning = 1e-2;     // landing needs c(A_u) ≥ this
-  double leave_conditioning = 1e-3;     // landing / plain FL end below this (< enter)
-  double singular_conditioning = 1e-6;  // plain FL alone fails below this (< leave)
-  double u_margin = 0.9;                // landing needs |u_plain,i| ≤ u_margin·u_max_i, (0, 1]
+  // Defaults: runtime::SwitchingDefaults, shared with the runtime controller.
+  double landing_band = runtime::SwitchingDefaults::kLandingBand;  // δ ∈ (0, 1): landing starts inside |1 − λ| ≤ δ
+  double enter_conditioning = runtime::SwitchingDefaults::kEnterConditioning;  // landing needs c(A_u) ≥ this
+  double leave_conditioning = runtime::SwitchingDefaults::kLeaveConditioning;  // landing / plain FL end below this
+  double singular_conditioning = runtime::SwitchingDefaults::kSingularConditioning;  // plain FL alone fails below
+  double u_margin = runtime::SwitchingDefaults::kUMargin;  // landing needs |u_plain,i| ≤ u_margin·u_max_i, (0, 1]
   double landing_max_duration = 0;      // s, ≥ 0; 0: 1/α
   double landing_retry_delay = 0;       // s, ≥ 0; 0: 1/α (doubled per consecutive abandonment)
-  int max_switches = 200;               // mode changes before kTooManySwitches
+  int max_switches = runtime::SwitchingDefaults::kMaxSwitches;  // mode changes before kTooManySwitches
   ReentryRule reentry = ReentryRule::kRestart;  // rule 4
   bool IsValid(std::string* error) const;
 };

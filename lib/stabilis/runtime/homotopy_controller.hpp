@@ -96,6 +96,18 @@ inline const char* HomotopyModeToString(HomotopyMode mode) {
   return "unknown";
 }
 
+// The switching rule's defaults, in one place: the runtime controller's parameters below, the
+// continuous simulator's homotopy::SwitchingOptions and the report's description of the rule all
+// take them from here.
+struct SwitchingDefaults {
+  static constexpr double kLandingBand = 0.02;           // δ: landing starts inside |1 − λ| ≤ δ
+  static constexpr double kEnterConditioning = 1e-2;     // landing needs c(A_u), c(A(x)) ≥ this
+  static constexpr double kLeaveConditioning = 1e-3;     // landing / plain FL end below this
+  static constexpr double kSingularConditioning = 1e-6;  // plain FL alone fails below this
+  static constexpr double kUMargin = 0.9;                // landing needs |u_plain,i| ≤ this·u_max,i
+  static constexpr int kMaxSwitches = 200;               // mode changes before no landing starts
+};
+
 // Storage for MaxM outputs and r_max ≤ MaxR; HomotopyControllerParams<Model> is the form sized
 // for one exported model.
 template <int MaxM, int MaxR>
@@ -105,10 +117,10 @@ struct BasicHomotopyControllerParams {
   double u_max[MaxM];                // > 0 (may be +inf): |u_i| bound of plain FL
   double sample_period;              // Ts > 0, s
   double sigma_ref;                  // > 0: scale of the conditioning monitor
-  double landing_band = 0.02;        // δ ∈ (0, 1)
-  double enter_conditioning = 1e-2;  // landing needs c ≥ this
-  double leave_conditioning = 1e-3;  // ∈ (0, enter): landing / plain FL end below
-  double u_margin = 0.9;             // ∈ (0, 1]
+  double landing_band = SwitchingDefaults::kLandingBand;              // δ ∈ (0, 1)
+  double enter_conditioning = SwitchingDefaults::kEnterConditioning;  // landing needs c ≥ this
+  double leave_conditioning = SwitchingDefaults::kLeaveConditioning;  // ∈ (0, enter): landing / plain FL end below
+  double u_margin = SwitchingDefaults::kUMargin;                      // ∈ (0, 1]
   double rank_tol = 1e-12;           // HomotopyLaw's rank test, ∈ [0, 1)
   // k_I ≥ 0 of the outer loop's integral term (a PI outer loop, the paper's eq. (37)):
   // v_j = −k_I ξ_j − Σ_k c_k H_j^(k), ξ_j = ∫ H_j^(0) (forward Euler over the samples).
@@ -118,7 +130,7 @@ struct BasicHomotopyControllerParams {
   double landing_retry_delay = 0;
   // Mode changes (landing starts, abandonments, arrivals, restarts) after which no landing
   // starts any more, ≥ 1 (kFaultTooManySwitches; reset() renews the budget).
-  int max_switches = 200;
+  int max_switches = SwitchingDefaults::kMaxSwitches;
   // Rule 6, "never arrives": kFaultNeverArrives while in kHomotopy the measured state has moved
   // by at most rest_rate·max(1, ‖x‖∞)·Ts per sample (1/s, ≥ 0) and the output, recovered as
   // y = (H^(0) − (1 − λ)η)/λ (λ ≥ 0.01), is off its set point by more than 1e-6, for
