@@ -71,6 +71,24 @@ TEST(CheckCommand, BadSpecIsFileLineColumnAndExitTwo) {
   EXPECT_EQ(r.err, std::string(path) + ":6:11: error: undeclared name 'w'\n");
 }
 
+// A mistake in a later stage's section is bad input for every command, check included: the
+// whole spec is read before anything is computed.
+TEST(CheckCommand, ALaterStagesSectionIsCheckedToo) {
+  char path[] = "/tmp/stabilis_bad_XXXXXX.yaml";
+  const int fd = mkstemps(path, 5);
+  ASSERT_GE(fd, 0);
+  const std::string text = "stabilis: 1\nname: bad\nstates: [x]\ninputs: [u]\ndynamics:\n  x: -x + u\n"
+                           "operating_point: {states: [0], inputs: [0]}\n"
+                           "simulation: {x0: 1, t_final: -1}\n";
+  ASSERT_EQ(write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  close(fd);
+  const RunResult r = RunStabilis(std::string("check ") + path);
+  std::remove(path);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.err.rfind(std::string(path) + ":8:", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("t_final"), std::string::npos) << r.err;
+}
+
 TEST(CheckCommand, UsageErrorsExitTwoAndHelpExitsZero) {
   EXPECT_EQ(RunStabilis("check").exit_code, 2);
   EXPECT_EQ(RunStabilis("frobnicate").exit_code, 2);

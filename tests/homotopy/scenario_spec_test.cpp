@@ -47,6 +47,9 @@ TEST(Scenarios, ErrorsArePositioned) {
   ExpectError("scenarios:\n  run:\n    plots: true\n", 14, "needs 'duration'");
   ExpectError("scenarios:\n  run: {duration: 0}\n", 13, "duration must be > 0");
   ExpectError("scenarios:\n  run: {duration: 1, speed: 2}\n", 13, "unknown key 'speed'");
+  ExpectError("scenarios:\n  run: {duration: 1e5}\n", 13, "duration must be <= 1e4 s");
+  ExpectError("scenarios:\n  run: {duration: 1, noise: {states: [x], stddev: 1, hold: 1e-300}}\n", 13,
+              "hold must be >= 1e-6 s");
   ExpectError("scenarios:\n  run: {duration: 1, simulator: discrete}\n", 13, "'continuous' or 'sampled'");
   ExpectError("scenarios:\n  run: {duration: 1, controller: pid}\n", 13, "'homotopy' or 'plain'");
   ExpectError("scenarios:\n  run: {duration: 1, simulator: sampled, controller: plain}\n", 13,

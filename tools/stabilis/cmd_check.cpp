@@ -13,6 +13,7 @@
 #include "stabilis/analysis/operating_point.hpp"
 #include "stabilis/analysis/spectrum.hpp"
 #include "stabilis/model/plant_model.hpp"
+#include "stabilis/pipeline/plant.hpp"
 #include "stabilis/model/spec.hpp"
 #include "stabilis/report/json_values.hpp"
 
@@ -85,6 +86,7 @@ struct CheckArgs {
 
 int RunCheck(const CheckArgs& args) {
   const model::PlantSpec spec = model::ReadPlantSpec(args.spec);
+  pipeline::CheckStageSections(spec);
   const model::PlantModel plant(spec);
   const analysis::OperatingPoint op = analysis::FindOperatingPoint(spec, plant);
   const analysis::Linearization lin = analysis::Linearize(plant, op);

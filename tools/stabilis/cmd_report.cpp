@@ -98,7 +98,7 @@ std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<doub
 
 int RunReport(const ReportArgs& args) {
   // Seed-2 specs (homotopy section, no controller section) get the homotopy report.
-  if (SpecHasHomotopySection(model::ReadPlantSpec(args.spec).raw_text)) {
+  if (SpecHasHomotopySection(model::ReadPlantSpec(args.spec))) {
     return RunHomotopyReport(args.spec, args.out_dir, args.json);
   }
   const LoadedPlant p = LoadPlant(args.spec, true);

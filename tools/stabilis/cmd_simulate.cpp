@@ -78,7 +78,7 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
 
 int RunSimulate(const SimulateArgs& args) {
   const model::PlantSpec spec = model::ReadPlantSpec(args.spec);
-  if (SpecHasHomotopySection(spec.raw_text)) return RunHomotopySimulate(args, spec);
+  if (SpecHasHomotopySection(spec)) return RunHomotopySimulate(args, spec);
   const LoadedPlant p = LoadPlant(args.spec, true);
   report::DesignDocument design;
   if (!args.design.empty()) {

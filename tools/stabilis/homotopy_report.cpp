@@ -12,7 +12,6 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <regex>
 
 #include "cli.hpp"
 #include "pipeline.hpp"
@@ -453,12 +452,8 @@ void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
 }
 }  // namespace
 
-bool SpecHasHomotopySection(const std::string& raw_text) {
-  // A top-level key in block style (the stabilis spec format, problems/README.md); yaml-cpp is
-  // private to stabilis_core, and ReadHomotopySpec checks the section itself.
-  static const std::regex homotopy_key(R"((^|\n)homotopy[ \t]*:)");
-  static const std::regex controller_key(R"((^|\n)controller[ \t]*:)");
-  return std::regex_search(raw_text, homotopy_key) && !std::regex_search(raw_text, controller_key);
+bool SpecHasHomotopySection(const model::PlantSpec& spec) {
+  return spec.HasSection("homotopy") && !spec.HasSection("controller");
 }
 
 namespace {

@@ -11,7 +11,7 @@ CertificateSpec ReadCertificateSpec(const model::PlantSpec& spec) {
   const int n = spec.n();
   CertificateSpec c;
   c.S = Eigen::MatrixXd::Identity(n, n);
-  YAML::Node node = YAML::Load(spec.raw_text)["certificate"];
+  const YAML::Node node = model::yaml::SpecRoot(spec)["certificate"];
   if (!node) return c;
   const std::string& file = spec.file;
   model::yaml::CheckedKeys(file, node, "certificate", {"psi", "S", "eta_form"});

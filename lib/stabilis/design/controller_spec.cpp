@@ -27,8 +27,8 @@ class ControllerReader {
   explicit ControllerReader(const model::PlantSpec& spec) : spec_(spec), file_(spec.file) {}
 
   std::optional<ControllerSpec> Read() {
-    YAML::Node root = YAML::Load(spec_.raw_text);  // parsed once before: cannot fail here
-    YAML::Node node = root["controller"];
+    const YAML::Node root = model::yaml::SpecRoot(spec_);
+    const YAML::Node node = root["controller"];
     if (!node) return std::nullopt;
     ControllerSpec c;
     c.where = Where(file_, node);

@@ -14,7 +14,7 @@ std::string Text(const GiNaC::ex& e) { return model::PlantModel::ToText(e); }
 // Position of the `outputs` section (the spec keeps no position for it), else the file.
 SourcePosition OutputsWhere(const model::PlantSpec& spec) {
   try {
-    const YAML::Node node = YAML::Load(spec.raw_text)["outputs"];
+    const YAML::Node node = model::yaml::SpecRoot(spec)["outputs"];
     if (node) return model::yaml::Where(spec.file, node);
   } catch (const YAML::Exception&) {
     // The spec reader has parsed this text already; fall through to the file position.

@@ -27,7 +27,9 @@ int StateIndex(const model::PlantSpec& spec, const std::string& name) {
 
 std::vector<int> ReadInnerLoopStates(const model::PlantSpec& spec) {
   const std::string& file = spec.file;
-  const YAML::Node inner = YAML::Load(spec.raw_text)["homotopy"]["inner_loop"];
+  const YAML::Node section = model::yaml::SpecRoot(spec)["homotopy"];
+  if (!section || !section.IsMap()) return {};  // ReadHomotopySpec reports a missing section
+  const YAML::Node inner = section["inner_loop"];
   if (!inner) return {};
   if (!inner.IsMap()) {
     throw InputError(Where(file, inner),
@@ -70,7 +72,7 @@ std::vector<int> ReadInnerLoopStates(const model::PlantSpec& spec) {
 
 HomotopySpec ReadHomotopySpec(const model::PlantSpec& spec, int r_max) {
   const std::string& file = spec.file;
-  const YAML::Node root = YAML::Load(spec.raw_text);
+  const YAML::Node root = model::yaml::SpecRoot(spec);
   const YAML::Node node = root["homotopy"];
   if (!node) {
     throw InputError({file, 0, 0}, "ReadHomotopySpec: the spec has no 'homotopy' section");

@@ -85,6 +85,8 @@ namespace {
 using internal::SectionReader;
 using model::yaml::Where;
 
+constexpr double kMaxDuration = 1e4;  // s: 10^7 recorded samples at the 1 ms grid
+
 int IndexOf(const std::vector<std::string>& names, const std::string& name) {
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return static_cast<int>(i);
@@ -159,6 +161,10 @@ class ScenarioReader {
     }
     if (!node["duration"]) throw InputError(s.where, what + " needs 'duration' (s)");
     s.duration = Positive(node["duration"], what + " duration");
+    if (s.duration > kMaxDuration) {
+      throw InputError(Where(file_, node["duration"]),
+                       what + ": duration must be <= 1e4 s (the runs keep a sample every millisecond)");
+    }
     if (const YAML::Node x0 = node["x0"]) s.x0 = read_.State(x0, what + " x0");
     if (const YAML::Node gain = node["outer_gain"]) s.outer_gain = OuterGain(gain, what);
     if (const YAML::Node dy = node["output_offset"]) {
@@ -311,6 +317,10 @@ class ScenarioReader {
         throw InputError(Where(file_, hold), what + ": a sampled run draws new noise at every sample (no 'hold')");
       }
       noise.hold = Positive(hold, what + " hold");
+      if (!(noise.hold >= 1e-6)) {
+        throw InputError(Where(file_, hold), what + ": hold must be >= 1e-6 s (each hold period is one restart "
+                                                    "of the integrator)");
+      }
     } else if (!sampled) {
       throw InputError(Where(file_, node), what + " needs 'hold' (s) in a continuous run");
     }
@@ -409,7 +419,7 @@ std::vector<Scenario> DefaultScenarios() {
 
 std::vector<Scenario> ReadScenarios(const model::PlantSpec& spec, const HomotopySpec& settings, int r_max,
                                     const std::vector<std::string>& model_states) {
-  const YAML::Node node = YAML::Load(spec.raw_text)["scenarios"];
+  const YAML::Node node = model::yaml::SpecRoot(spec)["scenarios"];
   if (!node) return DefaultScenarios();
   if (!node.IsMap() || node.size() == 0) {
     throw InputError(Where(spec.file, node),

@@ -182,6 +182,8 @@ class SpecReader {
     if (root["outputs"]) ReadOutputs(root["outputs"]);
     ReadOperatingPoint(Required(root, "operating_point"));
     if (root["uncertainty"]) ReadUncertainty(root["uncertainty"]);
+    for (auto it = root.begin(); it != root.end(); ++it) spec_.sections.push_back(it->first.Scalar());
+    spec_.parsed = std::make_shared<const internal::ParsedSpecText>(internal::ParsedSpecText{root});
     return std::move(spec_);
   }
 
@@ -691,6 +693,12 @@ GiNaC::exmap PlantSpec::ParameterValues() const {
   GiNaC::exmap values;
   for (const auto& p : parameters) values[p.symbol] = p.value;
   return values;
+}
+
+bool PlantSpec::HasSection(const std::string& key) const {
+  for (const auto& s : sections)
+    if (s == key) return true;
+  return false;
 }
 
 PlantSpec ParsePlantSpec(const std::string& text, const std::string& path) {

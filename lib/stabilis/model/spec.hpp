@@ -1,8 +1,11 @@
 // Plant specs: the YAML file a control engineer writes (format: problems/README.md).
 //
-// ReadPlantSpec parses and checks a whole spec before anything is computed, so that every
-// mistake is reported as "FILE:LINE:COL: error: ..." (an InputError) and nothing downstream
-// ever sees a half-valid plant. Expressions are exact GiNaC expressions over the symbols held
+// ReadPlantSpec parses and checks the plant (header, parameters, states, inputs, dynamics,
+// outputs, operating point, uncertainty) and the top-level keys, so that every mistake is
+// reported as "FILE:LINE:COL: error: ..." (an InputError) and nothing downstream ever sees a
+// half-valid plant. The later stages' sections are checked by their readers on the same parsed
+// tree, all of them before anything is computed: pipeline::LoadPlant (controller, certificate,
+// simulation, baseline) and homotopy::LoadHomotopyProblem (homotopy, scenarios). Expressions are exact GiNaC expressions over the symbols held
 // here; parameters keep their names (for symbolic display, e.g. Rubio 2018 eq. (46)) and their
 // exact values (decimals read as rationals) side by side.
 #pragma once
@@ -11,6 +14,7 @@
 
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +22,10 @@
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::model {
+
+namespace internal {
+struct ParsedSpecText;  // the YAML tree of a spec's text (model/internal/yaml_helpers.hpp)
+}
 
 struct Bounds {
   double lower = -std::numeric_limits<double>::infinity();
@@ -80,6 +88,12 @@ struct PlantSpec {
   UncertaintySpec uncertainty;
   std::string notes;
   std::string raw_text;  // the file's bytes (for sections read by later stages, e.g. controller)
+  std::vector<std::string> sections;  // the top-level keys present, in file order
+  // The YAML tree of raw_text as the reader parsed it, which the later stages' section readers
+  // reuse (empty for a spec put together in code: they parse raw_text then).
+  std::shared_ptr<const internal::ParsedSpecText> parsed;
+
+  bool HasSection(const std::string& key) const;
 
   // Substitution taking every parameter symbol to its exact value.
   GiNaC::exmap ParameterValues() const;

@@ -2,13 +2,27 @@
 
 #include <utility>
 
+#include "stabilis/certify/certificate_spec.hpp"
+#include "stabilis/design/controller_spec.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/sim/simulation_spec.hpp"
+
 namespace stabilis::pipeline {
 
 LoadedPlant LoadPlant(const std::string& spec_path, bool require_trim_success) {
   return LoadPlant(model::ReadPlantSpec(spec_path), require_trim_success);
 }
 
+void CheckStageSections(const model::PlantSpec& spec) {
+  design::ReadControllerSpec(spec);
+  certify::ReadCertificateSpec(spec);
+  sim::ReadSimulationSpec(spec);
+  sim::ReadBaselineSpec(spec);
+  if (spec.HasSection("homotopy") && !spec.HasSection("controller")) homotopy::LoadHomotopyProblem(spec);
+}
+
 LoadedPlant LoadPlant(model::PlantSpec spec, bool require_trim_success) {
+  CheckStageSections(spec);
   LoadedPlant p;
   p.spec = std::move(spec);
   p.model = std::make_unique<model::PlantModel>(p.spec);

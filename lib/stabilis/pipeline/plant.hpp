@@ -19,6 +19,12 @@ struct LoadedPlant {
   analysis::Linearization lin;
 };
 
+// Reads every later stage's section the spec has (controller, certificate, simulation, baseline;
+// homotopy and scenarios through homotopy::LoadHomotopyProblem) so that a mistake in any of them is reported before anything is computed, whichever command
+// runs. @throws InputError with the first problem's position.
+void CheckStageSections(const model::PlantSpec& spec);
+
+// CheckStageSections, then the operating point (trim) and the linearization.
 // @throws InputError for a bad spec, and when trim fails (there is no point to design at).
 LoadedPlant LoadPlant(const std::string& spec_path, bool require_trim_success);
 // The same for a spec already parsed (e.g. from text).

@@ -75,7 +75,7 @@ DisturbanceChannel ReadChannel(const std::string& file, const YAML::Node& node, 
 
 std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
   const std::string& file = spec.file;
-  YAML::Node node = YAML::Load(spec.raw_text)["simulation"];
+  const YAML::Node node = model::yaml::SpecRoot(spec)["simulation"];
   if (!node) return std::nullopt;
   SimulationSpec s;
   s.where = Where(file, node);
@@ -132,7 +132,7 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
 
 std::optional<SlidingModeSpec> ReadBaselineSpec(const model::PlantSpec& spec) {
   const std::string& file = spec.file;
-  YAML::Node node = YAML::Load(spec.raw_text)["baseline"];
+  const YAML::Node node = model::yaml::SpecRoot(spec)["baseline"];
   if (!node) return std::nullopt;
   CheckedKeys(file, node, "baseline", {"sliding_mode"});
   const YAML::Node smc = node["sliding_mode"];

@@ -5,6 +5,12 @@
 
 namespace stabilis::model::yaml {
 
+const YAML::Node SpecRoot(const PlantSpec& spec) {
+  if (spec.parsed) return spec.parsed->root;
+  return YAML::Load(spec.raw_text);
+}
+
+
 std::vector<std::string> CheckedKeys(const std::string& file, const YAML::Node& node,
                                      const std::string& what,
                                      const std::vector<std::string>& allowed) {

@@ -11,8 +11,22 @@
 
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/expression.hpp"
+#include "stabilis/model/spec.hpp"
 
-namespace stabilis::model::yaml {
+namespace stabilis::model {
+namespace internal {
+struct ParsedSpecText {
+  YAML::Node root;
+};
+}  // namespace internal
+
+namespace yaml {
+
+// The YAML tree of `spec`'s text: the one ReadPlantSpec parsed (so no section is parsed twice),
+// or, for a spec put together in code, raw_text parsed now. The tree is shared by every copy of
+// the spec, so it is handed out const: yaml-cpp's non-const operator[] inserts into the tree,
+// and assigning to a non-const Node rewires it.
+const YAML::Node SpecRoot(const PlantSpec& spec);
 
 inline SourcePosition Where(const std::string& file, const YAML::Node& node) {
   const YAML::Mark m = node.Mark();
@@ -50,4 +64,5 @@ double ScalarDouble(const std::string& file, const YAML::Node& node, const std::
 GiNaC::ex ScalarExpression(const std::string& file, const YAML::Node& node,
                            const std::string& what, const SymbolLookup& lookup);
 
-}  // namespace stabilis::model::yaml
+}  // namespace yaml
+}  // namespace stabilis::model
