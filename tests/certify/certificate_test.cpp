@@ -194,10 +194,10 @@ TEST(CertificateTest, NonPositiveDefiniteInputsAreReported) {
 
 TEST(CertificateTest, BadInputThrows) {
   const Eigen::MatrixXd A = -Eigen::MatrixXd::Identity(2, 2);
-  EXPECT_THROW(ComputeLinearCertificate(A, Eigen::MatrixXd::Identity(3, 3), 0.1, 1.0), InputError);
-  EXPECT_THROW(ComputeLinearCertificate(A, Eigen::MatrixXd::Identity(2, 2), 0.1, -1.0), InputError);
-  EXPECT_THROW(ComputeLinearCertificate(A, Eigen::MatrixXd::Identity(2, 2), 0.0, 1.0), InputError);
-  EXPECT_THROW(ComputeCertificateNumbers(Eigen::MatrixXd(2, 3), Eigen::MatrixXd::Identity(2, 2), 0.1), InputError);
+  EXPECT_THROW(ComputeLinearCertificate(A, Eigen::MatrixXd::Identity(3, 3), 0.1, 1.0), PreconditionError);
+  EXPECT_THROW(ComputeLinearCertificate(A, Eigen::MatrixXd::Identity(2, 2), 0.1, -1.0), PreconditionError);
+  EXPECT_THROW(ComputeLinearCertificate(A, Eigen::MatrixXd::Identity(2, 2), 0.0, 1.0), PreconditionError);
+  EXPECT_THROW(ComputeCertificateNumbers(Eigen::MatrixXd(2, 3), Eigen::MatrixXd::Identity(2, 2), 0.1), PreconditionError);
   CertificateOptions options;
   options.interval_proof = options.estimate = false;
   std::string error;

@@ -112,7 +112,7 @@ TEST(IntervalEvalTest, RejectsUnknownSymbolsAndFunctions) {
   GiNaC::symbol x("x"), z("z");
   EXPECT_THROW(ExpressionProgram::Compile({x + z}, {x}), InputError);
   EXPECT_THROW(ExpressionProgram::Compile({GiNaC::asin(x)}, {x}), InputError);
-  EXPECT_THROW(EncloseOverBox(x, {x}, {}), InputError);
+  EXPECT_THROW(EncloseOverBox(x, {x}, {}), PreconditionError);
 }
 
 }  // namespace

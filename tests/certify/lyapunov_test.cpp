@@ -208,8 +208,8 @@ TEST(Lyapunov, BadInputThrowsWithFunctionName) {
   auto expect_input_error = [](auto&& call, const std::string& fragment) {
     try {
       call();
-      ADD_FAILURE() << "no InputError for " << fragment;
-    } catch (const InputError& e) {
+      ADD_FAILURE() << "no PreconditionError for " << fragment;
+    } catch (const PreconditionError& e) {
       EXPECT_NE(std::string(e.what()).find("SolveShiftedLyapunov"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }

@@ -90,13 +90,13 @@ TEST(PsiTuningTest, FailurePathsAreReported) {
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.message.empty());
   const Eigen::MatrixXd stable = -Eigen::MatrixXd::Identity(2, 2);
-  EXPECT_THROW(TunePsi(stable, Eigen::MatrixXd::Identity(2, 2), 0.0), InputError);
+  EXPECT_THROW(TunePsi(stable, Eigen::MatrixXd::Identity(2, 2), 0.0), PreconditionError);
   PsiTuningOptions region;
   region.objective = PsiObjective::kMaximizeRegion;
-  EXPECT_THROW(TunePsi(stable, Eigen::MatrixXd::Identity(2, 2), 1.0, region), InputError);
+  EXPECT_THROW(TunePsi(stable, Eigen::MatrixXd::Identity(2, 2), 1.0, region), PreconditionError);
   PsiTuningOptions bad;
   bad.curve_points = 2;
-  EXPECT_THROW(TunePsi(stable, Eigen::MatrixXd::Identity(2, 2), 1.0, bad), InputError);
+  EXPECT_THROW(TunePsi(stable, Eigen::MatrixXd::Identity(2, 2), 1.0, bad), PreconditionError);
   PsiObjective objective = PsiObjective::kMinimizeEps;
   EXPECT_TRUE(StringToPsiObjective(PsiObjectiveToString(PsiObjective::kMaximizeRegion), &objective));
   EXPECT_EQ(objective, PsiObjective::kMaximizeRegion);

@@ -236,14 +236,14 @@ TEST(RegionTest, InvalidModelsAndOptionsThrow) {
   GiNaC::symbol x("x"), y("y");
   ClosedLoopModel model = ScalarModel(-x, x, -1.0);
   model.K = Eigen::MatrixXd(1, 1);
-  EXPECT_THROW(model.Validate(), InputError);
+  EXPECT_THROW(model.Validate(), PreconditionError);
   model = ScalarModel(-x + y, x, -1.0);  // y is not a state or input
   EXPECT_THROW(RemainderBounder(model, Eigen::MatrixXd::Identity(1, 1)), InputError);
   model = ScalarModel(-x, x, -1.0);
   model.state_bound = -1.0;
-  EXPECT_THROW(model.Validate(), InputError);
+  EXPECT_THROW(model.Validate(), PreconditionError);
   model.state_bound = 0.0;
-  EXPECT_THROW(RemainderBounder(model, -Eigen::MatrixXd::Identity(1, 1)), InputError);
+  EXPECT_THROW(RemainderBounder(model, -Eigen::MatrixXd::Identity(1, 1)), PreconditionError);
   RegionOptions options;
   options.grid_factor = 1.0;
   std::string error;

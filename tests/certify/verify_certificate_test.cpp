@@ -565,14 +565,14 @@ TEST(VerifyCertificate, RejectsBadShapesAndOptions) {
   const Loop loop = FuelCellLikeLoop();
   Rng rng(4);
   CertificateClaim c = MakeHonest(loop, rng).claim;
-  EXPECT_THROW(VerifyCertificate(Eigen::MatrixXd::Identity(2, 2), c), InputError);
-  EXPECT_THROW(VerifyCertificate(Eigen::MatrixXd::Identity(3, 2), c), InputError);
+  EXPECT_THROW(VerifyCertificate(Eigen::MatrixXd::Identity(2, 2), c), PreconditionError);
+  EXPECT_THROW(VerifyCertificate(Eigen::MatrixXd::Identity(3, 2), c), PreconditionError);
   VerifyOptions bad;
   bad.exact_max_n = -1;
   std::string error;
   EXPECT_FALSE(bad.IsValid(&error));
   EXPECT_NE(error.find("exact_max_n"), std::string::npos);
-  EXPECT_THROW(VerifyCertificate(loop.A, c, bad), InputError);
+  EXPECT_THROW(VerifyCertificate(loop.A, c, bad), PreconditionError);
 }
 
 // The exact path's cost decides VerifyOptions::exact_max_n (target < 50 ms); this prints it and

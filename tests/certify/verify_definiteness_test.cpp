@@ -41,7 +41,7 @@ TEST(ExactNumbers, DoublesAreConvertedWithoutRounding) {
   EXPECT_EQ(ExactFromDouble(-0.75), GiNaC::numeric(-3, 4));
   EXPECT_EQ(ExactFromDouble(std::numeric_limits<double>::denorm_min()),
             GiNaC::pow(GiNaC::numeric(2), GiNaC::numeric(-1074)));
-  EXPECT_THROW(ExactFromDouble(std::nan("")), InputError);
+  EXPECT_THROW(ExactFromDouble(std::nan("")), PreconditionError);
 }
 
 TEST(ExactNumbers, DecimalsAreExact) {
@@ -110,13 +110,13 @@ TEST(ExactLdlt, SemidefiniteZeroPivotRule) {
 
 TEST(ExactLdlt, RejectsBadInput) {
   ExactMatrix rect(2, 3);
-  EXPECT_THROW(ProvePositiveDefiniteExact(rect), InputError);
+  EXPECT_THROW(ProvePositiveDefiniteExact(rect), PreconditionError);
   ExactMatrix asym(2, 2);
   asym(0, 1) = 1;
-  EXPECT_THROW(ProvePositiveSemidefiniteExact(asym), InputError);
+  EXPECT_THROW(ProvePositiveSemidefiniteExact(asym), PreconditionError);
   ExactMatrix flt(1, 1);
   flt(0, 0) = GiNaC::numeric(0.5);  // a floating-point numeric, not a rational
-  EXPECT_THROW(ProvePositiveDefiniteExact(flt), InputError);
+  EXPECT_THROW(ProvePositiveDefiniteExact(flt), PreconditionError);
   EXPECT_THROW(ExactMatrix::FromDecimal({{"1", "2"}, {"3"}}), InputError);
 }
 
@@ -165,11 +165,11 @@ TEST(RigorousCholesky, IndefiniteIsDisprovenAndNonFiniteUnproven) {
 TEST(RigorousCholesky, RejectsBadInput) {
   Eigen::MatrixXd asym = Eigen::MatrixXd::Identity(3, 3);
   asym(0, 1) = 1e-300;
-  EXPECT_THROW(ProvePositiveDefiniteRigorous(asym, Zero(3)), InputError);
-  EXPECT_THROW(ProvePositiveDefiniteRigorous(Eigen::MatrixXd::Identity(3, 3), Zero(2)), InputError);
+  EXPECT_THROW(ProvePositiveDefiniteRigorous(asym, Zero(3)), PreconditionError);
+  EXPECT_THROW(ProvePositiveDefiniteRigorous(Eigen::MatrixXd::Identity(3, 3), Zero(2)), PreconditionError);
   EXPECT_THROW(
       ProvePositiveDefiniteRigorous(Eigen::MatrixXd::Identity(2, 2), -Eigen::MatrixXd::Ones(2, 2)),
-      InputError);
+      PreconditionError);
 }
 
 // Soundness against exact arithmetic on the same doubles, on matrices whose smallest

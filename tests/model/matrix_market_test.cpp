@@ -142,7 +142,7 @@ TEST(MatrixMarket, FileErrors) {
   EXPECT_THROW(WriteMatrixMarket("/nonexistent/dir/r.mtx", MatrixXd::Identity(2, 2)), InputError);
   MatrixXd bad = MatrixXd::Identity(2, 2);
   bad(1, 0) = std::nan("");
-  EXPECT_THROW(FormatMatrixMarket(bad), InputError);
+  EXPECT_THROW(FormatMatrixMarket(bad), PreconditionError);
   // A parse error in a file names the file.
   const auto path = TempPath("bad.mtx");
   {

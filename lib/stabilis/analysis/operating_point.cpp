@@ -1,5 +1,7 @@
 #include "stabilis/analysis/operating_point.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -188,7 +190,7 @@ bool TrimOptions::IsValid(std::string* error) const {
 OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::PlantModel& model,
                                   const TrimOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("FindOperatingPoint: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("FindOperatingPoint: " + error);
   const auto& ops = spec.operating_point;
   OperatingPoint op;
   op.x_exact = ops.x;

@@ -14,16 +14,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void CheckSquare(const char* function, const char* name, const Eigen::MatrixXd& M, Eigen::Index n) {
   if (M.rows() != n || M.cols() != n) {
-    throw InputError({}, std::string(function) + ": " + name + " is " + std::to_string(M.rows()) + "x" +
+    throw PreconditionError(std::string(function) + ": " + name + " is " + std::to_string(M.rows()) + "x" +
                              std::to_string(M.cols()) + ", expected " + std::to_string(n) + "x" +
                              std::to_string(n));
   }
-  if (!M.allFinite()) throw InputError({}, std::string(function) + ": " + name + " has non-finite entries");
+  if (!M.allFinite()) throw PreconditionError(std::string(function) + ": " + name + " has non-finite entries");
 }
 
 void CheckPsi(const char* function, double psi) {
   if (!(psi > 0.0) || !std::isfinite(psi)) {
-    throw InputError({}, std::string(function) + ": psi = " + std::to_string(psi) + ", expected a finite value > 0");
+    throw PreconditionError(std::string(function) + ": psi = " + std::to_string(psi) + ", expected a finite value > 0");
   }
 }
 
@@ -126,7 +126,7 @@ bool CertificateOptions::IsValid(std::string* error) const {
 
 Certificate ComputeCertificateNumbers(const Eigen::MatrixXd& R, const Eigen::MatrixXd& S, double psi) {
   const Eigen::Index n = R.rows();
-  if (n == 0) throw InputError({}, "ComputeCertificateNumbers: R is empty");
+  if (n == 0) throw PreconditionError("ComputeCertificateNumbers: R is empty");
   CheckSquare("ComputeCertificateNumbers", "R", R, n);
   CheckSquare("ComputeCertificateNumbers", "S", S, n);
   Certificate c;
@@ -170,7 +170,7 @@ Certificate ComputeCertificateNumbers(const Eigen::MatrixXd& R, const Eigen::Mat
 
 void ApplyDisturbanceBound(double delta_bar, Certificate* c) {
   if (!(delta_bar >= 0.0) || !std::isfinite(delta_bar)) {
-    throw InputError({}, "ApplyDisturbanceBound: delta_bar = " + std::to_string(delta_bar) +
+    throw PreconditionError("ApplyDisturbanceBound: delta_bar = " + std::to_string(delta_bar) +
                              ", expected a finite value >= 0");
   }
   c->eta_form = EtaForm::kNorm;
@@ -184,7 +184,7 @@ void ApplyDisturbanceBound(double delta_bar, Certificate* c) {
 
 void ApplyDisturbanceBound(const Eigen::VectorXd& delta_bound, EtaForm form, Certificate* c) {
   if (delta_bound.size() != c->R.rows() || !delta_bound.allFinite() || (delta_bound.array() < 0.0).any()) {
-    throw InputError({}, "ApplyDisturbanceBound: delta_bound must have " + std::to_string(c->R.rows()) +
+    throw PreconditionError("ApplyDisturbanceBound: delta_bound must have " + std::to_string(c->R.rows()) +
                              " finite entries >= 0");
   }
   if (form == EtaForm::kNorm) {
@@ -209,17 +209,17 @@ Certificate ComputeLinearCertificate(const Eigen::MatrixXd& A_C, const Eigen::Ma
                                      const Eigen::VectorXd& delta_bound, EtaForm form,
                                      const LyapunovOptions& options) {
   const char* fn = "ComputeLinearCertificate";
-  if (A_C.rows() == 0) throw InputError({}, std::string(fn) + ": A_C is empty");
+  if (A_C.rows() == 0) throw PreconditionError(std::string(fn) + ": A_C is empty");
   CheckSquare(fn, "A_C", A_C, A_C.rows());
   CheckSquare(fn, "S", S, A_C.rows());
   CheckPsi(fn, psi);
   const bool scalar = delta_bound.size() == 1 && form == EtaForm::kNorm;
   if (!scalar && delta_bound.size() != A_C.rows()) {
-    throw InputError({}, std::string(fn) + ": delta_bound has " + std::to_string(delta_bound.size()) +
+    throw PreconditionError(std::string(fn) + ": delta_bound has " + std::to_string(delta_bound.size()) +
                              " entries, expected " + std::to_string(A_C.rows()));
   }
   if (!delta_bound.allFinite() || (delta_bound.array() < 0.0).any()) {
-    throw InputError({}, std::string(fn) + ": delta bounds must be finite and >= 0");
+    throw PreconditionError(std::string(fn) + ": delta bounds must be finite and >= 0");
   }
   Certificate c;
   if (!SolveAndNumber(A_C, S, psi, options, &c)) return c;
@@ -450,9 +450,9 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   const char* fn = "CertifyClosedLoop";
   model.Validate();
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, std::string(fn) + ": " + error);
+  if (!options.IsValid(&error)) throw PreconditionError(std::string(fn) + ": " + error);
   if (options.eta_form != EtaForm::kNorm) {
-    throw InputError({}, std::string(fn) + ": models support eta_form = norm only");
+    throw PreconditionError(std::string(fn) + ": models support eta_form = norm only");
   }
   const Eigen::Index n = model.A_C.rows();
   CheckSquare(fn, "S", S, n);

@@ -271,7 +271,7 @@ void ExpressionProgram::Evaluate(std::span<const Interval> in, std::span<Interva
 Interval EncloseOverBox(const GiNaC::ex& e, const std::vector<GiNaC::symbol>& x,
                         const std::vector<Interval>& box) {
   if (box.size() != x.size()) {
-    throw InputError({}, "EncloseOverBox: box has " + std::to_string(box.size()) +
+    throw PreconditionError("EncloseOverBox: box has " + std::to_string(box.size()) +
                              " intervals but there are " + std::to_string(x.size()) + " symbols");
   }
   const ExpressionProgram program = ExpressionProgram::Compile({e}, x);

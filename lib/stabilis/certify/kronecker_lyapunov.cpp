@@ -98,7 +98,7 @@ LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::MatrixXd& A_C, const
 LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::SparseMatrix<double>& A_C, const Eigen::MatrixXd& S,
                                                double psi, const KroneckerLyapunovOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, "SolveShiftedLyapunovKronecker: invalid options: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("SolveShiftedLyapunovKronecker: invalid options: " + error);
   const Eigen::MatrixXd A_dense(A_C);
   internal::CheckLyapunovInput("SolveShiftedLyapunovKronecker", A_dense, S, psi);
   const Index n = A_C.rows();

@@ -167,7 +167,7 @@ double ScaledLyapunovResidual(const MatrixXd& A_C, const MatrixXd& R, const Matr
 LyapunovSolution SolveShiftedLyapunov(const MatrixXd& A_C, const MatrixXd& S, double psi,
                                       const LyapunovOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, "SolveShiftedLyapunov: invalid options: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("SolveShiftedLyapunov: invalid options: " + error);
   internal::CheckLyapunovInput("SolveShiftedLyapunov", A_C, S, psi);
   const Index n = A_C.rows();
   const bool use_lapack = options.method == LyapunovMethod::kLapack ||

@@ -128,15 +128,15 @@ bool PsiTuningOptions::IsValid(std::string* error) const {
 PsiTuningResult TunePsi(const Eigen::MatrixXd& A_C, const Eigen::MatrixXd& S, double delta_bar,
                         const PsiTuningOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, "TunePsi: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("TunePsi: " + error);
   if (options.objective != PsiObjective::kMinimizeEps) {
-    throw InputError({}, "TunePsi: the linear certificate supports objective min_eps only");
+    throw PreconditionError("TunePsi: the linear certificate supports objective min_eps only");
   }
   if (!(delta_bar > 0.0) || !std::isfinite(delta_bar)) {
-    throw InputError({}, "TunePsi: delta_bar = " + std::to_string(delta_bar) + ", expected a finite value > 0");
+    throw PreconditionError("TunePsi: delta_bar = " + std::to_string(delta_bar) + ", expected a finite value > 0");
   }
   if (A_C.rows() == 0 || A_C.rows() != A_C.cols() || S.rows() != A_C.rows() || S.cols() != A_C.rows()) {
-    throw InputError({}, "TunePsi: A_C must be square and non-empty and S of the same size");
+    throw PreconditionError("TunePsi: A_C must be square and non-empty and S of the same size");
   }
   const double alpha = Eigen::EigenSolver<Eigen::MatrixXd>(A_C, false).eigenvalues().real().maxCoeff();
   const Evaluator evaluate = [&](double psi) {
@@ -154,8 +154,8 @@ PsiTuningResult TunePsi(const Eigen::MatrixXd& A_C, const Eigen::MatrixXd& S, do
 PsiTuningResult TunePsi(const ClosedLoopModel& model, const Eigen::MatrixXd& S,
                         const CertificateOptions& certificate_options, const PsiTuningOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, "TunePsi: " + error);
-  if (!certificate_options.IsValid(&error)) throw InputError({}, "TunePsi: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("TunePsi: " + error);
+  if (!certificate_options.IsValid(&error)) throw PreconditionError("TunePsi: " + error);
   model.Validate();
   const double alpha = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_C, false).eigenvalues().real().maxCoeff();
   const bool region = options.objective == PsiObjective::kMaximizeRegion;

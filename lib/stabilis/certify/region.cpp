@@ -32,7 +32,7 @@ double UpperNorm(const std::vector<double>& v) {
 }  // namespace
 
 void ClosedLoopModel::Validate() const {
-  const auto fail = [](const std::string& what) { throw InputError({}, "ClosedLoopModel: " + what); };
+  const auto fail = [](const std::string& what) { throw PreconditionError("ClosedLoopModel: " + what); };
   const auto n = static_cast<Eigen::Index>(x.size());
   const auto m = static_cast<Eigen::Index>(u.size());
   if (n == 0) fail("no states");
@@ -87,11 +87,11 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   n_ = static_cast<int>(model.x.size());
   m_ = static_cast<int>(model.u.size());
   if (R.rows() != n_ || R.cols() != n_) {
-    throw InputError({}, "RemainderBounder: R is " + Dims(R.rows(), R.cols()) + ", expected " + Dims(n_, n_));
+    throw PreconditionError("RemainderBounder: R is " + Dims(R.rows(), R.cols()) + ", expected " + Dims(n_, n_));
   }
   R_ = 0.5 * (R + R.transpose());
   Eigen::LLT<Eigen::MatrixXd> llt(R_);
-  if (llt.info() != Eigen::Success) throw InputError({}, "RemainderBounder: R is not positive definite");
+  if (llt.info() != Eigen::Success) throw PreconditionError("RemainderBounder: R is not positive definite");
   const Eigen::MatrixXd L = llt.matrixL();
   chol_inv_t_ = L.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n_, n_));
   R_inv_ = llt.solve(Eigen::MatrixXd::Identity(n_, n_));
@@ -310,7 +310,7 @@ DeltaBound RemainderBounder::Estimate(double c, const EstimateOptions& options) 
   DeltaBound result;
   result.value = kUnbounded;
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, error);
+  if (!options.IsValid(&error)) throw PreconditionError(error);
   if (!(c >= 0.0) || !std::isfinite(c)) {
     result.detail = "level c = " + std::to_string(c) + " is not a finite value >= 0";
     return result;
@@ -387,9 +387,9 @@ DeltaBound RemainderBounder::Estimate(double c, const EstimateOptions& options) 
 RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, double psi,
                                double lambda_min_R, double lambda_max_R, const RegionOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, error);
+  if (!options.IsValid(&error)) throw PreconditionError(error);
   if (!(phi > 0.0) || !(psi > 0.0) || !(lambda_min_R > 0.0) || !(lambda_max_R >= lambda_min_R)) {
-    throw InputError({}, "FindLargestRegion: expected phi > 0, psi > 0, 0 < lambda_min_R <= lambda_max_R");
+    throw PreconditionError("FindLargestRegion: expected phi > 0, psi > 0, 0 < lambda_min_R <= lambda_max_R");
   }
   RegionResult result;
   auto evaluate = [&](double c) {

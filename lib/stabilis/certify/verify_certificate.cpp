@@ -1,5 +1,7 @@
 #include "stabilis/certify/verify_certificate.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <cln/rational.h>
 
 #include <cmath>
@@ -192,19 +194,19 @@ VerificationReport VerifyCertificate(const Eigen::MatrixXd& A_C, const Certifica
 VerificationReport VerifyCertificate(const ExactMatrix& A_C, const CertificateClaim& claim,
                                      const VerifyOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, "VerifyCertificate: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("VerifyCertificate: " + error);
   const int n = A_C.rows();
   if (n == 0 || A_C.cols() != n || !A_C.IsRational()) {
-    throw InputError({}, "VerifyCertificate: expected a square rational A_C with n >= 1, got " +
+    throw PreconditionError("VerifyCertificate: expected a square rational A_C with n >= 1, got " +
                              std::to_string(A_C.rows()) + "x" + std::to_string(A_C.cols()));
   }
   if (claim.R.rows() != n || claim.R.cols() != n) {
-    throw InputError({}, "VerifyCertificate: expected R of size " + std::to_string(n) + "x" +
+    throw PreconditionError("VerifyCertificate: expected R of size " + std::to_string(n) + "x" +
                              std::to_string(n) + ", got " + std::to_string(claim.R.rows()) + "x" +
                              std::to_string(claim.R.cols()));
   }
   if (claim.psi_exact && !claim.psi_exact->is_rational()) {
-    throw InputError({}, "VerifyCertificate: expected an exact rational psi");
+    throw PreconditionError("VerifyCertificate: expected an exact rational psi");
   }
 
   VerificationReport report;

@@ -1,5 +1,7 @@
 #include "stabilis/certify/verify_definiteness.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -12,12 +14,12 @@ namespace {
 
 void RequireSquareRationalSymmetric(const ExactMatrix& A, const char* function) {
   if (A.rows() != A.cols()) {
-    throw InputError({}, std::string(function) + ": expected a square matrix, got " +
+    throw PreconditionError(std::string(function) + ": expected a square matrix, got " +
                              std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
   }
-  if (!A.IsRational()) throw InputError({}, std::string(function) + ": expected rational entries");
+  if (!A.IsRational()) throw PreconditionError(std::string(function) + ": expected rational entries");
   if (!A.IsSymmetric())
-    throw InputError({}, std::string(function) + ": expected a symmetric matrix");
+    throw PreconditionError(std::string(function) + ": expected a symmetric matrix");
 }
 
 DefinitenessResult ExactResult(const ExactMatrix& A, bool semidefinite) {
@@ -68,7 +70,7 @@ GiNaC::numeric ExactFromDouble(double x) {
   if (!std::isfinite(x)) {
     std::ostringstream text;
     text << "ExactFromDouble: expected a finite number, got " << x;
-    throw InputError({}, text.str());
+    throw PreconditionError(text.str());
   }
   return internal::ToNumeric(internal::RationalFromDouble(x));
 }
@@ -148,7 +150,7 @@ DefinitenessResult ProvePositiveDefiniteRigorous(const Eigen::MatrixXd& mid,
                                                  const Eigen::MatrixXd& radius) {
   const char* function = "ProvePositiveDefiniteRigorous";
   if (mid.rows() != mid.cols() || radius.rows() != mid.rows() || radius.cols() != mid.cols()) {
-    throw InputError({}, std::string(function) +
+    throw PreconditionError(std::string(function) +
                              ": expected a square midpoint and a radius of the same shape, got " +
                              std::to_string(mid.rows()) + "x" + std::to_string(mid.cols()) +
                              " and " + std::to_string(radius.rows()) + "x" +
@@ -161,10 +163,10 @@ DefinitenessResult ProvePositiveDefiniteRigorous(const Eigen::MatrixXd& mid,
     return result;
   }
   if (!(mid.array() == mid.transpose().array()).all()) {
-    throw InputError({}, std::string(function) + ": expected an exactly symmetric midpoint");
+    throw PreconditionError(std::string(function) + ": expected an exactly symmetric midpoint");
   }
   if ((radius.array() < 0.0).any())
-    throw InputError({}, std::string(function) + ": expected a radius >= 0");
+    throw PreconditionError(std::string(function) + ": expected a radius >= 0");
   // A nonsymmetric radius is allowed: the bound only needs E_ij ≥ |a_ij − m̃_ij| on both sides.
   const Eigen::MatrixXd e = radius.cwiseMax(radius.transpose());
   const internal::RigorousCholeskyOutcome proof = internal::ProveByShiftedCholesky(mid, e);

@@ -1,5 +1,7 @@
 #include "stabilis/certify/verify_design.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -34,7 +36,7 @@ GiNaC::numeric ToNumeric(const internal::Rational& q) { return GiNaC::numeric(q.
 
 DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim& claim, const VerifyOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError({}, "VerifyDesign: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("VerifyDesign: " + error);
   const int n = spec.n(), m = spec.m();
   const auto n_ = static_cast<Eigen::Index>(n), m_ = static_cast<Eigen::Index>(m);
   if (claim.states.size() != static_cast<std::size_t>(n) || claim.inputs.size() != static_cast<std::size_t>(m) ||

@@ -1,5 +1,7 @@
 #include "stabilis/design/pole_placement.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -28,7 +30,7 @@ std::string FormatPole(Complex p) {
 }
 
 [[noreturn]] void FailPlacePoles(const std::string& what) {
-  throw std::invalid_argument("PlacePoles: " + what);
+  throw PreconditionError("PlacePoles: " + what);
 }
 
 // The requested spectrum split into real poles (ascending) and one representative λ with

@@ -27,9 +27,9 @@
 // because X⁻¹ is kept by rank-two Woodbury updates instead of a QR per update (O(n⁵) per
 // sweep in scipy); one LU per sweep against drift. See internal/eigenvector_iteration.hpp.
 //
-// Failure modes: bad requests throw std::invalid_argument (message starts "PlacePoles:");
+// Failure modes: bad requests throw PreconditionError (message starts "PlacePoles:");
 // an uncontrollable mode that is not requested throws UncontrollableModeError (a
-// std::invalid_argument that lists the modes); slow convergence is the status `converged`.
+// PreconditionError that lists the modes); slow convergence is the status `converged`.
 #pragma once
 
 #include <Eigen/Dense>
@@ -37,6 +37,8 @@
 #include <string>
 #include <string_view>
 #include <utility>
+
+#include "stabilis/model/error.hpp"
 
 namespace stabilis::design {
 
@@ -98,10 +100,10 @@ struct PolePlacementResult {
 
 // Thrown when (A, B) has an uncontrollable mode that is not among the requested poles: no
 // gain moves it, so the request cannot be met. `modes()` lists the offending modes.
-class UncontrollableModeError : public std::invalid_argument {
+class UncontrollableModeError : public PreconditionError {
  public:
   UncontrollableModeError(const std::string& message, Eigen::VectorXcd modes)
-      : std::invalid_argument(message), modes_(std::move(modes)) {}
+      : PreconditionError(message), modes_(std::move(modes)) {}
   const Eigen::VectorXcd& modes() const { return modes_; }
 
  private:
@@ -110,7 +112,7 @@ class UncontrollableModeError : public std::invalid_argument {
 
 // Places the n poles of A − B K (see the file comment for the method).
 // @pre A is n×n with n ≥ 1, B is n×m with m ≥ 1, poles.size() == n, all entries finite.
-// @throws std::invalid_argument on wrong sizes, non-finite data, invalid options, poles that
+// @throws PreconditionError on wrong sizes, non-finite data, invalid options, poles that
 //   are not closed under conjugation (|λ − conj μ| ≤ 8ε|λ| pairs them), rank B = 0, or a pole
 //   repeated (exactly equal) more than rank B times.
 // @throws UncontrollableModeError if an uncontrollable mode of (A, B) is not requested.

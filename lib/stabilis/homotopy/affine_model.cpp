@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/affine_model.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <stdexcept>
@@ -153,7 +155,7 @@ AffineModel MakeCascadeAffineModel(const model::PlantSpec& spec, const std::vect
 
 AffineModel ShiftOutputs(const AffineModel& model, const std::vector<double>& y_ref) {
   if (y_ref.size() != model.h.size()) {
-    throw std::invalid_argument("ShiftOutputs: y_ref needs one value per output");
+    throw PreconditionError("ShiftOutputs: y_ref needs one value per output");
   }
   AffineModel shifted = model;
   for (size_t j = 0; j < y_ref.size(); ++j) {

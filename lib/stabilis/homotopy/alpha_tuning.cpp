@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/alpha_tuning.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -107,12 +109,12 @@ double Constraint(unsigned, const double* x, double*, void* data) {
 AlphaTuningResult TuneAlpha(HomotopySimulator& simulator, const HomotopyRunOptions& base,
                             const AlphaTuningOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("TuneAlpha: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("TuneAlpha: " + error);
   const double lo = options.alpha_min > 0 ? options.alpha_min : base.controller.alpha / 100;
   double hi = options.alpha_max > 0 ? options.alpha_max : base.controller.alpha * 100;
   if (options.sample_period > 0) hi = std::min(hi, AlphaTuningOptions::kAlphaTsLimit / options.sample_period);
   if (!(hi > lo) || !(lo > 0)) {
-    throw std::invalid_argument(fmt::format("TuneAlpha: empty range [{}, {}]{}", lo, hi,
+    throw PreconditionError(fmt::format("TuneAlpha: empty range [{}, {}]{}", lo, hi,
                                             options.sample_period > 0
                                                 ? fmt::format(" (alpha * Ts < {} with Ts = {})",
                                                               AlphaTuningOptions::kAlphaTsLimit,

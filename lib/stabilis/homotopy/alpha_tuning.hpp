@@ -65,7 +65,7 @@ struct AlphaTuningResult {
   std::string message;
 };
 
-// @throws std::invalid_argument for invalid options (base options are checked by the runs).
+// @throws PreconditionError for invalid options (base options are checked by the runs).
 AlphaTuningResult TuneAlpha(HomotopySimulator& simulator, const HomotopyRunOptions& base,
                             const AlphaTuningOptions& options = {});
 

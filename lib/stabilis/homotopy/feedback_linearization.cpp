@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/feedback_linearization.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -66,7 +68,7 @@ OutputDegree AnalyzeOutput(const AffineModel& model, const GiNaC::ex& h) {
 
 GiNaC::ex LieDerivative(const GiNaC::ex& phi, const std::vector<GiNaC::ex>& v,
                         const std::vector<GiNaC::symbol>& x) {
-  if (v.size() != x.size()) throw std::invalid_argument("LieDerivative: v and x differ in size");
+  if (v.size() != x.size()) throw PreconditionError("LieDerivative: v and x differ in size");
   GiNaC::ex sum = 0;
   for (size_t k = 0; k < x.size(); ++k) {
     if (v[k].is_zero()) continue;
@@ -96,7 +98,7 @@ std::vector<int> FeedbackLinearization::relative_degrees() const {
 FeedbackLinearization AnalyzeFeedbackLinearization(const AffineModel& model) {
   const int n = model.n(), m = model.m();
   if (static_cast<int>(model.h.size()) != m) {
-    throw std::invalid_argument("AnalyzeFeedbackLinearization: needs m outputs for m inputs");
+    throw PreconditionError("AnalyzeFeedbackLinearization: needs m outputs for m inputs");
   }
   FeedbackLinearization fl;
   fl.A = model::ExprMatrix(m, m);

@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/homotopy_controller.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -76,9 +78,9 @@ HomotopyController::HomotopyController(HomotopySystem* system,
                                        const ControllerParameters& parameters)
     : system_(system), parameters_(parameters) {
   std::string error;
-  if (system == nullptr) throw std::invalid_argument("HomotopyController: no system");
+  if (system == nullptr) throw PreconditionError("HomotopyController: no system");
   if (!parameters.IsValid(system->r_max(), &error)) {
-    throw std::invalid_argument("HomotopyController: " + error);
+    throw PreconditionError("HomotopyController: " + error);
   }
 }
 

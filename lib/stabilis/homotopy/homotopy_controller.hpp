@@ -90,7 +90,7 @@ double Conditioning(const Eigen::MatrixXd& M, double sigma_ref);
 class HomotopyController {
  public:
   // `system` is not owned and must outlive the controller. Not thread-safe (the system's tape
-  // workspace). @throws std::invalid_argument for invalid parameters.
+  // workspace). @throws PreconditionError for invalid parameters.
   HomotopyController(HomotopySystem* system, const ControllerParameters& parameters);
 
   const HomotopySystem& system() const { return *system_; }

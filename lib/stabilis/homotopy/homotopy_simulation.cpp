@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <cvode/cvode.h>
 #include <fmt/core.h>
 #include <nvector/nvector_serial.h>
@@ -272,7 +274,7 @@ HomotopySimulator::HomotopySimulator(const AffineModel& model, const FeedbackLin
                                      const Eigen::VectorXd& y_ref)
     : system_(std::make_unique<HomotopySystem>(model, fl)), y_ref_(y_ref) {
   if (y_ref.size() != model.m()) {
-    throw std::invalid_argument("HomotopySimulator: y_ref must have m entries");
+    throw PreconditionError("HomotopySimulator: y_ref must have m entries");
   }
   std::vector<GiNaC::ex> outputs = model.f;
   outputs.insert(outputs.end(), model.g.entries.begin(), model.g.entries.end());
@@ -286,7 +288,7 @@ HomotopyRunResult HomotopySimulator::Run(const HomotopyRunOptions& o) {
   const int N = n + nz + r_max + n_xi;
   std::string error;
   if (!o.IsValid(n, m, nz, r_max, &error))
-    throw std::invalid_argument("HomotopySimulator: " + error);
+    throw PreconditionError("HomotopySimulator: " + error);
   HomotopyController controller(system_.get(), o.controller);
   const SwitchingOptions& sw = o.switching;
 
@@ -543,10 +545,10 @@ HomotopyRunResult HomotopySimulator::Run(const HomotopyRunOptions& o) {
   if (o.state_perturbation && !(hold > 0)) d.dx = o.state_perturbation(0.0);
   start_hold();
   if (o.state_perturbation && d.dx.size() != n) {
-    throw std::invalid_argument("HomotopySimulator: state_perturbation must return n values");
+    throw PreconditionError("HomotopySimulator: state_perturbation must return n values");
   }
   if (o.output_perturbation && o.output_perturbation(0.0).size() != m) {
-    throw std::invalid_argument("HomotopySimulator: output_perturbation must return m values");
+    throw PreconditionError("HomotopySimulator: output_perturbation must return m values");
   }
   record();
   ++out_k;

@@ -192,7 +192,7 @@ struct HomotopyRunResult {
 class HomotopySimulator {
  public:
   // `model` with outputs already shifted to the set point (ShiftOutputs); `y_ref` is added back
-  // for the recorded y. @throws std::invalid_argument if some output has no relative degree.
+  // for the recorded y. @throws PreconditionError if some output has no relative degree.
   HomotopySimulator(const AffineModel& model, const FeedbackLinearization& fl,
                     const Eigen::VectorXd& y_ref);
 
@@ -202,7 +202,7 @@ class HomotopySimulator {
   int r_max() const { return system_->r_max(); }
   HomotopySystem& system() { return *system_; }
 
-  // @throws std::invalid_argument for invalid options (message names the field).
+  // @throws PreconditionError for invalid options (message names the field).
   HomotopyRunResult Run(const HomotopyRunOptions& options);
 
  private:

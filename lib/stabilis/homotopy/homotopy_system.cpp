@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/homotopy_system.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -19,7 +21,7 @@ GiNaC::ex ExactBinomial(int n, int k) { return GiNaC::numeric(static_cast<long>(
 HomotopySystem::HomotopySystem(const AffineModel& model, const FeedbackLinearization& fl)
     : n_(model.n()), m_(model.m()), r_max_(fl.max_degree), x_(model.x), u_(model.u) {
   if (fl.status == FeedbackLinearizationStatus::kNoRelativeDegree) {
-    throw std::invalid_argument("HomotopySystem: an output has no relative degree");
+    throw PreconditionError("HomotopySystem: an output has no relative degree");
   }
   r_ = fl.relative_degrees();
   for (int j = 0; j < m_; ++j) {

@@ -41,7 +41,7 @@ double Binomial(int n, int k);
 
 class HomotopySystem {
  public:
-  // @throws std::invalid_argument if some output has no relative degree (fl.status is
+  // @throws PreconditionError if some output has no relative degree (fl.status is
   //         kNoRelativeDegree). A singular plant decoupling matrix is allowed: that is the
   //         case the homotopy is for.
   HomotopySystem(const AffineModel& model, const FeedbackLinearization& fl);

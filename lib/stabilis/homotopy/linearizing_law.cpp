@@ -1,5 +1,7 @@
 #include "stabilis/homotopy/linearizing_law.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -44,9 +46,9 @@ LinearizingLaw::LinearizingLaw(const AffineModel& model, const FeedbackLineariza
                                const LinearizingLawOptions& options)
     : n_(model.n()), m_(model.m()), options_(options) {
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("LinearizingLaw: " + error);
+  if (!options.IsValid(&error)) throw PreconditionError("LinearizingLaw: " + error);
   if (fl.status != FeedbackLinearizationStatus::kOk) {
-    throw std::invalid_argument(std::string("LinearizingLaw: feedback linearization status is ") +
+    throw PreconditionError(std::string("LinearizingLaw: feedback linearization status is ") +
                                 FeedbackLinearizationStatusToString(fl.status));
   }
   std::vector<GiNaC::ex> outputs = fl.A.entries;  // row-major

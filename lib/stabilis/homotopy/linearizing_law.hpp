@@ -46,7 +46,7 @@ struct LinearizingLawResult {
 
 class LinearizingLaw {
  public:
-  // @throws std::invalid_argument if fl.status is not kOk or options are invalid.
+  // @throws PreconditionError if fl.status is not kOk or options are invalid.
   LinearizingLaw(const AffineModel& model, const FeedbackLinearization& fl,
                  const LinearizingLawOptions& options = {});
 

@@ -250,14 +250,14 @@ RuntimeParams RuntimeControllerParams(const HomotopyProblem& problem, double Ts)
 SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
   const int n = c_->n, m_u = c_->m_u, m = c_->m;
   std::string error;
-  if (!o.IsValid(n, &error)) throw std::invalid_argument("SampledHomotopySimulator: " + error);
+  if (!o.IsValid(n, &error)) throw PreconditionError("SampledHomotopySimulator: " + error);
   const double Ts = o.sample_period > 0 ? o.sample_period : problem_.settings.sample_period;
   const HomotopySystem& hs = *c_->system;
   std::vector<double> controller_work(hs.tape().workspace_size());
   Controller controller(RuntimeControllerParams(problem_, Ts), c_->shape,
                         TapeEvaluator{&hs.tape(), controller_work.data()});
   if (!controller.valid()) {
-    throw std::invalid_argument("SampledHomotopySimulator: the runtime controller rejects the "
+    throw PreconditionError("SampledHomotopySimulator: the runtime controller rejects the "
                                 "parameters (check alpha, gains, u_max and Ts)");
   }
   const bool cascade = problem_.cascade();

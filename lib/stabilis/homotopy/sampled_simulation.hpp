@@ -130,7 +130,7 @@ class SampledHomotopySimulator {
   SampledHomotopySimulator(const SampledHomotopySimulator&) = delete;
   SampledHomotopySimulator& operator=(const SampledHomotopySimulator&) = delete;
 
-  // @throws std::invalid_argument for invalid options (message names the field); InputError
+  // @throws PreconditionError for invalid options (message names the field); InputError
   // from RuntimeControllerParams for a sample period the controller cannot use.
   SampledRunResult Run(const SampledRunOptions& options);
 

@@ -46,7 +46,7 @@ HomotopyRunOptions ContinuousOptions(const HomotopyProblem& problem, const Scena
 SampledRunOptions SampledOptions(const HomotopyProblem& problem, const Scenario& scenario);
 
 // Runs every scenario of `problem` in order (compare_to reads an earlier result).
-// @throws std::invalid_argument / InputError from the simulators (invalid options).
+// @throws PreconditionError / InputError from the simulators (invalid options).
 std::vector<ScenarioResult> RunScenarios(const HomotopyProblem& problem);
 
 }  // namespace stabilis::homotopy

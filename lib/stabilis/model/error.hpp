@@ -1,9 +1,13 @@
-// Errors that carry a position in a user's file.
+// The library's two error types.
 //
 // Bad user input (a spec, a matrix file, a design.json) throws InputError; its what() is the
 // compiler-style line "FILE:LINE:COL: error: MESSAGE" that the CLI prints before exiting with
 // code 2. Lines and columns are 1-based; 0 means "unknown" and is left out of the text.
-// Numerical trouble is not an InputError: it is a status in the result the caller must read.
+// A caller that breaks a function's documented precondition (matrices of the wrong size,
+// non-finite numbers, invalid options) gets a PreconditionError: a programming error of the
+// caller, not a mistake in a user's file, named "Function: what is wrong". It derives from
+// std::invalid_argument, so code that catches that keeps working.
+// Numerical trouble is neither: it is a status in the result the caller must read.
 #pragma once
 
 #include <stdexcept>
@@ -41,6 +45,11 @@ class InputError : public std::runtime_error {
  private:
   SourcePosition where_;
   std::string message_;
+};
+
+class PreconditionError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
 };
 
 }  // namespace stabilis

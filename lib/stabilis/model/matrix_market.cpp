@@ -250,7 +250,7 @@ std::string FormatMatrixMarket(const Eigen::MatrixXd& M, std::string_view commen
     for (Eigen::Index i = 0; i < M.rows(); ++i) {
       const double v = M(i, j);
       if (!std::isfinite(v))
-        throw InputError({}, "WriteMatrixMarket: entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) +
+        throw PreconditionError("WriteMatrixMarket: entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) +
                                  ") is not finite");
       const auto result = std::to_chars(p, end, v);
       p = result.ptr;

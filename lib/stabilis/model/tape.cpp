@@ -1,5 +1,7 @@
 #include "stabilis/model/tape.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -41,7 +43,7 @@ std::string Print(const GiNaC::ex& e) {
 }
 
 [[noreturn]] void Fail(const std::string& message) {
-  throw std::invalid_argument("Tape::Compile: " + message);
+  throw PreconditionError("Tape::Compile: " + message);
 }
 
 double RealValue(const GiNaC::numeric& n, const GiNaC::ex& where) {

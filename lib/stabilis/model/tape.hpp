@@ -60,9 +60,9 @@
 // Euler, Catalan), sums, products, powers, and the functions sqrt, exp, log, sin, cos, tan,
 // tanh, atan, abs. Anything else (other functions, derivatives of abstract functions,
 // relations, matrices, lists, complex numbers, symbols that are not inputs) is rejected by
-// Compile with std::invalid_argument, e.g. "Tape::Compile: unsupported function 'asin'".
+// Compile with PreconditionError, e.g. "Tape::Compile: unsupported function 'asin'".
 // Expressions are a programmer's input (the spec parser produces them), not a user's, so
-// the error is std::invalid_argument rather than stabilis::InputError.
+// the error is PreconditionError (a std::invalid_argument) rather than stabilis::InputError.
 #pragma once
 
 #include <cstdint>
@@ -134,7 +134,7 @@ class Tape {
 
   // Compiles outputs[j] as functions of inputs[0..n). The order of `inputs` is the order of
   // the `inputs` array passed to Evaluate, the order of `outputs` that of `outputs`.
-  // @throws std::invalid_argument if an input symbol is listed twice, an output contains a
+  // @throws PreconditionError if an input symbol is listed twice, an output contains a
   //         symbol that is not an input, or an unsupported construct (see file comment).
   static Tape Compile(const std::vector<GiNaC::ex>& outputs,
                       const std::vector<GiNaC::symbol>& inputs);

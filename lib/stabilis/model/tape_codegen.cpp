@@ -1,5 +1,7 @@
 #include "stabilis/model/tape_codegen.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -103,7 +105,7 @@ std::string CppDoubleLiteral(double value) {
 std::string GenerateTapeFunction(const Tape& tape, const std::string& function_name,
                                  const TapeCodegenOptions& options) {
   if (!IsCIdentifier(function_name)) {
-    throw std::invalid_argument("GenerateTapeFunction: '" + function_name +
+    throw PreconditionError("GenerateTapeFunction: '" + function_name +
                                 "' is not a C++ identifier");
   }
   const std::size_t n = tape.num_inputs();

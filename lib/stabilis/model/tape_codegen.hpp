@@ -50,7 +50,7 @@ std::string CppDoubleLiteral(double value);
 
 // The tape as a C++ function `void function_name(const double* in, double* out) noexcept`
 // (in: num_inputs() doubles, out: num_outputs() doubles; they may alias, inputs are read
-// first). @throws std::invalid_argument if function_name is not a C++ identifier.
+// first). @throws PreconditionError if function_name is not a C++ identifier.
 std::string GenerateTapeFunction(const Tape& tape, const std::string& function_name,
                                  const TapeCodegenOptions& options = {});
 

@@ -1,5 +1,7 @@
 #include "stabilis/sim/closed_loop.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -125,9 +127,9 @@ ClosedLoopSimulator::ClosedLoopSimulator(const model::PlantModel& model, const E
 SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::VectorXd& x0,
                                           const SimulationOptions& o, std::uint64_t seed) const {
   std::string error;
-  if (!o.IsValid(n_, m_, &error)) throw std::invalid_argument("simulation: " + error);
+  if (!o.IsValid(n_, m_, &error)) throw PreconditionError("simulation: " + error);
   if (controller.n() != n_ || controller.m() != m_ || x0.size() != n_) {
-    throw std::invalid_argument("simulation: controller or x0 sizes do not match the plant");
+    throw PreconditionError("simulation: controller or x0 sizes do not match the plant");
   }
   controller.Reset();
   const double T = o.t_final;

@@ -121,7 +121,7 @@ class ClosedLoopSimulator {
   const Eigen::VectorXd& x_star() const { return x_star_; }
   // One run from x0 with the disturbance realisation of `seed`. The controller is Reset()
   // first. Thread-safe on a shared simulator with distinct controllers.
-  // @throws std::invalid_argument when the options are invalid or sizes do not match.
+  // @throws PreconditionError when the options are invalid or sizes do not match.
   SimulationResult Run(Controller& controller, const Eigen::VectorXd& x0, const SimulationOptions& options,
                        std::uint64_t seed) const;
 

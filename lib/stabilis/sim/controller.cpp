@@ -1,5 +1,7 @@
 #include "stabilis/sim/controller.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <fmt/core.h>
 
 #include <cmath>
@@ -19,7 +21,7 @@ RuntimeStateFeedback::RuntimeStateFeedback(const StateFeedbackData& d)
     : n_(static_cast<int>(d.K.cols())), m_(static_cast<int>(d.K.rows())), ts_(d.sample_period) {
   if (d.x_star.size() != n_ || d.u_star.size() != m_ || d.u_min.size() != m_ || d.u_max.size() != m_ ||
       d.rate_limit.size() != m_) {
-    throw std::invalid_argument("RuntimeStateFeedback: sizes of x*, u*, limits do not match K");
+    throw PreconditionError("RuntimeStateFeedback: sizes of x*, u*, limits do not match K");
   }
   K_.resize(static_cast<size_t>(n_) * m_);
   for (int i = 0; i < m_; ++i)
@@ -32,7 +34,7 @@ RuntimeStateFeedback::RuntimeStateFeedback(const StateFeedbackData& d)
   const runtime::StateFeedbackView view{K_.data(), x_star_.data(), u_star_.data(), u_min_.data(),
                                         u_max_.data(), rate_.data(), ts_, n_, m_};
   if (!runtime::IsValid(view)) {
-    throw std::invalid_argument(
+    throw PreconditionError(
         "RuntimeStateFeedback: the design is not valid for the runtime (non-finite gains or operating "
         "point, u_min > u_max, or rate limits without a sample period)");
   }
@@ -74,11 +76,11 @@ SlidingModeController::SlidingModeController(const SlidingModeData& d) : d_(d) {
   const auto m = d.C.rows(), n = d.C.cols();
   if (d.rho.size() != m || d.phi.size() != m || d.x_star.size() != n || d.u_star.size() != m ||
       d.u_min.size() != m || d.u_max.size() != m) {
-    throw std::invalid_argument("SlidingModeController: sizes do not match the surface matrix");
+    throw PreconditionError("SlidingModeController: sizes do not match the surface matrix");
   }
   for (Eigen::Index j = 0; j < m; ++j) {
     if (!(d.rho(j) > 0) || !(d.phi(j) > 0) || !std::isfinite(d.rho(j)) || !std::isfinite(d.phi(j))) {
-      throw std::invalid_argument("SlidingModeController: rho and phi must be finite and > 0");
+      throw PreconditionError("SlidingModeController: rho and phi must be finite and > 0");
     }
   }
 }

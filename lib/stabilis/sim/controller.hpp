@@ -52,7 +52,7 @@ struct StateFeedbackData {
 
 class RuntimeStateFeedback final : public Controller {
  public:
-  // @throws std::invalid_argument when the data fail runtime::IsValid (named in the message).
+  // @throws PreconditionError when the data fail runtime::IsValid (named in the message).
   explicit RuntimeStateFeedback(const StateFeedbackData& data);
   int n() const override { return n_; }
   int m() const override { return m_; }

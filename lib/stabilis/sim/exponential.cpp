@@ -1,5 +1,7 @@
 #include "stabilis/sim/exponential.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -165,7 +167,7 @@ ExponentialRK4::ExponentialRK4(int size, const RosenbrockOptions& options)
       gramian_(L_.rows()) {
   std::string error;
   if (size < 1 || !o_.IsValid(size, &error)) {
-    throw std::invalid_argument("ExponentialRK4: " +
+    throw PreconditionError("ExponentialRK4: " +
                                 (size < 1 ? fmt::format("size = {} must be >= 1", size) : error));
   }
   for (StepMatrices& c : cache_) {
@@ -182,7 +184,7 @@ ExponentialRK4::ExponentialRK4(int size, const RosenbrockOptions& options)
 
 void ExponentialRK4::IntegrateSquaredDeviation(const Eigen::VectorXd& center, double atol) {
   if (center.size() != n_ || !center.allFinite() || !(atol > 0) || !std::isfinite(atol)) {
-    throw std::invalid_argument(
+    throw PreconditionError(
         fmt::format("ExponentialRK4::IntegrateSquaredDeviation: center has {} entries for {} "
                     "components (must be equal and finite), atol = {} (must be > 0)",
                     center.size(), n_, atol));

@@ -140,11 +140,11 @@ class ExponentialRK4 {
   using Status = Rodas4::Status;  // the same outcomes as Rodas4's
 
   // Tolerances, atol per component and the step budget as for Rodas4.
-  // @throws std::invalid_argument when the options are invalid for size N.
+  // @throws PreconditionError when the options are invalid for size N.
   ExponentialRK4(int size, const RosenbrockOptions& options);
 
   // From now on also integrate I = ∫‖y − center‖² dτ (see the header comment); atol: the
-  // absolute tolerance of each step's increment, > 0. @throws std::invalid_argument on sizes.
+  // absolute tolerance of each step's increment, > 0. @throws PreconditionError on sizes.
   void IntegrateSquaredDeviation(const Eigen::VectorXd& center, double atol);
   double squared_deviation() const { return ise_; }
 

@@ -1,5 +1,7 @@
 #include "stabilis/sim/monte_carlo.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -29,9 +31,9 @@ Statistic Statistic::Of(const std::vector<double>& v) {
 MonteCarloResult RunMonteCarlo(const ClosedLoopSimulator& simulator, const Controller& controller,
                                const Eigen::VectorXd& x0, const SimulationOptions& options,
                                const MonteCarloOptions& mc) {
-  if (mc.runs < 1) throw std::invalid_argument("monte carlo: runs must be >= 1");
+  if (mc.runs < 1) throw PreconditionError("monte carlo: runs must be >= 1");
   std::string error;
-  if (!options.IsValid(simulator.n(), simulator.m(), &error)) throw std::invalid_argument("simulation: " + error);
+  if (!options.IsValid(simulator.n(), simulator.m(), &error)) throw PreconditionError("simulation: " + error);
   MonteCarloResult r;
   r.runs = mc.runs;
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -37,7 +37,7 @@ struct MonteCarloResult {
   std::vector<RunMetrics> per_run;
 };
 
-// @throws std::invalid_argument for invalid options (as ClosedLoopSimulator::Run).
+// @throws PreconditionError for invalid options (as ClosedLoopSimulator::Run).
 MonteCarloResult RunMonteCarlo(const ClosedLoopSimulator& simulator, const Controller& controller,
                                const Eigen::VectorXd& x0, const SimulationOptions& options,
                                const MonteCarloOptions& mc);

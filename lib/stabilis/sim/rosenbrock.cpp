@@ -1,5 +1,7 @@
 #include "stabilis/sim/rosenbrock.hpp"
 
+#include "stabilis/model/error.hpp"
+
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -71,7 +73,7 @@ Rodas4::Rodas4(int size, const RosenbrockOptions& options)
       y_new_(size) {
   std::string error;
   if (size < 1 || !o_.IsValid(size, &error)) {
-    throw std::invalid_argument("Rodas4: " + (size < 1 ? fmt::format("size = {} must be >= 1", size) : error));
+    throw PreconditionError("Rodas4: " + (size < 1 ? fmt::format("size = {} must be >= 1", size) : error));
   }
   for (auto& u : u_) u.resize(size);
 }

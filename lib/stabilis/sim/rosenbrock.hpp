@@ -73,7 +73,7 @@ class Rodas4 {
  public:
   enum class Status { kOk, kStepSizeUnderflow, kTooManySteps, kRhsNotFinite };
 
-  // @throws std::invalid_argument when the options are invalid for size N.
+  // @throws PreconditionError when the options are invalid for size N.
   Rodas4(int size, const RosenbrockOptions& options);
 
   // Advances y (N values) from t to t_end > t. *h: the step to try first (≤ 0: estimated

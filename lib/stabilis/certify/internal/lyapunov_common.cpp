@@ -9,7 +9,7 @@
 namespace stabilis::certify::internal {
 
 void CheckLyapunovInput(const char* function, const Eigen::MatrixXd& A_C, const Eigen::MatrixXd& S, double psi) {
-  auto fail = [&](const std::string& what) { throw InputError({}, std::string(function) + ": " + what); };
+  auto fail = [&](const std::string& what) { throw PreconditionError(std::string(function) + ": " + what); };
   if (A_C.rows() != A_C.cols() || A_C.rows() == 0)
     fail(fmt::format("A_C must be square and non-empty, got {}x{}", A_C.rows(), A_C.cols()));
   if (S.rows() != A_C.rows() || S.cols() != A_C.cols())
