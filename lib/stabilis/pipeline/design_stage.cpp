@@ -1,5 +1,7 @@
 #include "stabilis/pipeline/design_stage.hpp"
 
+#include <optional>
+
 #include <limits>
 
 #include "stabilis/certify/certificate_spec.hpp"
@@ -57,7 +59,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
 
   // Certified objectives: optimise gains and ψ jointly on the interval-proved certificate,
   // starting from the decay-optimal pick (Hurwitz) at ψ = ψ_max/2.
-  nlohmann::json certified_pick;
+  std::optional<certify::CertifiedPickResult> certified_pick;
   if (!controller->certified_objective.empty()) {
     certify::CertifiedPickOptions cpo;
     certify::StringToCertifiedObjective(controller->certified_objective, &cpo.objective);
@@ -70,14 +72,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     d.accepted = r.certificate.certified;
     d.message = r.message;
     if (r.certificate.certified) cert_spec.psi = r.psi;
-    certified_pick = {{"objective", controller->certified_objective},
-                      {"optimizer", r.optimizer},
-                      {"evaluations", r.evaluations},
-                      {"objective_before", report::DoubleToJson(r.objective_before)},
-                      {"objective_after", report::DoubleToJson(r.objective_after)},
-                      {"improved", r.improved},
-                      {"psi", report::DoubleToJson(r.psi)},
-                      {"message", r.message}};
+    certified_pick = r;
   }
 
   if (request.certificate) {
@@ -87,9 +82,9 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
-                                 out.certificate ? &*out.certificate : nullptr, request.command};
+                                 out.certificate ? &*out.certificate : nullptr, request.command,
+                                 certified_pick ? &*certified_pick : nullptr, controller->certified_objective};
   out.document = report::BuildDesignDocument(in);
-  if (!certified_pick.is_null()) out.document["controller"]["certified_pick"] = certified_pick;
   out.accepted = d.accepted;
   out.certified = !out.certificate || out.certificate->certified;
   return out;

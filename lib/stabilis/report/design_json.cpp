@@ -286,6 +286,16 @@ json BuildDesignDocument(const DesignDocumentInput& in) {
                             {"is_equilibrium", op.is_equilibrium}};
   doc["linearization"] = {{"A", MatrixToJson(lin.A)}, {"B", MatrixToJson(lin.B)}, {"exact", lin.exact}};
   doc["controller"] = ControllerToJson(d);
+  if (const certify::CertifiedPickResult* r = in.certified_pick) {
+    doc["controller"]["certified_pick"] = {{"objective", in.certified_objective},
+                                           {"optimizer", r->optimizer},
+                                           {"evaluations", r->evaluations},
+                                           {"objective_before", DoubleToJson(r->objective_before)},
+                                           {"objective_after", DoubleToJson(r->objective_after)},
+                                           {"improved", r->improved},
+                                           {"psi", DoubleToJson(r->psi)},
+                                           {"message", r->message}};
+  }
   doc["closed_loop"] = {{"A_C", MatrixToJson(d.A_C)}, {"spectrum", SpectrumToJson(d.spectrum)}};
   doc["limits"] = LimitsToJson(spec, d);
   const model::UncertaintySpec& u = spec.uncertainty;

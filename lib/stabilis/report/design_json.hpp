@@ -15,6 +15,7 @@
 #include "stabilis/analysis/linearization.hpp"
 #include "stabilis/analysis/operating_point.hpp"
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/model/plant_model.hpp"
@@ -33,6 +34,10 @@ struct DesignDocumentInput {
   const design::Design* design = nullptr;
   const certify::Certificate* certificate = nullptr;  // optional
   std::string command;  // the command line that produced it
+  // The controller section's certified objective (`pick.certified`), when K was picked on the
+  // interval-proved certificate: controller.certified_pick.
+  const certify::CertifiedPickResult* certified_pick = nullptr;
+  std::string certified_objective;
 };
 
 nlohmann::json BuildDesignDocument(const DesignDocumentInput& input);
