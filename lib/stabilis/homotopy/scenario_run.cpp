@@ -8,7 +8,7 @@
 namespace stabilis::homotopy {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNotJudged = std::numeric_limits<double>::quiet_NaN();  // no steady state to judge
 
 // Held Gaussian noise on some states of an n-state model: draw k (for t ∈ [k·hold, (k+1)·hold))
 // is noise[k·s + i] for the i-th of the s states, drawn in that order from mt19937_64(seed).
@@ -37,9 +37,9 @@ std::vector<AccuracyResult> Accuracy(const ScenarioAccuracy& accuracy, const Sam
     AccuracyResult r;
     r.label = q.label;
     r.tolerance = q.tolerance;
-    r.track_error = q.track ? 0.0 : kNaN;
+    r.track_error = q.track ? 0.0 : kNotJudged;
     if (!judged) {
-      r.error = r.track_error = kNaN;
+      r.error = r.track_error = kNotJudged;
       results.push_back(r);
       continue;
     }
