@@ -19,10 +19,10 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
+#include "stabilis/pipeline/verify_stage.hpp"
 #include "stabilis/report/guarantee.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/svg_plot.hpp"
-#include "verify_pipeline.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -155,15 +155,11 @@ int RunReport(const ReportArgs& args) {
   bool verified = false;
   if (outcome.certificate) {
     const certify::Certificate& c = *outcome.certificate;
-    // The independent re-check runs on the design.json as written.
-    const fs::path scratch = fs::temp_directory_path() / fmt::format("stabilis-report-{}", ::getpid());
-    fs::create_directories(scratch);
-    WriteFileAtomically((scratch / "design.json").string(), files["design.json"]);
-    const VerifyOutcome v = VerifyDesignFile((scratch / "design.json").string(), args.spec, "auto");
-    fs::remove_all(scratch);
-    verified = v.verified;
+    // The independent re-check runs on the design.json as written (its text), in memory.
+    const pipeline::VerifyStageResult v = pipeline::VerifyDesignText(p.spec, files["design.json"], "design.json");
+    verified = v.verified();
     md += "\n## Guarantee\n\n";
-    if (c.certified && v.verified) {
+    if (c.certified && v.verified()) {
       guarantee = "**Guarantee, proven** (`stabilis verify`: " + v.report.BriefReport() + "): " +
                   report::GuaranteeMarkdown(c, p.spec) + "\n\n";
     } else {
@@ -179,14 +175,15 @@ int RunReport(const ReportArgs& args) {
                       certify::CertificateBoundToString(c.bound));
     md += "Status `" + certify::CertificateStatusToString(c.status) + "`: " + c.message + "\n\n";
     md += "How δ̄ was bounded: " + c.proof + "\n\n";
-    md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n", v.method,
+    md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n",
+                      certify::verify::MethodToString(v.report.method),
                       v.exact_data ? ", exact rational data" : ", A and B irrational", v.report.BriefReport());
     summary["certificate"] = {{"status", certify::CertificateStatusToString(c.status)}, {"certified", c.certified},
                               {"psi", DoubleToJson(c.psi)}, {"mu", DoubleToJson(c.mu)}, {"phi", DoubleToJson(c.phi)},
                               {"eps", DoubleToJson(c.eps)}, {"region_c", DoubleToJson(c.region_c)},
                               {"finite_time", DoubleToJson(c.finite_time)},
                               {"final_radius", DoubleToJson(c.final_radius)}};
-    summary["verified"] = v.verified;
+    summary["verified"] = v.verified();
     summary["verdict"] = certify::verify::VerdictToString(v.report.verdict);
 
     // ε(ψ): the interval-proved certificate over ψ ∈ (0, ψ_max).

@@ -1,7 +1,8 @@
 // `stabilis verify DESIGN.json [--spec SPEC]`: the independent re-check of a certificate.
 //
 // Shares no code with the design path beyond parsing: everything the certificate asserts is
-// recomputed from the spec and the stored K (lib/stabilis/certify/verify_design.hpp). Exit 0
+// recomputed from the spec and the stored K (lib/stabilis/certify/verify_design.hpp, run by
+// pipeline::VerifyDesignText). Exit 0
 // VERIFIED, 1 REFUTED / NOT PROVEN / NOT CERTIFIED, 2 bad input.
 #include <fmt/core.h>
 
@@ -14,9 +15,7 @@
 #include "verify_pipeline.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/model/spec.hpp"
-#include "stabilis/homotopy/outer_loop_certificate.hpp"
-#include "stabilis/report/design_json.hpp"
-#include "stabilis/report/homotopy_design_json.hpp"
+#include "stabilis/pipeline/verify_stage.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -30,13 +29,14 @@ struct VerifyArgs {
   std::string method = "auto";
 };
 
-std::string ResolveSpecPath(const VerifyArgs& args, const report::DesignDocument& doc) {
+// The spec to verify against: --spec, else the document's spec.file as given or beside the design.
+std::string ResolveSpecPath(const VerifyArgs& args, const std::string& spec_file) {
   if (!args.spec.empty()) return args.spec;
   namespace fs = std::filesystem;
-  if (fs::exists(doc.spec_file)) return doc.spec_file;
-  const fs::path beside = fs::path(args.design).parent_path() / fs::path(doc.spec_file).filename();
-  if (fs::exists(beside)) return beside.string();
-  throw InputError({args.design, 0, 0}, "cannot find the spec '" + doc.spec_file + "' (pass --spec SPEC)");
+  if (!spec_file.empty() && fs::exists(spec_file)) return spec_file;
+  const fs::path beside = fs::path(args.design).parent_path() / fs::path(spec_file).filename();
+  if (!spec_file.empty() && fs::exists(beside)) return beside.string();
+  throw InputError({args.design, 0, 0}, "cannot find the spec '" + spec_file + "' (pass --spec SPEC)");
 }
 
 std::string Slurp(const std::string& path) {
@@ -47,27 +47,6 @@ std::string Slurp(const std::string& path) {
   return buffer.str();
 }
 
-// A homotopy design (schema stabilis.homotopy-design) rather than a state-feedback one.
-bool IsHomotopyDesign(const std::string& path) {
-  const nlohmann::json doc = nlohmann::json::parse(Slurp(path), nullptr, false);
-  return doc.is_object() && doc.value("schema", std::string()) == report::kHomotopyDesignSchema;
-}
-
-// The outer loop's certificate, with A_C rebuilt from the spec's gains (homotopy::VerifyOuterLoop).
-VerifyOutcome VerifyHomotopyDesign(const VerifyArgs& args) {
-  const nlohmann::json doc = nlohmann::json::parse(Slurp(args.design));
-  const homotopy::OuterLoopClaim claim = report::ParseOuterLoopClaim(doc, args.design);
-  report::DesignDocument names;
-  names.spec_file = doc["spec"].value("file", std::string());
-  VerifyOutcome out;
-  out.spec_path = ResolveSpecPath(args, names);
-  out.report = homotopy::VerifyOuterLoop(model::ReadPlantSpec(out.spec_path), claim);
-  out.exact_data = true;  // the gains are the controller's doubles
-  out.verified = out.report.verified();
-  out.method = verify::MethodToString(out.report.method);
-  return out;
-}
-
 }  // namespace
 
 VerifyOutcome VerifyDesignFile(const std::string& design_path, const std::string& spec_override,
@@ -75,22 +54,17 @@ VerifyOutcome VerifyDesignFile(const std::string& design_path, const std::string
   VerifyArgs args;
   args.design = design_path;
   args.spec = spec_override;
-  args.method = method_name;
-  if (IsHomotopyDesign(args.design)) return VerifyHomotopyDesign(args);
-  const report::DesignDocument doc = report::ReadDesignDocument(args.design);
+  const std::string text = Slurp(design_path);
   VerifyOutcome out;
-  out.spec_path = ResolveSpecPath(args, doc);
-  const model::PlantSpec spec = model::ReadPlantSpec(out.spec_path);
-  if (static_cast<size_t>(spec.n()) != doc.states.size() || static_cast<size_t>(spec.m()) != doc.inputs.size()) {
-    throw InputError({args.design, 0, 0}, "the design's sizes do not match the spec's");
-  }
+  out.spec_path = ResolveSpecPath(args, pipeline::SpecFileOfDesign(text, design_path));
   verify::VerifyOptions options;
-  if (args.method == "exact") options.method = verify::VerifyOptions::MethodChoice::kExact;
-  if (args.method == "rigorous") options.method = verify::VerifyOptions::MethodChoice::kRigorous;
-  const verify::DesignVerification v = verify::VerifyDesign(spec, doc.claim, options);
+  if (method_name == "exact") options.method = verify::VerifyOptions::MethodChoice::kExact;
+  if (method_name == "rigorous") options.method = verify::VerifyOptions::MethodChoice::kRigorous;
+  const pipeline::VerifyStageResult v =
+      pipeline::VerifyDesignText(model::ReadPlantSpec(out.spec_path), text, design_path, options);
   out.report = v.report;
   out.exact_data = v.exact_data;
-  out.verified = out.report.verified();
+  out.verified = v.verified();
   out.method = verify::MethodToString(out.report.method);
   return out;
 }

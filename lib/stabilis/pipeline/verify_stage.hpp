@@ -1,0 +1,30 @@
+// The verify stage as the library runs it: a design.json's text (as written, as read back) against
+// a spec, through the whole-design verifier (certify/verify_design.hpp) or, for a homotopy
+// design, the outer loop's (homotopy::VerifyOuterLoop). Used by `stabilis verify` on a file and by
+// `stabilis report` on the document it has just built, with no file in between.
+#pragma once
+
+#include <string>
+
+#include "stabilis/certify/verify_design.hpp"
+#include "stabilis/model/spec.hpp"
+
+namespace stabilis::pipeline {
+
+struct VerifyStageResult {
+  certify::verify::VerificationReport report;
+  bool exact_data = false;  // A and B (or the homotopy gains) were exact rationals
+  bool verified() const { return report.verified(); }
+};
+
+// The spec file a document names (its `spec.file`), for a caller that was not given one.
+// @throws InputError (naming `document_name`) for text that is not a design document.
+std::string SpecFileOfDesign(const std::string& design_text, const std::string& document_name);
+
+// Verifies `design_text` (named `document_name` in messages) against `spec`.
+// @throws InputError for a document that cannot be read or whose sizes are not the spec's.
+VerifyStageResult VerifyDesignText(const model::PlantSpec& spec, const std::string& design_text,
+                                   const std::string& document_name,
+                                   const certify::verify::VerifyOptions& options = {});
+
+}  // namespace stabilis::pipeline
