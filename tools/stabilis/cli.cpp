@@ -43,12 +43,16 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   }
 }
 
-void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
-                      int exit_code) {
+void WriteFilesInto(const std::string& out_dir, const std::map<std::string, std::string>& files) {
   CreateOutputFolder(out_dir);
   for (const auto& [name, text] : files) {
     WriteFileAtomically((std::filesystem::path(out_dir) / name).string(), text);
   }
+}
+
+void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
+                      int exit_code) {
+  WriteFilesInto(out_dir, files);
   if (!json) {
     std::cout << "wrote " << files.size() << " files to " << out_dir << "\n";
     return;

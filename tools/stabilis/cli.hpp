@@ -41,8 +41,10 @@ void WriteFileAtomically(const std::string& path, const std::string& text);
 // folder when it cannot be created (a file in the way, no permission, a read-only file system).
 void CreateOutputFolder(const std::string& path);
 
-// A report's last step: creates `out_dir`, writes every file of `files` (name → contents)
-// atomically, and prints "wrote N files to DIR" or, with `json`, one document {out_dir, files,
+// Creates `out_dir` and writes every file of `files` (name → contents) into it atomically.
+void WriteFilesInto(const std::string& out_dir, const std::map<std::string, std::string>& files);
+
+// A report's last step: WriteFilesInto, then prints "wrote N files to DIR" or, with `json`, one document {out_dir, files,
 // exit_code, summary} (summary: the parsed summary.json of `files`, if there is one).
 void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
                       int exit_code);

@@ -19,6 +19,7 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/verify_stage.hpp"
 #include "stabilis/report/guarantee.hpp"
 #include "stabilis/report/json_values.hpp"
@@ -98,7 +99,7 @@ std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<doub
 
 int RunReport(const ReportArgs& args) {
   // Seed-2 specs (homotopy section, no controller section) get the homotopy report.
-  if (SpecHasHomotopySection(model::ReadPlantSpec(args.spec))) {
+  if (homotopy::IsHomotopySpec(model::ReadPlantSpec(args.spec))) {
     return RunHomotopyReport(args.spec, args.out_dir, args.json);
   }
   const LoadedPlant p = LoadPlant(args.spec, true);

@@ -14,7 +14,6 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "homotopy_report.hpp"
 #include "design_pipeline.hpp"
 #include "pipeline.hpp"
 #include "simulate_pipeline.hpp"
@@ -54,10 +53,7 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
   if (!args.out_dir.empty()) {
     std::map<std::string, std::string> files{{"simulation.json", doc.dump(1) + "\n"}};
     for (const auto& r : results) files[r.scenario->name + ".csv"] = report::ScenarioTrajectoryCsv(problem, r);
-    CreateOutputFolder(args.out_dir);
-    for (const auto& [name, text] : files) {
-      WriteFileAtomically((std::filesystem::path(args.out_dir) / name).string(), text);
-    }
+    WriteFilesInto(args.out_dir, files);
   }
   if (args.json) {
     PrintJson(doc);
@@ -78,7 +74,7 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
 
 int RunSimulate(const SimulateArgs& args) {
   const model::PlantSpec spec = model::ReadPlantSpec(args.spec);
-  if (SpecHasHomotopySection(spec)) return RunHomotopySimulate(args, spec);
+  if (homotopy::IsHomotopySpec(spec)) return RunHomotopySimulate(args, spec);
   const LoadedPlant p = LoadPlant(args.spec, true);
   report::DesignDocument design;
   if (!args.design.empty()) {

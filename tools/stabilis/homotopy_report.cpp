@@ -452,10 +452,6 @@ void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
 }
 }  // namespace
 
-bool SpecHasHomotopySection(const model::PlantSpec& spec) {
-  return spec.HasSection("homotopy") && !spec.HasSection("controller");
-}
-
 namespace {
 
 // α trade-off (Remark 2); returns the tuning result for design.json.

@@ -21,9 +21,6 @@ namespace stabilis::cli {
 // @throws InputError for a bad spec (the whole spec, scenarios included, is read first).
 int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir, bool print_json);
 
-// True when the spec has a `homotopy` section and no `controller` section.
-bool SpecHasHomotopySection(const model::PlantSpec& spec);
-
 // One point of the α trade-off curve as written to alpha_tuning.json and summary.json.
 nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& sample);
 

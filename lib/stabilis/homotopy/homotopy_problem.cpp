@@ -47,6 +47,10 @@ double ReferenceScale(const model::PlantSpec& spec, const AffineModel& model,
 
 }  // namespace
 
+bool IsHomotopySpec(const model::PlantSpec& spec) {
+  return spec.HasSection("homotopy") && !spec.HasSection("controller");
+}
+
 HomotopyProblem LoadHomotopyProblem(const model::PlantSpec& spec) {
   HomotopyProblem p;
   p.spec = spec;

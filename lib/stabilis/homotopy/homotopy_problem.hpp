@@ -35,6 +35,10 @@ struct HomotopyProblem {
   Eigen::VectorXd OuterState(const Eigen::VectorXd& x) const;
 };
 
+// True for a spec the homotopy controller is for: a `homotopy` section and no `controller`
+// section (which would make it a state-feedback spec).
+bool IsHomotopySpec(const model::PlantSpec& spec);
+
 // @throws InputError for a spec the method cannot use (non-affine, not square, no relative
 //         degree, no or bad `homotopy` section, a bad `scenarios` section), with the position of
 //         the problem: the whole spec is checked before anything is simulated.

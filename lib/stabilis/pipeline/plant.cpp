@@ -18,7 +18,7 @@ void CheckStageSections(const model::PlantSpec& spec) {
   certify::ReadCertificateSpec(spec);
   sim::ReadSimulationSpec(spec);
   sim::ReadBaselineSpec(spec);
-  if (spec.HasSection("homotopy") && !spec.HasSection("controller")) homotopy::LoadHomotopyProblem(spec);
+  if (homotopy::IsHomotopySpec(spec)) homotopy::LoadHomotopyProblem(spec);
 }
 
 LoadedPlant LoadPlant(model::PlantSpec spec, bool require_trim_success) {
