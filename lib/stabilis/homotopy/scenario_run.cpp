@@ -56,6 +56,19 @@ std::vector<AccuracyResult> Accuracy(const ScenarioAccuracy& accuracy, const Sam
   return results;
 }
 
+// max_t |measured_j(sample)| over the samples from t_from on, per output j.
+template <class Samples, class Measured>
+std::vector<double> MaxAbsMeasuredError(const Samples& samples, double t_from, int m, const Measured& measured) {
+  std::vector<double> max_error(static_cast<std::size_t>(m), 0.0);
+  for (const auto& q : samples) {
+    if (q.t < t_from) continue;
+    for (int j = 0; j < m; ++j) {
+      max_error[static_cast<std::size_t>(j)] = std::max(max_error[static_cast<std::size_t>(j)], std::fabs(measured(q, j)));
+    }
+  }
+  return max_error;
+}
+
 // max ‖x_sampled − x_continuous‖∞ at the instants both recorded (the continuous grid's points
 // that are recorded samples).
 double Gap(const HomotopyRunResult& continuous, const SampledRunResult& sampled, int record_every) {
@@ -135,15 +148,10 @@ std::vector<ScenarioResult> RunScenarios(const HomotopyProblem& problem) {
       r.continuous = continuous.Run(ContinuousOptions(problem, s));
       const HomotopyRunResult& run = *r.continuous;
       if (s.measured_error_after_arrival >= 0 && run.arrived) {
-        r.max_abs_measured_error.assign(static_cast<std::size_t>(m), 0.0);
-        for (const auto& q : run.samples) {
-          if (q.t < run.t_arrival + s.measured_error_after_arrival) continue;
-          for (int j = 0; j < m; ++j) {
-            const double e = std::fabs(q.y(j) + (q.dy.size() > j ? q.dy(j) : 0.0));
-            r.max_abs_measured_error[static_cast<std::size_t>(j)] =
-                std::max(r.max_abs_measured_error[static_cast<std::size_t>(j)], e);
-          }
-        }
+        r.max_abs_measured_error = MaxAbsMeasuredError(run.samples, run.t_arrival + s.measured_error_after_arrival, m,
+                                                       [](const HomotopySample& q, int j) {
+                                                         return q.y(j) + (q.dy.size() > j ? q.dy(j) : 0.0);
+                                                       });
       }
       if (s.accuracy) {
         r.accuracy = Accuracy(
@@ -155,15 +163,12 @@ std::vector<ScenarioResult> RunScenarios(const HomotopyProblem& problem) {
       r.sampled = sampled->Run(options);
       const SampledRunResult& run = *r.sampled;
       if (s.measured_error_after_arrival >= 0 && run.arrived) {
-        r.max_abs_measured_error.assign(static_cast<std::size_t>(m), 0.0);
-        for (const auto& q : run.samples) {
-          if (q.t < run.t_arrival + s.measured_error_after_arrival) continue;
-          const Eigen::VectorXd dy = s.output_offset.empty() ? Eigen::VectorXd::Zero(m) : s.output_offset(q.t);
-          for (int j = 0; j < m; ++j) {
-            r.max_abs_measured_error[static_cast<std::size_t>(j)] =
-                std::max(r.max_abs_measured_error[static_cast<std::size_t>(j)], std::fabs(q.y(j) + dy(j)));
-          }
-        }
+        // The sampled run records y only; Δy is the scenario's offset at the sample.
+        const VectorSignal& dy = s.output_offset;
+        r.max_abs_measured_error = MaxAbsMeasuredError(run.samples, run.t_arrival + s.measured_error_after_arrival, m,
+                                                       [&dy](const SampledSample& q, int j) {
+                                                         return q.y(j) + (dy.empty() ? 0.0 : dy(q.t)(j));
+                                                       });
       }
       if (s.accuracy) {
         const bool judged = run.status == SampledRunStatus::kCompleted && run.arrived;

@@ -67,7 +67,7 @@ Eigen::VectorXd VectorSignal::operator()(double t) const {
 }
 
 double AccuracyQuantity::Evaluate(const Eigen::VectorXd& y) const {
-  std::vector<double> workspace(value.workspace_size());
+  workspace.resize(value.workspace_size());
   double out = 0;
   value.Evaluate(y.data(), &out, workspace.data());
   return out;

@@ -117,8 +117,9 @@ struct AccuracyQuantity {
   double tolerance = 0;    // relative, > 0
   std::optional<TimeSignal> track;
   double track_until = 0;  // s
-  // The quantity at outputs y (m values).
+  // The quantity at outputs y (m values). Not thread-safe (one workspace per object).
   double Evaluate(const Eigen::VectorXd& y) const;
+  mutable std::vector<double> workspace;  // the tape's scratch
 };
 
 struct ScenarioAccuracy {
