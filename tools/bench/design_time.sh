@@ -8,15 +8,7 @@ repeats="${2:-5}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 bin="$build/bin/stabilis"
 [ -x "$bin" ] || { echo "no $bin: build first" >&2; exit 2; }
-best() {  # best wall time of $repeats runs of "$@", in seconds
-  local best=999
-  for _ in $(seq "$repeats"); do
-    local t0 t1
-    t0=$(date +%s.%N); "$@" >/dev/null 2>&1 || true; t1=$(date +%s.%N)
-    best=$(echo "$best $t0 $t1" | awk '{d = $3 - $2; print (d < $1) ? d : $1}')
-  done
-  echo "$best"
-}
+source "$here/tools/bench/bench_common.sh"  # best
 printf "%-14s %18s %18s %8s\n" plant "design (s)" "with certificate" target
 for p in fuel_cell manipulator; do
   plain=$(best "$bin" design "$here/problems/$p.yaml" --no-certificate)

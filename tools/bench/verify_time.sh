@@ -11,15 +11,7 @@ build="${1:-$here/build}"
 repeats="${2:-5}"
 bin="$build/bin/stabilis"
 [ -x "$bin" ] || { echo "no $bin: build first" >&2; exit 2; }
-best() {  # best wall time of $repeats runs of "$@", in seconds
-  local best=999
-  for _ in $(seq "$repeats"); do
-    local t0 t1
-    t0=$(date +%s.%N); "$@" >/dev/null 2>&1 || true; t1=$(date +%s.%N)
-    best=$(echo "$best $t0 $t1" | awk '{d = $3 - $2; print (d < $1) ? d : $1}')
-  done
-  echo "$best"
-}
+source "$here/tools/bench/bench_common.sh"  # best
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 "$bin" design "$here/tests/cli/specs/pendulum_trim.yaml" --psi 1 -o "$scratch/pendulum_trim" >/dev/null

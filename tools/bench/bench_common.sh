@@ -1,0 +1,11 @@
+# Shared by the timed benchmark scripts (tools/bench/*_time.sh); sourced, not run.
+# best CMD...: the best wall time of $repeats runs of CMD (output discarded, failures ignored), in s.
+best() {
+  local best=999
+  for _ in $(seq "$repeats"); do
+    local t0 t1
+    t0=$(date +%s.%N); "$@" >/dev/null 2>&1 || true; t1=$(date +%s.%N)
+    best=$(echo "$best $t0 $t1" | awk '{d = $3 - $2; print (d < $1) ? d : $1}')
+  done
+  echo "$best"
+}
