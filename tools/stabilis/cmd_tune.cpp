@@ -145,7 +145,7 @@ int RunTune(const TuneArgs& args) {
   } else {
     certificate = certify::CertifyClosedLoop(cl, cert_spec.S, CliProvingOptions(p, d, copt));
   }
-  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &certificate, g_command_line};
+  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &certificate, g_command_line, nullptr, {}};
   nlohmann::json doc = report::BuildDesignDocument(in);
   doc["tuning"] = tuning;
   if (!args.out_dir.empty()) {

@@ -37,7 +37,7 @@ certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::D
   options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
   options.prove = [&p, &d, command](const certify::Certificate& candidate) {
     // Exactly the document that would be written, read back as the verifier reads it.
-    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, command};
+    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, command, nullptr, {}};
     const report::DesignDocument doc =
         report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
     return certify::verify::VerifyDesign(p.spec, doc.claim).report;
