@@ -62,9 +62,14 @@ TEST(ExactNumbers, DecimalsAreExact) {
 }
 
 TEST(ExactNumbers, MethodAndOutcomeStrings) {
-  for (Method m : {Method::kExact, Method::kRigorous})
-    EXPECT_EQ(MethodFromString(MethodToString(m)), m);
-  EXPECT_THROW(MethodFromString("approximate"), InputError);
+  for (Method m : {Method::kExact, Method::kRigorous}) {
+    Method parsed = m == Method::kExact ? Method::kRigorous : Method::kExact;
+    EXPECT_TRUE(StringToMethod(MethodToString(m), &parsed));
+    EXPECT_EQ(parsed, m);
+  }
+  Method unchanged = Method::kExact;
+  EXPECT_FALSE(StringToMethod("approximate", &unchanged));
+  EXPECT_EQ(unchanged, Method::kExact);
   EXPECT_EQ(OutcomeToString(Outcome::kDisproven), "refuted");
   EXPECT_EQ(OutcomeToString(Outcome::kUnproven), "not proven");
 }

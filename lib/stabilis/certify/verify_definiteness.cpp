@@ -47,11 +47,15 @@ std::string MethodToString(Method method) {
   return method == Method::kExact ? "exact" : "rigorous";
 }
 
-Method MethodFromString(std::string_view text) {
-  if (text == "exact") return Method::kExact;
-  if (text == "rigorous") return Method::kRigorous;
-  throw InputError({}, "MethodFromString: expected \"exact\" or \"rigorous\", got \"" +
-                           std::string(text) + "\"");
+bool StringToMethod(const std::string& text, Method* method) {
+  if (text == "exact") {
+    *method = Method::kExact;
+  } else if (text == "rigorous") {
+    *method = Method::kRigorous;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 std::string OutcomeToString(Outcome outcome) {

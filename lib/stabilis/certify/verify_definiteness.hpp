@@ -59,8 +59,8 @@ enum class Method {
 };
 // "exact" / "rigorous".
 std::string MethodToString(Method method);
-// Inverse of MethodToString. @throws InputError naming the text on anything else.
-Method MethodFromString(std::string_view text);
+// Inverse of MethodToString: false (and *method unchanged) for anything else.
+bool StringToMethod(const std::string& text, Method* method);
 
 // The outcome of one attempted proof.
 enum class Outcome {
