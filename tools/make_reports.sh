@@ -1,7 +1,7 @@
 #!/bin/sh
 # Regenerates reports/<problem>/ for every problem in problems/ that has a controller section
-# or a homotopy section (the seed-2 problems: the homotopy report, tools/stabilis/
-# homotopy_report.cpp). Run from anywhere after
+# or a homotopy section (the seed-2 problems: the homotopy report,
+# lib/stabilis/pipeline/homotopy_report.cpp). Run from anywhere after
 # a build:  tools/make_reports.sh [OUTPUT_ROOT]   (default: reports/ of this checkout)
 # CI regenerates into build/ and compares the numbers (tests/reports/reports_test.cpp).
 set -eu

@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <fmt/core.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -75,6 +74,14 @@ void CreateOutputFolder(const std::string& path) {
 
 void PrintJson(const nlohmann::json& document) { std::cout << document.dump(2) << "\n"; }
 
-std::string Num(double value) { return fmt::format("{:.6g}", value); }
+std::function<void(const std::string& label, int done, int total)> TerminalProgress() {
+  if (!isatty(STDERR_FILENO)) return {};
+  return [](const std::string& label, int done, int total) {
+    const int width = 30, filled = done * width / total;
+    std::fprintf(stderr, "\r%-28s [%s%s] %d/%d", label.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
+}
 
 }  // namespace stabilis::cli

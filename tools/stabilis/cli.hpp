@@ -8,6 +8,8 @@
 #include <map>
 #include <string>
 
+#include "stabilis/report/markdown.hpp"
+
 namespace stabilis::cli {
 
 // Exit codes of the CLI contract (DESIGN.md, README.md): 0 success, 1 a negative verdict, 2 bad
@@ -49,10 +51,12 @@ void WriteFilesInto(const std::string& out_dir, const std::map<std::string, std:
 void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
                       int exit_code);
 
+// A Monte Carlo progress callback: a bar on stderr when stderr is a terminal, else nothing.
+std::function<void(const std::string& label, int done, int total)> TerminalProgress();
+
 // Prints a JSON document on stdout (the only thing printed there under --json).
 void PrintJson(const nlohmann::json& document);
 
-// A number for a report's text and tables: six significant digits ("{:.6g}").
-std::string Num(double value);
+using report::Num;
 
 }  // namespace stabilis::cli

@@ -8,15 +8,13 @@
 // (report/homotopy_runs_json.hpp) and DIR/SCENARIO.csv; exit 1 when a must_arrive scenario fails.
 #include <fmt/core.h>
 
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
+#include <map>
 
 #include "cli.hpp"
 #include "design_pipeline.hpp"
 #include "pipeline.hpp"
-#include "simulate_pipeline.hpp"
+#include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/homotopy/scenario_run.hpp"
 #include "stabilis/report/homotopy_runs_json.hpp"
 
@@ -29,7 +27,7 @@ struct SimulateArgs {
   bool json = false;
 };
 
-std::string Line(const char* name, const ControllerRuns& r) {
+std::string Line(const char* name, const pipeline::ControllerRuns& r) {
   const auto& mc = r.monte_carlo;
   return fmt::format("  {:<14} RMSE {:.4f} (noise-free {:.4f}; {} seeds: {:.4f} ± {:.4f}, [{:.4f}, {:.4f}])  "
                      "max|u| {:.4g}  settled {}/{}\n",
@@ -88,18 +86,14 @@ int RunSimulate(const SimulateArgs& args) {
     const DesignOutcome outcome = RunDesignStage(p, {});
     design = report::ParseDesignDocument(outcome.document.dump(), p.spec.file + " (design)");
   }
-  const SimulationOutcome out = RunSimulations(p, design, args.seeds, !args.json);
-  const bool ok = out.proposed.nominal.status == sim::SimulationResult::Status::kOk &&
-                  (!out.baseline || out.baseline->nominal.status == sim::SimulationResult::Status::kOk);
+  const pipeline::SimulationOutcome out =
+      pipeline::RunSimulations(p, design, {args.seeds, args.json ? nullptr : TerminalProgress(), g_command_line});
+  const bool ok = out.ok();
   if (!args.out_dir.empty()) {
-    namespace fs = std::filesystem;
-    CreateOutputFolder(args.out_dir);
-    const fs::path dir(args.out_dir);
-    WriteFileAtomically((dir / "simulation.json").string(), out.document.dump(1) + "\n");
-    WriteFileAtomically((dir / "trajectory.csv").string(), TrajectoryCsv(out.proposed.nominal.trajectory, p));
-    if (out.baseline) {
-      WriteFileAtomically((dir / "baseline_trajectory.csv").string(), TrajectoryCsv(out.baseline->nominal.trajectory, p));
-    }
+    std::map<std::string, std::string> files{{"simulation.json", out.document.dump(1) + "\n"},
+                                             {"trajectory.csv", pipeline::TrajectoryCsv(out.proposed.nominal.trajectory, p)}};
+    if (out.baseline) files["baseline_trajectory.csv"] = pipeline::TrajectoryCsv(out.baseline->nominal.trajectory, p);
+    WriteFilesInto(args.out_dir, files);
   }
   if (args.json) {
     PrintJson(out.document);

@@ -11,21 +11,14 @@
 //                (lib/stabilis/homotopy/alpha_tuning.hpp).
 #include <fmt/core.h>
 
-#include <filesystem>
 #include <iostream>
 
 #include "cli.hpp"
-#include "design_pipeline.hpp"
-#include "homotopy_report.hpp"
 #include "pipeline.hpp"
-#include "stabilis/certify/certificate_spec.hpp"
-#include "stabilis/certify/psi_tuning.hpp"
-#include "stabilis/design/controller_spec.hpp"
-#include "stabilis/design/designer.hpp"
 #include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
-#include "stabilis/report/design_json.hpp"
-#include "stabilis/report/json_values.hpp"
+#include "stabilis/pipeline/tune_stage.hpp"
+#include "stabilis/report/homotopy_design_json.hpp"
 
 namespace stabilis::cli {
 
@@ -51,28 +44,8 @@ int RunTuneAlpha(const TuneArgs& args) {
   if (!topt.IsValid(&error)) throw std::invalid_argument(error);
   const homotopy::AlphaTuningResult r = homotopy::TuneAlpha(simulator, base, topt);
 
-  nlohmann::json curve = nlohmann::json::array();
-  for (const auto& s : r.curve) curve.push_back(AlphaSampleToJson(s));
-  nlohmann::json doc;
-  doc["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
-  doc["spec"] = {{"file", problem.spec.file}, {"name", problem.spec.name}, {"sha256", problem.spec.hash}};
-  doc["tuning"] = {{"param", "alpha"},
-                   {"objective", "min time to lambda = 1 subject to max |u_i| <= u_max_i"},
-                   {"optimizer", r.optimizer},
-                   {"evaluations", r.evaluations},
-                   {"ok", r.ok},
-                   {"alpha_spec", report::DoubleToJson(problem.settings.alpha)},
-                   {"u_max", report::VectorToJson(problem.settings.u_max)},
-                   {"curve", curve},
-                   {"message", r.message}};
-  if (r.ok) {
-    doc["tuning"]["alpha_best"] = report::DoubleToJson(r.alpha_best);
-    doc["tuning"]["best"] = AlphaSampleToJson(r.best);
-  }
-  if (!args.out_dir.empty()) {
-    CreateOutputFolder(args.out_dir);
-    WriteFileAtomically((std::filesystem::path(args.out_dir) / "alpha_tuning.json").string(), doc.dump(1) + "\n");
-  }
+  const nlohmann::json doc = report::AlphaTuningToJson(problem, r, g_command_line);
+  if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"alpha_tuning.json", doc.dump(1) + "\n"}});
   if (args.json) {
     PrintJson(doc);
   } else {
@@ -95,64 +68,18 @@ int RunTuneAlpha(const TuneArgs& args) {
 int RunTune(const TuneArgs& args) {
   if (args.param == "alpha") return RunTuneAlpha(args);
   const LoadedPlant p = LoadPlant(args.spec, true);
-  auto controller = design::ReadControllerSpec(p.spec);
-  if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section");
-  certify::CertificateSpec cert_spec = certify::ReadCertificateSpec(p.spec);
-
-  nlohmann::json tuning;
-  if (args.param == "eigenvalues") {
-    controller->mode = design::DesignMode::kPick;  // keeps the spec's pick options if it had them
-  }
-  const design::Design d = design::DesignController(*controller, p.lin.A, p.lin.B);
-  if (args.param == "eigenvalues") {
-    tuning = {{"param", "eigenvalues"},
-              {"optimizer", d.pick->optimizer},
-              {"evaluations", d.pick->evaluations},
-              {"objective", design::PickObjectiveToString(d.pick->objective)},
-              {"objective_before", report::DoubleToJson(d.pick->objective_before)},
-              {"objective_after", report::DoubleToJson(d.pick->objective_after)},
-              {"bounds_respected", d.pick->bounds_respected}};
-  }
-  certify::CertificateOptions copt;
-  copt.psi = cert_spec.psi.value_or(0.0);
-  copt.eta_form = cert_spec.eta_form;
-  const certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d);
-  certify::Certificate certificate;
-  if (args.param == "psi") {
-    certify::PsiTuningOptions topt;
-    topt.objective = args.objective == "region" ? certify::PsiObjective::kMaximizeRegion
-                                                : certify::PsiObjective::kMinimizeEps;
-    // Each evaluation is a whole region search: use the (fast) interval proof alone while
-    // searching, then certify the chosen ψ with the estimate too.
-    certify::CertificateOptions search = copt;
-    search.estimate = false;
-    const certify::PsiTuningResult r = certify::TunePsi(cl, cert_spec.S, search, topt);
-    nlohmann::json curve = nlohmann::json::array();
-    for (const auto& [psi, value] : r.eps_curve) curve.push_back({report::DoubleToJson(psi), report::DoubleToJson(value)});
-    tuning = {{"param", "psi"},
-              {"objective", certify::PsiObjectiveToString(topt.objective)},
-              {"optimizer", r.optimizer},
-              {"evaluations", r.evaluations},
-              {"ok", r.ok},
-              {"psi_best", report::DoubleToJson(r.psi_best)},
-              {"objective_best", report::DoubleToJson(r.eps_best)},
-              {"psi_max", report::DoubleToJson(r.psi_max)},
-              {"interior_minimum", r.interior_minimum},
-              {"curve", curve},
-              {"message", r.message}};
-    copt.psi = r.psi_best;
-    certificate = r.ok ? certify::CertifyClosedLoop(cl, cert_spec.S, CliProvingOptions(p, d, copt)) : r.best;
-  } else {
-    certificate = certify::CertifyClosedLoop(cl, cert_spec.S, CliProvingOptions(p, d, copt));
-  }
-  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &certificate, g_command_line, nullptr, {}};
-  nlohmann::json doc = report::BuildDesignDocument(in);
-  doc["tuning"] = tuning;
-  if (!args.out_dir.empty()) {
-    CreateOutputFolder(args.out_dir);
-    WriteFileAtomically((std::filesystem::path(args.out_dir) / "design.json").string(), doc.dump(1) + "\n");
-  }
-  const bool ok = d.accepted && certificate.certified;
+  pipeline::TuneRequest request;
+  request.parameter = args.param == "psi" ? pipeline::TuneParameter::kPsi : pipeline::TuneParameter::kEigenvalues;
+  request.objective =
+      args.objective == "region" ? certify::PsiObjective::kMaximizeRegion : certify::PsiObjective::kMinimizeEps;
+  request.command = g_command_line;
+  const pipeline::TuneOutcome outcome = pipeline::TuneDesign(p, request);
+  const design::Design& d = outcome.design;
+  const certify::Certificate& certificate = outcome.certificate;
+  const nlohmann::json& doc = outcome.document;
+  const nlohmann::json& tuning = doc["tuning"];
+  if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
+  const bool ok = outcome.ok();
   if (args.json) {
     PrintJson(doc);
   } else {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
 
 namespace stabilis::report {
 namespace {
@@ -277,7 +278,7 @@ json BuildDesignDocument(const DesignDocumentInput& in) {
   json doc;
   doc["schema"] = kDesignSchema;
   doc["schema_version"] = kDesignSchemaVersion;
-  doc["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", in.command}};
+  doc["generator"] = GeneratorToJson(in.command);
   doc["spec"] = {{"file", spec.file}, {"name", spec.name}, {"title", spec.title}, {"sha256", spec.hash}};
   doc["plant"] = {{"states", in.model->state_names()}, {"inputs", in.model->input_names()}};
   doc["operating_point"] = {{"x", VectorToJson(op.x)},

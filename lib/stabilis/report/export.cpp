@@ -7,6 +7,7 @@
 
 #include "stabilis/model/error.hpp"
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
 
 namespace stabilis::report {
 namespace {
@@ -184,7 +185,7 @@ std::string RuntimeJson(const ExportInput& in) {
   json doc;
   doc["schema"] = kRuntimeSchema;
   doc["schema_version"] = kRuntimeSchemaVersion;
-  doc["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", in.command}};
+  doc["generator"] = GeneratorToJson(in.command);
   doc["design_sha256"] = in.design_sha256;
   doc["spec"] = {{"file", d.spec_file}, {"name", d.spec_name}, {"sha256", d.spec_sha256}};
   doc["states"] = d.states;

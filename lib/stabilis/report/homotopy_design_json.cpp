@@ -1,6 +1,7 @@
 #include "stabilis/report/homotopy_design_json.hpp"
 
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
 
 namespace stabilis::report {
 
@@ -50,6 +51,62 @@ homotopy::OuterLoopClaim ParseOuterLoopClaim(const json& doc, const std::string&
     throw InputError({path, 0, 0}, std::string("design.json: ") + e.what());
   }
   return claim;
+}
+
+nlohmann::json HomotopyDesignToJson(const homotopy::HomotopyProblem& problem, const homotopy::OuterLoopCertificate& outer,
+                                    const homotopy::AlphaTuningResult* tune, const std::string& command) {
+  const homotopy::HomotopySpec& hs = problem.settings;
+  nlohmann::json design;
+  design["schema"] = kHomotopyDesignSchema;
+  design["schema_version"] = 1;
+  design["generator"] = GeneratorToJson(command);
+  design["spec"] = SpecReferenceToJson(problem.spec);
+  const bool tuned = tune != nullptr && tune->ok;
+  design["controller"] = {{"law", "homotopy continuation (Borisevich & Schullerus eq. (13)), switching to eq. (5)"},
+                          {"alpha_spec", DoubleToJson(hs.alpha)},
+                          {"alpha_tuned", tuned ? DoubleToJson(tune->alpha_best) : nlohmann::json(nullptr)},
+                          {"outer_gain", hs.outer_gain},
+                          {"outer_integral_gain", DoubleToJson(hs.outer_integral_gain)},
+                          {"x0", VectorToJson(hs.x0)},
+                          {"y_ref", VectorToJson(hs.y_ref)},
+                          {"u_max", VectorToJson(hs.u_max)},
+                          {"sigma_ref", DoubleToJson(problem.sigma_ref)},
+                          {"relative_degrees", problem.fl.relative_degrees()}};
+  design["certificate"] = OuterLoopCertificateToJson(outer);
+  return design;
+}
+
+nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& s) {
+  return {{"alpha", DoubleToJson(s.alpha)},
+          {"time_to_lambda_1", s.arrived ? DoubleToJson(s.t_arrival) : nlohmann::json("never")},
+          {"max_abs_u", DoubleToJson(s.max_abs_u)},
+          {"max_u_ratio", DoubleToJson(s.max_u_ratio)},
+          {"status", homotopy::HomotopyRunStatusToString(s.status)},
+          {"feasible", s.feasible},
+          {"refinement", s.refinement}};
+}
+
+nlohmann::json AlphaTuningToJson(const homotopy::HomotopyProblem& problem, const homotopy::AlphaTuningResult& r,
+                                 const std::string& command) {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& s : r.curve) curve.push_back(AlphaSampleToJson(s));
+  nlohmann::json doc;
+  doc["generator"] = GeneratorToJson(command);
+  doc["spec"] = SpecReferenceToJson(problem.spec);
+  doc["tuning"] = {{"param", "alpha"},
+                   {"objective", "min time to lambda = 1 subject to max |u_i| <= u_max_i"},
+                   {"optimizer", r.optimizer},
+                   {"evaluations", r.evaluations},
+                   {"ok", r.ok},
+                   {"alpha_spec", DoubleToJson(problem.settings.alpha)},
+                   {"u_max", VectorToJson(problem.settings.u_max)},
+                   {"curve", curve},
+                   {"message", r.message}};
+  if (r.ok) {
+    doc["tuning"]["alpha_best"] = DoubleToJson(r.alpha_best);
+    doc["tuning"]["best"] = AlphaSampleToJson(r.best);
+  }
+  return doc;
 }
 
 }  // namespace stabilis::report

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
 
 namespace stabilis::report {
 
@@ -76,7 +77,7 @@ json HomotopySimulationToJson(const hm::HomotopyProblem& problem, const std::vec
   for (const auto& r : results) scenarios[r.scenario->name] = ScenarioResultToJson(r);
   return {{"schema", kHomotopySimulationSchema},
           {"schema_version", 1},
-          {"spec", {{"file", problem.spec.file}, {"name", problem.spec.name}, {"sha256", problem.spec.hash}}},
+          {"spec", SpecReferenceToJson(problem.spec)},
           {"scenarios", scenarios}};
 }
 

@@ -1,15 +1,15 @@
-#include "simulate_pipeline.hpp"
+#include "stabilis/pipeline/simulate_stage.hpp"
 
 #include <fmt/core.h>
-#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <stdexcept>
 
+#include "stabilis/model/error.hpp"
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
 
-namespace stabilis::cli {
+namespace stabilis::pipeline {
 namespace {
 
 using nlohmann::json;
@@ -56,25 +56,9 @@ json ChannelToJson(const sim::DisturbanceChannel& c) {
           {"active", c.active()}};
 }
 
-class ProgressBar {
- public:
-  ProgressBar(bool enabled, std::string label) : enabled_(enabled && isatty(STDERR_FILENO)), label_(std::move(label)) {}
-  void operator()(int done, int total) const {
-    if (!enabled_) return;
-    const int width = 30, filled = done * width / total;
-    std::fprintf(stderr, "\r%-28s [%s%s] %d/%d", label_.c_str(), std::string(filled, '#').c_str(),
-                 std::string(width - filled, ' ').c_str(), done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-  }
-
- private:
-  bool enabled_;
-  std::string label_;
-};
-
 ControllerRuns RunController(const sim::ClosedLoopSimulator& simulator, sim::Controller& controller,
                              const sim::SimulationSpec& s, const sim::CertificateClaim* claim, int runs,
-                             bool progress, const std::string& label) {
+                             const SimulateRequest& request, const std::string& label) {
   ControllerRuns out;
   out.description = controller.Describe();
   out.nominal = simulator.Run(controller, s.x0, s.options, s.seed);
@@ -89,8 +73,7 @@ ControllerRuns RunController(const sim::ClosedLoopSimulator& simulator, sim::Con
   mc.first_seed = s.seed;
   mc.metrics = s.metrics;
   mc.claim = claim;
-  const ProgressBar bar(progress, label);
-  mc.progress = [&bar](int done, int total) { bar(done, total); };
+  if (request.progress) mc.progress = [&request, &label](int done, int total) { request.progress(label, done, total); };
   sim::SimulationOptions mc_options = s.options;
   mc_options.output_step = std::max(mc_options.output_step, s.options.t_final / 2000);  // metrics grid
   out.monte_carlo = sim::RunMonteCarlo(simulator, controller, s.x0, mc_options, mc);
@@ -118,56 +101,69 @@ json ControllerRunsToJson(const ControllerRuns& r) {
 
 }  // namespace
 
-SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocument& d, int runs, bool progress) {
-  SimulationOutcome out;
-  const auto spec = sim::ReadSimulationSpec(p.spec);
-  if (!spec) throw InputError({p.spec.file, 1, 1}, "the spec has no 'simulation' section");
-  out.spec = *spec;
-  const sim::SimulationSpec& s = out.spec;
-  if (runs <= 0) runs = s.monte_carlo;
-  if (d.K.rows() != p.spec.m() || d.K.cols() != p.spec.n()) {
-    throw InputError({p.spec.file, 1, 1}, "the design's gains do not fit this plant");
+ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignDocument& d,
+                                  const sim::SimulationOptions& options) {
+  ClaimCoverage out;
+  if (!(d.has_certificate && d.certified)) {
+    out.scope = "no certified region";
+    return out;
   }
-  sim::StateFeedbackData fb{d.K, d.x_star, d.u_star, d.u_min, d.u_max, d.rate_limit, d.sample_period};
-  sim::RuntimeStateFeedback proposed(fb);
-  const sim::ClosedLoopSimulator simulator(*p.model, d.x_star);
-
-  sim::CertificateClaim claim;
-  claim.certified = d.has_certificate && d.certified;
-  claim.R = d.R;
-  claim.c = d.region_c;
-  claim.mu = d.mu;
-  claim.phi = d.phi;
-  claim.eps = d.eps;
-  // The certificate covers disturbances with ‖d_u‖ ≤ input_norm and ‖d_x‖ ≤ state_norm (the
-  // spec's uncertainty): a simulated disturbance outside that class is not what it speaks of.
-  std::string claim_scope = claim.certified ? "the simulated disturbances lie in the certified class" : "no certified region";
-  auto within = [](const sim::DisturbanceChannel& c, double bound) {
+  const auto within = [](const sim::DisturbanceChannel& c, double bound) {
     if (!c.active()) return true;
     if (c.distribution == sim::Distribution::kGaussian) return false;  // unbounded
     double sq = 0;
     for (double a : c.amplitude) sq += a * a;
     return std::sqrt(sq) <= bound * (1 + 1e-12);
   };
-  if (claim.certified && (!within(s.options.input, p.spec.uncertainty.input_norm) ||
-                          !within(s.options.state, p.spec.uncertainty.state_norm))) {
-    claim.certified = false;
-    claim_scope = "not checked: the simulated disturbances exceed the spec's uncertainty bounds the certificate assumes";
+  if (!within(options.input, spec.uncertainty.input_norm) || !within(options.state, spec.uncertainty.state_norm)) {
+    out.scope = "not checked: the simulated disturbances exceed the spec's uncertainty bounds the certificate assumes";
+    return out;
   }
-  out.proposed = RunController(simulator, proposed, s, claim.certified ? &claim : nullptr, runs, progress,
+  sim::CertificateClaim claim;
+  claim.certified = true;
+  claim.R = d.R;
+  claim.c = d.region_c;
+  claim.mu = d.mu;
+  claim.phi = d.phi;
+  claim.eps = d.eps;
+  out.claim = claim;
+  out.scope = "the simulated disturbances lie in the certified class";
+  return out;
+}
+
+bool SimulationOutcome::ok() const {
+  return proposed.nominal.status == sim::SimulationResult::Status::kOk &&
+         (!baseline || baseline->nominal.status == sim::SimulationResult::Status::kOk);
+}
+
+SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocument& d, const SimulateRequest& request) {
+  SimulationOutcome out;
+  const auto spec = sim::ReadSimulationSpec(p.spec);
+  if (!spec) throw InputError({p.spec.file, 1, 1}, "the spec has no 'simulation' section");
+  out.spec = *spec;
+  const sim::SimulationSpec& s = out.spec;
+  const int runs = request.runs > 0 ? request.runs : s.monte_carlo;
+  if (d.K.rows() != p.spec.m() || d.K.cols() != p.spec.n()) {
+    throw InputError({p.spec.file, 1, 1}, "the design's gains do not fit this plant");
+  }
+  sim::StateFeedbackData fb{d.K, d.x_star, d.u_star, d.u_min, d.u_max, d.rate_limit, d.sample_period};
+  sim::RuntimeStateFeedback proposed(fb);
+  const sim::ClosedLoopSimulator simulator(*p.model, d.x_star);
+  const ClaimCoverage coverage = CertificateClaimFor(p.spec, d, s.options);
+  out.proposed = RunController(simulator, proposed, s, coverage.claim ? &*coverage.claim : nullptr, runs, request,
                                "proposed (Monte Carlo)");
 
   if (const auto b = sim::ReadBaselineSpec(p.spec)) {
     sim::SlidingModeData smc{b->C, b->rho, b->phi, d.x_star, d.u_star, d.u_min, d.u_max};
     sim::SlidingModeController baseline(smc);
-    out.baseline = RunController(simulator, baseline, s, nullptr, runs, progress, "sliding mode (Monte Carlo)");
+    out.baseline = RunController(simulator, baseline, s, nullptr, runs, request, "sliding mode (Monte Carlo)");
   }
 
   json& doc = out.document;
   doc["schema"] = "stabilis.simulation";
   doc["schema_version"] = 1;
-  doc["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
-  doc["spec"] = {{"file", p.spec.file}, {"name", p.spec.name}, {"sha256", p.spec.hash}};
+  doc["generator"] = report::GeneratorToJson(request.command);
+  doc["spec"] = report::SpecReferenceToJson(p.spec);
   doc["setup"] = {{"x0", report::VectorToJson(s.x0)},
                   {"t_final", DoubleToJson(s.options.t_final)},
                   {"output_step", DoubleToJson(s.options.output_step)},
@@ -183,7 +179,7 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
                   {"integrator_noise_free", sim::DescribeIntegrator(out.proposed.noise_free.integrator)},
                   {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"}};
   doc["proposed"] = ControllerRunsToJson(out.proposed);
-  doc["proposed"]["certificate_scope"] = claim_scope;
+  doc["proposed"]["certificate_scope"] = coverage.scope;
   if (out.baseline) doc["baseline"] = ControllerRunsToJson(*out.baseline);
   return out;
 }
@@ -202,4 +198,4 @@ std::string TrajectoryCsv(const sim::Trajectory& tr, const LoadedPlant& p) {
   return s;
 }
 
-}  // namespace stabilis::cli
+}  // namespace stabilis::pipeline

@@ -1,54 +1,37 @@
-// `stabilis report` for the homotopy problems (seed 2, Borisevich & Schullerus): see
-// homotopy_report.hpp. Everything is rendered in memory and the files are written at the end.
-#include "homotopy_report.hpp"
+// The homotopy report (homotopy_report.hpp): the numbers first (BuildHomotopyReport), then the
+// text, plots and documents (RenderHomotopyReport), all in memory.
+#include "stabilis/pipeline/homotopy_report.hpp"
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <functional>
-#include <iostream>
 #include <limits>
-#include <map>
 
-#include "cli.hpp"
-#include "pipeline.hpp"
 #include "stabilis/homotopy/affine_model.hpp"
-#include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/feedback_linearization.hpp"
-#include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
-#include "stabilis/homotopy/outer_loop_certificate.hpp"
+#include "stabilis/homotopy/sampled_simulation.hpp"
+#include "stabilis/model/plant_model.hpp"
 #include "stabilis/report/homotopy_design_json.hpp"
 #include "stabilis/report/homotopy_runs_json.hpp"
-#include "stabilis/homotopy/sampled_simulation.hpp"
-#include "stabilis/homotopy/scenario_run.hpp"
-#include "stabilis/model/plant_model.hpp"
-#include "stabilis/model/spec.hpp"
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
 #include "stabilis/report/svg_plot.hpp"
 
-namespace stabilis::cli {
+namespace stabilis::pipeline {
 namespace {
 
-namespace fs = std::filesystem;
 namespace hm = stabilis::homotopy;
 using nlohmann::json;
 using report::DoubleToJson;
+using report::MarkdownCell;
+using report::Num;
 using report::VectorToJson;
 
 std::string Txt(const GiNaC::ex& e) { return model::PlantModel::ToText(e); }
-// For a markdown table cell.
-std::string Cell(const std::string& text) {
-  std::string s;
-  for (char c : text) {
-    if (c == '|') s += '\\';
-    s += c;
-  }
-  return s;
-}
 std::string Vec(const Eigen::VectorXd& v) {
   std::vector<std::string> s;
   for (Eigen::Index i = 0; i < v.size(); ++i) s.push_back(Num(v(i)));
@@ -97,7 +80,7 @@ std::string RunMd(const std::string& what, const hm::HomotopyRunResult& r, const
     s += "| t [s] | from | to | reason | control jump |\n|---|---|---|---|---|\n";
     for (const auto& e : r.events) {
       s += fmt::format("| {} | {} | {} | {} | {} |\n", Num(e.t), hm::ControlModeToString(e.from),
-                       hm::ControlModeToString(e.to), Cell(e.reason), Num(e.control_jump));
+                       hm::ControlModeToString(e.to), MarkdownCell(e.reason), Num(e.control_jump));
     }
     s += "\n";
   }
@@ -172,10 +155,11 @@ std::string SampledRow(const std::string& what, const hm::SampledRunResult& r) {
 // What a report section needs of the problem: the model the controller is designed on and the
 // whole plant (with unshifted outputs, for printing).
 struct Context {
+  const HomotopyReport& report;
   const model::PlantSpec& spec;
   const hm::HomotopyProblem& problem;
   const hm::AffineModel& plant;  // outputs not shifted, for printing
-  std::map<std::string, std::string>* files;
+  ReportFiles* files;
   json* summary;
   std::string md;
 };
@@ -286,7 +270,8 @@ void ControllerSection(Context* c) {
 }
 
 // The outer loop's certificate (homotopy/outer_loop_certificate.hpp).
-void CertificateSection(Context* c, const hm::OuterLoopCertificate& outer) {
+void CertificateSection(Context* c) {
+  const hm::OuterLoopCertificate& outer = c->report.outer;
   const certify::Certificate& k = outer.certificate;
   std::string& md = c->md;
   md += "### Certificate of the outer loop\n\n"
@@ -404,7 +389,7 @@ std::string AccuracyTable(const hm::Scenario& s, const std::vector<hm::AccuracyR
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const auto& q = s.accuracy->quantities[k];
     const auto& r = rows[k];
-    md += fmt::format("| {} | `{}` | {:.4g} % | {:.4g} % | {} | {} |\n", q.label, Cell(q.value_text), 100 * r.error,
+    md += fmt::format("| {} | `{}` | {:.4g} % | {:.4g} % | {} | {} |\n", q.label, MarkdownCell(q.value_text), 100 * r.error,
                       100 * r.tolerance, r.meets() ? "yes" : "no",
                       q.track ? fmt::format("{} (t ≤ {} s)", Num(r.track_error), Num(q.track_until)) : "—");
   }
@@ -450,20 +435,13 @@ void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
   }
   (*c->summary)["scenarios"][s.name] = report::ScenarioResultToJson(r);
 }
-}  // namespace
-
-namespace {
-
-// α trade-off (Remark 2); returns the tuning result for design.json.
-hm::AlphaTuningResult AlphaSection(Context* c, json* curve) {
-  const hm::HomotopyProblem& problem = c->problem;
-  const hm::HomotopySpec& hs = problem.settings;
+// α trade-off (Remark 2).
+void AlphaSection(Context* c) {
+  const hm::HomotopySpec& hs = c->problem.settings;
+  const hm::AlphaTuningOptions& topt = c->report.tuning_options;
+  const hm::AlphaTuningResult& tune = c->report.tuning;
   std::string& md = c->md;
   md += "## Choice of α (Remark 2): time to λ = 1 against max |u|\n\n";
-  hm::HomotopySimulator simulator(problem.model, problem.fl, hs.y_ref);
-  hm::AlphaTuningOptions topt;
-  topt.sample_period = hs.sample_period;  // α·Ts < 1 for the exported controller
-  const hm::AlphaTuningResult tune = hm::TuneAlpha(simulator, hm::RunOptionsFromSpec(problem), topt);
   md += fmt::format("Minimise the time at which λ ≡ 1 subject to max_i max_t |u_i|/u_max,i ≤ 1 over α ∈ [α/100, α·100] "
                     "({} log-spaced samples, then {}; {} simulations). Runs in which λ never reaches 1 are "
                     "infeasible and marked \"never\". The tuning runs use the `homotopy` section alone (its "
@@ -512,13 +490,13 @@ hm::AlphaTuningResult AlphaSection(Context* c, json* curve) {
     if (!ratio.x.empty()) md += "![max |u| / u_max](alpha_u.svg)\n\n";
   }
   md += "| α | time to λ = 1 | max \\|u\\| | max \\|u\\|/u_max | status | feasible | sample |\n|---|---|---|---|---|---|---|\n";
-  *curve = json::array();
+  json curve = json::array();
   for (const auto& s : tune.curve) {
     md += fmt::format("| {} | {} | {} | {:.4g} | {} | {} | {} |\n", Num(s.alpha),
                       s.arrived ? Num(s.t_arrival) + " s" : std::string("never"), Num(s.max_abs_u), s.max_u_ratio,
                       hm::HomotopyRunStatusToString(s.status), s.feasible ? "yes" : "no",
                       s.refinement ? "refinement" : "curve");
-    curve->push_back(AlphaSampleToJson(s));
+    curve.push_back(report::AlphaSampleToJson(s));
   }
   md += "\n" + tune.message + "\n\n";
   if (tune.ok) {
@@ -531,91 +509,54 @@ hm::AlphaTuningResult AlphaSection(Context* c, json* curve) {
                                    {"alpha_best", tune.ok ? DoubleToJson(tune.alpha_best) : json(nullptr)},
                                    {"time_to_lambda_1", tune.ok ? DoubleToJson(tune.best.t_arrival) : json(nullptr)},
                                    {"max_u_ratio", tune.ok ? DoubleToJson(tune.best.max_u_ratio) : json(nullptr)},
-                                   {"curve", *curve}};
-  return tune;
-}
-
-// design.json (the homotopy controller's settings, the chosen α and the outer-loop certificate)
-// and alpha_tuning.json.
-void DesignDocuments(Context* c, const hm::OuterLoopCertificate& outer, const hm::AlphaTuningResult& tune,
-                     const json& curve) {
-  const model::PlantSpec& spec = c->spec;
-  const hm::HomotopySpec& hs = c->problem.settings;
-  json design;
-  design["schema"] = report::kHomotopyDesignSchema;
-  design["schema_version"] = 1;
-  design["generator"] = {{"program", "stabilis"}, {"version", STABILIS_VERSION}, {"command", g_command_line}};
-  design["spec"] = {{"file", spec.file}, {"name", spec.name}, {"sha256", spec.hash}};
-  design["controller"] = {{"law", "homotopy continuation (Borisevich & Schullerus eq. (13)), switching to eq. (5)"},
-                          {"alpha_spec", DoubleToJson(hs.alpha)},
-                          {"alpha_tuned", tune.ok ? DoubleToJson(tune.alpha_best) : json(nullptr)},
-                          {"outer_gain", hs.outer_gain},
-                          {"outer_integral_gain", DoubleToJson(hs.outer_integral_gain)},
-                          {"x0", VectorToJson(hs.x0)},
-                          {"y_ref", VectorToJson(hs.y_ref)},
-                          {"u_max", VectorToJson(hs.u_max)},
-                          {"sigma_ref", DoubleToJson(c->problem.sigma_ref)},
-                          {"relative_degrees", c->problem.fl.relative_degrees()}};
-  design["certificate"] = report::OuterLoopCertificateToJson(outer);
-  (*c->files)["design.json"] = design.dump(1) + "\n";
-  json tuning_doc;
-  tuning_doc["generator"] = design["generator"];
-  tuning_doc["spec"] = design["spec"];
-  tuning_doc["tuning"] = {{"param", "alpha"},  {"optimizer", tune.optimizer}, {"evaluations", tune.evaluations},
-                          {"ok", tune.ok},     {"curve", curve},              {"message", tune.message},
-                          {"u_max", VectorToJson(hs.u_max)}};
-  if (tune.ok) tuning_doc["tuning"]["alpha_best"] = DoubleToJson(tune.alpha_best);
-  (*c->files)["alpha_tuning.json"] = tuning_doc.dump(1) + "\n";
+                                   {"curve", curve}};
 }
 
 }  // namespace
 
-int RunHomotopyReport(const std::string& spec_path, const std::string& out_dir, bool print_json) {
-  const model::PlantSpec spec = model::ReadPlantSpec(spec_path);
-  const hm::HomotopyProblem problem = hm::LoadHomotopyProblem(spec);  // the whole spec, scenarios included
-  const hm::AffineModel plant = hm::MakeAffineModel(spec);
-  std::map<std::string, std::string> files;
+bool HomotopyReport::ok() const {
+  bool ok = tuning.ok;
+  for (const hm::ScenarioResult& r : scenarios) ok = ok && r.ok();
+  return ok;
+}
+
+HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec) {
+  HomotopyReport r;
+  r.problem = std::make_unique<const hm::HomotopyProblem>(hm::LoadHomotopyProblem(spec));  // the whole spec first
+  const hm::HomotopyProblem& problem = *r.problem;
+  r.outer = hm::CertifyOuterLoop(problem);
+  r.scenarios = hm::RunScenarios(problem);
+  r.tuning_options.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
+  hm::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);
+  r.tuning = hm::TuneAlpha(simulator, hm::RunOptionsFromSpec(problem), r.tuning_options);
+  return r;
+}
+
+ReportFiles RenderHomotopyReport(const HomotopyReport& report, const std::string& command) {
+  const hm::HomotopyProblem& problem = *report.problem;
+  const model::PlantSpec& spec = problem.spec;
+  ReportFiles files;
   json summary = {{"schema", "stabilis.report-summary"}, {"schema_version", 2}, {"spec", spec.name},
                   {"kind", "homotopy"}};
-  Context c{spec, problem, plant, &files, &summary, {}};
+  Context c{report, spec, problem, problem.plant, &files, &summary, {}};
   c.md += fmt::format("# {} — Stabilis report (homotopy continuation)\n\n", spec.title.empty() ? spec.name : spec.title);
   c.md += fmt::format("> GENERATED by stabilis {} — do not edit. Command: `{}`. Spec `{}`, sha256 `{}`.\n\n",
-                      STABILIS_VERSION, g_command_line, spec.file, spec.hash);
+                      STABILIS_VERSION, command, spec.file, spec.hash);
   if (!spec.source.empty()) c.md += "Source: " + spec.source + "\n\n";
   PlantSection(&c);
   FeedbackLinearizationSection(&c);
   ControllerSection(&c);
-  const hm::OuterLoopCertificate outer = hm::CertifyOuterLoop(problem);
-  CertificateSection(&c, outer);
-
+  CertificateSection(&c);
   ScenarioIntro(&c);
-  bool ok = true;
   summary["scenarios"] = json::object();
-  for (const hm::ScenarioResult& r : hm::RunScenarios(problem)) {
-    ScenarioSection(&c, r);
-    ok = ok && r.ok();
-  }
-  json curve;
-  const hm::AlphaTuningResult tune = AlphaSection(&c, &curve);
-  ok = ok && tune.ok;
-  DesignDocuments(&c, outer, tune, curve);
-
+  for (const hm::ScenarioResult& r : report.scenarios) ScenarioSection(&c, r);
+  AlphaSection(&c);
   if (!spec.notes.empty()) c.md += "## Notes from the spec\n\n" + spec.notes + "\n";
+  files["design.json"] = report::HomotopyDesignToJson(problem, report.outer, &report.tuning, command).dump(1) + "\n";
+  files["alpha_tuning.json"] = report::AlphaTuningToJson(problem, report.tuning, command).dump(1) + "\n";
   files["report.md"] = c.md;
   files["summary.json"] = summary.dump(1) + "\n";
-  const int code = ok ? kSuccess : kNegativeVerdict;
-  WriteReportFiles(out_dir, files, print_json, code);
-  return code;
+  return files;
 }
 
-nlohmann::json AlphaSampleToJson(const homotopy::AlphaSample& s) {
-  return {{"alpha", DoubleToJson(s.alpha)},
-          {"time_to_lambda_1", s.arrived ? DoubleToJson(s.t_arrival) : json("never")},
-          {"max_abs_u", DoubleToJson(s.max_abs_u)},
-          {"max_u_ratio", DoubleToJson(s.max_u_ratio)},
-          {"status", hm::HomotopyRunStatusToString(s.status)},
-          {"feasible", s.feasible},
-          {"refinement", s.refinement}};
-}
-
-}  // namespace stabilis::cli
+}  // namespace stabilis::pipeline

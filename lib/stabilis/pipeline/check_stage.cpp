@@ -1,0 +1,189 @@
+#include "stabilis/pipeline/check_stage.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
+
+namespace stabilis::pipeline {
+namespace {
+
+using nlohmann::json;
+
+std::string FormatMatrix(const Eigen::MatrixXd& M, const std::string& indent) {
+  std::vector<std::string> cells;
+  size_t width = 0;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      cells.push_back(fmt::format("{:.6g}", M(i, j) == 0 ? 0.0 : M(i, j)));
+      width = std::max(width, cells.back().size());
+    }
+  }
+  std::string out;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    out += indent + "[";
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      out += fmt::format(" {:>{}}", cells[i * M.cols() + j], width);
+    }
+    out += " ]\n";
+  }
+  return out;
+}
+
+std::string FormatVector(const Eigen::VectorXd& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += fmt::format("{}{:.10g}", i ? ", " : "", v(i));
+  return out + "]";
+}
+
+std::string FormatComplex(std::complex<double> z) {
+  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g} {} {:.6g}i", z.real(), z.imag() < 0 ? '-' : '+', std::abs(z.imag()));
+}
+
+std::string SymbolicMatrix(const model::ExprMatrix& M, model::TextFormat format,
+                           const std::string& name, const std::vector<std::string>& rows,
+                           const std::vector<std::string>& cols) {
+  std::string out;
+  for (int i = 0; i < M.rows; ++i) {
+    for (int j = 0; j < M.cols; ++j) {
+      if (M(i, j).is_zero()) continue;
+      out += fmt::format("    {}[{},{}] (d f_{} / d {}) = {}\n", name, i + 1, j + 1, rows[i],
+                         cols[j], model::PlantModel::ToText(M(i, j), format));
+    }
+  }
+  return out.empty() ? "    (all zero)\n" : out;
+}
+
+json SymbolicJson(const model::ExprMatrix& M, model::TextFormat format) {
+  json rows = json::array();
+  for (int i = 0; i < M.rows; ++i) {
+    json row = json::array();
+    for (int j = 0; j < M.cols; ++j) row.push_back(model::PlantModel::ToText(M(i, j), format));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+CheckResult CheckPlant(model::PlantSpec spec) {
+  CheckResult r{LoadPlant(std::move(spec), false), {}, {}};
+  r.spectrum = analysis::ComputeSpectrum(r.plant.lin.A);
+  r.controllability = analysis::AnalyzeControllability(r.plant.lin.A, r.plant.lin.B);
+  return r;
+}
+
+nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rendering) {
+  const model::PlantSpec& spec = check.plant.spec;
+  const model::PlantModel& pm = *check.plant.model;
+  const analysis::OperatingPoint& op = check.plant.point;
+  const analysis::Linearization& lin = check.plant.lin;
+  const analysis::ControllabilityReport& ctrb = check.controllability;
+  const analysis::Spectrum& spectrum = check.spectrum;
+  const model::TextFormat format = rendering.format;
+  json doc;
+  doc["command"] = "check";
+  doc["spec"] = {{"file", spec.file}, {"name", spec.name}, {"title", spec.title},
+                 {"sha256", spec.hash}};
+  doc["states"] = pm.state_names();
+  doc["inputs"] = pm.input_names();
+  doc["operating_point"] = {
+      {"kind", op.trim.attempted ? "trim" : "explicit"},
+      {"x", report::VectorToJson(op.x)},
+      {"u", report::VectorToJson(op.u)},
+      {"residual", report::VectorToJson(op.residual)},
+      {"residual_norm", report::DoubleToJson(op.residual_norm)},
+      {"is_equilibrium", op.is_equilibrium},
+      {"exact", op.exact}};
+  if (op.trim.attempted) {
+    doc["operating_point"]["trim"] = {{"converged", op.trim.converged},
+                                      {"iterations", op.trim.iterations},
+                                      {"initial_residual", op.trim.initial_residual},
+                                      {"final_residual", op.trim.final_residual},
+                                      {"message", op.trim.message}};
+  }
+  doc["A"] = report::MatrixToJson(lin.A);
+  doc["B"] = report::MatrixToJson(lin.B);
+  doc["linearization_exact"] = lin.exact;
+  if (rendering.symbolic) {
+    doc["symbolic"] = {{"format", rendering.format == model::TextFormat::kLatex ? "latex" : "plain"},
+                       {"f", json::array()},
+                       {"dfdx", SymbolicJson(pm.dfdx_symbolic(), format)},
+                       {"dfdu", SymbolicJson(pm.dfdu_symbolic(), format)}};
+    for (const auto& fi : pm.f_symbolic()) {
+      doc["symbolic"]["f"].push_back(model::PlantModel::ToText(fi, format));
+    }
+  }
+  doc["eigenvalues_A"] = report::ComplexVectorToJson(spectrum.Eigenvalues());
+  doc["controllability"] = {
+      {"controllable", ctrb.controllable},
+      {"tests_disagree", ctrb.tests_disagree},
+      {"kalman", {{"rank", ctrb.kalman.rank},
+                  {"singular_values", report::VectorToJson(ctrb.kalman.singular_values)},
+                  {"tolerance", ctrb.kalman.tolerance}}},
+      {"staircase", {{"controllable_dimension", ctrb.staircase.controllable_dimension},
+                     {"block_sizes", ctrb.staircase.block_sizes},
+                     {"controllability_indices", ctrb.staircase.controllability_indices},
+                     {"tolerance", ctrb.staircase.tolerance}}},
+      {"pbh", {{"margin", ctrb.pbh.margin},
+               {"worst_eigenvalue", {ctrb.pbh.worst_eigenvalue.real(), ctrb.pbh.worst_eigenvalue.imag()}},
+               {"distance_estimate", ctrb.pbh.distance_estimate}}},
+      {"summary", ctrb.Summary()}};
+  return doc;
+}
+
+std::string CheckToText(const CheckResult& check, const CheckRendering& rendering) {
+  const model::PlantSpec& spec = check.plant.spec;
+  const model::PlantModel& pm = *check.plant.model;
+  const analysis::OperatingPoint& op = check.plant.point;
+  const analysis::Linearization& lin = check.plant.lin;
+  const analysis::ControllabilityReport& ctrb = check.controllability;
+  const analysis::Spectrum& spectrum = check.spectrum;
+  const model::TextFormat format = rendering.format;
+  std::string out;
+  out += fmt::format("plant {}{}\n", spec.name, spec.title.empty() ? "" : " — " + spec.title);
+  out += fmt::format("spec  {} (sha256 {})\n", spec.file, spec.hash.substr(0, 16));
+  auto list = [](const std::vector<model::Variable>& vars) {
+    std::string s;
+    for (const auto& v : vars) {
+      s += (s.empty() ? "" : ", ") + v.name + (v.unit.empty() ? "" : " [" + v.unit + "]");
+    }
+    return s;
+  };
+  out += fmt::format("states ({}): {}\n", spec.n(), list(spec.states));
+  out += fmt::format("inputs ({}): {}\n", spec.m(), list(spec.inputs));
+  out += fmt::format("\noperating point ({}):\n", op.trim.attempted ? "trim" : "explicit");
+  if (op.trim.attempted) out += "  " + op.trim.message + fmt::format(" ({} iterations)\n", op.trim.iterations);
+  out += "  x* = " + FormatVector(op.x) + "\n";
+  out += "  u* = " + FormatVector(op.u) + "\n";
+  out += "  f(x*, u*) = " + FormatVector(op.residual) +
+         fmt::format("   ‖f‖ = {:.3g}: {}\n", op.residual_norm,
+                     op.is_equilibrium ? "an equilibrium"
+                                       : "NOT an equilibrium (the remainder δ keeps f(x*, u*))");
+  out += fmt::format("\nlinearization ({}):\n", lin.exact ? "exact, rational entries" : "exact symbolic, evaluated");
+  out += "  A = ∂f/∂x(x*, u*)\n" + FormatMatrix(lin.A, "    ");
+  out += "  B = ∂f/∂u(x*, u*)\n" + FormatMatrix(lin.B, "    ");
+  if (rendering.symbolic) {
+    out += "\nsymbolic model:\n";
+    for (int i = 0; i < pm.n(); ++i) {
+      out += fmt::format("    d{}/dt = {}\n", pm.state_names()[i],
+                         model::PlantModel::ToText(pm.f_symbolic()[i], format));
+    }
+    out += "  ∂f/∂x (nonzero entries):\n" +
+           SymbolicMatrix(pm.dfdx_symbolic(), format, "A", pm.state_names(), pm.state_names());
+    out += "  ∂f/∂u (nonzero entries):\n" +
+           SymbolicMatrix(pm.dfdu_symbolic(), format, "B", pm.state_names(), pm.input_names());
+  }
+  out += "\neigenvalues of A:";
+  for (const auto& mode : spectrum.modes) out.append(" ").append(FormatComplex(mode.eigenvalue)).append(";");
+  out += "\n\ncontrollability:\n" + ctrb.Summary();
+  if (out.back() != '\n') out += "\n";
+  out += ctrb.controllable ? "verdict: controllable\n" : "verdict: NOT controllable\n";
+  return out;
+}
+
+}  // namespace stabilis::pipeline

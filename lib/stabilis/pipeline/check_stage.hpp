@@ -1,0 +1,40 @@
+// `stabilis check` as a library call: the spec parsed and every stage's section checked, the
+// operating point (explicit or trim), the exact linearization, the spectrum of A and the
+// controllability verdict three ways (Kalman rank as Rubio 2018 eq. (8)-(9), orthogonal
+// staircase, PBH margin); and its two renderings, the JSON document of `check --json` and the
+// text `check` prints.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "stabilis/analysis/controllability.hpp"
+#include "stabilis/analysis/spectrum.hpp"
+#include "stabilis/model/plant_model.hpp"
+#include "stabilis/pipeline/plant.hpp"
+
+namespace stabilis::pipeline {
+
+struct CheckResult {
+  LoadedPlant plant;  // the trim need not have converged: see trim_failed()
+  analysis::Spectrum spectrum;  // of A
+  analysis::ControllabilityReport controllability;
+
+  bool trim_failed() const { return plant.point.trim.attempted && !plant.point.trim.converged; }
+  // Controllable at an operating point that was found.
+  bool ok() const { return !trim_failed() && controllability.controllable; }
+};
+
+// @throws InputError for a bad spec (any section), before anything is computed.
+CheckResult CheckPlant(model::PlantSpec spec);
+
+struct CheckRendering {
+  bool symbolic = false;  // also f, ∂f/∂x, ∂f/∂u symbolically
+  model::TextFormat format = model::TextFormat::kPlain;
+};
+
+nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rendering = {});
+std::string CheckToText(const CheckResult& check, const CheckRendering& rendering = {});
+
+}  // namespace stabilis::pipeline

@@ -1,0 +1,351 @@
+// The state-feedback report (report_stage.hpp): BuildStateFeedbackReport computes, the section
+// functions below render; MakeReport dispatches between it and the homotopy report.
+#include "stabilis/pipeline/report_stage.hpp"
+
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "stabilis/certify/certificate_spec.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/pipeline/homotopy_report.hpp"
+#include "stabilis/report/guarantee.hpp"
+#include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
+#include "stabilis/report/svg_plot.hpp"
+
+namespace stabilis::pipeline {
+namespace {
+
+using nlohmann::json;
+using report::DoubleToJson;
+using report::MatrixMarkdown;
+using report::Num;
+
+std::string Symbolic(const model::ExprMatrix& M, const std::string& name, const std::vector<std::string>& rows,
+                     const std::vector<std::string>& cols) {
+  std::string s;
+  for (int i = 0; i < M.rows; ++i) {
+    for (int j = 0; j < M.cols; ++j) {
+      if (M(i, j).is_zero()) continue;
+      s += fmt::format("- {}[{}, {}] = `{}`\n", name, rows[i], cols[j], model::PlantModel::ToText(M(i, j)));
+    }
+  }
+  return s.empty() ? "- all entries are zero\n" : s;
+}
+
+report::PlotSpec TrajectoryPlot(const std::string& title, const std::string& ylabel, const ControllerRuns& pc,
+                                const ControllerRuns* smc, const std::vector<std::string>& names, bool inputs) {
+  report::PlotSpec plot;
+  plot.title = title;
+  plot.xlabel = "t [s]";
+  plot.ylabel = ylabel;
+  auto add = [&](const sim::Trajectory& tr, const std::string& who, bool dashed) {
+    for (size_t c = 0; c < names.size(); ++c) {
+      report::PlotSeries s;
+      s.title = names[c] + " " + who;
+      s.dashed = dashed;
+      // At most ~1500 points a series (SVG size): every sample of the first 2 %, then thinned.
+      const size_t head = tr.size() / 50, stride = std::max<size_t>(1, tr.size() / 1500);
+      for (size_t k = 0; k < tr.size(); ++k) {
+        if (k > head && k % stride != 0 && k + 1 != tr.size()) continue;
+        s.x.push_back(tr.t[k]);
+        s.y.push_back(inputs ? tr.U(k, static_cast<int>(c)) : tr.X(k, static_cast<int>(c)));
+      }
+      plot.series.push_back(std::move(s));
+    }
+  };
+  add(pc.nominal.trajectory, "PC", false);
+  if (smc) add(smc->nominal.trajectory, "SMC", true);
+  return plot;
+}
+
+std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<double> published) {
+  const auto& mc = r.monte_carlo.rmse;
+  return fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} ± {:.4f} | [{:.4f}, {:.4f}] | {} |\n", who, r.nominal.rmse,
+                     r.noise_free.rmse, mc.mean, mc.std, mc.min, mc.max, published ? fmt::format("{:.4f}", *published) : "—");
+}
+
+std::string IntegratorName(sim::Integrator i) {
+  switch (i) {
+    case sim::Integrator::kRosenbrock: return "Rodas4 Rosenbrock";
+    case sim::Integrator::kExponential: return "ExpRK4 exponential";
+    default: return "CVODE BDF";
+  }
+}
+
+// What a report is rendered into.
+struct Page {
+  const StateFeedbackReport& report;
+  ReportFiles* files;
+  json* summary;
+  std::string md;
+};
+
+void PlantSections(Page* page) {
+  const LoadedPlant& p = page->report.plant;
+  const auto& names_x = p.model->state_names();
+  const auto& names_u = p.model->input_names();
+  std::string& md = page->md;
+  md += "## Plant\n\n";
+  md += fmt::format("{} states ({}), {} inputs ({}).\n\n", p.spec.n(), fmt::join(names_x, ", "), p.spec.m(),
+                    fmt::join(names_u, ", "));
+  md += "| state | ẋ = f(x, u) |\n|---|---|\n";
+  for (int i = 0; i < p.spec.n(); ++i) {
+    md += fmt::format("| {} | `{}` |\n", names_x[i], model::PlantModel::ToText(p.model->f_symbolic()[i]));
+  }
+  md += fmt::format("\nOperating point: x* = ({}), u* = ({}); {}.\n\n", fmt::join(p.point.x, ", "),
+                    fmt::join(p.point.u, ", "),
+                    p.point.is_equilibrium ? "an equilibrium"
+                                           : fmt::format("**not an equilibrium** (‖f‖ = {})", Num(p.point.residual.norm())));
+  md += "## Linearization at the operating point (exact, symbolic in the parameters)\n\n";
+  const GiNaC::exmap at = p.model->PointMap(p.point.x_exact, p.point.u_exact);
+  md += Symbolic(model::PlantModel::Substitute(p.model->dfdx_symbolic(), at), "A", names_x, names_x);
+  md += Symbolic(model::PlantModel::Substitute(p.model->dfdu_symbolic(), at), "B", names_x, names_u);
+  md += fmt::format("\nNumerically (the exact values rounded{}):\n\n", p.lin.exact ? "; A and B are rational" : "");
+  md += "A =\n\n" + MatrixMarkdown(p.lin.A, names_x, names_x) + "\nB =\n\n" + MatrixMarkdown(p.lin.B, names_x, names_u) +
+        "\n";
+  md += "## Controllability\n\n```\n" + page->report.controllability.Summary() + "\n```\n\n";
+  (*page->summary)["controllable"] = page->report.controllability.controllable;
+}
+
+void GainsSection(Page* page) {
+  const LoadedPlant& p = page->report.plant;
+  const design::Design& d = page->report.design.design;
+  std::string& md = page->md;
+  md += "## Gains\n\n" + d.message + "\n\nu = u* − K (x − x*), K =\n\n" +
+        MatrixMarkdown(d.K, p.model->input_names(), p.model->state_names()) + "\n";
+  md += "Closed-loop spectrum:\n\n| λ | ζ | τ [s] |\n|---|---|---|\n";
+  json spectrum = json::array();
+  for (const auto& m : d.spectrum.modes) {
+    md += fmt::format("| {}{} | {:.4f} | {} |\n", Num(m.eigenvalue.real()),
+                      m.eigenvalue.imag() == 0 ? "" : fmt::format(" {:+.6g}i", m.eigenvalue.imag()), m.damping_ratio,
+                      Num(m.time_constant));
+    spectrum.push_back({DoubleToJson(m.eigenvalue.real()), DoubleToJson(m.eigenvalue.imag())});
+  }
+  (*page->summary)["K"] = report::MatrixToJson(d.K);
+  (*page->summary)["spectrum"] = spectrum;
+  (*page->summary)["accepted"] = page->report.design.accepted;
+}
+
+// The headline: what is guaranteed, said first and again in the certificate's section.
+std::string Guarantee(const StateFeedbackReport& r) {
+  if (!r.design.certificate) return {};
+  const certify::Certificate& c = *r.design.certificate;
+  const VerifyStageResult& v = *r.verification;
+  if (c.certified && v.verified()) {
+    return "**Guarantee, proven** (`stabilis verify`: " + v.report.BriefReport() +
+           "): " + report::GuaranteeMarkdown(c, r.plant.spec) + "\n\n";
+  }
+  return "**No guarantee.** " + c.message + "\n\n`stabilis verify`: **" + v.report.BriefReport() + "**\n\n";
+}
+
+void CertificateSection(Page* page) {
+  const StateFeedbackReport& r = page->report;
+  std::string& md = page->md;
+  if (!r.design.certificate) {
+    md += "No certificate was computed.\n\n";
+    return;
+  }
+  const certify::Certificate& c = *r.design.certificate;
+  const VerifyStageResult& v = *r.verification;
+  md += "\n## Guarantee\n\n" + Guarantee(r);
+  md += "### Certificate (Rubio 2018 Theorem 1, with DESIGN.md's region)\n\n";
+  md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [s] | attracting level | bound |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|\n"
+                    "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
+                    Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta), Num(c.eps), Num(c.region_c),
+                    Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
+                    certify::CertificateBoundToString(c.bound));
+  md += "Status `" + certify::CertificateStatusToString(c.status) + "`: " + c.message + "\n\n";
+  md += "How δ̄ was bounded: " + c.proof + "\n\n";
+  md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n",
+                    certify::verify::MethodToString(v.report.method),
+                    v.exact_data ? ", exact rational data" : ", A and B irrational", v.report.BriefReport());
+  json& summary = *page->summary;
+  summary["certificate"] = {{"status", certify::CertificateStatusToString(c.status)}, {"certified", c.certified},
+                            {"psi", DoubleToJson(c.psi)}, {"mu", DoubleToJson(c.mu)}, {"phi", DoubleToJson(c.phi)},
+                            {"eps", DoubleToJson(c.eps)}, {"region_c", DoubleToJson(c.region_c)},
+                            {"finite_time", DoubleToJson(c.finite_time)},
+                            {"final_radius", DoubleToJson(c.final_radius)}};
+  summary["verified"] = v.verified();
+  summary["verdict"] = certify::verify::VerdictToString(v.report.verdict);
+
+  const certify::PsiTuningResult& t = *r.eps_of_psi;
+  report::PlotSpec plot;
+  plot.title = "certified ultimate bound eps(psi) (interval proof)";
+  plot.xlabel = "psi";
+  plot.ylabel = "eps";
+  plot.log_y = true;
+  report::PlotSeries series;
+  series.title = "eps";
+  int finite = 0;
+  for (const auto& [psi, eps] : t.eps_curve) {
+    series.x.push_back(psi);
+    series.y.push_back(eps);
+    finite += std::isfinite(eps);
+  }
+  plot.series.push_back(series);
+  md += "### ε(ψ)\n\n";
+  if (finite > 0) {
+    (*page->files)["eps_psi.svg"] = report::RenderSvg(plot);
+    md += "![eps(psi)](eps_psi.svg)\n\n";
+  }
+  md += fmt::format("{} of {} sampled ψ in (0, ψ_max = {}) certify a region. {}\n\n", finite, t.eps_curve.size(),
+                    Num(t.psi_max),
+                    t.ok ? fmt::format("Best: ψ = {} with ε = {}{}.", Num(t.psi_best), Num(t.eps_best),
+                                       t.interior_minimum ? " (an interior minimum: Rubio's Remark 2 "
+                                                            "says ε falls as ψ grows, it does not)"
+                                                          : "")
+                         : "No ψ certifies a region with these gains and disturbance bounds.");
+  summary["psi_best"] = t.ok ? DoubleToJson(t.psi_best) : json(nullptr);
+}
+
+void SimulationSection(Page* page) {
+  const StateFeedbackReport& r = page->report;
+  if (!r.simulation) return;
+  const SimulationOutcome& s = *r.simulation;
+  const auto& names_x = r.plant.model->state_names();
+  const auto& names_u = r.plant.model->input_names();
+  ReportFiles& files = *page->files;
+  files["simulation.json"] = s.document.dump(1) + "\n";
+  const ControllerRuns* smc = s.baseline ? &*s.baseline : nullptr;
+  files["states.svg"] = report::RenderSvg(TrajectoryPlot("states (PC solid, SMC dashed)", "x", s.proposed, smc, names_x, false));
+  files["inputs.svg"] = report::RenderSvg(TrajectoryPlot("inputs (PC solid, SMC dashed)", "u", s.proposed, smc, names_u, true));
+  const auto& o = s.spec.options;
+  std::string& md = page->md;
+  md += "## Simulation\n\n";
+  const sim::Integrator run_integrator = s.proposed.nominal.integrator;
+  const sim::Integrator clean_integrator = s.proposed.noise_free.integrator;
+  const std::string integrators =
+      run_integrator == clean_integrator
+          ? IntegratorName(run_integrator)
+          : IntegratorName(run_integrator) + " (noise-free runs: " + IntegratorName(clean_integrator) + ")";
+  md += fmt::format("x0 = ({}), {} s, {} rtol {} atol {}; input disturbance {} × {} held {} s, state "
+                    "disturbance {} × {} held {} s; seed {}; Monte Carlo over {} seeds.\n\n",
+                    fmt::join(s.spec.x0, ", "), Num(o.t_final), integrators, Num(o.rtol), Num(o.atol),
+                    sim::DistributionToString(o.input.distribution), fmt::join(o.input.amplitude, "/"), Num(o.input.hold),
+                    sim::DistributionToString(o.state.distribution), fmt::join(o.state.amplitude, "/"), Num(o.state.hold),
+                    s.spec.seed, s.proposed.monte_carlo.runs);
+  md += "![states](states.svg)\n\n![inputs](inputs.svg)\n\n";
+  md += "RMSE (eq. (58), √((1/T)∫‖x − x*‖²dt)):\n\n| controller | seed run | noise-free | Monte Carlo mean ± std | "
+        "[min, max] | published |\n|---|---|---|---|---|---|\n";
+  md += RmseRow("proposed (PC)", s.proposed, s.spec.published_proposed);
+  if (smc) md += RmseRow("sliding mode (SMC)", *smc, s.spec.published_baseline);
+  if (!s.spec.published_source.empty()) md += "\nPublished values: " + s.spec.published_source + ".\n";
+  if (!s.spec.published_note.empty()) md += "\n" + s.spec.published_note + "\n";
+  md += "\n";
+  if (smc) {
+    int wins = 0;
+    for (size_t k = 0; k < s.proposed.monte_carlo.rmse_per_run.size(); ++k) {
+      wins += s.proposed.monte_carlo.rmse_per_run[k] < smc->monte_carlo.rmse_per_run[k];
+    }
+    md += fmt::format("PC beats SMC on {} of {} seeds.\n\n", wins, s.proposed.monte_carlo.runs);
+  }
+  if (s.spec.published_proposed) {
+    const double pub = *s.spec.published_proposed, free = s.proposed.noise_free.rmse;
+    if (pub < free) {
+      md += fmt::format("**The published PC value {:.4f} is below the noise-free RMSE of these gains ({:.4f}).** "
+                        "The Monte Carlo minimum is {:.4f}.\n\n",
+                        pub, free, s.proposed.monte_carlo.rmse.min);
+    } else {
+      md += fmt::format("The published PC value {:.4f} lies above the noise-free RMSE ({:.4f}).\n\n", pub, free);
+    }
+  }
+  const auto& m = s.proposed.nominal_metrics;
+  md += fmt::format("Proposed, seed run: settling ({}% band) {}, overshoot {:.2f} %, max |u| {}.\n\n",
+                    Num(100 * s.spec.metrics.settling_band), m.settled ? Num(m.settling_time) + " s" : "not reached",
+                    m.overshoot_percent, Num(m.max_abs_u));
+  if (m.claim_checked) {
+    md += fmt::format("Certificate along the run: max eᵀRe/c = {}, max ‖e‖²/(μe^(−φt)‖e(0)‖² + ε) = {}: the claim **{}**.\n\n",
+                      Num(m.max_region_level), Num(m.max_envelope_ratio), m.claim_held ? "held" : "was violated");
+  } else {
+    md += "Certificate along the run: not checked — the design certifies no region, or x0 lies outside it.\n\n";
+  }
+  if (s.proposed.monte_carlo.claims_checked > 0) {
+    md += fmt::format("Over the Monte Carlo: the certificate's claim was checked on {} runs and held on {}.\n\n",
+                      s.proposed.monte_carlo.claims_checked, s.proposed.monte_carlo.claims_held);
+  }
+  const auto stat = [](const sim::Statistic& st) {
+    return json{{"mean", DoubleToJson(st.mean)}, {"std", DoubleToJson(st.std)}, {"min", DoubleToJson(st.min)},
+                {"max", DoubleToJson(st.max)}};
+  };
+  json& summary = *page->summary;
+  summary["simulation"] = {{"proposed_rmse", stat(s.proposed.monte_carlo.rmse)},
+                           {"proposed_noise_free_rmse", DoubleToJson(s.proposed.noise_free.rmse)},
+                           {"proposed_seed_rmse", DoubleToJson(s.proposed.nominal.rmse)}};
+  if (smc) {
+    summary["simulation"]["baseline_rmse"] = stat(smc->monte_carlo.rmse);
+    summary["simulation"]["baseline_noise_free_rmse"] = DoubleToJson(smc->noise_free.rmse);
+  }
+}
+
+}  // namespace
+
+bool StateFeedbackReport::ok() const {
+  return design.accepted && (!design.certificate || (verification && verification->verified()));
+}
+
+StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequest& request) {
+  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}, {}};
+  const LoadedPlant& p = r.plant;
+  r.controllability = analysis::AnalyzeControllability(p.lin.A, p.lin.B);
+  DesignRequest design_request;
+  design_request.command = request.command;
+  r.design = ComputeDesign(p, design_request);
+  r.design_text = r.design.document.dump(1) + "\n";
+  if (r.design.certificate) {
+    const certify::Certificate& c = *r.design.certificate;
+    // The independent re-check runs on the design.json as written (its text), in memory.
+    r.verification = VerifyDesignText(p.spec, r.design_text, "design.json");
+    // ε(ψ): the interval-proved certificate over ψ ∈ (0, ψ_max).
+    const certify::CertificateSpec cs = certify::ReadCertificateSpec(p.spec);
+    certify::CertificateOptions search;
+    search.psi = c.psi;
+    search.eta_form = cs.eta_form;
+    search.estimate = false;
+    certify::PsiTuningOptions topt;
+    topt.curve_points = 40;
+    r.eps_of_psi = certify::TunePsi(MakeClosedLoopModel(p, r.design.design), cs.S, search, topt);
+  }
+  if (sim::ReadSimulationSpec(p.spec)) {
+    const report::DesignDocument doc = report::ParseDesignDocument(r.design_text, "design.json");
+    r.simulation = RunSimulations(p, doc, {request.seeds, request.progress, request.command});
+  }
+  return r;
+}
+
+ReportFiles RenderStateFeedbackReport(const StateFeedbackReport& r, const std::string& command) {
+  const model::PlantSpec& spec = r.plant.spec;
+  ReportFiles files;
+  json summary = {{"schema", "stabilis.report-summary"}, {"schema_version", 1}, {"spec", spec.name}};
+  Page page{r, &files, &summary, {}};
+  std::string& md = page.md;
+  md += fmt::format("# {} — Stabilis report\n\n", spec.title.empty() ? spec.name : spec.title);
+  md += fmt::format("> GENERATED by stabilis {} — do not edit. Command: `{}`. Spec `{}`, sha256 `{}`.\n\n",
+                    STABILIS_VERSION, command, spec.file, spec.hash);
+  if (!spec.source.empty()) md += "Source: " + spec.source + "\n\n";
+  md += Guarantee(r);
+  PlantSections(&page);
+  files["design.json"] = r.design_text;
+  GainsSection(&page);
+  CertificateSection(&page);
+  SimulationSection(&page);
+  if (!spec.notes.empty()) md += "## Notes from the spec\n\n" + spec.notes + "\n";
+  files["report.md"] = md;
+  files["summary.json"] = summary.dump(1) + "\n";
+  return files;
+}
+
+RenderedReport MakeReport(const model::PlantSpec& spec, const ReportRequest& request) {
+  if (homotopy::IsHomotopySpec(spec)) {
+    const HomotopyReport report = BuildHomotopyReport(spec);
+    return {RenderHomotopyReport(report, request.command), report.ok()};
+  }
+  const StateFeedbackReport report = BuildStateFeedbackReport(LoadPlant(spec, true), request);
+  return {RenderStateFeedbackReport(report, request.command), report.ok()};
+}
+
+}  // namespace stabilis::pipeline

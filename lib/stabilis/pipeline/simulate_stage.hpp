@@ -1,0 +1,67 @@
+// The simulate stage of a state-feedback design, shared by `simulate`, `report` and library
+// users: the designed controller (the runtime's own code, fed from design.json) and the spec's
+// sliding-mode baseline in closed loop with the plant; one recorded run at the spec's seed, one
+// noise-free run and a Monte Carlo over seeds; and simulation.json (schema stabilis.simulation
+// v1, the fields below).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "stabilis/pipeline/plant.hpp"
+#include "stabilis/report/design_json.hpp"
+#include "stabilis/sim/closed_loop.hpp"
+#include "stabilis/sim/monte_carlo.hpp"
+#include "stabilis/sim/simulation_spec.hpp"
+
+namespace stabilis::pipeline {
+
+struct ControllerRuns {
+  std::string description;
+  sim::SimulationResult nominal;  // recorded, at the spec's seed
+  sim::RunMetrics nominal_metrics;
+  sim::SimulationResult noise_free;
+  sim::MonteCarloResult monte_carlo;
+};
+
+// What the simulated runs may say about the design's certificate: the claim to check along each
+// run, or none (with the reason in `scope`).
+struct ClaimCoverage {
+  std::optional<sim::CertificateClaim> claim;
+  std::string scope;  // simulation.json's proposed.certificate_scope
+};
+
+// The certificate covers disturbances with ‖d_u‖ ≤ uncertainty.input_norm and ‖d_x‖ ≤
+// uncertainty.state_norm; a simulated channel outside that class (larger amplitudes, or
+// Gaussian: unbounded) is not what it speaks of, and no claim is checked.
+ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignDocument& design,
+                                  const sim::SimulationOptions& options);
+
+struct SimulateRequest {
+  int runs = 0;  // Monte Carlo runs; ≤ 0: the spec's monte_carlo count
+  // Called after each Monte Carlo run with a label ("proposed (Monte Carlo)"), runs done and total.
+  std::function<void(const std::string& label, int done, int total)> progress;
+  std::string command;  // the command line, for simulation.json's generator field
+};
+
+struct SimulationOutcome {
+  sim::SimulationSpec spec;
+  ControllerRuns proposed;
+  std::optional<ControllerRuns> baseline;
+  nlohmann::json document;  // simulation.json
+
+  // Both nominal runs finished (the integrator did not fail and the state stayed finite).
+  bool ok() const;
+};
+
+// @throws InputError when the spec has no simulation section or the design's sizes are not the plant's.
+SimulationOutcome RunSimulations(const LoadedPlant& plant, const report::DesignDocument& design,
+                                 const SimulateRequest& request);
+
+// "t,x1,...,xn,u1,...,um" rows with 17 significant digits.
+std::string TrajectoryCsv(const sim::Trajectory& trajectory, const LoadedPlant& plant);
+
+}  // namespace stabilis::pipeline

@@ -1,0 +1,44 @@
+// `stabilis tune` for a state-feedback spec as a library call: optimise one design parameter,
+// certify the result (proven by the independent verifier, as the design stage does) and build
+// design.json with a `tuning` section (lib/stabilis/report/design_json.md).
+//   kPsi          ψ ∈ (0, ψ_max) minimising the certified ε or maximising the region
+//                 (certify::TunePsi, searching with the interval proof alone), then the chosen ψ
+//                 certified with the estimate too; ε(ψ) sampled for a plot (Rubio 2018 Remark 2);
+//   kEigenvalues  the structured gains picked by NLopt (design::DesignMode::kPick) with the
+//                 spec's `controller.pick` options, or the defaults over the spec's mask.
+// The homotopy α is tuned by homotopy::TuneAlpha (report::AlphaTuningToJson writes it).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+
+#include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/psi_tuning.hpp"
+#include "stabilis/design/designer.hpp"
+#include "stabilis/pipeline/plant.hpp"
+
+namespace stabilis::pipeline {
+
+enum class TuneParameter { kPsi, kEigenvalues };
+
+struct TuneRequest {
+  TuneParameter parameter = TuneParameter::kPsi;
+  certify::PsiObjective objective = certify::PsiObjective::kMinimizeEps;  // for kPsi
+  std::string command;  // the command line, for design.json's generator field
+};
+
+struct TuneOutcome {
+  design::Design design;
+  certify::Certificate certificate;
+  std::optional<certify::PsiTuningResult> psi;  // kPsi
+  nlohmann::json document;  // design.json, its `tuning` section included
+  // The design met its request and the certificate holds (proven by the verifier).
+  bool ok() const { return design.accepted && certificate.certified; }
+};
+
+// @throws InputError when the spec has no controller section (or a bad one).
+TuneOutcome TuneDesign(const LoadedPlant& plant, const TuneRequest& request);
+
+}  // namespace stabilis::pipeline

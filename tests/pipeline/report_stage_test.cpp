@@ -1,0 +1,109 @@
+// The report as a library call (lib/stabilis/pipeline/report_stage.hpp, homotopy_report.hpp):
+// the model's numbers are the ones the rendered files show, the rendered design.json is the text
+// the verifier proved, the command line enters only the banner and the generator fields, and a
+// report model can be moved without losing its scenarios.
+#include "stabilis/pipeline/report_stage.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "stabilis/model/error.hpp"
+#include "stabilis/pipeline/homotopy_report.hpp"
+
+namespace stabilis::pipeline {
+namespace {
+
+using nlohmann::json;
+
+std::string ProblemFile(const std::string& name) {
+  return std::string(STABILIS_SOURCE_DIR) + "/problems/" + name + ".yaml";
+}
+
+int Occurrences(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(StateFeedbackReport, TheRenderedNumbersAreTheModels) {
+  std::map<std::string, int> progress_total;
+  ReportRequest request;
+  request.seeds = 3;
+  request.command = "test one";
+  request.progress = [&](const std::string& label, int done, int total) {
+    EXPECT_LE(done, total);
+    progress_total[label] = total;
+  };
+  const StateFeedbackReport r = BuildStateFeedbackReport(LoadPlant(ProblemFile("fuel_cell_certified"), true), request);
+  ASSERT_TRUE(r.design.certificate.has_value());
+  ASSERT_TRUE(r.verification.has_value());
+  EXPECT_TRUE(r.verification->verified()) << r.verification->report.BriefReport();
+  EXPECT_TRUE(r.ok());
+  EXPECT_TRUE(r.controllability.controllable);
+  ASSERT_TRUE(r.eps_of_psi.has_value());
+  EXPECT_EQ(r.eps_of_psi->eps_curve.size(), 40u);
+  ASSERT_TRUE(r.simulation.has_value());
+  EXPECT_EQ(r.simulation->proposed.monte_carlo.runs, 3);
+  for (const auto& [label, total] : progress_total) EXPECT_EQ(total, 3) << label;
+  EXPECT_EQ(progress_total.size(), r.simulation->baseline ? 2u : 1u);
+
+  const ReportFiles files = RenderStateFeedbackReport(r, request.command);
+  EXPECT_EQ(files.at("design.json"), r.design_text);  // the proven text is the written text
+  const json summary = json::parse(files.at("summary.json"));
+  EXPECT_EQ(summary["verified"], true);
+  EXPECT_EQ(summary["certificate"]["eps"].get<double>(), r.design.certificate->eps);
+  EXPECT_EQ(summary["certificate"]["region_c"].get<double>(), r.design.certificate->region_c);
+  EXPECT_EQ(summary["simulation"]["proposed_rmse"]["mean"].get<double>(), r.simulation->proposed.monte_carlo.rmse.mean);
+  EXPECT_EQ(json::parse(files.at("simulation.json")), r.simulation->document);
+  const std::string& md = files.at("report.md");
+  EXPECT_EQ(Occurrences(md, "**Guarantee, proven**"), 2) << "the headline and the certificate's section";
+  EXPECT_NE(md.find("Command: `test one`"), std::string::npos);
+
+  // Another command line changes the banner and the generator fields, nothing else.
+  const ReportFiles again = RenderStateFeedbackReport(r, "test two");
+  EXPECT_EQ(again.at("summary.json"), files.at("summary.json"));
+  EXPECT_EQ(json::parse(again.at("simulation.json"))["generator"]["command"], "test one")
+      << "simulation.json is the simulate stage's, made with the request's command";
+  EXPECT_EQ(json::parse(again.at("design.json"))["generator"]["command"], "test one");
+  EXPECT_NE(again.at("report.md").find("Command: `test two`"), std::string::npos);
+}
+
+TEST(HomotopyReport, AMovedModelRendersTheSameFiles) {
+  HomotopyReport built = BuildHomotopyReport(model::ReadPlantSpec(ProblemFile("fold_scalar")));
+  ASSERT_EQ(built.scenarios.size(), built.problem->scenarios.size());
+  const ReportFiles before = RenderHomotopyReport(built, "c");
+  const HomotopyReport moved = std::move(built);
+  const ReportFiles after = RenderHomotopyReport(moved, "c");
+  EXPECT_EQ(before, after);
+
+  bool every_scenario_ok = true;
+  for (const auto& s : moved.scenarios) every_scenario_ok = every_scenario_ok && s.ok();
+  EXPECT_EQ(moved.ok(), every_scenario_ok && moved.tuning.ok);
+  const json summary = json::parse(after.at("summary.json"));
+  EXPECT_EQ(summary["kind"], "homotopy");
+  EXPECT_EQ(summary["scenarios"].size(), moved.scenarios.size());
+  ASSERT_TRUE(moved.tuning.ok);
+  EXPECT_EQ(summary["alpha_tuning"]["alpha_best"].get<double>(), moved.tuning.alpha_best);
+  const json design = json::parse(after.at("design.json"));
+  EXPECT_EQ(design["controller"]["alpha_tuned"].get<double>(), moved.tuning.alpha_best);
+  EXPECT_EQ(design["certificate"]["certified"], moved.outer.certified());
+  const json tuning = json::parse(after.at("alpha_tuning.json"));
+  EXPECT_EQ(tuning["tuning"]["curve"].size(), moved.tuning.curve.size());
+}
+
+TEST(MakeReport, ASpecWithNeitherControllerNorHomotopyIsBadInput) {
+  const model::PlantSpec spec = model::ParsePlantSpec(
+      "stabilis: 1\nname: bare\nstates: [x]\ninputs: [u]\ndynamics:\n  x: -x + u\noperating_point:\n  states: [0]\n  inputs: [0]\n",
+      "bare.yaml");
+  try {
+    MakeReport(spec, {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no 'controller' section"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace stabilis::pipeline
