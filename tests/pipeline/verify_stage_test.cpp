@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -55,6 +56,36 @@ TEST(VerifyStage, TextThatIsNoDesignIsBadInput) {
   const model::PlantSpec spec = model::ReadPlantSpec(Problem("fuel_cell"));
   EXPECT_THROW(VerifyDesignText(spec, "{\"schema\": \"stabilis.design\"}", "d.json"), InputError);
   EXPECT_THROW(VerifyDesignText(spec, "not json", "d.json"), InputError);
+}
+
+TEST(VerifyStage, AFileFindsItsSpecBesideItAndTheVerdictGoesToJson) {
+  namespace fs = std::filesystem;
+  const LoadedPlant plant = LoadPlant(Problem("fuel_cell_certified"), true);
+  const DesignOutcome outcome = ComputeDesign(plant, {});
+  ASSERT_TRUE(outcome.certified);
+  const fs::path dir = fs::temp_directory_path() / ("stabilis_verify_file_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::create_directories(dir);
+  nlohmann::json doc = outcome.document;
+  doc["spec"]["file"] = "elsewhere/fuel_cell_certified.yaml";  // not there: the copy beside the design is used
+  fs::copy_file(Problem("fuel_cell_certified"), dir / "fuel_cell_certified.yaml", fs::copy_options::overwrite_existing);
+  std::ofstream(dir / "design.json") << doc.dump(1);
+  const VerifyFileResult r = VerifyDesignFile((dir / "design.json").string(), "");
+  EXPECT_EQ(fs::path(r.spec_path), dir / "fuel_cell_certified.yaml");
+  EXPECT_TRUE(r.result.verified()) << r.result.report.BriefReport();
+  const nlohmann::json j = VerifyStageResultToJson(r.result);
+  EXPECT_EQ(j["verdict"], "VERIFIED");
+  EXPECT_EQ(j["checks"].size(), r.result.report.checks.size());
+  EXPECT_TRUE(j.contains("proven"));
+  EXPECT_LE(j["proven"]["lambda_min_R_at_least"].get<double>(), j["proven"]["lambda_max_R_at_most"].get<double>());
+
+  fs::remove(dir / "fuel_cell_certified.yaml");
+  try {
+    VerifyDesignFile((dir / "design.json").string(), "");
+    ADD_FAILURE() << "no error without a spec";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot find the spec"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

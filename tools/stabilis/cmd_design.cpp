@@ -8,9 +8,9 @@
 #include <iostream>
 
 #include "cli.hpp"
-#include "design_pipeline.hpp"
 #include "pipeline.hpp"
 #include "stabilis/design/designer.hpp"
+#include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/report/guarantee.hpp"
 
 namespace stabilis::cli {
@@ -34,16 +34,14 @@ std::string Complex(std::complex<double> z) {
 
 int RunDesign(const DesignArgs& args) {
   const LoadedPlant p = LoadPlant(args.spec, true);
-  DesignOutcome outcome = RunDesignStage(p, {args.psi, args.allow_approximate, !args.no_certificate, ""});
+  pipeline::DesignOutcome outcome =
+      pipeline::ComputeDesign(p, {args.psi, args.allow_approximate, !args.no_certificate, g_command_line});
   const design::Design& d = outcome.design;
   const std::optional<certify::Certificate>& certificate = outcome.certificate;
   nlohmann::json& doc = outcome.document;
   const int code = outcome.accepted && outcome.certified ? kSuccess : kNegativeVerdict;
 
-  if (!args.out_dir.empty()) {
-    CreateOutputFolder(args.out_dir);
-    WriteFileAtomically((std::filesystem::path(args.out_dir) / "design.json").string(), doc.dump(1) + "\n");
-  }
+  if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
   if (args.json) {
     PrintJson(doc);
     return code;

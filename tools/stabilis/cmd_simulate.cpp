@@ -12,8 +12,8 @@
 #include <map>
 
 #include "cli.hpp"
-#include "design_pipeline.hpp"
 #include "pipeline.hpp"
+#include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/homotopy/scenario_run.hpp"
 #include "stabilis/report/homotopy_runs_json.hpp"
@@ -83,7 +83,9 @@ int RunSimulate(const SimulateArgs& args) {
                                                 p.spec.hash.substr(0, 12) + "...)");
     }
   } else {
-    const DesignOutcome outcome = RunDesignStage(p, {});
+    pipeline::DesignRequest request;
+    request.command = g_command_line;
+    const pipeline::DesignOutcome outcome = pipeline::ComputeDesign(p, request);
     design = report::ParseDesignDocument(outcome.document.dump(), p.spec.file + " (design)");
   }
   const pipeline::SimulationOutcome out =

@@ -4,6 +4,8 @@
 // `stabilis report` on the document it has just built, with no file in between.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <string>
 
 #include "stabilis/certify/verify_design.hpp"
@@ -26,5 +28,27 @@ std::string SpecFileOfDesign(const std::string& design_text, const std::string& 
 VerifyStageResult VerifyDesignText(const model::PlantSpec& spec, const std::string& design_text,
                                    const std::string& document_name,
                                    const certify::verify::VerifyOptions& options = {});
+
+// The spec a design file is verified against: `spec_path` when not empty, else the document's
+// spec.file as written, else a file of that name beside the design. @throws InputError naming
+// the design when none exists.
+std::string ResolveSpecOfDesign(const std::string& design_path, const std::string& design_text,
+                                const std::string& spec_path);
+
+struct VerifyFileResult {
+  VerifyStageResult result;
+  std::string spec_path;  // the spec it was verified against
+};
+
+// Reads design_path and verifies it against ResolveSpecOfDesign's spec.
+// @throws InputError for files that cannot be read, or are not a design or a spec.
+VerifyFileResult VerifyDesignFile(const std::string& design_path, const std::string& spec_path,
+                                  const certify::verify::VerifyOptions& options = {});
+
+// The verdict as `verify --json` prints it: verdict, method, data_exact, first_failure (and its
+// fields), notes, every check {name, outcome, stage, fields, detail}, and, when verified, the
+// proven bounds (lambda_min_R_at_least, lambda_max_R_at_most, phi_at_least, mu_at_most,
+// eps_at_most).
+nlohmann::json VerifyStageResultToJson(const VerifyStageResult& result);
 
 }  // namespace stabilis::pipeline
