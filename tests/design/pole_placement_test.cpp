@@ -54,6 +54,7 @@ double PoleTolerance(const System& s, const PolePlacementResult& r) {
 // recomputed from the eigenvectors of A − B K (unique up to scale for distinct poles).
 void ExpectPlaced(const System& s, const PolePlacementResult& r, bool distinct_poles) {
   const Eigen::Index n = s.A.rows();
+  ASSERT_TRUE(r.success) << r.message;
   ASSERT_EQ(r.K.rows(), s.B.cols());
   ASSERT_EQ(r.K.cols(), n);
   ASSERT_TRUE(r.K.allFinite());
@@ -230,9 +231,14 @@ TEST(PolePlacementTest, RankDeficientBUsesItsRank) {
   s.B.col(2) = s.B.col(0) + s.B.col(1);
   const PolePlacementResult r = PlacePoles(s.A, s.B, s.poles);
   ExpectPlaced(s, r, true);
-  // A pole may be repeated only rank B = 2 times, not m = 3 times.
+  // The eigenvector method can repeat a pole only rank B = 2 times, not m = 3 times: a triple
+  // pole goes to the Schur path (tests/design/pole_placement_repeated_test.cpp).
   s.poles << -1, -1, -1, -2, Complex(-1, 1), Complex(-1, -1);
-  EXPECT_THROW(PlacePoles(s.A, s.B, s.poles), std::invalid_argument);
+  const PolePlacementResult triple = PlacePoles(s.A, s.B, s.poles);
+  EXPECT_TRUE(triple.success);
+  EXPECT_EQ(triple.path, PlacementPath::kSchur);
+  EXPECT_NE(triple.fallback_reason.find("rank(B) = 2"), std::string::npos)
+      << triple.fallback_reason;
 }
 
 // (A, B) with an uncontrollable mode at 0.7: the third state is neither driven nor coupled.
@@ -294,9 +300,6 @@ TEST(PolePlacementTest, BadRequestsThrow) {
   s.poles(0) = Complex(-1, 1);  // its conjugate is missing
   s.poles(1) = Complex(-2, 0);
   ExpectInvalid(s, "conjugate");
-  s = good;
-  s.poles << -1, -1, -1, -2;  // multiplicity 3 > rank B = 2
-  ExpectInvalid(s, "rank(B) = 2");
   s = good;
   s.poles.conservativeResize(3);
   ExpectInvalid(s, "4 poles expected");

@@ -1,7 +1,5 @@
 #include "stabilis/design/pole_placement.hpp"
 
-#include "stabilis/model/error.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -12,7 +10,10 @@
 #include <vector>
 
 #include "stabilis/design/internal/eigenvector_iteration.hpp"
+#include "stabilis/design/internal/jordan_structure.hpp"
+#include "stabilis/design/internal/schur_placement.hpp"
 #include "stabilis/design/internal/uncontrollable_modes.hpp"
+#include "stabilis/model/error.hpp"
 
 namespace stabilis::design {
 namespace {
@@ -73,22 +74,35 @@ SortedPoles SortPoles(const Eigen::VectorXcd& poles) {
   return sorted;
 }
 
-// A pole repeated more than rank B times has no independent eigenvectors (S_j has dim r).
-void CheckMultiplicity(const SortedPoles& sorted, int rank_B) {
+// A pole repeated more than rank B times has no independent eigenvectors (S_j has dim r): the
+// eigenvector method cannot place it. Returns why (for `fallback_reason`), empty if none is.
+std::string ExcessMultiplicity(const SortedPoles& sorted, int rank_B) {
+  std::string reason;
   auto check = [&](const auto& values) {
-    for (std::size_t k = 0; k < values.size();) {
+    for (std::size_t k = 0; k < values.size() && reason.empty();) {
       std::size_t end = k;
       while (end < values.size() && values[end] == values[k]) ++end;
       if (static_cast<int>(end - k) > rank_B) {
-        FailPlacePoles("pole " + FormatPole(Complex(values[k])) + " is requested " + std::to_string(end - k) +
-             " times but rank(B) = " + std::to_string(rank_B) +
-             "; a pole can be repeated at most rank(B) times");
+        reason = "pole " + FormatPole(Complex(values[k])) + " is requested " +
+                 std::to_string(end - k) + " times but rank(B) = " + std::to_string(rank_B) +
+                 ": no diagonalisable closed loop has it, so A - B K gets a Jordan block there";
       }
       k = end;
     }
   };
   check(sorted.real);
   check(sorted.pairs);
+  return reason;
+}
+
+// Coefficients of the monic polynomial with the given roots, highest power first (c_0 = 1).
+Eigen::VectorXcd MonicPolynomial(const Eigen::VectorXcd& roots) {
+  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(roots.size() + 1);
+  c(0) = 1.0;
+  for (Eigen::Index k = 0; k < roots.size(); ++k) {
+    for (Eigen::Index j = k + 1; j >= 1; --j) c(j) -= roots(k) * c(j - 1);
+  }
+  return c;
 }
 
 // Every uncontrollable mode must be matched by a distinct requested pole.
@@ -200,6 +214,16 @@ void CheckInputs(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen
 
 }  // namespace
 
+const char* ToString(PlacementPath path) {
+  switch (path) {
+    case PlacementPath::kEigenvectors:
+      return "eigenvectors";
+    case PlacementPath::kSchur:
+      return "schur";
+  }
+  return "unknown";
+}
+
 const char* ToString(PolePlacementMethod method) {
   switch (method) {
     case PolePlacementMethod::kTitsYang:
@@ -255,6 +279,17 @@ std::string PolePlacementResult::BriefReport() const {
   out << "PlacePoles: " << message << "; kappa(X) = " << eigenvector_condition
       << ", |det X| = " << abs_det_X << " (start " << initial_abs_det_X
       << "), max relative pole error = " << max_relative_pole_error;
+  if (!success) return out.str();
+  out << ", char poly error = " << char_poly_relative_error;
+  for (const RepeatedPoleStructure& p : repeated_poles) {
+    out << "; pole " << FormatPole(p.pole) << (p.pole.imag() != 0 ? " (and conjugate)" : "") << " x"
+        << p.algebraic_multiplicity << ": " << p.geometric_multiplicity << " Jordan block"
+        << (p.geometric_multiplicity == 1 ? "" : "s");
+    if (!p.jordan_block_sizes.empty()) {
+      out << " of size";
+      for (int size : p.jordan_block_sizes) out << " " << size;
+    }
+  }
   return out.str();
 }
 
@@ -262,6 +297,7 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
                                const Eigen::VectorXcd& poles, const PolePlacementOptions& options) {
   CheckInputs(A, B, poles, options);
   const int n = static_cast<int>(A.rows());
+  const int m = static_cast<int>(B.cols());
   const SortedPoles sorted = SortPoles(poles);
 
   // Step 1: B P = Q R, so B = U₀ Z with Z = R₁ Pᵀ (r×m, full row rank).
@@ -269,110 +305,141 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
   qr_B.setThreshold(options.rank_tolerance);
   const int r = static_cast<int>(qr_B.rank());
   if (r == 0) FailPlacePoles("B has rank 0: no pole can be moved");
-  CheckMultiplicity(sorted, r);
   CheckUncontrollableModes(A, B, poles, options);
-  const Eigen::MatrixXd Q_B = qr_B.householderQ();
-  const Eigen::MatrixXd U0 = Q_B.leftCols(r), U1 = Q_B.rightCols(n - r);
-  const Eigen::MatrixXd R1 = qr_B.matrixQR().topRows(r).triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd Z = R1 * qr_B.colsPermutation().transpose();
 
-  // Step 2: admissible subspaces S_j = null(U₁ᵀ(A − λ_j I)).
-  AdmissibleSubspaces subspaces;
-  subspaces.real_poles = sorted.real;
-  subspaces.pair_poles = sorted.pairs;
-  const int num_real = subspaces.num_real();
-  for (double lambda : sorted.real) {
-    const Eigen::MatrixXd M_t = (A - lambda * Eigen::MatrixXd::Identity(n, n)).transpose() * U1;
-    subspaces.real_bases.push_back(NullSpace<Eigen::MatrixXd>(M_t, options.rank_tolerance));
-  }
-  for (Complex lambda : sorted.pairs) {
-    const Eigen::MatrixXcd M_h =
-        (A.cast<Complex>() - lambda * Eigen::MatrixXcd::Identity(n, n)).adjoint() *
-        U1.cast<Complex>();
-    subspaces.pair_bases.push_back(NullSpace<Eigen::MatrixXcd>(M_h, options.rank_tolerance));
-  }
-
-  // Step 3: the eigenvectors.
   PolePlacementResult result;
   result.requested = poles;
+  for (const Complex& p : poles) {
+    if (p.real() >= 0.0) result.unstable_requested.push_back(p);
+  }
+  result.fallback_reason = ExcessMultiplicity(sorted, r);
+  bool placed = false;  // K set by the eigenvector method
   Eigen::MatrixXd X;
   internal::EigenvectorIterationSummary summary;
-  bool singular = false;
-  const internal::UpdateRule rule = options.method == PolePlacementMethod::kTitsYang
-                                        ? internal::UpdateRule::kRankTwo
-                                        : internal::UpdateRule::kRankOne;
-  if (r == n) {
-    // A_C = Λ_ℝ itself is reachable (U₁ is empty): X = I, which is optimal (unitary).
-    X = Eigen::MatrixXd::Identity(n, n);
-    result.converged = true;
-    result.message = "rank(B) = n: A - B K is set to the block-diagonal pole matrix, X = I";
-  } else {
-    // Rank B = 1 fixes every eigenvector (S_j is a line): one start, no sweeps.
-    const int sweeps = r == 1 ? 0 : options.max_iterations;
-    const int starts = r == 1 ? 1 : options.num_starts;
-    singular = true;
-    for (int start = 0; start < starts; ++start) {
-      Eigen::MatrixXd X_try =
-          internal::InitialEigenvectors(subspaces, n, static_cast<unsigned>(start));
-      const internal::EigenvectorIterationSummary s =
-          internal::ImproveEigenvectors(subspaces, rule, sweeps, options.tolerance, &X_try);
-      if (s.singular || (!singular && s.final_log_abs_det <= summary.final_log_abs_det)) continue;
-      singular = false;
-      summary = s;
-      X = std::move(X_try);
+  int num_real = static_cast<int>(sorted.real.size());
+
+  if (result.fallback_reason.empty()) {
+    const Eigen::MatrixXd Q_B = qr_B.householderQ();
+    const Eigen::MatrixXd U0 = Q_B.leftCols(r), U1 = Q_B.rightCols(n - r);
+    const Eigen::MatrixXd R1 = qr_B.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+    const Eigen::MatrixXd Z = R1 * qr_B.colsPermutation().transpose();
+
+    // Step 2: admissible subspaces S_j = null(U₁ᵀ(A − λ_j I)).
+    AdmissibleSubspaces subspaces;
+    subspaces.real_poles = sorted.real;
+    subspaces.pair_poles = sorted.pairs;
+    num_real = subspaces.num_real();
+    for (double lambda : sorted.real) {
+      const Eigen::MatrixXd M_t = (A - lambda * Eigen::MatrixXd::Identity(n, n)).transpose() * U1;
+      subspaces.real_bases.push_back(NullSpace<Eigen::MatrixXd>(M_t, options.rank_tolerance));
     }
-    result.iterations = summary.sweeps;
-    if (singular) {
-      result.message =
-          "the eigenvector matrix is numerically singular: the poles cannot be placed robustly";
-    } else if (r == 1) {
+    for (Complex lambda : sorted.pairs) {
+      const Eigen::MatrixXcd M_h =
+          (A.cast<Complex>() - lambda * Eigen::MatrixXcd::Identity(n, n)).adjoint() *
+          U1.cast<Complex>();
+      subspaces.pair_bases.push_back(NullSpace<Eigen::MatrixXcd>(M_h, options.rank_tolerance));
+    }
+
+    // Step 3: the eigenvectors.
+    bool singular = false;
+    const internal::UpdateRule rule = options.method == PolePlacementMethod::kTitsYang
+                                          ? internal::UpdateRule::kRankTwo
+                                          : internal::UpdateRule::kRankOne;
+    if (r == n) {
+      // A_C = Λ_ℝ itself is reachable (U₁ is empty): X = I, which is optimal (unitary).
+      X = Eigen::MatrixXd::Identity(n, n);
       result.converged = true;
-      result.message = "rank(B) = 1: the eigenvectors are fixed by the poles, nothing to optimise";
+      result.message = "rank(B) = n: A - B K is set to the block-diagonal pole matrix, X = I";
     } else {
-      result.converged = summary.converged;
-      std::ostringstream msg;
-      msg.precision(3);
-      msg << ToString(options.method) << ", best of " << starts << " start"
-          << (starts == 1 ? "" : "s") << ": " << summary.sweeps << " sweep"
-          << (summary.sweeps == 1 ? "" : "s")
-          << (summary.converged ? ", converged" : ", not converged")
-          << " (last relative change of |det X| " << summary.last_relative_change << ", tolerance "
-          << options.tolerance << ")";
-      result.message = msg.str();
+      // Rank B = 1 fixes every eigenvector (S_j is a line): one start, no sweeps.
+      const int sweeps = r == 1 ? 0 : options.max_iterations;
+      const int starts = r == 1 ? 1 : options.num_starts;
+      singular = true;
+      for (int start = 0; start < starts; ++start) {
+        Eigen::MatrixXd X_try =
+            internal::InitialEigenvectors(subspaces, n, static_cast<unsigned>(start));
+        const internal::EigenvectorIterationSummary s =
+            internal::ImproveEigenvectors(subspaces, rule, sweeps, options.tolerance, &X_try);
+        if (s.singular || (!singular && s.final_log_abs_det <= summary.final_log_abs_det)) continue;
+        singular = false;
+        summary = s;
+        X = std::move(X_try);
+      }
+      result.iterations = summary.sweeps;
+      if (singular) {
+        result.fallback_reason =
+            "the eigenvector matrix is numerically singular: the poles cannot be placed robustly";
+      } else if (r == 1) {
+        result.converged = true;
+        result.message =
+            "rank(B) = 1: the eigenvectors are fixed by the poles, nothing to optimise";
+      } else {
+        result.converged = summary.converged;
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << ToString(options.method) << ", best of " << starts << " start"
+            << (starts == 1 ? "" : "s") << ": " << summary.sweeps << " sweep"
+            << (summary.sweeps == 1 ? "" : "s")
+            << (summary.converged ? ", converged" : ", not converged")
+            << " (last relative change of |det X| " << summary.last_relative_change
+            << ", tolerance " << options.tolerance << ")";
+        result.message = msg.str();
+      }
+    }
+
+    // Step 4: K = Z⁺ U₀ᵀ (A − X Λ_ℝ X⁻¹), all real.
+    if (!singular) {
+      Eigen::MatrixXd Lambda = Eigen::MatrixXd::Zero(n, n);
+      for (int j = 0; j < num_real; ++j) Lambda(j, j) = sorted.real[j];
+      for (int k = 0; k < subspaces.num_pairs(); ++k) {
+        const int c = num_real + 2 * k;
+        const double a = sorted.pairs[k].real(), b = sorted.pairs[k].imag();
+        Lambda(c, c) = a;
+        Lambda(c, c + 1) = b;
+        Lambda(c + 1, c) = -b;
+        Lambda(c + 1, c + 1) = a;
+      }
+      // M = X Λ X⁻¹ as Mᵀ = X⁻ᵀ (X Λ)ᵀ.
+      const Eigen::MatrixXd M = Eigen::PartialPivLU<Eigen::MatrixXd>(X.transpose())
+                                    .solve((X * Lambda).transpose())
+                                    .transpose();
+      const Eigen::MatrixXd rhs = U0.transpose() * (A - M);
+      result.K = r == m ? Eigen::MatrixXd(Z.partialPivLu().solve(rhs))
+                        : Eigen::MatrixXd(Z.completeOrthogonalDecomposition().solve(rhs));
+      placed = result.K.allFinite();
+      if (!placed) result.fallback_reason = "the eigenvector method produced a non-finite gain";
     }
   }
 
-  // Step 4: K = Z⁺ U₀ᵀ (A − X Λ_ℝ X⁻¹), all real.
-  const int m = static_cast<int>(B.cols());
-  if (singular) {
-    result.K = Eigen::MatrixXd::Constant(m, n, std::numeric_limits<double>::quiet_NaN());
-    result.achieved =
-        Eigen::VectorXcd::Constant(n, Complex(std::numeric_limits<double>::quiet_NaN(), 0));
-    result.max_relative_pole_error = std::numeric_limits<double>::infinity();
-    result.eigenvector_condition = std::numeric_limits<double>::infinity();
-    return result;
+  if (!placed) {
+    // The Schur-method fallback (file comment): no eigenvectors needed.
+    const internal::SchurPlacement schur =
+        internal::SchurPlacePoles(A, B, sorted.real, sorted.pairs, options.rank_tolerance);
+    result.path = PlacementPath::kSchur;
+    result.iterations = 0;
+    if (!schur.success) {
+      result.success = false;
+      result.converged = false;
+      result.message =
+          "pole placement failed: " + result.fallback_reason + "; Schur method: " + schur.message;
+      result.K = Eigen::MatrixXd::Constant(m, n, std::numeric_limits<double>::quiet_NaN());
+      result.achieved =
+          Eigen::VectorXcd::Constant(n, Complex(std::numeric_limits<double>::quiet_NaN(), 0));
+      result.max_relative_pole_error = std::numeric_limits<double>::infinity();
+      result.char_poly_relative_error = std::numeric_limits<double>::infinity();
+      result.eigenvector_condition = std::numeric_limits<double>::infinity();
+      return result;
+    }
+    result.K = schur.K;
+    result.converged = true;  // nothing iterative
+    result.message = schur.message + " (fallback: " + result.fallback_reason + ")";
   }
-  Eigen::MatrixXd Lambda = Eigen::MatrixXd::Zero(n, n);
-  for (int j = 0; j < num_real; ++j) Lambda(j, j) = sorted.real[j];
-  for (int k = 0; k < subspaces.num_pairs(); ++k) {
-    const int c = num_real + 2 * k;
-    const double a = sorted.pairs[k].real(), b = sorted.pairs[k].imag();
-    Lambda(c, c) = a;
-    Lambda(c, c + 1) = b;
-    Lambda(c + 1, c) = -b;
-    Lambda(c + 1, c + 1) = a;
-  }
-  // M = X Λ X⁻¹ as Mᵀ = X⁻ᵀ (X Λ)ᵀ.
-  const Eigen::MatrixXd M = Eigen::PartialPivLU<Eigen::MatrixXd>(X.transpose())
-                                .solve((X * Lambda).transpose())
-                                .transpose();
-  const Eigen::MatrixXd rhs = U0.transpose() * (A - M);
-  result.K = r == m ? Eigen::MatrixXd(Z.partialPivLu().solve(rhs))
-                    : Eigen::MatrixXd(Z.completeOrthogonalDecomposition().solve(rhs));
+  result.success = true;
 
   // Report: achieved poles and the conditioning of the unit-column eigenvector matrix.
   const Eigen::MatrixXd A_C = A - B * result.K;
-  Eigen::EigenSolver<Eigen::MatrixXd> eig(A_C, /*computeEigenvectors=*/false);
+  const bool schur_path = result.path == PlacementPath::kSchur;
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(A_C, /*computeEigenvectors=*/schur_path);
   result.achieved = PairAchievedWithRequested(poles, eig.eigenvalues());
   const double pole_scale = poles.cwiseAbs().maxCoeff();
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -380,6 +447,53 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
     const double error = std::abs(result.achieved(k) - poles(k));
     result.max_relative_pole_error =
         std::max(result.max_relative_pole_error, denominator > 0 ? error / denominator : error);
+  }
+  const Eigen::VectorXcd c_requested = MonicPolynomial(poles);
+  const Eigen::VectorXcd c_achieved = MonicPolynomial(eig.eigenvalues());
+  result.char_poly_relative_error =
+      (c_achieved - c_requested).cwiseAbs().maxCoeff() / c_requested.cwiseAbs().maxCoeff();
+
+  // Jordan structure at every repeated pole (sorted order, Im ≥ 0 representatives).
+  std::vector<std::pair<Complex, int>> groups;
+  auto group = [&groups](const auto& values) {
+    for (std::size_t k = 0; k < values.size();) {
+      std::size_t end = k;
+      while (end < values.size() && values[end] == values[k]) ++end;
+      if (end - k > 1) groups.emplace_back(Complex(values[k]), static_cast<int>(end - k));
+      k = end;
+    }
+  };
+  group(sorted.real);
+  group(sorted.pairs);
+  if (!groups.empty()) {
+    result.jordan_rank_tolerance = std::sqrt(kEps) * (A.norm() + B.norm() * result.K.norm());
+    for (const auto& [lambda, multiplicity] : groups) {
+      const internal::JordanStructure j =
+          internal::MeasureJordanStructure(A_C, lambda, multiplicity, result.jordan_rank_tolerance);
+      RepeatedPoleStructure entry;
+      entry.pole = lambda;
+      entry.algebraic_multiplicity = multiplicity;
+      entry.geometric_multiplicity = j.geometric_multiplicity;
+      entry.jordan_block_sizes = j.block_sizes;
+      result.defective = result.defective || j.geometric_multiplicity < multiplicity;
+      result.repeated_poles.push_back(std::move(entry));
+    }
+  }
+
+  if (schur_path) {
+    if (result.defective) {
+      result.eigenvector_condition = std::numeric_limits<double>::infinity();
+      result.abs_det_X = 0.0;
+    } else {
+      Eigen::MatrixXcd V = eig.eigenvectors();
+      V.colwise().normalize();
+      const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(V).singularValues();
+      result.eigenvector_condition =
+          sigma(n - 1) > 0 ? sigma(0) / sigma(n - 1) : std::numeric_limits<double>::infinity();
+      result.abs_det_X = std::abs(V.partialPivLu().determinant());
+    }
+    result.initial_abs_det_X = result.abs_det_X;
+    return result;
   }
   const Eigen::MatrixXcd V = ComplexEigenvectors(X, num_real);
   const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(V).singularValues();

@@ -17,10 +17,22 @@
 
 namespace stabilis::design::internal {
 
-// Eigenvalues of the uncontrollable block A_u (empty when (A, B) is controllable).
+// The staircase split above. The zero blocks are zero up to singular values at most the
+// tolerance; A_u is the trailing (n − controllable_dimension) square block of Tᵀ A T.
+struct ControllableSplit {
+  Eigen::MatrixXd T;  // n×n orthogonal
+  Eigen::Index controllable_dimension = 0;
+  Eigen::MatrixXd A_u;  // the uncontrollable block (0×0 when controllable)
+};
+
 // A singular value of a staircase block counts as zero when it is at most
 // `relative_tolerance` · max(‖A‖_F, ‖B‖_F).
 // @pre A square, B.rows() == A.rows().
+ControllableSplit SplitControllable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                    double relative_tolerance);
+
+// Eigenvalues of the uncontrollable block A_u (empty when (A, B) is controllable), with the
+// tolerance of SplitControllable.
 Eigen::VectorXcd UncontrollableModes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                      double relative_tolerance);
 
