@@ -1,6 +1,10 @@
 #include "stabilis/design/designer.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+#include <string>
 
 namespace stabilis::design {
 
@@ -26,6 +30,9 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
       d.message = "given gains";
       break;
     case DesignMode::kEigenvalues:
+      for (const std::complex<double>& p : controller.eigenvalues) {
+        if (p.real() >= 0.0) d.unstable_requested_poles.push_back(p);
+      }
       if (full) {
         try {
           d.placement = PlacePoles(A, B, controller.eigenvalues, options.placement);
@@ -34,6 +41,8 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
         } catch (const std::invalid_argument& e) {
           throw InputError(controller.mode_where, e.what());
         }
+        // Its message starts "pole placement failed:"; K is NaN and must not go further.
+        if (!d.placement->success) throw InputError(controller.mode_where, d.placement->message);
         d.K = d.placement->K;
         d.message = d.placement->message;
       } else {
@@ -56,9 +65,55 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
       break;
     }
   }
+  if (!d.K.allFinite()) {
+    const char* stage = controller.mode == DesignMode::kGains  ? "given gains"
+                        : controller.mode == DesignMode::kPick ? "gain pick"
+                        : full                                 ? "pole placement"
+                                                               : "structured placement";
+    throw InputError(controller.mode_where,
+                     std::string(stage) + ": the gain K has a non-finite entry");
+  }
   d.A_C = A - B * d.K;
   d.spectrum = analysis::ComputeSpectrum(d.A_C);
   return d;
+}
+
+namespace {
+
+std::string FormatComplex(std::complex<double> z) {
+  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g}{}{:.6g}i", z.real(), z.imag() < 0 ? "-" : "+", std::abs(z.imag()));
+}
+
+}  // namespace
+
+std::vector<std::string> DesignWarnings(const Design& d) {
+  std::vector<std::string> warnings;
+  if (!d.unstable_requested_poles.empty()) {
+    std::string list;
+    for (const auto& p : d.unstable_requested_poles)
+      list += (list.empty() ? "" : ", ") + FormatComplex(p);
+    warnings.push_back("requested spectrum is unstable (Re >= 0): " + list +
+                       "; the closed loop is not asymptotically stable and cannot be certified");
+  }
+  if (d.placement && d.placement->path == PlacementPath::kSchur) {
+    const PolePlacementResult& r = *d.placement;
+    std::string line = "pole placement used the Schur method (" + r.fallback_reason + ")";
+    line += r.defective ? "; the closed loop is not diagonalisable, kappa(X) = inf"
+                        : fmt::format("; kappa(X) = {:.3g}", r.eigenvector_condition);
+    for (const RepeatedPoleStructure& p : r.repeated_poles) {
+      line += fmt::format("; pole {}{} x{}: {} Jordan block{}", FormatComplex(p.pole),
+                          p.pole.imag() != 0 ? " (and conjugate)" : "", p.algebraic_multiplicity,
+                          p.geometric_multiplicity, p.geometric_multiplicity == 1 ? "" : "s");
+      if (!p.jordan_block_sizes.empty())
+        line += fmt::format(" of size {}", fmt::join(p.jordan_block_sizes, ", "));
+    }
+    line += fmt::format(
+        " (rank tolerance {:.3g}); poles of a size-k block are sensitive like eps^(1/k)",
+        r.jordan_rank_tolerance);
+    warnings.push_back(line);
+  }
+  return warnings;
 }
 
 }  // namespace stabilis::design

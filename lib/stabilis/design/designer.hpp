@@ -7,9 +7,10 @@
 #pragma once
 
 #include <Eigen/Dense>
-
+#include <complex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "stabilis/analysis/spectrum.hpp"
 #include "stabilis/design/controller_spec.hpp"
@@ -39,11 +40,21 @@ struct Design {
   // or pick found no feasible design: the CLI exits 1.
   bool accepted = true;
   std::string message;  // one line for people
+  // Warning data (mode eigenvalues): the requested eigenvalues with Re λ ≥ 0. The closed loop
+  // then cannot be asymptotically stable and no certificate exists; the design still runs.
+  std::vector<std::complex<double>> unstable_requested_poles;
 };
 
-// @throws InputError for inconsistent requests (e.g. repeated poles beyond rank B), with the
-//         position of the controller section.
+// @throws InputError for inconsistent requests (e.g. an uncontrollable mode that is not
+//         requested), and for a gain computation that failed numerically (message "pole
+//         placement failed: ...", or "<stage>: the gain K has a non-finite entry"), with the
+//         position of the controller section. A NaN gain never leaves this function.
 Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd& A,
                         const Eigen::MatrixXd& B, const DesignOptions& options = {});
+
+// One line per condition a user should be warned about, for the CLI / report to print after
+// the design: an unstable requested spectrum (the poles listed), and a pole placement that
+// took the Schur path (why, κ(X), and the Jordan structure of each repeated pole). Empty if none.
+std::vector<std::string> DesignWarnings(const Design& design);
 
 }  // namespace stabilis::design
