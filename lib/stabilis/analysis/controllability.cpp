@@ -283,7 +283,22 @@ StaircaseForm ComputeStaircaseForm(const Eigen::MatrixXd& A, const Eigen::Matrix
   }
 
   if (start < n) {
-    form.uncontrollable_eigenvalues = ComputeSpectrum(At.bottomRightCorner(n - start, n - start)).Eigenvalues();
+    // The rotations leave rounding (like 1e-49 where A_uc is zero) in the uncontrollable block:
+    // by the staircase's own rule an entry ≤ tol is zero, so make it exactly zero and account
+    // for it in the backward error.
+    auto A_uc = At.bottomRightCorner(n - start, n - start);
+    for (Eigen::Index j = 0; j < A_uc.cols(); ++j) {
+      for (Eigen::Index i = 0; i < A_uc.rows(); ++i) {
+        if (std::abs(A_uc(i, j)) <= form.tolerance) {
+          discarded_squared += A_uc(i, j) * A_uc(i, j);
+          A_uc(i, j) = 0.0;
+        }
+      }
+    }
+    form.discarded_norm = std::sqrt(discarded_squared);
+    form.uncontrollable_eigenvalues = ComputeSpectrum(A_uc).Eigenvalues();
+    // −0 prints as "-0"; an exact zero is reported as +0.
+    for (auto& z : form.uncontrollable_eigenvalues) z = {z.real() + 0.0, z.imag() + 0.0};
   } else {
     form.uncontrollable_eigenvalues.resize(0);
   }
@@ -349,7 +364,28 @@ ControllabilityReport AnalyzeControllability(const Eigen::MatrixXd& A, const Eig
   report.pbh = ComputePbhMargin(A, B, options);
   report.controllable = report.staircase.controllable_dimension == report.n;
   report.tests_disagree = report.kalman.rank != report.staircase.controllable_dimension;
+  // √u with u = ε/2 the unit roundoff.
+  report.distance_threshold = std::sqrt(0.5 * kEps) * PairNorm(A, B);
+  if (std::isfinite(report.pbh.distance_estimate)) {
+    report.distance_to_uncontrollability = report.pbh.distance_estimate;
+    report.distance_measure = DistanceMeasure::kPbhDistanceEstimate;
+  } else {
+    report.distance_to_uncontrollability = report.staircase.smallest_retained_singular_value;
+    report.distance_measure = DistanceMeasure::kStaircaseSingularValue;
+  }
+  report.nearly_uncontrollable =
+      report.controllable && report.distance_to_uncontrollability < report.distance_threshold;
   return report;
+}
+
+const char* ToString(DistanceMeasure measure) {
+  switch (measure) {
+    case DistanceMeasure::kPbhDistanceEstimate:
+      return "pbh_distance_estimate";
+    case DistanceMeasure::kStaircaseSingularValue:
+      return "staircase_smallest_singular_value";
+  }
+  return "unknown";
 }
 
 std::string ControllabilityReport::Summary() const {
@@ -384,6 +420,17 @@ std::string ControllabilityReport::Summary() const {
         "WARNING: the Kalman rank ({}) and the staircase ({}) disagree; the Kalman matrix is unreliable "
         "here (ill-conditioned powers of A). The verdict follows the backward-stable staircase.\n",
         kalman.rank, s.controllable_dimension);
+  }
+  if (nearly_uncontrollable) {
+    text += fmt::format(
+        "WARNING: controllable, but nearly uncontrollable: distance to uncontrollability {:.3g} "
+        "({}) is below sqrt(u)*||[A B]||_F = {:.3g}; gains that move the weakly controllable "
+        "modes will be large.\n",
+        distance_to_uncontrollability,
+        distance_measure == DistanceMeasure::kPbhDistanceEstimate
+            ? "PBH estimate, an upper bound"
+            : "staircase singular value, a proxy",
+        distance_threshold);
   }
   if (pbh.eigenvalue_info != SpectrumInfo::kSuccess) {
     text += "WARNING: eig(A) did not converge (" + SpectrumInfoToString(pbh.eigenvalue_info) +

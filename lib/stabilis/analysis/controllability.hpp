@@ -102,6 +102,9 @@ struct StaircaseForm {
   double smallest_retained_singular_value = 0;
   double largest_discarded_singular_value = 0;
   // Eigenvalues of A_uc, the uncontrollable modes (empty if n_c = n), in Spectrum order.
+  // Entries of A_uc of magnitude ≤ `tolerance` are rounding left by the rotations and are set to
+  // exact zeros (counted in discarded_norm, so the backward-error statement above still holds):
+  // a mode the staircase shows to be 0 is reported as 0, not as 1e-49.
   Eigen::VectorXcd uncontrollable_eigenvalues;
 };
 
@@ -117,6 +120,14 @@ struct PbhMargin {
   SpectrumInfo eigenvalue_info = SpectrumInfo::kSuccess;  // status of eig(A)
 };
 
+// Which figure ControllabilityReport::distance_to_uncontrollability is.
+enum class DistanceMeasure {
+  kPbhDistanceEstimate,  // pbh.distance_estimate: an upper bound on d(A, B) (refined or the margin)
+  kStaircaseSingularValue,  // staircase.smallest_retained_singular_value: a proxy, not a bound
+};
+// "pbh_distance_estimate" / "staircase_smallest_singular_value".
+const char* ToString(DistanceMeasure measure);
+
 struct ControllabilityReport {
   KalmanRankTest kalman;
   StaircaseForm staircase;
@@ -128,8 +139,19 @@ struct ControllabilityReport {
   // kalman.rank != staircase.controllable_dimension: the case where the Kalman test is
   // unreliable (ℂ too ill-conditioned, or the pair within roundoff of an uncontrollable one).
   bool tests_disagree = false;
+  // Warning data. `nearly_uncontrollable`: judged controllable, but
+  //     distance_to_uncontrollability < distance_threshold = √u · ‖[A B]‖_F,  u = ε/2 = 2⁻⁵³,
+  // i.e. a relative perturbation of the data of about 1e-8 (far below any model's accuracy) may
+  // make the pair uncontrollable, and gains that move the weak modes get large. The figure is
+  // pbh.distance_estimate when it is finite (an upper bound on d(A, B), so the flag, when set,
+  // is certain; a global minimum below the threshold that the local search missed goes
+  // unflagged), otherwise the staircase's smallest retained singular value as a proxy.
+  bool nearly_uncontrollable = false;
+  double distance_to_uncontrollability = 0;
+  DistanceMeasure distance_measure = DistanceMeasure::kPbhDistanceEstimate;
+  double distance_threshold = 0;
   // Several lines for people: verdict, staircase, Kalman, PBH, and a warning when the tests
-  // disagree or eig(A) did not converge.
+  // disagree, eig(A) did not converge, or the pair is nearly uncontrollable.
   std::string Summary() const;
 };
 
