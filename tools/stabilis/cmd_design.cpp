@@ -42,6 +42,7 @@ int RunDesign(const DesignArgs& args) {
   const int code = outcome.accepted && outcome.certified ? kSuccess : kNegativeVerdict;
 
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
+  for (const std::string& w : outcome.warnings) std::cerr << p.spec.file << ": warning: " << w << "\n";
   if (args.json) {
     PrintJson(doc);
     return code;

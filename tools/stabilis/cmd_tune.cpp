@@ -79,6 +79,9 @@ int RunTune(const TuneArgs& args) {
   const nlohmann::json& doc = outcome.document;
   const nlohmann::json& tuning = doc["tuning"];
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
+  for (const auto& w : doc.value("warnings", nlohmann::json::array())) {
+    std::cerr << p.spec.file << ": warning: " << w.get<std::string>() << "\n";
+  }
   const bool ok = outcome.ok();
   if (args.json) {
     PrintJson(doc);

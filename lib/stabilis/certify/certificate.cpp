@@ -1,5 +1,6 @@
 #include "stabilis/certify/certificate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -344,17 +345,26 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
     return;
   }
   const double lambda_min = c.lambda_min_R, lambda_max = c.lambda_max_R, phi = c.phi, psi = c.psi;
+  // An upper bound from a product formed in long double (its exponent range keeps δ̄² of a nearly
+  // linear plant out of the subnormals, where a double loses the relative accuracy the margin
+  // covers), then widened; a positive bound is at least 1e-300, never a subnormal.
+  const auto upper = [up](long double value) {
+    if (!(value > 0)) return static_cast<double>(value);
+    return std::max(static_cast<double>(value) * up, 1e-300);
+  };
   c.region_c = chosen->region_c;
   c.region_radius = std::sqrt(c.region_c / lambda_max) * down;
   c.stay_radius = std::sqrt(c.region_c / lambda_min) * up;
   c.delta_bar = chosen->delta_bar;
-  c.eta = lambda_max * c.delta_bar * c.delta_bar / psi * up;
-  c.eps = c.eta / (lambda_min * phi) * up;
-  c.ultimate_c = c.eta / phi * up;
+  const long double delta_bar = c.delta_bar, attracting_delta_bar = chosen->attracting_delta_bar;
+  c.eta = upper(lambda_max * delta_bar * delta_bar / psi);
+  c.eps = upper(c.eta / (static_cast<long double>(lambda_min) * phi));
+  c.ultimate_c = upper(c.eta / static_cast<long double>(phi));
   c.chain = chosen->chain;
   c.attracting_c = chosen->attracting_c;
   c.attracting_delta_bar = chosen->attracting_delta_bar;
-  c.eps_attracting = lambda_max * c.attracting_delta_bar * c.attracting_delta_bar / (psi * lambda_min * phi) * up;
+  c.eps_attracting = upper(lambda_max * attracting_delta_bar * attracting_delta_bar /
+                           (static_cast<long double>(psi) * lambda_min * phi));
   c.final_radius = std::sqrt(c.attracting_c / lambda_min) * up;
   c.finite_time = chosen->finite_time * up;
   // The box's half-widths from the designer's R⁻¹, whose relative error grows like n·u·κ(R).

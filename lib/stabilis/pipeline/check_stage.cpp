@@ -132,6 +132,10 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
       {"pbh", {{"margin", ctrb.pbh.margin},
                {"worst_eigenvalue", {ctrb.pbh.worst_eigenvalue.real(), ctrb.pbh.worst_eigenvalue.imag()}},
                {"distance_estimate", ctrb.pbh.distance_estimate}}},
+      {"nearly_uncontrollable", ctrb.nearly_uncontrollable},
+      {"distance_to_uncontrollability", report::DoubleToJson(ctrb.distance_to_uncontrollability)},
+      {"distance_measure", analysis::ToString(ctrb.distance_measure)},
+      {"distance_threshold", report::DoubleToJson(ctrb.distance_threshold)},
       {"summary", ctrb.Summary()}};
   return doc;
 }

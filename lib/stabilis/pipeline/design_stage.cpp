@@ -4,6 +4,9 @@
 
 #include <limits>
 
+#include <fmt/core.h>
+
+#include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/verify_design.hpp"
@@ -32,12 +35,30 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
   return cl;
 }
 
+std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design::Design& d) {
+  std::vector<std::string> warnings = design::DesignWarnings(d);
+  const analysis::ControllabilityReport ctrb = analysis::AnalyzeControllability(p.lin.A, p.lin.B);
+  if (ctrb.nearly_uncontrollable) {
+    warnings.push_back(fmt::format(
+        "the plant is controllable, but within {:.3g} of an uncontrollable one ({}; the threshold is "
+        "sqrt(u)*||[A B]||_F = {:.3g}): the gains and the certificate are very sensitive to the model",
+        ctrb.distance_to_uncontrollability, analysis::ToString(ctrb.distance_measure), ctrb.distance_threshold));
+  }
+  if (!p.point.is_equilibrium) {
+    warnings.push_back(fmt::format(
+        "the operating point is not an equilibrium: ||f(x*, u*)|| = {:.3g}; the certificate's delta_bar must cover "
+        "f(x*, u*), and the closed loop settles away from x*",
+        p.point.residual_norm));
+  }
+  return warnings;
+}
+
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
                                            certify::CertificateOptions options, const std::string& command) {
   options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
   options.prove = [&p, &d, command](const certify::Certificate& candidate) {
     // Exactly the document that would be written, read back as the verifier reads it.
-    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, command, nullptr, {}};
+    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, command, nullptr, {}, {}};
     const report::DesignDocument doc =
         report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
     return certify::verify::VerifyDesign(p.spec, doc.claim).report;
@@ -83,8 +104,10 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                  out.certificate ? &*out.certificate : nullptr, request.command,
-                                 certified_pick ? &*certified_pick : nullptr, controller->certified_objective};
+                                 certified_pick ? &*certified_pick : nullptr, controller->certified_objective,
+                                 DesignStageWarnings(p, d)};
   out.document = report::BuildDesignDocument(in);
+  out.warnings = in.warnings;
   out.accepted = d.accepted;
   out.certified = !out.certificate || out.certificate->certified;
   return out;

@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/region.hpp"
@@ -29,7 +30,14 @@ struct DesignOutcome {
   nlohmann::json document;  // design.json
   bool accepted = false;    // the design met its request
   bool certified = false;   // no certificate asked, or it holds
+  std::vector<std::string> warnings;  // DesignStageWarnings, also design.json's `warnings`
 };
+
+// What a user should be warned about in a design (one line each, in the spec's names): the
+// designer's (design::DesignWarnings: an unstable requested spectrum, a Schur-path placement and
+// the closed loop's Jordan structure), a controllable plant within √u·‖[A B]‖_F of an
+// uncontrollable one, and an operating point that is not an equilibrium.
+std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design);
 
 // @throws InputError (no controller section, bad sections).
 DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& request);

@@ -328,6 +328,11 @@ ReportFiles RenderStateFeedbackReport(const StateFeedbackReport& r, const std::s
                     STABILIS_VERSION, command, spec.file, spec.hash);
   if (!spec.source.empty()) md += "Source: " + spec.source + "\n\n";
   md += Guarantee(r);
+  if (!r.design.warnings.empty()) {
+    md += "**Warnings:**\n\n";
+    for (const std::string& w : r.design.warnings) md += "- " + w + "\n";
+    md += "\n";
+  }
   PlantSections(&page);
   files["design.json"] = r.design_text;
   GainsSection(&page);

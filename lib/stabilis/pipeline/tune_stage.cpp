@@ -62,7 +62,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &out.certificate, request.command,
-                                 nullptr, {}};
+                                 nullptr, {}, DesignStageWarnings(p, d)};
   out.document = report::BuildDesignDocument(in);
   out.document["tuning"] = tuning;
   return out;

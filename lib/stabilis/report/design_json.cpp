@@ -71,7 +71,9 @@ json ControllerToJson(const design::Design& d) {
   }
   if (d.placement) {
     const auto& p = *d.placement;
-    c["placement"] = {{"method", "robust full-K placement"},
+    c["placement"] = {{"method", p.path == design::PlacementPath::kSchur ? "Schur-method placement (Varga 1981)"
+                                                                          : "robust full-K placement"},
+                      {"path", design::ToString(p.path)},
                       {"achieved", ComplexVectorToJson(p.achieved)},
                       {"max_relative_pole_error", DoubleToJson(p.max_relative_pole_error)},
                       {"eigenvector_condition", DoubleToJson(p.eigenvector_condition)},
@@ -79,6 +81,20 @@ json ControllerToJson(const design::Design& d) {
                       {"iterations", p.iterations},
                       {"converged", p.converged},
                       {"message", p.message}};
+    if (p.path == design::PlacementPath::kSchur) c["placement"]["fallback_reason"] = p.fallback_reason;
+    if (!p.repeated_poles.empty()) {
+      nlohmann::json repeated = nlohmann::json::array();
+      for (const auto& r : p.repeated_poles) {
+        repeated.push_back({{"pole", {DoubleToJson(r.pole.real()), DoubleToJson(r.pole.imag())}},
+                            {"algebraic_multiplicity", r.algebraic_multiplicity},
+                            {"geometric_multiplicity", r.geometric_multiplicity},
+                            {"jordan_block_sizes", r.jordan_block_sizes}});
+      }
+      c["placement"]["repeated_poles"] = repeated;
+      c["placement"]["defective"] = p.defective;
+      c["placement"]["jordan_rank_tolerance"] = DoubleToJson(p.jordan_rank_tolerance);
+    }
+    c["placement"]["char_poly_relative_error"] = DoubleToJson(p.char_poly_relative_error);
   }
   if (d.structured) {
     const auto& s = *d.structured;
@@ -307,6 +323,7 @@ json BuildDesignDocument(const DesignDocumentInput& in) {
                         {"state", VectorToJson(Eigen::Map<const Eigen::VectorXd>(u.state_components.data(),
                                                                                  static_cast<Eigen::Index>(u.state_components.size())))}};
   if (in.certificate) doc["certificate"] = CertificateToJson(*in.certificate);
+  if (!in.warnings.empty()) doc["warnings"] = in.warnings;
   return doc;
 }
 

@@ -38,6 +38,8 @@ struct DesignDocumentInput {
   // interval-proved certificate: controller.certified_pick.
   const certify::CertifiedPickResult* certified_pick = nullptr;
   std::string certified_objective;
+  // Lines a user should be warned about (pipeline::DesignStageWarnings): top-level `warnings`.
+  std::vector<std::string> warnings;
 };
 
 nlohmann::json BuildDesignDocument(const DesignDocumentInput& input);

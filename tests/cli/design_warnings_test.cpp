@@ -1,0 +1,83 @@
+// What `design` warns about, on stderr and in design.json's `warnings` (pipeline::
+// DesignStageWarnings): a repeated pole that needs a non-diagonalisable closed loop (placed by
+// the Schur method, its Jordan structure named), an unstable requested spectrum, and an
+// operating point that is not an equilibrium; a plain design warns about nothing.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_test_util.hpp"
+
+namespace stabilis::testing {
+namespace {
+
+// A double integrator ẋ1 = x2, ẋ2 = u (one input: a double pole needs one 2×2 Jordan block).
+std::string DoubleIntegrator(const std::string& eigenvalues, const std::string& op = "{states: [0, 0], inputs: [0]}") {
+  return "stabilis: 1\nname: double_integrator\nstates: [x1, x2]\ninputs: [u]\ndynamics:\n  x1: x2\n  x2: u\n"
+         "operating_point: " + op + "\ncontroller:\n  eigenvalues: " + eigenvalues + "\n";
+}
+
+struct DesignRun {
+  RunResult run;
+  nlohmann::json design;
+};
+
+DesignRun Design(const std::string& spec_text) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("stabilis_design_warnings_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string spec = (dir / "spec.yaml").string();
+  std::FILE* f = std::fopen(spec.c_str(), "w");
+  std::fputs(spec_text.c_str(), f);
+  std::fclose(f);
+  DesignRun r;
+  r.run = RunStabilis("design " + spec + " -o " + (dir / "out").string());
+  const std::string text = Slurp((dir / "out" / "design.json").string());
+  if (!text.empty()) r.design = nlohmann::json::parse(text);
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
+TEST(DesignWarnings, ADoublePoleOnOneInputIsPlacedAsAJordanBlockAndSaidSo) {
+  const DesignRun r = Design(DoubleIntegrator("[-1, -1]"));
+  EXPECT_EQ(r.run.exit_code, 0) << r.run.out << r.run.err;
+  ASSERT_TRUE(r.design.is_object()) << r.run.err;
+  const auto& placement = r.design["controller"]["placement"];
+  EXPECT_EQ(placement["path"], "schur");
+  EXPECT_EQ(placement["defective"], true);
+  EXPECT_EQ(placement["eigenvector_condition"], "inf");
+  ASSERT_EQ(placement["repeated_poles"].size(), 1u);
+  EXPECT_EQ(placement["repeated_poles"][0]["jordan_block_sizes"], nlohmann::json::array({2}));
+  // K = [1 2] makes s² + 2s + 1 = (s + 1)².
+  EXPECT_NEAR(r.design["controller"]["K"][0][0].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(r.design["controller"]["K"][0][1].get<double>(), 2.0, 1e-12);
+  ASSERT_TRUE(r.design.contains("warnings"));
+  EXPECT_NE(r.run.err.find("warning: pole placement used the Schur method"), std::string::npos) << r.run.err;
+  EXPECT_NE(r.run.err.find("Jordan block"), std::string::npos) << r.run.err;
+}
+
+TEST(DesignWarnings, AnUnstableRequestedSpectrumIsNamed) {
+  const DesignRun r = Design(DoubleIntegrator("[40, 50]"));
+  EXPECT_EQ(r.run.exit_code, 1) << "no certificate for an unstable closed loop\n" << r.run.err;
+  EXPECT_NE(r.run.err.find("warning: requested spectrum is unstable (Re >= 0): 40, 50"), std::string::npos) << r.run.err;
+  ASSERT_TRUE(r.design.contains("warnings")) << r.design.dump(1);
+}
+
+TEST(DesignWarnings, ANonEquilibriumIsNamedAndAPlainDesignWarnsAboutNothing) {
+  const DesignRun off = Design(DoubleIntegrator("[-1, -2]", "{states: [0, 0.5], inputs: [0]}"));
+  EXPECT_NE(off.run.err.find("warning: the operating point is not an equilibrium: ||f(x*, u*)|| = 0.5"),
+            std::string::npos)
+      << off.run.err;
+  const DesignRun plain = Design(DoubleIntegrator("[-1, -2]"));
+  EXPECT_EQ(plain.run.exit_code, 0) << plain.run.err;
+  EXPECT_EQ(plain.run.err.find("warning"), std::string::npos) << plain.run.err;
+  EXPECT_FALSE(plain.design.contains("warnings"));
+  EXPECT_EQ(plain.design["controller"]["placement"]["path"], "eigenvectors");
+}
+
+}  // namespace
+}  // namespace stabilis::testing
