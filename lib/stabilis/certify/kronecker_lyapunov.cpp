@@ -5,8 +5,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <vector>
 
+#include "stabilis/certify/internal/lyapunov_balancing.hpp"
 #include "stabilis/certify/internal/lyapunov_common.hpp"
 #include "stabilis/certify/internal/norm1_estimate.hpp"
 #include "stabilis/model/error.hpp"
@@ -95,14 +97,16 @@ LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::MatrixXd& A_C, const
   return SolveShiftedLyapunovKronecker(Eigen::SparseMatrix<double>(A_C.sparseView(0.0, 0.0)), S, psi, options);
 }
 
-LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::SparseMatrix<double>& A_C, const Eigen::MatrixXd& S,
-                                               double psi, const KroneckerLyapunovOptions& options) {
+LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::SparseMatrix<double>& A_C,
+                                               const Eigen::MatrixXd& S_given, double psi,
+                                               const KroneckerLyapunovOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw PreconditionError("SolveShiftedLyapunovKronecker: invalid options: " + error);
   const Eigen::MatrixXd A_dense(A_C);
-  internal::CheckLyapunovInput("SolveShiftedLyapunovKronecker", A_dense, S, psi);
-  const Index n = A_C.rows();
   LyapunovSolution solution;
+  solution.s_asymmetry = internal::CheckLyapunovInput("SolveShiftedLyapunovKronecker", A_dense, S_given, psi);
+  const Eigen::MatrixXd S = 0.5 * (S_given + S_given.transpose());
+  const Index n = A_C.rows();
   solution.method_used = LyapunovMethod::kAuto;
   if (n * n > options.max_unknowns) {
     solution.status = LyapunovSolution::Status::kFailed;
@@ -111,13 +115,18 @@ LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::SparseMatrix<double>
     return solution;
   }
 
-  Eigen::EigenSolver<Eigen::MatrixXd> eigen(A_dense, /*computeEigenvectors=*/false);
+  // Eigenvalues of the balanced matrix (dgebal, exact similarity): Eigen's solver does not balance,
+  // and a graded A_C would otherwise be called unstable (the same decision as the Schur solver).
+  const internal::LyapunovBalancing balancing(A_dense, /*scale=*/true);
+  Eigen::EigenSolver<Eigen::MatrixXd> eigen(balancing.balanced_A(), /*computeEigenvectors=*/false);
   if (eigen.info() != Eigen::Success) {
     solution.status = LyapunovSolution::Status::kFailed;
     solution.message = "the eigenvalue iteration for the existence check did not converge";
     return solution;
   }
-  if (!internal::CheckExistence(eigen.eigenvalues().real(), psi, &solution)) return solution;
+  const double tolerance = static_cast<double>(n) * std::numeric_limits<double>::epsilon() / 2.0 *
+                           balancing.balanced_A().norm();
+  if (!internal::CheckExistence(eigen.eigenvalues().real(), psi, tolerance, &solution)) return solution;
 
   const SparseMatrix K = LyapunovKroneckerMatrix(A_C, psi);
   UmfpackLu lu(K);

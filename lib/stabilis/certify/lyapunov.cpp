@@ -5,11 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "stabilis/certify/internal/compensated_residual.hpp"
+#include "stabilis/certify/internal/lyapunov_balancing.hpp"
 #include "stabilis/certify/internal/lyapunov_common.hpp"
-#include "stabilis/certify/internal/norm1_estimate.hpp"
-#include "stabilis/certify/internal/real_schur.hpp"
-#include "stabilis/certify/internal/triangular_lyapunov.hpp"
+#include "stabilis/certify/internal/schur_lyapunov_solver.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -23,60 +24,35 @@ constexpr Index kBlasMinN = 32;
 
 blasint I(Index i) { return static_cast<blasint>(i); }
 
-// Triangular solve Tᵀ X + X T = scale·C on the upper triangle of C, by the chosen kernel.
-internal::TriangularSolveStatus SolveTriangular(const MatrixXd& T, Eigen::Ref<MatrixXd> C, bool blocked,
-                                                int block_size) {
-  return blocked ? internal::SolveTriangularLyapunovRecursive(T, C, block_size)
-                 : internal::SolveTriangularLyapunovUnblocked(T, C);
+constexpr double kUnitRoundoff = std::numeric_limits<double>::epsilon() / 2.0;
+
+// E = AᵀR + RA + ψR + S in double for exactly symmetric R and S: one dsyr2k (2n³ flops).
+MatrixXd DoubleResidual(const MatrixXd& A, const MatrixXd& R, const MatrixXd& S, double psi) {
+  const Index n = A.rows();
+  MatrixXd E = S + psi * R;
+  if (n >= kBlasMinN) {
+    cblas_dsyr2k(CblasColMajor, CblasUpper, CblasTrans, I(n), I(n), 1.0, A.data(), I(n), R.data(), I(n), 1.0,
+                 E.data(), I(n));
+    internal::MirrorUpperToLower(E);
+  } else {
+    const MatrixXd F = A.transpose() * R;
+    E += F + F.transpose();  // R A = (Aᵀ R)ᵀ for symmetric R: E stays exactly symmetric
+  }
+  return E;
 }
 
-// 1-norm of the symmetric matrix whose `upper` (or lower) triangle V holds (LAPACK dlansy '1').
-double SymmetricOneNorm(const MatrixXd& V, bool upper) {
-  const Index n = V.rows();
-  Eigen::VectorXd col(n);
-  col.setZero();
-  for (Index j = 0; j < n; ++j)
-    for (Index i = 0; i < n; ++i) {
-      const bool in_triangle = upper ? i <= j : i >= j;
-      if (!in_triangle) continue;
-      col(j) += std::abs(V(i, j));
-      if (i != j) col(i) += std::abs(V(i, j));
-    }
-  return col.maxCoeff();
+double ScaledBy(double residual_norm, double a_norm, double psi, double r_norm, double s_norm) {
+  const double denominator = (2.0 * a_norm + std::abs(psi)) * r_norm + s_norm;
+  return denominator > 0.0 ? residual_norm / denominator : 0.0;
 }
 
-// SLICOT SB03MD's SEP: 1 / ‖Ω⁻¹‖₁ for Ω(X) = T̃ᵀX + XT̃ restricted to symmetric X, estimated by
-// dlacn2. Each product symmetrizes the estimator's vector from its heavier triangle (as SB03MD)
-// and applies Ω⁻¹ (or its adjoint X ↦ solution of T̃X + XT̃ᵀ = V, computed on the reversed
-// matrix U = P T̃ᵀ P, which is again quasi-triangular: P T̃ P = Uᵀ).
-void EstimateSep(const MatrixXd& T, bool blocked, int block_size, LyapunovSolution* solution) {
-  const Index n = T.rows();
-  const MatrixXd U = T.transpose().reverse();
-  double scale = 1.0;
-  MatrixXd work(n, n);
-  auto apply = [&](Eigen::Ref<Eigen::VectorXd> x, bool transpose) {
-    Eigen::Map<MatrixXd> V(x.data(), n, n);
-    const bool upper = SymmetricOneNorm(V, true) >= SymmetricOneNorm(V, false);
-    if (upper) {
-      work = V;
-    } else {
-      work = V.transpose();  // the lower triangle becomes the upper one
-    }
-    internal::MirrorUpperToLower(work);
-    if (transpose) work = work.reverse().eval();  // P V P
-    const internal::TriangularSolveStatus st = SolveTriangular(transpose ? U : T, work, blocked, block_size);
-    scale = std::min(scale, st.scale);
-    internal::MirrorUpperToLower(work);
-    if (transpose) {
-      V = work.reverse();
-    } else {
-      V = work;
-    }
-  };
-  const double est = internal::EstimateOneNorm(static_cast<int>(n * n), apply);
-  const double t_norm = T.cwiseAbs().colwise().sum().maxCoeff();
-  solution->sep_estimate = est > 0.0 ? scale / est : std::numeric_limits<double>::infinity();
-  solution->condition_estimate = 2.0 * t_norm * est / scale;
+bool WantsRefinement(const LyapunovOptions& options, const internal::TriangularSolveStatus& st, double bound) {
+  switch (options.refinement) {
+    case LyapunovRefinement::kNever: return false;
+    case LyapunovRefinement::kAlways: return true;
+    case LyapunovRefinement::kAuto: return st.scale != 1.0 || st.perturbed || bound > options.refine_above;
+  }
+  return false;
 }
 
 }  // namespace
@@ -120,16 +96,23 @@ bool LyapunovOptions::IsValid(std::string* error) const {
   if (!(max_condition > 0.0)) return fail(fmt::format("max_condition = {} must be > 0", max_condition));
   if (!(max_scaled_residual > 0.0))
     return fail(fmt::format("max_scaled_residual = {} must be > 0", max_scaled_residual));
+  if (!(refine_above > 0.0)) return fail(fmt::format("refine_above = {} must be > 0", refine_above));
+  if (max_refinement_steps < 0)
+    return fail(fmt::format("max_refinement_steps = {} must be >= 0", max_refinement_steps));
+  if (!(max_forward_error > 0.0)) return fail(fmt::format("max_forward_error = {} must be > 0", max_forward_error));
   return true;
 }
 
 std::string LyapunovSolution::BriefReport() const {
   std::string text = fmt::format(
       "Lyapunov ({}): {}, n = {}, scaled residual = {:.3g}, sep = {:.3g}, condition = {:.3g}, "
-      "spectral abscissa = {:.6g}, psi_max = {:.6g}",
+      "forward error estimate = {:.2g}, refinement steps = {}, {}, spectral abscissa = {:.6g}, psi_max = {:.6g}",
       LyapunovMethodToString(method_used), LyapunovStatusToString(status), R.rows(), scaled_residual,
-      sep_estimate, condition_estimate, spectral_abscissa, psi_max);
+      sep_estimate, condition_estimate, forward_error_estimate, refinement_steps,
+      balanced ? fmt::format("balanced (scale ratio {:.3g})", balance_ratio) : "not balanced", spectral_abscissa,
+      psi_max);
   if (!message.empty()) text += "; " + message;
+  if (!note.empty()) text += "; note: " + note;
   return text;
 }
 
@@ -164,69 +147,102 @@ double ScaledLyapunovResidual(const MatrixXd& A_C, const MatrixXd& R, const Matr
   return std::sqrt(sum) / denominator;
 }
 
-LyapunovSolution SolveShiftedLyapunov(const MatrixXd& A_C, const MatrixXd& S, double psi,
+double LyapunovSymmetryTolerance(Index n) { return internal::SymmetryTolerance(n); }
+
+LyapunovSolution SolveShiftedLyapunov(const MatrixXd& A_C, const MatrixXd& S_given, double psi,
                                       const LyapunovOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw PreconditionError("SolveShiftedLyapunov: invalid options: " + error);
-  internal::CheckLyapunovInput("SolveShiftedLyapunov", A_C, S, psi);
+  LyapunovSolution solution;
+  solution.s_asymmetry = internal::CheckLyapunovInput("SolveShiftedLyapunov", A_C, S_given, psi);
   const Index n = A_C.rows();
   const bool use_lapack = options.method == LyapunovMethod::kLapack ||
                           (options.method == LyapunovMethod::kAuto && n >= options.lapack_min_n);
-  LyapunovSolution solution;
   solution.method_used = use_lapack ? LyapunovMethod::kLapack : LyapunovMethod::kEigen;
+  MatrixXd S_symmetrized;
+  if (solution.s_asymmetry > 0.0) {
+    S_symmetrized = 0.5 * (S_given + S_given.transpose());
+    solution.note = fmt::format(
+        "S was symmetrized to (S + S^T)/2: its asymmetry ||S - S^T||_F / ||S||_F = {:.3g} is rounding (<= {:.3g})",
+        solution.s_asymmetry, internal::SymmetryTolerance(n));
+  }
+  const MatrixXd& S = solution.s_asymmetry > 0.0 ? S_symmetrized : S_given;
 
-  // 1. A_C = Q T Qᵀ; the existence check reads the spectrum off T.
-  internal::RealSchurForm schur = internal::ComputeRealSchur(A_C, use_lapack);
-  if (schur.info != 0) {
+  // 0. The balanced equation A_bᵀ R_b + R_b A_b + ψ R_b = −S_b (exact similarity).
+  const internal::LyapunovBalancing balancing =
+      options.balance ? internal::LyapunovBalancing(A_C, /*scale=*/true) : internal::LyapunovBalancing::Identity(A_C);
+  solution.balanced = !balancing.is_identity();
+  solution.balance_ratio = balancing.max_scale_ratio();
+  const MatrixXd& A_b = balancing.balanced_A();
+
+  // 1. A_b = Q T Qᵀ; the existence check reads the spectrum off T.
+  const internal::SchurLyapunovSolver solver(A_b, psi, use_lapack, options.block_size);
+  if (solver.info() != 0) {
     solution.status = LyapunovSolution::Status::kFailed;
     solution.message = fmt::format("the real Schur decomposition did not converge ({} info = {})",
-                                   use_lapack ? "dgees" : "Eigen::RealSchur", schur.info);
+                                   use_lapack ? "dgees" : "Eigen::RealSchur", solver.info());
     return solution;
   }
-  if (!internal::CheckExistence(schur.wr, psi, &solution)) return solution;
-  MatrixXd& T = schur.T;
-  const MatrixXd& Q = schur.Q;
-  T.diagonal().array() += 0.5 * psi;  // Schur form of Ã = A_C + ψ/2 I
-
-  // 2. C = −Qᵀ S Q (only its upper triangle is read by the triangular solvers).
-  MatrixXd X(n, n);
-  if (internal::IsIdentity(S)) {
-    X = -MatrixXd::Identity(n, n);
-  } else if (use_lapack) {
-    MatrixXd SQ(n, n);
-    cblas_dsymm(CblasColMajor, CblasLeft, CblasUpper, I(n), I(n), 1.0, S.data(), I(n), Q.data(), I(n), 0.0,
-                SQ.data(), I(n));
-    cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, I(n), I(n), I(n), -1.0, Q.data(), I(n), SQ.data(), I(n),
-                0.0, X.data(), I(n));
-  } else {
-    X.noalias() = -(Q.transpose() * (S * Q));
+  const double a_b_norm = A_b.norm();
+  if (!internal::CheckExistence(solver.real_parts(), psi, static_cast<double>(n) * kUnitRoundoff * a_b_norm,
+                                &solution))
+    return solution;
+  const MatrixXd S_b = balancing.ToBalanced(S);
+  if (!S_b.allFinite()) {
+    solution.status = LyapunovSolution::Status::kFailed;
+    solution.message = fmt::format("the balanced S overflows (balancing scale ratio {:.3g}); retry with balance off",
+                                   solution.balance_ratio);
+    return solution;
   }
 
-  // 3. T̃ᵀ X + X T̃ = scale · C.
-  const internal::TriangularSolveStatus st = SolveTriangular(T, X, use_lapack, options.block_size);
+  // 2–4. First solve.
+  internal::TriangularSolveStatus st;
+  MatrixXd R_b = solver.Solve(S_b, &st);
   solution.scale = st.scale;
+  const bool perturbed = st.perturbed;  // a property of T: corrections perturb the same small systems
+  if (options.estimate_sep) solver.EstimateSep(&solution.sep_estimate, &solution.condition_estimate);
+  const double s_b_norm = S_b.norm();
+  MatrixXd E_b = DoubleResidual(A_b, R_b, S_b, psi);
+  // A residual computed in double is known only to ~u of its terms (it can even round to 0), so the
+  // first-order bound uses max(scaled residual, u).
+  const double bound = solution.condition_estimate *
+                       std::max(ScaledBy(E_b.norm(), a_b_norm, psi, R_b.norm(), s_b_norm), kUnitRoundoff);
+  solution.forward_error_estimate = std::max(bound, kUnitRoundoff);
 
-  // 4. R = Q X Qᵀ. With X = U + Uᵀ, U the upper triangle of X with halved diagonal:
-  //    R = (Q U) Qᵀ + Q (Q U)ᵀ, one dtrmm and one dsyr2k.
-  if (use_lapack) {
-    X.diagonal() *= 0.5;
-    MatrixXd QU = Q;
-    cblas_dtrmm(CblasColMajor, CblasRight, CblasUpper, CblasNoTrans, CblasNonUnit, I(n), I(n), 1.0, X.data(),
-                I(n), QU.data(), I(n));
-    solution.R.resize(n, n);
-    cblas_dsyr2k(CblasColMajor, CblasUpper, CblasNoTrans, I(n), I(n), 1.0, QU.data(), I(n), Q.data(), I(n), 0.0,
-                 solution.R.data(), I(n));
-    internal::MirrorUpperToLower(solution.R);
-  } else {
-    internal::MirrorUpperToLower(X);
-    solution.R.noalias() = Q * X * Q.transpose();
-    solution.R = (0.5 * (solution.R + solution.R.transpose())).eval();
+  // 5. Refinement with double-double residuals, reusing the Schur form. The correction's size in the
+  //    original coordinates estimates the error of the iterate it corrects.
+  if (R_b.allFinite() && WantsRefinement(options, st, bound)) {
+    double previous = std::numeric_limits<double>::infinity();
+    for (int step = 0; step < options.max_refinement_steps; ++step) {
+      const MatrixXd E = internal::CompensatedLyapunovResidual(A_b, R_b, S_b, psi);
+      internal::TriangularSolveStatus correction_status;
+      MatrixXd delta = solver.Solve(E, &correction_status);
+      const double size = balancing.OriginalNorm(delta) / balancing.OriginalNorm(R_b);
+      if (!delta.allFinite()) break;
+      if (!(size < previous)) {  // not contracting (cond × u ≳ 1): keep the iterate, stop
+        solution.refinement_stagnated = size > 2.0 * kUnitRoundoff;
+        if (solution.refinement_stagnated) previous = size;
+        break;
+      }
+      R_b += delta;
+      ++solution.refinement_steps;
+      previous = size;
+      if (size <= kUnitRoundoff) break;
+    }
+    if (solution.refinement_steps > 0) {
+      solution.forward_error_estimate = std::max(previous, kUnitRoundoff);
+      E_b = DoubleResidual(A_b, R_b, S_b, psi);
+    }
   }
-  if (st.scale != 1.0) solution.R /= st.scale;
 
-  if (options.estimate_sep) EstimateSep(T, use_lapack, options.block_size, &solution);
-  internal::FinishSolution(A_C, S, psi, st.perturbed, options.max_condition, options.max_scaled_residual,
-                           &solution);
+  // 6. Back to the original coordinates; the residual maps back exactly.
+  solution.R = balancing.FromBalanced(R_b);
+  solution.scaled_residual =
+      ScaledBy(balancing.OriginalNorm(E_b), A_C.norm(), psi, solution.R.norm(), S.norm());
+  const internal::IllConditioningEvidence evidence =
+      internal::DiagnoseFromSchur(solver.real_parts(), solver.imag_parts(), solver.shifted_T(), psi);
+  internal::FinishSolution(perturbed, options.max_condition, options.max_scaled_residual, options.max_forward_error,
+                           &evidence, &solution);
   return solution;
 }
 
