@@ -4,7 +4,12 @@
 //
 // For n ∈ {10, 100, 400, 800, 1200}: BM_SchurOnly (LAPACK dgees with vectors), BM_Lyapunov
 // (SolveShiftedLyapunov, sep estimate off: the work scipy and SLICOT's `lyap` do), BM_LyapunovSep
-// (with the SB03MD-style sep estimate, the default), BM_MatrixMarketIo (read A + write R).
+// (with the SB03MD-style sep estimate, the default), BM_MatrixMarketIo (read A + write R), and the
+// cost of issue 16's balancing + refinement against the solver before it (balance off, refinement
+// never), both timed alternately in every iteration so that the ratio `vs_old` is from one run:
+// BM_LyapunovBalancedVsOld (the default: balanced, refined only when cond × residual asks, which a
+// well-conditioned matrix does not) and BM_LyapunovRefinedVsOld (balanced and always refined, to
+// convergence; `steps` counts the corrections).
 // The Lyapunov benchmarks time a Schur decomposition of the same matrix in every iteration too and
 // report the ratio (`vs_schur`), so load on a shared machine affects both alike. Counters:
 // scaled residual, sep. With --matrices=DIR the matrices are read from DIR/A_<n>.mtx (as written by
@@ -97,6 +102,43 @@ void RunLyapunov(benchmark::State& state, bool estimate_sep) {
   if (estimate_sep) state.counters["sep"] = sep;
 }
 
+// Times `options` against the pre-issue-16 solver on the same matrix, alternating in each iteration.
+void RunAgainstOld(benchmark::State& state, const LyapunovOptions& options) {
+  const int n = static_cast<int>(state.range(0));
+  const MatrixXd& A = TestMatrix(n);
+  const MatrixXd S = MatrixXd::Identity(n, n);
+  LyapunovOptions old;
+  old.balance = false;
+  old.refinement = stabilis::certify::LyapunovRefinement::kNever;
+  double old_total = 0.0, new_total = 0.0;
+  int steps = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto before = SolveShiftedLyapunov(A, S, kPsi, old);
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto after = SolveShiftedLyapunov(A, S, kPsi, options);
+    const auto t2 = std::chrono::steady_clock::now();
+    if (!before.ok() || !after.ok()) {
+      state.SkipWithError((before.message + after.message).c_str());
+      return;
+    }
+    old_total += Seconds(t0, t1);
+    new_total += Seconds(t1, t2);
+    state.SetIterationTime(Seconds(t1, t2));
+    steps = after.refinement_steps;
+  }
+  state.counters["old_s"] = old_total / static_cast<double>(state.iterations());
+  state.counters["vs_old"] = new_total / old_total;
+  state.counters["steps"] = steps;
+}
+
+void BM_LyapunovBalancedVsOld(benchmark::State& state) { RunAgainstOld(state, LyapunovOptions{}); }
+void BM_LyapunovRefinedVsOld(benchmark::State& state) {
+  LyapunovOptions options;
+  options.refinement = stabilis::certify::LyapunovRefinement::kAlways;
+  RunAgainstOld(state, options);
+}
+
 void BM_Lyapunov(benchmark::State& state) { RunLyapunov(state, false); }
 void BM_LyapunovSep(benchmark::State& state) { RunLyapunov(state, true); }
 
@@ -126,6 +168,8 @@ BENCHMARK(BM_SchurOnly)->Apply(Sizes);
 BENCHMARK(BM_Lyapunov)->Apply(SizesManual);
 BENCHMARK(BM_LyapunovSep)->Apply(SizesManual);
 BENCHMARK(BM_MatrixMarketIo)->Apply(Sizes);
+BENCHMARK(BM_LyapunovBalancedVsOld)->Apply(SizesManual);
+BENCHMARK(BM_LyapunovRefinedVsOld)->Apply(SizesManual);
 
 }  // namespace
 
