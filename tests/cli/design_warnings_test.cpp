@@ -26,7 +26,9 @@ struct DesignRun {
   nlohmann::json design;
 };
 
-DesignRun Design(const std::string& spec_text) {
+// `stabilis COMMAND spec -o out` on spec_text (`verify`: then `verify out/design.json`, its
+// result in `verify`).
+DesignRun RunOnSpec(const std::string& command, const std::string& spec_text, RunResult* verify = nullptr) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("stabilis_design_warnings_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -35,12 +37,15 @@ DesignRun Design(const std::string& spec_text) {
   std::fputs(spec_text.c_str(), f);
   std::fclose(f);
   DesignRun r;
-  r.run = RunStabilis("design " + spec + " -o " + (dir / "out").string());
+  r.run = RunStabilis(command + " " + spec + " -o " + (dir / "out").string());
   const std::string text = Slurp((dir / "out" / "design.json").string());
   if (!text.empty()) r.design = nlohmann::json::parse(text);
+  if (verify) *verify = RunStabilis("verify " + (dir / "out" / "design.json").string() + " --spec " + spec);
   std::filesystem::remove_all(dir);
   return r;
 }
+
+DesignRun Design(const std::string& spec_text) { return RunOnSpec("design", spec_text); }
 
 TEST(DesignWarnings, ADoublePoleOnOneInputIsPlacedAsAJordanBlockAndSaidSo) {
   const DesignRun r = Design(DoubleIntegrator("[-1, -1]"));
@@ -77,6 +82,19 @@ TEST(DesignWarnings, ANonEquilibriumIsNamedAndAPlainDesignWarnsAboutNothing) {
   EXPECT_EQ(plain.run.err.find("warning"), std::string::npos) << plain.run.err;
   EXPECT_FALSE(plain.design.contains("warnings"));
   EXPECT_EQ(plain.design["controller"]["placement"]["path"], "eigenvectors");
+}
+
+TEST(TuneCommand, NoAdmissiblePsiWritesADesignWithoutACertificate) {
+  RunResult verify;
+  const DesignRun r = RunOnSpec("tune --param psi", DoubleIntegrator("[40, 50]"), &verify);
+  EXPECT_EQ(r.run.exit_code, 1) << r.run.out << r.run.err;
+  ASSERT_TRUE(r.design.is_object()) << r.run.err;
+  EXPECT_FALSE(r.design.contains("certificate")) << "not a numerical_failure with psi = 0 and an empty R";
+  EXPECT_EQ(r.design["tuning"]["ok"], false);
+  EXPECT_NE(r.design["tuning"]["message"].get<std::string>().find("psi_max"), std::string::npos);
+  EXPECT_NE(r.run.out.find("certificate: none (no admissible psi)"), std::string::npos) << r.run.out;
+  EXPECT_EQ(verify.exit_code, 1) << verify.out << verify.err;
+  EXPECT_NE(verify.out.find("NOT CERTIFIED"), std::string::npos) << verify.out;
 }
 
 }  // namespace

@@ -345,13 +345,13 @@ TEST(PolePlacementOptionsTest, MethodStringsRoundTrip) {
     PolePlacementMethod parsed = method == PolePlacementMethod::kKnv0
                                      ? PolePlacementMethod::kTitsYang
                                      : PolePlacementMethod::kKnv0;
-    EXPECT_TRUE(FromString(ToString(method), &parsed));
+    EXPECT_TRUE(StringToPolePlacementMethod(ToString(method), &parsed));
     EXPECT_EQ(parsed, method);
   }
   PolePlacementMethod parsed = PolePlacementMethod::kKnv0;
-  EXPECT_TRUE(FromString("YT", &parsed));
+  EXPECT_TRUE(StringToPolePlacementMethod("YT", &parsed));
   EXPECT_EQ(parsed, PolePlacementMethod::kTitsYang);
-  EXPECT_FALSE(FromString("ackermann", &parsed));
+  EXPECT_FALSE(StringToPolePlacementMethod("ackermann", &parsed));
 }
 
 }  // namespace

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     if (arg == "--repeat" && a + 1 < argc) {
       repeat = std::max(1, std::atoi(argv[++a]));
     } else if (arg == "--method" && a + 1 < argc) {
-      if (!stabilis::design::FromString(argv[++a], &options.method)) {
+      if (!stabilis::design::StringToPolePlacementMethod(argv[++a], &options.method)) {
         std::cerr << "bench_place: unknown method " << argv[a] << "\n";
         return 2;
       }

@@ -75,7 +75,6 @@ int RunTune(const TuneArgs& args) {
   request.command = g_command_line;
   const pipeline::TuneOutcome outcome = pipeline::TuneDesign(p, request);
   const design::Design& d = outcome.design;
-  const certify::Certificate& certificate = outcome.certificate;
   const nlohmann::json& doc = outcome.document;
   const nlohmann::json& tuning = doc["tuning"];
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
@@ -102,7 +101,8 @@ int RunTune(const TuneArgs& args) {
                          tuning["objective_after"].get<double>(), tuning["evaluations"].get<int>());
       out += "  " + d.message + "\n";
     }
-    out += "certificate:\n  " + certificate.BriefReport() + "\n";
+    out += outcome.certificate ? "certificate:\n  " + outcome.certificate->BriefReport() + "\n"
+                               : "certificate: none (no admissible psi); design.json has no certificate section\n";
     std::cout << out;
   }
   return ok ? kSuccess : kNegativeVerdict;

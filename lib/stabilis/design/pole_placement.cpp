@@ -234,7 +234,7 @@ const char* ToString(PolePlacementMethod method) {
   return "unknown";
 }
 
-bool FromString(std::string_view text, PolePlacementMethod* method) {
+bool StringToPolePlacementMethod(const std::string& text, PolePlacementMethod* method) {
   std::string lower(text);
   std::transform(lower.begin(), lower.end(), lower.begin(),
                  [](unsigned char c) { return std::tolower(c); });

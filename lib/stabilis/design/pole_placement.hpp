@@ -66,7 +66,7 @@ enum class PolePlacementMethod {
 // "tits_yang" / "knv0" — the spelling used by CLI flags and JSON.
 const char* ToString(PolePlacementMethod method);
 // Parses the spelling above (also "YT", "TY", "KNV0", any case); false if unknown.
-bool FromString(std::string_view text, PolePlacementMethod* method);
+bool StringToPolePlacementMethod(const std::string& text, PolePlacementMethod* method);
 
 // How K was obtained.
 enum class PlacementPath {

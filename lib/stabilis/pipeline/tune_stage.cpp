@@ -56,12 +56,13 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
               {"curve", curve},
               {"message", r.message}};
     copt.psi = r.psi_best;
-    out.certificate =
-        r.ok ? certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command)) : r.best;
+    // No admissible ψ: nothing was solved, so there is no certificate to write (not a
+    // "numerical failure" with ψ = 0 and an empty R).
+    if (r.ok) out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   } else {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
-  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &out.certificate, request.command,
+  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
                                  nullptr, {}, DesignStageWarnings(p, d)};
   out.document = report::BuildDesignDocument(in);
   out.document["tuning"] = tuning;

@@ -31,11 +31,13 @@ struct TuneRequest {
 
 struct TuneOutcome {
   design::Design design;
-  certify::Certificate certificate;
+  // Absent when no ψ is admissible (kPsi on a closed loop that is not Hurwitz enough): design.json
+  // then has no `certificate` section, and `tuning.message` says why.
+  std::optional<certify::Certificate> certificate;
   std::optional<certify::PsiTuningResult> psi;  // kPsi
   nlohmann::json document;  // design.json, its `tuning` section included
   // The design met its request and the certificate holds (proven by the verifier).
-  bool ok() const { return design.accepted && certificate.certified; }
+  bool ok() const { return design.accepted && certificate && certificate->certified; }
 };
 
 // @throws InputError when the spec has no controller section (or a bad one).
