@@ -68,6 +68,19 @@ json SymbolicJson(const model::ExprMatrix& M, model::TextFormat format) {
   return rows;
 }
 
+// What both renderings read, by reference.
+struct Parts {
+  const model::PlantSpec& spec;
+  const model::PlantModel& pm;
+  const analysis::OperatingPoint& op;
+  const analysis::Linearization& lin;
+  const analysis::ControllabilityReport& ctrb;
+  const analysis::Spectrum& spectrum;
+};
+Parts PartsOf(const CheckResult& c) {
+  return {c.plant.spec, *c.plant.model, c.plant.point, c.plant.lin, c.controllability, c.spectrum};
+}
+
 }  // namespace
 
 CheckResult CheckPlant(model::PlantSpec spec) {
@@ -78,12 +91,7 @@ CheckResult CheckPlant(model::PlantSpec spec) {
 }
 
 nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rendering) {
-  const model::PlantSpec& spec = check.plant.spec;
-  const model::PlantModel& pm = *check.plant.model;
-  const analysis::OperatingPoint& op = check.plant.point;
-  const analysis::Linearization& lin = check.plant.lin;
-  const analysis::ControllabilityReport& ctrb = check.controllability;
-  const analysis::Spectrum& spectrum = check.spectrum;
+  const auto& [spec, pm, op, lin, ctrb, spectrum] = PartsOf(check);
   const model::TextFormat format = rendering.format;
   json doc;
   doc["command"] = "check";
@@ -141,12 +149,7 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
 }
 
 std::string CheckToText(const CheckResult& check, const CheckRendering& rendering) {
-  const model::PlantSpec& spec = check.plant.spec;
-  const model::PlantModel& pm = *check.plant.model;
-  const analysis::OperatingPoint& op = check.plant.point;
-  const analysis::Linearization& lin = check.plant.lin;
-  const analysis::ControllabilityReport& ctrb = check.controllability;
-  const analysis::Spectrum& spectrum = check.spectrum;
+  const auto& [spec, pm, op, lin, ctrb, spectrum] = PartsOf(check);
   const model::TextFormat format = rendering.format;
   std::string out;
   out += fmt::format("plant {}{}\n", spec.name, spec.title.empty() ? "" : " — " + spec.title);
