@@ -70,11 +70,6 @@ std::string JoinInts(const std::vector<int>& values) {
   return text + "]";
 }
 
-std::string ComplexToString(std::complex<double> z) {
-  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
-  return fmt::format("{:.6g} {} {:.6g}i", z.real(), z.imag() < 0 ? '-' : '+', std::abs(z.imag()));
-}
-
 // Local minimisation of σ_min([A − λI, B]) over λ = x + iy from `start`. For real (A, B) the
 // function is symmetric in y, so y ≥ 0 is searched. Any minimiser has |λ| ≤ ‖A‖₂ + ‖B‖₂
 // (σ_min ≥ |λ| − ‖A‖₂ and σ_min(λ_i) ≤ ‖B‖₂), which bounds the box.
@@ -401,7 +396,7 @@ std::string ControllabilityReport::Summary() const {
   if (s.uncontrollable_eigenvalues.size() > 0) {
     std::string modes;
     for (Eigen::Index i = 0; i < s.uncontrollable_eigenvalues.size(); ++i) {
-      modes += (i ? ", " : "") + ComplexToString(s.uncontrollable_eigenvalues(i));
+      modes += (i ? ", " : "") + EigenvalueToString(s.uncontrollable_eigenvalues(i));
     }
     text += "uncontrollable modes: " + modes + "\n";
   }
@@ -409,10 +404,10 @@ std::string ControllabilityReport::Summary() const {
   const double ratio = sv.size() > 0 && sv(0) > 0 ? sv(sv.size() - 1) / sv(0) : 0.0;
   text += fmt::format("Kalman rank (Rubio 2018 eq. 8): {} of {}, tolerance {:.3g}, sigma_min/sigma_max {:.3g}\n",
                       kalman.rank, n, kalman.tolerance, ratio);
-  text += fmt::format("PBH margin: {:.6g} at eigenvalue {}", pbh.margin, ComplexToString(pbh.worst_eigenvalue));
+  text += fmt::format("PBH margin: {:.6g} at eigenvalue {}", pbh.margin, EigenvalueToString(pbh.worst_eigenvalue));
   if (pbh.refined) {
     text += fmt::format("; distance to uncontrollability <= {:.6g} (local minimum at lambda = {})",
-                        pbh.distance_estimate, ComplexToString(pbh.distance_minimizer));
+                        pbh.distance_estimate, EigenvalueToString(pbh.distance_minimizer));
   }
   text += "\n";
   if (tests_disagree) {

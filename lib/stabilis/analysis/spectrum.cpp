@@ -1,5 +1,7 @@
 #include "stabilis/analysis/spectrum.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -56,6 +58,11 @@ void SortModes(std::vector<Mode>& modes, double tie) {
 }
 
 }  // namespace
+
+std::string EigenvalueToString(std::complex<double> z) {
+  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g} {} {:.6g}i", z.real(), z.imag() < 0 ? '-' : '+', std::abs(z.imag()));
+}
 
 std::string SpectrumInfoToString(SpectrumInfo info) {
   switch (info) {

@@ -42,6 +42,10 @@ enum class SpectrumInfo {
 };
 std::string SpectrumInfoToString(SpectrumInfo info);
 
+// An eigenvalue for messages and reports: "-2" for a real one, "-1 + 3i" / "-1 - 3i" otherwise
+// (six significant digits).
+std::string EigenvalueToString(std::complex<double> z);
+
 struct Spectrum {
   // Sorted by real part ascending (most damped first; modes.back() is a dominant mode). Real
   // parts within SpectrumTieTolerance(A) of each other count as tied (so the order does not

@@ -78,21 +78,12 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
   return d;
 }
 
-namespace {
-
-std::string FormatComplex(std::complex<double> z) {
-  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
-  return fmt::format("{:.6g}{}{:.6g}i", z.real(), z.imag() < 0 ? "-" : "+", std::abs(z.imag()));
-}
-
-}  // namespace
-
 std::vector<std::string> DesignWarnings(const Design& d) {
   std::vector<std::string> warnings;
   if (!d.unstable_requested_poles.empty()) {
     std::string list;
     for (const auto& p : d.unstable_requested_poles)
-      list += (list.empty() ? "" : ", ") + FormatComplex(p);
+      list += (list.empty() ? "" : ", ") + analysis::EigenvalueToString(p);
     warnings.push_back("requested spectrum is unstable (Re >= 0): " + list +
                        "; the closed loop is not asymptotically stable and cannot be certified");
   }
@@ -102,7 +93,7 @@ std::vector<std::string> DesignWarnings(const Design& d) {
     line += r.defective ? "; the closed loop is not diagonalisable, kappa(X) = inf"
                         : fmt::format("; kappa(X) = {:.3g}", r.eigenvector_condition);
     for (const RepeatedPoleStructure& p : r.repeated_poles) {
-      line += fmt::format("; pole {}{} x{}: {} Jordan block{}", FormatComplex(p.pole),
+      line += fmt::format("; pole {}{} x{}: {} Jordan block{}", analysis::EigenvalueToString(p.pole),
                           p.pole.imag() != 0 ? " (and conjugate)" : "", p.algebraic_multiplicity,
                           p.geometric_multiplicity, p.geometric_multiplicity == 1 ? "" : "s");
       if (!p.jordan_block_sizes.empty())

@@ -39,11 +39,6 @@ std::string FormatVector(const Eigen::VectorXd& v) {
   return out + "]";
 }
 
-std::string FormatComplex(std::complex<double> z) {
-  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
-  return fmt::format("{:.6g} {} {:.6g}i", z.real(), z.imag() < 0 ? '-' : '+', std::abs(z.imag()));
-}
-
 std::string SymbolicMatrix(const model::ExprMatrix& M, model::TextFormat format,
                            const std::string& name, const std::vector<std::string>& rows,
                            const std::vector<std::string>& cols) {
@@ -186,7 +181,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
            SymbolicMatrix(pm.dfdu_symbolic(), format, "B", pm.state_names(), pm.input_names());
   }
   out += "\neigenvalues of A:";
-  for (const auto& mode : spectrum.modes) out.append(" ").append(FormatComplex(mode.eigenvalue)).append(";");
+  for (const auto& mode : spectrum.modes) out.append(" ").append(analysis::EigenvalueToString(mode.eigenvalue)).append(";");
   out += "\n\ncontrollability:\n" + ctrb.Summary();
   if (out.back() != '\n') out += "\n";
   out += ctrb.controllable ? "verdict: controllable\n" : "verdict: NOT controllable\n";

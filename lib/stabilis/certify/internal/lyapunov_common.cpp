@@ -7,17 +7,13 @@
 #include <limits>
 #include <vector>
 
+#include "stabilis/analysis/spectrum.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify::internal {
 namespace {
 
 constexpr double kUnitRoundoff = std::numeric_limits<double>::epsilon() / 2.0;
-
-std::string Complex(std::complex<double> z) {
-  if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
-  return fmt::format("{:.6g}{:+.6g}i", z.real(), z.imag());
-}
 
 // Why the condition estimate is large, with the numbers that show it.
 std::string ConditionCause(const LyapunovSolution& s, const IllConditioningEvidence* evidence) {
@@ -31,7 +27,7 @@ std::string ConditionCause(const LyapunovSolution& s, const IllConditioningEvide
     text += fmt::format(
         ": an eigenvalue is near the boundary Re = -psi/2 = {:.6g}: lambda = {} gives |lambda + conj(lambda) + psi| "
         "= {:.3g} (largest admissible psi = {:.17g})",
-        -0.5 * evidence->psi, Complex(evidence->lambda), evidence->pair_gap, s.psi_max);
+        -0.5 * evidence->psi, analysis::EigenvalueToString(evidence->lambda), evidence->pair_gap, s.psi_max);
   } else {
     text += fmt::format(
         ": A_C is far from normal (every eigenvalue is far from Re = -psi/2): sep is {:.3g}x below "
@@ -143,7 +139,7 @@ void FinishSolution(bool perturbed, double max_condition, double max_scaled_resi
     std::string text = "the triangular solver perturbed a nearly singular 1x1/2x2 system";
     if (evidence != nullptr)
       text += fmt::format(" (min |lambda_i + lambda_j + psi| = {:.3g}, at lambda = {})", evidence->pair_gap,
-                          Complex(evidence->lambda));
+                          analysis::EigenvalueToString(evidence->lambda));
     causes.push_back(text);
   }
   s.accurate = s.forward_error_estimate <= max_forward_error ||
