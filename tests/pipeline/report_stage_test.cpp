@@ -41,7 +41,7 @@ TEST(StateFeedbackReport, TheRenderedNumbersAreTheModels) {
   ASSERT_TRUE(r.verification.has_value());
   EXPECT_TRUE(r.verification->verified()) << r.verification->report.BriefReport();
   EXPECT_TRUE(r.ok());
-  EXPECT_TRUE(r.controllability.controllable);
+  EXPECT_TRUE(r.design.controllability.controllable);
   ASSERT_TRUE(r.eps_of_psi.has_value());
   EXPECT_EQ(r.eps_of_psi->eps_curve.size(), 40u);
   ASSERT_TRUE(r.simulation.has_value());

@@ -35,9 +35,9 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
   return cl;
 }
 
-std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design::Design& d) {
+std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design::Design& d,
+                                             const analysis::ControllabilityReport& ctrb) {
   std::vector<std::string> warnings = design::DesignWarnings(d);
-  const analysis::ControllabilityReport ctrb = analysis::AnalyzeControllability(p.lin.A, p.lin.B);
   if (ctrb.nearly_uncontrollable) {
     warnings.push_back(fmt::format(
         "the plant is controllable, but within {:.3g} of an uncontrollable one ({}; the threshold is "
@@ -75,6 +75,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
   design::DesignOptions options;
   options.allow_approximate = request.allow_approximate;
   DesignOutcome out;
+  out.controllability = analysis::AnalyzeControllability(p.lin.A, p.lin.B);
   design::Design& d = out.design;
   d = design::DesignController(*controller, p.lin.A, p.lin.B, options);
 
@@ -105,7 +106,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                  out.certificate ? &*out.certificate : nullptr, request.command,
                                  certified_pick ? &*certified_pick : nullptr, controller->certified_objective,
-                                 DesignStageWarnings(p, d)};
+                                 DesignStageWarnings(p, d, out.controllability)};
   out.document = report::BuildDesignDocument(in);
   out.warnings = in.warnings;
   out.accepted = d.accepted;

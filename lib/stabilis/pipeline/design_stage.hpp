@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/design/designer.hpp"
@@ -30,6 +31,7 @@ struct DesignOutcome {
   nlohmann::json document;  // design.json
   bool accepted = false;    // the design met its request
   bool certified = false;   // no certificate asked, or it holds
+  analysis::ControllabilityReport controllability;  // of the exact linearization (A, B)
   std::vector<std::string> warnings;  // DesignStageWarnings, also design.json's `warnings`
 };
 
@@ -37,7 +39,8 @@ struct DesignOutcome {
 // designer's (design::DesignWarnings: an unstable requested spectrum, a Schur-path placement and
 // the closed loop's Jordan structure), a controllable plant within √u·‖[A B]‖_F of an
 // uncontrollable one, and an operating point that is not an equilibrium.
-std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design);
+std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design,
+                                             const analysis::ControllabilityReport& controllability);
 
 // @throws InputError (no controller section, bad sections).
 DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& request);

@@ -107,8 +107,8 @@ void PlantSections(Page* page) {
   md += fmt::format("\nNumerically (the exact values rounded{}):\n\n", p.lin.exact ? "; A and B are rational" : "");
   md += "A =\n\n" + MatrixMarkdown(p.lin.A, names_x, names_x) + "\nB =\n\n" + MatrixMarkdown(p.lin.B, names_x, names_u) +
         "\n";
-  md += "## Controllability\n\n```\n" + page->report.controllability.Summary() + "\n```\n\n";
-  (*page->summary)["controllable"] = page->report.controllability.controllable;
+  md += "## Controllability\n\n```\n" + page->report.design.controllability.Summary() + "\n```\n\n";
+  (*page->summary)["controllable"] = page->report.design.controllability.controllable;
 }
 
 void GainsSection(Page* page) {
@@ -289,9 +289,8 @@ bool StateFeedbackReport::ok() const {
 }
 
 StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequest& request) {
-  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}, {}};
+  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}};
   const LoadedPlant& p = r.plant;
-  r.controllability = analysis::AnalyzeControllability(p.lin.A, p.lin.B);
   DesignRequest design_request;
   design_request.command = request.command;
   r.design = ComputeDesign(p, design_request);

@@ -31,8 +31,7 @@ struct ReportRequest {
 
 struct StateFeedbackReport {
   LoadedPlant plant;
-  analysis::ControllabilityReport controllability;
-  DesignOutcome design;
+  DesignOutcome design;  // its controllability is the report's
   std::string design_text;                        // design.json as written
   std::optional<VerifyStageResult> verification;  // of design_text; when a certificate was computed
   std::optional<certify::PsiTuningResult> eps_of_psi;  // likewise: ε(ψ) sampled over (0, ψ_max)

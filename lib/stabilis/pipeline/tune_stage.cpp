@@ -63,7 +63,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
-                                 nullptr, {}, DesignStageWarnings(p, d)};
+                                 nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B))};
   out.document = report::BuildDesignDocument(in);
   out.document["tuning"] = tuning;
   return out;
