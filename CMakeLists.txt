@@ -15,6 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(STABILIS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STABILIS_BUILD_BENCHMARKS "Build tools/bench" ON)
+option(STABILIS_BUILD_PYTHON "Build the Python package (python/; pybind11 and numpy from Debian)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StabilisDependencies)
@@ -26,6 +27,11 @@ if(STABILIS_BUILD_TESTS)
 endif()
 add_subdirectory(lib)
 add_subdirectory(tools)
+if(STABILIS_BUILD_PYTHON AND NOT STABILIS_SANITIZE)
+  # Not under the sanitizers: a CPython extension would need the sanitizer runtime preloaded into
+  # the interpreter; the library it binds is what the sanitized suite covers.
+  add_subdirectory(python)
+endif()
 include(StabilisInstall)
 if(STABILIS_BUILD_TESTS)
   add_subdirectory(tests)

@@ -77,11 +77,7 @@ int RunSimulate(const SimulateArgs& args) {
   report::DesignDocument design;
   if (!args.design.empty()) {
     design = report::ReadDesignDocument(args.design);
-    if (design.spec_sha256 != p.spec.hash) {
-      throw InputError({args.design, 0, 0}, "this design was made from another version of the spec (sha256 " +
-                                                design.spec_sha256.substr(0, 12) + "..., the spec is " +
-                                                p.spec.hash.substr(0, 12) + "...)");
-    }
+    pipeline::RequireDesignOfSpec(design, p.spec, args.design);
   } else {
     pipeline::DesignRequest request;
     request.command = g_command_line;

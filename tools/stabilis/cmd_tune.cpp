@@ -33,18 +33,10 @@ struct TuneArgs {
 
 int RunTuneAlpha(const TuneArgs& args) {
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(model::ReadPlantSpec(args.spec));
-  homotopy::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);
-  const homotopy::HomotopyRunOptions base = homotopy::RunOptionsFromSpec(problem);
-  homotopy::AlphaTuningOptions topt;
-  topt.alpha_min = args.alpha_min;
-  topt.alpha_max = args.alpha_max;
-  topt.curve_points = args.alpha_points;
-  topt.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
-  std::string error;
-  if (!topt.IsValid(&error)) throw std::invalid_argument(error);
-  const homotopy::AlphaTuningResult r = homotopy::TuneAlpha(simulator, base, topt);
-
-  const nlohmann::json doc = report::AlphaTuningToJson(problem, r, g_command_line);
+  const pipeline::AlphaTuneOutcome outcome =
+      pipeline::TuneHomotopyAlpha(problem, {args.alpha_min, args.alpha_max, args.alpha_points, g_command_line});
+  const homotopy::AlphaTuningResult& r = outcome.result;
+  const nlohmann::json& doc = outcome.document;
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"alpha_tuning.json", doc.dump(1) + "\n"}});
   if (args.json) {
     PrintJson(doc);

@@ -185,13 +185,20 @@ double PbhSmallestSingularValue(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   return Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues()(n - 1);
 }
 
-KalmanRankTest KalmanRank(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const ControllabilityOptions& options) {
-  CheckInputs("KalmanRank", A, B, options);
+Eigen::MatrixXd ControllabilityMatrix(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  CheckInputs("ControllabilityMatrix", A, B, ControllabilityOptions{});
   const Eigen::Index n = A.rows(), m = B.cols();
-  // ℂ = [B AB … Aⁿ⁻¹B], Rubio 2018 eq. (8), built block by block (A^{k}B = A·A^{k−1}B).
+  // Built block by block: A^{k}B = A·A^{k−1}B.
   Eigen::MatrixXd C(n, n * m);
   C.leftCols(m) = B;
   for (Eigen::Index k = 1; k < n; ++k) C.middleCols(k * m, m).noalias() = A * C.middleCols((k - 1) * m, m);
+  return C;
+}
+
+KalmanRankTest KalmanRank(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const ControllabilityOptions& options) {
+  CheckInputs("KalmanRank", A, B, options);
+  const Eigen::Index n = A.rows(), m = B.cols();
+  const Eigen::MatrixXd C = ControllabilityMatrix(A, B);
 
   KalmanRankTest test;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(C);

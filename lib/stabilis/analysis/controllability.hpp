@@ -164,6 +164,10 @@ struct ControllabilityReport {
 ControllabilityReport AnalyzeControllability(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                              const ControllabilityOptions& options = {});
 
+// ℂ = [B AB … Aⁿ⁻¹B] (n × nm), Rubio 2018 eq. (8); python-control's ctrb(A, B).
+// @throws stabilis::InputError "ControllabilityMatrix: ..." as AnalyzeControllability.
+Eigen::MatrixXd ControllabilityMatrix(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
 // The parts on their own (same tolerances and exceptions, with their own function names).
 KalmanRankTest KalmanRank(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                           const ControllabilityOptions& options = {});

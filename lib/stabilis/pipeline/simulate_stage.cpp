@@ -136,6 +136,14 @@ bool SimulationOutcome::ok() const {
          (!baseline || baseline->nominal.status == sim::SimulationResult::Status::kOk);
 }
 
+void RequireDesignOfSpec(const report::DesignDocument& design, const model::PlantSpec& spec,
+                         const std::string& design_name) {
+  if (design.spec_sha256 == spec.hash) return;
+  throw InputError({design_name, 0, 0}, "this design was made from another version of the spec (sha256 " +
+                                            design.spec_sha256.substr(0, 12) + "..., the spec is " +
+                                            spec.hash.substr(0, 12) + "...)");
+}
+
 SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocument& d, const SimulateRequest& request) {
   SimulationOutcome out;
   const auto spec = sim::ReadSimulationSpec(p.spec);

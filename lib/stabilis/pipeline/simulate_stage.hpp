@@ -57,6 +57,12 @@ struct SimulationOutcome {
   bool ok() const;
 };
 
+// @throws InputError (naming `design_name`) when the design was made from another version of the
+// spec (its spec.sha256 is not the spec's): its gains, operating point and certificate may not be
+// this plant's.
+void RequireDesignOfSpec(const report::DesignDocument& design, const model::PlantSpec& spec,
+                         const std::string& design_name);
+
 // @throws InputError when the spec has no simulation section or the design's sizes are not the plant's.
 SimulationOutcome RunSimulations(const LoadedPlant& plant, const report::DesignDocument& design,
                                  const SimulateRequest& request);

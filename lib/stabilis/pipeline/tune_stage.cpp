@@ -4,7 +4,9 @@
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/report/design_json.hpp"
+#include "stabilis/report/homotopy_design_json.hpp"
 #include "stabilis/report/json_values.hpp"
 
 namespace stabilis::pipeline {
@@ -66,6 +68,21 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
                                  nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B))};
   out.document = report::BuildDesignDocument(in);
   out.document["tuning"] = tuning;
+  return out;
+}
+
+AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, const AlphaTuneRequest& request) {
+  homotopy::AlphaTuningOptions options;
+  options.alpha_min = request.alpha_min;
+  options.alpha_max = request.alpha_max;
+  options.curve_points = request.points;
+  options.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
+  std::string error;
+  if (!options.IsValid(&error)) throw PreconditionError(error);
+  homotopy::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);
+  AlphaTuneOutcome out;
+  out.result = homotopy::TuneAlpha(simulator, homotopy::RunOptionsFromSpec(problem), options);
+  out.document = report::AlphaTuningToJson(problem, out.result, request.command);
   return out;
 }
 

@@ -6,7 +6,8 @@
 //                 certified with the estimate too; ε(ψ) sampled for a plot (Rubio 2018 Remark 2);
 //   kEigenvalues  the structured gains picked by NLopt (design::DesignMode::kPick) with the
 //                 spec's `controller.pick` options, or the defaults over the spec's mask.
-// The homotopy α is tuned by homotopy::TuneAlpha (report::AlphaTuningToJson writes it).
+// TuneHomotopyAlpha: the homotopy α (homotopy::TuneAlpha) for a homotopy spec, and
+// alpha_tuning.json (report::AlphaTuningToJson).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,8 @@
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
 #include "stabilis/design/designer.hpp"
+#include "stabilis/homotopy/alpha_tuning.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/plant.hpp"
 
 namespace stabilis::pipeline {
@@ -42,5 +45,21 @@ struct TuneOutcome {
 
 // @throws InputError when the spec has no controller section (or a bad one).
 TuneOutcome TuneDesign(const LoadedPlant& plant, const TuneRequest& request);
+
+struct AlphaTuneRequest {
+  double alpha_min = 0, alpha_max = 0;  // 0: the spec's α / 100 and · 100
+  int points = 13;                      // log-spaced samples of the trade-off curve (≥ 3)
+  std::string command;                  // for alpha_tuning.json's generator field
+};
+
+struct AlphaTuneOutcome {
+  homotopy::AlphaTuningResult result;  // .ok: some α meets max |u_i| ≤ u_max_i
+  nlohmann::json document;             // alpha_tuning.json
+};
+
+// α of the homotopy law minimising the time λ needs to reach 1 subject to max |u_i| ≤ u_max_i,
+// kept below 0.99 / Ts of the spec's sampled controller. @throws PreconditionError for options
+// out of range (the message names the field).
+AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, const AlphaTuneRequest& request);
 
 }  // namespace stabilis::pipeline
