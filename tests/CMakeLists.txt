@@ -134,3 +134,17 @@ if(STABILIS_SANITIZE)
     add_dependencies(sanitizer_suite test_${module})
   endforeach()
 endif()
+
+# The Python package's suite (tests/python, pytest): one ctest test per file so that -j2 runs them
+# side by side. Needs the extension (python/), so not in the sanitizer build.
+if(TARGET stabilis_python)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(test_file IN LISTS python_tests)
+    get_filename_component(test_name ${test_file} NAME_WE)
+    add_test(NAME python.${test_name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${test_name} PROPERTIES LABELS python TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;STABILIS_CLI=$<TARGET_FILE:stabilis>;STABILIS_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+  endforeach()
+endif()
