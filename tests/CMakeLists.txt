@@ -75,7 +75,9 @@ add_dependencies(test_export export_generated export_c99_dump)
 # Packaging: an outside project builds against the installed tree (tests/package).
 add_test(NAME package.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test
+                 -DPYTHON=$<$<TARGET_EXISTS:stabilis_python>:${Python3_EXECUTABLE}>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
 set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
 
 # Tape code generation (tests/codegen): a generator program prints the fixture tapes as C++ at

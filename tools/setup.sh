@@ -12,6 +12,10 @@ packages=(
   libsuitesparse-dev libsundials-dev libboost-dev libflint-arb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libssl-dev gnuplot-nox
+  # the Python package (python/) and its tests; scipy only for the comparisons and benchmarks,
+  # nbclient + ipykernel + matplotlib to execute examples/fuel_cell.ipynb headless
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-scipy
+  python3-matplotlib python3-nbclient python3-nbformat python3-ipykernel
 )
 
 missing=()
