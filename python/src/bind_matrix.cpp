@@ -9,6 +9,8 @@
 #include <pybind11/complex.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
+
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "stabilis/analysis/controllability.hpp"
@@ -41,7 +43,7 @@ design::PolePlacementResult Place(const py::handle& A_in, const py::handle& B_in
 }
 
 certify::LyapunovSolution SolveShifted(const py::handle& A_in, const py::handle& S_in, double psi, const char* a_name,
-                                       const char* s_name, bool transpose_a) {
+                                       const char* s_name, bool transpose_a, bool estimate_sep = true) {
   Eigen::MatrixXd A = ToSquareMatrix(A_in, a_name);
   if (transpose_a) A.transposeInPlace();
   Eigen::MatrixXd S = S_in.is_none() ? Eigen::MatrixXd::Identity(A.rows(), A.rows()) : ToMatrix(S_in, s_name);
@@ -55,8 +57,10 @@ certify::LyapunovSolution SolveShifted(const py::handle& A_in, const py::handle&
     throw py::value_error(fmt::format("{0} must be symmetric (to rounding): ||{0} - {0}^T||_F / ||{0}||_F = {1:.3g}",
                                       s_name, asymmetry));
   }
+  certify::LyapunovOptions options;
+  options.estimate_sep = estimate_sep;
   py::gil_scoped_release release;
-  return certify::SolveShiftedLyapunov(A, S, psi);
+  return certify::SolveShiftedLyapunov(A, S, psi, options);
 }
 
 void BindPlacement(py::module_& m) {
@@ -122,13 +126,17 @@ void BindLyapunov(py::module_& m) {
 
   m.def(
       "shifted_lyap",
-      [](const py::handle& A_C, const py::handle& S, double psi) { return SolveShifted(A_C, S, psi, "A_C", "S", false); },
-      py::arg("A_C"), py::arg("S") = py::none(), py::arg("psi") = 0.0,
+      [](const py::handle& A_C, const py::handle& S, double psi, bool estimate_sep) {
+        return SolveShifted(A_C, S, psi, "A_C", "S", false, estimate_sep);
+      },
+      py::arg("A_C"), py::arg("S") = py::none(), py::arg("psi") = 0.0, py::kw_only(), py::arg("estimate_sep") = true,
       R"doc(Solves Stabilis's shifted Lyapunov equation A_C^T R + R A_C + psi R = -S (S = I by default).
 
 Bartels-Stewart on the balanced real Schur form, with iterative refinement when needed. Returns a
 LyapunovSolution; numerical trouble (no solution because some Re eig(A_C) >= -psi/2, an
-ill-conditioned equation) is its status, not an exception. S must be symmetric to rounding.)doc");
+ill-conditioned equation) is its status, not an exception. S must be symmetric to rounding.
+estimate_sep=False skips the sep / condition estimate (a few extra triangular solves): then sep,
+condition and forward_error are NaN and refinement runs only when LAPACK rescaled.)doc");
   m.def(
       "_lyap", [](const py::handle& A, const py::handle& Q) { return SolveShifted(A, Q, 0.0, "A", "Q", true); },
       py::arg("A"), py::arg("Q"));
@@ -170,6 +178,21 @@ py::dict ControllabilityReportToPython(const analysis::ControllabilityReport& r)
 
 void BindMatrix(py::module_& m) {
   BindPlacement(m);
+  // For tools/bench/python_bench.py: seconds per PlacePoles call in C++ alone (the binding's
+  // overhead is a Python call's time minus this).
+  m.def(
+      "_time_place_native",
+      [](const py::handle& A_in, const py::handle& B_in, const py::handle& poles_in, int repeats) {
+        const Eigen::MatrixXd A = ToSquareMatrix(A_in, "A"), B = ToMatrix(B_in, "B", true);
+        const Eigen::VectorXcd poles = ToComplexVector(poles_in, "poles");
+        py::gil_scoped_release release;
+        const auto start = std::chrono::steady_clock::now();
+        double sink = 0;
+        for (int k = 0; k < repeats; ++k) sink += design::PlacePoles(A, B, poles).K(0, 0);
+        const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
+        return std::make_pair(elapsed.count() / std::max(repeats, 1), sink);
+      },
+      py::arg("A"), py::arg("B"), py::arg("poles"), py::arg("repeats"));
   BindLyapunov(m);
   m.def(
       "ctrb",
