@@ -31,6 +31,18 @@ py::dict TrajectoryToPython(const sim::SimulationResult& run) {
 py::dict RunsToPython(const pipeline::ControllerRuns& runs) {
   py::dict d = TrajectoryToPython(runs.nominal);
   d["description"] = runs.description;
+  const sim::RunMetrics& m = runs.nominal_metrics;
+  py::dict metrics;
+  metrics["rmse"] = m.rmse;
+  metrics["settled"] = m.settled;
+  metrics["settling_time"] = m.settling_time;
+  metrics["overshoot_percent"] = m.overshoot_percent;
+  metrics["max_abs_u"] = m.max_abs_u;
+  metrics["claim_checked"] = m.claim_checked;
+  metrics["claim_held"] = m.claim_held;
+  metrics["max_region_level"] = m.max_region_level;
+  metrics["max_envelope_ratio"] = m.max_envelope_ratio;
+  d["metrics"] = metrics;
   d["noise_free"] = TrajectoryToPython(runs.noise_free);
   d["rmse_per_run"] = runs.monte_carlo.rmse_per_run;
   return d;

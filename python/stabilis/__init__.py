@@ -45,7 +45,7 @@ from . import _stabilis
 
 __all__ = [
     "InputError", "UncontrollableModeError", "NumericalError",
-    "place", "lyap", "shifted_lyap", "ctrb", "controllability",
+    "place", "lyap", "shifted_lyap", "ctrb", "obsv", "controllability",
     "Problem", "CheckReport", "Design", "Verification", "Simulation", "HomotopySimulation",
     "design", "verify", "simulate", "tune", "tune_alpha", "export",
 ]
@@ -121,6 +121,14 @@ def lyap(A, Q):
     if not solution.usable:
         raise NumericalError(f"lyap: {solution.status}: {solution.message}", solution)
     return solution.R
+
+
+def obsv(A, C):
+    """The observability matrix [C; CA; ...; CA^(n-1)] (python-control's obsv), by duality:
+    ctrb(A^T, C^T)^T."""
+    A = _np.asarray(A)
+    C = _np.atleast_2d(_np.asarray(C))
+    return ctrb(A.T, C.T).T
 
 
 class Controllability(Record):
@@ -242,7 +250,8 @@ def verify(design, problem=None, method="auto"):
 
 class Simulation(Record):
     """``stabilis simulate``: ``proposed`` and ``baseline`` (None without one), each with arrays
-    ``t`` (samples), ``x`` (samples × n), ``u`` (samples × m), the ``rmse`` of the recorded run,
+    ``t`` (samples), ``x`` (samples × n), ``u`` (samples × m), the ``rmse`` of the recorded run and
+    its ``metrics`` (settling time, overshoot, max |u|, the certificate's claim along the run),
     ``noise_free`` (the same without disturbances) and ``rmse_per_run`` of the Monte Carlo;
     ``document`` is simulation.json (metrics, Monte Carlo statistics, certificate checks)."""
 

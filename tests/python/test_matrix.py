@@ -149,3 +149,9 @@ def test_record_is_read_only_and_names_fields():
         c.controllable = False
     with pytest.raises(AttributeError, match="fields:"):
         c.no_such_field
+
+
+def test_obsv_is_the_dual_of_ctrb():
+    A = np.array([[0, 1.0], [-2.0, -3.0]])
+    C = np.array([[1.0, 0.0]])
+    assert np.array_equal(stabilis.obsv(A, C), np.vstack([C, C @ A]))

@@ -203,6 +203,15 @@ void CertificateSection(Page* page) {
   summary["psi_best"] = t.ok ? DoubleToJson(t.psi_best) : json(nullptr);
 }
 
+// "uniform01 × 0.1/0.2 held 0.001 s", or "none" for a channel with no nonzero amplitude.
+std::string ChannelText(const sim::DisturbanceChannel& c) {
+  if (!c.active()) return "none";
+  std::vector<std::string> amplitudes;
+  for (double a : c.amplitude) amplitudes.push_back(Num(a));
+  return fmt::format("{} × {} held {} s", sim::DistributionToString(c.distribution), fmt::join(amplitudes, "/"),
+                     Num(c.hold));
+}
+
 void SimulationSection(Page* page) {
   const StateFeedbackReport& r = page->report;
   if (!r.simulation) return;
@@ -212,8 +221,9 @@ void SimulationSection(Page* page) {
   ReportFiles& files = *page->files;
   files["simulation.json"] = s.document.dump(1) + "\n";
   const ControllerRuns* smc = s.baseline ? &*s.baseline : nullptr;
-  files["states.svg"] = report::RenderSvg(TrajectoryPlot("states (PC solid, SMC dashed)", "x", s.proposed, smc, names_x, false));
-  files["inputs.svg"] = report::RenderSvg(TrajectoryPlot("inputs (PC solid, SMC dashed)", "u", s.proposed, smc, names_u, true));
+  const std::string legend = smc ? " (PC solid, SMC dashed)" : " (PC)";
+  files["states.svg"] = report::RenderSvg(TrajectoryPlot("states" + legend, "x", s.proposed, smc, names_x, false));
+  files["inputs.svg"] = report::RenderSvg(TrajectoryPlot("inputs" + legend, "u", s.proposed, smc, names_u, true));
   const auto& o = s.spec.options;
   std::string& md = page->md;
   md += "## Simulation\n\n";
@@ -223,12 +233,12 @@ void SimulationSection(Page* page) {
       run_integrator == clean_integrator
           ? IntegratorName(run_integrator)
           : IntegratorName(run_integrator) + " (noise-free runs: " + IntegratorName(clean_integrator) + ")";
-  md += fmt::format("x0 = ({}), {} s, {} rtol {} atol {}; input disturbance {} × {} held {} s, state "
-                    "disturbance {} × {} held {} s; seed {}; Monte Carlo over {} seeds.\n\n",
+  const bool random = o.input.active() || o.state.active();
+  md += fmt::format("x0 = ({}), {} s, {} rtol {} atol {}; input disturbance {}; state disturbance {}; {}.\n\n",
                     fmt::join(s.spec.x0, ", "), Num(o.t_final), integrators, Num(o.rtol), Num(o.atol),
-                    sim::DistributionToString(o.input.distribution), fmt::join(o.input.amplitude, "/"), Num(o.input.hold),
-                    sim::DistributionToString(o.state.distribution), fmt::join(o.state.amplitude, "/"), Num(o.state.hold),
-                    s.spec.seed, s.proposed.monte_carlo.runs);
+                    ChannelText(o.input), ChannelText(o.state),
+                    random ? fmt::format("seed {}; Monte Carlo over {} seeds", s.spec.seed, s.proposed.monte_carlo.runs)
+                           : std::string("no disturbance, so one run (every seed would give the same)"));
   md += "![states](states.svg)\n\n![inputs](inputs.svg)\n\n";
   md += "RMSE (eq. (58), √((1/T)∫‖x − x*‖²dt)):\n\n| controller | seed run | noise-free | Monte Carlo mean ± std | "
         "[min, max] | published |\n|---|---|---|---|---|---|\n";

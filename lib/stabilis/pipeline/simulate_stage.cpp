@@ -150,7 +150,9 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
   if (!spec) throw InputError({p.spec.file, 1, 1}, "the spec has no 'simulation' section");
   out.spec = *spec;
   const sim::SimulationSpec& s = out.spec;
-  const int runs = request.runs > 0 ? request.runs : s.monte_carlo;
+  // With no disturbance every seed gives the same run: the Monte Carlo is one run, and says so.
+  const bool random = s.options.input.active() || s.options.state.active();
+  const int runs = !random ? 1 : request.runs > 0 ? request.runs : s.monte_carlo;
   if (d.K.rows() != p.spec.m() || d.K.cols() != p.spec.n()) {
     throw InputError({p.spec.file, 1, 1}, "the design's gains do not fit this plant");
   }
@@ -181,6 +183,7 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
                   {"state_disturbance", ChannelToJson(s.options.state)},
                   {"seed", s.seed},
                   {"monte_carlo_runs", runs},
+                  {"random", random},
                   {"settling_band", DoubleToJson(s.metrics.settling_band)},
                   {"integrator", sim::IntegratorToString(s.options.integrator)},
                   {"integrator_runs", sim::DescribeIntegrator(out.proposed.nominal.integrator)},

@@ -41,7 +41,9 @@ ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::De
                                   const sim::SimulationOptions& options);
 
 struct SimulateRequest {
-  int runs = 0;  // Monte Carlo runs; ≤ 0: the spec's monte_carlo count
+  // Monte Carlo runs; ≤ 0: the spec's monte_carlo count. Without any disturbance (both channels
+  // inactive) every seed gives the same run, and the Monte Carlo is one run whatever is asked.
+  int runs = 0;
   // Called after each Monte Carlo run with a label ("proposed (Monte Carlo)"), runs done and total.
   std::function<void(const std::string& label, int done, int total)> progress;
   std::string command;  // the command line, for simulation.json's generator field
