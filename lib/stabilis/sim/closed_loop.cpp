@@ -213,8 +213,10 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
       }
       while (t < end) {
         const double tout = out_k < samples ? std::min(output_time(out_k), end) : end;
-        if (!integrator->AdvanceTo(tout, &t, &message)) {
-          fail(SimulationResult::Status::kSolverFailure, message);
+        internal::AdvanceResult advanced = integrator->AdvanceTo(tout);
+        t = advanced.t;
+        if (advanced.failed()) {
+          fail(SimulationResult::Status::kSolverFailure, std::move(advanced.message));
           break;
         }
         double norm = 0;

@@ -1,5 +1,8 @@
-// CVODE BDF behind SegmentIntegrator: restarted at every breakpoint, since a BDF history
-// across a jump in ẋ is wrong; the restart keeps the last step size as the first.
+// CVODE BDF for an OdeSystem (cvode_integrator.hpp); behind SegmentIntegrator it restarts at
+// every breakpoint, since a BDF history across a jump in ẋ is wrong, and keeps the last step
+// size as the first.
+#include "stabilis/sim/internal/cvode_integrator.hpp"
+
 #include <cvode/cvode.h>
 #include <fmt/core.h>
 #include <nvector/nvector_serial.h>
@@ -10,124 +13,170 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "stabilis/sim/internal/segment_integrator.hpp"
-
 namespace stabilis::sim::internal {
 namespace {
 
-int Rhs(sunrealtype, N_Vector y, N_Vector ydot, void* user) {
-  auto& s = *static_cast<LoopSystem*>(user);
+int CvodeOdeRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  auto& system = *static_cast<OdeSystem*>(user);
   // Recoverable (1): CVODE retries with a smaller step.
-  return s.Rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+  return system.Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
 }
 
-int Jac(sunrealtype, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
-  auto& s = *static_cast<LoopSystem*>(user);
-  const int N = s.n() + 1;
-  const double* row_major = s.JacobianRowMajor(N_VGetArrayPointer(y));
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < N; ++k) SM_ELEMENT_D(J, i, k) = row_major[static_cast<size_t>(i) * N + k];
+int CvodeOdeJacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector,
+                     N_Vector, N_Vector) {
+  static_cast<OdeSystem*>(user)->Jacobian(t, N_VGetArrayPointer(y), SM_DATA_D(J));  // column-major
   return 0;
 }
 
-void Check(int flag, const char* what) {
-  if (flag < 0) throw std::runtime_error(fmt::format("CVODE {} failed: {}", what, CVodeGetReturnFlagName(flag)));
+int CvodeOdeRoots(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
+  return static_cast<OdeSystem*>(user)->Roots(t, N_VGetArrayPointer(y), g) ? 0 : -1;
 }
 
-class CvodeIntegrator final : public SegmentIntegrator {
- public:
-  CvodeIntegrator(LoopSystem& system, double* y, const SimulationOptions& o) : max_steps_(o.max_steps) {
-    const int N = system.n() + 1;
-    Check(SUNContext_Create(nullptr, &ctx_), "context");
-    y_ = N_VMake_Serial(N, y, ctx_);
-    mem_ = CVodeCreate(CV_BDF, ctx_);
-    if (!y_ || !mem_) throw std::runtime_error("CVODE setup failed");
-    Check(CVodeInit(mem_, Rhs, 0.0, y_), "init");
-    N_Vector abstol = N_VNew_Serial(N, ctx_);
-    for (int i = 0; i < N - 1; ++i) NV_Ith_S(abstol, i) = o.atol;
-    NV_Ith_S(abstol, N - 1) = o.atol * std::max(1.0, o.t_final);
-    const int flag = CVodeSVtolerances(mem_, o.rtol, abstol);
-    N_VDestroy(abstol);
-    Check(flag, "tolerances");
-    Check(CVodeSetUserData(mem_, &system), "user data");
-    A_ = SUNDenseMatrix(N, N, ctx_);
-    LS_ = SUNLinSol_Dense(y_, A_, ctx_);
-    Check(CVodeSetLinearSolver(mem_, LS_, A_), "linear solver");
-    Check(CVodeSetJacFn(mem_, Jac), "Jacobian");
-    Check(CVodeSetMaxNumSteps(mem_, o.max_steps), "max steps");
-  }
-  ~CvodeIntegrator() override {
-    if (mem_) CVodeFree(&mem_);
-    if (LS_) SUNLinSolFree(LS_);
-    if (A_) SUNMatDestroy(A_);
-    if (y_) N_VDestroy(y_);
-    if (ctx_) SUNContext_Free(&ctx_);
-  }
-
-  bool BeginSegment(double t, double end, std::string* message) override {
-    if (started_) {
-      Accumulate();  // CVodeReInit zeroes CVODE's counters: add them up segment by segment
-      if (stats_.steps > max_steps_) {
-        *message = fmt::format("more than {} steps", max_steps_);
-        return false;
-      }
-      double h_last = 0;
-      CVodeGetLastStep(mem_, &h_last);
-      Check(CVodeReInit(mem_, t, y_), "reinit");
-      last_ = {};
-      if (h_last > 0) Check(CVodeSetInitStep(mem_, std::min(h_last, end - t)), "initial step");
-    }
-    started_ = true;
-    Check(CVodeSetStopTime(mem_, end), "stop time");
-    return true;
-  }
-
-  bool AdvanceTo(double tout, double* t_reached, std::string* message) override {
-    const int flag = CVode(mem_, tout, y_, t_reached, CV_NORMAL);
-    if (flag < 0) {
-      *message = fmt::format("CVODE stopped at t = {:.6g} s: {}", *t_reached, CVodeGetReturnFlagName(flag));
-      return false;
-    }
-    return true;
-  }
-
-  void AddStats(SimulationStats* stats) override {
-    Accumulate();
-    stats->steps += stats_.steps;
-    stats->rhs_evaluations += stats_.rhs_evaluations;
-    stats->jacobian_evaluations += stats_.jacobian_evaluations;
-    stats->error_test_failures += stats_.error_test_failures;
-    stats_ = {};
-  }
-
- private:
-  void Accumulate() {
-    long nst = 0, nfe = 0, nje = 0, netf = 0;
-    CVodeGetNumSteps(mem_, &nst);
-    CVodeGetNumRhsEvals(mem_, &nfe);
-    CVodeGetNumJacEvals(mem_, &nje);
-    CVodeGetNumErrTestFails(mem_, &netf);
-    stats_.steps += nst - last_.steps;
-    stats_.rhs_evaluations += nfe - last_.rhs_evaluations;
-    stats_.jacobian_evaluations += nje - last_.jacobian_evaluations;
-    stats_.error_test_failures += netf - last_.error_test_failures;
-    last_ = {nst, nfe, nje, netf, 0};
-  }
-
-  long max_steps_;
-  bool started_ = false;
-  SimulationStats stats_, last_;  // last_: CVODE's counters at the last Accumulate (since ReInit)
-  SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr;
-  SUNMatrix A_ = nullptr;
-  SUNLinearSolver LS_ = nullptr;
-  void* mem_ = nullptr;
-};
+void CvodeCheck(int flag, const char* what) {
+  if (flag < 0)
+    throw std::runtime_error(
+        fmt::format("CVODE {} failed: {}", what, CVodeGetReturnFlagName(flag)));
+}
 
 }  // namespace
 
-std::unique_ptr<SegmentIntegrator> MakeCvodeIntegrator(LoopSystem& system, double* y, const SimulationOptions& o) {
-  return std::make_unique<CvodeIntegrator>(system, y, o);
+struct CvodeIntegrator::Sundials {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  ~Sundials() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double* y, double t0, const CvodeOptions& o)
+    : system_(system), max_steps_(o.max_steps), t_(t0), sun_(std::make_unique<Sundials>()) {
+  const int N = system.dimension();
+  Sundials& s = *sun_;
+  CvodeCheck(SUNContext_Create(nullptr, &s.ctx), "context");
+  s.y = N_VMake_Serial(N, y, s.ctx);
+  s.mem = CVodeCreate(CV_BDF, s.ctx);
+  if (!s.y || !s.mem) throw std::runtime_error("CVODE setup failed");
+  CvodeCheck(CVodeInit(s.mem, CvodeOdeRhs, t0, s.y), "init");
+  if (o.atol.size() == 1) {
+    CvodeCheck(CVodeSStolerances(s.mem, o.rtol, o.atol[0]), "tolerances");
+  } else {
+    if (static_cast<int>(o.atol.size()) != N)
+      throw std::runtime_error("CVODE tolerances: atol needs 1 or N values");
+    N_Vector abstol = N_VNew_Serial(N, s.ctx);
+    for (int i = 0; i < N; ++i) NV_Ith_S(abstol, i) = o.atol[static_cast<size_t>(i)];
+    const int flag = CVodeSVtolerances(s.mem, o.rtol, abstol);
+    N_VDestroy(abstol);
+    CvodeCheck(flag, "tolerances");
+  }
+  CvodeCheck(CVodeSetUserData(s.mem, &system_), "user data");
+  s.A = SUNDenseMatrix(N, N, s.ctx);
+  s.LS = SUNLinSol_Dense(s.y, s.A, s.ctx);
+  CvodeCheck(CVodeSetLinearSolver(s.mem, s.LS, s.A), "linear solver");
+  if (system.has_jacobian()) CvodeCheck(CVodeSetJacFn(s.mem, CvodeOdeJacobian), "Jacobian");
+  CvodeCheck(CVodeSetMaxNumSteps(s.mem, o.max_steps), "max steps");
+  SetRoots();
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+void CvodeIntegrator::SetRoots() {
+  const int count = system_.num_roots();
+  if (count == 0 && num_roots_ == 0) return;
+  num_roots_ = count;
+  CvodeCheck(CVodeRootInit(sun_->mem, count, CvodeOdeRoots), "root init");
+  if (count == 0) return;
+  std::vector<int> direction(static_cast<size_t>(count), 0);
+  system_.RootDirections(direction.data());
+  CvodeCheck(CVodeSetRootDirection(sun_->mem, direction.data()), "root direction");
+}
+
+bool CvodeIntegrator::BeginSegment(double t, double end, std::string* message) {
+  if (started_) {
+    const double h_last = last_step();
+    if (!Restart(t, h_last > 0 ? std::min(h_last, end - t) : 0.0, message)) return false;
+  }
+  started_ = true;
+  SetStopTime(end);
+  return true;
+}
+
+bool CvodeIntegrator::Restart(double t, double first_step, std::string* message) {
+  Accumulate();  // CVodeReInit zeroes CVODE's counters: add them up segment by segment
+  if (stats_.steps > max_steps_) {
+    *message = fmt::format("more than {} steps by t = {:.9g} s", max_steps_, t);
+    return false;
+  }
+  CvodeCheck(CVodeReInit(sun_->mem, t, sun_->y), "reinit");
+  last_ = {};
+  t_ = t;
+  SetRoots();
+  if (first_step > 0) CvodeCheck(CVodeSetInitStep(sun_->mem, first_step), "initial step");
+  return true;
+}
+
+void CvodeIntegrator::SetStopTime(double end) {
+  CvodeCheck(CVodeSetStopTime(sun_->mem, end), "stop time");
+}
+
+double CvodeIntegrator::last_step() const {
+  double h = 0;
+  CVodeGetLastStep(sun_->mem, &h);
+  return h;
+}
+
+AdvanceResult CvodeIntegrator::AdvanceTo(double tout) {
+  AdvanceResult r;
+  r.t = t_;
+  const int flag = CVode(sun_->mem, tout, sun_->y, &r.t, CV_NORMAL);
+  t_ = r.t;
+  if (flag < 0) {
+    r.status = AdvanceResult::Status::kFailed;
+    r.message = fmt::format("CVODE stopped at t = {:.9g} s: {}", r.t, CVodeGetReturnFlagName(flag));
+  } else if (flag == CV_ROOT_RETURN) {
+    r.status = AdvanceResult::Status::kRoot;
+    r.roots.assign(static_cast<size_t>(num_roots_), 0);
+    CVodeGetRootInfo(sun_->mem, r.roots.data());
+  }
+  return r;
+}
+
+void CvodeIntegrator::AddStats(SimulationStats* stats) {
+  Accumulate();
+  stats->steps += stats_.steps;
+  stats->rhs_evaluations += stats_.rhs_evaluations;
+  stats->jacobian_evaluations += stats_.jacobian_evaluations;
+  stats->error_test_failures += stats_.error_test_failures;
+  stats_ = {};
+}
+
+void CvodeIntegrator::Accumulate() {
+  long nst = 0, nfe = 0, nje = 0, netf = 0;
+  CVodeGetNumSteps(sun_->mem, &nst);
+  CVodeGetNumRhsEvals(sun_->mem, &nfe);
+  CVodeGetNumJacEvals(sun_->mem, &nje);
+  CVodeGetNumErrTestFails(sun_->mem, &netf);
+  stats_.steps += nst - last_.steps;
+  stats_.rhs_evaluations += nfe - last_.rhs_evaluations;
+  stats_.jacobian_evaluations += nje - last_.jacobian_evaluations;
+  stats_.error_test_failures += netf - last_.error_test_failures;
+  last_ = {nst, nfe, nje, netf, 0};
+}
+
+std::unique_ptr<SegmentIntegrator> MakeCvodeIntegrator(LoopSystem& system, double* y,
+                                                       const SimulationOptions& o) {
+  CvodeOptions options;
+  options.rtol = o.rtol;
+  options.atol.assign(static_cast<size_t>(system.n() + 1), o.atol);
+  options.atol.back() = o.atol * std::max(1.0, o.t_final);  // q = ∫‖x − x*‖² grows with T
+  options.max_steps = o.max_steps;
+  return std::make_unique<CvodeIntegrator>(system, y, 0.0, options);
 }
 
 }  // namespace stabilis::sim::internal

@@ -60,15 +60,17 @@ class ExponentialIntegrator final : public SegmentIntegrator {
     return true;
   }
 
-  bool AdvanceTo(double tout, double* t_reached, std::string* message) override {
+  AdvanceResult AdvanceTo(double tout) override {
     const ExponentialRK4::Status status = method_.Integrate(system_, t_, tout, y_, &h_, &t_);
     y_[n_] = q0_ + method_.squared_deviation();
-    *t_reached = t_;
-    if (status == ExponentialRK4::Status::kOk) return true;
-    *message = fmt::format(
+    AdvanceResult r;
+    r.t = t_;
+    if (status == ExponentialRK4::Status::kOk) return r;
+    r.status = AdvanceResult::Status::kFailed;
+    r.message = fmt::format(
         "exponential integrator (ExpRK4) stopped at t = {:.6g} s: {} (h = {:.3g} s after {} steps)",
         t_, ExponentialRK4::StatusToString(status), h_, method_.stats().steps);
-    return false;
+    return r;
   }
 
   void AddStats(SimulationStats* stats) override {

@@ -79,4 +79,11 @@ void LoopSystem::Jacobian(const double* y, Eigen::MatrixXd& J) {
     for (int k = 0; k < N; ++k) J(i, k) = row_major[static_cast<size_t>(i) * N + k];
 }
 
+void LoopSystem::Jacobian(double, const double* y, double* J) {
+  const double* row_major = JacobianRowMajor(y);
+  const int N = n_ + 1;
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < N; ++k) J[static_cast<size_t>(k) * N + i] = row_major[static_cast<size_t>(i) * N + k];
+}
+
 }  // namespace stabilis::sim::internal

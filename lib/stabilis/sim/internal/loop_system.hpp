@@ -6,7 +6,9 @@
 //       [ 2 (x − x*)ᵀ              0 ]
 //
 // with d_u, d_x and the sampled command held constant over the current segment (set by the
-// driver at every breakpoint). One LoopSystem per run; it allocates only at construction.
+// driver at every breakpoint). One LoopSystem per run; it allocates only at construction. It is
+// the RosenbrockSystem of the one-step integrators and the OdeSystem (N = n + 1, exact Jacobian,
+// no roots) of the CVODE driver.
 #pragma once
 
 #include <Eigen/Dense>
@@ -15,11 +17,12 @@
 
 #include "stabilis/model/tape.hpp"
 #include "stabilis/sim/controller.hpp"
+#include "stabilis/sim/internal/ode_system.hpp"
 #include "stabilis/sim/rosenbrock.hpp"
 
 namespace stabilis::sim::internal {
 
-class LoopSystem final : public RosenbrockSystem {
+class LoopSystem final : public RosenbrockSystem, public OdeSystem {
  public:
   LoopSystem(const model::Tape& f, const model::Tape& jac, Controller& controller, int n, int m,
              const double* x_star);
@@ -29,6 +32,12 @@ class LoopSystem final : public RosenbrockSystem {
   // Row-major (n+1)×(n+1), in a buffer of this object valid until the next call.
   const double* JacobianRowMajor(const double* y);
   void Jacobian(const double* y, Eigen::MatrixXd& J) override;
+
+  // OdeSystem: the same F and J (F does not depend on t within a segment).
+  int dimension() const override { return n_ + 1; }
+  bool Rhs(double, const double* y, double* dy) override { return Rhs(y, dy); }
+  bool has_jacobian() const override { return true; }
+  void Jacobian(double t, const double* y, double* J) override;
 
   Controller& controller() { return *controller_; }
   int n() const { return n_; }

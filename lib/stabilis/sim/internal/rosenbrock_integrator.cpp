@@ -28,13 +28,15 @@ class RosenbrockIntegrator final : public SegmentIntegrator {
     return true;
   }
 
-  bool AdvanceTo(double tout, double* t_reached, std::string* message) override {
+  AdvanceResult AdvanceTo(double tout) override {
     const Rodas4::Status status = rodas_.Integrate(system_, t_, tout, y_, &h_, &t_);
-    *t_reached = t_;
-    if (status == Rodas4::Status::kOk) return true;
-    *message = fmt::format("Rosenbrock (Rodas4) stopped at t = {:.6g} s: {} (h = {:.3g} s after {} steps)", t_,
+    AdvanceResult r;
+    r.t = t_;
+    if (status == Rodas4::Status::kOk) return r;
+    r.status = AdvanceResult::Status::kFailed;
+    r.message = fmt::format("Rosenbrock (Rodas4) stopped at t = {:.6g} s: {} (h = {:.3g} s after {} steps)", t_,
                            Rodas4::StatusToString(status), h_, rodas_.stats().steps);
-    return false;
+    return r;
   }
 
   void AddStats(SimulationStats* stats) override {
