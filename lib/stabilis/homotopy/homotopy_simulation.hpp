@@ -3,12 +3,15 @@
 // m more, with a PI outer loop: ξ̇_j = H_j^(0), v_j −= k_I ξ_j; reset with z and Λ by rule 4), with
 //   ẋ = f(x) + g(x) u,   z and Λ by the companion and λ chains (HomotopySystem::
 //   ControllerDerivative),   [u; w] from the controller in the current mode.
-// Integrated by SUNDIALS CVODE: BDF, Newton iteration, dense direct solver with CVODE's own
-// difference-quotient Jacobian. (The law (13) is smooth where rank A = m, but its exact
+// Integrated by SUNDIALS CVODE through the sim module's driver (sim/internal/cvode_integrator.hpp,
+// the one the state-feedback simulator uses): BDF, Newton iteration, dense direct solver with
+// CVODE's own difference-quotient Jacobian. (The law (13) is smooth where rank A = m, but its exact
 // Jacobian needs the derivatives of τ and of A⁺ (Golub & Pereyra, the paper's ref. [19]); the
 // state has at most ~10 components here, so N extra right-hand sides per Jacobian are cheap.)
 // Mode switches are discontinuities of the right-hand side: they are located by CVODE's root
-// finding (or a stop time) and the integration restarts there (CVodeReInit).
+// finding (or a stop time) and the integration restarts there (CVodeReInit, CVODE estimating
+// the first step). The loop and the run live in homotopy/internal/ (homotopy_loop.hpp,
+// homotopy_run.hpp).
 //
 // The switching rule (ours: the paper leaves what happens at λ = 1 unstated). u_max bounds
 // the plain law: the paper switches "based on the analysis of exceeding the boundaries u_max
