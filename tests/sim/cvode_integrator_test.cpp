@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "stabilis/model/error.hpp"
 #include "stabilis/sim/internal/cvode_integrator.hpp"
 
 namespace stabilis::sim::internal {
@@ -151,6 +152,14 @@ TEST(CvodeIntegrator, SaysWhereAndWhyItStopped) {
   EXPECT_NE(r.message.find("CVODE stopped at t = "), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("CV_"), std::string::npos) << r.message;
   EXPECT_TRUE(std::isfinite(y));
+}
+
+TEST(CvodeIntegrator, AtolTakesOneValueOrOnePerComponent) {
+  Decay s;
+  double y = 1;
+  CvodeOptions o = Tight();
+  o.atol = {1e-12, 1e-12};
+  EXPECT_THROW(CvodeIntegrator(s, &y, 0.0, o), PreconditionError);
 }
 
 }  // namespace

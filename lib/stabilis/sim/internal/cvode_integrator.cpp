@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "stabilis/model/error.hpp"
+
 namespace stabilis::sim::internal {
 namespace {
 
@@ -58,6 +60,10 @@ struct CvodeIntegrator::Sundials {
 CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double* y, double t0, const CvodeOptions& o)
     : system_(system), max_steps_(o.max_steps), t_(t0), sun_(std::make_unique<Sundials>()) {
   const int N = system.dimension();
+  if (o.atol.size() != 1 && static_cast<int>(o.atol.size()) != N) {
+    throw PreconditionError(
+        fmt::format("CvodeIntegrator: atol has {} values, expected 1 or N = {}", o.atol.size(), N));
+  }
   Sundials& s = *sun_;
   CvodeCheck(SUNContext_Create(nullptr, &s.ctx), "context");
   s.y = N_VMake_Serial(N, y, s.ctx);
@@ -67,8 +73,6 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double* y, double t0, const 
   if (o.atol.size() == 1) {
     CvodeCheck(CVodeSStolerances(s.mem, o.rtol, o.atol[0]), "tolerances");
   } else {
-    if (static_cast<int>(o.atol.size()) != N)
-      throw std::runtime_error("CVODE tolerances: atol needs 1 or N values");
     N_Vector abstol = N_VNew_Serial(N, s.ctx);
     for (int i = 0; i < N; ++i) NV_Ith_S(abstol, i) = o.atol[static_cast<size_t>(i)];
     const int flag = CVodeSVtolerances(s.mem, o.rtol, abstol);

@@ -33,7 +33,8 @@ class CvodeIntegrator final : public SegmentIntegrator {
  public:
   // Starts at t0 from y (N = system.dimension() values that outlive the integrator; CVODE writes
   // the solution into them), with the system's roots as they are now.
-  // @throws std::runtime_error when SUNDIALS fails to set up.
+  // @throws PreconditionError when options.atol has neither 1 nor N values, std::runtime_error
+  // when SUNDIALS fails to set up.
   CvodeIntegrator(OdeSystem& system, double* y, double t0, const CvodeOptions& options);
   ~CvodeIntegrator() override;
   CvodeIntegrator(const CvodeIntegrator&) = delete;
