@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "stabilis/model/error.hpp"
@@ -68,6 +70,52 @@ TEST(StateFeedbackReport, TheRenderedNumbersAreTheModels) {
       << "simulation.json is the simulate stage's, made with the request's command";
   EXPECT_EQ(json::parse(again.at("design.json"))["generator"]["command"], "test one");
   EXPECT_NE(again.at("report.md").find("Command: `test two`"), std::string::npos);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Issue #17: with nothing random the Monte Carlo is one run and the report says what the
+// simulation had (no amplitude-less "uniform01 × held" line, no legend for a missing baseline).
+TEST(StateFeedbackReport, NothingRandomIsOneRunAndSaysSo) {
+  std::string text = ReadText(ProblemFile("fuel_cell_certified"));
+  const std::string input = "    input: {distribution: uniform01, amplitude: 0.2, hold: 1e-3}\n";
+  const std::string state = "    state: {distribution: uniform01, amplitude: 5, hold: 1e-3}\n";
+  ASSERT_NE(text.find(input), std::string::npos);
+  ASSERT_NE(text.find(state), std::string::npos);
+  const std::string noisy_text = text;
+  text.replace(text.find(input), input.size(), "    input: {distribution: uniform01, amplitude: 0, hold: 1e-3}\n");
+  text.replace(text.find(state), state.size(), "");
+
+  ReportRequest request;
+  request.seeds = 7;
+  request.command = "test";
+  const StateFeedbackReport quiet = BuildStateFeedbackReport(LoadPlant(model::ParsePlantSpec(text, "quiet.yaml"), true), request);
+  ASSERT_TRUE(quiet.simulation.has_value());
+  EXPECT_EQ(quiet.simulation->proposed.monte_carlo.runs, 1);
+  EXPECT_EQ(quiet.simulation->document["setup"]["random"], false);
+  EXPECT_EQ(quiet.simulation->document["setup"]["monte_carlo_runs"], 1);
+  const ReportFiles files = RenderStateFeedbackReport(quiet, request.command);
+  const std::string& md = files.at("report.md");
+  EXPECT_NE(md.find("input disturbance none; state disturbance none; no disturbance, so one run"), std::string::npos) << md;
+  EXPECT_EQ(md.find("held 0.001"), std::string::npos);
+  EXPECT_FALSE(quiet.simulation->baseline.has_value());
+  EXPECT_NE(files.at("states.svg").find("states (PC)"), std::string::npos);
+  EXPECT_EQ(files.at("states.svg").find("SMC"), std::string::npos);
+
+  request.seeds = 2;
+  const StateFeedbackReport noisy =
+      BuildStateFeedbackReport(LoadPlant(model::ParsePlantSpec(noisy_text, "noisy.yaml"), true), request);
+  EXPECT_EQ(noisy.simulation->proposed.monte_carlo.runs, 2);
+  const std::string noisy_md = RenderStateFeedbackReport(noisy, request.command).at("report.md");
+  EXPECT_NE(noisy_md.find("input disturbance uniform01 × 0.2/0.2/0.2 held 0.001 s; state disturbance uniform01 × "
+                          "5/5/5 held 0.001 s; seed 1; Monte Carlo over 2 seeds"),
+            std::string::npos)
+      << noisy_md;
 }
 
 TEST(HomotopyReport, AMovedModelRendersTheSameFiles) {
