@@ -93,6 +93,10 @@ struct SimulationStats {
   // Rosenbrock: one Jacobian per accepted step, one LU per step tried (steps + failures).
   long error_test_failures = 0;  // rejected steps (Rosenbrock: also non-finite right-hand sides)
   long segments = 0;  // integrations between breakpoints
+  // CVODE's own warnings (e.g. "t + h = t on the next step"): caught, not printed on stderr; the
+  // first is kept. Its errors end up in the run's message instead.
+  long solver_warnings = 0;
+  std::string first_solver_warning;
 };
 
 struct SimulationResult {

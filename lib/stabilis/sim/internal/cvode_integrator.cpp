@@ -34,6 +34,24 @@ int CvodeOdeRoots(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
   return static_cast<OdeSystem*>(user)->Roots(t, N_VGetArrayPointer(y), g) ? 0 : -1;
 }
 
+// What CVODE has to say, kept instead of printed ("[CVODE ERROR] ..." on stderr would reach a
+// user as raw solver output): errors for the failure message, warnings counted.
+struct CvodeMessages {
+  std::string last_error;
+  long warnings = 0;
+  std::string first_warning;
+};
+
+void CvodeErrorHandler(int error_code, const char* module, const char* function, char* msg, void* user) {
+  auto& messages = *static_cast<CvodeMessages*>(user);
+  const std::string text = fmt::format("{} ({} in {})", msg ? msg : "", function ? function : "?", module ? module : "?");
+  if (error_code == CV_WARNING) {
+    if (messages.warnings++ == 0) messages.first_warning = text;
+  } else {
+    messages.last_error = text;
+  }
+}
+
 void CvodeCheck(int flag, const char* what) {
   if (flag < 0)
     throw std::runtime_error(
@@ -43,6 +61,7 @@ void CvodeCheck(int flag, const char* what) {
 }  // namespace
 
 struct CvodeIntegrator::Sundials {
+  CvodeMessages messages;
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
   SUNMatrix A = nullptr;
@@ -68,6 +87,7 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double* y, double t0, const 
   CvodeCheck(SUNContext_Create(nullptr, &s.ctx), "context");
   s.y = N_VMake_Serial(N, y, s.ctx);
   s.mem = CVodeCreate(CV_BDF, s.ctx);
+  if (s.mem) CVodeSetErrHandlerFn(s.mem, CvodeErrorHandler, &s.messages);
   if (!s.y || !s.mem) throw std::runtime_error("CVODE setup failed");
   CvodeCheck(CVodeInit(s.mem, CvodeOdeRhs, t0, s.y), "init");
   if (o.atol.size() == 1) {
@@ -143,6 +163,7 @@ AdvanceResult CvodeIntegrator::AdvanceTo(double tout) {
   if (flag < 0) {
     r.status = AdvanceResult::Status::kFailed;
     r.message = fmt::format("CVODE stopped at t = {:.9g} s: {}", r.t, CVodeGetReturnFlagName(flag));
+    if (!sun_->messages.last_error.empty()) r.message += ": " + sun_->messages.last_error;
   } else if (flag == CV_ROOT_RETURN) {
     r.status = AdvanceResult::Status::kRoot;
     r.roots.assign(static_cast<size_t>(num_roots_), 0);
@@ -157,6 +178,10 @@ void CvodeIntegrator::AddStats(SimulationStats* stats) {
   stats->rhs_evaluations += stats_.rhs_evaluations;
   stats->jacobian_evaluations += stats_.jacobian_evaluations;
   stats->error_test_failures += stats_.error_test_failures;
+  if (stats->solver_warnings == 0) stats->first_solver_warning = sun_->messages.first_warning;
+  stats->solver_warnings += sun_->messages.warnings;
+  sun_->messages.warnings = 0;
+  sun_->messages.first_warning.clear();
   stats_ = {};
 }
 
