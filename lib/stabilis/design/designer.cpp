@@ -78,32 +78,43 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
   return d;
 }
 
+namespace {
+
+std::string DesignUnstablePolesWarning(const std::vector<std::complex<double>>& poles) {
+  std::string list;
+  for (const auto& p : poles) list += (list.empty() ? "" : ", ") + analysis::EigenvalueToString(p);
+  return "requested spectrum is unstable (Re >= 0): " + list +
+         "; the closed loop is not asymptotically stable and cannot be certified";
+}
+
+std::string DesignSchurPathWarning(const PolePlacementResult& r) {
+  std::string line = "pole placement used the Schur method (" + r.fallback_reason + ")";
+  line += r.defective ? "; the closed loop is not diagonalisable, kappa(X) = inf"
+                      : fmt::format("; kappa(X) = {:.3g}", r.eigenvector_condition);
+  for (const RepeatedPoleStructure& p : r.repeated_poles) {
+    line += fmt::format("; pole {}{} x{}: {} Jordan block{}", analysis::EigenvalueToString(p.pole),
+                        p.pole.imag() != 0 ? " (and conjugate)" : "", p.algebraic_multiplicity,
+                        p.geometric_multiplicity, p.geometric_multiplicity == 1 ? "" : "s");
+    if (!p.jordan_block_sizes.empty()) line += fmt::format(" of size {}", fmt::join(p.jordan_block_sizes, ", "));
+  }
+  line += fmt::format(" (rank tolerance {:.3g}); poles of a size-k block are sensitive like eps^(1/k)",
+                      r.jordan_rank_tolerance);
+  return line;
+}
+
+}  // namespace
+
 std::vector<std::string> DesignWarnings(const Design& d) {
   std::vector<std::string> warnings;
-  if (!d.unstable_requested_poles.empty()) {
-    std::string list;
-    for (const auto& p : d.unstable_requested_poles)
-      list += (list.empty() ? "" : ", ") + analysis::EigenvalueToString(p);
-    warnings.push_back("requested spectrum is unstable (Re >= 0): " + list +
-                       "; the closed loop is not asymptotically stable and cannot be certified");
-  }
-  if (d.placement && d.placement->path == PlacementPath::kSchur) {
-    const PolePlacementResult& r = *d.placement;
-    std::string line = "pole placement used the Schur method (" + r.fallback_reason + ")";
-    line += r.defective ? "; the closed loop is not diagonalisable, kappa(X) = inf"
-                        : fmt::format("; kappa(X) = {:.3g}", r.eigenvector_condition);
-    for (const RepeatedPoleStructure& p : r.repeated_poles) {
-      line += fmt::format("; pole {}{} x{}: {} Jordan block{}", analysis::EigenvalueToString(p.pole),
-                          p.pole.imag() != 0 ? " (and conjugate)" : "", p.algebraic_multiplicity,
-                          p.geometric_multiplicity, p.geometric_multiplicity == 1 ? "" : "s");
-      if (!p.jordan_block_sizes.empty())
-        line += fmt::format(" of size {}", fmt::join(p.jordan_block_sizes, ", "));
-    }
-    line += fmt::format(
-        " (rank tolerance {:.3g}); poles of a size-k block are sensitive like eps^(1/k)",
-        r.jordan_rank_tolerance);
-    warnings.push_back(line);
-  }
+  if (!d.unstable_requested_poles.empty()) warnings.push_back(DesignUnstablePolesWarning(d.unstable_requested_poles));
+  if (d.placement && d.placement->path == PlacementPath::kSchur) warnings.push_back(DesignSchurPathWarning(*d.placement));
+  return warnings;
+}
+
+std::vector<std::string> PlacementWarnings(const PolePlacementResult& result) {
+  std::vector<std::string> warnings;
+  if (!result.unstable_requested.empty()) warnings.push_back(DesignUnstablePolesWarning(result.unstable_requested));
+  if (result.path == PlacementPath::kSchur) warnings.push_back(DesignSchurPathWarning(result));
   return warnings;
 }
 

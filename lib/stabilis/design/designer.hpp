@@ -57,4 +57,8 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
 // took the Schur path (why, κ(X), and the Jordan structure of each repeated pole). Empty if none.
 std::vector<std::string> DesignWarnings(const Design& design);
 
+// The same lines for a bare full-state placement (`stabilis place`): the unstable requested poles
+// (result.unstable_requested) and the Schur path, worded as DesignWarnings words them.
+std::vector<std::string> PlacementWarnings(const PolePlacementResult& result);
+
 }  // namespace stabilis::design
