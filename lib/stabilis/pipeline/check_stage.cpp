@@ -85,6 +85,34 @@ CheckResult CheckPlant(model::PlantSpec spec) {
   return r;
 }
 
+nlohmann::json ControllabilityToJson(const analysis::ControllabilityReport& ctrb) {
+  return {
+    {"controllable", ctrb.controllable},
+    {"tests_disagree", ctrb.tests_disagree},
+    {"kalman", {{"rank", ctrb.kalman.rank},
+                {"singular_values", report::VectorToJson(ctrb.kalman.singular_values)},
+                {"tolerance", ctrb.kalman.tolerance}}},
+    {"staircase", {{"controllable_dimension", ctrb.staircase.controllable_dimension},
+                   {"block_sizes", ctrb.staircase.block_sizes},
+                   {"controllability_indices", ctrb.staircase.controllability_indices},
+                   {"tolerance", ctrb.staircase.tolerance}}},
+    {"pbh", {{"margin", ctrb.pbh.margin},
+             {"worst_eigenvalue", {ctrb.pbh.worst_eigenvalue.real(), ctrb.pbh.worst_eigenvalue.imag()}},
+             {"distance_estimate", ctrb.pbh.distance_estimate}}},
+    {"nearly_uncontrollable", ctrb.nearly_uncontrollable},
+    {"distance_to_uncontrollability", report::DoubleToJson(ctrb.distance_to_uncontrollability)},
+    {"distance_measure", analysis::ToString(ctrb.distance_measure)},
+    {"distance_threshold", report::DoubleToJson(ctrb.distance_threshold)},
+    {"summary", ctrb.Summary()}};
+}
+
+std::string ControllabilityToText(const analysis::ControllabilityReport& ctrb) {
+  std::string out = "controllability:\n" + ctrb.Summary();
+  if (out.back() != '\n') out += "\n";
+  out += ctrb.controllable ? "verdict: controllable\n" : "verdict: NOT controllable\n";
+  return out;
+}
+
 nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rendering) {
   const auto& [spec, pm, op, lin, ctrb, spectrum] = PartsOf(check);
   const model::TextFormat format = rendering.format;
@@ -122,24 +150,7 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
     }
   }
   doc["eigenvalues_A"] = report::ComplexVectorToJson(spectrum.Eigenvalues());
-  doc["controllability"] = {
-      {"controllable", ctrb.controllable},
-      {"tests_disagree", ctrb.tests_disagree},
-      {"kalman", {{"rank", ctrb.kalman.rank},
-                  {"singular_values", report::VectorToJson(ctrb.kalman.singular_values)},
-                  {"tolerance", ctrb.kalman.tolerance}}},
-      {"staircase", {{"controllable_dimension", ctrb.staircase.controllable_dimension},
-                     {"block_sizes", ctrb.staircase.block_sizes},
-                     {"controllability_indices", ctrb.staircase.controllability_indices},
-                     {"tolerance", ctrb.staircase.tolerance}}},
-      {"pbh", {{"margin", ctrb.pbh.margin},
-               {"worst_eigenvalue", {ctrb.pbh.worst_eigenvalue.real(), ctrb.pbh.worst_eigenvalue.imag()}},
-               {"distance_estimate", ctrb.pbh.distance_estimate}}},
-      {"nearly_uncontrollable", ctrb.nearly_uncontrollable},
-      {"distance_to_uncontrollability", report::DoubleToJson(ctrb.distance_to_uncontrollability)},
-      {"distance_measure", analysis::ToString(ctrb.distance_measure)},
-      {"distance_threshold", report::DoubleToJson(ctrb.distance_threshold)},
-      {"summary", ctrb.Summary()}};
+  doc["controllability"] = ControllabilityToJson(ctrb);
   return doc;
 }
 
@@ -182,9 +193,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   }
   out += "\neigenvalues of A:";
   for (const auto& mode : spectrum.modes) out.append(" ").append(analysis::EigenvalueToString(mode.eigenvalue)).append(";");
-  out += "\n\ncontrollability:\n" + ctrb.Summary();
-  if (out.back() != '\n') out += "\n";
-  out += ctrb.controllable ? "verdict: controllable\n" : "verdict: NOT controllable\n";
+  out += "\n\n" + ControllabilityToText(ctrb);
   return out;
 }
 

@@ -37,4 +37,10 @@ struct CheckRendering {
 nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rendering = {});
 std::string CheckToText(const CheckResult& check, const CheckRendering& rendering = {});
 
+// The controllability parts of both renderings, shared with `stabilis ctrb`: the "controllability"
+// object of `check --json`, and the text from "controllability:" (the report's Summary()) to the
+// "verdict: ..." line, ending in a newline.
+nlohmann::json ControllabilityToJson(const analysis::ControllabilityReport& ctrb);
+std::string ControllabilityToText(const analysis::ControllabilityReport& ctrb);
+
 }  // namespace stabilis::pipeline
