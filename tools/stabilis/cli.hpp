@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include <functional>
@@ -34,6 +35,15 @@ Command AddTuneCommand(CLI::App& parent);
 Command AddExportCommand(CLI::App& parent);
 Command AddSimulateCommand(CLI::App& parent);
 Command AddReportCommand(CLI::App& parent);
+Command AddPlaceCommand(CLI::App& parent);
+Command AddCtrbCommand(CLI::App& parent);
+
+// A of --a and B of --b (Matrix Market or .npy, model::ReadMatrixFile), A n×n with n ≥ 1 and B n×m
+// with m ≥ 1 (matrix_args.cpp). @throws InputError naming the file whose shape is wrong.
+struct MatrixPair {
+  Eigen::MatrixXd A, B;
+};
+MatrixPair ReadMatrixPair(const std::string& a_path, const std::string& b_path);
 
 // Writes `text` to `path` atomically: a temporary file in the same folder, then rename, so a
 // reader never sees a partial file and a failure leaves no file. @throws InputError.

@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<Command> commands = {AddCheckCommand(app), AddDesignCommand(app), AddVerifyCommand(app), AddLyapCommand(app), AddTuneCommand(app),
                                    AddExportCommand(app), AddSimulateCommand(app),
-                                   AddReportCommand(app)};
+                                   AddReportCommand(app), AddPlaceCommand(app), AddCtrbCommand(app)};
   for (auto& command : commands) command.app->set_version_flag("--version", std::string("stabilis ") + STABILIS_VERSION);
 
   g_command_line = CommandLine(argc, argv);
