@@ -1,5 +1,6 @@
 // `stabilis lyap --a A.mtx [--s S.mtx] [--psi X] [--strict] -o R.mtx`: the bare shifted Lyapunov
-// solver A_Cᵀ R + R A_C + ψ R = −S (Rubio 2018 eq. (15)), Matrix Market in and out, S = I by default.
+// solver A_Cᵀ R + R A_C + ψ R = −S (Rubio 2018 eq. (15)), Matrix Market or .npy in and out (by
+// extension, model::ReadMatrixFile), S = I by default.
 //
 // R is written when it is accurate: status ok, or ill_conditioned with a forward error estimate
 // (after refinement) within LyapunovOptions::max_forward_error = 1e-8; the message on stderr names
@@ -16,7 +17,7 @@
 #include "cli.hpp"
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/model/error.hpp"
-#include "stabilis/model/matrix_market.hpp"
+#include "stabilis/model/matrix_file.hpp"
 
 namespace stabilis::cli {
 namespace {
@@ -44,11 +45,11 @@ void CheckSymmetricToRounding(const std::string& path, const Eigen::MatrixXd& S)
 }
 
 int RunLyap(const LyapArgs& args) {
-  const Eigen::MatrixXd A = model::ReadMatrixMarket(args.a);
+  const Eigen::MatrixXd A = model::ReadMatrixFile(args.a);
   if (A.rows() != A.cols()) throw InputError({args.a, 0, 0}, fmt::format("A must be square, is {}×{}", A.rows(), A.cols()));
   Eigen::MatrixXd S = Eigen::MatrixXd::Identity(A.rows(), A.rows());
   if (!args.s.empty()) {
-    S = model::ReadMatrixMarket(args.s);
+    S = model::ReadMatrixFile(args.s);
     if (S.rows() != A.rows() || S.cols() != A.rows()) {
       throw InputError({args.s, 0, 0}, fmt::format("S must be {0}×{0} like A", A.rows()));
     }
@@ -62,8 +63,8 @@ int RunLyap(const LyapArgs& args) {
   if (has_r && !r_definite)
     definiteness = "R is not positive definite (no Lyapunov certificate; S = -I or an indefinite S gives such an R)";
   if (write && !args.out.empty()) {
-    const std::string text = model::FormatMatrixMarket(
-        sol.R, fmt::format("R solving A'R + RA + psi R = -S, psi = {:.17g}; written by stabilis lyap", args.psi));
+    const std::string text = model::FormatMatrixFile(
+        args.out, sol.R, fmt::format("R solving A'R + RA + psi R = -S, psi = {:.17g}; written by stabilis lyap", args.psi));
     WriteFileAtomically(args.out, text);
   }
   std::string withheld;
@@ -112,12 +113,12 @@ Command AddLyapCommand(CLI::App& parent) {
       "Solve A'R + RA + psi R = -S (Matrix Market in and out). Balanced Bartels-Stewart with iterative "
       "refinement; an ill-conditioned R is written when its forward error estimate is <= 1e-8 (see --strict). "
       "S must be symmetric to rounding (4 n u, then symmetrized with a note) and need not be definite.");
-  app->add_option("--a", args->a, "A (Matrix Market)")->required();
+  app->add_option("--a", args->a, "A (Matrix Market .mtx or NumPy .npy)")->required();
   app->add_option("--s", args->s,
-                  "S (Matrix Market, symmetric to rounding; default I; S = -I or indefinite S give an R that is not "
+                  "S (.mtx or .npy, symmetric to rounding; default I; S = -I or indefinite S give an R that is not "
                   "positive definite)");
   app->add_option("--psi", args->psi, "shift psi >= 0 (default 0)")->check(CLI::NonNegativeNumber);
-  app->add_option("-o,--output", args->out, "where to write R (Matrix Market)");
+  app->add_option("-o,--output", args->out, "where to write R (.npy if the name ends so, else Matrix Market)");
   app->add_flag("--strict", args->strict,
                 "refuse (exit 1, nothing written) any ill-conditioned R, however accurate its refined estimate");
   app->add_flag("--json", args->json, "print one JSON document on stdout");
