@@ -46,7 +46,7 @@ target_compile_options(stabilis_fuzz_readers PRIVATE
 target_link_libraries(stabilis_fuzz_readers
   PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json yaml-cpp OpenSSL::Crypto)
 
-foreach(target spec expression matrix_market design_json)
+foreach(target spec expression matrix_market design_json npy)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_compile_options(fuzz_${target} PRIVATE
     -fsanitize=fuzzer,${STABILIS_FUZZ_SANITIZERS} ${STABILIS_FUZZ_FLAGS})

@@ -3,7 +3,7 @@
 #
 #   tools/fuzz/run.sh SECONDS [TARGET...]      (default: every target)
 #
-# Targets: spec expression matrix_market design_json. Builds in build-fuzz/ at the repository
+# Targets: spec expression matrix_market design_json npy. Builds in build-fuzz/ at the repository
 # root (clang++, nice 19, -j1). Each target starts from build-fuzz/corpus/<target>/ (the grown
 # corpus, kept between runs) and the seeds in tools/fuzz/corpus/<target>/ (never written).
 # Crash/timeout/OOM inputs go to build-fuzz/artifacts/<target>/, logs to build-fuzz/logs/.
@@ -12,7 +12,7 @@
 # timeout or an out-of-memory), 2 on a usage or build error.
 set -uo pipefail
 
-usage() { echo "usage: $0 SECONDS [spec|expression|matrix_market|design_json ...]" >&2; exit 2; }
+usage() { echo "usage: $0 SECONDS [spec|expression|matrix_market|design_json|npy ...]" >&2; exit 2; }
 [[ $# -ge 1 && $1 =~ ^[0-9]+$ && $1 -gt 0 ]] || usage
 seconds=$1
 shift
@@ -20,13 +20,13 @@ shift
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
 build=$root/build-fuzz
-all_targets=(spec expression matrix_market design_json)
+all_targets=(spec expression matrix_market design_json npy)
 targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=("${all_targets[@]}")
 
 # Longest input per target: big enough for the seeds (specs ~2.5 KB, design.json ~5.5 KB),
 # small enough to keep executions fast.
-declare -A max_len=([spec]=8192 [expression]=1024 [matrix_market]=4096 [design_json]=16384)
+declare -A max_len=([spec]=8192 [expression]=1024 [matrix_market]=4096 [design_json]=16384 [npy]=512)
 for t in "${targets[@]}"; do
   [[ -n ${max_len[$t]:-} ]] || { echo "unknown target '$t'" >&2; usage; }
 done
