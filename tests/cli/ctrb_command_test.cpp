@@ -23,8 +23,9 @@ using Eigen::MatrixXd;
 class CtrbCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("stabilis_ctrb_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("stabilis_ctrb_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -42,11 +43,12 @@ TEST_F(CtrbCommand, ControllablePairExitsZeroWithCheckWordingAndWritesTheKalmanM
   MatrixXd A(4, 4), B(4, 2);
   A << 0.5, 1, 0, -2, 0, -1, 3, 0.25, 1.5, 0, 0.2, 1, -0.7, 2, 0, 0.1;
   B << 1, 0, 0, 0, 0.5, 1, 0, 2;
-  const RunResult run = RunStabilis("ctrb --a " + Write("A.mtx", A) + " --b " + Write("B.npy", B) + " -o " +
-                                    Path("C.npy"));
+  const RunResult run = RunStabilis("ctrb --a " + Write("A.mtx", A) + " --b " + Write("B.npy", B) +
+                                    " -o " + Path("C.npy"));
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   // The controllability section is check's, word for word.
-  const std::string section = pipeline::ControllabilityToText(analysis::AnalyzeControllability(A, B));
+  const std::string section =
+      pipeline::ControllabilityToText(analysis::AnalyzeControllability(A, B));
   EXPECT_NE(run.out.find("\n\n" + section), std::string::npos) << run.out << "\n---\n" << section;
   EXPECT_NE(run.out.find("verdict: controllable\n"), std::string::npos);
   EXPECT_NE(run.out.find("Kalman rank (Rubio 2018 eq. 8): 4 of 4"), std::string::npos) << run.out;
@@ -91,13 +93,13 @@ TEST_F(CtrbCommand, UncontrollablePairExitsOneAndNamesTheUncontrollableEigenvalu
 
 TEST_F(CtrbCommand, BadInputExitsTwoAndWritesNothing) {
   const std::string a = Write("A.mtx", MatrixXd::Identity(3, 3));
-  const RunResult rows = RunStabilis("ctrb --a " + a + " --b " + Write("B.mtx", MatrixXd::Ones(2, 1)) + " -o " +
-                                     Path("C.mtx"));
+  const RunResult rows = RunStabilis("ctrb --a " + a + " --b " +
+                                     Write("B.mtx", MatrixXd::Ones(2, 1)) + " -o " + Path("C.mtx"));
   EXPECT_EQ(rows.exit_code, 2);
   EXPECT_EQ(rows.err.rfind(Path("B.mtx") + ": error: B must have 3 rows", 0), 0u) << rows.err;
   EXPECT_FALSE(fs::exists(Path("C.mtx")));
-  const RunResult square = RunStabilis("ctrb --a " + Write("A23.npy", MatrixXd::Ones(2, 3)) + " --b " +
-                                       Path("B.mtx") + " -o " + Path("C.mtx"));
+  const RunResult square = RunStabilis("ctrb --a " + Write("A23.npy", MatrixXd::Ones(2, 3)) +
+                                       " --b " + Path("B.mtx") + " -o " + Path("C.mtx"));
   EXPECT_EQ(square.exit_code, 2);
   EXPECT_NE(square.err.find("A must be square"), std::string::npos) << square.err;
   EXPECT_FALSE(fs::exists(Path("C.mtx")));

@@ -25,8 +25,9 @@ using Eigen::MatrixXd;
 class PlaceCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("stabilis_place_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("stabilis_place_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -77,8 +78,9 @@ void ExpectPlaced(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K,
 TEST_F(PlaceCommand, PlacesAComplexPairAndWritesMatrixMarket) {
   MatrixXd A, B;
   FourByFour(&A, &B);
-  const RunResult run = RunStabilis("place --json --a " + Write("A.mtx", A) + " --b " + Write("B.mtx", B) +
-                                    " --poles \"-1,-2,-3+4i,-3-4i\" -o " + Path("K.mtx"));
+  const RunResult run =
+      RunStabilis("place --json --a " + Write("A.mtx", A) + " --b " + Write("B.mtx", B) +
+                  " --poles \"-1,-2,-3+4i,-3-4i\" -o " + Path("K.mtx"));
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   const nlohmann::json j = nlohmann::json::parse(run.out);
   EXPECT_EQ(j["command"], "place");
@@ -108,11 +110,14 @@ TEST_F(PlaceCommand, ReadsAndWritesNpyAndReadsAOneDimensionalBAsAColumn) {
   std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (4,), }";
   header.append((64 - (10 + header.size() + 1) % 64) % 64, ' ');
   header += '\n';
-  std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(header.size()) + '\0' + header;
-  for (Eigen::Index k = 0; k < 4; ++k) bytes.append(reinterpret_cast<const char*>(&b(k)), 8);  // little-endian host
+  std::string bytes =
+      std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(header.size()) + '\0' + header;
+  for (Eigen::Index k = 0; k < 4; ++k)
+    bytes.append(reinterpret_cast<const char*>(&b(k)), 8);  // little-endian host
   const std::string b_path = WriteText("b.npy", bytes);
-  const RunResult run = RunStabilis("place --a " + Write("A.npy", A) + " --b " + b_path +
-                                    " --poles \"-1, -2, -3 + 4i, -3 - 4i\" --method KNV0 -o " + Path("K.npy"));
+  const RunResult run =
+      RunStabilis("place --a " + Write("A.npy", A) + " --b " + b_path +
+                  " --poles \"-1, -2, -3 + 4i, -3 - 4i\" --method KNV0 -o " + Path("K.npy"));
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   EXPECT_NE(run.out.find("achieved"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("kappa(X)"), std::string::npos) << run.out;
@@ -133,17 +138,21 @@ TEST_F(PlaceCommand, RepeatedPolesTakeTheSchurPathAndUnstablePolesAreWarnedAbout
   MatrixXd A, B;
   FourByFour(&A, &B);
   const std::string a = Write("A.mtx", A), b = Write("b.mtx", B.col(0));
-  const RunResult schur = RunStabilis("place --json --a " + a + " --b " + b + " --poles -2,-2,-2,-2");
+  const RunResult schur =
+      RunStabilis("place --json --a " + a + " --b " + b + " --poles -2,-2,-2,-2");
   ASSERT_EQ(schur.exit_code, 0) << schur.err;
   const nlohmann::json j = nlohmann::json::parse(schur.out);
   EXPECT_EQ(j["path"], "schur");
   EXPECT_TRUE(j["defective"].get<bool>());
   ASSERT_EQ(j["warnings"].size(), 1u);
-  EXPECT_NE(j["warnings"][0].get<std::string>().find("Schur method"), std::string::npos) << j.dump();
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("Schur method"), std::string::npos)
+      << j.dump();
 
-  const RunResult unstable = RunStabilis("place --a " + a + " --b " + Write("B.mtx", B) + " --poles 1,-2,-3,-4");
+  const RunResult unstable =
+      RunStabilis("place --a " + a + " --b " + Write("B.mtx", B) + " --poles 1,-2,-3,-4");
   ASSERT_EQ(unstable.exit_code, 0) << unstable.err;
-  EXPECT_NE(unstable.out.find("warning: requested spectrum is unstable (Re >= 0): 1;"), std::string::npos)
+  EXPECT_NE(unstable.out.find("warning: requested spectrum is unstable (Re >= 0): 1;"),
+            std::string::npos)
       << unstable.out;
 }
 
@@ -152,11 +161,13 @@ TEST_F(PlaceCommand, AnUncontrollableModeThatIsNotRequestedExitsOneAndWritesNoth
   A.diagonal() << -1, -2, 5;
   B << 1, 1, 0;  // the mode 5 is uncontrollable
   const std::string a = Write("A.mtx", A), b = Write("B.mtx", B);
-  const RunResult run = RunStabilis("place --a " + a + " --b " + b + " --poles -1,-2,-3 -o " + Path("K.mtx"));
+  const RunResult run =
+      RunStabilis("place --a " + a + " --b " + b + " --poles -1,-2,-3 -o " + Path("K.mtx"));
   EXPECT_EQ(run.exit_code, 1) << run.err << run.out;
   EXPECT_NE(run.err.find("uncontrollable"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(Path("K.mtx")));
-  const RunResult json = RunStabilis("place --json --a " + a + " --b " + b + " --poles -1,-2,-3 -o " + Path("K.mtx"));
+  const RunResult json =
+      RunStabilis("place --json --a " + a + " --b " + b + " --poles -1,-2,-3 -o " + Path("K.mtx"));
   EXPECT_EQ(json.exit_code, 1);
   const nlohmann::json j = nlohmann::json::parse(json.out);
   EXPECT_FALSE(j["success"].get<bool>());
@@ -164,7 +175,8 @@ TEST_F(PlaceCommand, AnUncontrollableModeThatIsNotRequestedExitsOneAndWritesNoth
   EXPECT_NEAR(j["uncontrollable_modes"][0][0].get<double>(), 5.0, 1e-12);
   EXPECT_FALSE(fs::exists(Path("K.mtx")));
   // Requested, the uncontrollable mode stays where it is and the rest is placed.
-  const RunResult kept = RunStabilis("place --a " + a + " --b " + b + " --poles -3,-4,5 -o " + Path("K.mtx"));
+  const RunResult kept =
+      RunStabilis("place --a " + a + " --b " + b + " --poles -3,-4,5 -o " + Path("K.mtx"));
   EXPECT_EQ(kept.exit_code, 0) << kept.err;
   EXPECT_TRUE(fs::exists(Path("K.mtx")));
 }
@@ -178,18 +190,26 @@ TEST_F(PlaceCommand, BadInputExitsTwoWithAPositionAndWritesNothing) {
     std::string arguments, error_prefix, fragment;
   };
   const std::vector<Case> cases = {
-      {"--a " + Write("A34.mtx", A.topRows(3)) + " --b " + b + poles, Path("A34.mtx") + ": error: ", "square"},
-      {"--a " + a + " --b " + Write("B3.mtx", B.topRows(3)) + poles, Path("B3.mtx") + ": error: ", "4 rows"},
-      {"--a " + a + " --b " + b + " --poles -1,-2,-3 -o " + k, "--poles: error: ", "3 poles given, expected 4"},
-      {"--a " + a + " --b " + b + " --poles=-1,-2,-3x,-4 -o " + k, "--poles:1:9: error: ", "unexpected 'x'"},
-      {"--a " + a + " --b " + b + " --poles=-1,-2,-3+1i,-4 -o " + k, "--poles:1:7: error: ", "no conjugate"},
+      {"--a " + Write("A34.mtx", A.topRows(3)) + " --b " + b + poles,
+       Path("A34.mtx") + ": error: ", "square"},
+      {"--a " + a + " --b " + Write("B3.mtx", B.topRows(3)) + poles,
+       Path("B3.mtx") + ": error: ", "4 rows"},
+      {"--a " + a + " --b " + b + " --poles -1,-2,-3 -o " + k,
+       "--poles: error: ", "3 poles given, expected 4"},
+      {"--a " + a + " --b " + b + " --poles=-1,-2,-3x,-4 -o " + k,
+       "--poles:1:9: error: ", "unexpected 'x'"},
+      {"--a " + a + " --b " + b + " --poles=-1,-2,-3+1i,-4 -o " + k,
+       "--poles:1:7: error: ", "no conjugate"},
       {"--a " + a + " --b " + b + " --method simplex" + poles, "--method: error: ", "knv0"},
-      {"--a " + WriteText("nan.mtx", "%%MatrixMarket matrix array real general\n1 1\nnan\n") + " --b " + b + poles,
+      {"--a " + WriteText("nan.mtx", "%%MatrixMarket matrix array real general\n1 1\nnan\n") +
+           " --b " + b + poles,
        Path("nan.mtx") + ":3:1: error: ", "finite"},
-      {"--a " + a + " --b " + WriteText("B.txt", "1 2\n") + poles, Path("B.txt") + ": error: ", "(.npy)"},
-      {"--a " + Path("missing.npy") + " --b " + b + poles, Path("missing.npy") + ": error: ", "cannot open"},
-      {"--a " + WriteText("bad.npy", "\x93NUMPY\x01") + " --b " + b + poles, Path("bad.npy") + ": error: ",
-       "truncated"},
+      {"--a " + a + " --b " + WriteText("B.txt", "1 2\n") + poles,
+       Path("B.txt") + ": error: ", "(.npy)"},
+      {"--a " + Path("missing.npy") + " --b " + b + poles,
+       Path("missing.npy") + ": error: ", "cannot open"},
+      {"--a " + WriteText("bad.npy", "\x93NUMPY\x01") + " --b " + b + poles,
+       Path("bad.npy") + ": error: ", "truncated"},
   };
   for (const Case& c : cases) {
     const RunResult run = RunStabilis("place " + c.arguments);

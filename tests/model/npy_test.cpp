@@ -39,31 +39,39 @@ std::string NpyFile(int major, std::string header, const std::string& data, bool
   std::string out = "\x93NUMPY";
   out += static_cast<char>(major);
   out += '\0';
-  for (std::size_t k = 0; k < prefix - 8; ++k) out += static_cast<char>((header.size() >> (8 * k)) & 0xff);
+  for (std::size_t k = 0; k < prefix - 8; ++k)
+    out += static_cast<char>((header.size() >> (8 * k)) & 0xff);
   return out + header + data;
 }
 
 std::string Header(const std::string& descr, bool fortran, const std::string& shape) {
-  return "{'descr': '" + descr + "', 'fortran_order': " + (fortran ? "True" : "False") + ", 'shape': " + shape + ", }";
+  return "{'descr': '" + descr + "', 'fortran_order': " + (fortran ? "True" : "False") +
+         ", 'shape': " + shape + ", }";
 }
 
 // The bytes of `bits` (its low `size` bytes) in the given byte order.
 std::string Bytes(std::uint64_t bits, int size, bool big_endian) {
   std::string out(static_cast<std::size_t>(size), '\0');
-  for (int k = 0; k < size; ++k) out[static_cast<std::size_t>(big_endian ? size - 1 - k : k)] = static_cast<char>(bits >> (8 * k));
+  for (int k = 0; k < size; ++k)
+    out[static_cast<std::size_t>(big_endian ? size - 1 - k : k)] =
+        static_cast<char>(bits >> (8 * k));
   return out;
 }
 
 // The raw bits of `value` stored as dtype kind/size.
 std::uint64_t Bits(double value, char kind, int size) {
-  if (kind == 'f') return size == 8 ? std::bit_cast<std::uint64_t>(value) : std::bit_cast<std::uint32_t>(static_cast<float>(value));
-  return static_cast<std::uint64_t>(static_cast<std::int64_t>(value));  // two's complement, truncated by Bytes
+  if (kind == 'f')
+    return size == 8 ? std::bit_cast<std::uint64_t>(value)
+                     : std::bit_cast<std::uint32_t>(static_cast<float>(value));
+  return static_cast<std::uint64_t>(
+      static_cast<std::int64_t>(value));  // two's complement, truncated by Bytes
 }
 
 void ExpectNpyError(const std::string& bytes, const std::string& fragment) {
   try {
     const MatrixXd M = ParseNpy(bytes, "m.npy");
-    ADD_FAILURE() << "no InputError (expected '" << fragment << "'), parsed " << M.rows() << "x" << M.cols();
+    ADD_FAILURE() << "no InputError (expected '" << fragment << "'), parsed " << M.rows() << "x"
+                  << M.cols();
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().file, "m.npy");
     EXPECT_EQ(e.where().line, 0);
@@ -73,7 +81,8 @@ void ExpectNpyError(const std::string& bytes, const std::string& fragment) {
 }
 
 std::filesystem::path NpyTempPath(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("stabilis_npy_test_" + std::to_string(::getpid()) + "_" + name);
+  return std::filesystem::temp_directory_path() /
+         ("stabilis_npy_test_" + std::to_string(::getpid()) + "_" + name);
 }
 
 TEST(Npy, FormatParseRoundTripsDoublesExactly) {
@@ -88,16 +97,19 @@ TEST(Npy, FormatParseRoundTripsDoublesExactly) {
   const std::string bytes = FormatNpy(M);
   ASSERT_GE(bytes.size(), 10u);
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
-  const std::size_t header_length = static_cast<unsigned char>(bytes[8]) | static_cast<unsigned char>(bytes[9]) << 8;
+  const std::size_t header_length =
+      static_cast<unsigned char>(bytes[8]) | static_cast<unsigned char>(bytes[9]) << 8;
   EXPECT_EQ((10 + header_length) % 64, 0u);  // data aligned as numpy.save aligns it
   EXPECT_EQ(bytes[10 + header_length - 1], '\n');
-  EXPECT_NE(bytes.find("'descr': '<f8', 'fortran_order': False, 'shape': (5, 3)"), std::string::npos);
+  EXPECT_NE(bytes.find("'descr': '<f8', 'fortran_order': False, 'shape': (5, 3)"),
+            std::string::npos);
   EXPECT_EQ(bytes.size(), 10 + header_length + 8 * 15);
   const MatrixXd back = ParseNpy(bytes, "m.npy");
   ASSERT_EQ(back.rows(), 5);
   ASSERT_EQ(back.cols(), 3);
   for (int j = 0; j < 3; ++j)
-    for (int i = 0; i < 5; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(back(i, j)), std::bit_cast<std::uint64_t>(M(i, j)));
+    for (int i = 0; i < 5; ++i)
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(back(i, j)), std::bit_cast<std::uint64_t>(M(i, j)));
   EXPECT_THROW(FormatNpy(MatrixXd::Constant(1, 1, std::nan(""))), PreconditionError);
 }
 
@@ -115,7 +127,9 @@ TEST(Npy, ReadsEveryDtypeOrderAndVersionWrittenByHand) {
                                    {'u', 8}, {'u', 4}, {'u', 2}, {'u', 1}, {'b', 1}};
   int files = 0;
   for (const Type& type : types) {
-    MatrixXd expected = type.kind == 'f' ? signed_values : type.kind == 'b' ? bools : unsigned_values;
+    MatrixXd expected = type.kind == 'f'   ? signed_values
+                        : type.kind == 'b' ? bools
+                                           : unsigned_values;
     if (type.kind == 'i') {
       expected = signed_values;
       expected(0, 2) = 3;  // integers: no 3.5
@@ -150,12 +164,14 @@ TEST(Npy, BigEndianDoublesAndExtremeIntegers) {
   std::string data = Bytes(std::bit_cast<std::uint64_t>(x), 8, true);
   EXPECT_EQ(static_cast<unsigned char>(data[0]), 0xbf);  // sign and exponent first
   EXPECT_EQ(ParseNpy(NpyFile(1, Header(">f8", false, "(1, 1)"), data))(0, 0), x);
-  const std::string i8 = Bytes(static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::min()), 8, true) +
-                         Bytes(static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()), 8, true);
+  const std::string i8 =
+      Bytes(static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::min()), 8, true) +
+      Bytes(static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()), 8, true);
   const MatrixXd M = ParseNpy(NpyFile(1, Header(">i8", false, "(2,)"), i8));
   EXPECT_EQ(M(0, 0), -0x1p63);
   EXPECT_EQ(M(1, 0), 0x1p63);  // 2^63 − 1 rounds to the nearest double
-  EXPECT_EQ(ParseNpy(NpyFile(1, Header("<u8", false, "(1,)"), std::string(8, '\xff')))(0, 0), 0x1p64);
+  EXPECT_EQ(ParseNpy(NpyFile(1, Header("<u8", false, "(1,)"), std::string(8, '\xff')))(0, 0),
+            0x1p64);
   EXPECT_EQ(ParseNpy(NpyFile(1, Header("|i1", false, "(1,)"), "\x80"))(0, 0), -128);
 }
 
@@ -179,7 +195,8 @@ TEST(Npy, MalformedFilesAreRefusedWithTheFileName) {
   const std::string one = Bytes(std::bit_cast<std::uint64_t>(1.0), 8, false);
   const std::string four = one + one + one + one;
   ExpectNpyError("", "does not start with the magic");
-  ExpectNpyError("%%MatrixMarket matrix array real general\n1 1\n1\n", "does not start with the magic");
+  ExpectNpyError("%%MatrixMarket matrix array real general\n1 1\n1\n",
+                 "does not start with the magic");
   ExpectNpyError("\x93NUMPY\x01", "version bytes are missing");
   ExpectNpyError(std::string("\x93NUMPY\x04\x00", 8) + "xx", "unsupported .npy format version 4.0");
   ExpectNpyError(std::string("\x93NUMPY\x01\x01", 8) + "xx", "unsupported .npy format version 1.1");
@@ -188,13 +205,18 @@ TEST(Npy, MalformedFilesAreRefusedWithTheFileName) {
   ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'shape': (2, 2), }", four), "no 'fortran_order'");
   ExpectNpyError(NpyFile(1, "{'fortran_order': False, 'shape': (2, 2)}", four), "no 'descr'");
   ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'fortran_order': False}", four), "no 'shape'");
-  ExpectNpyError(NpyFile(1, Header("<f8", false, "(2, 2)") + "x", four), "after the header's closing '}'");
-  ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2), 'extra': 1}", four),
-                 "unknown key 'extra'");
-  ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'descr': '<f8', 'fortran_order': False, 'shape': (2, 2)}", four),
-                 "'descr' appears twice");
-  ExpectNpyError(NpyFile(1, "{'descr': '<f8' 'fortran_order': False}", four), "expected ',' or '}'");
-  ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2)", four), "expected ',' or '}'");
+  ExpectNpyError(NpyFile(1, Header("<f8", false, "(2, 2)") + "x", four),
+                 "after the header's closing '}'");
+  ExpectNpyError(
+      NpyFile(1, "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2), 'extra': 1}", four),
+      "unknown key 'extra'");
+  ExpectNpyError(
+      NpyFile(1, "{'descr': '<f8', 'descr': '<f8', 'fortran_order': False, 'shape': (2, 2)}", four),
+      "'descr' appears twice");
+  ExpectNpyError(NpyFile(1, "{'descr': '<f8' 'fortran_order': False}", four),
+                 "expected ',' or '}'");
+  ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2)", four),
+                 "expected ',' or '}'");
   ExpectNpyError(NpyFile(1, "{'descr: '<f8'}", four), "expected ':'");
   ExpectNpyError(NpyFile(1, "{descr: '<f8'}", four), "expected a key");
   ExpectNpyError(NpyFile(1, "['descr']", four), "the header to start with '{'");
@@ -204,31 +226,41 @@ TEST(Npy, MalformedFilesAreRefusedWithTheFileName) {
   ExpectNpyError(NpyFile(1, Header("<U3", false, "(2, 2)"), four), "not a real number type");
   ExpectNpyError(NpyFile(1, Header("<f16", false, "(2, 2)"), four), "not supported");
   ExpectNpyError(NpyFile(1, Header("%f8", false, "(2, 2)"), four), "unknown byte order");
-  ExpectNpyError(NpyFile(1, "{'descr': [('a', '<f8')], 'fortran_order': False, 'shape': (2,)}", four),
-                 "structured dtype");
-  ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'fortran_order': 0, 'shape': (2, 2)}", four), "True or False");
+  ExpectNpyError(
+      NpyFile(1, "{'descr': [('a', '<f8')], 'fortran_order': False, 'shape': (2,)}", four),
+      "structured dtype");
+  ExpectNpyError(NpyFile(1, "{'descr': '<f8', 'fortran_order': 0, 'shape': (2, 2)}", four),
+                 "True or False");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "(4)"), four), "is an integer, not a tuple");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "[2, 2]"), four), "to be a tuple");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "(-2, 2)"), four), "non-negative integer");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "(2 2)"), four), "expected ',' or ')'");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "(2, 2"), four), "non-negative integer");
-  ExpectNpyError(NpyFile(1, Header("<f8", false, "(99999999999999999999999, 2)"), four), "too large");
+  ExpectNpyError(NpyFile(1, Header("<f8", false, "(99999999999999999999999, 2)"), four),
+                 "too large");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "()"), one), "0-d array");
   ExpectNpyError(NpyFile(1, Header("<f8", false, "(1, 2, 2)"), four), "3-d array");
-  ExpectNpyError(NpyFile(1, Header("<f8", false, "(100000, 100000)"), four), "too large for a dense matrix");
-  ExpectNpyError(NpyFile(1, "{'descr': '<f8\\n', 'fortran_order': False, 'shape': (2, 2)}", four), "escapes");
+  ExpectNpyError(NpyFile(1, Header("<f8", false, "(100000, 100000)"), four),
+                 "too large for a dense matrix");
+  ExpectNpyError(NpyFile(1, "{'descr': '<f8\\n', 'fortran_order': False, 'shape': (2, 2)}", four),
+                 "escapes");
   ExpectNpyError(NpyFile(1, "{'descr': '<f8", four, false), "unterminated string");
 }
 
 TEST(Npy, TruncatedOrOverlongDataAndNonFiniteValuesAreRefused) {
   const std::string one = Bytes(std::bit_cast<std::uint64_t>(1.0), 8, false);
   const std::string header = Header("<f8", false, "(2, 2)");
-  ExpectNpyError(NpyFile(1, header, ""), "truncated .npy data: shape and dtype need 32 bytes after the header, the file has 0");
+  ExpectNpyError(
+      NpyFile(1, header, ""),
+      "truncated .npy data: shape and dtype need 32 bytes after the header, the file has 0");
   ExpectNpyError(NpyFile(2, header, one + one + one + one.substr(0, 7)), "the file has 31");
-  ExpectNpyError(NpyFile(3, header, one + one + one + one + "\n"), "more data than the header declares: 1 bytes");
+  ExpectNpyError(NpyFile(3, header, one + one + one + one + "\n"),
+                 "more data than the header declares: 1 bytes");
   const std::string nan = Bytes(std::bit_cast<std::uint64_t>(std::nan("")), 8, false);
-  ExpectNpyError(NpyFile(1, header, one + one + nan + one), "entry (2, 1) at byte 144 is not finite (nan)");
-  const std::string inf = Bytes(std::bit_cast<std::uint32_t>(-std::numeric_limits<float>::infinity()), 4, true);
+  ExpectNpyError(NpyFile(1, header, one + one + nan + one),
+                 "entry (2, 1) at byte 144 is not finite (nan)");
+  const std::string inf =
+      Bytes(std::bit_cast<std::uint32_t>(-std::numeric_limits<float>::infinity()), 4, true);
   ExpectNpyError(NpyFile(1, Header(">f4", true, "(1, 1)"), inf), "is not finite (-inf)");
   ExpectNpyError(NpyFile(1, Header("|b1", false, "(2,)"), "\x01\x02"), "neither 0 nor 1");
 }
@@ -244,16 +276,23 @@ TEST(Npy, RandomBytesNeverCrash) {
     if (trial % 4 == 0) {
       bytes.resize(rng() % 200);
       for (char& c : bytes) c = static_cast<char>(rng());
-      if (trial % 8 == 0 && bytes.size() >= 8) bytes.replace(0, 8, std::string("\x93NUMPY\x01\x00", 8));
+      if (trial % 8 == 0 && bytes.size() >= 8)
+        bytes.replace(0, 8, std::string("\x93NUMPY\x01\x00", 8));
     } else {
       bytes = valid;
       const int edits = 1 + static_cast<int>(rng() % 4);
       for (int e = 0; e < edits; ++e) {
         const std::size_t at = rng() % bytes.size();
         switch (rng() % 3) {
-          case 0: bytes[at] = static_cast<char>(rng()); break;
-          case 1: bytes.erase(at, 1 + rng() % 8); break;
-          default: bytes.insert(at, 1, "(),:' 0123456789TFLfiub<>|"[rng() % 26]); break;
+          case 0:
+            bytes[at] = static_cast<char>(rng());
+            break;
+          case 1:
+            bytes.erase(at, 1 + rng() % 8);
+            break;
+          default:
+            bytes.insert(at, 1, "(),:' 0123456789TFLfiub<>|"[rng() % 26]);
+            break;
         }
         if (bytes.empty()) break;
       }
@@ -284,7 +323,8 @@ TEST(Npy, ReadMatrixFileDispatchesOnTheExtension) {
     ADD_FAILURE() << "a .txt file was read";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().file, txt.string());
-    EXPECT_NE(e.message().find("Matrix Market (.mtx) or NumPy (.npy)"), std::string::npos) << e.what();
+    EXPECT_NE(e.message().find("Matrix Market (.mtx) or NumPy (.npy)"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(ReadMatrixFile(NpyTempPath("missing.npy").string()), InputError);
   // A Matrix Market file named .npy is refused as .npy, not guessed at.
@@ -294,7 +334,9 @@ TEST(Npy, ReadMatrixFileDispatchesOnTheExtension) {
   for (const auto& path : {npy, mtx, txt, wrong}) std::filesystem::remove(path);
 }
 
-bool NumpyAvailable() { return std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0; }
+bool NumpyAvailable() {
+  return std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0;
+}
 
 // Files numpy itself writes (np.save and format.write_array at versions 1.0, 2.0, 3.0) read back;
 // our file is read by np.load.
@@ -316,12 +358,16 @@ TEST(Npy, InteroperatesWithNumpy) {
       "np.save(d + '/b1.npy', np.array([[True, False, True], [False, True, True]]))\n"
       "np.save(d + '/vec.npy', np.array([1.0, 2.0, 3.0]))\n"
       "for v in [(2, 0), (3, 0)]:\n"
-      "    with open(d + '/v%d.npy' % v[0], 'wb') as f: F.write_array(f, (a * 4).astype('<i4'), version=v)\n"
+      "    with open(d + '/v%d.npy' % v[0], 'wb') as f: F.write_array(f, (a * 4).astype('<i4'), "
+      "version=v)\n"
       "b = np.load(d + '/ours.npy')\n"
       "expected = np.array([[0.1, -2, 3e300], [-0.0, 5, 1.0 / 3]])\n"
-      "sys.exit(0 if b.dtype == np.float64 and b.shape == (2, 3) and (b == expected).all() else 3)\n";
+      "sys.exit(0 if b.dtype == np.float64 and b.shape == (2, 3) and (b == expected).all() else "
+      "3)\n";
   std::ofstream((dir / "write.py").string()) << script;
-  ASSERT_EQ(std::system(("/usr/bin/python3 " + (dir / "write.py").string() + " " + dir.string()).c_str()), 0)
+  ASSERT_EQ(
+      std::system(("/usr/bin/python3 " + (dir / "write.py").string() + " " + dir.string()).c_str()),
+      0)
       << "numpy could not write the fixtures or read our file";
   const MatrixXd a = (MatrixXd(2, 3) << 1, 2, 3, 4, 5, 6).finished() / 4;
   EXPECT_EQ(ReadNpy((dir / "c_f8.npy").string()), a);

@@ -27,7 +27,8 @@ void ExpectPoleError(const std::string& text, int column, const std::string& fra
 }
 
 TEST(PoleList, ReadsRealAndComplexSpellings) {
-  const Eigen::VectorXcd p = ParsePoleList("-1, -2.5e1,-3+4i, -3-4i , 2j,-2j, -1 + i, -1 - i, +5", "--poles");
+  const Eigen::VectorXcd p =
+      ParsePoleList("-1, -2.5e1,-3+4i, -3-4i , 2j,-2j, -1 + i, -1 - i, +5", "--poles");
   ASSERT_EQ(p.size(), 9);
   EXPECT_EQ(p(0), C(-1, 0));
   EXPECT_EQ(p(1), C(-25, 0));

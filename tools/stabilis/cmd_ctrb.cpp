@@ -39,10 +39,12 @@ int RunCtrb(const CtrbArgs& args) {
   const analysis::ControllabilityReport ctrb = analysis::AnalyzeControllability(A, B);
   const analysis::Spectrum spectrum = analysis::ComputeSpectrum(A);
   if (!args.out.empty()) {
-    const std::string comment = fmt::format("controllability matrix [B AB ... A^{}B] of a {}x{} A and a {}x{} B; "
-                                            "written by stabilis ctrb", A.rows() - 1, A.rows(), A.cols(), B.rows(),
-                                            B.cols());
-    WriteFileAtomically(args.out, model::FormatMatrixFile(args.out, CtrbKalmanMatrix(A, B), comment));
+    const std::string comment = fmt::format(
+        "controllability matrix [B AB ... A^{}B] of a {}x{} A and a {}x{} B; "
+        "written by stabilis ctrb",
+        A.rows() - 1, A.rows(), A.cols(), B.rows(), B.cols());
+    WriteFileAtomically(args.out,
+                        model::FormatMatrixFile(args.out, CtrbKalmanMatrix(A, B), comment));
   }
   const int code = ctrb.controllable ? kSuccess : kNegativeVerdict;
   if (args.json) {
@@ -58,12 +60,14 @@ int RunCtrb(const CtrbArgs& args) {
     PrintJson(doc);
     return code;
   }
-  std::string out = fmt::format("pair (A, B): {} states, {} input{}\neigenvalues of A:", A.rows(), B.cols(),
-                                B.cols() == 1 ? "" : "s");
-  for (const auto& mode : spectrum.modes) out.append(" ").append(analysis::EigenvalueToString(mode.eigenvalue)).append(";");
+  std::string out = fmt::format("pair (A, B): {} states, {} input{}\neigenvalues of A:", A.rows(),
+                                B.cols(), B.cols() == 1 ? "" : "s");
+  for (const auto& mode : spectrum.modes)
+    out.append(" ").append(analysis::EigenvalueToString(mode.eigenvalue)).append(";");
   out += "\n\n" + pipeline::ControllabilityToText(ctrb);
   if (!args.out.empty())
-    out += fmt::format("wrote the controllability matrix ({}×{}) to {}\n", A.rows(), A.rows() * B.cols(), args.out);
+    out += fmt::format("wrote the controllability matrix ({}×{}) to {}\n", A.rows(),
+                       A.rows() * B.cols(), args.out);
   std::cout << out;
   return code;
 }
@@ -72,14 +76,16 @@ int RunCtrb(const CtrbArgs& args) {
 
 Command AddCtrbCommand(CLI::App& parent) {
   auto args = std::make_shared<CtrbArgs>();
-  CLI::App* app = parent.add_subcommand(
-      "ctrb",
-      "Controllability of (A, B): Kalman rank, orthogonal staircase (decides), PBH margin and distance to "
-      "uncontrollability; A and B in Matrix Market (.mtx) or NumPy (.npy, a 1-D array is a column)");
+  CLI::App* app = parent.add_subcommand("ctrb",
+                                        "Controllability of (A, B): Kalman rank, orthogonal "
+                                        "staircase (decides), PBH margin and distance to "
+                                        "uncontrollability; A and B in Matrix Market (.mtx) or "
+                                        "NumPy (.npy, a 1-D array is a column)");
   app->add_option("--a", args->a, "A, n×n (.mtx or .npy)")->required();
   app->add_option("--b", args->b, "B, n×m (.mtx or .npy)")->required();
-  app->add_option("-o,--output", args->out,
-                  "where to write [B AB ... A^(n-1)B] (n×nm; .npy if the name ends so, else Matrix Market)");
+  app->add_option(
+      "-o,--output", args->out,
+      "where to write [B AB ... A^(n-1)B] (n×nm; .npy if the name ends so, else Matrix Market)");
   app->add_flag("--json", args->json, "print one JSON document on stdout");
   return {app, [args] { return RunCtrb(*args); }};
 }

@@ -30,36 +30,44 @@ struct PlaceArgs {
 // Exit 1 without a gain: the pair cannot take the request, or the placement failed numerically.
 int PlaceRefused(const PlaceArgs& args, const std::string& why, const Eigen::VectorXcd& modes) {
   if (args.json) {
-    PrintJson({{"command", "place"}, {"success", false}, {"message", why},
-               {"uncontrollable_modes", report::ComplexVectorToJson(modes)}, {"output", ""}});
+    PrintJson({{"command", "place"},
+               {"success", false},
+               {"message", why},
+               {"uncontrollable_modes", report::ComplexVectorToJson(modes)},
+               {"output", ""}});
   } else {
     std::cerr << "stabilis place: " << why << "\nK not written\n";
   }
   return kNegativeVerdict;
 }
 
-std::string PlaceText(const design::PolePlacementResult& r, const std::vector<std::string>& warnings,
-                      const PlaceArgs& args) {
-  std::string out = fmt::format("placed {} poles of A - B K (u = -K x), {} path: {}\n", r.requested.size(),
-                                design::ToString(r.path), r.message);
+std::string PlaceText(const design::PolePlacementResult& r,
+                      const std::vector<std::string>& warnings, const PlaceArgs& args) {
+  std::string out = fmt::format("placed {} poles of A - B K (u = -K x), {} path: {}\n",
+                                r.requested.size(), design::ToString(r.path), r.message);
   out += fmt::format("  {:>28}  {:>28}  {:>10}\n", "requested", "achieved", "rel. error");
   for (Eigen::Index k = 0; k < r.requested.size(); ++k) {
     const double scale = std::max(std::abs(r.requested(k)), 1e-300);
-    out += fmt::format("  {:>28}  {:>28}  {:>10.2e}\n", analysis::EigenvalueToString(r.requested(k)),
-                       analysis::EigenvalueToString(r.achieved(k)), std::abs(r.achieved(k) - r.requested(k)) / scale);
+    out +=
+        fmt::format("  {:>28}  {:>28}  {:>10.2e}\n", analysis::EigenvalueToString(r.requested(k)),
+                    analysis::EigenvalueToString(r.achieved(k)),
+                    std::abs(r.achieved(k) - r.requested(k)) / scale);
   }
   out += fmt::format("max relative pole error {:.3g}, characteristic polynomial error {:.3g}\n",
                      r.max_relative_pole_error, r.char_poly_relative_error);
-  out += fmt::format("eigenvector condition kappa(X) = {:.4g}, |det X| = {:.4g}{}\n", r.eigenvector_condition,
-                     r.abs_det_X, r.defective ? " (defective: A - B K is not diagonalisable)" : "");
-  out += fmt::format("{} sweeps, {}\n", r.iterations, r.converged ? "converged" : "NOT converged (K still placed)");
+  out += fmt::format("eigenvector condition kappa(X) = {:.4g}, |det X| = {:.4g}{}\n",
+                     r.eigenvector_condition, r.abs_det_X,
+                     r.defective ? " (defective: A - B K is not diagonalisable)" : "");
+  out += fmt::format("{} sweeps, {}\n", r.iterations,
+                     r.converged ? "converged" : "NOT converged (K still placed)");
   out += "K =\n";
   for (Eigen::Index i = 0; i < r.K.rows(); ++i) {
     for (Eigen::Index j = 0; j < r.K.cols(); ++j) out += fmt::format(" {:>14.8g}", r.K(i, j));
     out += "\n";
   }
   for (const std::string& w : warnings) out += "warning: " + w + "\n";
-  if (!args.out.empty()) out += fmt::format("wrote K ({}×{}) to {}\n", r.K.rows(), r.K.cols(), args.out);
+  if (!args.out.empty())
+    out += fmt::format("wrote K ({}×{}) to {}\n", r.K.rows(), r.K.cols(), args.out);
   return out;
 }
 
@@ -67,11 +75,13 @@ int RunPlace(const PlaceArgs& args) {
   const MatrixPair pair = ReadMatrixPair(args.a, args.b);
   const Eigen::VectorXcd poles = model::ParsePoleList(args.poles, "--poles");
   if (poles.size() != pair.A.rows())
-    throw InputError({"--poles", 0, 0}, fmt::format("{} poles given, expected {} (one per state of the {}×{} A)",
-                                                    poles.size(), pair.A.rows(), pair.A.rows(), pair.A.rows()));
+    throw InputError({"--poles", 0, 0},
+                     fmt::format("{} poles given, expected {} (one per state of the {}×{} A)",
+                                 poles.size(), pair.A.rows(), pair.A.rows(), pair.A.rows()));
   design::PolePlacementOptions options;
   if (!design::StringToPolePlacementMethod(args.method, &options.method))
-    throw InputError({"--method", 0, 0}, "expected tits_yang (also YT, TY) or knv0, found '" + args.method + "'");
+    throw InputError({"--method", 0, 0},
+                     "expected tits_yang (also YT, TY) or knv0, found '" + args.method + "'");
 
   design::PolePlacementResult r;
   try {
@@ -108,7 +118,8 @@ int RunPlace(const PlaceArgs& args) {
              {"converged", r.converged},
              {"defective", r.defective},
              {"unstable_requested", report::ComplexVectorToJson(Eigen::Map<const Eigen::VectorXcd>(
-                                        r.unstable_requested.data(), static_cast<Eigen::Index>(r.unstable_requested.size())))},
+                                        r.unstable_requested.data(),
+                                        static_cast<Eigen::Index>(r.unstable_requested.size())))},
              {"warnings", warnings},
              {"K", report::MatrixToJson(r.K)},
              {"output", args.out}});
@@ -121,14 +132,17 @@ Command AddPlaceCommand(CLI::App& parent) {
   auto args = std::make_shared<PlaceArgs>();
   CLI::App* app = parent.add_subcommand(
       "place",
-      "Place the poles of A - B K (u = -K x) by robust eigenvector assignment (Tits-Yang or KNV method 0, "
+      "Place the poles of A - B K (u = -K x) by robust eigenvector assignment (Tits-Yang or KNV "
+      "method 0, "
       "Schur fallback); A and B in Matrix Market (.mtx) or NumPy (.npy, a 1-D array is a column)");
   app->add_option("--a", args->a, "A, n×n (.mtx or .npy)")->required();
   app->add_option("--b", args->b, "B, n×m (.mtx or .npy)")->required();
-  app->add_option("--poles", args->poles, "n poles, e.g. \"-1,-2,-3+4i,-3-4i\" (complex ones in conjugate pairs)")
+  app->add_option("--poles", args->poles,
+                  "n poles, e.g. \"-1,-2,-3+4i,-3-4i\" (complex ones in conjugate pairs)")
       ->required();
   app->add_option("--method", args->method, "tits_yang (YT, TY; default) or knv0");
-  app->add_option("-o,--output", args->out, "where to write K (m×n; .npy if the name ends so, else Matrix Market)");
+  app->add_option("-o,--output", args->out,
+                  "where to write K (m×n; .npy if the name ends so, else Matrix Market)");
   app->add_flag("--json", args->json, "print one JSON document on stdout");
   return {app, [args] { return RunPlace(*args); }};
 }

@@ -12,10 +12,13 @@ MatrixPair ReadMatrixPair(const std::string& a_path, const std::string& b_path) 
   const Eigen::MatrixXd& A = pair.A;
   const Eigen::MatrixXd& B = pair.B;
   if (A.rows() != A.cols() || A.rows() == 0)
-    throw InputError({a_path, 0, 0}, fmt::format("A must be square and non-empty, is {}×{}", A.rows(), A.cols()));
+    throw InputError({a_path, 0, 0},
+                     fmt::format("A must be square and non-empty, is {}×{}", A.rows(), A.cols()));
   if (B.rows() != A.rows() || B.cols() == 0)
-    throw InputError({b_path, 0, 0}, fmt::format("B must have {} rows (as A is {}×{}) and at least one column, is {}×{}",
-                                                 A.rows(), A.rows(), A.rows(), B.rows(), B.cols()));
+    throw InputError(
+        {b_path, 0, 0},
+        fmt::format("B must have {} rows (as A is {}×{}) and at least one column, is {}×{}",
+                    A.rows(), A.rows(), A.rows(), B.rows(), B.cols()));
   return pair;
 }
 

@@ -24,12 +24,14 @@ Eigen::MatrixXd ReadMatrixFile(const std::string& path) {
   const std::string extension = MatrixFileExtension(path);
   if (extension == ".mtx") return ReadMatrixMarket(path);
   if (extension == ".npy") return ReadNpy(path);
-  const std::string found = extension.empty() ? "no extension" : "the extension '" + extension + "'";
-  throw InputError({path, 0, 0},
-                   "unknown matrix file type (" + found + "): expected Matrix Market (.mtx) or NumPy (.npy)");
+  const std::string found =
+      extension.empty() ? "no extension" : "the extension '" + extension + "'";
+  throw InputError({path, 0, 0}, "unknown matrix file type (" + found +
+                                     "): expected Matrix Market (.mtx) or NumPy (.npy)");
 }
 
-std::string FormatMatrixFile(const std::string& path, const Eigen::MatrixXd& M, std::string_view comment) {
+std::string FormatMatrixFile(const std::string& path, const Eigen::MatrixXd& M,
+                             std::string_view comment) {
   return MatrixFileExtension(path) == ".npy" ? FormatNpy(M) : FormatMatrixMarket(M, comment);
 }
 

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <string>
 #include <string_view>
 
@@ -17,6 +16,7 @@ Eigen::MatrixXd ReadMatrixFile(const std::string& path);
 // The bytes to write M to `path`: NumPy when the name ends in ".npy", Matrix Market otherwise
 // (`comment` goes on its '%' lines; .npy has no place for it). @throws PreconditionError if M has
 // a non-finite entry.
-std::string FormatMatrixFile(const std::string& path, const Eigen::MatrixXd& M, std::string_view comment = {});
+std::string FormatMatrixFile(const std::string& path, const Eigen::MatrixXd& M,
+                             std::string_view comment = {});
 
 }  // namespace stabilis::model

@@ -25,7 +25,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <string>
 #include <string_view>
 

@@ -15,8 +15,8 @@ namespace {
 
 struct PoleListItem {
   std::complex<double> value;
-  int column = 0;     // 1-based, of the item's first non-blank character
-  std::string text;   // the item without blanks
+  int column = 0;    // 1-based, of the item's first non-blank character
+  std::string text;  // the item without blanks
 };
 
 class PoleListParser {
@@ -48,15 +48,18 @@ class PoleListParser {
       compact += text_[k];
       offsets_.push_back(k);
     }
-    if (compact.empty()) Fail(start, "expected a pole (a number such as -2 or -3+4i), found an empty item");
+    if (compact.empty())
+      Fail(start, "expected a pole (a number such as -2 or -3+4i), found an empty item");
     offsets_.push_back(end);
     const char last = compact.back();
-    if (last != 'i' && last != 'j') return {{Number(compact, 0, compact.size(), false), 0.0}, At(0), compact};
+    if (last != 'i' && last != 'j')
+      return {{Number(compact, 0, compact.size(), false), 0.0}, At(0), compact};
     // a+bi: the imaginary part starts at the last sign that is not the first character and does
     // not follow an exponent's 'e'.
     std::size_t split = 0;
     for (std::size_t k = compact.size() - 1; k-- > 1;) {
-      if ((compact[k] == '+' || compact[k] == '-') && compact[k - 1] != 'e' && compact[k - 1] != 'E') {
+      if ((compact[k] == '+' || compact[k] == '-') && compact[k - 1] != 'e' &&
+          compact[k - 1] != 'E') {
         split = k;
         break;
       }
@@ -69,24 +72,30 @@ class PoleListParser {
   int At(std::size_t k) const { return static_cast<int>(offsets_[k]) + 1; }
 
   // The number compact[first, last); an imaginary part may be "", "+" or "-" (a unit).
-  double Number(const std::string& compact, std::size_t first, std::size_t last, bool imaginary) const {
+  double Number(const std::string& compact, std::size_t first, std::size_t last,
+                bool imaginary) const {
     std::size_t from = first;
     double sign = 1.0;
-    if (from < last && (compact[from] == '+' || compact[from] == '-')) sign = compact[from++] == '-' ? -1.0 : 1.0;
+    if (from < last && (compact[from] == '+' || compact[from] == '-'))
+      sign = compact[from++] == '-' ? -1.0 : 1.0;
     if (imaginary && from == last) return sign;
     double value = 0.0;
     const auto [ptr, ec] = std::from_chars(compact.data() + from, compact.data() + last, value);
     const std::size_t stop = static_cast<std::size_t>(ptr - compact.data());
     const std::string shown = compact.substr(first, last - first);
-    if (ec == std::errc::result_out_of_range) Fail(offsets_[first], "'" + shown + "' is out of the double range");
+    if (ec == std::errc::result_out_of_range)
+      Fail(offsets_[first], "'" + shown + "' is out of the double range");
     if (ec != std::errc() || (from < last && (compact[from] == '+' || compact[from] == '-')))
       Fail(offsets_[from], "expected a number (such as -2, 1.5e3 or -3+4i), found '" + shown + "'");
     if (stop != last) {
       const bool unit = !imaginary && (compact[stop] == 'i' || compact[stop] == 'j');
-      Fail(offsets_[stop], unit ? "the imaginary unit goes last: write a+bi, found '" + compact + "'"
-                                : "unexpected '" + std::string(1, compact[stop]) + "' in the pole '" + compact + "'");
+      Fail(offsets_[stop], unit
+                               ? "the imaginary unit goes last: write a+bi, found '" + compact + "'"
+                               : "unexpected '" + std::string(1, compact[stop]) +
+                                     "' in the pole '" + compact + "'");
     }
-    if (!std::isfinite(value)) Fail(offsets_[first], "a pole must be finite, found '" + shown + "'");
+    if (!std::isfinite(value))
+      Fail(offsets_[first], "a pole must be finite, found '" + shown + "'");
     return sign * value;
   }
 
@@ -106,16 +115,19 @@ Eigen::VectorXcd ParsePoleList(std::string_view text, const std::string& label) 
     const std::complex<double> z = items[k].value;
     if (z.imag() == 0 || paired[k]) continue;
     for (std::size_t l = k + 1; l < items.size() && !paired[k]; ++l) {
-      if (!paired[l] && std::abs(items[l].value - std::conj(z)) <= 8 * eps * std::abs(z)) paired[k] = paired[l] = true;
+      if (!paired[l] && std::abs(items[l].value - std::conj(z)) <= 8 * eps * std::abs(z))
+        paired[k] = paired[l] = true;
     }
     if (!paired[k]) {
       throw InputError({label, 1, items[k].column},
                        "the complex pole '" + items[k].text +
-                           "' has no conjugate among the poles: a real gain places complex poles in conjugate pairs");
+                           "' has no conjugate among the poles: a real gain places complex poles "
+                           "in conjugate pairs");
     }
   }
   Eigen::VectorXcd poles(static_cast<Eigen::Index>(items.size()));
-  for (std::size_t k = 0; k < items.size(); ++k) poles(static_cast<Eigen::Index>(k)) = items[k].value;
+  for (std::size_t k = 0; k < items.size(); ++k)
+    poles(static_cast<Eigen::Index>(k)) = items[k].value;
   return poles;
 }
 
