@@ -151,9 +151,10 @@ TEST_F(PlaceCommand, RepeatedPolesTakeTheSchurPathAndUnstablePolesAreWarnedAbout
   const RunResult unstable =
       RunStabilis("place --a " + a + " --b " + Write("B.mtx", B) + " --poles 1,-2,-3,-4");
   ASSERT_EQ(unstable.exit_code, 0) << unstable.err;
-  EXPECT_NE(unstable.out.find("warning: requested spectrum is unstable (Re >= 0): 1;"),
-            std::string::npos)
-      << unstable.out;
+  EXPECT_NE(
+      unstable.err.find("stabilis place: warning: requested spectrum is unstable (Re >= 0): 1;"),
+      std::string::npos)
+      << unstable.err;
 }
 
 TEST_F(PlaceCommand, AnUncontrollableModeThatIsNotRequestedExitsOneAndWritesNothing) {

@@ -1,13 +1,13 @@
 // `stabilis place --a A --b B --poles "-1,-2,-3+4i,-3-4i" [--method YT|KNV0] [--json] [-o K]`: the
 // bare robust pole placement design::PlacePoles (Tits–Yang / KNV, Schur fallback), matrices in
-// Matrix Market or .npy (by extension), K with u = −K x written to -o (.npy when it ends so,
-// Matrix Market otherwise) only when the placement succeeded.
+// .mtx or .npy (by extension); K (u = −K x) written to -o, as .npy when it ends so, on success only.
 // Exit 0 placed (K written), 1 not placed: an uncontrollable mode of (A, B) is not among the
 // poles, or both paths failed numerically (nothing written); 2 bad input (nothing written).
 #include <fmt/core.h>
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <iostream>
 
 #include "cli.hpp"
@@ -41,17 +41,16 @@ int PlaceRefused(const PlaceArgs& args, const std::string& why, const Eigen::Vec
   return kNegativeVerdict;
 }
 
-std::string PlaceText(const design::PolePlacementResult& r,
-                      const std::vector<std::string>& warnings, const PlaceArgs& args) {
+std::string PlaceText(const design::PolePlacementResult& r, const PlaceArgs& args) {
   std::string out = fmt::format("placed {} poles of A - B K (u = -K x), {} path: {}\n",
                                 r.requested.size(), design::ToString(r.path), r.message);
   out += fmt::format("  {:>28}  {:>28}  {:>10}\n", "requested", "achieved", "rel. error");
+  const double pole_floor = 1.5e-8 * r.requested.cwiseAbs().maxCoeff();  // √ε max|λ|, as PlacePoles
   for (Eigen::Index k = 0; k < r.requested.size(); ++k) {
-    const double scale = std::max(std::abs(r.requested(k)), 1e-300);
-    out +=
-        fmt::format("  {:>28}  {:>28}  {:>10.2e}\n", analysis::EigenvalueToString(r.requested(k)),
-                    analysis::EigenvalueToString(r.achieved(k)),
-                    std::abs(r.achieved(k) - r.requested(k)) / scale);
+    const std::complex<double> want = r.requested(k), got = r.achieved(k);
+    out += fmt::format("  {:>28}  {:>28}  {:>10.2e}\n", analysis::EigenvalueToString(want),
+                       analysis::EigenvalueToString(got),
+                       std::abs(got - want) / std::max({std::abs(want), pole_floor, 1e-300}));
   }
   out += fmt::format("max relative pole error {:.3g}, characteristic polynomial error {:.3g}\n",
                      r.max_relative_pole_error, r.char_poly_relative_error);
@@ -62,10 +61,10 @@ std::string PlaceText(const design::PolePlacementResult& r,
                      r.converged ? "converged" : "NOT converged (K still placed)");
   out += "K =\n";
   for (Eigen::Index i = 0; i < r.K.rows(); ++i) {
-    for (Eigen::Index j = 0; j < r.K.cols(); ++j) out += fmt::format(" {:>14.8g}", r.K(i, j));
+    for (Eigen::Index j = 0; j < r.K.cols(); ++j)
+      out += fmt::format(" {:>14.8g}", r.K(i, j) + 0.0);  // no "-0"
     out += "\n";
   }
-  for (const std::string& w : warnings) out += "warning: " + w + "\n";
   if (!args.out.empty())
     out += fmt::format("wrote K ({}×{}) to {}\n", r.K.rows(), r.K.cols(), args.out);
   return out;
@@ -91,13 +90,14 @@ int RunPlace(const PlaceArgs& args) {
   }
   if (!r.success) return PlaceRefused(args, r.message, Eigen::VectorXcd());
   const std::vector<std::string> warnings = design::PlacementWarnings(r);
+  for (const std::string& w : warnings) std::cerr << "stabilis place: warning: " << w << "\n";
   if (!args.out.empty()) {
     WriteFileAtomically(args.out, model::FormatMatrixFile(args.out, r.K,
                                                           "K with u = -K x placing " + args.poles +
                                                               "; written by stabilis place"));
   }
   if (!args.json) {
-    std::cout << PlaceText(r, warnings, args);
+    std::cout << PlaceText(r, args);
     return kSuccess;
   }
   PrintJson({{"command", "place"},
