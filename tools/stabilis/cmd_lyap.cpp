@@ -110,7 +110,7 @@ Command AddLyapCommand(CLI::App& parent) {
   auto args = std::make_shared<LyapArgs>();
   CLI::App* app = parent.add_subcommand(
       "lyap",
-      "Solve A'R + RA + psi R = -S (Matrix Market in and out). Balanced Bartels-Stewart with iterative "
+      "Solve A'R + RA + psi R = -S (Matrix Market or .npy in and out). Balanced Bartels-Stewart with iterative "
       "refinement; an ill-conditioned R is written when its forward error estimate is <= 1e-8 (see --strict). "
       "S must be symmetric to rounding (4 n u, then symmetrized with a note) and need not be definite.");
   app->add_option("--a", args->a, "A (Matrix Market .mtx or NumPy .npy)")->required();
