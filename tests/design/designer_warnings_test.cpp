@@ -42,8 +42,12 @@ TEST(DesignerWarningsTest, UnstableRequestAndSchurFallbackAreWarned) {
   EXPECT_NE(warnings[0].find("0.5"), std::string::npos) << warnings[0];
   EXPECT_NE(warnings[1].find("Schur"), std::string::npos) << warnings[1];
   EXPECT_NE(warnings[1].find("1 Jordan block of size 2"), std::string::npos) << warnings[1];
+  // `stabilis place` words a bare placement's warnings the same way.
+  EXPECT_EQ(PlacementWarnings(*d.placement), warnings);
   spec.eigenvalues = Spectrum3(-1, -2, -3);
-  EXPECT_TRUE(DesignWarnings(DesignController(spec, A, B)).empty());
+  const Design stable = DesignController(spec, A, B);
+  EXPECT_TRUE(DesignWarnings(stable).empty());
+  EXPECT_TRUE(PlacementWarnings(*stable.placement).empty());
 }
 
 TEST(DesignerWarningsTest, NonFiniteGainIsAnErrorNamingTheStage) {
