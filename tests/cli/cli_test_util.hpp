@@ -3,11 +3,18 @@
 
 #include <sys/wait.h>
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
 #include <array>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <filesystem>
 #include <string>
+
+#include "stabilis/model/matrix_file.hpp"
 
 namespace stabilis::testing {
 
@@ -43,5 +50,31 @@ inline RunResult RunStabilis(const std::string& arguments) {
 inline std::string Problem(const std::string& name) {
   return std::string(STABILIS_SOURCE_DIR) + "/problems/" + name;
 }
+
+// A scratch folder per test (removed afterwards) for the matrix-level commands' files, which are
+// written by the extension of their name (.mtx or .npy).
+class MatrixFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("stabilis_matrix_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->test_suite_name() + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Write(const std::string& name, const Eigen::MatrixXd& M) const {
+    const std::string path = Path(name);
+    std::ofstream(path, std::ios::binary) << model::FormatMatrixFile(path, M);
+    return path;
+  }
+  std::string WriteText(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name), std::ios::binary) << text;
+    return Path(name);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
 
 }  // namespace stabilis::testing

@@ -20,24 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::MatrixXd;
 
-class CtrbCommand : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("stabilis_ctrb_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Write(const std::string& name, const MatrixXd& M) const {
-    const std::string path = Path(name);
-    std::ofstream(path, std::ios::binary) << model::FormatMatrixFile(path, M);
-    return path;
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using CtrbCommand = MatrixFilesTest;
 
 TEST_F(CtrbCommand, ControllablePairExitsZeroWithCheckWordingAndWritesTheKalmanMatrix) {
   MatrixXd A(4, 4), B(4, 2);

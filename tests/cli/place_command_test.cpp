@@ -22,28 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::MatrixXd;
 
-class PlaceCommand : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("stabilis_place_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Write(const std::string& name, const MatrixXd& M) const {
-    const std::string path = Path(name);
-    std::ofstream(path, std::ios::binary) << model::FormatMatrixFile(path, M);
-    return path;
-  }
-  std::string WriteText(const std::string& name, const std::string& text) const {
-    std::ofstream(Path(name), std::ios::binary) << text;
-    return Path(name);
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using PlaceCommand = MatrixFilesTest;
 
 // A 4-state, 2-input pair, controllable, with an unstable open loop.
 void FourByFour(MatrixXd* A, MatrixXd* B) {

@@ -23,15 +23,6 @@ struct CtrbArgs {
   bool json = false;
 };
 
-// ℂ = [B AB … Aⁿ⁻¹B], Rubio 2018 eq. (8).
-Eigen::MatrixXd CtrbKalmanMatrix(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  const Eigen::Index n = A.rows(), m = B.cols();
-  Eigen::MatrixXd C(n, n * m);
-  C.leftCols(m) = B;
-  for (Eigen::Index k = 1; k < n; ++k) C.middleCols(k * m, m) = A * C.middleCols((k - 1) * m, m);
-  return C;
-}
-
 int RunCtrb(const CtrbArgs& args) {
   const MatrixPair pair = ReadMatrixPair(args.a, args.b);
   const Eigen::MatrixXd& A = pair.A;
@@ -44,7 +35,7 @@ int RunCtrb(const CtrbArgs& args) {
         "written by stabilis ctrb",
         A.rows() - 1, A.rows(), A.cols(), B.rows(), B.cols());
     WriteFileAtomically(args.out,
-                        model::FormatMatrixFile(args.out, CtrbKalmanMatrix(A, B), comment));
+                        model::FormatMatrixFile(args.out, analysis::ControllabilityMatrix(A, B), comment));
   }
   const int code = ctrb.controllable ? kSuccess : kNegativeVerdict;
   if (args.json) {

@@ -195,7 +195,11 @@ void CvodeIntegrator::Accumulate() {
   stats_.rhs_evaluations += nfe - last_.rhs_evaluations;
   stats_.jacobian_evaluations += nje - last_.jacobian_evaluations;
   stats_.error_test_failures += netf - last_.error_test_failures;
-  last_ = {nst, nfe, nje, netf, 0};
+  last_ = {};
+  last_.steps = nst;
+  last_.rhs_evaluations = nfe;
+  last_.jacobian_evaluations = nje;
+  last_.error_test_failures = netf;
 }
 
 std::unique_ptr<SegmentIntegrator> MakeCvodeIntegrator(LoopSystem& system, double* y,
