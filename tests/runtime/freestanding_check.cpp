@@ -29,6 +29,10 @@ int main() {
   if (u[0] != -1 || u[1] != -4 || u[2] != -9) return 2;
   x[1] = __builtin_nan("");
   if (c.update(x, u) != rt::kFaultNonFiniteInput || u[1] != -4) return 3;
+  const double far[3] = {100, 0, 0};  // u0 = −100 clipped to −10: the bit says which input
+  if (c.update(far, u) != rt::kFaultSaturated || c.saturated_inputs() != rt::InputBit(0) ||
+      c.saturated_samples() != 1)
+    return 11;
   rt::PIParams pi;
   pi.kp = 1;
   pi.ki = 1;

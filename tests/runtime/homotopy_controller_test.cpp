@@ -60,6 +60,26 @@ TEST(HomotopyController, RankDeficientAHoldsTheCommandWithKFaultSingular) {
   EXPECT_EQ(c.faults(), kFaultSingular | kFaultNonFiniteCommand);
 }
 
+// The law (13) is not clipped, but a command above u_max is never silent (issue #17: a loop ran
+// at |u| = 89 > u_max = 50 with no bit set). Here B = 0 and v = 0: [u; w] = α τ, |u| = α/√2.
+TEST(HomotopyController, ACommandAboveItsLimitRaisesKFaultOverLimit) {
+  HomotopyController<DegenerateModel> c({1.0, {1.0}, {0.5}, 1e-3, 1.0});
+  double x[1] = {1}, u[1];
+  EXPECT_EQ(c.update(x, u), kFaultOverLimit);
+  EXPECT_NEAR(std::fabs(u[0]), std::sqrt(0.5), 1e-12);  // sent as computed
+  EXPECT_EQ(c.update(x, u) & kFaultOverLimit, kFaultOverLimit);
+  EXPECT_EQ(c.over_limit_inputs(), InputBit(0));
+  EXPECT_EQ(c.over_limit_samples(), 2u);
+  EXPECT_TRUE(c.faults() & kFaultOverLimit);
+  c.clear_faults();
+  EXPECT_EQ(c.over_limit_inputs(), 0u);
+  EXPECT_EQ(c.over_limit_samples(), 0u);
+
+  HomotopyController<DegenerateModel> roomy({1.0, {1.0}, {kUnlimited}, 1e-3, 1.0});
+  EXPECT_EQ(roomy.update(x, u), kFaultNone);
+  EXPECT_EQ(roomy.over_limit_samples(), 0u);
+}
+
 HomotopyControllerParams<FoldModel> FoldParams(double Ts) { return {1.0, {1.0}, {10.0}, Ts, 2.0}; }
 
 TEST(HomotopyController, ChainsAreAdvancedExactlyWithTheHeldCommand) {

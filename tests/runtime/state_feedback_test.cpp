@@ -66,6 +66,36 @@ TEST(StateFeedback, SaturatesEachInputAndSaysSo) {
   EXPECT_EQ(c.faults(), kFaultNone);
 }
 
+// A loop held at its limits is never silent: which inputs were clipped, and how often.
+TEST(StateFeedback, SaturationSaysWhichInputsAndHowOften) {
+  auto p = Params();
+  p.u_min[1] = -1; p.u_max[1] = 1;  // input 0 unlimited
+  StateFeedback<3, 2> c(p);
+  double u[2];
+  const double far[3] = {1, 10, 0.5};  // u1 = −0.7 − 3·12 clipped to −1; u0 unclipped
+  const double home[3] = {1, -2, 0.5};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(c.update(far, u), kFaultSaturated);
+    EXPECT_EQ(u[1], -1);
+  }
+  EXPECT_EQ(c.update(home, u), kFaultNone);  // x*: u* inside the limits
+  EXPECT_EQ(c.saturated_inputs(), InputBit(1));
+  EXPECT_EQ(c.saturated_samples(), 3u);
+  EXPECT_TRUE(c.faults() & kFaultSaturated);
+  c.clear_faults();
+  EXPECT_EQ(c.saturated_inputs(), 0u);
+  EXPECT_EQ(c.saturated_samples(), 0u);
+
+  // The run-time-size form reports the same mask per step.
+  const StateFeedbackView view{&p.K[0][0], p.x_star, p.u_star, p.u_min, p.u_max, p.rate_limit, 0.0, 3, 2};
+  double last[2] = {p.u_star[0], p.u_star[1]};
+  unsigned clipped = 99;
+  EXPECT_EQ(StateFeedbackStep(view, far, last, u, &clipped), kFaultSaturated);
+  EXPECT_EQ(clipped, InputBit(1));
+  EXPECT_EQ(StateFeedbackStep(view, home, last, u, &clipped), kFaultNone);
+  EXPECT_EQ(clipped, 0u);
+}
+
 TEST(StateFeedback, RateLimitsPerSample) {
   auto p = Params();
   p.sample_period = 0.01;

@@ -153,7 +153,10 @@ std::string CppHeader(const ExportInput& in) {
   const std::string id = ExportIdentifier(d.spec_name);
   const CertificateSummary c = Summarize(d);
   const auto n = d.K.cols(), m = d.K.rows();
-  std::string s = Banner(in, "// ", "// ", "\n");
+  std::string s = Banner(in, "// ", "// ", "");
+  s += "// faults:  Controller::update() returns kFaultSaturated when the law asked for more than\n"
+       "//          [u_min, u_max] and a command was clipped; saturated_inputs() says which inputs (bit i:\n"
+       "//          input i) and saturated_samples() how many updates clipped, since the last clear_faults().\n\n";
   s += "#pragma once\n\n#include \"stabilis/runtime/state_feedback.hpp\"\n\n";
   s += "namespace stabilis_generated::" + id + " {\n\n";
   s += fmt::format("inline constexpr int kStates = {};\ninline constexpr int kInputs = {};\n\n", n, m);

@@ -47,6 +47,9 @@ std::string ExportHomotopyHeader(const HomotopyExportInput& input) {
        "switching to\n";
   s += "//          plain feedback linearization at lambda = 1 "
        "(lib/stabilis/runtime/homotopy_controller.hpp).\n";
+  s += "// limits:  the law is not clipped at u_max (that would break the continuation): a sample that\n"
+       "//          sends |u_i| > u_max_i raises kFaultOverLimit; Controller::over_limit_inputs() says which\n"
+       "//          inputs (bit i: input i), over_limit_samples() how many samples, since clear_faults().\n";
   s += "// model:   A(x, z, Lambda), B, H^(k) of eqs. (9)-(11) from the symbolic Lie derivatives, "
        "printed from\n";
   s += fmt::format(

@@ -33,7 +33,16 @@ enum Fault : unsigned {
   // The homotopy controller is seeking λ = 1 while the plant rests away from the set point
   // (rule 6 of homotopy/homotopy_simulation.hpp): λ will not reach 1; a supervisor's call.
   kFaultNeverArrives = 1u << 8,
+  // A command exceeded its magnitude limit u_max and was sent as computed: a law that does not
+  // clip (the homotopy law of runtime/homotopy_controller.hpp, whose continuation clipping would
+  // break) asked for more than the actuator's bound, so the loop is no longer the designed one.
+  // Which inputs: the controller's over_limit_inputs(). A supervisor's call.
+  kFaultOverLimit = 1u << 9,
 };
+
+// Per-input status masks (StateFeedback::saturated_inputs(), HomotopyController::
+// over_limit_inputs()): bit i for input i; inputs from 31 on share bit 31.
+inline constexpr unsigned InputBit(int i) { return 1u << (i < 31 ? i : 31); }
 
 // Faults that mean the command is not the law's output (as opposed to a clipped one).
 inline constexpr unsigned kFaultCommandHeld =

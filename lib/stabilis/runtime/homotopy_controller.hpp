@@ -61,8 +61,10 @@
 // likewise held), kFaultSingular (rank A < m in kHomotopy, condition (12) fails: held; a
 // singular or ill-conditioned A_u in kLanding / kPlain is no fault but rule 2's abandonment or
 // rule 4's restart), kFaultBadParameters, kFaultHomotopyReturned, kFaultTooManySwitches (at
-// every kHomotopy sample once the budget is spent). Before the first valid
-// update the held command is u = 0, w = 0.
+// every kHomotopy sample once the budget is spent), kFaultOverLimit (some |u_i| > u_max_i was
+// sent: the law (13) is not clipped, since clipping would break the continuation, but it is
+// never silent either; over_limit_inputs() says which inputs, over_limit_samples() how often).
+// Before the first valid update the held command is u = 0, w = 0.
 //
 // Sizes: HomotopyController<Model> has the exported model's sizes as constants;
 // BasicHomotopyController is the same code over storage bounds with the sizes given at run time
@@ -295,7 +297,16 @@ class BasicHomotopyController {
       have_previous_ = true;
     }
     if (valid_) faults |= Advance();
-    for (int i = 0; i < m_(); ++i) u[i] = command_[i];
+    unsigned over = 0;
+    for (int i = 0; i < m_(); ++i) {
+      u[i] = command_[i];
+      if (valid_ && !(std::fabs(u[i]) <= params_.u_max[i])) over |= InputBit(i);
+    }
+    if (over != 0) {
+      faults |= kFaultOverLimit;
+      over_limit_inputs_ |= over;
+      ++over_limit_samples_;
+    }
     faults_ |= faults;
     dy_ = nullptr;
     return faults;
@@ -316,7 +327,15 @@ class BasicHomotopyController {
   int restarts() const { return restarts_; }
   int switches() const { return switches_; }  // mode changes since reset()
   unsigned faults() const { return faults_; }
-  void clear_faults() { faults_ = kFaultNone; }
+  // The inputs sent above their u_max (InputBit(i) for input i) and the number of samples that
+  // sent any, since construction / clear_faults().
+  unsigned over_limit_inputs() const { return over_limit_inputs_; }
+  unsigned long over_limit_samples() const { return over_limit_samples_; }
+  void clear_faults() {
+    faults_ = kFaultNone;
+    over_limit_inputs_ = 0;
+    over_limit_samples_ = 0;
+  }
   bool valid() const { return valid_; }
   const Params& params() const { return params_; }
   const Shape& shape() const { return shape_; }
@@ -608,6 +627,8 @@ class BasicHomotopyController {
   int arrivals_ = 0, restarts_ = 0, switches_ = 0, abandoned_ = 0;
   long retry_samples_ = 0;  // samples before a landing may start again (rule 2's retry)
   unsigned faults_ = kFaultNone;
+  unsigned over_limit_inputs_ = 0;
+  unsigned long over_limit_samples_ = 0;
   const double* dy_ = nullptr;  // Δy of the current update (null: none)
   double x_previous_[MaxN] = {};
   bool have_previous_ = false;

@@ -12,6 +12,12 @@
 // reaches an actuator. Before the first valid update the "last command" is u* clipped to the
 // limits (or what reset() set).
 //
+// Saturation: when the law asks for more than [u_min, u_max] the command is clipped and
+// kFaultSaturated is raised; saturated_inputs() says which inputs were clipped (bit i: input i,
+// fault.hpp InputBit) and saturated_samples() at how many updates, both since construction or
+// clear_faults() — so a loop that runs clipped (an unstable one held at its limits) is never
+// silent.
+//
 // Cost: M·N multiply-adds and 3M comparisons per update; no heap, no exceptions.
 // StateFeedbackView / StateFeedbackStep below are the same law over run-time sizes.
 #pragma once
@@ -89,9 +95,11 @@ inline bool IsValid(const StateFeedbackView& p) {
   return true;
 }
 
-inline unsigned StateFeedbackStep(const StateFeedbackView& p, const double* x, double* last,
-                                  double* u) {
+// `saturated` (or null) receives this step's clipped inputs as a mask (InputBit(i) for input i).
+inline unsigned StateFeedbackStep(const StateFeedbackView& p, const double* x, double* last, double* u,
+                                  unsigned* saturated) {
   unsigned faults = kFaultNone;
+  unsigned clipped = 0;
   bool finite_x = true;
   for (int j = 0; j < p.n; ++j) finite_x = finite_x && internal::IsFinite(x[j]);
   if (!finite_x) {
@@ -110,7 +118,10 @@ inline unsigned StateFeedbackStep(const StateFeedbackView& p, const double* x, d
     } else {
       for (int i = 0; i < p.m; ++i) {
         double v = internal::Clamp(u[i], p.u_min[i], p.u_max[i]);
-        if (v != u[i]) faults |= kFaultSaturated;
+        if (v != u[i]) {
+          faults |= kFaultSaturated;
+          clipped |= InputBit(i);
+        }
         if (p.rate_limit[i] != kUnlimited) {
           const double step = p.rate_limit[i] * p.sample_period;
           const double limited = internal::Clamp(v, last[i] - step, last[i] + step);
@@ -122,7 +133,13 @@ inline unsigned StateFeedbackStep(const StateFeedbackView& p, const double* x, d
     }
   }
   for (int i = 0; i < p.m; ++i) u[i] = last[i];
+  if (saturated != nullptr) *saturated = clipped;
   return faults;
+}
+
+inline unsigned StateFeedbackStep(const StateFeedbackView& p, const double* x, double* last,
+                                  double* u) {
+  return StateFeedbackStep(p, x, last, u, nullptr);
 }
 
 template <int N, int M>
@@ -145,7 +162,10 @@ class StateFeedback {
     if (valid_) {
       const StateFeedbackView view{&params_.K[0][0], params_.x_star, params_.u_star, params_.u_min,
                                    params_.u_max, params_.rate_limit, params_.sample_period, N, M};
-      faults = StateFeedbackStep(view, x, last_, u);
+      unsigned clipped = 0;
+      faults = StateFeedbackStep(view, x, last_, u, &clipped);
+      saturated_inputs_ |= clipped;
+      if (clipped != 0) ++saturated_samples_;
     } else {
       for (int i = 0; i < M; ++i) u[i] = last_[i];
     }
@@ -164,7 +184,15 @@ class StateFeedback {
   }
 
   unsigned faults() const { return faults_; }  // every fault since construction / clear
-  void clear_faults() { faults_ = kFaultNone; }
+  // The inputs clipped to [u_min, u_max] (InputBit(i) for input i) and the number of updates
+  // that clipped any, since construction / clear_faults().
+  unsigned saturated_inputs() const { return saturated_inputs_; }
+  unsigned long saturated_samples() const { return saturated_samples_; }
+  void clear_faults() {
+    faults_ = kFaultNone;
+    saturated_inputs_ = 0;
+    saturated_samples_ = 0;
+  }
   bool valid() const { return valid_; }
   const Params& params() const { return params_; }
   const double (&last_command() const)[M] { return last_; }
@@ -174,6 +202,8 @@ class StateFeedback {
   bool valid_;
   double last_[M];
   unsigned faults_ = kFaultNone;
+  unsigned saturated_inputs_ = 0;
+  unsigned long saturated_samples_ = 0;
 };
 
 }  // namespace stabilis::runtime
