@@ -104,8 +104,10 @@ double Certificate::Envelope(double t, double e0_squared_norm) const {
 
 std::string Certificate::BriefReport() const {
   std::ostringstream text;
-  text << CertificateStatusToString(status) << ": psi=" << psi << " mu=" << mu << " phi=" << phi << " eta=" << eta
-       << " eps=" << eps << " region_c=" << region_c << " (" << CertificateBoundToString(bound) << ")";
+  text << CertificateStatusToString(status) << ": psi=" << psi << " mu=" << mu << " phi=" << phi;
+  // No region: η, ε and c were never set (the message says how far the best scanned level missed).
+  if (status != Status::kNoRegion) text << " eta=" << eta << " eps=" << eps << " region_c=" << region_c;
+  text << " (" << CertificateBoundToString(bound) << ")";
   if (!message.empty()) text << " — " << message;
   return text.str();
 }
@@ -340,8 +342,15 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
     c.region_c = 0.0;
     c.region_radius = 0.0;
     c.bound = options.interval_proof ? Certificate::Bound::kIntervalProof : Certificate::Bound::kEstimate;
+    const RegionResult& scanned = options.interval_proof ? proof : estimate;
     c.proof = options.interval_proof ? "interval proof: " + proof.detail : "estimate: " + estimate.detail;
     c.message = warning + "not certified: eta(c) >= phi*c on every scanned level Omega_c";
+    if (std::isfinite(scanned.min_eta_ratio)) {
+      c.min_eta_ratio = scanned.min_eta_ratio;
+      c.min_eta_ratio_c = scanned.min_eta_ratio_c;
+      c.message += "; the smallest eta(c)/(phi*c) is " + Number(c.min_eta_ratio) + ", at c = " +
+                   Number(c.min_eta_ratio_c) + " (a region needs it below 1)";
+    }
     return;
   }
   const double lambda_min = c.lambda_min_R, lambda_max = c.lambda_max_R, phi = c.phi, psi = c.psi;

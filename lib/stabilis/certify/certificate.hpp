@@ -80,6 +80,10 @@ struct Certificate {
   double delta_bar = 0.0;        // δ̄ at region_c (or the given one; ‖δ̄‖ for the quadratic form)
   double region_c_proof = 0.0;   // largest level proved by intervals (0: none)
   double region_c_estimate = 0.0;  // largest level by the optimised estimate (0: none / not run)
+  // kNoRegion after a scan: the smallest η(c)/(φ c) over the scanned levels (≥ 1: no level
+  // holds) and the level c where it occurred (region.hpp, RegionResult); 0 when not recorded.
+  double min_eta_ratio = 0.0;
+  double min_eta_ratio_c = 0.0;
   double lyapunov_residual = 0.0;  // scaled residual of (15)
   EtaForm eta_form = EtaForm::kNorm;
   Bound bound = Bound::kGiven;

@@ -400,6 +400,10 @@ RegionResult FindLargestRegion(const DeltaBoundFunction& delta_bar, double phi, 
     sample.delta_bar = bound.bounded ? bound.value : kUnbounded;
     sample.eta = bound.bounded ? lambda_max_R * bound.value * bound.value / psi : kUnbounded;
     sample.holds = bound.bounded && sample.eta < phi * c;
+    if (bound.bounded && sample.eta / (phi * c) < result.min_eta_ratio) {
+      result.min_eta_ratio = sample.eta / (phi * c);
+      result.min_eta_ratio_c = c;
+    }
     result.samples.push_back(sample);
     if (!bound.bounded) result.detail = bound.detail;
     return sample;

@@ -184,6 +184,11 @@ struct RegionResult {
   bool limited_by_search = false;  // region_c is the top of the scanned range (could be larger)
   bool limited_by_cap = false;     // ... and that top is RegionOptions::level_cap
   int evaluations = 0;           // number of δ̄(c) evaluations
+  // The smallest η(c)/(φ c) over the scanned levels with a bounded δ̄, and the level c where it
+  // occurred (+inf and 0 when no level was bounded). Below 1 where a region holds; when none
+  // does (found false), it says how far the best level missed.
+  double min_eta_ratio = std::numeric_limits<double>::infinity();
+  double min_eta_ratio_c = 0.0;
   std::vector<RegionSample> samples;  // every evaluated level, sorted by c
   std::string detail;
 };

@@ -153,12 +153,21 @@ void CertificateSection(Page* page) {
   const VerifyStageResult& v = *r.verification;
   md += "\n## Guarantee\n\n" + Guarantee(r);
   md += "### Certificate (Rubio 2018 Theorem 1, with DESIGN.md's region)\n\n";
-  md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [s] | attracting level | bound |\n"
-                    "|---|---|---|---|---|---|---|---|---|---|---|\n"
-                    "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
-                    Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta), Num(c.eps), Num(c.region_c),
-                    Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
-                    certify::CertificateBoundToString(c.bound));
+  if (c.status == certify::Certificate::Status::kNoRegion) {
+    // No level holds: δ̄, η, ε and the region were never set; what the scan found instead.
+    md += fmt::format("| ψ | μ | φ | smallest η(c)/(φc) scanned | at level c | bound |\n"
+                      "|---|---|---|---|---|---|\n"
+                      "| {} | {} | {} | {} | {} | {} |\n\n",
+                      Num(c.psi), Num(c.mu), Num(c.phi), c.min_eta_ratio > 0 ? Num(c.min_eta_ratio) : "—",
+                      c.min_eta_ratio > 0 ? Num(c.min_eta_ratio_c) : "—", certify::CertificateBoundToString(c.bound));
+  } else {
+    md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [s] | attracting level | bound |\n"
+                      "|---|---|---|---|---|---|---|---|---|---|---|\n"
+                      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
+                      Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta), Num(c.eps), Num(c.region_c),
+                      Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
+                      certify::CertificateBoundToString(c.bound));
+  }
   md += "Status `" + certify::CertificateStatusToString(c.status) + "`: " + c.message + "\n\n";
   md += "How δ̄ was bounded: " + c.proof + "\n\n";
   md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n",

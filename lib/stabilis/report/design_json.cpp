@@ -251,6 +251,10 @@ json CertificateToJson(const certify::Certificate& c) {
                  {"attracting_c", DoubleToJson(c.attracting_c)},
                  {"c_proof", DoubleToJson(c.region_c_proof)},
                  {"c_estimate", DoubleToJson(c.region_c_estimate)}};
+  if (c.min_eta_ratio > 0) {  // no region: how far the best scanned level missed
+    region["min_eta_ratio"] = DoubleToJson(c.min_eta_ratio);
+    region["min_eta_ratio_c"] = DoubleToJson(c.min_eta_ratio_c);
+  }
   if (c.region_c > 0 && std::isfinite(c.region_c)) {
     region["chain"] = chain;
     region["finite_time"] = DoubleToJson(c.finite_time);
@@ -419,7 +423,11 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
       d.eta = DoubleFromJson(RequiredField(c, "eta", path, "certificate."));
       d.eps = DoubleFromJson(RequiredField(c, "eps", path, "certificate."));
       d.delta_bar = DoubleFromJson(RequiredField(c, "delta_bar", path, "certificate."));
-      d.region_c = DoubleFromJson(RequiredField(RequiredField(c, "region", path, "certificate."), "c", path, "certificate.region."));
+      const json& region = RequiredField(c, "region", path, "certificate.");
+      d.region_c = DoubleFromJson(RequiredField(region, "c", path, "certificate.region."));
+      // Written for no_region only (and absent from documents written before them).
+      if (region.contains("min_eta_ratio")) d.min_eta_ratio = DoubleFromJson(region["min_eta_ratio"]);
+      if (region.contains("min_eta_ratio_c")) d.min_eta_ratio_c = DoubleFromJson(region["min_eta_ratio_c"]);
       d.bound = RequiredField(c, "bound", path, "certificate.").get<std::string>();
       d.certified = RequiredField(c, "certified", path, "certificate.").get<bool>();
       // A certificate without a solution (no_solution, numerical_failure) stores no R.

@@ -61,6 +61,8 @@ struct DesignDocument {
   Eigen::MatrixXd R, S;
   double lambda_min_R = 0, lambda_max_R = 0, mu = 0, phi = 0, eta = 0, eps = 0, delta_bar = 0;
   double region_c = 0;
+  // certificate.region.min_eta_ratio, .min_eta_ratio_c (no_region only; informational).
+  std::optional<double> min_eta_ratio, min_eta_ratio_c;
   std::string bound;  // "given", "estimate", "interval_proof"
   bool certified = false;
   // Everything the independent verifier reads (verify_design.hpp), as stored.

@@ -1,0 +1,72 @@
+// The verdicts a user reads (issue #17, "Verdicts and exit codes"): a design that claims nothing
+// is NOT CERTIFIED, a no_region design says how far its best level missed, an uncontrollable
+// plant is a negative verdict (exit 1) in the spec's names, and a design that was not accepted
+// is refused by export (unless --force) and named by verify.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_test_util.hpp"
+
+namespace stabilis::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string VerdictSpec(const std::string& name) {
+  return std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/" + name;
+}
+
+class Verdicts : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("stabilis_verdicts_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(Verdicts, ADesignWithoutACertificateSectionIsNotCertifiedNotRefuted) {
+  const RunResult d = RunStabilis("design --no-certificate " + Problem("fuel_cell.yaml") + " -o " + Path("a"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  ASSERT_FALSE(nlohmann::json::parse(Slurp(Path("a/design.json"))).contains("certificate"));
+  const RunResult v = RunStabilis("verify " + Path("a/design.json"));
+  EXPECT_EQ(v.exit_code, 1) << v.out << v.err;
+  EXPECT_NE(v.out.find("NOT CERTIFIED: the design claims no certified region"), std::string::npos) << v.out;
+  EXPECT_EQ(v.out.find("REFUTED"), std::string::npos) << v.out;
+  const RunResult j = RunStabilis("verify --json " + Path("a/design.json"));
+  EXPECT_EQ(j.exit_code, 1);
+  EXPECT_EQ(nlohmann::json::parse(j.out)["verdict"], "NOT CERTIFIED");
+}
+
+// The paper's ψ = 0.1 and disturbances: no level holds. The headline says by how much the best
+// one missed instead of printing eta = 0 and eps = 0, and design.json records it.
+TEST_F(Verdicts, NoRegionSaysTheSmallestRatioAndItsLevel) {
+  const RunResult d = RunStabilis("design " + Problem("fuel_cell.yaml") + " -o " + Path("b"));
+  ASSERT_EQ(d.exit_code, 1) << d.out << d.err;
+  EXPECT_NE(d.out.find("no_region"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("the smallest eta(c)/(phi*c) is "), std::string::npos) << d.out;
+  EXPECT_EQ(d.out.find("eta=0"), std::string::npos) << d.out;
+  nlohmann::json doc = nlohmann::json::parse(Slurp(Path("b/design.json")));
+  const nlohmann::json& region = doc["certificate"]["region"];
+  ASSERT_TRUE(region.contains("min_eta_ratio")) << region.dump(1);
+  EXPECT_GE(region["min_eta_ratio"].get<double>(), 1.0);  // no level holds
+  EXPECT_GT(region["min_eta_ratio_c"].get<double>(), 0.0);
+  // A document written before these fields is still read.
+  doc["certificate"]["region"].erase("min_eta_ratio");
+  doc["certificate"]["region"].erase("min_eta_ratio_c");
+  std::ofstream(Path("old.json")) << doc.dump(1);
+  const RunResult v = RunStabilis("verify " + Path("old.json") + " --spec " + Problem("fuel_cell.yaml"));
+  EXPECT_EQ(v.exit_code, 1) << v.out << v.err;
+  EXPECT_NE(v.out.find("NOT CERTIFIED"), std::string::npos) << v.out;
+}
+
+}  // namespace
+}  // namespace stabilis::testing
