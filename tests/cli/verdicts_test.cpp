@@ -68,5 +68,31 @@ TEST_F(Verdicts, NoRegionSaysTheSmallestRatioAndItsLevel) {
   EXPECT_NE(v.out.find("NOT CERTIFIED"), std::string::npos) << v.out;
 }
 
+// An uncontrollable mode left out of the requested spectrum: a negative verdict (exit 1, not 2),
+// said with the spec's names — no internal function names, no u1/x2 indices.
+TEST_F(Verdicts, AnUncontrollablePlantIsANegativeVerdictInTheSpecsNames) {
+  const std::string spec = VerdictSpec("uncontrollable_tanks.yaml");
+  for (const std::string& command : {"design " + spec + " -o " + Path("c"), "tune " + spec + " --param psi",
+                                     "report " + spec + " -o " + Path("r")}) {
+    const RunResult r = RunStabilis(command);
+    EXPECT_EQ(r.exit_code, 1) << command << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("not controllable"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no input (valve) moves the mode at -2 of level_b"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("PlacePoles"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("u1"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("x2"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("c/design.json")));
+  const RunResult check = RunStabilis("check " + spec);
+  EXPECT_EQ(check.exit_code, 1) << check.out << check.err;
+  EXPECT_NE(check.out.find("verdict: NOT controllable: no input (valve) moves the mode at -2 of level_b"),
+            std::string::npos)
+      << check.out;
+  const RunResult json = RunStabilis("check --json " + spec);
+  EXPECT_EQ(nlohmann::json::parse(json.out)["controllability"]["explanation"],
+            "no input (valve) moves the mode at -2 of level_b");
+}
+
 }  // namespace
 }  // namespace stabilis::testing

@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "pipeline.hpp"
+#include "stabilis/design/designer.hpp"
 #include "stabilis/model/error.hpp"
 
 int main(int argc, char** argv) {
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
     for (auto& command : commands) {
       if (command.app->parsed()) return command.run();
     }
+  } catch (const stabilis::design::UncontrollablePlantError& e) {
+    std::cerr << e.what() << "\n";  // a negative verdict on a well-formed request
+    return kNegativeVerdict;
   } catch (const stabilis::InputError& e) {
     std::cerr << e.what() << "\n";
     return kBadInput;

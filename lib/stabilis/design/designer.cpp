@@ -7,6 +7,70 @@
 #include <string>
 
 namespace stabilis::design {
+namespace {
+
+std::string DesignerName(const std::vector<std::string>& names, Eigen::Index k, const char* prefix) {
+  if (k < static_cast<Eigen::Index>(names.size())) return names[static_cast<std::size_t>(k)];
+  return prefix + std::to_string(k + 1);
+}
+
+std::string DesignerJoin(const std::vector<std::string>& items) {
+  std::string out;
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    out += (k == 0 ? "" : k + 1 == items.size() ? " and " : ", ") + items[k];
+  }
+  return out;
+}
+
+// The states a mode μ of (A, B) that no input moves lives in: the left null vector w of
+// [A − μI, B] (wᴴA = μwᴴ, wᴴB = 0, so wᴴx evolves as e^(μt) whatever u does); its entries
+// of at least a tenth of the largest name the states.
+std::vector<std::string> DesignerModeStates(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                            std::complex<double> mu, const std::vector<std::string>& names) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  Eigen::MatrixXcd M(n, n + m);
+  M.leftCols(n) = A.cast<std::complex<double>>() - mu * Eigen::MatrixXcd::Identity(n, n);
+  M.rightCols(m) = B.cast<std::complex<double>>();
+  const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M, Eigen::ComputeFullU);
+  const Eigen::VectorXcd w = svd.matrixU().col(n - 1);
+  const double largest = w.cwiseAbs().maxCoeff();
+  std::vector<std::string> states;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (std::abs(w(k)) >= 0.1 * largest) states.push_back(DesignerName(names, k, "x"));
+  }
+  return states;
+}
+
+std::string DesignerMaskText(const GainMask& mask, const DesignOptions& options) {
+  std::vector<std::string> rows;
+  for (Eigen::Index i = 0; i < mask.rows(); ++i) {
+    std::vector<std::string> states;
+    for (Eigen::Index j = 0; j < mask.cols(); ++j) {
+      if (mask(i, j)) states.push_back(DesignerName(options.state_names, j, "x"));
+    }
+    rows.push_back(DesignerName(options.input_names, i, "u") + " feeds back " +
+                   (states.empty() ? std::string("nothing") : DesignerJoin(states)));
+  }
+  std::string out;
+  for (const std::string& r : rows) out += (out.empty() ? "" : "; ") + r;
+  return out;
+}
+
+}  // namespace
+
+std::string DescribeUncontrollableModes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                        const Eigen::VectorXcd& modes, const std::vector<std::string>& state_names,
+                                        const std::vector<std::string>& input_names) {
+  std::vector<std::string> inputs, parts;
+  for (Eigen::Index j = 0; j < B.cols(); ++j) inputs.push_back(DesignerName(input_names, j, "u"));
+  for (const std::complex<double>& mu : modes) {
+    if (mu.imag() < 0) continue;  // a conjugate pair once
+    parts.push_back(fmt::format("the mode at {}{} of {}", analysis::EigenvalueToString(mu),
+                                mu.imag() > 0 ? " (and its conjugate)" : "",
+                                DesignerJoin(DesignerModeStates(A, B, mu, state_names))));
+  }
+  return fmt::format("no input ({}) moves {}", DesignerJoin(inputs), DesignerJoin(parts));
+}
 
 Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd& A,
                         const Eigen::MatrixXd& B, const DesignOptions& options) {
@@ -24,8 +88,8 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
     case DesignMode::kGains:
       d.K = controller.gains;
       if (!RespectsMask(d.K, d.mask)) {
-        throw InputError(controller.mode_where, "the gains use entries outside the derived structure:\n" +
-                                                    MaskToString(d.mask));
+        throw InputError(controller.mode_where,
+                         "the gains use entries outside the controller's structure (" + DesignerMaskText(d.mask, options) + ")");
       }
       d.message = "given gains";
       break;
@@ -37,7 +101,17 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
         try {
           d.placement = PlacePoles(A, B, controller.eigenvalues, options.placement);
         } catch (const UncontrollableModeError& e) {
-          throw InputError(controller.mode_where, e.what());
+          bool unstable = false;
+          for (const std::complex<double>& mu : e.modes()) unstable = unstable || mu.real() >= 0;
+          const bool several = e.modes().size() > 1 && !(e.modes().size() == 2 && e.modes()(0).imag() != 0);
+          throw UncontrollablePlantError(
+              controller.mode_where,
+              "the plant is not controllable at its operating point: " +
+                  DescribeUncontrollableModes(A, B, e.modes(), options.state_names, options.input_names) +
+                  (several ? ", and the requested eigenvalues do not include them" : ", and the requested eigenvalues do not include it") +
+                  (unstable ? "; a mode with Re >= 0 that no input moves: no state feedback can stabilise the plant"
+                            : several ? "; list them among the eigenvalues to keep them, or add an input that reaches them"
+                                      : "; list it among the eigenvalues to keep it, or add an input that reaches it"));
         } catch (const std::invalid_argument& e) {
           throw InputError(controller.mode_where, e.what());
         }
@@ -49,6 +123,11 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
         d.structured = PlaceStructured(A, B, d.mask, controller.eigenvalues, options.structured);
         d.K = d.structured->K;
         d.message = d.structured->message;
+        // The placement names the mask by index ("u1 <- x1"): say it in the spec's names.
+        const std::string indexed = "mask " + MaskToString(d.mask);
+        if (const std::size_t at = d.message.find(indexed); at != std::string::npos) {
+          d.message.replace(at, indexed.size(), "the structure (" + DesignerMaskText(d.mask, options) + ")");
+        }
         if (!d.structured->reachable) {
           d.accepted = options.allow_approximate;
           d.message = "the requested spectrum is not reachable with this structure; closest "

@@ -22,6 +22,8 @@ namespace stabilis::design {
 
 struct DesignOptions {
   bool allow_approximate = false;  // accept an unreachable structured spectrum's closest K
+  // The spec's state and input names, for messages (empty: x1…xn, u1…um).
+  std::vector<std::string> state_names, input_names;
   StructuredPlacementOptions structured;
   PolePlacementOptions placement;
 };
@@ -45,10 +47,28 @@ struct Design {
   std::vector<std::complex<double>> unstable_requested_poles;
 };
 
-// @throws InputError for inconsistent requests (e.g. an uncontrollable mode that is not
-//         requested), and for a gain computation that failed numerically (message "pole
-//         placement failed: ...", or "<stage>: the gain K has a non-finite entry"), with the
-//         position of the controller section. A NaN gain never leaves this function.
+// A negative verdict on the request, not a mistake in it: the plant has a mode that no input
+// moves (uncontrollable at the operating point) and the requested eigenvalues do not include it,
+// so no gain meets the request. The message names the mode and the states it lives in, in the
+// spec's names. It is an InputError (the position of the eigenvalues entry) so that callers
+// that catch input errors still do; the CLI tells it apart and exits 1, not 2.
+class UncontrollablePlantError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+// "no input (u) moves the mode at -2 of x2" for the uncontrollable `modes` of (A, B), in the
+// spec's names (empty: x1…, u1…): each mode with the states its left null vector w of
+// [A − μI, B] weighs (|w_k| ≥ max|w|/10; wᴴx evolves as e^(μt) whatever the input does).
+std::string DescribeUncontrollableModes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                        const Eigen::VectorXcd& modes, const std::vector<std::string>& state_names,
+                                        const std::vector<std::string>& input_names);
+
+// @throws UncontrollablePlantError for an uncontrollable mode that is not requested.
+// @throws InputError for inconsistent requests, and for a gain computation that failed
+//         numerically (message "pole placement failed: ...", or "<stage>: the gain K has a
+//         non-finite entry"), with the position of the controller section. A NaN gain never
+//         leaves this function.
 Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd& A,
                         const Eigen::MatrixXd& B, const DesignOptions& options = {});
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "stabilis/design/designer.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
 
@@ -76,6 +77,15 @@ Parts PartsOf(const CheckResult& c) {
   return {c.plant.spec, *c.plant.model, c.plant.point, c.plant.lin, c.controllability, c.spectrum};
 }
 
+// ": no input (u) moves the mode at -2 of x2" in the spec's names, or "" when the staircase
+// names no mode.
+std::string CheckUncontrollableWords(const CheckResult& c) {
+  const Eigen::VectorXcd& modes = c.controllability.staircase.uncontrollable_eigenvalues;
+  if (c.controllability.controllable || modes.size() == 0) return {};
+  return ": " + design::DescribeUncontrollableModes(c.plant.lin.A, c.plant.lin.B, modes, c.plant.model->state_names(),
+                                                    c.plant.model->input_names());
+}
+
 }  // namespace
 
 CheckResult CheckPlant(model::PlantSpec spec) {
@@ -140,6 +150,10 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
       {"distance_measure", analysis::ToString(ctrb.distance_measure)},
       {"distance_threshold", report::DoubleToJson(ctrb.distance_threshold)},
       {"summary", ctrb.Summary()}};
+  if (!ctrb.controllable) {
+    const std::string words = CheckUncontrollableWords(check);
+    doc["controllability"]["explanation"] = words.empty() ? "" : words.substr(2);
+  }
   return doc;
 }
 
@@ -184,7 +198,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   for (const auto& mode : spectrum.modes) out.append(" ").append(analysis::EigenvalueToString(mode.eigenvalue)).append(";");
   out += "\n\ncontrollability:\n" + ctrb.Summary();
   if (out.back() != '\n') out += "\n";
-  out += ctrb.controllable ? "verdict: controllable\n" : "verdict: NOT controllable\n";
+  out += ctrb.controllable ? "verdict: controllable\n" : "verdict: NOT controllable" + CheckUncontrollableWords(check) + "\n";
   return out;
 }
 

@@ -66,13 +66,20 @@ certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::D
   return options;
 }
 
+design::DesignOptions DesignOptionsFor(const LoadedPlant& p) {
+  design::DesignOptions options;
+  options.state_names = p.model->state_names();
+  options.input_names = p.model->input_names();
+  return options;
+}
+
 DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) {
   const auto controller = design::ReadControllerSpec(p.spec);
   if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section to design from");
   certify::CertificateSpec cert_spec = certify::ReadCertificateSpec(p.spec);
   if (request.psi > 0) cert_spec.psi = request.psi;
 
-  design::DesignOptions options;
+  design::DesignOptions options = DesignOptionsFor(p);
   options.allow_approximate = request.allow_approximate;
   DesignOutcome out;
   out.controllability = analysis::AnalyzeControllability(p.lin.A, p.lin.B);

@@ -42,7 +42,11 @@ struct DesignOutcome {
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design,
                                              const analysis::ControllabilityReport& controllability);
 
-// @throws InputError (no controller section, bad sections).
+// Designer options that speak the spec's language: its state and input names for messages.
+design::DesignOptions DesignOptionsFor(const LoadedPlant& plant);
+
+// @throws design::UncontrollablePlantError (a negative verdict: a mode no input moves is not
+// requested), InputError (no controller section, bad sections).
 DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& request);
 
 // The closed loop the certify stage works on (f, K, x*, u*, the spec's disturbance and input

@@ -17,7 +17,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   if (pick) controller->mode = design::DesignMode::kPick;  // keeps the spec's pick options if it had them
 
   TuneOutcome out;
-  out.design = design::DesignController(*controller, p.lin.A, p.lin.B);
+  out.design = design::DesignController(*controller, p.lin.A, p.lin.B, DesignOptionsFor(p));
   const design::Design& d = out.design;
   nlohmann::json tuning;
   if (pick) {
