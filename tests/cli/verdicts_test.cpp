@@ -94,5 +94,49 @@ TEST_F(Verdicts, AnUncontrollablePlantIsANegativeVerdictInTheSpecsNames) {
             "no input (valve) moves the mode at -2 of level_b");
 }
 
+// An unreachable structured spectrum: design.json says accepted: false. export refuses it without
+// --force, and with it writes the reason into the banner; verify names it on a line of its own.
+TEST_F(Verdicts, ADesignNotAcceptedIsRefusedByExportAndNamedByVerify) {
+  std::string spec = Slurp(Problem("fuel_cell_eigenvalues.yaml"));
+  const std::string from = "eigenvalues: [";
+  spec.replace(spec.find(from), spec.find(']', spec.find(from)) - spec.find(from) + 1,
+               "eigenvalues: [-100+50i, -100-50i, -30]");
+  std::ofstream(Path("complex.yaml")) << spec;
+  const RunResult d = RunStabilis("design --no-certificate " + Path("complex.yaml") + " -o " + Path("d"));
+  ASSERT_EQ(d.exit_code, 1) << d.out << d.err;
+  const std::string design = Path("d/design.json");
+  ASSERT_FALSE(nlohmann::json::parse(Slurp(design))["controller"]["accepted"].get<bool>());
+
+  const RunResult refused = RunStabilis("export " + design + " --format cpp-header -o " + Path("k.hpp"));
+  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_NE(refused.err.find("not accepted"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--force"), std::string::npos) << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  EXPECT_FALSE(fs::exists(Path("k.hpp")));
+
+  for (const char* format : {"cpp-header", "c-header"}) {
+    const RunResult forced =
+        RunStabilis("export " + design + " --force --format " + format + " -o " + Path("k_" + std::string(format)));
+    ASSERT_EQ(forced.exit_code, 0) << forced.err;
+    const std::string header = Slurp(Path("k_" + std::string(format)));
+    const std::string banner = header.substr(0, header.find("#"));
+    EXPECT_NE(banner.find("design NOT ACCEPTED, exported anyway (--force): "), std::string::npos) << banner;
+    EXPECT_NE(banner.find("not reachable"), std::string::npos) << banner;
+  }
+  const RunResult forced_json = RunStabilis("export " + design + " --force --format json -o " + Path("k.json"));
+  ASSERT_EQ(forced_json.exit_code, 0) << forced_json.err;
+  EXPECT_TRUE(nlohmann::json::parse(Slurp(Path("k.json"))).contains("not_accepted"));
+
+  const RunResult v = RunStabilis("verify " + design + " --spec " + Path("complex.yaml"));
+  EXPECT_EQ(v.exit_code, 1) << v.out << v.err;  // no certificate: NOT CERTIFIED, as before
+  EXPECT_NE(v.out.find("design NOT accepted: "), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find("NOT CERTIFIED"), std::string::npos) << v.out;
+  const nlohmann::json j = nlohmann::json::parse(RunStabilis("verify --json " + design + " --spec " +
+                                                             Path("complex.yaml")).out);
+  EXPECT_FALSE(j["design_accepted"].get<bool>());
+  EXPECT_NE(j["not_accepted_reason"].get<std::string>().find("not reachable"), std::string::npos);
+  EXPECT_EQ(j["verdict"], "NOT CERTIFIED");
+}
+
 }  // namespace
 }  // namespace stabilis::testing

@@ -4,7 +4,9 @@
 // `stabilis export SPEC.yaml --format cpp-header [--sample-period TS] -o FILE` for a plant spec
 // with a `homotopy:` section: the generated model functions and parameters of the sampled
 // homotopy controller (lib/stabilis/report/homotopy_export.hpp); a spec is recognised by its
-// .yaml / .yml extension. Exit 0, or 2 on bad input (nothing is written then).
+// .yaml / .yml extension. Exit 0; 1 for a design that was not accepted (controller.accepted false:
+// nothing is written unless --force, and then the banner says why); 2 on bad input (nothing is
+// written then).
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -28,6 +30,7 @@ struct ExportArgs {
   std::string output;
   double sample_period = 0;  // homotopy specs only; 0: the spec's homotopy.sample_period
   bool json = false;         // print what was written as JSON (needs -o FILE)
+  bool force = false;        // export a design that was not accepted (the banner says why)
 };
 
 bool IsPlantSpec(const std::string& path) {
@@ -82,6 +85,13 @@ int RunExport(const ExportArgs& args) {
     throw InputError({args.design, 0, 0}, "--format must be c-header, cpp-header or json, found '" + args.format + "'");
   }
   const report::DesignDocument doc = report::ParseDesignDocument(bytes, args.design);
+  if (!doc.accepted && !args.force) {
+    // A negative verdict, not bad input: the gains exist but do not meet their request.
+    std::cerr << args.design << ": error: the design was not accepted ("
+              << (doc.controller_message.empty() ? "controller.accepted is false" : doc.controller_message)
+              << "); nothing exported (pass --force to export it with the reason in the banner)\n";
+    return kNegativeVerdict;
+  }
   report::ExportInput input{&doc, model::Sha256Hex(bytes), g_command_line};
   Emit(args, report::ExportDesign(input, format));
   return kSuccess;
@@ -102,6 +112,7 @@ Command AddExportCommand(CLI::App& parent) {
                   "homotopy.sample_period, 1e-3 when absent)")
       ->check(CLI::PositiveNumber);
   app->add_flag("--json", args->json, "print {output, format, bytes, sha256} of the file written (needs -o)");
+  app->add_flag("--force", args->force, "export a design that was not accepted (its banner says why)");
   return {app, [args] { return RunExport(*args); }};
 }
 

@@ -38,6 +38,10 @@ int RunVerify(const VerifyArgs& args) {
       std::cout << "note: A and B have irrational entries: the Lyapunov part is proven for the stored A_C, and "
                    "its difference to the true linearisation is part of delta_bar\n";
     }
+    if (!v.design_accepted) {
+      std::cout << "design NOT accepted: " << (v.not_accepted_reason.empty() ? "controller.accepted is false" : v.not_accepted_reason)
+                << " (the verdict below is about the certificate only)\n";
+    }
     std::cout << report.BriefReport() << "\n";
     if (!report.first_failure_fields.empty() && !v.verified()) {
       std::string fields;

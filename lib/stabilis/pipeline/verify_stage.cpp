@@ -47,6 +47,8 @@ VerifyStageResult VerifyDesignText(const model::PlantSpec& spec, const std::stri
   const certify::verify::DesignVerification v = certify::verify::VerifyDesign(spec, doc.claim, options);
   out.report = v.report;
   out.exact_data = v.exact_data;
+  out.design_accepted = doc.accepted;
+  if (!doc.accepted) out.not_accepted_reason = doc.controller_message;
   return out;
 }
 
@@ -80,10 +82,12 @@ nlohmann::json VerifyStageResultToJson(const VerifyStageResult& v) {
   nlohmann::json out = {{"verdict", verify::VerdictToString(report.verdict)},
                         {"method", verify::MethodToString(report.method)},
                         {"data_exact", v.exact_data},
+                        {"design_accepted", v.design_accepted},
                         {"first_failure", report.first_failure},
                         {"first_failure_fields", report.first_failure_fields},
                         {"notes", report.notes},
                         {"checks", nlohmann::json::array()}};
+  if (!v.design_accepted) out["not_accepted_reason"] = v.not_accepted_reason;
   for (const auto& c : report.checks) {
     out["checks"].push_back({{"name", c.name},
                              {"outcome", verify::OutcomeToString(c.outcome)},

@@ -16,6 +16,10 @@ namespace stabilis::pipeline {
 struct VerifyStageResult {
   certify::verify::VerificationReport report;
   bool exact_data = false;  // A and B (or the homotopy gains) were exact rationals
+  // controller.accepted of the document (true for homotopy designs) and, when false, why: the
+  // gains do not meet their request. The verdict is about the certificate only.
+  bool design_accepted = true;
+  std::string not_accepted_reason;
   bool verified() const { return report.verified(); }
 };
 
@@ -45,8 +49,8 @@ struct VerifyFileResult {
 VerifyFileResult VerifyDesignFile(const std::string& design_path, const std::string& spec_path,
                                   const certify::verify::VerifyOptions& options = {});
 
-// The verdict as `verify --json` prints it: verdict, method, data_exact, first_failure (and its
-// fields), notes, every check {name, outcome, stage, fields, detail}, and, when verified, the
+// The verdict as `verify --json` prints it: verdict, method, data_exact, design_accepted (and
+// not_accepted_reason when false), first_failure (and its fields), notes, every check {name, outcome, stage, fields, detail}, and, when verified, the
 // proven bounds (lambda_min_R_at_least, lambda_max_R_at_most, phi_at_least, mu_at_most,
 // eps_at_most).
 nlohmann::json VerifyStageResultToJson(const VerifyStageResult& result);

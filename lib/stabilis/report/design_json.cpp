@@ -380,7 +380,10 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
     const json& lin = RequiredField(doc, "linearization", path, "");
     d.A = MatrixFromJson(RequiredField(lin, "A", path, "linearization."));
     d.B = MatrixFromJson(RequiredField(lin, "B", path, "linearization."));
-    d.K = MatrixFromJson(RequiredField(RequiredField(doc, "controller", path, ""), "K", path, "controller."));
+    const json& controller = RequiredField(doc, "controller", path, "");
+    d.K = MatrixFromJson(RequiredField(controller, "K", path, "controller."));
+    if (controller.contains("accepted")) d.accepted = controller["accepted"].get<bool>();
+    if (controller.contains("message")) d.controller_message = controller["message"].get<std::string>();
     d.A_C = MatrixFromJson(RequiredField(RequiredField(doc, "closed_loop", path, ""), "A_C", path, "closed_loop."));
     const Eigen::Index n = static_cast<Eigen::Index>(d.states.size());
     const Eigen::Index m = static_cast<Eigen::Index>(d.inputs.size());

@@ -53,6 +53,10 @@ struct DesignDocument {
   std::vector<std::string> states, inputs;
   Eigen::VectorXd x_star, u_star;
   Eigen::MatrixXd A, B, K, A_C;
+  // controller.accepted (true when absent) and controller.message: false when the requested
+  // spectrum is unreachable with the structure, or a pick found no feasible design.
+  bool accepted = true;
+  std::string controller_message;
   // The embedded controller's limits (section `limits`; ±inf / 0 when the document has none).
   Eigen::VectorXd u_min, u_max, rate_limit;
   double sample_period = 0;

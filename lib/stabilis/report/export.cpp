@@ -83,6 +83,13 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
   s += line + "spec:    " + d.spec_file + " (" + d.spec_name + "), sha256 " + d.spec_sha256 + "\n";
   s += line + "law:     u = u_star - K (x - x_star), clipped to [u_min, u_max], then |du/dt| <= rate_limit\n";
   s += line + "         (per sample of sample_period s; 0 = continuous); non-finite x: hold the last command.\n";
+  if (!d.accepted) {
+    // Only `stabilis export --force` gets here: say so where the gains are read.
+    std::string reason = d.controller_message.empty() ? std::string("no reason recorded") : d.controller_message;
+    for (std::size_t k = reason.find("*/"); k != std::string::npos; k = reason.find("*/", k)) reason.replace(k, 2, "* /");
+    for (char& ch : reason) ch = ch == '\n' ? ' ' : ch;
+    s += line + "design NOT ACCEPTED, exported anyway (--force): " + reason + "\n";
+  }
   if (!c.present) {
     s += line + "certificate: none (the design was made without one).\n";
   } else {
@@ -200,6 +207,7 @@ std::string RuntimeJson(const ExportInput& in) {
   doc["u_max"] = VectorToJson(d.u_max);
   doc["rate_limit"] = VectorToJson(d.rate_limit);
   doc["sample_period"] = DoubleToJson(d.sample_period);
+  if (!d.accepted) doc["not_accepted"] = d.controller_message;  // exported with --force
   doc["certificate"] = {{"present", c.present}, {"certified", c.certified}, {"status", c.status},
                         {"bound", c.bound},     {"psi", DoubleToJson(c.psi)},  {"mu", DoubleToJson(c.mu)},
                         {"phi", DoubleToJson(c.phi)}, {"eps", DoubleToJson(c.eps)},
