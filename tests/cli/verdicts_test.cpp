@@ -68,6 +68,15 @@ TEST_F(Verdicts, NoRegionSaysTheSmallestRatioAndItsLevel) {
   EXPECT_NE(v.out.find("NOT CERTIFIED"), std::string::npos) << v.out;
 }
 
+// The manipulator's remainder has a pole (x3^2 in a denominator) inside the box of every level
+// above the first: the headline says that this, not the ratio, is what ended the scan.
+TEST_F(Verdicts, NoRegionSaysWhenTheScanEndedOnAnUnboundedRemainder) {
+  const RunResult d = RunStabilis("design " + Problem("manipulator.yaml"));
+  ASSERT_EQ(d.exit_code, 1) << d.out << d.err;
+  EXPECT_NE(d.out.find("the smallest eta(c)/(phi*c) is "), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("above it delta_bar has no bound"), std::string::npos) << d.out;
+}
+
 // An uncontrollable mode left out of the requested spectrum: a negative verdict (exit 1, not 2),
 // said with the spec's names — no internal function names, no u1/x2 indices.
 TEST_F(Verdicts, AnUncontrollablePlantIsANegativeVerdictInTheSpecsNames) {

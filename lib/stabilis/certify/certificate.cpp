@@ -350,6 +350,15 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
       c.min_eta_ratio_c = scanned.min_eta_ratio_c;
       c.message += "; the smallest eta(c)/(phi*c) is " + Number(c.min_eta_ratio) + ", at c = " +
                    Number(c.min_eta_ratio_c) + " (a region needs it below 1)";
+      // At the top of a scan cut short by the input bounds, the bounds are what stopped it.
+      const double scan_top = lambda_max_search * region.radius_max * region.radius_max;
+      if (input_level < scan_top && input_level <= options.region.level_cap &&
+          scanned.min_eta_ratio_c >= input_level * (1 - 1e-9)) {
+        c.message += "; that is the largest level on which u* - K e stays within the input bounds";
+      } else if (!scanned.samples.empty() && !std::isfinite(scanned.samples.back().delta_bar)) {
+        // The scan ended where the bound of delta_bar did: that, not the ratio, is what stopped it.
+        c.message += "; above it delta_bar has no bound (" + scanned.detail + ")";
+      }
     }
     return;
   }
