@@ -93,6 +93,11 @@ TEST_F(Verdicts, AnUncontrollablePlantIsANegativeVerdictInTheSpecsNames) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
   }
   EXPECT_FALSE(fs::exists(Path("c/design.json")));
+  const RunResult design_json = RunStabilis("design --json " + spec);
+  EXPECT_EQ(design_json.exit_code, 1);
+  const nlohmann::json verdict = nlohmann::json::parse(design_json.out);  // one document, nothing else
+  EXPECT_EQ(verdict["verdict"], "not controllable");
+  EXPECT_NE(verdict["message"].get<std::string>().find("level_b"), std::string::npos);
   const RunResult check = RunStabilis("check " + spec);
   EXPECT_EQ(check.exit_code, 1) << check.out << check.err;
   EXPECT_NE(check.out.find("verdict: NOT controllable: no input (valve) moves the mode at -2 of level_b"),

@@ -1,11 +1,14 @@
 // `stabilis design SPEC [-o DIR]`: gains from the spec's controller section, the closed loop,
 // and (unless --no-certificate) the certificate of Rubio 2018 Theorem 1 on its region, written
 // to DIR/design.json. Exit 0 when the design is accepted and certified, 1 when the requested
-// spectrum is unreachable or no certificate holds, 2 on bad input.
+// spectrum is unreachable, no certificate holds or the plant is not controllable (a mode the
+// requested eigenvalues leave out is moved by no input; under --json still one document), 2 on
+// bad input.
 #include <fmt/core.h>
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "cli.hpp"
 #include "pipeline.hpp"
@@ -34,8 +37,19 @@ std::string Complex(std::complex<double> z) {
 
 int RunDesign(const DesignArgs& args) {
   const LoadedPlant p = LoadPlant(args.spec, true);
-  pipeline::DesignOutcome outcome =
-      pipeline::ComputeDesign(p, {args.psi, args.allow_approximate, !args.no_certificate, g_command_line});
+  std::optional<pipeline::DesignOutcome> computed;
+  try {
+    computed = pipeline::ComputeDesign(p, {args.psi, args.allow_approximate, !args.no_certificate, g_command_line});
+  } catch (const design::UncontrollablePlantError& e) {
+    // A negative verdict: one line on stderr, and under --json still one document on stdout.
+    std::cerr << e.what() << "\n";
+    if (args.json) {
+      PrintJson({{"command", "design"}, {"spec", p.spec.file}, {"verdict", "not controllable"},
+                 {"message", e.message()}});
+    }
+    return kNegativeVerdict;
+  }
+  pipeline::DesignOutcome& outcome = *computed;
   const design::Design& d = outcome.design;
   const std::optional<certify::Certificate>& certificate = outcome.certificate;
   nlohmann::json& doc = outcome.document;
