@@ -75,6 +75,7 @@ TEST_F(Verdicts, NoRegionSaysWhenTheScanEndedOnAnUnboundedRemainder) {
   ASSERT_EQ(d.exit_code, 1) << d.out << d.err;
   EXPECT_NE(d.out.find("the smallest eta(c)/(phi*c) is "), std::string::npos) << d.out;
   EXPECT_NE(d.out.find("above it delta_bar has no bound"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("f2 (d x2/dt)"), std::string::npos) << d.out;  // the component, by its state
 }
 
 // An uncontrollable mode left out of the requested spectrum: a negative verdict (exit 1, not 2),

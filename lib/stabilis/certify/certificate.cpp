@@ -1,6 +1,7 @@
 #include "stabilis/certify/certificate.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -282,8 +283,25 @@ bool RoundLinearNumbers(const Eigen::MatrixXd& A_C, double relative_margin, Cert
   return true;
 }
 
+// " f2 " in an enclosure's detail as " f2 (d omega/dt) ": the component in the spec's names.
+std::string CertificateNameComponents(const std::string& detail, const ClosedLoopModel& model) {
+  std::string out;
+  for (std::size_t k = 0; k < detail.size(); ++k) {
+    out += detail[k];
+    if (detail[k] != 'f' || (k > 0 && detail[k - 1] != ' ')) continue;
+    std::size_t end = k + 1;
+    while (end < detail.size() && std::isdigit(static_cast<unsigned char>(detail[end]))) ++end;
+    if (end == k + 1 || (end < detail.size() && detail[end] != ' ')) continue;
+    const std::size_t index = std::stoul(detail.substr(k + 1, end - k - 1));
+    if (index < 1 || index > model.x.size()) continue;
+    out += detail.substr(k + 1, end - k - 1) + " (d " + model.x[index - 1].get_name() + "/dt)";
+    k = end - 1;
+  }
+  return out;
+}
+
 // The region part of CertifyClosedLoop on linear numbers already rounded outward by `margin`.
-void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& options,
+void CertifyRegion(const ClosedLoopModel& model, const RemainderBounder& bounder, const CertificateOptions& options,
                    double margin, const std::string& warning, Certificate* out) {
   Certificate& c = *out;
   c.certified = false;
@@ -357,7 +375,7 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
         c.message += "; that is the largest level on which u* - K e stays within the input bounds";
       } else if (!scanned.samples.empty() && !std::isfinite(scanned.samples.back().delta_bar)) {
         // The scan ended where the bound of delta_bar did: that, not the ratio, is what stopped it.
-        c.message += "; above it delta_bar has no bound (" + scanned.detail + ")";
+        c.message += "; above it delta_bar has no bound (" + CertificateNameComponents(scanned.detail, model) + ")";
       }
     }
     return;
@@ -508,7 +526,7 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   for (int attempt = 0;; ++attempt) {
     c = base;
     if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
-    CertifyRegion(bounder, options, margin, warning, &c);
+    CertifyRegion(model, bounder, options, margin, warning, &c);
     if (!options.prove) return c;
     const verify::VerificationReport report = options.prove(c);
     c.verification = report.BriefReport();
