@@ -1,6 +1,7 @@
 #include "stabilis/certify/certificate.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -104,8 +105,10 @@ double Certificate::Envelope(double t, double e0_squared_norm) const {
 
 std::string Certificate::BriefReport() const {
   std::ostringstream text;
-  text << CertificateStatusToString(status) << ": psi=" << psi << " mu=" << mu << " phi=" << phi << " eta=" << eta
-       << " eps=" << eps << " region_c=" << region_c << " (" << CertificateBoundToString(bound) << ")";
+  text << CertificateStatusToString(status) << ": psi=" << psi << " mu=" << mu << " phi=" << phi;
+  // No region: η, ε and c were never set (the message says how far the best scanned level missed).
+  if (status != Status::kNoRegion) text << " eta=" << eta << " eps=" << eps << " region_c=" << region_c;
+  text << " (" << CertificateBoundToString(bound) << ")";
   if (!message.empty()) text << " — " << message;
   return text.str();
 }
@@ -280,8 +283,25 @@ bool RoundLinearNumbers(const Eigen::MatrixXd& A_C, double relative_margin, Cert
   return true;
 }
 
+// " f2 " in an enclosure's detail as " f2 (d omega/dt) ": the component in the spec's names.
+std::string CertificateNameComponents(const std::string& detail, const ClosedLoopModel& model) {
+  std::string out;
+  for (std::size_t k = 0; k < detail.size(); ++k) {
+    out += detail[k];
+    if (detail[k] != 'f' || (k > 0 && detail[k - 1] != ' ')) continue;
+    std::size_t end = k + 1;
+    while (end < detail.size() && std::isdigit(static_cast<unsigned char>(detail[end]))) ++end;
+    if (end == k + 1 || (end < detail.size() && detail[end] != ' ')) continue;
+    const std::size_t index = std::stoul(detail.substr(k + 1, end - k - 1));
+    if (index < 1 || index > model.x.size()) continue;
+    out += detail.substr(k + 1, end - k - 1) + " (d " + model.x[index - 1].get_name() + "/dt)";
+    k = end - 1;
+  }
+  return out;
+}
+
 // The region part of CertifyClosedLoop on linear numbers already rounded outward by `margin`.
-void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& options,
+void CertifyRegion(const ClosedLoopModel& model, const RemainderBounder& bounder, const CertificateOptions& options,
                    double margin, const std::string& warning, Certificate* out) {
   Certificate& c = *out;
   c.certified = false;
@@ -340,8 +360,24 @@ void CertifyRegion(const RemainderBounder& bounder, const CertificateOptions& op
     c.region_c = 0.0;
     c.region_radius = 0.0;
     c.bound = options.interval_proof ? Certificate::Bound::kIntervalProof : Certificate::Bound::kEstimate;
+    const RegionResult& scanned = options.interval_proof ? proof : estimate;
     c.proof = options.interval_proof ? "interval proof: " + proof.detail : "estimate: " + estimate.detail;
     c.message = warning + "not certified: eta(c) >= phi*c on every scanned level Omega_c";
+    if (std::isfinite(scanned.min_eta_ratio)) {
+      c.min_eta_ratio = scanned.min_eta_ratio;
+      c.min_eta_ratio_c = scanned.min_eta_ratio_c;
+      c.message += "; the smallest eta(c)/(phi*c) is " + Number(c.min_eta_ratio) + ", at c = " +
+                   Number(c.min_eta_ratio_c) + " (a region needs it below 1)";
+      // At the top of a scan cut short by the input bounds, the bounds are what stopped it.
+      const double scan_top = lambda_max_search * region.radius_max * region.radius_max;
+      if (input_level < scan_top && input_level <= options.region.level_cap &&
+          scanned.min_eta_ratio_c >= input_level * (1 - 1e-9)) {
+        c.message += "; that is the largest level on which u* - K e stays within the input bounds";
+      } else if (!scanned.samples.empty() && !std::isfinite(scanned.samples.back().delta_bar)) {
+        // The scan ended where the bound of delta_bar did: that, not the ratio, is what stopped it.
+        c.message += "; above it delta_bar has no bound (" + CertificateNameComponents(scanned.detail, model) + ")";
+      }
+    }
     return;
   }
   const double lambda_min = c.lambda_min_R, lambda_max = c.lambda_max_R, phi = c.phi, psi = c.psi;
@@ -490,7 +526,7 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   for (int attempt = 0;; ++attempt) {
     c = base;
     if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
-    CertifyRegion(bounder, options, margin, warning, &c);
+    CertifyRegion(model, bounder, options, margin, warning, &c);
     if (!options.prove) return c;
     const verify::VerificationReport report = options.prove(c);
     c.verification = report.BriefReport();

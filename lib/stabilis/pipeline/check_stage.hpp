@@ -41,6 +41,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
 // object of `check --json`, and the text from "controllability:" (the report's Summary()) to the
 // "verdict: ..." line, ending in a newline.
 nlohmann::json ControllabilityToJson(const analysis::ControllabilityReport& ctrb);
-std::string ControllabilityToText(const analysis::ControllabilityReport& ctrb);
+// `explanation` (": no input moves ...", in the spec's names) follows "verdict: NOT controllable".
+std::string ControllabilityToText(const analysis::ControllabilityReport& ctrb, const std::string& explanation = "");
 
 }  // namespace stabilis::pipeline

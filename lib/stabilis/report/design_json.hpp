@@ -53,6 +53,10 @@ struct DesignDocument {
   std::vector<std::string> states, inputs;
   Eigen::VectorXd x_star, u_star;
   Eigen::MatrixXd A, B, K, A_C;
+  // controller.accepted (true when absent) and controller.message: false when the requested
+  // spectrum is unreachable with the structure, or a pick found no feasible design.
+  bool accepted = true;
+  std::string controller_message;
   // The embedded controller's limits (section `limits`; ±inf / 0 when the document has none).
   Eigen::VectorXd u_min, u_max, rate_limit;
   double sample_period = 0;
@@ -61,6 +65,8 @@ struct DesignDocument {
   Eigen::MatrixXd R, S;
   double lambda_min_R = 0, lambda_max_R = 0, mu = 0, phi = 0, eta = 0, eps = 0, delta_bar = 0;
   double region_c = 0;
+  // certificate.region.min_eta_ratio, .min_eta_ratio_c (no_region only; informational).
+  std::optional<double> min_eta_ratio, min_eta_ratio_c;
   std::string bound;  // "given", "estimate", "interval_proof"
   bool certified = false;
   // Everything the independent verifier reads (verify_design.hpp), as stored.
