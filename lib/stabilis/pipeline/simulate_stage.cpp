@@ -46,7 +46,9 @@ json RunToJson(const sim::SimulationResult& r) {
           {"steps", r.stats.steps},
           {"rhs_evaluations", r.stats.rhs_evaluations},
           {"jacobian_evaluations", r.stats.jacobian_evaluations},
-          {"segments", r.stats.segments}};
+          {"segments", r.stats.segments},
+          {"solver_warnings", r.stats.solver_warnings},
+          {"first_solver_warning", r.stats.first_solver_warning}};
 }
 
 json ChannelToJson(const sim::DisturbanceChannel& c) {
