@@ -29,6 +29,24 @@ def without_generator(document):
     return {k: v for k, v in document.items() if k != "generator"}
 
 
+def assert_same_document(ours, theirs, path="", rel=1e-12):
+    """Equal, floats to `rel`: the designer's interval enclosures follow GiNaC's term order, which
+    differs between processes (ASLR), and move e.g. a no_region design's min_eta_ratio in the last
+    bits. Everything that is proven or exact is compared the same way and agrees bit for bit."""
+    if isinstance(ours, dict):
+        assert set(ours) == set(theirs), path
+        for k in ours:
+            assert_same_document(ours[k], theirs[k], f"{path}/{k}", rel)
+    elif isinstance(ours, list):
+        assert len(ours) == len(theirs), path
+        for i, (a, b) in enumerate(zip(ours, theirs)):
+            assert_same_document(a, b, f"{path}[{i}]", rel)
+    elif isinstance(ours, float) and isinstance(theirs, float):
+        assert ours == pytest.approx(theirs, rel=rel, abs=0), path
+    else:
+        assert ours == theirs, path
+
+
 def test_check_matches_cli():
     problem = stabilis.Problem.load(problem_path("fuel_cell"))
     report = problem.check()
@@ -44,7 +62,7 @@ def test_check_matches_cli():
 
 def test_design_is_the_cli_document(bundled):
     name, problem, design, cli_document, _ = bundled
-    assert without_generator(design.document) == without_generator(cli_document)
+    assert_same_document(without_generator(design.document), without_generator(cli_document))
     assert np.array_equal(design.K, np.array(cli_document["controller"]["K"], dtype=float))
     assert design.accepted == cli_document["controller"]["accepted"]
     if "certificate" in cli_document:
