@@ -11,6 +11,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "stabilis/model/error.hpp"
@@ -52,10 +53,19 @@ void CvodeErrorHandler(int error_code, const char* module, const char* function,
   }
 }
 
+// CVODE's name of a return flag ("CV_TOO_MUCH_WORK"); SUNDIALS allocates it with malloc and the
+// caller frees it.
+std::string CvodeFlagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string text = name ? name : "unknown flag";
+  std::free(name);
+  return text;
+}
+
 void CvodeCheck(int flag, const char* what) {
   if (flag < 0)
     throw std::runtime_error(
-        fmt::format("CVODE {} failed: {}", what, CVodeGetReturnFlagName(flag)));
+        fmt::format("CVODE {} failed: {}", what, CvodeFlagName(flag)));
 }
 
 }  // namespace
@@ -162,7 +172,7 @@ AdvanceResult CvodeIntegrator::AdvanceTo(double tout) {
   t_ = r.t;
   if (flag < 0) {
     r.status = AdvanceResult::Status::kFailed;
-    r.message = fmt::format("CVODE stopped at t = {:.9g} s: {}", r.t, CVodeGetReturnFlagName(flag));
+    r.message = fmt::format("CVODE stopped at t = {:.9g} s: {}", r.t, CvodeFlagName(flag));
     if (!sun_->messages.last_error.empty()) r.message += ": " + sun_->messages.last_error;
   } else if (flag == CV_ROOT_RETURN) {
     r.status = AdvanceResult::Status::kRoot;
