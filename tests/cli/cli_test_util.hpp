@@ -51,13 +51,13 @@ inline std::string Problem(const std::string& name) {
   return std::string(STABILIS_SOURCE_DIR) + "/problems/" + name;
 }
 
-// A scratch folder per test (removed afterwards) for the matrix-level commands' files, which are
-// written by the extension of their name (.mtx or .npy).
-class MatrixFilesTest : public ::testing::Test {
+// A scratch folder per test (removed afterwards): Path(name) inside it; Write() puts a matrix there
+// in the format its extension names (.mtx or .npy), WriteText() any text.
+class ScratchDirTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("stabilis_matrix_" + std::to_string(::getpid()) + "_" +
+           ("stabilis_test_" + std::to_string(::getpid()) + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->test_suite_name() + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);

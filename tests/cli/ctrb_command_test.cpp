@@ -20,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::MatrixXd;
 
-using CtrbCommand = MatrixFilesTest;
+using CtrbCommand = ScratchDirTest;
 
 TEST_F(CtrbCommand, ControllablePairExitsZeroWithCheckWordingAndWritesTheKalmanMatrix) {
   MatrixXd A(4, 4), B(4, 2);

@@ -12,18 +12,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class DesignVerify : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("stabilis_dv_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using DesignVerify = ScratchDirTest;
 
 TEST_F(DesignVerify, FuelCellAtPsiOneTenthHasNoRegionAndIsNotVerified) {
   // The paper's ψ = 0.1 with its disturbances (0.2 on each input, 5 on each state): η(c) =

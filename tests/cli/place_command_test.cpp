@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::MatrixXd;
 
-using PlaceCommand = MatrixFilesTest;
+using PlaceCommand = ScratchDirTest;
 
 // A 4-state, 2-input pair, controllable, with an unstable open loop.
 void FourByFour(MatrixXd* A, MatrixXd* B) {

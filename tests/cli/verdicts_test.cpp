@@ -20,18 +20,7 @@ std::string VerdictSpec(const std::string& name) {
   return std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/" + name;
 }
 
-class Verdicts : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("stabilis_verdicts_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using Verdicts = ScratchDirTest;
 
 TEST_F(Verdicts, ADesignWithoutACertificateSectionIsNotCertifiedNotRefuted) {
   const RunResult d = RunStabilis("design --no-certificate " + Problem("fuel_cell.yaml") + " -o " + Path("a"));
