@@ -17,6 +17,16 @@
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::sim::internal {
+
+// What CVODE has to say, kept instead of printed ("[CVODE ERROR] ..." on stderr would reach a
+// user as raw solver output): errors for the failure message, warnings counted. (Outside the
+// anonymous namespace: CvodeIntegrator::Sundials holds one.)
+struct CvodeMessages {
+  std::string last_error;
+  long warnings = 0;
+  std::string first_warning;
+};
+
 namespace {
 
 int CvodeOdeRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
@@ -34,14 +44,6 @@ int CvodeOdeJacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* use
 int CvodeOdeRoots(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
   return static_cast<OdeSystem*>(user)->Roots(t, N_VGetArrayPointer(y), g) ? 0 : -1;
 }
-
-// What CVODE has to say, kept instead of printed ("[CVODE ERROR] ..." on stderr would reach a
-// user as raw solver output): errors for the failure message, warnings counted.
-struct CvodeMessages {
-  std::string last_error;
-  long warnings = 0;
-  std::string first_warning;
-};
 
 void CvodeErrorHandler(int error_code, const char* module, const char* function, char* msg, void* user) {
   auto& messages = *static_cast<CvodeMessages*>(user);
