@@ -100,7 +100,7 @@ TEST(SampledSimulation, IsTheExportedCascadeBitForBitInBothLoops) {
   ASSERT_TRUE(inner.valid());
   long compared = 0;
   for (const SampledSample& s : run.samples) {
-    double x[N], xo[NO], r[M], u[M];
+    double x[N], xo[NO], r[M] = {}, u[M] = {};
     for (int i = 0; i < N; ++i) x[i] = s.x(i);
     const Eigen::VectorXd offset = MotorRamp(s.t);
     for (int i = 0; i < NO; ++i) xo[i] = x[Ns::kOuterStates[i]] + offset(Ns::kOuterStates[i]);
