@@ -67,6 +67,8 @@ class Record:
         object.__setattr__(self, "_data", dict(data))
 
     def __getattr__(self, name):
+        if name.startswith("__") or name == "_data":  # copy/pickle probe before __init__ ran
+            raise AttributeError(name)
         try:
             value = self._data[name]
         except KeyError:
@@ -244,7 +246,11 @@ def verify(design, problem=None, method="auto"):
     if isinstance(design, (str, _os.PathLike)):
         design = Design.load(_os.fspath(design))
     if problem is None:
-        problem = Problem.load(design.document["spec"]["file"])
+        spec = design.document["spec"]["file"]
+        beside = _os.path.join(_os.path.dirname(design.name), _os.path.basename(spec))
+        if not _os.path.exists(spec) and _os.path.exists(beside):
+            spec = beside  # as `stabilis verify`: the spec file of that name beside the design
+        problem = Problem.load(spec)
     return Verification(_stabilis._verify(design, _as_problem(problem), method))
 
 
@@ -304,7 +310,8 @@ def simulate(problem, design=None, seeds=None, progress=None):
     State feedback: the designed controller (the embedded runtime's own code; ``design``
     defaults to designing from the spec now) and the spec's sliding-mode baseline, a recorded
     run at the spec's seed, a noise-free run and a Monte Carlo over ``seeds`` runs (default: the
-    spec's ``monte_carlo``). Returns a :class:`Simulation`.
+    spec's ``monte_carlo``; a spec with no disturbance runs once, since every seed would give the
+    same run). Returns a :class:`Simulation`.
 
     Homotopy problem: every scenario of the spec; returns a :class:`HomotopySimulation`.
 

@@ -210,3 +210,20 @@ def test_homotopy_problem_refuses_state_feedback_calls():
     assert problem.is_homotopy
     with pytest.raises(stabilis.InputError, match="homotopy"):
         stabilis.tune(problem, "psi")
+
+
+def test_records_copy_and_verify_finds_the_spec_beside_the_design(tmp_path):
+    import copy
+    import shutil
+    c = copy.deepcopy(stabilis.controllability(np.eye(2), np.eye(2)))
+    assert c.controllable
+    # a design whose spec.file no longer exists, with the spec beside it: verify finds it there
+    name = "fuel_cell_certified"
+    problem = stabilis.Problem.load(problem_path(name))
+    design = stabilis.design(problem)
+    doc = design.document
+    doc["spec"]["file"] = "/nowhere/" + name + ".yaml"
+    shutil.copy(problem_path(name), tmp_path / (name + ".yaml"))
+    (tmp_path / "design.json").write_text(json.dumps(doc))
+    verdict = stabilis.verify(str(tmp_path / "design.json"))
+    assert verdict.verified, str(verdict)  # the path is where to look, not part of the claim
