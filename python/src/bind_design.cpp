@@ -130,6 +130,35 @@ void BindDesign(py::module_& m) {
       .def_readonly("is_homotopy", &Design::homotopy)
       .def_readonly("warnings", &Design::warnings)
       .def_property_readonly("document", [](const Design& d) { return ToPython(d.document); })
+      // Read off the stored document: converting all of it (R, S, per-state tables) for one field
+      // would be work done on every access.
+      .def_property_readonly("accepted",
+                             [](const Design& d) {
+                               const auto& c = d.document.value("controller", nlohmann::json::object());
+                               return c.value("accepted", true);
+                             })
+      .def_property_readonly("certified",
+                             [](const Design& d) {
+                               const auto& c = d.document.value("certificate", nlohmann::json::object());
+                               return c.is_object() && c.value("certified", false);
+                             })
+      .def_property_readonly("_certificate_section",
+                             [](const Design& d) -> py::object {
+                               const auto it = d.document.find("certificate");
+                               if (it == d.document.end() || it->is_null()) return py::none();
+                               return ToPython(*it);
+                             })
+      .def_property_readonly(
+          "eigenvalues",
+          [](const Design& d) {
+            Parsed(d);  // a homotopy design has no closed-loop matrix
+            const auto& modes = d.document.at("closed_loop").at("spectrum").at("modes");
+            Eigen::VectorXcd out(static_cast<Eigen::Index>(modes.size()));
+            for (size_t k = 0; k < modes.size(); ++k)
+              out(static_cast<Eigen::Index>(k)) = {modes[k].at("re").get<double>(), modes[k].at("im").get<double>()};
+            return ToNumpy(out);
+          },
+          "closed-loop eigenvalues (most damped first)")
       .def_property_readonly("K", [](const Design& d) { return ToNumpy(Parsed(d).K); }, "m x n, u = u* - K (x - x*)")
       .def_property_readonly("A", [](const Design& d) { return ToNumpy(Parsed(d).A); })
       .def_property_readonly("B", [](const Design& d) { return ToNumpy(Parsed(d).B); })

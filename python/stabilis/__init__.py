@@ -194,17 +194,11 @@ def design(problem, psi=None, allow_approximate=False, certificate=True):
 
 def _design_certificate(self):
     """The certificate section as a Record (None without one)."""
-    section = self.document.get("certificate")
+    section = self._certificate_section
     return None if section is None else Record(section)
 
 
 Design.certificate = property(_design_certificate)
-Design.accepted = property(lambda self: bool(self.document.get("controller", {}).get("accepted", True)))
-Design.certified = property(lambda self: bool((self.document.get("certificate") or {}).get("certified", False)))
-Design.eigenvalues = property(
-    lambda self: _np.array([complex(m["re"], m["im"])
-                            for m in self.document["closed_loop"]["spectrum"]["modes"]]),
-    doc="closed-loop eigenvalues (most damped first)")
 
 
 def _design_save(self, path):
