@@ -1,5 +1,5 @@
 # The core library: every module under lib/stabilis/ except runtime (header-only, its own target).
-set(STABILIS_MODULES model analysis design certify homotopy sim report pipeline)
+set(STABILIS_MODULES linalg model analysis design certify homotopy sim report pipeline)
 set(core_sources)
 foreach(module IN LISTS STABILIS_MODULES)
   file(GLOB_RECURSE module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stabilis/${module}/*.cpp)
@@ -13,6 +13,10 @@ add_library(stabilis_core SHARED ${core_sources})
 set_target_properties(stabilis_core PROPERTIES EXPORT_NAME core OUTPUT_NAME stabilis
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(Stabilis::core ALIAS stabilis_core)
+# Eigen's decompositions, compiled once (linalg/dense.hpp): each unit on its own in a unity build
+# too, so that they compile side by side with the rest.
+set_source_files_properties(stabilis/linalg/dense_instantiations_real.cpp
+  stabilis/linalg/dense_instantiations_complex.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(stabilis_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_include_directories(stabilis_core SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})
@@ -24,6 +28,9 @@ target_link_libraries(stabilis_core
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared)
 stabilis_warnings(stabilis_core)
+stabilis_precompile(stabilis_core HEADERS [["stabilis/linalg/dense.hpp"]] <ginac/ginac.h>
+  <nlohmann/json.hpp> <algorithm> <cmath> <complex> <functional> <map> <memory> <optional> <sstream>
+  <string> <vector>)
 
 # The embedded runtime: header-only C++17, no dependencies (lib/stabilis/runtime).
 add_library(stabilis_runtime INTERFACE)
