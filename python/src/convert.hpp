@@ -8,8 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <Eigen/Dense>
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::python {
 

@@ -1,8 +1,8 @@
 #include "stabilis/analysis/controllability.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <complex>

@@ -2,13 +2,13 @@
 // uncontrollability below √u‖[A B]‖_F) and the exact zeros of the uncontrollable block.
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <string>
 
 #include "stabilis/analysis/controllability.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::analysis::controllability_warnings_test {
 namespace {

@@ -1,8 +1,8 @@
 #include "stabilis/analysis/spectrum.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <limits>

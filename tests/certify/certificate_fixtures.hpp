@@ -4,9 +4,8 @@
 
 #include <ginac/ginac.h>
 
-#include <Eigen/Dense>
-
 #include "stabilis/certify/region.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::testing {
 

@@ -8,8 +8,6 @@
 #include <arb_mat.h>
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -19,6 +17,7 @@
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/kronecker_lyapunov.hpp"
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/error.hpp"
 
 // A named namespace around the anonymous one: tests/certify is one unity translation unit in the

@@ -2,10 +2,10 @@
 // Kronecker/UMFPACK cross-check. Properties only: scaled residuals, exact symmetry, definiteness,
 // agreement between independent solvers within a condition-scaled tolerance, and the failure paths.
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
 #include <string>

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <Eigen/Dense>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include <filesystem>
 #include <string>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/matrix_file.hpp"
 
 namespace stabilis::testing {

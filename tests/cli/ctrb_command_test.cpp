@@ -4,13 +4,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <Eigen/Dense>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_test_util.hpp"
 #include "stabilis/analysis/controllability.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/matrix_file.hpp"
 #include "stabilis/pipeline/check_stage.hpp"
 

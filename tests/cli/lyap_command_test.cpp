@@ -3,13 +3,13 @@
 // beyond rounding is refused with its asymmetry, and S = −I is solved with R reported not definite.
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
 
 #include "cli/cli_test_util.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/matrix_market.hpp"
 
 namespace stabilis::testing {

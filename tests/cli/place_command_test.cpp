@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <Eigen/Dense>
 #include <complex>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "cli/cli_test_util.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/matrix_file.hpp"
 #include "stabilis/model/npy.hpp"
 

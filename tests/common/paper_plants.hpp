@@ -2,9 +2,8 @@
 // the spec reader (Rubio 2018 eqs. (46) and (55)).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include "stabilis/design/gain_mask.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::testing_data {
 

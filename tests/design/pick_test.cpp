@@ -1,18 +1,17 @@
 // Tests for automatic gain picking (lib/stabilis/design/pick.hpp).
 #include "stabilis/design/pick.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "common/paper_plants.hpp"
-#include <Eigen/Eigenvalues>
 
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::design {
 namespace {
-
 
 using testing_data::FuelCell;
 using testing_data::FuelCellMask;
@@ -20,7 +19,6 @@ using testing_data::Manipulator;
 using testing_data::ManipulatorMask;
 using testing_data::PaperFuelCellK;
 using testing_data::PaperManipulatorK;
-
 
 double Abscissa(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K) {
   return Eigen::EigenSolver<Eigen::MatrixXd>(A - B * K, false).eigenvalues().real().maxCoeff();

@@ -3,13 +3,13 @@
 // rank cannot tell apart), and the failure status of the Schur placement itself.
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <vector>
 
 #include "stabilis/design/internal/jordan_structure.hpp"
 #include "stabilis/design/internal/schur_placement.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::design::internal::schur_internal_test {
 namespace {

@@ -1,5 +1,6 @@
 // Tests for structured (main-state) eigenvalue placement (lib/stabilis/design/structured_placement.hpp).
 #include "stabilis/design/structured_placement.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <algorithm>
 #include <complex>
@@ -8,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include "common/paper_plants.hpp"
-#include <Eigen/Eigenvalues>
 
 #include "stabilis/model/error.hpp"
 
@@ -17,14 +17,12 @@ namespace {
 
 using Complex = std::complex<double>;
 
-
 using testing_data::FuelCell;
 using testing_data::FuelCellMask;
 using testing_data::Manipulator;
 using testing_data::ManipulatorMask;
 using testing_data::PaperFuelCellK;
 using testing_data::PaperManipulatorK;
-
 
 Eigen::VectorXcd Spectrum(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K) {
   return Eigen::EigenSolver<Eigen::MatrixXd>(A - B * K, false).eigenvalues();

@@ -29,13 +29,13 @@ homotopy:
 )";
 constexpr const char* kOperatingPoint = "operating_point: {states: [0], inputs: [0]}\n";
 
-HomotopyProblem Load(const std::string& scenarios) {
+HomotopyProblem LoadScenarios(const std::string& scenarios) {
   return LoadHomotopyProblem(model::ParsePlantSpec(std::string(kBase) + scenarios + kOperatingPoint, "s.yaml"));
 }
 
 void ExpectError(const std::string& scenarios, int line, const std::string& fragment) {
   try {
-    Load(scenarios);
+    LoadScenarios(scenarios);
     ADD_FAILURE() << "no error for:\n" << scenarios;
   } catch (const InputError& e) {
     EXPECT_EQ(e.where().line, line) << e.what();
@@ -108,7 +108,7 @@ scenarios:
 }
 
 TEST(Scenarios, WithoutASectionThreeDefaultsRun) {
-  const HomotopyProblem p = Load("");
+  const HomotopyProblem p = LoadScenarios("");
   ASSERT_EQ(p.scenarios.size(), 3u);
   EXPECT_EQ(p.scenarios[0].name, "plain_fl");
   EXPECT_EQ(p.scenarios[0].controller, ScenarioController::kPlain);
@@ -119,7 +119,7 @@ TEST(Scenarios, WithoutASectionThreeDefaultsRun) {
 }
 
 TEST(Scenarios, SignalsAreNumbersExpressionsOfTimeAndTables) {
-  const HomotopyProblem p = Load(
+  const HomotopyProblem p = LoadScenarios(
       "scenarios:\n"
       "  a: {duration: 1, output_offset: {y1: 2*a}}\n"
       "  b: {duration: 1, output_offset: {y1: \"a*sin(20*t)\"}}\n"
@@ -136,7 +136,7 @@ TEST(Scenarios, SignalsAreNumbersExpressionsOfTimeAndTables) {
 
 TEST(Scenarios, RunsMeasureWhatTheyAskFor) {
   // ẋ = u, y = x, outer loop v = −(y + Δy): with Δy = a = 0.5 the loop settles at y = −0.5.
-  const HomotopyProblem p = Load(
+  const HomotopyProblem p = LoadScenarios(
       "scenarios:\n"
       "  offset:\n"
       "    duration: 12\n"

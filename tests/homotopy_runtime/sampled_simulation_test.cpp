@@ -29,10 +29,8 @@
 namespace stabilis::homotopy {
 namespace {
 
-constexpr double kRoot = testing::kFoldRoot;
 using testing::SameBits;
 
-HomotopyProblem Load(const std::string& name) { return testing::LoadBundled(name); }
 
 
 // Replays the simulator's recorded measurements through the exported controller.
@@ -40,7 +38,7 @@ template <class Ns>
 void ExpectSameCommandsAsTheExportedController(const std::string& name, double t_final) {
   using Model = typename Ns::Model;
   constexpr int N = Model::kStates, M = Model::kInputs;
-  const HomotopyProblem problem = Load(name);
+  const HomotopyProblem problem = testing::LoadBundled(name);
   SampledHomotopySimulator simulator(problem);
   SampledRunOptions o;
   o.sample_period = Ns::kParams.sample_period;
@@ -86,7 +84,7 @@ TEST(SampledSimulation, IsTheExportedCascadeBitForBitInBothLoops) {
   using Ns = stabilis_generated::induction_motor_cascade::Export;
   constexpr int N = Ns::InnerModel::kStates, NO = Ns::Model::kStates, M = Ns::Model::kInputs;
   static_assert(Ns::InnerModel::kInputs == M, "one inner state per outer command");
-  const HomotopyProblem problem = Load("induction_motor_cascade");
+  const HomotopyProblem problem = testing::LoadBundled("induction_motor_cascade");
   SampledHomotopySimulator simulator(problem);
   SampledRunOptions o;
   o.t_final = 0.05;  // 500 samples at the spec's Ts = 1e-4 s; λ = 1 at 12.0 ms
@@ -121,7 +119,7 @@ TEST(SampledSimulation, IsTheExportedCascadeBitForBitInBothLoops) {
 // A PI outer loop (homotopy.outer_integral_gain; the runtime's ξ by forward Euler, the continuous
 // simulator's as an ODE state): the sampled run converges to the continuous one at first order.
 TEST(SampledSimulation, PiOuterLoopConvergesToTheContinuousOne) {
-  HomotopyProblem p = Load("fold_scalar");
+  HomotopyProblem p = testing::LoadBundled("fold_scalar");
   p.settings.outer_integral_gain = 0.2;
   HomotopySimulator continuous_simulator(p.model, p.fl, p.settings.y_ref);
   HomotopyRunOptions co = RunOptionsFromSpec(p);
@@ -156,7 +154,7 @@ TEST(SampledSimulation, PiOuterLoopConvergesToTheContinuousOne) {
 // first order in Ts (both feed Δy into H, A and B the same way; neither feeds back its
 // derivatives).
 TEST(SampledSimulation, OutputPerturbationConvergesToTheContinuousRun) {
-  const HomotopyProblem p = Load("mimo_example");
+  const HomotopyProblem p = testing::LoadBundled("mimo_example");
   auto dy = [](double t) { return Eigen::Vector2d(1, std::sin(20 * t)).eval(); };
   HomotopySimulator continuous_simulator(p.model, p.fl, p.settings.y_ref);
   HomotopyRunOptions co = RunOptionsFromSpec(p);
@@ -199,7 +197,7 @@ TEST(SampledSimulation, OutputPerturbationConvergesToTheContinuousRun) {
 // α ≤ 13: the plant rests at an equilibrium with y ≠ y_ref while η grows) raises
 // kFaultNeverArrives; the spec's α = 20 arrives and does not.
 TEST(SampledSimulation, RuntimeSaysWhenLambdaWillNeverArrive) {
-  HomotopyProblem slow = Load("mimo_example");
+  HomotopyProblem slow = testing::LoadBundled("mimo_example");
   slow.settings.alpha = 5;
   SampledHomotopySimulator simulator(slow);
   SampledRunOptions o;
@@ -214,7 +212,7 @@ TEST(SampledSimulation, RuntimeSaysWhenLambdaWillNeverArrive) {
     if (first < 0 && (s.faults & runtime::kFaultNeverArrives)) first = s.t;
   std::cout << "[measured] mimo_example, alpha = 5: kFaultNeverArrives first recorded at t = " << first << " s; "
             << never.BriefReport() << "\n";
-  const HomotopyProblem normal = Load("mimo_example");
+  const HomotopyProblem normal = testing::LoadBundled("mimo_example");
   SampledHomotopySimulator fast(normal);
   o.t_final = 3;
   const SampledRunResult arrives = fast.Run(o);
@@ -224,7 +222,7 @@ TEST(SampledSimulation, RuntimeSaysWhenLambdaWillNeverArrive) {
 
 TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
   {
-    const HomotopyProblem p = Load("fold_scalar");
+    const HomotopyProblem p = testing::LoadBundled("fold_scalar");
     SampledHomotopySimulator simulator(p);
     SampledRunOptions o;
     o.sample_period = 1e-3;
@@ -232,13 +230,13 @@ TEST(SampledSimulation, FoldReachesTheRootAndMimoTheSetPoint) {
     const SampledRunResult r = simulator.Run(o);
     ASSERT_EQ(r.status, SampledRunStatus::kCompleted) << r.BriefReport();
     EXPECT_TRUE(r.arrived);
-    EXPECT_NEAR(r.x_end(0), kRoot, 1e-6);
+    EXPECT_NEAR(r.x_end(0), testing::kFoldRoot, 1e-6);
     EXPECT_EQ(r.lambda_end, 1.0);
     EXPECT_NEAR(r.t_arrival, 2.694, 0.01);  // the continuous run: 2.6939 s
     EXPECT_EQ(r.faults, 0u);
   }
   {
-    const HomotopyProblem p = Load("mimo_example");
+    const HomotopyProblem p = testing::LoadBundled("mimo_example");
     SampledHomotopySimulator simulator(p);
     SampledRunOptions o;
     o.sample_period = 1e-4;
@@ -262,7 +260,7 @@ struct MotorAccuracy {
 // measured speed, so the controller regulates ω/p to the ramp), flux 0.31 Wb, load 2 N·m,
 // Gaussian noise of variance `variance` A² on the measured currents.
 MotorAccuracy RunMotor(double variance, double t_final = 4, double alpha = 0) {
-  HomotopyProblem p = Load("induction_motor_cascade");
+  HomotopyProblem p = testing::LoadBundled("induction_motor_cascade");
   if (alpha > 0) p.settings.alpha = alpha;
   SampledHomotopySimulator simulator(p);
   SampledRunOptions o;
@@ -322,7 +320,7 @@ TEST(SampledSimulation, MotorCascadeStallsWithThePapersSlowAlpha) {
 }
 
 TEST(SampledSimulation, RefusesBadOptionsByName) {
-  const HomotopyProblem p = Load("fold_scalar");
+  const HomotopyProblem p = testing::LoadBundled("fold_scalar");
   SampledHomotopySimulator simulator(p);
   SampledRunOptions o;
   o.t_final = -1;

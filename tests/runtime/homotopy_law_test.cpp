@@ -1,7 +1,7 @@
 // HomotopyLaw<M> (seed 2, eq. (13)): oriented kernel vector and least-norm term from one QR.
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/runtime/homotopy_law.hpp"
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <cmath>

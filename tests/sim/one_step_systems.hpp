@@ -2,9 +2,9 @@
 // exponential_test.cpp), and their tolerance helper.
 #pragma once
 
-#include <Eigen/Dense>
 #include <cmath>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/sim/rosenbrock.hpp"
 
 namespace stabilis::sim::test_systems {

@@ -17,7 +17,6 @@
 // generated: Gaussian / sqrt(n) plus a strictly upper part / n, shifted to abscissa −0.5; ψ = 0.2.
 #include <benchmark/benchmark.h>
 
-#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -29,6 +28,7 @@
 
 #include "stabilis/certify/internal/real_schur.hpp"
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/matrix_market.hpp"
 
 namespace {

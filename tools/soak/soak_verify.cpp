@@ -31,7 +31,6 @@
 // Exit: 0 no false VERIFIED, 1 a false VERIFIED (verifier bug), 2 usage.
 #include <ginac/ginac.h>
 
-#include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +46,7 @@
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace {
 

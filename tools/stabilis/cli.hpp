@@ -2,13 +2,13 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include <functional>
 #include <map>
 #include <string>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/report/markdown.hpp"
 
 namespace stabilis::cli {

@@ -11,11 +11,11 @@
 // accurate enough (or ill-conditioned under --strict), 2 bad input.
 #include <fmt/core.h>
 
-#include <Eigen/Cholesky>
 #include <iostream>
 
 #include "cli.hpp"
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/matrix_file.hpp"
 

@@ -1,8 +1,8 @@
 #include "stabilis/analysis/controllability.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <fmt/format.h>
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cassert>
 #include <cmath>

@@ -2,9 +2,8 @@
 //   A = ∂f/∂x(x*, u*),  B = ∂f/∂u(x*, u*),  C = ∂h/∂x(x*).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include "stabilis/analysis/operating_point.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/plant_model.hpp"
 
 namespace stabilis::analysis {

@@ -7,12 +7,12 @@
 // certificate's remainder δ.
 #pragma once
 
-#include <Eigen/Dense>
 #include <ginac/ginac.h>
 
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
 

@@ -22,8 +22,6 @@
 // e(0) ∈ Ω_c = {eᵀRe ≤ c} with η = η(c), and trajectories enter {eᵀRe ≤ η/φ} (ultimate_c).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <functional>
 #include <string>
 #include <vector>
@@ -31,6 +29,7 @@
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify {
 

@@ -8,11 +8,10 @@
 //                       # the region proof does not produce, and is refused with its position
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <optional>
 
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::certify {

@@ -30,13 +30,13 @@
 // scans.
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/design/gain_mask.hpp"
 #include "stabilis/design/pick.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify {
 

@@ -1,9 +1,9 @@
 #include "stabilis/certify/kronecker_lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <fmt/format.h>
 #include <suitesparse/umfpack.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <vector>

@@ -12,10 +12,10 @@
 // ‖K⁻¹‖₁. The existence check uses the eigenvalues of A_C from Eigen::EigenSolver (dense).
 #pragma once
 
-#include <Eigen/Dense>
 #include <Eigen/SparseCore>
 
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify {
 

@@ -58,10 +58,10 @@
 // Higham, Accuracy and Stability of Numerical Algorithms (2002), §12.1 (refinement), §16 (Lyapunov).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <limits>
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify {
 

@@ -17,13 +17,12 @@
 // on the bracket between its neighbours, in log ε (or −radius) for a well-scaled objective.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify {
 

@@ -48,7 +48,6 @@
 
 #include <ginac/ginac.h>
 
-#include <Eigen/Dense>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -57,6 +56,7 @@
 #include <vector>
 
 #include "stabilis/certify/interval_eval.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify {
 

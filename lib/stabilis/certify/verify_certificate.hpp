@@ -35,12 +35,12 @@
 
 #include <ginac/numeric.h>
 
-#include <Eigen/Dense>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "stabilis/certify/verify_definiteness.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::verify {
 

@@ -42,12 +42,12 @@
 
 #include <ginac/numeric.h>
 
-#include <Eigen/Dense>
 #include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify::verify {

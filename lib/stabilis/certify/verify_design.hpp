@@ -35,14 +35,13 @@
 // whose δ̄ is an optimised `estimate`; NOT CERTIFIED when the document claims no region.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::certify::verify {

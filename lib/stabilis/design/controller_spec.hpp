@@ -14,14 +14,13 @@
 // the spec was checked before (model::ReadPlantSpec).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "stabilis/design/gain_mask.hpp"
 #include "stabilis/design/pick.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::design {

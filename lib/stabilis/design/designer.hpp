@@ -6,7 +6,6 @@
 // The result records how K was obtained, so design.json and reports can say so.
 #pragma once
 
-#include <Eigen/Dense>
 #include <complex>
 #include <optional>
 #include <string>
@@ -17,6 +16,7 @@
 #include "stabilis/design/pick.hpp"
 #include "stabilis/design/pole_placement.hpp"
 #include "stabilis/design/structured_placement.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::design {
 

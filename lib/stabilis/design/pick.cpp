@@ -1,4 +1,5 @@
 #include "stabilis/design/pick.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,6 @@
 #include <vector>
 
 #include <nlopt.hpp>
-#include <Eigen/Eigenvalues>
 
 #include "stabilis/model/error.hpp"
 

@@ -46,7 +46,6 @@
 // says why) — callers must look at it.
 #pragma once
 
-#include <Eigen/Dense>
 #include <complex>
 #include <stdexcept>
 #include <string>
@@ -54,6 +53,7 @@
 #include <utility>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::design {

@@ -1,4 +1,5 @@
 #include "stabilis/design/structured_placement.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,9 +13,6 @@
 #include <vector>
 
 #include <ceres/ceres.h>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/SVD>
 
 #include "stabilis/design/internal/min_cost_assignment.hpp"
 #include "stabilis/model/error.hpp"
@@ -241,7 +239,6 @@ struct StartOutcome {
   double residual_max = std::numeric_limits<double>::infinity();
   double residual_norm = std::numeric_limits<double>::infinity();
 };
-
 
 // One Ceres Levenberg–Marquardt run per start on the (sub)problem (A, B, mask, poles).
 std::vector<StartOutcome> SolveMultistart(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const GainMask& mask,

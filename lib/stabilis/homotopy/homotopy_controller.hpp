@@ -30,13 +30,13 @@
 // A and of A_u, m + 1 LU minors and one complete orthogonal decomposition (all O(m³)).
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 #include <vector>
 
 #include "stabilis/homotopy/homotopy_system.hpp"
 #include "stabilis/homotopy/kernel_direction.hpp"
 #include "stabilis/homotopy/landing_profile.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::homotopy {
 

@@ -6,13 +6,12 @@
 // (1 if that is zero or not finite).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include "stabilis/homotopy/affine_model.hpp"
 #include "stabilis/homotopy/feedback_linearization.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/homotopy_spec.hpp"
 #include "stabilis/homotopy/scenario_spec.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::homotopy {

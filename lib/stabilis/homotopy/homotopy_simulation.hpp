@@ -66,7 +66,6 @@
 // det[A; τᵀ], c(A_u), H, v, A, B, the law residual and the mode. max |u| is over the samples.
 #pragma once
 
-#include <Eigen/Dense>
 #include <functional>
 #include <memory>
 #include <string>
@@ -76,6 +75,7 @@
 #include "stabilis/homotopy/feedback_linearization.hpp"
 #include "stabilis/homotopy/homotopy_controller.hpp"
 #include "stabilis/homotopy/homotopy_system.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/runtime/homotopy_controller.hpp"
 

@@ -28,9 +28,9 @@
 // Values may be expressions of parameters (read exactly, then rounded to double).
 #pragma once
 
-#include <Eigen/Dense>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::homotopy {

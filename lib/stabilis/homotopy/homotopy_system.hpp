@@ -26,11 +26,11 @@
 
 #include <ginac/ginac.h>
 
-#include <Eigen/Dense>
 #include <vector>
 
 #include "stabilis/homotopy/affine_model.hpp"
 #include "stabilis/homotopy/feedback_linearization.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/tape.hpp"
 

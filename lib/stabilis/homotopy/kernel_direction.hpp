@@ -26,8 +26,9 @@
 // (eq. (18)) since Aτ = 0 and AA⁺ = I for full row rank; α moves along the curve.
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::homotopy {
 

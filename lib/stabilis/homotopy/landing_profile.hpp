@@ -24,9 +24,10 @@
 // the first such candidate, T = 2^(3/4) T₀ ≈ 1.68 T₀.
 #pragma once
 
-#include <Eigen/Dense>
 #include <limits>
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::homotopy {
 

@@ -13,12 +13,12 @@
 //   kNonFinite       A(x) or B(x) is not finite at x (e.g. a model singularity); u is NaN
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 #include <vector>
 
 #include "stabilis/homotopy/affine_model.hpp"
 #include "stabilis/homotopy/feedback_linearization.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/tape.hpp"
 
 namespace stabilis::homotopy {

@@ -22,14 +22,13 @@
 // this loop), or about the sampled controller, whose hold breaks H^(r) = v by O(Ts).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <string>
 #include <vector>
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::homotopy {
 

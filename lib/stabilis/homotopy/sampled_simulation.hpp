@@ -27,8 +27,6 @@
 // simulator per thread.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -36,6 +34,7 @@
 #include <vector>
 
 #include "stabilis/homotopy/homotopy_problem.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/runtime/cascade_inner_loop.hpp"
 #include "stabilis/runtime/homotopy_controller.hpp"

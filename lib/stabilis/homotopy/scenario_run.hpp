@@ -5,8 +5,6 @@
 // prints for a homotopy problem, computed without rendering anything.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +13,7 @@
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/homotopy/scenario_spec.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::homotopy {
 

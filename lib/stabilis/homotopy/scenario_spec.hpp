@@ -51,13 +51,12 @@
 // plots, must arrive) and sampled (4 s, plots, must arrive, compared to homotopy).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/spec.hpp"
 #include "stabilis/model/tape.hpp"

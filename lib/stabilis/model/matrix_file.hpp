@@ -2,9 +2,10 @@
 // (case-insensitive): ".mtx" Matrix Market (matrix_market.hpp), ".npy" NumPy (npy.hpp).
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 #include <string_view>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::model {
 

@@ -21,10 +21,10 @@
 // 800×800 matrix is read or written in a few tens of milliseconds.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <string>
 #include <string_view>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::model {
 

@@ -24,9 +24,10 @@
 // Doubles round-trip bit for bit.
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 #include <string_view>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::model {
 

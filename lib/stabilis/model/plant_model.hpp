@@ -7,12 +7,12 @@
 // evaluation at a rational point is exact and the verifier can work in ℚ.
 #pragma once
 
-#include <Eigen/Dense>
 #include <ginac/ginac.h>
 
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::model {

@@ -1,9 +1,10 @@
 // The pole list of `stabilis place --poles "-1, -2, -3+4i, -3-4i"`.
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 #include <string_view>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::model {
 

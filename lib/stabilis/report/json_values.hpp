@@ -6,10 +6,11 @@
 // Matrices are arrays of rows; complex vectors arrays of [re, im] pairs.
 #pragma once
 
-#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::report {
 

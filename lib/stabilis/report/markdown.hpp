@@ -3,12 +3,12 @@
 // Stabilis writes carries (design.json, simulation.json, alpha_tuning.json, export manifests).
 #pragma once
 
-#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::report {

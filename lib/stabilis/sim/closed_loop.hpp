@@ -41,12 +41,11 @@
 // read-only by threads; each Run creates its own integrator memory and workspace.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/sim/controller.hpp"

@@ -17,11 +17,11 @@
 //                          inversion for its SMC, and u* already balances the operating point.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::sim {
 

@@ -84,10 +84,10 @@
 // Integrate allocates nothing.
 #pragma once
 
-#include <Eigen/Dense>
 #include <array>
 #include <string>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/sim/rosenbrock.hpp"
 
 namespace stabilis::sim {

@@ -11,11 +11,10 @@
 //                only (a violation between samples is not seen).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <optional>
 #include <string>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 
 namespace stabilis::sim {

@@ -34,9 +34,9 @@
 // Allocation: every vector and the LU are sized at construction; Integrate allocates nothing.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::sim {
 

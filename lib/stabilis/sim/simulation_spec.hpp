@@ -23,11 +23,10 @@
 //       boundary_layer: 1        # Φ per input
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <cstdint>
 #include <optional>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 #include "stabilis/sim/controller.hpp"

@@ -7,10 +7,10 @@
 
 #include <ginac/ginac.h>
 
-#include <Eigen/Dense>
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::soak {

@@ -17,11 +17,12 @@
 // gives K = W Bᵀ Z⁻¹ with (A − BK) Z + Z (A − BK)ᵀ = −2α Z, so every Re λ(A − BK) = −α.
 #pragma once
 
-#include <Eigen/Dense>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::soak {
 

@@ -19,13 +19,14 @@
 //    is outside a claimed level at a claimed time, or leaves a claimed invariant set.
 #pragma once
 
-#include <Eigen/Dense>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "nonlinear/exact_plant.hpp"
 #include "nonlinear/random_plant.hpp"
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::soak {
 

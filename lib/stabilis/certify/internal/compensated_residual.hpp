@@ -15,7 +15,7 @@
 // Entries beyond ~1e300 overflow the splitting (not an issue for balanced data).
 #pragma once
 
-#include <Eigen/Dense>
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

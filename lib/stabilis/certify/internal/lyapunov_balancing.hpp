@@ -14,9 +14,9 @@
 // computed with an error ∝ ‖A_b‖ instead of ‖A_C‖ (the reason analysis/spectrum balances too).
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <vector>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

@@ -2,12 +2,11 @@
 // verdict, the diagnosis of ill-conditioning and the final status.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <complex>
 #include <string>
 
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

@@ -5,9 +5,9 @@
 // of 3 of it. Used for ‖Ω⁻¹‖₁ of Lyapunov operators, i.e. for 1 / sep.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <functional>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

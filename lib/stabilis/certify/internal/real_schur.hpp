@@ -6,7 +6,7 @@
 // LAPACK's dtrsyl requires) and Eigen's `RealSchur` (no BLAS; meant for small n). Cost ≈ 25 n³ flops.
 #pragma once
 
-#include <Eigen/Dense>
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

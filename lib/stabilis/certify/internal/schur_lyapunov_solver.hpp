@@ -6,10 +6,9 @@
 // factorisation ≈ 25 n³.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include "stabilis/certify/internal/real_schur.hpp"
 #include "stabilis/certify/internal/triangular_lyapunov.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

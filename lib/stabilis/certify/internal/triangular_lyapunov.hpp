@@ -22,7 +22,7 @@
 //    2×2 block. T must be in Schur canonical form (as from dgees), which dtrsyl requires.
 #pragma once
 
-#include <Eigen/Dense>
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::internal {
 

@@ -2,7 +2,7 @@
 // with outward rounding (verify_internal/directed.hpp), and their midpoint–radius form.
 #pragma once
 
-#include <Eigen/Dense>
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::verify::internal {
 

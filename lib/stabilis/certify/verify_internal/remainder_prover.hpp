@@ -25,14 +25,13 @@
 // admissible disturbances at each; any such value is ≤ sup ‖δ‖.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <string>
 #include <vector>
 
 #include "stabilis/certify/verify_internal/ball.hpp"
 #include "stabilis/certify/verify_internal/expression_tree.hpp"
 #include "stabilis/certify/verify_internal/real.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::verify::internal {
 

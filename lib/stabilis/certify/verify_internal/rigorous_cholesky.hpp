@@ -3,8 +3,9 @@
 // everything finite, same n × n shape.
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::certify::verify::internal {
 

@@ -19,9 +19,10 @@
 // TY schedule has O(n²/4) pair updates, so it costs O(n⁴/2) instead of O(n⁵).
 #pragma once
 
-#include <Eigen/Dense>
 #include <complex>
 #include <vector>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::design::internal {
 

@@ -8,9 +8,10 @@
 // (complex for complex λ) matrix per power, at most `algebraic_multiplicity` powers.
 #pragma once
 
-#include <Eigen/Dense>
 #include <complex>
 #include <vector>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::design::internal {
 

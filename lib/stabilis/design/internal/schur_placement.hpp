@@ -37,10 +37,11 @@
 // at most n updates and n² swaps: O(n⁴) in the worst case, O(n³) typically.
 #pragma once
 
-#include <Eigen/Dense>
 #include <complex>
 #include <string>
 #include <vector>
+
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::design::internal {
 

@@ -13,7 +13,7 @@
 // transforms of shrinking blocks, O(n⁴) in the worst case, O(n³) when B has full rank m.
 #pragma once
 
-#include <Eigen/Dense>
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::design::internal {
 

@@ -11,10 +11,10 @@
 // The run (homotopy_run.hpp) changes `mode` only where it restarts the integration.
 #pragma once
 
-#include <Eigen/Dense>
 #include <vector>
 
 #include "stabilis/homotopy/homotopy_simulation.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/sim/internal/ode_system.hpp"
 
 namespace stabilis::homotopy::internal {

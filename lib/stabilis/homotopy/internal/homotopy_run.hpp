@@ -5,12 +5,12 @@
 // of a landing, of a hold, of the run), and records on the output grid.
 #pragma once
 
-#include <Eigen/Dense>
 #include <string>
 #include <vector>
 
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/internal/homotopy_loop.hpp"
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/sim/internal/cvode_integrator.hpp"
 
 namespace stabilis::homotopy::internal {

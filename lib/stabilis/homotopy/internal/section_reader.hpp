@@ -5,12 +5,12 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <Eigen/Dense>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/spec.hpp"
 

@@ -11,10 +11,9 @@
 // no roots) of the CVODE driver.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <vector>
 
+#include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/sim/controller.hpp"
 #include "stabilis/sim/internal/ode_system.hpp"
