@@ -21,6 +21,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StabilisDependencies)
 include(StabilisWarnings)
 include(StabilisSanitizers)
+include(StabilisBuildSpeed)
 
 if(STABILIS_BUILD_TESTS)
   enable_testing()  # before tools/: the embedding example registers a test

@@ -21,6 +21,9 @@ target_link_libraries(stabilis_python PRIVATE stabilis_core fmt::fmt)
 target_include_directories(stabilis_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(stabilis_python PRIVATE STABILIS_PYTHON_VERSION="${PROJECT_VERSION}")
 stabilis_warnings(stabilis_python)
+stabilis_precompile(stabilis_python HEADERS <pybind11/pybind11.h> <pybind11/stl.h> <pybind11/numpy.h>
+  <pybind11/functional.h> <pybind11/complex.h> <nlohmann/json.hpp> <ginac/ginac.h>
+  [["stabilis/linalg/dense.hpp"]] <string> <vector>)
 
 # The pure-Python part, copied beside the extension at build time (edits reach build/python on
 # the next build).

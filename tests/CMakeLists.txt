@@ -25,6 +25,7 @@ foreach(dir IN LISTS test_dirs)
   if(module STREQUAL "cli" OR module STREQUAL "reports" OR module STREQUAL "pipeline")
     add_dependencies(test_${module} stabilis)  # these tests run the binary
   endif()
+  stabilis_unity(test_${module})  # cmake/StabilisBuildSpeed.cmake
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
 
@@ -123,19 +124,6 @@ add_custom_target(homotopy_export_generated DEPENDS ${homotopy_export_headers})
 target_include_directories(test_homotopy_runtime PRIVATE ${homotopy_export_dir})
 add_dependencies(test_homotopy_runtime homotopy_export_generated)
 target_compile_definitions(test_homotopy_runtime PRIVATE STABILIS_HOMOTOPY_EXPORT_DIR="${homotopy_export_dir}")
-
-# What the sanitizer half of .ci/run builds and runs (labels of the same names): the modules with
-# parsers, hand-written numerics or the CLI, in one target so that make schedules all of it in
-# parallel. Left out to keep CI under 30 minutes: design, homotopy, homotopy_runtime, codegen,
-# reports (and the examples and package, which the Release run checks).
-if(STABILIS_SANITIZE)
-  set(STABILIS_SANITIZER_MODULES model analysis certify runtime hardening fuzz_regressions export cli sim pipeline)
-  add_custom_target(sanitizer_suite)
-  add_dependencies(sanitizer_suite stabilis runtime_freestanding_check)
-  foreach(module IN LISTS STABILIS_SANITIZER_MODULES)
-    add_dependencies(sanitizer_suite test_${module})
-  endforeach()
-endif()
 
 # The Python package's suite (tests/python, pytest): one ctest test per file so that -j2 runs them
 # side by side. Needs the extension (python/), so not in the sanitizer build.
