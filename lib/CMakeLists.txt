@@ -13,8 +13,8 @@ add_library(stabilis_core SHARED ${core_sources})
 set_target_properties(stabilis_core PROPERTIES EXPORT_NAME core OUTPUT_NAME stabilis
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(Stabilis::core ALIAS stabilis_core)
-# Eigen's decompositions, compiled once (linalg/dense.hpp): each unit on its own in a unity build
-# too, so that they compile side by side with the rest.
+# Eigen's decompositions, compiled once (linalg/dense.hpp): units of their own in the unity build,
+# so that they compile side by side with the rest.
 set_source_files_properties(stabilis/linalg/dense_instantiations_real.cpp
   stabilis/linalg/dense_instantiations_complex.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(stabilis_core PUBLIC
@@ -28,6 +28,7 @@ target_link_libraries(stabilis_core
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared)
 stabilis_warnings(stabilis_core)
+stabilis_unity(stabilis_core)  # cmake/StabilisBuildSpeed.cmake
 stabilis_precompile(stabilis_core HEADERS [["stabilis/linalg/dense.hpp"]] <ginac/ginac.h>
   <nlohmann/json.hpp> <algorithm> <cmath> <complex> <functional> <map> <memory> <optional> <sstream>
   <string> <vector>)
