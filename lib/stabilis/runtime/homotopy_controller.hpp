@@ -175,7 +175,7 @@ namespace internal {
 // most 30 sweeps; k is small).
 template <int K>
 inline double Conditioning(int k, const double (&M)[K][K], double sigma_ref) {
-  double S[K][K];
+  double S[K][K] = {};  // zeroed: with k = 0 the extremes below read S[0][0]
   for (int i = 0; i < k; ++i)
     for (int j = 0; j < k; ++j) {
       double acc = 0;
