@@ -31,8 +31,6 @@ namespace {
 
 using testing::SameBits;
 
-
-
 // Replays the simulator's recorded measurements through the exported controller.
 template <class Ns>
 void ExpectSameCommandsAsTheExportedController(const std::string& name, double t_final) {
