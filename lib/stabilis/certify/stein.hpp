@@ -30,10 +30,10 @@
 namespace stabilis::certify {
 
 struct SteinOptions {
-  int lapack_min_n = 32;     // from this order: LAPACK dgees and the blocked triangular solver
-  int block_size = 48;       // leaf order of the recursive triangular solver
-  int max_refinement_steps = 3;
-  double refine_above = 1e-13;         // refine when the first scaled residual exceeds this
+  int lapack_min_n = 32;  // from this order LAPACK dgees computes the Schur form (Eigen below)
+  int block_size = 48;  // leaf order of the recursive triangular solver (≥ 4; larger n recurses)
+  int max_refinement_steps = 3;  // corrections with a double-double residual, each while it helps
+  double refine_above = 1e-13;   // refine when the first scaled residual exceeds this
   double max_scaled_residual = 1e-10;  // above: kFailed (R still returned)
 
   bool IsValid(std::string* error) const;
@@ -59,8 +59,12 @@ struct SteinSolution {
 std::string SteinStatusToString(SteinSolution::Status status);
 
 // Solves Φᵀ R Φ − e^(−ψTₛ) R = −S. @pre Tₛ > 0, ψ ≥ 0 finite.
-// @throws InputError for non-square or mismatched sizes, a non-finite entry, an S that is not
-// symmetric to rounding, Tₛ ≤ 0 or ψ < 0, or invalid options.
+// @throws stabilis::PreconditionError (model/error.hpp; message starts "SolveShiftedStein:") for
+// non-square, empty or mismatched sizes, a non-finite entry, an S that is not symmetric to rounding
+// (‖S − Sᵀ‖_F > 4 n u ‖S‖_F; within it S is replaced by (S + Sᵀ)/2), Tₛ ≤ 0 or non-finite, ψ < 0 or
+// non-finite, or invalid options. (PreconditionError, not InputError: since 4f57036 the library
+// keeps InputError for positioned errors in a user's file, as SolveShiftedLyapunov does.)
+// Cost: ≈ 25 n³ flops (Schur form) + ≈ 12 n³ (transformations, triangular solve, residual check).
 SteinSolution SolveShiftedStein(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& S, double psi,
                                 double sample_period, const SteinOptions& options = {});
 
