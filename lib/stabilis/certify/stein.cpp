@@ -58,11 +58,16 @@ MatrixXd SteinSolveWithSchur(const internal::RealSchurForm& schur, double gamma,
   const Index n = Q.rows();
   const blasint ni = SteinInt(n);
   // 1. X ← −Qᵀ S Q (the triangular solver reads the upper triangle).
-  MatrixXd SQ(n, n), X(n, n);
-  cblas_dsymm(CblasColMajor, CblasLeft, CblasUpper, ni, ni, 1.0, S.data(), ni, Q.data(), ni, 0.0,
-              SQ.data(), ni);
-  cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, ni, ni, ni, -1.0, Q.data(), ni, SQ.data(),
-              ni, 0.0, X.data(), ni);
+  MatrixXd X(n, n);
+  if (internal::IsIdentity(S)) {  // the certificate's usual S: Qᵀ I Q = I
+    X = -MatrixXd::Identity(n, n);
+  } else {
+    MatrixXd SQ(n, n);
+    cblas_dsymm(CblasColMajor, CblasLeft, CblasUpper, ni, ni, 1.0, S.data(), ni, Q.data(), ni, 0.0,
+                SQ.data(), ni);
+    cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, ni, ni, ni, -1.0, Q.data(), ni, SQ.data(),
+                ni, 0.0, X.data(), ni);
+  }
   // 2. Tᵀ X T − γ X = −Qᵀ S Q on the upper triangle.
   *perturbed =
       internal::SolveTriangularSteinRecursive(schur.T, X, gamma, leaf_size).perturbed || *perturbed;
@@ -79,7 +84,9 @@ MatrixXd SteinSolveWithSchur(const internal::RealSchurForm& schur, double gamma,
   return R;
 }
 
-// ‖ΦᵀRΦ − γR + S‖_F / ((‖Φ‖_F² + γ)‖R‖_F + ‖S‖_F) in double for symmetric R (dsymm + dgemm).
+// ‖ΦᵀRΦ − γR + S‖_F / ((‖Φ‖_F² + γ)‖R‖_F + ‖S‖_F) in double for symmetric R and S: with
+// R = U + Uᵀ (U its upper triangle, halved diagonal), ΦᵀRΦ = Φᵀ(UΦ) + (UΦ)ᵀΦ, one dtrmm and one
+// dsyr2k (3n³ flops) on the upper triangle of E.
 double SteinScaledResidualOf(const MatrixXd& Phi, const MatrixXd& R, const MatrixXd& S,
                              double gamma) {
   const Index n = Phi.rows();
@@ -87,13 +94,17 @@ double SteinScaledResidualOf(const MatrixXd& Phi, const MatrixXd& R, const Matri
   const double phi_norm = Phi.norm();
   const double denominator = (phi_norm * phi_norm + gamma) * R.norm() + S.norm();
   if (!(denominator > 0.0)) return 0.0;
-  MatrixXd W(n, n);
-  cblas_dsymm(CblasColMajor, CblasLeft, CblasUpper, ni, ni, 1.0, R.data(), ni, Phi.data(), ni, 0.0,
-              W.data(), ni);
+  MatrixXd U = R;
+  U.diagonal() *= 0.5;
+  MatrixXd V = Phi;
+  cblas_dtrmm(CblasColMajor, CblasLeft, CblasUpper, CblasNoTrans, CblasNonUnit, ni, ni, 1.0,
+              U.data(), ni, V.data(), ni);
   MatrixXd E = S - gamma * R;
-  cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, ni, ni, ni, 1.0, Phi.data(), ni, W.data(),
-              ni, 1.0, E.data(), ni);
-  return E.norm() / denominator;
+  cblas_dsyr2k(CblasColMajor, CblasUpper, CblasTrans, ni, ni, 1.0, Phi.data(), ni, V.data(), ni,
+               1.0, E.data(), ni);
+  double sum = 0.0;
+  for (Index j = 0; j < n; ++j) sum += E(j, j) * E(j, j) + 2.0 * E.col(j).head(j).squaredNorm();
+  return std::sqrt(sum) / denominator;
 }
 
 }  // namespace
