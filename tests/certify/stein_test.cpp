@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <ostream>
 #include <random>
 #include <string>
 
@@ -104,6 +105,10 @@ struct Case {
   int block_size;
   double skew;
 };
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << "n = " << c.n << (c.lapack ? ", LAPACK" : ", Eigen") << ", leaf " << c.block_size
+      << ", skew " << c.skew;
+}
 
 class SteinRandom : public ::testing::TestWithParam<Case> {};
 
