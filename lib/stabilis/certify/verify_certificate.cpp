@@ -133,6 +133,7 @@ std::string StageToString(Stage stage) {
     case Stage::kNonlinear: return "nonlinear";
     case Stage::kRegion: return "region";
     case Stage::kChain: return "chain";
+    case Stage::kSampled: return "sampled";
   }
   return "input";
 }

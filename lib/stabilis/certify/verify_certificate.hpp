@@ -80,6 +80,7 @@ enum class Stage {
   kNonlinear,    // δ̄ over the region: remainder, disturbances, residual, limits on the region
   kRegion,       // η, ε, the level c and the inequalities on the stored numbers
   kChain,        // the finite-time descent to the attracting level
+  kSampled,      // the sampled (zero-order-hold) certificate at the controller's Tₛ
 };
 std::string StageToString(Stage stage);
 

@@ -32,6 +32,118 @@ using internal::RemainderProver;
 
 GiNaC::numeric ToNumeric(const internal::Rational& q) { return GiNaC::numeric(q.ToString().c_str()); }
 
+// The continuous certificate's checks; returns whether the document claims a region (or a
+// certificate at all), as VerificationReport::Conclude takes it.
+bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, const VerifyOptions& options,
+                      const LoopUnderTest& loop, Checks& checks, DesignVerification& out) {
+  const int n = spec.n();
+  VerificationReport& report = out.report;
+  if (!claim.certificate) {
+    report.notes.push_back("the design has no certificate section");
+    return false;
+  }
+  const ClaimedCertificate& c = *claim.certificate;
+  if (c.R.size() == 0 || (!c.certified && (c.status == "no_solution" || c.status == "numerical_failure"))) {
+    // No usable R: nothing is claimed about the loop, not even μ and φ.
+    checks.Fact("certificate status", !c.certified && c.status != "certified",
+                "status '" + c.status + "': the design claims no certificate", Stage::kInput,
+                {"certificate.status", "certificate.certified", "certificate.R"});
+    return false;
+  }
+
+  // The Lyapunov algebra on the verifier's A_C.
+  ExactMatrix A_C(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const Real& entry = loop.A_C_used[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+      A_C(i, k) = ToNumeric(entry.rational());
+    }
+  }
+  CertificateClaim linear;
+  linear.psi = c.psi;
+  linear.R = c.R;
+  linear.r_lo = c.lambda_min_R;
+  linear.r_hi = c.lambda_max_R;
+  linear.phi_lo = c.phi;
+  linear.mu = c.mu;
+  VerificationReport linear_report = VerifyCertificate(A_C, linear, options);
+  report.method = linear_report.method;
+  report.bounds = linear_report.bounds;
+  const bool linear_ok = linear_report.verified();
+  for (CheckResult& check : linear_report.checks) report.Add(std::move(check));
+
+  const bool claims_region = c.certified || c.status == "certified";
+  checks.Fact("certificate status", c.certified == (c.status == "certified"),
+              "status '" + c.status + "', certified " + (c.certified ? "true" : "false"), Stage::kInput,
+              {"certificate.status", "certificate.certified"});
+  if (!claims_region) {
+    return false;
+  }
+  checks.Add("bound kind", c.bound == "interval_proof" ? Outcome::kProven : Outcome::kUnproven,
+             c.bound == "interval_proof"
+                 ? "interval_proof: the designer claims a proof of delta_bar, which the verifier redoes below"
+                 : "'" + c.bound + "': delta_bar is " +
+                       (c.bound == "estimate" ? std::string("an optimised estimate (a lower value of sup |delta|), not a proof")
+                                              : std::string("not derived from the plant")),
+             Stage::kNonlinear, {"certificate.bound"});
+  checks.Add("eta form", c.eta_form == "norm" ? Outcome::kProven : Outcome::kUnproven,
+             c.eta_form == "norm" ? "eta = lambda_max(R) delta_bar^2 / psi (norm bound)"
+                                  : "'" + c.eta_form + "': the verifier proves the norm form only",
+             Stage::kRegion, {"certificate.eta_form"});
+  // The exact comparisons below divide by ψ, λ_min(R), φ: the linear checks said whether these are
+  // positive numbers; without them nothing more is attempted.
+  const bool numbers_ok = std::isfinite(c.psi) && std::isfinite(c.lambda_min_R) && std::isfinite(c.lambda_max_R) &&
+                          std::isfinite(c.phi) && c.psi > 0 && c.lambda_min_R > 0 && c.lambda_max_R > 0 && c.phi > 0;
+  if (!numbers_ok) {
+    checks.Add("region", Outcome::kUnproven, "not attempted: psi, lambda_min_R, lambda_max_R and phi must be finite and > 0",
+               Stage::kRegion, {"certificate.psi", "certificate.lambda_min_R", "certificate.lambda_max_R", "certificate.phi"});
+    return true;
+  }
+  const bool level_ok = c.c > 0 && std::isfinite(c.c) && std::isfinite(c.delta_bar) && std::isfinite(c.eta) &&
+                        std::isfinite(c.eps) && c.delta_bar >= 0;
+  checks.Fact("region level", level_ok,
+              level_ok ? "c = " + Digits17(c.c) + " > 0"
+                       : "c must be finite and > 0 with finite delta_bar, eta, eps (c = " + Digits17(c.c) + ")",
+              Stage::kRegion, {"certificate.region.c", "certificate.delta_bar"});
+  if (!level_ok) {
+    return true;
+  }
+  // Every other stored number of the region must be a finite number before anything is proven
+  // with it (the exact comparisons need rationals).
+  std::vector<std::string> non_finite;
+  auto require_finite = [&](double x, const char* field) {
+    if (!std::isfinite(x)) non_finite.push_back(std::string("certificate.region.") + field);
+  };
+  require_finite(c.radius, "radius");
+  require_finite(c.ultimate_c, "ultimate_c");
+  require_finite(c.attracting_c, "attracting_c");
+  for (double level : c.chain) require_finite(level, "chain");
+  for (double w : c.final_box) require_finite(w, "final_box");
+  for (const auto& [x, field] : {std::pair{&c.finite_time, "finite_time"}, {&c.stay_radius, "stay_radius"},
+                                 {&c.final_radius, "final_radius"}, {&c.attracting_delta_bar, "attracting_delta_bar"},
+                                 {&c.eps_attracting, "eps_attracting"}}) {
+    if (*x) require_finite(**x, field);
+  }
+  checks.Fact("finite region numbers", non_finite.empty(),
+              non_finite.empty() ? "every stored number of the region is finite" : "a NaN or infinite " + non_finite.front(),
+              Stage::kInput, non_finite.empty() ? std::vector<std::string>{"certificate.region"} : non_finite);
+  if (!non_finite.empty()) {
+    return true;
+  }
+  CheckRegionNumbers(c, &checks);
+  if (!linear_ok || !(c.lambda_min_R > 0)) {
+    // δ̄ rests on λ_min(R) ≥ r_lo and R ≻ 0: without them the enclosures below mean nothing.
+    checks.Add("delta_bar >= sup |delta| over Omega_c", Outcome::kUnproven,
+               "not attempted: the linear part did not verify", Stage::kNonlinear,
+               {"certificate.delta_bar", "certificate.region.c"});
+    return true;
+  }
+  const RemainderProver prover(loop.f, loop.z_star, claim.K, loop.A_C_used, c.R, c.lambda_min_R, loop.disturbances);
+  CheckNonlinear(spec, claim, c, prover, &checks, &out);
+  CheckChain(c, prover, &checks, &out.finite_time_proven);
+  return true;
+}
+
 }  // namespace
 
 DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim& claim, const VerifyOptions& options) {
@@ -77,124 +189,19 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
   const LoopUnderTest loop = MakeLoop(spec, claim.x_star, claim.u_star, claim.K, claim.A_C);
   out.exact_data = loop.exact;
   CheckLinearisation(spec, claim, loop, &checks);
-  if (claim.has_limits && claim.sample_period > 0) {
+  const bool claims_continuous = VerifyContinuous(spec, claim, options, loop, checks, out);
+  const bool claims_sampled = claim.sampled && internal::CheckSampled(spec, claim, loop, &checks);
+  if (claim.has_limits && claim.sample_period > 0 && !claims_sampled) {
     report.notes.push_back("the certificate is for the continuous law u = u* - K(x - x*); the sampled controller (Ts = " +
-                           Digits6(claim.sample_period) + " s) and its rate limits are not covered");
+                           Digits6(claim.sample_period) + " s) is not covered");
   }
-
-  if (!claim.certificate) {
-    report.notes.push_back("the design has no certificate section");
-    report.Conclude(false);
-    return out;
+  if (claims_sampled && claim.rate_limit.size() > 0 && claim.rate_limit.array().isFinite().any()) {
+    report.notes.push_back("the sampled certificate is for the held law without its rate limits");
   }
-  const ClaimedCertificate& c = *claim.certificate;
-  if (c.R.size() == 0 || (!c.certified && (c.status == "no_solution" || c.status == "numerical_failure"))) {
-    // No usable R: nothing is claimed about the loop, not even μ and φ.
-    checks.Fact("certificate status", !c.certified && c.status != "certified",
-                "status '" + c.status + "': the design claims no certificate", Stage::kInput,
-                {"certificate.status", "certificate.certified", "certificate.R"});
-    report.Conclude(false);
-    return out;
-  }
-
-  // The Lyapunov algebra on the verifier's A_C.
-  ExactMatrix A_C(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < n; ++k) {
-      const Real& entry = loop.A_C_used[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
-      A_C(i, k) = ToNumeric(entry.rational());
-    }
-  }
-  CertificateClaim linear;
-  linear.psi = c.psi;
-  linear.R = c.R;
-  linear.r_lo = c.lambda_min_R;
-  linear.r_hi = c.lambda_max_R;
-  linear.phi_lo = c.phi;
-  linear.mu = c.mu;
-  VerificationReport linear_report = VerifyCertificate(A_C, linear, options);
-  report.method = linear_report.method;
-  report.bounds = linear_report.bounds;
-  const bool linear_ok = linear_report.verified();
-  for (CheckResult& check : linear_report.checks) report.Add(std::move(check));
-
-  const bool claims_region = c.certified || c.status == "certified";
-  checks.Fact("certificate status", c.certified == (c.status == "certified"),
-              "status '" + c.status + "', certified " + (c.certified ? "true" : "false"), Stage::kInput,
-              {"certificate.status", "certificate.certified"});
-  if (!claims_region) {
-    report.Conclude(false);
-    return out;
-  }
-  checks.Add("bound kind", c.bound == "interval_proof" ? Outcome::kProven : Outcome::kUnproven,
-             c.bound == "interval_proof"
-                 ? "interval_proof: the designer claims a proof of delta_bar, which the verifier redoes below"
-                 : "'" + c.bound + "': delta_bar is " +
-                       (c.bound == "estimate" ? std::string("an optimised estimate (a lower value of sup |delta|), not a proof")
-                                              : std::string("not derived from the plant")),
-             Stage::kNonlinear, {"certificate.bound"});
-  checks.Add("eta form", c.eta_form == "norm" ? Outcome::kProven : Outcome::kUnproven,
-             c.eta_form == "norm" ? "eta = lambda_max(R) delta_bar^2 / psi (norm bound)"
-                                  : "'" + c.eta_form + "': the verifier proves the norm form only",
-             Stage::kRegion, {"certificate.eta_form"});
-  // The exact comparisons below divide by ψ, λ_min(R), φ: the linear checks said whether these are
-  // positive numbers; without them nothing more is attempted.
-  const bool numbers_ok = std::isfinite(c.psi) && std::isfinite(c.lambda_min_R) && std::isfinite(c.lambda_max_R) &&
-                          std::isfinite(c.phi) && c.psi > 0 && c.lambda_min_R > 0 && c.lambda_max_R > 0 && c.phi > 0;
-  if (!numbers_ok) {
-    checks.Add("region", Outcome::kUnproven, "not attempted: psi, lambda_min_R, lambda_max_R and phi must be finite and > 0",
-               Stage::kRegion, {"certificate.psi", "certificate.lambda_min_R", "certificate.lambda_max_R", "certificate.phi"});
-    report.Conclude();
-    return out;
-  }
-  const bool level_ok = c.c > 0 && std::isfinite(c.c) && std::isfinite(c.delta_bar) && std::isfinite(c.eta) &&
-                        std::isfinite(c.eps) && c.delta_bar >= 0;
-  checks.Fact("region level", level_ok,
-              level_ok ? "c = " + Digits17(c.c) + " > 0"
-                       : "c must be finite and > 0 with finite delta_bar, eta, eps (c = " + Digits17(c.c) + ")",
-              Stage::kRegion, {"certificate.region.c", "certificate.delta_bar"});
-  if (!level_ok) {
-    report.Conclude();
-    return out;
-  }
-  // Every other stored number of the region must be a finite number before anything is proven
-  // with it (the exact comparisons need rationals).
-  std::vector<std::string> non_finite;
-  auto require_finite = [&](double x, const char* field) {
-    if (!std::isfinite(x)) non_finite.push_back(std::string("certificate.region.") + field);
-  };
-  require_finite(c.radius, "radius");
-  require_finite(c.ultimate_c, "ultimate_c");
-  require_finite(c.attracting_c, "attracting_c");
-  for (double level : c.chain) require_finite(level, "chain");
-  for (double w : c.final_box) require_finite(w, "final_box");
-  for (const auto& [x, field] : {std::pair{&c.finite_time, "finite_time"}, {&c.stay_radius, "stay_radius"},
-                                 {&c.final_radius, "final_radius"}, {&c.attracting_delta_bar, "attracting_delta_bar"},
-                                 {&c.eps_attracting, "eps_attracting"}}) {
-    if (*x) require_finite(**x, field);
-  }
-  checks.Fact("finite region numbers", non_finite.empty(),
-              non_finite.empty() ? "every stored number of the region is finite" : "a NaN or infinite " + non_finite.front(),
-              Stage::kInput, non_finite.empty() ? std::vector<std::string>{"certificate.region"} : non_finite);
-  if (!non_finite.empty()) {
-    report.Conclude();
-    return out;
-  }
-  CheckRegionNumbers(c, &checks);
-  if (!linear_ok || !(c.lambda_min_R > 0)) {
-    // δ̄ rests on λ_min(R) ≥ r_lo and R ≻ 0: without them the enclosures below mean nothing.
-    checks.Add("delta_bar >= sup |delta| over Omega_c", Outcome::kUnproven,
-               "not attempted: the linear part did not verify", Stage::kNonlinear,
-               {"certificate.delta_bar", "certificate.region.c"});
-    report.Conclude();
-    return out;
-  }
-  const RemainderProver prover(loop.f, loop.z_star, claim.K, loop.A_C_used, c.R, c.lambda_min_R, loop.disturbances);
-  CheckNonlinear(spec, claim, c, prover, &checks, &out);
-  CheckChain(c, prover, &checks, &out.finite_time_proven);
-  report.Conclude();
+  report.Conclude(claims_continuous || claims_sampled);
   return out;
 }
+
 
 IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
                                                   const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,

@@ -68,6 +68,24 @@ struct ClaimedCertificate {
   std::vector<double> final_box;              // |e_k| ≤ final_box[k] on Ω_attracting_c
 };
 
+// The sampled certificate of a claim (design.json `sampled_certificate`, issue 22; the
+// mathematics is in certify/sampled_certificate.hpp): the zero-order-hold loop at Tₛ.
+struct ClaimedSampledCertificate {
+  std::string status;
+  bool certified = false;
+  double sample_period = 0, psi = 0;
+  Eigen::MatrixXd R;
+  double lambda_min_R = 0, lambda_max_R = 0, mu = 0;
+  double contraction = 0;  // ρ ≥ ‖Φ‖_R
+  double log_norm = 0;     // ν ≥ μ₂(A)
+  double hold_gain = 0;    // g ≥ ∫₀^Tₛ e^(νs) ds
+  double zeta_bar = 0;     // ζ̄ over the hold from Ω_c
+  std::vector<double> excursion;  // r: |e(t) − e_k| ≤ r during a hold from Ω_c
+  double c = 0, radius = 0, attracting_c = 0, ultimate_c = 0, finite_time = 0;
+  std::vector<double> chain;      // c, …, attracting_c
+  std::vector<double> final_box;  // |e_k(t)| after finite_time, for all t
+};
+
 // What a design document claims (design.json; names as there).
 struct DesignClaim {
   std::string source;  // the document's path, for messages
@@ -85,6 +103,7 @@ struct DesignClaim {
   double input_norm = 0, state_norm = 0;
   std::vector<double> input, state;  // per-channel bounds, or empty
   std::optional<ClaimedCertificate> certificate;
+  std::optional<ClaimedSampledCertificate> sampled;
 };
 
 struct DesignVerification {

@@ -102,4 +102,9 @@ void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, cons
 void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Checks* checks,
                 std::optional<double>* time_proven);
 
+// --- the sampled certificate (sampled_checks.cpp) ----------------------------------------------
+// @pre claim.sampled. Proves the zero-order-hold certificate at the controller's Tₛ with the
+// verifier's own A, B, Φ enclosure (Arb) and hold enclosures. Returns whether it claims a region.
+bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const LoopUnderTest& loop, Checks* checks);
+
 }  // namespace stabilis::certify::verify::internal
