@@ -194,6 +194,39 @@ TEST_F(Tamper, NoRegionMadeCertifiedIsRefuted) {
   EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.region.c"), fields.end()) << s.dump(1);
 }
 
+// The sampled certificate (issue 22) of the embedded fuel cell: every number it claims, and the
+// period it is for.
+TEST_F(Tamper, EveryFieldOfTheSampledFuelCellIsChecked) {
+  const std::string spec = std::string(STABILIS_SOURCE_DIR) + "/tests/export/fuel_cell_embedded.yaml";
+  const RunResult d = RunStabilis("design " + spec + " -o " + Path("d"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  const json doc = json::parse(Slurp(Path("d/design.json")));
+  ASSERT_EQ(doc["sampled_certificate"]["status"], "certified") << doc["sampled_certificate"].dump(1);
+  const std::string s = "sampled_certificate", r = "region";
+  const std::vector<Edit> edits = {
+      {"sampled R entry halved", Scale({s, "R", "0", "0"}, 0.5), "sampled_certificate.R"},
+      {"sampled lambda_min_R raised", Scale({s, "lambda_min_R"}, 1.001), "sampled_certificate.lambda_min_R"},
+      {"sampled lambda_max_R lowered", Scale({s, "lambda_max_R"}, 1 / 1.001), "sampled_certificate.lambda_max_R"},
+      {"sampled mu lowered", Scale({s, "mu"}, 1 / 1.001), "sampled_certificate.mu"},
+      {"contraction lowered", Scale({s, "contraction"}, 1 / 1.001), "sampled_certificate.contraction"},
+      {"log_norm negative", Set({s, "log_norm"}, -1.0), "sampled_certificate.log_norm"},
+      {"hold_gain lowered", Scale({s, "hold_gain"}, 1 / 1.01), "sampled_certificate.hold_gain"},
+      {"zeta_bar / 10", Scale({s, "zeta_bar"}, 0.1), "sampled_certificate.zeta_bar"},
+      {"excursion / 10", Scale({s, "excursion", "0"}, 0.1), "sampled_certificate.excursion"},
+      {"sampled c x 10", Scale({s, r, "c"}, 10), "sampled_certificate.region.c"},
+      {"sampled radius raised", Scale({s, r, "radius"}, 1.01), "sampled_certificate.region.radius"},
+      {"sampled chain reordered", Scale({s, r, "chain", "1"}, 2.0), "sampled_certificate.region.chain"},
+      {"sampled attracting_c / 10", Scale({s, r, "attracting_c"}, 0.1), "sampled_certificate.region.attracting_c"},
+      {"sampled finite_time / 10", Scale({s, r, "finite_time"}, 0.1), "sampled_certificate.region.finite_time"},
+      {"sampled ultimate_c lowered", Scale({s, r, "ultimate_c"}, 1 / 1.01), "sampled_certificate.region.ultimate_c"},
+      {"sampled final_box / 2", Scale({s, r, "final_box", "0"}, 0.5), "sampled_certificate.region.final_box"},
+      {"sampled period doubled", Scale({s, "sample_period"}, 2.0), "sampled_certificate.sample_period"},
+      {"sampled status no_region", Set({s, "status"}, "no_region"), "sampled_certificate.status"},
+      {"sampled certified false", Set({s, "certified"}, false), "sampled_certificate.certified"},
+  };
+  ExpectEveryEditFails(doc, spec, edits);
+}
+
 // The homotopy outer loop: A_C comes from the spec's gains, not the document.
 TEST_F(Tamper, EveryFieldOfAHomotopyOuterLoopIsChecked) {
   const json doc = json::parse(Slurp(std::string(STABILIS_SOURCE_DIR) + "/reports/mimo_example/design.json"));

@@ -66,6 +66,20 @@ certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::D
   return options;
 }
 
+certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, const design::Design& d,
+                                                        certify::SampledCertificateOptions options,
+                                                        const std::string& command) {
+  options.prove = [&p, &d, command](const certify::SampledCertificate& candidate) {
+    // The document with only the sampled section, so that the verdict is about it alone.
+    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, nullptr, command, nullptr, {}, {},
+                                   &candidate};
+    const report::DesignDocument doc =
+        report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
+    return certify::verify::VerifyDesign(p.spec, doc.claim).report;
+  };
+  return options;
+}
+
 design::DesignOptions DesignOptionsFor(const LoadedPlant& p) {
   design::DesignOptions options;
   options.state_names = p.model->state_names();
@@ -110,14 +124,18 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     copt.eta_form = cert_spec.eta_form;
     out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
+  if (request.certificate && controller->sample_period > 0) {
+    out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
+                                              SampledProvingOptions(p, d, {}, request.command));
+  }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                  out.certificate ? &*out.certificate : nullptr, request.command,
                                  certified_pick ? &*certified_pick : nullptr, controller->certified_objective,
-                                 DesignStageWarnings(p, d, out.controllability)};
+                                 DesignStageWarnings(p, d, out.controllability), out.sampled ? &*out.sampled : nullptr};
   out.document = report::BuildDesignDocument(in);
   out.warnings = in.warnings;
   out.accepted = d.accepted;
-  out.certified = !out.certificate || out.certificate->certified;
+  out.certified = (!out.certificate || out.certificate->certified) && (!out.sampled || out.sampled->certified);
   return out;
 }
 

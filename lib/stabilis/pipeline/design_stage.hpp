@@ -12,6 +12,7 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/region.hpp"
+#include "stabilis/certify/sampled_certificate.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/pipeline/plant.hpp"
 #include "stabilis/report/design_json.hpp"
@@ -28,9 +29,10 @@ struct DesignRequest {
 struct DesignOutcome {
   design::Design design;
   std::optional<certify::Certificate> certificate;
+  std::optional<certify::SampledCertificate> sampled;  // controller.sample_period > 0: the zero-order-hold loop
   nlohmann::json document;  // design.json
   bool accepted = false;    // the design met its request
-  bool certified = false;   // no certificate asked, or it holds
+  bool certified = false;   // no certificate asked, or it holds (and the sampled one, when there is one)
   analysis::ControllabilityReport controllability;  // of the exact linearization (A, B)
   std::vector<std::string> warnings;  // DesignStageWarnings, also design.json's `warnings`
 };
@@ -59,5 +61,11 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
 // must outlive the options.
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
                                            certify::CertificateOptions options, const std::string& command);
+
+// The sampled twin of ProvingOptions: certified only when the verifier proves the
+// sampled_certificate section that would be written.
+certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, const design::Design& d,
+                                                        certify::SampledCertificateOptions options,
+                                                        const std::string& command);
 
 }  // namespace stabilis::pipeline

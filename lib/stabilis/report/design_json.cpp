@@ -202,6 +202,33 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
       BadField(path, "uncertainty.state", "needs one entry per state, or none");
     }
   }
+  if (doc.contains("sampled_certificate")) {
+    const json& sc = doc["sampled_certificate"];
+    const std::string p = "sampled_certificate.", pr = "sampled_certificate.region.";
+    certify::verify::ClaimedSampledCertificate& s = claim.sampled.emplace();
+    s.status = RequiredField(sc, "status", path, p).get<std::string>();
+    s.certified = RequiredField(sc, "certified", path, p).get<bool>();
+    s.sample_period = DoubleFromJson(RequiredField(sc, "sample_period", path, p));
+    s.psi = DoubleFromJson(RequiredField(sc, "psi", path, p));
+    s.R = MatrixFromJson(RequiredField(sc, "R", path, p));
+    if (s.R.size() > 0 && (s.R.rows() != n || s.R.cols() != n)) BadField(path, p + "R", "must be n×n");
+    s.lambda_min_R = DoubleFromJson(RequiredField(sc, "lambda_min_R", path, p));
+    s.lambda_max_R = DoubleFromJson(RequiredField(sc, "lambda_max_R", path, p));
+    s.mu = DoubleFromJson(RequiredField(sc, "mu", path, p));
+    s.contraction = DoubleFromJson(RequiredField(sc, "contraction", path, p));
+    s.log_norm = DoubleFromJson(RequiredField(sc, "log_norm", path, p));
+    s.hold_gain = DoubleFromJson(RequiredField(sc, "hold_gain", path, p));
+    s.zeta_bar = DoubleFromJson(RequiredField(sc, "zeta_bar", path, p));
+    s.excursion = DoublesFromJson(RequiredField(sc, "excursion", path, p));
+    const json& region = RequiredField(sc, "region", path, p);
+    s.c = DoubleFromJson(RequiredField(region, "c", path, pr));
+    s.radius = DoubleFromJson(RequiredField(region, "radius", path, pr));
+    s.chain = DoublesFromJson(RequiredField(region, "chain", path, pr));
+    s.attracting_c = DoubleFromJson(RequiredField(region, "attracting_c", path, pr));
+    s.ultimate_c = DoubleFromJson(RequiredField(region, "ultimate_c", path, pr));
+    s.finite_time = DoubleFromJson(RequiredField(region, "finite_time", path, pr));
+    s.final_box = DoublesFromJson(RequiredField(region, "final_box", path, pr));
+  }
   if (!d->has_certificate) return;
   const json& c = doc["certificate"];
   const json& region = RequiredField(c, "region", path, "certificate.");
@@ -241,6 +268,38 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
 }
 
 }  // namespace
+
+json SampledCertificateToJson(const certify::SampledCertificate& s) {
+  json chain = json::array();
+  for (double level : s.chain) chain.push_back(DoubleToJson(level));
+  const Eigen::VectorXd none;
+  return {{"status", certify::SampledStatusToString(s.status)},
+          {"certified", s.certified},
+          {"sample_period", DoubleToJson(s.sample_period)},
+          {"psi", DoubleToJson(s.psi)},
+          {"psi_max", DoubleToJson(s.psi_max)},
+          {"spectral_radius", DoubleToJson(s.spectral_radius)},
+          {"R", MatrixToJson(s.R)},
+          {"lambda_min_R", DoubleToJson(s.lambda_min_R)},
+          {"lambda_max_R", DoubleToJson(s.lambda_max_R)},
+          {"mu", DoubleToJson(s.mu)},
+          {"contraction", DoubleToJson(s.contraction)},
+          {"log_norm", DoubleToJson(s.log_norm)},
+          {"hold_gain", DoubleToJson(s.hold_gain)},
+          {"zeta_bar", DoubleToJson(s.zeta_bar)},
+          {"excursion", VectorToJson(s.excursion.size() > 0 ? s.excursion : none)},
+          {"region",
+           {{"c", DoubleToJson(s.region_c)},
+            {"radius", DoubleToJson(s.radius)},
+            {"chain", chain},
+            {"attracting_c", DoubleToJson(s.attracting_c)},
+            {"ultimate_c", DoubleToJson(s.ultimate_c)},
+            {"finite_time", DoubleToJson(s.finite_time)},
+            {"final_box", VectorToJson(s.final_box)}}},
+          {"largest_sample_period", DoubleToJson(s.largest_sample_period)},
+          {"message", s.message},
+          {"verification", s.verification}};
+}
 
 json CertificateToJson(const certify::Certificate& c) {
   json chain = json::array();
@@ -327,6 +386,7 @@ json BuildDesignDocument(const DesignDocumentInput& in) {
                         {"state", VectorToJson(Eigen::Map<const Eigen::VectorXd>(u.state_components.data(),
                                                                                  static_cast<Eigen::Index>(u.state_components.size())))}};
   if (in.certificate) doc["certificate"] = CertificateToJson(*in.certificate);
+  if (in.sampled) doc["sampled_certificate"] = SampledCertificateToJson(*in.sampled);
   if (!in.warnings.empty()) doc["warnings"] = in.warnings;
   return doc;
 }

@@ -16,6 +16,7 @@
 #include "stabilis/analysis/operating_point.hpp"
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/certified_pick.hpp"
+#include "stabilis/certify/sampled_certificate.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/model/plant_model.hpp"
@@ -40,10 +41,12 @@ struct DesignDocumentInput {
   std::string certified_objective;
   // Lines a user should be warned about (pipeline::DesignStageWarnings): top-level `warnings`.
   std::vector<std::string> warnings;
+  const certify::SampledCertificate* sampled = nullptr;  // optional: the zero-order-hold certificate
 };
 
 nlohmann::json BuildDesignDocument(const DesignDocumentInput& input);
 nlohmann::json CertificateToJson(const certify::Certificate& certificate);
+nlohmann::json SampledCertificateToJson(const certify::SampledCertificate& certificate);
 
 // What a reader of design.json needs (the verifier, the exporter). @throws InputError with
 // the file name and, where it applies, the JSON path of the bad field.
