@@ -103,6 +103,29 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
     if (!c.claim.empty()) s += line + "  claim: " + c.claim + "\n";
     s += line + "  re-check with: stabilis verify DESIGN.json --spec " + d.spec_file + "\n";
   }
+  if (d.raw.contains("sampled_certificate")) {
+    // The claim about the loop this header runs: the law held for sample_period s.
+    const json& sc = d.raw["sampled_certificate"];
+    const bool certified = sc.value("certified", false);
+    try {
+      s += line + fmt::format("sampled certificate (zero-order hold at Ts = {:.6g} s, the period this header must be\n",
+                              DoubleFromJson(sc.at("sample_period")));
+      s += line + fmt::format("  called at): {}{}\n", sc.value("status", std::string("?")),
+                              certified ? "" : " -- NOT CERTIFIED, the numbers below prove nothing");
+      const json& r = sc.at("region");
+      s += line + fmt::format("  at the samples e' R e <= {:.6g} stays (R: sampled_certificate.R of design.json),\n",
+                              DoubleFromJson(r.at("c")));
+      s += line + fmt::format("  ||Phi||_R <= {:.6g}; below {:.6g} after {:.6g} s;\n", DoubleFromJson(sc.at("contraction")),
+                              DoubleFromJson(r.at("attracting_c")), DoubleFromJson(r.at("finite_time")));
+      std::string box;
+      for (const json& v : r.at("final_box")) box += (box.empty() ? "" : ", ") + fmt::format("{:.4g}", DoubleFromJson(v));
+      s += line + "  then |x - x_star| <= [" + box + "] for all t, between samples too.\n";
+      s += line + fmt::format("  largest Ts the method certifies: {:.4g} s; rate limits are not covered.\n",
+                              DoubleFromJson(sc.at("largest_sample_period")));
+    } catch (const std::exception&) {
+      s += line + "  (the section is malformed: re-run stabilis verify)\n";
+    }
+  }
   return s + close;
 }
 
