@@ -1,4 +1,5 @@
 #include "stabilis/certify/internal/triangular_stein.hpp"
+#include "stabilis/certify/internal/small_system.hpp"
 
 #include <cblas.h>
 
@@ -12,7 +13,7 @@ namespace stabilis::certify::internal {
 namespace {
 
 // Names carry a Stein prefix: the library compiles in unity batches beside triangular_lyapunov.cpp,
-// whose anonymous helpers (SolveSmallSystem, BlockStarts, Recurse, …) live in this namespace too.
+// whose anonymous helpers (BlockStarts, Recurse, …) live in this namespace too.
 using Eigen::Index;
 using Eigen::MatrixXd;
 using ConstMatrixRef = Eigen::Ref<const MatrixXd>;
@@ -20,49 +21,6 @@ using MatrixRef = Eigen::Ref<MatrixXd>;
 
 blasint SteinBlasInt(Index i) { return static_cast<blasint>(i); }
 
-// Solves K y = f for a square K of order m ≤ 4 by Gaussian elimination with complete pivoting.
-// Pivots below smin = max(u·max|K|, tiny) are replaced by smin (as LAPACK's dlasy2) and reported.
-bool SteinSolveSmallSystem(int m, double K[4][4], double f[4], double y[4]) {
-  double kmax = 0.0;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j) kmax = std::max(kmax, std::abs(K[i][j]));
-  const double smin =
-      std::max(std::numeric_limits<double>::epsilon() * kmax, std::numeric_limits<double>::min());
-  int col_perm[4] = {0, 1, 2, 3};
-  bool perturbed = false;
-  for (int k = 0; k < m; ++k) {
-    int pr = k, pc = k;
-    double best = -1.0;
-    for (int i = k; i < m; ++i)
-      for (int j = k; j < m; ++j)
-        if (std::abs(K[i][j]) > best) best = std::abs(K[i][j]), pr = i, pc = j;
-    if (pr != k) {
-      for (int j = 0; j < m; ++j) std::swap(K[k][j], K[pr][j]);
-      std::swap(f[k], f[pr]);
-    }
-    if (pc != k) {
-      for (int i = 0; i < m; ++i) std::swap(K[i][k], K[i][pc]);
-      std::swap(col_perm[k], col_perm[pc]);
-    }
-    if (std::abs(K[k][k]) < smin) {
-      K[k][k] = smin;
-      perturbed = true;
-    }
-    for (int i = k + 1; i < m; ++i) {
-      const double l = K[i][k] / K[k][k];
-      for (int j = k + 1; j < m; ++j) K[i][j] -= l * K[k][j];
-      f[i] -= l * f[k];
-    }
-  }
-  double z[4];
-  for (int k = m - 1; k >= 0; --k) {
-    double s = f[k];
-    for (int j = k + 1; j < m; ++j) s -= K[k][j] * z[j];
-    z[k] = s / K[k][k];
-  }
-  for (int k = 0; k < m; ++k) y[col_perm[k]] = z[k];
-  return perturbed;
-}
 
 // Block starts of the quasi-triangular T (a 2×2 block where T(k+1, k) ≠ 0), closed by n.
 std::vector<Index> SteinBlockStarts(const ConstMatrixRef& T) {
@@ -132,7 +90,7 @@ SteinKernelStatus SteinSweep(const ConstMatrixRef& A, const ConstMatrixRef& B, M
               K[row][pp + zi * qq] = B(sj + qq, sj + q) * A(si + pp, si + p);
           K[row][row] -= gamma;
         }
-      status.perturbed = SteinSolveSmallSystem(order, K, f, y) || status.perturbed;
+      status.perturbed = SolveSmallSystem(order, K, f, y) || status.perturbed;
       Eigen::Matrix2d Y = Eigen::Matrix2d::Zero();
       for (Index q = 0; q < zj; ++q)
         for (Index p = 0; p < zi; ++p) Y(p, q) = y[p + zi * q];
