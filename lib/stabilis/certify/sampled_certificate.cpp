@@ -74,7 +74,8 @@ class HoldRemainder {
     return g;
   }
 
-  Value At(double c) const {
+  // ζ̄(c) and r(c), the iteration for r started from `start` (zero when empty).
+  Value At(double c, const Eigen::VectorXd& start = Eigen::VectorXd()) const {
     Value out;
     const Eigen::VectorXd h = StateWidths(c), g = InputWidths(c);
     const double du = model_.input_bound, dx = model_.state_bound;
@@ -84,7 +85,7 @@ class HoldRemainder {
       for (int j = 0; j < m_; ++j) z[n_ + j] = Interval(model_.u_star(j)) + Interval(-(g(j) + du), g(j) + du);
     };
     // A priori enclosure of the hold: r ← 1.001 Tₛ (sup_E |f| + d̄_x) until Tₛ (sup_E |f| + d̄_x) ≤ r.
-    Eigen::VectorXd r = Eigen::VectorXd::Zero(n_);
+    Eigen::VectorXd r = start.size() == n_ ? start : Eigen::VectorXd::Zero(n_);
     std::vector<Interval> fz(n_, Interval(0.0));
     bool enclosed = false;
     for (int iteration = 0; iteration < 60 && !enclosed; ++iteration) {
@@ -237,10 +238,32 @@ struct LevelValue {
   HoldRemainder::Value hold;
 };
 
-LevelValue Evaluate(const HoldRemainder& hold, const SampledCertificate& s, double c, double margin) {
+// With `verifier` (the independent verifier's enclosure of the same hold), ζ̄ is the larger of the
+// two and r one that the verifier accepts too (widened by 1 % until it does, at most 8 times).
+LevelValue Evaluate(const HoldRemainder& hold, const SampledCertificate& s, double c, double margin,
+                    const HoldBoundFunction& verifier = nullptr) {
   LevelValue out;
   out.hold = hold.At(c);
   if (!out.hold.bounded) return out;
+  if (verifier) {
+    bool accepted = false;
+    for (int attempt = 0; attempt < 8 && !accepted && out.hold.bounded; ++attempt) {
+      const Eigen::VectorXd& r = out.hold.excursion;
+      const auto [zeta, encloses] = verifier(c, std::vector<double>(r.data(), r.data() + r.size()));
+      if (encloses && std::isfinite(zeta)) {
+        out.hold.zeta_bar = std::max(out.hold.zeta_bar, zeta);
+        accepted = true;
+      } else if (!encloses) {
+        out.hold = hold.At(c, r * 1.01);
+      } else {
+        break;
+      }
+    }
+    if (!accepted) {
+      out.hold.bounded = false;
+      return out;
+    }
+  }
   out.hold.zeta_bar = OutwardRounding::Up(out.hold.zeta_bar * (1 + margin), 2);
   out.beta = (boost::numeric::sqrt(Interval(s.lambda_max_R)) * Interval(s.hold_gain) * Interval(out.hold.zeta_bar)).upper();
   const double room = ((Interval(1.0) - Interval(s.contraction)) * boost::numeric::sqrt(Interval(c))).lower();
@@ -257,6 +280,9 @@ double AttractedLevel(double beta, double contraction) {
 void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const SampledCertificateOptions& options,
                    double margin, SampledCertificate* s) {
   const HoldRemainder hold(model, B, s->R, s->sample_period);
+  const HoldBoundFunction verifier =
+      options.independent_hold ? options.independent_hold(s->R, s->lambda_min_R) : HoldBoundFunction();
+  auto evaluate = [&](double c) { return Evaluate(hold, *s, c, margin, verifier); };
   const RegionOptions& ro = options.region;
   double cap = std::min(ro.level_cap, hold.InputBoundLevel(margin));
   const double c_lo = s->lambda_min_R * ro.radius_min * ro.radius_min;
@@ -264,7 +290,7 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
   // Geometric scan upward; the largest level that holds, then bisection to the next failing one.
   double best = 0, fail_above = 0;
   for (double c = c_lo; c <= c_hi * (1 + 1e-12); c *= ro.grid_factor * ro.grid_factor) {
-    if (Evaluate(hold, *s, c, margin).holds) {
+    if (evaluate(c).holds) {
       best = c;
       fail_above = 0;
     } else if (best > 0 && fail_above == 0) {
@@ -279,19 +305,19 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
     return;
   }
   if (fail_above == 0 && best * ro.grid_factor * ro.grid_factor > c_hi) {
-    if (Evaluate(hold, *s, c_hi, margin).holds) best = c_hi; else fail_above = c_hi;
+    if (evaluate(c_hi).holds) best = c_hi; else fail_above = c_hi;
   }
   if (fail_above > 0) {
     double lo = best, hi = fail_above;
     for (int k = 0; k < ro.bisection_steps; ++k) {
       const double mid = std::sqrt(lo * hi);
-      (Evaluate(hold, *s, mid, margin).holds ? lo : hi) = mid;
+      (evaluate(mid).holds ? lo : hi) = mid;
     }
     best = lo;
   }
   double region = best * (1 - ro.level_backoff);
-  LevelValue top = Evaluate(hold, *s, region, margin);
-  if (!top.holds) top = Evaluate(hold, *s, region = best, margin);
+  LevelValue top = evaluate(region);
+  if (!top.holds) top = evaluate(region = best);
   s->region_c = region;
   s->radius = OutwardRounding::Down(std::sqrt(region / s->lambda_max_R), 2);
   s->zeta_bar = top.hold.zeta_bar;
@@ -306,7 +332,7 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
     const double next = U + 0.5 * (c - U);
     // Near the region level the links are short (U(c) ≈ c there); the stop applies below half of it.
     if (!(next < c) || (c < 0.5 * region && !(next < c * (1 - options.chain_stop)))) break;
-    const LevelValue v = Evaluate(hold, *s, next, margin);
+    const LevelValue v = evaluate(next);
     if (!v.holds) break;
     // Samples to cross from √c to √next: ⌈ln((√next − √U)/(√c − √U))/ln ρ⌉.
     const double ratio = (std::sqrt(next) - std::sqrt(U)) / (std::sqrt(c) - std::sqrt(U));
@@ -334,6 +360,7 @@ bool Certifies(const ClosedLoopModel& model, const Eigen::MatrixXd& A, const Eig
   if (!lin.ok) return false;
   SampledCertificateOptions quick = options;
   quick.prove = nullptr;
+  quick.independent_hold = nullptr;
   quick.chain_steps = 0;
   quick.region.bisection_steps = 0;
   NonlinearPart(model, B, quick, options.relative_margin, &lin.cert);
@@ -364,13 +391,17 @@ SampledCertificate CertifySampledLoop(const ClosedLoopModel& model, const Eigen:
     throw PreconditionError("sampled certificate: the sample period must be a finite number > 0 s");
   }
   SampledCertificate out;
+  std::optional<SampledCertificate> refused;  // the last claim the verifier did not prove
   double margin = options.relative_margin;
   for (int attempt = 0; attempt < std::max(1, options.prove_attempts); ++attempt, margin *= 1000) {
     SampledLinear lin = LinearPart(A, B, model.K, sample_period, options.psi, margin);
     out = lin.cert;
-    if (!lin.ok) break;
-    NonlinearPart(model, B, options, margin, &out);
-    if (out.status != SampledCertificate::Status::kCertified || !options.prove) break;
+    if (lin.ok) NonlinearPart(model, B, options, margin, &out);
+    if (out.status != SampledCertificate::Status::kCertified || !options.prove) {
+      // Wider margins that lose the region say less than the verifier's reason for the narrower one.
+      if (refused) out = *refused;
+      break;
+    }
     out.certified = true;  // the claim as it would be written
     const verify::VerificationReport report = options.prove(out);
     out.verification = report.BriefReport();
@@ -378,6 +409,7 @@ SampledCertificate CertifySampledLoop(const ClosedLoopModel& model, const Eigen:
     out.certified = false;
     out.status = SampledCertificate::Status::kNotProvable;
     out.message = "the independent verifier did not prove the sampled certificate: " + out.verification;
+    refused = out;
   }
   if (options.largest_period && out.status != SampledCertificate::Status::kNumericalFailure) {
     // Bisection between a certified and a failing period, both found by doubling from Tₛ.

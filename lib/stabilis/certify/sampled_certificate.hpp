@@ -38,6 +38,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stabilis/certify/region.hpp"
@@ -81,6 +82,12 @@ struct SampledCertificate {
 };
 std::string SampledStatusToString(SampledCertificate::Status status);
 
+// The verifier's own ζ̄ over a hold from Ω_c with excursion r, and whether r encloses the hold by
+// its enclosure of f (+inf / false when not bounded): the designer claims the larger ζ̄ and an r
+// both accept, as the continuous certificate does with δ̄ (certificate.hpp).
+using HoldBoundFunction = std::function<std::pair<double, bool>(double c, const std::vector<double>& excursion)>;
+using IndependentHoldBoundFactory = std::function<HoldBoundFunction(const Eigen::MatrixXd& R, double lambda_min_R)>;
+
 // Runs the independent verifier on a sampled certificate as it would be written.
 using SampledCertificateProver = std::function<verify::VerificationReport(const SampledCertificate&)>;
 
@@ -92,6 +99,7 @@ struct SampledCertificateOptions {
   double chain_stop = 1e-3;       // below half the region level, a link shorter than this fraction ends the chain
   bool largest_period = true;     // bisect for the largest certified Tₛ
   int period_bisection_steps = 30;
+  IndependentHoldBoundFactory independent_hold;  // the verifier's ζ̄ (see HoldBoundFunction)
   SampledCertificateProver prove;  // when set: certified only if it says VERIFIED
   int prove_attempts = 3;          // margins ×1000 per failed attempt
 };

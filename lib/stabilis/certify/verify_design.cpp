@@ -217,4 +217,13 @@ IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, 
   };
 }
 
+IndependentHoldBoundFactory IndependentHoldBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
+                                                 const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
+                                                 const Eigen::MatrixXd& A_C, double sample_period) {
+  auto loop = std::make_shared<const LoopUnderTest>(MakeLoop(spec, x_star, u_star, K, A_C));
+  return [loop, K, sample_period](const Eigen::MatrixXd& R, double lambda_min_R) {
+    return internal::MakeIndependentHoldBound(loop, K, R, lambda_min_R, sample_period);
+  };
+}
+
 }  // namespace stabilis::certify::verify

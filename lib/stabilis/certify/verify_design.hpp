@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/sampled_certificate.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
 #include "stabilis/linalg/dense.hpp"
 #include "stabilis/model/spec.hpp"
@@ -125,5 +126,11 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
 IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
                                                   const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
                                                   const Eigen::MatrixXd& A_C);
+
+// The verifier's own ζ̄ over a hold of `sample_period` s for a sampled design in progress
+// (SampledCertificateOptions::independent_hold). @throws InputError as VerifyDesign.
+IndependentHoldBoundFactory IndependentHoldBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
+                                                 const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
+                                                 const Eigen::MatrixXd& A_C, double sample_period);
 
 }  // namespace stabilis::certify::verify

@@ -7,10 +7,12 @@
 #include <ginac/ginac.h>
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "stabilis/certify/sampled_certificate.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/certify/verify_internal/ball.hpp"
 #include "stabilis/certify/verify_internal/expression_tree.hpp"
@@ -106,5 +108,8 @@ void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Chec
 // @pre claim.sampled. Proves the zero-order-hold certificate at the controller's Tₛ with the
 // verifier's own A, B, Φ enclosure (Arb) and hold enclosures. Returns whether it claims a region.
 bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const LoopUnderTest& loop, Checks* checks);
+// The verifier's ζ̄ and excursion check for the design in progress (IndependentHoldBound).
+HoldBoundFunction MakeIndependentHoldBound(std::shared_ptr<const LoopUnderTest> loop, const Eigen::MatrixXd& K,
+                                           const Eigen::MatrixXd& R, double r_lo, double sample_period);
 
 }  // namespace stabilis::certify::verify::internal

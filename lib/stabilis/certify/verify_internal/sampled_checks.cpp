@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "stabilis/certify/verify_definiteness.hpp"
 #include "stabilis/certify/verify_internal/design_checks.hpp"
@@ -208,6 +209,17 @@ class HoldProver {
 };
 
 }  // namespace
+
+HoldBoundFunction MakeIndependentHoldBound(std::shared_ptr<const LoopUnderTest> loop, const Eigen::MatrixXd& K,
+                                           const Eigen::MatrixXd& R, double r_lo, double sample_period) {
+  auto prover = std::make_shared<const RemainderProver>(loop->f, loop->z_star, K, loop->A_C_used, R, r_lo,
+                                                        loop->disturbances);
+  auto hold = std::make_shared<const HoldProver>(*loop, *prover, sample_period, static_cast<int>(K.rows()));
+  return [loop, prover, hold](double c, const std::vector<double>& r) {
+    const HoldBound b = hold->Zeta(c, r);
+    return std::pair<double, bool>{b.zeta_bar, b.enclosure_holds};
+  };
+}
 
 bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const LoopUnderTest& loop, Checks* checks) {
   const ClaimedSampledCertificate& s = *claim.sampled;
