@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "stabilis/certify/certificate_spec.hpp"
+#include "stabilis/design/controller_spec.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/homotopy_report.hpp"
 #include "stabilis/report/guarantee.hpp"
@@ -212,6 +213,77 @@ void CertificateSection(Page* page) {
   summary["psi_best"] = t.ok ? DoubleToJson(t.psi_best) : json(nullptr);
 }
 
+// The sampled certificate (issue 22) and the runtime's sampled controller against it.
+void SampledSection(Page* page) {
+  const StateFeedbackReport& r = page->report;
+  if (!r.design.sampled) return;
+  const certify::SampledCertificate& s = *r.design.sampled;
+  const auto& names_x = r.plant.model->state_names();
+  std::string& md = page->md;
+  md += fmt::format("## Sampled controller (zero-order hold, Ts = {} s)\n\n", Num(s.sample_period));
+  md += "The certificate above is for the continuous law. The embedded controller computes u = u* − K(x(kTs) − x*) "
+        "and holds it for Ts; this section certifies that loop (Φ = e^(ATs) − ΓBK, the shifted Stein equation "
+        "ΦᵀRΦ − e^(−ψTs)R = −I, the hold's remainder, disturbances and inter-sample excursion bounded by interval "
+        "enclosures; lib/stabilis/certify/sampled_certificate.hpp).\n\n";
+  md += fmt::format("Status `{}`: {}{}\n\n", certify::SampledStatusToString(s.status), s.message,
+                    s.verification.empty() ? "" : " — `stabilis verify`: **" + s.verification + "**");
+  json entry = {{"status", certify::SampledStatusToString(s.status)}, {"certified", s.certified},
+                {"sample_period", DoubleToJson(s.sample_period)},
+                {"largest_sample_period", DoubleToJson(s.largest_sample_period)}};
+  if (s.status != certify::SampledCertificate::Status::kNoSolution &&
+      s.status != certify::SampledCertificate::Status::kNumericalFailure) {
+    md += fmt::format("| ψ | ρ(Φ) | ‖Φ‖_R ≤ | μ | ζ̄ | region c | ball radius | finite time [s] | attracting level | "
+                      "ultimate level |\n|---|---|---|---|---|---|---|---|---|---|\n"
+                      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
+                      Num(s.psi), Num(s.spectral_radius), Num(s.contraction), Num(s.mu), Num(s.zeta_bar), Num(s.region_c),
+                      Num(s.radius), Num(s.finite_time), Num(s.attracting_c), Num(s.ultimate_c));
+  }
+  if (s.certified) {
+    std::vector<std::string> box;
+    for (Eigen::Index k = 0; k < s.final_box.size(); ++k) {
+      box.push_back(fmt::format("|{} − {}*| ≤ {}", names_x[static_cast<std::size_t>(k)], names_x[static_cast<std::size_t>(k)],
+                                Num(s.final_box(k))));
+    }
+    md += fmt::format("**Proven for the sampled loop:** from every e(0) with eᵀRe ≤ {} (the ball ‖e‖ ≤ {} lies inside), "
+                      "e(kTs) stays in that set, is inside eᵀRe ≤ {} after {} s, and from then on, at every instant "
+                      "and not only at the samples, {}.\n\n",
+                      Num(s.region_c), Num(s.radius), Num(s.attracting_c), Num(s.finite_time), fmt::join(box, ", "));
+  }
+  if (s.largest_sample_period > 0) {
+    md += fmt::format("Largest Ts this method certifies (bisection, ψ = ψ_max/2 at each Ts): **{} s**, {} × the "
+                      "controller's.\n\n",
+                      Num(s.largest_sample_period), Num(s.largest_sample_period / s.sample_period));
+  }
+  if (const std::optional<SampledStudy>& st = r.sampled_study) {
+    if (st->checked) {
+      md += fmt::format("Against the runtime's sampled controller on the nonlinear plant ({} s each, disturbances: {}): "
+                        "{} of {} runs from the boundary of the region stayed inside the proven sets (largest "
+                        "eᵀRe/c at the samples after the start {}; {}).{}\n\n",
+                        Num(st->t_final), st->disturbances, st->held, st->runs, Num(st->max_level_ratio),
+                        st->box_checked ? "largest |e_k|/final_box_k after the finite time " + Num(st->max_box_ratio)
+                                        : "the final box lies below 1000 × the integrator's atol and is not checked",
+                        st->failure.empty() ? "" : " A run did not finish: " + st->failure);
+    }
+    if (st->diverging_period > 0) {
+      md += fmt::format("The noise-free sampled loop still converges at Ts = {} s and no longer at {} s; the largest "
+                        "certified Ts is **{}** of the latter (1 would be a perfect certificate).\n\n",
+                        Num(st->converging_period), Num(st->diverging_period), Num(st->ratio));
+    }
+    entry["runs"] = st->runs;
+    entry["box_checked"] = st->box_checked;
+    entry["max_level_ratio"] = DoubleToJson(st->max_level_ratio);
+    entry["max_box_ratio"] = DoubleToJson(st->max_box_ratio);
+    entry["runs_inside"] = st->held;
+    entry["diverging_period"] = DoubleToJson(st->diverging_period);
+    entry["certified_to_diverging_ratio"] = DoubleToJson(st->ratio);
+  }
+  const std::optional<design::ControllerSpec> controller = design::ReadControllerSpec(r.plant.spec);
+  if (controller && controller->rate_limits.size() > 0 && controller->rate_limits.array().isFinite().any()) {
+    md += "Not covered: the rate limits (they change the held command).\n\n";
+  }
+  (*page->summary)["sampled_certificate"] = entry;
+}
+
 // "uniform01 × 0.1/0.2 held 0.001 s", or "none" for a channel with no nonzero amplitude.
 std::string ChannelText(const sim::DisturbanceChannel& c) {
   if (!c.active()) return "none";
@@ -308,7 +380,7 @@ bool StateFeedbackReport::ok() const {
 }
 
 StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequest& request) {
-  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}};
+  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}, {}};
   const LoadedPlant& p = r.plant;
   DesignRequest design_request;
   design_request.command = request.command;
@@ -328,9 +400,10 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
     topt.curve_points = 40;
     r.eps_of_psi = certify::TunePsi(MakeClosedLoopModel(p, r.design.design), cs.S, search, topt);
   }
-  if (sim::ReadSimulationSpec(p.spec)) {
+  if (sim::ReadSimulationSpec(p.spec) || r.design.sampled) {
     const report::DesignDocument doc = report::ParseDesignDocument(r.design_text, "design.json");
-    r.simulation = RunSimulations(p, doc, {request.seeds, request.progress, request.command});
+    if (sim::ReadSimulationSpec(p.spec)) r.simulation = RunSimulations(p, doc, {request.seeds, request.progress, request.command});
+    if (r.design.sampled) r.sampled_study = StudySampledLoop(p, doc, *r.design.sampled);
   }
   return r;
 }
@@ -355,6 +428,7 @@ ReportFiles RenderStateFeedbackReport(const StateFeedbackReport& r, const std::s
   files["design.json"] = r.design_text;
   GainsSection(&page);
   CertificateSection(&page);
+  SampledSection(&page);
   SimulationSection(&page);
   if (!spec.notes.empty()) md += "## Notes from the spec\n\n" + spec.notes + "\n";
   files["report.md"] = md;

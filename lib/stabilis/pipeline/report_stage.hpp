@@ -18,6 +18,7 @@
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/pipeline/plant.hpp"
 #include "stabilis/pipeline/report_files.hpp"
+#include "stabilis/pipeline/sampled_study.hpp"
 #include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/pipeline/verify_stage.hpp"
 
@@ -36,6 +37,7 @@ struct StateFeedbackReport {
   std::optional<VerifyStageResult> verification;  // of design_text; when a certificate was computed
   std::optional<certify::PsiTuningResult> eps_of_psi;  // likewise: ε(ψ) sampled over (0, ψ_max)
   std::optional<SimulationOutcome> simulation;    // when the spec has a simulation section
+  std::optional<SampledStudy> sampled_study;      // when the design has a sampled certificate
 
   // The design met its request and, when it has a certificate, the verifier proves design.json.
   bool ok() const;
