@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_test_util.hpp"
+#include "stabilis/linalg/dense.hpp"
 
 namespace stabilis::testing {
 namespace {
@@ -133,6 +134,53 @@ TEST_F(DesignVerify, TunePsiFindsAnInteriorOptimumThatVerifies) {
   EXPECT_GT(psi, 1.0);
   EXPECT_LT(psi, doc["tuning"]["psi_max"].get<double>());
   EXPECT_EQ(RunStabilis("verify " + Path("t/design.json")).exit_code, 0);
+}
+
+// The embedded fuel cell (issue 22): the design certifies the sampled loop at the spec's Ts and
+// verify proves it; tune --param sample_period writes the trade-off curve up to the largest
+// certified Ts, which lies below the held loop's stability limit 2/max|lambda(BK)| (A = 0 here).
+TEST_F(DesignVerify, SampledFuelCellIsCertifiedAndItsPeriodTunable) {
+  const RunResult d = RunStabilis("design " + Problem("fuel_cell_embedded.yaml") + " -o " + Path("s"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  EXPECT_NE(d.out.find("sampled certificate (zero-order hold, Ts = 0.0002 s): certified"), std::string::npos) << d.out;
+  const nlohmann::json doc = nlohmann::json::parse(testing::Slurp(Path("s/design.json")));
+  const auto& s = doc["sampled_certificate"];
+  ASSERT_EQ(s["status"], "certified") << s.dump(1);
+  const RunResult v = RunStabilis("verify --json " + Path("s/design.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.out;
+  const nlohmann::json verdict = nlohmann::json::parse(v.out);
+  int sampled_checks = 0;
+  for (const auto& c : verdict["checks"]) sampled_checks += c["stage"] == "sampled";
+  EXPECT_GE(sampled_checks, 12) << v.out;
+
+  Eigen::MatrixXd A(3, 3), B(3, 3), K(3, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      A(i, j) = doc["linearization"]["A"][i][j].get<double>();
+      B(i, j) = doc["linearization"]["B"][i][j].get<double>();
+      K(i, j) = doc["controller"]["K"][i][j].get<double>();
+    }
+  ASSERT_EQ(A.norm(), 0.0);
+  const double limit = 2.0 / (B * K).eigenvalues().cwiseAbs().maxCoeff();
+  const double largest = s["largest_sample_period"].get<double>();
+  EXPECT_LT(largest, limit);
+  EXPECT_GT(largest, 0.9 * limit);
+
+  const RunResult t = RunStabilis("tune --json --param sample_period --points 5 " + Problem("fuel_cell_embedded.yaml") +
+                                  " -o " + Path("t"));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const nlohmann::json tuning = nlohmann::json::parse(t.out);
+  EXPECT_DOUBLE_EQ(tuning["largest_sample_period"].get<double>(), largest);
+  ASSERT_EQ(tuning["curve"].size(), 5u);
+  for (const auto& pt : tuning["curve"]) EXPECT_EQ(pt["status"], "certified") << pt.dump();
+  EXPECT_TRUE(fs::exists(Path("t/sample_period.svg")));
+  // Beyond the largest certified period nothing is claimed.
+  std::string spec = testing::Slurp(Problem("fuel_cell_embedded.yaml"));
+  spec.replace(spec.find("sample_period: 2e-4"), 19, "sample_period: 2e-3");
+  std::ofstream(Path("slow.yaml")) << spec;
+  const RunResult slow = RunStabilis("design " + Path("slow.yaml"));
+  EXPECT_EQ(slow.exit_code, 1) << slow.out;
+  EXPECT_NE(slow.out.find("no_solution"), std::string::npos) << slow.out;
 }
 
 TEST_F(DesignVerify, CertifiedPickShrinksTheProvenUltimateBound) {

@@ -8,7 +8,10 @@
 //                time λ needs to reach 1 subject to max |u_i| ≤ u_max_i (the spec's `homotopy`
 //                section), print the trade-off curve (α, time to λ = 1 or "never", max |u|) and
 //                write it to DIR/alpha_tuning.json; exit 1 when no α satisfies the bound
-//                (lib/stabilis/homotopy/alpha_tuning.hpp).
+//                (lib/stabilis/homotopy/alpha_tuning.hpp);
+//   sample_period  the sampled certificate over Ts = largest/points … largest (the largest certified
+//                Ts by bisection): DIR/sample_period_tuning.json and DIR/sample_period.svg; exit 1
+//                when no period certifies.
 #include <fmt/core.h>
 
 #include <iostream>
@@ -28,6 +31,7 @@ struct TuneArgs {
   std::string spec, param, out_dir, objective = "eps";
   double alpha_min = 0, alpha_max = 0;  // --param alpha: 0 = spec alpha / 100, * 100
   int alpha_points = 13;
+  int points = 16;  // --param sample_period: periods on the curve
   bool json = false;
 };
 
@@ -57,8 +61,40 @@ int RunTuneAlpha(const TuneArgs& args) {
   return r.ok ? kSuccess : kNegativeVerdict;
 }
 
+int RunTuneSamplePeriod(const TuneArgs& args) {
+  const LoadedPlant p = LoadPlant(args.spec, true);
+  const pipeline::SamplePeriodTuneOutcome outcome = pipeline::TuneSamplePeriod(p, {args.points, g_command_line});
+  const nlohmann::json& doc = outcome.document;
+  if (!args.out_dir.empty()) {
+    std::map<std::string, std::string> files{{"sample_period_tuning.json", doc.dump(1) + "\n"}};
+    if (!outcome.svg.empty()) files["sample_period.svg"] = outcome.svg;
+    WriteFilesInto(args.out_dir, files);
+  }
+  if (args.json) {
+    PrintJson(doc);
+  } else {
+    std::string out = fmt::format("tune sample_period of {}: the sampled (zero-order-hold) certificate against Ts\n",
+                                  p.spec.name);
+    if (!outcome.ok()) {
+      out += "  no period certifies a region\n";
+    } else {
+      out += fmt::format("  largest certified Ts: {:.6g} s\n", outcome.largest_sample_period);
+      out += fmt::format("  {:>12}  {:>10}  {:>10}  {:>12}  {:>14}  {:>14}\n", "Ts [s]", "status", "||Phi||_R",
+                         "region r", "ultimate r", "|final box|");
+      for (const auto& pt : outcome.curve) {
+        out += fmt::format("  {:>12.6g}  {:>10}  {:>10.6g}  {:>12.4g}  {:>14.4g}  {:>14.4g}\n", pt.sample_period,
+                           pt.status, pt.contraction, pt.region_radius, pt.ultimate_radius, pt.final_box_norm);
+      }
+      out += "  (designer's figures at each Ts; stabilis verify proves a design at the spec's Ts)\n";
+    }
+    std::cout << out;
+  }
+  return outcome.ok() ? kSuccess : kNegativeVerdict;
+}
+
 int RunTune(const TuneArgs& args) {
   if (args.param == "alpha") return RunTuneAlpha(args);
+  if (args.param == "sample_period") return RunTuneSamplePeriod(args);
   const LoadedPlant p = LoadPlant(args.spec, true);
   pipeline::TuneRequest request;
   request.parameter = args.param == "psi" ? pipeline::TuneParameter::kPsi : pipeline::TuneParameter::kEigenvalues;
@@ -106,9 +142,10 @@ Command AddTuneCommand(CLI::App& parent) {
   auto args = std::make_shared<TuneArgs>();
   CLI::App* app = parent.add_subcommand("tune", "Optimise psi, alpha or the structured gains and write the result");
   app->add_option("SPEC", args->spec, "plant spec (YAML) with a controller section")->required();
-  app->add_option("--param", args->param, "psi | alpha | eigenvalues")
+  app->add_option("--param", args->param, "psi | alpha | eigenvalues | sample_period")
       ->required()
-      ->check(CLI::IsMember({"psi", "alpha", "eigenvalues"}));
+      ->check(CLI::IsMember({"psi", "alpha", "eigenvalues", "sample_period"}));
+  app->add_option("--points", args->points, "for sample_period: periods on the trade-off curve (>= 3)");
   app->add_option("--alpha-min", args->alpha_min, "for alpha: smallest alpha tried (default: spec alpha / 100)");
   app->add_option("--alpha-max", args->alpha_max, "for alpha: largest alpha tried (default: spec alpha * 100)");
   app->add_option("--alpha-points", args->alpha_points, "for alpha: log-spaced samples of the curve (>= 3)");

@@ -8,6 +8,12 @@
 #include "stabilis/report/design_json.hpp"
 #include "stabilis/report/homotopy_design_json.hpp"
 #include "stabilis/report/json_values.hpp"
+#include "stabilis/report/markdown.hpp"
+#include "stabilis/report/svg_plot.hpp"
+#include "stabilis/certify/sampled_certificate.hpp"
+
+#include <algorithm>
+#include <cmath>
 
 namespace stabilis::pipeline {
 
@@ -68,6 +74,73 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
                                  nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B))};
   out.document = report::BuildDesignDocument(in);
   out.document["tuning"] = tuning;
+  return out;
+}
+
+SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& p, const SamplePeriodTuneRequest& request) {
+  const auto controller = design::ReadControllerSpec(p.spec);
+  if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section");
+  // The gains `design` would ship (a certified pick included), without its certificates.
+  DesignRequest design_request;
+  design_request.certificate = false;
+  design_request.command = request.command;
+  const design::Design d = ComputeDesign(p, design_request).design;
+  const certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d);
+  SamplePeriodTuneOutcome out;
+  // The bisection starts from the spec's period, or from a tenth of the fastest closed-loop time constant.
+  double fastest = 0;
+  for (const auto& mode : d.spectrum.modes) fastest = std::max(fastest, std::abs(mode.eigenvalue));
+  const double start = controller->sample_period > 0 ? controller->sample_period : 0.1 / std::max(fastest, 1e-12);
+  certify::SampledCertificateOptions options;
+  const certify::SampledCertificate first = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, start, options);
+  out.largest_sample_period = first.largest_sample_period;
+  nlohmann::json curve = nlohmann::json::array();
+  report::PlotSeries region{"region radius", {}, {}}, ultimate{"ultimate radius at the samples", {}, {}},
+      box{"|final box| (between samples)", {}, {}};
+  if (out.ok()) {
+    options.largest_period = false;
+    const int points = std::max(3, request.points);
+    for (int k = 1; k <= points; ++k) {
+      const double Ts = out.largest_sample_period * k / points;
+      const certify::SampledCertificate s = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, Ts, options);
+      SamplePeriodPoint pt;
+      pt.sample_period = Ts;
+      pt.status = certify::SampledStatusToString(s.status);
+      if (s.status == certify::SampledCertificate::Status::kCertified) {
+        pt.contraction = s.contraction;
+        pt.region_radius = s.radius;
+        pt.ultimate_radius = std::sqrt(s.ultimate_c / s.lambda_min_R);
+        pt.final_box_norm = s.final_box.norm();
+        region.x.push_back(1e3 * Ts), region.y.push_back(pt.region_radius);
+        ultimate.x.push_back(1e3 * Ts), ultimate.y.push_back(pt.ultimate_radius);
+        box.x.push_back(1e3 * Ts), box.y.push_back(pt.final_box_norm);
+      }
+      curve.push_back({{"sample_period", report::DoubleToJson(Ts)}, {"status", pt.status},
+                       {"contraction", report::DoubleToJson(pt.contraction)},
+                       {"region_radius", report::DoubleToJson(pt.region_radius)},
+                       {"ultimate_radius", report::DoubleToJson(pt.ultimate_radius)},
+                       {"final_box_norm", report::DoubleToJson(pt.final_box_norm)}});
+      out.curve.push_back(pt);
+    }
+  }
+  out.document = {{"schema", "stabilis.sample-period-tuning"},
+                  {"schema_version", 1},
+                  {"generator", report::GeneratorToJson(request.command)},
+                  {"spec", report::SpecReferenceToJson(p.spec)},
+                  {"controller_sample_period", report::DoubleToJson(controller->sample_period)},
+                  {"largest_sample_period", report::DoubleToJson(out.largest_sample_period)},
+                  {"note", "designer's figures at each period (the verifier proves a design at the spec's period); "
+                           "radii in the norm of the state vector"},
+                  {"curve", curve}};
+  if (!region.x.empty()) {
+    report::PlotSpec plot;
+    plot.title = "sampled certificate against the sample period";
+    plot.xlabel = "Ts [ms]";
+    plot.ylabel = "radius";
+    plot.log_y = true;
+    plot.series = {region, ultimate, box};
+    out.svg = report::RenderSvg(plot);
+  }
   return out;
 }
 

@@ -14,6 +14,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
@@ -45,6 +46,30 @@ struct TuneOutcome {
 
 // @throws InputError when the spec has no controller section (or a bad one).
 TuneOutcome TuneDesign(const LoadedPlant& plant, const TuneRequest& request);
+
+// `tune --param sample_period` (issue 22): the sampled certificate over a grid of periods, for
+// the trade-off between Tₛ and what is certified (designer's figures; `verify` proves the design at
+// the spec's Tₛ only), and the largest certified Tₛ by bisection.
+struct SamplePeriodTuneRequest {
+  int points = 16;       // periods largest/points, 2·largest/points, …, largest (≥ 3)
+  std::string command;   // for sample_period_tuning.json's generator field
+};
+struct SamplePeriodPoint {
+  double sample_period = 0;
+  std::string status;
+  double contraction = 0, region_radius = 0;
+  double ultimate_radius = 0;  // √(ultimate_c / λ_min(R)): limsup ‖e(kTₛ)‖
+  double final_box_norm = 0;   // ‖final_box‖: |e(t)| between samples after finite_time
+};
+struct SamplePeriodTuneOutcome {
+  double largest_sample_period = 0;  // 0: no period certifies
+  std::vector<SamplePeriodPoint> curve;
+  nlohmann::json document;  // sample_period_tuning.json
+  std::string svg;          // the trade-off plot (empty when nothing certifies)
+  bool ok() const { return largest_sample_period > 0; }
+};
+// @throws InputError when the spec has no controller section.
+SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& plant, const SamplePeriodTuneRequest& request);
 
 struct AlphaTuneRequest {
   double alpha_min = 0, alpha_max = 0;  // 0: the spec's α / 100 and · 100
