@@ -116,6 +116,30 @@ TEST(StateFeedback, RateLimitsPerSample) {
   EXPECT_NEAR(u[0], 1.8, 1e-12);
 }
 
+// A sampled design's certificate holds at its period only (issue 22): a call that states another
+// elapsed time is refused with kFaultWrongPeriod and the last command held.
+TEST(StateFeedback, ACallAtAnotherPeriodIsRefused) {
+  auto p = Params();
+  p.sample_period = 0.01;
+  StateFeedback<3, 2> c(p);
+  double x[3] = {0, -2, 0.5}, u[2];
+  EXPECT_EQ(c.update(x, u, 0.01), kFaultNone);
+  EXPECT_NEAR(u[0], 1.8, 1e-12);
+  const double held = u[0];
+  double moved[3] = {2, -2, 0.5}, v[2];
+  for (double elapsed : {0.02, 0.005, 0.0, -0.01, 0.0101, kNaN, kInf}) {
+    EXPECT_EQ(c.update(moved, v, elapsed), kFaultWrongPeriod) << elapsed;
+    EXPECT_EQ(v[0], held) << elapsed;
+  }
+  EXPECT_TRUE(c.faults() & kFaultWrongPeriod);
+  EXPECT_EQ(c.update(moved, v, 0.01 * (1 + 5e-4)), kFaultNone);  // within the default tolerance
+  EXPECT_NEAR(v[0], 0.3 - 1.5, 1e-12);
+  EXPECT_EQ(c.update(moved, v, 0.0105, 0.1), kFaultNone);      // a wider tolerance the caller chose
+  // A continuous design (sample_period = 0) has no period to check.
+  StateFeedback<3, 2> continuous(Params());
+  EXPECT_EQ(continuous.update(x, u, 0.37), kFaultNone);
+}
+
 TEST(StateFeedback, NonFiniteMeasurementHoldsTheLastCommand) {
   StateFeedback<3, 2> c(Params());
   double x[3] = {2, -1, 0}, u[2], held[2];

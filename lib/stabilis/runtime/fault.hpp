@@ -38,6 +38,10 @@ enum Fault : unsigned {
   // break) asked for more than the actuator's bound, so the loop is no longer the designed one.
   // Which inputs: the controller's over_limit_inputs(). A supervisor's call.
   kFaultOverLimit = 1u << 9,
+  // A sampled controller was called with an elapsed time other than its sample_period (beyond
+  // the tolerance of the call): the sampled certificate holds only at that period, so the call
+  // was refused and the last command held (StateFeedback::update with `elapsed`).
+  kFaultWrongPeriod = 1u << 10,
 };
 
 // Per-input status masks (StateFeedback::saturated_inputs(), HomotopyController::
@@ -46,6 +50,6 @@ inline constexpr unsigned InputBit(int i) { return 1u << (i < 31 ? i : 31); }
 
 // Faults that mean the command is not the law's output (as opposed to a clipped one).
 inline constexpr unsigned kFaultCommandHeld =
-    kFaultNonFiniteInput | kFaultNonFiniteCommand | kFaultBadParameters;
+    kFaultNonFiniteInput | kFaultNonFiniteCommand | kFaultBadParameters | kFaultWrongPeriod;
 
 }  // namespace stabilis::runtime

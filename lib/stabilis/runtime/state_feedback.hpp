@@ -173,6 +173,21 @@ class StateFeedback {
     return faults;
   }
 
+  // One control step that states the time `elapsed` (s) since the previous one. For a sampled
+  // design (sample_period > 0) the certificate of the sampled loop (issue 22) holds at that period
+  // only: a call with |elapsed − sample_period| > tolerance·sample_period (or a non-finite
+  // `elapsed`) is refused — the last command is written to `u`, nothing else changes, and
+  // kFaultWrongPeriod is returned (and kept). With sample_period = 0 this is update(x, u).
+  unsigned update(const double (&x)[N], double (&u)[M], double elapsed, double tolerance = 1e-3) {
+    const double ts = params_.sample_period;
+    if (valid_ && ts > 0 && !(internal::IsFinite(elapsed) && elapsed - ts <= tolerance * ts && ts - elapsed <= tolerance * ts)) {
+      for (int i = 0; i < M; ++i) u[i] = last_[i];
+      faults_ |= kFaultWrongPeriod;
+      return kFaultWrongPeriod;
+    }
+    return update(x, u);
+  }
+
   // Bumpless (re)start: the next rate-limited step starts from `u_now` (e.g. the command of
   // the controller being replaced). Non-finite entries are replaced by u* clipped.
   void reset(const double (&u_now)[M]) {
