@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <fmt/core.h>
@@ -113,13 +114,22 @@ SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignDocument
   }
 
   // The period at which the noise-free loop stops converging.
+  // Converging: the run neither diverges nor fails, and ‖e‖ at its end is below both its start and
+  // its value at half time (so a mode near the stability limit, decaying slowly, still counts).
   auto converges = [&](double Ts) {
     sim::SimulationOptions o = options;
     o.record = false;
-    o.t_final = std::max(options.t_final, 400 * Ts);
-    sim::RuntimeStateFeedback controller = ControllerAt(d, Ts);
-    const sim::SimulationResult r = simulator.Run(controller, d.x_star + e0, o, 1);
-    return r.status == sim::SimulationResult::Status::kOk && (r.x_end - d.x_star).norm() <= 0.01 * e0.norm();
+    o.t_final = std::max(options.t_final, 2000 * Ts);
+    auto end_error = [&](double t_final) {
+      o.t_final = t_final;
+      sim::RuntimeStateFeedback controller = ControllerAt(d, Ts);
+      const sim::SimulationResult r = simulator.Run(controller, d.x_star + e0, o, 1);
+      return r.status == sim::SimulationResult::Status::kOk ? (r.x_end - d.x_star).norm()
+                                                            : std::numeric_limits<double>::infinity();
+    };
+    const double full = o.t_final;
+    const double half_error = end_error(0.5 * full), end = end_error(full);
+    return std::isfinite(end) && end < half_error && end < e0.norm();
   };
   double lo = s.largest_sample_period > 0 ? s.largest_sample_period : s.sample_period;
   if (!converges(lo)) return out;

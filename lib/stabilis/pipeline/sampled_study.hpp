@@ -8,8 +8,9 @@
 //    finite_time every recorded point (four per period) inside final_box, where the integrator
 //    resolves that box (final_box > 1000 atol).
 //  * The period at which the loop stops converging: the noise-free run from the same start at
-//    growing Tₛ (doubling from the largest certified one, then bisection to 1 %); a run
-//    converges when it does not diverge and ends below 1 % of its start. The ratio of the
+//    growing Tₛ (doubling from the largest certified one, then bisection to 1 %) over
+//    max(t_final, 2000 Tₛ); a run converges when it does not diverge and ‖e‖ at its end is below
+//    its start and its value at half time. The ratio of the
 //    largest certified Tₛ to that period says how close the certificate is to the truth (1 would
 //    be perfect).
 #pragma once
