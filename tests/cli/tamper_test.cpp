@@ -216,6 +216,8 @@ TEST_F(Tamper, EveryFieldOfTheSampledFuelCellIsChecked) {
       {"sampled c x 10", Scale({s, r, "c"}, 10), "sampled_certificate.region.c"},
       {"sampled radius raised", Scale({s, r, "radius"}, 1.01), "sampled_certificate.region.radius"},
       {"sampled chain reordered", Scale({s, r, "chain", "1"}, 2.0), "sampled_certificate.region.chain"},
+      {"a level's excursion / 10", Scale({s, r, "excursions", "1", "0"}, 0.1), "sampled_certificate.region.excursions"},
+      {"excursions dropped", Set({s, r, "excursions"}, json::array()), "sampled_certificate.region.excursions"},
       {"sampled attracting_c / 10", Scale({s, r, "attracting_c"}, 0.1), "sampled_certificate.region.attracting_c"},
       {"sampled finite_time / 10", Scale({s, r, "finite_time"}, 0.1), "sampled_certificate.region.finite_time"},
       {"sampled ultimate_c lowered", Scale({s, r, "ultimate_c"}, 1 / 1.01), "sampled_certificate.region.ultimate_c"},

@@ -223,6 +223,7 @@ SampledLinear LinearPart(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, con
   }
   const Eigen::MatrixXd sym = 0.5 * (A + A.transpose());
   const Eigen::VectorXd ls = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues();
+  // Strictly above μ₂(A) (the verifier proves νI − (A + Aᵀ)/2 ≻ 0, which for A = 0 needs ν > 0).
   s.log_norm = ls(n - 1) + (std::abs(ls(n - 1)) * margin + 10.0 * static_cast<double>(n) * eps * sym.norm()) + 1e-300;
   // g = Tₛ expm1(νTₛ)/(νTₛ), rounded up.
   const double x = s.log_norm * Ts;
@@ -324,6 +325,7 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
   s->excursion = top.hold.excursion;
   // Chain: c_{j+1} = U_j + ½ (c_j − U_j) while it shortens the level by more than chain_stop.
   s->chain = {region};
+  s->chain_excursion = {top.hold.excursion};
   double finite_time = 0;
   double c = region;
   LevelValue at = top;
@@ -338,6 +340,7 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
     const double ratio = (std::sqrt(next) - std::sqrt(U)) / (std::sqrt(c) - std::sqrt(U));
     finite_time += std::ceil(std::log(ratio) / std::log(s->contraction) + 1e-9) * s->sample_period;
     s->chain.push_back(next);
+    s->chain_excursion.push_back(v.hold.excursion);
     c = next;
     at = v;
   }

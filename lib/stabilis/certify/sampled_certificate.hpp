@@ -70,6 +70,7 @@ struct SampledCertificate {
   double zeta_bar = 0.0;       // ζ̄(region_c)
   Eigen::VectorXd excursion;   // r(region_c): |e(t) − e_k| ≤ r during a hold from Ω_c
   std::vector<double> chain;   // region_c, …, attracting_c
+  std::vector<Eigen::VectorXd> chain_excursion;  // r at each level of the chain (the first is `excursion`)
   double attracting_c = 0.0;   // c_N
   double ultimate_c = 0.0;     // U(c_N): limsup of e_kᵀ R e_k
   double finite_time = 0.0;    // s: inside Ω_attracting_c (at the samples) after it

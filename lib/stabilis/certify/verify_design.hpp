@@ -84,6 +84,7 @@ struct ClaimedSampledCertificate {
   std::vector<double> excursion;  // r: |e(t) − e_k| ≤ r during a hold from Ω_c
   double c = 0, radius = 0, attracting_c = 0, ultimate_c = 0, finite_time = 0;
   std::vector<double> chain;      // c, …, attracting_c
+  std::vector<std::vector<double>> chain_excursion;  // r at each level of the chain
   std::vector<double> final_box;  // |e_k(t)| after finite_time, for all t
 };
 

@@ -224,6 +224,7 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
     s.c = DoubleFromJson(RequiredField(region, "c", path, pr));
     s.radius = DoubleFromJson(RequiredField(region, "radius", path, pr));
     s.chain = DoublesFromJson(RequiredField(region, "chain", path, pr));
+    for (const json& r : RequiredField(region, "excursions", path, pr)) s.chain_excursion.push_back(DoublesFromJson(r));
     s.attracting_c = DoubleFromJson(RequiredField(region, "attracting_c", path, pr));
     s.ultimate_c = DoubleFromJson(RequiredField(region, "ultimate_c", path, pr));
     s.finite_time = DoubleFromJson(RequiredField(region, "finite_time", path, pr));
@@ -270,8 +271,9 @@ void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
 }  // namespace
 
 json SampledCertificateToJson(const certify::SampledCertificate& s) {
-  json chain = json::array();
+  json chain = json::array(), excursions = json::array();
   for (double level : s.chain) chain.push_back(DoubleToJson(level));
+  for (const Eigen::VectorXd& r : s.chain_excursion) excursions.push_back(VectorToJson(r));
   const Eigen::VectorXd none;
   return {{"status", certify::SampledStatusToString(s.status)},
           {"certified", s.certified},
@@ -292,6 +294,7 @@ json SampledCertificateToJson(const certify::SampledCertificate& s) {
            {{"c", DoubleToJson(s.region_c)},
             {"radius", DoubleToJson(s.radius)},
             {"chain", chain},
+            {"excursions", excursions},
             {"attracting_c", DoubleToJson(s.attracting_c)},
             {"ultimate_c", DoubleToJson(s.ultimate_c)},
             {"finite_time", DoubleToJson(s.finite_time)},

@@ -142,19 +142,6 @@ class HoldProver {
     return ok;
   }
 
-  // The verifier's own excursion at level c (iteration from 0); empty when it does not converge.
-  std::vector<double> OwnExcursion(double c) const {
-    std::vector<double> r(static_cast<std::size_t>(n_), 0.0), need;
-    for (int iteration = 0; iteration < 80; ++iteration) {
-      if (Encloses(c, r, &need)) return r;
-      for (int k = 0; k < n_; ++k) {
-        if (!std::isfinite(need[static_cast<std::size_t>(k)])) return {};
-        r[static_cast<std::size_t>(k)] = Up(need[static_cast<std::size_t>(k)] * 1.0005);
-      }
-    }
-    return {};
-  }
-
   HoldBound Zeta(double c, const std::vector<double>& r) const {
     HoldBound out;
     std::vector<double> need;
@@ -251,6 +238,16 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
                       : "a malformed sampled certificate: sizes, symmetry of R, 0 <= rho < 1 or finiteness",
                Stage::kInput, all);
   if (!shaped || !(s.sample_period == claim.sample_period)) return true;
+  bool excursions_ok = s.chain_excursion.size() == s.chain.size();
+  for (const std::vector<double>& r : s.chain_excursion) {
+    excursions_ok = excursions_ok && r.size() == static_cast<std::size_t>(n) &&
+                    std::all_of(r.begin(), r.end(), [](double x) { return std::isfinite(x) && x >= 0; });
+  }
+  checks->Fact("sampled chain excursions", excursions_ok,
+               excursions_ok ? "one finite excursion r >= 0 per level of the chain"
+                             : "region.excursions needs one finite n-vector r >= 0 per level of the chain",
+               Stage::kInput, {"sampled_certificate.region.excursions"});
+  if (!excursions_ok) return true;
   const bool ends = s.chain.front() == s.c && s.chain.back() == s.attracting_c;
   checks->Fact("sampled chain's ends", ends,
                ends ? "the chain runs from c to attracting_c" : "the chain does not run from c to attracting_c",
@@ -349,9 +346,14 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
   const Ball log_rho = Log(Ball(s.contraction));
   for (std::size_t j = 0; j + 1 < s.chain.size() && links; ++j) {
     const double cj = s.chain[j], next = s.chain[j + 1];
-    const std::vector<double> r = j == 0 ? s.excursion : hold.OwnExcursion(cj);
-    const HoldBound b = r.empty() ? HoldBound{} : hold.Zeta(cj, r);
+    // The stored excursion of the level, proven by the a-priori enclosure inside Zeta.
+    const HoldBound b = hold.Zeta(cj, s.chain_excursion[j]);
     const Ball U = hold.Attracted(b.zeta_bar, s);
+    if (!b.enclosure_holds) {
+      links = false;
+      failure = "level " + std::to_string(j) + ": its excursion does not enclose the hold (" + b.detail + ")";
+      break;
+    }
     if (!(next < cj) || !U.IsFinite() || !DefinitelyLess(U, Ball(next))) {
       links = false;
       failure = "link " + std::to_string(j + 1) + ": U(c_j) = " + Digits6(U.Upper()) + " is not below c_{j+1} = " + Digits6(next);
@@ -363,17 +365,16 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
   }
   checks->Add("sampled chain of levels", links ? Outcome::kProven : Outcome::kUnproven,
               links ? std::to_string(s.chain.size()) + " levels, each link with U(c_j) < c_{j+1}" : failure, Stage::kSampled,
-              {"sampled_certificate.region.chain"});
+              {"sampled_certificate.region.chain", "sampled_certificate.region.excursions"});
   if (!links) return true;
   checks->Fact("sampled finite time", time.IsFinite() && DefinitelyLessEqual(time, Ball(s.finite_time)),
                "proven T <= " + Digits6(time.Upper()) + " s, claimed " + Digits17(s.finite_time) + " s", Stage::kSampled,
                {"sampled_certificate.region.finite_time"});
-  const std::vector<double> r_last = s.chain.size() == 1 ? s.excursion : hold.OwnExcursion(s.attracting_c);
-  const HoldBound last = r_last.empty() ? HoldBound{} : hold.Zeta(s.attracting_c, r_last);
+  const HoldBound last = hold.Zeta(s.attracting_c, s.chain_excursion.back());
   const Ball U_last = hold.Attracted(last.zeta_bar, s);
   checks->Fact("sampled ultimate level", U_last.IsFinite() && DefinitelyLessEqual(U_last, Ball(s.ultimate_c)),
                "U(attracting_c) <= " + Digits6(U_last.Upper()) + ", claimed " + Digits6(s.ultimate_c), Stage::kSampled,
-               {"sampled_certificate.region.ultimate_c"});
+               {"sampled_certificate.region.ultimate_c", "sampled_certificate.region.excursions"});
   // final_box: the a-priori enclosure with r = final_box − h(attracting_c) holds on that box.
   const std::vector<double> h = prover.BoxHalfWidths(s.attracting_c);
   std::vector<double> r_box(static_cast<std::size_t>(n));
