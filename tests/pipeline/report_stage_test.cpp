@@ -118,6 +118,43 @@ TEST(StateFeedbackReport, NothingRandomIsOneRunAndSaysSo) {
       << noisy_md;
 }
 
+// The sampled controller's section (issue 22): at the embedded fuel cell's Ts the runs stay inside
+// the proven sets and the held loop's limit is found above the largest certified Ts; at a Ts
+// beyond the limit nothing is certified and the section says so (no R to start runs from).
+TEST(StateFeedbackReport, TheSampledSectionChecksTheRuntimeAgainstTheCertificate) {
+  ReportRequest request;
+  request.seeds = 2;
+  const StateFeedbackReport r = BuildStateFeedbackReport(LoadPlant(ProblemFile("fuel_cell_embedded"), true), request);
+  ASSERT_TRUE(r.design.sampled.has_value());
+  ASSERT_TRUE(r.design.sampled->certified) << r.design.sampled->message;
+  ASSERT_TRUE(r.sampled_study.has_value());
+  const SampledStudy& st = *r.sampled_study;
+  EXPECT_TRUE(st.checked);
+  EXPECT_EQ(st.held, st.runs);
+  EXPECT_GT(st.runs, 0);
+  EXPECT_LE(st.max_level_ratio, 1.0);
+  EXPECT_TRUE(st.box_checked);
+  EXPECT_LE(st.max_box_ratio, 1.0);
+  EXPECT_GT(st.max_box_ratio, 0.0);
+  EXPECT_GT(st.diverging_period, r.design.sampled->largest_sample_period);
+  EXPECT_GT(st.ratio, 0.9);
+  EXPECT_LT(st.ratio, 1.0);
+  const ReportFiles files = RenderStateFeedbackReport(r, "t");
+  const json summary = json::parse(files.at("summary.json"));
+  EXPECT_EQ(summary["sampled_certificate"]["runs_inside"], st.held);
+  EXPECT_NE(files.at("report.md").find("## Sampled controller (zero-order hold, Ts = 0.0002 s)"), std::string::npos);
+
+  std::string text = ReadText(ProblemFile("fuel_cell_embedded"));
+  text.replace(text.find("sample_period: 2e-4"), 19, "sample_period: 2e-3");
+  const StateFeedbackReport slow = BuildStateFeedbackReport(LoadPlant(model::ParsePlantSpec(text, "slow.yaml"), true), request);
+  ASSERT_TRUE(slow.design.sampled.has_value());
+  EXPECT_EQ(slow.design.sampled->status, certify::SampledCertificate::Status::kNoSolution);
+  ASSERT_TRUE(slow.sampled_study.has_value());
+  EXPECT_FALSE(slow.sampled_study->checked);
+  const std::string md = RenderStateFeedbackReport(slow, "t").at("report.md");
+  EXPECT_NE(md.find("Status `no_solution`"), std::string::npos) << md;
+}
+
 TEST(HomotopyReport, AMovedModelRendersTheSameFiles) {
   HomotopyReport built = BuildHomotopyReport(model::ReadPlantSpec(ProblemFile("fold_scalar")));
   ASSERT_EQ(built.scenarios.size(), built.problem->scenarios.size());

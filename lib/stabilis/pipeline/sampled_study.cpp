@@ -57,8 +57,16 @@ SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignDocument
     for (int k = 0; k < n; ++k) (*e)(k) = normal(rng);
     *e *= std::sqrt(s.region_c / e->dot(s.R * *e)) * (1 - 1e-6);
   };
+  // Without an R (no solution at this Ts) the noise-free runs start from the simulation's x0, or a
+  // small step in every state.
   Eigen::VectorXd e0(n);
-  boundary_start(&e0);
+  if (s.R.rows() == n && s.region_c > 0) {
+    boundary_start(&e0);
+  } else if (spec && spec->x0.size() == n && (spec->x0 - d.x_star).norm() > 0) {
+    e0 = spec->x0 - d.x_star;
+  } else {
+    e0 = Eigen::VectorXd::Constant(n, 1e-3);
+  }
 
   if (s.certified) {
     out.checked = true;
