@@ -142,6 +142,15 @@ void BindDesign(py::module_& m) {
                                const auto& c = d.document.value("certificate", nlohmann::json::object());
                                return c.is_object() && c.value("certified", false);
                              })
+      .def_property_readonly(
+          "sampled_certificate",
+          [](const Design& d) -> py::object {
+            const auto it = d.document.find("sampled_certificate");
+            if (it == d.document.end() || it->is_null()) return py::none();
+            return ToPython(*it);
+          },
+          "design.json's sampled_certificate section (the zero-order-hold loop at controller.sample_period, issue "
+          "22) as a dict, or None when the controller is continuous")
       .def_property_readonly("_certificate_section",
                              [](const Design& d) -> py::object {
                                const auto it = d.document.find("certificate");

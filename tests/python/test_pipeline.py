@@ -9,7 +9,7 @@ import pytest
 import stabilis
 from conftest import cli_json, problem_path, run_cli
 
-STATE_FEEDBACK = ["fuel_cell", "fuel_cell_certified", "manipulator"]
+STATE_FEEDBACK = ["fuel_cell", "fuel_cell_certified", "manipulator", "fuel_cell_embedded"]
 
 
 @pytest.fixture(scope="module", params=STATE_FEEDBACK)
@@ -68,6 +68,11 @@ def test_design_is_the_cli_document(bundled):
     if "certificate" in cli_document:
         assert design.certified == cli_document["certificate"]["certified"]
         assert design.certificate.status == cli_document["certificate"]["status"]
+    if "sampled_certificate" in cli_document:  # a sampled controller (issue 22)
+        assert design.sampled_certificate["certified"] == cli_document["sampled_certificate"]["certified"]
+        assert design.sampled_certificate["certified"]
+    else:
+        assert design.sampled_certificate is None
     assert design.x_star.shape == (len(problem.states),)
     assert np.allclose(design.A_C, design.A - design.B @ design.K, rtol=0, atol=1e-12 * np.abs(design.A).max() + 1e-300)
 
