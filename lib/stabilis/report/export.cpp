@@ -186,7 +186,13 @@ std::string CppHeader(const ExportInput& in) {
   std::string s = Banner(in, "// ", "// ", "");
   s += "// faults:  Controller::update() returns kFaultSaturated when the law asked for more than\n"
        "//          [u_min, u_max] and a command was clipped; saturated_inputs() says which inputs (bit i:\n"
-       "//          input i) and saturated_samples() how many updates clipped, since the last clear_faults().\n\n";
+       "//          input i) and saturated_samples() how many updates clipped, since the last clear_faults().\n";
+  if (d.sample_period > 0) {
+    s += "// period:  call update(x, u, elapsed) with the time since the previous call: a call at another\n"
+         "//          period than sample_period is refused (kFaultWrongPeriod, the last command held), since\n"
+         "//          the sampled certificate holds at that period only.\n";
+  }
+  s += "\n";
   s += "#pragma once\n\n#include \"stabilis/runtime/state_feedback.hpp\"\n\n";
   s += "namespace stabilis_generated::" + id + " {\n\n";
   s += fmt::format("inline constexpr int kStates = {};\ninline constexpr int kInputs = {};\n\n", n, m);
