@@ -1,4 +1,5 @@
 #include "stabilis/certify/internal/compensated_residual.hpp"
+#include "stabilis/certify/internal/double_double.hpp"
 
 #include <cmath>
 #include <vector>
@@ -8,22 +9,6 @@ namespace {
 
 using Eigen::Index;
 using Eigen::MatrixXd;
-
-// Veltkamp split a = hi + lo with hi holding the leading 26 bits (exact products hi·hi').
-constexpr double kSplitter = 134217729.0;  // 2^27 + 1
-
-inline void Split(double a, double* hi, double* lo) {
-  const double c = kSplitter * a;
-  *hi = c - (c - a);
-  *lo = a - *hi;
-}
-
-// Knuth's TwoSum: s + e = a + b exactly.
-inline void TwoSum(double a, double b, double* s, double* e) {
-  *s = a + b;
-  const double bb = *s - a;
-  *e = (a - (*s - bb)) + (b - bb);
-}
 
 // Double-double accumulator: (hi, lo) += a·b exactly up to the final O(u²) compensation error.
 inline void AccumulateProduct(double a, double a_hi, double a_lo, double b, double b_hi, double b_lo,

@@ -1,29 +1,15 @@
 #include "stabilis/certify/internal/stein_residual.hpp"
+#include "stabilis/certify/internal/double_double.hpp"
 
 #include <cmath>
 
 namespace stabilis::certify::internal {
 namespace {
 
-// Stein-prefixed: compensated_residual.cpp defines Split, TwoSum, … in this namespace and may share
-// a unity batch with this file.
+// Stein-prefixed helpers: compensated_residual.cpp's anonymous ones live in this namespace too and
+// may share a unity batch with this file (Split and TwoSum are double_double.hpp's).
 using Eigen::Index;
 using Eigen::MatrixXd;
-
-constexpr double kSteinSplitter = 134217729.0;  // 2^27 + 1
-
-inline void SteinSplit(double a, double* hi, double* lo) {
-  const double c = kSteinSplitter * a;
-  *hi = c - (c - a);
-  *lo = a - *hi;
-}
-
-// Knuth's TwoSum: s + e = a + b exactly.
-inline void SteinTwoSum(double a, double b, double* s, double* e) {
-  *s = a + b;
-  const double bb = *s - a;
-  *e = (a - (*s - bb)) + (b - bb);
-}
 
 // (hi, lo) += M B in double-double, M and B n×n: F(:, j) += M(:, k) B(k, j) with independent
 // accumulators over the contiguous column of M (vectorizes without reassociation).
@@ -52,7 +38,7 @@ __attribute__((always_inline)) inline void SteinAccumulateProduct(const MatrixXd
         }
       } else {
         double b_hi, b_lo;
-        SteinSplit(b, &b_hi, &b_lo);
+        Split(b, &b_hi, &b_lo);
         const double* __restrict a_hi = M_hi.col(k).data();
         const double* __restrict a_lo = M_lo.col(k).data();
         for (Index i = 0; i < n; ++i) {
@@ -91,7 +77,7 @@ void SteinCompensatedProduct(const MatrixXd& M, const MatrixXd& B, MatrixXd* F_h
   }
   MatrixXd M_hi(M.rows(), M.cols()), M_lo(M.rows(), M.cols());
   for (Index j = 0; j < M.cols(); ++j)
-    for (Index i = 0; i < M.rows(); ++i) SteinSplit(M(i, j), &M_hi(i, j), &M_lo(i, j));
+    for (Index i = 0; i < M.rows(); ++i) Split(M(i, j), &M_hi(i, j), &M_lo(i, j));
   SteinAccumulateProduct<false>(M, M_hi, M_lo, B, F_hi, F_lo);
 }
 
@@ -106,23 +92,23 @@ MatrixXd CompensatedSteinResidual(const MatrixXd& Phi, const MatrixXd& R, const 
   SteinCompensatedProduct(Phi_t, G_hi, &F_hi, &F_lo);  // Φᵀ G_hi
   F_lo.noalias() += Phi_t * G_lo;                      // Φᵀ G_lo: O(u) of the rest
   double gamma_hi, gamma_lo;
-  SteinSplit(gamma, &gamma_hi, &gamma_lo);
+  Split(gamma, &gamma_hi, &gamma_lo);
   MatrixXd E(n, n);
   for (Index j = 0; j < n; ++j)
     for (Index i = 0; i <= j; ++i) {
       // −γ R(i, j) exactly as p + e (Dekker's product), then the compensated sums.
       const double r = R(i, j);
       double r_hi, r_lo;
-      SteinSplit(r, &r_hi, &r_lo);
+      Split(r, &r_hi, &r_lo);
       const double p = -gamma * r;
       const double e =
           ((-gamma_hi * r_hi - p) - gamma_hi * r_lo - gamma_lo * r_hi) - gamma_lo * r_lo;
       double hi = F_hi(i, j), lo = F_lo(i, j) + e;
       double s, q;
-      SteinTwoSum(hi, p, &s, &q);
+      TwoSum(hi, p, &s, &q);
       hi = s;
       lo += q;
-      SteinTwoSum(hi, S(i, j), &s, &q);
+      TwoSum(hi, S(i, j), &s, &q);
       E(i, j) = E(j, i) = s + (lo + q);
     }
   return E;
