@@ -127,6 +127,7 @@ struct Stats {
   long spec_errors = 0, design_errors = 0,
        soak_errors = 0;                // soak_errors: the soak's own witness code threw
   std::map<std::string, long> status;  // certificate status (or the design's error)
+  std::map<std::string, long> sampled_status;  // sampled_certificate status, for sampled controllers
   std::map<std::string, long> status_small, status_large;              // n ≤ 5, n ≥ 6
   std::map<std::string, std::map<std::string, long>> honest_verdicts;  // status → verdict
   long certified_unverified = 0, honest_refuted_by_witness_tests = 0, honest_witness_tests = 0;
@@ -167,6 +168,9 @@ void PrintSummary(const Stats& s, double wall, bool final) {
       s.certified_unverified, s.parse_dependent, established, uncertain,
       Percent(tampered_names, tampered), s.false_verified, s.design_s, s.verify_s, s.witness_s);
   if (final) {
+    std::printf("  sampled controllers by sampled_certificate status:");
+    for (const auto& [status, count] : s.sampled_status) std::printf(" %s %ld", status.c_str(), count);
+    std::printf("\n");
     std::printf("  designs by status (all n / n <= 5 / n >= 6):\n");
     for (const auto& [status, count] : s.status) {
       const long a = s.status_small.count(status) ? s.status_small.at(status) : 0;
@@ -337,6 +341,13 @@ int main(int argc, char** argv) {
     const bool certified =
         document.contains("certificate") && document["certificate"]["certified"].get<bool>();
     count_status(outcome.accepted ? status : status + " (K not accepted)");
+    // A sampled controller (issue 22): its section claims on its own, and the verdict covers it.
+    const bool sampled_certified = document.contains("sampled_certificate") &&
+                                   document["sampled_certificate"]["certified"].get<bool>();
+    if (document.contains("sampled_certificate")) {
+      ++s.sampled_status[document["sampled_certificate"]["status"].get<std::string>()];
+    }
+    const bool claims = certified || sampled_certified;
     auto& [designs, seconds] = s.design_time[status + (plant.n <= 5 ? " n<=5" : " n>=6")];
     ++designs;
     seconds += design_seconds;
@@ -366,7 +377,7 @@ int main(int argc, char** argv) {
     }
     ++s.checks;  // the second VerifyDesign call (same parse)
     ++s.honest_verdicts[status][honest.verdict];
-    if (certified && honest.verdict != "VERIFIED") {
+    if (claims && honest.verdict != "VERIFIED") {
       ++s.certified_unverified;
       note("certified but not VERIFIED", honest.verdict + ": " + honest.report.first_failure);
       keep("certified_unverified", plant, document,
@@ -379,7 +390,7 @@ int main(int argc, char** argv) {
            status + ": " + honest.report.first_failure + " [" + reproduce + "]");
       keep("honest_rejected", plant, document, honest.report.first_failure);
     }
-    if (!certified && (honest.verdict == "REFUTED" || honest.verdict == "VERIFIED")) {
+    if (!claims && (honest.verdict == "REFUTED" || honest.verdict == "VERIFIED")) {
       note("honest uncertified document " + honest.verdict,
            status + ": " + honest.report.first_failure);
       keep("honest_" + honest.verdict, plant, document, honest.report.FullReport());

@@ -484,7 +484,14 @@ RandomPlant MakeRandomPlant(Random& r, const PlantOptions& options, long index) 
       bound("input", u.input_per_channel, u.input_norm, u.input);
       bound("state", u.state_per_channel, u.state_norm, u.state);
     }
+    // A sampled controller in 30 % of the plants (drawn last, so the other draws of a round are
+    // those of the soak before issue 22): Ts from 0.004 to 0.4 of the slowest closed-loop time
+    // constant, beyond the held loop's limit now and then (an honest no_solution).
+    if (r.Chance(0.3) && p.psi_max_estimate > 0) {
+      p.sample_period = MakeDecimal(r.Uniform(0.004, 0.4) * 2 / p.psi_max_estimate, 3);
+    }
     y << "controller:\n  structure: full\n";
+    if (p.sample_period) y << "  sample_period: " << p.sample_period->text << "\n";
     if (p.by_eigenvalues) {
       std::vector<std::string> items;
       for (const auto& [re, im] : p.eigenvalues)
@@ -508,7 +515,8 @@ RandomPlant MakeRandomPlant(Random& r, const PlantOptions& options, long index) 
          << "), " << (p.by_eigenvalues ? "eigenvalues" : "Bass gains") << ", psi "
          << (p.psi ? p.psi->text : std::string("default")) << " of psi_max ~"
          << MakeDecimal(p.psi_max_estimate, 3).text << (u.any() ? ", disturbed" : "")
-         << (bounded ? ", input bounds" : "");
+         << (bounded ? ", input bounds" : "")
+         << (p.sample_period ? ", sampled at Ts " + p.sample_period->text : std::string());
     p.description = what.str();
     return p;
   }

@@ -86,6 +86,7 @@ struct RandomPlant {
   std::vector<std::vector<Decimal>> gains;
   double psi_max_estimate = 0;  // −2 × spectral abscissa of the intended closed loop
   std::optional<Decimal> psi;   // certificate.psi (3 % beyond ψ_max), or the default ψ_max/2
+  std::optional<Decimal> sample_period;  // controller.sample_period (issue 22), or continuous
   std::string description;      // one line: what was drawn
   std::string yaml;             // the spec
 
