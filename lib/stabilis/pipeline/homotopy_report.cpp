@@ -282,8 +282,12 @@ void CertificateSection(Context* c) {
         "independent verifier on the controller's doubles:\n\n";
   if (outer.certified()) {
     md += fmt::format("‖ζ(t)‖² ≤ μ e^(−φt) ‖ζ(0)‖² with μ = {}, φ = {} (ψ = {}, λ(R) ∈ [{}, {}]); {}. "
-                      "Not covered: x itself (the zero dynamics, the path of λ) and the sampled controller, "
-                      "whose hold breaks H^(r) = v by O(Ts). With Theorem 1's start z(0) = 0, H(0) = 0 and the "
+                      "Not covered: x itself (the zero dynamics, the path of λ) and the sampled controller. Its hold "
+                      "breaks the chain between samples: with u held at u_k (computed from x_k), "
+                      "H^(r)(t) = v_k + (a(x(t)) − a(x_k)) + (A(x(t)) − A(x_k)) u_k, a disturbance of the chain "
+                      "proportional to the excursion of x during the hold, on top of v held at v_k; bounding it "
+                      "as the state-feedback sampled certificate bounds its hold (an a-priori box and Lipschitz "
+                      "enclosures of a and A over it) is not done. With Theorem 1's start z(0) = 0, H(0) = 0 and the "
                       "bound says H ≡ 0; it has content after a restart or a perturbation of H.\n\n",
                       Num(k.mu), Num(k.phi), Num(k.psi), Num(k.lambda_min_R), Num(k.lambda_max_R),
                       outer.verification.BriefReport());
