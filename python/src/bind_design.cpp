@@ -90,6 +90,14 @@ std::shared_ptr<Design> Tune(const Problem& problem, const std::string& param, c
   return Design::FromText(DocumentText(document), "<tuned design of " + problem.spec().name + ">");
 }
 
+py::dict TuneSamplePeriod(const Problem& problem, int points) {
+  if (points < 3) throw py::value_error("points must be >= 3, got " + std::to_string(points));
+  const nlohmann::json document = WithCore([&] {
+    return pipeline::TuneSamplePeriod(problem.Plant(), {points, "stabilis (python) tune_sample_period"}).document;
+  });
+  return ToPython(document);
+}
+
 py::dict TuneAlpha(const Problem& problem, double alpha_min, double alpha_max, int points) {
   const nlohmann::json document = WithCore([&] {
     return pipeline::TuneHomotopyAlpha(problem.Homotopy(), {alpha_min, alpha_max, points, "stabilis (python) tune_alpha"})
@@ -182,6 +190,7 @@ void BindDesign(py::module_& m) {
       "_verify", [](const Design& d, const Problem& p, const std::string& method) { return ToPython(Verify(d, p, method)); },
       py::arg("design"), py::arg("problem"), py::arg("method") = "auto");
   m.def("_tune", &Tune, py::arg("problem"), py::arg("param") = "psi", py::arg("objective") = "min_eps");
+  m.def("_tune_sample_period", &TuneSamplePeriod, py::arg("problem"), py::arg("points") = 16);
   m.def("_tune_alpha", &TuneAlpha, py::arg("problem"), py::arg("alpha_min") = 0.0, py::arg("alpha_max") = 0.0,
         py::arg("points") = 13);
   m.def("_export", &Export, py::arg("design"), py::arg("format") = "c-header");

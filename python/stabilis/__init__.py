@@ -47,7 +47,7 @@ __all__ = [
     "InputError", "UncontrollableModeError", "NumericalError",
     "place", "lyap", "shifted_lyap", "ctrb", "obsv", "controllability",
     "Problem", "CheckReport", "Design", "Verification", "Simulation", "HomotopySimulation",
-    "design", "verify", "simulate", "tune", "tune_alpha", "export",
+    "design", "verify", "simulate", "tune", "tune_alpha", "tune_sample_period", "export",
 ]
 
 
@@ -340,6 +340,15 @@ def tune_alpha(problem, alpha_min=None, alpha_max=None, points=13):
     max |u_i| <= u_max_i (``stabilis tune --param alpha``); returns alpha_tuning.json as a
     Record (``tuning.curve``, ``tuning.alpha_best``)."""
     return Record(_stabilis._tune_alpha(_as_problem(problem), alpha_min or 0.0, alpha_max or 0.0, int(points)))
+
+
+def tune_sample_period(problem, points=16):
+    """The sampled (zero-order-hold) certificate against the sample period (``stabilis tune
+    --param sample_period``): the largest certified Ts by bisection and the curve of region radius,
+    ultimate radius at the samples and box between samples at ``points`` periods up to it; returns
+    sample_period_tuning.json as a Record (``largest_sample_period``, ``curve``). The figures at each
+    Ts are the designer's; ``verify`` proves a design at the spec's Ts."""
+    return Record(_stabilis._tune_sample_period(_as_problem(problem), int(points)))
 
 
 def export(design, format="c-header", sample_period=None):

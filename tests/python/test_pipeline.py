@@ -158,6 +158,20 @@ def test_tune_psi_matches_cli(tmp_path):
     assert tuned.document["certificate"] == cli["certificate"]
 
 
+def test_tune_sample_period_matches_cli(tmp_path):
+    name = "fuel_cell_embedded"
+    tuned = stabilis.tune_sample_period(problem_path(name), points=4)
+    run_cli("tune", problem_path(name), "--param", "sample_period", "--points", "4", "-o", str(tmp_path))
+    with open(tmp_path / "sample_period_tuning.json") as f:
+        cli = json.load(f)
+    assert tuned.largest_sample_period == cli["largest_sample_period"] > 0
+    assert [p["status"] for p in cli["curve"]] == ["certified"] * 4
+    assert_same_document(without_generator(tuned.as_dict()),
+                         without_generator(cli))
+    with pytest.raises(ValueError):
+        stabilis.tune_sample_period(problem_path(name), points=2)
+
+
 def test_export_matches_cli_but_the_banner(bundled, tmp_path):
     name, problem, design, _, cli_path = bundled
     for fmt in ("c-header", "cpp-header", "json"):
