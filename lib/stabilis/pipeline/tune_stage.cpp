@@ -70,8 +70,14 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   } else {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
+  // A sampled controller's tuned design carries its sampled certificate, as `design` writes it.
+  if (controller->sample_period > 0) {
+    out.sampled = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, controller->sample_period,
+                                              SampledProvingOptions(p, d, {}, request.command));
+  }
   report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
-                                 nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B))};
+                                 nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B)),
+                                 out.sampled ? &*out.sampled : nullptr};
   out.document = report::BuildDesignDocument(in);
   out.document["tuning"] = tuning;
   return out;

@@ -18,6 +18,7 @@
 
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
+#include "stabilis/certify/sampled_certificate.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
@@ -39,6 +40,7 @@ struct TuneOutcome {
   // then has no `certificate` section, and `tuning.message` says why.
   std::optional<certify::Certificate> certificate;
   std::optional<certify::PsiTuningResult> psi;  // kPsi
+  std::optional<certify::SampledCertificate> sampled;  // controller.sample_period > 0
   nlohmann::json document;  // design.json, its `tuning` section included
   // The design met its request and the certificate holds (proven by the verifier).
   bool ok() const { return design.accepted && certificate && certificate->certified; }
