@@ -1,8 +1,10 @@
 #include "nonlinear/tampering.hpp"
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "stabilis/report/json_values.hpp"
 
@@ -86,6 +88,88 @@ void Inequality(TamperCase* t, bool fails, const std::string& statement) {
 
 numeric Q(double x) { return Exact(x); }
 
+// The held loop over whole periods (the runtime's law, u = u* − K e(kTₛ) + d_u held for Tₛ, on
+// ẋ = f(x, u) + d_x), RK4 with `steps` steps per period. visit(sample, step, e) after every step;
+// false when the state stops being finite.
+template <typename Visit>
+bool RunHeld(const RandomPlant& plant, const Loop& loop, VectorXd e, const VectorXd& d_u, const VectorXd& d_x,
+             double Ts, long samples, int steps, Visit visit) {
+  const int n = plant.n, m = plant.m;
+  const double h = Ts / steps;
+  VectorXd z(n + m);
+  for (long k = 0; k < samples; ++k) {
+    const VectorXd u = loop.u_star - loop.K * e + d_u;
+    auto rhs = [&](const VectorXd& x) -> VectorXd {
+      z.head(n) = loop.x_star + x;
+      z.tail(m) = u;
+      return plant.F(z) + d_x;
+    };
+    for (int j = 0; j < steps; ++j) {
+      const VectorXd k1 = rhs(e), k2 = rhs(e + h / 2 * k1), k3 = rhs(e + h / 2 * k2), k4 = rhs(e + h * k3);
+      e += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      if (!e.allFinite()) return false;
+      visit(k, j, e);
+    }
+  }
+  return true;
+}
+
+// A constant disturbance of the spec's class, 0.999 of its bound in a random direction (0 when
+// `zero`).
+VectorXd AdmissibleConstant(Random& random, bool per_channel, double norm, const std::vector<double>& bounds, int size,
+                            bool zero) {
+  VectorXd d = VectorXd::Zero(size);
+  if (zero) return d;
+  if (per_channel) {
+    for (int i = 0; i < size && i < static_cast<int>(bounds.size()); ++i) d(i) = random.Uniform(-0.999, 0.999) * bounds[i];
+    return d;
+  }
+  if (norm <= 0) return d;
+  for (int i = 0; i < size; ++i) d(i) = random.Normal();
+  if (d.norm() > 0) d *= 0.999 * norm / d.norm();
+  return d;
+}
+
+// A confirmed held-loop trajectory from a start in {eᵀRe ≤ start_c} (exactly) whose `metric`
+// (given e at a step, the sample index and the step) exceeds 0: positive on the run with
+// `steps` and on the run with 2·steps, agreeing to a tenth of the smaller value. Empty if none
+// of `tries` starts gives one.
+template <typename Metric>
+std::string FindHeldViolation(const RandomPlant& plant, const Loop& loop, const MatrixXd& R, double start_c, double Ts,
+                              long samples, Random& random, Metric metric, int tries = 16) {
+  const int n = plant.n, m = plant.m;
+  const DisturbanceSet& ds = loop.disturbances;
+  for (int attempt = 0; attempt < tries; ++attempt) {
+    VectorXd e0(n);
+    for (int i = 0; i < n; ++i) e0(i) = random.Normal();
+    e0 *= std::sqrt(start_c / e0.dot(R * e0)) * (1 - 1e-9);
+    if (!InsideExactly(R, e0, start_c)) continue;
+    const bool quiet = attempt % 4 == 0;
+    const VectorXd d_u = AdmissibleConstant(random, ds.input_per_channel, ds.input_norm_d, ds.input_d, m, quiet);
+    const VectorXd d_x = AdmissibleConstant(random, ds.state_per_channel, ds.state_norm_d, ds.state_d, n, quiet);
+    auto worst = [&](int steps) {
+      double best = -std::numeric_limits<double>::infinity();
+      long at_k = -1;
+      int at_j = -1;
+      RunHeld(plant, loop, e0, d_u, d_x, Ts, samples, steps, [&](long k, int j, const VectorXd& e) {
+        const double v = metric(e, k, j, steps);
+        if (v > best) best = v, at_k = k, at_j = j;
+      });
+      return std::tuple<double, long, int>{best, at_k, at_j};
+    };
+    const auto [v1, k1, j1] = worst(8);
+    if (!(v1 > 0)) continue;
+    const auto [v2, k2, j2] = worst(16);
+    if (!(v2 > 0) || std::abs(v1 - v2) > 0.1 * std::min(v1, v2)) continue;
+    std::ostringstream why;
+    why << "a held-loop trajectory from e0 = (" << e0.transpose() << ") with constant d_u = (" << d_u.transpose()
+        << "), d_x = (" << d_x.transpose() << ") exceeds it by " << v2 << " (confirmed with half the step) at sample "
+        << k2;
+    return why.str();
+  }
+  return {};
+}
+
 }  // namespace
 
 const char* TamperName(Tamper kind) {
@@ -146,6 +230,18 @@ const char* TamperName(Tamper kind) {
       return "spec.sha256 changed";
     case Tamper::kREntry:
       return "R entry (symmetric)";
+    case Tamper::kSampledRadius:
+      return "sampled region.radius * k";
+    case Tamper::kSampledMu:
+      return "sampled mu / k";
+    case Tamper::kSampledHoldGain:
+      return "sampled hold_gain / k";
+    case Tamper::kSampledPeriod:
+      return "sampled sample_period * k";
+    case Tamper::kSampledLevelUp:
+      return "sampled level c * k (c, chain[0])";
+    case Tamper::kSampledFinalBox:
+      return "sampled final_box entry / k";
     case Tamper::kCount:
       break;
   }
@@ -202,7 +298,76 @@ TamperCase MakeTamper(Tamper kind, const json& honest, const TamperContext& ctx,
     }
   };
 
+  const bool sampled_kind = kind >= Tamper::kSampledRadius && kind < Tamper::kCount;
+  if (sampled_kind && !(honest.contains("sampled_certificate") && honest["sampled_certificate"].value("certified", false))) {
+    return not_applicable("the design has no certified sampled certificate");
+  }
+  json* sampled = sampled_kind ? &doc["sampled_certificate"] : nullptr;
+  auto sampled_number = [&](const char* key) { return DoubleFromJson(honest["sampled_certificate"][key]); };
+  auto sampled_region = [&](const char* key) { return DoubleFromJson(honest["sampled_certificate"]["region"][key]); };
+
   switch (kind) {
+    case Tamper::kSampledRadius: {
+      scale_field((*sampled)["region"], "radius", k, "sampled_certificate.region.radius");
+      const double r = DoubleFromJson((*sampled)["region"]["radius"]);
+      Inequality(&t, Q(r) * Q(r) * Q(sampled_number("lambda_max_R")) > Q(sampled_region("c")),
+                 "sampled radius^2 lambda_max_R <= c");
+      break;
+    }
+    case Tamper::kSampledMu: {
+      scale_field(*sampled, "mu", 1 / k, "sampled_certificate.mu");
+      const double mu = DoubleFromJson((*sampled)["mu"]);
+      Inequality(&t, Q(mu) * Q(sampled_number("lambda_min_R")) < Q(sampled_number("lambda_max_R")),
+                 "sampled mu >= lambda_max_R / lambda_min_R");
+      break;
+    }
+    case Tamper::kSampledHoldGain: {
+      scale_field(*sampled, "hold_gain", 1 / k, "sampled_certificate.hold_gain");
+      // ∫₀^T e^(νs) ds ≥ T·min(1, e^(νT)) ≥ T·min(1, 1 + νT) for the stored ν.
+      const numeric T = Q(sampled_number("sample_period")), nu = Q(sampled_number("log_norm"));
+      const numeric lower = nu >= 0 ? T : T * (1 + nu * T);
+      Inequality(&t, Q(DoubleFromJson((*sampled)["hold_gain"])) < lower,
+                 "hold_gain >= integral of exp(nu s) over the period");
+      break;
+    }
+    case Tamper::kSampledPeriod:
+      scale_field(*sampled, "sample_period", k, "sampled_certificate.sample_period");
+      establish("(a) not the spec's sample period", "the controller's Ts is the spec's");
+      break;
+    case Tamper::kSampledLevelUp: {
+      const double c = sampled_region("c") * k;
+      (*sampled)["region"]["c"] = DoubleToJson(c);
+      (*sampled)["region"]["chain"][0] = DoubleToJson(c);
+      t.fields = {"sampled_certificate.region.c", "sampled_certificate.region.chain"};
+      t.change = "sampled region.c and chain[0] x " + Num(k);
+      const MatrixXd R = report::MatrixFromJson(honest["sampled_certificate"]["R"]);
+      const double Ts = sampled_number("sample_period");
+      const std::string why = FindHeldViolation(
+          plant, loop, R, c, Ts, 200, random,
+          [&](const VectorXd& e, long, int j, int steps) { return j == steps - 1 ? e.dot(R * e) - c : -1.0; });
+      if (!why.empty()) establish("(d) a held-loop trajectory leaves the level at a sample", why);
+      break;
+    }
+    case Tamper::kSampledFinalBox: {
+      // The box is worst-case over the disturbances, tens of times what runs reach: factors up to
+      // 1000 so that some tamperings are refutable by a trajectory.
+      t.k = 1 + random.LogUniform(1e-6, 999);
+      const int i = static_cast<int>(random.Uniform(0, n - 1e-9));
+      json& box = (*sampled)["region"]["final_box"];
+      const double bound = DoubleFromJson(box[i]) / t.k;
+      box[i] = DoubleToJson(bound);
+      t.fields = {"sampled_certificate.region.final_box"};
+      t.change = "sampled final_box[" + std::to_string(i) + "] / " + Num(t.k);
+      const MatrixXd R = report::MatrixFromJson(honest["sampled_certificate"]["R"]);
+      const double Ts = sampled_number("sample_period"), T = sampled_region("finite_time");
+      const long after = static_cast<long>(std::ceil(T / Ts));
+      if (after > 20000) break;  // too long a run to confirm: uncertain
+      const std::string why = FindHeldViolation(
+          plant, loop, R, sampled_region("c"), Ts, after + 50, random,
+          [&](const VectorXd& e, long sample, int, int) { return sample >= after ? std::abs(e(i)) - bound : -1.0; });
+      if (!why.empty()) establish("(d) a held-loop trajectory outside the final box after the finite time", why);
+      break;
+    }
     case Tamper::kDeltaBar:
       scale_field(cert, "delta_bar", 1 / k, "certificate.delta_bar");
       delta(h.c, h.delta_bar / k, "Omega_c");
@@ -522,6 +687,25 @@ TamperCase MakeTamper(Tamper kind, const json& honest, const TamperContext& ctx,
 std::string RefuteHonest(const json& honest, const TamperContext& ctx, Random& random) {
   const Claimed h = Read(honest);
   const Loop& loop = *ctx.loop;
+  // The sampled claim (issue 22) against held-loop trajectories from ∂Ω_c: at the samples inside
+  // Ω_c, and inside the final box after the finite time.
+  if (honest.contains("sampled_certificate") && honest["sampled_certificate"].value("certified", false)) {
+    const json& sc = honest["sampled_certificate"];
+    const MatrixXd R = report::MatrixFromJson(sc["R"]);
+    const double Ts = DoubleFromJson(sc["sample_period"]), c = DoubleFromJson(sc["region"]["c"]);
+    const double T = DoubleFromJson(sc["region"]["finite_time"]);
+    const VectorXd box = report::VectorFromJson(sc["region"]["final_box"]);
+    const long after = static_cast<long>(std::ceil(T / Ts));
+    if (after <= 20000) {
+      const std::string why = FindHeldViolation(
+          *ctx.plant, loop, R, c, Ts, after + 50, random, [&](const VectorXd& e, long sample, int j, int steps) {
+            double v = j == steps - 1 ? e.dot(R * e) - c : -1.0;
+            if (sample >= after) v = std::max(v, (e.cwiseAbs() - box).maxCoeff());
+            return v;
+          });
+      if (!why.empty()) return "sampled certificate (Omega_c at the samples or the final box): " + why;
+    }
+  }
   if (auto w = FindDeltaAbove(loop, h.R, h.c, h.delta_bar, random))
     return "delta_bar on Omega_c: " + w->Describe();
   if (h.attracting_delta_bar) {

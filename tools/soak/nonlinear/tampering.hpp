@@ -15,7 +15,10 @@
 //      μ ≥ λ_max/λ_min);
 //  (c) an exact linear witness (witnesses.hpp) against λ_min, λ_max, φ, ψ or R;
 //  (d) a δ̄ witness in Ω_c, or a confirmed trajectory that leaves Ω_c, is outside the claimed
-//      attracting level at the claimed time (witnesses.hpp).
+//      attracting level at the claimed time (witnesses.hpp); for the sampled certificate a
+//      trajectory of the held loop (u = u* − K e(kTₛ) + d_u held, RK4 on f in doubles, confirmed
+//      with half the step) that leaves the claimed level at a sample or the final box after the
+//      finite time.
 // A tampering none of these establishes is "uncertain" and is not run.
 #pragma once
 
@@ -58,6 +61,13 @@ enum class Tamper {
   kLimits,              // one input limit moved (or a limit added)
   kSpecHash,            // spec.sha256 changed
   kREntry,              // R(i, j) = R(j, i) nudged
+  // The sampled certificate (issue 22; not applicable without a certified one):
+  kSampledRadius,       // sampled_certificate.region.radius × k      (b)
+  kSampledMu,           // sampled_certificate.mu ÷ k                  (b)
+  kSampledHoldGain,     // sampled_certificate.hold_gain ÷ k           (b) g < Tₛ·min(1, 1 + νTₛ)
+  kSampledPeriod,       // sampled_certificate.sample_period × k       (a)
+  kSampledLevelUp,      // sampled region.c and chain[0] × k           (d) a held-loop trajectory leaves it at a sample
+  kSampledFinalBox,     // one entry of the sampled region.final_box ÷ k, k − 1 in [1e-6, 999] (d) a held-loop trajectory outside it after finite_time
   kCount
 };
 const char* TamperName(Tamper kind);
