@@ -5,7 +5,8 @@
 // products, squares, cubes, sin, cos, tanh, atan, decimal parameters, an explicit operating
 // point — an equilibrium by its offsets, or a non-equilibrium with a small residual —, random
 // disturbance bounds, sometimes input bounds, gains from a random stable spectrum or by Bass's
-// method, ψ random below ψ_max or the default), writes it as spec YAML, parses it
+// method, ψ random below ψ_max or the default, in 30 % of the plants a sample period, so the
+// design also writes a sampled certificate), writes it as spec YAML, parses it
 // (model::ParsePlantSpec) and runs the design stage of `stabilis design`
 // (pipeline::LoadPlant, pipeline::ComputeDesign). Then:
 //
