@@ -161,6 +161,25 @@ double RemainderBounder::InputBoundLevel(double margin) const {
   return level;
 }
 
+Eigen::VectorXd RemainderBounder::GainReach(double c) const {
+  Eigen::VectorXd g(m_);
+  for (int j = 0; j < m_; ++j) {
+    const Eigen::RowVectorXd k = model_.K.row(j);
+    g(j) = OutwardRounding::Up(std::sqrt(c * (k * R_inv_ * k.transpose())(0, 0) * (1.0 + kFloatMargin)), 2);
+  }
+  return g;
+}
+
+void RemainderBounder::EncloseF(std::span<const Interval> z_box, std::vector<Interval>* f) const {
+  f->assign(static_cast<std::size_t>(n_), Interval(0.0));
+  f_program_.Evaluate(z_box, std::span<Interval>(*f));
+}
+
+void RemainderBounder::EncloseHessian(std::span<const Interval> z_box, std::vector<Interval>* hessian) const {
+  hessian->assign(static_cast<std::size_t>(hessian_program_.num_outputs()), Interval(0.0));
+  hessian_program_.Evaluate(z_box, std::span<Interval>(*hessian));
+}
+
 Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
   Eigen::VectorXd w(n_);
   for (int k = 0; k < n_; ++k) w(k) = OutwardRounding::Up(std::sqrt(c * R_inv_(k, k) * (1.0 + kFloatMargin)), 2);

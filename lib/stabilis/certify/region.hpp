@@ -52,6 +52,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -122,6 +123,15 @@ class RemainderBounder {
   // bounds, 0 when u* is not strictly inside them): min_j d_j² / (k_jᵀ R⁻¹ k_j), d_j the
   // distance of u*_j to its nearer bound, lowered by `margin` and the inverse's rounding.
   double InputBoundLevel(double margin) const;
+  // Half-widths √(c k_jᵀ R⁻¹ k_j) of the law's deviation −K e over Ω_c, one per input (rounded up).
+  Eigen::VectorXd GainReach(double c) const;
+  // ‖f(x*, u*)‖ (interval upper bound).
+  double ResidualNormUpper() const { return f0_norm_; }
+  // Enclosures over a box of z = (x, u) (n + m intervals) of f (n entries) and of the second
+  // partials ∂²f_i/∂z_a∂z_b (a ≤ b, row-major per i): for bounds over other sets than the box
+  // around Ω_c (the sampled certificate's hold, sampled_certificate.hpp).
+  void EncloseF(std::span<const Interval> z_box, std::vector<Interval>* f) const;
+  void EncloseHessian(std::span<const Interval> z_box, std::vector<Interval>* hessian) const;
 
   int n() const { return n_; }
   int m() const { return m_; }

@@ -18,39 +18,14 @@ namespace {
 
 constexpr double kSampledUnbounded = std::numeric_limits<double>::infinity();
 
-double SampledUpperNorm(const std::vector<double>& v) {
-  Interval sum(0.0);
-  for (double x : v) sum = sum + boost::numeric::square(Interval(x));
-  return boost::numeric::sqrt(sum).upper();
-}
-
 // ζ̄(c) and the hold's excursion r(c) by interval enclosures over the box E × (V ⊕ d_u)
-// (sampled_certificate.hpp), for one R.
+// (sampled_certificate.hpp), for one R: the continuous certificate's RemainderBounder gives the
+// widths, the enclosures of f and its Hessians and ‖f(x*, u*)‖.
 class HoldRemainder {
  public:
   HoldRemainder(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const Eigen::MatrixXd& R, double Ts)
-      : model_(model), Ts_(Ts), n_(static_cast<int>(model.x.size())), m_(static_cast<int>(model.u.size())) {
-    R_inv_ = R.llt().solve(Eigen::MatrixXd::Identity(n_, n_));
-    std::vector<GiNaC::symbol> z = model.x;
-    z.insert(z.end(), model.u.begin(), model.u.end());
-    std::vector<GiNaC::ex> hessian;
-    for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < n_ + m_; ++a) {
-        const GiNaC::ex d = model.f[i].diff(z[a]);
-        for (int b = a; b < n_ + m_; ++b) hessian.push_back(d.diff(z[b]));
-      }
-    f_program_ = ExpressionProgram::Compile(model.f, z);
-    hessian_program_ = ExpressionProgram::Compile(hessian, z);
-    std::vector<Interval> z_point(n_ + m_, Interval(0.0));
-    for (int k = 0; k < n_; ++k) z_point[k] = Interval(model.x_star(k));
-    for (int j = 0; j < m_; ++j) z_point[n_ + j] = Interval(model.u_star(j));
-    std::vector<Interval> f0(n_, Interval(0.0));
-    f_program_.Evaluate(std::span<const Interval>(z_point), std::span<Interval>(f0));
-    std::vector<double> mags;
-    for (const Interval& v : f0) mags.push_back(Magnitude(v));
-    f0_norm_ = SampledUpperNorm(mags);
-    b_norm_ = B.norm() * (1 + 1e-12);
-  }
+      : model_(model), bounder_(model, R), Ts_(Ts), n_(static_cast<int>(model.x.size())),
+        m_(static_cast<int>(model.u.size())), b_norm_(B.norm() * (1 + 1e-12)) {}
 
   struct Value {
     double zeta_bar = kSampledUnbounded;
@@ -59,25 +34,12 @@ class HoldRemainder {
     std::string detail;
   };
 
-  // Half-widths of the box around Ω_c, and of the held input's deviation −K e over Ω_c.
-  Eigen::VectorXd StateWidths(double c) const {
-    Eigen::VectorXd w(n_);
-    for (int k = 0; k < n_; ++k) w(k) = OutwardRounding::Up(std::sqrt(c * R_inv_(k, k) * (1 + 1e-10)), 2);
-    return w;
-  }
-  Eigen::VectorXd InputWidths(double c) const {
-    Eigen::VectorXd g(m_);
-    for (int j = 0; j < m_; ++j) {
-      const Eigen::RowVectorXd k = model_.K.row(j);
-      g(j) = OutwardRounding::Up(std::sqrt(c * (k * R_inv_ * k.transpose())(0, 0) * (1 + 1e-10)), 2);
-    }
-    return g;
-  }
+  Eigen::VectorXd StateWidths(double c) const { return bounder_.BoxHalfWidths(c); }
 
   // ζ̄(c) and r(c), the iteration for r started from `start` (zero when empty).
   Value At(double c, const Eigen::VectorXd& start = Eigen::VectorXd()) const {
     Value out;
-    const Eigen::VectorXd h = StateWidths(c), g = InputWidths(c);
+    const Eigen::VectorXd h = bounder_.BoxHalfWidths(c), g = bounder_.GainReach(c);
     const double du = model_.input_bound, dx = model_.state_bound;
     std::vector<Interval> z(n_ + m_, Interval(0.0));
     auto set_box = [&](const Eigen::VectorXd& r) {
@@ -86,11 +48,11 @@ class HoldRemainder {
     };
     // A priori enclosure of the hold: r ← 1.001 Tₛ (sup_E |f| + d̄_x) until Tₛ (sup_E |f| + d̄_x) ≤ r.
     Eigen::VectorXd r = start.size() == n_ ? start : Eigen::VectorXd::Zero(n_);
-    std::vector<Interval> fz(n_, Interval(0.0));
+    std::vector<Interval> fz, hz;
     bool enclosed = false;
     for (int iteration = 0; iteration < 60 && !enclosed; ++iteration) {
       set_box(r);
-      f_program_.Evaluate(std::span<const Interval>(z), std::span<Interval>(fz));
+      bounder_.EncloseF(z, &fz);
       Eigen::VectorXd need(n_);
       enclosed = true;
       for (int k = 0; k < n_; ++k) {
@@ -108,8 +70,7 @@ class HoldRemainder {
       return out;
     }
     set_box(r);
-    std::vector<Interval> hz(static_cast<std::size_t>(hessian_program_.num_outputs()), Interval(0.0));
-    hessian_program_.Evaluate(std::span<const Interval>(z), std::span<Interval>(hz));
+    bounder_.EncloseHessian(z, &hz);
     std::vector<double> w(n_ + m_);
     for (int k = 0; k < n_; ++k) w[k] = h(k) + r(k);
     for (int j = 0; j < m_; ++j) w[n_ + j] = g(j) + du;
@@ -129,8 +90,10 @@ class HoldRemainder {
         }
       quad[i] = q.upper();
     }
-    out.zeta_bar = (Interval(f0_norm_) + Interval(b_norm_) * Interval(du) + Interval(SampledUpperNorm(quad)) +
-                    Interval(dx))
+    Interval quad_norm(0.0);
+    for (double q : quad) quad_norm = quad_norm + boost::numeric::square(Interval(q));
+    out.zeta_bar = (Interval(bounder_.ResidualNormUpper()) + Interval(b_norm_) * Interval(du) +
+                    boost::numeric::sqrt(quad_norm) + Interval(dx))
                        .upper();
     out.excursion = r;
     out.bounded = std::isfinite(out.zeta_bar);
@@ -138,27 +101,14 @@ class HoldRemainder {
   }
 
   // The largest level at which u* − K e stays within the input bounds on Ω_c (+inf without).
-  double InputBoundLevel(double margin) const {
-    double level = kSampledUnbounded;
-    if (model_.u_min.size() != m_ || model_.u_max.size() != m_) return level;
-    for (int j = 0; j < m_; ++j) {
-      const double room = std::min(model_.u_max(j) - model_.u_star(j), model_.u_star(j) - model_.u_min(j));
-      if (!std::isfinite(room)) continue;
-      if (!(room > 0)) return 0.0;
-      const Eigen::RowVectorXd k = model_.K.row(j);
-      const double reach = (k * R_inv_ * k.transpose())(0, 0) * (1 + margin + 1e-10);
-      if (reach > 0) level = std::min(level, room * room / reach * (1 - margin - 1e-10));
-    }
-    return level;
-  }
+  double InputBoundLevel(double margin) const { return bounder_.InputBoundLevel(margin); }
 
  private:
   const ClosedLoopModel& model_;
+  RemainderBounder bounder_;
   double Ts_;
   int n_, m_;
-  Eigen::MatrixXd R_inv_;
-  ExpressionProgram f_program_, hessian_program_;
-  double f0_norm_ = 0, b_norm_ = 0;
+  double b_norm_;
 };
 
 // Linear numbers at Tₛ: Φ, R, ρ, ν, g, rounded outward by `margin`.
