@@ -1,5 +1,5 @@
 #include "stabilis/certify/internal/triangular_lyapunov.hpp"
-#include "stabilis/certify/internal/small_system.hpp"
+#include "stabilis/certify/internal/quasi_triangular.hpp"
 
 #include <cblas.h>
 #include <lapacke.h>
@@ -15,18 +15,6 @@ namespace {
 
 using Eigen::Index;
 
-
-// Block starts of the quasi-triangular T (a 2×2 block where T(k+1, k) ≠ 0).
-std::vector<Index> BlockStarts(const Eigen::Ref<const Eigen::MatrixXd>& T) {
-  std::vector<Index> starts;
-  const Index n = T.rows();
-  for (Index k = 0; k < n;) {
-    starts.push_back(k);
-    k += (k + 1 < n && T(k + 1, k) != 0.0) ? 2 : 1;
-  }
-  starts.push_back(n);
-  return starts;
-}
 
 void ScaleUpper(Eigen::Ref<Eigen::MatrixXd> M, double s) {
   for (Index j = 0; j < M.cols(); ++j) M.col(j).head(j + 1) *= s;
@@ -51,8 +39,7 @@ TriangularSolveStatus RecurseSylvester(const Eigen::Ref<const Eigen::MatrixXd>& 
   }
   TriangularSolveStatus s1, s2;
   if (m >= n) {
-    Index m1 = m / 2;
-    if (A(m1, m1 - 1) != 0.0) ++m1;
+    const Index m1 = QuasiTriangularSplit(A);
     const Index m2 = m - m1;
     auto C1 = C.topRows(m1);
     auto C2 = C.bottomRows(m2);
@@ -65,8 +52,7 @@ TriangularSolveStatus RecurseSylvester(const Eigen::Ref<const Eigen::MatrixXd>& 
     s2 = RecurseSylvester(A.bottomRightCorner(m2, m2), B, C2, leaf_size);
     if (s2.scale != 1.0) C1 *= s2.scale;
   } else {
-    Index n1 = n / 2;
-    if (B(n1, n1 - 1) != 0.0) ++n1;
+    const Index n1 = QuasiTriangularSplit(B);
     const Index n2 = n - n1;
     auto C1 = C.leftCols(n1);
     auto C2 = C.rightCols(n2);
@@ -89,8 +75,7 @@ TriangularSolveStatus Recurse(const Eigen::Ref<const Eigen::MatrixXd>& T, Eigen:
                               int leaf_size) {
   const Index n = T.rows();
   if (n <= leaf_size) return SolveTriangularLyapunovUnblocked(T, C);
-  Index n1 = n / 2;
-  if (T(n1, n1 - 1) != 0.0) ++n1;  // never split a 2×2 block
+  const Index n1 = QuasiTriangularSplit(T);
   const Index n2 = n - n1;
   TriangularSolveStatus status;
 
@@ -152,7 +137,7 @@ TriangularSolveStatus SolveTriangularLyapunovUnblocked(const Eigen::Ref<const Ei
                                                        Eigen::Ref<Eigen::MatrixXd> C) {
   TriangularSolveStatus status;
   MirrorUpperToLower(C);  // work on the full symmetric matrix, X overwrites C block by block
-  const std::vector<Index> starts = BlockStarts(T);
+  const std::vector<Index> starts = QuasiTriangularBlockStarts(T);
   const Index nb = static_cast<Index>(starts.size()) - 1;
   for (Index jb = 0; jb < nb; ++jb) {
     const Index sj = starts[jb], zj = starts[jb + 1] - sj;

@@ -1,5 +1,6 @@
 #include "stabilis/certify/internal/triangular_stein.hpp"
-#include "stabilis/certify/internal/small_system.hpp"
+#include "stabilis/certify/internal/quasi_triangular.hpp"
+#include "stabilis/certify/internal/triangular_lyapunov.hpp"
 
 #include <cblas.h>
 
@@ -13,7 +14,7 @@ namespace stabilis::certify::internal {
 namespace {
 
 // Names carry a Stein prefix: the library compiles in unity batches beside triangular_lyapunov.cpp,
-// whose anonymous helpers (BlockStarts, Recurse, …) live in this namespace too.
+// whose anonymous helpers (Recurse, …) live in this namespace too.
 using Eigen::Index;
 using Eigen::MatrixXd;
 using ConstMatrixRef = Eigen::Ref<const MatrixXd>;
@@ -22,29 +23,6 @@ using MatrixRef = Eigen::Ref<MatrixXd>;
 blasint SteinBlasInt(Index i) { return static_cast<blasint>(i); }
 
 
-// Block starts of the quasi-triangular T (a 2×2 block where T(k+1, k) ≠ 0), closed by n.
-std::vector<Index> SteinBlockStarts(const ConstMatrixRef& T) {
-  std::vector<Index> starts;
-  const Index n = T.rows();
-  for (Index k = 0; k < n;) {
-    starts.push_back(k);
-    k += (k + 1 < n && T(k + 1, k) != 0.0) ? 2 : 1;
-  }
-  starts.push_back(n);
-  return starts;
-}
-
-// Splits order n near n/2 without cutting the 2×2 block of T at the split.
-Index SteinSplitPoint(const ConstMatrixRef& T) {
-  Index n1 = T.rows() / 2;
-  if (T(n1, n1 - 1) != 0.0) ++n1;
-  return n1;
-}
-
-void SteinMirrorUpper(MatrixRef M) {
-  for (Index j = 0; j < M.cols(); ++j)
-    for (Index i = j + 1; i < M.rows(); ++i) M(i, j) = M(j, i);
-}
 
 // Column sweep for Aᵀ X B − γ X = F (symmetric: A = B = T and only the blocks I ≤ J, X mirrored).
 // For block column J, Q holds (X B)_{:,J} = Σ_{L≤J} X_{:,L} B_LJ with the L = J term added block
@@ -53,9 +31,9 @@ void SteinMirrorUpper(MatrixRef M) {
 SteinKernelStatus SteinSweep(const ConstMatrixRef& A, const ConstMatrixRef& B, MatrixRef C,
                              double gamma, bool symmetric) {
   SteinKernelStatus status;
-  if (symmetric) SteinMirrorUpper(C);
-  const std::vector<Index> row_starts = SteinBlockStarts(A);
-  const std::vector<Index> col_starts = symmetric ? row_starts : SteinBlockStarts(B);
+  if (symmetric) MirrorUpperToLower(C);
+  const std::vector<Index> row_starts = QuasiTriangularBlockStarts(A);
+  const std::vector<Index> col_starts = symmetric ? row_starts : QuasiTriangularBlockStarts(B);
   const Index m = A.rows();
   const Index row_blocks = static_cast<Index>(row_starts.size()) - 1;
   const Index col_blocks = static_cast<Index>(col_starts.size()) - 1;
@@ -134,7 +112,7 @@ SteinKernelStatus SteinSylvesterRecurse(const ConstMatrixRef& A, const ConstMatr
   SteinKernelStatus s1, s2;
   MatrixXd W;
   if (m >= n) {  // rows: A11ᵀ X1 B − γ X1 = F1, then A22ᵀ X2 B − γ X2 = F2 − A12ᵀ (X1 B)
-    const Index m1 = SteinSplitPoint(A), m2 = m - m1;
+    const Index m1 = QuasiTriangularSplit(A), m2 = m - m1;
     auto C1 = C.topRows(m1);
     auto C2 = C.bottomRows(m2);
     s1 = SteinSylvesterRecurse(A.topLeftCorner(m1, m1), B, C1, gamma, leaf_size);
@@ -145,7 +123,7 @@ SteinKernelStatus SteinSylvesterRecurse(const ConstMatrixRef& A, const ConstMatr
                 SteinBlasInt(C.outerStride()));
     s2 = SteinSylvesterRecurse(A.bottomRightCorner(m2, m2), B, C2, gamma, leaf_size);
   } else {  // columns: Aᵀ X1 B11 − γ X1 = F1, then Aᵀ X2 B22 − γ X2 = F2 − (Aᵀ X1) B12
-    const Index n1 = SteinSplitPoint(B), n2 = n - n1;
+    const Index n1 = QuasiTriangularSplit(B), n2 = n - n1;
     auto C1 = C.leftCols(n1);
     auto C2 = C.rightCols(n2);
     s1 = SteinSylvesterRecurse(A, B.topLeftCorner(n1, n1), C1, gamma, leaf_size);
@@ -161,7 +139,7 @@ SteinKernelStatus SteinSylvesterRecurse(const ConstMatrixRef& A, const ConstMatr
 SteinKernelStatus SteinRecurse(const ConstMatrixRef& T, MatrixRef C, double gamma, int leaf_size) {
   const Index n = T.rows();
   if (n <= leaf_size) return SteinSweep(T, T, C, gamma, /*symmetric=*/true);
-  const Index n1 = SteinSplitPoint(T), n2 = n - n1;
+  const Index n1 = QuasiTriangularSplit(T), n2 = n - n1;
   auto C11 = C.topLeftCorner(n1, n1);
   auto C12 = C.topRightCorner(n1, n2);
   auto C22 = C.bottomRightCorner(n2, n2);

@@ -1,4 +1,4 @@
-#include "stabilis/certify/internal/small_system.hpp"
+#include "stabilis/certify/internal/quasi_triangular.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,23 @@
 #include <utility>
 
 namespace stabilis::certify::internal {
+
+std::vector<Eigen::Index> QuasiTriangularBlockStarts(const Eigen::Ref<const Eigen::MatrixXd>& T) {
+  std::vector<Eigen::Index> starts;
+  const Eigen::Index n = T.rows();
+  for (Eigen::Index k = 0; k < n;) {
+    starts.push_back(k);
+    k += (k + 1 < n && T(k + 1, k) != 0.0) ? 2 : 1;
+  }
+  starts.push_back(n);
+  return starts;
+}
+
+Eigen::Index QuasiTriangularSplit(const Eigen::Ref<const Eigen::MatrixXd>& T) {
+  Eigen::Index n1 = T.rows() / 2;
+  if (T(n1, n1 - 1) != 0.0) ++n1;  // never split a 2×2 block
+  return n1;
+}
 
 bool SolveSmallSystem(int m, double K[4][4], double f[4], double y[4]) {
   double kmax = 0.0;
