@@ -69,8 +69,8 @@ certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::D
 certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, const design::Design& d,
                                                         certify::SampledCertificateOptions options,
                                                         const std::string& command) {
-  options.independent_hold = certify::verify::IndependentHoldBound(p.spec, p.point.x, p.point.u, d.K, d.A_C,
-                                                                   design::ReadControllerSpec(p.spec)->sample_period);
+  options.independent_hold =
+      certify::verify::IndependentHoldBound(p.spec, p.point.x, p.point.u, d.K, d.A_C, d.controller.sample_period);
   options.prove = [&p, &d, command](const certify::SampledCertificate& candidate) {
     // The document with only the sampled section, so that the verdict is about it alone.
     report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, nullptr, command, nullptr, {}, {},

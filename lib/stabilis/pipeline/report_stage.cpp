@@ -277,8 +277,8 @@ void SampledSection(Page* page) {
     entry["diverging_period"] = DoubleToJson(st->diverging_period);
     entry["certified_to_diverging_ratio"] = DoubleToJson(st->ratio);
   }
-  const std::optional<design::ControllerSpec> controller = design::ReadControllerSpec(r.plant.spec);
-  if (controller && controller->rate_limits.size() > 0 && controller->rate_limits.array().isFinite().any()) {
+  const Eigen::VectorXd& rate_limits = r.design.design.controller.rate_limits;
+  if (rate_limits.size() > 0 && rate_limits.array().isFinite().any()) {
     md += "Not covered: the rate limits (they change the held command).\n\n";
   }
   (*page->summary)["sampled_certificate"] = entry;

@@ -7,21 +7,13 @@
 
 #include <fmt/core.h>
 
+#include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 #include "stabilis/sim/controller.hpp"
 #include "stabilis/sim/simulation_spec.hpp"
 
 namespace stabilis::pipeline {
 namespace {
-
-// ‖amplitudes‖ ≤ bound, for a bounded channel (Gaussian noise is never in the class).
-bool ChannelWithin(const sim::DisturbanceChannel& c, double bound) {
-  if (!c.active()) return true;
-  if (c.distribution == sim::Distribution::kGaussian) return false;
-  double sq = 0;
-  for (double a : c.amplitude) sq += a * a;
-  return std::sqrt(sq) <= bound * (1 + 1e-12);
-}
 
 // Uniform symmetric draws whose norm stays within `bound`, held for `hold` s.
 sim::DisturbanceChannel UniformWithin(double bound, int dimension, double hold) {
@@ -78,8 +70,8 @@ SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignDocument
     if (out.box_checked) o.t_final = std::max(o.t_final, s.finite_time + 50 * s.sample_period);
     out.t_final = o.t_final;
     const model::UncertaintySpec& u = p.spec.uncertainty;
-    const bool spec_channels = spec && ChannelWithin(spec->options.input, u.input_norm) &&
-                               ChannelWithin(spec->options.state, u.state_norm);
+    const bool spec_channels = spec && ChannelWithinBound(spec->options.input, u.input_norm) &&
+                               ChannelWithinBound(spec->options.state, u.state_norm);
     if (spec_channels) {
       o.input = spec->options.input;
       o.state = spec->options.state;

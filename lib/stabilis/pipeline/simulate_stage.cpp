@@ -103,6 +103,14 @@ json ControllerRunsToJson(const ControllerRuns& r) {
 
 }  // namespace
 
+bool ChannelWithinBound(const sim::DisturbanceChannel& c, double bound) {
+  if (!c.active()) return true;
+  if (c.distribution == sim::Distribution::kGaussian) return false;  // unbounded
+  double sq = 0;
+  for (double a : c.amplitude) sq += a * a;
+  return std::sqrt(sq) <= bound * (1 + 1e-12);
+}
+
 ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignDocument& d,
                                   const sim::SimulationOptions& options) {
   ClaimCoverage out;
@@ -110,14 +118,8 @@ ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::De
     out.scope = "no certified region";
     return out;
   }
-  const auto within = [](const sim::DisturbanceChannel& c, double bound) {
-    if (!c.active()) return true;
-    if (c.distribution == sim::Distribution::kGaussian) return false;  // unbounded
-    double sq = 0;
-    for (double a : c.amplitude) sq += a * a;
-    return std::sqrt(sq) <= bound * (1 + 1e-12);
-  };
-  if (!within(options.input, spec.uncertainty.input_norm) || !within(options.state, spec.uncertainty.state_norm)) {
+  if (!ChannelWithinBound(options.input, spec.uncertainty.input_norm) ||
+      !ChannelWithinBound(options.state, spec.uncertainty.state_norm)) {
     out.scope = "not checked: the simulated disturbances exceed the spec's uncertainty bounds the certificate assumes";
     return out;
   }

@@ -37,6 +37,10 @@ struct ClaimCoverage {
 // The certificate covers disturbances with ‖d_u‖ ≤ uncertainty.input_norm and ‖d_x‖ ≤
 // uncertainty.state_norm; a simulated channel outside that class (larger amplitudes, or
 // Gaussian: unbounded) is not what it speaks of, and no claim is checked.
+// Whether a simulated disturbance channel lies in the class a certificate assumes: bounded
+// (Gaussian noise never is) with ‖amplitudes‖₂ ≤ bound.
+bool ChannelWithinBound(const sim::DisturbanceChannel& channel, double bound);
+
 ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignDocument& design,
                                   const sim::SimulationOptions& options);
 
