@@ -15,43 +15,19 @@ bench_lyap reads, then times in this one run:
 Every time is the best of REPEAT wall-clock runs. Targets of issue 4 are printed with PASS/FAIL.
 """
 import argparse
-import json
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 import scipy.linalg
 
+from vs_scipy import best_of, make_matrix, run_google_benchmark, run_octave, write_mtx
+
 PSI = 0.2
 SIZES = [10, 100, 400, 800, 1200]
-
-
-def make_matrix(n, seed):
-    """Stable non-normal test matrix: Gaussian/sqrt(n) + strictly upper Gaussian/n, abscissa −0.5."""
-    rng = np.random.default_rng(seed)
-    A = rng.standard_normal((n, n)) / np.sqrt(n) + np.triu(rng.standard_normal((n, n)), 1) / n
-    A -= (np.linalg.eigvals(A).real.max() + 0.5) * np.eye(n)
-    return A
-
-
-def write_mtx(path, A):
-    n, m = A.shape
-    with open(path, "w") as f:
-        f.write("%%%%MatrixMarket matrix array real general\n%d %d\n" % (n, m))
-        np.savetxt(f, A.reshape(-1, order="F"), fmt="%.17g")
-
-
-def best_of(repeat, fn):
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def scaled_residual(A, R, S, psi):
@@ -93,35 +69,7 @@ def time_octave(dirname, sizes, repeat):
             )
     for n in sizes:
         np.savetxt(os.path.join(dirname, f"A_{n}.txt"), _cache[n], fmt="%.17g")
-    try:
-        out = subprocess.run(["octave", "--no-gui", "--quiet", "--no-window-system", script],
-                             capture_output=True, text=True, timeout=3600)
-    except (OSError, subprocess.TimeoutExpired) as e:
-        print(f"octave failed: {e}", file=sys.stderr)
-        return None
-    results = {}
-    for line in out.stdout.splitlines():
-        if line.startswith("OCTAVE"):
-            _, n, ts, tl, res = line.split()
-            results[int(n)] = (float(ts), float(tl), float(res))
-    if not results:
-        print("octave produced no timings (is octave-control installed?):\n" + out.stderr[-2000:], file=sys.stderr)
-        return None
-    return results
-
-
-def run_bench(bench, dirname, sizes):
-    pattern = "/(" + "|".join(str(n) for n in sizes) + ")(/|$)"
-    out = subprocess.run([bench, f"--matrices={dirname}", f"--benchmark_filter={pattern}",
-                          "--benchmark_format=json"], capture_output=True, text=True, check=True)
-    data = json.loads(out.stdout)
-    results = {}
-    for b in data["benchmarks"]:
-        name = b["name"].split("/")
-        kind, n = name[0], int(name[1])
-        seconds = b["real_time"] / {"ms": 1e3, "us": 1e6, "ns": 1e9, "s": 1.0}[b["time_unit"]]
-        results[(kind, n)] = (seconds, b)
-    return results
+    return run_octave(script)
 
 
 def time_processes(stabilis, dirname, n, repeat):
@@ -164,7 +112,7 @@ def main():
         print(f"load average before: {os.getloadavg()}  (times are wall clock, best of {args.repeat})")
         scipy_t = {n: time_scipy(_cache[n], args.repeat) for n in sizes}
         octave_t = None if args.no_octave else time_octave(dirname, sizes, args.repeat)
-        ours = run_bench(bench, dirname, sizes)
+        ours = run_google_benchmark(bench, dirname, sizes)
 
         print()
         hdr = (f"{'n':>5} {'schur':>9} {'stabilis':>9} {'+sep':>9} {'/schur':>7} {'resid':>8} | "

@@ -5,34 +5,5 @@
 # when missing and run as root. Builds nothing: BUILD_DIR (default build) must hold bin/bench_lyap
 # and, for the process comparison, bin/stabilis.
 set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-with_octave=0
-build="build"
-extra=()
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --with-octave) with_octave=1 ;;
-    --) shift; extra=("$@"); break ;;
-    *) build="$1" ;;
-  esac
-  shift
-done
-
-need=()
-/usr/bin/python3 -c 'import scipy' 2>/dev/null || need+=(python3-scipy)
-if [ "$with_octave" = 1 ]; then
-  command -v octave >/dev/null || need+=(octave)
-  dpkg-query -W -f='${Status}' octave-control 2>/dev/null | grep -q "install ok installed" || need+=(octave-control)
-fi
-if [ ${#need[@]} -gt 0 ]; then
-  if [ "$(id -u)" -ne 0 ]; then
-    echo "lyap_vs_scipy: missing ${need[*]}; run as root or install them" >&2
-    exit 1
-  fi
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${need[@]}"
-fi
-octave_flag=()
-[ "$with_octave" = 1 ] || command -v octave >/dev/null || octave_flag=(--no-octave)
-exec /usr/bin/python3 "$here/lyap_vs_scipy.py" --build "$build" "${octave_flag[@]}" "${extra[@]}"
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/vs_scipy.sh"
+run_vs_scipy lyap_vs_scipy "$@"

@@ -18,16 +18,15 @@ then times in this one run:
 Every time is the best of REPEAT wall-clock runs. Targets (n ≥ 400) are printed with PASS/FAIL.
 """
 import argparse
-import json
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 import scipy.linalg
+
+from vs_scipy import best_of, make_matrix, run_google_benchmark, run_octave, write_mtx
 
 PSI = 1.0
 TS = 0.01
@@ -37,28 +36,9 @@ DIRECT_MAX_N = 40  # 'direct' factors an n² × n² matrix
 
 
 def make_phi(n, seed):
-    """Φ = expm(A h), A as in lyap_vs_scipy.py (abscissa −0.5), h with e^(−0.5 h) = ρ(Φ) = RHO."""
-    rng = np.random.default_rng(seed)
-    A = rng.standard_normal((n, n)) / np.sqrt(n) + np.triu(rng.standard_normal((n, n)), 1) / n
-    A -= (np.linalg.eigvals(A).real.max() + 0.5) * np.eye(n)
+    """Φ = expm(A h), A the matrix of lyap_vs_scipy.py (abscissa −0.5), h with e^(−0.5 h) = ρ(Φ) = RHO."""
     h = -np.log(RHO) / 0.5
-    return scipy.linalg.expm(A * h)
-
-
-def write_mtx(path, A):
-    n, m = A.shape
-    with open(path, "w") as f:
-        f.write("%%%%MatrixMarket matrix array real general\n%d %d\n" % (n, m))
-        np.savetxt(f, A.reshape(-1, order="F"), fmt="%.17g")
-
-
-def best_of(repeat, fn):
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+    return scipy.linalg.expm(make_matrix(n, seed) * h)
 
 
 def gamma():
@@ -111,39 +91,7 @@ def time_octave(dirname, sizes, phis, repeat):
             )
     for n in sizes:
         np.savetxt(os.path.join(dirname, f"Phi_{n}.txt"), phis[n], fmt="%.17g")
-    try:
-        out = subprocess.run(["octave", "--no-gui", "--quiet", "--no-window-system", script],
-                             capture_output=True, text=True, timeout=3600)
-    except (OSError, subprocess.TimeoutExpired) as e:
-        print(f"octave failed: {e}", file=sys.stderr)
-        return None
-    results = {}
-    for line in out.stdout.splitlines():
-        if line.startswith("OCTAVE"):
-            _, n, ts, tl, res = line.split()
-            results[int(n)] = (float(ts), float(tl), float(res))
-    if not results:
-        print("octave produced no timings (is octave-control installed?):\n" + out.stderr[-2000:], file=sys.stderr)
-        return None
-    return results
-
-
-def run_bench(bench, dirname, sizes, repeat):
-    pattern = "/(" + "|".join(str(n) for n in sizes) + ")(/|$)"
-    out = subprocess.run([bench, f"--matrices={dirname}", f"--benchmark_filter={pattern}",
-                          f"--benchmark_repetitions={repeat}", "--benchmark_report_aggregates_only=false",
-                          "--benchmark_format=json"], capture_output=True, text=True, check=True)
-    data = json.loads(out.stdout)
-    results = {}
-    for b in data["benchmarks"]:
-        if b.get("run_type", "iteration") != "iteration":
-            continue
-        name = b["name"].split("/")
-        kind, n = name[0], int(name[1])
-        seconds = b["real_time"] / {"ms": 1e3, "us": 1e6, "ns": 1e9, "s": 1.0}[b["time_unit"]]
-        if (kind, n) not in results or seconds < results[(kind, n)][0]:
-            results[(kind, n)] = (seconds, b)  # best repetition, like best_of for the others
-    return results
+    return run_octave(script)
 
 
 def main():
@@ -169,7 +117,7 @@ def main():
         print(f"load average before: {os.getloadavg()}  (times are wall clock, best of {args.repeat})")
         scipy_t = {n: time_scipy(phis[n], args.repeat) for n in sizes}
         octave_t = None if args.no_octave else time_octave(dirname, sizes, phis, args.repeat)
-        ours = run_bench(bench, dirname, sizes, args.repeat)
+        ours = run_google_benchmark(bench, dirname, sizes, args.repeat)
 
         print()
         hdr = (f"{'n':>5} {'schur':>8} {'stabilis':>8} {'/schur':>7} {'resid':>8} | "
