@@ -19,7 +19,6 @@ namespace {
 
 using BallMatrix = std::vector<std::vector<Ball>>;
 
-Ball BallOf(const Real& x) { return x.IsExact() ? Ball(x.rational()) : x.ball(); }
 double Up(double x) { return std::nextafter(x, std::numeric_limits<double>::infinity()); }
 
 BallMatrix Zeros(std::size_t rows, std::size_t cols) { return BallMatrix(rows, std::vector<Ball>(cols, Ball(0.0))); }
@@ -67,7 +66,7 @@ BallMatrix EnclosePhi(const LoopUnderTest& loop, const Eigen::MatrixXd& K, doubl
   const Ball T(Ts);
   for (slong i = 0; i < n; ++i)
     for (slong a = 0; a < n + m; ++a) {
-      const Ball entry = BallOf(loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)]) * T;
+      const Ball entry = loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)].ball() * T;
       arb_set(arb_mat_entry(M, i, a), entry.get());
     }
   arb_mat_exp(E, M, kBallPrecision);
@@ -116,7 +115,7 @@ class HoldProver {
     for (std::size_t k = 0; k < d.state.size() && k < dx_.size(); ++k) dx_[k] = std::min(dx_[k], Up(d.state[k]));
     Ball b(0.0);
     for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < m_; ++j) b += Square(BallOf(loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(n_ + j)]));
+      for (int j = 0; j < m_; ++j) b += Square(loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(n_ + j)].ball());
     b_frobenius_ = Sqrt(b).Upper();
   }
 
@@ -124,8 +123,8 @@ class HoldProver {
   std::vector<Ball> Box(double c, const std::vector<double>& r) const {
     const std::vector<double> h = prover_.BoxHalfWidths(c);
     std::vector<Ball> z;
-    for (int k = 0; k < n_; ++k) z.push_back(BallOf(loop_.z_star[static_cast<std::size_t>(k)]) + Ball::Around(0.0, Up(h[static_cast<std::size_t>(k)] + r[static_cast<std::size_t>(k)])));
-    for (int j = 0; j < m_; ++j) z.push_back(BallOf(loop_.z_star[static_cast<std::size_t>(n_ + j)]) + Ball::Around(0.0, Up(prover_.GainReach(j, c) + du_)));
+    for (int k = 0; k < n_; ++k) z.push_back(loop_.z_star[static_cast<std::size_t>(k)].ball() + Ball::Around(0.0, Up(h[static_cast<std::size_t>(k)] + r[static_cast<std::size_t>(k)])));
+    for (int j = 0; j < m_; ++j) z.push_back(loop_.z_star[static_cast<std::size_t>(n_ + j)].ball() + Ball::Around(0.0, Up(prover_.GainReach(j, c) + du_)));
     return z;
   }
 
@@ -289,7 +288,7 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
   BallMatrix lognorm = Zeros(static_cast<std::size_t>(n), static_cast<std::size_t>(n));
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j)
-      lognorm[i][j] = -(BallOf(loop.lin.J[i][j]) + BallOf(loop.lin.J[j][i])) * Ball(0.5) + (i == j ? Ball(s.log_norm) : Ball(0.0));
+      lognorm[i][j] = -(loop.lin.J[i][j].ball() + loop.lin.J[j][i].ball()) * Ball(0.5) + (i == j ? Ball(s.log_norm) : Ball(0.0));
   const DefinitenessResult nu = ProveBallMatrixPositive(lognorm);
   checks->Add("log norm mu_2(A) < nu", nu.outcome, "nu = " + Digits17(s.log_norm) + ": " + nu.detail, Stage::kSampled,
               {"sampled_certificate.log_norm"});
