@@ -23,11 +23,13 @@ namespace stabilis::python {
 
 std::shared_ptr<Design> Design::FromText(std::string text, std::string name, std::vector<std::string> warnings) {
   auto design = std::make_shared<Design>();
-  nlohmann::json document = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (document.is_discarded() || !document.is_object()) throw InputError({name, 0, 0}, "not a JSON design document");
+  // Parsed once: the homotopy schema is told apart on the tree, and the state-feedback artifact
+  // read from it.
+  nlohmann::json document = report::ParseJsonDocument(text, name);
+  if (!document.is_object()) throw InputError({name, 0, 0}, "not a JSON design document");
   design->homotopy = document.value("schema", "") == report::kHomotopyDesignSchema;
   if (!design->homotopy) {
-    design->parsed = std::make_shared<report::DesignDocument>(report::ParseDesignDocument(text, name));
+    design->parsed = std::make_shared<report::DesignArtifact>(report::DesignArtifactFromJson(document, name));
   }
   design->document = std::move(document);
   design->text = std::move(text);
@@ -40,7 +42,7 @@ namespace {
 
 std::string DocumentText(const nlohmann::json& document) { return document.dump(1) + "\n"; }
 
-const report::DesignDocument& Parsed(const Design& d) {
+const report::DesignArtifact& Parsed(const Design& d) {
   if (!d.parsed) throw py::value_error("a homotopy design has no state-feedback gain K (see .document['controller'])");
   return *d.parsed;
 }
@@ -58,7 +60,7 @@ std::shared_ptr<Design> ComputeDesign(const Problem& problem, double psi, bool a
     }
     pipeline::DesignRequest request{psi, allow_approximate, certificate, "stabilis (python) design"};
     pipeline::DesignOutcome outcome = pipeline::ComputeDesign(problem.Plant(), request);
-    return Made{std::move(outcome.document), std::move(outcome.warnings)};
+    return Made{report::DesignArtifactToJson(outcome.artifact), std::move(outcome.warnings)};
   });
   return Design::FromText(DocumentText(made.document), "<design of " + problem.spec().name + ">", made.warnings);
 }
@@ -86,7 +88,8 @@ std::shared_ptr<Design> Tune(const Problem& problem, const std::string& param, c
     throw py::value_error("objective must be 'min_eps' or 'max_region', got '" + objective + "'");
   }
   request.command = "stabilis (python) tune";
-  const nlohmann::json document = WithCore([&] { return pipeline::TuneDesign(problem.Plant(), request).document; });
+  const nlohmann::json document =
+      WithCore([&] { return report::DesignArtifactToJson(pipeline::TuneDesign(problem.Plant(), request).artifact); });
   return Design::FromText(DocumentText(document), "<tuned design of " + problem.spec().name + ">");
 }
 
@@ -111,7 +114,7 @@ std::string Export(const Design& design, const std::string& format_text) {
   if (!report::StringToExportFormat(format_text, &format)) {
     throw py::value_error("format must be 'c-header', 'cpp-header' or 'json', got '" + format_text + "'");
   }
-  const report::DesignDocument& doc = Parsed(design);
+  const report::DesignArtifact& doc = Parsed(design);
   const report::ExportInput input{&doc, model::Sha256Hex(design.text), "stabilis (python) export"};
   return report::ExportDesign(input, format);
 }
@@ -176,14 +179,23 @@ void BindDesign(py::module_& m) {
             return ToNumpy(out);
           },
           "closed-loop eigenvalues (most damped first)")
-      .def_property_readonly("K", [](const Design& d) { return ToNumpy(Parsed(d).K); }, "m x n, u = u* - K (x - x*)")
+      .def_property_readonly("K", [](const Design& d) { return ToNumpy(Parsed(d).controller.K); }, "m x n, u = u* - K (x - x*)")
       .def_property_readonly("A", [](const Design& d) { return ToNumpy(Parsed(d).A); })
       .def_property_readonly("B", [](const Design& d) { return ToNumpy(Parsed(d).B); })
       .def_property_readonly("A_C", [](const Design& d) { return ToNumpy(Parsed(d).A_C); }, "A - B K")
       .def_property_readonly("x_star", [](const Design& d) { return ToNumpy(Parsed(d).x_star); })
       .def_property_readonly("u_star", [](const Design& d) { return ToNumpy(Parsed(d).u_star); })
-      .def_property_readonly("R", [](const Design& d) { return ToNumpy(Parsed(d).R); }, "the certificate's R (empty without one)")
-      .def_property_readonly("S", [](const Design& d) { return ToNumpy(Parsed(d).S); });
+      .def_property_readonly(
+          "R",
+          [](const Design& d) {
+            const report::DesignArtifact& a = Parsed(d);
+            return ToNumpy(a.certificate ? a.certificate->R : Eigen::MatrixXd());
+          },
+          "the certificate's R (empty without one)")
+      .def_property_readonly("S", [](const Design& d) {
+        const report::DesignArtifact& a = Parsed(d);
+        return ToNumpy(a.certificate ? a.certificate->S : Eigen::MatrixXd());
+      });
   m.def("_design", &ComputeDesign, py::arg("problem"), py::arg("psi") = 0.0, py::arg("allow_approximate") = false,
         py::arg("certificate") = true);
   m.def(

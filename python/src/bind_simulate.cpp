@@ -79,7 +79,7 @@ py::dict Simulate(const Problem& problem, const std::shared_ptr<Design>& given, 
     const nlohmann::json document = WithCore([&] {
       pipeline::DesignRequest request;
       request.command = "stabilis (python) simulate";
-      return pipeline::ComputeDesign(problem.Plant(), request).document;
+      return report::DesignArtifactToJson(pipeline::ComputeDesign(problem.Plant(), request).artifact);
     });
     design = Design::FromText(document.dump(1) + "\n", "<design of " + problem.spec().name + ">");
   }

@@ -62,7 +62,7 @@ struct Design {
   std::string name;   // where it came from, for messages ("<design of fuel_cell>", a path)
   nlohmann::json document;
   bool homotopy = false;  // a homotopy design document (schema stabilis.homotopy-design)
-  std::shared_ptr<const report::DesignDocument> parsed;  // state feedback only
+  std::shared_ptr<const report::DesignArtifact> parsed;  // state feedback only
   std::vector<std::string> warnings;
 
   // @throws InputError for text that is not a design document.

@@ -60,10 +60,10 @@ Params FromJson() {
 TEST(ExportRoundTrip, HeaderAndJsonHoldTheDesignsDoubles) {
   const Params json = FromJson();
   ExpectSameParams(gen::kParams, json);
-  const auto doc = stabilis::report::ReadDesignDocument(kDir + "/design.json");
+  const auto doc = stabilis::report::ReadDesignArtifact(kDir + "/design.json");
   for (int i = 0; i < gen::kInputs; ++i) {
-    for (int j = 0; j < gen::kStates; ++j) EXPECT_TRUE(SameBits(gen::kParams.K[i][j], doc.K(i, j)));
-    EXPECT_TRUE(SameBits(gen::kParams.u_max[i], doc.u_max(i)));
+    for (int j = 0; j < gen::kStates; ++j) EXPECT_TRUE(SameBits(gen::kParams.K[i][j], doc.controller.K(i, j)));
+    EXPECT_TRUE(SameBits(gen::kParams.u_max[i], doc.LimitsOrNone().u_max(i)));
   }
   // The spec's limits made it through: bounds on u1, u2, none on u3; rate limits on u1, u3.
   EXPECT_EQ(gen::kParams.u_min[0], -500);
@@ -74,8 +74,9 @@ TEST(ExportRoundTrip, HeaderAndJsonHoldTheDesignsDoubles) {
   EXPECT_EQ(gen::kParams.sample_period, 1e-4);
   EXPECT_TRUE(gen::kCertificate.present);
   EXPECT_TRUE(gen::kCertificate.certified);
-  EXPECT_TRUE(SameBits(gen::kCertificate.eps, doc.eps));
-  EXPECT_TRUE(SameBits(gen::kCertificate.mu, doc.mu));
+  ASSERT_TRUE(doc.certificate.has_value());
+  EXPECT_TRUE(SameBits(gen::kCertificate.eps, doc.certificate->eps));
+  EXPECT_TRUE(SameBits(gen::kCertificate.mu, doc.certificate->mu));
 }
 
 TEST(ExportRoundTrip, CHeaderHoldsTheSameDoubles) {

@@ -127,7 +127,7 @@ TEST(FuzzRegressions, DesignJson) {
     SCOPED_TRACE(path.string());
     const std::string text = ReadBytes(path);
     ExpectParsesOrInputError("design.json",
-                             [&] { (void)report::ParseDesignDocument(text, "design.json"); });
+                             [&] { (void)report::DesignArtifactFromText(text, "design.json"); });
   }
 }
 
@@ -158,7 +158,7 @@ TEST(FuzzRegressions, SeedCorporaOfValidInputsParse) {
   for (const auto& entry : fs::directory_iterator(corpus / "design_json")) {
     SCOPED_TRACE(entry.path().string());
     EXPECT_FALSE(ExpectParsesOrInputError("design.json", [&] {
-      (void)report::ParseDesignDocument(ReadBytes(entry.path()), "design.json");
+      (void)report::DesignArtifactFromText(ReadBytes(entry.path()), "design.json");
     }));
   }
 }

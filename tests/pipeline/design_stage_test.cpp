@@ -1,9 +1,11 @@
-// The design stage (lib/stabilis/pipeline/design_stage.hpp) on every bundled problem: whatever it
-// calls certified, the independent verifier proves on the document it writes, and the region
-// inequality η < φ·c holds in exact arithmetic on the stored doubles (checked here with GiNaC's
-// rationals, not the verifier's code).
+// The design stage (lib/stabilis/pipeline/design_stage.hpp) on every bundled problem: the design
+// artifact reads back from its design.json unchanged (report/design_json.hpp's one ToJson/FromJson
+// pair); whatever it calls certified, the independent verifier proves on the document it writes;
+// and the region inequality η < φ·c holds in exact arithmetic on the stored doubles (checked here
+// with GiNaC's rationals, not the verifier's code).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -18,6 +20,131 @@ namespace {
 namespace fs = std::filesystem;
 
 GiNaC::numeric Exact(double x) { return certify::verify::ExactFromDouble(x); }
+
+// Equal bit for bit (a NaN equals a NaN of the same bits; -0 does not equal +0).
+template <typename Derived>
+bool SameBits(const Eigen::DenseBase<Derived>& a, const Eigen::DenseBase<Derived>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      if (std::memcmp(&a.derived().coeffRef(i, j), &b.derived().coeffRef(i, j), sizeof(a(i, j))) != 0) return false;
+    }
+  }
+  return true;
+}
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
+// Every field design.json records, compared between the artifact a stage built and the one read
+// back from its document.
+void ExpectSameArtifact(const report::DesignArtifact& a, const report::DesignArtifact& b) {
+  EXPECT_EQ(a.generator.command, b.generator.command);
+  EXPECT_EQ(a.generator.version, b.generator.version);
+  EXPECT_EQ(a.spec.file, b.spec.file);
+  EXPECT_EQ(a.spec.title, b.spec.title);
+  EXPECT_EQ(a.spec.sha256, b.spec.sha256);
+  EXPECT_EQ(a.states, b.states);
+  EXPECT_EQ(a.inputs, b.inputs);
+  EXPECT_TRUE(SameBits(a.x_star, b.x_star));
+  EXPECT_TRUE(SameBits(a.u_star, b.u_star));
+  EXPECT_TRUE(SameBits(a.residual, b.residual));
+  EXPECT_EQ(a.is_equilibrium, b.is_equilibrium);
+  EXPECT_TRUE(SameBits(a.A, b.A));
+  EXPECT_TRUE(SameBits(a.B, b.B));
+  EXPECT_EQ(a.linearization_exact, b.linearization_exact);
+  const report::ControllerRecord &c = a.controller, &d = b.controller;
+  EXPECT_EQ(c.structure, d.structure);
+  EXPECT_EQ(c.mode, d.mode);
+  EXPECT_TRUE(c.mask == d.mask);
+  EXPECT_EQ(c.mask_rule, d.mask_rule);
+  EXPECT_TRUE(SameBits(c.K, d.K));
+  EXPECT_EQ(c.accepted, d.accepted);
+  EXPECT_EQ(c.message, d.message);
+  EXPECT_TRUE(SameBits(c.requested_eigenvalues, d.requested_eigenvalues));
+  ASSERT_EQ(c.placement.has_value(), d.placement.has_value());
+  if (c.placement) {
+    EXPECT_EQ(c.placement->path, d.placement->path);
+    EXPECT_TRUE(SameBits(c.placement->achieved, d.placement->achieved));
+    EXPECT_TRUE(SameBits(c.placement->eigenvector_condition, d.placement->eigenvector_condition));
+    EXPECT_EQ(c.placement->repeated_poles.size(), d.placement->repeated_poles.size());
+    EXPECT_EQ(c.placement->message, d.placement->message);
+  }
+  ASSERT_EQ(c.structured.has_value(), d.structured.has_value());
+  if (c.structured) {
+    EXPECT_TRUE(SameBits(c.structured->residual_max, d.structured->residual_max));
+  }
+  ASSERT_EQ(c.pick.has_value(), d.pick.has_value());
+  if (c.pick) {
+    EXPECT_TRUE(SameBits(c.pick->objective_after, d.pick->objective_after));
+  }
+  ASSERT_EQ(c.certified_pick.has_value(), d.certified_pick.has_value());
+  if (c.certified_pick) {
+    EXPECT_TRUE(SameBits(c.certified_pick->result.psi, d.certified_pick->result.psi));
+  }
+  EXPECT_TRUE(SameBits(a.A_C, b.A_C));
+  EXPECT_TRUE(SameBits(a.spectrum.Eigenvalues(), b.spectrum.Eigenvalues()));
+  ASSERT_EQ(a.limits.has_value(), b.limits.has_value());
+  if (a.limits) {
+    EXPECT_TRUE(SameBits(a.limits->u_min, b.limits->u_min));
+    EXPECT_TRUE(SameBits(a.limits->u_max, b.limits->u_max));
+    EXPECT_TRUE(SameBits(a.limits->rate_limit, b.limits->rate_limit));
+    EXPECT_TRUE(SameBits(a.limits->sample_period, b.limits->sample_period));
+  }
+  ASSERT_EQ(a.uncertainty.has_value(), b.uncertainty.has_value());
+  if (a.uncertainty) {
+    EXPECT_TRUE(SameBits(a.uncertainty->input_norm, b.uncertainty->input_norm));
+    EXPECT_TRUE(SameBits(a.uncertainty->state_components, b.uncertainty->state_components));
+  }
+  ASSERT_EQ(a.certificate.has_value(), b.certificate.has_value());
+  if (a.certificate) {
+    const certify::Certificate &x = *a.certificate, &y = *b.certificate;
+    EXPECT_EQ(x.status, y.status);
+    EXPECT_EQ(x.certified, y.certified);
+    EXPECT_EQ(x.bound, y.bound);
+    EXPECT_EQ(x.eta_form, y.eta_form);
+    EXPECT_TRUE(SameBits(x.R, y.R));
+    EXPECT_TRUE(SameBits(x.S, y.S));
+    for (auto field : {&certify::Certificate::psi, &certify::Certificate::psi_max, &certify::Certificate::mu,
+                       &certify::Certificate::phi, &certify::Certificate::eta, &certify::Certificate::eps,
+                       &certify::Certificate::lambda_min_R, &certify::Certificate::lambda_max_R,
+                       &certify::Certificate::region_c, &certify::Certificate::region_radius,
+                       &certify::Certificate::ultimate_c, &certify::Certificate::delta_bar,
+                       &certify::Certificate::region_c_proof, &certify::Certificate::lyapunov_residual}) {
+      EXPECT_TRUE(SameBits(x.*field, y.*field));
+    }
+    if (x.region_c > 0) {  // the descent is recorded with a region
+      EXPECT_TRUE(SameBits(x.chain, y.chain));
+      EXPECT_TRUE(SameBits(x.finite_time, y.finite_time));
+      EXPECT_TRUE(SameBits(x.final_box, y.final_box));
+      EXPECT_TRUE(SameBits(x.attracting_c, y.attracting_c));
+    }
+    EXPECT_EQ(x.proof, y.proof);
+    EXPECT_EQ(x.verification, y.verification);
+  }
+  ASSERT_EQ(a.sampled_certificate.has_value(), b.sampled_certificate.has_value());
+  if (a.sampled_certificate) {
+    const certify::SampledCertificate &x = *a.sampled_certificate, &y = *b.sampled_certificate;
+    EXPECT_EQ(x.status, y.status);
+    EXPECT_EQ(x.certified, y.certified);
+    EXPECT_TRUE(SameBits(x.R, y.R));
+    for (auto field : {&certify::SampledCertificate::sample_period, &certify::SampledCertificate::contraction,
+                       &certify::SampledCertificate::hold_gain, &certify::SampledCertificate::zeta_bar,
+                       &certify::SampledCertificate::region_c, &certify::SampledCertificate::ultimate_c,
+                       &certify::SampledCertificate::finite_time, &certify::SampledCertificate::largest_sample_period}) {
+      EXPECT_TRUE(SameBits(x.*field, y.*field));
+    }
+    EXPECT_TRUE(SameBits(x.chain, y.chain));
+    ASSERT_EQ(x.chain_excursion.size(), y.chain_excursion.size());
+    for (std::size_t k = 0; k < x.chain_excursion.size(); ++k) {
+      EXPECT_TRUE(SameBits(x.chain_excursion[k], y.chain_excursion[k]));
+    }
+    EXPECT_TRUE(SameBits(x.final_box, y.final_box));
+  }
+  EXPECT_EQ(a.warnings, b.warnings);
+  EXPECT_EQ(a.tuning.has_value(), b.tuning.has_value());
+}
 
 std::vector<std::string> ProblemsWithAController() {
   std::vector<std::string> names;
@@ -40,10 +167,15 @@ TEST_P(EveryBundledProblem, CertifiedMeansTheVerifierProvesIt) {
   const DesignOutcome outcome = ComputeDesign(plant, {});
   ASSERT_TRUE(outcome.certificate.has_value());
   const certify::Certificate& c = *outcome.certificate;
-  const report::DesignDocument doc = report::ParseDesignDocument(outcome.document.dump(1), GetParam());
-  const certify::verify::DesignVerification v = certify::verify::VerifyDesign(plant.spec, doc.claim);
-  ASSERT_TRUE(doc.claim.certificate.has_value());
-  EXPECT_EQ(doc.claim.certificate->certified, c.certified);
+  // The document holds the artifact: read back, it is the same, and it writes the same document.
+  const nlohmann::json written = report::DesignArtifactToJson(outcome.artifact);
+  const report::DesignArtifact doc = report::DesignArtifactFromText(written.dump(1), GetParam());
+  ExpectSameArtifact(outcome.artifact, doc);
+  EXPECT_EQ(report::DesignArtifactToJson(doc), written);
+  const certify::verify::DesignClaim claim = report::ClaimOf(doc, GetParam());
+  const certify::verify::DesignVerification v = certify::verify::VerifyDesign(plant.spec, claim);
+  ASSERT_TRUE(claim.certificate.has_value());
+  EXPECT_EQ(claim.certificate->certified, c.certified);
   if (!c.certified) {
     // A design that claims nothing is not refuted either: its linear numbers are true.
     EXPECT_EQ(v.report.verdict, certify::verify::VerificationReport::Verdict::kNotCertified)
@@ -52,7 +184,7 @@ TEST_P(EveryBundledProblem, CertifiedMeansTheVerifierProvesIt) {
   }
   EXPECT_TRUE(v.report.verified()) << v.report.FullReport();
   EXPECT_EQ(c.verification, v.report.BriefReport());
-  const auto& k = *doc.claim.certificate;
+  const auto& k = *claim.certificate;
   EXPECT_LT(Exact(k.eta), Exact(k.phi) * Exact(k.c)) << "eta >= phi c on the stored numbers";
   EXPECT_GE(Exact(k.eta), Exact(k.lambda_max_R) * Exact(k.delta_bar) * Exact(k.delta_bar) / Exact(k.psi));
   EXPECT_GE(Exact(k.eps), Exact(k.eta) / (Exact(k.lambda_min_R) * Exact(k.phi)));
@@ -71,7 +203,7 @@ TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
   const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/problems/fuel_cell_certified.yaml", true);
   const DesignOutcome outcome = ComputeDesign(plant, {});
   ASSERT_TRUE(outcome.certified);
-  const nlohmann::json honest = outcome.document;
+  const nlohmann::json honest = report::DesignArtifactToJson(outcome.artifact);
   // Every numeric leaf under these sections, as a JSON pointer.
   std::vector<nlohmann::json::json_pointer> leaves;
   const nlohmann::json flat = honest.flatten();
@@ -94,8 +226,9 @@ TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
       nlohmann::json doc = honest;
       doc[leaf] = value;
       try {
-        const report::DesignDocument parsed = report::ParseDesignDocument(doc.dump(), "hostile.json");
-        const certify::verify::DesignVerification v = certify::verify::VerifyDesign(plant.spec, parsed.claim);
+        const report::DesignArtifact parsed = report::DesignArtifactFromText(doc.dump(), "hostile.json");
+        const certify::verify::DesignVerification v =
+            certify::verify::VerifyDesign(plant.spec, report::ClaimOf(parsed, "hostile.json"));
         // Nothing hostile verifies, except the honest value itself and values that keep the claim
         // true (a larger ε, a radius of 0, ...).
         if (v.report.verified()) {

@@ -22,13 +22,13 @@ TEST(VerifyStage, ADesignsOwnTextIsVerifiedAndAChangedGainIsNot) {
   const LoadedPlant plant = LoadPlant(Problem("fuel_cell_certified"), true);
   const DesignOutcome outcome = ComputeDesign(plant, {});
   ASSERT_TRUE(outcome.certified);
-  const std::string text = outcome.document.dump(1);
+  const std::string text = report::DesignArtifactToJson(outcome.artifact).dump(1);
   const VerifyStageResult honest = VerifyDesignText(plant.spec, text, "design.json");
   EXPECT_TRUE(honest.verified()) << honest.report.BriefReport();
   EXPECT_TRUE(honest.exact_data);
   EXPECT_EQ(SpecFileOfDesign(text, "design.json"), plant.spec.file);
 
-  nlohmann::json edited = outcome.document;
+  nlohmann::json edited = report::DesignArtifactToJson(outcome.artifact);
   edited["controller"]["K"][0][0] = edited["controller"]["K"][0][0].get<double>() * 1.001;
   const VerifyStageResult tampered = VerifyDesignText(plant.spec, edited.dump(1), "design.json");
   EXPECT_FALSE(tampered.verified());
@@ -65,7 +65,7 @@ TEST(VerifyStage, AFileFindsItsSpecBesideItAndTheVerdictGoesToJson) {
   ASSERT_TRUE(outcome.certified);
   const fs::path dir = fs::temp_directory_path() / ("stabilis_verify_file_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
   fs::create_directories(dir);
-  nlohmann::json doc = outcome.document;
+  nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
   doc["spec"]["file"] = "elsewhere/fuel_cell_certified.yaml";  // not there: the copy beside the design is used
   fs::copy_file(Problem("fuel_cell_certified"), dir / "fuel_cell_certified.yaml", fs::copy_options::overwrite_existing);
   std::ofstream(dir / "design.json") << doc.dump(1);

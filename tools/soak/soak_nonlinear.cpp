@@ -10,7 +10,7 @@
 // (model::ParsePlantSpec) and runs the design stage of `stabilis design`
 // (pipeline::LoadPlant, pipeline::ComputeDesign). Then:
 //
-//  * honest: the design.json it writes, serialised and read back (report::ParseDesignDocument),
+//  * honest: the design.json it writes, serialised and read back (report::DesignArtifactFromText),
 //    goes to certify::verify::VerifyDesign with the spec parsed once more from the text (as
 //    `stabilis verify` reads it, in a process of its own), and again with the design's own parse;
 //    the two verdicts must agree (they are counted as two checks). A document that says `certified:
@@ -102,9 +102,8 @@ Checked Check(const stabilis::model::PlantSpec& spec, const json& document,
               const std::string& path) {
   Checked out;
   try {
-    const stabilis::report::DesignDocument doc =
-        stabilis::report::ParseDesignDocument(document.dump(1), path);
-    out.report = verify::VerifyDesign(spec, doc.claim).report;
+    const stabilis::report::DesignArtifact doc = stabilis::report::DesignArtifactFromText(document.dump(1), path);
+    out.report = verify::VerifyDesign(spec, stabilis::report::ClaimOf(doc, path)).report;
     out.has_report = true;
     out.verdict = verify::VerdictToString(out.report.verdict);
   } catch (const stabilis::InputError& e) {
@@ -335,7 +334,7 @@ int main(int argc, char** argv) {
     }
     const double design_seconds = Seconds(t_design);
     s.design_s += design_seconds;
-    const json& document = outcome.document;
+    const json document = stabilis::report::DesignArtifactToJson(outcome.artifact);
     const std::string status = document.contains("certificate")
                                    ? document["certificate"]["status"].get<std::string>()
                                    : "no certificate";

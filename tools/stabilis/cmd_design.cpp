@@ -14,6 +14,7 @@
 #include "pipeline.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/report/design_json.hpp"
 #include "stabilis/report/guarantee.hpp"
 
 namespace stabilis::cli {
@@ -52,7 +53,7 @@ int RunDesign(const DesignArgs& args) {
   pipeline::DesignOutcome& outcome = *computed;
   const design::Design& d = outcome.design;
   const std::optional<certify::Certificate>& certificate = outcome.certificate;
-  nlohmann::json& doc = outcome.document;
+  const nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
   const int code = outcome.accepted && outcome.certified ? kSuccess : kNegativeVerdict;
 
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});

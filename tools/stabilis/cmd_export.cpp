@@ -84,11 +84,11 @@ int RunExport(const ExportArgs& args) {
   if (!report::StringToExportFormat(args.format, &format)) {
     throw InputError({args.design, 0, 0}, "--format must be c-header, cpp-header or json, found '" + args.format + "'");
   }
-  const report::DesignDocument doc = report::ParseDesignDocument(bytes, args.design);
-  if (!doc.accepted && !args.force) {
+  const report::DesignArtifact doc = report::DesignArtifactFromText(bytes, args.design);
+  if (!doc.controller.accepted && !args.force) {
     // A negative verdict, not bad input: the gains exist but do not meet their request.
     std::cerr << args.design << ": error: the design was not accepted ("
-              << (doc.controller_message.empty() ? "controller.accepted is false" : doc.controller_message)
+              << (doc.controller.message.empty() ? "controller.accepted is false" : doc.controller.message)
               << "); nothing exported (pass --force to export it with the reason in the banner)\n";
     return kNegativeVerdict;
   }

@@ -74,15 +74,14 @@ int RunSimulate(const SimulateArgs& args) {
   const model::PlantSpec spec = model::ReadPlantSpec(args.spec);
   if (homotopy::IsHomotopySpec(spec)) return RunHomotopySimulate(args, spec);
   const LoadedPlant p = LoadPlant(args.spec, true);
-  report::DesignDocument design;
+  report::DesignArtifact design;
   if (!args.design.empty()) {
-    design = report::ReadDesignDocument(args.design);
+    design = report::ReadDesignArtifact(args.design);
     pipeline::RequireDesignOfSpec(design, p.spec, args.design);
   } else {
     pipeline::DesignRequest request;
     request.command = g_command_line;
-    const pipeline::DesignOutcome outcome = pipeline::ComputeDesign(p, request);
-    design = report::ParseDesignDocument(outcome.document.dump(), p.spec.file + " (design)");
+    design = pipeline::ComputeDesign(p, request).artifact;
   }
   const pipeline::SimulationOutcome out =
       pipeline::RunSimulations(p, design, {args.seeds, args.json ? nullptr : TerminalProgress(), g_command_line});

@@ -21,6 +21,7 @@
 #include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/tune_stage.hpp"
+#include "stabilis/report/design_json.hpp"
 #include "stabilis/report/homotopy_design_json.hpp"
 
 namespace stabilis::cli {
@@ -103,12 +104,10 @@ int RunTune(const TuneArgs& args) {
   request.command = g_command_line;
   const pipeline::TuneOutcome outcome = pipeline::TuneDesign(p, request);
   const design::Design& d = outcome.design;
-  const nlohmann::json& doc = outcome.document;
-  const nlohmann::json& tuning = doc["tuning"];
+  const nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
+  const report::TuningRecord& tuning = *outcome.artifact.tuning;
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
-  for (const auto& w : doc.value("warnings", nlohmann::json::array())) {
-    std::cerr << p.spec.file << ": warning: " << w.get<std::string>() << "\n";
-  }
+  for (const std::string& w : outcome.artifact.warnings) std::cerr << p.spec.file << ": warning: " << w << "\n";
   const bool ok = outcome.ok();
   if (args.json) {
     PrintJson(doc);
@@ -116,17 +115,15 @@ int RunTune(const TuneArgs& args) {
     std::string out = fmt::format("tune {} of {}\n", args.param, p.spec.name);
     if (args.param == "psi") {
       out += fmt::format("  {}: psi = {:.6g} (psi_max = {:.6g}), objective {:.6g}; {} evaluations by {}\n",
-                         tuning["objective"].get<std::string>(), tuning["psi_best"].get<double>(),
-                         tuning["psi_max"].get<double>(), tuning["objective_best"].get<double>(),
-                         tuning["evaluations"].get<int>(), tuning["optimizer"].get<std::string>());
-      out += std::string("  ") + (tuning["interior_minimum"].get<bool>()
+                         tuning.objective, tuning.psi_best, tuning.psi_max, tuning.objective_best, tuning.evaluations,
+                         tuning.optimizer);
+      out += std::string("  ") + (tuning.interior_minimum
                                       ? "the optimum is interior: eps(psi) does not shrink all the way to psi_max"
                                       : "the optimum is at an end of the range") + "\n";
-      out += "  " + tuning["message"].get<std::string>() + "\n";
+      out += "  " + tuning.message + "\n";
     } else {
-      out += fmt::format("  {} by {}: {:.6g} -> {:.6g} in {} evaluations\n", tuning["objective"].get<std::string>(),
-                         tuning["optimizer"].get<std::string>(), tuning["objective_before"].get<double>(),
-                         tuning["objective_after"].get<double>(), tuning["evaluations"].get<int>());
+      out += fmt::format("  {} by {}: {:.6g} -> {:.6g} in {} evaluations\n", tuning.objective, tuning.optimizer,
+                         tuning.objective_before, tuning.objective_after, tuning.evaluations);
       out += "  " + d.message + "\n";
     }
     out += outcome.certificate ? "certificate:\n  " + outcome.certificate->BriefReport() + "\n"

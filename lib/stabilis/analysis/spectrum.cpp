@@ -74,6 +74,16 @@ std::string SpectrumInfoToString(SpectrumInfo info) {
   return "unknown";
 }
 
+bool StringToSpectrumInfo(const std::string& text, SpectrumInfo* out) {
+  for (SpectrumInfo i : {SpectrumInfo::kSuccess, SpectrumInfo::kNoConvergence}) {
+    if (text == SpectrumInfoToString(i)) {
+      *out = i;
+      return true;
+    }
+  }
+  return false;
+}
+
 Eigen::VectorXcd Spectrum::Eigenvalues() const {
   Eigen::VectorXcd values(static_cast<Eigen::Index>(modes.size()));
   for (std::size_t i = 0; i < modes.size(); ++i) values(static_cast<Eigen::Index>(i)) = modes[i].eigenvalue;

@@ -41,6 +41,7 @@ enum class SpectrumInfo {
   kNoConvergence,    // the QR iteration failed (DGEEV info > 0); modes holds what converged
 };
 std::string SpectrumInfoToString(SpectrumInfo info);
+bool StringToSpectrumInfo(const std::string& text, SpectrumInfo* out);  // the inverse
 
 // An eigenvalue for messages and reports: "-2" for a real one, "-1 + 3i" / "-1 - 3i" otherwise
 // (six significant digits).

@@ -99,6 +99,28 @@ std::string CertificateStatusToString(Certificate::Status status) {
   return "unknown";
 }
 
+bool StringToCertificateBound(const std::string& text, Certificate::Bound* out) {
+  using B = Certificate::Bound;
+  for (B b : {B::kGiven, B::kEstimate, B::kIntervalProof}) {
+    if (text == CertificateBoundToString(b)) {
+      *out = b;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool StringToCertificateStatus(const std::string& text, Certificate::Status* out) {
+  using S = Certificate::Status;
+  for (S s : {S::kCertified, S::kNoRegion, S::kEstimateOnly, S::kNotProvable, S::kNoSolution, S::kNumericalFailure}) {
+    if (text == CertificateStatusToString(s)) {
+      *out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
 double Certificate::Envelope(double t, double e0_squared_norm) const {
   return mu * std::exp(-phi * t) * e0_squared_norm + eps;
 }

@@ -98,6 +98,9 @@ struct Certificate {
 };
 std::string CertificateBoundToString(Certificate::Bound bound);
 std::string CertificateStatusToString(Certificate::Status status);
+// The inverses; false (and *out untouched) for any other text.
+bool StringToCertificateBound(const std::string& text, Certificate::Bound* out);
+bool StringToCertificateStatus(const std::string& text, Certificate::Status* out);
 
 // The verifier's own δ̄(c) for the stored R and its stored λ_min(R) lower bound (the design
 // stage builds it from the spec: verify_design.hpp, IndependentRemainderBound).

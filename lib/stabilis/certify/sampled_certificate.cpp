@@ -333,6 +333,17 @@ std::string SampledStatusToString(SampledCertificate::Status status) {
   return "numerical_failure";
 }
 
+bool StringToSampledStatus(const std::string& text, SampledCertificate::Status* out) {
+  using S = SampledCertificate::Status;
+  for (S s : {S::kCertified, S::kNoRegion, S::kNotProvable, S::kNoSolution, S::kNumericalFailure}) {
+    if (text == SampledStatusToString(s)) {
+      *out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
 SampledCertificate CertifySampledLoop(const ClosedLoopModel& model, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                       double sample_period, const SampledCertificateOptions& options) {
   model.Validate();

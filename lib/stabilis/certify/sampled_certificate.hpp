@@ -82,6 +82,7 @@ struct SampledCertificate {
   std::string verification;    // the verifier's verdict on the stored claim (with a prover)
 };
 std::string SampledStatusToString(SampledCertificate::Status status);
+bool StringToSampledStatus(const std::string& text, SampledCertificate::Status* out);  // the inverse
 
 // The verifier's own ζ̄ over a hold from Ω_c with excursion r, and whether r encloses the hold by
 // its enclosure of f (+inf / false when not bounded): the designer claims the larger ζ̄ and an r

@@ -286,6 +286,26 @@ std::string DesignModeToString(DesignMode mode) {
   return "?";
 }
 
+bool StringToStructureKind(const std::string& text, StructureKind* out) {
+  for (StructureKind k : {StructureKind::kMask, StructureKind::kFull, StructureKind::kAuto}) {
+    if (text == StructureKindToString(k)) {
+      *out = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool StringToDesignMode(const std::string& text, DesignMode* out) {
+  for (DesignMode m : {DesignMode::kGains, DesignMode::kEigenvalues, DesignMode::kPick}) {
+    if (text == DesignModeToString(m)) {
+      *out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::optional<ControllerSpec> ReadControllerSpec(const model::PlantSpec& spec) {
   return ControllerReader(spec).Read();
 }

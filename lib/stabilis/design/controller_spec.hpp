@@ -29,6 +29,9 @@ enum class StructureKind { kMask, kFull, kAuto };
 enum class DesignMode { kGains, kEigenvalues, kPick };
 std::string StructureKindToString(StructureKind kind);
 std::string DesignModeToString(DesignMode mode);
+// The inverses; false (and *out untouched) for any other text.
+bool StringToStructureKind(const std::string& text, StructureKind* out);
+bool StringToDesignMode(const std::string& text, DesignMode* out);
 
 struct ControllerSpec {
   StructureKind structure = StructureKind::kFull;

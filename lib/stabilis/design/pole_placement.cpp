@@ -224,6 +224,16 @@ const char* ToString(PlacementPath path) {
   return "unknown";
 }
 
+bool StringToPlacementPath(const std::string& text, PlacementPath* out) {
+  for (PlacementPath p : {PlacementPath::kEigenvectors, PlacementPath::kSchur}) {
+    if (text == ToString(p)) {
+      *out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
 const char* ToString(PolePlacementMethod method) {
   switch (method) {
     case PolePlacementMethod::kTitsYang:

@@ -75,6 +75,7 @@ enum class PlacementPath {
 };
 // "eigenvectors" / "schur".
 const char* ToString(PlacementPath path);
+bool StringToPlacementPath(const std::string& text, PlacementPath* out);  // the inverse
 
 // The Jordan structure of A_C at one pole that was requested more than once, measured by
 // numerical ranks: a singular value of (A_C − λI)^k counts as zero when it is at most

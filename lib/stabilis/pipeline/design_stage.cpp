@@ -57,11 +57,10 @@ certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::D
                                            certify::CertificateOptions options, const std::string& command) {
   options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
   options.prove = [&p, &d, command](const certify::Certificate& candidate) {
-    // Exactly the document that would be written, read back as the verifier reads it.
-    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, command, nullptr, {}, {}};
-    const report::DesignDocument doc =
-        report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
-    return certify::verify::VerifyDesign(p.spec, doc.claim).report;
+    // The document that would be written, read back as the verifier reads it.
+    const report::DesignArtifact a =
+        report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d, &candidate, command, nullptr, {}, {}});
+    return certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), p.spec.file + " (design)")).report;
   };
   return options;
 }
@@ -73,11 +72,9 @@ certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, c
       certify::verify::IndependentHoldBound(p.spec, p.point.x, p.point.u, d.K, d.A_C, d.controller.sample_period);
   options.prove = [&p, &d, command](const certify::SampledCertificate& candidate) {
     // The document with only the sampled section, so that the verdict is about it alone.
-    report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, nullptr, command, nullptr, {}, {},
-                                   &candidate};
-    const report::DesignDocument doc =
-        report::ParseDesignDocument(report::BuildDesignDocument(in).dump(1), p.spec.file + " (design)");
-    return certify::verify::VerifyDesign(p.spec, doc.claim).report;
+    const report::DesignArtifact a = report::MakeDesignArtifact(
+        {&p.spec, p.model.get(), &p.point, &p.lin, &d, nullptr, command, nullptr, {}, {}, &candidate});
+    return certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), p.spec.file + " (design)")).report;
   };
   return options;
 }
@@ -130,12 +127,12 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
-  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d,
-                                 out.certificate ? &*out.certificate : nullptr, request.command,
-                                 certified_pick ? &*certified_pick : nullptr, controller->certified_objective,
-                                 DesignStageWarnings(p, d, out.controllability), out.sampled ? &*out.sampled : nullptr};
-  out.document = report::BuildDesignDocument(in);
-  out.warnings = in.warnings;
+  out.warnings = DesignStageWarnings(p, d, out.controllability);
+  out.artifact = report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d,
+                                             out.certificate ? &*out.certificate : nullptr, request.command,
+                                             certified_pick ? &*certified_pick : nullptr,
+                                             controller->certified_objective, out.warnings,
+                                             out.sampled ? &*out.sampled : nullptr});
   out.accepted = d.accepted;
   out.certified = (!out.certificate || out.certificate->certified) && (!out.sampled || out.sampled->certified);
   return out;

@@ -30,7 +30,7 @@ struct DesignOutcome {
   design::Design design;
   std::optional<certify::Certificate> certificate;
   std::optional<certify::SampledCertificate> sampled;  // controller.sample_period > 0: the zero-order-hold loop
-  nlohmann::json document;  // design.json
+  report::DesignArtifact artifact;  // design.json is report::DesignArtifactToJson(artifact)
   bool accepted = false;    // the design met its request
   bool certified = false;   // no certificate asked, or it holds (and the sampled one, when there is one)
   analysis::ControllabilityReport controllability;  // of the exact linearization (A, B)

@@ -385,7 +385,7 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
   DesignRequest design_request;
   design_request.command = request.command;
   r.design = ComputeDesign(p, design_request);
-  r.design_text = r.design.document.dump(1) + "\n";
+  r.design_text = report::DesignArtifactToJson(r.design.artifact).dump(1) + "\n";
   if (r.design.certificate) {
     const certify::Certificate& c = *r.design.certificate;
     // The independent re-check runs on the design.json as written (its text), in memory.
@@ -400,11 +400,10 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
     topt.curve_points = 40;
     r.eps_of_psi = certify::TunePsi(MakeClosedLoopModel(p, r.design.design), cs.S, search, topt);
   }
-  if (sim::ReadSimulationSpec(p.spec) || r.design.sampled) {
-    const report::DesignDocument doc = report::ParseDesignDocument(r.design_text, "design.json");
-    if (sim::ReadSimulationSpec(p.spec)) r.simulation = RunSimulations(p, doc, {request.seeds, request.progress, request.command});
-    if (r.design.sampled) r.sampled_study = StudySampledLoop(p, doc, *r.design.sampled);
+  if (sim::ReadSimulationSpec(p.spec)) {
+    r.simulation = RunSimulations(p, r.design.artifact, {request.seeds, request.progress, request.command});
   }
+  if (r.design.sampled) r.sampled_study = StudySampledLoop(p, r.design.artifact, *r.design.sampled);
   return r;
 }
 

@@ -24,13 +24,14 @@ sim::DisturbanceChannel UniformWithin(double bound, int dimension, double hold) 
   return c;
 }
 
-sim::RuntimeStateFeedback ControllerAt(const report::DesignDocument& d, double Ts) {
-  return sim::RuntimeStateFeedback({d.K, d.x_star, d.u_star, d.u_min, d.u_max, d.rate_limit, Ts});
+sim::RuntimeStateFeedback ControllerAt(const report::DesignArtifact& d, double Ts) {
+  const report::DesignLimits limits = d.LimitsOrNone();
+  return sim::RuntimeStateFeedback({d.controller.K, d.x_star, d.u_star, limits.u_min, limits.u_max, limits.rate_limit, Ts});
 }
 
 }  // namespace
 
-SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignDocument& d,
+SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignArtifact& d,
                               const certify::SampledCertificate& s, int runs) {
   SampledStudy out;
   const int n = p.spec.n();

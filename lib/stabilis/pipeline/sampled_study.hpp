@@ -39,7 +39,7 @@ struct SampledStudy {
 };
 
 // @pre certificate.sample_period > 0 and design fits the plant. Deterministic (seeded).
-SampledStudy StudySampledLoop(const LoadedPlant& plant, const report::DesignDocument& design,
+SampledStudy StudySampledLoop(const LoadedPlant& plant, const report::DesignArtifact& design,
                               const certify::SampledCertificate& certificate, int runs = 20);
 
 }  // namespace stabilis::pipeline

@@ -111,10 +111,10 @@ bool ChannelWithinBound(const sim::DisturbanceChannel& c, double bound) {
   return std::sqrt(sq) <= bound * (1 + 1e-12);
 }
 
-ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignDocument& d,
+ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignArtifact& d,
                                   const sim::SimulationOptions& options) {
   ClaimCoverage out;
-  if (!(d.has_certificate && d.certified)) {
+  if (!d.Certified()) {
     out.scope = "no certified region";
     return out;
   }
@@ -125,11 +125,12 @@ ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::De
   }
   sim::CertificateClaim claim;
   claim.certified = true;
-  claim.R = d.R;
-  claim.c = d.region_c;
-  claim.mu = d.mu;
-  claim.phi = d.phi;
-  claim.eps = d.eps;
+  const certify::Certificate& c = *d.certificate;
+  claim.R = c.R;
+  claim.c = c.region_c;
+  claim.mu = c.mu;
+  claim.phi = c.phi;
+  claim.eps = c.eps;
   out.claim = claim;
   out.scope = "the simulated disturbances lie in the certified class";
   return out;
@@ -140,15 +141,15 @@ bool SimulationOutcome::ok() const {
          (!baseline || baseline->nominal.status == sim::SimulationResult::Status::kOk);
 }
 
-void RequireDesignOfSpec(const report::DesignDocument& design, const model::PlantSpec& spec,
+void RequireDesignOfSpec(const report::DesignArtifact& design, const model::PlantSpec& spec,
                          const std::string& design_name) {
-  if (design.spec_sha256 == spec.hash) return;
+  if (design.spec.sha256 == spec.hash) return;
   throw InputError({design_name, 0, 0}, "this design was made from another version of the spec (sha256 " +
-                                            design.spec_sha256.substr(0, 12) + "..., the spec is " +
+                                            design.spec.sha256.substr(0, 12) + "..., the spec is " +
                                             spec.hash.substr(0, 12) + "...)");
 }
 
-SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocument& d, const SimulateRequest& request) {
+SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignArtifact& d, const SimulateRequest& request) {
   SimulationOutcome out;
   const auto spec = sim::ReadSimulationSpec(p.spec);
   if (!spec) throw InputError({p.spec.file, 1, 1}, "the spec has no 'simulation' section");
@@ -157,10 +158,12 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
   // With no disturbance every seed gives the same run: the Monte Carlo is one run, and says so.
   const bool random = s.options.input.active() || s.options.state.active();
   const int runs = !random ? 1 : request.runs > 0 ? request.runs : s.monte_carlo;
-  if (d.K.rows() != p.spec.m() || d.K.cols() != p.spec.n()) {
+  const Eigen::MatrixXd& K = d.controller.K;
+  if (K.rows() != p.spec.m() || K.cols() != p.spec.n()) {
     throw InputError({p.spec.file, 1, 1}, "the design's gains do not fit this plant");
   }
-  sim::StateFeedbackData fb{d.K, d.x_star, d.u_star, d.u_min, d.u_max, d.rate_limit, d.sample_period};
+  const report::DesignLimits limits = d.LimitsOrNone();
+  sim::StateFeedbackData fb{K, d.x_star, d.u_star, limits.u_min, limits.u_max, limits.rate_limit, limits.sample_period};
   sim::RuntimeStateFeedback proposed(fb);
   const sim::ClosedLoopSimulator simulator(*p.model, d.x_star);
   const ClaimCoverage coverage = CertificateClaimFor(p.spec, d, s.options);
@@ -168,7 +171,7 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignDocum
                                "proposed (Monte Carlo)");
 
   if (const auto b = sim::ReadBaselineSpec(p.spec)) {
-    sim::SlidingModeData smc{b->C, b->rho, b->phi, d.x_star, d.u_star, d.u_min, d.u_max};
+    sim::SlidingModeData smc{b->C, b->rho, b->phi, d.x_star, d.u_star, limits.u_min, limits.u_max};
     sim::SlidingModeController baseline(smc);
     out.baseline = RunController(simulator, baseline, s, nullptr, runs, request, "sliding mode (Monte Carlo)");
   }

@@ -41,7 +41,7 @@ struct ClaimCoverage {
 // (Gaussian noise never is) with ‖amplitudes‖₂ ≤ bound.
 bool ChannelWithinBound(const sim::DisturbanceChannel& channel, double bound);
 
-ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignDocument& design,
+ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignArtifact& design,
                                   const sim::SimulationOptions& options);
 
 struct SimulateRequest {
@@ -66,11 +66,11 @@ struct SimulationOutcome {
 // @throws InputError (naming `design_name`) when the design was made from another version of the
 // spec (its spec.sha256 is not the spec's): its gains, operating point and certificate may not be
 // this plant's.
-void RequireDesignOfSpec(const report::DesignDocument& design, const model::PlantSpec& spec,
+void RequireDesignOfSpec(const report::DesignArtifact& design, const model::PlantSpec& spec,
                          const std::string& design_name);
 
 // @throws InputError when the spec has no simulation section or the design's sizes are not the plant's.
-SimulationOutcome RunSimulations(const LoadedPlant& plant, const report::DesignDocument& design,
+SimulationOutcome RunSimulations(const LoadedPlant& plant, const report::DesignArtifact& design,
                                  const SimulateRequest& request);
 
 // "t,x1,...,xn,u1,...,um" rows with 17 significant digits.

@@ -27,15 +27,15 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   TuneOutcome out;
   out.design = design::DesignController(*controller, p.lin.A, p.lin.B, DesignOptionsFor(p));
   const design::Design& d = out.design;
-  nlohmann::json tuning;
+  report::TuningRecord tuning;
   if (pick) {
-    tuning = {{"param", "eigenvalues"},
-              {"optimizer", d.pick->optimizer},
-              {"evaluations", d.pick->evaluations},
-              {"objective", design::PickObjectiveToString(d.pick->objective)},
-              {"objective_before", report::DoubleToJson(d.pick->objective_before)},
-              {"objective_after", report::DoubleToJson(d.pick->objective_after)},
-              {"bounds_respected", d.pick->bounds_respected}};
+    tuning.param = "eigenvalues";
+    tuning.optimizer = d.pick->optimizer;
+    tuning.evaluations = d.pick->evaluations;
+    tuning.objective = design::PickObjectiveToString(d.pick->objective);
+    tuning.objective_before = d.pick->objective_before;
+    tuning.objective_after = d.pick->objective_after;
+    tuning.bounds_respected = d.pick->bounds_respected;
   }
   certify::CertificateOptions copt;
   copt.psi = cert_spec.psi.value_or(0.0);
@@ -50,19 +50,17 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     search.estimate = false;
     out.psi = certify::TunePsi(cl, cert_spec.S, search, topt);
     const certify::PsiTuningResult& r = *out.psi;
-    nlohmann::json curve = nlohmann::json::array();
-    for (const auto& [psi, value] : r.eps_curve) curve.push_back({report::DoubleToJson(psi), report::DoubleToJson(value)});
-    tuning = {{"param", "psi"},
-              {"objective", certify::PsiObjectiveToString(topt.objective)},
-              {"optimizer", r.optimizer},
-              {"evaluations", r.evaluations},
-              {"ok", r.ok},
-              {"psi_best", report::DoubleToJson(r.psi_best)},
-              {"objective_best", report::DoubleToJson(r.eps_best)},
-              {"psi_max", report::DoubleToJson(r.psi_max)},
-              {"interior_minimum", r.interior_minimum},
-              {"curve", curve},
-              {"message", r.message}};
+    tuning.param = "psi";
+    tuning.objective = certify::PsiObjectiveToString(topt.objective);
+    tuning.optimizer = r.optimizer;
+    tuning.evaluations = r.evaluations;
+    tuning.ok = r.ok;
+    tuning.psi_best = r.psi_best;
+    tuning.objective_best = r.eps_best;
+    tuning.psi_max = r.psi_max;
+    tuning.interior_minimum = r.interior_minimum;
+    tuning.curve = r.eps_curve;
+    tuning.message = r.message;
     copt.psi = r.psi_best;
     // No admissible ψ: nothing was solved, so there is no certificate to write (not a
     // "numerical failure" with ψ = 0 and an empty R).
@@ -75,11 +73,11 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     out.sampled = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
-  report::DesignDocumentInput in{&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
-                                 nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B)),
-                                 out.sampled ? &*out.sampled : nullptr};
-  out.document = report::BuildDesignDocument(in);
-  out.document["tuning"] = tuning;
+  out.artifact = report::MakeDesignArtifact(
+      {&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
+       nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B)),
+       out.sampled ? &*out.sampled : nullptr});
+  out.artifact.tuning = tuning;
   return out;
 }
 

@@ -23,6 +23,7 @@
 #include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/plant.hpp"
+#include "stabilis/report/design_json.hpp"
 
 namespace stabilis::pipeline {
 
@@ -41,7 +42,7 @@ struct TuneOutcome {
   std::optional<certify::Certificate> certificate;
   std::optional<certify::PsiTuningResult> psi;  // kPsi
   std::optional<certify::SampledCertificate> sampled;  // controller.sample_period > 0
-  nlohmann::json document;  // design.json, its `tuning` section included
+  report::DesignArtifact artifact;  // design.json, its `tuning` section included
   // The design met its request and the certificate holds (proven by the verifier).
   bool ok() const { return design.accepted && certificate && certificate->certified; }
 };

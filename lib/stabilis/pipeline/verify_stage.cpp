@@ -21,34 +21,35 @@ bool IsHomotopyDesign(const nlohmann::json& doc) {
 }  // namespace
 
 std::string SpecFileOfDesign(const std::string& design_text, const std::string& document_name) {
-  const nlohmann::json doc = nlohmann::json::parse(design_text, nullptr, false);
+  const nlohmann::json doc = report::ParseJsonDocument(design_text, document_name);
   if (IsHomotopyDesign(doc)) {
     if (doc.contains("spec") && doc["spec"].is_object()) return doc["spec"].value("file", std::string());
     return {};
   }
-  return report::ParseDesignDocument(design_text, document_name).spec_file;
+  return report::DesignArtifactFromJson(doc, document_name).spec.file;
 }
 
 VerifyStageResult VerifyDesignText(const model::PlantSpec& spec, const std::string& design_text,
                                    const std::string& document_name,
                                    const certify::verify::VerifyOptions& options) {
   VerifyStageResult out;
-  const nlohmann::json probe = nlohmann::json::parse(design_text, nullptr, false);
-  if (IsHomotopyDesign(probe)) {
-    const homotopy::OuterLoopClaim claim = report::ParseOuterLoopClaim(probe, document_name);
+  const nlohmann::json doc = report::ParseJsonDocument(design_text, document_name);
+  if (IsHomotopyDesign(doc)) {
+    const homotopy::OuterLoopClaim claim = report::ParseOuterLoopClaim(doc, document_name);
     out.report = homotopy::VerifyOuterLoop(spec, claim);
     out.exact_data = true;  // the gains are the controller's doubles
     return out;
   }
-  const report::DesignDocument doc = report::ParseDesignDocument(design_text, document_name);
-  if (static_cast<size_t>(spec.n()) != doc.states.size() || static_cast<size_t>(spec.m()) != doc.inputs.size()) {
+  const report::DesignArtifact design = report::DesignArtifactFromJson(doc, document_name);
+  if (static_cast<size_t>(spec.n()) != design.states.size() || static_cast<size_t>(spec.m()) != design.inputs.size()) {
     throw InputError({document_name, 0, 0}, "the design's sizes do not match the spec's");
   }
-  const certify::verify::DesignVerification v = certify::verify::VerifyDesign(spec, doc.claim, options);
+  const certify::verify::DesignVerification v =
+      certify::verify::VerifyDesign(spec, report::ClaimOf(design, document_name), options);
   out.report = v.report;
   out.exact_data = v.exact_data;
-  out.design_accepted = doc.accepted;
-  if (!doc.accepted) out.not_accepted_reason = doc.controller_message;
+  out.design_accepted = design.controller.accepted;
+  if (!design.controller.accepted) out.not_accepted_reason = design.controller.message;
   return out;
 }
 

@@ -13,6 +13,60 @@ namespace {
 
 using nlohmann::json;
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---- small readers: a field's value, or its default when the document has none --------------
+
+// The reading context: the document's path and the JSON path of the object being read.
+struct FieldReader {
+  const json& object;
+  const std::string& path;
+  std::string where;  // "certificate.region."
+
+  const json& Required(const std::string& key) const { return RequiredField(object, key, path, where); }
+  bool Has(const std::string& key) const { return object.is_object() && object.contains(key); }
+  FieldReader Section(const std::string& key) const { return {Required(key), path, where + key + "."}; }
+
+  double Double(const std::string& key) const { return DoubleFromJson(Required(key)); }
+  double Double(const std::string& key, double fallback) const { return Has(key) ? Double(key) : fallback; }
+  std::string String(const std::string& key) const { return Required(key).get<std::string>(); }
+  std::string String(const std::string& key, const std::string& fallback) const {
+    return Has(key) ? String(key) : fallback;
+  }
+  bool Bool(const std::string& key) const { return Required(key).get<bool>(); }
+  bool Bool(const std::string& key, bool fallback) const { return Has(key) ? Bool(key) : fallback; }
+  int Int(const std::string& key, int fallback) const {
+    if (!Has(key)) return fallback;
+    // Read as a number first: converting 1e300 to int is undefined behaviour.
+    const double v = Required(key).get<double>();
+    if (!(std::abs(v) <= 2147483647.0) || v != std::floor(v)) BadField(path, where + key, "must be an integer");
+    return static_cast<int>(v);
+  }
+  Eigen::VectorXd Vector(const std::string& key) const { return VectorFromJson(Required(key)); }
+  Eigen::MatrixXd Matrix(const std::string& key) const { return MatrixFromJson(Required(key)); }
+  std::vector<double> Doubles(const std::string& key) const {
+    const Eigen::VectorXd x = Vector(key);
+    return std::vector<double>(x.data(), x.data() + x.size());
+  }
+  // An enum by its StringToX parser.
+  template <typename Enum>
+  Enum Choice(const std::string& key, bool (*parse)(const std::string&, Enum*)) const {
+    Enum value{};
+    if (!parse(String(key), &value)) BadField(path, where + key, "unknown value '" + String(key) + "'");
+    return value;
+  }
+};
+
+json DoublesToJson(const std::vector<double>& values) {
+  json out = json::array();
+  for (double v : values) out.push_back(DoubleToJson(v));
+  return out;
+}
+
+json ComplexToJson(std::complex<double> z) { return {DoubleToJson(z.real()), DoubleToJson(z.imag())}; }
+
+// ---- controller ----------------------------------------------------------------------------
+
 json MaskToJson(const design::GainMask& mask) {
   json rows = json::array();
   for (Eigen::Index j = 0; j < mask.rows(); ++j) {
@@ -22,6 +76,190 @@ json MaskToJson(const design::GainMask& mask) {
   }
   return rows;
 }
+
+design::GainMask MaskFromJson(const FieldReader& r, const std::string& key) {
+  const json& rows = r.Required(key);
+  if (!rows.is_array()) BadField(r.path, r.where + key, "must be an array of rows");
+  design::GainMask mask(static_cast<Eigen::Index>(rows.size()), rows.empty() ? 0 : static_cast<Eigen::Index>(rows[0].size()));
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const std::vector<bool> row = rows[j].get<std::vector<bool>>();
+    if (static_cast<Eigen::Index>(row.size()) != mask.cols()) BadField(r.path, r.where + key, "rows of different lengths");
+    for (std::size_t i = 0; i < row.size(); ++i) mask(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) = row[i];
+  }
+  return mask;
+}
+
+json PlacementToJson(const design::PolePlacementResult& p) {
+  json out = {{"method", p.path == design::PlacementPath::kSchur ? "Schur-method placement (Varga 1981)"
+                                                                  : "robust full-K placement"},
+              {"path", design::ToString(p.path)},
+              {"achieved", ComplexVectorToJson(p.achieved)},
+              {"max_relative_pole_error", DoubleToJson(p.max_relative_pole_error)},
+              {"eigenvector_condition", DoubleToJson(p.eigenvector_condition)},
+              {"abs_det_X", DoubleToJson(p.abs_det_X)},
+              {"iterations", p.iterations},
+              {"converged", p.converged},
+              {"message", p.message},
+              {"char_poly_relative_error", DoubleToJson(p.char_poly_relative_error)}};
+  if (p.path == design::PlacementPath::kSchur) out["fallback_reason"] = p.fallback_reason;
+  if (!p.repeated_poles.empty()) {
+    json repeated = json::array();
+    for (const auto& r : p.repeated_poles) {
+      repeated.push_back({{"pole", ComplexToJson(r.pole)},
+                          {"algebraic_multiplicity", r.algebraic_multiplicity},
+                          {"geometric_multiplicity", r.geometric_multiplicity},
+                          {"jordan_block_sizes", r.jordan_block_sizes}});
+    }
+    out["repeated_poles"] = repeated;
+    out["defective"] = p.defective;
+    out["jordan_rank_tolerance"] = DoubleToJson(p.jordan_rank_tolerance);
+  }
+  return out;
+}
+
+design::PolePlacementResult PlacementFromJson(const FieldReader& r) {
+  design::PolePlacementResult p;
+  p.path = r.Choice("path", design::StringToPlacementPath);
+  p.achieved = ComplexVectorFromJson(r.Required("achieved"));
+  p.max_relative_pole_error = r.Double("max_relative_pole_error");
+  p.eigenvector_condition = r.Double("eigenvector_condition");
+  p.abs_det_X = r.Double("abs_det_X");
+  p.iterations = r.Int("iterations", 0);
+  p.converged = r.Bool("converged");
+  p.message = r.String("message");
+  p.char_poly_relative_error = r.Double("char_poly_relative_error", 0);
+  p.fallback_reason = r.String("fallback_reason", "");
+  if (r.Has("repeated_poles")) {
+    for (const json& entry : r.Required("repeated_poles")) {
+      const FieldReader e{entry, r.path, r.where + "repeated_poles[]."};
+      design::RepeatedPoleStructure s;
+      const json& pole = e.Required("pole");
+      if (!pole.is_array() || pole.size() != 2) BadField(r.path, e.where + "pole", "must be [re, im]");
+      s.pole = {DoubleFromJson(pole[0]), DoubleFromJson(pole[1])};
+      s.algebraic_multiplicity = e.Int("algebraic_multiplicity", 0);
+      s.geometric_multiplicity = e.Int("geometric_multiplicity", 0);
+      s.jordan_block_sizes = e.Required("jordan_block_sizes").get<std::vector<int>>();
+      p.repeated_poles.push_back(std::move(s));
+    }
+    p.defective = r.Bool("defective");
+    p.jordan_rank_tolerance = r.Double("jordan_rank_tolerance");
+  }
+  return p;
+}
+
+json StructuredToJson(const design::StructuredPlacementResult& s) {
+  return {{"method", "Ceres least squares over the free entries, multistart"},
+          {"achieved", ComplexVectorToJson(s.achieved)},
+          {"max_relative_pole_error", DoubleToJson(s.max_relative_pole_error)},
+          {"residual_norm", DoubleToJson(s.residual_norm)},
+          {"residual_max", DoubleToJson(s.residual_max)},
+          {"reachable", s.reachable},
+          {"starts_used", s.starts_used},
+          {"iterations", s.iterations},
+          {"message", s.message}};
+}
+
+design::StructuredPlacementResult StructuredFromJson(const FieldReader& r) {
+  design::StructuredPlacementResult s;
+  s.achieved = ComplexVectorFromJson(r.Required("achieved"));
+  s.max_relative_pole_error = r.Double("max_relative_pole_error");
+  s.residual_norm = r.Double("residual_norm");
+  s.residual_max = r.Double("residual_max");
+  s.reachable = r.Bool("reachable");
+  s.starts_used = r.Int("starts_used", 0);
+  s.iterations = r.Int("iterations", 0);
+  s.message = r.String("message");
+  return s;
+}
+
+json PickToJson(const design::PickResult& p) {
+  return {{"objective", design::PickObjectiveToString(p.objective)},
+          {"optimizer", p.optimizer},
+          {"evaluations", p.evaluations},
+          {"objective_before", DoubleToJson(p.objective_before)},
+          {"objective_after", DoubleToJson(p.objective_after)},
+          {"abscissa_before", DoubleToJson(p.abscissa_before)},
+          {"abscissa_after", DoubleToJson(p.abscissa_after)},
+          {"bounds_respected", p.bounds_respected},
+          {"improved", p.improved},
+          {"message", p.message}};
+}
+
+design::PickResult PickFromJson(const FieldReader& r) {
+  design::PickResult p;
+  p.objective = r.Choice("objective", design::StringToPickObjective);
+  p.optimizer = r.String("optimizer");
+  p.evaluations = r.Int("evaluations", 0);
+  p.objective_before = r.Double("objective_before");
+  p.objective_after = r.Double("objective_after");
+  p.abscissa_before = r.Double("abscissa_before");
+  p.abscissa_after = r.Double("abscissa_after");
+  p.bounds_respected = r.Bool("bounds_respected");
+  p.improved = r.Bool("improved");
+  p.message = r.String("message");
+  return p;
+}
+
+json CertifiedPickToJson(const CertifiedPickRecord& c) {
+  const certify::CertifiedPickResult& r = c.result;
+  return {{"objective", c.objective},
+          {"optimizer", r.optimizer},
+          {"evaluations", r.evaluations},
+          {"objective_before", DoubleToJson(r.objective_before)},
+          {"objective_after", DoubleToJson(r.objective_after)},
+          {"improved", r.improved},
+          {"psi", DoubleToJson(r.psi)},
+          {"message", r.message}};
+}
+
+CertifiedPickRecord CertifiedPickFromJson(const FieldReader& r) {
+  CertifiedPickRecord c;
+  c.objective = r.String("objective");
+  c.result.optimizer = r.String("optimizer");
+  c.result.evaluations = r.Int("evaluations", 0);
+  c.result.objective_before = r.Double("objective_before");
+  c.result.objective_after = r.Double("objective_after");
+  c.result.improved = r.Bool("improved");
+  c.result.psi = r.Double("psi");
+  c.result.message = r.String("message");
+  return c;
+}
+
+json ControllerToJson(const ControllerRecord& c) {
+  json out = {{"structure", design::StructureKindToString(c.structure)},
+              {"mode", design::DesignModeToString(c.mode)},
+              {"mask", MaskToJson(c.mask)},
+              {"K", MatrixToJson(c.K)},
+              {"accepted", c.accepted},
+              {"message", c.message}};
+  if (!c.mask_rule.empty()) out["mask_rule"] = c.mask_rule;
+  if (c.mode == design::DesignMode::kEigenvalues) out["requested_eigenvalues"] = ComplexVectorToJson(c.requested_eigenvalues);
+  if (c.placement) out["placement"] = PlacementToJson(*c.placement);
+  if (c.structured) out["structured_placement"] = StructuredToJson(*c.structured);
+  if (c.pick) out["pick"] = PickToJson(*c.pick);
+  if (c.certified_pick) out["certified_pick"] = CertifiedPickToJson(*c.certified_pick);
+  return out;
+}
+
+ControllerRecord ControllerFromJson(const FieldReader& r) {
+  ControllerRecord c;
+  c.K = r.Matrix("K");
+  c.structure = r.Choice("structure", design::StringToStructureKind);
+  c.mode = r.Choice("mode", design::StringToDesignMode);
+  c.mask = MaskFromJson(r, "mask");
+  // Optional on reading (documents of earlier versions lack some).
+  c.mask_rule = r.String("mask_rule", "");
+  c.accepted = r.Bool("accepted", true);
+  c.message = r.String("message", "");
+  if (r.Has("requested_eigenvalues")) c.requested_eigenvalues = ComplexVectorFromJson(r.Required("requested_eigenvalues"));
+  if (r.Has("placement")) c.placement = PlacementFromJson(r.Section("placement"));
+  if (r.Has("structured_placement")) c.structured = StructuredFromJson(r.Section("structured_placement"));
+  if (r.Has("pick")) c.pick = PickFromJson(r.Section("pick"));
+  if (r.Has("certified_pick")) c.certified_pick = CertifiedPickFromJson(r.Section("certified_pick"));
+  return c;
+}
+
+// ---- closed loop, limits, uncertainty --------------------------------------------------------
 
 json SpectrumToJson(const analysis::Spectrum& spectrum) {
   json modes = json::array();
@@ -37,91 +275,206 @@ json SpectrumToJson(const analysis::Spectrum& spectrum) {
           {"status", analysis::SpectrumInfoToString(spectrum.info)}};
 }
 
-// What the embedded controller enforces: command bounds from the inputs' `bounds`, the rate
-// limits and sample period from the controller section.
-json LimitsToJson(const model::PlantSpec& spec, const design::Design& d) {
-  const double inf = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd lower = Eigen::VectorXd::Constant(spec.m(), -inf);
-  Eigen::VectorXd upper = Eigen::VectorXd::Constant(spec.m(), inf);
-  for (int j = 0; j < spec.m(); ++j) {
-    if (spec.inputs[j].bounds) {
-      lower(j) = spec.inputs[j].bounds->lower;
-      upper(j) = spec.inputs[j].bounds->upper;
-    }
+analysis::Spectrum SpectrumFromJson(const FieldReader& r) {
+  analysis::Spectrum s;
+  for (const json& entry : r.Required("modes")) {
+    const FieldReader m{entry, r.path, r.where + "modes[]."};
+    analysis::Mode mode;
+    mode.eigenvalue = {m.Double("re"), m.Double("im")};
+    mode.damping_ratio = m.Double("damping_ratio");
+    mode.time_constant = m.Double("time_constant");
+    mode.natural_frequency = m.Double("natural_frequency");
+    s.modes.push_back(mode);
   }
-  Eigen::VectorXd rate = d.controller.rate_limits.size() == spec.m()
-                             ? d.controller.rate_limits
-                             : Eigen::VectorXd::Constant(spec.m(), inf);
-  return {{"u_min", VectorToJson(lower)},
-          {"u_max", VectorToJson(upper)},
-          {"rate_limit", VectorToJson(rate)},
-          {"sample_period", DoubleToJson(d.controller.sample_period)}};
+  s.spectral_abscissa = r.Double("spectral_abscissa");
+  s.info = r.Choice("status", analysis::StringToSpectrumInfo);
+  return s;
 }
 
-json ControllerToJson(const design::Design& d) {
-  json c = {{"structure", design::StructureKindToString(d.controller.structure)},
-            {"mode", design::DesignModeToString(d.controller.mode)},
-            {"mask", MaskToJson(d.mask)},
-            {"K", MatrixToJson(d.K)},
-            {"accepted", d.accepted},
-            {"message", d.message}};
-  if (!d.mask_rule.empty()) c["mask_rule"] = d.mask_rule;
-  if (d.controller.mode == design::DesignMode::kEigenvalues) {
-    c["requested_eigenvalues"] = ComplexVectorToJson(d.controller.eigenvalues);
+json LimitsToJson(const DesignLimits& l) {
+  return {{"u_min", VectorToJson(l.u_min)},
+          {"u_max", VectorToJson(l.u_max)},
+          {"rate_limit", VectorToJson(l.rate_limit)},
+          {"sample_period", DoubleToJson(l.sample_period)}};
+}
+
+DesignLimits LimitsFromJson(const FieldReader& r, Eigen::Index m) {
+  DesignLimits l;
+  l.u_min = r.Vector("u_min");
+  l.u_max = r.Vector("u_max");
+  l.rate_limit = r.Vector("rate_limit");
+  l.sample_period = r.Double("sample_period");
+  if (l.u_min.size() != m || l.u_max.size() != m || l.rate_limit.size() != m) {
+    BadField(r.path, "limits", "needs one entry per input in u_min, u_max and rate_limit");
   }
-  if (d.placement) {
-    const auto& p = *d.placement;
-    c["placement"] = {{"method", p.path == design::PlacementPath::kSchur ? "Schur-method placement (Varga 1981)"
-                                                                          : "robust full-K placement"},
-                      {"path", design::ToString(p.path)},
-                      {"achieved", ComplexVectorToJson(p.achieved)},
-                      {"max_relative_pole_error", DoubleToJson(p.max_relative_pole_error)},
-                      {"eigenvector_condition", DoubleToJson(p.eigenvector_condition)},
-                      {"abs_det_X", DoubleToJson(p.abs_det_X)},
-                      {"iterations", p.iterations},
-                      {"converged", p.converged},
-                      {"message", p.message}};
-    if (p.path == design::PlacementPath::kSchur) c["placement"]["fallback_reason"] = p.fallback_reason;
-    if (!p.repeated_poles.empty()) {
-      nlohmann::json repeated = nlohmann::json::array();
-      for (const auto& r : p.repeated_poles) {
-        repeated.push_back({{"pole", {DoubleToJson(r.pole.real()), DoubleToJson(r.pole.imag())}},
-                            {"algebraic_multiplicity", r.algebraic_multiplicity},
-                            {"geometric_multiplicity", r.geometric_multiplicity},
-                            {"jordan_block_sizes", r.jordan_block_sizes}});
-      }
-      c["placement"]["repeated_poles"] = repeated;
-      c["placement"]["defective"] = p.defective;
-      c["placement"]["jordan_rank_tolerance"] = DoubleToJson(p.jordan_rank_tolerance);
-    }
-    c["placement"]["char_poly_relative_error"] = DoubleToJson(p.char_poly_relative_error);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    if (!(l.u_min(j) <= l.u_max(j))) BadField(r.path, "limits", "u_min must not exceed u_max");
+    if (!(l.rate_limit(j) > 0)) BadField(r.path, "limits.rate_limit", "rate limits must be > 0");
   }
-  if (d.structured) {
-    const auto& s = *d.structured;
-    c["structured_placement"] = {{"method", "Ceres least squares over the free entries, multistart"},
-                                 {"achieved", ComplexVectorToJson(s.achieved)},
-                                 {"max_relative_pole_error", DoubleToJson(s.max_relative_pole_error)},
-                                 {"residual_norm", DoubleToJson(s.residual_norm)},
-                                 {"residual_max", DoubleToJson(s.residual_max)},
-                                 {"reachable", s.reachable},
-                                 {"starts_used", s.starts_used},
-                                 {"iterations", s.iterations},
-                                 {"message", s.message}};
+  if (!(l.sample_period >= 0) || !std::isfinite(l.sample_period)) {
+    BadField(r.path, "limits.sample_period", "must be a finite number >= 0");
   }
-  if (d.pick) {
-    const auto& p = *d.pick;
-    c["pick"] = {{"objective", design::PickObjectiveToString(p.objective)},
-                 {"optimizer", p.optimizer},
-                 {"evaluations", p.evaluations},
-                 {"objective_before", DoubleToJson(p.objective_before)},
-                 {"objective_after", DoubleToJson(p.objective_after)},
-                 {"abscissa_before", DoubleToJson(p.abscissa_before)},
-                 {"abscissa_after", DoubleToJson(p.abscissa_after)},
-                 {"bounds_respected", p.bounds_respected},
-                 {"improved", p.improved},
-                 {"message", p.message}};
+  return l;
+}
+
+json UncertaintyToJson(const model::UncertaintySpec& u) {
+  return {{"input_norm", DoubleToJson(u.input_norm)},
+          {"state_norm", DoubleToJson(u.state_norm)},
+          {"input", DoublesToJson(u.input_components)},
+          {"state", DoublesToJson(u.state_components)}};
+}
+
+model::UncertaintySpec UncertaintyFromJson(const FieldReader& r, std::size_t n, std::size_t m) {
+  model::UncertaintySpec u;
+  u.input_norm = r.Double("input_norm");
+  u.state_norm = r.Double("state_norm");
+  u.input_components = r.Doubles("input");
+  u.state_components = r.Doubles("state");
+  if (!u.input_components.empty() && u.input_components.size() != m) {
+    BadField(r.path, "uncertainty.input", "needs one entry per input, or none");
+  }
+  if (!u.state_components.empty() && u.state_components.size() != n) {
+    BadField(r.path, "uncertainty.state", "needs one entry per state, or none");
+  }
+  return u;
+}
+
+// ---- certificates ----------------------------------------------------------------------------
+
+// The region's descent and envelope are written when a region was found.
+bool HasRegion(const certify::Certificate& c) { return c.region_c > 0 && std::isfinite(c.region_c); }
+
+certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
+  certify::Certificate c;
+  c.status = r.Choice("status", certify::StringToCertificateStatus);
+  c.certified = r.Bool("certified");
+  c.psi = r.Double("psi");
+  c.psi_max = r.Double("psi_max", 0);
+  c.R = r.Matrix("R");
+  c.S = r.Matrix("S");
+  c.lambda_min_R = r.Double("lambda_min_R");
+  c.lambda_max_R = r.Double("lambda_max_R");
+  c.mu = r.Double("mu");
+  c.phi = r.Double("phi");
+  c.eta = r.Double("eta");
+  c.eps = r.Double("eps");
+  c.eta_form = r.Choice("eta_form", certify::StringToEtaForm);
+  c.delta_bar = r.Double("delta_bar");
+  c.bound = r.Choice("bound", certify::StringToCertificateBound);
+  c.lyapunov_residual = r.Double("lyapunov_residual", 0);
+  c.proof = r.String("proof", "");
+  c.message = r.String("message", "");
+  c.verification = r.String("verification", "");
+  // A certificate without a solution (no_solution, numerical_failure) stores no R.
+  const bool no_r = c.R.size() == 0 && !c.certified;
+  if (!no_r && (c.R.rows() != n || c.R.cols() != n)) BadField(r.path, "certificate.R", "must be n×n");
+  const FieldReader region = r.Section("region");
+  c.region_c = region.Double("c");
+  c.region_radius = region.Double("radius");
+  c.ultimate_c = region.Double("ultimate_c");
+  c.attracting_c = region.Double("attracting_c");
+  c.region_c_proof = region.Double("c_proof");
+  c.region_c_estimate = region.Double("c_estimate", 0);
+  // Written for no_region only (and absent from documents written before them).
+  c.min_eta_ratio = region.Double("min_eta_ratio", 0);
+  c.min_eta_ratio_c = region.Double("min_eta_ratio_c", 0);
+  if (region.Has("chain")) c.chain = region.Doubles("chain");
+  c.finite_time = region.Double("finite_time", 0);
+  c.stay_radius = region.Double("stay_radius", 0);
+  c.final_radius = region.Double("final_radius", 0);
+  c.attracting_delta_bar = region.Double("attracting_delta_bar", 0);
+  c.eps_attracting = region.Double("eps_attracting", 0);
+  if (region.Has("final_box")) {
+    c.final_box = region.Vector("final_box");
+    if (c.final_box.size() != n) BadField(r.path, "certificate.region.final_box", "needs one entry per state");
   }
   return c;
+}
+
+certify::SampledCertificate SampledCertificateFromJson(const FieldReader& r, Eigen::Index n) {
+  certify::SampledCertificate s;
+  s.status = r.Choice("status", certify::StringToSampledStatus);
+  s.certified = r.Bool("certified");
+  s.sample_period = r.Double("sample_period");
+  s.psi = r.Double("psi");
+  s.psi_max = r.Double("psi_max", 0);
+  s.spectral_radius = r.Double("spectral_radius", 0);
+  s.R = r.Matrix("R");
+  if (s.R.size() > 0 && (s.R.rows() != n || s.R.cols() != n)) BadField(r.path, "sampled_certificate.R", "must be n×n");
+  s.lambda_min_R = r.Double("lambda_min_R");
+  s.lambda_max_R = r.Double("lambda_max_R");
+  s.mu = r.Double("mu");
+  s.contraction = r.Double("contraction");
+  s.log_norm = r.Double("log_norm");
+  s.hold_gain = r.Double("hold_gain");
+  s.zeta_bar = r.Double("zeta_bar");
+  s.excursion = r.Vector("excursion");
+  const FieldReader region = r.Section("region");
+  s.region_c = region.Double("c");
+  s.radius = region.Double("radius");
+  s.chain = region.Doubles("chain");
+  for (const json& level : region.Required("excursions")) s.chain_excursion.push_back(VectorFromJson(level));
+  s.attracting_c = region.Double("attracting_c");
+  s.ultimate_c = region.Double("ultimate_c");
+  s.finite_time = region.Double("finite_time");
+  s.final_box = region.Vector("final_box");
+  s.largest_sample_period = r.Double("largest_sample_period", 0);
+  s.message = r.String("message", "");
+  s.verification = r.String("verification", "");
+  return s;
+}
+
+// ---- tuning ----------------------------------------------------------------------------------
+
+json TuningToJson(const TuningRecord& t) {
+  if (t.param == "eigenvalues") {
+    return {{"param", t.param},
+            {"optimizer", t.optimizer},
+            {"evaluations", t.evaluations},
+            {"objective", t.objective},
+            {"objective_before", DoubleToJson(t.objective_before)},
+            {"objective_after", DoubleToJson(t.objective_after)},
+            {"bounds_respected", t.bounds_respected}};
+  }
+  json curve = json::array();
+  for (const auto& [psi, value] : t.curve) curve.push_back({DoubleToJson(psi), DoubleToJson(value)});
+  return {{"param", t.param},
+          {"objective", t.objective},
+          {"optimizer", t.optimizer},
+          {"evaluations", t.evaluations},
+          {"ok", t.ok},
+          {"psi_best", DoubleToJson(t.psi_best)},
+          {"objective_best", DoubleToJson(t.objective_best)},
+          {"psi_max", DoubleToJson(t.psi_max)},
+          {"interior_minimum", t.interior_minimum},
+          {"curve", curve},
+          {"message", t.message}};
+}
+
+TuningRecord TuningFromJson(const FieldReader& r) {
+  TuningRecord t;
+  t.param = r.String("param");
+  t.objective = r.String("objective");
+  t.optimizer = r.String("optimizer");
+  t.evaluations = r.Int("evaluations", 0);
+  if (t.param == "eigenvalues") {
+    t.objective_before = r.Double("objective_before");
+    t.objective_after = r.Double("objective_after");
+    t.bounds_respected = r.Bool("bounds_respected");
+    return t;
+  }
+  if (t.param != "psi") BadField(r.path, "tuning.param", "unknown value '" + t.param + "'");
+  t.ok = r.Bool("ok");
+  t.psi_best = r.Double("psi_best");
+  t.objective_best = r.Double("objective_best");
+  t.psi_max = r.Double("psi_max");
+  t.interior_minimum = r.Bool("interior_minimum");
+  for (const json& point : r.Required("curve")) {
+    if (!point.is_array() || point.size() != 2) BadField(r.path, "tuning.curve", "points must be [psi, value]");
+    t.curve.emplace_back(DoubleFromJson(point[0]), DoubleFromJson(point[1]));
+  }
+  t.message = r.String("message");
+  return t;
 }
 
 // 1-based byte offset of the first character of the number that makes json::parse(text) throw
@@ -149,123 +502,6 @@ size_t NumberOverflowOffset(const std::string& text) {
   } locator;
   json::sax_parse(text, &locator);
   return locator.offset;
-}
-
-std::vector<double> DoublesFromJson(const json& v) {
-  const Eigen::VectorXd x = VectorFromJson(v);
-  return std::vector<double>(x.data(), x.data() + x.size());
-}
-
-// The verifier's view of the document (certify::verify::DesignClaim); the common fields were
-// read into `d` already.
-void ReadClaim(const json& doc, const std::string& path, DesignDocument* d) {
-  certify::verify::DesignClaim& claim = d->claim;
-  const Eigen::Index n = static_cast<Eigen::Index>(d->states.size());
-  const Eigen::Index m = static_cast<Eigen::Index>(d->inputs.size());
-  claim.source = path;
-  claim.spec_sha256 = d->spec_sha256;
-  claim.states = d->states;
-  claim.inputs = d->inputs;
-  claim.x_star = d->x_star;
-  claim.u_star = d->u_star;
-  claim.A = d->A;
-  claim.B = d->B;
-  claim.K = d->K;
-  claim.A_C = d->A_C;
-  const json& op = doc["operating_point"];
-  if (op.contains("residual")) {
-    claim.residual = VectorFromJson(op["residual"]);
-    if (claim.residual->size() != n) BadField(path, "operating_point.residual", "needs one entry per state");
-  }
-  const json& controller = doc["controller"];
-  claim.structure = controller.value("structure", std::string());
-  claim.mode = controller.value("mode", std::string());
-  if (controller.contains("mask")) {
-    for (const json& row : controller["mask"]) claim.mask.push_back(row.get<std::vector<bool>>());
-  }
-  claim.has_limits = doc.contains("limits");
-  claim.u_min = d->u_min;
-  claim.u_max = d->u_max;
-  claim.rate_limit = d->rate_limit;
-  claim.sample_period = d->sample_period;
-  if (doc.contains("uncertainty")) {
-    const json& u = doc["uncertainty"];
-    claim.has_uncertainty = true;
-    claim.input_norm = DoubleFromJson(RequiredField(u, "input_norm", path, "uncertainty."));
-    claim.state_norm = DoubleFromJson(RequiredField(u, "state_norm", path, "uncertainty."));
-    claim.input = DoublesFromJson(RequiredField(u, "input", path, "uncertainty."));
-    claim.state = DoublesFromJson(RequiredField(u, "state", path, "uncertainty."));
-    if (!claim.input.empty() && claim.input.size() != static_cast<std::size_t>(m)) {
-      BadField(path, "uncertainty.input", "needs one entry per input, or none");
-    }
-    if (!claim.state.empty() && claim.state.size() != static_cast<std::size_t>(n)) {
-      BadField(path, "uncertainty.state", "needs one entry per state, or none");
-    }
-  }
-  if (doc.contains("sampled_certificate")) {
-    const json& sc = doc["sampled_certificate"];
-    const std::string p = "sampled_certificate.", pr = "sampled_certificate.region.";
-    certify::verify::ClaimedSampledCertificate& s = claim.sampled.emplace();
-    s.status = RequiredField(sc, "status", path, p).get<std::string>();
-    s.certified = RequiredField(sc, "certified", path, p).get<bool>();
-    s.sample_period = DoubleFromJson(RequiredField(sc, "sample_period", path, p));
-    s.psi = DoubleFromJson(RequiredField(sc, "psi", path, p));
-    s.R = MatrixFromJson(RequiredField(sc, "R", path, p));
-    if (s.R.size() > 0 && (s.R.rows() != n || s.R.cols() != n)) BadField(path, p + "R", "must be n×n");
-    s.lambda_min_R = DoubleFromJson(RequiredField(sc, "lambda_min_R", path, p));
-    s.lambda_max_R = DoubleFromJson(RequiredField(sc, "lambda_max_R", path, p));
-    s.mu = DoubleFromJson(RequiredField(sc, "mu", path, p));
-    s.contraction = DoubleFromJson(RequiredField(sc, "contraction", path, p));
-    s.log_norm = DoubleFromJson(RequiredField(sc, "log_norm", path, p));
-    s.hold_gain = DoubleFromJson(RequiredField(sc, "hold_gain", path, p));
-    s.zeta_bar = DoubleFromJson(RequiredField(sc, "zeta_bar", path, p));
-    s.excursion = DoublesFromJson(RequiredField(sc, "excursion", path, p));
-    const json& region = RequiredField(sc, "region", path, p);
-    s.c = DoubleFromJson(RequiredField(region, "c", path, pr));
-    s.radius = DoubleFromJson(RequiredField(region, "radius", path, pr));
-    s.chain = DoublesFromJson(RequiredField(region, "chain", path, pr));
-    for (const json& r : RequiredField(region, "excursions", path, pr)) s.chain_excursion.push_back(DoublesFromJson(r));
-    s.attracting_c = DoubleFromJson(RequiredField(region, "attracting_c", path, pr));
-    s.ultimate_c = DoubleFromJson(RequiredField(region, "ultimate_c", path, pr));
-    s.finite_time = DoubleFromJson(RequiredField(region, "finite_time", path, pr));
-    s.final_box = DoublesFromJson(RequiredField(region, "final_box", path, pr));
-  }
-  if (!d->has_certificate) return;
-  const json& c = doc["certificate"];
-  const json& region = RequiredField(c, "region", path, "certificate.");
-  certify::verify::ClaimedCertificate& cert = claim.certificate.emplace();
-  cert.status = RequiredField(c, "status", path, "certificate.").get<std::string>();
-  cert.certified = d->certified;
-  cert.psi = d->psi;
-  cert.R = d->R;
-  cert.lambda_min_R = d->lambda_min_R;
-  cert.lambda_max_R = d->lambda_max_R;
-  cert.mu = d->mu;
-  cert.phi = d->phi;
-  cert.eta = d->eta;
-  cert.eps = d->eps;
-  cert.delta_bar = d->delta_bar;
-  cert.eta_form = RequiredField(c, "eta_form", path, "certificate.").get<std::string>();
-  cert.bound = d->bound;
-  const std::string r = "certificate.region.";
-  cert.c = d->region_c;
-  cert.radius = DoubleFromJson(RequiredField(region, "radius", path, r));
-  cert.ultimate_c = DoubleFromJson(RequiredField(region, "ultimate_c", path, r));
-  cert.attracting_c = DoubleFromJson(RequiredField(region, "attracting_c", path, r));
-  cert.c_proof = DoubleFromJson(RequiredField(region, "c_proof", path, r));
-  if (region.contains("chain")) cert.chain = DoublesFromJson(region["chain"]);
-  auto optional = [&](const char* key, std::optional<double>* out) {
-    if (region.contains(key)) *out = DoubleFromJson(region[key]);
-  };
-  optional("finite_time", &cert.finite_time);
-  optional("stay_radius", &cert.stay_radius);
-  optional("final_radius", &cert.final_radius);
-  optional("attracting_delta_bar", &cert.attracting_delta_bar);
-  optional("eps_attracting", &cert.eps_attracting);
-  if (region.contains("final_box")) {
-    cert.final_box = DoublesFromJson(region["final_box"]);
-    if (cert.final_box.size() != static_cast<std::size_t>(n)) BadField(path, r + "final_box", "needs one entry per state");
-  }
 }
 
 }  // namespace
@@ -317,7 +553,7 @@ json CertificateToJson(const certify::Certificate& c) {
     region["min_eta_ratio"] = DoubleToJson(c.min_eta_ratio);
     region["min_eta_ratio_c"] = DoubleToJson(c.min_eta_ratio_c);
   }
-  if (c.region_c > 0 && std::isfinite(c.region_c)) {
+  if (HasRegion(c)) {
     region["chain"] = chain;
     region["finite_time"] = DoubleToJson(c.finite_time);
     region["stay_radius"] = DoubleToJson(c.stay_radius);
@@ -345,57 +581,88 @@ json CertificateToJson(const certify::Certificate& c) {
               {"lyapunov_residual", DoubleToJson(c.lyapunov_residual)},
               {"proof", c.proof},
               {"message", c.message},
-              {"claim", "for the continuous law u = u* - K (x - x*) and the spec's disturbances: e(0) in Omega_c = "
-                        "{e'Re <= c} stays in Omega_c, ||e(t)||^2 <= mu*exp(-phi*t)*||e(0)||^2 + eps, and e(t) is "
-                        "in Omega_attracting_c for t >= finite_time"}};
+              {"claim", kContinuousClaim}};
   if (!c.verification.empty()) out["verification"] = c.verification;
   return out;
 }
 
-json BuildDesignDocument(const DesignDocumentInput& in) {
-  const auto& spec = *in.spec;
-  const auto& op = *in.point;
-  const auto& lin = *in.linearization;
-  const auto& d = *in.design;
+DesignLimits DesignArtifact::LimitsOrNone() const {
+  if (limits) return *limits;
+  const Eigen::Index m = static_cast<Eigen::Index>(inputs.size());
+  return {Eigen::VectorXd::Constant(m, -kInf), Eigen::VectorXd::Constant(m, kInf), Eigen::VectorXd::Constant(m, kInf), 0};
+}
+
+DesignArtifact MakeDesignArtifact(const DesignArtifactInput& in) {
+  const model::PlantSpec& spec = *in.spec;
+  const design::Design& d = *in.design;
+  DesignArtifact a;
+  a.generator = {"stabilis", STABILIS_VERSION, in.command};
+  a.spec = {spec.file, spec.name, spec.title, spec.hash};
+  a.states = in.model->state_names();
+  a.inputs = in.model->input_names();
+  a.x_star = in.point->x;
+  a.u_star = in.point->u;
+  a.residual = in.point->residual;
+  a.is_equilibrium = in.point->is_equilibrium;
+  a.A = in.linearization->A;
+  a.B = in.linearization->B;
+  a.linearization_exact = in.linearization->exact;
+  ControllerRecord& c = a.controller;
+  c.structure = d.controller.structure;
+  c.mode = d.controller.mode;
+  c.mask = d.mask;
+  c.mask_rule = d.mask_rule;
+  c.K = d.K;
+  c.accepted = d.accepted;
+  c.message = d.message;
+  if (d.controller.mode == design::DesignMode::kEigenvalues) c.requested_eigenvalues = d.controller.eigenvalues;
+  c.placement = d.placement;
+  c.structured = d.structured;
+  c.pick = d.pick;
+  if (in.certified_pick) c.certified_pick = CertifiedPickRecord{in.certified_objective, *in.certified_pick};
+  a.A_C = d.A_C;
+  a.spectrum = d.spectrum;
+  // What the embedded controller enforces: command bounds from the inputs' `bounds`, the rate
+  // limits and sample period from the controller section.
+  DesignLimits limits{Eigen::VectorXd::Constant(spec.m(), -kInf), Eigen::VectorXd::Constant(spec.m(), kInf),
+                      Eigen::VectorXd::Constant(spec.m(), kInf), d.controller.sample_period};
+  for (int j = 0; j < spec.m(); ++j) {
+    if (spec.inputs[j].bounds) {
+      limits.u_min(j) = spec.inputs[j].bounds->lower;
+      limits.u_max(j) = spec.inputs[j].bounds->upper;
+    }
+  }
+  if (d.controller.rate_limits.size() == spec.m()) limits.rate_limit = d.controller.rate_limits;
+  a.limits = limits;
+  a.uncertainty = spec.uncertainty;
+  if (in.certificate) a.certificate = *in.certificate;
+  if (in.sampled) a.sampled_certificate = *in.sampled;
+  a.warnings = in.warnings;
+  return a;
+}
+
+json DesignArtifactToJson(const DesignArtifact& a) {
   json doc;
   doc["schema"] = kDesignSchema;
   doc["schema_version"] = kDesignSchemaVersion;
-  doc["generator"] = GeneratorToJson(in.command);
-  doc["spec"] = {{"file", spec.file}, {"name", spec.name}, {"title", spec.title}, {"sha256", spec.hash}};
-  doc["plant"] = {{"states", in.model->state_names()}, {"inputs", in.model->input_names()}};
-  doc["operating_point"] = {{"x", VectorToJson(op.x)},
-                            {"u", VectorToJson(op.u)},
-                            {"residual", VectorToJson(op.residual)},
-                            {"is_equilibrium", op.is_equilibrium}};
-  doc["linearization"] = {{"A", MatrixToJson(lin.A)}, {"B", MatrixToJson(lin.B)}, {"exact", lin.exact}};
-  doc["controller"] = ControllerToJson(d);
-  if (const certify::CertifiedPickResult* r = in.certified_pick) {
-    doc["controller"]["certified_pick"] = {{"objective", in.certified_objective},
-                                           {"optimizer", r->optimizer},
-                                           {"evaluations", r->evaluations},
-                                           {"objective_before", DoubleToJson(r->objective_before)},
-                                           {"objective_after", DoubleToJson(r->objective_after)},
-                                           {"improved", r->improved},
-                                           {"psi", DoubleToJson(r->psi)},
-                                           {"message", r->message}};
-  }
-  doc["closed_loop"] = {{"A_C", MatrixToJson(d.A_C)}, {"spectrum", SpectrumToJson(d.spectrum)}};
-  doc["limits"] = LimitsToJson(spec, d);
-  const model::UncertaintySpec& u = spec.uncertainty;
-  doc["uncertainty"] = {{"input_norm", DoubleToJson(u.input_norm)},
-                        {"state_norm", DoubleToJson(u.state_norm)},
-                        {"input", VectorToJson(Eigen::Map<const Eigen::VectorXd>(u.input_components.data(),
-                                                                                 static_cast<Eigen::Index>(u.input_components.size())))},
-                        {"state", VectorToJson(Eigen::Map<const Eigen::VectorXd>(u.state_components.data(),
-                                                                                 static_cast<Eigen::Index>(u.state_components.size())))}};
-  if (in.certificate) doc["certificate"] = CertificateToJson(*in.certificate);
-  if (in.sampled) doc["sampled_certificate"] = SampledCertificateToJson(*in.sampled);
-  if (!in.warnings.empty()) doc["warnings"] = in.warnings;
+  doc["generator"] = {{"program", a.generator.program}, {"version", a.generator.version}, {"command", a.generator.command}};
+  doc["spec"] = {{"file", a.spec.file}, {"name", a.spec.name}, {"title", a.spec.title}, {"sha256", a.spec.sha256}};
+  doc["plant"] = {{"states", a.states}, {"inputs", a.inputs}};
+  doc["operating_point"] = {{"x", VectorToJson(a.x_star)}, {"u", VectorToJson(a.u_star)}, {"is_equilibrium", a.is_equilibrium}};
+  if (a.residual.size() > 0) doc["operating_point"]["residual"] = VectorToJson(a.residual);
+  doc["linearization"] = {{"A", MatrixToJson(a.A)}, {"B", MatrixToJson(a.B)}, {"exact", a.linearization_exact}};
+  doc["controller"] = ControllerToJson(a.controller);
+  doc["closed_loop"] = {{"A_C", MatrixToJson(a.A_C)}, {"spectrum", SpectrumToJson(a.spectrum)}};
+  if (a.limits) doc["limits"] = LimitsToJson(*a.limits);
+  if (a.uncertainty) doc["uncertainty"] = UncertaintyToJson(*a.uncertainty);
+  if (a.certificate) doc["certificate"] = CertificateToJson(*a.certificate);
+  if (a.sampled_certificate) doc["sampled_certificate"] = SampledCertificateToJson(*a.sampled_certificate);
+  if (a.tuning) doc["tuning"] = TuningToJson(*a.tuning);
+  if (!a.warnings.empty()) doc["warnings"] = a.warnings;
   return doc;
 }
 
-DesignDocument ParseDesignDocument(const std::string& text, const std::string& path) {
-  DesignDocument d;
+json ParseJsonDocument(const std::string& text, const std::string& path) {
   // nlohmann reports a byte offset: turn it into line:column.
   auto at = [&](size_t byte) -> SourcePosition {
     size_t line = 1, column = 1;
@@ -410,7 +677,7 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
     return {path, static_cast<int>(line), static_cast<int>(column)};
   };
   try {
-    d.raw = json::parse(text);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(at(e.byte), std::string("JSON syntax: ") + e.what());
   } catch (const json::out_of_range& e) {
@@ -418,7 +685,10 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
     // interface has (found by fuzzing).
     throw InputError(at(NumberOverflowOffset(text)), std::string("JSON number: ") + e.what());
   }
-  const json& doc = d.raw;
+}
+
+DesignArtifact DesignArtifactFromJson(const json& doc, const std::string& path) {
+  DesignArtifact a;
   try {
     if (!doc.is_object() || doc.value("schema", std::string()) != kDesignSchema) {
       BadField(path, "schema", "this is not a Stabilis design document");
@@ -426,95 +696,167 @@ DesignDocument ParseDesignDocument(const std::string& text, const std::string& p
     // Read as a JSON number, not with value<int>(): converting 1e300 to int is undefined
     // behaviour (see tools/fuzz/RESULTS.md).
     const auto version = doc.find("schema_version");
-    if (version == doc.end() || !version->is_number() ||
-        version->get<double>() != kDesignSchemaVersion) {
+    if (version == doc.end() || !version->is_number() || version->get<double>() != kDesignSchemaVersion) {
       BadField(path, "schema_version", "unsupported version (this Stabilis reads 1)");
     }
-    const json& spec = RequiredField(doc, "spec", path, "");
-    d.spec_file = RequiredField(spec, "file", path, "spec.").get<std::string>();
-    d.spec_name = RequiredField(spec, "name", path, "spec.").get<std::string>();
-    d.spec_sha256 = RequiredField(spec, "sha256", path, "spec.").get<std::string>();
-    const json& plant = RequiredField(doc, "plant", path, "");
-    d.states = RequiredField(plant, "states", path, "plant.").get<std::vector<std::string>>();
-    d.inputs = RequiredField(plant, "inputs", path, "plant.").get<std::vector<std::string>>();
-    const json& op = RequiredField(doc, "operating_point", path, "");
-    d.x_star = VectorFromJson(RequiredField(op, "x", path, "operating_point."));
-    d.u_star = VectorFromJson(RequiredField(op, "u", path, "operating_point."));
-    const json& lin = RequiredField(doc, "linearization", path, "");
-    d.A = MatrixFromJson(RequiredField(lin, "A", path, "linearization."));
-    d.B = MatrixFromJson(RequiredField(lin, "B", path, "linearization."));
-    const json& controller = RequiredField(doc, "controller", path, "");
-    d.K = MatrixFromJson(RequiredField(controller, "K", path, "controller."));
-    if (controller.contains("accepted")) d.accepted = controller["accepted"].get<bool>();
-    if (controller.contains("message")) d.controller_message = controller["message"].get<std::string>();
-    d.A_C = MatrixFromJson(RequiredField(RequiredField(doc, "closed_loop", path, ""), "A_C", path, "closed_loop."));
-    const Eigen::Index n = static_cast<Eigen::Index>(d.states.size());
-    const Eigen::Index m = static_cast<Eigen::Index>(d.inputs.size());
-    if (d.x_star.size() != n || d.u_star.size() != m || d.A.rows() != n || d.A.cols() != n ||
-        d.B.rows() != n || d.B.cols() != m || d.K.rows() != m || d.K.cols() != n ||
-        d.A_C.rows() != n || d.A_C.cols() != n) {
+    const FieldReader top{doc, path, ""};
+    if (top.Has("generator")) {
+      const FieldReader g = top.Section("generator");
+      a.generator = {g.String("program", ""), g.String("version", ""), g.String("command", "")};
+    }
+    const FieldReader spec = top.Section("spec");
+    a.spec = {spec.String("file"), spec.String("name"), spec.String("title", ""), spec.String("sha256")};
+    const FieldReader plant = top.Section("plant");
+    a.states = plant.Required("states").get<std::vector<std::string>>();
+    a.inputs = plant.Required("inputs").get<std::vector<std::string>>();
+    const Eigen::Index n = static_cast<Eigen::Index>(a.states.size());
+    const Eigen::Index m = static_cast<Eigen::Index>(a.inputs.size());
+    const FieldReader op = top.Section("operating_point");
+    a.x_star = op.Vector("x");
+    a.u_star = op.Vector("u");
+    if (op.Has("residual")) {
+      a.residual = op.Vector("residual");
+      if (a.residual.size() != n) BadField(path, "operating_point.residual", "needs one entry per state");
+    }
+    a.is_equilibrium = op.Bool("is_equilibrium", false);
+    const FieldReader lin = top.Section("linearization");
+    a.A = lin.Matrix("A");
+    a.B = lin.Matrix("B");
+    a.linearization_exact = lin.Bool("exact", false);
+    a.controller = ControllerFromJson(top.Section("controller"));
+    const FieldReader closed = top.Section("closed_loop");
+    a.A_C = closed.Matrix("A_C");
+    if (closed.Has("spectrum")) a.spectrum = SpectrumFromJson(closed.Section("spectrum"));
+    const Eigen::MatrixXd& K = a.controller.K;
+    if (a.x_star.size() != n || a.u_star.size() != m || a.A.rows() != n || a.A.cols() != n || a.B.rows() != n ||
+        a.B.cols() != m || K.rows() != m || K.cols() != n || a.A_C.rows() != n || a.A_C.cols() != n) {
       BadField(path, "plant", "matrix sizes do not match the numbers of states and inputs");
     }
-    const double inf = std::numeric_limits<double>::infinity();
-    d.u_min = Eigen::VectorXd::Constant(m, -inf);
-    d.u_max = Eigen::VectorXd::Constant(m, inf);
-    d.rate_limit = Eigen::VectorXd::Constant(m, inf);
-    if (doc.contains("limits")) {
-      const json& l = doc["limits"];
-      d.u_min = VectorFromJson(RequiredField(l, "u_min", path, "limits."));
-      d.u_max = VectorFromJson(RequiredField(l, "u_max", path, "limits."));
-      d.rate_limit = VectorFromJson(RequiredField(l, "rate_limit", path, "limits."));
-      d.sample_period = DoubleFromJson(RequiredField(l, "sample_period", path, "limits."));
-      if (d.u_min.size() != m || d.u_max.size() != m || d.rate_limit.size() != m) {
-        BadField(path, "limits", "needs one entry per input in u_min, u_max and rate_limit");
-      }
-      for (Eigen::Index j = 0; j < m; ++j) {
-        if (!(d.u_min(j) <= d.u_max(j))) BadField(path, "limits", "u_min must not exceed u_max");
-        if (!(d.rate_limit(j) > 0)) BadField(path, "limits.rate_limit", "rate limits must be > 0");
-      }
-      if (!(d.sample_period >= 0) || !std::isfinite(d.sample_period)) {
-        BadField(path, "limits.sample_period", "must be a finite number >= 0");
-      }
+    const design::GainMask& mask = a.controller.mask;
+    if (mask.size() > 0 && (mask.rows() != m || mask.cols() != n)) BadField(path, "controller.mask", "must be m×n");
+    if (top.Has("limits")) a.limits = LimitsFromJson(top.Section("limits"), m);
+    if (top.Has("uncertainty")) {
+      a.uncertainty = UncertaintyFromJson(top.Section("uncertainty"), static_cast<std::size_t>(n), static_cast<std::size_t>(m));
     }
-    if (doc.contains("certificate")) {
-      const json& c = doc["certificate"];
-      d.has_certificate = true;
-      d.psi = DoubleFromJson(RequiredField(c, "psi", path, "certificate."));
-      d.R = MatrixFromJson(RequiredField(c, "R", path, "certificate."));
-      d.S = MatrixFromJson(RequiredField(c, "S", path, "certificate."));
-      d.lambda_min_R = DoubleFromJson(RequiredField(c, "lambda_min_R", path, "certificate."));
-      d.lambda_max_R = DoubleFromJson(RequiredField(c, "lambda_max_R", path, "certificate."));
-      d.mu = DoubleFromJson(RequiredField(c, "mu", path, "certificate."));
-      d.phi = DoubleFromJson(RequiredField(c, "phi", path, "certificate."));
-      d.eta = DoubleFromJson(RequiredField(c, "eta", path, "certificate."));
-      d.eps = DoubleFromJson(RequiredField(c, "eps", path, "certificate."));
-      d.delta_bar = DoubleFromJson(RequiredField(c, "delta_bar", path, "certificate."));
-      const json& region = RequiredField(c, "region", path, "certificate.");
-      d.region_c = DoubleFromJson(RequiredField(region, "c", path, "certificate.region."));
-      // Written for no_region only (and absent from documents written before them).
-      if (region.contains("min_eta_ratio")) d.min_eta_ratio = DoubleFromJson(region["min_eta_ratio"]);
-      if (region.contains("min_eta_ratio_c")) d.min_eta_ratio_c = DoubleFromJson(region["min_eta_ratio_c"]);
-      d.bound = RequiredField(c, "bound", path, "certificate.").get<std::string>();
-      d.certified = RequiredField(c, "certified", path, "certificate.").get<bool>();
-      // A certificate without a solution (no_solution, numerical_failure) stores no R.
-      const bool no_r = d.R.size() == 0 && !d.certified;
-      if (!no_r && (d.R.rows() != n || d.R.cols() != n)) BadField(path, "certificate.R", "must be n×n");
+    if (top.Has("certificate")) a.certificate = CertificateFromJson(top.Section("certificate"), n);
+    if (top.Has("sampled_certificate")) {
+      a.sampled_certificate = SampledCertificateFromJson(top.Section("sampled_certificate"), n);
     }
-    ReadClaim(doc, path, &d);
+    if (top.Has("tuning")) a.tuning = TuningFromJson(top.Section("tuning"));
+    if (top.Has("warnings")) a.warnings = doc["warnings"].get<std::vector<std::string>>();
   } catch (const json::exception& e) {
     throw InputError({path, 0, 0}, std::string("design.json has a field of the wrong type: ") + e.what());
   } catch (const std::invalid_argument& e) {
     throw InputError({path, 0, 0}, std::string("design.json: ") + e.what());
   }
-  return d;
+  return a;
 }
 
-DesignDocument ReadDesignDocument(const std::string& path) {
+DesignArtifact DesignArtifactFromText(const std::string& text, const std::string& path) {
+  return DesignArtifactFromJson(ParseJsonDocument(text, path), path);
+}
+
+DesignArtifact ReadDesignArtifact(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError({path, 0, 0}, "cannot read the file");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return ParseDesignDocument(buffer.str(), path);
+  return DesignArtifactFromText(buffer.str(), path);
+}
+
+DesignArtifact AsWritten(const DesignArtifact& a) { return DesignArtifactFromJson(DesignArtifactToJson(a), a.spec.file); }
+
+certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string& source) {
+  certify::verify::DesignClaim claim;
+  claim.source = source;
+  claim.spec_sha256 = a.spec.sha256;
+  claim.states = a.states;
+  claim.inputs = a.inputs;
+  claim.x_star = a.x_star;
+  claim.u_star = a.u_star;
+  if (a.residual.size() > 0) claim.residual = a.residual;
+  claim.A = a.A;
+  claim.B = a.B;
+  claim.K = a.controller.K;
+  claim.A_C = a.A_C;
+  claim.structure = design::StructureKindToString(a.controller.structure);
+  claim.mode = design::DesignModeToString(a.controller.mode);
+  const design::GainMask& mask = a.controller.mask;
+  for (Eigen::Index j = 0; j < mask.rows(); ++j) {
+    std::vector<bool>& row = claim.mask.emplace_back();
+    for (Eigen::Index i = 0; i < mask.cols(); ++i) row.push_back(mask(j, i));
+  }
+  claim.has_limits = a.limits.has_value();
+  const DesignLimits limits = a.LimitsOrNone();
+  claim.u_min = limits.u_min;
+  claim.u_max = limits.u_max;
+  claim.rate_limit = limits.rate_limit;
+  claim.sample_period = limits.sample_period;
+  if (a.uncertainty) {
+    claim.has_uncertainty = true;
+    claim.input_norm = a.uncertainty->input_norm;
+    claim.state_norm = a.uncertainty->state_norm;
+    claim.input = a.uncertainty->input_components;
+    claim.state = a.uncertainty->state_components;
+  }
+  if (a.sampled_certificate) {
+    const certify::SampledCertificate& sc = *a.sampled_certificate;
+    certify::verify::ClaimedSampledCertificate& s = claim.sampled.emplace();
+    auto doubles = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+    s.status = certify::SampledStatusToString(sc.status);
+    s.certified = sc.certified;
+    s.sample_period = sc.sample_period;
+    s.psi = sc.psi;
+    s.R = sc.R;
+    s.lambda_min_R = sc.lambda_min_R;
+    s.lambda_max_R = sc.lambda_max_R;
+    s.mu = sc.mu;
+    s.contraction = sc.contraction;
+    s.log_norm = sc.log_norm;
+    s.hold_gain = sc.hold_gain;
+    s.zeta_bar = sc.zeta_bar;
+    s.excursion = doubles(sc.excursion);
+    s.c = sc.region_c;
+    s.radius = sc.radius;
+    s.chain = sc.chain;
+    for (const Eigen::VectorXd& r : sc.chain_excursion) s.chain_excursion.push_back(doubles(r));
+    s.attracting_c = sc.attracting_c;
+    s.ultimate_c = sc.ultimate_c;
+    s.finite_time = sc.finite_time;
+    s.final_box = doubles(sc.final_box);
+  }
+  if (!a.certificate) return claim;
+  const certify::Certificate& c = *a.certificate;
+  certify::verify::ClaimedCertificate& cert = claim.certificate.emplace();
+  cert.status = certify::CertificateStatusToString(c.status);
+  cert.certified = c.certified;
+  cert.psi = c.psi;
+  cert.R = c.R;
+  cert.lambda_min_R = c.lambda_min_R;
+  cert.lambda_max_R = c.lambda_max_R;
+  cert.mu = c.mu;
+  cert.phi = c.phi;
+  cert.eta = c.eta;
+  cert.eps = c.eps;
+  cert.delta_bar = c.delta_bar;
+  cert.eta_form = certify::EtaFormToString(c.eta_form);
+  cert.bound = certify::CertificateBoundToString(c.bound);
+  cert.c = c.region_c;
+  cert.radius = c.region_radius;
+  cert.ultimate_c = c.ultimate_c;
+  cert.attracting_c = c.attracting_c;
+  cert.c_proof = c.region_c_proof;
+  // The descent and envelope, as the document records them: only with a region.
+  if (HasRegion(c)) {
+    cert.chain = c.chain;
+    cert.finite_time = c.finite_time;
+    cert.stay_radius = c.stay_radius;
+    cert.final_radius = c.final_radius;
+    cert.attracting_delta_bar = c.attracting_delta_bar;
+    cert.eps_attracting = c.eps_attracting;
+    cert.final_box = std::vector<double>(c.final_box.data(), c.final_box.data() + c.final_box.size());
+  }
+  return claim;
 }
 
 }  // namespace stabilis::report

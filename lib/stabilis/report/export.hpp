@@ -27,7 +27,7 @@ inline constexpr const char* kRuntimeSchema = "stabilis.runtime";
 inline constexpr int kRuntimeSchemaVersion = 1;
 
 struct ExportInput {
-  const DesignDocument* design = nullptr;
+  const DesignArtifact* design = nullptr;
   std::string design_sha256;  // of the design.json bytes
   std::string command;        // the command line, for the banner
 };
