@@ -12,8 +12,6 @@
 //   sample_period  the sampled certificate over Ts = largest/points … largest (the largest certified
 //                Ts by bisection): DIR/sample_period_tuning.json and DIR/sample_period.svg; exit 1
 //                when no period certifies.
-#include <fmt/core.h>
-
 #include <iostream>
 
 #include "cli.hpp"
@@ -40,26 +38,14 @@ int RunTuneAlpha(const TuneArgs& args) {
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(model::ReadPlantSpec(args.spec));
   const pipeline::AlphaTuneOutcome outcome =
       pipeline::TuneHomotopyAlpha(problem, {args.alpha_min, args.alpha_max, args.alpha_points, g_command_line});
-  const homotopy::AlphaTuningResult& r = outcome.result;
   const nlohmann::json& doc = outcome.document;
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"alpha_tuning.json", doc.dump(1) + "\n"}});
   if (args.json) {
     PrintJson(doc);
   } else {
-    std::string out = fmt::format("tune alpha of {}: min time to lambda = 1 subject to max |u| <= u_max\n",
-                                  problem.spec.name);
-    out += fmt::format("  {:>12}  {:>16}  {:>12}  {:>12}  {}\n", "alpha", "time to lambda=1", "max|u|",
-                       "max|u|/u_max", "");
-    for (const auto& s : r.curve) {
-      out += fmt::format("  {:>12.6g}  {:>16}  {:>12.6g}  {:>12.4g}  {}{}\n", s.alpha,
-                         s.arrived ? fmt::format("{:.6g} s", s.t_arrival) : std::string("never"), s.max_abs_u,
-                         s.max_u_ratio, s.feasible ? "feasible" : "infeasible",
-                         s.arrived ? "" : fmt::format(" ({})", homotopy::HomotopyRunStatusToString(s.status)));
-    }
-    out += fmt::format("  {} evaluations by {}\n  {}\n", r.evaluations, r.optimizer, r.message);
-    std::cout << out;
+    std::cout << pipeline::AlphaTuneToText(outcome, problem.spec.name);
   }
-  return r.ok ? kSuccess : kNegativeVerdict;
+  return outcome.result.ok ? kSuccess : kNegativeVerdict;
 }
 
 int RunTuneSamplePeriod(const TuneArgs& args) {
@@ -74,21 +60,7 @@ int RunTuneSamplePeriod(const TuneArgs& args) {
   if (args.json) {
     PrintJson(doc);
   } else {
-    std::string out = fmt::format("tune sample_period of {}: the sampled (zero-order-hold) certificate against Ts\n",
-                                  p.spec.name);
-    if (!outcome.ok()) {
-      out += "  no period certifies a region\n";
-    } else {
-      out += fmt::format("  largest certified Ts: {:.6g} s\n", outcome.largest_sample_period);
-      out += fmt::format("  {:>12}  {:>10}  {:>10}  {:>12}  {:>14}  {:>14}\n", "Ts [s]", "status", "||Phi||_R",
-                         "region r", "ultimate r", "|final box|");
-      for (const auto& pt : outcome.curve) {
-        out += fmt::format("  {:>12.6g}  {:>10}  {:>10.6g}  {:>12.4g}  {:>14.4g}  {:>14.4g}\n", pt.sample_period,
-                           pt.status, pt.contraction, pt.region_radius, pt.ultimate_radius, pt.final_box_norm);
-      }
-      out += "  (designer's figures at each Ts; stabilis verify proves a design at the spec's Ts)\n";
-    }
-    std::cout << out;
+    std::cout << pipeline::SamplePeriodTuneToText(outcome, p.spec.name);
   }
   return outcome.ok() ? kSuccess : kNegativeVerdict;
 }
@@ -103,34 +75,15 @@ int RunTune(const TuneArgs& args) {
       args.objective == "region" ? certify::PsiObjective::kMaximizeRegion : certify::PsiObjective::kMinimizeEps;
   request.command = g_command_line;
   const pipeline::TuneOutcome outcome = pipeline::TuneDesign(p, request);
-  const design::Design& d = outcome.design;
   const nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
-  const report::TuningRecord& tuning = *outcome.artifact.tuning;
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
   for (const std::string& w : outcome.artifact.warnings) std::cerr << p.spec.file << ": warning: " << w << "\n";
-  const bool ok = outcome.ok();
   if (args.json) {
     PrintJson(doc);
   } else {
-    std::string out = fmt::format("tune {} of {}\n", args.param, p.spec.name);
-    if (args.param == "psi") {
-      out += fmt::format("  {}: psi = {:.6g} (psi_max = {:.6g}), objective {:.6g}; {} evaluations by {}\n",
-                         tuning.objective, tuning.psi_best, tuning.psi_max, tuning.objective_best, tuning.evaluations,
-                         tuning.optimizer);
-      out += std::string("  ") + (tuning.interior_minimum
-                                      ? "the optimum is interior: eps(psi) does not shrink all the way to psi_max"
-                                      : "the optimum is at an end of the range") + "\n";
-      out += "  " + tuning.message + "\n";
-    } else {
-      out += fmt::format("  {} by {}: {:.6g} -> {:.6g} in {} evaluations\n", tuning.objective, tuning.optimizer,
-                         tuning.objective_before, tuning.objective_after, tuning.evaluations);
-      out += "  " + d.message + "\n";
-    }
-    out += outcome.certificate ? "certificate:\n  " + outcome.certificate->BriefReport() + "\n"
-                               : "certificate: none (no admissible psi); design.json has no certificate section\n";
-    std::cout << out;
+    std::cout << pipeline::TuneOutcomeToText(outcome, p.spec.name);
   }
-  return ok ? kSuccess : kNegativeVerdict;
+  return outcome.ok() ? kSuccess : kNegativeVerdict;
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 #include "stabilis/report/svg_plot.hpp"
 #include "stabilis/certify/sampled_certificate.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -160,6 +162,61 @@ AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, con
   AlphaTuneOutcome out;
   out.result = homotopy::TuneAlpha(simulator, homotopy::RunOptionsFromSpec(problem), options);
   out.document = report::AlphaTuningToJson(problem, out.result, request.command);
+  return out;
+}
+
+std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spec_name) {
+  const report::TuningRecord& tuning = *outcome.artifact.tuning;
+  std::string out = fmt::format("tune {} of {}\n", tuning.param, spec_name);
+  if (tuning.param == "psi") {
+    out += fmt::format("  {}: psi = {:.6g} (psi_max = {:.6g}), objective {:.6g}; {} evaluations by {}\n",
+                       tuning.objective, tuning.psi_best, tuning.psi_max, tuning.objective_best, tuning.evaluations,
+                       tuning.optimizer);
+    out += std::string("  ") + (tuning.interior_minimum
+                                    ? "the optimum is interior: eps(psi) does not shrink all the way to psi_max"
+                                    : "the optimum is at an end of the range") + "\n";
+    out += "  " + tuning.message + "\n";
+  } else {
+    out += fmt::format("  {} by {}: {:.6g} -> {:.6g} in {} evaluations\n", tuning.objective, tuning.optimizer,
+                       tuning.objective_before, tuning.objective_after, tuning.evaluations);
+    out += "  " + outcome.design.message + "\n";
+  }
+  out += outcome.certificate ? "certificate:\n  " + outcome.certificate->BriefReport() + "\n"
+                             : "certificate: none (no admissible psi); design.json has no certificate section\n";
+  return out;
+}
+
+std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const std::string& spec_name) {
+  std::string out = fmt::format("tune sample_period of {}: the sampled (zero-order-hold) certificate against Ts\n",
+                                spec_name);
+  if (!outcome.ok()) {
+    out += "  no period certifies a region\n";
+  } else {
+    out += fmt::format("  largest certified Ts: {:.6g} s\n", outcome.largest_sample_period);
+    out += fmt::format("  {:>12}  {:>10}  {:>10}  {:>12}  {:>14}  {:>14}\n", "Ts [s]", "status", "||Phi||_R",
+                       "region r", "ultimate r", "|final box|");
+    for (const auto& pt : outcome.curve) {
+      out += fmt::format("  {:>12.6g}  {:>10}  {:>10.6g}  {:>12.4g}  {:>14.4g}  {:>14.4g}\n", pt.sample_period,
+                         pt.status, pt.contraction, pt.region_radius, pt.ultimate_radius, pt.final_box_norm);
+    }
+    out += "  (designer's figures at each Ts; stabilis verify proves a design at the spec's Ts)\n";
+  }
+  return out;
+}
+
+std::string AlphaTuneToText(const AlphaTuneOutcome& outcome, const std::string& spec_name) {
+  std::string out = fmt::format("tune alpha of {}: min time to lambda = 1 subject to max |u| <= u_max\n",
+                                spec_name);
+  out += fmt::format("  {:>12}  {:>16}  {:>12}  {:>12}  {}\n", "alpha", "time to lambda=1", "max|u|",
+                     "max|u|/u_max", "");
+  for (const auto& s : outcome.result.curve) {
+    out += fmt::format("  {:>12.6g}  {:>16}  {:>12.6g}  {:>12.4g}  {}{}\n", s.alpha,
+                       s.arrived ? fmt::format("{:.6g} s", s.t_arrival) : std::string("never"), s.max_abs_u,
+                       s.max_u_ratio, s.feasible ? "feasible" : "infeasible",
+                       s.arrived ? "" : fmt::format(" ({})", homotopy::HomotopyRunStatusToString(s.status)));
+  }
+  out += fmt::format("  {} evaluations by {}\n  {}\n", outcome.result.evaluations, outcome.result.optimizer,
+                     outcome.result.message);
   return out;
 }
 

@@ -49,6 +49,8 @@ struct TuneOutcome {
 
 // @throws InputError when the spec has no controller section (or a bad one).
 TuneOutcome TuneDesign(const LoadedPlant& plant, const TuneRequest& request);
+// What `stabilis tune` prints for it: the optimum, the optimiser, and the certificate.
+std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spec_name);
 
 // `tune --param sample_period` (issue 22): the sampled certificate over a grid of periods, for
 // the trade-off between Tₛ and what is certified (designer's figures; `verify` proves the design at
@@ -73,6 +75,8 @@ struct SamplePeriodTuneOutcome {
 };
 // @throws InputError when the spec has no controller section.
 SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& plant, const SamplePeriodTuneRequest& request);
+// The trade-off table `stabilis tune --param sample_period` prints.
+std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const std::string& spec_name);
 
 struct AlphaTuneRequest {
   double alpha_min = 0, alpha_max = 0;  // 0: the spec's α / 100 and · 100
@@ -89,5 +93,7 @@ struct AlphaTuneOutcome {
 // kept below 0.99 / Ts of the spec's sampled controller. @throws PreconditionError for options
 // out of range (the message names the field).
 AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, const AlphaTuneRequest& request);
+// The trade-off curve `stabilis tune --param alpha` prints.
+std::string AlphaTuneToText(const AlphaTuneOutcome& outcome, const std::string& spec_name);
 
 }  // namespace stabilis::pipeline
