@@ -145,6 +145,19 @@ TEST(SpecErrors, OutputUsingAnInput) {
 
 TEST(SpecErrors, ReservedName) { ExpectError(Replace(kGood, "  - u\n", "  - pi\n"), {9, 5, "'pi' is reserved"}); }
 
+TEST(SpecErrors, DeclaredEquilibriumIsABool) {
+  EXPECT_TRUE(ParsePlantSpec(kGood, "good.yaml").operating_point.declared_equilibrium);
+  const std::string declared = std::string(kGood) + "  equilibrium: false\n";
+  EXPECT_FALSE(ParsePlantSpec(declared, "good.yaml").operating_point.declared_equilibrium);
+  ExpectError(std::string(kGood) + "  equilibrium: maybe\n", {15, 16, "equilibrium must be true or false, found 'maybe'"});
+  ExpectError(std::string(kGood) + "  equilibrium: [false]\n", {15, 16, "must be true or false, found a list"});
+}
+
+TEST(SpecErrors, ATrimCannotDeclareANonEquilibrium) {
+  ExpectError(Replace(kGood, "  states: [0]\n  inputs: [0]\n", "  trim: {states: {x: 1}}\n  equilibrium: false\n"),
+              {14, 16, "a trim solves f(x*, u*) = 0"});
+}
+
 TEST(SpecErrors, UnreadableFile) {
   try {
     ReadPlantSpec("/nonexistent/spec.yaml");

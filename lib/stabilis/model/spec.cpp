@@ -19,6 +19,7 @@ namespace {
 
 using yaml::CheckedKeys;
 using yaml::KindName;
+using yaml::ScalarBool;
 using yaml::ScalarDouble;
 using yaml::ScalarExpression;
 using yaml::Where;
@@ -571,12 +572,20 @@ class SpecReader {
   void ReadOperatingPoint(const YAML::Node& node) {
     OperatingPointSpec& op = spec_.operating_point;
     op.where = Where(file_, node);
-    CheckedKeys(file_, node, "operating_point", {"states", "inputs", "trim"});
+    CheckedKeys(file_, node, "operating_point", {"states", "inputs", "trim", "equilibrium"});
     const size_t n = spec_.states.size(), m = spec_.inputs.size();
+    if (const YAML::Node declared = node["equilibrium"]) {
+      op.declared_equilibrium = ScalarBool(file_, declared, "operating_point equilibrium");
+    }
     if (node["trim"]) {
       if (node["states"] || node["inputs"]) {
         throw InputError(Where(file_, node), "operating_point takes either 'trim' or "
                                              "'states' and 'inputs', not both");
+      }
+      if (!op.declared_equilibrium) {
+        throw InputError(Where(file_, node["equilibrium"]),
+                         "a trim solves f(x*, u*) = 0, so it cannot declare 'equilibrium: false'; "
+                         "give the point as 'states' and 'inputs' instead");
       }
       YAML::Node trim = node["trim"];
       CheckedKeys(file_, trim, "trim", {"states", "inputs", "guess"});

@@ -60,6 +60,11 @@ struct OperatingPointSpec {
   std::vector<GiNaC::ex> u;
   std::vector<bool> x_free, u_free;  // trim only
   std::vector<double> x_guess, u_guess;
+  // `equilibrium:` (default true). false declares an explicit point that is meant not to be an
+  // equilibrium, f(x*, u*) ≠ 0 (Rubio 2018 linearizes the manipulator at x = 0, u = 0, where
+  // gravity gives ẋ₆ = g): `check` then accepts it, and the remainder δ carries f(x*, u*).
+  // Undeclared, such a point is a negative verdict of `check`. A trim may not declare false.
+  bool declared_equilibrium = true;
   SourcePosition where;
 };
 

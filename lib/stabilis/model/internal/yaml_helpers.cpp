@@ -59,6 +59,16 @@ double ScalarDouble(const std::string& file, const YAML::Node& node, const std::
   return value;
 }
 
+bool ScalarBool(const std::string& file, const YAML::Node& node, const std::string& what) {
+  if (!node.IsScalar()) {
+    throw InputError(Where(file, node), what + " must be true or false, found " + KindName(node));
+  }
+  const std::string& text = node.Scalar();
+  if (text == "true") return true;
+  if (text == "false") return false;
+  throw InputError(Where(file, node), what + " must be true or false, found '" + text + "'");
+}
+
 GiNaC::ex ScalarExpression(const std::string& file, const YAML::Node& node,
                            const std::string& what, const SymbolLookup& lookup) {
   if (!node.IsScalar()) {

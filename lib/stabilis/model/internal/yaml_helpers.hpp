@@ -60,6 +60,10 @@ std::vector<std::string> CheckedKeys(const std::string& file, const YAML::Node& 
 // A scalar read as a finite double (decimal literal only). @throws InputError otherwise.
 double ScalarDouble(const std::string& file, const YAML::Node& node, const std::string& what);
 
+// A scalar read as a boolean: exactly `true` or `false` (not YAML 1.1's yes/no/on/off, which read
+// as text in the rest of a spec). @throws InputError otherwise.
+bool ScalarBool(const std::string& file, const YAML::Node& node, const std::string& what);
+
 // A scalar parsed as an expression with `lookup`. Numbers stay exact.
 GiNaC::ex ScalarExpression(const std::string& file, const YAML::Node& node,
                            const std::string& what, const SymbolLookup& lookup);
