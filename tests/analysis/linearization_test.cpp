@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/analysis/linearization.hpp"
@@ -124,6 +127,7 @@ TEST(Trim, ManipulatorGivesMinusM3G) {
   EXPECT_NEAR(arm.point.u(0), 0, 1e-12);
   EXPECT_NEAR(arm.point.u(1), 0, 1e-12);
   EXPECT_LT(arm.point.residual_norm, 1e-12);
+  EXPECT_EQ(arm.point.trim.free_directions, 0) << "every state held, three inputs for three forces";
 }
 
 TEST(Trim, AHeldZeroIsHeld) {
@@ -203,6 +207,65 @@ operating_point:
   EXPECT_TRUE(op.trim.converged) << op.trim.message;
   EXPECT_NEAR(op.x(0), 2.0, 1e-12);
   EXPECT_EQ(op.u(0), 6.0);
+  EXPECT_EQ(op.trim.jacobian_rank, 1);
+  EXPECT_EQ(op.trim.free_directions, 0);
+  EXPECT_EQ(op.trim.free_names, (std::vector<std::string>{"x"}));
+}
+
+OperatingPoint TrimOf(const std::string& text) {
+  const auto spec = model::ParsePlantSpec(text, "trim.yaml");
+  const model::PlantModel plant(spec);
+  return FindOperatingPoint(spec, plant);
+}
+
+TEST(Trim, NothingFixedLeavesAFamilyAndSaysHowLarge) {
+  // ẋ = −x + u with neither held: one equation, two unknowns, every (c, c) is a solution.
+  const OperatingPoint op = TrimOf(R"(stabilis: 1
+name: lag
+states: [x]
+inputs: [u]
+dynamics: {x: -x + u}
+operating_point:
+  trim: {guess: {x: 1, u: 3}}
+)");
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_NEAR(op.x(0), op.u(0), 1e-10);
+  EXPECT_EQ(op.trim.jacobian_rank, 1);
+  EXPECT_EQ(op.trim.free_directions, 1);
+  EXPECT_EQ(op.trim.free_names, (std::vector<std::string>{"x", "u"}));
+  // The tolerance is relative to σ_max(J) = ‖(−1, 1)‖ = √2.
+  EXPECT_NEAR(op.trim.rank_tolerance, 2 * std::numeric_limits<double>::epsilon() * std::sqrt(2.0), 1e-30);
+}
+
+TEST(Trim, ASquareButSingularJacobianLeavesAFamily) {
+  // As many unknowns as equations, but the second equation is twice the first: x1 = −x2 is a line
+  // of equilibria. Counting unknowns against equations would call this unique.
+  const OperatingPoint op = TrimOf(R"(stabilis: 1
+name: line
+states: [x1, x2]
+inputs: [u]
+dynamics:
+  x1: x1 + x2 + u
+  x2: 2*x1 + 2*x2 + 2*u
+operating_point:
+  trim: {inputs: {u: 0}, guess: {x1: 1}}
+)");
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_NEAR(op.x(0), -op.x(1), 1e-10);
+  EXPECT_EQ(op.trim.jacobian_rank, 1);
+  EXPECT_EQ(op.trim.free_directions, 1);
+}
+
+TEST(Trim, AnExplicitPointCountsNoFreeDirections) {
+  const OperatingPoint op = TrimOf(R"(stabilis: 1
+name: lag
+states: [x]
+inputs: [u]
+dynamics: {x: -x + u}
+operating_point: {states: [1], inputs: [1]}
+)");
+  EXPECT_FALSE(op.trim.attempted);
+  EXPECT_EQ(op.trim.free_directions, 0);
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -173,6 +175,36 @@ void Evaluate(const model::PlantSpec& spec, const model::PlantModel& model, Oper
       exactly_zero || op.residual.lpNorm<Eigen::Infinity>() <= 1e-9 * std::max(1.0, scale);
 }
 
+// TrimSummary's uniqueness fields: the numerical null space of J = ∂f/∂z_free at the point that
+// trim returned (`tape` gives f and ∂f/∂z, z = (x, u), row by row).
+void CountFreeDirections(const model::Tape& tape, const OperatingPoint& op, const std::vector<int>& free, int n,
+                         const model::PlantModel& model, TrimSummary& trim) {
+  const int nz = static_cast<int>(op.x.size() + op.u.size());
+  const int k = static_cast<int>(free.size());
+  std::vector<double> z(op.x.data(), op.x.data() + op.x.size());
+  z.insert(z.end(), op.u.data(), op.u.data() + op.u.size());
+  std::vector<double> out(tape.num_outputs()), work(tape.workspace_size());
+  tape.Evaluate(z.data(), out.data(), work.data());
+  Eigen::MatrixXd J(n, k);
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < k; ++c) J(i, c) = out[n + i * nz + free[c]];
+  }
+  trim.free_names.clear();
+  for (int c : free) trim.free_names.push_back(c < n ? model.state_names()[c] : model.input_names()[c - n]);
+  if (!J.allFinite()) {  // the caller's point check has already thrown for a non-finite ∂f
+    trim.jacobian_rank = 0;
+    trim.free_directions = 0;
+    return;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  const double sigma_max = sigma.size() ? sigma(0) : 0.0;
+  trim.rank_tolerance = std::max(n, k) * std::numeric_limits<double>::epsilon() * sigma_max;
+  trim.jacobian_rank = 0;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) trim.jacobian_rank += sigma(i) > trim.rank_tolerance;
+  trim.free_directions = k - trim.jacobian_rank;
+}
+
 }  // namespace
 
 bool TrimOptions::IsValid(std::string* error) const {
@@ -218,12 +250,12 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
   for (int i = 0; i < n; ++i) {
     for (const auto& s : z_symbols) outputs.push_back(model.f()[i].diff(s));
   }
-  model::Tape tape = model::Tape::Compile(outputs, z_symbols);
+  const model::Tape tape = model::Tape::Compile(outputs, z_symbols);
 
   std::vector<double> unknowns;
   for (int k : free) unknowns.push_back(z[k]);
   ceres::Problem problem;
-  problem.AddResidualBlock(new TrimCost(std::move(tape), z, free, n), nullptr, unknowns.data());
+  problem.AddResidualBlock(new TrimCost(tape, z, free, n), nullptr, unknowns.data());
   ceres::Solver::Options solver_options;
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.linear_solver_type = ceres::DENSE_QR;
@@ -244,6 +276,7 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
     }
   }
   Evaluate(spec, model, op);
+  CountFreeDirections(tape, op, free, n, model, op.trim);
   op.trim.attempted = true;
   op.trim.iterations = static_cast<int>(summary.iterations.size());
   op.trim.initial_residual = std::sqrt(2 * summary.initial_cost);

@@ -4,7 +4,9 @@
 // Levenberg–Marquardt (Ceres) on the compiled model with its exact Jacobian. A point that is
 // not an equilibrium is not an error (Rubio 2018 linearizes the manipulator at x = 0, u = 0,
 // where gravity gives ẋ₆ = g): its residual f(x*, u*) is reported and carried into the
-// certificate's remainder δ.
+// certificate's remainder δ (whether the spec declares it so, `operating_point.equilibrium`, is
+// judged by the pipeline: pipeline/point_findings.hpp). Nor is a trim whose solution is one of a
+// family: TrimSummary counts the free directions at the solution.
 #pragma once
 
 #include <ginac/ginac.h>
@@ -31,6 +33,16 @@ struct TrimSummary {
   double initial_residual = 0;  // ‖f‖₂ at the guess
   double final_residual = 0;    // ‖f‖₂ at the solution
   std::string message;
+  // Uniqueness: J = ∂f/∂z_free at the solution (n × k, k the free unknowns, in the spec's order:
+  // free states, then free inputs) has numerical rank r, the count of its singular values above
+  // rank_tolerance = max(n, k) · ε · σ_max (JacobiSVD; LAPACK's and numpy's matrix_rank default).
+  // free_directions = k − r = dim null(J): when > 0 (always when k > n, e.g. nothing fixed), the
+  // solution is, to first order, one point of a free_directions-dimensional family, and trim
+  // returned the one nearest its guess. Cost: one O(n k min(n, k)) SVD.
+  int jacobian_rank = 0;
+  int free_directions = 0;
+  double rank_tolerance = 0;
+  std::vector<std::string> free_names;  // the free unknowns' names in the spec, in J's column order
 };
 
 struct OperatingPoint {
