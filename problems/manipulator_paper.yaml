@@ -43,6 +43,7 @@ dynamics:
 operating_point:
   states: [0, 0, 0, 0, 0, 0]
   inputs: [0, 0, 0]
+  equilibrium: false  # the paper's point: f(x*, u*) = (0, 0, 0, 0, 0, g), meant so
 # Sec. 5.2.4: u_i = -k_i x + 0.2 rand; x2', x4', x6' get + 5 rand (rand uniform on [0, 1]).
 uncertainty:
   input: [0.2, 0.2, 0.2]

@@ -29,10 +29,116 @@ TEST(CheckCommand, JsonIsOneDocumentWithTheLinearization) {
   EXPECT_DOUBLE_EQ(doc["B"][5][2].get<double>(), 1 / 0.34);
 }
 
-TEST(CheckCommand, NonEquilibriumIsReported) {
+// The paper's manipulator at x = 0, u = 0 (gravity: ẋ6 = g) says `equilibrium: false`: accepted,
+// and what it costs is said.
+TEST(CheckCommand, ADeclaredNonEquilibriumIsReportedAndAccepted) {
   const RunResult r = RunStabilis("check " + Problem("manipulator_paper.yaml"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("NOT an equilibrium"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("‖f‖ = 9.81: NOT an equilibrium, as the spec declares"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  note: the operating point is declared a non-equilibrium (operating_point.equilibrium: "
+                       "false): ||f(x*, u*)|| = 9.81; the certificate's remainder delta must cover f(x*, u*)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << r.out;
+  const RunResult j = RunStabilis("check --json " + Problem("manipulator_paper.yaml"));
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  const nlohmann::json doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc["ok"], true);
+  EXPECT_EQ(doc["operating_point"]["is_equilibrium"], false);
+  EXPECT_EQ(doc["operating_point"]["declared_equilibrium"], false);
+  EXPECT_EQ(doc["operating_point"]["equilibrium_status"], "declared_non_equilibrium");
+  ASSERT_EQ(doc["operating_point"]["warnings"].size(), 1u);
+}
+
+class CheckSpec : public ScratchDirTest {
+ protected:
+  RunResult Check(const std::string& text, const std::string& flags = "") {
+    return RunStabilis("check " + flags + " " + WriteText("spec.yaml", text));
+  }
+};
+
+// ẋ1 = x2, ẋ2 = u: controllable at any point, an equilibrium only where x2 = 0 and u = 0.
+std::string Integrator(const std::string& operating_point) {
+  return "stabilis: 1\nname: double_integrator\nstates: [x1, x2]\ninputs: [u]\ndynamics:\n  x1: x2\n  x2: u\n"
+         "operating_point:\n" + operating_point;
+}
+
+TEST_F(CheckSpec, AnUndeclaredNonEquilibriumIsANegativeVerdict) {
+  const std::string spec = Integrator("  states: [0, 0.5]\n  inputs: [0]\n");
+  const RunResult r = Check(spec);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("‖f‖ = 0.5: NOT an equilibrium (the remainder δ keeps f(x*, u*))"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  WARNING: the operating point is not an equilibrium: ||f(x*, u*)|| = 0.5, and the spec "
+                       "does not declare it a non-equilibrium (operating_point.equilibrium: false); the certificate's "
+                       "remainder delta must cover f(x*, u*) everywhere on the region (delta_bar >= 0.5), so its "
+                       "ultimate bound cannot shrink below what ||f(x*, u*)|| alone gives"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("verdict: controllable\nverdict: NOT an equilibrium, and the spec does not declare a non-equilibrium"),
+            std::string::npos)
+      << r.out;
+  const RunResult j = Check(spec, "--json");
+  EXPECT_EQ(j.exit_code, 1) << j.err;
+  const nlohmann::json doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc["ok"], false);
+  EXPECT_EQ(doc["controllability"]["controllable"], true);
+  EXPECT_EQ(doc["operating_point"]["declared_equilibrium"], true);
+  EXPECT_EQ(doc["operating_point"]["equilibrium_status"], "undeclared_non_equilibrium");
+  ASSERT_EQ(doc["operating_point"]["warnings"].size(), 1u);
+}
+
+TEST_F(CheckSpec, ADeclarationThatIsNotNeededIsANote) {
+  const RunResult r = Check(Integrator("  states: [0, 0]\n  inputs: [0]\n  equilibrium: false\n"));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("‖f‖ = 0: an equilibrium\n  note: the spec declares the operating point a non-equilibrium "
+                       "(operating_point.equilibrium: false), but it is an equilibrium"),
+            std::string::npos)
+      << r.out;
+  const RunResult j = Check(Integrator("  states: [0, 0]\n  inputs: [0]\n  equilibrium: false\n"), "--json");
+  EXPECT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(nlohmann::json::parse(j.out)["operating_point"]["equilibrium_status"], "declared_but_equilibrium");
+}
+
+TEST_F(CheckSpec, AnEquilibriumSaysNothingMore) {
+  const RunResult j = Check(Integrator("  states: [1, 0]\n  inputs: [0]\n  equilibrium: true\n"), "--json");
+  EXPECT_EQ(j.exit_code, 0) << j.err;
+  const nlohmann::json doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc["ok"], true);
+  EXPECT_EQ(doc["operating_point"]["equilibrium_status"], "equilibrium");
+  EXPECT_TRUE(doc["operating_point"]["warnings"].empty());
+}
+
+TEST_F(CheckSpec, ADeclarationThatIsNotABoolIsAPositionedError) {
+  const RunResult r = Check(Integrator("  states: [0, 0.5]\n  inputs: [0]\n  equilibrium: no\n"));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, Path("spec.yaml") + ":11:16: error: operating_point equilibrium must be true or false, found 'no'\n");
+}
+
+// ẋ = −x + u with nothing held: x* = u* = c for every c.
+TEST_F(CheckSpec, AnUnderdeterminedTrimSaysItIsNotUnique) {
+  const std::string spec = "stabilis: 1\nname: lag\nstates: [x]\ninputs: [u]\ndynamics: {x: -x + u}\n"
+                           "operating_point:\n  trim: {guess: {x: 1}}\n";
+  const RunResult r = Check(spec);
+  EXPECT_EQ(r.exit_code, 0) << "a warning, not a negative verdict\n" << r.out << r.err;
+  EXPECT_NE(r.out.find("  WARNING: the operating point is not unique: trim solved 1 equation for 2 free unknowns "
+                       "(x, u), whose Jacobian has rank 1"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("one point of a family with 1 free direction;"), std::string::npos) << r.out;
+  const RunResult j = Check(spec, "--json");
+  EXPECT_EQ(j.exit_code, 0) << j.err;
+  const nlohmann::json doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc["operating_point"]["trim"]["free_directions"], 1);
+  EXPECT_EQ(doc["operating_point"]["trim"]["jacobian_rank"], 1);
+  EXPECT_EQ(doc["operating_point"]["trim"]["free_unknowns"], nlohmann::json::array({"x", "u"}));
+  // Holding u fixes x: unique, and nothing said.
+  const RunResult unique = Check("stabilis: 1\nname: lag\nstates: [x]\ninputs: [u]\ndynamics: {x: -x + u}\n"
+                                 "operating_point:\n  trim: {inputs: {u: 2}}\n", "--json");
+  ASSERT_EQ(unique.exit_code, 0) << unique.err;
+  const nlohmann::json u = nlohmann::json::parse(unique.out);
+  EXPECT_EQ(u["operating_point"]["trim"]["free_directions"], 0);
+  EXPECT_TRUE(u["operating_point"]["warnings"].empty());
 }
 
 TEST(CheckCommand, UncontrollablePlantExitsOne) {

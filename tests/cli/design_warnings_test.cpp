@@ -1,7 +1,8 @@
 // What `design` warns about, on stderr and in design.json's `warnings` (pipeline::
 // DesignStageWarnings): a repeated pole that needs a non-diagonalisable closed loop (placed by
-// the Schur method, its Jordan structure named), an unstable requested spectrum, and an
-// operating point that is not an equilibrium; a plain design warns about nothing.
+// the Schur method, its Jordan structure named), an unstable requested spectrum, an operating
+// point that is not an equilibrium (declared or not) and a trim that is not unique; a plain design
+// warns about nothing.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -82,6 +83,30 @@ TEST(DesignWarnings, ANonEquilibriumIsNamedAndAPlainDesignWarnsAboutNothing) {
   EXPECT_EQ(plain.run.err.find("warning"), std::string::npos) << plain.run.err;
   EXPECT_FALSE(plain.design.contains("warnings"));
   EXPECT_EQ(plain.design["controller"]["placement"]["path"], "eigenvectors");
+}
+
+TEST(DesignWarnings, ADeclaredNonEquilibriumIsSaidToBeDeclared) {
+  const DesignRun r = Design(DoubleIntegrator("[-1, -2]", "{states: [0, 0.5], inputs: [0], equilibrium: false}"));
+  EXPECT_NE(r.run.err.find("warning: the operating point is declared a non-equilibrium (operating_point.equilibrium: "
+                           "false): ||f(x*, u*)|| = 0.5; the certificate's remainder delta must cover f(x*, u*)"),
+            std::string::npos)
+      << r.run.err;
+  EXPECT_EQ(r.run.err.find("is not an equilibrium"), std::string::npos) << "one line, not two\n" << r.run.err;
+  ASSERT_TRUE(r.design.contains("warnings")) << r.run.err;
+  ASSERT_EQ(r.design["warnings"].size(), 1u) << r.design["warnings"].dump();
+  EXPECT_NE(r.design["warnings"][0].get<std::string>().find("declared"), std::string::npos);
+}
+
+TEST(DesignWarnings, AnUnderdeterminedTrimIsSaidToBeNotUnique) {
+  // Nothing held: ẋ1 = x2, ẋ2 = u vanish for every x1, so the trim's point is one of a line.
+  const DesignRun r = Design(DoubleIntegrator("[-1, -2]", "{trim: {guess: {x1: 0.25}}}"));
+  EXPECT_EQ(r.run.exit_code, 0) << r.run.err;
+  EXPECT_NE(r.run.err.find("warning: the operating point is not unique: trim solved 2 equations for 3 free unknowns "
+                           "(x1, x2, u), whose Jacobian has rank 2"),
+            std::string::npos)
+      << r.run.err;
+  EXPECT_NE(r.run.err.find("family with 1 free direction;"), std::string::npos) << r.run.err;
+  ASSERT_TRUE(r.design.contains("warnings")) << r.run.err;
 }
 
 TEST(TuneCommand, NoAdmissiblePsiWritesADesignWithoutACertificate) {

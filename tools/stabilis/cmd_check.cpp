@@ -1,6 +1,8 @@
 // `stabilis check SPEC`: parse the spec, find the operating point, linearize exactly, and
 // judge controllability three ways (pipeline::CheckPlant, check_stage.hpp). Exit 0 when
-// controllable, 1 when not (or when trim fails: the error is printed on stderr), 2 on bad input.
+// controllable, 1 when not, when trim fails (the error is printed on stderr) or when the point is
+// not an equilibrium and the spec does not declare it one (operating_point.equilibrium: false),
+// 2 on bad input.
 #include <iostream>
 
 #include "cli.hpp"

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "stabilis/design/designer.hpp"
+#include "stabilis/pipeline/point_findings.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
 
@@ -86,7 +87,28 @@ std::string CheckUncontrollableWords(const CheckResult& c) {
                                                     c.plant.model->input_names());
 }
 
+// The operating point's findings (point_findings.hpp), each one line: what `check` prints as
+// WARNING or note, and --json's operating_point.warnings.
+struct PointFinding {
+  bool warning;  // false: a note
+  std::string text;
+};
+std::vector<PointFinding> PointFindings(const CheckResult& c) {
+  std::vector<PointFinding> findings;
+  if (!c.trim_failed()) {
+    if (std::string text = EquilibriumFinding(c.plant); !text.empty()) {
+      findings.push_back({EquilibriumStatusOf(c.plant) == EquilibriumStatus::kUndeclaredNonEquilibrium, text});
+    }
+    if (std::string text = NonUniqueTrimFinding(c.plant); !text.empty()) findings.push_back({true, text});
+  }
+  return findings;
+}
+
 }  // namespace
+
+bool CheckResult::undeclared_non_equilibrium() const {
+  return !trim_failed() && EquilibriumStatusOf(plant) == EquilibriumStatus::kUndeclaredNonEquilibrium;
+}
 
 CheckResult CheckPlant(model::PlantSpec spec) {
   CheckResult r{LoadPlant(std::move(spec), false), {}, {}};
@@ -128,6 +150,7 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
   const model::TextFormat format = rendering.format;
   json doc;
   doc["command"] = "check";
+  doc["ok"] = check.ok();  // exit 0
   doc["spec"] = {{"file", spec.file}, {"name", spec.name}, {"title", spec.title},
                  {"sha256", spec.hash}};
   doc["states"] = pm.state_names();
@@ -139,13 +162,22 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
       {"residual", report::VectorToJson(op.residual)},
       {"residual_norm", report::DoubleToJson(op.residual_norm)},
       {"is_equilibrium", op.is_equilibrium},
+      {"declared_equilibrium", spec.operating_point.declared_equilibrium},
+      {"equilibrium_status", EquilibriumStatusToString(EquilibriumStatusOf(check.plant))},
       {"exact", op.exact}};
+  json findings = json::array();
+  for (const PointFinding& f : PointFindings(check)) findings.push_back(f.text);
+  doc["operating_point"]["warnings"] = findings;
   if (op.trim.attempted) {
     doc["operating_point"]["trim"] = {{"converged", op.trim.converged},
                                       {"iterations", op.trim.iterations},
                                       {"initial_residual", op.trim.initial_residual},
                                       {"final_residual", op.trim.final_residual},
-                                      {"message", op.trim.message}};
+                                      {"message", op.trim.message},
+                                      {"free_unknowns", op.trim.free_names},
+                                      {"jacobian_rank", op.trim.jacobian_rank},
+                                      {"rank_tolerance", op.trim.rank_tolerance},
+                                      {"free_directions", op.trim.free_directions}};
   }
   doc["A"] = report::MatrixToJson(lin.A);
   doc["B"] = report::MatrixToJson(lin.B);
@@ -187,10 +219,14 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   if (op.trim.attempted) out += "  " + op.trim.message + fmt::format(" ({} iterations)\n", op.trim.iterations);
   out += "  x* = " + FormatVector(op.x) + "\n";
   out += "  u* = " + FormatVector(op.u) + "\n";
+  const EquilibriumStatus status = EquilibriumStatusOf(check.plant);
   out += "  f(x*, u*) = " + FormatVector(op.residual) +
          fmt::format("   ‖f‖ = {:.3g}: {}\n", op.residual_norm,
                      op.is_equilibrium ? "an equilibrium"
-                                       : "NOT an equilibrium (the remainder δ keeps f(x*, u*))");
+                     : status == EquilibriumStatus::kDeclaredNonEquilibrium
+                         ? "NOT an equilibrium, as the spec declares (the remainder δ keeps f(x*, u*))"
+                         : "NOT an equilibrium (the remainder δ keeps f(x*, u*))");
+  for (const PointFinding& f : PointFindings(check)) out += (f.warning ? "  WARNING: " : "  note: ") + f.text + "\n";
   out += fmt::format("\nlinearization ({}):\n", lin.exact ? "exact, rational entries" : "exact symbolic, evaluated");
   out += "  A = ∂f/∂x(x*, u*)\n" + FormatMatrix(lin.A, "    ");
   out += "  B = ∂f/∂u(x*, u*)\n" + FormatMatrix(lin.B, "    ");
@@ -208,6 +244,10 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   out += "\neigenvalues of A:";
   for (const auto& mode : spectrum.modes) out.append(" ").append(analysis::EigenvalueToString(mode.eigenvalue)).append(";");
   out += "\n\n" + ControllabilityToText(ctrb, CheckUncontrollableWords(check));
+  if (check.undeclared_non_equilibrium()) {
+    out += "verdict: NOT an equilibrium, and the spec does not declare a non-equilibrium (see the WARNING "
+           "above); add 'equilibrium: false' under operating_point if that is meant\n";
+  }
   return out;
 }
 

@@ -1,5 +1,6 @@
 // `stabilis check` as a library call: the spec parsed and every stage's section checked, the
-// operating point (explicit or trim), the exact linearization, the spectrum of A and the
+// operating point (explicit or trim; whether it is the equilibrium the spec says it is, and
+// whether a trim's solution is unique: point_findings.hpp), the exact linearization, the spectrum of A and the
 // controllability verdict three ways (Kalman rank as Rubio 2018 eq. (8)-(9), orthogonal
 // staircase, PBH margin); and its two renderings, the JSON document of `check --json` and the
 // text `check` prints.
@@ -22,8 +23,11 @@ struct CheckResult {
   analysis::ControllabilityReport controllability;
 
   bool trim_failed() const { return plant.point.trim.attempted && !plant.point.trim.converged; }
-  // Controllable at an operating point that was found.
-  bool ok() const { return !trim_failed() && controllability.controllable; }
+  // f(x*, u*) ≠ 0 at a point that was found, and the spec does not declare a non-equilibrium
+  // (operating_point.equilibrium: false): see point_findings.hpp for what it costs.
+  bool undeclared_non_equilibrium() const;
+  // Controllable at an operating point that was found and is what the spec says it is.
+  bool ok() const { return !trim_failed() && !undeclared_non_equilibrium() && controllability.controllable; }
 };
 
 // @throws InputError for a bad spec (any section), before anything is computed.

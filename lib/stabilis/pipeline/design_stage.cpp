@@ -11,6 +11,7 @@
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/controller_spec.hpp"
+#include "stabilis/pipeline/point_findings.hpp"
 #include "stabilis/report/json_values.hpp"
 
 namespace stabilis::pipeline {
@@ -44,12 +45,8 @@ std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design:
         "sqrt(u)*||[A B]||_F = {:.3g}): the gains and the certificate are very sensitive to the model",
         ctrb.distance_to_uncontrollability, analysis::ToString(ctrb.distance_measure), ctrb.distance_threshold));
   }
-  if (!p.point.is_equilibrium) {
-    warnings.push_back(fmt::format(
-        "the operating point is not an equilibrium: ||f(x*, u*)|| = {:.3g}; the certificate's delta_bar must cover "
-        "f(x*, u*), and the closed loop settles away from x*",
-        p.point.residual_norm));
-  }
+  if (std::string finding = EquilibriumFinding(p); !finding.empty()) warnings.push_back(std::move(finding));
+  if (std::string finding = NonUniqueTrimFinding(p); !finding.empty()) warnings.push_back(std::move(finding));
   return warnings;
 }
 

@@ -40,7 +40,8 @@ struct DesignOutcome {
 // What a user should be warned about in a design (one line each, in the spec's names): the
 // designer's (design::DesignWarnings: an unstable requested spectrum, a Schur-path placement and
 // the closed loop's Jordan structure), a controllable plant within √u·‖[A B]‖_F of an
-// uncontrollable one, and an operating point that is not an equilibrium.
+// uncontrollable one, an operating point that is not an equilibrium (saying whether the spec
+// declares it one) and a trim whose solution is not unique (point_findings.hpp).
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design,
                                              const analysis::ControllabilityReport& controllability);
 

@@ -100,7 +100,10 @@ void PlantSections(Page* page) {
   md += fmt::format("\nOperating point: x* = ({}), u* = ({}); {}.\n\n", fmt::join(p.point.x, ", "),
                     fmt::join(p.point.u, ", "),
                     p.point.is_equilibrium ? "an equilibrium"
-                                           : fmt::format("**not an equilibrium** (‖f‖ = {})", Num(p.point.residual.norm())));
+                    : p.spec.operating_point.declared_equilibrium
+                        ? fmt::format("**not an equilibrium** (‖f‖ = {})", Num(p.point.residual.norm()))
+                        : fmt::format("**not an equilibrium**, as the spec declares (‖f‖ = {})",
+                                      Num(p.point.residual.norm())));
   md += "## Linearization at the operating point (exact, symbolic in the parameters)\n\n";
   const GiNaC::exmap at = p.model->PointMap(p.point.x_exact, p.point.u_exact);
   md += Symbolic(model::PlantModel::Substitute(p.model->dfdx_symbolic(), at), "A", names_x, names_x);
