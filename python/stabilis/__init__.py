@@ -166,7 +166,8 @@ class CheckReport(Record):
 def _check(self):
     """Operating point (explicit or trim), exact linearization and controllability
     (``stabilis check``). Returns a :class:`CheckReport`; ``.ok`` is False for an uncontrollable
-    plant or a failed trim."""
+    plant, a failed trim, or a point that is not an equilibrium although the spec does not say
+    ``operating_point.equilibrium: false``."""
     return CheckReport(self._check())
 
 
