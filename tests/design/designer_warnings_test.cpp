@@ -50,6 +50,29 @@ TEST(DesignerWarningsTest, UnstableRequestAndSchurFallbackAreWarned) {
   EXPECT_TRUE(PlacementWarnings(*stable.placement).empty());
 }
 
+// A structured placement's messages (the design's and design.json's structured_placement.message)
+// name the structure in the spec's names, not by index ("mask u1 <- x1,x2").
+TEST(DesignerWarningsTest, AStructuredPlacementNamesItsStructure) {
+  ControllerSpec spec;
+  spec.structure = StructureKind::kMask;
+  spec.mask = GainMask::Constant(1, 2, true);
+  spec.mode = DesignMode::kEigenvalues;
+  spec.eigenvalues = Eigen::Vector2cd(Cx(-1, 0), Cx(-2, 0));
+  Eigen::MatrixXd A(2, 2), B(2, 1);
+  A << 0, 1, 0, 0;
+  B << 0, 1;
+  spec.mask(0, 0) = false;  // only the velocity: -1, -2 are not reachable, the message says so
+  DesignOptions options;
+  options.state_names = {"position", "velocity"};
+  options.input_names = {"force"};
+  const Design d = DesignController(spec, A, B, options);
+  ASSERT_TRUE(d.structured.has_value());
+  for (const std::string& message : {d.message, d.structured->message}) {
+    EXPECT_NE(message.find("the structure (force feeds back velocity)"), std::string::npos) << message;
+    EXPECT_EQ(message.find("u1 <-"), std::string::npos) << message;
+  }
+}
+
 TEST(DesignerWarningsTest, NonFiniteGainIsAnErrorNamingTheStage) {
   ControllerSpec spec;
   spec.structure = StructureKind::kFull;

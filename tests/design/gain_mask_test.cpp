@@ -109,6 +109,25 @@ TEST(AutoMaskTest, SharedChainStateIsAmbiguousAndGivenToBoth) {
   EXPECT_NE(details.explanation.find("x3"), std::string::npos);
 }
 
+// The explanation a user reads (design.json's controller.mask_rule) speaks the spec's names.
+TEST(AutoMaskTest, TheExplanationUsesTheSpecsNames) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3, 3);
+  A(2, 0) = A(2, 1) = 1;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3, 2);
+  B(0, 0) = B(1, 1) = 1;
+  const AutoMaskResult details = DeriveAutoMask(A, B, 1e-12, {"flow", "heat", "level"}, {"valve", "burner"});
+  EXPECT_NE(details.explanation.find("valve with flow, burner with heat"), std::string::npos) << details.explanation;
+  EXPECT_NE(details.explanation.find("valve feeds back flow and level; burner feeds back heat and level"),
+            std::string::npos)
+      << details.explanation;
+  EXPECT_NE(details.explanation.find("fed back by each: level"), std::string::npos) << details.explanation;
+  for (const char* index : {"x1", "x2", "x3", "u1", "u2", "<-"}) {
+    EXPECT_EQ(details.explanation.find(index), std::string::npos) << index << " in " << details.explanation;
+  }
+  // Without names, the 1-based indices a user would write.
+  EXPECT_EQ(MaskToText(details.mask, {}, {}), "u1 feeds back x1 and x3; u2 feeds back x2 and x3");
+}
+
 TEST(AutoMaskTest, InterchangeablePairingIsAmbiguous) {
   // Both inputs drive both states: two maximum matchings.
   const Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2, 2);

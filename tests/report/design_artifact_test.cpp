@@ -269,6 +269,14 @@ TEST(DesignArtifact, ABadFieldIsAnInputErrorNamingIt) {
   doc["sampled_certificate"]["region"].erase("excursions");
   EXPECT_NE(ReadError(doc).find("sampled_certificate.region.excursions': missing"), std::string::npos)
       << ReadError(doc);
+  // A region claimed without its descent (an early version-1 document) is refused, not half-checked.
+  doc = good;
+  doc["certificate"]["region"].erase("finite_time");
+  EXPECT_NE(ReadError(doc).find("certificate.region.finite_time': missing"), std::string::npos) << ReadError(doc);
+  doc = good;
+  doc["certificate"]["region"]["final_box"] = json::array();
+  EXPECT_NE(ReadError(doc).find("certificate.region.final_box': needs one entry per state"), std::string::npos)
+      << ReadError(doc);
   doc = good;
   doc["controller"]["placement"]["repeated_poles"][0]["pole"] = json::array({1.0});
   EXPECT_NE(ReadError(doc).find("controller.placement.repeated_poles[].pole"), std::string::npos) << ReadError(doc);

@@ -30,13 +30,21 @@ set(STABILIS_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fno-sanitize-recover=und
 # The library sources the four readers need: lib/stabilis/model/*.cpp (spec, expression, YAML
 # helpers, SHA-256, Matrix Market, ...) and lib/stabilis/report/*.cpp (design.json, JSON
 # values). They go into a static library, so each target links only the objects it references.
-# design_json.cpp also holds the writer (BuildDesignDocument, CertificateToJson), which names
-# enum-to-string helpers of analysis/, design/ and certify/ whose objects would drag in most of
-# the library (Ceres, NLopt, LAPACK, the Lyapunov solvers...). The readers never call the writer:
-# with -ffunction-sections and --gc-sections the linker drops it, and with it those references.
+# The design.json target reads and writes the whole DesignArtifact, whose enums are named by the
+# ToString/StringTo functions beside their types in analysis/, design/ and certify/: those six
+# sources come too. Their objects also hold the algorithms (Ceres, NLopt, LAPACK, the Lyapunov
+# solvers...), which the readers never call: with -ffunction-sections and --gc-sections the
+# linker drops them, and with them their references to those libraries.
 file(GLOB STABILIS_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
   ${STABILIS_ROOT}/lib/stabilis/model/*.cpp
   ${STABILIS_ROOT}/lib/stabilis/report/*.cpp)
+list(APPEND STABILIS_FUZZ_LIB_SOURCES
+  ${STABILIS_ROOT}/lib/stabilis/analysis/spectrum.cpp
+  ${STABILIS_ROOT}/lib/stabilis/certify/certificate.cpp
+  ${STABILIS_ROOT}/lib/stabilis/certify/sampled_certificate.cpp
+  ${STABILIS_ROOT}/lib/stabilis/design/controller_spec.cpp
+  ${STABILIS_ROOT}/lib/stabilis/design/pick.cpp
+  ${STABILIS_ROOT}/lib/stabilis/design/pole_placement.cpp)
 
 add_library(stabilis_fuzz_readers STATIC ${STABILIS_FUZZ_LIB_SOURCES})
 target_include_directories(stabilis_fuzz_readers PUBLIC ${STABILIS_ROOT}/lib)
@@ -44,7 +52,8 @@ target_compile_definitions(stabilis_fuzz_readers PUBLIC STABILIS_VERSION="fuzz")
 target_compile_options(stabilis_fuzz_readers PRIVATE
   -fsanitize=fuzzer-no-link,${STABILIS_FUZZ_SANITIZERS} ${STABILIS_FUZZ_FLAGS})
 target_link_libraries(stabilis_fuzz_readers
-  PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json yaml-cpp OpenSSL::Crypto)
+  PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json yaml-cpp OpenSSL::Crypto Boost::headers fmt::fmt
+         Ceres::ceres NLopt::nlopt)
 
 foreach(target spec expression matrix_market design_json npy)
   add_executable(fuzz_${target} fuzz_${target}.cpp)

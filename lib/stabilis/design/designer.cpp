@@ -42,18 +42,7 @@ std::vector<std::string> DesignerModeStates(const Eigen::MatrixXd& A, const Eige
 }
 
 std::string DesignerMaskText(const GainMask& mask, const DesignOptions& options) {
-  std::vector<std::string> rows;
-  for (Eigen::Index i = 0; i < mask.rows(); ++i) {
-    std::vector<std::string> states;
-    for (Eigen::Index j = 0; j < mask.cols(); ++j) {
-      if (mask(i, j)) states.push_back(DesignerName(options.state_names, j, "x"));
-    }
-    rows.push_back(DesignerName(options.input_names, i, "u") + " feeds back " +
-                   (states.empty() ? std::string("nothing") : DesignerJoin(states)));
-  }
-  std::string out;
-  for (const std::string& r : rows) out += (out.empty() ? "" : "; ") + r;
-  return out;
+  return MaskToText(mask, options.state_names, options.input_names);
 }
 
 }  // namespace
@@ -80,7 +69,9 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
   switch (controller.structure) {
     case StructureKind::kMask: d.mask = controller.mask; break;
     case StructureKind::kFull: d.mask = FullMask(m, n); break;
-    case StructureKind::kAuto: d.mask = AutoMask(A, B, &d.mask_rule); break;
+    case StructureKind::kAuto:
+      d.mask = AutoMask(A, B, &d.mask_rule, options.state_names, options.input_names);
+      break;
   }
   const bool full = d.mask.all();
 
@@ -123,10 +114,14 @@ Design DesignController(const ControllerSpec& controller, const Eigen::MatrixXd&
         d.structured = PlaceStructured(A, B, d.mask, controller.eigenvalues, options.structured);
         d.K = d.structured->K;
         d.message = d.structured->message;
-        // The placement names the mask by index ("u1 <- x1"): say it in the spec's names.
+        // The placement names the mask by index ("u1 <- x1"): say it in the spec's names, in the
+        // design's message and in the placement's own (design.json's structured_placement).
         const std::string indexed = "mask " + MaskToString(d.mask);
-        if (const std::size_t at = d.message.find(indexed); at != std::string::npos) {
-          d.message.replace(at, indexed.size(), "the structure (" + DesignerMaskText(d.mask, options) + ")");
+        const std::string named = "the structure (" + DesignerMaskText(d.mask, options) + ")";
+        for (std::string* message : {&d.structured->message, &d.message}) {
+          if (const std::size_t at = message->find(indexed); at != std::string::npos) {
+            message->replace(at, indexed.size(), named);
+          }
         }
         if (!d.structured->reachable) {
           d.accepted = options.allow_approximate;

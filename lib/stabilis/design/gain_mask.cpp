@@ -87,6 +87,32 @@ bool RespectsMask(const Eigen::MatrixXd& K, const GainMask& mask) {
   return true;
 }
 
+namespace {
+
+std::string MaskName(const std::vector<std::string>& names, Eigen::Index k, const char* prefix) {
+  if (k >= 0 && k < static_cast<Eigen::Index>(names.size())) return names[static_cast<std::size_t>(k)];
+  return prefix + std::to_string(k + 1);
+}
+
+}  // namespace
+
+std::string MaskToText(const GainMask& mask, const std::vector<std::string>& state_names,
+                       const std::vector<std::string>& input_names) {
+  std::string out;
+  for (Eigen::Index i = 0; i < mask.rows(); ++i) {
+    std::vector<std::string> states;
+    for (Eigen::Index j = 0; j < mask.cols(); ++j) {
+      if (mask(i, j)) states.push_back(MaskName(state_names, j, "x"));
+    }
+    std::string fed = states.empty() ? "nothing" : "";
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      fed += (k == 0 ? "" : k + 1 == states.size() ? " and " : ", ") + states[k];
+    }
+    out += (i == 0 ? "" : "; ") + MaskName(input_names, i, "u") + " feeds back " + fed;
+  }
+  return out;
+}
+
 std::string MaskToString(const GainMask& mask) {
   std::ostringstream out;
   for (Eigen::Index i = 0; i < mask.rows(); ++i) {
@@ -103,7 +129,11 @@ std::string MaskToString(const GainMask& mask) {
   return out.str();
 }
 
-AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double relative_zero_tolerance) {
+AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double relative_zero_tolerance,
+                              const std::vector<std::string>& state_names,
+                              const std::vector<std::string>& input_names) {
+  auto x = [&](int i) { return MaskName(state_names, i, "x"); };
+  auto u = [&](int j) { return MaskName(input_names, j, "u"); };
   if (A.rows() != A.cols() || A.rows() < 1)
     Fail("DeriveAutoMask", "expected a square non-empty A, got " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
   if (B.rows() != A.rows() || B.cols() < 1)
@@ -158,7 +188,7 @@ AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
     if (card == cardinality) {
       std::ostringstream text;
       for (int k = 0; k < m; ++k)
-        if (other[k] >= 0) text << (text.tellp() > 0 ? ", " : "") << "u" << k + 1 << "-x" << other[k] + 1;
+        if (other[k] >= 0) text << (text.tellp() > 0 ? ", " : "") << u(k) << " with " << x(other[k]);
       alternative = text.str();
     }
   }
@@ -213,7 +243,7 @@ AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
       }
     if (tied > 1) {
       result.ambiguous = true;
-      ties.push_back("x" + std::to_string(i + 1));
+      ties.push_back(x(i));
     }
   }
 
@@ -222,8 +252,8 @@ AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
           "ties broken by |B(i,j)|/max|B(:,j)|), then each other state given to the input nearest "
           "along integrator chains (A(i,k) != 0: x_k drives x_i). Pairing:";
   for (int j = 0; j < m; ++j)
-    text << " u" << j + 1 << "-" << (result.matched_state[j] >= 0 ? "x" + std::to_string(result.matched_state[j] + 1) : "(none)");
-  text << ". Mask: " << MaskToString(result.mask) << ".";
+    text << (j == 0 ? " " : ", ") << u(j) << " with " << (result.matched_state[j] >= 0 ? x(result.matched_state[j]) : "(none)");
+  text << ". Structure: " << MaskToText(result.mask, state_names, input_names) << ".";
   if (!alternative.empty()) text << " Ambiguous: another pairing with as many inputs exists (" << alternative << ").";
   if (!ties.empty()) {
     text << " Ambiguous: equally near to several inputs, fed back by each:";
@@ -232,15 +262,16 @@ AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
   }
   if (!result.unassigned.empty()) {
     text << " Not reached by any input (not fed back):";
-    for (int i : result.unassigned) text << " x" << i + 1;
+    for (int i : result.unassigned) text << " " << x(i);
     text << ".";
   }
   result.explanation = text.str();
   return result;
 }
 
-GainMask AutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::string* rule_explanation) {
-  AutoMaskResult result = DeriveAutoMask(A, B);
+GainMask AutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::string* rule_explanation,
+                  const std::vector<std::string>& state_names, const std::vector<std::string>& input_names) {
+  AutoMaskResult result = DeriveAutoMask(A, B, 1e-12, state_names, input_names);
   if (rule_explanation != nullptr) *rule_explanation = result.explanation;
   return result.mask;
 }

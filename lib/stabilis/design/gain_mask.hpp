@@ -45,6 +45,11 @@ bool RespectsMask(const Eigen::MatrixXd& K, const GainMask& mask);
 // "u1 <- x1,x2; u2 <- x3,x4" (1-based, as users write it); "u3 <- (none)" for an empty row.
 std::string MaskToString(const GainMask& mask);
 
+// The mask in the spec's names, for people: "valve feeds back level_a and level_b; pump feeds back
+// nothing". A name missing from the lists (shorter or empty) is x<i> / u<j>, 1-based.
+std::string MaskToText(const GainMask& mask, const std::vector<std::string>& state_names,
+                       const std::vector<std::string>& input_names);
+
 // Checks the shape shared by every structured-gain problem: A square n×n (n ≥ 1), B n×m
 // (m ≥ 1), mask m×n with at least one free entry, A and B finite.
 // @throws InputError whose message starts with `function`.
@@ -79,11 +84,16 @@ struct AutoMaskResult {
 //     are left out (`unassigned`) — structurally they cannot be steered.
 // Cost: O(m²n + m·n²).
 // @throws stabilis::InputError if A is not square or B.rows() != A.rows().
+// The explanation names states and inputs by `state_names` / `input_names` (x<i> / u<j> where
+// they are missing).
 AutoMaskResult DeriveAutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                              double relative_zero_tolerance = 1e-12);
+                              double relative_zero_tolerance = 1e-12,
+                              const std::vector<std::string>& state_names = {},
+                              const std::vector<std::string>& input_names = {});
 
 // DeriveAutoMask(A, B).mask; writes the explanation to *rule_explanation if non-null.
-GainMask AutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                  std::string* rule_explanation = nullptr);
+GainMask AutoMask(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::string* rule_explanation = nullptr,
+                  const std::vector<std::string>& state_names = {},
+                  const std::vector<std::string>& input_names = {});
 
 }  // namespace stabilis::design

@@ -378,13 +378,16 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
   // Written for no_region only (and absent from documents written before them).
   c.min_eta_ratio = region.Double("min_eta_ratio", 0);
   c.min_eta_ratio_c = region.Double("min_eta_ratio_c", 0);
-  if (region.Has("chain")) c.chain = region.Doubles("chain");
-  c.finite_time = region.Double("finite_time", 0);
-  c.stay_radius = region.Double("stay_radius", 0);
-  c.final_radius = region.Double("final_radius", 0);
-  c.attracting_delta_bar = region.Double("attracting_delta_bar", 0);
-  c.eps_attracting = region.Double("eps_attracting", 0);
-  if (region.Has("final_box")) {
+  // A region's descent and envelope (CertificateToJson writes them with a region, and only then).
+  // Documents of early version-1 writers lack them: those claims are refused here, so that no
+  // check is silently skipped (design it again).
+  if (HasRegion(c)) {
+    c.chain = region.Doubles("chain");
+    c.finite_time = region.Double("finite_time");
+    c.stay_radius = region.Double("stay_radius");
+    c.final_radius = region.Double("final_radius");
+    c.attracting_delta_bar = region.Double("attracting_delta_bar");
+    c.eps_attracting = region.Double("eps_attracting");
     c.final_box = region.Vector("final_box");
     if (c.final_box.size() != n) BadField(r.path, "certificate.region.final_box", "needs one entry per state");
   }
