@@ -268,5 +268,77 @@ operating_point: {states: [1], inputs: [1]}
   EXPECT_EQ(op.trim.free_directions, 0);
 }
 
+// The exothermic CSTR (Arrhenius kinetics, the classic parameters: q = V = 100, C_Af = 1, T_f = 350,
+// k0 = 7.2e10, E/R = 8750, -dH = 5e4, rho Cp = 239, UA = 5e4) with the coolant held at 300 K,
+// trimmed from (C_A, T) = (0.01, 440). Levenberg-Marquardt stalls there at ||f|| = 2.8e-3 after
+// its 200 iterations; scipy.optimize.root (MINPACK hybrd) from the same guess gives
+// (0.208761380, 369.704913), and from other guesses (0.877252946, 324.475443) and
+// (0.499918286, 350.005529): the plant's three steady states.
+std::string Cstr(const std::string& state_bounds_ca, const std::string& state_bounds_t, const std::string& guess) {
+  return "stabilis: 1\nname: cstr\nparameters: {q: 100, V: 100, CAf: 1, Tf: 350, k0: 7.2e10, EoR: 8750, dH: -5e4, "
+         "rho: 1000, Cp: 0.239, UA: 5e4}\n"
+         "states:\n  - {name: CA" + state_bounds_ca + "}\n  - {name: T" + state_bounds_t + "}\n"
+         "inputs: [Tc]\n"
+         "dynamics:\n  CA: q/V*(CAf - CA) - k0*exp(-EoR/T)*CA\n"
+         "  T: q/V*(Tf - T) - dH/(rho*Cp)*k0*exp(-EoR/T)*CA + UA/(V*rho*Cp)*(Tc - T)\n"
+         "operating_point:\n  trim:\n    inputs: [300]\n    guess: " + guess + "\n";
+}
+
+TEST(Trim, AStiffArrheniusTrimConvergesWhereLevenbergMarquardtStalls) {
+  const OperatingPoint op = TrimOf(Cstr("", "", "{CA: 0.01, T: 440}"));
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_NEAR(op.x(0), 0.208761380, 1e-8);
+  EXPECT_NEAR(op.x(1), 369.704913, 1e-5);
+  EXPECT_NE(op.trim.method.find("dogleg from the guess"), std::string::npos) << op.trim.method;
+  // An unstable focus of the open loop (eigenvalues 1.357 ± 1.540i).
+  EXPECT_FALSE(op.trim.stable);
+  EXPECT_NEAR(op.trim.spectral_abscissa, 1.35732577, 1e-6);
+  EXPECT_EQ(op.trim.multistart_starts, 0) << "no bounds: nothing searched";
+  EXPECT_TRUE(op.trim.other_steady_states.empty());
+}
+
+TEST(Trim, WithBoundsEverySteadyStateInThemIsFoundWithItsStability) {
+  const OperatingPoint op =
+      TrimOf(Cstr(", bounds: [0, 1]", ", bounds: [250, 450]", "{CA: 0.01, T: 440}"));
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_NEAR(op.x(1), 369.704913, 1e-5) << "the guess's own solution is kept";
+  EXPECT_EQ(op.trim.multistart_starts, 32);
+  ASSERT_EQ(op.trim.other_steady_states.size(), 2u);
+  const SteadyState* cold = nullptr;
+  const SteadyState* middle = nullptr;
+  for (const SteadyState& s : op.trim.other_steady_states) {
+    if (std::abs(s.x(1) - 324.475443) < 1e-4) cold = &s;
+    if (std::abs(s.x(1) - 350.005529) < 1e-4) middle = &s;
+  }
+  ASSERT_NE(cold, nullptr);
+  ASSERT_NE(middle, nullptr);
+  EXPECT_NEAR(cold->x(0), 0.877252946, 1e-8);
+  EXPECT_TRUE(cold->stable);
+  EXPECT_NEAR(middle->x(0), 0.499918286, 1e-8);
+  EXPECT_FALSE(middle->stable) << "a saddle: eigenvalues -0.454 and 2.834";
+  EXPECT_NEAR(middle->spectral_abscissa, 2.83444313, 1e-6);
+  EXPECT_EQ(cold->u(0), 300);
+}
+
+TEST(Trim, AGuessThatLeadsNowhereIsRescuedByTheBounds) {
+  // ẋ = x^2 - 4 from x = 0, where f' = 0: neither method moves; x = 2 is the one root in [0, 10].
+  const std::string base =
+      "stabilis: 1\nname: square\nstates:\n  - {name: x, bounds: [0, 10]}\ninputs: [u]\n"
+      "dynamics: {x: x^2 - 4 + u}\noperating_point:\n  trim:\n    inputs: [0]\n    guess: {x: 0}\n";
+  const OperatingPoint op = TrimOf(base);
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_NEAR(op.x(0), 2.0, 1e-12);
+  EXPECT_NE(op.trim.method.find("from a start in the bounds"), std::string::npos) << op.trim.method;
+  EXPECT_TRUE(op.trim.other_steady_states.empty()) << "-2 is outside the bounds";
+  EXPECT_FALSE(op.trim.stable) << "f'(2) = 4";
+  // Without the bounds there is nothing to search, and the message says what would help.
+  std::string unbounded = base;
+  unbounded.replace(unbounded.find("  - {name: x, bounds: [0, 10]}"), 30, "  - {name: x}");
+  const OperatingPoint stuck = TrimOf(unbounded);
+  EXPECT_FALSE(stuck.trim.converged);
+  EXPECT_NE(stuck.trim.message.find("give the free unknowns bounds to search them"), std::string::npos)
+      << stuck.trim.message;
+}
+
 }  // namespace
 }  // namespace stabilis::analysis

@@ -141,6 +141,28 @@ TEST_F(CheckSpec, AnUnderdeterminedTrimSaysItIsNotUnique) {
   EXPECT_TRUE(u["operating_point"]["warnings"].empty());
 }
 
+// A trim inside the states' bounds lists the plant's other steady states with their stability.
+TEST_F(CheckSpec, ATrimInBoundsListsTheOtherSteadyStates) {
+  const std::string spec =
+      "stabilis: 1\nname: square\nstates:\n  - {name: x, bounds: [-10, 10]}\ninputs: [u]\n"
+      "dynamics: {x: x^2 - 4 + u}\noperating_point:\n  trim:\n    inputs: [0]\n    guess: {x: 3}\n";
+  const RunResult r = Check(spec);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("a NOT stable steady state of the open loop (max Re of the eigenvalues of A = 4)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("other steady states within the bounds (32 starts searched):\n    x = [-2], u = [0]: stable"),
+            std::string::npos)
+      << r.out;
+  const RunResult j = Check(spec, "--json");
+  const nlohmann::json doc = nlohmann::json::parse(j.out);
+  const nlohmann::json& trim = doc["operating_point"]["trim"];
+  EXPECT_FALSE(trim["stable"].get<bool>());
+  ASSERT_EQ(trim["other_steady_states"].size(), 1u);
+  EXPECT_TRUE(trim["other_steady_states"][0]["stable"].get<bool>());
+  EXPECT_EQ(trim["multistart_starts"], 32);
+}
+
 TEST(CheckCommand, UncontrollablePlantExitsOne) {
   char path[] = "/tmp/stabilis_uncontrollable_XXXXXX.yaml";
   const int fd = mkstemps(path, 5);

@@ -205,6 +205,83 @@ void CountFreeDirections(const model::Tape& tape, const OperatingPoint& op, cons
   trim.free_directions = k - trim.jacobian_rank;
 }
 
+// One solve of f(z) = 0 over the free unknowns of z, from `start`, with the trust-region
+// `strategy` (Ceres' Levenberg–Marquardt or Powell's dogleg).
+struct TrimRun {
+  std::vector<double> unknowns;
+  bool usable = false;
+  int iterations = 0;
+  double initial_residual = 0;                                  // ‖f‖₂ at the start
+  double residual_inf = std::numeric_limits<double>::infinity();  // ‖f‖∞ at the end (doubles)
+  std::string message;
+};
+
+TrimRun SolveTrim(const model::Tape& tape, const std::vector<double>& z, const std::vector<int>& free, int n,
+                  const std::vector<double>& start, ceres::TrustRegionStrategyType strategy, int max_iterations) {
+  TrimRun run;
+  run.unknowns = start;
+  ceres::Problem problem;
+  problem.AddResidualBlock(new TrimCost(tape, z, free, n), nullptr, run.unknowns.data());
+  ceres::Solver::Options solver_options;
+  solver_options.max_num_iterations = max_iterations;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.trust_region_strategy_type = strategy;
+  solver_options.function_tolerance = 1e-16;
+  solver_options.gradient_tolerance = 1e-16;
+  solver_options.parameter_tolerance = 1e-16;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  run.usable = summary.IsSolutionUsable();
+  run.iterations = static_cast<int>(summary.iterations.size());
+  run.initial_residual = std::sqrt(2 * summary.initial_cost);
+  run.message = summary.message;
+  std::vector<double> at = z, out(tape.num_outputs()), work(tape.workspace_size());
+  for (size_t k = 0; k < free.size(); ++k) at[free[k]] = run.unknowns[k];
+  tape.Evaluate(at.data(), out.data(), work.data());
+  double worst = 0;
+  for (int i = 0; i < n; ++i) {
+    worst = std::isfinite(out[i]) ? std::max(worst, std::abs(out[i])) : std::numeric_limits<double>::infinity();
+  }
+  run.residual_inf = worst;
+  return run;
+}
+
+// max Re λ(∂f/∂x) at z, from the tape's Jacobian rows (outputs n + i·nz + j).
+double SpectralAbscissaAt(const model::Tape& tape, const std::vector<double>& z, int n) {
+  const int nz = static_cast<int>(z.size());
+  std::vector<double> out(tape.num_outputs()), work(tape.workspace_size());
+  tape.Evaluate(z.data(), out.data(), work.data());
+  Eigen::MatrixXd A(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) A(i, j) = out[n + i * nz + j];
+  }
+  if (!A.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(A, /*computeEigenvectors=*/false);
+  return eig.eigenvalues().real().maxCoeff();
+}
+
+// The radical-inverse (Halton) coordinate of `index` in `base`: a deterministic, evenly spread
+// sequence in [0, 1).
+double Halton(int index, int base) {
+  double f = 1, r = 0;
+  for (; index > 0; index /= base) {
+    f /= base;
+    r += f * (index % base);
+  }
+  return r;
+}
+
+std::vector<int> FirstPrimes(std::size_t count) {
+  std::vector<int> primes;
+  for (int c = 2; primes.size() < count; ++c) {
+    bool prime = true;
+    for (int p : primes) prime = prime && c % p != 0;
+    if (prime) primes.push_back(c);
+  }
+  return primes;
+}
+
 }  // namespace
 
 bool TrimOptions::IsValid(std::string* error) const {
@@ -252,42 +329,136 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
   }
   const model::Tape tape = model::Tape::Compile(outputs, z_symbols);
 
-  std::vector<double> unknowns;
-  for (int k : free) unknowns.push_back(z[k]);
-  ceres::Problem problem;
-  problem.AddResidualBlock(new TrimCost(tape, z, free, n), nullptr, unknowns.data());
-  ceres::Solver::Options solver_options;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.function_tolerance = 1e-16;
-  solver_options.gradient_tolerance = 1e-16;
-  solver_options.parameter_tolerance = 1e-16;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
+  std::vector<double> guess;
+  for (int k : free) guess.push_back(z[k]);
+  // The point of a solve's unknowns, evaluated exactly (the solved doubles as exact rationals keep
+  // A, B exactly computable).
+  auto point_at = [&](const std::vector<double>& unknowns) {
+    OperatingPoint p;
+    p.x_exact = ops.x;
+    p.u_exact = ops.u;
+    for (size_t k = 0; k < free.size(); ++k) {
+      const GiNaC::ex value = model::ExactRational(unknowns[k]);
+      if (free[k] < n) {
+        p.x_exact[free[k]] = value;
+      } else {
+        p.u_exact[free[k] - n] = value;
+      }
+    }
+    Evaluate(spec, model, p);
+    return p;
+  };
 
-  for (size_t k = 0; k < free.size(); ++k) {
-    // The solved values are doubles; as exact rationals they keep A, B exactly computable.
-    GiNaC::ex value = model::ExactRational(unknowns[k]);
-    if (free[k] < n) {
-      op.x_exact[free[k]] = value;
-    } else {
-      op.u_exact[free[k] - n] = value;
+  // 1. Levenberg–Marquardt from the guess; 2. when it stalls (a badly scaled, stiff f such as an
+  // Arrhenius rate), Powell's dogleg from the guess, which is what MINPACK's hybrd does for a
+  // square system.
+  TrimRun run = SolveTrim(tape, z, free, n, guess, ceres::LEVENBERG_MARQUARDT, options.max_iterations);
+  op = point_at(run.unknowns);
+  bool converged = run.usable && op.is_equilibrium;
+  std::string method = "Levenberg-Marquardt from the guess";
+  std::string stalled;  // what the runs from the guess ended with, when neither converged
+  if (!converged) {
+    const TrimRun dogleg = SolveTrim(tape, z, free, n, guess, ceres::DOGLEG, options.max_iterations);
+    if (dogleg.usable && dogleg.residual_inf < run.residual_inf) {
+      OperatingPoint p = point_at(dogleg.unknowns);
+      if (p.is_equilibrium || p.residual_norm < op.residual_norm) {
+        converged = p.is_equilibrium;
+        op = std::move(p);
+        run = dogleg;
+        method = "Powell's dogleg from the guess (Levenberg-Marquardt stalled)";
+      }
+    }
+    if (!converged) stalled = run.message;
+  }
+
+  // 3. When every free unknown has bounds: search the box from deterministic starts, for a
+  // solution when the guess gave none, and for the other steady states it holds.
+  std::vector<std::pair<double, double>> box;
+  for (int c : free) {
+    const std::optional<model::Bounds>& b = c < n ? spec.states[c].bounds : spec.inputs[c - n].bounds;
+    if (!b || !std::isfinite(b->lower) || !std::isfinite(b->upper) || !(b->lower < b->upper)) break;
+    box.emplace_back(b->lower, b->upper);
+  }
+  const bool bounded = !free.empty() && box.size() == free.size() && options.multistart_starts > 0;
+  auto scaled_distance = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0;
+    for (size_t k = 0; k < box.size(); ++k) d = std::max(d, std::abs(a[k] - b[k]) / (box[k].second - box[k].first));
+    return d;
+  };
+  std::vector<TrimRun> roots;
+  if (bounded) {
+    const std::vector<int> primes = FirstPrimes(free.size());
+    for (int s = 1; s <= options.multistart_starts; ++s) {
+      std::vector<double> start(free.size());
+      for (size_t k = 0; k < free.size(); ++k) {
+        start[k] = box[k].first + Halton(s, primes[k]) * (box[k].second - box[k].first);
+      }
+      TrimRun r = SolveTrim(tape, z, free, n, start, ceres::DOGLEG, options.max_iterations);
+      if (!r.usable || !(r.residual_inf <= 1e-9 * std::max(1.0, r.initial_residual))) continue;
+      bool inside = true;
+      for (size_t k = 0; k < box.size(); ++k) {
+        const double slack = 1e-9 * (box[k].second - box[k].first);
+        inside = inside && r.unknowns[k] >= box[k].first - slack && r.unknowns[k] <= box[k].second + slack;
+      }
+      bool known = false;
+      for (const TrimRun& root : roots) known = known || scaled_distance(root.unknowns, r.unknowns) <= 1e-6;
+      if (inside && !known) roots.push_back(std::move(r));
     }
   }
-  Evaluate(spec, model, op);
+  std::vector<double> chosen = run.unknowns;
+  if (!converged && !roots.empty()) {
+    const TrimRun* nearest = &roots.front();
+    for (const TrimRun& r : roots) {
+      if (scaled_distance(r.unknowns, guess) < scaled_distance(nearest->unknowns, guess)) nearest = &r;
+    }
+    OperatingPoint p = point_at(nearest->unknowns);
+    if (p.is_equilibrium) {
+      converged = true;
+      op = std::move(p);
+      run = *nearest;
+      chosen = nearest->unknowns;
+      method = "Powell's dogleg from a start in the bounds (the runs from the guess stalled)";
+    }
+  }
+  auto z_of = [&](const std::vector<double>& unknowns) {
+    std::vector<double> at = z;
+    for (size_t k = 0; k < free.size(); ++k) at[free[k]] = unknowns[k];
+    return at;
+  };
+  for (const TrimRun& r : roots) {
+    if (converged && scaled_distance(r.unknowns, chosen) <= 1e-6) continue;
+    const std::vector<double> at = z_of(r.unknowns);
+    SteadyState state;
+    state.x = Eigen::Map<const Eigen::VectorXd>(at.data(), n);
+    state.u = Eigen::Map<const Eigen::VectorXd>(at.data() + n, m);
+    state.spectral_abscissa = SpectralAbscissaAt(tape, at, n);
+    state.stable = state.spectral_abscissa < 0;
+    op.trim.other_steady_states.push_back(std::move(state));
+  }
+
   CountFreeDirections(tape, op, free, n, model, op.trim);
   op.trim.attempted = true;
-  op.trim.iterations = static_cast<int>(summary.iterations.size());
-  op.trim.initial_residual = std::sqrt(2 * summary.initial_cost);
+  op.trim.method = method;
+  op.trim.multistart_starts = bounded ? options.multistart_starts : 0;
+  op.trim.iterations = run.iterations;
+  op.trim.initial_residual = run.initial_residual;
   op.trim.final_residual = op.residual_norm;
-  op.trim.converged = summary.IsSolutionUsable() && op.is_equilibrium;
+  op.trim.converged = converged;
+  {
+    std::vector<double> at(op.x.data(), op.x.data() + n);
+    at.insert(at.end(), op.u.data(), op.u.data() + m);
+    op.trim.spectral_abscissa = SpectralAbscissaAt(tape, at, n);
+    op.trim.stable = op.trim.spectral_abscissa < 0;
+  }
   op.trim.message = op.trim.converged
-                        ? "trim converged"
+                        ? (method == "Levenberg-Marquardt from the guess" ? std::string("trim converged")
+                                                                            : "trim converged by " + method)
                         : "trim did not reach an equilibrium: ‖f(x*, u*)‖ = " +
                               std::to_string(op.residual_norm) + " after " +
-                              std::to_string(op.trim.iterations) + " iterations (" +
-                              summary.message + ")";
+                              std::to_string(op.trim.iterations) + " iterations (" + stalled + ")" +
+                              (bounded ? "; no solution either from " + std::to_string(options.multistart_starts) +
+                                             " starts in the bounds"
+                                       : "; give the free unknowns bounds to search them");
   return op;
 }
 

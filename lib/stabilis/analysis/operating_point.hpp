@@ -21,15 +21,35 @@
 namespace stabilis::analysis {
 
 struct TrimOptions {
-  int max_iterations = 200;          // Levenberg–Marquardt iterations
+  int max_iterations = 200;          // iterations of each solve (Levenberg–Marquardt, Powell's dogleg)
+  int multistart_starts = 32;        // starts in the box of the free unknowns' bounds (0: no search)
   double residual_tolerance = 1e-10;  // accept when ‖f‖∞ ≤ tol · (1 + max |term| scale)
   bool IsValid(std::string* error) const;
+};
+
+// Another solution of the trim inside the bounds of the free unknowns (multistart), and whether
+// it is a stable steady state of the open loop (every eigenvalue of ∂f/∂x there in Re < 0).
+struct SteadyState {
+  Eigen::VectorXd x, u;
+  double spectral_abscissa = 0;  // max Re λ(∂f/∂x) at the point
+  bool stable = false;
 };
 
 struct TrimSummary {
   bool attempted = false;
   bool converged = false;
-  int iterations = 0;
+  int iterations = 0;           // of the solve that gave the point
+  // How it was found: "Levenberg-Marquardt from the guess" (the first try), "Powell's dogleg from
+  // the guess" (when LM stalled), or "Powell's dogleg from a start in the bounds" (neither run from
+  // the guess converged; the solution nearest the guess, in units of the bounds, is taken).
+  std::string method;
+  // When every free unknown has bounds: the box was searched from multistart_starts
+  // deterministic (Halton) starts, and the other solutions found in it are listed (the chosen one
+  // is not). Empty search (0 starts) when some free unknown is unbounded.
+  int multistart_starts = 0;
+  std::vector<SteadyState> other_steady_states;
+  bool stable = false;               // the chosen point is a stable steady state of the open loop
+  double spectral_abscissa = 0;      // max Re λ(∂f/∂x) at the chosen point
   double initial_residual = 0;  // ‖f‖₂ at the guess
   double final_residual = 0;    // ‖f‖₂ at the solution
   std::string message;

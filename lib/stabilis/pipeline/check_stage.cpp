@@ -177,7 +177,19 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
                                       {"free_unknowns", op.trim.free_names},
                                       {"jacobian_rank", op.trim.jacobian_rank},
                                       {"rank_tolerance", op.trim.rank_tolerance},
-                                      {"free_directions", op.trim.free_directions}};
+                                      {"free_directions", op.trim.free_directions},
+                                      {"method", op.trim.method},
+                                      {"stable", op.trim.stable},
+                                      {"spectral_abscissa", report::DoubleToJson(op.trim.spectral_abscissa)},
+                                      {"multistart_starts", op.trim.multistart_starts}};
+    json others = json::array();
+    for (const analysis::SteadyState& s : op.trim.other_steady_states) {
+      others.push_back({{"x", report::VectorToJson(s.x)},
+                        {"u", report::VectorToJson(s.u)},
+                        {"stable", s.stable},
+                        {"spectral_abscissa", report::DoubleToJson(s.spectral_abscissa)}});
+    }
+    doc["operating_point"]["trim"]["other_steady_states"] = others;
   }
   doc["A"] = report::MatrixToJson(lin.A);
   doc["B"] = report::MatrixToJson(lin.B);
@@ -219,6 +231,18 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   if (op.trim.attempted) out += "  " + op.trim.message + fmt::format(" ({} iterations)\n", op.trim.iterations);
   out += "  x* = " + FormatVector(op.x) + "\n";
   out += "  u* = " + FormatVector(op.u) + "\n";
+  if (op.trim.attempted && op.trim.converged) {
+    out += fmt::format("  a {} steady state of the open loop (max Re of the eigenvalues of A = {:.4g})\n",
+                       op.trim.stable ? "stable" : "NOT stable", op.trim.spectral_abscissa);
+  }
+  if (op.trim.multistart_starts > 0) {
+    out += fmt::format("  other steady states within the bounds ({} starts searched){}\n", op.trim.multistart_starts,
+                       op.trim.other_steady_states.empty() ? ": none found" : ":");
+    for (const analysis::SteadyState& s : op.trim.other_steady_states) {
+      out += "    x = " + FormatVector(s.x) + ", u = " + FormatVector(s.u) +
+             fmt::format(": {} (max Re λ(A) = {:.4g})\n", s.stable ? "stable" : "NOT stable", s.spectral_abscissa);
+    }
+  }
   const EquilibriumStatus status = EquilibriumStatusOf(check.plant);
   out += "  f(x*, u*) = " + FormatVector(op.residual) +
          fmt::format("   ‖f‖ = {:.3g}: {}\n", op.residual_norm,
