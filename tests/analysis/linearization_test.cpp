@@ -320,6 +320,29 @@ TEST(Trim, WithBoundsEverySteadyStateInThemIsFoundWithItsStability) {
   EXPECT_EQ(cold->u(0), 300);
 }
 
+// Without a guess the trim starts at 0, where the Arrhenius rate exp(-E/(R T)) is not defined:
+// the error is at the trim (where the guess belongs), names the start and what is undefined there,
+// and says what would help; with bounds the box is searched instead.
+TEST(Trim, AnUndefinedStartIsAnErrorAtTheTrimThatNamesIt) {
+  const std::string spec = Cstr("", "", "{}");
+  std::string no_guess = spec.substr(0, spec.find("    guess:"));
+  try {
+    (void)TrimOf(no_guess);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.where().line, 13) << what;  // the trim's first entry (no guess to point at)
+    EXPECT_NE(what.find("the trim starts from its guess (CA = 0, T = 0;"), std::string::npos) << what;
+    EXPECT_NE(what.find("of the dynamics of 'CA' is not a finite number there"), std::string::npos) << what;
+    EXPECT_NE(what.find("or bounds for the free variables"), std::string::npos) << what;
+  }
+  const OperatingPoint op = TrimOf(Cstr(", bounds: [0, 1]", ", bounds: [250, 450]", "{}").substr(
+      0, Cstr(", bounds: [0, 1]", ", bounds: [250, 450]", "{}").find("    guess:")));
+  ASSERT_TRUE(op.trim.converged) << op.trim.message;
+  EXPECT_NE(op.trim.method.find("from a start in the bounds"), std::string::npos);
+  EXPECT_EQ(op.trim.other_steady_states.size(), 2u);
+}
+
 TEST(Trim, AGuessThatLeadsNowhereIsRescuedByTheBounds) {
   // ẋ = x^2 - 4 from x = 0, where f' = 0: neither method moves; x = 2 is the one root in [0, 10].
   const std::string base =

@@ -3,6 +3,7 @@
 #include "stabilis/model/error.hpp"
 
 #include <ceres/ceres.h>
+#include <fmt/core.h>
 
 #include <algorithm>
 #include <cmath>
@@ -247,6 +248,16 @@ TrimRun SolveTrim(const model::Tape& tape, const std::vector<double>& z, const s
   return run;
 }
 
+// The first of f, ∂f/∂z (the tape's outputs) that is not a finite double at z, or -1.
+int FirstNotFiniteAt(const model::Tape& tape, const std::vector<double>& z) {
+  std::vector<double> out(tape.num_outputs()), work(tape.workspace_size());
+  tape.Evaluate(z.data(), out.data(), work.data());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    if (!std::isfinite(out[k])) return static_cast<int>(k);
+  }
+  return -1;
+}
+
 // max Re λ(∂f/∂x) at z, from the tape's Jacobian rows (outputs n + i·nz + j).
 double SpectralAbscissaAt(const model::Tape& tape, const std::vector<double>& z, int n) {
   const int nz = static_cast<int>(z.size());
@@ -352,12 +363,20 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
   // 1. Levenberg–Marquardt from the guess; 2. when it stalls (a badly scaled, stiff f such as an
   // Arrhenius rate), Powell's dogleg from the guess, which is what MINPACK's hybrd does for a
   // square system.
-  TrimRun run = SolveTrim(tape, z, free, n, guess, ceres::LEVENBERG_MARQUARDT, options.max_iterations);
-  op = point_at(run.unknowns);
-  bool converged = run.usable && op.is_equilibrium;
+  // A start where f or its Jacobian is not finite gives the solvers nothing to work with (Ceres
+  // only logs it): such a guess is skipped, and said so at its position if nothing else helps.
+  const int undefined_at_guess = FirstNotFiniteAt(tape, z);
+  TrimRun run;
+  run.unknowns = guess;
+  bool converged = false;
   std::string method = "Levenberg-Marquardt from the guess";
   std::string stalled;  // what the runs from the guess ended with, when neither converged
-  if (!converged) {
+  if (undefined_at_guess < 0) {
+    run = SolveTrim(tape, z, free, n, guess, ceres::LEVENBERG_MARQUARDT, options.max_iterations);
+    op = point_at(run.unknowns);
+    converged = run.usable && op.is_equilibrium;
+  }
+  if (!converged && undefined_at_guess < 0) {
     const TrimRun dogleg = SolveTrim(tape, z, free, n, guess, ceres::DOGLEG, options.max_iterations);
     if (dogleg.usable && dogleg.residual_inf < run.residual_inf) {
       OperatingPoint p = point_at(dogleg.unknowns);
@@ -393,6 +412,9 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
       for (size_t k = 0; k < free.size(); ++k) {
         start[k] = box[k].first + Halton(s, primes[k]) * (box[k].second - box[k].first);
       }
+      std::vector<double> at = z;
+      for (size_t k = 0; k < free.size(); ++k) at[free[k]] = start[k];
+      if (FirstNotFiniteAt(tape, at) >= 0) continue;
       TrimRun r = SolveTrim(tape, z, free, n, start, ceres::DOGLEG, options.max_iterations);
       if (!r.usable || !(r.residual_inf <= 1e-9 * std::max(1.0, r.initial_residual))) continue;
       bool inside = true;
@@ -419,6 +441,26 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
       chosen = nearest->unknowns;
       method = "Powell's dogleg from a start in the bounds (the runs from the guess stalled)";
     }
+  }
+  if (!converged && undefined_at_guess >= 0) {
+    // outputs: f_i (i < n), then ∂f_i/∂z_j at n + i·(n + m) + j.
+    const int k = undefined_at_guess, nz = n + m;
+    const auto& xs = model.state_names();
+    const auto& us = model.input_names();
+    const std::string what =
+        k < n ? "the dynamics of '" + xs[k] + "'"
+              : "the derivative by '" + ((k - n) % nz < n ? xs[(k - n) % nz] : us[(k - n) % nz - n]) +
+                    "' of the dynamics of '" + xs[(k - n) / nz] + "'";
+    std::string start;
+    for (int c : free) {
+      start += (start.empty() ? "" : ", ") + (c < n ? xs[c] : us[c - n]) + " = " + fmt::format("{:.6g}", z[c]);
+    }
+    throw InputError(ops.guess_where,
+                     "the trim starts from its guess (" + start + "; 0 for a free variable the guess does not "
+                     "give), and " + what + " is not a finite number there: give a guess where f and its "
+                     "derivatives are defined" +
+                         (bounded ? " (no start in the bounds converged either)"
+                                  : ", or bounds for the free variables, which are then searched"));
   }
   auto z_of = [&](const std::vector<double>& unknowns) {
     std::vector<double> at = z;

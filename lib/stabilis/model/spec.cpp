@@ -600,6 +600,7 @@ class SpecReader {
       op.u_guess.assign(m, 0.0);
       for (size_t i = 0; i < n; ++i) op.x_free.push_back(!x_given[i]);
       for (size_t j = 0; j < m; ++j) op.u_free.push_back(!u_given[j]);
+      op.guess_where = Where(file_, trim["guess"] ? trim["guess"] : trim);
       if (trim["guess"]) {
         YAML::Node guess = trim["guess"];
         CheckedKeys(file_, guess, "trim guess", {});

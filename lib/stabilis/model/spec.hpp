@@ -66,6 +66,7 @@ struct OperatingPointSpec {
   // Undeclared, such a point is a negative verdict of `check`. A trim may not declare false.
   bool declared_equilibrium = true;
   SourcePosition where;
+  SourcePosition guess_where;  // trim: its `guess` (the `trim` entry when there is none)
 };
 
 // Bounds on the disturbances of Rubio 2018 Sec. 5 (u + d_u, ẋ = f + d_x): Euclidean-norm bounds
