@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "stabilis/model/design_hash.hpp"
 #include "stabilis/model/sha256.hpp"
 #include "stabilis/model/tape.hpp"
 #include "stabilis/model/tape_codegen.hpp"
@@ -185,6 +186,7 @@ class SpecReader {
     if (root["uncertainty"]) ReadUncertainty(root["uncertainty"]);
     for (auto it = root.begin(); it != root.end(); ++it) spec_.sections.push_back(it->first.Scalar());
     spec_.parsed = std::make_shared<const internal::ParsedSpecText>(internal::ParsedSpecText{root});
+    spec_.design_hash = SpecDesignHash(spec_);
     return std::move(spec_);
   }
 

@@ -82,7 +82,10 @@ struct PlantSpec {
   int format_version = 1;
   std::string file;  // path as given
   std::string name, title, source;
-  std::string hash;  // SHA-256 of the file's bytes, hex
+  std::string hash;  // SHA-256 of the file's bytes, hex (any edit changes it)
+  // SHA-256 of only what a design depends on (model/design_hash.hpp: the tree without the
+  // experiment and presentation sections), hex: what ties a design.json to its spec.
+  std::string design_hash;
   std::vector<Parameter> parameters;  // in file order
   std::vector<Variable> states, inputs;
   std::vector<GiNaC::ex> dynamics;    // f, one per state, over state/input/parameter symbols
