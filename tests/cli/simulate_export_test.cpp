@@ -50,6 +50,91 @@ TEST(SimulateCommand, RefusesADesignOfAnotherSpec) {
   EXPECT_NE(r.err.find("another version of the spec"), std::string::npos) << r.err;
 }
 
+// `text` with its one occurrence of `from` replaced by `to`.
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+void WriteFile(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+// issue 17, "No override of a start": a design stays its spec's when only the experiments or the
+// comments change, and stops being it when anything the design depends on changes.
+TEST(SimulateCommand, ADesignIsItsSpecsUntilWhatItDependsOnChanges) {
+  const fs::path dir = Scratch("simulate-design-hash");
+  const std::string original = Slurp(Problem("fuel_cell.yaml"));
+  WriteFile(dir / "fuel_cell.yaml", original);
+  ASSERT_EQ(RunStabilis("design " + (dir / "fuel_cell.yaml").string() + " --psi 38.2 -o " + dir.string()).exit_code, 0);
+  const std::string design = (dir / "design.json").string();
+  const auto doc = nlohmann::json::parse(Slurp(design));
+  ASSERT_TRUE(doc["spec"].contains("design_sha256"));
+  EXPECT_EQ(doc["spec"]["design_sha256"].get<std::string>().size(), 64u);
+  const RunResult honest = RunStabilis("verify --spec " + (dir / "fuel_cell.yaml").string() + " " + design);
+  ASSERT_EQ(honest.exit_code, 0) << honest.out;
+
+  struct Case {
+    const char* what;
+    std::string text;
+    bool same_design;
+  };
+  const Case cases[] = {
+      {"simulation.x0", Replaced(original, "  x0: 5\n", "  x0: [4, 3, 2]\n"), true},
+      {"simulation.t_final", Replaced(original, "  t_final: 1\n", "  t_final: 0.5\n"), true},
+      {"a comment", original + "\n# edited after the design\n", true},
+      {"the baseline", Replaced(original, "switching_gain: [0.875, 1.75, 8.75]", "switching_gain: [1, 1.75, 8.75]"), true},
+      {"a parameter", Replaced(original, "{value: 353, unit: K}", "{value: 354, unit: K}"), false},
+      {"the dynamics", Replaced(original, "Rm*Tm/VC*2*Kr*Ac*u3 + ", "Rm*Tm/VC*2*Kr*Ac*u3*1.01 + "), false},
+      {"the controller", Replaced(original, "u3: {x3: 10}", "u3: {x3: 11}"), false},
+      {"the uncertainty", Replaced(original, "  state: [5, 5, 5]\n", "  state: [5, 5, 6]\n"), false},
+  };
+  for (const Case& c : cases) {
+    const std::string spec = (dir / "edited.yaml").string();
+    WriteFile(spec, c.text);
+    const RunResult sim = RunStabilis("simulate " + spec + " --design " + design + " --seeds 1");
+    const RunResult verify = RunStabilis("verify --spec " + spec + " " + design);
+    if (c.same_design) {
+      EXPECT_EQ(sim.exit_code, 0) << c.what << "\n" << sim.err;
+      EXPECT_EQ(verify.exit_code, 0) << c.what << "\n" << verify.out;
+    } else {
+      EXPECT_EQ(sim.exit_code, 2) << c.what;
+      EXPECT_NE(sim.err.find("another version of the spec"), std::string::npos) << c.what << "\n" << sim.err;
+      EXPECT_EQ(verify.exit_code, 1) << c.what << "\n" << verify.out;
+      EXPECT_NE(verify.out.find("spec hash"), std::string::npos) << c.what << "\n" << verify.out;
+    }
+  }
+
+  // The file's hash is informational once the design hash is there: changing it alone changes nothing.
+  auto file_hash_changed = doc;
+  file_hash_changed["spec"]["sha256"] = std::string(64, '0');
+  WriteFile(dir / "file_hash.json", file_hash_changed.dump(1));
+  EXPECT_EQ(RunStabilis("verify --spec " + (dir / "fuel_cell.yaml").string() + " " + (dir / "file_hash.json").string())
+                .exit_code,
+            0);
+}
+
+TEST(SimulateCommand, ADocumentWithoutTheDesignHashIsComparedByTheFilesHash) {
+  const fs::path dir = Scratch("simulate-older-design");
+  const std::string original = Slurp(Problem("fuel_cell.yaml"));
+  WriteFile(dir / "fuel_cell.yaml", original);
+  WriteFile(dir / "x0.yaml", Replaced(original, "  x0: 5\n", "  x0: 4\n"));
+  ASSERT_EQ(RunStabilis("design " + (dir / "fuel_cell.yaml").string() + " --psi 38.2 -o " + dir.string()).exit_code, 0);
+  auto doc = nlohmann::json::parse(Slurp((dir / "design.json").string()));
+  doc["spec"].erase("design_sha256");
+  const std::string older = (dir / "older.json").string();
+  WriteFile(older, doc.dump(1));
+  EXPECT_EQ(RunStabilis("simulate " + (dir / "fuel_cell.yaml").string() + " --design " + older + " --seeds 1").exit_code, 0);
+  EXPECT_EQ(RunStabilis("verify --spec " + (dir / "fuel_cell.yaml").string() + " " + older).exit_code, 0);
+  const RunResult sim = RunStabilis("simulate " + (dir / "x0.yaml").string() + " --design " + older + " --seeds 1");
+  EXPECT_EQ(sim.exit_code, 2);
+  EXPECT_NE(sim.err.find("another version of the spec"), std::string::npos) << sim.err;
+  EXPECT_NE(sim.err.find("no spec.design_sha256"), std::string::npos) << sim.err;
+  const RunResult verify = RunStabilis("verify --spec " + (dir / "x0.yaml").string() + " " + older);
+  EXPECT_EQ(verify.exit_code, 1) << verify.out;
+  EXPECT_NE(verify.out.find("spec hash"), std::string::npos) << verify.out;
+}
+
 TEST(ExportCommand, BadFormatWritesNothing) {
   const fs::path dir = Scratch("export-bad");
   ASSERT_EQ(RunStabilis("design " + Problem("fuel_cell.yaml") + " --psi 38.2 -o " + dir.string()).exit_code, 0);

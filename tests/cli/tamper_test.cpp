@@ -42,6 +42,13 @@ std::function<void(json&)> Set(std::vector<std::string> path, json value) {
   return [path, value](json& doc) { At(doc, path) = value; };
 }
 
+// An older document's spec record (no design_sha256, so the file's hash is compared), with that
+// hash changed.
+void OlderSpecHashChanged(json& doc) {
+  doc["spec"].erase("design_sha256");
+  doc["spec"]["sha256"] = std::string(64, '0');
+}
+
 // The entry of largest magnitude of the matrix at doc[section][name], times k.
 std::function<void(json&)> ScaleLargest(std::string section, std::string name, double k) {
   return [section, name, k](json& doc) {
@@ -139,7 +146,8 @@ std::vector<Edit> CertificateEdits() {
       {"lower limit changed", Set({"limits", "u_min", "0"}, -1e3), "limits.u_min"},
       {"rate limit changed", Set({"limits", "rate_limit", "0"}, 10.0), "limits.rate_limit"},
       {"sample period changed", Set({"limits", "sample_period"}, 0.5), "limits.sample_period"},
-      {"spec hash", Set({"spec", "sha256"}, std::string(64, '0')), "spec.sha256"},
+      {"spec design hash", Set({"spec", "design_sha256"}, std::string(64, '0')), "spec.design_sha256"},
+      {"older document's spec hash", OlderSpecHashChanged, "spec.sha256"},
       {"A_C changed", ScaleLargest("closed_loop", "A_C", 1.01), "closed_loop.A_C"},
       {"B changed", ScaleLargest("linearization", "B", 1.01), "linearization.B"},
       {"residual changed", Set({"operating_point", "residual", "0"}, 1.0), "operating_point.residual"},
@@ -248,7 +256,9 @@ TEST_F(Tamper, EveryFieldOfAHomotopyOuterLoopIsChecked) {
                            {"mu lowered", Scale({c, "mu"}, 1 / 1.001), "certificate.mu"},
                            {"phi raised", Scale({c, "phi"}, 1.001), "certificate.phi"},
                            {"status", Set({c, "status"}, "no_region"), "certificate.status"},
-                           {"spec hash", Set({"spec", "sha256"}, std::string(64, '0')), "spec.sha256"},
+                           {"spec design hash", Set({"spec", "design_sha256"}, std::string(64, '0')),
+                            "spec.design_sha256"},
+                           {"older document's spec hash", OlderSpecHashChanged, "spec.sha256"},
                        });
 }
 

@@ -132,10 +132,13 @@ def test_simulate_matches_cli(tmp_path):
 
 def test_simulate_refuses_a_design_of_another_spec(tmp_path):
     fc = stabilis.Problem.load(problem_path("fuel_cell"))
-    other = stabilis.Problem.from_yaml(fc.text + "\n# edited\n", "edited.yaml")
+    other = stabilis.Problem.from_yaml(fc.text.replace("u3: {x3: 10}", "u3: {x3: 11}"), "edited.yaml")
     design = stabilis.design(fc)
     with pytest.raises(stabilis.InputError, match="another version of the spec"):
         stabilis.simulate(other, design, seeds=1, progress=False)
+    # A comment or another start is not another design (the design hash leaves them out).
+    commented = stabilis.Problem.from_yaml(fc.text.replace("  x0: 5\n", "  x0: 4\n") + "\n# edited\n", "edited.yaml")
+    assert stabilis.simulate(commented, design, seeds=1, progress=False).document["setup"]["x0"] == [4, 4, 4]
 
 
 def test_progress_callback_exception_is_raised_after_the_run():

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "stabilis/certify/verify_internal/design_checks.hpp"
+#include "stabilis/model/design_hash.hpp"
 
 namespace stabilis::certify::verify {
 namespace {
@@ -166,12 +167,13 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
   Checks checks(&report);
 
   // Consistency with the spec.
-  checks.Fact("spec hash", claim.spec_sha256 == spec.hash,
-              claim.spec_sha256 == spec.hash
-                  ? "sha256 " + spec.hash.substr(0, 12) + " is the spec's"
-                  : spec.file + " is not the spec the design was made from (sha256 " + spec.hash.substr(0, 12) +
-                        " != " + claim.spec_sha256.substr(0, std::min<std::size_t>(12, claim.spec_sha256.size())) + ")",
-              Stage::kConsistency, {"spec.sha256"});
+  // By the design hash when the document has one, by the file's hash otherwise (older documents).
+  // The design hash is recomputed here from the spec's own tree (model/design_hash.hpp), which is
+  // the spec the verifier trusts; the document's value is only compared with it.
+  const model::SpecMatch match = model::MatchSpecHashes(spec, claim.spec_sha256, claim.spec_design_sha256);
+  checks.Fact("spec hash", match.same,
+              match.same ? match.detail : spec.file + " is not the spec the design was made from: " + match.detail,
+              Stage::kConsistency, {match.field});
   CheckNames(spec, claim, &checks);
   const bool finite = claim.x_star.allFinite() && claim.u_star.allFinite() && claim.K.allFinite() && claim.A_C.allFinite();
   checks.Fact("finite operating point and gains", finite, finite ? "x*, u*, K and A_C are finite" : "a NaN or infinite entry",

@@ -91,7 +91,8 @@ struct ClaimedSampledCertificate {
 // What a design document claims (design.json; names as there).
 struct DesignClaim {
   std::string source;  // the document's path, for messages
-  std::string spec_sha256;
+  std::string spec_sha256;         // spec.sha256: the file's hash
+  std::string spec_design_sha256;  // spec.design_sha256; empty in older documents (then spec_sha256 is compared)
   std::vector<std::string> states, inputs;
   Eigen::VectorXd x_star, u_star;
   std::optional<Eigen::VectorXd> residual;  // operating_point.residual

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "stabilis/certify/verify_definiteness.hpp"
+#include "stabilis/model/design_hash.hpp"
 
 namespace stabilis::homotopy {
 
@@ -32,6 +33,7 @@ OuterLoopClaim ClaimOf(const HomotopyProblem& problem, const OuterLoopCertificat
   OuterLoopClaim claim;
   claim.source = problem.spec.file + " (outer loop)";
   claim.spec_sha256 = problem.spec.hash;
+  claim.spec_design_sha256 = problem.spec.design_hash;
   claim.relative_degrees = problem.fl.relative_degrees();
   claim.outer_gain = problem.settings.outer_gain;
   claim.outer_integral_gain = problem.settings.outer_integral_gain;
@@ -59,10 +61,12 @@ verify::VerificationReport VerifyOuterLoop(const HomotopyProblem& problem, const
     report.Add({std::move(name), holds ? verify::Outcome::kProven : verify::Outcome::kDisproven, std::move(detail),
                 verify::Stage::kConsistency, std::move(fields)});
   };
-  fact("spec hash", claim.spec_sha256 == spec.hash,
-       claim.spec_sha256 == spec.hash ? "sha256 " + spec.hash.substr(0, 12) + " is the spec's"
-                                      : spec.file + " is not the spec the design was made from",
-       {"spec.sha256"});
+  // By the design hash when the document has one (recomputed from the spec, which is trusted), by the
+  // file's hash otherwise (model/design_hash.hpp).
+  const model::SpecMatch match = model::MatchSpecHashes(spec, claim.spec_sha256, claim.spec_design_sha256);
+  fact("spec hash", match.same,
+       match.same ? match.detail : spec.file + " is not the spec the design was made from: " + match.detail,
+       {match.field});
   const HomotopySpec& hs = problem.settings;
   fact("outer gains are the spec's", claim.outer_gain == hs.outer_gain && claim.outer_integral_gain == hs.outer_integral_gain,
        "homotopy.outer_gain and .outer_integral_gain of the spec, entry by entry",

@@ -49,7 +49,8 @@ Eigen::MatrixXd OuterLoopMatrix(const std::vector<int>& relative_degrees, const 
 // controller's gains and relative degrees it is about).
 struct OuterLoopClaim {
   std::string source;                  // the document's path, for messages
-  std::string spec_sha256;
+  std::string spec_sha256;             // spec.sha256: the file's hash
+  std::string spec_design_sha256;      // spec.design_sha256; empty in older documents (then spec_sha256 is compared)
   std::vector<int> relative_degrees;   // controller.relative_degrees
   std::vector<double> outer_gain;      // controller.outer_gain
   double outer_integral_gain = 0;      // controller.outer_integral_gain

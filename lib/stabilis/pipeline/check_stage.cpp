@@ -152,7 +152,7 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
   doc["command"] = "check";
   doc["ok"] = check.ok();  // exit 0
   doc["spec"] = {{"file", spec.file}, {"name", spec.name}, {"title", spec.title},
-                 {"sha256", spec.hash}};
+                 {"sha256", spec.hash}, {"design_sha256", spec.design_hash}};
   doc["states"] = pm.state_names();
   doc["inputs"] = pm.input_names();
   doc["operating_point"] = {

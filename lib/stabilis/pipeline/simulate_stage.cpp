@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stabilis/model/design_hash.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
@@ -143,10 +144,9 @@ bool SimulationOutcome::ok() const {
 
 void RequireDesignOfSpec(const report::DesignArtifact& design, const model::PlantSpec& spec,
                          const std::string& design_name) {
-  if (design.spec.sha256 == spec.hash) return;
-  throw InputError({design_name, 0, 0}, "this design was made from another version of the spec (sha256 " +
-                                            design.spec.sha256.substr(0, 12) + "..., the spec is " +
-                                            spec.hash.substr(0, 12) + "...)");
+  const model::SpecMatch match = model::MatchSpecHashes(spec, design.spec.sha256, design.spec.design_sha256);
+  if (match.same) return;
+  throw InputError({design_name, 0, 0}, "this design was made from another version of the spec: " + match.detail);
 }
 
 SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignArtifact& d, const SimulateRequest& request) {

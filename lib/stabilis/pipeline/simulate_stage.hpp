@@ -64,8 +64,9 @@ struct SimulationOutcome {
 };
 
 // @throws InputError (naming `design_name`) when the design was made from another version of the
-// spec (its spec.sha256 is not the spec's): its gains, operating point and certificate may not be
-// this plant's.
+// spec: its spec.design_sha256 is not the spec's design hash (model/design_hash.hpp: what a design
+// depends on changed), or, in a document without one, its spec.sha256 is not the file's hash. Its
+// gains, operating point and certificate may then not be this plant's.
 void RequireDesignOfSpec(const report::DesignArtifact& design, const model::PlantSpec& spec,
                          const std::string& design_name);
 

@@ -597,7 +597,7 @@ DesignArtifact MakeDesignArtifact(const DesignArtifactInput& in) {
   const design::Design& d = *in.design;
   DesignArtifact a;
   a.generator = {"stabilis", STABILIS_VERSION, in.command};
-  a.spec = {spec.file, spec.name, spec.title, spec.hash};
+  a.spec = {spec.file, spec.name, spec.title, spec.hash, spec.design_hash};
   a.states = in.model->state_names();
   a.inputs = in.model->input_names();
   a.x_star = in.point->x;
@@ -647,6 +647,7 @@ json DesignArtifactToJson(const DesignArtifact& a) {
   doc["schema_version"] = kDesignSchemaVersion;
   doc["generator"] = {{"program", a.generator.program}, {"version", a.generator.version}, {"command", a.generator.command}};
   doc["spec"] = {{"file", a.spec.file}, {"name", a.spec.name}, {"title", a.spec.title}, {"sha256", a.spec.sha256}};
+  if (!a.spec.design_sha256.empty()) doc["spec"]["design_sha256"] = a.spec.design_sha256;
   doc["plant"] = {{"states", a.states}, {"inputs", a.inputs}};
   doc["operating_point"] = {{"x", VectorToJson(a.x_star)}, {"u", VectorToJson(a.u_star)}, {"is_equilibrium", a.is_equilibrium}};
   if (a.residual.size() > 0) doc["operating_point"]["residual"] = VectorToJson(a.residual);
@@ -705,7 +706,9 @@ DesignArtifact DesignArtifactFromJson(const json& doc, const std::string& path) 
       a.generator = {g.String("program", ""), g.String("version", ""), g.String("command", "")};
     }
     const FieldReader spec = top.Section("spec");
-    a.spec = {spec.String("file"), spec.String("name"), spec.String("title", ""), spec.String("sha256")};
+    // design_sha256 is optional: documents written before it existed are compared by sha256.
+    a.spec = {spec.String("file"), spec.String("name"), spec.String("title", ""), spec.String("sha256"),
+              spec.String("design_sha256", "")};
     const FieldReader plant = top.Section("plant");
     a.states = plant.Required("states").get<std::vector<std::string>>();
     a.inputs = plant.Required("inputs").get<std::vector<std::string>>();
@@ -770,6 +773,7 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
   certify::verify::DesignClaim claim;
   claim.source = source;
   claim.spec_sha256 = a.spec.sha256;
+  claim.spec_design_sha256 = a.spec.design_sha256;
   claim.states = a.states;
   claim.inputs = a.inputs;
   claim.x_star = a.x_star;

@@ -48,7 +48,10 @@ struct GeneratorRecord {  // section `generator`
 };
 
 struct SpecRecord {  // section `spec`
-  std::string file, name, title, sha256;
+  std::string file, name, title;
+  std::string sha256;         // of the file's bytes (informational: any edit changes it)
+  std::string design_sha256;  // model::SpecDesignHash: what ties the design to its spec; empty in
+                              // documents written before it existed (then sha256 is compared)
 };
 
 // The embedded controller's limits (section `limits`).

@@ -27,7 +27,10 @@ homotopy::OuterLoopClaim ParseOuterLoopClaim(const json& doc, const std::string&
   homotopy::OuterLoopClaim claim;
   claim.source = path;
   try {
-    claim.spec_sha256 = RequiredField(RequiredField(doc, "spec", path, ""), "sha256", path, "spec.").get<std::string>();
+    const json& spec = RequiredField(doc, "spec", path, "");
+    claim.spec_sha256 = RequiredField(spec, "sha256", path, "spec.").get<std::string>();
+    // Optional: documents written before it existed are compared by sha256.
+    if (spec.contains("design_sha256")) claim.spec_design_sha256 = spec["design_sha256"].get<std::string>();
     const json& controller = RequiredField(doc, "controller", path, "");
     claim.relative_degrees = RequiredField(controller, "relative_degrees", path, "controller.").get<std::vector<int>>();
     const Eigen::VectorXd gains = VectorFromJson(RequiredField(controller, "outer_gain", path, "controller."));

@@ -35,7 +35,7 @@ nlohmann::json GeneratorToJson(const std::string& command) {
 }
 
 nlohmann::json SpecReferenceToJson(const model::PlantSpec& spec) {
-  return {{"file", spec.file}, {"name", spec.name}, {"sha256", spec.hash}};
+  return {{"file", spec.file}, {"name", spec.name}, {"sha256", spec.hash}, {"design_sha256", spec.design_hash}};
 }
 
 }  // namespace stabilis::report

@@ -27,7 +27,8 @@ std::string MatrixMarkdown(const Eigen::MatrixXd& M, const std::vector<std::stri
 // {"program": "stabilis", "version": STABILIS_VERSION, "command": command}.
 nlohmann::json GeneratorToJson(const std::string& command);
 
-// {"file", "name", "sha256"} of the spec a document was made from.
+// {"file", "name", "sha256", "design_sha256"} of the spec a document was made from (the file's
+// hash and model::SpecDesignHash).
 nlohmann::json SpecReferenceToJson(const model::PlantSpec& spec);
 
 }  // namespace stabilis::report

@@ -227,7 +227,7 @@ const char* TamperName(Tamper kind) {
     case Tamper::kLimits:
       return "limits changed";
     case Tamper::kSpecHash:
-      return "spec.sha256 changed";
+      return "spec hash changed";
     case Tamper::kREntry:
       return "R entry (symmetric)";
     case Tamper::kSampledRadius:
@@ -656,12 +656,14 @@ TamperCase MakeTamper(Tamper kind, const json& honest, const TamperContext& ctx,
       break;
     }
     case Tamper::kSpecHash: {
-      std::string hash = doc["spec"]["sha256"].get<std::string>();
+      // The hash the verifier compares: the design hash, or the file's in an older document.
+      const std::string key = doc["spec"].contains("design_sha256") ? "design_sha256" : "sha256";
+      std::string hash = doc["spec"][key].get<std::string>();
       hash[0] = hash[0] == '0' ? '1' : '0';
-      t.change = "spec.sha256: " + doc["spec"]["sha256"].get<std::string>().substr(0, 8) +
-                 "... -> " + hash.substr(0, 8) + "...";
-      doc["spec"]["sha256"] = hash;
-      t.fields = {"spec.sha256"};
+      t.change = "spec." + key + ": " + doc["spec"][key].get<std::string>().substr(0, 8) + "... -> " +
+                 hash.substr(0, 8) + "...";
+      doc["spec"][key] = hash;
+      t.fields = {"spec." + key};
       establish("(a) not the spec's hash", "not the spec's hash");
       break;
     }

@@ -59,7 +59,7 @@ enum class Tamper {
   kGain,                // one entry of controller.K changed
   kUncertainty,         // one uncertainty bound lowered
   kLimits,              // one input limit moved (or a limit added)
-  kSpecHash,            // spec.sha256 changed
+  kSpecHash,            // spec.design_sha256 (older documents: spec.sha256) changed
   kREntry,              // R(i, j) = R(j, i) nudged
   // The sampled certificate (issue 22; not applicable without a certified one):
   kSampledRadius,       // sampled_certificate.region.radius × k      (b)
