@@ -6,6 +6,7 @@
 
 #include <complex>
 #include <string>
+#include <vector>
 
 #include "stabilis/model/error.hpp"
 
@@ -57,6 +58,38 @@ TEST(PoleList, MistakesNameTheirColumn) {
   ExpectPoleError("-1, 1e999", 5, "out of the double range");
   ExpectPoleError("-1, -3+4i, -3-5i", 5, "'-3+4i' has no conjugate");
   ExpectPoleError("-3+4i, -3+4i, -3-4i", 8, "has no conjugate");
+}
+
+// The real lists of `simulate --x0` / `--t-final`.
+TEST(RealList, ReadsNumbersWithTheirColumns) {
+  const RealList list = ParseRealList(" -1, +2.5 ,1e-3", "--x0");
+  ASSERT_EQ(list.values.size(), 3);
+  EXPECT_EQ(list.values(0), -1.0);
+  EXPECT_EQ(list.values(1), 2.5);
+  EXPECT_EQ(list.values(2), 1e-3);
+  EXPECT_EQ(list.columns, (std::vector<int>{2, 6, 12}));
+}
+
+TEST(RealList, MistakesNameTheirColumn) {
+  auto expect_error = [](const std::string& text, int column, const std::string& fragment) {
+    try {
+      ParseRealList(text, "--x0");
+      ADD_FAILURE() << "no error for '" << text << "'";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().file, "--x0");
+      EXPECT_EQ(e.where().line, 1);
+      EXPECT_EQ(e.where().column, column) << e.what();
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  expect_error("", 1, "empty item");
+  expect_error("1,,2", 3, "empty item");
+  expect_error("1, x", 4, "expected a number");
+  expect_error("1, 2y", 5, "unexpected 'y'");
+  expect_error("1, --2", 4, "expected a number");
+  expect_error("1, +-2", 4, "expected a number");
+  expect_error("1, nan", 4, "must be finite");
+  expect_error("1, 1e999", 4, "out of the double range");
 }
 
 }  // namespace

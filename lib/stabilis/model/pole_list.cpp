@@ -131,4 +131,40 @@ Eigen::VectorXcd ParsePoleList(std::string_view text, const std::string& label) 
   return poles;
 }
 
+RealList ParseRealList(std::string_view text, const std::string& label) {
+  auto fail = [&](std::size_t at, const std::string& what) {
+    throw InputError({label, 1, static_cast<int>(at) + 1}, what);
+  };
+  std::vector<double> values;
+  std::vector<int> columns;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    std::size_t first = start, last = end;
+    while (first < last && (text[first] == ' ' || text[first] == '\t')) ++first;
+    while (last > first && (text[last - 1] == ' ' || text[last - 1] == '\t')) --last;
+    if (first == last) fail(start, "expected a number (such as -0.5 or 1e3), found an empty item");
+    const std::string_view item = text.substr(first, last - first);
+    const std::size_t skip = item[0] == '+' && item.size() > 1 && item[1] != '-' && item[1] != '+' ? 1 : 0;
+    double value = 0;
+    const auto [ptr, ec] = std::from_chars(item.data() + skip, item.data() + item.size(), value);
+    const std::size_t stop = static_cast<std::size_t>(ptr - item.data());
+    const std::string shown(item);
+    if (ec == std::errc::result_out_of_range) fail(first, "'" + shown + "' is out of the double range");
+    if (ec != std::errc()) fail(first, "expected a number (such as -0.5 or 1e3), found '" + shown + "'");
+    if (stop != item.size()) {
+      fail(first + stop, "unexpected '" + std::string(1, item[stop]) + "' in the number '" + shown + "'");
+    }
+    if (!std::isfinite(value)) fail(first, "a number must be finite, found '" + shown + "'");
+    values.push_back(value);
+    columns.push_back(static_cast<int>(first) + 1);
+    if (end == text.size()) break;
+    start = end + 1;
+  }
+  RealList out;
+  out.values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  out.columns = std::move(columns);
+  return out;
+}
+
 }  // namespace stabilis::model

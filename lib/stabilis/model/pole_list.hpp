@@ -1,7 +1,9 @@
-// The pole list of `stabilis place --poles "-1, -2, -3+4i, -3-4i"`.
+// The pole list of `stabilis place --poles "-1, -2, -3+4i, -3-4i"`, and the real lists of other
+// options (`stabilis simulate --x0 "1, 0.5, 0" --t-final 2`).
 #pragma once
 
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include "stabilis/linalg/dense.hpp"
@@ -15,5 +17,16 @@ namespace stabilis::model {
 // @throws stabilis::InputError at {label, 1, column} (1-based column in `text`): an empty item,
 //         a malformed or non-finite number, or a pole without its conjugate.
 Eigen::VectorXcd ParsePoleList(std::string_view text, const std::string& label);
+
+// Comma-separated finite real numbers (decimal literals as std::from_chars reads them, an optional
+// leading '+', blanks allowed around each), with the 1-based column of each item's first
+// non-blank character, so that a caller can position its own checks (a count, a sign).
+// @throws stabilis::InputError at {label, 1, column}: an empty item, a malformed, out-of-range or
+//         non-finite number.
+struct RealList {
+  Eigen::VectorXd values;
+  std::vector<int> columns;
+};
+RealList ParseRealList(std::string_view text, const std::string& label);
 
 }  // namespace stabilis::model
