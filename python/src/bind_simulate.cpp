@@ -73,7 +73,8 @@ Progress ProgressCallback(const py::object& progress) {
   return out;
 }
 
-py::dict Simulate(const Problem& problem, const std::shared_ptr<Design>& given, int runs, const py::object& progress) {
+py::dict Simulate(const Problem& problem, const std::shared_ptr<Design>& given, int runs, const py::object& progress,
+                  const std::optional<std::vector<double>>& x0, const std::optional<double>& t_final) {
   std::shared_ptr<Design> design = given;
   if (!design) {
     const nlohmann::json document = WithCore([&] {
@@ -85,7 +86,10 @@ py::dict Simulate(const Problem& problem, const std::shared_ptr<Design>& given, 
   }
   if (!design->parsed) throw py::value_error("simulate(): a homotopy design is simulated from its problem alone");
   const Progress bar = ProgressCallback(progress);
-  pipeline::SimulateRequest request{runs, bar.callback, "stabilis (python) simulate"};
+  pipeline::SimulateRequest request{runs, bar.callback, "stabilis (python) simulate", {}};
+  // Checked by stabilis.simulate (one value per state, t_final > 0).
+  if (x0) request.overrides.x0 = Eigen::Map<const Eigen::VectorXd>(x0->data(), static_cast<Eigen::Index>(x0->size()));
+  request.overrides.t_final = t_final;
   std::unique_ptr<pipeline::SimulationOutcome> out = WithCore([&] {
     pipeline::RequireDesignOfSpec(*design->parsed, problem.spec(), design->name);
     return std::make_unique<pipeline::SimulationOutcome>(pipeline::RunSimulations(problem.Plant(), *design->parsed, request));
@@ -104,7 +108,7 @@ py::dict Simulate(const Problem& problem, const std::shared_ptr<Design>& given, 
 
 void BindSimulate(py::module_& m) {
   m.def("_simulate", &Simulate, py::arg("problem"), py::arg("design") = nullptr, py::arg("runs") = 0,
-        py::arg("progress") = py::none());
+        py::arg("progress") = py::none(), py::arg("x0") = py::none(), py::arg("t_final") = py::none());
 }
 
 }  // namespace stabilis::python

@@ -299,7 +299,7 @@ def _terminal_progress():
     return show
 
 
-def simulate(problem, design=None, seeds=None, progress=None):
+def simulate(problem, design=None, seeds=None, progress=None, x0=None, t_final=None):
     """Simulates the closed loop (``stabilis simulate``).
 
     State feedback: the designed controller (the embedded runtime's own code; ``design``
@@ -312,18 +312,33 @@ def simulate(problem, design=None, seeds=None, progress=None):
 
     ``progress``: a callable ``(label, done, total)``, False for none, or None for a bar on a
     terminal or in a notebook.
+
+    ``x0`` (one value per state, or one for every state) and ``t_final`` (> 0) replace the spec's
+    ``simulation.x0`` and ``.t_final`` for this run (``stabilis simulate --x0 --t-final``); the
+    design stays the spec's, and ``document["setup"]["overridden"]`` holds the values replaced.
     """
     problem = _as_problem(problem)
     if problem.is_homotopy:
-        if design is not None or seeds is not None:
-            raise ValueError("simulate(): a homotopy problem's runs, noise and seeds are its spec's scenarios")
+        if design is not None or seeds is not None or x0 is not None or t_final is not None:
+            raise ValueError("simulate(): a homotopy problem's runs, starts, noise and seeds are its spec's scenarios")
         return HomotopySimulation(_stabilis._simulate_homotopy(problem))
     if isinstance(design, (str, _os.PathLike)):
         design = Design.load(_os.fspath(design))
     if seeds is not None and (int(seeds) != seeds or seeds < 1):
         raise ValueError(f"seeds must be a positive integer, got {seeds!r}")
+    if x0 is not None:
+        x0 = _np.asarray(x0, dtype=float).ravel()
+        n = len(problem.states)
+        if x0.size == 1:
+            x0 = _np.full(n, x0[0])
+        if x0.size != n or not _np.all(_np.isfinite(x0)):
+            raise ValueError(f"x0 must be {n} finite values (one per state) or one, got {x0.size}")
+        x0 = [float(v) for v in x0]
+    if t_final is not None and not (_np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be a finite number > 0, got {t_final!r}")
     callback = _terminal_progress() if progress is None else (progress or None)
-    return Simulation(_stabilis._simulate(problem, design, 0 if seeds is None else int(seeds), callback))
+    return Simulation(_stabilis._simulate(problem, design, 0 if seeds is None else int(seeds), callback,
+                                          x0, None if t_final is None else float(t_final)))
 
 
 def tune(problem, param="psi", objective="min_eps"):

@@ -135,6 +135,61 @@ TEST(SimulateCommand, ADocumentWithoutTheDesignHashIsComparedByTheFilesHash) {
   EXPECT_NE(verify.out.find("spec hash"), std::string::npos) << verify.out;
 }
 
+TEST(SimulateCommand, StartAndDurationOverridesChangeTheRunAndAreRecorded) {
+  const fs::path dir = Scratch("simulate-overrides");
+  const RunResult plain = RunStabilis("simulate " + Problem("fuel_cell.yaml") + " --seeds 1 --json");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const auto before = nlohmann::json::parse(plain.out);
+  EXPECT_TRUE(before["setup"]["overridden"].empty());
+  EXPECT_EQ(before["setup"]["x0"], nlohmann::json::parse("[5, 5, 5]"));
+
+  const RunResult r = RunStabilis("simulate " + Problem("fuel_cell.yaml") +
+                                  " --seeds 1 --x0 \"-1, 2,3\" --t-final 0.5 --json -o " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["setup"]["x0"], nlohmann::json::parse("[-1, 2, 3]"));
+  EXPECT_EQ(doc["setup"]["t_final"], 0.5);
+  EXPECT_EQ(doc["setup"]["overridden"]["x0"], nlohmann::json::parse("[5, 5, 5]"));
+  EXPECT_EQ(doc["setup"]["overridden"]["t_final"], 1.0);
+  EXPECT_EQ(doc["proposed"]["nominal"]["t_end"], 0.5);
+  EXPECT_NE(doc["proposed"]["nominal"]["rmse"], before["proposed"]["nominal"]["rmse"]);
+  EXPECT_EQ(nlohmann::json::parse(Slurp((dir / "simulation.json").string())), doc);
+
+  // One value is every state's, as in the spec; the text output names the override.
+  const RunResult one = RunStabilis("simulate " + Problem("fuel_cell.yaml") + " --seeds 1 --x0 2 --t-final=0.25");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_NE(one.out.find("from --x0 over 0.25 s (--t-final)"), std::string::npos) << one.out;
+}
+
+TEST(SimulateCommand, BadOverridesArePositionedArgumentErrors) {
+  const fs::path dir = Scratch("simulate-bad-overrides");
+  struct Case {
+    std::string arguments, error;
+  };
+  const Case cases[] = {
+      {"--x0 \"1,2\"", "--x0:1:4: error: 2 values given, expected 3 (one per state: x1, x2, x3)"},
+      {"--x0 \"1,2,3,4\"", "--x0:1:7: error: 4 values given, expected 3"},
+      {"--x0 \"1, abc,3\"", "--x0:1:4: error: expected a number (such as -0.5 or 1e3), found 'abc'"},
+      {"--x0 \"1,2x,3\"", "--x0:1:4: error: unexpected 'x' in the number '2x'"},
+      {"--x0 \"1,,3\"", "--x0:1:3: error: expected a number (such as -0.5 or 1e3), found an empty item"},
+      {"--x0 \"1,inf,3\"", "--x0:1:3: error: a number must be finite, found 'inf'"},
+      {"--t-final 0", "--t-final:1:1: error: t_final must be > 0, found 0"},
+      {"--t-final=-1", "--t-final:1:1: error: t_final must be > 0, found -1"},
+      {"--t-final abc", "--t-final:1:1: error: expected a number (such as -0.5 or 1e3), found 'abc'"},
+      {"--t-final \"1, 2\"", "--t-final:1:4: error: expected one number (the duration), found 2"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = RunStabilis("simulate " + Problem("fuel_cell.yaml") + " --seeds 1 " + c.arguments + " -o " +
+                                    dir.string());
+    EXPECT_EQ(r.exit_code, 2) << c.arguments << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind(c.error, 0), 0u) << c.arguments << "\n" << r.err;
+    EXPECT_TRUE(fs::is_empty(dir)) << c.arguments;
+  }
+  const RunResult homotopy = RunStabilis("simulate " + Problem("fold_scalar.yaml") + " --x0 1");
+  EXPECT_EQ(homotopy.exit_code, 2);
+  EXPECT_NE(homotopy.err.find("--x0: error: a homotopy spec's starts"), std::string::npos) << homotopy.err;
+}
+
 TEST(ExportCommand, BadFormatWritesNothing) {
   const fs::path dir = Scratch("export-bad");
   ASSERT_EQ(RunStabilis("design " + Problem("fuel_cell.yaml") + " --psi 38.2 -o " + dir.string()).exit_code, 0);

@@ -141,6 +141,19 @@ def test_simulate_refuses_a_design_of_another_spec(tmp_path):
     assert stabilis.simulate(commented, design, seeds=1, progress=False).document["setup"]["x0"] == [4, 4, 4]
 
 
+def test_simulate_overrides_the_start_and_the_duration():
+    fc = stabilis.Problem.load(problem_path("fuel_cell"))
+    sim = stabilis.simulate(fc, seeds=1, progress=False, x0=[1.0, 2.0, 3.0], t_final=0.5)
+    setup = sim.document["setup"]
+    assert setup["x0"] == [1, 2, 3] and setup["t_final"] == 0.5
+    assert setup["overridden"] == {"x0": [5, 5, 5], "t_final": 1}
+    assert stabilis.simulate(fc, seeds=1, progress=False, x0=2).document["setup"]["x0"] == [2, 2, 2]
+    with pytest.raises(ValueError, match="x0 must be 3"):
+        stabilis.simulate(fc, seeds=1, progress=False, x0=[1, 2])
+    with pytest.raises(ValueError, match="t_final must be"):
+        stabilis.simulate(fc, seeds=1, progress=False, t_final=0)
+
+
 def test_progress_callback_exception_is_raised_after_the_run():
     problem = stabilis.Problem.load(problem_path("fuel_cell"))
 

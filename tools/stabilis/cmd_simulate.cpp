@@ -1,8 +1,12 @@
-// `stabilis simulate SPEC [--design DESIGN.json] [--seeds N] [-o DIR]`: the designed controller
-// (the runtime library's code, fed from design.json) and the spec's sliding-mode baseline in
-// closed loop with the plant under the spec's disturbances; a recorded run and a Monte Carlo
-// over N seeds. Writes DIR/simulation.json, DIR/trajectory.csv (and baseline_trajectory.csv).
-// Exit 0; 1 when a nominal run diverged or the solver failed; 2 on bad input.
+// `stabilis simulate SPEC [--design DESIGN.json] [--seeds N] [--x0 "v1,…"] [--t-final T] [-o DIR]`:
+// the designed controller (the runtime library's code, fed from design.json) and the spec's
+// sliding-mode baseline in closed loop with the plant under the spec's disturbances; a recorded
+// run and a Monte Carlo over N seeds. --x0 and --t-final replace simulation.x0 and .t_final for
+// this run (a design.json stays the spec's: neither is part of the design hash); simulation.json's
+// setup records the values used and, in `overridden`, the spec's values they replaced. Writes
+// DIR/simulation.json, DIR/trajectory.csv (and baseline_trajectory.csv).
+// Exit 0; 1 when a nominal run diverged or the solver failed; 2 on bad input (a malformed
+// override: "--x0:1:COL: error: …").
 // For a homotopy spec (a `homotopy` section and no `controller`): the spec's scenarios
 // (homotopy/scenario_spec.hpp), continuous and sampled, written as DIR/simulation.json
 // (report/homotopy_runs_json.hpp) and DIR/SCENARIO.csv; exit 1 when a must_arrive scenario fails.
@@ -10,6 +14,7 @@
 
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "cli.hpp"
 #include "pipeline.hpp"
@@ -24,6 +29,7 @@ namespace {
 struct SimulateArgs {
   std::string spec, design, out_dir;
   int seeds = 0;
+  std::optional<std::string> x0, t_final;  // the option texts, when given
   bool json = false;
 };
 
@@ -42,6 +48,10 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
   }
   if (args.seeds > 0) {
     throw InputError({args.spec, 0, 0}, "--seeds: a homotopy spec's noise and seeds are part of its scenarios");
+  }
+  if (args.x0 || args.t_final) {
+    throw InputError({args.x0 ? "--x0" : "--t-final", 0, 0},
+                     "a homotopy spec's starts and durations are part of its scenarios");
   }
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(spec);
   const std::vector<homotopy::ScenarioResult> results = homotopy::RunScenarios(problem);
@@ -74,17 +84,18 @@ int RunSimulate(const SimulateArgs& args) {
   const model::PlantSpec spec = model::ReadPlantSpec(args.spec);
   if (homotopy::IsHomotopySpec(spec)) return RunHomotopySimulate(args, spec);
   const LoadedPlant p = LoadPlant(args.spec, true);
+  pipeline::SimulateRequest request{args.seeds, args.json ? nullptr : TerminalProgress(), g_command_line,
+                                    pipeline::ParseSimulationOverrides(p.spec, args.x0, args.t_final)};
   report::DesignArtifact design;
   if (!args.design.empty()) {
     design = report::ReadDesignArtifact(args.design);
     pipeline::RequireDesignOfSpec(design, p.spec, args.design);
   } else {
-    pipeline::DesignRequest request;
-    request.command = g_command_line;
-    design = pipeline::ComputeDesign(p, request).artifact;
+    pipeline::DesignRequest design_request;
+    design_request.command = g_command_line;
+    design = pipeline::ComputeDesign(p, design_request).artifact;
   }
-  const pipeline::SimulationOutcome out =
-      pipeline::RunSimulations(p, design, {args.seeds, args.json ? nullptr : TerminalProgress(), g_command_line});
+  const pipeline::SimulationOutcome out = pipeline::RunSimulations(p, design, request);
   const bool ok = out.ok();
   if (!args.out_dir.empty()) {
     std::map<std::string, std::string> files{{"simulation.json", out.document.dump(1) + "\n"},
@@ -96,8 +107,9 @@ int RunSimulate(const SimulateArgs& args) {
     PrintJson(out.document);
     return ok ? kSuccess : kNegativeVerdict;
   }
-  std::string text = fmt::format("simulation of {} from x0 over {:g} s (seed {}):\n", p.spec.name, out.spec.options.t_final,
-                                 out.spec.seed);
+  std::string text = fmt::format("simulation of {} from {} over {:g} s{} (seed {}):\n", p.spec.name,
+                                 request.overrides.x0 ? "--x0" : "x0", out.spec.options.t_final,
+                                 request.overrides.t_final ? " (--t-final)" : "", out.spec.seed);
   text += Line("proposed", out.proposed);
   if (out.baseline) text += Line("sliding mode", *out.baseline);
   const auto& m = out.proposed.nominal_metrics;
@@ -120,6 +132,8 @@ Command AddSimulateCommand(CLI::App& parent) {
   app->add_option("SPEC", args->spec, "plant spec (YAML) with a simulation section, or a homotopy spec")->required();
   app->add_option("--design", args->design, "design.json (default: design from the spec now)");
   app->add_option("--seeds", args->seeds, "Monte Carlo runs (default: the spec's monte_carlo)")->check(CLI::Range(1, 1000000));
+  app->add_option("--x0", args->x0, "initial state for this run instead of simulation.x0: \"v1,v2,...\" (one per state, or one for all)");
+  app->add_option("--t-final", args->t_final, "duration for this run instead of simulation.t_final (> 0)");
   app->add_option("-o,--output", args->out_dir, "folder for simulation.json and the trajectories");
   app->add_flag("--json", args->json, "print simulation.json on stdout");
   return {app, [args] { return RunSimulate(*args); }};

@@ -404,7 +404,7 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
     r.eps_of_psi = certify::TunePsi(MakeClosedLoopModel(p, r.design.design), cs.S, search, topt);
   }
   if (sim::ReadSimulationSpec(p.spec)) {
-    r.simulation = RunSimulations(p, r.design.artifact, {request.seeds, request.progress, request.command});
+    r.simulation = RunSimulations(p, r.design.artifact, {request.seeds, request.progress, request.command, {}});
   }
   if (r.design.sampled) r.sampled_study = StudySampledLoop(p, r.design.artifact, *r.design.sampled);
   return r;

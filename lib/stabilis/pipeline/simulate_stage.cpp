@@ -7,6 +7,7 @@
 
 #include "stabilis/model/design_hash.hpp"
 #include "stabilis/model/error.hpp"
+#include "stabilis/model/pole_list.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
 
@@ -149,11 +150,60 @@ void RequireDesignOfSpec(const report::DesignArtifact& design, const model::Plan
   throw InputError({design_name, 0, 0}, "this design was made from another version of the spec: " + match.detail);
 }
 
+SimulationOverrides ParseSimulationOverrides(const model::PlantSpec& spec, const std::optional<std::string>& x0_text,
+                                             const std::optional<std::string>& t_final_text) {
+  SimulationOverrides out;
+  if (x0_text) {
+    const model::RealList list = model::ParseRealList(*x0_text, "--x0");
+    const Eigen::Index n = spec.n(), count = list.values.size();
+    if (count != n && count != 1) {
+      std::string names;
+      for (const model::Variable& v : spec.states) names += (names.empty() ? "" : ", ") + v.name;
+      const int column = count > n ? list.columns[static_cast<std::size_t>(n)] : static_cast<int>(x0_text->size()) + 1;
+      throw InputError({"--x0", 1, column}, fmt::format("{} values given, expected {} (one per state: {}) or one value "
+                                                        "for every state",
+                                                        count, n, names));
+    }
+    out.x0 = count == 1 ? Eigen::VectorXd::Constant(n, list.values(0)) : list.values;
+  }
+  if (t_final_text) {
+    const model::RealList list = model::ParseRealList(*t_final_text, "--t-final");
+    if (list.values.size() != 1) {
+      throw InputError({"--t-final", 1, list.columns[1]},
+                       fmt::format("expected one number (the duration), found {}", list.values.size()));
+    }
+    if (!(list.values(0) > 0)) {
+      throw InputError({"--t-final", 1, list.columns[0]},
+                       fmt::format("t_final must be > 0, found {}", *t_final_text));
+    }
+    out.t_final = list.values(0);
+  }
+  return out;
+}
+
 SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignArtifact& d, const SimulateRequest& request) {
   SimulationOutcome out;
   const auto spec = sim::ReadSimulationSpec(p.spec);
   if (!spec) throw InputError({p.spec.file, 1, 1}, "the spec has no 'simulation' section");
   out.spec = *spec;
+  json overridden = json::object();  // the spec's values that the request replaced
+  if (const auto& x0 = request.overrides.x0) {
+    if (x0->size() != p.spec.n()) {
+      throw InputError({"--x0", 0, 0}, fmt::format("{} values given, expected {} (one per state)", x0->size(), p.spec.n()));
+    }
+    overridden["x0"] = report::VectorToJson(out.spec.x0);
+    out.spec.x0 = *x0;
+  }
+  if (const auto& t_final = request.overrides.t_final) {
+    sim::SimulationOptions& o = out.spec.options;
+    overridden["t_final"] = DoubleToJson(o.t_final);
+    o.t_final = *t_final;
+    o.output_step = std::min(o.output_step, o.t_final);  // at least one step within the shorter run
+    std::string error;
+    if (!o.IsValid(p.spec.n(), p.spec.m(), &error)) {
+      throw InputError({"--t-final", 0, 0}, fmt::format("with t_final = {:g} the simulation is not valid: {}", o.t_final, error));
+    }
+  }
   const sim::SimulationSpec& s = out.spec;
   // With no disturbance every seed gives the same run: the Monte Carlo is one run, and says so.
   const bool random = s.options.input.active() || s.options.state.active();
@@ -195,7 +245,8 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignArtif
                   {"integrator", sim::IntegratorToString(s.options.integrator)},
                   {"integrator_runs", sim::DescribeIntegrator(out.proposed.nominal.integrator)},
                   {"integrator_noise_free", sim::DescribeIntegrator(out.proposed.noise_free.integrator)},
-                  {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"}};
+                  {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"},
+                  {"overridden", overridden}};
   doc["proposed"] = ControllerRunsToJson(out.proposed);
   doc["proposed"]["certificate_scope"] = coverage.scope;
   if (out.baseline) doc["baseline"] = ControllerRunsToJson(*out.baseline);

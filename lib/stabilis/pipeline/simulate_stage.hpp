@@ -44,6 +44,20 @@ bool ChannelWithinBound(const sim::DisturbanceChannel& channel, double bound);
 ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignArtifact& design,
                                   const sim::SimulationOptions& options);
 
+// A start and a duration that replace the simulation section's x0 and t_final for one run
+// (`simulate --x0 "v1,…" --t-final T`): the spec, and so the design made from it, stay as they are
+// (x0 and t_final are not part of the design hash, model/design_hash.hpp).
+struct SimulationOverrides {
+  std::optional<Eigen::VectorXd> x0;  // n entries
+  std::optional<double> t_final;      // > 0, in the spec's time unit
+};
+
+// Parses the overrides' option texts against the plant: x0 one value per state (or one value for
+// every state, as the spec's x0 may be written), t_final one number > 0; an text is no override (an empty one is an error). @throws InputError at {"--x0", 1, column} or {"--t-final", 1, column}: a malformed or
+// non-finite number, the wrong count (at the first extra value, or past the end), t_final ≤ 0.
+SimulationOverrides ParseSimulationOverrides(const model::PlantSpec& spec, const std::optional<std::string>& x0_text,
+                                             const std::optional<std::string>& t_final_text);
+
 struct SimulateRequest {
   // Monte Carlo runs; ≤ 0: the spec's monte_carlo count. Without any disturbance (both channels
   // inactive) every seed gives the same run, and the Monte Carlo is one run whatever is asked.
@@ -51,6 +65,9 @@ struct SimulateRequest {
   // Called after each Monte Carlo run with a label ("proposed (Monte Carlo)"), runs done and total.
   std::function<void(const std::string& label, int done, int total)> progress;
   std::string command;  // the command line, for simulation.json's generator field
+  // Replaces the simulation section's x0 / t_final; simulation.json's setup holds the values used
+  // and `overridden` the spec's values they replaced.
+  SimulationOverrides overrides;
 };
 
 struct SimulationOutcome {
@@ -70,7 +87,8 @@ struct SimulationOutcome {
 void RequireDesignOfSpec(const report::DesignArtifact& design, const model::PlantSpec& spec,
                          const std::string& design_name);
 
-// @throws InputError when the spec has no simulation section or the design's sizes are not the plant's.
+// @throws InputError when the spec has no simulation section, the design's sizes are not the
+// plant's, or the overrides do not fit the plant or the section's other settings.
 SimulationOutcome RunSimulations(const LoadedPlant& plant, const report::DesignArtifact& design,
                                  const SimulateRequest& request);
 
