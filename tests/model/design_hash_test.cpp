@@ -1,12 +1,13 @@
 // The design hash (model/design_hash.hpp): what a design depends on changes it, experiments,
 // presentation, comments and layout do not (issue 17, "No override of a start").
+#include "stabilis/model/design_hash.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include "stabilis/model/design_hash.hpp"
 #include "stabilis/model/spec.hpp"
 
 namespace stabilis::model {
@@ -53,14 +54,17 @@ TEST(DesignHash, ExperimentsPresentationAndLayoutDoNotChangeIt) {
       {"simulation.x0", Edited(text, "  x0: 5\n", "  x0: [1, 2, 3]\n")},
       {"simulation.t_final", Edited(text, "  t_final: 1\n", "  t_final: 0.5\n")},
       {"simulation seed", Edited(text, "  seed: 1\n", "  seed: 7\n")},
-      {"baseline", Edited(text, "switching_gain: [0.875, 1.75, 8.75]", "switching_gain: [1, 1.75, 8.75]")},
+      {"baseline",
+       Edited(text, "switching_gain: [0.875, 1.75, 8.75]", "switching_gain: [1, 1.75, 8.75]")},
       {"title", Edited(text, "title: ", "title: Edited ")},
       {"name", Edited(text, "name: fuel_cell\n", "name: fuel_cell_2\n")},
       {"notes", Edited(text, "notes: >\n", "notes: >\n  One more line.\n")},
-      {"block instead of flow style", Edited(text, "  states: [0, 0, 0]\n", "  states:\n    - 0\n    - 0\n    - 0\n")},
-      {"indentation", Edited(text, "  psi: 0.1\n  S: identity\n", "    psi: 0.1\n    S: identity\n")},
-      {"top-level order",
-       Edited(text, "certificate:\n  psi: 0.1\n  S: identity\n", "") + "certificate:\n  psi: 0.1\n  S: identity\n"},
+      {"block instead of flow style",
+       Edited(text, "  states: [0, 0, 0]\n", "  states:\n    - 0\n    - 0\n    - 0\n")},
+      {"indentation",
+       Edited(text, "  psi: 0.1\n  S: identity\n", "    psi: 0.1\n    S: identity\n")},
+      {"top-level order", Edited(text, "certificate:\n  psi: 0.1\n  S: identity\n", "") +
+                              "certificate:\n  psi: 0.1\n  S: identity\n"},
   };
   for (const Case& c : cases) {
     const PlantSpec edited = Parse(c.text);
@@ -78,7 +82,8 @@ TEST(DesignHash, WhatADesignDependsOnChangesIt) {
   };
   const Case cases[] = {
       {"a parameter", Edited(text, "{value: 353, unit: K}", "{value: 354, unit: K}")},
-      {"a parameter written otherwise", Edited(text, "{value: 353, unit: K}", "{value: 353.0, unit: K}")},
+      {"a parameter written otherwise",
+       Edited(text, "{value: 353, unit: K}", "{value: 353.0, unit: K}")},
       {"a unit", Edited(text, "{value: 353, unit: K}", "{value: 353, unit: degK}")},
       {"the dynamics", Edited(text, "Rm*Tm/VC*2*Kr*Ac*u3 + ", "Rm*Tm/VC*2*Kr*Ac*u3*1.01 + ")},
       {"the operating point", Edited(text, "  inputs: [0, 0, 0]\n", "  inputs: [0, 0, 1]\n")},
@@ -86,11 +91,14 @@ TEST(DesignHash, WhatADesignDependsOnChangesIt) {
       {"the certificate", Edited(text, "  psi: 0.1\n", "  psi: 0.2\n")},
       {"the uncertainty", Edited(text, "  state: [5, 5, 5]\n", "  state: [5, 5, 6]\n")},
       {"a bound", Edited(text, "{name: x1, unit: Pa,", "{name: x1, unit: Pa, bounds: [-10, 10],")},
-      {"the states' order", Edited(text, "  - {name: x1, unit: Pa, description: hydrogen partial pressure P_H2}\n"
-                                         "  - {name: x2, unit: Pa, description: oxygen partial pressure P_O2}\n",
-                                   "  - {name: x2, unit: Pa, description: oxygen partial pressure P_O2}\n"
-                                   "  - {name: x1, unit: Pa, description: hydrogen partial pressure P_H2}\n")},
-      {"an input's bounds", Edited(text, "{name: u1, description:", "{name: u1, bounds: [-5, 5], description:")},
+      {"the states' order",
+       Edited(text,
+              "  - {name: x1, unit: Pa, description: hydrogen partial pressure P_H2}\n"
+              "  - {name: x2, unit: Pa, description: oxygen partial pressure P_O2}\n",
+              "  - {name: x2, unit: Pa, description: oxygen partial pressure P_O2}\n"
+              "  - {name: x1, unit: Pa, description: hydrogen partial pressure P_H2}\n")},
+      {"an input's bounds",
+       Edited(text, "{name: u1, description:", "{name: u1, bounds: [-5, 5], description:")},
   };
   for (const Case& c : cases) {
     const PlantSpec edited = Parse(c.text);
@@ -107,7 +115,8 @@ TEST(DesignHash, MatchComparesTheDesignHashWhenTheDocumentHasOne) {
   SpecMatch m = MatchSpecHashes(started_elsewhere, spec.hash, spec.design_hash);
   EXPECT_TRUE(m.same) << m.detail;
   EXPECT_EQ(m.field, "spec.design_sha256");
-  EXPECT_NE(m.detail.find("differs only in what no design depends on"), std::string::npos) << m.detail;
+  EXPECT_NE(m.detail.find("differs only in what no design depends on"), std::string::npos)
+      << m.detail;
   m = MatchSpecHashes(other_gain, spec.hash, spec.design_hash);
   EXPECT_FALSE(m.same);
   EXPECT_EQ(m.field, "spec.design_sha256");

@@ -49,13 +49,15 @@ void AppendCanonicalNode(const YAML::Node& node, std::string* out) {
   }
 }
 
-std::string HashPrefix12(const std::string& hash) { return hash.substr(0, std::min<std::size_t>(12, hash.size())); }
+std::string HashPrefix12(const std::string& hash) {
+  return hash.substr(0, std::min<std::size_t>(12, hash.size()));
+}
 
 }  // namespace
 
 const std::vector<std::string>& ExperimentSections() {
-  static const std::vector<std::string> sections = {"name", "title", "source", "notes", "simulation", "baseline",
-                                                     "scenarios"};
+  static const std::vector<std::string> sections = {"name",       "title",    "source",   "notes",
+                                                    "simulation", "baseline", "scenarios"};
   return sections;
 }
 
@@ -67,10 +69,12 @@ std::string SpecDesignHash(const PlantSpec& spec) {
     return Sha256Hex(canonical);
   }
   const std::vector<std::string>& excluded = ExperimentSections();
-  std::map<std::string, YAML::Node> sections;  // sorted by key: the readers look sections up by name
+  std::map<std::string, YAML::Node>
+      sections;  // sorted by key: the readers look sections up by name
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();
-    if (std::find(excluded.begin(), excluded.end(), key) == excluded.end()) sections.emplace(key, it->second);
+    if (std::find(excluded.begin(), excluded.end(), key) == excluded.end())
+      sections.emplace(key, it->second);
   }
   canonical += '{' + std::to_string(sections.size()) + ':';
   for (const auto& [key, value] : sections) {
@@ -81,20 +85,22 @@ std::string SpecDesignHash(const PlantSpec& spec) {
   return Sha256Hex(canonical);
 }
 
-SpecMatch MatchSpecHashes(const PlantSpec& spec, const std::string& file_sha256, const std::string& design_sha256) {
+SpecMatch MatchSpecHashes(const PlantSpec& spec, const std::string& file_sha256,
+                          const std::string& design_sha256) {
   SpecMatch m;
   if (!design_sha256.empty()) {
     const std::string own = SpecDesignHash(spec);
     m.field = "spec.design_sha256";
     m.same = design_sha256 == own;
     if (!m.same) {
-      m.detail = "design sha256 " + HashPrefix12(design_sha256) + " != the spec's " + HashPrefix12(own) +
-                 " (a section a design depends on changed)";
+      m.detail = "design sha256 " + HashPrefix12(design_sha256) + " != the spec's " +
+                 HashPrefix12(own) + " (a section a design depends on changed)";
     } else if (file_sha256 == spec.hash) {
       m.detail = "design sha256 " + HashPrefix12(own) + " is the spec's";
     } else {
       m.detail = "design sha256 " + HashPrefix12(own) +
-                 " is the spec's (the file differs only in what no design depends on: comments, layout, name, "
+                 " is the spec's (the file differs only in what no design depends on: comments, "
+                 "layout, name, "
                  "title, source, notes, simulation, baseline or scenarios)";
     }
     return m;
@@ -102,8 +108,10 @@ SpecMatch MatchSpecHashes(const PlantSpec& spec, const std::string& file_sha256,
   m.field = "spec.sha256";
   m.same = file_sha256 == spec.hash;
   m.detail = m.same ? "sha256 " + HashPrefix12(spec.hash) +
-                          " is the spec's (the document has no spec.design_sha256: the file's hash is compared)"
-                    : "sha256 " + HashPrefix12(file_sha256) + " != the spec's " + HashPrefix12(spec.hash) +
+                          " is the spec's (the document has no spec.design_sha256: the file's hash "
+                          "is compared)"
+                    : "sha256 " + HashPrefix12(file_sha256) + " != the spec's " +
+                          HashPrefix12(spec.hash) +
                           " (the document has no spec.design_sha256: any edit of the file counts)";
   return m;
 }

@@ -45,6 +45,7 @@ struct SpecMatch {
   std::string field;   // the document's field compared: "spec.design_sha256" or "spec.sha256"
   std::string detail;  // for people: which hashes were compared and, if different, that they are
 };
-SpecMatch MatchSpecHashes(const PlantSpec& spec, const std::string& file_sha256, const std::string& design_sha256);
+SpecMatch MatchSpecHashes(const PlantSpec& spec, const std::string& file_sha256,
+                          const std::string& design_sha256);
 
 }  // namespace stabilis::model
