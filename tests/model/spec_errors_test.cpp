@@ -158,6 +158,18 @@ TEST(SpecErrors, ATrimCannotDeclareANonEquilibrium) {
               {14, 16, "a trim solves f(x*, u*) = 0"});
 }
 
+// Issue #17: `time_unit:` is optional text (default "s"); a number or empty text is a mistake.
+TEST(SpecErrors, TimeUnitIsNonEmptyText) {
+  EXPECT_EQ(ParsePlantSpec(kGood, "good.yaml").time_unit, "s");
+  EXPECT_EQ(ParsePlantSpec(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: min\n"), "good.yaml").time_unit, "min");
+  EXPECT_EQ(ParsePlantSpec(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: \"3\"\n"), "good.yaml").time_unit, "3")
+      << "quoted, it is text";
+  ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: 3\n"), {3, 12, "found the number 3"});
+  ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: \"\"\n"), {3, 12, "found empty text"});
+  ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit:\n"), {3, 10, "found nothing"});
+  ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: [min]\n"), {3, 12, "found a list"});
+}
+
 TEST(SpecErrors, UnreadableFile) {
   try {
     ReadPlantSpec("/nonexistent/spec.yaml");

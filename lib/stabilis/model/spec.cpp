@@ -25,7 +25,7 @@ using yaml::ScalarExpression;
 using yaml::Where;
 
 const std::vector<std::string> kTopLevelKeys = {
-    "stabilis", "name",        "title",       "source",     "notes",      "parameters",
+    "stabilis", "name",        "title",       "source",     "notes",      "time_unit",  "parameters",
     "states",   "inputs",      "dynamics",    "outputs",    "operating_point",
     "uncertainty", "controller", "certificate", "simulation", "baseline", "homotopy",
     "scenarios"};
@@ -219,6 +219,22 @@ class SpecReader {
     if (root["title"]) spec_.title = ScalarString(root["title"], "title");
     if (root["source"]) spec_.source = ScalarString(root["source"], "source");
     if (root["notes"]) spec_.notes = ScalarString(root["notes"], "notes");
+    if (root["time_unit"]) spec_.time_unit = ReadTimeUnit(root["time_unit"]);
+  }
+
+  // `time_unit:` is text naming the unit of t ("s", "min", "h"); only labels use it. A plain number
+  // (`time_unit: 3`, a time scale where a unit name was meant) and empty text are mistakes.
+  std::string ReadTimeUnit(const YAML::Node& node) {
+    const std::string expected = "time_unit must be the name of the unit of time t (e.g. 's' or 'min')";
+    if (!node.IsScalar()) throw InputError(Where(file_, node), expected + ", found " + KindName(node));
+    const std::string& text = node.Scalar();
+    if (node.Tag() != "!" && ParseExactDecimal(text)) {
+      throw InputError(Where(file_, node), expected + ", found the number " + text);
+    }
+    if (text.find_first_not_of(" \t") == std::string::npos) {
+      throw InputError(Where(file_, node), expected + ", found empty text");
+    }
+    return text;
   }
 
   void Declare(const std::string& name, const YAML::Node& at, const std::string& kind) {

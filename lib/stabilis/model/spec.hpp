@@ -83,6 +83,10 @@ struct PlantSpec {
   std::string file;  // path as given
   std::string name, title, source;
   std::string hash;  // SHA-256 of the file's bytes, hex
+  // `time_unit:` (default "s"): the unit of the plant's time t, free text ("min" for a model whose
+  // rates are per minute). Only labels use it (τ, t axes, finite times, run lengths); no number
+  // is converted.
+  std::string time_unit = "s";
   std::vector<Parameter> parameters;  // in file order
   std::vector<Variable> states, inputs;
   std::vector<GiNaC::ex> dynamics;    // f, one per state, over state/input/parameter symbols
