@@ -72,9 +72,10 @@ int RunDesign(const DesignArgs& args) {
     out += "\n";
   }
   out += "  closed-loop eigenvalues (damping, time constant):\n";
+  const std::string& tu = p.spec.time_unit;
   for (const auto& mode : d.spectrum.modes) {
-    out += fmt::format("    {:>24}  ζ = {:.4f}  τ = {:.4g} s\n", Complex(mode.eigenvalue), mode.damping_ratio,
-                       mode.time_constant);
+    out += fmt::format("    {:>24}  ζ = {:.4f}  τ = {:.4g} {}\n", Complex(mode.eigenvalue), mode.damping_ratio,
+                       mode.time_constant, tu);
   }
   if (certificate && certificate->certified) {
     out += "certificate: certified — stabilis verify: " + certificate->verification + "\n";
@@ -86,22 +87,22 @@ int RunDesign(const DesignArgs& args) {
     out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";
   }
   if (const std::optional<certify::SampledCertificate>& s = outcome.sampled) {
-    out += fmt::format("sampled certificate (zero-order hold, Ts = {:.6g} s): {}{}\n", s->sample_period,
+    out += fmt::format("sampled certificate (zero-order hold, Ts = {:.6g} {}): {}{}\n", s->sample_period, tu,
                        s->certified ? "certified" : certify::SampledStatusToString(s->status),
                        s->certified ? " — stabilis verify: " + s->verification : "");
     out += "  " + s->message + "\n";
     if (s->certified) {
       out += fmt::format("  from e(0) in {{e' R e <= {:.6g}}} (a ball of radius {:.4g}): e' R e at the samples stays there, "
-                         "is below {:.4g} after {:.4g} s and tends to at most {:.4g}; between samples |e_k| <= ",
-                         s->region_c, s->radius, s->attracting_c, s->finite_time, s->ultimate_c);
+                         "is below {:.4g} after {:.4g} {} and tends to at most {:.4g}; between samples |e_k| <= ",
+                         s->region_c, s->radius, s->attracting_c, s->finite_time, tu, s->ultimate_c);
       for (Eigen::Index k = 0; k < s->final_box.size(); ++k) {
         out += fmt::format("{}{} {:.4g}", k ? ", " : "", p.model->state_names()[static_cast<std::size_t>(k)], s->final_box(k));
       }
       out += " after that\n";
     }
     if (s->largest_sample_period > 0) {
-      out += fmt::format("  largest Ts this method certifies: {:.4g} s ({:.3g} x the controller's)\n",
-                         s->largest_sample_period, s->largest_sample_period / s->sample_period);
+      out += fmt::format("  largest Ts this method certifies: {:.4g} {} ({:.3g} x the controller's)\n",
+                         s->largest_sample_period, tu, s->largest_sample_period / s->sample_period);
     }
   }
   if (!d.accepted) out += "design NOT accepted: " + d.message + "\n";

@@ -62,7 +62,7 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
     const auto& j = doc["scenarios"][r.scenario->name];
     text += fmt::format("  {:<28} {:<10} {:<20} {}{}\n", r.scenario->name, j["simulator"].get<std::string>(),
                         j["status"].get<std::string>(),
-                        r.arrived() ? fmt::format("lambda = 1 at t = {:.4g} s", j["t_arrival"].get<double>())
+                        r.arrived() ? fmt::format("lambda = 1 at t = {:.4g} {}", j["t_arrival"].get<double>(), spec.time_unit)
                                     : std::string("lambda never 1"),
                         r.ok() ? "" : "  (must arrive: FAILED)");
   }
@@ -96,8 +96,8 @@ int RunSimulate(const SimulateArgs& args) {
     PrintJson(out.document);
     return ok ? kSuccess : kNegativeVerdict;
   }
-  std::string text = fmt::format("simulation of {} from x0 over {:g} s (seed {}):\n", p.spec.name, out.spec.options.t_final,
-                                 out.spec.seed);
+  std::string text = fmt::format("simulation of {} from x0 over {:g} {} (seed {}):\n", p.spec.name,
+                                 out.spec.options.t_final, p.spec.time_unit, out.spec.seed);
   text += Line("proposed", out.proposed);
   if (out.baseline) text += Line("sliding mode", *out.baseline);
   const auto& m = out.proposed.nominal_metrics;

@@ -447,7 +447,7 @@ void CertifyRegion(const ClosedLoopModel& model, const RemainderBounder& bounder
     message << warning << "certified on Omega_c = {e'Re <= " << Number(c.region_c) << "} (ball radius "
             << Number(c.region_radius) << ") by interval proof: eps = " << Number(c.eps) << ", ultimate level "
             << Number(c.ultimate_c) << "; reaches level " << Number(c.attracting_c) << " within "
-            << Number(c.finite_time) << " s (eps there " << Number(c.eps_attracting) << ")";
+            << Number(c.finite_time) << " " << options.time_unit << " (eps there " << Number(c.eps_attracting) << ")";
     if (chosen->limited_by_cap) message << "; region limited by the input bounds (the law must not clip inside it)";
     else if (chosen->limited_by_search) message << "; region limited by the scanned range";
     if (c.region_c_estimate > 0.0) message << "; estimate suggests c up to " << Number(c.region_c_estimate);

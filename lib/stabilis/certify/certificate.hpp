@@ -128,6 +128,7 @@ struct CertificateOptions {
   IndependentBoundFactory independent_bound;
   CertificateProver prove;
   int prove_attempts = 4;
+  std::string time_unit = "s";  // the unit of t in `message` (the spec's time_unit); no number changes
 
   bool IsValid(std::string* error) const;
 };

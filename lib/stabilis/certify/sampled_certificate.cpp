@@ -118,7 +118,7 @@ struct SampledLinear {
 };
 
 SampledLinear LinearPart(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& K, double Ts,
-                         double psi_request, double margin) {
+                         double psi_request, double margin, const std::string& time_unit) {
   SampledLinear out;
   SampledCertificate& s = out.cert;
   s.sample_period = Ts;
@@ -131,7 +131,7 @@ SampledLinear LinearPart(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, con
   s.psi_max = s.spectral_radius > 0 ? -2.0 * std::log(s.spectral_radius) / Ts : kSampledUnbounded;
   if (!(s.spectral_radius < 1.0)) {
     s.status = SampledCertificate::Status::kNoSolution;
-    s.message = fmt::format("the sampled loop is not stable at Ts = {:.6g} s: spectral radius of Phi = {:.6g} >= 1", Ts,
+    s.message = fmt::format("the sampled loop is not stable at Ts = {:.6g} {}: spectral radius of Phi = {:.6g} >= 1", Ts, time_unit,
                             s.spectral_radius);
     return out;
   }
@@ -250,9 +250,9 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
   }
   if (best == 0) {
     s->status = SampledCertificate::Status::kNoRegion;
-    s->message = fmt::format("no level of the sampled loop at Ts = {:.6g} s is invariant: the hold's remainder "
+    s->message = fmt::format("no level of the sampled loop at Ts = {:.6g} {} is invariant: the hold's remainder "
                              "exceeds (1 - ||Phi||_R) sqrt(c) on every scanned level",
-                             s->sample_period);
+                             s->sample_period, options.time_unit);
     return;
   }
   if (fail_above == 0 && best * ro.grid_factor * ro.grid_factor > c_hi) {
@@ -301,15 +301,15 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
   s->final_box = (h + at.hold.excursion).unaryExpr([](double v) { return OutwardRounding::Up(v, 2); });
   s->status = SampledCertificate::Status::kCertified;
   s->certified = !options.prove;
-  s->message = fmt::format("sampled loop at Ts = {:.6g} s: ||Phi||_R <= {:.6g}, region c = {:.6g} (radius {:.4g}), "
+  s->message = fmt::format("sampled loop at Ts = {:.6g} {}: ||Phi||_R <= {:.6g}, region c = {:.6g} (radius {:.4g}), "
                            "ultimate level {:.4g}",
-                           s->sample_period, s->contraction, s->region_c, s->radius, s->ultimate_c);
+                           s->sample_period, options.time_unit, s->contraction, s->region_c, s->radius, s->ultimate_c);
 }
 
 // Whether any region is found at Tₛ (the bisection's predicate; no prover).
 bool Certifies(const ClosedLoopModel& model, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts,
                const SampledCertificateOptions& options) {
-  SampledLinear lin = LinearPart(A, B, model.K, Ts, options.psi, options.relative_margin);
+  SampledLinear lin = LinearPart(A, B, model.K, Ts, options.psi, options.relative_margin, options.time_unit);
   if (!lin.ok) return false;
   SampledCertificateOptions quick = options;
   quick.prove = nullptr;
@@ -358,7 +358,7 @@ SampledCertificate CertifySampledLoop(const ClosedLoopModel& model, const Eigen:
   std::optional<SampledCertificate> refused;  // the last claim the verifier did not prove
   double margin = options.relative_margin;
   for (int attempt = 0; attempt < std::max(1, options.prove_attempts); ++attempt, margin *= 1000) {
-    SampledLinear lin = LinearPart(A, B, model.K, sample_period, options.psi, margin);
+    SampledLinear lin = LinearPart(A, B, model.K, sample_period, options.psi, margin, options.time_unit);
     out = lin.cert;
     if (lin.ok) NonlinearPart(model, B, options, margin, &out);
     if (out.status != SampledCertificate::Status::kCertified || !options.prove) {

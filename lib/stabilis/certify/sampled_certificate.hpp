@@ -104,6 +104,7 @@ struct SampledCertificateOptions {
   IndependentHoldBoundFactory independent_hold;  // the verifier's ζ̄ (see HoldBoundFunction)
   SampledCertificateProver prove;  // when set: certified only if it says VERIFIED
   int prove_attempts = 3;          // margins ×1000 per failed attempt
+  std::string time_unit = "s";     // the unit of t and Tₛ in `message` (the spec's time_unit)
 };
 
 // The certificate of the sampled loop at Tₛ. `A`, `B` are the exact linearisation at (x*, u*).

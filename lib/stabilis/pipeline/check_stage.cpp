@@ -155,6 +155,7 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
                  {"sha256", spec.hash}};
   doc["states"] = pm.state_names();
   doc["inputs"] = pm.input_names();
+  doc["time_unit"] = spec.time_unit;  // the spec's `time_unit:` (default "s")
   doc["operating_point"] = {
       {"kind", op.trim.attempted ? "trim" : "explicit"},
       {"x", report::VectorToJson(op.x)},
@@ -215,6 +216,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   };
   out += fmt::format("states ({}): {}\n", spec.n(), list(spec.states));
   out += fmt::format("inputs ({}): {}\n", spec.m(), list(spec.inputs));
+  out += fmt::format("time: t [{}]\n", spec.time_unit);
   out += fmt::format("\noperating point ({}):\n", op.trim.attempted ? "trim" : "explicit");
   if (op.trim.attempted) out += "  " + op.trim.message + fmt::format(" ({} iterations)\n", op.trim.iterations);
   out += "  x* = " + FormatVector(op.x) + "\n";

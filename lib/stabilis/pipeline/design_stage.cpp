@@ -53,6 +53,7 @@ std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design:
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
                                            certify::CertificateOptions options, const std::string& command) {
   options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
+  options.time_unit = p.spec.time_unit;
   options.prove = [&p, &d, command](const certify::Certificate& candidate) {
     // The document that would be written, read back as the verifier reads it.
     const report::DesignArtifact a =
@@ -67,6 +68,7 @@ certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, c
                                                         const std::string& command) {
   options.independent_hold =
       certify::verify::IndependentHoldBound(p.spec, p.point.x, p.point.u, d.K, d.A_C, d.controller.sample_period);
+  options.time_unit = p.spec.time_unit;
   options.prove = [&p, &d, command](const certify::SampledCertificate& candidate) {
     // The document with only the sampled section, so that the verdict is about it alone.
     const report::DesignArtifact a = report::MakeDesignArtifact(

@@ -58,26 +58,27 @@ report::PlotSeries Series(const hm::HomotopyRunResult& r, const std::string& tit
   return s;
 }
 
-report::PlotSpec Plot(const std::string& title, const std::string& ylabel) {
+// `time_unit`: the spec's (model::PlantSpec::time_unit), in every time label of this file.
+report::PlotSpec Plot(const std::string& title, const std::string& ylabel, const std::string& time_unit) {
   report::PlotSpec p;
   p.title = title;
-  p.xlabel = "t [s]";
+  p.xlabel = "t [" + time_unit + "]";
   p.ylabel = ylabel;
   return p;
 }
 
 std::string RunMd(const std::string& what, const hm::HomotopyRunResult& r, const std::vector<std::string>& names_x,
-                  const std::vector<std::string>& names_y) {
-  std::string s = fmt::format("**{}**: status `{}`, stopped at t = {} s", what, hm::HomotopyRunStatusToString(r.status),
-                              Num(r.t_end));
-  if (r.arrived) s += fmt::format(", λ = 1 first at t = {} s ({} landing(s), {} restart(s) at λ = 0)", Num(r.t_arrival),
-                                  r.arrivals, r.restarts_at_zero);
+                  const std::vector<std::string>& names_y, const std::string& tu) {
+  std::string s = fmt::format("**{}**: status `{}`, stopped at t = {} {}", what, hm::HomotopyRunStatusToString(r.status),
+                              Num(r.t_end), tu);
+  if (r.arrived) s += fmt::format(", λ = 1 first at t = {} {} ({} landing(s), {} restart(s) at λ = 0)", Num(r.t_arrival),
+                                  tu, r.arrivals, r.restarts_at_zero);
   s += fmt::format("; final x = {} ({}), y = {} ({}); max λ = {}, max |u| = {}{}.\n\n", Vec(r.x_end),
                    fmt::join(names_x, ", "), Vec(r.y_end), fmt::join(names_y, ", "), Num(r.lambda_max),
                    Num(r.max_abs_u), r.max_u_ratio > 0 ? fmt::format(" (max |u|/u_max = {})", Num(r.max_u_ratio)) : "");
   if (!r.message.empty()) s += "> " + r.message + "\n\n";
   if (!r.events.empty()) {
-    s += "| t [s] | from | to | reason | control jump |\n|---|---|---|---|---|\n";
+    s += "| t [" + tu + "] | from | to | reason | control jump |\n|---|---|---|---|---|\n";
     for (const auto& e : r.events) {
       s += fmt::format("| {} | {} | {} | {} | {} |\n", Num(e.t), hm::ControlModeToString(e.from),
                        hm::ControlModeToString(e.to), MarkdownCell(e.reason), Num(e.control_jump));
@@ -90,10 +91,10 @@ std::string RunMd(const std::string& what, const hm::HomotopyRunResult& r, const
 // y(t), u(t), λ(t), σ_min(A) of one run, into `files` under prefix; returns the markdown.
 std::string RunPlots(const std::string& prefix, const std::string& what, const hm::HomotopyRunResult& r,
                      const std::vector<std::string>& names_y, const std::vector<std::string>& names_u,
-                     std::map<std::string, std::string>* files, bool with_measured = false) {
+                     const std::string& tu, std::map<std::string, std::string>* files, bool with_measured = false) {
   std::string md;
   {
-    report::PlotSpec p = Plot(what + ": outputs y(t)", "y");
+    report::PlotSpec p = Plot(what + ": outputs y(t)", "y", tu);
     for (size_t j = 0; j < names_y.size(); ++j) {
       const int jj = static_cast<int>(j);
       p.series.push_back(Series(r, names_y[j], [jj](const hm::HomotopySample& s) { return s.y(jj); }));
@@ -106,7 +107,7 @@ std::string RunPlots(const std::string& prefix, const std::string& what, const h
     (*files)[prefix + "_y.svg"] = report::RenderSvg(p);
   }
   {
-    report::PlotSpec p = Plot(what + ": inputs u(t)", "u");
+    report::PlotSpec p = Plot(what + ": inputs u(t)", "u", tu);
     for (size_t i = 0; i < names_u.size(); ++i) {
       const int ii = static_cast<int>(i);
       p.series.push_back(Series(r, names_u[i], [ii](const hm::HomotopySample& s) { return s.control.u()(ii); }));
@@ -114,12 +115,12 @@ std::string RunPlots(const std::string& prefix, const std::string& what, const h
     (*files)[prefix + "_u.svg"] = report::RenderSvg(p);
   }
   {
-    report::PlotSpec p = Plot(what + ": homotopy parameter lambda(t)", "lambda");
+    report::PlotSpec p = Plot(what + ": homotopy parameter lambda(t)", "lambda", tu);
     p.series.push_back(Series(r, "lambda", [](const hm::HomotopySample& s) { return s.lambda(); }));
     (*files)[prefix + "_lambda.svg"] = report::RenderSvg(p);
   }
   {
-    report::PlotSpec p = Plot(what + ": sigma_min of the homotopy matrix A (eq. 11)", "sigma_min");
+    report::PlotSpec p = Plot(what + ": sigma_min of the homotopy matrix A (eq. 11)", "sigma_min", tu);
     p.log_y = true;
     p.series.push_back(Series(r, "sigma_min(A)", [](const hm::HomotopySample& s) {
       return s.control.kernel.sigma_min > 0 ? s.control.kernel.sigma_min : NAN;
@@ -145,9 +146,9 @@ report::PlotSeries SampledSeries(const hm::SampledRunResult& r, const std::strin
   return s;
 }
 
-std::string SampledRow(const std::string& what, const hm::SampledRunResult& r) {
+std::string SampledRow(const std::string& what, const hm::SampledRunResult& r, const std::string& tu) {
   return fmt::format("| {} | `{}` | {} | {} | {} | {} | {} | 0x{:x} |\n", what, hm::SampledRunStatusToString(r.status),
-                     r.arrived ? Num(r.t_arrival) + " s" : std::string("never"), Num(r.lambda_end), Vec(r.y_end),
+                     r.arrived ? Num(r.t_arrival) + " " + tu : std::string("never"), Num(r.lambda_end), Vec(r.y_end),
                      Num(r.max_abs_command), Num(r.max_abs_u), r.faults);
 }
 
@@ -255,7 +256,7 @@ void ControllerSection(Context* c) {
       "`lib/stabilis/homotopy/homotopy_simulation.hpp`):\n\n"
       "1. Start with the homotopy law (13), z(0) = 0, Λ(0) = 0 (Theorem 1).\n"
       "2. Landing: once λ is within δ = {0} of 1 and moving toward it, with A_u and A(x) well conditioned "
-      "(c ≥ {1}) and the plain law's |u_i| ≤ {2} u_max,i, λ is brought to 1 along a smooth profile (at most 1/α s); "
+      "(c ≥ {1}) and the plain law's |u_i| ≤ {2} u_max,i, λ is brought to 1 along a smooth profile (at most 1/α {5}); "
       "u and w stay continuous. The landing is abandoned if conditioning drops below {3} or |u_plain,i| > u_max,i.\n"
       "3. Arrival: λ ≡ 1 and the controller is plain feedback linearization (5) while c(A(x)) ≥ {3} and "
       "|u_i| ≤ u_max,i.\n"
@@ -265,7 +266,7 @@ void ControllerSection(Context* c) {
       "while λ < 1 stops it (`never_arrives`).\n\n"
       "Plain feedback linearization alone (λ ≡ 1 from t = 0) stops where c(A(x)) < {4} (`singular_decoupling`).\n\n",
       Num(rule.landing_band), Num(rule.enter_conditioning), Num(rule.u_margin), Num(rule.leave_conditioning),
-      Num(rule.singular_conditioning));
+      Num(rule.singular_conditioning), c->spec.time_unit);
   (*c->summary)["alpha_spec"] = DoubleToJson(hs.alpha);
 }
 
@@ -309,21 +310,21 @@ void ScenarioIntro(Context* c) {
   const hm::HomotopyRunOptions defaults;
   std::string& md = c->md;
   md += "## Scenarios (the spec's `scenarios`)\n\n";
-  md += fmt::format("Continuous runs: CVODE BDF rtol {} atol {}, samples every {} s, on the model the controller is "
+  md += fmt::format("Continuous runs: CVODE BDF rtol {} atol {}, samples every {} {}, on the model the controller is "
                     "designed on{}.",
-                    Num(defaults.rtol), Num(defaults.atol), Num(defaults.output_step),
+                    Num(defaults.rtol), Num(defaults.atol), Num(defaults.output_step), c->spec.time_unit,
                     problem.cascade() ? " (the cascade's inner loop ideal)" : "");
   if (any_sampled) {
     md += fmt::format(
         " Sampled runs: the controller `stabilis export {} --format cpp-header` generates "
         "(`runtime::HomotopyController` over the generated model functions) is run on the tape those functions "
-        "are printed from — the same operations, bit for bit (`tests/homotopy_runtime`) — sampled with Ts = {} s "
+        "are printed from — the same operations, bit for bit (`tests/homotopy_runtime`) — sampled with Ts = {} {} "
         "(the spec's `sample_period`) and a zero-order hold, around the whole plant integrated between samples "
         "by Rodas4 (rtol 1e-9, exact Jacobian). {}z and Λ are advanced exactly over each sample; the switching "
         "rule is rules 1–5 above evaluated at the samples, with the retry delay and `max_switches`; rule 6 raises "
         "a fault bit (`kFaultNeverArrives`) instead of stopping; a measured-output perturbation Δy enters as in "
         "the continuous law.",
-        c->spec.file, Num(problem.settings.sample_period),
+        c->spec.file, Num(problem.settings.sample_period), c->spec.time_unit,
         problem.cascade() ? "The inner PI loops and the decoupling (`runtime::CascadeInnerLoop`, exported in the "
                             "same header) run at the same Ts; the command column is the outer controller's (the "
                             "inner references), max |u| is the plant input's. "
@@ -340,7 +341,8 @@ std::string ScenarioSetup(const hm::HomotopyProblem& problem, const hm::Scenario
                           : (s.controller == hm::ScenarioController::kPlain ? "continuous, plain FL alone"
                                                                             : "continuous, homotopy controller"));
   parts.push_back("x0 = " + Vec(s.x0 ? *s.x0 : problem.settings.x0));
-  parts.push_back(Num(s.duration) + " s");
+  const std::string& tu = problem.spec.time_unit;
+  parts.push_back(Num(s.duration) + " " + tu);
   if (!s.outer_gain.empty()) parts.push_back(fmt::format("outer gains ({})", fmt::join(s.outer_gain, ", ")));
   auto offsets = [](const hm::VectorSignal& v, const std::vector<std::string>& names) {
     std::vector<std::string> on;
@@ -355,7 +357,7 @@ std::string ScenarioSetup(const hm::HomotopyProblem& problem, const hm::Scenario
   if (s.noise) {
     parts.push_back(fmt::format("Gaussian noise σ = {} on {}{}, seed {}", Num(s.noise->stddev),
                                 fmt::join(s.noise->state_names, ", "),
-                                sampled ? std::string(", redrawn every sample") : ", held " + Num(s.noise->hold) + " s",
+                                sampled ? std::string(", redrawn every sample") : ", held " + Num(s.noise->hold) + " " + tu,
                                 s.noise->seed));
   }
   return fmt::format("{}.\n\n", fmt::join(parts, ", "));
@@ -367,7 +369,7 @@ std::string SampledPlots(const std::string& prefix, const hm::SampledRunResult& 
   const auto& plant = problem.plant;
   auto plot = [&](const std::string& what, const std::string& ylabel, const std::vector<std::string>& names,
                   const std::function<double(const hm::SampledSample&, int)>& value) {
-    report::PlotSpec p = Plot(prefix + ": " + what, ylabel);
+    report::PlotSpec p = Plot(prefix + ": " + what, ylabel, problem.spec.time_unit);
     for (std::size_t i = 0; i < names.size(); ++i) {
       const int ii = static_cast<int>(i);
       p.series.push_back(SampledSeries(r, names[i], [&value, ii](const hm::SampledSample& q) { return value(q, ii); }));
@@ -385,17 +387,17 @@ std::string SampledPlots(const std::string& prefix, const hm::SampledRunResult& 
   return fmt::format("![y]({0}_y.svg)\n\n![u]({0}_u.svg)\n\n![x]({0}_x.svg)\n\n![lambda]({0}_lambda.svg)\n\n", prefix);
 }
 
-std::string AccuracyTable(const hm::Scenario& s, const std::vector<hm::AccuracyResult>& rows) {
-  std::string md = fmt::format("Steady-state accuracy, max relative error over the last {} s of the run:\n\n"
+std::string AccuracyTable(const hm::Scenario& s, const std::vector<hm::AccuracyResult>& rows, const std::string& tu) {
+  std::string md = fmt::format("Steady-state accuracy, max relative error over the last {} {} of the run:\n\n"
                                "| quantity | value | error | tolerance | meets | max deviation from its track |\n"
                                "|---|---|---|---|---|---|\n",
-                               Num(s.accuracy->window));
+                               Num(s.accuracy->window), tu);
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const auto& q = s.accuracy->quantities[k];
     const auto& r = rows[k];
     md += fmt::format("| {} | `{}` | {:.4g} % | {:.4g} % | {} | {} |\n", q.label, MarkdownCell(q.value_text), 100 * r.error,
                       100 * r.tolerance, r.meets() ? "yes" : "no",
-                      q.track ? fmt::format("{} (t ≤ {} s)", Num(r.track_error), Num(q.track_until)) : "—");
+                      q.track ? fmt::format("{} (t ≤ {} {})", Num(r.track_error), Num(q.track_until), tu) : "—");
   }
   return md + "\n";
 }
@@ -403,19 +405,20 @@ std::string AccuracyTable(const hm::Scenario& s, const std::vector<hm::AccuracyR
 void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
   const hm::Scenario& s = *r.scenario;
   const hm::HomotopyProblem& problem = c->problem;
+  const std::string& tu = c->spec.time_unit;
   std::string& md = c->md;
   md += fmt::format("### Scenario `{}`\n\n", s.name);
   md += ScenarioSetup(problem, s);
   if (r.continuous) {
-    md += RunMd(s.name, *r.continuous, problem.model.state_names, c->plant.output_names);
+    md += RunMd(s.name, *r.continuous, problem.model.state_names, c->plant.output_names, tu);
     if (s.plots) {
-      md += RunPlots(s.name, s.name, *r.continuous, c->plant.output_names, problem.model.input_names, c->files,
+      md += RunPlots(s.name, s.name, *r.continuous, c->plant.output_names, problem.model.input_names, tu, c->files,
                      !s.output_offset.empty());
     }
   } else {
     md += "| run | status | λ = 1 at | λ at the end | y at the end | max \\|command\\| | max \\|u\\| (plant) | faults |\n"
           "|---|---|---|---|---|---|---|---|\n";
-    md += SampledRow(s.name, *r.sampled) + "\n";
+    md += SampledRow(s.name, *r.sampled, tu) + "\n";
     if (!r.sampled->message.empty()) md += "> " + r.sampled->message + "\n\n";
     if (s.plots) md += SampledPlots(s.name, *r.sampled, problem, c->files);
   }
@@ -428,10 +431,11 @@ void ScenarioSection(Context* c, const hm::ScenarioResult& r) {
       for (std::size_t j = 0; j < r.max_abs_measured_error.size(); ++j) {
         parts.push_back(fmt::format("max |{0} + Δ{0}| = {1}", c->plant.output_names[j], Num(r.max_abs_measured_error[j])));
       }
-      md += fmt::format("From {} s after λ = 1 on: {}.\n\n", Num(s.measured_error_after_arrival), fmt::join(parts, ", "));
+      md += fmt::format("From {} {} after λ = 1 on: {}.\n\n", Num(s.measured_error_after_arrival), tu,
+                        fmt::join(parts, ", "));
     }
   }
-  if (s.accuracy) md += AccuracyTable(s, r.accuracy);
+  if (s.accuracy) md += AccuracyTable(s, r.accuracy, tu);
   if (r.gap_to_continuous) {
     md += fmt::format("max ‖x_sampled − x_continuous‖∞ against scenario `{}`: {} (it shrinks in proportion to Ts where "
                       "the two runs take the same path: the hold of u is the only approximation).\n\n",
@@ -455,7 +459,7 @@ void AlphaSection(Context* c) {
     report::PlotSpec p;
     p.title = "alpha trade-off: time to lambda = 1 (never: drawn at the top)";
     p.xlabel = "log10 alpha";
-    p.ylabel = "time to lambda = 1 [s]";
+    p.ylabel = "time to lambda = 1 [" + c->spec.time_unit + "]";
     p.log_y = true;
     report::PlotSeries arrived, never, ratio;
     arrived.title = "time to lambda = 1";
@@ -497,15 +501,16 @@ void AlphaSection(Context* c) {
   json curve = json::array();
   for (const auto& s : tune.curve) {
     md += fmt::format("| {} | {} | {} | {:.4g} | {} | {} | {} |\n", Num(s.alpha),
-                      s.arrived ? Num(s.t_arrival) + " s" : std::string("never"), Num(s.max_abs_u), s.max_u_ratio,
+                      s.arrived ? Num(s.t_arrival) + " " + c->spec.time_unit : std::string("never"), Num(s.max_abs_u), s.max_u_ratio,
                       hm::HomotopyRunStatusToString(s.status), s.feasible ? "yes" : "no",
                       s.refinement ? "refinement" : "curve");
     curve.push_back(report::AlphaSampleToJson(s));
   }
   md += "\n" + tune.message + "\n\n";
   if (tune.ok) {
-    md += fmt::format("**Chosen α = {}**: λ = 1 at t = {} s, max |u|/u_max = {} (the spec's α = {}).\n\n",
-                      Num(tune.alpha_best), Num(tune.best.t_arrival), Num(tune.best.max_u_ratio), Num(hs.alpha));
+    md += fmt::format("**Chosen α = {}**: λ = 1 at t = {} {}, max |u|/u_max = {} (the spec's α = {}).\n\n",
+                      Num(tune.alpha_best), Num(tune.best.t_arrival), c->spec.time_unit, Num(tune.best.max_u_ratio),
+                      Num(hs.alpha));
   } else {
     md += "**No α satisfies the bound.**\n\n";
   }

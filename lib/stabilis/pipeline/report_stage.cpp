@@ -121,7 +121,7 @@ void GainsSection(Page* page) {
   std::string& md = page->md;
   md += "## Gains\n\n" + d.message + "\n\nu = u* − K (x − x*), K =\n\n" +
         MatrixMarkdown(d.K, p.model->input_names(), p.model->state_names()) + "\n";
-  md += "Closed-loop spectrum:\n\n| λ | ζ | τ [s] |\n|---|---|---|\n";
+  md += "Closed-loop spectrum:\n\n| λ | ζ | τ [" + p.spec.time_unit + "] |\n|---|---|---|\n";
   json spectrum = json::array();
   for (const auto& m : d.spectrum.modes) {
     md += fmt::format("| {}{} | {:.4f} | {} |\n", Num(m.eigenvalue.real()),
@@ -165,10 +165,11 @@ void CertificateSection(Page* page) {
                       Num(c.psi), Num(c.mu), Num(c.phi), c.min_eta_ratio > 0 ? Num(c.min_eta_ratio) : "—",
                       c.min_eta_ratio > 0 ? Num(c.min_eta_ratio_c) : "—", certify::CertificateBoundToString(c.bound));
   } else {
-    md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [s] | attracting level | bound |\n"
+    md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [{}] | attracting level | bound |\n"
                       "|---|---|---|---|---|---|---|---|---|---|---|\n"
                       "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
-                      Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta), Num(c.eps), Num(c.region_c),
+                      r.plant.spec.time_unit, Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta),
+                      Num(c.eps), Num(c.region_c),
                       Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
                       certify::CertificateBoundToString(c.bound));
   }
@@ -222,8 +223,9 @@ void SampledSection(Page* page) {
   if (!r.design.sampled) return;
   const certify::SampledCertificate& s = *r.design.sampled;
   const auto& names_x = r.plant.model->state_names();
+  const std::string& tu = r.plant.spec.time_unit;
   std::string& md = page->md;
-  md += fmt::format("## Sampled controller (zero-order hold, Ts = {} s)\n\n", Num(s.sample_period));
+  md += fmt::format("## Sampled controller (zero-order hold, Ts = {} {})\n\n", Num(s.sample_period), tu);
   md += "The certificate above is for the continuous law. The embedded controller computes u = u* − K(x(kTs) − x*) "
         "and holds it for Ts; this section certifies that loop (Φ = e^(ATs) − ΓBK, the shifted Stein equation "
         "ΦᵀRΦ − e^(−ψTs)R = −I, the hold's remainder, disturbances and inter-sample excursion bounded by interval "
@@ -235,10 +237,10 @@ void SampledSection(Page* page) {
                 {"largest_sample_period", DoubleToJson(s.largest_sample_period)}};
   if (s.status != certify::SampledCertificate::Status::kNoSolution &&
       s.status != certify::SampledCertificate::Status::kNumericalFailure) {
-    md += fmt::format("| ψ | ρ(Φ) | ‖Φ‖_R ≤ | μ | ζ̄ | region c | ball radius | finite time [s] | attracting level | "
+    md += fmt::format("| ψ | ρ(Φ) | ‖Φ‖_R ≤ | μ | ζ̄ | region c | ball radius | finite time [{}] | attracting level | "
                       "ultimate level |\n|---|---|---|---|---|---|---|---|---|---|\n"
                       "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
-                      Num(s.psi), Num(s.spectral_radius), Num(s.contraction), Num(s.mu), Num(s.zeta_bar), Num(s.region_c),
+                      tu, Num(s.psi), Num(s.spectral_radius), Num(s.contraction), Num(s.mu), Num(s.zeta_bar), Num(s.region_c),
                       Num(s.radius), Num(s.finite_time), Num(s.attracting_c), Num(s.ultimate_c));
   }
   if (s.certified) {
@@ -248,29 +250,30 @@ void SampledSection(Page* page) {
                                 Num(s.final_box(k))));
     }
     md += fmt::format("**Proven for the sampled loop:** from every e(0) with eᵀRe ≤ {} (the ball ‖e‖ ≤ {} lies inside), "
-                      "e(kTs) stays in that set, is inside eᵀRe ≤ {} after {} s, and from then on, at every instant "
+                      "e(kTs) stays in that set, is inside eᵀRe ≤ {} after {} {}, and from then on, at every instant "
                       "and not only at the samples, {}.\n\n",
-                      Num(s.region_c), Num(s.radius), Num(s.attracting_c), Num(s.finite_time), fmt::join(box, ", "));
+                      Num(s.region_c), Num(s.radius), Num(s.attracting_c), Num(s.finite_time), tu,
+                      fmt::join(box, ", "));
   }
   if (s.largest_sample_period > 0) {
-    md += fmt::format("Largest Ts this method certifies (bisection, ψ = ψ_max/2 at each Ts): **{} s**, {} × the "
+    md += fmt::format("Largest Ts this method certifies (bisection, ψ = ψ_max/2 at each Ts): **{} {}**, {} × the "
                       "controller's.\n\n",
-                      Num(s.largest_sample_period), Num(s.largest_sample_period / s.sample_period));
+                      Num(s.largest_sample_period), tu, Num(s.largest_sample_period / s.sample_period));
   }
   if (const std::optional<SampledStudy>& st = r.sampled_study) {
     if (st->checked) {
-      md += fmt::format("Against the runtime's sampled controller on the nonlinear plant ({} s each, disturbances: {}): "
+      md += fmt::format("Against the runtime's sampled controller on the nonlinear plant ({} {} each, disturbances: {}): "
                         "{} of {} runs from the boundary of the region stayed inside the proven sets (largest "
                         "eᵀRe/c at the samples after the start {}; {}).{}\n\n",
-                        Num(st->t_final), st->disturbances, st->held, st->runs, Num(st->max_level_ratio),
+                        Num(st->t_final), tu, st->disturbances, st->held, st->runs, Num(st->max_level_ratio),
                         st->box_checked ? "largest |e_k|/final_box_k after the finite time " + Num(st->max_box_ratio)
                                         : "the final box lies below 1000 × the integrator's atol and is not checked",
                         st->failure.empty() ? "" : " A run did not finish: " + st->failure);
     }
     if (st->diverging_period > 0) {
-      md += fmt::format("The noise-free sampled loop still converges at Ts = {} s and no longer at {} s; the largest "
+      md += fmt::format("The noise-free sampled loop still converges at Ts = {} {} and no longer at {} {}; the largest "
                         "certified Ts is **{}** of the latter (1 would be a perfect certificate).\n\n",
-                        Num(st->converging_period), Num(st->diverging_period), Num(st->ratio));
+                        Num(st->converging_period), tu, Num(st->diverging_period), tu, Num(st->ratio));
     }
     entry["runs"] = st->runs;
     entry["box_checked"] = st->box_checked;
@@ -288,12 +291,12 @@ void SampledSection(Page* page) {
 }
 
 // "uniform01 × 0.1/0.2 held 0.001 s", or "none" for a channel with no nonzero amplitude.
-std::string ChannelText(const sim::DisturbanceChannel& c) {
+std::string ChannelText(const sim::DisturbanceChannel& c, const std::string& time_unit) {
   if (!c.active()) return "none";
   std::vector<std::string> amplitudes;
   for (double a : c.amplitude) amplitudes.push_back(Num(a));
-  return fmt::format("{} × {} held {} s", sim::DistributionToString(c.distribution), fmt::join(amplitudes, "/"),
-                     Num(c.hold));
+  return fmt::format("{} × {} held {} {}", sim::DistributionToString(c.distribution), fmt::join(amplitudes, "/"),
+                     Num(c.hold), time_unit);
 }
 
 void SimulationSection(Page* page) {
@@ -306,6 +309,7 @@ void SimulationSection(Page* page) {
   files["simulation.json"] = s.document.dump(1) + "\n";
   const ControllerRuns* smc = s.baseline ? &*s.baseline : nullptr;
   const std::string legend = smc ? " (PC solid, SMC dashed)" : " (PC)";
+  const model::PlantSpec& spec = r.plant.spec;
   files["states.svg"] = report::RenderSvg(TrajectoryPlot("states" + legend, "x", s.proposed, smc, names_x, false));
   files["inputs.svg"] = report::RenderSvg(TrajectoryPlot("inputs" + legend, "u", s.proposed, smc, names_u, true));
   const auto& o = s.spec.options;
@@ -318,9 +322,9 @@ void SimulationSection(Page* page) {
           ? IntegratorName(run_integrator)
           : IntegratorName(run_integrator) + " (noise-free runs: " + IntegratorName(clean_integrator) + ")";
   const bool random = o.input.active() || o.state.active();
-  md += fmt::format("x0 = ({}), {} s, {} rtol {} atol {}; input disturbance {}; state disturbance {}; {}.\n\n",
-                    fmt::join(s.spec.x0, ", "), Num(o.t_final), integrators, Num(o.rtol), Num(o.atol),
-                    ChannelText(o.input), ChannelText(o.state),
+  md += fmt::format("x0 = ({}), {} {}, {} rtol {} atol {}; input disturbance {}; state disturbance {}; {}.\n\n",
+                    fmt::join(s.spec.x0, ", "), Num(o.t_final), spec.time_unit, integrators, Num(o.rtol), Num(o.atol),
+                    ChannelText(o.input, spec.time_unit), ChannelText(o.state, spec.time_unit),
                     random ? fmt::format("seed {}; Monte Carlo over {} seeds", s.spec.seed, s.proposed.monte_carlo.runs)
                            : std::string("no disturbance, so one run (every seed would give the same)"));
   md += "![states](states.svg)\n\n![inputs](inputs.svg)\n\n";
@@ -350,7 +354,8 @@ void SimulationSection(Page* page) {
   }
   const auto& m = s.proposed.nominal_metrics;
   md += fmt::format("Proposed, seed run: settling ({}% band) {}, overshoot {:.2f} %, max |u| {}.\n\n",
-                    Num(100 * s.spec.metrics.settling_band), m.settled ? Num(m.settling_time) + " s" : "not reached",
+                    Num(100 * s.spec.metrics.settling_band),
+                    m.settled ? Num(m.settling_time) + " " + spec.time_unit : "not reached",
                     m.overshoot_percent, Num(m.max_abs_u));
   if (m.claim_checked) {
     md += fmt::format("Certificate along the run: max eᵀRe/c = {}, max ‖e‖²/(μe^(−φt)‖e(0)‖² + ε) = {}: the claim **{}**.\n\n",
@@ -413,7 +418,9 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
 ReportFiles RenderStateFeedbackReport(const StateFeedbackReport& r, const std::string& command) {
   const model::PlantSpec& spec = r.plant.spec;
   ReportFiles files;
-  json summary = {{"schema", "stabilis.report-summary"}, {"schema_version", 1}, {"spec", spec.name}};
+  // time_unit: the unit of every time in the summary (the spec's `time_unit:`, e.g. finite_time).
+  json summary = {{"schema", "stabilis.report-summary"}, {"schema_version", 1}, {"spec", spec.name},
+                  {"time_unit", spec.time_unit}};
   Page page{r, &files, &summary, {}};
   std::string& md = page.md;
   md += fmt::format("# {} — Stabilis report\n\n", spec.title.empty() ? spec.name : spec.title);

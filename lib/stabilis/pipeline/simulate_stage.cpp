@@ -182,6 +182,7 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignArtif
   doc["generator"] = report::GeneratorToJson(request.command);
   doc["spec"] = report::SpecReferenceToJson(p.spec);
   doc["setup"] = {{"x0", report::VectorToJson(s.x0)},
+                  {"time_unit", p.spec.time_unit},  // the unit of every time in this document
                   {"t_final", DoubleToJson(s.options.t_final)},
                   {"output_step", DoubleToJson(s.options.output_step)},
                   {"rtol", DoubleToJson(s.options.rtol)},

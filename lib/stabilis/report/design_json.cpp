@@ -597,7 +597,7 @@ DesignArtifact MakeDesignArtifact(const DesignArtifactInput& in) {
   const design::Design& d = *in.design;
   DesignArtifact a;
   a.generator = {"stabilis", STABILIS_VERSION, in.command};
-  a.spec = {spec.file, spec.name, spec.title, spec.hash};
+  a.spec = {spec.file, spec.name, spec.title, spec.hash, spec.time_unit};
   a.states = in.model->state_names();
   a.inputs = in.model->input_names();
   a.x_star = in.point->x;
@@ -646,7 +646,9 @@ json DesignArtifactToJson(const DesignArtifact& a) {
   doc["schema"] = kDesignSchema;
   doc["schema_version"] = kDesignSchemaVersion;
   doc["generator"] = {{"program", a.generator.program}, {"version", a.generator.version}, {"command", a.generator.command}};
-  doc["spec"] = {{"file", a.spec.file}, {"name", a.spec.name}, {"title", a.spec.title}, {"sha256", a.spec.sha256}};
+  doc["spec"] = {{"file", a.spec.file},        {"name", a.spec.name},
+                 {"title", a.spec.title},      {"sha256", a.spec.sha256},
+                 {"time_unit", a.spec.time_unit}};
   doc["plant"] = {{"states", a.states}, {"inputs", a.inputs}};
   doc["operating_point"] = {{"x", VectorToJson(a.x_star)}, {"u", VectorToJson(a.u_star)}, {"is_equilibrium", a.is_equilibrium}};
   if (a.residual.size() > 0) doc["operating_point"]["residual"] = VectorToJson(a.residual);
@@ -705,7 +707,8 @@ DesignArtifact DesignArtifactFromJson(const json& doc, const std::string& path) 
       a.generator = {g.String("program", ""), g.String("version", ""), g.String("command", "")};
     }
     const FieldReader spec = top.Section("spec");
-    a.spec = {spec.String("file"), spec.String("name"), spec.String("title", ""), spec.String("sha256")};
+    a.spec = {spec.String("file"), spec.String("name"), spec.String("title", ""), spec.String("sha256"),
+              spec.String("time_unit", "s")};
     const FieldReader plant = top.Section("plant");
     a.states = plant.Required("states").get<std::vector<std::string>>();
     a.inputs = plant.Required("inputs").get<std::vector<std::string>>();

@@ -49,6 +49,7 @@ struct GeneratorRecord {  // section `generator`
 
 struct SpecRecord {  // section `spec`
   std::string file, name, title, sha256;
+  std::string time_unit = "s";  // the spec's `time_unit:`, the unit of every time in the document
 };
 
 // The embedded controller's limits (section `limits`).

@@ -101,19 +101,19 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
   if (d.sampled_certificate) {
     // The claim about the loop this header runs: the law held for sample_period s.
     const certify::SampledCertificate& sc = *d.sampled_certificate;
-    s += line + fmt::format("sampled certificate (zero-order hold at Ts = {:.6g} s, the period this header must be\n",
-                            sc.sample_period);
+    s += line + fmt::format("sampled certificate (zero-order hold at Ts = {:.6g} {}, the period this header must be\n",
+                            sc.sample_period, d.spec.time_unit);
     s += line + fmt::format("  called at): {}{}\n", certify::SampledStatusToString(sc.status),
                             sc.certified ? "" : " -- NOT CERTIFIED, the numbers below prove nothing");
     s += line + fmt::format("  at the samples e' R e <= {:.6g} stays (R: sampled_certificate.R of design.json),\n",
                             sc.region_c);
-    s += line + fmt::format("  ||Phi||_R <= {:.6g}; below {:.6g} after {:.6g} s;\n", sc.contraction, sc.attracting_c,
-                            sc.finite_time);
+    s += line + fmt::format("  ||Phi||_R <= {:.6g}; below {:.6g} after {:.6g} {};\n", sc.contraction, sc.attracting_c,
+                            sc.finite_time, d.spec.time_unit);
     std::string box;
     for (double v : sc.final_box) box += (box.empty() ? "" : ", ") + fmt::format("{:.4g}", v);
     s += line + "  then |x - x_star| <= [" + box + "] for all t, between samples too.\n";
-    s += line + fmt::format("  largest Ts the method certifies: {:.4g} s; rate limits are not covered.\n",
-                            sc.largest_sample_period);
+    s += line + fmt::format("  largest Ts the method certifies: {:.4g} {}; rate limits are not covered.\n",
+                            sc.largest_sample_period, d.spec.time_unit);
   }
   return s + close;
 }

@@ -32,9 +32,10 @@ std::string Guarantee(const certify::Certificate& c, const model::PlantSpec& spe
                        s.unit.empty() ? "" : " " + s.unit);
   }
   return fmt::format(
-      "from every start with {} {} {}{}, the error stays within {} {} {}{}; after {} s it is inside {} {} {}{} "
+      "from every start with {} {} {}{}, the error stays within {} {} {}{}; after {} {} it is inside {} {} {}{} "
       "({}) and stays there. For the continuous law u = u* {} K (x {} x*) under the spec's disturbances.",
-      e, le, G(c.region_radius), unit, e, le, G(c.stay_radius), unit, G(c.finite_time), e, le, G(c.final_radius),
+      e, le, G(c.region_radius), unit, e, le, G(c.stay_radius), unit, G(c.finite_time), spec.time_unit, e, le,
+      G(c.final_radius),
       unit, box, minus, minus);
 }
 
