@@ -166,7 +166,7 @@ TEST(SpecErrors, TimeUnitIsNonEmptyText) {
       << "quoted, it is text";
   ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: 3\n"), {3, 12, "found the number 3"});
   ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: \"\"\n"), {3, 12, "found empty text"});
-  ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit:\n"), {3, 10, "found nothing"});
+  ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit:\n"), {3, 1, "found nothing"});
   ExpectError(Replace(kGood, "name: tank\n", "name: tank\ntime_unit: [min]\n"), {3, 12, "found a list"});
 }
 

@@ -219,13 +219,17 @@ class SpecReader {
     if (root["title"]) spec_.title = ScalarString(root["title"], "title");
     if (root["source"]) spec_.source = ScalarString(root["source"], "source");
     if (root["notes"]) spec_.notes = ScalarString(root["notes"], "notes");
-    if (root["time_unit"]) spec_.time_unit = ReadTimeUnit(root["time_unit"]);
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      if (it->first.Scalar() == "time_unit") spec_.time_unit = ReadTimeUnit(it->first, it->second);
+    }
   }
 
   // `time_unit:` is text naming the unit of t ("s", "min", "h"); only labels use it. A plain number
   // (`time_unit: 3`, a time scale where a unit name was meant) and empty text are mistakes.
-  std::string ReadTimeUnit(const YAML::Node& node) {
+  // `key` positions the error for a missing value (yaml-cpp marks it at the next line).
+  std::string ReadTimeUnit(const YAML::Node& key, const YAML::Node& node) {
     const std::string expected = "time_unit must be the name of the unit of time t (e.g. 's' or 'min')";
+    if (node.IsNull()) throw InputError(Where(file_, key), expected + ", found nothing");
     if (!node.IsScalar()) throw InputError(Where(file_, node), expected + ", found " + KindName(node));
     const std::string& text = node.Scalar();
     if (node.Tag() != "!" && ParseExactDecimal(text)) {
