@@ -8,6 +8,7 @@
 
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -153,6 +154,111 @@ TEST(StateFeedbackReport, TheSampledSectionChecksTheRuntimeAgainstTheCertificate
   EXPECT_FALSE(slow.sampled_study->checked);
   const std::string md = RenderStateFeedbackReport(slow, "t").at("report.md");
   EXPECT_NE(md.find("Status `no_solution`"), std::string::npos) << md;
+}
+
+// A toy CSTR-like plant whose states and inputs have different units and scales (T ≈ 350 K beside
+// C_A ≈ 0.5 mol/L) and whose time runs in minutes, with a sliding-mode baseline.
+const char* kMixedUnits = R"(stabilis: 1
+name: mixed_units
+time_unit: min
+states:
+  - {name: T, unit: K}
+  - {name: CA, unit: mol/L}
+inputs:
+  - {name: Tc, unit: K}
+  - {name: q, unit: L/min}
+dynamics:
+  T: -(T - 350) + (Tc - 300)
+  CA: -2*(CA - 0.5) + (q - 1)
+operating_point:
+  states: [350, 0.5]
+  inputs: [300, 1]
+uncertainty:
+  input: [0.01, 0.01]
+controller:
+  structure: {Tc: [T], q: [CA]}
+  gains: {Tc: {T: 1}, q: {CA: 2}}
+certificate:
+  psi: 0.1
+  S: identity
+simulation:
+  x0: [352, 0.6]
+  t_final: 5
+  output_step: 1e-2
+  seed: 1
+  monte_carlo: 1
+baseline:
+  sliding_mode:
+    surfaces: {Tc: {T: 1}, q: {CA: 2}}
+    switching_gain: [2, 0.2]
+    boundary_layer: [2, 0.2]
+)";
+
+// Issue #17: one panel per state and per input, each labelled "name [unit]", the proposed and the
+// baseline run in each, the operating point as a reference line, and the time axis in the spec's
+// time_unit; the markdown and the JSON documents never call the plant's time "s".
+TEST(StateFeedbackReport, OnePanelPerQuantityInTheSpecsUnits) {
+  ReportRequest request;
+  request.seeds = 1;
+  const StateFeedbackReport r =
+      BuildStateFeedbackReport(LoadPlant(model::ParsePlantSpec(kMixedUnits, "mixed.yaml"), true), request);
+  ASSERT_TRUE(r.simulation.has_value());
+  ASSERT_TRUE(r.simulation->baseline.has_value());
+  const ReportFiles files = RenderStateFeedbackReport(r, "t");
+  const std::string& states = files.at("states.svg");
+  const std::string& inputs = files.at("inputs.svg");
+  // gnuplot names the first curve of the k-th panel of a multiplot gnuplot_plot_1a, _1b, ...
+  EXPECT_EQ(Occurrences(states, "<g id=\"gnuplot_plot_1"), 2) << "one panel per state";
+  EXPECT_EQ(Occurrences(inputs, "<g id=\"gnuplot_plot_1"), 2) << "one panel per input";
+  for (const char* label : {"T [K]", "CA [mol/L]"}) EXPECT_EQ(Occurrences(states, std::string(">") + label + "<"), 1) << label;
+  for (const char* label : {"Tc [K]", "q [L/min]"}) EXPECT_EQ(Occurrences(inputs, std::string(">") + label + "<"), 1) << label;
+  for (const std::string* svg : {&states, &inputs}) {
+    EXPECT_EQ(Occurrences(*svg, "<title>PC</title>"), 2);
+    EXPECT_EQ(Occurrences(*svg, "<title>SMC</title>"), 2);
+    EXPECT_EQ(Occurrences(*svg, ">t [min]<"), 1) << "one shared time axis, in minutes";
+    EXPECT_EQ(svg->find("[s]"), std::string::npos);
+  }
+  EXPECT_NE(states.find("states (PC solid, SMC dashed)"), std::string::npos);
+  EXPECT_NE(states.find("<title>T*</title>"), std::string::npos) << "x* as a reference line";
+  EXPECT_NE(inputs.find("<title>q*</title>"), std::string::npos) << "u* as a reference line";
+  // The same colour for a quantity's two runs, another for the next quantity.
+  const auto stroke_after = [&](const std::string& svg, std::size_t from) {
+    const std::size_t at = svg.find("stroke='", from);  // the curve's path: stroke='rgb(  0, 114, 178)'
+    return at == std::string::npos ? std::string() : svg.substr(at, svg.find('\'', at + 8) - at);
+  };
+  const std::size_t pc_a = states.find("<title>PC</title>"), smc_a = states.find("<title>SMC</title>");
+  const std::size_t pc_b = states.find("<title>PC</title>", pc_a + 1);
+  EXPECT_EQ(stroke_after(states, pc_a), stroke_after(states, smc_a));
+  EXPECT_NE(stroke_after(states, pc_a), stroke_after(states, pc_b));
+
+  const std::string& md = files.at("report.md");
+  EXPECT_NE(md.find("| τ [min] |"), std::string::npos) << md;
+  EXPECT_NE(md.find("x0 = (352, 0.6), 5 min,"), std::string::npos) << md;
+  EXPECT_EQ(md.find("[s]"), std::string::npos) << md;
+  EXPECT_FALSE(std::regex_search(md, std::regex("[0-9] s\\b"))) << md;
+  if (r.design.certificate && r.design.certificate->certified) {
+    EXPECT_NE(md.find(" min it is inside"), std::string::npos) << "the guarantee's finite time";
+  }
+  EXPECT_EQ(json::parse(files.at("summary.json"))["time_unit"], "min");
+  EXPECT_EQ(json::parse(files.at("simulation.json"))["setup"]["time_unit"], "min");
+  EXPECT_EQ(json::parse(files.at("design.json"))["spec"]["time_unit"], "min");
+}
+
+// Without a baseline the panels and the legend name none.
+TEST(StateFeedbackReport, PanelsWithoutABaselineNameNone) {
+  std::string text = kMixedUnits;
+  text = text.substr(0, text.find("baseline:"));
+  ReportRequest request;
+  request.seeds = 1;
+  const StateFeedbackReport r =
+      BuildStateFeedbackReport(LoadPlant(model::ParsePlantSpec(text, "mixed.yaml"), true), request);
+  ASSERT_FALSE(r.simulation->baseline.has_value());
+  const ReportFiles files = RenderStateFeedbackReport(r, "t");
+  for (const char* name : {"states.svg", "inputs.svg"}) {
+    EXPECT_EQ(files.at(name).find("SMC"), std::string::npos) << name;
+    EXPECT_EQ(Occurrences(files.at(name), "<title>PC</title>"), 2) << name;
+  }
+  EXPECT_NE(files.at("states.svg").find("states (PC)"), std::string::npos);
 }
 
 TEST(HomotopyReport, AMovedModelRendersTheSameFiles) {

@@ -37,30 +37,43 @@ std::string Symbolic(const model::ExprMatrix& M, const std::string& name, const 
   return s.empty() ? "- all entries are zero\n" : s;
 }
 
-report::PlotSpec TrajectoryPlot(const std::string& title, const std::string& ylabel, const ControllerRuns& pc,
-                                const ControllerRuns* smc, const std::vector<std::string>& names, bool inputs) {
-  report::PlotSpec plot;
-  plot.title = title;
-  plot.xlabel = "t [s]";
-  plot.ylabel = ylabel;
-  auto add = [&](const sim::Trajectory& tr, const std::string& who, bool dashed) {
-    for (size_t c = 0; c < names.size(); ++c) {
-      report::PlotSeries s;
-      s.title = names[c] + " " + who;
-      s.dashed = dashed;
-      // At most ~1500 points a series (SVG size): every sample of the first 2 %, then thinned.
-      const size_t head = tr.size() / 50, stride = std::max<size_t>(1, tr.size() / 1500);
-      for (size_t k = 0; k < tr.size(); ++k) {
-        if (k > head && k % stride != 0 && k + 1 != tr.size()) continue;
-        s.x.push_back(tr.t[k]);
-        s.y.push_back(inputs ? tr.U(k, static_cast<int>(c)) : tr.X(k, static_cast<int>(c)));
-      }
-      plot.series.push_back(std::move(s));
+// "T [K]", or the bare name when the spec gives no unit.
+std::string NameWithUnit(const model::Variable& v) { return v.unit.empty() ? v.name : v.name + " [" + v.unit + "]"; }
+
+// One panel per state (or input), stacked over a shared time axis: quantities of different units
+// and scales each get their own y axis (issue #17, the CSTR's T ≈ 350 K beside C_A ≈ 0.5). In a
+// panel the proposed controller is solid and the baseline dashed, in the quantity's colour, over
+// the operating point x*_i (u*_i) as a thin reference line.
+report::PanelFigure TrajectoryFigure(const std::string& title, const std::vector<model::Variable>& variables,
+                                     const Eigen::VectorXd& point, const std::string& time_unit,
+                                     const ControllerRuns& pc, const ControllerRuns* smc, bool inputs) {
+  report::PanelFigure figure;
+  figure.title = title;
+  figure.xlabel = "t [" + time_unit + "]";
+  // At most ~1500 points a series (SVG size): every sample of the first 2 %, then thinned.
+  auto series = [&](const sim::Trajectory& tr, int c, const std::string& who, bool dashed) {
+    report::PlotSeries s;
+    s.title = who;
+    s.dashed = dashed;
+    s.color = report::PanelColor(static_cast<std::size_t>(c));
+    const size_t head = tr.size() / 50, stride = std::max<size_t>(1, tr.size() / 1500);
+    for (size_t k = 0; k < tr.size(); ++k) {
+      if (k > head && k % stride != 0 && k + 1 != tr.size()) continue;
+      s.x.push_back(tr.t[k]);
+      s.y.push_back(inputs ? tr.U(k, c) : tr.X(k, c));
     }
+    return s;
   };
-  add(pc.nominal.trajectory, "PC", false);
-  if (smc) add(smc->nominal.trajectory, "SMC", true);
-  return plot;
+  for (size_t i = 0; i < variables.size(); ++i) {
+    const int c = static_cast<int>(i);
+    report::PlotSpec panel;
+    panel.ylabel = NameWithUnit(variables[i]);
+    panel.series.push_back(series(pc.nominal.trajectory, c, "PC", false));
+    if (smc) panel.series.push_back(series(smc->nominal.trajectory, c, "SMC", true));
+    if (c < point.size()) panel.reference = report::PlotReference{variables[i].name + "*", point(c)};
+    figure.panels.push_back(std::move(panel));
+  }
+  return figure;
 }
 
 std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<double> published) {
@@ -303,15 +316,15 @@ void SimulationSection(Page* page) {
   const StateFeedbackReport& r = page->report;
   if (!r.simulation) return;
   const SimulationOutcome& s = *r.simulation;
-  const auto& names_x = r.plant.model->state_names();
-  const auto& names_u = r.plant.model->input_names();
   ReportFiles& files = *page->files;
   files["simulation.json"] = s.document.dump(1) + "\n";
   const ControllerRuns* smc = s.baseline ? &*s.baseline : nullptr;
   const std::string legend = smc ? " (PC solid, SMC dashed)" : " (PC)";
   const model::PlantSpec& spec = r.plant.spec;
-  files["states.svg"] = report::RenderSvg(TrajectoryPlot("states" + legend, "x", s.proposed, smc, names_x, false));
-  files["inputs.svg"] = report::RenderSvg(TrajectoryPlot("inputs" + legend, "u", s.proposed, smc, names_u, true));
+  files["states.svg"] = report::RenderPanelsSvg(
+      TrajectoryFigure("states" + legend, spec.states, r.plant.point.x, spec.time_unit, s.proposed, smc, false));
+  files["inputs.svg"] = report::RenderPanelsSvg(
+      TrajectoryFigure("inputs" + legend, spec.inputs, r.plant.point.u, spec.time_unit, s.proposed, smc, true));
   const auto& o = s.spec.options;
   std::string& md = page->md;
   md += "## Simulation\n\n";
