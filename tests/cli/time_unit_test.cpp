@@ -73,6 +73,17 @@ TEST_F(TimeUnit, CheckDesignAndSimulateSayMinutes) {
   EXPECT_FALSE(SaysSeconds(simulate.out)) << simulate.out;
 }
 
+// tune --param sample_period: the table's Ts and the largest certified Ts in the spec's unit.
+TEST_F(TimeUnit, TuneSaysMinutes) {
+  std::string text = kMinutes;
+  text.replace(text.find("  gains: {Tc: {T: 1}, q: {CA: 2}}\n"), 34, "  gains: {Tc: {T: 1}, q: {CA: 2}}\n  sample_period: 0.01\n");
+  const RunResult tune = RunStabilis("tune " + WriteText("spec.yaml", text) + " --param sample_period");
+  ASSERT_EQ(tune.exit_code, 0) << tune.err << tune.out;
+  EXPECT_NE(tune.out.find("Ts [min]"), std::string::npos) << tune.out;
+  EXPECT_NE(tune.out.find("largest certified Ts: "), std::string::npos) << tune.out;
+  EXPECT_FALSE(SaysSeconds(tune.out)) << tune.out;
+}
+
 TEST_F(TimeUnit, SecondsByDefault) {
   std::string text = kMinutes;
   text.replace(text.find("time_unit: min\n"), 15, "");

@@ -43,7 +43,7 @@ int RunTuneAlpha(const TuneArgs& args) {
   if (args.json) {
     PrintJson(doc);
   } else {
-    std::cout << pipeline::AlphaTuneToText(outcome, problem.spec.name);
+    std::cout << pipeline::AlphaTuneToText(outcome, problem.spec.name, problem.spec.time_unit);
   }
   return outcome.result.ok ? kSuccess : kNegativeVerdict;
 }
@@ -60,7 +60,7 @@ int RunTuneSamplePeriod(const TuneArgs& args) {
   if (args.json) {
     PrintJson(doc);
   } else {
-    std::cout << pipeline::SamplePeriodTuneToText(outcome, p.spec.name);
+    std::cout << pipeline::SamplePeriodTuneToText(outcome, p.spec.name, p.spec.time_unit);
   }
   return outcome.ok() ? kSuccess : kNegativeVerdict;
 }

@@ -75,7 +75,7 @@ class ControllerReader {
     c.rate_limits = Eigen::VectorXd::Constant(spec_.m(), std::numeric_limits<double>::infinity());
     if (const YAML::Node ts = node["sample_period"]) {
       c.sample_period = ScalarDouble(file_, ts, "sample_period");
-      if (c.sample_period < 0) throw InputError(Where(file_, ts), "sample_period must be >= 0 s (0: continuous)");
+      if (c.sample_period < 0) throw InputError(Where(file_, ts), "sample_period must be >= 0 " + spec_.time_unit + " (0: continuous)");
     }
     const YAML::Node rates = node["rate_limits"];
     if (!rates) return;

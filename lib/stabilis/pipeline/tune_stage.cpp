@@ -98,6 +98,7 @@ SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& p, const SamplePerio
   for (const auto& mode : d.spectrum.modes) fastest = std::max(fastest, std::abs(mode.eigenvalue));
   const double start = controller->sample_period > 0 ? controller->sample_period : 0.1 / std::max(fastest, 1e-12);
   certify::SampledCertificateOptions options;
+  options.time_unit = p.spec.time_unit;
   const certify::SampledCertificate first = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, start, options);
   out.largest_sample_period = first.largest_sample_period;
   nlohmann::json curve = nlohmann::json::array();
@@ -141,7 +142,7 @@ SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& p, const SamplePerio
   if (!region.x.empty()) {
     report::PlotSpec plot;
     plot.title = "sampled certificate against the sample period";
-    plot.xlabel = "Ts [ms]";
+    plot.xlabel = p.spec.time_unit == "s" ? "Ts [ms]" : "Ts [1e-3 " + p.spec.time_unit + "]";
     plot.ylabel = "radius";
     plot.log_y = true;
     plot.series = {region, ultimate, box};
@@ -186,14 +187,16 @@ std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spe
   return out;
 }
 
-std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const std::string& spec_name) {
+std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const std::string& spec_name,
+                                   const std::string& time_unit) {
   std::string out = fmt::format("tune sample_period of {}: the sampled (zero-order-hold) certificate against Ts\n",
                                 spec_name);
   if (!outcome.ok()) {
     out += "  no period certifies a region\n";
   } else {
-    out += fmt::format("  largest certified Ts: {:.6g} s\n", outcome.largest_sample_period);
-    out += fmt::format("  {:>12}  {:>10}  {:>10}  {:>12}  {:>14}  {:>14}\n", "Ts [s]", "status", "||Phi||_R",
+    out += fmt::format("  largest certified Ts: {:.6g} {}\n", outcome.largest_sample_period, time_unit);
+    out += fmt::format("  {:>12}  {:>10}  {:>10}  {:>12}  {:>14}  {:>14}\n", "Ts [" + time_unit + "]", "status",
+                       "||Phi||_R",
                        "region r", "ultimate r", "|final box|");
     for (const auto& pt : outcome.curve) {
       out += fmt::format("  {:>12.6g}  {:>10}  {:>10.6g}  {:>12.4g}  {:>14.4g}  {:>14.4g}\n", pt.sample_period,
@@ -204,14 +207,15 @@ std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const
   return out;
 }
 
-std::string AlphaTuneToText(const AlphaTuneOutcome& outcome, const std::string& spec_name) {
+std::string AlphaTuneToText(const AlphaTuneOutcome& outcome, const std::string& spec_name,
+                            const std::string& time_unit) {
   std::string out = fmt::format("tune alpha of {}: min time to lambda = 1 subject to max |u| <= u_max\n",
                                 spec_name);
   out += fmt::format("  {:>12}  {:>16}  {:>12}  {:>12}  {}\n", "alpha", "time to lambda=1", "max|u|",
                      "max|u|/u_max", "");
   for (const auto& s : outcome.result.curve) {
     out += fmt::format("  {:>12.6g}  {:>16}  {:>12.6g}  {:>12.4g}  {}{}\n", s.alpha,
-                       s.arrived ? fmt::format("{:.6g} s", s.t_arrival) : std::string("never"), s.max_abs_u,
+                       s.arrived ? fmt::format("{:.6g} {}", s.t_arrival, time_unit) : std::string("never"), s.max_abs_u,
                        s.max_u_ratio, s.feasible ? "feasible" : "infeasible",
                        s.arrived ? "" : fmt::format(" ({})", homotopy::HomotopyRunStatusToString(s.status)));
   }

@@ -75,8 +75,9 @@ struct SamplePeriodTuneOutcome {
 };
 // @throws InputError when the spec has no controller section.
 SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& plant, const SamplePeriodTuneRequest& request);
-// The trade-off table `stabilis tune --param sample_period` prints.
-std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const std::string& spec_name);
+// The trade-off table `stabilis tune --param sample_period` prints; times in `time_unit` (the spec's).
+std::string SamplePeriodTuneToText(const SamplePeriodTuneOutcome& outcome, const std::string& spec_name,
+                                   const std::string& time_unit = "s");
 
 struct AlphaTuneRequest {
   double alpha_min = 0, alpha_max = 0;  // 0: the spec's α / 100 and · 100
@@ -93,7 +94,8 @@ struct AlphaTuneOutcome {
 // kept below 0.99 / Ts of the spec's sampled controller. @throws PreconditionError for options
 // out of range (the message names the field).
 AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, const AlphaTuneRequest& request);
-// The trade-off curve `stabilis tune --param alpha` prints.
-std::string AlphaTuneToText(const AlphaTuneOutcome& outcome, const std::string& spec_name);
+// The trade-off curve `stabilis tune --param alpha` prints; times in `time_unit` (the spec's).
+std::string AlphaTuneToText(const AlphaTuneOutcome& outcome, const std::string& spec_name,
+                            const std::string& time_unit = "s");
 
 }  // namespace stabilis::pipeline
