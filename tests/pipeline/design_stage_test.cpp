@@ -45,6 +45,8 @@ void ExpectSameArtifact(const report::DesignArtifact& a, const report::DesignArt
   EXPECT_EQ(a.spec.file, b.spec.file);
   EXPECT_EQ(a.spec.title, b.spec.title);
   EXPECT_EQ(a.spec.sha256, b.spec.sha256);
+  EXPECT_EQ(a.spec.design_sha256, b.spec.design_sha256);
+  EXPECT_EQ(a.spec.time_unit, b.spec.time_unit);
   EXPECT_EQ(a.states, b.states);
   EXPECT_EQ(a.inputs, b.inputs);
   EXPECT_TRUE(SameBits(a.x_star, b.x_star));

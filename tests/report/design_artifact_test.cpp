@@ -20,7 +20,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 DesignArtifact EverySection() {
   DesignArtifact a;
   a.generator = {"stabilis", "9.9", "stabilis design x.yaml"};
-  a.spec = {"x.yaml", "x", "A title", "abc123"};
+  a.spec = {"x.yaml", "x", "A title", "abc123", "def456", "min"};
   a.states = {"p", "q"};
   a.inputs = {"v"};
   a.x_star = Eigen::Vector2d(1.5, -0.25);
@@ -143,6 +143,8 @@ TEST(DesignArtifact, EverySectionReadsBackAndWritesTheSameDocument) {
   // The typed fields themselves, where a slip in one of the pair would show.
   EXPECT_EQ(b.generator.version, "9.9");
   EXPECT_EQ(b.spec.title, "A title");
+  EXPECT_EQ(b.spec.design_sha256, "def456");
+  EXPECT_EQ(b.spec.time_unit, "min");
   EXPECT_EQ(b.residual(1), 1e-300);
   EXPECT_TRUE(b.is_equilibrium);
   EXPECT_TRUE(b.linearization_exact);

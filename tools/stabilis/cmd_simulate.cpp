@@ -72,7 +72,7 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
     const auto& j = doc["scenarios"][r.scenario->name];
     text += fmt::format("  {:<28} {:<10} {:<20} {}{}\n", r.scenario->name, j["simulator"].get<std::string>(),
                         j["status"].get<std::string>(),
-                        r.arrived() ? fmt::format("lambda = 1 at t = {:.4g} s", j["t_arrival"].get<double>())
+                        r.arrived() ? fmt::format("lambda = 1 at t = {:.4g} {}", j["t_arrival"].get<double>(), spec.time_unit)
                                     : std::string("lambda never 1"),
                         r.ok() ? "" : "  (must arrive: FAILED)");
   }
@@ -107,8 +107,8 @@ int RunSimulate(const SimulateArgs& args) {
     PrintJson(out.document);
     return ok ? kSuccess : kNegativeVerdict;
   }
-  std::string text = fmt::format("simulation of {} from {} over {:g} s{} (seed {}):\n", p.spec.name,
-                                 request.overrides.x0 ? "--x0" : "x0", out.spec.options.t_final,
+  std::string text = fmt::format("simulation of {} from {} over {:g} {}{} (seed {}):\n", p.spec.name,
+                                 request.overrides.x0 ? "--x0" : "x0", out.spec.options.t_final, p.spec.time_unit,
                                  request.overrides.t_final ? " (--t-final)" : "", out.spec.seed);
   text += Line("proposed", out.proposed);
   if (out.baseline) text += Line("sliding mode", *out.baseline);

@@ -87,6 +87,10 @@ struct PlantSpec {
   // SHA-256 of only what a design depends on (model/design_hash.hpp: the tree without the
   // experiment and presentation sections), hex: what ties a design.json to its spec.
   std::string design_hash;
+  // `time_unit:` (default "s"): the unit of the plant's time t, free text ("min" for a model whose
+  // rates are per minute). Only labels use it (τ, t axes, finite times, run lengths); no number
+  // is converted.
+  std::string time_unit = "s";
   std::vector<Parameter> parameters;  // in file order
   std::vector<Variable> states, inputs;
   std::vector<GiNaC::ex> dynamics;    // f, one per state, over state/input/parameter symbols

@@ -600,7 +600,7 @@ DesignArtifact MakeDesignArtifact(const DesignArtifactInput& in) {
   const design::Design& d = *in.design;
   DesignArtifact a;
   a.generator = {"stabilis", STABILIS_VERSION, in.command};
-  a.spec = {spec.file, spec.name, spec.title, spec.hash, spec.design_hash};
+  a.spec = {spec.file, spec.name, spec.title, spec.hash, spec.design_hash, spec.time_unit};
   a.states = in.model->state_names();
   a.inputs = in.model->input_names();
   a.x_star = in.point->x;
@@ -649,7 +649,9 @@ json DesignArtifactToJson(const DesignArtifact& a) {
   doc["schema"] = kDesignSchema;
   doc["schema_version"] = kDesignSchemaVersion;
   doc["generator"] = {{"program", a.generator.program}, {"version", a.generator.version}, {"command", a.generator.command}};
-  doc["spec"] = {{"file", a.spec.file}, {"name", a.spec.name}, {"title", a.spec.title}, {"sha256", a.spec.sha256}};
+  doc["spec"] = {{"file", a.spec.file},        {"name", a.spec.name},
+                 {"title", a.spec.title},      {"sha256", a.spec.sha256},
+                 {"time_unit", a.spec.time_unit}};
   if (!a.spec.design_sha256.empty()) doc["spec"]["design_sha256"] = a.spec.design_sha256;
   doc["plant"] = {{"states", a.states}, {"inputs", a.inputs}};
   doc["operating_point"] = {{"x", VectorToJson(a.x_star)}, {"u", VectorToJson(a.u_star)}, {"is_equilibrium", a.is_equilibrium}};
@@ -711,7 +713,7 @@ DesignArtifact DesignArtifactFromJson(const json& doc, const std::string& path) 
     const FieldReader spec = top.Section("spec");
     // design_sha256 is optional: documents written before it existed are compared by sha256.
     a.spec = {spec.String("file"), spec.String("name"), spec.String("title", ""), spec.String("sha256"),
-              spec.String("design_sha256", "")};
+              spec.String("design_sha256", ""), spec.String("time_unit", "s")};
     const FieldReader plant = top.Section("plant");
     a.states = plant.Required("states").get<std::vector<std::string>>();
     a.inputs = plant.Required("inputs").get<std::vector<std::string>>();

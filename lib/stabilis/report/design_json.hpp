@@ -52,6 +52,7 @@ struct SpecRecord {  // section `spec`
   std::string sha256;         // of the file's bytes (informational: any edit changes it)
   std::string design_sha256;  // model::SpecDesignHash: what ties the design to its spec; empty in
                               // documents written before it existed (then sha256 is compared)
+  std::string time_unit = "s";  // the spec's `time_unit:`, the unit of every time in the document
 };
 
 // The embedded controller's limits (section `limits`).
