@@ -12,6 +12,7 @@
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/pipeline/point_findings.hpp"
+#include "stabilis/report/guarantee.hpp"
 #include "stabilis/report/json_values.hpp"
 
 namespace stabilis::pipeline {
@@ -134,6 +135,67 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
                                              out.sampled ? &*out.sampled : nullptr});
   out.accepted = d.accepted;
   out.certified = (!out.certificate || out.certificate->certified) && (!out.sampled || out.sampled->certified);
+  return out;
+}
+
+namespace {
+
+// "-1+2i" (six significant digits), as `design` has always printed a closed-loop eigenvalue.
+std::string DesignEigenvalueText(std::complex<double> z) {
+  if (z.imag() == 0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g}{:+.6g}i", z.real(), z.imag());
+}
+
+}  // namespace
+
+std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant& p) {
+  const design::Design& d = outcome.design;
+  const std::optional<certify::Certificate>& certificate = outcome.certificate;
+  std::string out = fmt::format("design of {} (mode {}, structure {})\n", p.spec.name,
+                                design::DesignModeToString(d.controller.mode),
+                                design::StructureKindToString(d.controller.structure));
+  out += "  " + d.message + "\n  K =\n";
+  for (Eigen::Index j = 0; j < d.K.rows(); ++j) {
+    out += "   ";
+    for (Eigen::Index i = 0; i < d.K.cols(); ++i) out += fmt::format(" {:>12.6g}", d.K(j, i));
+    out += "\n";
+  }
+  out += "  closed-loop eigenvalues (damping, time constant):\n";
+  const std::string& tu = p.spec.time_unit;
+  for (const auto& mode : d.spectrum.modes) {
+    out += fmt::format("    {:>24}  ζ = {:.4f}  τ = {:.4g} {}\n", DesignEigenvalueText(mode.eigenvalue), mode.damping_ratio,
+                       mode.time_constant, tu);
+  }
+  if (certificate && certificate->certified) {
+    out += "certificate: certified — stabilis verify: " + certificate->verification + "\n";
+    out += "  guarantee: " + report::GuaranteeHeadline(*certificate, p.spec) + "\n";
+    out += "  formal: " + report::FormalNumbers(*certificate) + "\n";
+    out += "  " + certificate->message + "\n";
+  } else if (certificate) {
+    out += "certificate: " + certify::CertificateStatusToString(certificate->status) + " — " + certificate->message + "\n";
+    out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";
+  }
+  if (const std::optional<certify::SampledCertificate>& s = outcome.sampled) {
+    out += fmt::format("sampled certificate (zero-order hold, Ts = {:.6g} {}): {}{}\n", s->sample_period, tu,
+                       s->certified ? "certified" : certify::SampledStatusToString(s->status),
+                       s->certified ? " — stabilis verify: " + s->verification : "");
+    out += "  " + s->message + "\n";
+    if (s->certified) {
+      out += fmt::format("  from e(0) in {{e' R e <= {:.6g}}} (a ball of radius {:.4g}): e' R e at the samples stays there, "
+                         "is below {:.4g} after {:.4g} {} and tends to at most {:.4g}; between samples |e_k| <= ",
+                         s->region_c, s->radius, s->attracting_c, s->finite_time, tu, s->ultimate_c);
+      for (Eigen::Index k = 0; k < s->final_box.size(); ++k) {
+        out += fmt::format("{}{} {:.4g}", k ? ", " : "", p.model->state_names()[static_cast<std::size_t>(k)], s->final_box(k));
+      }
+      out += " after that\n";
+    }
+    if (s->largest_sample_period > 0) {
+      out += fmt::format("  largest Ts this method certifies: {:.4g} {} ({:.3g} x the controller's)\n",
+                         s->largest_sample_period, tu, s->largest_sample_period / s->sample_period);
+    }
+  }
+  if (!d.accepted) out += "design NOT accepted: " + d.message + "\n";
+  if (!d.accepted) out += "design NOT accepted: " + d.message + "\n";
   return out;
 }
 

@@ -52,6 +52,10 @@ design::DesignOptions DesignOptionsFor(const LoadedPlant& plant);
 // requested), InputError (no controller section, bad sections).
 DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& request);
 
+// What `stabilis design` prints: K, the closed-loop spectrum, the certificates in words (the
+// guarantee headline first), and whether the design was accepted.
+std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant& plant);
+
 // The closed loop the certify stage works on (f, K, x*, u*, the spec's disturbance and input
 // bounds).
 certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
