@@ -108,6 +108,10 @@ TEST_F(Verdicts, ADesignNotAcceptedIsRefusedByExportAndNamedByVerify) {
   std::ofstream(Path("complex.yaml")) << spec;
   const RunResult d = RunStabilis("design --no-certificate " + Path("complex.yaml") + " -o " + Path("d"));
   ASSERT_EQ(d.exit_code, 1) << d.out << d.err;
+  // design says so once, as its last line before the file it wrote.
+  const std::size_t said = d.out.find("design NOT accepted: ");
+  ASSERT_NE(said, std::string::npos) << d.out;
+  EXPECT_EQ(d.out.find("design NOT accepted: ", said + 1), std::string::npos) << d.out;
   const std::string design = Path("d/design.json");
   ASSERT_FALSE(nlohmann::json::parse(Slurp(design))["controller"]["accepted"].get<bool>());
 

@@ -195,7 +195,6 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     }
   }
   if (!d.accepted) out += "design NOT accepted: " + d.message + "\n";
-  if (!d.accepted) out += "design NOT accepted: " + d.message + "\n";
   return out;
 }
 
