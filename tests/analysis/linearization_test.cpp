@@ -332,8 +332,10 @@ TEST(Trim, AnUndefinedStartIsAnErrorAtTheTrimThatNamesIt) {
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_EQ(e.where().line, 13) << what;  // the trim's first entry (no guess to point at)
-    EXPECT_NE(what.find("the trim starts from its guess (CA = 0, T = 0;"), std::string::npos) << what;
-    EXPECT_NE(what.find("of the dynamics of 'CA' is not a finite number there"), std::string::npos) << what;
+    EXPECT_NE(what.find("the derivative by 'T' of the dynamics of 'CA' cannot be evaluated at the trim's guess "
+                        "(CA = 0, T = 0; 0 for a free variable the guess does not give)"),
+              std::string::npos)
+        << what;
     EXPECT_NE(what.find("or bounds for the free variables"), std::string::npos) << what;
   }
   const OperatingPoint op = TrimOf(Cstr(", bounds: [0, 1]", ", bounds: [250, 450]", "{}").substr(

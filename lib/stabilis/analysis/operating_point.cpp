@@ -81,8 +81,9 @@ struct PointCheck {
   std::string what;
 };
 
-[[noreturn]] void NotFiniteAt(const PointCheck& c, const std::string& problem) {
-  throw InputError(*c.where, c.what + " cannot be evaluated at the operating point: " + problem);
+// `point` names the point in the message ("the operating point", "the trim's guess (…)").
+[[noreturn]] void NotFiniteAt(const PointCheck& c, const std::string& point, const std::string& problem) {
+  throw InputError(*c.where, c.what + " cannot be evaluated at " + point + ": " + problem);
 }
 
 // f, ∂f/∂x, ∂f/∂u and ∂h/∂x must be finite real numbers at the point, or every later stage
@@ -96,7 +97,7 @@ struct PointCheck {
 // exists (exp(1000)·exp(−1000)). Then exactly, for what doubles cannot see (an exact zero of an
 // irrational expression, complex values).
 void CheckDefinedAt(const model::PlantSpec& spec, const model::PlantModel& model,
-                    const OperatingPoint& op, const GiNaC::exmap& at) {
+                    const OperatingPoint& op, const GiNaC::exmap& at, const std::string& point) {
   const auto& xs = model.state_names();
   const auto& us = model.input_names();
   std::vector<PointCheck> checks;
@@ -131,7 +132,7 @@ void CheckDefinedAt(const model::PlantSpec& spec, const model::PlantModel& model
     tape.Evaluate(z.data(), values.data(), work.data());
     for (size_t k = 0; k < checks.size(); ++k) {
       if (!std::isfinite(values[k])) {
-        NotFiniteAt(checks[k], "its value is not a finite double there (a division by zero, the log "
+        NotFiniteAt(checks[k], point, "its value is not a finite double there (a division by zero, the log "
                                "or a fractional power of zero or of a negative number, or an overflow)");
       }
     }
@@ -147,15 +148,16 @@ void CheckDefinedAt(const model::PlantSpec& spec, const model::PlantModel& model
     } catch (const std::exception& error) {  // GiNaC: exact 1/0; ToDouble: complex value
       problem = std::string("it is undefined there (") + error.what() + ")";
     }
-    if (!problem.empty()) NotFiniteAt(c, problem);
+    if (!problem.empty()) NotFiniteAt(c, point, problem);
   }
 }
 
-void Evaluate(const model::PlantSpec& spec, const model::PlantModel& model, OperatingPoint& op) {
+void Evaluate(const model::PlantSpec& spec, const model::PlantModel& model, OperatingPoint& op,
+              const std::string& point = "the operating point") {
   const GiNaC::exmap at = model.PointMap(op.x_exact, op.u_exact);
   op.x = model::PlantModel::ToDouble(op.x_exact);
   op.u = model::PlantModel::ToDouble(op.u_exact);
-  CheckDefinedAt(spec, model, op, at);
+  CheckDefinedAt(spec, model, op, at, point);
   std::vector<GiNaC::ex> residual;
   op.exact = true;
   for (const auto& fi : model.f()) {
@@ -176,20 +178,37 @@ void Evaluate(const model::PlantSpec& spec, const model::PlantModel& model, Oper
       exactly_zero || op.residual.lpNorm<Eigen::Infinity>() <= 1e-9 * std::max(1.0, scale);
 }
 
-// TrimSummary's uniqueness fields: the numerical null space of J = ∂f/∂z_free at the point that
-// trim returned (`tape` gives f and ∂f/∂z, z = (x, u), row by row).
-void CountFreeDirections(const model::Tape& tape, const OperatingPoint& op, const std::vector<int>& free, int n,
-                         const model::PlantModel& model, TrimSummary& trim) {
-  const int nz = static_cast<int>(op.x.size() + op.u.size());
-  const int k = static_cast<int>(free.size());
-  std::vector<double> z(op.x.data(), op.x.data() + op.x.size());
-  z.insert(z.end(), op.u.data(), op.u.data() + op.u.size());
+// The trim tape's outputs at z = (x, u): f_i, then ∂f_i/∂z_j at n + i·nz + j.
+struct TapeValues {
+  Eigen::VectorXd f;  // n
+  Eigen::MatrixXd J;  // n × nz, ∂f/∂z
+  bool finite = true;  // every entry of f and J is a finite double
+};
+
+TapeValues EvaluateTrimTape(const model::Tape& tape, const std::vector<double>& z, int n) {
+  const int nz = static_cast<int>(z.size());
   std::vector<double> out(tape.num_outputs()), work(tape.workspace_size());
   tape.Evaluate(z.data(), out.data(), work.data());
+  TapeValues v;
+  v.f = Eigen::Map<const Eigen::VectorXd>(out.data(), n);
+  v.J = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data() + n, n, nz);
+  for (double value : out) v.finite = v.finite && std::isfinite(value);
+  return v;
+}
+
+// z with its free entries replaced by `unknowns`.
+std::vector<double> WithFree(std::vector<double> z, const std::vector<int>& free, const std::vector<double>& unknowns) {
+  for (size_t k = 0; k < free.size(); ++k) z[free[k]] = unknowns[k];
+  return z;
+}
+
+// TrimSummary's uniqueness fields: the numerical null space of J = ∂f/∂z_free at the point that
+// trim returned.
+void CountFreeDirections(const TapeValues& at, const std::vector<int>& free, int n, const model::PlantModel& model,
+                         TrimSummary& trim) {
+  const int k = static_cast<int>(free.size());
   Eigen::MatrixXd J(n, k);
-  for (int i = 0; i < n; ++i) {
-    for (int c = 0; c < k; ++c) J(i, c) = out[n + i * nz + free[c]];
-  }
+  for (int c = 0; c < k; ++c) J.col(c) = at.J.col(free[c]);
   trim.free_names.clear();
   for (int c : free) trim.free_names.push_back(c < n ? model.state_names()[c] : model.input_names()[c - n]);
   if (!J.allFinite()) {  // the caller's point check has already thrown for a non-finite ∂f
@@ -204,6 +223,14 @@ void CountFreeDirections(const model::Tape& tape, const OperatingPoint& op, cons
   trim.jacobian_rank = 0;
   for (Eigen::Index i = 0; i < sigma.size(); ++i) trim.jacobian_rank += sigma(i) > trim.rank_tolerance;
   trim.free_directions = k - trim.jacobian_rank;
+}
+
+// max Re λ(∂f/∂x) at the point (NaN when ∂f/∂x is not finite there).
+double SpectralAbscissa(const TapeValues& at, int n) {
+  const Eigen::MatrixXd A = at.J.leftCols(n);
+  if (!A.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(A, /*computeEigenvectors=*/false);
+  return eig.eigenvalues().real().maxCoeff();
 }
 
 // One solve of f(z) = 0 over the free unknowns of z, from `start`, with the trust-region
@@ -237,39 +264,9 @@ TrimRun SolveTrim(const model::Tape& tape, const std::vector<double>& z, const s
   run.iterations = static_cast<int>(summary.iterations.size());
   run.initial_residual = std::sqrt(2 * summary.initial_cost);
   run.message = summary.message;
-  std::vector<double> at = z, out(tape.num_outputs()), work(tape.workspace_size());
-  for (size_t k = 0; k < free.size(); ++k) at[free[k]] = run.unknowns[k];
-  tape.Evaluate(at.data(), out.data(), work.data());
-  double worst = 0;
-  for (int i = 0; i < n; ++i) {
-    worst = std::isfinite(out[i]) ? std::max(worst, std::abs(out[i])) : std::numeric_limits<double>::infinity();
-  }
-  run.residual_inf = worst;
+  const Eigen::VectorXd f = EvaluateTrimTape(tape, WithFree(z, free, run.unknowns), n).f;
+  run.residual_inf = f.allFinite() ? f.lpNorm<Eigen::Infinity>() : std::numeric_limits<double>::infinity();
   return run;
-}
-
-// The first of f, ∂f/∂z (the tape's outputs) that is not a finite double at z, or -1.
-int FirstNotFiniteAt(const model::Tape& tape, const std::vector<double>& z) {
-  std::vector<double> out(tape.num_outputs()), work(tape.workspace_size());
-  tape.Evaluate(z.data(), out.data(), work.data());
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    if (!std::isfinite(out[k])) return static_cast<int>(k);
-  }
-  return -1;
-}
-
-// max Re λ(∂f/∂x) at z, from the tape's Jacobian rows (outputs n + i·nz + j).
-double SpectralAbscissaAt(const model::Tape& tape, const std::vector<double>& z, int n) {
-  const int nz = static_cast<int>(z.size());
-  std::vector<double> out(tape.num_outputs()), work(tape.workspace_size());
-  tape.Evaluate(z.data(), out.data(), work.data());
-  Eigen::MatrixXd A(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) A(i, j) = out[n + i * nz + j];
-  }
-  if (!A.allFinite()) return std::numeric_limits<double>::quiet_NaN();
-  const Eigen::EigenSolver<Eigen::MatrixXd> eig(A, /*computeEigenvectors=*/false);
-  return eig.eigenvalues().real().maxCoeff();
 }
 
 // The radical-inverse (Halton) coordinate of `index` in `base`: a deterministic, evenly spread
@@ -343,8 +340,8 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
   std::vector<double> guess;
   for (int k : free) guess.push_back(z[k]);
   // The point of a solve's unknowns, evaluated exactly (the solved doubles as exact rationals keep
-  // A, B exactly computable).
-  auto point_at = [&](const std::vector<double>& unknowns) {
+  // A, B exactly computable); `point` names it in errors.
+  auto point_at = [&](const std::vector<double>& unknowns, const std::string& point = "the operating point") {
     OperatingPoint p;
     p.x_exact = ops.x;
     p.u_exact = ops.u;
@@ -356,38 +353,38 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
         p.u_exact[free[k] - n] = value;
       }
     }
-    Evaluate(spec, model, p);
+    Evaluate(spec, model, p, point);
     return p;
   };
 
   // 1. Levenberg–Marquardt from the guess; 2. when it stalls (a badly scaled, stiff f such as an
   // Arrhenius rate), Powell's dogleg from the guess, which is what MINPACK's hybrd does for a
-  // square system.
-  // A start where f or its Jacobian is not finite gives the solvers nothing to work with (Ceres
-  // only logs it): such a guess is skipped, and said so at its position if nothing else helps.
-  const int undefined_at_guess = FirstNotFiniteAt(tape, z);
+  // square system. A guess where f or its Jacobian is not finite gives the solvers nothing to work
+  // with (Ceres only logs it): it is skipped, and said so at its position if nothing else helps.
+  const std::string from_guess = "Levenberg-Marquardt from the guess";
+  const bool guess_defined = EvaluateTrimTape(tape, z, n).finite;
   TrimRun run;
   run.unknowns = guess;
   bool converged = false;
-  std::string method = "Levenberg-Marquardt from the guess";
+  std::string method = from_guess;
   std::string stalled;  // what the runs from the guess ended with, when neither converged
-  if (undefined_at_guess < 0) {
+  if (guess_defined) {
     run = SolveTrim(tape, z, free, n, guess, ceres::LEVENBERG_MARQUARDT, options.max_iterations);
     op = point_at(run.unknowns);
     converged = run.usable && op.is_equilibrium;
-  }
-  if (!converged && undefined_at_guess < 0) {
-    const TrimRun dogleg = SolveTrim(tape, z, free, n, guess, ceres::DOGLEG, options.max_iterations);
-    if (dogleg.usable && dogleg.residual_inf < run.residual_inf) {
-      OperatingPoint p = point_at(dogleg.unknowns);
-      if (p.is_equilibrium || p.residual_norm < op.residual_norm) {
-        converged = p.is_equilibrium;
-        op = std::move(p);
-        run = dogleg;
-        method = "Powell's dogleg from the guess (Levenberg-Marquardt stalled)";
+    if (!converged) {
+      const TrimRun dogleg = SolveTrim(tape, z, free, n, guess, ceres::DOGLEG, options.max_iterations);
+      if (dogleg.usable && dogleg.residual_inf < run.residual_inf) {
+        OperatingPoint p = point_at(dogleg.unknowns);
+        if (p.is_equilibrium || p.residual_norm < op.residual_norm) {
+          converged = p.is_equilibrium;
+          op = std::move(p);
+          run = dogleg;
+          method = "Powell's dogleg from the guess (Levenberg-Marquardt stalled)";
+        }
       }
+      if (!converged) stalled = run.message;
     }
-    if (!converged) stalled = run.message;
   }
 
   // 3. When every free unknown has bounds: search the box from deterministic starts, for a
@@ -412,9 +409,7 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
       for (size_t k = 0; k < free.size(); ++k) {
         start[k] = box[k].first + Halton(s, primes[k]) * (box[k].second - box[k].first);
       }
-      std::vector<double> at = z;
-      for (size_t k = 0; k < free.size(); ++k) at[free[k]] = start[k];
-      if (FirstNotFiniteAt(tape, at) >= 0) continue;
+      if (!EvaluateTrimTape(tape, WithFree(z, free, start), n).finite) continue;
       TrimRun r = SolveTrim(tape, z, free, n, start, ceres::DOGLEG, options.max_iterations);
       if (!r.usable || !(r.residual_inf <= 1e-9 * std::max(1.0, r.initial_residual))) continue;
       bool inside = true;
@@ -427,7 +422,6 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
       if (inside && !known) roots.push_back(std::move(r));
     }
   }
-  std::vector<double> chosen = run.unknowns;
   if (!converged && !roots.empty()) {
     const TrimRun* nearest = &roots.front();
     for (const TrimRun& r : roots) {
@@ -438,47 +432,40 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
       converged = true;
       op = std::move(p);
       run = *nearest;
-      chosen = nearest->unknowns;
       method = "Powell's dogleg from a start in the bounds (the runs from the guess stalled)";
     }
   }
-  if (!converged && undefined_at_guess >= 0) {
-    // outputs: f_i (i < n), then ∂f_i/∂z_j at n + i·(n + m) + j.
-    const int k = undefined_at_guess, nz = n + m;
-    const auto& xs = model.state_names();
-    const auto& us = model.input_names();
-    const std::string what =
-        k < n ? "the dynamics of '" + xs[k] + "'"
-              : "the derivative by '" + ((k - n) % nz < n ? xs[(k - n) % nz] : us[(k - n) % nz - n]) +
-                    "' of the dynamics of '" + xs[(k - n) / nz] + "'";
+  if (!guess_defined && !converged) {
+    // The point check names what is undefined there; the error belongs at the guess.
     std::string start;
     for (int c : free) {
-      start += (start.empty() ? "" : ", ") + (c < n ? xs[c] : us[c - n]) + " = " + fmt::format("{:.6g}", z[c]);
+      const std::string& name = c < n ? model.state_names()[c] : model.input_names()[c - n];
+      start += (start.empty() ? "" : ", ") + name + " = " + fmt::format("{:.6g}", z[c]);
     }
-    throw InputError(ops.guess_where,
-                     "the trim starts from its guess (" + start + "; 0 for a free variable the guess does not "
-                     "give), and " + what + " is not a finite number there: give a guess where f and its "
-                     "derivatives are defined" +
-                         (bounded ? " (no start in the bounds converged either)"
-                                  : ", or bounds for the free variables, which are then searched"));
+    try {
+      op = point_at(guess, "the trim's guess (" + start + "; 0 for a free variable the guess does not give)");
+    } catch (const InputError& e) {
+      throw InputError(ops.guess_where,
+                       e.message() + "; give a guess where f and its derivatives are defined" +
+                           (bounded ? " (no start in the bounds converged either)"
+                                    : ", or bounds for the free variables, which are then searched"));
+    }
   }
-  auto z_of = [&](const std::vector<double>& unknowns) {
-    std::vector<double> at = z;
-    for (size_t k = 0; k < free.size(); ++k) at[free[k]] = unknowns[k];
-    return at;
-  };
   for (const TrimRun& r : roots) {
-    if (converged && scaled_distance(r.unknowns, chosen) <= 1e-6) continue;
-    const std::vector<double> at = z_of(r.unknowns);
+    if (converged && scaled_distance(r.unknowns, run.unknowns) <= 1e-6) continue;
+    const std::vector<double> at = WithFree(z, free, r.unknowns);
     SteadyState state;
     state.x = Eigen::Map<const Eigen::VectorXd>(at.data(), n);
     state.u = Eigen::Map<const Eigen::VectorXd>(at.data() + n, m);
-    state.spectral_abscissa = SpectralAbscissaAt(tape, at, n);
+    state.spectral_abscissa = SpectralAbscissa(EvaluateTrimTape(tape, at, n), n);
     state.stable = state.spectral_abscissa < 0;
     op.trim.other_steady_states.push_back(std::move(state));
   }
 
-  CountFreeDirections(tape, op, free, n, model, op.trim);
+  const TapeValues at_point = EvaluateTrimTape(tape, WithFree(z, free, run.unknowns), n);
+  CountFreeDirections(at_point, free, n, model, op.trim);
+  op.trim.spectral_abscissa = SpectralAbscissa(at_point, n);
+  op.trim.stable = op.trim.spectral_abscissa < 0;
   op.trim.attempted = true;
   op.trim.method = method;
   op.trim.multistart_starts = bounded ? options.multistart_starts : 0;
@@ -486,15 +473,8 @@ OperatingPoint FindOperatingPoint(const model::PlantSpec& spec, const model::Pla
   op.trim.initial_residual = run.initial_residual;
   op.trim.final_residual = op.residual_norm;
   op.trim.converged = converged;
-  {
-    std::vector<double> at(op.x.data(), op.x.data() + n);
-    at.insert(at.end(), op.u.data(), op.u.data() + m);
-    op.trim.spectral_abscissa = SpectralAbscissaAt(tape, at, n);
-    op.trim.stable = op.trim.spectral_abscissa < 0;
-  }
   op.trim.message = op.trim.converged
-                        ? (method == "Levenberg-Marquardt from the guess" ? std::string("trim converged")
-                                                                            : "trim converged by " + method)
+                        ? (method == from_guess ? std::string("trim converged") : "trim converged by " + method)
                         : "trim did not reach an equilibrium: ‖f(x*, u*)‖ = " +
                               std::to_string(op.residual_norm) + " after " +
                               std::to_string(op.trim.iterations) + " iterations (" + stalled + ")" +
