@@ -205,12 +205,7 @@ class ScenarioReader {
     return node.Scalar();
   }
 
-  bool Bool(const YAML::Node& node, const std::string& what) const {
-    const std::string text = Text(node, what);
-    if (text == "true") return true;
-    if (text == "false") return false;
-    throw InputError(Where(file_, node), what + " must be true or false, found '" + text + "'");
-  }
+  bool Bool(const YAML::Node& node, const std::string& what) const { return model::yaml::ScalarBool(file_, node, what); }
 
   double Positive(const YAML::Node& node, const std::string& what) const {
     const double v = read_.Value(node, what);

@@ -53,8 +53,10 @@ struct SimulationOverrides {
 };
 
 // Parses the overrides' option texts against the plant: x0 one value per state (or one value for
-// every state, as the spec's x0 may be written), t_final one number > 0; an text is no override (an empty one is an error). @throws InputError at {"--x0", 1, column} or {"--t-final", 1, column}: a malformed or
-// non-finite number, the wrong count (at the first extra value, or past the end), t_final ≤ 0.
+// every state, as the spec's x0 may be written), t_final one number > 0; an absent text is no
+// override (an empty one is an error). @throws InputError at {"--x0", 1, column} or
+// {"--t-final", 1, column}: a malformed or non-finite number, the wrong count (at the first extra
+// value, or past the end), t_final ≤ 0.
 SimulationOverrides ParseSimulationOverrides(const model::PlantSpec& spec, const std::optional<std::string>& x0_text,
                                              const std::optional<std::string>& t_final_text);
 

@@ -15,6 +15,9 @@ using nlohmann::json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The entries of v, as the verifier's claim and the spec's uncertainty hold them.
+std::vector<double> StdVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
 // ---- small readers: a field's value, or its default when the document has none --------------
 
 // The reading context: the document's path and the JSON path of the object being read.
@@ -44,10 +47,7 @@ struct FieldReader {
   }
   Eigen::VectorXd Vector(const std::string& key) const { return VectorFromJson(Required(key)); }
   Eigen::MatrixXd Matrix(const std::string& key) const { return MatrixFromJson(Required(key)); }
-  std::vector<double> Doubles(const std::string& key) const {
-    const Eigen::VectorXd x = Vector(key);
-    return std::vector<double>(x.data(), x.data() + x.size());
-  }
+  std::vector<double> Doubles(const std::string& key) const { return StdVector(Vector(key)); }
   // An enum by its StringToX parser.
   template <typename Enum>
   Enum Choice(const std::string& key, bool (*parse)(const std::string&, Enum*)) const {
@@ -811,7 +811,6 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
   if (a.sampled_certificate) {
     const certify::SampledCertificate& sc = *a.sampled_certificate;
     certify::verify::ClaimedSampledCertificate& s = claim.sampled.emplace();
-    auto doubles = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
     s.status = certify::SampledStatusToString(sc.status);
     s.certified = sc.certified;
     s.sample_period = sc.sample_period;
@@ -824,15 +823,15 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
     s.log_norm = sc.log_norm;
     s.hold_gain = sc.hold_gain;
     s.zeta_bar = sc.zeta_bar;
-    s.excursion = doubles(sc.excursion);
+    s.excursion = StdVector(sc.excursion);
     s.c = sc.region_c;
     s.radius = sc.radius;
     s.chain = sc.chain;
-    for (const Eigen::VectorXd& r : sc.chain_excursion) s.chain_excursion.push_back(doubles(r));
+    for (const Eigen::VectorXd& r : sc.chain_excursion) s.chain_excursion.push_back(StdVector(r));
     s.attracting_c = sc.attracting_c;
     s.ultimate_c = sc.ultimate_c;
     s.finite_time = sc.finite_time;
-    s.final_box = doubles(sc.final_box);
+    s.final_box = StdVector(sc.final_box);
   }
   if (!a.certificate) return claim;
   const certify::Certificate& c = *a.certificate;
@@ -863,7 +862,7 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
     cert.final_radius = c.final_radius;
     cert.attracting_delta_bar = c.attracting_delta_bar;
     cert.eps_attracting = c.eps_attracting;
-    cert.final_box = std::vector<double>(c.final_box.data(), c.final_box.data() + c.final_box.size());
+    cert.final_box = StdVector(c.final_box);
   }
   return claim;
 }

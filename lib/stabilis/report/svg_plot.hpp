@@ -27,7 +27,7 @@ struct PlotReference {
 struct PlotSpec {
   std::string title, xlabel, ylabel;
   std::vector<PlotSeries> series;
-  std::optional<PlotReference> reference;  // drawn thin and grey, after the series
+  std::optional<PlotReference> reference;  // drawn first (under the series), thin and grey
   bool log_y = false;
   int width = 720, height = 360;
 };
