@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <regex>
 #include <stdexcept>
 #include <string>
 
@@ -229,6 +230,16 @@ TEST_P(ClosedLoopEveryIntegrator, DivergenceIsReportedNotHidden) {
   EXPECT_EQ(r.status, SimulationResult::Status::kDiverged);
   EXPECT_LT(r.t_end, 100);
   EXPECT_NE(r.message.find("left"), std::string::npos) << r.message;
+  EXPECT_TRUE(std::regex_search(r.message, std::regex("[0-9] s\\b"))) << "seconds by default: " << r.message;
+  // Issue #17: the spec's time_unit reaches the run's messages.
+  o.time_unit = "min";
+  const auto in_minutes = sim.Run(c, Eigen::Vector2d(1, 1), o, 1);
+  EXPECT_EQ(in_minutes.t_end, r.t_end) << "the unit changes no number";
+  EXPECT_NE(in_minutes.message.find(" min"), std::string::npos) << in_minutes.message;
+  EXPECT_FALSE(std::regex_search(in_minutes.message, std::regex("[0-9] s\\b"))) << in_minutes.message;
+  EXPECT_NE(c.Describe("min").find("continuous"), std::string::npos);
+  RuntimeStateFeedback sampled(Feedback(Eigen::RowVector2d(0, -100), 0.5));
+  EXPECT_NE(sampled.Describe("min").find("every 0.5 min"), std::string::npos) << sampled.Describe("min");
 }
 
 TEST_P(ClosedLoopOneStep, TooManyStepsIsASolverFailure) {
@@ -241,6 +252,10 @@ TEST_P(ClosedLoopOneStep, TooManyStepsIsASolverFailure) {
   EXPECT_NE(r.message.find("too many steps"), std::string::npos) << r.message;
   EXPECT_LT(r.t_end, 10);
   EXPECT_LE(r.stats.steps + r.stats.error_test_failures, 500);
+  o.time_unit = "min";
+  const auto in_minutes = p.simulator.Run(c, p.x0, o, 1);
+  EXPECT_NE(in_minutes.message.find(" min"), std::string::npos) << in_minutes.message;
+  EXPECT_FALSE(std::regex_search(in_minutes.message, std::regex("[0-9] s\\b"))) << in_minutes.message;
 }
 
 const char* kBlowUp = R"(stabilis: 1

@@ -107,9 +107,10 @@ Command AddExportCommand(CLI::App& parent) {
       ->required();
   app->add_option("--format", args->format, "c-header | cpp-header | json")->required();
   app->add_option("-o,--output", args->output, "output file ('-' or none: stdout)");
-  app->add_option("--sample-period", args->sample_period,
-                  "homotopy specs: sample period Ts of the runtime controller, s (default: the spec's "
-                  "homotopy.sample_period, 1e-3 when absent)")
+  app->add_option(
+         "--sample-period", args->sample_period,
+         "homotopy specs: sample period Ts of the runtime controller, in the spec's time_unit "
+         "(default: the spec's homotopy.sample_period, 1e-3 when absent)")
       ->check(CLI::PositiveNumber);
   app->add_flag("--json", args->json, "print {output, format, bytes, sha256} of the file written (needs -o)");
   app->add_flag("--force", args->force, "export a design that was not accepted (its banner says why)");

@@ -64,7 +64,7 @@ ControllerRuns RunController(const sim::ClosedLoopSimulator& simulator, sim::Con
                              const sim::SimulationSpec& s, const sim::CertificateClaim* claim, int runs,
                              const SimulateRequest& request, const std::string& label) {
   ControllerRuns out;
-  out.description = controller.Describe();
+  out.description = controller.Describe(s.options.time_unit);
   out.nominal = simulator.Run(controller, s.x0, s.options, s.seed);
   out.nominal_metrics = sim::ComputeMetrics(out.nominal, simulator.x_star(), s.metrics, claim);
   sim::SimulationOptions quiet = s.options;
@@ -246,7 +246,7 @@ SimulationOutcome RunSimulations(const LoadedPlant& p, const report::DesignArtif
                   {"integrator", sim::IntegratorToString(s.options.integrator)},
                   {"integrator_runs", sim::DescribeIntegrator(out.proposed.nominal.integrator)},
                   {"integrator_noise_free", sim::DescribeIntegrator(out.proposed.noise_free.integrator)},
-                  {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)  (Rubio 2018 eq. (58))"},
+                  {"rmse_definition", "sqrt((1/T) * integral_0^T |x - x*|^2 dt)"},
                   {"overridden", overridden}};
   doc["proposed"] = ControllerRunsToJson(out.proposed);
   doc["proposed"]["certificate_scope"] = coverage.scope;

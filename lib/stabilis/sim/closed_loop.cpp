@@ -106,7 +106,8 @@ bool SimulationOptions::IsValid(int n, int m, std::string* error) const {
                              c->amplitude.size(), want));
     }
     if (c->active() && (!(c->hold > 0) || t_final / c->hold > 1e7)) {
-      return bad(fmt::format("a disturbance hold of {} s must be > 0 and at most 1e7 per run", c->hold));
+      return bad(fmt::format("a disturbance hold of {} {} must be > 0 and at most 1e7 per run",
+                             c->hold, time_unit));
     }
     for (double a : c->amplitude)
       if (!std::isfinite(a)) return bad("disturbance amplitudes must be finite");
@@ -223,7 +224,8 @@ SimulationResult ClosedLoopSimulator::Run(Controller& controller, const Eigen::V
         for (int i = 0; i < n_; ++i) norm = std::max(norm, std::fabs(y[i]));
         if (!(norm <= o.divergence_norm)) {
           fail(SimulationResult::Status::kDiverged,
-               fmt::format("the state left |x| <= {:g} at t = {:.6g} s", o.divergence_norm, t));
+               fmt::format("the state left |x| <= {:g} at t = {:.6g} {}", o.divergence_norm, t,
+                           o.time_unit));
           break;
         }
         if (t < end && out_k < samples && t >= output_time(out_k) - 1e-12 * T) {

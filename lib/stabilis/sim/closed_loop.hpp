@@ -70,6 +70,7 @@ struct SimulationOptions {
   DisturbanceChannel state;   // d_x: n amplitudes (empty: none)
   long max_steps = 1000000;   // total integrator steps before giving up
   double divergence_norm = 1e12;  // ‖x‖ above this ends the run as diverged
+  std::string time_unit = "s";    // the unit of t (the spec's time_unit) in the run's messages only
   bool record = true;         // keep the trajectory (off for Monte Carlo statistics)
   // Names the first broken field, its value and the bound. n, m: the plant's sizes.
   bool IsValid(int n, int m, std::string* error) const;

@@ -67,8 +67,11 @@ std::unique_ptr<Controller> RuntimeStateFeedback::Clone() const {
   return c;
 }
 
-std::string RuntimeStateFeedback::Describe() const {
-  return ts_ > 0 ? fmt::format("runtime state feedback u = u* - K(x - x*), sampled every {:g} s (zero-order hold)", ts_)
+std::string RuntimeStateFeedback::Describe(const std::string& time_unit) const {
+  return ts_ > 0 ? fmt::format(
+                       "runtime state feedback u = u* - K(x - x*), sampled every {:g} {} "
+                       "(zero-order hold)",
+                       ts_, time_unit)
                  : "runtime state feedback u = u* - K(x - x*), continuous";
 }
 
@@ -118,7 +121,7 @@ std::unique_ptr<Controller> SlidingModeController::Clone() const {
   return std::make_unique<SlidingModeController>(*this);
 }
 
-std::string SlidingModeController::Describe() const {
+std::string SlidingModeController::Describe(const std::string&) const {
   return "boundary-layer sliding mode u_j = u*_j - rho_j sat(s_j/Phi_j), s = C (x - x*)";
 }
 

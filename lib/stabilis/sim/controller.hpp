@@ -39,7 +39,8 @@ class Controller {
   // the law's gain, zero where a limit is active.
   virtual void Jacobian(const double* x, double* dudx) const = 0;
   virtual std::unique_ptr<Controller> Clone() const = 0;
-  virtual std::string Describe() const = 0;
+  // One line for people; times in time_unit (the spec's).
+  virtual std::string Describe(const std::string& time_unit) const = 0;
 };
 
 struct StateFeedbackData {
@@ -61,7 +62,7 @@ class RuntimeStateFeedback final : public Controller {
   unsigned Update(const double* x, double* u) override;
   void Jacobian(const double* x, double* dudx) const override;
   std::unique_ptr<Controller> Clone() const override;
-  std::string Describe() const override;
+  std::string Describe(const std::string& time_unit) const override;
 
  private:
   int n_, m_;
@@ -86,7 +87,7 @@ class SlidingModeController final : public Controller {
   unsigned Update(const double* x, double* u) override;
   void Jacobian(const double* x, double* dudx) const override;
   std::unique_ptr<Controller> Clone() const override;
-  std::string Describe() const override;
+  std::string Describe(const std::string& time_unit) const override;
 
  private:
   SlidingModeData d_;

@@ -48,7 +48,7 @@ DisturbanceChannel ReadChannel(const std::string& file, const YAML::Node& node, 
   const int count = static_cast<int>(vars.size());
   if (const YAML::Node d = node["distribution"]) {
     if (!d.IsScalar() || !StringToDistribution(d.Scalar(), &c.distribution)) {
-      throw InputError(Where(file, d), "distribution must be uniform01 (MATLAB rand, the paper's), "
+      throw InputError(Where(file, d), "distribution must be uniform01 (uniform on [0, 1), as MATLAB's rand), "
                                        "uniform_symmetric or gaussian");
     }
   }
@@ -85,7 +85,9 @@ std::optional<SimulationSpec> ReadSimulationSpec(const model::PlantSpec& spec) {
   if (!node["x0"]) throw InputError(s.where, "simulation needs x0 (the initial state)");
   s.x0 = PerChannel(file, node["x0"], spec.n(), "x0");
   SimulationOptions& o = s.options;
-  if (!node["t_final"]) throw InputError(s.where, "simulation needs t_final (s)");
+  o.time_unit = spec.time_unit;
+  if (!node["t_final"])
+    throw InputError(s.where, "simulation needs t_final (in " + spec.time_unit + ")");
   o.t_final = Positive(file, node["t_final"], "t_final");
   o.output_step = std::min(1e-3, o.t_final);
   if (node["output_step"]) o.output_step = Positive(file, node["output_step"], "output_step");

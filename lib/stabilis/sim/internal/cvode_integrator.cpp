@@ -89,7 +89,11 @@ struct CvodeIntegrator::Sundials {
 };
 
 CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double* y, double t0, const CvodeOptions& o)
-    : system_(system), max_steps_(o.max_steps), t_(t0), sun_(std::make_unique<Sundials>()) {
+    : system_(system),
+      max_steps_(o.max_steps),
+      time_unit_(o.time_unit),
+      t_(t0),
+      sun_(std::make_unique<Sundials>()) {
   const int N = system.dimension();
   if (o.atol.size() != 1 && static_cast<int>(o.atol.size()) != N) {
     throw PreconditionError(
@@ -146,7 +150,7 @@ bool CvodeIntegrator::BeginSegment(double t, double end, std::string* message) {
 bool CvodeIntegrator::Restart(double t, double first_step, std::string* message) {
   Accumulate();  // CVodeReInit zeroes CVODE's counters: add them up segment by segment
   if (stats_.steps > max_steps_) {
-    *message = fmt::format("more than {} steps by t = {:.9g} s", max_steps_, t);
+    *message = fmt::format("more than {} steps by t = {:.9g} {}", max_steps_, t, time_unit_);
     return false;
   }
   CvodeCheck(CVodeReInit(sun_->mem, t, sun_->y), "reinit");
@@ -174,7 +178,8 @@ AdvanceResult CvodeIntegrator::AdvanceTo(double tout) {
   t_ = r.t;
   if (flag < 0) {
     r.status = AdvanceResult::Status::kFailed;
-    r.message = fmt::format("CVODE stopped at t = {:.9g} s: {}", r.t, CvodeFlagName(flag));
+    r.message =
+        fmt::format("CVODE stopped at t = {:.9g} {}: {}", r.t, time_unit_, CvodeFlagName(flag));
     if (!sun_->messages.last_error.empty()) r.message += ": " + sun_->messages.last_error;
   } else if (flag == CV_ROOT_RETURN) {
     r.status = AdvanceResult::Status::kRoot;
@@ -221,6 +226,7 @@ std::unique_ptr<SegmentIntegrator> MakeCvodeIntegrator(LoopSystem& system, doubl
   options.atol.assign(static_cast<size_t>(system.n() + 1), o.atol);
   options.atol.back() = o.atol * std::max(1.0, o.t_final);  // q = ∫‖x − x*‖² grows with T
   options.max_steps = o.max_steps;
+  options.time_unit = o.time_unit;
   return std::make_unique<CvodeIntegrator>(system, y, 0.0, options);
 }
 

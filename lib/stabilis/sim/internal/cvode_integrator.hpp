@@ -27,6 +27,7 @@ struct CvodeOptions {
   std::vector<double> atol{1e-10};
   // Steps per AdvanceTo (CVODE's mxstep) and, checked at every restart, over the run.
   long max_steps = 1000000;
+  std::string time_unit = "s";  // of t in the messages
 };
 
 class CvodeIntegrator final : public SegmentIntegrator {
@@ -63,6 +64,7 @@ class CvodeIntegrator final : public SegmentIntegrator {
 
   OdeSystem& system_;
   long max_steps_;
+  std::string time_unit_;
   bool started_ = false;
   int num_roots_ = 0;
   double t_ = 0;                  // where y is

@@ -48,7 +48,11 @@ RosenbrockOptions StateOptions(int n, const SimulationOptions& o) {
 class ExponentialIntegrator final : public SegmentIntegrator {
  public:
   ExponentialIntegrator(LoopSystem& system, double* y, const SimulationOptions& o)
-      : system_(system), n_(system.n()), y_(y), method_(system.n(), StateOptions(system.n(), o)) {
+      : system_(system),
+        n_(system.n()),
+        y_(y),
+        method_(system.n(), StateOptions(system.n(), o)),
+        time_unit_(o.time_unit) {
     const int n = n_;
     method_.IntegrateSquaredDeviation(Eigen::Map<const Eigen::VectorXd>(system.x_star(), n),
                                       OneStepOptions(n, o).atol(n));
@@ -68,8 +72,10 @@ class ExponentialIntegrator final : public SegmentIntegrator {
     if (status == ExponentialRK4::Status::kOk) return r;
     r.status = AdvanceResult::Status::kFailed;
     r.message = fmt::format(
-        "exponential integrator (ExpRK4) stopped at t = {:.6g} s: {} (h = {:.3g} s after {} steps)",
-        t_, ExponentialRK4::StatusToString(status), h_, method_.stats().steps);
+        "exponential integrator (ExpRK4) stopped at t = {:.6g} {}: {} (h = {:.3g} {} after {} "
+        "steps)",
+        t_, time_unit_, ExponentialRK4::StatusToString(status), h_, time_unit_,
+        method_.stats().steps);
     return r;
   }
 
@@ -86,6 +92,7 @@ class ExponentialIntegrator final : public SegmentIntegrator {
   int n_;
   double* y_;
   ExponentialRK4 method_;
+  std::string time_unit_;
   double q0_ = 0;
   double t_ = 0, h_ = 0;  // h_ ≤ 0: the first step is the whole first interval
 };

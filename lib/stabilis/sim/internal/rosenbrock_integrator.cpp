@@ -21,7 +21,10 @@ namespace {
 class RosenbrockIntegrator final : public SegmentIntegrator {
  public:
   RosenbrockIntegrator(LoopSystem& system, double* y, const SimulationOptions& o)
-      : system_(system), y_(y), rodas_(system.n() + 1, OneStepOptions(system.n(), o)) {}
+      : system_(system),
+        y_(y),
+        rodas_(system.n() + 1, OneStepOptions(system.n(), o)),
+        time_unit_(o.time_unit) {}
 
   bool BeginSegment(double t, double, std::string*) override {
     t_ = t;
@@ -34,8 +37,9 @@ class RosenbrockIntegrator final : public SegmentIntegrator {
     r.t = t_;
     if (status == Rodas4::Status::kOk) return r;
     r.status = AdvanceResult::Status::kFailed;
-    r.message = fmt::format("Rosenbrock (Rodas4) stopped at t = {:.6g} s: {} (h = {:.3g} s after {} steps)", t_,
-                           Rodas4::StatusToString(status), h_, rodas_.stats().steps);
+    r.message = fmt::format(
+        "Rosenbrock (Rodas4) stopped at t = {:.6g} {}: {} (h = {:.3g} {} after {} steps)", t_,
+        time_unit_, Rodas4::StatusToString(status), h_, time_unit_, rodas_.stats().steps);
     return r;
   }
 
@@ -51,6 +55,7 @@ class RosenbrockIntegrator final : public SegmentIntegrator {
   LoopSystem& system_;
   double* y_;
   Rodas4 rodas_;
+  std::string time_unit_;
   double t_ = 0, h_ = 0;  // h_ ≤ 0: Rodas4 estimates the first step
 };
 
