@@ -69,7 +69,26 @@ struct CheckData {
   Eigen::MatrixXd A, B;
   Eigen::VectorXcd eigenvalues;
   analysis::ControllabilityReport controllability;
+  analysis::TrimSummary trim;
 };
+
+// The trim's summary (check --json's operating_point.trim), with the other steady states' x and u
+// as numpy arrays; None for an explicit operating point.
+py::object TrimToPython(const analysis::TrimSummary& trim, const nlohmann::json& document) {
+  if (!trim.attempted) return py::none();
+  py::dict out = ToPython(document).cast<py::dict>();
+  py::list others;
+  for (const analysis::SteadyState& s : trim.other_steady_states) {
+    py::dict state;
+    state["x"] = ToNumpy(s.x);
+    state["u"] = ToNumpy(s.u);
+    state["stable"] = s.stable;
+    state["spectral_abscissa"] = s.spectral_abscissa;
+    others.append(state);
+  }
+  out["other_steady_states"] = others;
+  return out;
+}
 
 py::dict Check(const Problem& problem) {
   const CheckData data = WithCore([&] {
@@ -78,8 +97,9 @@ py::dict Check(const Problem& problem) {
     return CheckData{pipeline::CheckToJson(result), pipeline::CheckToText(result), result.ok(),
                      result.trim_failed(), plant.point.is_equilibrium, plant.lin.exact, plant.point.x, plant.point.u,
                      plant.point.residual, plant.point.residual_norm, plant.lin.A, plant.lin.B,
-                     result.spectrum.Eigenvalues(), result.controllability};
+                     result.spectrum.Eigenvalues(), result.controllability, plant.point.trim};
   });
+  const nlohmann::json& point = data.document["operating_point"];
   py::dict out;
   out["document"] = ToPython(data.document);
   out["text"] = data.text;
@@ -90,6 +110,15 @@ py::dict Check(const Problem& problem) {
   out["residual"] = ToNumpy(data.residual);
   out["residual_norm"] = data.residual_norm;
   out["is_equilibrium"] = data.is_equilibrium;
+  // The operating point's findings (issue 17), as keys of their own: whether the spec declares
+  // the point an equilibrium, the verdict on it (equilibrium, declared_non_equilibrium,
+  // undeclared_non_equilibrium, ...), the warnings and notes check prints, explicit or trim, and
+  // the trim's summary (free directions, method, other steady states and their stability).
+  out["declared_equilibrium"] = point["declared_equilibrium"].get<bool>();
+  out["equilibrium_status"] = point["equilibrium_status"].get<std::string>();
+  out["warnings"] = point["warnings"].get<std::vector<std::string>>();
+  out["point_kind"] = point["kind"].get<std::string>();
+  out["trim"] = point.contains("trim") ? TrimToPython(data.trim, point["trim"]) : py::none();
   out["A"] = ToNumpy(data.A);
   out["B"] = ToNumpy(data.B);
   out["exact"] = data.exact;

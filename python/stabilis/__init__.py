@@ -152,7 +152,14 @@ def controllability(A, B):
 class CheckReport(Record):
     """``stabilis check``: operating point ``x``, ``u`` (and ``residual``), the exact
     linearization ``A``, ``B`` evaluated in double, the eigenvalues of A and ``controllability``;
-    ``document`` is ``check --json``'s document and ``str()`` the text ``check`` prints."""
+    the point's findings: ``point_kind`` ("explicit" or "trim"), ``declared_equilibrium`` (the
+    spec's ``operating_point.equilibrium``), ``equilibrium_status`` ("equilibrium",
+    "declared_non_equilibrium", "undeclared_non_equilibrium", "declared_but_equilibrium"),
+    ``warnings`` (the WARNING and note lines ``check`` prints about the point) and ``trim`` (None
+    for an explicit point; else its summary: converged, method, free_directions, stable,
+    spectral_abscissa, multistart_starts and other_steady_states, each with numpy ``x``, ``u``
+    and its stability); ``document`` is ``check --json``'s document and ``str()`` the text
+    ``check`` prints."""
 
     def __getattr__(self, name):
         if name == "controllability":

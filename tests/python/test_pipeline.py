@@ -60,6 +60,40 @@ def test_check_matches_cli():
     assert problem.states == [s["name"] for s in cli["states"]] if isinstance(cli["states"][0], dict) else cli["states"]
 
 
+def test_check_gives_the_operating_points_findings_as_keys():
+    """Issue 17: the point's declaration, verdict, warnings and the trim's summary have keys of
+    their own (before, only inside ``document``)."""
+    square = stabilis.Problem.from_yaml(
+        "stabilis: 1\nname: square\nstates:\n  - {name: x, bounds: [-10, 10]}\ninputs: [u]\n"
+        "dynamics: {x: x^2 - 4 + u}\noperating_point:\n  trim:\n    inputs: [0]\n    guess: {x: 3}\n")
+    report = square.check()
+    point = report.document["operating_point"]
+    assert report.point_kind == "trim"
+    assert report.declared_equilibrium is True
+    assert report.equilibrium_status == "equilibrium" == point["equilibrium_status"]
+    assert report.warnings == point["warnings"]
+    trim = report.trim
+    assert trim["converged"] and not trim["stable"]
+    assert trim["spectral_abscissa"] == pytest.approx(4.0)
+    assert trim["multistart_starts"] == 32
+    [other] = trim["other_steady_states"]
+    assert isinstance(other["x"], np.ndarray) and other["x"] == pytest.approx([-2.0])
+    assert other["stable"]
+
+    family = stabilis.Problem.from_yaml("stabilis: 1\nname: lag\nstates: [x]\ninputs: [u]\n"
+                                        "dynamics: {x: -x + u}\noperating_point:\n  trim: {guess: {x: 1}}\n")
+    report = family.check()
+    assert report.trim["free_directions"] == 1
+    assert any("not unique" in w for w in report.warnings), report.warnings
+
+    moving = stabilis.Problem.from_yaml("stabilis: 1\nname: drift\nstates: [x]\ninputs: [u]\n"
+                                        "dynamics: {x: 1 + u}\noperating_point: {states: [0], inputs: [0]}\n")
+    report = moving.check()
+    assert report.point_kind == "explicit" and report.trim is None
+    assert report.equilibrium_status == "undeclared_non_equilibrium"
+    assert not report.ok and report.warnings
+
+
 def test_design_is_the_cli_document(bundled):
     name, problem, design, cli_document, _ = bundled
     assert_same_document(without_generator(design.document), without_generator(cli_document))
