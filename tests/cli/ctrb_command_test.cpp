@@ -34,7 +34,8 @@ TEST_F(CtrbCommand, ControllablePairExitsZeroWithCheckWordingAndWritesTheKalmanM
       pipeline::ControllabilityToText(analysis::AnalyzeControllability(A, B));
   EXPECT_NE(run.out.find("\n\n" + section), std::string::npos) << run.out << "\n---\n" << section;
   EXPECT_NE(run.out.find("verdict: controllable\n"), std::string::npos);
-  EXPECT_NE(run.out.find("Kalman rank (Rubio 2018 eq. 8): 4 of 4"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("Kalman rank of [B, AB, ..., A^(n-1)B]: 4 of 4"), std::string::npos)
+      << run.out;
   EXPECT_NE(run.out.find("PBH margin"), std::string::npos);
   const MatrixXd C = model::ReadMatrixFile(Path("C.npy"));
   ASSERT_EQ(C.rows(), 4);

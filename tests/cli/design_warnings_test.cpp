@@ -109,6 +109,62 @@ TEST(DesignWarnings, AnUnderdeterminedTrimIsSaidToBeNotUnique) {
   ASSERT_TRUE(r.design.contains("warnings")) << r.run.err;
 }
 
+// Two decoupled first-order lags at very different scales (T ≈ 350 K beside C_A ≈ 0.5 mol/L, as
+// in a CSTR) under diagonal gains, so A_C is diagonal; S given by `certificate_S`.
+std::string MixedScales(const std::string& certificate_S, const std::string& ca_bounds = "") {
+  return "stabilis: 1\nname: mixed_scales\nstates:\n  - {name: T, unit: K}\n  - {name: CA, unit: mol/L" +
+         ca_bounds + "}\ninputs: [Tc, q]\ndynamics:\n  T: -(T - 350) + (Tc - 300)\n  CA: -2*(CA - 0.5) + (q - 1)\n"
+         "operating_point: {states: [350, 0.5], inputs: [300, 1]}\nuncertainty: {input: [0.01, 0.01]}\n"
+         "controller:\n  structure: {Tc: [T], q: [CA]}\n  gains: {Tc: {T: 1}, q: {CA: 2}}\ncertificate:\n  S: " + certificate_S + "\n";
+}
+
+// Issue #17: with S = I, states whose scales differ by 100× or more get a warning that the
+// certificate's shape is dominated by the largest-scaled one; `certificate.S: scaled` makes S the
+// identity in each state's own scale, is recorded, and still verifies.
+TEST(DesignWarnings, MixedScalesUnderTheIdentityAreNamedAndScaledSIsOffered) {
+  RunResult verify;
+  const DesignRun identity = RunOnSpec("design", MixedScales("identity"), &verify);
+  ASSERT_EQ(identity.run.exit_code, 0) << identity.run.out << identity.run.err;
+  EXPECT_NE(identity.run.err.find("warning: the states' scales differ by 700x (T 350 K (|x*|) against CA 0.5 mol/L "
+                                  "(|x*|)): with S = I the certificate's shape"),
+            std::string::npos)
+      << identity.run.err;
+  EXPECT_NE(identity.run.err.find("certificate.S: scaled"), std::string::npos) << identity.run.err;
+  EXPECT_EQ(identity.design["certificate"]["S_rule"], "S = I");
+  EXPECT_NE(identity.run.out.find("  shape: S = I\n"), std::string::npos) << identity.run.out;
+
+  const DesignRun scaled = RunOnSpec("design", MixedScales("scaled", ", bounds: [0, 2]"), &verify);
+  ASSERT_EQ(scaled.run.exit_code, 0) << scaled.run.out << scaled.run.err;
+  EXPECT_EQ(scaled.run.err.find("scales differ"), std::string::npos) << scaled.run.err;
+  const nlohmann::json& S = scaled.design["certificate"]["S"];
+  EXPECT_DOUBLE_EQ(S[0][0].get<double>(), 1.0 / (350.0 * 350.0)) << "T by |x*|";
+  EXPECT_DOUBLE_EQ(S[1][1].get<double>(), 1.0) << "CA by half its bounds' width, 1";
+  EXPECT_EQ(S[0][1].get<double>(), 0.0);
+  EXPECT_EQ(scaled.design["certificate"]["S_rule"],
+            "S = diag(1/s_i^2), scaled by T 350 K (|x*|), CA 1 mol/L (half its bounds' width)");
+  EXPECT_EQ(scaled.design["certificate"]["certified"], true) << scaled.design["certificate"]["message"];
+  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
+  EXPECT_NE(verify.out.find("VERIFIED"), std::string::npos) << verify.out;
+  // The shape follows the scales: R_TT/R_CACA is about 1/350² of what it is under S = I, so that
+  // the region {eᵀRe ≤ c} reaches 350 times farther along T than along CA (in their own units).
+  const auto ratio = [](const nlohmann::json& d) {
+    return d["certificate"]["R"][0][0].get<double>() / d["certificate"]["R"][1][1].get<double>();
+  };
+  EXPECT_NEAR(ratio(scaled.design) / ratio(identity.design), 1.0 / (350.0 * 350.0), 0.05 / (350.0 * 350.0));
+}
+
+TEST(DesignWarnings, ScaledSWithoutAScaleIsAPositionedError) {
+  std::string spec = MixedScales("scaled");
+  spec.replace(spec.find("states: [350, 0.5]"), 18, "states: [350, 0]");
+  spec.replace(spec.find("CA: -2*(CA - 0.5)"), 17, "CA: -2*(CA - 0)");
+  const DesignRun r = Design(spec);
+  EXPECT_EQ(r.run.exit_code, 2) << r.run.out << r.run.err;
+  EXPECT_NE(r.run.err.find(":16:6: error: S: scaled needs a scale for every state, and state 'CA' has none"),
+            std::string::npos)
+      << r.run.err;
+  EXPECT_TRUE(r.design.is_null()) << "nothing written";
+}
+
 TEST(TuneCommand, NoAdmissiblePsiWritesADesignWithoutACertificate) {
   RunResult verify;
   const DesignRun r = RunOnSpec("tune --param psi", DoubleIntegrator("[40, 50]"), &verify);

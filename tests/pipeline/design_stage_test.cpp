@@ -12,6 +12,7 @@
 
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/pipeline/tune_stage.hpp"
 #include "stabilis/report/design_json.hpp"
 
 namespace stabilis::pipeline {
@@ -264,6 +265,49 @@ TEST(VerifyDesignDeterminism, TheVerdictDoesNotDependOnTheProcess) {
     EXPECT_EQ(text.str(), first) << "run " << run;
   }
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace stabilis::pipeline
+
+namespace stabilis::pipeline {
+namespace {
+
+// Issue #17: tune's progress (pipeline/progress.hpp) counts every ψ evaluation against a fixed
+// budget, ends at the budget, then names the last stage; the tuned numbers do not depend on
+// whether anyone listens.
+TEST(TuneProgress, CountsEveryPsiEvaluationAndChangesNothing) {
+  const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/problems/fuel_cell.yaml", true);
+  struct Call {
+    std::string label;
+    int done, total;
+  };
+  std::vector<Call> calls;
+  TuneRequest request;
+  request.parameter = TuneParameter::kPsi;
+  request.progress = [&calls](const std::string& label, int done, int total) { calls.push_back({label, done, total}); };
+  const TuneOutcome listened = TuneDesign(plant, request);
+  const TuneOutcome quiet = TuneDesign(plant, {TuneParameter::kPsi, certify::PsiObjective::kMinimizeEps, "", {}});
+  ASSERT_TRUE(listened.psi && quiet.psi);
+  EXPECT_EQ(listened.psi->psi_best, quiet.psi->psi_best);
+  EXPECT_EQ(listened.psi->evaluations, quiet.psi->evaluations);
+
+  ASSERT_GE(calls.size(), 3u);
+  const int budget = calls.front().total;
+  EXPECT_GT(budget, 0);
+  int steps = 0, last = 0;
+  for (const Call& c : calls) {
+    if (c.total == 0) continue;  // a stage
+    EXPECT_EQ(c.label, "tune psi");
+    EXPECT_EQ(c.total, budget);
+    EXPECT_GE(c.done, last) << "never backwards";
+    last = c.done;
+    ++steps;
+  }
+  EXPECT_EQ(last, budget) << "the bar ends full";
+  EXPECT_EQ(steps, listened.psi->evaluations + 1) << "one call per evaluation, and the closing one";
+  EXPECT_EQ(calls.back().label, "certify the chosen psi");
+  EXPECT_EQ(calls.back().total, 0);
 }
 
 }  // namespace

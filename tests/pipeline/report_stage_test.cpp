@@ -14,6 +14,7 @@
 
 #include "stabilis/model/error.hpp"
 #include "stabilis/pipeline/homotopy_report.hpp"
+#include "stabilis/report/markdown.hpp"
 
 namespace stabilis::pipeline {
 namespace {
@@ -105,7 +106,7 @@ TEST(StateFeedbackReport, NothingRandomIsOneRunAndSaysSo) {
   EXPECT_NE(md.find("input disturbance none; state disturbance none; no disturbance, so one run"), std::string::npos) << md;
   EXPECT_EQ(md.find("held 0.001"), std::string::npos);
   EXPECT_FALSE(quiet.simulation->baseline.has_value());
-  EXPECT_NE(files.at("states.svg").find("states (PC)"), std::string::npos);
+  EXPECT_NE(files.at("states.svg").find("states (proposed)"), std::string::npos);
   EXPECT_EQ(files.at("states.svg").find("SMC"), std::string::npos);
 
   request.seeds = 2;
@@ -213,12 +214,12 @@ TEST(StateFeedbackReport, OnePanelPerQuantityInTheSpecsUnits) {
   for (const char* label : {"T [K]", "CA [mol/L]"}) EXPECT_EQ(Occurrences(states, std::string(">") + label + "<"), 1) << label;
   for (const char* label : {"Tc [K]", "q [L/min]"}) EXPECT_EQ(Occurrences(inputs, std::string(">") + label + "<"), 1) << label;
   for (const std::string* svg : {&states, &inputs}) {
-    EXPECT_EQ(Occurrences(*svg, "<title>PC</title>"), 2);
+    EXPECT_EQ(Occurrences(*svg, "<title>proposed</title>"), 2);
     EXPECT_EQ(Occurrences(*svg, "<title>SMC</title>"), 2);
     EXPECT_EQ(Occurrences(*svg, ">t [min]<"), 1) << "one shared time axis, in minutes";
     EXPECT_EQ(svg->find("[s]"), std::string::npos);
   }
-  EXPECT_NE(states.find("states (PC solid, SMC dashed)"), std::string::npos);
+  EXPECT_NE(states.find("states (proposed solid, sliding-mode baseline dashed)"), std::string::npos);
   EXPECT_NE(states.find("<title>T*</title>"), std::string::npos) << "x* as a reference line";
   EXPECT_NE(inputs.find("<title>q*</title>"), std::string::npos) << "u* as a reference line";
   // The same colour for a quantity's two runs, another for the next quantity.
@@ -226,8 +227,8 @@ TEST(StateFeedbackReport, OnePanelPerQuantityInTheSpecsUnits) {
     const std::size_t at = svg.find("stroke='", from);  // the curve's path: stroke='rgb(  0, 114, 178)'
     return at == std::string::npos ? std::string() : svg.substr(at, svg.find('\'', at + 8) - at);
   };
-  const std::size_t pc_a = states.find("<title>PC</title>"), smc_a = states.find("<title>SMC</title>");
-  const std::size_t pc_b = states.find("<title>PC</title>", pc_a + 1);
+  const std::size_t pc_a = states.find("<title>proposed</title>"), smc_a = states.find("<title>SMC</title>");
+  const std::size_t pc_b = states.find("<title>proposed</title>", pc_a + 1);
   EXPECT_EQ(stroke_after(states, pc_a), stroke_after(states, smc_a));
   EXPECT_NE(stroke_after(states, pc_a), stroke_after(states, pc_b));
 
@@ -256,9 +257,46 @@ TEST(StateFeedbackReport, PanelsWithoutABaselineNameNone) {
   const ReportFiles files = RenderStateFeedbackReport(r, "t");
   for (const char* name : {"states.svg", "inputs.svg"}) {
     EXPECT_EQ(files.at(name).find("SMC"), std::string::npos) << name;
-    EXPECT_EQ(Occurrences(files.at(name), "<title>PC</title>"), 2) << name;
+    EXPECT_EQ(Occurrences(files.at(name), "<title>proposed</title>"), 2) << name;
   }
-  EXPECT_NE(files.at("states.svg").find("states (PC)"), std::string::npos);
+  EXPECT_NE(files.at("states.svg").find("states (proposed)"), std::string::npos);
+}
+
+// Issue #17: a user's report speaks of the user's plant. The methods are named for what they do,
+// not by the equation and remark numbers of the papers the bundled problems come from; the
+// "published" column appears only when the spec gives published values; and the two bounds on
+// ‖e‖² that were both called ε are named apart: the level bound ε_c (from Ω_c, from t = 0) and the
+// finite-time bound ε_T (after the descent), the one the ε_T(ψ) scan and plot show.
+TEST(StateFeedbackReport, AUsersReportHasNoPaperWordsAndNamesBothBounds) {
+  ReportRequest request;
+  request.seeds = 1;
+  const StateFeedbackReport r =
+      BuildStateFeedbackReport(LoadPlant(model::ParsePlantSpec(kMixedUnits, "mixed.yaml"), true), request);
+  ASSERT_TRUE(r.design.certificate && r.design.certificate->certified) << r.design.certificate->message;
+  const ReportFiles files = RenderStateFeedbackReport(r, "t");
+  const std::string& md = files.at("report.md");
+  for (const char* word : {"Rubio", "Borisevich", "paper", "Paper", "eq. (", "eq. ", "Remark", "Theorem", "Fig",
+                           "DESIGN.md", "(PC)", "PC ", "published"}) {
+    EXPECT_EQ(md.find(word), std::string::npos) << "'" << word << "' in\n" << md;
+  }
+  const certify::Certificate& c = *r.design.certificate;
+  ASSERT_GT(c.eps_attracting, 0.0);
+  ASSERT_LT(c.eps_attracting, c.eps) << "the test needs the two bounds to differ";
+  EXPECT_NE(md.find("| level bound ε_c |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| finite-time bound ε_T |"), std::string::npos) << md;
+  EXPECT_NE(md.find("level bound eps_c = "), std::string::npos) << "the status line names ε_c";
+  EXPECT_NE(md.find("finite-time bound eps_T = "), std::string::npos) << "and ε_T";
+  EXPECT_NE(md.find("### The finite-time bound ε_T(ψ)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("ε = "), std::string::npos) << "no bare ε left: " << md;
+  EXPECT_EQ(md.find("eps = "), std::string::npos) << md;
+  EXPECT_EQ(md.find("eps there"), std::string::npos) << md;
+  // gnuplot draws eps_T with T as a subscript.
+  EXPECT_NE(files.at("eps_psi.svg").find("certified finite-time bound eps"), std::string::npos);
+  // The curve is ε_T: its best point is the certificate's ε_T at that ψ, not its ε_c.
+  const certify::PsiTuningResult& t = *r.eps_of_psi;
+  ASSERT_TRUE(t.ok);
+  EXPECT_NE(md.find("with ε_T = " + report::Num(t.eps_best)), std::string::npos) << md;
+  EXPECT_DOUBLE_EQ(t.eps_best, t.best.eps_attracting);
 }
 
 TEST(HomotopyReport, AMovedModelRendersTheSameFiles) {

@@ -3,10 +3,12 @@
 #include <unistd.h>
 
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <random>
 
 #include "stabilis/model/error.hpp"
@@ -74,12 +76,20 @@ void CreateOutputFolder(const std::string& path) {
 
 void PrintJson(const nlohmann::json& document) { std::cout << document.dump(2) << "\n"; }
 
-std::function<void(const std::string& label, int done, int total)> TerminalProgress() {
+pipeline::Progress TerminalProgress() {
   if (!isatty(STDERR_FILENO)) return {};
-  return [](const std::string& label, int done, int total) {
+  auto bar_open = std::make_shared<bool>(false);  // a bar is drawn and its line not yet ended
+  return [bar_open](const std::string& label, int done, int total) {
+    if (total <= 0) {  // a stage begins
+      std::fprintf(stderr, "%s%s ...\n", *bar_open ? "\n" : "", label.c_str());
+      *bar_open = false;
+      return;
+    }
+    done = std::clamp(done, 0, total);
     const int width = 30, filled = done * width / total;
     std::fprintf(stderr, "\r%-28s [%s%s] %d/%d", label.c_str(), std::string(filled, '#').c_str(),
                  std::string(width - filled, ' ').c_str(), done, total);
+    *bar_open = done != total;
     if (done == total) std::fprintf(stderr, "\n");
   };
 }

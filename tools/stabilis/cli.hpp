@@ -9,6 +9,7 @@
 #include <string>
 
 #include "stabilis/linalg/dense.hpp"
+#include "stabilis/pipeline/progress.hpp"
 #include "stabilis/report/markdown.hpp"
 
 namespace stabilis::cli {
@@ -61,8 +62,9 @@ void WriteFilesInto(const std::string& out_dir, const std::map<std::string, std:
 void WriteReportFiles(const std::string& out_dir, const std::map<std::string, std::string>& files, bool json,
                       int exit_code);
 
-// A Monte Carlo progress callback: a bar on stderr when stderr is a terminal, else nothing.
-std::function<void(const std::string& label, int done, int total)> TerminalProgress();
+// The progress of a long command (pipeline/progress.hpp) on stderr when stderr is a terminal: a
+// line per stage, a bar per counted stage (Monte Carlo, ψ or Ts evaluations); else nothing.
+pipeline::Progress TerminalProgress();
 
 // Prints a JSON document on stdout (the only thing printed there under --json).
 void PrintJson(const nlohmann::json& document);

@@ -50,7 +50,7 @@ int RunTuneAlpha(const TuneArgs& args) {
 
 int RunTuneSamplePeriod(const TuneArgs& args) {
   const LoadedPlant p = LoadPlant(args.spec, true);
-  const pipeline::SamplePeriodTuneOutcome outcome = pipeline::TuneSamplePeriod(p, {args.points, g_command_line});
+  const pipeline::SamplePeriodTuneOutcome outcome = pipeline::TuneSamplePeriod(p, {args.points, g_command_line, TerminalProgress()});
   const nlohmann::json& doc = outcome.document;
   if (!args.out_dir.empty()) {
     std::map<std::string, std::string> files{{"sample_period_tuning.json", doc.dump(1) + "\n"}};
@@ -74,6 +74,7 @@ int RunTune(const TuneArgs& args) {
   request.objective =
       args.objective == "region" ? certify::PsiObjective::kMaximizeRegion : certify::PsiObjective::kMinimizeEps;
   request.command = g_command_line;
+  request.progress = TerminalProgress();
   const pipeline::TuneOutcome outcome = pipeline::TuneDesign(p, request);
   const nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"design.json", doc.dump(1) + "\n"}});
@@ -99,7 +100,9 @@ Command AddTuneCommand(CLI::App& parent) {
   app->add_option("--alpha-min", args->alpha_min, "for alpha: smallest alpha tried (default: spec alpha / 100)");
   app->add_option("--alpha-max", args->alpha_max, "for alpha: largest alpha tried (default: spec alpha * 100)");
   app->add_option("--alpha-points", args->alpha_points, "for alpha: log-spaced samples of the curve (>= 3)");
-  app->add_option("--objective", args->objective, "for psi: eps (smallest) | region (largest)")
+  app->add_option(
+         "--objective", args->objective,
+         "for psi: eps (smallest finite-time bound eps_T) | region (largest region radius)")
       ->check(CLI::IsMember({"eps", "region"}));
   app->add_option("-o,--output", args->out_dir, "folder for design.json (alpha: alpha_tuning.json)");
   app->add_flag("--json", args->json, "print design.json (alpha: alpha_tuning.json) on stdout");

@@ -409,8 +409,10 @@ std::string ControllabilityReport::Summary() const {
   }
   const Eigen::VectorXd& sv = kalman.singular_values;
   const double ratio = sv.size() > 0 && sv(0) > 0 ? sv(sv.size() - 1) / sv(0) : 0.0;
-  text += fmt::format("Kalman rank (Rubio 2018 eq. 8): {} of {}, tolerance {:.3g}, sigma_min/sigma_max {:.3g}\n",
-                      kalman.rank, n, kalman.tolerance, ratio);
+  text += fmt::format(
+      "Kalman rank of [B, AB, ..., A^(n-1)B]: {} of {}, tolerance {:.3g}, sigma_min/sigma_max "
+      "{:.3g}\n",
+      kalman.rank, n, kalman.tolerance, ratio);
   text += fmt::format("PBH margin: {:.6g} at eigenvalue {}", pbh.margin, EigenvalueToString(pbh.worst_eigenvalue));
   if (pbh.refined) {
     text += fmt::format("; distance to uncontrollability <= {:.6g} (local minimum at lambda = {})",

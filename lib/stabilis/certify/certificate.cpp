@@ -129,7 +129,10 @@ std::string Certificate::BriefReport() const {
   std::ostringstream text;
   text << CertificateStatusToString(status) << ": psi=" << psi << " mu=" << mu << " phi=" << phi;
   // No region: η, ε and c were never set (the message says how far the best scanned level missed).
-  if (status != Status::kNoRegion) text << " eta=" << eta << " eps=" << eps << " region_c=" << region_c;
+  if (status != Status::kNoRegion)
+    text << " eta=" << eta << " eps_c=" << eps << " region_c=" << region_c;
+  if (status != Status::kNoRegion && eps_attracting > 0.0 && eps_attracting != eps)
+    text << " eps_T=" << eps_attracting;
   text << " (" << CertificateBoundToString(bound) << ")";
   if (!message.empty()) text << " — " << message;
   return text.str();
@@ -444,10 +447,12 @@ void CertifyRegion(const ClosedLoopModel& model, const RemainderBounder& bounder
   if (c.bound == Certificate::Bound::kIntervalProof) {
     c.status = Certificate::Status::kCertified;
     c.certified = true;
-    message << warning << "certified on Omega_c = {e'Re <= " << Number(c.region_c) << "} (ball radius "
-            << Number(c.region_radius) << ") by interval proof: eps = " << Number(c.eps) << ", ultimate level "
+    message << warning << "certified on Omega_c = {e'Re <= " << Number(c.region_c)
+            << "} (ball radius " << Number(c.region_radius)
+            << ") by interval proof: level bound eps_c = " << Number(c.eps) << ", ultimate level "
             << Number(c.ultimate_c) << "; reaches level " << Number(c.attracting_c) << " within "
-            << Number(c.finite_time) << " " << options.time_unit << " (eps there " << Number(c.eps_attracting) << ")";
+            << Number(c.finite_time) << " " << options.time_unit
+            << " (finite-time bound eps_T = " << Number(c.eps_attracting) << ")";
     if (chosen->limited_by_cap) message << "; region limited by the input bounds (the law must not clip inside it)";
     else if (chosen->limited_by_search) message << "; region limited by the scanned range";
     if (c.region_c_estimate > 0.0) message << "; estimate suggests c up to " << Number(c.region_c_estimate);

@@ -58,18 +58,20 @@ struct Certificate {
   };
 
   Eigen::MatrixXd R, S;          // n×n
+  std::string S_rule;            // how S was chosen, for people (certificate_spec.hpp DescribeS); "" unknown
   double psi = 0.0;              // shift ψ of (15)
   double psi_max = 0.0;          // −2 × spectral abscissa of A_C (ψ must be below)
   double mu = 0.0;               // λ_max(R)/λ_min(R)
   double phi = 0.0;              // λ_min(S, R)
   double eta = 0.0;              // η at region_c (or for the given δ̄)
-  double eps = 0.0;              // η/(λ_min(R) φ)
+  double eps = 0.0;              // η/(λ_min(R) φ): the level bound ε_c (texts say eps_c)
   double lambda_min_R = 0.0, lambda_max_R = 0.0;
   double region_c = 0.0;         // Ω_c = {eᵀRe ≤ c}; +inf for a given global δ̄
   double region_radius = 0.0;    // √(region_c/λ_max(R)): the largest ball ‖e‖ ≤ r inside Ω_c
   double ultimate_c = 0.0;       // η/φ: trajectories from Ω_c enter {eᵀRe ≤ ultimate_c}
   double attracting_c = 0.0;     // level reached in finite time from Ω_c (region.hpp chain argument)
-  double eps_attracting = 0.0;   // η(attracting_c)/(λ_min(R) φ): envelope once inside Ω_attracting
+  double eps_attracting = 0.0;  // η(attracting_c)/(λ_min(R) φ): envelope once inside Ω_attracting,
+                                // the finite-time bound ε_T (texts say eps_T)
   double attracting_delta_bar = 0.0;  // δ̄(attracting_c)
   std::vector<double> chain;     // the descent's levels, region_c first, attracting_c last
   double finite_time = 0.0;      // s: every trajectory from Ω_c is inside Ω_attracting_c after it

@@ -346,7 +346,7 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
   }
 
   std::ostringstream message;
-  const std::string name = kmin ? "eps_attracting" : "region_radius";
+  const std::string name = kmin ? "finite-time bound eps_T" : "region radius";
   if (!ctx.have_best) {
     result.K = K_start;
     result.psi = start.psi;

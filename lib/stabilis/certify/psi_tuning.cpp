@@ -33,18 +33,23 @@ PsiTuningResult Tune(const Evaluator& evaluate, double psi_max, const PsiTuningO
     return result;
   }
   const int N = options.curve_points;
+  const int budget = N + options.max_evaluations;
+  const auto report = [&options, budget](int done) {
+    if (options.progress) options.progress(std::min(done, budget), budget);
+  };
   const double t0 = options.margin, t1 = 1.0 - options.margin;
   std::vector<PsiEvaluation> samples;
   int best = -1;
   for (int k = 0; k < N; ++k) {
     const double psi = psi_max * (t0 + (t1 - t0) * k / (N - 1));
     samples.push_back(evaluate(psi));
-    ++result.evaluations;
+    report(++result.evaluations);
     result.eps_curve.emplace_back(psi, samples.back().value);
     if (std::isfinite(samples.back().score) && (best < 0 || samples.back().score < samples[best].score)) best = k;
   }
   if (best < 0) {
     result.message = "no psi on the sampled curve gives a certificate";
+    report(budget);
     return result;
   }
   result.interior_minimum = best > 0 && best < N - 1 && std::isfinite(samples[best - 1].score) &&
@@ -57,11 +62,14 @@ PsiTuningResult Tune(const Evaluator& evaluate, double psi_max, const PsiTuningO
     PsiEvaluation best;
     double best_psi;
     int* evaluations;
-  } context{&evaluate, samples[best], result.eps_curve[best].first, &result.evaluations};
+    const std::function<void(int)>* report;
+  } context{&evaluate, samples[best], result.eps_curve[best].first, &result.evaluations, nullptr};
+  const std::function<void(int)> report_refinement = report;
+  context.report = &report_refinement;
   auto objective = [](unsigned, const double* x, double*, void* data) -> double {
     auto* ctx = static_cast<Context*>(data);
     PsiEvaluation e = (*ctx->evaluate)(x[0]);
-    ++*ctx->evaluations;
+    (*ctx->report)(++*ctx->evaluations);
     if (e.score < ctx->best.score) {
       ctx->best_psi = x[0];
       ctx->best = std::move(e);
@@ -86,6 +94,7 @@ PsiTuningResult Tune(const Evaluator& evaluate, double psi_max, const PsiTuningO
       status = std::string("NLopt stopped: ") + ex.what();
     }
   }
+  report(budget);
   result.ok = true;
   result.psi_best = context.best_psi;
   result.eps_best = context.best.value;

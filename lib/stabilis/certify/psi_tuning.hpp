@@ -17,6 +17,7 @@
 // on the bracket between its neighbours, in log ε (or −radius) for a well-scaled objective.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +41,9 @@ struct PsiTuningOptions {
   double xtol_rel = 1e-6;      // NLopt relative tolerance on ψ
   int max_evaluations = 100;   // NLopt evaluations of the refinement
   LyapunovOptions lyapunov;    // for the linear objective (the model objective uses its own options)
+  // Called after each evaluation with the evaluations so far and the budget, curve_points +
+  // max_evaluations; once more with done = budget at the end (the refinement may stop early).
+  std::function<void(int done, int budget)> progress;
 
   bool IsValid(std::string* error) const;
 };

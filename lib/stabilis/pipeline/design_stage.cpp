@@ -48,6 +48,9 @@ std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design:
   }
   if (std::string finding = EquilibriumFinding(p); !finding.empty()) warnings.push_back(std::move(finding));
   if (std::string finding = NonUniqueTrimFinding(p); !finding.empty()) warnings.push_back(std::move(finding));
+  if (std::string note = certify::MixedScaleNote(p.spec, p.point.x, CertificateSpecOf(p)); !note.empty()) {
+    warnings.push_back(std::move(note));
+  }
   return warnings;
 }
 
@@ -89,7 +92,7 @@ design::DesignOptions DesignOptionsFor(const LoadedPlant& p) {
 DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) {
   const auto controller = design::ReadControllerSpec(p.spec);
   if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section to design from");
-  certify::CertificateSpec cert_spec = certify::ReadCertificateSpec(p.spec);
+  certify::CertificateSpec cert_spec = CertificateSpecOf(p);
   if (request.psi > 0) cert_spec.psi = request.psi;
 
   design::DesignOptions options = DesignOptionsFor(p);
@@ -122,6 +125,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
     out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt, request.command));
+    out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
   }
   if (request.certificate && controller->sample_period > 0) {
     out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
@@ -170,10 +174,12 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     out += "certificate: certified — stabilis verify: " + certificate->verification + "\n";
     out += "  guarantee: " + report::GuaranteeHeadline(*certificate, p.spec) + "\n";
     out += "  formal: " + report::FormalNumbers(*certificate) + "\n";
+    if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
     out += "  " + certificate->message + "\n";
   } else if (certificate) {
     out += "certificate: " + certify::CertificateStatusToString(certificate->status) + " — " + certificate->message + "\n";
     out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";
+    if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
   }
   if (const std::optional<certify::SampledCertificate>& s = outcome.sampled) {
     out += fmt::format("sampled certificate (zero-order hold, Ts = {:.6g} {}): {}{}\n", s->sample_period, tu,

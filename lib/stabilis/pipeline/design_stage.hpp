@@ -41,7 +41,8 @@ struct DesignOutcome {
 // designer's (design::DesignWarnings: an unstable requested spectrum, a Schur-path placement and
 // the closed loop's Jordan structure), a controllable plant within √u·‖[A B]‖_F of an
 // uncontrollable one, an operating point that is not an equilibrium (saying whether the spec
-// declares it one) and a trim whose solution is not unique (point_findings.hpp).
+// declares it one), a trim whose solution is not unique (point_findings.hpp), and states whose
+// scales differ by 100× or more under S = I (certify::MixedScaleNote).
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design,
                                              const analysis::ControllabilityReport& controllability);
 

@@ -31,7 +31,14 @@ LoadedPlant LoadPlant(model::PlantSpec spec, bool require_trim_success) {
     throw InputError(p.spec.operating_point.where, p.point.trim.message);
   }
   p.lin = analysis::Linearize(*p.model, p.point);
+  if (!p.point.trim.attempted || p.point.trim.converged) CertificateSpecOf(p);  // `S: scaled` needs every scale
   return p;
+}
+
+certify::CertificateSpec CertificateSpecOf(const LoadedPlant& p) {
+  certify::CertificateSpec c = certify::ReadCertificateSpec(p.spec);
+  certify::ResolveCertificateSpec(p.spec, p.point.x, &c);
+  return c;
 }
 
 }  // namespace stabilis::pipeline

@@ -7,6 +7,7 @@
 
 #include "stabilis/analysis/linearization.hpp"
 #include "stabilis/analysis/operating_point.hpp"
+#include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
 
@@ -29,5 +30,10 @@ void CheckStageSections(const model::PlantSpec& spec);
 LoadedPlant LoadPlant(const std::string& spec_path, bool require_trim_success);
 // The same for a spec already parsed (e.g. from text).
 LoadedPlant LoadPlant(model::PlantSpec spec, bool require_trim_success);
+
+// The spec's certificate section at the plant's operating point (`S: scaled` resolved there).
+// @throws InputError at `S:` when a state has no scale (LoadPlant has checked this already for a
+// point that was found).
+certify::CertificateSpec CertificateSpecOf(const LoadedPlant& p);
 
 }  // namespace stabilis::pipeline

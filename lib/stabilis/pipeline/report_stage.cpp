@@ -68,7 +68,7 @@ report::PanelFigure TrajectoryFigure(const std::string& title, const std::vector
     const int c = static_cast<int>(i);
     report::PlotSpec panel;
     panel.ylabel = NameWithUnit(variables[i]);
-    panel.series.push_back(series(pc.nominal.trajectory, c, "PC", false));
+    panel.series.push_back(series(pc.nominal.trajectory, c, "proposed", false));
     if (smc) panel.series.push_back(series(smc->nominal.trajectory, c, "SMC", true));
     if (c < point.size()) panel.reference = report::PlotReference{variables[i].name + "*", point(c)};
     figure.panels.push_back(std::move(panel));
@@ -76,10 +76,15 @@ report::PanelFigure TrajectoryFigure(const std::string& title, const std::vector
   return figure;
 }
 
-std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<double> published) {
+// One row of the RMSE table; the "published" column only when the spec gives published values.
+std::string RmseRow(const char* who, const ControllerRuns& r, std::optional<double> published,
+                    bool with_published) {
   const auto& mc = r.monte_carlo.rmse;
-  return fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} ± {:.4f} | [{:.4f}, {:.4f}] | {} |\n", who, r.nominal.rmse,
-                     r.noise_free.rmse, mc.mean, mc.std, mc.min, mc.max, published ? fmt::format("{:.4f}", *published) : "—");
+  const std::string last =
+      with_published ? fmt::format(" {} |", published ? fmt::format("{:.4f}", *published) : "—")
+                     : "";
+  return fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} ± {:.4f} | [{:.4f}, {:.4f}] |{}\n", who,
+                     r.nominal.rmse, r.noise_free.rmse, mc.mean, mc.std, mc.min, mc.max, last);
 }
 
 std::string IntegratorName(sim::Integrator i) {
@@ -169,7 +174,7 @@ void CertificateSection(Page* page) {
   const certify::Certificate& c = *r.design.certificate;
   const VerifyStageResult& v = *r.verification;
   md += "\n## Guarantee\n\n" + Guarantee(r);
-  md += "### Certificate (Rubio 2018 Theorem 1, with DESIGN.md's region)\n\n";
+  md += "### Certificate of uniform ultimate boundedness\n\n";
   if (c.status == certify::Certificate::Status::kNoRegion) {
     // No level holds: δ̄, η, ε and the region were never set; what the scan found instead.
     md += fmt::format("| ψ | μ | φ | smallest η(c)/(φc) scanned | at level c | bound |\n"
@@ -178,15 +183,24 @@ void CertificateSection(Page* page) {
                       Num(c.psi), Num(c.mu), Num(c.phi), c.min_eta_ratio > 0 ? Num(c.min_eta_ratio) : "—",
                       c.min_eta_ratio > 0 ? Num(c.min_eta_ratio_c) : "—", certify::CertificateBoundToString(c.bound));
   } else {
-    md += fmt::format("| ψ | μ | φ | δ̄ | η | ε | region c | ball radius | finite time [{}] | attracting level | bound |\n"
-                      "|---|---|---|---|---|---|---|---|---|---|---|\n"
-                      "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
-                      r.plant.spec.time_unit, Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta),
-                      Num(c.eps), Num(c.region_c),
-                      Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
-                      certify::CertificateBoundToString(c.bound));
+    // Two bounds on ‖e‖², named apart (they were both "ε"): the level bound ε_c, the envelope's
+    // floor from t = 0 with δ̄ over all of Ω_c; the finite-time bound ε_T, its floor after the
+    // finite time T, inside the attracting level with δ̄ there.
+    md += fmt::format(
+        "| ψ | μ | φ | δ̄ | η | level bound ε_c | region c | ball radius | finite time T [{}] | "
+        "attracting level | finite-time bound ε_T | bound |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n\n",
+        r.plant.spec.time_unit, Num(c.psi), Num(c.mu), Num(c.phi), Num(c.delta_bar), Num(c.eta),
+        Num(c.eps), Num(c.region_c), Num(c.region_radius), Num(c.finite_time), Num(c.attracting_c),
+        Num(c.eps_attracting), certify::CertificateBoundToString(c.bound));
+    md += "Level bound: ‖e(t)‖² ≤ μ e^(−φt) ‖e(0)‖² + ε_c for every start in Ω_c = {eᵀRe ≤ c}. "
+          "Finite-time bound: after T, e is inside the attracting level a and "
+          "‖e(t)‖² ≤ μ e^(−φ(t−T)) ‖e(T)‖² + ε_T, so ‖e‖² ends below ε_T; the headline's ball after T "
+          "is √(a/λ_min(R)) ≥ √ε_T.\n\n";
   }
   md += "Status `" + certify::CertificateStatusToString(c.status) + "`: " + c.message + "\n\n";
+  if (!c.S_rule.empty()) md += "Shape: " + c.S_rule + " in A_CᵀR + RA_C + ψR = −S.\n\n";
   md += "How δ̄ was bounded: " + c.proof + "\n\n";
   md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n",
                     certify::verify::MethodToString(v.report.method),
@@ -202,12 +216,12 @@ void CertificateSection(Page* page) {
 
   const certify::PsiTuningResult& t = *r.eps_of_psi;
   report::PlotSpec plot;
-  plot.title = "certified ultimate bound eps(psi) (interval proof)";
+  plot.title = "certified finite-time bound eps_T(psi) (interval proof)";
   plot.xlabel = "psi";
-  plot.ylabel = "eps";
+  plot.ylabel = "eps_T";
   plot.log_y = true;
   report::PlotSeries series;
-  series.title = "eps";
+  series.title = "eps_T";
   int finite = 0;
   for (const auto& [psi, eps] : t.eps_curve) {
     series.x.push_back(psi);
@@ -215,18 +229,19 @@ void CertificateSection(Page* page) {
     finite += std::isfinite(eps);
   }
   plot.series.push_back(series);
-  md += "### ε(ψ)\n\n";
+  md += "### The finite-time bound ε_T(ψ)\n\n";
   if (finite > 0) {
     (*page->files)["eps_psi.svg"] = report::RenderSvg(plot);
-    md += "![eps(psi)](eps_psi.svg)\n\n";
+    md += "![eps_T(psi)](eps_psi.svg)\n\n";
   }
-  md += fmt::format("{} of {} sampled ψ in (0, ψ_max = {}) certify a region. {}\n\n", finite, t.eps_curve.size(),
-                    Num(t.psi_max),
-                    t.ok ? fmt::format("Best: ψ = {} with ε = {}{}.", Num(t.psi_best), Num(t.eps_best),
-                                       t.interior_minimum ? " (an interior minimum: Rubio's Remark 2 "
-                                                            "says ε falls as ψ grows, it does not)"
-                                                          : "")
-                         : "No ψ certifies a region with these gains and disturbance bounds.");
+  md += fmt::format(
+      "{} of {} sampled ψ in (0, ψ_max = {}) certify a region. {}\n\n", finite, t.eps_curve.size(),
+      Num(t.psi_max),
+      t.ok ? fmt::format("Best: ψ = {} with ε_T = {}{}.", Num(t.psi_best), Num(t.eps_best),
+                         t.interior_minimum ? " (an interior minimum: ε_T does not keep falling as "
+                                              "ψ grows towards ψ_max)"
+                                            : "")
+           : "No ψ certifies a region with these gains and disturbance bounds.");
   summary["psi_best"] = t.ok ? DoubleToJson(t.psi_best) : json(nullptr);
 }
 
@@ -319,7 +334,8 @@ void SimulationSection(Page* page) {
   ReportFiles& files = *page->files;
   files["simulation.json"] = s.document.dump(1) + "\n";
   const ControllerRuns* smc = s.baseline ? &*s.baseline : nullptr;
-  const std::string legend = smc ? " (PC solid, SMC dashed)" : " (PC)";
+  const std::string legend =
+      smc ? " (proposed solid, sliding-mode baseline dashed)" : " (proposed)";
   const model::PlantSpec& spec = r.plant.spec;
   files["states.svg"] = report::RenderPanelsSvg(
       TrajectoryFigure("states" + legend, spec.states, r.plant.point.x, spec.time_unit, s.proposed, smc, false));
@@ -341,10 +357,13 @@ void SimulationSection(Page* page) {
                     random ? fmt::format("seed {}; Monte Carlo over {} seeds", s.spec.seed, s.proposed.monte_carlo.runs)
                            : std::string("no disturbance, so one run (every seed would give the same)"));
   md += "![states](states.svg)\n\n![inputs](inputs.svg)\n\n";
-  md += "RMSE (eq. (58), √((1/T)∫‖x − x*‖²dt)):\n\n| controller | seed run | noise-free | Monte Carlo mean ± std | "
-        "[min, max] | published |\n|---|---|---|---|---|---|\n";
-  md += RmseRow("proposed (PC)", s.proposed, s.spec.published_proposed);
-  if (smc) md += RmseRow("sliding mode (SMC)", *smc, s.spec.published_baseline);
+  const bool published = s.spec.published_proposed || s.spec.published_baseline;
+  md += fmt::format(
+      "RMSE, √((1/T)∫‖x − x*‖²dt):\n\n| controller | seed run | noise-free | "
+      "Monte Carlo mean ± std | [min, max] |{}\n|---|---|---|---|---|{}\n",
+      published ? " published |" : "", published ? "---|" : "");
+  md += RmseRow("proposed", s.proposed, s.spec.published_proposed, published);
+  if (smc) md += RmseRow("sliding mode (SMC)", *smc, s.spec.published_baseline, published);
   if (!s.spec.published_source.empty()) md += "\nPublished values: " + s.spec.published_source + ".\n";
   if (!s.spec.published_note.empty()) md += "\n" + s.spec.published_note + "\n";
   md += "\n";
@@ -353,16 +372,22 @@ void SimulationSection(Page* page) {
     for (size_t k = 0; k < s.proposed.monte_carlo.rmse_per_run.size(); ++k) {
       wins += s.proposed.monte_carlo.rmse_per_run[k] < smc->monte_carlo.rmse_per_run[k];
     }
-    md += fmt::format("PC beats SMC on {} of {} seeds.\n\n", wins, s.proposed.monte_carlo.runs);
+    md += fmt::format("The proposed controller beats SMC on {} of {} seeds.\n\n", wins,
+                      s.proposed.monte_carlo.runs);
   }
   if (s.spec.published_proposed) {
     const double pub = *s.spec.published_proposed, free = s.proposed.noise_free.rmse;
     if (pub < free) {
-      md += fmt::format("**The published PC value {:.4f} is below the noise-free RMSE of these gains ({:.4f}).** "
-                        "The Monte Carlo minimum is {:.4f}.\n\n",
-                        pub, free, s.proposed.monte_carlo.rmse.min);
+      md += fmt::format(
+          "**The published value of the proposed controller {:.4f} is below the noise-free RMSE of "
+          "these gains ({:.4f}).** "
+          "The Monte Carlo minimum is {:.4f}.\n\n",
+          pub, free, s.proposed.monte_carlo.rmse.min);
     } else {
-      md += fmt::format("The published PC value {:.4f} lies above the noise-free RMSE ({:.4f}).\n\n", pub, free);
+      md += fmt::format(
+          "The published value of the proposed controller {:.4f} lies above the noise-free RMSE "
+          "({:.4f}).\n\n",
+          pub, free);
     }
   }
   const auto& m = s.proposed.nominal_metrics;
@@ -371,8 +396,10 @@ void SimulationSection(Page* page) {
                     m.settled ? Num(m.settling_time) + " " + spec.time_unit : "not reached",
                     m.overshoot_percent, Num(m.max_abs_u));
   if (m.claim_checked) {
-    md += fmt::format("Certificate along the run: max eᵀRe/c = {}, max ‖e‖²/(μe^(−φt)‖e(0)‖² + ε) = {}: the claim **{}**.\n\n",
-                      Num(m.max_region_level), Num(m.max_envelope_ratio), m.claim_held ? "held" : "was violated");
+    md += fmt::format(
+        "Certificate along the run: max eᵀRe/c = {}, max ‖e‖²/(μe^(−φt)‖e(0)‖² + ε_c) = {}: the "
+        "claim **{}**.\n\n",
+        Num(m.max_region_level), Num(m.max_envelope_ratio), m.claim_held ? "held" : "was violated");
   } else {
     md += "Certificate along the run: not checked — the design certifies no region, or x0 lies outside it.\n\n";
   }
@@ -405,26 +432,35 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
   const LoadedPlant& p = r.plant;
   DesignRequest design_request;
   design_request.command = request.command;
+  BeginStage(request.progress, "design and certificate");
   r.design = ComputeDesign(p, design_request);
   r.design_text = report::DesignArtifactToJson(r.design.artifact).dump(1) + "\n";
   if (r.design.certificate) {
     const certify::Certificate& c = *r.design.certificate;
     // The independent re-check runs on the design.json as written (its text), in memory.
+    BeginStage(request.progress, "independent verification");
     r.verification = VerifyDesignText(p.spec, r.design_text, "design.json");
     // ε(ψ): the interval-proved certificate over ψ ∈ (0, ψ_max).
-    const certify::CertificateSpec cs = certify::ReadCertificateSpec(p.spec);
+    const certify::CertificateSpec cs = CertificateSpecOf(p);
     certify::CertificateOptions search;
     search.psi = c.psi;
     search.eta_form = cs.eta_form;
     search.estimate = false;
     certify::PsiTuningOptions topt;
     topt.curve_points = 40;
+    if (request.progress) {
+      topt.progress = [&request](int done, int budget) { request.progress("eps_T(psi) scan", done, budget); };
+    }
     r.eps_of_psi = certify::TunePsi(MakeClosedLoopModel(p, r.design.design), cs.S, search, topt);
   }
   if (sim::ReadSimulationSpec(p.spec)) {
+    BeginStage(request.progress, "simulation");
     r.simulation = RunSimulations(p, r.design.artifact, {request.seeds, request.progress, request.command, {}});
   }
-  if (r.design.sampled) r.sampled_study = StudySampledLoop(p, r.design.artifact, *r.design.sampled);
+  if (r.design.sampled) {
+    BeginStage(request.progress, "sampled controller study");
+    r.sampled_study = StudySampledLoop(p, r.design.artifact, *r.design.sampled);
+  }
   return r;
 }
 

@@ -17,6 +17,7 @@
 #include "stabilis/model/spec.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/pipeline/plant.hpp"
+#include "stabilis/pipeline/progress.hpp"
 #include "stabilis/pipeline/report_files.hpp"
 #include "stabilis/pipeline/sampled_study.hpp"
 #include "stabilis/pipeline/simulate_stage.hpp"
@@ -26,7 +27,7 @@ namespace stabilis::pipeline {
 
 struct ReportRequest {
   int seeds = 0;  // Monte Carlo runs; ≤ 0: the spec's
-  std::function<void(const std::string& label, int done, int total)> progress;  // of the Monte Carlo
+  Progress progress;  // the stages (design, verify, the ε_T(ψ) scan, simulation, sampled study) and their steps
   std::string command;  // the command line, for the banner and the documents' generator field
 };
 

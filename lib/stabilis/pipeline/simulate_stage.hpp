@@ -12,6 +12,7 @@
 #include <string>
 
 #include "stabilis/pipeline/plant.hpp"
+#include "stabilis/pipeline/progress.hpp"
 #include "stabilis/report/design_json.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 #include "stabilis/sim/monte_carlo.hpp"
@@ -64,8 +65,9 @@ struct SimulateRequest {
   // Monte Carlo runs; ≤ 0: the spec's monte_carlo count. Without any disturbance (both channels
   // inactive) every seed gives the same run, and the Monte Carlo is one run whatever is asked.
   int runs = 0;
-  // Called after each Monte Carlo run with a label ("proposed (Monte Carlo)"), runs done and total.
-  std::function<void(const std::string& label, int done, int total)> progress;
+  // Called after each Monte Carlo run with a label ("proposed (Monte Carlo)"), runs done and total
+  // (progress.hpp).
+  Progress progress;
   std::string command;  // the command line, for simulation.json's generator field
   // Replaces the simulation section's x0 / t_final; simulation.json's setup holds the values used
   // and `overridden` the spec's values they replaced.

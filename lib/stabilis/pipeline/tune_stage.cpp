@@ -22,7 +22,7 @@ namespace stabilis::pipeline {
 TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   auto controller = design::ReadControllerSpec(p.spec);
   if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section");
-  const certify::CertificateSpec cert_spec = certify::ReadCertificateSpec(p.spec);
+  const certify::CertificateSpec cert_spec = CertificateSpecOf(p);
   const bool pick = request.parameter == TuneParameter::kEigenvalues;
   if (pick) controller->mode = design::DesignMode::kPick;  // keeps the spec's pick options if it had them
 
@@ -50,7 +50,11 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     // searching, then certify the chosen ψ with the estimate too.
     certify::CertificateOptions search = copt;
     search.estimate = false;
+    if (request.progress) {
+      topt.progress = [&request](int done, int budget) { request.progress("tune psi", done, budget); };
+    }
     out.psi = certify::TunePsi(cl, cert_spec.S, search, topt);
+    BeginStage(request.progress, "certify the chosen psi");
     const certify::PsiTuningResult& r = *out.psi;
     tuning.param = "psi";
     tuning.objective = certify::PsiObjectiveToString(topt.objective);
@@ -70,6 +74,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   } else {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
+  if (out.certificate) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
   // A sampled controller's tuned design carries its sampled certificate, as `design` writes it.
   if (controller->sample_period > 0) {
     out.sampled = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, controller->sample_period,
@@ -99,6 +104,7 @@ SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& p, const SamplePerio
   const double start = controller->sample_period > 0 ? controller->sample_period : 0.1 / std::max(fastest, 1e-12);
   certify::SampledCertificateOptions options;
   options.time_unit = p.spec.time_unit;
+  BeginStage(request.progress, "largest certified sample period (bisection)");
   const certify::SampledCertificate first = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, start, options);
   out.largest_sample_period = first.largest_sample_period;
   nlohmann::json curve = nlohmann::json::array();
@@ -110,6 +116,7 @@ SamplePeriodTuneOutcome TuneSamplePeriod(const LoadedPlant& p, const SamplePerio
     for (int k = 1; k <= points; ++k) {
       const double Ts = out.largest_sample_period * k / points;
       const certify::SampledCertificate s = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, Ts, options);
+      if (request.progress) request.progress("sample periods", k, points);
       SamplePeriodPoint pt;
       pt.sample_period = Ts;
       pt.status = certify::SampledStatusToString(s.status);
@@ -170,12 +177,19 @@ std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spe
   const report::TuningRecord& tuning = *outcome.artifact.tuning;
   std::string out = fmt::format("tune {} of {}\n", tuning.param, spec_name);
   if (tuning.param == "psi") {
-    out += fmt::format("  {}: psi = {:.6g} (psi_max = {:.6g}), objective {:.6g}; {} evaluations by {}\n",
-                       tuning.objective, tuning.psi_best, tuning.psi_max, tuning.objective_best, tuning.evaluations,
-                       tuning.optimizer);
-    out += std::string("  ") + (tuning.interior_minimum
-                                    ? "the optimum is interior: eps(psi) does not shrink all the way to psi_max"
-                                    : "the optimum is at an end of the range") + "\n";
+    // The objective by its name: the finite-time bound ε_T (ε at the attracting level, which
+    // ‖e‖² stays below after the finite time), or the region's ball radius.
+    const bool region =
+        tuning.objective == certify::PsiObjectiveToString(certify::PsiObjective::kMaximizeRegion);
+    const std::string quantity = region ? "region radius" : "finite-time bound eps_T";
+    out += fmt::format("  {}: psi = {:.6g} (psi_max = {:.6g}), {} {:.6g}; {} evaluations by {}\n",
+                       tuning.objective, tuning.psi_best, tuning.psi_max, quantity,
+                       tuning.objective_best, tuning.evaluations, tuning.optimizer);
+    out += std::string("  ") +
+           (tuning.interior_minimum ? "the optimum is interior: the " + quantity +
+                                          " does not improve all the way to psi_max"
+                                    : "the optimum is at an end of the range") +
+           "\n";
     out += "  " + tuning.message + "\n";
   } else {
     out += fmt::format("  {} by {}: {:.6g} -> {:.6g} in {} evaluations\n", tuning.objective, tuning.optimizer,

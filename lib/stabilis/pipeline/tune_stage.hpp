@@ -23,6 +23,7 @@
 #include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/plant.hpp"
+#include "stabilis/pipeline/progress.hpp"
 #include "stabilis/report/design_json.hpp"
 
 namespace stabilis::pipeline {
@@ -33,6 +34,7 @@ struct TuneRequest {
   TuneParameter parameter = TuneParameter::kPsi;
   certify::PsiObjective objective = certify::PsiObjective::kMinimizeEps;  // for kPsi
   std::string command;  // the command line, for design.json's generator field
+  Progress progress;    // kPsi: each ψ evaluation (progress.hpp)
 };
 
 struct TuneOutcome {
@@ -58,6 +60,7 @@ std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spe
 struct SamplePeriodTuneRequest {
   int points = 16;       // periods largest/points, 2·largest/points, …, largest (≥ 3)
   std::string command;   // for sample_period_tuning.json's generator field
+  Progress progress;     // the bisection, then each period of the curve (progress.hpp)
 };
 struct SamplePeriodPoint {
   double sample_period = 0;

@@ -352,6 +352,7 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
   c.psi_max = r.Double("psi_max", 0);
   c.R = r.Matrix("R");
   c.S = r.Matrix("S");
+  c.S_rule = r.String("S_rule", "");
   c.lambda_min_R = r.Double("lambda_min_R");
   c.lambda_max_R = r.Double("lambda_max_R");
   c.mu = r.Double("mu");
@@ -571,6 +572,7 @@ json CertificateToJson(const certify::Certificate& c) {
               {"psi_max", DoubleToJson(c.psi_max)},
               {"R", MatrixToJson(c.R)},
               {"S", MatrixToJson(c.S)},
+              {"S_rule", c.S_rule},
               {"lambda_min_R", DoubleToJson(c.lambda_min_R)},
               {"lambda_max_R", DoubleToJson(c.lambda_max_R)},
               {"mu", DoubleToJson(c.mu)},

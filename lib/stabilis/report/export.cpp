@@ -88,9 +88,13 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
   if (!c.present) {
     s += line + "certificate: none (the design was made without one).\n";
   } else {
-    s += line + fmt::format("certificate (Rubio 2018 Theorem 1): {}{}\n", c.status,
-                            c.certified ? "" : " -- NOT CERTIFIED, the numbers below prove nothing");
-    s += line + fmt::format("  psi = {:.6g}, mu = {:.6g}, phi = {:.6g}, eps = {:.6g}\n", c.psi, c.mu, c.phi, c.eps);
+    s +=
+        line + fmt::format("certificate of uniform ultimate boundedness: {}{}\n", c.status,
+                           c.certified ? "" : " -- NOT CERTIFIED, the numbers below prove nothing");
+    s += line + fmt::format(
+                    "  psi = {:.6g}, mu = {:.6g}, phi = {:.6g}, level bound eps_c = {:.6g} "
+                    "(|e(t)|^2 <= mu exp(-phi t) |e(0)|^2 + eps_c in the region)\n",
+                    c.psi, c.mu, c.phi, c.eps);
     s += line + fmt::format("  region: e' R e <= c = {:.6g} (contains the ball |e| <= {:.6g}), e = x - x_star\n",
                             c.c, c.radius);
     s += line + "  bound on the remainder: " + c.bound +
@@ -153,7 +157,7 @@ std::string CHeader(const ExportInput& in) {
   s += "  double sample_period;  /* s, 0 = continuous */\n";
   s += fmt::format("  const char* state_names[{}];\n  const char* input_names[{}];\n", n, m);
   s += "  int certified;         /* 1: the numbers below hold on the region (re-check with stabilis verify) */\n";
-  s += "  double psi, mu, phi, eps, region_c, region_radius;\n";
+  s += "  double psi, mu, phi, eps, region_c, region_radius;  /* eps: the level bound eps_c */\n";
   s += "} " + type + ";\n\n";
   s += "static const " + type + " stabilis_" + id + " = {\n";
   s += "  " + Matrix(d.controller.K, false, "  ") + ",\n";

@@ -51,10 +51,13 @@ std::string GuaranteeMarkdown(const certify::Certificate& c, const model::PlantS
 
 std::string FormalNumbers(const certify::Certificate& c) {
   if (!c.certified) return fmt::format("psi = {}, mu = {}, phi = {} (no region)", G(c.psi), G(c.mu), G(c.phi));
-  return fmt::format("psi = {}, mu = {}, phi = {}, delta_bar = {}, eta = {}, eps = {} (||e||^2 <= mu e^(-phi t) "
-                     "||e(0)||^2 + eps), Omega_c = {{e'Re <= {}}}, attracting level {}, eps there {}",
-                     G(c.psi), G(c.mu), G(c.phi), G(c.delta_bar), G(c.eta), G(c.eps), G(c.region_c), G(c.attracting_c),
-                     G(c.eps_attracting));
+  return fmt::format(
+      "psi = {}, mu = {}, phi = {}, delta_bar = {}, eta = {}, level bound eps_c = {} (||e||^2 <= "
+      "mu "
+      "e^(-phi t) ||e(0)||^2 + eps_c), Omega_c = {{e'Re <= {}}}, attracting level {}, finite-time "
+      "bound eps_T = {} (||e||^2 <= eps_T after the finite time)",
+      G(c.psi), G(c.mu), G(c.phi), G(c.delta_bar), G(c.eta), G(c.eps), G(c.region_c),
+      G(c.attracting_c), G(c.eps_attracting));
 }
 
 }  // namespace stabilis::report
