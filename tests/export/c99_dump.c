@@ -25,5 +25,13 @@ int main(void) {
   dump("certificate", certificate, 6);
   printf("certified %d\n", p->certified);
   printf("names %s %s\n", p->state_names[0], p->input_names[2]);
+  {
+    /* The period check the C++ runtime makes (roundtrip_test.cpp asks it the same). */
+    const double ts = p->sample_period;
+    const double elapsed[6] = {ts, ts * (1 + 5e-4), ts * (1 - 5e-4), ts * 1.01, 0.0, ts * 0.5};
+    printf("period_ok");
+    for (i = 0; i < 6; ++i) printf(" %d", stabilis_fuel_cell_embedded_period_ok(elapsed[i], 1e-3));
+    printf("\n");
+  }
   return 0;
 }

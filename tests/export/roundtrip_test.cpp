@@ -87,7 +87,7 @@ TEST(ExportRoundTrip, CHeaderHoldsTheSameDoubles) {
   while (fgets(buffer.data(), buffer.size(), pipe.get())) out += buffer.data();
   std::istringstream lines(out);
   std::string line;
-  int k_row = 0;
+  int k_row = 0, period_lines = 0;
   while (std::getline(lines, line)) {
     std::istringstream words(line);
     std::string name;
@@ -115,9 +115,23 @@ TEST(ExportRoundTrip, CHeaderHoldsTheSameDoubles) {
       EXPECT_EQ(line, "certified 1");
     } else if (name == "names") {
       EXPECT_EQ(line, "names x1 u3");
+    } else if (name == "period_ok") {
+      // The C header's period test agrees with the C++ runtime's refusal, call by call.
+      const double ts = p.sample_period;
+      const double elapsed[6] = {ts, ts * (1 + 5e-4), ts * (1 - 5e-4), ts * 1.01, 0.0, ts * 0.5};
+      std::string expected = "period_ok";
+      for (double e : elapsed) {
+        gen::Controller c(gen::kParams);
+        double x[gen::kStates] = {}, u[gen::kInputs] = {};
+        expected += (c.update(x, u, e) & stabilis::runtime::kFaultWrongPeriod) ? " 0" : " 1";
+      }
+      EXPECT_EQ(line, expected);
+      EXPECT_EQ(line, "period_ok 1 1 1 0 0 0");
+      ++period_lines;
     }
   }
   EXPECT_EQ(k_row, gen::kInputs);
+  EXPECT_EQ(period_lines, 1);
 }
 
 TEST(ExportRoundTrip, BothPathsDriveTheSameCommands) {

@@ -77,7 +77,8 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
   s += line + "design:  sha256 " + in.design_sha256 + "\n";
   s += line + "spec:    " + d.spec.file + " (" + d.spec.name + "), sha256 " + d.spec.sha256 + "\n";
   s += line + "law:     u = u_star - K (x - x_star), clipped to [u_min, u_max], then |du/dt| <= rate_limit\n";
-  s += line + "         (per sample of sample_period s; 0 = continuous); non-finite x: hold the last command.\n";
+  s += line + "         (per sample of sample_period " + d.spec.time_unit +
+       "; 0 = continuous); non-finite x: hold the last command.\n";
   if (!d.controller.accepted) {
     // Only `stabilis export --force` gets here: say so where the gains are read.
     std::string reason = d.controller.message.empty() ? std::string("no reason recorded") : d.controller.message;
@@ -153,8 +154,9 @@ std::string CHeader(const ExportInput& in) {
   s += "typedef struct {\n";
   s += fmt::format("  double K[{}][{}];      /* u = u_star - K (x - x_star) */\n", m, n);
   s += fmt::format("  double x_star[{}];\n  double u_star[{}];\n", n, m);
-  s += fmt::format("  double u_min[{0}];\n  double u_max[{0}];\n  double rate_limit[{0}]; /* units/s */\n", m);
-  s += "  double sample_period;  /* s, 0 = continuous */\n";
+  s += fmt::format("  double u_min[{0}];\n  double u_max[{0}];\n  double rate_limit[{0}]; /* units/{1} */\n", m,
+                   d.spec.time_unit);
+  s += "  double sample_period;  /* " + d.spec.time_unit + ", 0 = continuous */\n";
   s += fmt::format("  const char* state_names[{}];\n  const char* input_names[{}];\n", n, m);
   s += "  int certified;         /* 1: the numbers below hold on the region (re-check with stabilis verify) */\n";
   s += "  double psi, mu, phi, eps, region_c, region_radius;  /* eps: the level bound eps_c */\n";
@@ -169,7 +171,18 @@ std::string CHeader(const ExportInput& in) {
   s += fmt::format("  {},\n", c.certified ? 1 : 0);
   s += "  " + Number(c.psi, false) + ", " + Number(c.mu, false) + ", " + Number(c.phi, false) + ", " +
        Number(c.eps, false) + ", " + Number(c.c, false) + ", " + Number(c.radius, false) + "\n";
-  s += "};\n\n#endif\n";
+  s += "};\n\n";
+  // The C++ runtime refuses a call at another period (StateFeedback::update, kFaultWrongPeriod);
+  // a C firmware has only this data, so the header gives it the same test.
+  s += "/* 1 when a call `elapsed` " + d.spec.time_unit +
+       " after the previous one is at the period the sampled certificate\n"
+       " * holds for: |elapsed - sample_period| <= tolerance * sample_period (the C++ runtime's test, with\n"
+       " * its default tolerance 1e-3); else 0, and the firmware should hold the last command. Always 1\n"
+       " * for a continuous design (sample_period 0). */\n";
+  s += "static inline int stabilis_" + id + "_period_ok(double elapsed, double tolerance) {\n";
+  s += "  const double ts = stabilis_" + id + ".sample_period;\n";
+  s += "  return ts <= 0 || (isfinite(elapsed) && elapsed - ts <= tolerance * ts && ts - elapsed <= tolerance * ts);\n";
+  s += "}\n\n#endif\n";
   return s;
 }
 
