@@ -174,6 +174,14 @@ TEST_F(DesignVerify, SampledFuelCellIsCertifiedAndItsPeriodTunable) {
   ASSERT_EQ(tuning["curve"].size(), 5u);
   for (const auto& pt : tuning["curve"]) EXPECT_EQ(pt["status"], "certified") << pt.dump();
   EXPECT_TRUE(fs::exists(Path("t/sample_period.svg")));
+  // tune --param psi tunes ψ for the gains design ships (the spec's certified pick), so its design
+  // keeps the sampled certificate; it used to re-design K without the pick, too fast for 0.2 ms.
+  const RunResult tp = RunStabilis("tune --json --param psi " + Problem("fuel_cell_embedded.yaml"));
+  ASSERT_EQ(tp.exit_code, 0) << tp.err;
+  const nlohmann::json tuned = nlohmann::json::parse(tp.out);
+  EXPECT_EQ(tuned["controller"]["K"], doc["controller"]["K"]);
+  EXPECT_EQ(tuned["sampled_certificate"]["status"], "certified");
+  EXPECT_EQ(tuned["certificate"]["status"], "certified");
   // Beyond the largest certified period nothing is claimed.
   std::string spec = testing::Slurp(Problem("fuel_cell_embedded.yaml"));
   spec.replace(spec.find("sample_period: 2e-4"), 19, "sample_period: 2e-3");

@@ -27,7 +27,16 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   if (pick) controller->mode = design::DesignMode::kPick;  // keeps the spec's pick options if it had them
 
   TuneOutcome out;
-  out.design = design::DesignController(*controller, p.lin.A, p.lin.B, DesignOptionsFor(p));
+  if (pick) {
+    out.design = design::DesignController(*controller, p.lin.A, p.lin.B, DesignOptionsFor(p));
+  } else {
+    // ψ is tuned for the gains `design` ships: a spec's certified pick (controller.pick with a
+    // certified objective) included, which DesignController alone does not run.
+    DesignRequest design_request;
+    design_request.certificate = false;
+    design_request.command = request.command;
+    out.design = ComputeDesign(p, design_request).design;
+  }
   const design::Design& d = out.design;
   report::TuningRecord tuning;
   if (pick) {
