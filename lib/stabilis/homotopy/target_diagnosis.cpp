@@ -96,6 +96,7 @@ TargetDiagnosis DiagnoseTarget(const HomotopyProblem& problem, const Eigen::Vect
     throw PreconditionError("DiagnoseTarget: the target needs one value per state of the spec");
   }
   TargetDiagnosis d;
+  d.options = options;
   d.x = x_target;
   d.y_ref = problem.settings.y_ref;
   const int m = problem.model.m();

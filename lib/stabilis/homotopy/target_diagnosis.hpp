@@ -70,6 +70,7 @@ struct TargetDiagnosis {
   // are exactly zero at x* (e.g. theta_dot for the ball and beam); empty when none is exactly 0.
   std::vector<GiNaC::ex> vanishing_factors;
   std::string message;  // kNotEvaluable: why
+  TargetDiagnosisOptions options;  // what it was judged with
 
   bool singular() const { return status == TargetStatus::kSingular; }
   int m() const { return static_cast<int>(y_ref.size()); }

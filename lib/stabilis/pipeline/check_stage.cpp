@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "stabilis/design/designer.hpp"
+#include "stabilis/pipeline/homotopy_target.hpp"
 #include "stabilis/pipeline/point_findings.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
@@ -110,10 +111,15 @@ bool CheckResult::undeclared_non_equilibrium() const {
   return !trim_failed() && EquilibriumStatusOf(plant) == EquilibriumStatus::kUndeclaredNonEquilibrium;
 }
 
+bool CheckResult::homotopy_target_unreachable() const {
+  return homotopy_target && TargetUnreachable(*homotopy_target);
+}
+
 CheckResult CheckPlant(model::PlantSpec spec) {
-  CheckResult r{LoadPlant(std::move(spec), false), {}, {}};
+  CheckResult r{LoadPlant(std::move(spec), false), {}, {}, {}};
   r.spectrum = analysis::ComputeSpectrum(r.plant.lin.A);
   r.controllability = analysis::AnalyzeControllability(r.plant.lin.A, r.plant.lin.B);
+  if (r.plant.homotopy) r.homotopy_target = DiagnoseHomotopyTarget(*r.plant.homotopy, r.plant.point);
   return r;
 }
 
@@ -210,6 +216,7 @@ nlohmann::json CheckToJson(const CheckResult& check, const CheckRendering& rende
     const std::string words = CheckUncontrollableWords(check);
     doc["controllability"]["explanation"] = words.empty() ? "" : words.substr(2);
   }
+  if (check.homotopy_target) doc["homotopy_target"] = TargetDiagnosisToJson(*check.homotopy_target, *check.plant.homotopy);
   return doc;
 }
 
@@ -253,6 +260,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
                          ? "NOT an equilibrium, as the spec declares (the remainder δ keeps f(x*, u*))"
                          : "NOT an equilibrium (the remainder δ keeps f(x*, u*))");
   for (const PointFinding& f : PointFindings(check)) out += (f.warning ? "  WARNING: " : "  note: ") + f.text + "\n";
+  if (check.homotopy_target) out += "\n" + TargetDiagnosisToText(*check.homotopy_target, *check.plant.homotopy);
   out += fmt::format("\nlinearization ({}):\n", lin.exact ? "exact, rational entries" : "exact symbolic, evaluated");
   out += "  A = ∂f/∂x(x*, u*)\n" + FormatMatrix(lin.A, "    ");
   out += "  B = ∂f/∂u(x*, u*)\n" + FormatMatrix(lin.B, "    ");
@@ -273,6 +281,10 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
   if (check.undeclared_non_equilibrium()) {
     out += "verdict: NOT an equilibrium, and the spec does not declare a non-equilibrium (see the WARNING "
            "above); add 'equilibrium: false' under operating_point if that is meant\n";
+  }
+  if (check.homotopy_target_unreachable()) {
+    out += "verdict: the homotopy controller cannot come to rest at the target (see the WARNING under "
+           "'homotopy target')\n";
   }
   return out;
 }

@@ -8,10 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <string>
 
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/analysis/spectrum.hpp"
+#include "stabilis/homotopy/target_diagnosis.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/pipeline/plant.hpp"
 
@@ -21,13 +23,23 @@ struct CheckResult {
   LoadedPlant plant;  // the trim need not have converged: see trim_failed()
   analysis::Spectrum spectrum;  // of A
   analysis::ControllabilityReport controllability;
+  // A homotopy spec's target (homotopy_target.hpp): the rank of the decoupling matrix at the
+  // operating point; absent for other specs and when the trim failed.
+  std::optional<homotopy::TargetDiagnosis> homotopy_target;
 
   bool trim_failed() const { return plant.point.trim.attempted && !plant.point.trim.converged; }
   // f(x*, u*) ≠ 0 at a point that was found, and the spec does not declare a non-equilibrium
   // (operating_point.equilibrium: false): see point_findings.hpp for what it costs.
   bool undeclared_non_equilibrium() const;
-  // Controllable at an operating point that was found and is what the spec says it is.
-  bool ok() const { return !trim_failed() && !undeclared_non_equilibrium() && controllability.controllable; }
+  // A homotopy spec whose target the homotopy controller cannot come to rest at (its decoupling
+  // matrix is singular or undefined there): a negative verdict, like an uncontrollable plant.
+  bool homotopy_target_unreachable() const;
+  // Controllable at an operating point that was found and is what the spec says it is, and, for a
+  // homotopy spec, a target its controller can come to rest at.
+  bool ok() const {
+    return !trim_failed() && !undeclared_non_equilibrium() && controllability.controllable &&
+           !homotopy_target_unreachable();
+  }
 };
 
 // @throws InputError for a bad spec (any section), before anything is computed.

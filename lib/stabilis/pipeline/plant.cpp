@@ -1,5 +1,6 @@
 #include "stabilis/pipeline/plant.hpp"
 
+#include <memory>
 #include <utility>
 
 #include "stabilis/certify/certificate_spec.hpp"
@@ -13,17 +14,19 @@ LoadedPlant LoadPlant(const std::string& spec_path, bool require_trim_success) {
   return LoadPlant(model::ReadPlantSpec(spec_path), require_trim_success);
 }
 
-void CheckStageSections(const model::PlantSpec& spec) {
+std::shared_ptr<const homotopy::HomotopyProblem> CheckStageSections(const model::PlantSpec& spec) {
   design::ReadControllerSpec(spec);
   certify::ReadCertificateSpec(spec);
   sim::ReadSimulationSpec(spec);
   sim::ReadBaselineSpec(spec);
-  if (homotopy::IsHomotopySpec(spec)) homotopy::LoadHomotopyProblem(spec);
+  if (!homotopy::IsHomotopySpec(spec)) return nullptr;
+  return std::make_shared<const homotopy::HomotopyProblem>(homotopy::LoadHomotopyProblem(spec));
 }
 
 LoadedPlant LoadPlant(model::PlantSpec spec, bool require_trim_success) {
-  CheckStageSections(spec);
+  std::shared_ptr<const homotopy::HomotopyProblem> problem = CheckStageSections(spec);
   LoadedPlant p;
+  p.homotopy = std::move(problem);
   p.spec = std::move(spec);
   p.model = std::make_unique<model::PlantModel>(p.spec);
   p.point = analysis::FindOperatingPoint(p.spec, *p.model);

@@ -7,6 +7,7 @@
 
 #include "stabilis/analysis/linearization.hpp"
 #include "stabilis/analysis/operating_point.hpp"
+#include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/model/spec.hpp"
 
@@ -17,12 +18,16 @@ struct LoadedPlant {
   std::unique_ptr<model::PlantModel> model;
   analysis::OperatingPoint point;
   analysis::Linearization lin;
+  // A homotopy spec's problem (homotopy::IsHomotopySpec), as CheckStageSections loaded it; null
+  // for any other spec.
+  std::shared_ptr<const homotopy::HomotopyProblem> homotopy;
 };
 
 // Reads every later stage's section the spec has (controller, certificate, simulation, baseline;
 // homotopy and scenarios through homotopy::LoadHomotopyProblem) so that a mistake in any of them is reported before anything is computed, whichever command
-// runs. @throws InputError with the first problem's position.
-void CheckStageSections(const model::PlantSpec& spec);
+// runs. Returns the homotopy problem of a homotopy spec (null for any other), so that it is loaded
+// once. @throws InputError with the first problem's position.
+std::shared_ptr<const homotopy::HomotopyProblem> CheckStageSections(const model::PlantSpec& spec);
 
 // CheckStageSections, then the operating point (trim) and the linearization.
 // @throws InputError for a bad spec, and when trim fails (there is no point to design at).
