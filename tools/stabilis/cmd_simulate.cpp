@@ -10,6 +10,8 @@
 // For a homotopy spec (a `homotopy` section and no `controller`): the spec's scenarios
 // (homotopy/scenario_spec.hpp), continuous and sampled, written as DIR/simulation.json
 // (report/homotopy_runs_json.hpp) and DIR/SCENARIO.csv; exit 1 when a must_arrive scenario fails.
+// The target's diagnosis (pipeline/homotopy_target.hpp) is printed first, and is simulation.json's
+// "target"; it does not change the exit code, which the runs decide.
 #include <fmt/core.h>
 
 #include <iostream>
@@ -19,6 +21,7 @@
 #include "cli.hpp"
 #include "pipeline.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/pipeline/homotopy_target.hpp"
 #include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/homotopy/scenario_run.hpp"
 #include "stabilis/report/homotopy_runs_json.hpp"
@@ -54,8 +57,10 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
                      "a homotopy spec's starts and durations are part of its scenarios");
   }
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(spec);
+  const std::optional<homotopy::TargetDiagnosis> target = pipeline::DiagnoseHomotopyTarget(problem);
   const std::vector<homotopy::ScenarioResult> results = homotopy::RunScenarios(problem);
-  const nlohmann::json doc = report::HomotopySimulationToJson(problem, results);
+  nlohmann::json doc = report::HomotopySimulationToJson(problem, results);
+  if (target) doc["target"] = pipeline::TargetDiagnosisToJson(*target, problem);
   bool ok = true;
   for (const auto& r : results) ok = ok && r.ok();
   if (!args.out_dir.empty()) {
@@ -67,7 +72,8 @@ int RunHomotopySimulate(const SimulateArgs& args, const model::PlantSpec& spec) 
     PrintJson(doc);
     return ok ? kSuccess : kNegativeVerdict;
   }
-  std::string text = fmt::format("scenarios of {}:\n", spec.name);
+  std::string text = target ? pipeline::TargetDiagnosisToText(*target, problem) + "\n" : std::string();
+  text += fmt::format("scenarios of {}:\n", spec.name);
   for (const auto& r : results) {
     const auto& j = doc["scenarios"][r.scenario->name];
     text += fmt::format("  {:<28} {:<10} {:<20} {}{}\n", r.scenario->name, j["simulator"].get<std::string>(),
