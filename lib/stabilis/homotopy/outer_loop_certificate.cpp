@@ -124,13 +124,19 @@ OuterLoopCertificate CertifyOuterLoop(const HomotopyProblem& problem, double psi
   return out;
 }
 
+const char* OuterLoopCertificateScope() {
+  return "it covers the ζ dynamics only (the output-error chain H, H', …, H^(r−1) of the outer loop), not the "
+         "state x nor the zero dynamics: it does not say that a run is fine";
+}
+
 std::string OuterLoopCertificate::BriefReport() const {
   if (!certified()) {
     return "outer loop not certified: " +
-           (certificate.certified ? verification.BriefReport() : certificate.message);
+           (certificate.certified ? verification.BriefReport() : certificate.message) + "; " +
+           OuterLoopCertificateScope();
   }
-  return fmt::format("outer loop certified: ‖ζ(t)‖² ≤ {:.6g} e^(−{:.6g} t) ‖ζ(0)‖² (ψ = {:.6g}, {})", certificate.mu,
-                     certificate.phi, certificate.psi, verification.BriefReport());
+  return fmt::format("outer loop certified: ‖ζ(t)‖² ≤ {:.6g} e^(−{:.6g} t) ‖ζ(0)‖² (ψ = {:.6g}, {}); {}", certificate.mu,
+                     certificate.phi, certificate.psi, verification.BriefReport(), OuterLoopCertificateScope());
 }
 
 }  // namespace stabilis::homotopy

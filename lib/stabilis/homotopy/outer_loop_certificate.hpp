@@ -19,7 +19,9 @@
 // design.json).
 //
 // What it does not say: anything about x (the zero dynamics and the path of λ are not part of
-// this loop), or about the sampled controller, whose hold breaks H^(r) = v by O(Ts).
+// this loop), or about the sampled controller, whose hold breaks H^(r) = v by O(Ts). A run can
+// diverge while this certificate holds (the ball and beam: H^(r) = v holds along the law while
+// x leaves), so every verdict of it is printed with OuterLoopCertificateScope() in the same line.
 #pragma once
 
 #include <string>
@@ -37,8 +39,14 @@ struct OuterLoopCertificate {
   certify::Certificate certificate;                 // rounded outward
   certify::verify::VerificationReport verification;  // of the rounded numbers
   bool certified() const { return certificate.certified && verification.verified(); }
+  // One line: the verdict, with OuterLoopCertificateScope() in it.
   std::string BriefReport() const;
 };
+
+// What the outer loop's certificate covers, as one clause to print beside its verdict: the ζ
+// (output-error chain) dynamics only, not the state x nor the zero dynamics, so that VERIFIED is
+// never read as "the runs are fine".
+const char* OuterLoopCertificateScope();
 
 // A_C of the outer loop: one companion block per output, coefficients c_0 … c_{r_j−1} (with
 // k_I > 0: (k_I, c_0, …, c_{r_j−1}), one more state per output).

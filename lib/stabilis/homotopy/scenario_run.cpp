@@ -97,6 +97,20 @@ bool ScenarioResult::ok() const {
   return sampled && sampled->arrived && sampled->status == SampledRunStatus::kCompleted;
 }
 
+bool ScenarioResult::failed() const {
+  if (!ok()) return true;
+  if (sampled) return sampled->status != SampledRunStatus::kCompleted;
+  if (!continuous) return false;
+  switch (continuous->status) {
+    case HomotopyRunStatus::kArrived:
+    case HomotopyRunStatus::kCompleted:
+    case HomotopyRunStatus::kNotArrivedInTime:
+      return false;
+    default:
+      return true;
+  }
+}
+
 HomotopyRunOptions ContinuousOptions(const HomotopyProblem& problem, const Scenario& scenario) {
   HomotopyRunOptions o = RunOptionsFromSpec(problem);
   o.t_final = scenario.duration;

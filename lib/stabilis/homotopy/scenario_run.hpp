@@ -37,6 +37,11 @@ struct ScenarioResult {
   bool arrived() const;
   // Passes its must_arrive (always true without one).
   bool ok() const;
+  // The run failed: it diverged, its integrator or its control law failed, λ stalled or fell back
+  // to 0, or it missed its must_arrive (!ok()). A run that ended on time with λ still moving
+  // (not_arrived_in_time) and was not asked to arrive has not failed. What every verdict near the
+  // runs (the outer-loop certificate's) must be read against.
+  bool failed() const;
 };
 
 // Continuous-run options of a scenario (the spec's defaults where it says nothing).

@@ -15,6 +15,7 @@
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/homotopy/sampled_simulation.hpp"
 #include "stabilis/model/plant_model.hpp"
+#include "stabilis/pipeline/homotopy_target.hpp"
 #include "stabilis/report/homotopy_design_json.hpp"
 #include "stabilis/report/homotopy_runs_json.hpp"
 #include "stabilis/report/json_values.hpp"
@@ -270,28 +271,65 @@ void ControllerSection(Context* c) {
   (*c->summary)["alpha_spec"] = DoubleToJson(hs.alpha);
 }
 
-// The outer loop's certificate (homotopy/outer_loop_certificate.hpp).
+// "scenario `homotopy` (continuous, homotopy controller): `diverged`, stopped at t = 1.37 s — …", for
+// a run that failed (homotopy::ScenarioResult::failed).
+std::string FailedRunLine(const hm::ScenarioResult& r, const std::string& tu) {
+  const hm::Scenario& s = *r.scenario;
+  std::string what, status, message;
+  double t_end = 0;
+  if (r.continuous) {
+    what = s.controller == hm::ScenarioController::kPlain ? "continuous, plain FL alone" : "continuous, homotopy controller";
+    status = hm::HomotopyRunStatusToString(r.continuous->status);
+    t_end = r.continuous->t_end;
+    message = r.continuous->message;
+  } else {
+    what = "sampled runtime controller";
+    status = hm::SampledRunStatusToString(r.sampled->status);
+    t_end = r.sampled->samples.empty() ? 0 : r.sampled->samples.back().t;
+    message = r.sampled->message;
+  }
+  std::string line = fmt::format("scenario `{}` ({}): `{}`, stopped at t = {} {}", s.name, what, status, Num(t_end), tu);
+  if (!r.ok()) line += ", and it must arrive (λ = 1) but " + std::string(r.arrived() ? "did not complete" : "never did");
+  if (!message.empty()) line += " — " + MarkdownCell(message);
+  return line;
+}
+
+// The outer loop's certificate (homotopy/outer_loop_certificate.hpp). Runs that failed come first,
+// and the verdict's line says what the certificate does not cover, so that VERIFIED next to a
+// diverging run cannot be read as "this run is fine".
 void CertificateSection(Context* c) {
   const hm::OuterLoopCertificate& outer = c->report.outer;
   const certify::Certificate& k = outer.certificate;
   std::string& md = c->md;
-  md += "### Certificate of the outer loop\n\n"
-        "Along the law H_j^(r_j) = v_j (Theorem 1, claim 1; eq. (5) in plain FL, where H = y − y_ref), so "
+  md += "### Certificate of the outer loop\n\n";
+  std::vector<std::string> failed;
+  for (const hm::ScenarioResult& r : c->report.scenarios) {
+    if (r.failed()) failed.push_back(FailedRunLine(r, c->spec.time_unit));
+  }
+  if (!failed.empty()) {
+    md += fmt::format("**{} of {} run(s) of this report FAILED** (details under Scenarios); read the certificate "
+                      "below against them:\n\n",
+                      failed.size(), c->report.scenarios.size());
+    for (const std::string& line : failed) md += "- " + line + "\n";
+    md += "\n";
+  }
+  md += "Along the law H_j^(r_j) = v_j (Theorem 1, claim 1; eq. (5) in plain FL, where H = y − y_ref), so "
         "ζ = (H_j^(k)) obeys ζ̇ = A_C ζ with one companion block of the gains per output, in every mode. "
         "Shifted Lyapunov equation A_CᵀR + RA_C + ψR = −I with ψ = ψ_max/2 "
         "(`lib/stabilis/homotopy/outer_loop_certificate.hpp`), numbers rounded outward and re-proven by the "
         "independent verifier on the controller's doubles:\n\n";
   if (outer.certified()) {
-    md += fmt::format("‖ζ(t)‖² ≤ μ e^(−φt) ‖ζ(0)‖² with μ = {}, φ = {} (ψ = {}, λ(R) ∈ [{}, {}]); {}. "
-                      "Not covered: x itself (the zero dynamics, the path of λ) and the sampled controller. Its hold "
+    md += fmt::format("**Outer loop {}{}**: {}. ‖ζ(t)‖² ≤ μ e^(−φt) ‖ζ(0)‖² with μ = {}, φ = {} (ψ = {}, λ(R) ∈ [{}, {}]). "
+                      "Not covered either: the path of λ and the sampled controller. Its hold "
                       "breaks the chain between samples: with u held at u_k (computed from x_k), "
                       "H^(r)(t) = v_k + (a(x(t)) − a(x_k)) + (A(x(t)) − A(x_k)) u_k, a disturbance of the chain "
                       "proportional to the excursion of x during the hold, on top of v held at v_k; bounding it "
                       "as the state-feedback sampled certificate bounds its hold (an a-priori box and Lipschitz "
                       "enclosures of a and A over it) is not done. With Theorem 1's start z(0) = 0, H(0) = 0 and the "
                       "bound says H ≡ 0; it has content after a restart or a perturbation of H.\n\n",
-                      Num(k.mu), Num(k.phi), Num(k.psi), Num(k.lambda_min_R), Num(k.lambda_max_R),
-                      outer.verification.BriefReport());
+                      outer.verification.BriefReport(), failed.empty() ? "" : " (while the runs listed above failed)",
+                      hm::OuterLoopCertificateScope(), Num(k.mu), Num(k.phi), Num(k.psi), Num(k.lambda_min_R),
+                      Num(k.lambda_max_R));
   } else {
     md += "**Not certified:** " + outer.BriefReport() + "\n\n";
   }
@@ -533,6 +571,7 @@ HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec) {
   HomotopyReport r;
   r.problem = std::make_unique<const hm::HomotopyProblem>(hm::LoadHomotopyProblem(spec));  // the whole spec first
   const hm::HomotopyProblem& problem = *r.problem;
+  r.target = DiagnoseHomotopyTarget(problem);
   r.outer = hm::CertifyOuterLoop(problem);
   r.scenarios = hm::RunScenarios(problem);
   r.tuning_options.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
@@ -552,6 +591,28 @@ ReportFiles RenderHomotopyReport(const HomotopyReport& report, const std::string
   c.md += fmt::format("> GENERATED by stabilis {} — do not edit. Command: `{}`. Spec `{}`, sha256 `{}`.\n\n",
                       STABILIS_VERSION, command, spec.file, spec.hash);
   if (!spec.source.empty()) c.md += "Source: " + spec.source + "\n\n";
+  if (report.target) {
+    c.md += TargetDiagnosisToMarkdown(*report.target, problem);
+    const hm::TargetDiagnosis& t = *report.target;
+    if (TargetUnreachable(t)) {
+      // A run that ends at λ = 1 on y = y_ref anyway did so at another point with the same outputs.
+      for (const hm::ScenarioResult& r : report.scenarios) {
+        if (!r.continuous || !r.continuous->arrived || r.failed()) continue;
+        const Eigen::VectorXd miss = r.continuous->y_end - t.y_ref;
+        if (!(miss.cwiseAbs().array() <= 1e-6 * t.y_ref.cwiseAbs().array().max(1.0)).all()) continue;
+        c.md += fmt::format("Run `{}` below reached λ = 1 and y = y_ref nonetheless, at another point: it ends at {} = {}, "
+                            "y = {}.\n\n",
+                            r.scenario->name, fmt::format("({})", fmt::join(problem.model.state_names, ", ")),
+                            Vec(r.continuous->x_end), Vec(r.continuous->y_end));
+      }
+    }
+    summary["target"] = {{"status", hm::TargetStatusToString(t.status)},
+                         {"reachable", !TargetUnreachable(t)},
+                         {"on_target", t.on_target},
+                         {"rank", t.rank},
+                         {"singular_values", VectorToJson(t.singular_values)},
+                         {"tolerance", DoubleToJson(t.tolerance)}};
+  }
   PlantSection(&c);
   FeedbackLinearizationSection(&c);
   ControllerSection(&c);

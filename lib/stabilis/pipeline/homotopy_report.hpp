@@ -2,15 +2,18 @@
 // Schullerus): the numbers in a typed model, then a renderer.
 //
 // BuildHomotopyReport computes everything a report shows: the problem (the whole spec read and
-// checked first, scenarios included), the outer loop's certificate (re-proven by the verifier),
+// checked first, scenarios included), whether the controller can come to rest at the target at all
+// (the rank of the decoupling matrix there: printed first), the outer loop's certificate (re-proven by the verifier),
 // every scenario of the spec's `scenarios` (homotopy::RunScenarios) and the α trade-off
 // (homotopy::TuneAlpha, Remark 2). RenderHomotopyReport turns that model into report.md (plant,
 // relative degrees, decoupling matrix and its singular set, controller and switching rule,
-// certificate, one subsection per scenario, α), SVG plots, design.json, alpha_tuning.json and
+// certificate — after the runs that failed, and with what it does not cover in its verdict's line —,
+// one subsection per scenario, α), SVG plots, design.json, alpha_tuning.json and
 // summary.json (the numbers tests/reports compares). Nothing here depends on the spec's name.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +21,7 @@
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/homotopy/outer_loop_certificate.hpp"
 #include "stabilis/homotopy/scenario_run.hpp"
+#include "stabilis/homotopy/target_diagnosis.hpp"
 #include "stabilis/model/spec.hpp"
 #include "stabilis/pipeline/report_files.hpp"
 
@@ -26,6 +30,9 @@ namespace stabilis::pipeline {
 struct HomotopyReport {
   // Held by pointer: each ScenarioResult points at its scenario inside the problem.
   std::unique_ptr<const homotopy::HomotopyProblem> problem;
+  // Whether the controller can come to rest at the target (homotopy_target.hpp); absent when the
+  // spec's operating point is a trim that did not converge.
+  std::optional<homotopy::TargetDiagnosis> target;
   homotopy::OuterLoopCertificate outer;
   std::vector<homotopy::ScenarioResult> scenarios;  // in the spec's order
   homotopy::AlphaTuningOptions tuning_options;

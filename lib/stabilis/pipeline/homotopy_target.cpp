@@ -95,7 +95,7 @@ TargetWords Words(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& probl
   }
   if (TargetUnreachable(d)) {
     w.why =
-        "a successful homotopy run ends at λ = 1 in plain feedback linearization u = A(x)⁻¹(v − B(x)) "
+        "A successful homotopy run ends at λ = 1 in plain feedback linearization u = A(x)⁻¹(v − B(x)) "
         "(eq. (5)), which is not defined at x*: near x* a run can only leave λ = 1 again, or never "
         "reach it. This judges x* only; another point with the same outputs where A is regular is not "
         "excluded";

@@ -53,6 +53,7 @@ json ScenarioResultToJson(const hm::ScenarioResult& r) {
   const hm::Scenario& s = *r.scenario;
   json doc = r.continuous ? HomotopyRunToJson(*r.continuous) : SampledRunToJson(*r.sampled);
   doc["simulator"] = hm::ScenarioSimulatorToString(s.simulator);
+  doc["failed"] = r.failed();  // homotopy::ScenarioResult::failed: diverged, a failed law or solver, a missed must_arrive
   if (s.measured_error_after_arrival >= 0) {
     json errors = json::array();
     for (double e : r.max_abs_measured_error) errors.push_back(DoubleToJson(e));
