@@ -42,7 +42,7 @@ int RunVerify(const VerifyArgs& args) {
       std::cout << "design NOT accepted: " << (v.not_accepted_reason.empty() ? "controller.accepted is false" : v.not_accepted_reason)
                 << " (the verdict below is about the certificate only)\n";
     }
-    std::cout << report.BriefReport() << "\n";
+    std::cout << report.BriefReport() << (v.scope.empty() ? "" : " (outer loop: " + v.scope + ")") << "\n";
     if (!report.first_failure_fields.empty() && !v.verified()) {
       std::string fields;
       for (const auto& f : report.first_failure_fields) fields += (fields.empty() ? "" : ", ") + f;

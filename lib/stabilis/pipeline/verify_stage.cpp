@@ -38,6 +38,7 @@ VerifyStageResult VerifyDesignText(const model::PlantSpec& spec, const std::stri
     const homotopy::OuterLoopClaim claim = report::ParseOuterLoopClaim(doc, document_name);
     out.report = homotopy::VerifyOuterLoop(spec, claim);
     out.exact_data = true;  // the gains are the controller's doubles
+    out.scope = homotopy::OuterLoopCertificateScope();
     return out;
   }
   const report::DesignArtifact design = report::DesignArtifactFromJson(doc, document_name);
@@ -89,6 +90,7 @@ nlohmann::json VerifyStageResultToJson(const VerifyStageResult& v) {
                         {"notes", report.notes},
                         {"checks", nlohmann::json::array()}};
   if (!v.design_accepted) out["not_accepted_reason"] = v.not_accepted_reason;
+  if (!v.scope.empty()) out["scope"] = v.scope;
   for (const auto& c : report.checks) {
     out["checks"].push_back({{"name", c.name},
                              {"outcome", verify::OutcomeToString(c.outcome)},

@@ -20,6 +20,10 @@ struct VerifyStageResult {
   // gains do not meet their request. The verdict is about the certificate only.
   bool design_accepted = true;
   std::string not_accepted_reason;
+  // What the verdict covers when it is narrower than "the design" (a homotopy design: the outer
+  // loop's ζ dynamics only, homotopy::OuterLoopCertificateScope()); printed in the verdict's line.
+  // Empty for a state-feedback design.
+  std::string scope;
   bool verified() const { return report.verified(); }
 };
 
@@ -49,7 +53,7 @@ struct VerifyFileResult {
 VerifyFileResult VerifyDesignFile(const std::string& design_path, const std::string& spec_path,
                                   const certify::verify::VerifyOptions& options = {});
 
-// The verdict as `verify --json` prints it: verdict, method, data_exact, design_accepted (and
+// The verdict as `verify --json` prints it: verdict, scope (when not empty), method, data_exact, design_accepted (and
 // not_accepted_reason when false), first_failure (and its fields), notes, every check {name, outcome, stage, fields, detail}, and, when verified, the
 // proven bounds (lambda_min_R_at_least, lambda_max_R_at_most, phi_at_least, mu_at_most,
 // eps_at_most).

@@ -19,6 +19,7 @@ json OuterLoopCertificateToJson(const homotopy::OuterLoopCertificate& outer) {
           {"mu", DoubleToJson(k.mu)},
           {"phi", DoubleToJson(k.phi)},
           {"verification", outer.verification.BriefReport()},
+          {"scope", homotopy::OuterLoopCertificateScope()},
           {"claim", "zeta = (H_j^(k)) along the law H^(r) = v with the spec's outer gains: "
                     "||zeta(t)||^2 <= mu*exp(-phi*t)*||zeta(0)||^2"}};
 }
