@@ -15,10 +15,11 @@ namespace hm = stabilis::homotopy;
 
 std::string TargetNumber(double v) { return fmt::format("{:.6g}", v == 0 ? 0.0 : v); }
 
+// "(a, b)", or "a" for one value (as TargetNames prints one name).
 std::string TargetTuple(const Eigen::VectorXd& v) {
   std::vector<std::string> parts;
   for (Eigen::Index i = 0; i < v.size(); ++i) parts.push_back(TargetNumber(v(i)));
-  return "(" + fmt::format("{}", fmt::join(parts, ", ")) + ")";
+  return parts.size() == 1 ? parts[0] : "(" + fmt::format("{}", fmt::join(parts, ", ")) + ")";
 }
 
 std::string TargetNames(const std::vector<std::string>& names) {
@@ -76,10 +77,11 @@ TargetWords Words(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& probl
             : "plain feedback linearization is defined at the target (A(x*) has full rank): the "
               "controller can come to rest there";
     w.numbers = fmt::format(
-        "A(x*) = {} (rows {}, columns {}), singular values {}, det A(x*) = {}: rank {} of {} (a "
+        "A(x*) = {} ({} {}, {} {}), singular values {}, det A(x*) = {}: rank {} of {} (a "
         "singular value counts as zero at or below {} = max({:g} × {}, {:g}), where {} is the larger "
         "of σ_max(A) at x* and at the start x0 = {})",
-        TargetMatrix(d.A), TargetNames(outputs), TargetNames(inputs), TargetTuple(d.singular_values),
+        TargetMatrix(d.A), m == 1 ? "row" : "rows", TargetNames(outputs), m == 1 ? "column" : "columns",
+        TargetNames(inputs), TargetTuple(d.singular_values),
         TargetNumber(d.det_A), d.rank, m, TargetNumber(d.tolerance), d.options.relative_tolerance,
         TargetNumber(d.scale), d.options.absolute_tolerance, TargetNumber(d.scale),
         TargetTuple(problem.settings.x0));

@@ -8,7 +8,7 @@
 # family can come to rest there (it must end at lambda = 1 in plain feedback linearization).
 #
 # `homotopy` section (lib/stabilis/homotopy/homotopy_spec.hpp):
-#   alpha       5 (a user's choice)
+#   alpha       1 (a user's choice; the run diverges at t = 4.2 s, and so does every alpha of the report's tuning)
 #   outer_gain  c_0, c_1, c_2 of (s + 2)^3 = s^3 + 6 s^2 + 12 s + 8
 #   x0          ball at 0.2 m, beam level, at rest
 #   y_ref       the ball at r_ref = 0.5 m
@@ -40,7 +40,7 @@ operating_point:
   states: {r: r_ref, r_dot: 0, theta: 0, theta_dot: 0}
   inputs: {u: 0}
 homotopy:
-  alpha: 5
+  alpha: 1
   outer_gain: [8, 12, 6]
   x0: {r: 0.2}
   y_ref: [r_ref]
