@@ -1,8 +1,10 @@
 // Issue #17, "Homotopy diagnosis", through the CLI: a target in the singular set of the decoupling
-// matrix (the ball and beam, A = 2 B r theta_dot, zero at rest) is said up front by check (exit 1,
-// with the singular values, and in --json), by simulate and at the top of the report; regular
-// targets (the fold, the induction motor) get no such warning; the outer-loop certificate's
-// verdict line says it covers the zeta dynamics only, and runs that failed are listed before it.
+// matrix at every equilibrium (the ball and beam, A = 2 B r theta_dot, and theta' = theta_dot) is
+// said up front by check (exit 1, with the singular values and the reason, and in --json), by
+// simulate and at the top of the report; an operating point that is singular alone (the MIMO
+// example's x2 = 0) is a WARNING with exit 0, since its runs rest elsewhere on y = y_ref; regular
+// targets (the fold, the induction motor) get no warning; the outer-loop certificate's verdict
+// line says it covers the zeta dynamics only, and runs that failed are listed before it.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -20,9 +22,8 @@ std::string BallBeam() {
 }
 
 constexpr const char* kSingularWarning =
-    "WARNING: the target lies in the singular set of the decoupling matrix A(x) (eq. (3)): no "
-    "controller "
-    "of the homotopy family can come to rest there";
+    "WARNING: the target lies in the singular set of the decoupling matrix A(x), and so does every "
+    "equilibrium of the plant: no controller of the homotopy family can come to rest at y = y_ref";
 constexpr const char* kScope = "it covers the ζ dynamics only";
 
 // No internal function or type names in what a user reads.
@@ -50,9 +51,13 @@ TEST(HomotopyDiagnosis, CheckSaysTheBallAndBeamTargetIsSingularWithItsNumbers) {
       << r.out;
   EXPECT_NE(r.out.find("at or below 1e-10 = max(1e-08 × 0, 1e-10)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("its factor theta_dot is exactly 0 at x*"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("verdict: the homotopy controller cannot come to rest at the target"),
+  EXPECT_NE(r.out.find("the dynamics of theta are a multiple of theta_dot with no input in them, so "
+                       "theta_dot = 0 wherever the plant is at rest, and det A(x) has that factor"),
             std::string::npos)
       << r.out;
+  EXPECT_NE(r.out.find("verdict: the homotopy controller cannot come to rest at y = y_ref"), std::string::npos)
+      << r.out;
+  for (const char* paper : {"eq. (", "Remark", "Theorem"}) EXPECT_EQ(r.out.find(paper), std::string::npos) << paper;
   ExpectNoInternalNames(r.out);
 
   const RunResult j = RunStabilis("check --json " + BallBeam());
@@ -70,6 +75,7 @@ TEST(HomotopyDiagnosis, CheckSaysTheBallAndBeamTargetIsSingularWithItsNumbers) {
   EXPECT_EQ(t["tolerance"].get<double>(), 1e-10);
   EXPECT_EQ(t["relative_tolerance"].get<double>(), 1e-8);
   EXPECT_EQ(t["vanishing_factors"], json::array({"theta_dot"}));
+  EXPECT_EQ(t["singular_at_every_equilibrium"], json::parse(R"([{"factor": "theta_dot", "state": "theta"}])"));
   EXPECT_EQ(t["states"], json::array({"r", "r_dot", "theta", "theta_dot"}));
 }
 
@@ -88,6 +94,26 @@ TEST(HomotopyDiagnosis, TheSameBeamMovingAtItsOperatingPointIsRegular) {
   const json doc = json::parse(j.out);
   EXPECT_EQ(doc["homotopy_target"]["status"], "regular") << j.out;
   EXPECT_NEAR(doc["homotopy_target"]["singular_values"][0].get<double>(), 0.7143, 1e-12);
+}
+
+// The MIMO example's operating point has x2 = 0, a zero of det A's factor x2; but x2' = u2 + x1^3
+// has an input, so other equilibria on y = y_ref may be regular (its runs rest at x2 = 3π/4): a
+// WARNING that says this judges x* only, not a negative verdict.
+TEST(HomotopyDiagnosis, ASingularOperatingPointAloneIsAWarningNotAVerdict) {
+  const RunResult r = RunStabilis("check " + Problem("mimo_example.yaml"));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("WARNING: the operating point lies in the singular set of the decoupling matrix A(x): no "
+                       "controller of the homotopy family can come to rest at this point"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("its factor x2 is exactly 0 at x*"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no factor of det A(x) is known to vanish at every equilibrium"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("verdict: the homotopy controller cannot"), std::string::npos) << r.out;
+  const json doc = json::parse(RunStabilis("check --json " + Problem("mimo_example.yaml")).out);
+  EXPECT_TRUE(doc["ok"].get<bool>());
+  EXPECT_EQ(doc["homotopy_target"]["status"], "singular");
+  EXPECT_TRUE(doc["homotopy_target"]["reachable"].get<bool>());
+  EXPECT_TRUE(doc["homotopy_target"]["singular_at_every_equilibrium"].empty());
 }
 
 TEST(HomotopyDiagnosis, RegularTargetsGetNoWarning) {

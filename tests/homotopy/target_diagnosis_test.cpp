@@ -55,6 +55,11 @@ TEST(TargetDiagnosis, TheBallAndBeamTargetIsSingularBecauseThetaDotVanishesAtRes
   EXPECT_EQ(d.tolerance, 1e-10);  // the absolute floor
   ASSERT_EQ(d.vanishing_factors.size(), 1u);
   EXPECT_EQ(model::PlantModel::ToText(d.vanishing_factors[0]), "theta_dot");
+  // theta' = theta_dot, input-free: theta_dot = 0 at every equilibrium, so A is singular at all of them.
+  ASSERT_EQ(d.forced_factors.size(), 1u);
+  EXPECT_EQ(model::PlantModel::ToText(d.forced_factors[0].factor), "theta_dot");
+  EXPECT_EQ(d.forced_factors[0].state, 2);
+  EXPECT_TRUE(d.singular_at_every_equilibrium());
   // Moving, the same point of the beam is regular: A = 2 B r θ̇ = 2 · 0.7143 · 0.5 · 1.
   const TargetDiagnosis moving = DiagnoseTarget(p, TargetState({0.5, 0, 0, 1}));
   EXPECT_EQ(moving.status, TargetStatus::kRegular);
@@ -124,6 +129,20 @@ TEST(TargetDiagnosis, BadOptionsAndSizesArePreconditionErrors) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("relative_tolerance"), std::string::npos);
   EXPECT_THROW(DiagnoseTarget(p, TargetState({1}), o), PreconditionError);
+}
+
+// The MIMO example: singular at its operating point (x2 = 0 zeroes det A's factor x2), but the
+// dynamics of x2 carry an input, so nothing forces x2 = 0 at rest (its runs rest at x2 = 3π/4).
+TEST(TargetDiagnosis, TheMimoExampleIsSingularAtItsPointOnly) {
+  const HomotopyProblem p = LoadForTarget("problems/mimo_example.yaml");
+  const TargetDiagnosis d = DiagnoseTarget(p, TargetState({-1.324717957244746, 0}));
+  EXPECT_TRUE(d.singular());
+  EXPECT_EQ(d.rank, 1);
+  ASSERT_EQ(d.vanishing_factors.size(), 1u);
+  EXPECT_TRUE(d.forced_factors.empty());
+  EXPECT_FALSE(d.singular_at_every_equilibrium());
+  const TargetDiagnosis elsewhere = DiagnoseTarget(p, TargetState({-1.324717957244746, 2.356194490192345}));
+  EXPECT_EQ(elsewhere.status, TargetStatus::kRegular) << "x2 = 3π/4 is regular";
 }
 
 }  // namespace

@@ -2,8 +2,9 @@
 // judge controllability three ways (pipeline::CheckPlant, check_stage.hpp). Exit 0 when
 // controllable, 1 when not, when trim fails (the error is printed on stderr) or when the point is
 // not an equilibrium and the spec does not declare it one (operating_point.equilibrium: false),
-// or, for a homotopy spec, when its controller cannot come to rest at the target (the decoupling
-// matrix is singular or undefined there: pipeline/homotopy_target.hpp); 2 on bad input.
+// or, for a homotopy spec, when its controller cannot come to rest at y = y_ref (the decoupling
+// matrix is singular at every equilibrium, or undefined at the target: pipeline/
+// homotopy_target.hpp; singular at the operating point only is a WARNING); 2 on bad input.
 #include <iostream>
 
 #include "cli.hpp"

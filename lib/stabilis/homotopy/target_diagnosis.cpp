@@ -58,6 +58,31 @@ std::vector<GiNaC::ex> VanishingFactors(const GiNaC::ex& condition, const GiNaC:
   return zero;
 }
 
+// For each of `factors`, the first state whose dynamics are input-free and a nonzero constant
+// multiple of it: f_i(x) = c·factor, g_i ≡ 0 (see the header), so the factor is 0 wherever ẋ_i = 0.
+std::vector<TargetDiagnosis::ForcedFactor> ForcedFactors(const AffineModel& plant,
+                                                        const std::vector<GiNaC::ex>& factors) {
+  std::vector<TargetDiagnosis::ForcedFactor> forced;
+  for (const GiNaC::ex& factor : factors) {
+    for (int i = 0; i < plant.n(); ++i) {
+      bool input_free = true;
+      for (int k = 0; k < plant.m() && input_free; ++k) input_free = plant.g(i, k).is_zero();
+      const GiNaC::ex& f = plant.f[static_cast<std::size_t>(i)];
+      if (!input_free || f.is_zero()) continue;
+      try {
+        const GiNaC::ex ratio = GiNaC::normal(f / factor);
+        if (GiNaC::is_a<GiNaC::numeric>(ratio) && !ratio.is_zero()) {
+          forced.push_back({factor, i});
+          break;
+        }
+      } catch (const std::exception&) {
+        // Not a ratio GiNaC can form: not known to be forced.
+      }
+    }
+  }
+  return forced;
+}
+
 }  // namespace
 
 bool TargetDiagnosisOptions::IsValid(std::string* error) const {
@@ -137,7 +162,10 @@ TargetDiagnosis DiagnoseTarget(const HomotopyProblem& problem, const Eigen::Vect
   d.tolerance = std::max(options.relative_tolerance * d.scale, options.absolute_tolerance);
   d.rank = static_cast<int>((d.singular_values.array() > d.tolerance).count());
   d.status = d.rank < m ? TargetStatus::kSingular : TargetStatus::kRegular;
-  if (d.singular()) d.vanishing_factors = VanishingFactors(problem.fl.singular_condition, at);
+  if (d.singular()) {
+    d.vanishing_factors = VanishingFactors(problem.fl.singular_condition, at);
+    d.forced_factors = ForcedFactors(problem.plant, d.vanishing_factors);
+  }
   return d;
 }
 

@@ -12,7 +12,12 @@
 //
 // The target is the spec's operating point (the specs write it as the equilibrium on y = y_ref,
 // e.g. problems/fold_scalar.yaml's notes); the diagnosis also says whether h(x*) = y_ref holds.
-// It judges only that point: another point with the same outputs may be regular.
+// The rank judges only that point: another point with the same outputs may be regular (the MIMO
+// example's x* has x2 = 0, where det A's factor x2 vanishes; its runs come to rest at x2 = 3π/4).
+// What holds at every equilibrium is found exactly: a factor of det A's numerator that is a
+// nonzero constant multiple of an input-free row of the dynamics, f_i(x) = c·factor with
+// g_i(x) ≡ 0, vanishes wherever ẋ_i = 0, so at every equilibrium (the ball and beam: θ' = θ̇ and
+// the factor θ̇). Then no point where the plant can rest is regular (forced_factors).
 //
 // Rank, robustly: A(x*) and A(x0) are evaluated exactly (GiNaC, every double taken as the exact
 // rational it is; exact zeros stay exact), then as doubles; with σ₁ ≥ … ≥ σ_m the singular values
@@ -69,10 +74,19 @@ struct TargetDiagnosis {
   // The factors of the singular set's equation (FeedbackLinearization::singular_condition) that
   // are exactly zero at x* (e.g. theta_dot for the ball and beam); empty when none is exactly 0.
   std::vector<GiNaC::ex> vanishing_factors;
+  // The vanishing factors that vanish at every equilibrium of the plant: the dynamics of `state`
+  // (spec index) are input-free and `factor` times a nonzero constant (see the header).
+  struct ForcedFactor {
+    GiNaC::ex factor;
+    int state = 0;
+  };
+  std::vector<ForcedFactor> forced_factors;
   std::string message;  // kNotEvaluable: why
   TargetDiagnosisOptions options;  // what it was judged with
 
   bool singular() const { return status == TargetStatus::kSingular; }
+  // Singular at every equilibrium, not only at x*: no run of the family can come to rest at all.
+  bool singular_at_every_equilibrium() const { return singular() && !forced_factors.empty(); }
   int m() const { return static_cast<int>(y_ref.size()); }
 };
 

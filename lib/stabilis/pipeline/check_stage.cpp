@@ -283,7 +283,7 @@ std::string CheckToText(const CheckResult& check, const CheckRendering& renderin
            "above); add 'equilibrium: false' under operating_point if that is meant\n";
   }
   if (check.homotopy_target_unreachable()) {
-    out += "verdict: the homotopy controller cannot come to rest at the target (see the WARNING under "
+    out += "verdict: the homotopy controller cannot come to rest at y = y_ref (see the WARNING under "
            "'homotopy target')\n";
   }
   return out;

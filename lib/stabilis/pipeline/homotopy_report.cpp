@@ -594,7 +594,7 @@ ReportFiles RenderHomotopyReport(const HomotopyReport& report, const std::string
   if (report.target) {
     c.md += TargetDiagnosisToMarkdown(*report.target, problem);
     const hm::TargetDiagnosis& t = *report.target;
-    if (TargetUnreachable(t)) {
+    if (TargetWarning(t)) {
       // A run that ends at λ = 1 on y = y_ref anyway did so at another point with the same outputs.
       for (const hm::ScenarioResult& r : report.scenarios) {
         if (!r.continuous || !r.continuous->arrived || r.failed()) continue;

@@ -50,8 +50,14 @@ struct TargetWords {
   std::string numbers;   // A(x*), σ, det, rank and the tolerance
   std::string det_A;     // the singular set's equation, det A(x)'s numerator factored (singular only)
   std::string factors;   // its factors that vanish at x* (may be empty)
-  std::string why;       // why the controller cannot rest there (unreachable only)
+  std::string why;       // why the controller cannot rest there (TargetWarning only)
 };
+
+std::string FactorList(const std::vector<GiNaC::ex>& factors) {
+  std::vector<std::string> f;
+  for (const auto& e : factors) f.push_back(model::PlantModel::ToText(e));
+  return fmt::format("{}", fmt::join(f, ", "));
+}
 
 TargetWords Words(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& problem) {
   TargetWords w;
@@ -66,14 +72,18 @@ TargetWords Words(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& probl
   const int m = d.m();
   if (d.status == hm::TargetStatus::kNotEvaluable) {
     w.headline = fmt::format(
-        "the decoupling matrix A(x) (eq. (3)) is not defined at the target ({}): no controller of the homotopy "
+        "the decoupling matrix A(x) is not defined at the target ({}): no controller of the homotopy "
         "family can come to rest there",
         d.message);
   } else {
     w.headline =
-        d.singular()
-            ? "the target lies in the singular set of the decoupling matrix A(x) (eq. (3)): no controller of the "
-              "homotopy family can come to rest there"
+        d.singular_at_every_equilibrium()
+            ? "the target lies in the singular set of the decoupling matrix A(x), and so does every "
+              "equilibrium of the plant: no controller of the homotopy family can come to rest at y = y_ref"
+        : d.singular()
+            ? "the operating point lies in the singular set of the decoupling matrix A(x): no controller of "
+              "the homotopy family can come to rest at this point (at another point with the same outputs "
+              "where A is regular it may; the runs show where they end)"
             : "plain feedback linearization is defined at the target (A(x*) has full rank): the "
               "controller can come to rest there";
     w.numbers = fmt::format(
@@ -89,18 +99,27 @@ TargetWords Words(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& probl
   if (hm::TargetStatus::kSingular == d.status) {
     w.det_A = model::PlantModel::ToText(problem.fl.singular_condition);
     if (!d.vanishing_factors.empty()) {
-      std::vector<std::string> f;
-      for (const auto& e : d.vanishing_factors) f.push_back(model::PlantModel::ToText(e));
       w.factors = fmt::format("{} {} {} exactly 0 at x*", d.vanishing_factors.size() == 1 ? "its factor" : "its factors",
-                              fmt::join(f, ", "), d.vanishing_factors.size() == 1 ? "is" : "are");
+                              FactorList(d.vanishing_factors), d.vanishing_factors.size() == 1 ? "is" : "are");
     }
   }
-  if (TargetUnreachable(d)) {
-    w.why =
-        "A successful homotopy run ends at λ = 1 in plain feedback linearization u = A(x)⁻¹(v − B(x)) "
-        "(eq. (5)), which is not defined at x*: near x* a run can only leave λ = 1 again, or never "
-        "reach it. This judges x* only; another point with the same outputs where A is regular is not "
-        "excluded";
+  const std::string ends =
+      "A successful homotopy run ends at λ = 1 in plain feedback linearization u = A(x)⁻¹(v − B(x))";
+  if (d.singular_at_every_equilibrium()) {
+    std::vector<std::string> reasons;
+    for (const auto& forced : d.forced_factors) {
+      const std::string& state = problem.spec.states[static_cast<std::size_t>(forced.state)].name;
+      reasons.push_back(fmt::format("the dynamics of {} are a multiple of {} with no input in them, so {} = 0 "
+                                    "wherever the plant is at rest",
+                                    state, model::PlantModel::ToText(forced.factor),
+                                    model::PlantModel::ToText(forced.factor)));
+    }
+    w.why = fmt::format("{}, which is defined at no equilibrium: {}, and det A(x) has that factor", ends,
+                        fmt::join(reasons, "; "));
+  } else if (TargetWarning(d)) {
+    w.why = ends + ", which is not defined at x*: near x* a run can only leave λ = 1 again, or never reach "
+                   "it. This judges x* only; no factor of det A(x) is known to vanish at every equilibrium, so "
+                   "another point with the same outputs where A is regular is not excluded";
   }
   return w;
 }
@@ -118,12 +137,16 @@ std::optional<hm::TargetDiagnosis> DiagnoseHomotopyTarget(const hm::HomotopyProb
   return DiagnoseHomotopyTarget(problem, analysis::FindOperatingPoint(problem.spec, plant));
 }
 
-bool TargetUnreachable(const hm::TargetDiagnosis& d) { return d.status != hm::TargetStatus::kRegular; }
+bool TargetUnreachable(const hm::TargetDiagnosis& d) {
+  return d.status == hm::TargetStatus::kNotEvaluable || d.singular_at_every_equilibrium();
+}
+
+bool TargetWarning(const hm::TargetDiagnosis& d) { return d.status != hm::TargetStatus::kRegular; }
 
 std::string TargetDiagnosisToText(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& problem) {
   const TargetWords w = Words(d, problem);
   std::string out = "homotopy target:\n";
-  out += (TargetUnreachable(d) ? "  WARNING: " : "  ") + w.headline + "\n";
+  out += (TargetWarning(d) ? "  WARNING: " : "  ") + w.headline + "\n";
   out += "  " + w.point + "\n";
   if (!w.numbers.empty()) out += "  " + w.numbers + "\n";
   if (!w.det_A.empty()) {
@@ -136,7 +159,7 @@ std::string TargetDiagnosisToText(const hm::TargetDiagnosis& d, const hm::Homoto
 std::string TargetDiagnosisToMarkdown(const hm::TargetDiagnosis& d, const hm::HomotopyProblem& problem) {
   const TargetWords w = Words(d, problem);
   std::string md = "## Target\n\n";
-  if (TargetUnreachable(d)) {
+  if (TargetWarning(d)) {
     md += "**WARNING: " + w.headline + ".** " + w.why + ".\n\n";
   } else {
     md += "Plain " + w.headline.substr(std::string("plain ").size()) + ".\n\n";
@@ -176,6 +199,12 @@ nlohmann::json TargetDiagnosisToJson(const hm::TargetDiagnosis& d, const hm::Hom
   nlohmann::json factors = nlohmann::json::array();
   for (const auto& e : d.vanishing_factors) factors.push_back(model::PlantModel::ToText(e));
   j["vanishing_factors"] = factors;
+  nlohmann::json forced = nlohmann::json::array();
+  for (const auto& f : d.forced_factors) {
+    forced.push_back({{"factor", model::PlantModel::ToText(f.factor)},
+                      {"state", problem.spec.states[static_cast<std::size_t>(f.state)].name}});
+  }
+  j["singular_at_every_equilibrium"] = forced;
   return j;
 }
 

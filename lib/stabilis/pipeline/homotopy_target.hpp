@@ -27,11 +27,16 @@ std::optional<homotopy::TargetDiagnosis> DiagnoseHomotopyTarget(const homotopy::
 // The same after finding the spec's operating point (analysis::FindOperatingPoint).
 std::optional<homotopy::TargetDiagnosis> DiagnoseHomotopyTarget(const homotopy::HomotopyProblem& problem);
 
-// The controller cannot come to rest at the target: singular, or A not defined there.
+// No run of the homotopy family can come to rest at y = y_ref: A is singular at every equilibrium
+// (TargetDiagnosis::singular_at_every_equilibrium), or not defined at the target. A negative
+// verdict of `check` (exit 1).
 bool TargetUnreachable(const homotopy::TargetDiagnosis& diagnosis);
+// Something to warn about: TargetUnreachable, or A singular at the operating point only (a run
+// cannot rest there; whether it rests at another point with the same outputs, the runs show).
+bool TargetWarning(const homotopy::TargetDiagnosis& diagnosis);
 
 // The block `check` and `simulate` print: "homotopy target:" and indented lines, the first a
-// WARNING when TargetUnreachable, each line ending in a newline.
+// WARNING when TargetWarning, each line ending in a newline.
 std::string TargetDiagnosisToText(const homotopy::TargetDiagnosis& diagnosis,
                                   const homotopy::HomotopyProblem& problem);
 // The report's section "## Target" (markdown, ends with a blank line).
