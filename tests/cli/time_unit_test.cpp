@@ -84,6 +84,31 @@ TEST_F(TimeUnit, TuneSaysMinutes) {
   EXPECT_FALSE(SaysSeconds(tune.out)) << tune.out;
 }
 
+// A homotopy spec in minutes: the runs' messages (plain FL's failure time, the landing, the
+// sampled runs), the α tuning and the report's tables say minutes. The fold's scenario captions
+// are the spec's own text and stay as written, so they are cut before the check.
+TEST_F(TimeUnit, HomotopyRunsSayMinutes) {
+  std::string text = Slurp(Problem("fold_scalar.yaml"));
+  text.replace(text.find("name: fold_scalar"), 17, "name: fold_minutes\ntime_unit: min");
+  text = text.substr(0, text.find("\nscenarios:")) +
+         "\nscenarios:\n  plain_fl: {controller: plain, duration: 2}\n  homotopy: {duration: 8}\n"
+         "  sampled: {simulator: sampled, duration: 8}\n";
+  const std::string spec = WriteText("fold.yaml", text);
+  const RunResult sim = RunStabilis("simulate " + spec);
+  EXPECT_NE(sim.out.find(" min"), std::string::npos) << sim.out;
+  EXPECT_FALSE(SaysSeconds(sim.out)) << sim.out;
+  const RunResult tune = RunStabilis("tune " + spec + " --param alpha");
+  ASSERT_EQ(tune.exit_code, 0) << tune.out << tune.err;
+  EXPECT_NE(tune.out.find("reaches lambda = 1 at t = 0.269388 min"), std::string::npos) << tune.out;
+  EXPECT_FALSE(SaysSeconds(tune.out)) << tune.out;
+  const RunResult report = RunStabilis("report " + spec + " -o " + Path("r"));
+  const std::string md = Slurp(Path("r/report.md"));
+  ASSERT_FALSE(md.empty()) << report.err;
+  EXPECT_NE(md.find("plain feedback linearization fails at t = 0.48597067 min"), std::string::npos) << md;
+  EXPECT_NE(md.find("landing over "), std::string::npos);
+  EXPECT_FALSE(SaysSeconds(md)) << md;
+}
+
 TEST_F(TimeUnit, SecondsByDefault) {
   std::string text = kMinutes;
   text.replace(text.find("time_unit: min\n"), 15, "");

@@ -67,7 +67,7 @@ class Evaluator {
     s.max_u_ratio = r.max_u_ratio;
     s.feasible = r.arrived && r.max_u_ratio <= 1 && (r.status == HomotopyRunStatus::kArrived);
     s.refinement = refinement;
-    s.message = r.BriefReport();
+    s.message = r.BriefReport(base_.time_unit);
     ++evaluations_;
     return cache_.emplace(alpha, s).first->second;
   }
@@ -167,9 +167,9 @@ AlphaTuningResult TuneAlpha(HomotopySimulator& simulator, const HomotopyRunOptio
   }
   result.message =
       result.ok ? fmt::format(
-                      "alpha = {:.6g} reaches lambda = 1 at t = {:.6g} s with max |u|/u_max "
+                      "alpha = {:.6g} reaches lambda = 1 at t = {:.6g} {} with max |u|/u_max "
                       "= {:.4g}; refinement: {}",
-                      result.alpha_best, result.best.t_arrival, result.best.max_u_ratio, refinement)
+                      result.alpha_best, result.best.t_arrival, base.time_unit, result.best.max_u_ratio, refinement)
                 : fmt::format("no alpha in [{:.6g}, {:.6g}] reaches lambda = 1 with |u| <= u_max",
                               lo, hi);
   return result;

@@ -91,6 +91,7 @@ HomotopyRunOptions RunOptionsFromSpec(const HomotopyProblem& problem) {
   o.controller.sigma_ref = problem.sigma_ref;
   o.x0 = problem.OuterState(problem.settings.x0);
   o.u_max = problem.settings.u_max;
+  o.time_unit = problem.spec.time_unit;
   return o;
 }
 

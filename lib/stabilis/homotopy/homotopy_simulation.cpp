@@ -107,9 +107,9 @@ bool HomotopyRunOptions::IsValid(int n, int m, int nz, int r_max, std::string* e
   return true;
 }
 
-std::string HomotopyRunResult::BriefReport() const {
-  std::string text = fmt::format("{} at t = {:.6g} s", HomotopyRunStatusToString(status), t_end);
-  if (arrived) text += fmt::format(", lambda = 1 at t = {:.6g} s", t_arrival);
+std::string HomotopyRunResult::BriefReport(const std::string& time_unit) const {
+  std::string text = fmt::format("{} at t = {:.6g} {}", HomotopyRunStatusToString(status), t_end, time_unit);
+  if (arrived) text += fmt::format(", lambda = 1 at t = {:.6g} {}", t_arrival, time_unit);
   text += fmt::format(", max lambda {:.6g}, max |u| {:.6g}, {} mode switches, {} steps", lambda_max,
                       max_abs_u, events.size(), steps);
   if (!message.empty()) text += ": " + message;

@@ -106,6 +106,7 @@ struct HomotopyRunOptions {
   Eigen::VectorXd x0;               // n, plant initial state
   Eigen::VectorXd z0;               // Σ r_j companion initial state; empty: 0 (Theorem 1)
   Eigen::VectorXd u_max;            // m bounds on |u_i| (> 0, may be +inf); empty: none
+  std::string time_unit = "s";      // the unit of t (the spec's time_unit), in the run's messages only
   // Measured output perturbation Δy(t) (m values), or empty (the Sec. 5.1 robustness test);
   // evaluated continuously, so it must be smooth (or use it with piecewise-constant values
   // whose jumps you accept as CVODE error-test failures).
@@ -188,7 +189,7 @@ struct HomotopyRunResult {
   std::vector<SwitchEvent> events;
   long steps = 0, rhs_evaluations = 0, root_returns = 0, restarts = 0;
   std::vector<HomotopySample> samples;
-  std::string BriefReport() const;
+  std::string BriefReport(const std::string& time_unit = "s") const;  // times in time_unit
 };
 
 // Compiles the homotopy system and the plant once; runs share them (not thread-safe).

@@ -104,12 +104,12 @@ const char* SampledRunStatusToString(SampledRunStatus status) {
   return "unknown";
 }
 
-std::string SampledRunResult::BriefReport() const {
+std::string SampledRunResult::BriefReport(const std::string& time_unit) const {
   return fmt::format(
-      "{} at t = {:.6g} s (Ts = {:g} s, {} samples): {}, lambda = {:.6g}, max|u| = {:.6g}, "
+      "{} at t = {:.6g} {} (Ts = {:g} {}, {} samples): {}, lambda = {:.6g}, max|u| = {:.6g}, "
       "arrivals {}, restarts {}, faults 0x{:x}, plant steps {} ({} rejected){}",
-      SampledRunStatusToString(status), t_end, sample_period, samples_run,
-      arrived ? fmt::format("arrived at {:.6g} s", t_arrival) : std::string("not arrived"),
+      SampledRunStatusToString(status), t_end, time_unit, sample_period, time_unit, samples_run,
+      arrived ? fmt::format("arrived at {:.6g} {}", t_arrival, time_unit) : std::string("not arrived"),
       lambda_end, max_abs_u, arrivals, restarts, faults, steps, rejected,
       message.empty() ? "" : " — " + message);
 }
@@ -203,7 +203,7 @@ InnerLoopParams RuntimeInnerLoopParams(const HomotopyProblem& problem, double Ts
     p.u_limit[j] = std::isfinite(limit) ? limit : 0.0;  // 0: none
   }
   if (!runtime::IsValid(p)) {
-    throw InputError(where, fmt::format("the inner loop's parameters are invalid at Ts = {} s", Ts));
+    throw InputError(where, fmt::format("the inner loop's parameters are invalid at Ts = {} {}", Ts, problem.spec.time_unit));
   }
   return p;
 }
@@ -351,15 +351,16 @@ SampledRunResult SampledHomotopySimulator::Run(const SampledRunOptions& o) {
     const sim::Rodas4::Status st = integrator.Integrate(plant, t, t + Ts, x.data(), &h, &t_reached);
     if (st != sim::Rodas4::Status::kOk) {
       result.status = SampledRunStatus::kIntegratorFailure;
-      result.message = fmt::format("Rodas4: {} at t = {:.9g} s",
-                                   sim::Rodas4::StatusToString(st), t_reached);
+      result.message = fmt::format("Rodas4: {} at t = {:.9g} {}", sim::Rodas4::StatusToString(st), t_reached,
+                                   problem_.spec.time_unit);
       result.t_end = t_reached;
       result.x_end = x;
       break;
     }
     if (!x.allFinite() || x.cwiseAbs().maxCoeff() > o.divergence_norm) {
       result.status = SampledRunStatus::kDiverged;
-      result.message = fmt::format("max |x_i| > {:g} at t = {:.9g} s", o.divergence_norm, t + Ts);
+      result.message =
+          fmt::format("max |x_i| > {:g} at t = {:.9g} {}", o.divergence_norm, t + Ts, problem_.spec.time_unit);
       result.t_end = t + Ts;
       result.x_end = x;
       break;

@@ -117,7 +117,7 @@ struct SampledRunResult {
   double max_abs_command = 0; // homotopy controller's output, over the samples
   long samples_run = 0, steps = 0, rejected = 0;
   std::vector<SampledSample> samples;  // every record_every-th
-  std::string BriefReport() const;
+  std::string BriefReport(const std::string& time_unit = "s") const;  // times in time_unit
 };
 
 class SampledHomotopySimulator {

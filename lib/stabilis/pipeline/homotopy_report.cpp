@@ -191,9 +191,9 @@ void PlantSection(Context* c) {
   }
   if (c->problem.cascade()) {
     md += fmt::format(
-        "\n## Cascade (the spec's `homotopy.inner_loop`, the paper's Sec. 5.2 structure)\n\n"
+        "\n## Cascade (the spec's `homotopy.inner_loop`)\n\n"
         "The homotopy controller works on the outer model: states ({}) with the inner-loop states ({}) as its "
-        "inputs (the paper's eq. (34)); it commands references for them. An inner PI loop per state, "
+        "inputs; it commands references for them. An inner PI loop per state, "
         "ν = kp (r − x_I) + ki ∫(r − x_I) with kp = {}, ki = {}, drives them through the exact decoupling "
         "u = g_I(x)⁻¹(ν − f_I(x)) (f_I, g_I: their rows of the plant above), so that ẋ_I = ν "
         "(`lib/stabilis/homotopy/sampled_simulation.hpp`). The continuous runs below treat the inner loop as "
@@ -214,11 +214,11 @@ void FeedbackLinearizationSection(Context* c) {
   md += fmt::format("Analysis status: `{}`. Relative degrees r = ({}), Σ r_j = {}, r_max = {}.\n\n",
                     hm::FeedbackLinearizationStatusToString(fl.status), fmt::join(fl.relative_degrees(), ", "),
                     fl.total_degree, fl.max_degree);
-  md += "Decoupling matrix A(x) (eq. (3)), A_ji = L_{g_i} L_f^{r_j−1} h_j:\n\n";
+  md += "Decoupling matrix A(x), A_ji = L_{g_i} L_f^{r_j−1} h_j:\n\n";
   for (int j = 0; j < m; ++j) {
     for (int i = 0; i < m; ++i) md += fmt::format("- A[{}, {}] = `{}`\n", names_y[j], ctl_u[i], Txt(fl.A(j, i)));
   }
-  md += "\nDrift term B(x) = L_f^{r_j} h_j (eq. (4)):\n\n";
+  md += "\nDrift term B(x) = L_f^{r_j} h_j:\n\n";
   for (int j = 0; j < m; ++j) md += fmt::format("- B[{}] = `{}`\n", names_y[j], Txt(fl.B[j]));
   md += fmt::format("\ndet A(x) = `{}`\n\n", Txt(fl.det_A));
   md += fmt::format("Singular set (plain feedback linearization (5) divides by zero there): `{} = 0`.\n\n",
@@ -247,22 +247,22 @@ void ControllerSection(Context* c) {
   md += "## Controller (the spec's `homotopy` section)\n\n";
   md += fmt::format("α = {}, outer gains c = ({}) (v = −Σ c_k H^(k){}), x0 = {}, u_max = {}, σ_ref = {}.\n\n",
                     Num(hs.alpha), fmt::join(hs.outer_gain, ", "),
-                    hs.outer_integral_gain > 0 ? fmt::format(" − k_I ∫H^(0), k_I = {}: a PI outer loop, eq. (37)",
+                    hs.outer_integral_gain > 0 ? fmt::format(" − k_I ∫H^(0), k_I = {}: a PI outer loop",
                                                               Num(hs.outer_integral_gain))
                                                : std::string(),
                     Vec(hs.x0), Vec(hs.u_max), Num(c->problem.sigma_ref));
   const hm::SwitchingOptions rule;  // the defaults (runtime::SwitchingDefaults) every run here uses
   md += fmt::format(
-      "Switching rule (ours — the paper leaves what happens at λ = 1 unstated; "
+      "Switching rule (Stabilis's own: the method leaves what happens at λ = 1 open; "
       "`lib/stabilis/homotopy/homotopy_simulation.hpp`):\n\n"
-      "1. Start with the homotopy law (13), z(0) = 0, Λ(0) = 0 (Theorem 1).\n"
+      "1. Start with the homotopy law, z(0) = 0, Λ(0) = 0.\n"
       "2. Landing: once λ is within δ = {0} of 1 and moving toward it, with A_u and A(x) well conditioned "
       "(c ≥ {1}) and the plain law's |u_i| ≤ {2} u_max,i, λ is brought to 1 along a smooth profile (at most 1/α {5}); "
       "u and w stay continuous. The landing is abandoned if conditioning drops below {3} or |u_plain,i| > u_max,i.\n"
-      "3. Arrival: λ ≡ 1 and the controller is plain feedback linearization (5) while c(A(x)) ≥ {3} and "
+      "3. Arrival: λ ≡ 1 and the controller is plain feedback linearization u = A(x)⁻¹(v − B(x)) while c(A(x)) ≥ {3} and "
       "|u_i| ≤ u_max,i.\n"
       "4. Leaving plain FL (conditioning or |u| bound violated): the homotopy restarts from the current x with "
-      "z = 0, Λ = 0 (a new continuation curve, Theorem 1 applies again).\n"
+      "z = 0, Λ = 0 (a new continuation curve, started as in 1).\n"
       "5. λ falling back to 0 stops the run (`returned_to_zero`); 6. the plant at rest away from the set point "
       "while λ < 1 stops it (`never_arrives`).\n\n"
       "Plain feedback linearization alone (λ ≡ 1 from t = 0) stops where c(A(x)) < {4} (`singular_decoupling`).\n\n",
@@ -313,7 +313,7 @@ void CertificateSection(Context* c) {
     for (const std::string& line : failed) md += "- " + line + "\n";
     md += "\n";
   }
-  md += "Along the law H_j^(r_j) = v_j (Theorem 1, claim 1; eq. (5) in plain FL, where H = y − y_ref), so "
+  md += "Along the law H_j^(r_j) = v_j (what the homotopy law enforces, and plain FL, where H = y − y_ref), so "
         "ζ = (H_j^(k)) obeys ζ̇ = A_C ζ with one companion block of the gains per output, in every mode. "
         "Shifted Lyapunov equation A_CᵀR + RA_C + ψR = −I with ψ = ψ_max/2 "
         "(`lib/stabilis/homotopy/outer_loop_certificate.hpp`), numbers rounded outward and re-proven by the "
@@ -325,7 +325,7 @@ void CertificateSection(Context* c) {
                       "H^(r)(t) = v_k + (a(x(t)) − a(x_k)) + (A(x(t)) − A(x_k)) u_k, a disturbance of the chain "
                       "proportional to the excursion of x during the hold, on top of v held at v_k; bounding it "
                       "as the state-feedback sampled certificate bounds its hold (an a-priori box and Lipschitz "
-                      "enclosures of a and A over it) is not done. With Theorem 1's start z(0) = 0, H(0) = 0 and the "
+                      "enclosures of a and A over it) is not done. From the start z(0) = 0, H(0) = 0 and the "
                       "bound says H ≡ 0; it has content after a restart or a perturbation of H.\n\n",
                       outer.verification.BriefReport(), failed.empty() ? "" : " (while the runs listed above failed)",
                       hm::OuterLoopCertificateScope(), Num(k.mu), Num(k.phi), Num(k.psi), Num(k.lambda_min_R),
@@ -487,7 +487,7 @@ void AlphaSection(Context* c) {
   const hm::AlphaTuningOptions& topt = c->report.tuning_options;
   const hm::AlphaTuningResult& tune = c->report.tuning;
   std::string& md = c->md;
-  md += "## Choice of α (Remark 2): time to λ = 1 against max |u|\n\n";
+  md += "## Choice of α: time to λ = 1 against max |u|\n\n";
   md += fmt::format("Minimise the time at which λ ≡ 1 subject to max_i max_t |u_i|/u_max,i ≤ 1 over α ∈ [α/100, α·100] "
                     "({} log-spaced samples, then {}; {} simulations). Runs in which λ never reaches 1 are "
                     "infeasible and marked \"never\". The tuning runs use the `homotopy` section alone (its "
@@ -567,14 +567,17 @@ bool HomotopyReport::ok() const {
   return ok;
 }
 
-HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec) {
+HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec, const Progress& progress) {
   HomotopyReport r;
   r.problem = std::make_unique<const hm::HomotopyProblem>(hm::LoadHomotopyProblem(spec));  // the whole spec first
   const hm::HomotopyProblem& problem = *r.problem;
+  BeginStage(progress, "target and outer-loop certificate");
   r.target = DiagnoseHomotopyTarget(problem);
   r.outer = hm::CertifyOuterLoop(problem);
+  BeginStage(progress, "scenarios");
   r.scenarios = hm::RunScenarios(problem);
   r.tuning_options.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
+  BeginStage(progress, "choice of alpha");
   hm::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);
   r.tuning = hm::TuneAlpha(simulator, hm::RunOptionsFromSpec(problem), r.tuning_options);
   return r;

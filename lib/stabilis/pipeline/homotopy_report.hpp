@@ -23,6 +23,7 @@
 #include "stabilis/homotopy/scenario_run.hpp"
 #include "stabilis/homotopy/target_diagnosis.hpp"
 #include "stabilis/model/spec.hpp"
+#include "stabilis/pipeline/progress.hpp"
 #include "stabilis/pipeline/report_files.hpp"
 
 namespace stabilis::pipeline {
@@ -43,7 +44,9 @@ struct HomotopyReport {
 };
 
 // @throws InputError for a bad spec, with the position of the first problem, before anything is computed.
-HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec);
+// `progress` (progress.hpp) hears the stages: the target and the outer loop's certificate, the
+// scenarios, the choice of α.
+HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec, const Progress& progress = {});
 
 // `command`: the command line, for the banner and the documents' generator field.
 ReportFiles RenderHomotopyReport(const HomotopyReport& report, const std::string& command);

@@ -496,7 +496,7 @@ ReportFiles RenderStateFeedbackReport(const StateFeedbackReport& r, const std::s
 
 RenderedReport MakeReport(const model::PlantSpec& spec, const ReportRequest& request) {
   if (homotopy::IsHomotopySpec(spec)) {
-    const HomotopyReport report = BuildHomotopyReport(spec);
+    const HomotopyReport report = BuildHomotopyReport(spec, request.progress);
     return {RenderHomotopyReport(report, request.command), report.ok()};
   }
   const StateFeedbackReport report = BuildStateFeedbackReport(LoadPlant(spec, true), request);

@@ -102,7 +102,7 @@ void HomotopyRun::SwitchTo(ControlMode to, const std::string& reason) {
   r_.events.push_back(event);
   if (static_cast<int>(r_.events.size()) > sw_.max_switches) {
     Finish(HomotopyRunStatus::kTooManySwitches,
-           fmt::format("more than {} mode switches by t = {:.6g} s", sw_.max_switches, t_));
+           fmt::format("more than {} mode switches by t = {:.6g} {}", sw_.max_switches, t_, o_.time_unit));
     return;
   }
   if (!Restart()) return;  // the new mode's roots are read there
@@ -166,7 +166,7 @@ void HomotopyRun::TryLanding(const char* why) {
   d_.landing = profile;
   d_.t_landing = t_;
   SwitchTo(ControlMode::kLanding,
-           fmt::format("{}: landing over {:.6g} s", why, profile.duration()));
+           fmt::format("{}: landing over {:.6g} {}", why, profile.duration(), o_.time_unit));
 }
 
 // Rule 4: back to the homotopy law from λ = 1, restarting it (or continuing past λ = 1).
@@ -213,7 +213,7 @@ void HomotopyRun::HandleRoots(const std::vector<int>& found) {
   if (d_.mode == ControlMode::kHomotopy) {
     if (found[0] != 0) {
       Finish(HomotopyRunStatus::kReturnedToZero,
-             fmt::format("lambda fell back to 0 at t = {:.6g} s ({})", t_, StateText()));
+             fmt::format("lambda fell back to 0 at t = {:.6g} {} ({})", t_, o_.time_unit, StateText()));
     } else {
       TryLanding("lambda entered the landing band");
     }
@@ -232,7 +232,7 @@ void HomotopyRun::HandleRoots(const std::vector<int>& found) {
   }
   if (d_.plain_only) {
     Finish(HomotopyRunStatus::kSingularDecoupling,
-           fmt::format("plain feedback linearization fails at t = {:.9g} s, {}: {}", t_,
+           fmt::format("plain feedback linearization fails at t = {:.9g} {}, {}: {}", t_, o_.time_unit,
                        StateText(), reason));
     return;
   }
@@ -269,9 +269,10 @@ void HomotopyRun::OnOutputSample() {
       t_mark_ = t_;
     } else if (o_.stall_window > 0 && t_ - t_mark_ > o_.stall_window) {
       Finish(HomotopyRunStatus::kNeverArrives,
-             fmt::format("lambda stalled: max lambda {:.6g} did not grow by {:g} in {:.6g} s (t = "
-                         "{:.6g} s, {})",
-                         r_.lambda_max, o_.stall_progress, o_.stall_window, t_, StateText()));
+             fmt::format("lambda stalled: max lambda {:.6g} did not grow by {:g} in {:.6g} {} (t = "
+                         "{:.6g} {}, {})",
+                         r_.lambda_max, o_.stall_progress, o_.stall_window, o_.time_unit, t_, o_.time_unit,
+                         StateText()));
       return;
     }
     if (!AtRestOffTarget()) {
@@ -281,9 +282,9 @@ void HomotopyRun::OnOutputSample() {
     } else if (t_ - t_rest_ >= rest_window_) {
       Finish(HomotopyRunStatus::kNeverArrives,
              fmt::format(
-                 "the plant is at rest away from the set point since t = {:.6g} s while lambda < 1 "
-                 "(t = {:.6g} s, {}): the drift balances alpha tau",
-                 t_rest_, t_, StateText()));
+                 "the plant is at rest away from the set point since t = {:.6g} {} while lambda < 1 "
+                 "(t = {:.6g} {}, {}): the drift balances alpha tau",
+                 t_rest_, o_.time_unit, t_, o_.time_unit, StateText()));
       return;
     }
   }
@@ -308,7 +309,7 @@ void HomotopyRun::Step() {
   for (int k = 0; k < n_; ++k) norm = std::max(norm, std::fabs(y_[k]));
   if (!(norm <= o_.divergence_norm)) {
     Finish(HomotopyRunStatus::kDiverged,
-           fmt::format("max |x_i| > {:g} at t = {:.6g} s", o_.divergence_norm, t_));
+           fmt::format("max |x_i| > {:g} at t = {:.6g} {}", o_.divergence_norm, t_, o_.time_unit));
     return;
   }
   if (advanced.status == sim::internal::AdvanceResult::Status::kRoot) {
