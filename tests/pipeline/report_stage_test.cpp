@@ -11,6 +11,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "stabilis/model/error.hpp"
 #include "stabilis/pipeline/homotopy_report.hpp"
@@ -32,13 +33,18 @@ int Occurrences(const std::string& text, const std::string& what) {
 }
 
 TEST(StateFeedbackReport, TheRenderedNumbersAreTheModels) {
-  std::map<std::string, int> progress_total;
+  std::map<std::string, int> progress_total;  // the Monte Carlo bars
+  std::vector<std::string> stages;             // progress.hpp: total 0 begins a stage
   ReportRequest request;
   request.seeds = 3;
   request.command = "test one";
   request.progress = [&](const std::string& label, int done, int total) {
     EXPECT_LE(done, total);
-    progress_total[label] = total;
+    if (total == 0) {
+      stages.push_back(label);
+    } else if (label != "eps_T(psi) scan") {
+      progress_total[label] = total;
+    }
   };
   const StateFeedbackReport r = BuildStateFeedbackReport(LoadPlant(ProblemFile("fuel_cell_certified"), true), request);
   ASSERT_TRUE(r.design.certificate.has_value());
@@ -52,6 +58,7 @@ TEST(StateFeedbackReport, TheRenderedNumbersAreTheModels) {
   EXPECT_EQ(r.simulation->proposed.monte_carlo.runs, 3);
   for (const auto& [label, total] : progress_total) EXPECT_EQ(total, 3) << label;
   EXPECT_EQ(progress_total.size(), r.simulation->baseline ? 2u : 1u);
+  EXPECT_EQ(stages, (std::vector<std::string>{"design and certificate", "independent verification", "simulation"}));
 
   const ReportFiles files = RenderStateFeedbackReport(r, request.command);
   EXPECT_EQ(files.at("design.json"), r.design_text);  // the proven text is the written text
