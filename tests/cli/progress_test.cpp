@@ -14,6 +14,12 @@ namespace {
 
 class Progress : public ScratchDirTest {
  protected:
+  void SetUp() override {
+    ScratchDirTest::SetUp();
+    if (std::system("script -qec true /dev/null >/dev/null 2>&1") != 0) {
+      GTEST_SKIP() << "no pseudo-terminal here (util-linux's script could not open one)";
+    }
+  }
   // stderr of `stabilis arguments` on a pseudo-terminal (stdout to a file, read into *out).
   std::string OnATerminal(const std::string& arguments, std::string* out = nullptr) {
     const std::string command = "script -qec '" + std::string(STABILIS_BINARY_DIR) + "/bin/stabilis " + arguments +
@@ -35,6 +41,14 @@ TEST_F(Progress, TuneDrawsABarOnATerminalAndNothingElsewhere) {
   ASSERT_EQ(piped.exit_code, 0) << piped.err;
   EXPECT_EQ(piped.err, "") << "not a terminal: nothing extra";
   EXPECT_EQ(out, piped.out) << "the progress never reaches stdout";
+}
+
+TEST_F(Progress, TuneAlphaCountsItsSimulations) {
+  const std::string terminal = OnATerminal("tune " + Problem("fold_scalar.yaml") + " --param alpha");
+  EXPECT_NE(terminal.find("\rtune alpha"), std::string::npos) << terminal;
+  EXPECT_NE(terminal.find("[##############################] 43/43"), std::string::npos)
+      << "13 curve points + 30 refinement evaluations, ending full:\n" << terminal;
+  EXPECT_EQ(RunStabilis("tune " + Problem("fold_scalar.yaml") + " --param alpha").err, "");
 }
 
 TEST_F(Progress, ReportNamesItsStagesAndCountsTheScan) {

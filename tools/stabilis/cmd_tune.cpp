@@ -37,7 +37,8 @@ struct TuneArgs {
 int RunTuneAlpha(const TuneArgs& args) {
   const homotopy::HomotopyProblem problem = homotopy::LoadHomotopyProblem(model::ReadPlantSpec(args.spec));
   const pipeline::AlphaTuneOutcome outcome =
-      pipeline::TuneHomotopyAlpha(problem, {args.alpha_min, args.alpha_max, args.alpha_points, g_command_line});
+      pipeline::TuneHomotopyAlpha(problem, {args.alpha_min, args.alpha_max, args.alpha_points, g_command_line,
+                                                      TerminalProgress()});
   const nlohmann::json& doc = outcome.document;
   if (!args.out_dir.empty()) WriteFilesInto(args.out_dir, {{"alpha_tuning.json", doc.dump(1) + "\n"}});
   if (args.json) {

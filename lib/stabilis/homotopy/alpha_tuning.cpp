@@ -69,10 +69,12 @@ class Evaluator {
     s.refinement = refinement;
     s.message = r.BriefReport(base_.time_unit);
     ++evaluations_;
+    if (options_.progress) options_.progress(std::min(evaluations_, budget()), budget());
     return cache_.emplace(alpha, s).first->second;
   }
 
   int evaluations() const { return evaluations_; }
+  int budget() const { return options_.curve_points + options_.max_evaluations; }
   std::vector<AlphaSample> Curve() const {
     std::vector<AlphaSample> curve;
     for (const auto& [alpha, s] : cache_) curve.push_back(s);
@@ -156,6 +158,7 @@ AlphaTuningResult TuneAlpha(HomotopySimulator& simulator, const HomotopyRunOptio
       refinement = std::string("NLopt stopped: ") + e.what();
     }
   }
+  if (options.progress) options.progress(evaluate.budget(), evaluate.budget());
   result.curve = evaluate.Curve();
   result.evaluations = evaluate.evaluations();
   for (const AlphaSample& s : result.curve) {

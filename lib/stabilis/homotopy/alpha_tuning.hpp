@@ -20,6 +20,7 @@
 // settle_after_arrival s after λ ≡ 1. Cost: (curve_points + max_evaluations) simulations.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,9 @@ struct AlphaTuningOptions {
   // the tuned α is one `stabilis export` accepts.
   double sample_period = 0;
   static constexpr double kAlphaTsLimit = 0.99;
+  // Called after each simulation with the simulations so far and the budget, curve_points +
+  // max_evaluations; once more with done = budget at the end (the refinement may stop early).
+  std::function<void(int done, int budget)> progress;
   bool IsValid(std::string* error) const;
 };
 

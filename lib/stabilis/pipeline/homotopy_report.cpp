@@ -578,8 +578,12 @@ HomotopyReport BuildHomotopyReport(const model::PlantSpec& spec, const Progress&
   r.scenarios = hm::RunScenarios(problem);
   r.tuning_options.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
   BeginStage(progress, "choice of alpha");
+  hm::AlphaTuningOptions run_options = r.tuning_options;  // the report keeps no callback
+  if (progress) {
+    run_options.progress = [&progress](int done, int budget) { progress("alpha tuning", done, budget); };
+  }
   hm::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);
-  r.tuning = hm::TuneAlpha(simulator, hm::RunOptionsFromSpec(problem), r.tuning_options);
+  r.tuning = hm::TuneAlpha(simulator, hm::RunOptionsFromSpec(problem), run_options);
   return r;
 }
 

@@ -173,6 +173,9 @@ AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, con
   options.alpha_max = request.alpha_max;
   options.curve_points = request.points;
   options.sample_period = problem.settings.sample_period;  // α·Ts < 1 for the exported controller
+  if (request.progress) {
+    options.progress = [&request](int done, int budget) { request.progress("tune alpha", done, budget); };
+  }
   std::string error;
   if (!options.IsValid(&error)) throw PreconditionError(error);
   homotopy::HomotopySimulator simulator(problem.model, problem.fl, problem.settings.y_ref);

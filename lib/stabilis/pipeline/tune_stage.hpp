@@ -86,6 +86,7 @@ struct AlphaTuneRequest {
   double alpha_min = 0, alpha_max = 0;  // 0: the spec's α / 100 and · 100
   int points = 13;                      // log-spaced samples of the trade-off curve (≥ 3)
   std::string command;                  // for alpha_tuning.json's generator field
+  Progress progress;                    // each simulation (progress.hpp)
 };
 
 struct AlphaTuneOutcome {

@@ -66,7 +66,8 @@ nlohmann::json HomotopyDesignToJson(const homotopy::HomotopyProblem& problem, co
   design["generator"] = GeneratorToJson(command);
   design["spec"] = SpecReferenceToJson(problem.spec);
   const bool tuned = tune != nullptr && tune->ok;
-  design["controller"] = {{"law", "homotopy continuation (Borisevich & Schullerus eq. (13)), switching to eq. (5)"},
+  design["controller"] = {{"law", "homotopy continuation [u; lambda^(r_max)] = alpha tau + A^+ (v - B), switching to plain "
+                                  "feedback linearization u = A^-1 (v - B) at lambda = 1"},
                           {"alpha_spec", DoubleToJson(hs.alpha)},
                           {"alpha_tuned", tuned ? DoubleToJson(tune->alpha_best) : nlohmann::json(nullptr)},
                           {"outer_gain", hs.outer_gain},
