@@ -96,14 +96,14 @@ std::shared_ptr<Design> Tune(const Problem& problem, const std::string& param, c
 py::dict TuneSamplePeriod(const Problem& problem, int points) {
   if (points < 3) throw py::value_error("points must be >= 3, got " + std::to_string(points));
   const nlohmann::json document = WithCore([&] {
-    return pipeline::TuneSamplePeriod(problem.Plant(), {points, "stabilis (python) tune_sample_period"}).document;
+    return pipeline::TuneSamplePeriod(problem.Plant(), {points, "stabilis (python) tune_sample_period", {}}).document;
   });
   return ToPython(document);
 }
 
 py::dict TuneAlpha(const Problem& problem, double alpha_min, double alpha_max, int points) {
   const nlohmann::json document = WithCore([&] {
-    return pipeline::TuneHomotopyAlpha(problem.Homotopy(), {alpha_min, alpha_max, points, "stabilis (python) tune_alpha"})
+    return pipeline::TuneHomotopyAlpha(problem.Homotopy(), {alpha_min, alpha_max, points, "stabilis (python) tune_alpha", {}})
         .document;
   });
   return ToPython(document);

@@ -51,7 +51,8 @@ int RunTuneAlpha(const TuneArgs& args) {
 
 int RunTuneSamplePeriod(const TuneArgs& args) {
   const LoadedPlant p = LoadPlant(args.spec, true);
-  const pipeline::SamplePeriodTuneOutcome outcome = pipeline::TuneSamplePeriod(p, {args.points, g_command_line, TerminalProgress()});
+  const pipeline::SamplePeriodTuneOutcome outcome =
+      pipeline::TuneSamplePeriod(p, {args.points, g_command_line, TerminalProgress()});
   const nlohmann::json& doc = outcome.document;
   if (!args.out_dir.empty()) {
     std::map<std::string, std::string> files{{"sample_period_tuning.json", doc.dump(1) + "\n"}};

@@ -203,7 +203,8 @@ InnerLoopParams RuntimeInnerLoopParams(const HomotopyProblem& problem, double Ts
     p.u_limit[j] = std::isfinite(limit) ? limit : 0.0;  // 0: none
   }
   if (!runtime::IsValid(p)) {
-    throw InputError(where, fmt::format("the inner loop's parameters are invalid at Ts = {} {}", Ts, problem.spec.time_unit));
+    throw InputError(where, fmt::format("the inner loop's parameters are invalid at Ts = {} {}", Ts,
+                                        problem.spec.time_unit));
   }
   return p;
 }

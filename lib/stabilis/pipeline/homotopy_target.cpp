@@ -32,9 +32,10 @@ std::string TargetMatrix(const Eigen::MatrixXd& A) {
   for (Eigen::Index j = 0; j < A.rows(); ++j) {
     std::vector<std::string> cells;
     for (Eigen::Index i = 0; i < A.cols(); ++i) cells.push_back(TargetNumber(A(j, i)));
-    rows.push_back("[" + fmt::format("{}", fmt::join(cells, ", ")) + "]");
+    rows.push_back(fmt::format("[{}]", fmt::join(cells, ", ")));
   }
-  return rows.size() == 1 ? rows[0] : "[" + fmt::format("{}", fmt::join(rows, ", ")) + "]";
+  if (rows.size() == 1) return rows.front();
+  return fmt::format("[{}]", fmt::join(rows, ", "));
 }
 
 std::vector<std::string> StateNames(const hm::HomotopyProblem& problem) {
