@@ -8,6 +8,7 @@
 
 #include "stabilis/model/error.hpp"
 #include "stabilis/model/plant_model.hpp"
+#include "stabilis/model/tape.hpp"
 
 namespace stabilis::homotopy {
 namespace {
@@ -20,10 +21,28 @@ GiNaC::exmap ExactPoint(const std::vector<GiNaC::symbol>& symbols, const Eigen::
   return at;
 }
 
-// The m×m decoupling matrix at `at`, exactly and then as doubles; nullopt where some entry is not
-// a finite real number (GiNaC throws on a division by zero, ToDouble on anything not a number).
-std::optional<Eigen::MatrixXd> DecouplingAt(const FeedbackLinearization& fl,
-                                            const GiNaC::exmap& at) {
+// False when some of `entries` is not a finite double at x (the symbols' values): a division by
+// zero, a log of zero, an overflow. Evaluated by a Tape, which never throws; GiNaC's exact subs
+// throws on an exact 1/0 and leaks the power it was building (LeakSanitizer finds it), so the
+// exact evaluations below run only where this passed. True when the entries do not compile to
+// doubles (the exact path decides then, as analysis/operating_point.cpp's check does).
+bool FiniteInDoubles(const std::vector<GiNaC::ex>& entries, const std::vector<GiNaC::symbol>& symbols,
+                     const Eigen::VectorXd& x) {
+  try {
+    const model::Tape tape = model::Tape::Compile(entries, symbols);
+    std::vector<double> values(tape.num_outputs()), work(tape.workspace_size());
+    tape.Evaluate(x.data(), values.data(), work.data());
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+  } catch (const std::exception&) {
+    return true;
+  }
+}
+
+// The m×m decoupling matrix at `at` (the exact point of x, the model's states' values), exactly
+// and then as doubles; nullopt where some entry is not a finite real number.
+std::optional<Eigen::MatrixXd> DecouplingAt(const FeedbackLinearization& fl, const std::vector<GiNaC::symbol>& symbols,
+                                            const Eigen::VectorXd& x, const GiNaC::exmap& at) {
+  if (!FiniteInDoubles(fl.A.entries, symbols, x)) return std::nullopt;
   try {
     Eigen::MatrixXd A(fl.A.rows, fl.A.cols);
     for (int j = 0; j < fl.A.rows; ++j) {
@@ -127,6 +146,10 @@ TargetDiagnosis DiagnoseTarget(const HomotopyProblem& problem, const Eigen::Vect
   const int m = problem.model.m();
   d.y = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::quiet_NaN());
   const GiNaC::exmap at = ExactPoint(problem.model.x, problem.OuterState(x_target));
+  if (!FiniteInDoubles(problem.plant.h, problem.plant.x, x_target)) {
+    d.message = "an output is not defined at the target";
+    return d;
+  }
   try {
     const GiNaC::exmap plant_at = ExactPoint(problem.plant.x, x_target);
     for (int j = 0; j < m; ++j)
@@ -140,7 +163,8 @@ TargetDiagnosis DiagnoseTarget(const HomotopyProblem& problem, const Eigen::Vect
     d.on_target = std::fabs(d.y(j) - d.y_ref(j)) <=
                   options.output_tolerance * std::max(1.0, std::fabs(d.y_ref(j)));
   }
-  const std::optional<Eigen::MatrixXd> A = DecouplingAt(problem.fl, at);
+  const Eigen::VectorXd outer = problem.OuterState(x_target);
+  const std::optional<Eigen::MatrixXd> A = DecouplingAt(problem.fl, problem.model.x, outer, at);
   if (!A) {
     d.message =
         "the decoupling matrix is not defined at the target (the model divides by zero there)";
@@ -151,8 +175,9 @@ TargetDiagnosis DiagnoseTarget(const HomotopyProblem& problem, const Eigen::Vect
   d.singular_values = svd.singularValues();
   d.det_A = d.A.determinant();
   d.scale = d.singular_values(0);
-  if (const std::optional<Eigen::MatrixXd> A0 = DecouplingAt(
-          problem.fl, ExactPoint(problem.model.x, problem.OuterState(problem.settings.x0)))) {
+  const Eigen::VectorXd outer0 = problem.OuterState(problem.settings.x0);
+  if (const std::optional<Eigen::MatrixXd> A0 =
+          DecouplingAt(problem.fl, problem.model.x, outer0, ExactPoint(problem.model.x, outer0))) {
     const double start = Eigen::JacobiSVD<Eigen::MatrixXd>(*A0).singularValues()(0);
     if (start > d.scale) {
       d.scale = start;
