@@ -194,6 +194,13 @@ TEST_P(EveryBundledProblem, CertifiedMeansTheVerifierProvesIt) {
   ASSERT_GE(k.chain.size(), 1u);
   EXPECT_EQ(k.chain.front(), k.c);
   EXPECT_EQ(k.chain.back(), k.attracting_c);
+  // Issue 21: the falsification level was scanned, lies above the certified level (a sampled
+  // soundness check with no interval arithmetic in it), and reads back.
+  EXPECT_GT(c.falsification_scanned_to, c.region_c);
+  if (c.falsification_c > 0) {
+    EXPECT_GT(c.falsification_c, c.region_c) << "sampled V' >= 0 inside the region";
+  }
+  EXPECT_EQ(doc.certificate->falsification_c, c.falsification_c);
 }
 
 INSTANTIATE_TEST_SUITE_P(Problems, EveryBundledProblem, ::testing::ValuesIn(ProblemsWithAController()),

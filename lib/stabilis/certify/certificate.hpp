@@ -81,6 +81,11 @@ struct Certificate {
   double delta_bar = 0.0;        // δ̄ at region_c (or the given one; ‖δ̄‖ for the quadratic form)
   double region_c_proof = 0.0;   // largest level proved by intervals (0: none)
   double region_c_estimate = 0.0;  // largest level by the optimised estimate (0: none / not run)
+  // The falsification level of this R (falsification.hpp; informational, sampled, not proven):
+  // the smallest level above ultimate_c found with V̇ ≥ 0 under an admissible disturbance, 0 when none was
+  // found up to falsification_scanned_to (0 too: not run). A sound certificate has region_c < it.
+  double falsification_c = 0.0;
+  double falsification_scanned_to = 0.0;
   // kNoRegion after a scan: the smallest η(c)/(φ c) over the scanned levels (≥ 1: no level
   // holds) and the level c where it occurred (region.hpp, RegionResult); 0 when not recorded.
   double min_eta_ratio = 0.0;

@@ -2,6 +2,7 @@
 
 #include <optional>
 
+#include <cmath>
 #include <limits>
 
 #include <fmt/core.h>
@@ -9,6 +10,7 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
+#include "stabilis/certify/falsification.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/pipeline/point_findings.hpp"
@@ -126,6 +128,14 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     copt.eta_form = cert_spec.eta_form;
     out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt, request.command));
     out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
+    certify::Certificate& c = *out.certificate;
+    if (c.certified && std::isfinite(c.region_c) && c.region_c > 0 && c.ultimate_c < c.region_c) {
+      // How far a proof of this shape could reach with this R (issue 21): sampled, informational.
+      const certify::FalsificationBound f =
+          certify::FalsifyRegion(MakeClosedLoopModel(p, d), c.R, c.ultimate_c, c.region_c);
+      c.falsification_c = f.found ? f.level : 0.0;
+      c.falsification_scanned_to = f.scanned_to;
+    }
   }
   if (request.certificate && controller->sample_period > 0) {
     out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
@@ -176,6 +186,7 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     out += "  formal: " + report::FormalNumbers(*certificate) + "\n";
     if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
     out += "  " + certificate->message + "\n";
+    if (const std::string t = report::TightnessText(*certificate); !t.empty()) out += "  tightness: " + t + "\n";
   } else if (certificate) {
     out += "certificate: " + certify::CertificateStatusToString(certificate->status) + " — " + certificate->message + "\n";
     out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";

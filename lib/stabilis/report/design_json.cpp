@@ -389,6 +389,8 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     c.final_radius = region.Double("final_radius");
     c.attracting_delta_bar = region.Double("attracting_delta_bar");
     c.eps_attracting = region.Double("eps_attracting");
+    c.falsification_c = region.Double("falsification_c", 0);
+    c.falsification_scanned_to = region.Double("falsification_scanned_to", 0);
     c.final_box = region.Vector("final_box");
     if (c.final_box.size() != n) BadField(r.path, "certificate.region.final_box", "needs one entry per state");
   }
@@ -565,6 +567,10 @@ json CertificateToJson(const certify::Certificate& c) {
     region["final_box"] = VectorToJson(c.final_box);
     region["attracting_delta_bar"] = DoubleToJson(c.attracting_delta_bar);
     region["eps_attracting"] = DoubleToJson(c.eps_attracting);
+    if (c.falsification_scanned_to > 0) {
+      region["falsification_c"] = DoubleToJson(c.falsification_c);
+      region["falsification_scanned_to"] = DoubleToJson(c.falsification_scanned_to);
+    }
   }
   json out = {{"status", certify::CertificateStatusToString(c.status)},
               {"certified", c.certified},

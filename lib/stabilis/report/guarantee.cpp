@@ -2,6 +2,8 @@
 
 #include <fmt/core.h>
 
+#include <cmath>
+
 namespace stabilis::report {
 namespace {
 
@@ -58,6 +60,20 @@ std::string FormalNumbers(const certify::Certificate& c) {
       "bound eps_T = {} (||e||^2 <= eps_T after the finite time)",
       G(c.psi), G(c.mu), G(c.phi), G(c.delta_bar), G(c.eta), G(c.eps), G(c.region_c),
       G(c.attracting_c), G(c.eps_attracting));
+}
+
+std::string TightnessText(const certify::Certificate& c) {
+  if (!c.certified || !(c.falsification_scanned_to > 0)) return "";
+  if (!(c.falsification_c > 0)) {
+    return fmt::format("no sampled point up to c = {} has V' >= 0 under the disturbance tried, so the certified c = {} is at "
+                       "most {} of what a proof with this R might reach (sampled, not proven)",
+                       G(c.falsification_scanned_to), G(c.region_c), G(c.region_c / c.falsification_scanned_to));
+  }
+  return fmt::format("certified c = {} is {} of the falsification level c_f = {} (in radius {}): on the level "
+                     "c_f, V' = 2e'R f_cl(e, d) >= 0 at a sampled point under an admissible disturbance, so no proof by invariant "
+                     "levels of this V reaches it (sampled, not proven)",
+                     G(c.region_c), G(c.region_c / c.falsification_c), G(c.falsification_c),
+                     G(std::sqrt(c.region_c / c.falsification_c)));
 }
 
 }  // namespace stabilis::report

@@ -23,5 +23,9 @@ std::string GuaranteeMarkdown(const certify::Certificate& certificate, const mod
 // "psi = …, mu = …, phi = …, delta_bar = …, eta = …, eps = …, Omega_c …" (plain text); for a
 // design that is not certified only ψ, μ, φ.
 std::string FormalNumbers(const certify::Certificate& certificate);
+// How tight the region is against its falsification level (certify/falsification.hpp), plain
+// text: "certified c = … is 0.52 of the falsification level c_f = … (radius 0.72 of √c_f's
+// ball) …"; "" when it was not run.
+std::string TightnessText(const certify::Certificate& certificate);
 
 }  // namespace stabilis::report
