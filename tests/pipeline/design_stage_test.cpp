@@ -225,7 +225,9 @@ TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
     // Fields the verifier takes as given (design_json.md): not part of the claim.
     const bool informational = key.rfind("/certificate/S/", 0) == 0 || key == "/certificate/psi_max" ||
                                key == "/certificate/lyapunov_residual" || key == "/certificate/region/c_proof" ||
-                               key == "/certificate/region/c_estimate";
+                               key == "/certificate/region/c_estimate" ||
+                               key == "/certificate/region/falsification_c" ||
+                               key == "/certificate/region/falsification_scanned_to";
     if (wanted && !informational && it.value().is_number()) leaves.emplace_back(key);
   }
   ASSERT_GT(leaves.size(), 40u);
