@@ -18,7 +18,9 @@
 // sphere, a fixed seed) plus ±√c′ times each eigenvector of R scaled onto the level; at the first
 // level with a sample V̇ ≥ 0, bisection on log c′ between it and the last clean level
 // (`bisection_steps`). A sampled bound: it can miss the points where V̇ ≥ 0 first happens, so c_f
-// may be too high (never too low: each failing sample is a witness, evaluated in doubles).
+// may be too high (never too low: each failing sample is a witness, evaluated in doubles). A point
+// where f is not a finite number (outside its domain) fails too, with V̇ = +inf: no region proof
+// can contain it either.
 #pragma once
 
 #include <string>
