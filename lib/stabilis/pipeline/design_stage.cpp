@@ -40,7 +40,8 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
 }
 
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design::Design& d,
-                                             const analysis::ControllabilityReport& ctrb) {
+                                             const analysis::ControllabilityReport& ctrb,
+                                             const certify::CertificateSpec& certificate) {
   std::vector<std::string> warnings = design::DesignWarnings(d);
   if (ctrb.nearly_uncontrollable) {
     warnings.push_back(fmt::format(
@@ -50,7 +51,7 @@ std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design:
   }
   if (std::string finding = EquilibriumFinding(p); !finding.empty()) warnings.push_back(std::move(finding));
   if (std::string finding = NonUniqueTrimFinding(p); !finding.empty()) warnings.push_back(std::move(finding));
-  if (std::string note = certify::MixedScaleNote(p.spec, p.point.x, CertificateSpecOf(p)); !note.empty()) {
+  if (std::string note = certify::MixedScaleNote(p.spec, p.point.x, certificate); !note.empty()) {
     warnings.push_back(std::move(note));
   }
   return warnings;
@@ -141,7 +142,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
-  out.warnings = DesignStageWarnings(p, d, out.controllability);
+  out.warnings = DesignStageWarnings(p, d, out.controllability, cert_spec);
   out.artifact = report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                              out.certificate ? &*out.certificate : nullptr, request.command,
                                              certified_pick ? &*certified_pick : nullptr,

@@ -42,9 +42,11 @@ struct DesignOutcome {
 // the closed loop's Jordan structure), a controllable plant within √u·‖[A B]‖_F of an
 // uncontrollable one, an operating point that is not an equilibrium (saying whether the spec
 // declares it one), a trim whose solution is not unique (point_findings.hpp), and states whose
-// scales differ by 100× or more under S = I (certify::MixedScaleNote).
+// scales differ by 100× or more under S = I (certify::MixedScaleNote of `certificate`, the
+// spec's certificate section as the stage read it: CertificateSpecOf).
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& plant, const design::Design& design,
-                                             const analysis::ControllabilityReport& controllability);
+                                             const analysis::ControllabilityReport& controllability,
+                                             const certify::CertificateSpec& certificate);
 
 // Designer options that speak the spec's language: its state and input names for messages.
 design::DesignOptions DesignOptionsFor(const LoadedPlant& plant);

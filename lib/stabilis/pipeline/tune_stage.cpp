@@ -1,5 +1,8 @@
 #include "stabilis/pipeline/tune_stage.hpp"
 
+#include <optional>
+#include <utility>
+
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/model/error.hpp"
@@ -27,6 +30,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   if (pick) controller->mode = design::DesignMode::kPick;  // keeps the spec's pick options if it had them
 
   TuneOutcome out;
+  std::optional<analysis::ControllabilityReport> controllability;  // ComputeDesign's, when it ran
   if (pick) {
     out.design = design::DesignController(*controller, p.lin.A, p.lin.B, DesignOptionsFor(p));
   } else {
@@ -35,8 +39,11 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     DesignRequest design_request;
     design_request.certificate = false;
     design_request.command = request.command;
-    out.design = ComputeDesign(p, design_request).design;
+    DesignOutcome shipped = ComputeDesign(p, design_request);
+    out.design = std::move(shipped.design);
+    controllability = std::move(shipped.controllability);
   }
+  if (!controllability) controllability = analysis::AnalyzeControllability(p.lin.A, p.lin.B);
   const design::Design& d = out.design;
   report::TuningRecord tuning;
   if (pick) {
@@ -91,7 +98,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   }
   out.artifact = report::MakeDesignArtifact(
       {&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
-       nullptr, {}, DesignStageWarnings(p, d, analysis::AnalyzeControllability(p.lin.A, p.lin.B)),
+       nullptr, {}, DesignStageWarnings(p, d, *controllability, cert_spec),
        out.sampled ? &*out.sampled : nullptr});
   out.artifact.tuning = tuning;
   return out;
