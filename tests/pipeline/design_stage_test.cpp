@@ -194,6 +194,9 @@ TEST_P(EveryBundledProblem, CertifiedMeansTheVerifierProvesIt) {
   ASSERT_GE(k.chain.size(), 1u);
   EXPECT_EQ(k.chain.front(), k.c);
   EXPECT_EQ(k.chain.back(), k.attracting_c);
+  // What the report's certificate section says of the two bounds: the headline's ball after the
+  // finite time, √(a/λ_min(R)), contains the finite-time bound's ball √ε_T (η(a) < φa).
+  EXPECT_GE(c.final_radius * c.final_radius, c.eps_attracting);
   // Issue 21: the falsification level was scanned, lies above the certified level (a sampled
   // soundness check with no interval arithmetic in it), and reads back.
   EXPECT_GT(c.falsification_scanned_to, c.region_c);
