@@ -272,12 +272,19 @@ class SpecReader {
       const YAML::Node entry = it->second;
       YAML::Node value = entry;  // (YAML::Node's operator= writes through: rebind with reset)
       if (entry.IsMap()) {
-        CheckedKeys(file_, entry, "parameter '" + name + "'", {"value", "unit", "description"});
+        CheckedKeys(file_, entry, "parameter '" + name + "'",
+                    {"value", "unit", "description", "range", "tolerance"});
         if (entry["unit"]) p.unit = ScalarString(entry["unit"], "unit");
         if (!entry["value"]) {
           throw InputError(Where(file_, entry), "parameter '" + name + "' has no 'value'");
         }
         value.reset(entry["value"]);
+        if (entry["range"] && entry["tolerance"]) {
+          throw InputError(Where(file_, entry["tolerance"]),
+                           "parameter '" + name + "' has both 'range' and 'tolerance': give one");
+        }
+        if (entry["range"]) range_nodes_[spec_.parameters.size()] = entry["range"];
+        if (entry["tolerance"]) range_nodes_[spec_.parameters.size()] = entry["tolerance"];
       }
       param_index_[name] = spec_.parameters.size();
       spec_.parameters.push_back(std::move(p));
@@ -356,6 +363,74 @@ class SpecReader {
       state[i] = 2;
     };
     for (size_t i = 0; i < spec_.parameters.size(); ++i) visit(i);
+    for (const auto& [i, node] : range_nodes_) ReadRange(spec_.parameters[i], node);
+  }
+
+  // `range: [lo, hi]` (numbers, lo < hi, containing the value) or `tolerance: P%` (P > 0, of a
+  // non-zero value): the parameter's uncertainty interval. Derived parameters take none.
+  void ReadRange(Parameter& p, const YAML::Node& node) {
+    const std::string what = "parameter '" + p.name + "'";
+    const SourcePosition where = Where(file_, node);
+    if (p.derived) {
+      throw InputError(where, what + " is derived (" + ToText(p.definition) + "): it inherits the ranges of the "
+                              "parameters it uses and may not have one of its own");
+    }
+    ParameterRange range;
+    range.where = where;
+    const SymbolLookup numbers_only = [&](const std::string& name, const SourcePosition& at) -> std::optional<GiNaC::ex> {
+      throw InputError(at, "the range of " + what + " must be numbers, not '" + name + "'");
+    };
+    const GiNaC::numeric value = GiNaC::ex_to<GiNaC::numeric>(p.value);
+    if (node.IsSequence()) {
+      if (node.size() != 2) {
+        throw InputError(where, "the range of " + what + " must be [lower, upper], found " +
+                                    std::to_string(node.size()) + " entries");
+      }
+      range.lower = ScalarExpression(file_, node[0], "the range of " + what, numbers_only);
+      range.upper = ScalarExpression(file_, node[1], "the range of " + what, numbers_only);
+      for (const auto& [bound, at] : {std::pair{range.lower, node[0]}, {range.upper, node[1]}}) {
+        if (!IsFiniteReal(bound)) {
+          throw InputError(Where(file_, at), "the range of " + what + " must be finite real numbers");
+        }
+      }
+      const GiNaC::numeric lo = GiNaC::ex_to<GiNaC::numeric>(range.lower);
+      const GiNaC::numeric hi = GiNaC::ex_to<GiNaC::numeric>(range.upper);
+      if (!(lo < hi)) {
+        throw InputError(where, "the range of " + what + " is empty or a single point: [" + ToText(range.lower) +
+                                    ", " + ToText(range.upper) + "] (write lower < upper)");
+      }
+      if (value < lo || value > hi) {
+        throw InputError(where, "the range of " + what + ", [" + ToText(range.lower) + ", " + ToText(range.upper) +
+                                    "], does not contain its value " + ToText(p.value));
+      }
+      range.given = "range [" + ToText(range.lower) + ", " + ToText(range.upper) + "]";
+    } else {
+      std::string text = node.IsScalar() ? node.Scalar() : "";
+      if (text.size() < 2 || text.back() != '%') {
+        throw InputError(where, "the tolerance of " + what + " must be a percentage such as 5%, found '" + text + "'");
+      }
+      text.pop_back();
+      YAML::Node percent_node = YAML::Load(text);
+      GiNaC::ex percent;
+      try {
+        percent = ScalarExpression(file_, percent_node, "the tolerance of " + what, numbers_only);
+      } catch (const InputError&) {
+        throw InputError(where, "the tolerance of " + what + " must be a percentage such as 5%, found '" +
+                                    node.Scalar() + "'");
+      }
+      if (!IsFiniteReal(percent) || !(GiNaC::ex_to<GiNaC::numeric>(percent) > 0) ||
+          !(GiNaC::ex_to<GiNaC::numeric>(percent) < 100)) {
+        throw InputError(where, "the tolerance of " + what + " must be above 0% and below 100%, found " + node.Scalar());
+      }
+      if (value.is_zero()) {
+        throw InputError(where, what + ": a tolerance of its value 0 is the single point 0: give a range");
+      }
+      const GiNaC::ex half = GiNaC::abs(p.value) * percent / 100;
+      range.lower = p.value - half;
+      range.upper = p.value + half;
+      range.given = "tolerance " + node.Scalar();
+    }
+    p.range = std::move(range);
   }
 
   static std::string ToText(const GiNaC::ex& e) {
@@ -716,6 +791,7 @@ class SpecReader {
   std::map<std::string, std::string> declared_;  // name -> kind
   std::map<std::string, size_t> param_index_;
   std::vector<YAML::Node> definition_nodes_;
+  std::map<size_t, YAML::Node> range_nodes_;  // parameter index -> its `range` or `tolerance`
   size_t expression_nodes_ = 0;  // of the dynamics and outputs read so far
 };
 
@@ -725,6 +801,35 @@ GiNaC::exmap PlantSpec::ParameterValues() const {
   GiNaC::exmap values;
   for (const auto& p : parameters) values[p.symbol] = p.value;
   return values;
+}
+
+std::vector<size_t> PlantSpec::UncertainParameters() const {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < parameters.size(); ++i)
+    if (parameters[i].range) out.push_back(i);
+  return out;
+}
+
+GiNaC::exmap PlantSpec::UncertainSubstitution() const {
+  // Definitions over the other parameters' symbols, resolved until only uncertain symbols (and
+  // numbers) remain; the definitions are acyclic (ReadParameters), so this ends.
+  GiNaC::exmap one_step;
+  for (const auto& p : parameters) {
+    if (p.range) continue;
+    one_step[p.symbol] = p.derived ? p.definition : p.value;
+  }
+  GiNaC::exmap out;
+  for (const auto& p : parameters) {
+    if (p.range) continue;
+    GiNaC::ex e = one_step[p.symbol];
+    for (size_t depth = 0; depth <= parameters.size(); ++depth) {
+      const GiNaC::ex next = e.subs(one_step);
+      if (next.is_equal(e)) break;
+      e = next;
+    }
+    out[p.symbol] = e;
+  }
+  return out;
 }
 
 bool PlantSpec::HasSection(const std::string& key) const {

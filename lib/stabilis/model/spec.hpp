@@ -41,6 +41,16 @@ struct Variable {
   SourcePosition where;
 };
 
+// The interval a parameter's true value is known to lie in (`range: [lo, hi]` or
+// `tolerance: 5%`, base parameters only): exact bounds, lower ≤ value ≤ upper, lower < upper.
+// A derived parameter inherits the ranges of the parameters it uses through its definition,
+// which is kept exactly (PlantSpec::UncertainSubstitution).
+struct ParameterRange {
+  GiNaC::ex lower, upper;  // exact numbers
+  std::string given;       // as written, for people: "range [340, 366]" or "tolerance 5%"
+  SourcePosition where;    // the `range` or `tolerance` entry
+};
+
 struct Parameter {
   std::string name;
   std::string unit;
@@ -48,6 +58,7 @@ struct Parameter {
   GiNaC::ex definition;  // a number, or an expression of other parameters' symbols
   GiNaC::ex value;       // exact value with every parameter resolved (rational if the data are)
   bool derived = false;
+  std::optional<ParameterRange> range;  // base parameters only
   SourcePosition where;
 };
 
@@ -110,6 +121,13 @@ struct PlantSpec {
 
   // Substitution taking every parameter symbol to its exact value.
   GiNaC::exmap ParameterValues() const;
+  // The parameters with a range, in file order (indices into `parameters`); empty for a spec
+  // without uncertain parameters.
+  std::vector<size_t> UncertainParameters() const;
+  // Substitution taking every parameter to its exact value except the uncertain ones, which stay
+  // symbols; a derived parameter that depends on them becomes its definition over their symbols
+  // (the dependence kept exactly). Equal to ParameterValues() without uncertain parameters.
+  GiNaC::exmap UncertainSubstitution() const;
   int n() const { return static_cast<int>(states.size()); }
   int m() const { return static_cast<int>(inputs.size()); }
 };
