@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -548,12 +549,49 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   if (!SolveAndNumber(model.A_C, S, psi, options.lyapunov, &base)) return base;
   const std::string warning = base.message;
   const RemainderBounder bounder(model, base.R);
+  // The robust form: φ_P over the parameter box bounds φ from below (robust_certificate.hpp).
+  std::optional<RobustLinearBound> robust_linear;
+  if (model.robust()) robust_linear = BoundRobustLinear(model, base.R, base.psi, model.parameters);
   double margin = options.relative_margin;
   Certificate c;
   for (int attempt = 0;; ++attempt) {
     c = base;
     if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
+    if (robust_linear) {
+      c.robust = RobustRecord{model.parameters, c.phi, *robust_linear, bounder.ResidualNormUpper(), std::nullopt};
+      const double phi_robust = robust_linear->phi_lower * (1 - std::max(margin, 1e-6));
+      if (!robust_linear->bounded || !(phi_robust > 0)) {
+        c.status = Certificate::Status::kNoRegion;
+        c.certified = false;
+        c.region_c = c.region_radius = 0.0;
+        c.bound = Certificate::Bound::kIntervalProof;
+        c.proof = "robust linear part: " + (robust_linear->bounded ? std::string("lambda_min(S'(p), R) <= 0 on the box")
+                                                                   : robust_linear->detail);
+        std::string at;
+        for (Eigen::Index k = 0; k < robust_linear->worst_point.size(); ++k) {
+          at += (k ? ", " : "") + Number(robust_linear->worst_point(k));
+        }
+        std::string why;
+        if (!robust_linear->bounded) {
+          why = robust_linear->detail;
+        } else if (!(robust_linear->phi_upper > 0)) {
+          why = "-(A_C(p)'R + R A_C(p) + psi R) is not positive definite for every p: lambda_min(S'(p), R) = " +
+                Number(robust_linear->phi_upper) + " at p = (" + at + ")";
+        } else {
+          why = "-(A_C(p)'R + R A_C(p) + psi R) > 0 could not be proven for every p: the bound after " +
+                std::to_string(robust_linear->boxes) + " sub-boxes is " + Number(robust_linear->phi_lower) +
+                ", the smallest value found " + Number(robust_linear->phi_upper) + " at p = (" + at + ")";
+        }
+        c.message = warning + "not certified over the parameter box (" + DescribeParameterBox(model.parameters) + "): " + why;
+        return c;  // φ stays the nominal one: what the stored R proves at the nominal parameters
+      }
+      c.phi = std::min(c.phi, phi_robust);
+    }
     CertifyRegion(model, bounder, options, margin, warning, &c);
+    if (c.robust && c.certified) {
+      c.message += "; for every parameter in the box " + DescribeParameterBox(model.parameters) +
+                   " (phi over the box " + Number(c.phi) + ", at the nominal parameters " + Number(c.robust->phi_nominal) + ")";
+    }
     if (!options.prove) return c;
     const verify::VerificationReport report = options.prove(c);
     c.verification = report.BriefReport();

@@ -23,11 +23,13 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/region.hpp"
+#include "stabilis/certify/robust_record.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
 #include "stabilis/linalg/dense.hpp"
 
@@ -98,6 +100,9 @@ struct Certificate {
   bool certified = false;
   std::string message;           // one line for people
   std::string verification;      // the independent verifier's verdict on the stored claim (with a prover)
+  // The robust form (a model with uncertain parameters): φ is then φ_P over the box and δ̄ the
+  // bound over it (robust_certificate.hpp); empty for a nominal certificate.
+  std::optional<RobustRecord> robust;
 
   // ‖e(t)‖² bound: μ e^(−φt) ‖e0‖² + ε (valid for e0 ∈ Ω_c).
   double Envelope(double t, double e0_squared_norm) const;

@@ -53,6 +53,36 @@ void ClosedLoopModel::Validate() const {
   for (Eigen::Index j = 0; j < u_min.size(); ++j) {
     if (!(u_min(j) <= u_max(j))) fail("u_min exceeds u_max for input " + std::to_string(j + 1));
   }
+  if (robust()) {
+    const auto k = static_cast<Eigen::Index>(parameters.symbols.size());
+    if (static_cast<Eigen::Index>(f_uncertain.size()) != n) {
+      fail("f_uncertain has " + std::to_string(f_uncertain.size()) + " components, expected " + std::to_string(n));
+    }
+    if (parameters.names.size() != parameters.symbols.size() || parameters.nominal.size() != k ||
+        parameters.lower.size() != k || parameters.upper.size() != k) {
+      fail("the parameter box needs " + std::to_string(k) + " names, nominal values and bounds");
+    }
+    for (Eigen::Index i = 0; i < k; ++i) {
+      if (!(parameters.lower(i) <= parameters.nominal(i) && parameters.nominal(i) <= parameters.upper(i)) ||
+          !std::isfinite(parameters.lower(i)) || !std::isfinite(parameters.upper(i))) {
+        fail("parameter " + parameters.names[static_cast<std::size_t>(i)] + ": expected finite lower <= nominal <= upper");
+      }
+    }
+  } else if (!f_uncertain.empty()) {
+    fail("f_uncertain without uncertain parameters");
+  }
+}
+
+ParameterBox ParameterBox::Scaled(double s) const {
+  ParameterBox out = *this;
+  out.lower = nominal + s * (lower - nominal);
+  out.upper = nominal + s * (upper - nominal);
+  // Outward by an ulp: the scaled ends must contain the exact ones.
+  for (Eigen::Index k = 0; k < out.lower.size(); ++k) {
+    out.lower(k) = std::min(std::nextafter(out.lower(k), -kUnbounded), nominal(k));
+    out.upper(k) = std::max(std::nextafter(out.upper(k), kUnbounded), nominal(k));
+  }
+  return out;
 }
 
 bool EstimateOptions::IsValid(std::string* error) const {
@@ -108,30 +138,41 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   std::vector<GiNaC::symbol> z = model.x;
   z.insert(z.end(), model.u.begin(), model.u.end());
   const int nz = n_ + m_;
+  // The enclosures run over (z, p) in the robust form.
+  const std::vector<GiNaC::ex>& f_box = model.robust() ? model.f_uncertain : model.f;
+  std::vector<GiNaC::symbol> zp = z;
+  zp.insert(zp.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
   std::vector<GiNaC::ex> jacobian, hessian, input_jacobian;
   for (int i = 0; i < n_; ++i) {
     for (int a = 0; a < nz; ++a) {
-      const GiNaC::ex d = model.f[i].diff(z[a]);
-      jacobian.push_back(d);
+      jacobian.push_back(model.f[i].diff(z[a]));
+      const GiNaC::ex d = f_box[i].diff(z[a]);
       for (int b = a; b < nz; ++b) hessian.push_back(d.diff(z[b]));
     }
-    for (int j = 0; j < m_; ++j) input_jacobian.push_back(model.f[i].diff(model.u[j]));
+    for (int j = 0; j < m_; ++j) input_jacobian.push_back(f_box[i].diff(model.u[j]));
   }
   f_program_ = ExpressionProgram::Compile(model.f, z);
-  hessian_program_ = ExpressionProgram::Compile(hessian, z);
-  input_jacobian_program_ = ExpressionProgram::Compile(input_jacobian, z);
+  f_box_program_ = ExpressionProgram::Compile(f_box, zp);
+  hessian_program_ = ExpressionProgram::Compile(hessian, zp);
+  input_jacobian_program_ = ExpressionProgram::Compile(input_jacobian, zp);
+  if (model.robust()) {
+    for (Eigen::Index k = 0; k < model.parameters.nominal.size(); ++k) p_nominal_.push_back(model.parameters.nominal(k));
+    SetParameterBox(model.parameters);  // sets f0_norm_ over the box
+  }
 
   // ‖f(x*, u*)‖ and J = ∂f/∂z at the operating point.
-  std::vector<Interval> z_point(nz, Interval(0.0));
   std::vector<double> z_star(nz);
   for (int k = 0; k < n_; ++k) z_star[k] = model.x_star(k);
   for (int j = 0; j < m_; ++j) z_star[n_ + j] = model.u_star(j);
-  for (int k = 0; k < nz; ++k) z_point[k] = Interval(z_star[k]);
-  std::vector<Interval> f0(n_, Interval(0.0));
-  f_program_.Evaluate(std::span<const Interval>(z_point), std::span<Interval>(f0));
-  std::vector<double> f0_mag(n_);
-  for (int i = 0; i < n_; ++i) f0_mag[i] = Magnitude(f0[i]);
-  f0_norm_ = UpperNorm(f0_mag);
+  if (!model.robust()) {
+    std::vector<Interval> z_point(nz, Interval(0.0));
+    for (int k = 0; k < nz; ++k) z_point[k] = Interval(z_star[k]);
+    std::vector<Interval> f0(n_, Interval(0.0));
+    f_program_.Evaluate(std::span<const Interval>(z_point), std::span<Interval>(f0));
+    std::vector<double> f0_mag(n_);
+    for (int i = 0; i < n_; ++i) f0_mag[i] = Magnitude(f0[i]);
+    f0_norm_ = UpperNorm(f0_mag);
+  }
 
   const ExpressionProgram jacobian_program = ExpressionProgram::Compile(jacobian, z);
   std::vector<double> j_values(jacobian.size());
@@ -139,9 +180,40 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   Eigen::MatrixXd J(n_, nz);
   for (int i = 0; i < n_; ++i)
     for (int a = 0; a < nz; ++a) J(i, a) = j_values[static_cast<std::size_t>(i * nz + a)];
-  // ‖J M − A_C‖₂ ≤ ‖J M − A_C‖_F; zero (up to rounding) when A_C is the exact linearisation.
-  linear_mismatch_ = (J * M_ - model.A_C).norm() * (1.0 + kFloatMargin);
+  // ‖J M − A_C‖₂ ≤ ‖J M − A_C‖_F; zero (up to rounding) when A_C is the exact linearisation. In
+  // the robust form it is zero by definition: the remainder is taken against A_C(p) = J(p) M.
+  linear_mismatch_ = model.robust() ? 0.0 : (J * M_ - model.A_C).norm() * (1.0 + kFloatMargin);
   if (!std::isfinite(linear_mismatch_)) linear_mismatch_ = kUnbounded;
+}
+
+void RemainderBounder::SetParameterBox(const ParameterBox& box) {
+  if (!model_.robust() || box.size() != model_.parameters.size()) {
+    throw PreconditionError("RemainderBounder::SetParameterBox: the model's parameters are needed");
+  }
+  p_box_.clear();
+  for (int k = 0; k < box.size(); ++k) p_box_.push_back(Interval(box.lower(k), box.upper(k)));
+  // ‖f(x*, u*; p)‖ over the box.
+  std::vector<Interval> z_point;
+  for (int k = 0; k < n_; ++k) z_point.push_back(Interval(model_.x_star(k)));
+  for (int j = 0; j < m_; ++j) z_point.push_back(Interval(model_.u_star(j)));
+  const std::vector<Interval> zp = WithParameters(z_point);
+  std::vector<Interval> f0(n_, Interval(0.0));
+  f_box_program_.Evaluate(std::span<const Interval>(zp), std::span<Interval>(f0));
+  std::vector<double> f0_mag(n_);
+  for (int i = 0; i < n_; ++i) f0_mag[i] = Magnitude(f0[i]);
+  f0_norm_ = UpperNorm(f0_mag);
+}
+
+std::vector<Interval> RemainderBounder::WithParameters(std::span<const Interval> z_box) const {
+  std::vector<Interval> out(z_box.begin(), z_box.end());
+  out.insert(out.end(), p_box_.begin(), p_box_.end());
+  return out;
+}
+
+std::vector<double> RemainderBounder::WithParameters(std::span<const double> z) const {
+  std::vector<double> out(z.begin(), z.end());
+  out.insert(out.end(), p_nominal_.begin(), p_nominal_.end());
+  return out;
 }
 
 double RemainderBounder::InputBoundLevel(double margin) const {
@@ -172,12 +244,14 @@ Eigen::VectorXd RemainderBounder::GainReach(double c) const {
 
 void RemainderBounder::EncloseF(std::span<const Interval> z_box, std::vector<Interval>* f) const {
   f->assign(static_cast<std::size_t>(n_), Interval(0.0));
-  f_program_.Evaluate(z_box, std::span<Interval>(*f));
+  const std::vector<Interval> zp = WithParameters(z_box);
+  f_box_program_.Evaluate(std::span<const Interval>(zp), std::span<Interval>(*f));
 }
 
 void RemainderBounder::EncloseHessian(std::span<const Interval> z_box, std::vector<Interval>* hessian) const {
   hessian->assign(static_cast<std::size_t>(hessian_program_.num_outputs()), Interval(0.0));
-  hessian_program_.Evaluate(z_box, std::span<Interval>(*hessian));
+  const std::vector<Interval> zp = WithParameters(z_box);
+  hessian_program_.Evaluate(std::span<const Interval>(zp), std::span<Interval>(*hessian));
 }
 
 Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
@@ -214,7 +288,10 @@ DeltaBound RemainderBounder::Prove(double c) const {
   //  (b) ½ (max |λ(G_i, R)| + ‖Δ_i‖_F / λ_min(R)) c, with the interval matrix [G_i] = Mᵀ [H_i] M
   //      = mid G_i ± Δ_i (pulled back to e; exact for constant Hessians up to the eigenvalue margin).
   std::vector<Interval> h(static_cast<std::size_t>(hessian_program_.num_outputs()), Interval(0.0));
-  hessian_program_.Evaluate(std::span<const Interval>(z_box), std::span<Interval>(h));
+  {
+    const std::vector<Interval> zp = WithParameters(z_box);
+    hessian_program_.Evaluate(std::span<const Interval>(zp), std::span<Interval>(h));
+  }
   std::vector<double> quad(n_);
   std::size_t idx = 0;
   std::vector<std::string> names;
@@ -277,7 +354,8 @@ DeltaBound RemainderBounder::Prove(double c) const {
     std::vector<Interval> zu = z_box;
     for (int j = 0; j < m_; ++j) zu[n_ + j] = zu[n_ + j] + Interval(-model_.input_bound, model_.input_bound);
     std::vector<Interval> b(static_cast<std::size_t>(n_ * m_), Interval(0.0));
-    input_jacobian_program_.Evaluate(std::span<const Interval>(zu), std::span<Interval>(b));
+    const std::vector<Interval> zup = WithParameters(zu);
+    input_jacobian_program_.Evaluate(std::span<const Interval>(zup), std::span<Interval>(b));
     std::vector<double> mags;
     for (const Interval& v : b) mags.push_back(Magnitude(v));
     const double b_norm = UpperNorm(mags);
@@ -293,7 +371,12 @@ DeltaBound RemainderBounder::Prove(double c) const {
   result.value = total.upper();
   result.bounded = std::isfinite(result.value);
   std::ostringstream text;
-  text << "|f(x*,u*)| " << f0_norm_ << " + linear mismatch " << linear << " + second order " << quadratic
+  if (model_.robust()) {
+    text << "|f(x*,u*;p)| over the parameter box " << f0_norm_ << " + linear mismatch 0 (against A_C(p))";
+  } else {
+    text << "|f(x*,u*)| " << f0_norm_ << " + linear mismatch " << linear;
+  }
+  text << " + second order " << quadratic
        << " + input " << input_term << " + state " << model_.state_bound;
   result.detail = text.str();
   return result;
@@ -318,7 +401,8 @@ double RemainderBounder::DeltaNormAt(const Eigen::VectorXd& e) const {
     const Eigen::VectorXd u = model_.u_star - model_.K * e;
     for (int k = 0; k < n_; ++k) z[k] = model_.x_star(k) + e(k);
     for (int j = 0; j < m_; ++j) z[n_ + j] = u(j);
-    input_jacobian_program_.Evaluate(std::span<const double>(z), std::span<double>(b));
+    const std::vector<double> zp = WithParameters(std::span<const double>(z));
+    input_jacobian_program_.Evaluate(std::span<const double>(zp), std::span<double>(b));
     const Eigen::MatrixXd B = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(b.data(), n_, m_);
     value += model_.input_bound * Eigen::JacobiSVD<Eigen::MatrixXd>(B).singularValues()(0);
   }

@@ -61,8 +61,32 @@
 
 namespace stabilis::certify {
 
+// The uncertain parameters of a robust certificate (issue 23; the spec's `range` / `tolerance`):
+// p ∈ [lower, upper] componentwise, about the nominal values the design is made at. Empty for a
+// nominal model.
+struct ParameterBox {
+  std::vector<std::string> names;
+  std::vector<GiNaC::symbol> symbols;
+  Eigen::VectorXd nominal, lower, upper;  // lower ≤ nominal ≤ upper
+
+  bool empty() const { return symbols.empty(); }
+  int size() const { return static_cast<int>(symbols.size()); }
+  // The box with every range scaled by s ≥ 0 about the nominal values:
+  // [nominal + s (lower − nominal), nominal + s (upper − nominal)] (s = 1: this box).
+  ParameterBox Scaled(double s) const;
+};
+
 // The closed loop handed over by the design stage. All parameters are already substituted as
 // GiNaC numbers; f has n components in the n + m symbols x, u.
+//
+// Robust form (parameters not empty): f_uncertain is the same plant over x, u and the uncertain
+// parameters' symbols (every other parameter substituted), and the certificate is claimed for
+// every p in the box. A_C stays the nominal A − BK that R is solved for; the remainder is then
+// taken against A_C(p) = ∂f/∂z(z*; p)·M, so that its linear term vanishes for every p, and the
+// linear part −(A_C(p)ᵀR + RA_C(p) + ψR) ⪰ φR is proven over the box separately
+// (robust_linear.hpp):
+//   δ(e, d; p) = f(z* + Me + (0, d_u); p) + d_x − A_C(p) e,
+// whose bound carries f(x*, u*; p) ≠ 0 when the point is an equilibrium only at the nominal p.
 struct ClosedLoopModel {
   std::vector<GiNaC::ex> f;       // ẋ = f(x, u), n expressions
   std::vector<GiNaC::symbol> x;   // n state symbols
@@ -77,7 +101,10 @@ struct ClosedLoopModel {
   // bounds). The certificate is for the unclipped law, so the region is kept where u* − K e
   // stays inside them.
   Eigen::VectorXd u_min, u_max;
+  std::vector<GiNaC::ex> f_uncertain;  // robust form only: n expressions over x, u, parameters.symbols
+  ParameterBox parameters;             // empty: the nominal model
 
+  bool robust() const { return !parameters.empty(); }
   // @throws InputError ("ClosedLoopModel: …") naming the inconsistent dimension or bound.
   void Validate() const;
 };
@@ -108,8 +135,13 @@ class RemainderBounder {
   // @throws InputError from the model validation or from compiling unsupported expressions.
   RemainderBounder(const ClosedLoopModel& model, const Eigen::MatrixXd& R);
 
-  // Rigorous δ̄(c) by interval enclosures of the second derivatives over the box around Ω_c.
+  // Rigorous δ̄(c) by interval enclosures of the second derivatives over the box around Ω_c (in
+  // the robust form, over that box times the parameter box, with the linear term zero by the
+  // definition of A_C(p)).
   DeltaBound Prove(double c) const;
+  // The robust form's parameter box (a copy of the model's, or a scaled one for the margin
+  // search). @pre the model is robust and `box` has its parameters.
+  void SetParameterBox(const ParameterBox& box);
   // Optimised estimate of sup ‖δ‖ over Ω_c (not a bound).
   DeltaBound Estimate(double c, const EstimateOptions& options = {}) const;
 
@@ -145,9 +177,17 @@ class RemainderBounder {
   double kappa_ = 0.0;                      // λ_max(MᵀM, R), inflated
   double f0_norm_ = 0.0;                    // ‖f(x*, u*)‖ (interval upper bound)
   double linear_mismatch_ = 0.0;            // ‖J M − A_C‖₂ (inflated)
-  ExpressionProgram f_program_;             // f(z)
+  ExpressionProgram f_program_;             // f(z), nominal
+  // Over (z, p) in the robust form, over z otherwise:
+  ExpressionProgram f_box_program_;         // f
   ExpressionProgram hessian_program_;       // ∂²f_i/∂z_a∂z_b, a ≤ b, row-major per i
   ExpressionProgram input_jacobian_program_;  // ∂f_i/∂u_j
+  std::vector<Interval> p_box_;             // the parameter box (robust form), appended to z boxes
+  std::vector<double> p_nominal_;           // appended to z points
+
+  // z (a box or a point) followed by the parameters (their box or nominal values).
+  std::vector<Interval> WithParameters(std::span<const Interval> z_box) const;
+  std::vector<double> WithParameters(std::span<const double> z) const;
 };
 
 // Options of the search for the largest invariant level c.

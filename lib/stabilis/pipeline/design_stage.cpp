@@ -11,6 +11,7 @@
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/falsification.hpp"
+#include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/pipeline/point_findings.hpp"
@@ -36,7 +37,33 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
   for (int j = 0; j < p.spec.m(); ++j) {
     if (const auto& b = p.spec.inputs[static_cast<std::size_t>(j)].bounds) cl.u_min(j) = b->lower, cl.u_max(j) = b->upper;
   }
+  cl.parameters = UncertainParameterBox(p.spec);
+  if (cl.robust()) {
+    const GiNaC::exmap substitution = p.spec.UncertainSubstitution();
+    for (const GiNaC::ex& f : p.spec.dynamics) cl.f_uncertain.push_back(f.subs(substitution));
+  }
   return cl;
+}
+
+certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec) {
+  certify::ParameterBox box;
+  const std::vector<size_t> uncertain = spec.UncertainParameters();
+  const auto k = static_cast<Eigen::Index>(uncertain.size());
+  box.nominal.resize(k);
+  box.lower.resize(k);
+  box.upper.resize(k);
+  const double inf = std::numeric_limits<double>::infinity();
+  // The exact ends rounded outward (an ulp is enough: to_double rounds to nearest).
+  const auto to_double = [](const GiNaC::ex& e) { return GiNaC::ex_to<GiNaC::numeric>(e).to_double(); };
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const model::Parameter& q = spec.parameters[uncertain[static_cast<std::size_t>(i)]];
+    box.names.push_back(q.name);
+    box.symbols.push_back(q.symbol);
+    box.nominal(i) = to_double(q.value);
+    box.lower(i) = std::min(std::nextafter(to_double(q.range->lower), -inf), box.nominal(i));
+    box.upper(i) = std::max(std::nextafter(to_double(q.range->upper), inf), box.nominal(i));
+  }
+  return box;
 }
 
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design::Design& d,
@@ -137,12 +164,21 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       c.falsification_c = f.found ? f.level : 0.0;
       c.falsification_scanned_to = f.scanned_to;
     }
+    if (c.robust && c.R.size() > 0 && c.lambda_min_R > 0) {
+      // How far the ranges could grow with this R and ψ (designer's bound; issue 23).
+      c.robust->margin = certify::FindRobustMargin(MakeClosedLoopModel(p, d), c, copt);
+    }
   }
-  if (request.certificate && controller->sample_period > 0) {
+  const bool ranges = !p.spec.UncertainParameters().empty();
+  if (request.certificate && controller->sample_period > 0 && !ranges) {
     out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
   out.warnings = DesignStageWarnings(p, d, out.controllability, cert_spec);
+  if (request.certificate && controller->sample_period > 0 && ranges) {
+    out.warnings.push_back("no sampled certificate: it does not cover parameter ranges yet, and the spec has them "
+                           "(the continuous certificate does)");
+  }
   out.artifact = report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                              out.certificate ? &*out.certificate : nullptr, request.command,
                                              certified_pick ? &*certified_pick : nullptr,
@@ -188,9 +224,11 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
     out += "  " + certificate->message + "\n";
     if (const std::string t = report::TightnessText(*certificate); !t.empty()) out += "  tightness: " + t + "\n";
+    if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
   } else if (certificate) {
     out += "certificate: " + certify::CertificateStatusToString(certificate->status) + " — " + certificate->message + "\n";
     out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";
+    if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
     if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
   }
   if (const std::optional<certify::SampledCertificate>& s = outcome.sampled) {

@@ -60,8 +60,12 @@ DesignOutcome ComputeDesign(const LoadedPlant& plant, const DesignRequest& reque
 std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant& plant);
 
 // The closed loop the certify stage works on (f, K, x*, u*, the spec's disturbance and input
-// bounds).
+// bounds, and the robust form's f over the uncertain parameters with their box when the spec has
+// ranges).
 certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
+// The box of the spec's parameter ranges, in spec order, its exact ends rounded outward to doubles
+// (empty without ranges).
+certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec);
 
 // `options` with the independent verifier wired in (certify::CertificateOptions::
 // independent_bound and ::prove): the certificate is certified only when `stabilis verify`

@@ -344,6 +344,78 @@ model::UncertaintySpec UncertaintyFromJson(const FieldReader& r, std::size_t n, 
 // The region's descent and envelope are written when a region was found.
 bool HasRegion(const certify::Certificate& c) { return c.region_c > 0 && std::isfinite(c.region_c); }
 
+// The robust part (informational to the verifier, which takes the box from the spec).
+json RobustToJson(const certify::RobustRecord& r) {
+  json parameters = json::array();
+  for (int k = 0; k < r.box.size(); ++k) {
+    parameters.push_back({{"name", r.box.names[static_cast<std::size_t>(k)]},
+                          {"nominal", DoubleToJson(r.box.nominal(k))},
+                          {"lower", DoubleToJson(r.box.lower(k))},
+                          {"upper", DoubleToJson(r.box.upper(k))}});
+  }
+  json out = {{"parameters", parameters},
+              {"method", "branch and bound over parameter sub-boxes (interval and centred forms)"},
+              {"phi_nominal", DoubleToJson(r.phi_nominal)},
+              {"phi_lower", DoubleToJson(r.linear.phi_lower)},
+              {"phi_upper", DoubleToJson(r.linear.phi_upper)},
+              {"worst_point", VectorToJson(r.linear.worst_point)},
+              {"tightest_box", {{"lower", VectorToJson(r.linear.tightest_lower)}, {"upper", VectorToJson(r.linear.tightest_upper)}}},
+              {"sub_boxes", r.linear.boxes},
+              {"bounded", r.linear.bounded},
+              {"residual_norm", DoubleToJson(r.residual_norm)}};
+  if (const auto& m = r.margin) {
+    out["margin"] = {{"scale", DoubleToJson(m->margin)},
+                     {"failed_at", DoubleToJson(m->failed_at)},
+                     {"at_least", m->at_least},
+                     {"limited_by", m->limited_by},
+                     {"limiting_parameter", m->limiting_parameter},
+                     {"parameter_margins", DoublesToJson(m->parameter_margins)},
+                     {"evaluations", m->evaluations}};
+  }
+  return out;
+}
+
+certify::RobustRecord RobustFromJson(const FieldReader& r) {
+  certify::RobustRecord out;
+  const json& parameters = r.Required("parameters");
+  if (!parameters.is_array()) BadField(r.path, r.where + "parameters", "must be a list");
+  const auto k = static_cast<Eigen::Index>(parameters.size());
+  out.box.nominal.resize(k);
+  out.box.lower.resize(k);
+  out.box.upper.resize(k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const FieldReader p{parameters[static_cast<std::size_t>(i)], r.path, r.where + "parameters."};
+    out.box.names.push_back(p.String("name"));
+    out.box.symbols.emplace_back(out.box.names.back());
+    out.box.nominal(i) = p.Double("nominal");
+    out.box.lower(i) = p.Double("lower");
+    out.box.upper(i) = p.Double("upper");
+  }
+  out.phi_nominal = r.Double("phi_nominal");
+  out.linear.phi_lower = r.Double("phi_lower");
+  out.linear.phi_upper = r.Double("phi_upper");
+  out.linear.worst_point = r.Vector("worst_point");
+  const FieldReader tightest = r.Section("tightest_box");
+  out.linear.tightest_lower = tightest.Vector("lower");
+  out.linear.tightest_upper = tightest.Vector("upper");
+  out.linear.boxes = r.Int("sub_boxes", 0);
+  out.linear.bounded = r.Bool("bounded");
+  out.residual_norm = r.Double("residual_norm");
+  if (r.Has("margin")) {
+    const FieldReader m = r.Section("margin");
+    certify::RobustMargin margin;
+    margin.margin = m.Double("scale");
+    margin.failed_at = m.Double("failed_at");
+    margin.at_least = m.Bool("at_least");
+    margin.limited_by = m.String("limited_by");
+    margin.limiting_parameter = m.String("limiting_parameter");
+    margin.parameter_margins = m.Doubles("parameter_margins");
+    margin.evaluations = m.Int("evaluations", 0);
+    out.margin = margin;
+  }
+  return out;
+}
+
 certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
   certify::Certificate c;
   c.status = r.Choice("status", certify::StringToCertificateStatus);
@@ -394,6 +466,7 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     c.final_box = region.Vector("final_box");
     if (c.final_box.size() != n) BadField(r.path, "certificate.region.final_box", "needs one entry per state");
   }
+  if (r.Has("robust")) c.robust = RobustFromJson(r.Section("robust"));
   return c;
 }
 
@@ -594,6 +667,7 @@ json CertificateToJson(const certify::Certificate& c) {
               {"message", c.message},
               {"claim", kContinuousClaim}};
   if (!c.verification.empty()) out["verification"] = c.verification;
+  if (c.robust) out["robust"] = RobustToJson(*c.robust);
   return out;
 }
 

@@ -76,4 +76,46 @@ std::string TightnessText(const certify::Certificate& c) {
                      G(std::sqrt(c.region_c / c.falsification_c)));
 }
 
+std::string RobustText(const certify::Certificate& c) {
+  if (!c.robust) return "";
+  const certify::RobustRecord& r = *c.robust;
+  std::string box, worst;
+  for (int k = 0; k < r.box.size(); ++k) {
+    const std::string& name = r.box.names[static_cast<std::size_t>(k)];
+    box += fmt::format("{}{} in [{}, {}]", k ? ", " : "", name, G(r.box.lower(k)), G(r.box.upper(k)));
+    if (k < r.linear.worst_point.size()) worst += fmt::format("{}{} = {}", k ? ", " : "", name, G(r.linear.worst_point(k)));
+  }
+  std::string out = fmt::format("for every parameter in {}: ", box);
+  if (!r.linear.bounded) {
+    out += "the linear part could not be bounded over the box (" + r.linear.detail + ")";
+  } else if (!(r.linear.phi_upper > 0)) {
+    out += fmt::format("the linear part fails: lambda_min(S'(p), R) = {} at {} (nominal phi {})", G(r.linear.phi_upper), worst,
+                       G(r.phi_nominal));
+  } else if (!(r.linear.phi_lower > 0)) {
+    out += fmt::format("the linear part is not proven: its bound after {} sub-boxes is {}, the smallest value found {} at {} "
+                       "(nominal phi {})",
+                       r.linear.boxes, G(r.linear.phi_lower), G(r.linear.phi_upper), worst, G(r.phi_nominal));
+  } else {
+    out += fmt::format("phi over the box {} (nominal {}; lowest near {}; {} sub-boxes); |f(x*, u*; p)| <= {}", G(c.phi),
+                       G(r.phi_nominal), worst, r.linear.boxes, G(r.residual_norm));
+  }
+  if (const auto& m = r.margin) {
+    if (m->at_least) {
+      out += fmt::format("; margin: at least {}x the ranges (the search stops there)", G(m->margin));
+    } else if (m->margin > 0) {
+      out += fmt::format("; margin: {}x the ranges (fails at {}x: {})", G(m->margin), G(m->failed_at), m->limited_by);
+    } else {
+      out += fmt::format("; margin: none found (fails down to {}x the ranges: {})", G(m->failed_at), m->limited_by);
+    }
+    if (!m->limiting_parameter.empty() && r.box.size() > 1) {
+      std::string each;
+      for (std::size_t k = 0; k < m->parameter_margins.size() && k < r.box.names.size(); ++k) {
+        each += fmt::format("{}{} {}x", k ? ", " : "", r.box.names[k], G(m->parameter_margins[k]));
+      }
+      out += fmt::format("; limiting parameter {} (each range alone: {})", m->limiting_parameter, each);
+    }
+  }
+  return out;
+}
+
 }  // namespace stabilis::report

@@ -27,5 +27,9 @@ std::string FormalNumbers(const certify::Certificate& certificate);
 // text: "certified c = … is 0.52 of the falsification level c_f = … (radius 0.72 of √c_f's
 // ball) …"; "" when it was not run.
 std::string TightnessText(const certify::Certificate& certificate);
+// The robust part in one line (plain text): the box, φ over it against the nominal φ and where it
+// is lowest, the sub-boxes, and the margin with its limiting parameter; "" for a nominal
+// certificate.
+std::string RobustText(const certify::Certificate& certificate);
 
 }  // namespace stabilis::report

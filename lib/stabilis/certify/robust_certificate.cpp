@@ -1,0 +1,471 @@
+#include "stabilis/certify/robust_certificate.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <sstream>
+
+#include "stabilis/certify/interval_eval.hpp"
+#include "stabilis/model/error.hpp"
+
+namespace stabilis::certify {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+// The centred form enumerates 2^k vertices; above this many parameters only the interval form runs.
+constexpr int kMaxVertexParameters = 10;
+// The entry-vertex form enumerates 2^N vertices of the N entries of ∂f/∂z that vary.
+constexpr int kMaxVaryingEntries = 10;
+
+// ∂f/∂z over (z, p) compiled once, and R's Cholesky factor: the pieces of every sub-box bound.
+// With R = LLᵀ and Ã(p) = Lᵀ A_C(p) L⁻ᵀ,
+//   W(p) = L⁻¹ S′(p) L⁻ᵀ = −(Ã(p) + Ã(p)ᵀ) − ψI,
+// so an enclosure of A_C carries into W through |Lᵀ| · |L⁻ᵀ| (a factor about √κ(R)), not through
+// |L⁻¹| |R| |L⁻ᵀ| (about κ(R)).
+class LinearPart {
+ public:
+  LinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi) : model_(model), psi_(psi) {
+    n_ = static_cast<int>(model.x.size());
+    m_ = static_cast<int>(model.u.size());
+    std::vector<GiNaC::symbol> zp = model.x;
+    zp.insert(zp.end(), model.u.begin(), model.u.end());
+    const std::vector<GiNaC::symbol> z = zp;
+    zp.insert(zp.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
+    std::vector<GiNaC::ex> jacobian, slopes;
+    for (int i = 0; i < n_; ++i)
+      for (const GiNaC::symbol& s : z) jacobian.push_back(model.f_uncertain[static_cast<std::size_t>(i)].diff(s));
+    k_ = model.parameters.size();
+    for (const GiNaC::symbol& q : model.parameters.symbols)
+      for (const GiNaC::ex& e : jacobian) slopes.push_back(e.diff(q));
+    jacobian_ = ExpressionProgram::Compile(jacobian, zp);
+    slopes_ = ExpressionProgram::Compile(slopes, zp);
+    const Eigen::MatrixXd Rs = 0.5 * (R + R.transpose());
+    Eigen::LLT<Eigen::MatrixXd> llt(Rs);
+    if (llt.info() != Eigen::Success) throw PreconditionError("BoundRobustLinear: R is not positive definite");
+    L_t_ = llt.matrixL().transpose();
+    L_inv_t_ = L_t_.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n_, n_));
+    L_t_abs_ = L_t_.cwiseAbs();
+    L_inv_t_abs_ = L_inv_t_.cwiseAbs();
+    M_.resize(n_ + m_, n_);
+    M_.topRows(n_).setIdentity();
+    if (m_ > 0) M_.bottomRows(m_) = -model.K;
+    for (int k = 0; k < n_; ++k) z_star_.push_back(model.x_star(k));
+    for (int j = 0; j < m_; ++j) z_star_.push_back(model.u_star(j));
+  }
+
+  // λ_min(S′(p), R) at one p.
+  double PointValue(const Eigen::VectorXd& p) const {
+    const Eigen::MatrixXd W = ScaledAt(p);
+    if (!W.allFinite()) return -kInf;
+    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(W, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  }
+
+  // The centred form with the vertices of the box (second order in the box's width): with
+  // p = p_c + t, |t_k| ≤ h_k, W(p) = W(p_c) + Σ_k t_k ∂_k W(ξ) ∈ W(p_c) + Σ_k t_k ∂_k W(p_c) + E,
+  // |E| ≤ Σ_k h_k |[∂_k W](Q) − ∂_k W(p_c)|. λ_min of the affine part is concave in t, so its
+  // minimum over the box is at a vertex; Weyl's inequality takes ‖E‖_F off. −inf when an
+  // enclosure is unbounded; used for up to kMaxVertexParameters parameters.
+  double CentredLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+    const Eigen::VectorXd centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
+    const Eigen::MatrixXd W_c = ScaledAt(centre);
+    std::vector<double> in = z_star_;
+    for (Eigen::Index q = 0; q < centre.size(); ++q) in.push_back(centre(q));
+    const int nz = n_ + m_;
+    const std::size_t per = static_cast<std::size_t>(n_ * nz);
+    std::vector<double> slope_point(per * static_cast<std::size_t>(k_));
+    slopes_.Evaluate(std::span<const double>(in), std::span<double>(slope_point));
+    std::vector<Interval> box;
+    for (double v : z_star_) box.push_back(Interval(v));
+    for (Eigen::Index q = 0; q < lo.size(); ++q) box.push_back(Interval(lo(q), hi(q)));
+    std::vector<Interval> slope_box(per * static_cast<std::size_t>(k_), Interval(0.0));
+    slopes_.Evaluate(std::span<const Interval>(box), std::span<Interval>(slope_box));
+    std::vector<Eigen::MatrixXd> D(static_cast<std::size_t>(k_));
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n_, n_);
+    for (int q = 0; q < k_; ++q) {
+      Eigen::MatrixXd J(n_, nz), dev(n_, nz);
+      for (int i = 0; i < n_; ++i) {
+        for (int a = 0; a < nz; ++a) {
+          const std::size_t at = static_cast<std::size_t>(q) * per + static_cast<std::size_t>(i * nz + a);
+          J(i, a) = slope_point[at];
+          const Interval& b = slope_box[at];
+          dev(i, a) = std::max(OutwardRounding::Up(b.upper() - J(i, a)), OutwardRounding::Up(J(i, a) - b.lower()));
+        }
+      }
+      if (!J.allFinite() || !dev.allFinite()) return -kInf;
+      // ∂_k A_C = ∂J_x − ∂J_u K, ∂_k W = −(∂Ã + ∂Ãᵀ); the deviation through magnitudes.
+      const Eigen::MatrixXd dA = J.leftCols(n_) - J.rightCols(m_) * model_.K;
+      const Eigen::MatrixXd dA_dev = dev.leftCols(n_) + dev.rightCols(m_) * model_.K.cwiseAbs();
+      const Eigen::MatrixXd dA_t = L_t_ * dA * L_inv_t_;
+      D[static_cast<std::size_t>(q)] = -(dA_t + dA_t.transpose());
+      const Eigen::MatrixXd dev_t = L_t_abs_ * dA_dev * L_inv_t_abs_;
+      E += h(q) * (dev_t + dev_t.transpose());
+    }
+    if (!W_c.allFinite() || !E.allFinite()) return -kInf;
+    double lowest = kInf, scale = W_c.norm();
+    for (long vertex = 0; vertex < (1L << k_); ++vertex) {
+      Eigen::MatrixXd V = W_c;
+      for (int q = 0; q < k_; ++q) V += ((vertex >> q) & 1 ? h(q) : -h(q)) * D[static_cast<std::size_t>(q)];
+      scale = std::max(scale, V.norm());
+      lowest = std::min(lowest,
+                        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(V, Eigen::EigenvaluesOnly).eigenvalues()(0));
+    }
+    // E's own rounding and the eigensolver's error: a few n·u of the magnitudes.
+    return lowest - E.norm() * (1 + 1e-12) - 10.0 * (n_ + k_ + 2) * kEps * scale;
+  }
+
+  int parameters() const { return k_; }
+
+  // The entry-vertex form: J(p) = ∂f/∂z(z*; p) ∈ [J](Q) entrywise, A_C = J·M is linear in J's
+  // entries and W affine in them, so λ_min(W) (concave) is smallest at a vertex of the box of the
+  // entries of J that vary. Rigorous whatever the dependence on p (the enclosure contains every
+  // J(p), p ∈ Q); loses only the correlation between entries. Used when at most
+  // kMaxVaryingEntries entries vary; NaN otherwise (−inf when an enclosure is unbounded).
+  double EntryVertexLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+    Eigen::MatrixXd J_mid, J_rad;
+    if (!EncloseJacobian(lo, hi, &J_mid, &J_rad)) return -kInf;
+    std::vector<std::pair<int, int>> varying;
+    for (int i = 0; i < n_; ++i)
+      for (int a = 0; a < n_ + m_; ++a)
+        if (J_rad(i, a) > 0) varying.emplace_back(i, a);
+    if (static_cast<int>(varying.size()) > kMaxVaryingEntries) return std::numeric_limits<double>::quiet_NaN();
+    const Eigen::MatrixXd mid = J_mid * M_;
+    const Eigen::MatrixXd A_t = L_t_ * mid * L_inv_t_;
+    const Eigen::MatrixXd W_mid = -(A_t + A_t.transpose()) - psi_ * Eigen::MatrixXd::Identity(n_, n_);
+    // ∂W/∂J_ia = −(Lᵀe_i · M_a L⁻ᵀ + its transpose) (M_a row a of M), times the entry's radius.
+    std::vector<Eigen::MatrixXd> step;
+    Eigen::MatrixXd magnitude = W_mid.cwiseAbs();
+    for (const auto& [i, a] : varying) {
+      const Eigen::MatrixXd one = L_t_.col(i) * (M_.row(a) * L_inv_t_);
+      step.push_back(-J_rad(i, a) * (one + one.transpose()));
+      magnitude += step.back().cwiseAbs();
+    }
+    double lowest = kInf;
+    for (long vertex = 0; vertex < (1L << varying.size()); ++vertex) {
+      Eigen::MatrixXd V = W_mid;
+      for (std::size_t q = 0; q < step.size(); ++q) V += ((vertex >> q) & 1 ? 1.0 : -1.0) * step[q];
+      lowest = std::min(lowest,
+                        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(V, Eigen::EigenvaluesOnly).eigenvalues()(0));
+    }
+    // The rounding of the products and the eigensolver's error: a few n·u of the magnitudes.
+    const Eigen::MatrixXd reach = L_t_abs_ * ((J_mid.cwiseAbs() + J_rad) * M_.cwiseAbs()) * L_inv_t_abs_;
+    return lowest - 10.0 * (n_ + m_ + 2) * kEps * (reach.norm() + magnitude.norm());
+  }
+
+  // A lower bound of λ_min(S′(p), R) over the box [lo, hi] by the interval form (first order in
+  // the width; −inf when an enclosure is unbounded).
+  double BoxLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+    Eigen::MatrixXd mid, rad;
+    if (!EncloseClosedLoop(lo, hi, &mid, &rad)) return -kInf;
+    const Eigen::MatrixXd A_t = L_t_ * mid * L_inv_t_;
+    Eigen::MatrixXd W = -(A_t + A_t.transpose()) - psi_ * Eigen::MatrixXd::Identity(n_, n_);
+    // rad Ã ≤ |Lᵀ| rad A_C |L⁻ᵀ|, plus the rounding of the two products (4n·u of their magnitudes).
+    const Eigen::MatrixXd rad_t = L_t_abs_ * rad * L_inv_t_abs_ +
+                                  4.0 * (n_ + 2) * kEps * (L_t_abs_ * mid.cwiseAbs() * L_inv_t_abs_);
+    const Eigen::MatrixXd spread = rad_t + rad_t.transpose();
+    if (!W.allFinite() || !spread.allFinite()) return -kInf;
+    const double lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(W, Eigen::EigenvaluesOnly).eigenvalues()(0);
+    // The eigensolver's error: a few n·u·‖W‖.
+    return lambda - spread.norm() * (1 + 1e-12) - 10.0 * n_ * kEps * W.norm();
+  }
+
+ private:
+  // [J](Q) as midpoints and radii; false when an entry is unbounded.
+  bool EncloseJacobian(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, Eigen::MatrixXd* mid,
+                       Eigen::MatrixXd* rad) const {
+    std::vector<Interval> in;
+    for (double v : z_star_) in.push_back(Interval(v));
+    for (Eigen::Index k = 0; k < lo.size(); ++k) in.push_back(Interval(lo(k), hi(k)));
+    const int nz = n_ + m_;
+    std::vector<Interval> j(static_cast<std::size_t>(n_ * nz), Interval(0.0));
+    jacobian_.Evaluate(std::span<const Interval>(in), std::span<Interval>(j));
+    mid->resize(n_, nz);
+    rad->resize(n_, nz);
+    for (int i = 0; i < n_; ++i) {
+      for (int a = 0; a < nz; ++a) {
+        const Interval& v = j[static_cast<std::size_t>(i * nz + a)];
+        if (!IsBounded(v)) return false;
+        (*mid)(i, a) = boost::numeric::median(v);
+        (*rad)(i, a) = v.upper() > v.lower() ? std::max(OutwardRounding::Up(v.upper() - (*mid)(i, a)),
+                                                        OutwardRounding::Up((*mid)(i, a) - v.lower()))
+                                            : 0.0;  // a point: exact
+      }
+    }
+    return true;
+  }
+
+  // [A_C](Q) = [J](Q)·M as midpoints and radii; false when an entry is unbounded.
+  bool EncloseClosedLoop(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, Eigen::MatrixXd* mid_out,
+                         Eigen::MatrixXd* rad_out) const {
+    std::vector<Interval> in;
+    for (double v : z_star_) in.push_back(Interval(v));
+    for (Eigen::Index k = 0; k < lo.size(); ++k) in.push_back(Interval(lo(k), hi(k)));
+    const int nz = n_ + m_;
+    std::vector<Interval> j(static_cast<std::size_t>(n_ * nz), Interval(0.0));
+    jacobian_.Evaluate(std::span<const Interval>(in), std::span<Interval>(j));
+    const auto J = [&](int i, int a) -> const Interval& { return j[static_cast<std::size_t>(i * nz + a)]; };
+    Eigen::MatrixXd mid(n_, n_), rad(n_, n_);
+    for (int i = 0; i < n_; ++i) {
+      for (int k = 0; k < n_; ++k) {
+        Interval a = J(i, k);
+        for (int q = 0; q < m_; ++q) {
+          if (model_.K(q, k) != 0) a = a - J(i, n_ + q) * Interval(model_.K(q, k));
+        }
+        if (!IsBounded(a)) return false;
+        mid(i, k) = boost::numeric::median(a);
+        rad(i, k) = a.upper() > a.lower()
+                        ? std::max(OutwardRounding::Up(a.upper() - mid(i, k)), OutwardRounding::Up(mid(i, k) - a.lower()))
+                        : 0.0;
+      }
+    }
+    *mid_out = std::move(mid);
+    *rad_out = std::move(rad);
+    return true;
+  }
+
+  // L⁻¹ S′(p) L⁻ᵀ = −(Ã + Ãᵀ) − ψI at one p.
+  Eigen::MatrixXd ScaledAt(const Eigen::VectorXd& p) const {
+    std::vector<double> in = z_star_;
+    for (Eigen::Index k = 0; k < p.size(); ++k) in.push_back(p(k));
+    const int nz = n_ + m_;
+    std::vector<double> j(static_cast<std::size_t>(n_ * nz));
+    jacobian_.Evaluate(std::span<const double>(in), std::span<double>(j));
+    Eigen::MatrixXd J(n_, nz);
+    for (int i = 0; i < n_; ++i)
+      for (int a = 0; a < nz; ++a) J(i, a) = j[static_cast<std::size_t>(i * nz + a)];
+    const Eigen::MatrixXd A_C = J.leftCols(n_) - J.rightCols(m_) * model_.K;
+    const Eigen::MatrixXd A_t = L_t_ * A_C * L_inv_t_;
+    return -(A_t + A_t.transpose()) - psi_ * Eigen::MatrixXd::Identity(n_, n_);
+  }
+
+  const ClosedLoopModel& model_;
+  double psi_ = 0;
+  int n_ = 0, m_ = 0, k_ = 0;
+  ExpressionProgram jacobian_, slopes_;  // ∂f/∂z, and ∂²f/∂z∂p_k (k-major)
+  Eigen::MatrixXd L_t_, L_inv_t_, L_t_abs_, L_inv_t_abs_;  // Lᵀ, L⁻ᵀ and their magnitudes
+  Eigen::MatrixXd M_;                                      // [I; −K]
+  std::vector<double> z_star_;
+};
+
+struct SubBox {
+  Eigen::VectorXd lo, hi;
+  double lower = 0;
+  bool operator<(const SubBox& other) const { return lower > other.lower; }  // smallest lower on top
+};
+
+}  // namespace
+
+bool RobustLinearOptions::IsValid(std::string* error) const {
+  std::string problem;
+  if (max_boxes < 1) problem = "max_boxes = " + std::to_string(max_boxes) + ", expected >= 1";
+  else if (!(relative_gap >= 0) || !std::isfinite(relative_gap)) problem = "relative_gap must be finite and >= 0";
+  if (problem.empty()) return true;
+  if (error) *error = "RobustLinearOptions: " + problem;
+  return false;
+}
+
+bool RobustMarginOptions::IsValid(std::string* error) const {
+  std::string problem;
+  if (!(s_max >= 1) || !std::isfinite(s_max)) problem = "s_max must be finite and >= 1";
+  else if (bisection_steps < 0 || parameter_steps < 0) problem = "bisection_steps and parameter_steps must be >= 0";
+  else if (!linear.IsValid(&problem)) {}
+  if (problem.empty()) return true;
+  if (error) *error = "RobustMarginOptions: " + problem;
+  return false;
+}
+
+RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
+                                    const ParameterBox& box, const RobustLinearOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw PreconditionError("BoundRobustLinear: " + error);
+  if (!model.robust() || box.size() != model.parameters.size()) {
+    throw PreconditionError("BoundRobustLinear: the model has no parameter box of that size");
+  }
+  if (R.rows() != static_cast<Eigen::Index>(model.x.size()) || R.cols() != R.rows() || !(psi > 0)) {
+    throw PreconditionError("BoundRobustLinear: R must be n x n and psi > 0");
+  }
+  const LinearPart part(model, R, psi);
+  RobustLinearBound out;
+  const Eigen::VectorXd width = (box.upper - box.lower).cwiseMax(std::numeric_limits<double>::min());
+  auto consider_point = [&](const Eigen::VectorXd& p) {
+    const double v = part.PointValue(p);
+    if (out.worst_point.size() == 0 || v < out.phi_upper) {
+      out.phi_upper = v;
+      out.worst_point = p;
+    }
+  };
+  consider_point(box.nominal);
+  std::priority_queue<SubBox> queue;
+  // The better of the interval form (first order in the width) and the centred form (second order).
+  const auto lower_bound = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    double best = part.BoxLower(lo, hi);
+    if (part.parameters() <= kMaxVertexParameters) best = std::max(best, part.CentredLower(lo, hi));
+    const double entry_vertex = part.EntryVertexLower(lo, hi);
+    if (!std::isnan(entry_vertex)) best = std::max(best, entry_vertex);
+    return best;
+  };
+  SubBox root{box.lower, box.upper, lower_bound(box.lower, box.upper)};
+  consider_point(0.5 * (box.lower + box.upper));
+  // The vertices: where the infimum sits for a monotone dependence, and a quick refutation.
+  if (part.parameters() <= kMaxVertexParameters) {
+    for (long vertex = 0; vertex < (1L << part.parameters()); ++vertex) {
+      Eigen::VectorXd p = box.lower;
+      for (int q = 0; q < part.parameters(); ++q)
+        if ((vertex >> q) & 1) p(q) = box.upper(q);
+      consider_point(p);
+    }
+  }
+  queue.push(root);
+  int count = 1;
+  while (true) {
+    const SubBox& worst = queue.top();
+    const double gap = out.phi_upper - worst.lower;
+    // A point with λ_min ≤ 0 decides that the linear part fails: no need to bound further.
+    if (gap <= options.relative_gap * std::abs(out.phi_upper) || count >= options.max_boxes || !(out.phi_upper > 0)) break;
+    SubBox parent = worst;
+    queue.pop();
+    Eigen::Index axis = 0;
+    (parent.hi - parent.lo).cwiseQuotient(width).maxCoeff(&axis);
+    const double cut = 0.5 * (parent.lo(axis) + parent.hi(axis));
+    if (!(cut > parent.lo(axis) && cut < parent.hi(axis))) {  // cannot split further
+      queue.push(parent);
+      break;
+    }
+    SubBox left = parent, right = parent;
+    left.hi(axis) = cut;
+    right.lo(axis) = cut;
+    for (SubBox* child : {&left, &right}) {
+      child->lower = lower_bound(child->lo, child->hi);
+      consider_point(0.5 * (child->lo + child->hi));
+      queue.push(*child);
+    }
+    ++count;
+  }
+  const SubBox& worst = queue.top();
+  out.boxes = static_cast<int>(queue.size());
+  out.phi_lower = worst.lower;
+  out.tightest_lower = worst.lo;
+  out.tightest_upper = worst.hi;
+  out.bounded = std::isfinite(worst.lower);
+  if (!out.bounded) out.detail = "an enclosure of df/dz over a parameter sub-box is unbounded";
+  return out;
+}
+
+std::string DescribeParameterBox(const ParameterBox& box) {
+  std::string out;
+  for (int k = 0; k < box.size(); ++k) {
+    if (k > 0) out += ", ";
+    out += fmt::format("{} in [{:.6g}, {:.6g}]", box.names[static_cast<std::size_t>(k)], box.lower(k), box.upper(k));
+  }
+  return out;
+}
+
+RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& certificate,
+                              const CertificateOptions& certificate_options, const RobustMarginOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw PreconditionError("FindRobustMargin: " + error);
+  if (!model.robust() || !certificate.robust || certificate.R.size() == 0 || !(certificate.psi > 0) ||
+      !(certificate.lambda_min_R > 0)) {
+    throw PreconditionError("FindRobustMargin: a robust model and a certificate with R and its numbers are needed");
+  }
+  const Certificate& c = certificate;
+  RemainderBounder bounder(model, c.R);
+  RegionOptions region = certificate_options.region;
+  region.level_cap = std::min(region.level_cap, bounder.InputBoundLevel(certificate_options.relative_margin));
+  RobustMargin out;
+  std::string last_failure;
+  // Whether the certificate holds on `box`: φ_P > 0 there and some level is invariant.
+  auto holds = [&](const ParameterBox& box) {
+    ++out.evaluations;
+    const RobustLinearBound linear = BoundRobustLinear(model, c.R, c.psi, box, options.linear);
+    const double phi = std::min(c.robust->phi_nominal, linear.phi_lower * (1 - 1e-6));
+    if (!linear.bounded || !(phi > 0)) {
+      last_failure = "linear part";
+      return false;
+    }
+    if (!(region.level_cap > 0)) {
+      last_failure = "region";
+      return false;
+    }
+    bounder.SetParameterBox(box);
+    const RegionResult r = FindLargestRegion([&](double level) { return bounder.Prove(level); }, phi, c.psi,
+                                             c.lambda_min_R, c.lambda_max_R, region);
+    if (!r.found) last_failure = "region";
+    return r.found;
+  };
+  // The largest s in (0, s_max] for which `holds(scaled(s))`, by doubling or halving from 1 and then
+  // bisection; *failed_at the smallest failing s seen (+inf when none).
+  auto search = [&](const std::function<ParameterBox(double)>& scaled, int steps, double* failed_at,
+                    std::string* limited_by) {
+    double good = 0.0, bad = kInf;
+    double s = 1.0;
+    if (holds(scaled(s))) {
+      good = s;
+      while (good < options.s_max) {
+        s = std::min(2 * good, options.s_max);
+        if (holds(scaled(s))) {
+          good = s;
+        } else {
+          bad = s;
+          *limited_by = last_failure;
+          break;
+        }
+      }
+    } else {
+      bad = s;
+      *limited_by = last_failure;
+      for (int k = 0; k < 12 && good == 0.0; ++k) {
+        s = bad / 2;
+        if (holds(scaled(s))) good = s;
+        else {
+          bad = s;
+          *limited_by = last_failure;
+        }
+      }
+    }
+    for (int k = 0; k < steps && std::isfinite(bad) && good > 0; ++k) {
+      const double mid = 0.5 * (good + bad);
+      if (holds(scaled(mid))) good = mid;
+      else {
+        bad = mid;
+        *limited_by = last_failure;
+      }
+    }
+    *failed_at = bad;
+    return good;
+  };
+  const ParameterBox& full = model.parameters;
+  out.margin = search([&](double s) { return full.Scaled(s); }, options.bisection_steps, &out.failed_at, &out.limited_by);
+  out.at_least = !std::isfinite(out.failed_at);
+  // Which parameter limits it; meaningless when no scale holds at all.
+  if (options.parameter_steps > 0 && full.size() > 1 && out.margin > 0) {
+    double smallest = kInf;
+    for (int k = 0; k < full.size(); ++k) {
+      auto only_k = [&](double s) {
+        ParameterBox box = full.Scaled(s);
+        for (int q = 0; q < full.size(); ++q) {
+          if (q == k) continue;
+          box.lower(q) = box.upper(q) = full.nominal(q);
+        }
+        return box;
+      };
+      double failed = kInf;
+      std::string ignored;
+      const double m = search(only_k, options.parameter_steps, &failed, &ignored);
+      out.parameter_margins.push_back(std::isfinite(failed) ? m : options.s_max);
+      if (std::isfinite(failed) && m < smallest) {
+        smallest = m;
+        out.limiting_parameter = full.names[static_cast<std::size_t>(k)];
+      }
+    }
+  } else if (full.size() == 1 && out.margin > 0) {
+    out.limiting_parameter = full.names[0];
+  }
+  bounder.SetParameterBox(full);
+  return out;
+}
+
+}  // namespace stabilis::certify

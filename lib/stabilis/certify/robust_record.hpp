@@ -1,0 +1,44 @@
+// What a robust certificate records (robust_certificate.hpp has the mathematics): the box it
+// holds on, the designer's bound of φ_P and the margin. Kept apart so that certificate.hpp can
+// hold it without the functions that compute it.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stabilis/certify/region.hpp"
+#include "stabilis/linalg/dense.hpp"
+
+namespace stabilis::certify {
+
+struct RobustLinearBound {
+  bool bounded = false;           // every enclosure was finite
+  double phi_lower = 0.0;         // ≤ inf over the box of λ_min(S′(p), R)
+  double phi_upper = 0.0;         // the smallest point value found (≥ the infimum)
+  Eigen::VectorXd worst_point;    // where phi_upper was found
+  Eigen::VectorXd tightest_lower, tightest_upper;  // the sub-box with the smallest lower bound
+  int boxes = 0;                  // sub-boxes in the final cover
+  std::string detail;             // the failing enclosure when not bounded
+};
+
+struct RobustMargin {
+  double margin = 0.0;          // the largest s found to hold (0: not even s → 0⁺ was found)
+  double failed_at = 0.0;       // the smallest s found to fail (+inf: none up to s_max)
+  bool at_least = false;        // margin = s_max and no failure was found
+  std::string limiting_parameter;          // the smallest single-parameter margin's parameter
+  std::vector<double> parameter_margins;   // per parameter (s_max when none failed), or empty
+  std::string limited_by;       // at failed_at: "linear part" (φ_P ≤ 0) or "region" (no level)
+  int evaluations = 0;          // certificates attempted
+};
+
+// The robust part of a Certificate.
+struct RobustRecord {
+  ParameterBox box;              // the claim holds for every p in it
+  double phi_nominal = 0.0;      // φ at the nominal parameters, rounded as the nominal claim's
+  RobustLinearBound linear;      // the designer's branch and bound of φ_P on `box`
+  double residual_norm = 0.0;    // sup over the box of ‖f(x*, u*; p)‖ (an upper bound)
+  std::optional<RobustMargin> margin;  // set by the design stage (FindRobustMargin)
+};
+
+}  // namespace stabilis::certify
