@@ -1,52 +1,232 @@
 // The robust certificate through the design stage (issue 23): a spec with parameter ranges gets a
-// certificate for every parameter in the box, its linear part bounded by branch and bound.
+// certificate for every parameter in the box. Checked here against the plant re-linearised at
+// parameter values written into the spec (an independent path: the spec reader and the
+// linearisation at a nominal point, not the branch and bound), and against closed forms.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/report/design_json.hpp"
 
 namespace stabilis::pipeline {
 namespace {
 
-std::string RobustFuelCell() {
-  std::ifstream in(std::string(STABILIS_SOURCE_DIR) + "/problems/fuel_cell_certified.yaml");
+std::string ReadProblem(const std::string& name) {
+  std::ifstream in(std::string(STABILIS_SOURCE_DIR) + "/problems/" + name);
   std::stringstream text;
   text << in.rdbuf();
-  std::string s = text.str();
-  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
-           {"VA:  {value: 6.495, unit: cm2}", "VA:  {value: 6.495, unit: cm2, tolerance: 10%}"},
-           {"VC:  {value: 12.96, unit: cm2}", "VC:  {value: 12.96, unit: cm2, tolerance: 10%}"},
-           {"Tm:  {value: 353, unit: K}", "Tm:  {value: 353, unit: K, tolerance: 10%}"}}) {
-    const size_t at = s.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) s.replace(at, from.size(), to);
-  }
+  return text.str();
+}
+
+std::string ReplaceOnce(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
   return s;
 }
 
-TEST(RobustLinear, BoundBracketsTheSampledMinimum) {
-  const LoadedPlant plant = LoadPlant(model::ParsePlantSpec(RobustFuelCell(), "robust.yaml"), true);
-  design::Design d;
-  d.K = Eigen::MatrixXd::Zero(3, 3);
-  d.K.diagonal() << 1, 2, 10;
-  d.A_C = plant.lin.A - plant.lin.B * d.K;
-  const certify::ClosedLoopModel model = MakeClosedLoopModel(plant, d);
-  ASSERT_TRUE(model.robust());
-  const certify::Certificate nominal = certify::ComputeLinearCertificate(d.A_C, Eigen::MatrixXd::Identity(3, 3), 50.0, 0.0);
-  const certify::RobustLinearBound b = certify::BoundRobustLinear(model, nominal.R, 50.0, model.parameters);
-  std::cout << "lower " << b.phi_lower << " upper " << b.phi_upper << " boxes " << b.boxes << "\n";
-  std::cout << b.tightest_lower.transpose() << "\n" << b.tightest_upper.transpose() << "\n" << b.worst_point.transpose() << "\n";
-  for (int opt : {1, 8, 64, 512, 4096, 16384}) {
-    certify::RobustLinearOptions o; o.max_boxes = opt;
-    const certify::RobustLinearBound bb = certify::BoundRobustLinear(model, nominal.R, 50.0, model.parameters, o);
-    std::cout << opt << ": " << bb.phi_lower << " " << bb.phi_upper << "\n";
+// The fuel cell with VA, VC and Tm within 10 % (the issue's seed case), or with those three
+// parameters set to the given values and no ranges.
+const char* kTm = "Tm:  {value: 353, unit: K}";
+const char* kVA = "VA:  {value: 6.495, unit: cm2}";
+const char* kVC = "VC:  {value: 12.96, unit: cm2}";
+std::string RobustFuelCell() {
+  std::string s = ReadProblem("fuel_cell_certified.yaml");
+  s = ReplaceOnce(s, kTm, "Tm:  {value: 353, unit: K, tolerance: 10%}");
+  s = ReplaceOnce(s, kVA, "VA:  {value: 6.495, unit: cm2, tolerance: 10%}");
+  return ReplaceOnce(s, kVC, "VC:  {value: 12.96, unit: cm2, tolerance: 10%}");
+}
+std::string Digits(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", x);
+  return text;
+}
+std::string FuelCellAt(const Eigen::Vector3d& p) {  // (Tm, VA, VC)
+  std::string s = ReadProblem("fuel_cell_certified.yaml");
+  s = ReplaceOnce(s, kTm, "Tm:  {value: " + Digits(p(0)) + ", unit: K}");
+  s = ReplaceOnce(s, kVA, "VA:  {value: " + Digits(p(1)) + ", unit: cm2}");
+  return ReplaceOnce(s, kVC, "VC:  {value: " + Digits(p(2)) + ", unit: cm2}");
+}
+
+// λ_min(S′(p), R) with A, B of the plant whose spec has p written in (not the robust code path).
+double PhiAt(const Eigen::Vector3d& p, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double psi) {
+  const LoadedPlant plant = LoadPlant(model::ParsePlantSpec(FuelCellAt(p), "at_p.yaml"), true);
+  const Eigen::MatrixXd A_C = plant.lin.A - plant.lin.B * K;
+  const Eigen::MatrixXd S = -(A_C.transpose() * R + R * A_C + psi * R);
+  return Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (S + S.transpose()), R, Eigen::EigenvaluesOnly)
+      .eigenvalues()(0);
+}
+
+struct RobustFixture : ::testing::Test {
+  static void SetUpTestSuite() {
+    plant = new LoadedPlant(LoadPlant(model::ParsePlantSpec(RobustFuelCell(), "robust.yaml"), true));
+    outcome = new DesignOutcome(ComputeDesign(*plant, {}));
   }
-  EXPECT_TRUE(b.bounded);
-  EXPECT_LE(b.phi_lower, b.phi_upper);
+  static void TearDownTestSuite() {
+    delete outcome;
+    delete plant;
+  }
+  static LoadedPlant* plant;
+  static DesignOutcome* outcome;
+};
+LoadedPlant* RobustFixture::plant = nullptr;
+DesignOutcome* RobustFixture::outcome = nullptr;
+
+TEST_F(RobustFixture, TheBoxIsTheSpecsRanges) {
+  const certify::ParameterBox box = UncertainParameterBox(plant->spec);
+  ASSERT_EQ(box.names, (std::vector<std::string>{"Tm", "VA", "VC"}));
+  EXPECT_LE(box.lower(0), 317.7);
+  EXPECT_GT(box.lower(0), 317.7 * (1 - 1e-15));
+  EXPECT_GE(box.upper(2), 14.256);
+  EXPECT_LT(box.upper(2), 14.256 * (1 + 1e-15));
+  EXPECT_EQ(box.nominal(1), 6.495);
+}
+
+TEST_F(RobustFixture, CertifiedForTheBoxWithPhiBelowEveryPointsValue) {
+  ASSERT_TRUE(outcome->certificate);
+  const certify::Certificate& c = *outcome->certificate;
+  ASSERT_TRUE(c.certified) << c.message;
+  ASSERT_TRUE(c.robust);
+  EXPECT_LT(c.phi, c.robust->phi_nominal);
+  EXPECT_LE(c.phi, c.robust->linear.phi_lower);
+  // Converged: the bound is within the requested gap of the smallest value found.
+  EXPECT_LE(c.robust->linear.phi_upper - c.robust->linear.phi_lower, 1.01e-3 * c.robust->linear.phi_upper);
+  // At the vertices and at seeded random points of the box, φ is below λ_min(S′(p), R) computed
+  // from the plant linearised with p written into the spec.
+  const certify::ParameterBox& box = c.robust->box;
+  std::vector<Eigen::Vector3d> points;
+  for (int v = 0; v < 8; ++v) {
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p(k) = (v >> k) & 1 ? box.upper(k) * (1 - 1e-15) : box.lower(k) * (1 + 1e-15);
+    points.push_back(p);
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int i = 0; i < 12; ++i) {
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p(k) = box.lower(k) + unit(rng) * (box.upper(k) - box.lower(k));
+    points.push_back(p);
+  }
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : points) {
+    const double value = PhiAt(p, outcome->design.K, c.R, c.psi);
+    EXPECT_LE(c.phi, value) << p.transpose();
+    smallest = std::min(smallest, value);
+  }
+  // The worst vertex (Tm low, VA low, VC high: the slowest loop) is within 0.2 % of the claim.
+  EXPECT_LT(smallest, c.phi * 1.002);
+}
+
+TEST_F(RobustFixture, DeltaBarCoversTheRemainderAtEveryParameter) {
+  const certify::Certificate& c = *outcome->certificate;
+  ASSERT_TRUE(c.certified);
+  const certify::ParameterBox& box = c.robust->box;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::normal_distribution<double> normal(0, 1);
+  const Eigen::LLT<Eigen::MatrixXd> llt(c.R);
+  const Eigen::MatrixXd K = outcome->design.K;
+  double worst = 0;
+  for (int i = 0; i < 6; ++i) {
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p(k) = box.lower(k) + unit(rng) * (box.upper(k) - box.lower(k));
+    const LoadedPlant at_p = LoadPlant(model::ParsePlantSpec(FuelCellAt(p), "at_p.yaml"), true);
+    const Eigen::MatrixXd A_C = at_p.lin.A - at_p.lin.B * K;
+    for (int j = 0; j < 20; ++j) {
+      // e on the boundary of Ω_c: eᵀRe = c.
+      Eigen::VectorXd w(3);
+      for (int k = 0; k < 3; ++k) w(k) = normal(rng);
+      const Eigen::VectorXd e =
+          llt.matrixU().solve(w / w.norm()) * std::sqrt(c.region_c) * (1 - 1e-12);
+      GiNaC::exmap point;
+      for (int k = 0; k < 3; ++k) point[at_p.model->x()[static_cast<std::size_t>(k)]] = at_p.point.x(k) + e(k);
+      const Eigen::VectorXd u = at_p.point.u - K * e;
+      for (int k = 0; k < 3; ++k) point[at_p.model->u()[static_cast<std::size_t>(k)]] = u(k);
+      Eigen::VectorXd f(3);
+      for (int k = 0; k < 3; ++k) {
+        f(k) = GiNaC::ex_to<GiNaC::numeric>(at_p.model->f()[static_cast<std::size_t>(k)].subs(point).evalf()).to_double();
+      }
+      // ‖δ‖ with the state disturbance aligned with the remainder is at least this.
+      const double delta = (f - A_C * e).norm() + plant->spec.uncertainty.state_norm;
+      EXPECT_LE(delta, c.delta_bar) << p.transpose();
+      worst = std::max(worst, delta);
+    }
+  }
+  // The bound is not vacuous: the sampled boundary reaches a fair share of it.
+  EXPECT_GT(worst, 0.2 * c.delta_bar) << worst << " of " << c.delta_bar;
+}
+
+TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAbove) {
+  const certify::Certificate& c = *outcome->certificate;
+  ASSERT_TRUE(c.robust && c.robust->margin);
+  const certify::RobustMargin& m = *c.robust->margin;
+  EXPECT_GT(m.margin, 1.0);
+  EXPECT_FALSE(m.at_least);
+  EXPECT_GT(m.failed_at, m.margin);
+  EXPECT_LT(m.failed_at, m.margin * 1.01);
+  EXPECT_FALSE(m.limiting_parameter.empty());
+  ASSERT_EQ(m.parameter_margins.size(), 3u);
+  for (double each : m.parameter_margins) EXPECT_GE(each, m.margin * 0.99);
+  // Re-certified with the same K and ψ on the scaled boxes (no prover: the designer's proof).
+  certify::ClosedLoopModel model = MakeClosedLoopModel(*plant, outcome->design);
+  certify::CertificateOptions options;
+  options.psi = c.psi;
+  model.parameters = c.robust->box.Scaled(0.95 * m.margin);
+  EXPECT_TRUE(certify::CertifyClosedLoop(model, c.S, options).certified);
+  model.parameters = c.robust->box.Scaled(1.05 * m.failed_at);
+  EXPECT_FALSE(certify::CertifyClosedLoop(model, c.S, options).certified);
+}
+
+TEST_F(RobustFixture, DesignJsonCarriesTheRobustPartAndReadsBack) {
+  const nlohmann::json j = report::DesignArtifactToJson(outcome->artifact);
+  ASSERT_TRUE(j["certificate"].contains("robust"));
+  EXPECT_EQ(j["certificate"]["robust"]["parameters"].size(), 3u);
+  EXPECT_EQ(j["certificate"]["robust"]["parameters"][0]["name"], "Tm");
+  const report::DesignArtifact back = report::DesignArtifactFromJson(j, "robust.json");
+  EXPECT_EQ(report::DesignArtifactToJson(back), j);
+  // And `design` says it in words.
+  const std::string text = DesignOutcomeToText(*outcome, *plant);
+  EXPECT_NE(text.find("robust: for every parameter in Tm in [317.7, 388.3]"), std::string::npos) << text;
+  EXPECT_NE(text.find("margin: "), std::string::npos) << text;
+}
+
+// The closed form: ẋ = −a x + b u with u = −k x; A_C(a, b) = −a − b k, so with R from the nominal
+// values λ_min(S′(p), R) = 2(a + b k) − ψ and φ_P = 2(a_lo + b_lo k) − ψ, at (a_lo, b_lo).
+TEST(RobustLinearClosedForm, ScalarPlantGivesItsLowerCorner) {
+  const std::string text = R"(stabilis: 1
+name: scalar
+parameters:
+  a: {value: 2, range: [1.5, 3]}
+  b: {value: 1, tolerance: 20%}
+  c: a*b
+states: [x]
+inputs: [u]
+dynamics:
+  x: -a*x + b*u + c*x^2 - c*x^2
+operating_point:
+  states: [0]
+  inputs: [0]
+controller:
+  gains: {u: {x: 4}}
+certificate:
+  psi: 1
+)";
+  const LoadedPlant plant = LoadPlant(model::ParsePlantSpec(text, "scalar.yaml"), true);
+  const DesignOutcome o = ComputeDesign(plant, {});
+  ASSERT_TRUE(o.certificate && o.certificate->robust);
+  const certify::RobustLinearBound& b = o.certificate->robust->linear;
+  const double truth = 2 * (1.5 + 0.8 * 4) - 1;
+  EXPECT_LE(b.phi_lower, truth);
+  EXPECT_GT(b.phi_lower, truth * (1 - 1e-9));
+  EXPECT_NEAR(b.worst_point(0), 1.5, 1e-12);
+  EXPECT_NEAR(b.worst_point(1), 0.8, 1e-12);
+  EXPECT_NEAR(o.certificate->robust->phi_nominal, 2 * (2 + 4) - 1, 1e-6);
 }
 
 }  // namespace
