@@ -256,6 +256,41 @@ struct SubBox {
   bool operator<(const SubBox& other) const { return lower > other.lower; }  // smallest lower on top
 };
 
+// The certificate's R, ψ and linear numbers checked on one parameter box: φ_P there (capped by the
+// nominal φ) and the largest invariant level with the remainder bound over the box.
+class ScaleChecker {
+ public:
+  ScaleChecker(const ClosedLoopModel& model, const Certificate& c, const CertificateOptions& certificate_options,
+               const RobustLinearOptions& linear)
+      : model_(model), c_(c), linear_(linear), bounder_(model, c.R) {
+    region_ = certificate_options.region;
+    region_.level_cap = std::min(region_.level_cap, bounder_.InputBoundLevel(certificate_options.relative_margin));
+  }
+
+  RobustScalePoint Check(const ParameterBox& box) {
+    RobustScalePoint point;
+    const RobustLinearBound linear = BoundRobustLinear(model_, c_.R, c_.psi, box, linear_);
+    point.phi = linear.bounded ? std::min(c_.robust->phi_nominal, linear.phi_lower * (1 - 1e-6)) : 0.0;
+    if (!(point.phi > 0) || !(region_.level_cap > 0)) return point;
+    bounder_.SetParameterBox(box);
+    const RegionResult r = FindLargestRegion([&](double level) { return bounder_.Prove(level); }, point.phi, c_.psi,
+                                             c_.lambda_min_R, c_.lambda_max_R, region_);
+    point.holds = r.found;
+    if (r.found) {
+      point.region_c = r.region_c;
+      point.ultimate_c = r.eta / point.phi;
+    }
+    return point;
+  }
+
+ private:
+  const ClosedLoopModel& model_;
+  const Certificate& c_;
+  RobustLinearOptions linear_;
+  RemainderBounder bounder_;
+  RegionOptions region_;
+};
+
 }  // namespace
 
 bool RobustLinearOptions::IsValid(std::string* error) const {
@@ -371,30 +406,15 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
       !(certificate.lambda_min_R > 0)) {
     throw PreconditionError("FindRobustMargin: a robust model and a certificate with R and its numbers are needed");
   }
-  const Certificate& c = certificate;
-  RemainderBounder bounder(model, c.R);
-  RegionOptions region = certificate_options.region;
-  region.level_cap = std::min(region.level_cap, bounder.InputBoundLevel(certificate_options.relative_margin));
+  ScaleChecker checker(model, certificate, certificate_options, options.linear);
   RobustMargin out;
   std::string last_failure;
   // Whether the certificate holds on `box`: φ_P > 0 there and some level is invariant.
   auto holds = [&](const ParameterBox& box) {
     ++out.evaluations;
-    const RobustLinearBound linear = BoundRobustLinear(model, c.R, c.psi, box, options.linear);
-    const double phi = std::min(c.robust->phi_nominal, linear.phi_lower * (1 - 1e-6));
-    if (!linear.bounded || !(phi > 0)) {
-      last_failure = "linear part";
-      return false;
-    }
-    if (!(region.level_cap > 0)) {
-      last_failure = "region";
-      return false;
-    }
-    bounder.SetParameterBox(box);
-    const RegionResult r = FindLargestRegion([&](double level) { return bounder.Prove(level); }, phi, c.psi,
-                                             c.lambda_min_R, c.lambda_max_R, region);
-    if (!r.found) last_failure = "region";
-    return r.found;
+    const RobustScalePoint point = checker.Check(box);
+    if (!point.holds) last_failure = point.phi > 0 ? "region" : "linear part";
+    return point.holds;
   };
   // The largest s in (0, s_max] for which `holds(scaled(s))`, by doubling or halving from 1 and then
   // bisection; *failed_at the smallest failing s seen (+inf when none).
@@ -464,7 +484,23 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
   } else if (full.size() == 1 && out.margin > 0) {
     out.limiting_parameter = full.names[0];
   }
-  bounder.SetParameterBox(full);
+  return out;
+}
+
+std::vector<RobustScalePoint> ScanRobustScale(const ClosedLoopModel& model, const Certificate& certificate,
+                                              const CertificateOptions& certificate_options,
+                                              const std::vector<double>& scales, const RobustLinearOptions& linear) {
+  if (!model.robust() || !certificate.robust || certificate.R.size() == 0 || !(certificate.psi > 0) ||
+      !(certificate.lambda_min_R > 0)) {
+    throw PreconditionError("ScanRobustScale: a robust model and a certificate with R and its numbers are needed");
+  }
+  ScaleChecker checker(model, certificate, certificate_options, linear);
+  std::vector<RobustScalePoint> out;
+  for (double s : scales) {
+    if (!(s >= 0) || !std::isfinite(s)) throw PreconditionError("ScanRobustScale: scales must be finite and >= 0");
+    out.push_back(checker.Check(model.parameters.Scaled(s)));
+    out.back().scale = s;
+  }
   return out;
 }
 

@@ -72,6 +72,14 @@ struct RobustMarginOptions {
 RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& certificate,
                               const CertificateOptions& certificate_options, const RobustMarginOptions& options = {});
 
+// The certificate on the box scaled by each of `scales` (with R, ψ and the linear numbers kept):
+// φ_P there, and the region found with it (for the report's plot of the margin).
+// @pre as FindRobustMargin; scales finite and ≥ 0.
+std::vector<RobustScalePoint> ScanRobustScale(const ClosedLoopModel& model, const Certificate& certificate,
+                                              const CertificateOptions& certificate_options,
+                                              const std::vector<double>& scales,
+                                              const RobustLinearOptions& linear = {256, 1e-2});
+
 // "VA in [6.2, 6.8], VC in [11.66, 14.26]": the box for people.
 std::string DescribeParameterBox(const ParameterBox& box);
 

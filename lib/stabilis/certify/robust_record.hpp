@@ -32,6 +32,15 @@ struct RobustMargin {
   int evaluations = 0;          // certificates attempted
 };
 
+// The certificate on one scaled box (ScanRobustScale).
+struct RobustScalePoint {
+  double scale = 0.0;
+  double phi = 0.0;         // φ_P on the box (0 when the linear part is not proven)
+  bool holds = false;       // an invariant level was found
+  double region_c = 0.0;    // the level claimed there (0: none)
+  double ultimate_c = 0.0;  // η(region_c)/φ
+};
+
 // The robust part of a Certificate.
 struct RobustRecord {
   ParameterBox box;              // the claim holds for every p in it

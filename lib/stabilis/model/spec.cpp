@@ -832,6 +832,30 @@ GiNaC::exmap PlantSpec::UncertainSubstitution() const {
   return out;
 }
 
+PlantSpec PlantSpec::AtUncertainValues(const std::vector<double>& values) const {
+  const std::vector<size_t> uncertain = UncertainParameters();
+  if (values.size() != uncertain.size()) {
+    throw PreconditionError("PlantSpec::AtUncertainValues: " + std::to_string(values.size()) + " values for " +
+                            std::to_string(uncertain.size()) + " uncertain parameters");
+  }
+  GiNaC::exmap at;
+  for (size_t k = 0; k < uncertain.size(); ++k) {
+    if (!std::isfinite(values[k])) throw PreconditionError("PlantSpec::AtUncertainValues: a non-finite value");
+    // The double's exact value: mantissa · 2^exponent with an integer mantissa of 53 bits.
+    int exponent = 0;
+    const double mantissa = std::frexp(values[k], &exponent);
+    const GiNaC::numeric integer(static_cast<long>(std::ldexp(mantissa, 53)));
+    at[parameters[uncertain[k]].symbol] = integer * GiNaC::pow(GiNaC::numeric(2), exponent - 53);
+  }
+  PlantSpec out = *this;
+  const GiNaC::exmap substitution = UncertainSubstitution();
+  for (auto& p : out.parameters) {
+    p.value = (p.range ? p.symbol.subs(at) : p.symbol.subs(substitution).subs(at)).eval();
+    p.range.reset();
+  }
+  return out;
+}
+
 bool PlantSpec::HasSection(const std::string& key) const {
   for (const auto& s : sections)
     if (s == key) return true;

@@ -128,6 +128,11 @@ struct PlantSpec {
   // symbols; a derived parameter that depends on them becomes its definition over their symbols
   // (the dependence kept exactly). Equal to ParameterValues() without uncertain parameters.
   GiNaC::exmap UncertainSubstitution() const;
+  // This spec with the uncertain parameters at `values` (one per UncertainParameters() entry, each
+  // the exact value of the double) and every derived parameter's value recomputed from them; the
+  // ranges are dropped (the copy describes one plant of the box). The hashes and text stay those
+  // of this spec. @throws PreconditionError for a wrong count or a non-finite value.
+  PlantSpec AtUncertainValues(const std::vector<double>& values) const;
   int n() const { return static_cast<int>(states.size()); }
   int m() const { return static_cast<int>(inputs.size()); }
 };

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "stabilis/certify/certificate_spec.hpp"
+#include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
 #include "stabilis/pipeline/homotopy_report.hpp"
@@ -246,6 +247,85 @@ void CertificateSection(Page* page) {
   summary["psi_best"] = t.ok ? DoubleToJson(t.psi_best) : json(nullptr);
 }
 
+// The robust certificate (issue 23): the box, φ over it, the margin with its plot, and the runs on
+// plants drawn from the box.
+void RobustSection(Page* page) {
+  const StateFeedbackReport& r = page->report;
+  if (!r.design.certificate || !r.design.certificate->robust) return;
+  const certify::Certificate& c = *r.design.certificate;
+  const certify::RobustRecord& rr = *c.robust;
+  std::string& md = page->md;
+  md += "## Robustness over the parameter ranges\n\n";
+  md += "The spec gives ranges for some parameters. The certificate above is claimed for every parameter vector p in "
+        "the box of all of them at once, with one R: the remainder is bounded over the region times the box, and "
+        "φ is the smallest λ_min(S′(p), R), S′(p) = −(A_C(p)ᵀR + RA_C(p) + ψR), over the box (branch and bound over "
+        "sub-boxes with interval, centred and Jacobian-vertex forms; lib/stabilis/certify/robust_certificate.hpp). "
+        "The controller stays the nominal one: x*, u* and K are not re-trimmed at p, so where the operating point is "
+        "an equilibrium only at the nominal p, f(x*, u*; p) is carried as a constant disturbance.\n\n";
+  md += "| parameter | nominal | lower | upper |\n|---|---|---|---|\n";
+  for (int k = 0; k < rr.box.size(); ++k) {
+    md += fmt::format("| {} | {} | {} | {} |\n", rr.box.names[static_cast<std::size_t>(k)], Num(rr.box.nominal(k)),
+                      Num(rr.box.lower(k)), Num(rr.box.upper(k)));
+  }
+  md += "\n" + report::RobustText(c) + ".\n\n";
+  json entry = {{"phi_nominal", DoubleToJson(rr.phi_nominal)}, {"phi_box", DoubleToJson(c.phi)},
+                {"sub_boxes", rr.linear.boxes}};
+  if (const auto& m = rr.margin) {
+    entry["margin"] = DoubleToJson(m->margin);
+    entry["margin_limited_by"] = m->limited_by;
+    entry["limiting_parameter"] = m->limiting_parameter;
+  }
+  if (!r.robust_scan.empty()) {
+    report::PlotSpec plot;
+    plot.title = "the certificate on the ranges scaled by s about the nominal values";
+    plot.xlabel = "s (1 = the spec's ranges)";
+    plot.ylabel = "relative to s = 0";
+    report::PlotSeries phi, level;
+    phi.title = "phi over the box / nominal phi";
+    level.title = "certified level c / c at s = 0";
+    const double phi0 = r.robust_scan.front().phi, c0 = r.robust_scan.front().region_c;
+    for (const certify::RobustScalePoint& q : r.robust_scan) {
+      phi.x.push_back(q.scale);
+      phi.y.push_back(phi0 > 0 ? std::max(q.phi, 0.0) / phi0 : 0.0);
+      level.x.push_back(q.scale);
+      level.y.push_back(c0 > 0 ? q.region_c / c0 : 0.0);
+    }
+    plot.series = {phi, level};
+    (*page->files)["robust_margin.svg"] = report::RenderSvg(plot);
+    md += "![robust margin](robust_margin.svg)\n\n";
+    md += "The plot redoes the certificate (R, ψ and K kept) on the box scaled by s: φ over the box and the largest "
+          "level it certifies, both relative to the nominal certificate (s = 0); the margin is where no level is "
+          "left.\n\n";
+  }
+  if (const std::optional<RobustStudy>& st = r.robust_study; st && st->checked) {
+    std::string tightest;
+    for (Eigen::Index k = 0; k < st->tightest_point.size(); ++k) {
+      tightest += fmt::format("{}{} = {}", k ? ", " : "", rr.box.names[static_cast<std::size_t>(k)], Num(st->tightest_point(k)));
+    }
+    md += fmt::format("Against the runtime's controller on plants drawn from the box ({} runs: {} vertices, the "
+                      "tightest point and {} uniform draws, {} {} each, starts on the boundary of Ω_c, disturbances: "
+                      "{}): **{} of {}** stayed inside the proven sets (largest eᵀRe/c after the start {}{}).{}\n\n",
+                      st->runs, st->vertices, st->runs - st->vertices - (st->tightest_point.size() > 0 ? 1 : 0),
+                      Num(st->t_final), r.plant.spec.time_unit, st->disturbances, st->held, st->runs,
+                      Num(st->max_level_ratio),
+                      st->box_checked ? "; largest |e_k|/final_box_k after the finite time " + Num(st->max_box_ratio)
+                                      : "; the final box lies below 1000 × the integrator's atol and is not checked",
+                      st->failure.empty() ? "" : " A run did not finish: " + st->failure);
+    if (!tightest.empty()) {
+      md += fmt::format("At the tightest point ({}) the run reached eᵀRe/c = {}{}: how close the worst case of the bound "
+                        "comes to a simulated trajectory (1 would be touching).\n\n",
+                        tightest, Num(st->tightest_level_ratio),
+                        st->box_checked ? fmt::format(" and |e_k|/final_box_k = {} after the finite time", Num(st->tightest_box_ratio))
+                                        : "");
+    }
+    entry["runs"] = st->runs;
+    entry["runs_inside"] = st->held;
+    entry["max_level_ratio"] = DoubleToJson(st->max_level_ratio);
+    entry["max_box_ratio"] = DoubleToJson(st->max_box_ratio);
+  }
+  (*page->summary)["robust"] = entry;
+}
+
 // The sampled certificate (issue 22) and the runtime's sampled controller against it.
 void SampledSection(Page* page) {
   const StateFeedbackReport& r = page->report;
@@ -429,7 +509,7 @@ bool StateFeedbackReport::ok() const {
 }
 
 StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequest& request) {
-  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}, {}};
+  StateFeedbackReport r{std::move(plant), {}, {}, {}, {}, {}, {}, {}, {}};
   const LoadedPlant& p = r.plant;
   DesignRequest design_request;
   design_request.command = request.command;
@@ -457,6 +537,19 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
   if (sim::ReadSimulationSpec(p.spec)) {
     BeginStage(request.progress, "simulation");
     r.simulation = RunSimulations(p, r.design.artifact, {request.seeds, request.progress, request.command, {}});
+  }
+  if (r.design.certificate && r.design.certificate->robust && r.design.certificate->R.size() > 0 &&
+      r.design.certificate->lambda_min_R > 0) {
+    const certify::Certificate& c = *r.design.certificate;
+    BeginStage(request.progress, "robustness over the parameter box");
+    double top = 2.0;
+    if (const auto& m = c.robust->margin) top = std::max(top, 1.25 * (std::isfinite(m->failed_at) ? m->failed_at : m->margin));
+    std::vector<double> scales;
+    for (int k = 0; k <= 24; ++k) scales.push_back(top * k / 24);
+    certify::CertificateOptions options;
+    options.psi = c.psi;
+    r.robust_scan = certify::ScanRobustScale(MakeClosedLoopModel(p, r.design.design), c, options, scales);
+    if (c.certified) r.robust_study = StudyRobustLoop(p, r.design.artifact, c);
   }
   if (r.design.sampled) {
     BeginStage(request.progress, "sampled controller study");
@@ -487,6 +580,7 @@ ReportFiles RenderStateFeedbackReport(const StateFeedbackReport& r, const std::s
   files["design.json"] = r.design_text;
   GainsSection(&page);
   CertificateSection(&page);
+  RobustSection(&page);
   SampledSection(&page);
   SimulationSection(&page);
   if (!spec.notes.empty()) md += "## Notes from the spec\n\n" + spec.notes + "\n";

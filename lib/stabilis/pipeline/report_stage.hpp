@@ -19,6 +19,7 @@
 #include "stabilis/pipeline/plant.hpp"
 #include "stabilis/pipeline/progress.hpp"
 #include "stabilis/pipeline/report_files.hpp"
+#include "stabilis/pipeline/robust_study.hpp"
 #include "stabilis/pipeline/sampled_study.hpp"
 #include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/pipeline/verify_stage.hpp"
@@ -39,6 +40,10 @@ struct StateFeedbackReport {
   std::optional<certify::PsiTuningResult> eps_of_psi;  // likewise: ε(ψ) sampled over (0, ψ_max)
   std::optional<SimulationOutcome> simulation;    // when the spec has a simulation section
   std::optional<SampledStudy> sampled_study;      // when the design has a sampled certificate
+  // When the certificate is robust (the spec has parameter ranges): the certificate on the box
+  // scaled from 0 to past the margin, and the runs on plants drawn from the box.
+  std::vector<certify::RobustScalePoint> robust_scan;
+  std::optional<RobustStudy> robust_study;
 
   // The design met its request and, when it has a certificate, the verifier proves design.json.
   bool ok() const;

@@ -15,14 +15,6 @@
 namespace stabilis::pipeline {
 namespace {
 
-// Uniform symmetric draws whose norm stays within `bound`, held for `hold` s.
-sim::DisturbanceChannel UniformWithin(double bound, int dimension, double hold) {
-  sim::DisturbanceChannel c;
-  c.distribution = sim::Distribution::kUniformSymmetric;
-  c.amplitude.assign(static_cast<std::size_t>(dimension), bound / std::sqrt(static_cast<double>(dimension)));
-  c.hold = hold;
-  return c;
-}
 
 sim::RuntimeStateFeedback ControllerAt(const report::DesignArtifact& d, double Ts) {
   const report::DesignLimits limits = d.LimitsOrNone();
@@ -78,8 +70,8 @@ SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignArtifact
       o.state = spec->options.state;
       out.disturbances = "the simulation section's disturbances (they lie in the certified class)";
     } else {
-      if (u.input_norm > 0) o.input = UniformWithin(u.input_norm, p.spec.m(), s.sample_period);
-      if (u.state_norm > 0) o.state = UniformWithin(u.state_norm, n, s.sample_period);
+      if (u.input_norm > 0) o.input = UniformWithinBound(u.input_norm, p.spec.m(), s.sample_period);
+      if (u.state_norm > 0) o.state = UniformWithinBound(u.state_norm, n, s.sample_period);
       out.disturbances = u.input_norm > 0 || u.state_norm > 0
                              ? "uniform draws of the spec's uncertainty bounds, held one period"
                              : "none (the spec has no uncertainty)";

@@ -105,6 +105,14 @@ json ControllerRunsToJson(const ControllerRuns& r) {
 
 }  // namespace
 
+sim::DisturbanceChannel UniformWithinBound(double bound, int dimension, double hold) {
+  sim::DisturbanceChannel c;
+  c.distribution = sim::Distribution::kUniformSymmetric;
+  c.amplitude.assign(static_cast<std::size_t>(dimension), bound / std::sqrt(static_cast<double>(dimension)));
+  c.hold = hold;
+  return c;
+}
+
 bool ChannelWithinBound(const sim::DisturbanceChannel& c, double bound) {
   if (!c.active()) return true;
   if (c.distribution == sim::Distribution::kGaussian) return false;  // unbounded

@@ -42,6 +42,10 @@ struct ClaimCoverage {
 // (Gaussian noise never is) with ‖amplitudes‖₂ ≤ bound.
 bool ChannelWithinBound(const sim::DisturbanceChannel& channel, double bound);
 
+// Uniform symmetric draws on `dimension` channels whose norm stays within `bound`, held for
+// `hold`: a disturbance in the class a certificate assumes.
+sim::DisturbanceChannel UniformWithinBound(double bound, int dimension, double hold);
+
 ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignArtifact& design,
                                   const sim::SimulationOptions& options);
 

@@ -33,12 +33,18 @@ std::string Guarantee(const certify::Certificate& c, const model::PlantSpec& spe
     box += fmt::format("{}|{} {} {}*| {} {}{}", k == 0 ? "" : ", ", name, minus, name, le, G(c.final_box(k)),
                        s.unit.empty() ? "" : " " + s.unit);
   }
+  std::string plants;
+  if (c.robust) {  // the robust form: every plant of the parameter box
+    std::string names;
+    for (std::size_t k = 0; k < c.robust->box.names.size(); ++k) names += (k ? ", " : "") + c.robust->box.names[k];
+    plants = ", for every value of " + names + " in the spec's ranges";
+  }
   return fmt::format(
       "from every start with {} {} {}{}, the error stays within {} {} {}{}; after {} {} it is inside {} {} {}{} "
-      "({}) and stays there. For the continuous law u = u* {} K (x {} x*) under the spec's disturbances.",
+      "({}) and stays there. For the continuous law u = u* {} K (x {} x*) under the spec's disturbances{}.",
       e, le, G(c.region_radius), unit, e, le, G(c.stay_radius), unit, G(c.finite_time), spec.time_unit, e, le,
       G(c.final_radius),
-      unit, box, minus, minus);
+      unit, box, minus, minus, plants);
 }
 
 }  // namespace
