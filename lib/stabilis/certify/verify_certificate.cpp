@@ -112,6 +112,10 @@ bool VerifyOptions::IsValid(std::string* error) const {
     *error = "VerifyOptions::exact_max_n = " + std::to_string(exact_max_n) + " must be >= 0";
     return false;
   }
+  if (robust_max_boxes < 1) {
+    *error = "VerifyOptions::robust_max_boxes = " + std::to_string(robust_max_boxes) + " must be >= 1";
+    return false;
+  }
   return true;
 }
 

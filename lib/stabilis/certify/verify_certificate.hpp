@@ -66,6 +66,11 @@ struct VerifyOptions {
   // 20–32 ms at n = 20, 60 ms at n = 24, 140 ms at n = 30, 0.9 s at n = 50; rigorous 0.5 ms at
   // n = 12, 1.4 ms at n = 20, ~10 ms at n = 50. n ≤ 20 keeps the exact path under 50 ms.
   int exact_max_n = 20;
+  // Robust certificates (a spec whose parameters carry ranges, verify_design.hpp): the most
+  // parameter sub-boxes the proof of the linear part over the box P may examine (each costs one
+  // ball evaluation of [A B](p) and one Rump test); when they run out without a disproof the
+  // check is NOT PROVEN. Must be >= 1.
+  int robust_max_boxes = 4096;
 
   // False with a message naming the field when an option is out of range.
   bool IsValid(std::string* error) const;

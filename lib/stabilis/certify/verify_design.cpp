@@ -72,6 +72,8 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   report.bounds = linear_report.bounds;
   const bool linear_ok = linear_report.verified();
   for (CheckResult& check : linear_report.checks) report.Add(std::move(check));
+  // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
+  if (loop.robust()) internal::CheckRobustLinear(c, claim.K, loop, options, &checks, &out);
 
   const bool claims_region = c.certified || c.status == "certified";
   checks.Fact("certificate status", c.certified == (c.status == "certified"),
@@ -139,7 +141,7 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
                {"certificate.delta_bar", "certificate.region.c"});
     return true;
   }
-  const RemainderProver prover(loop.f, loop.z_star, claim.K, loop.A_C_used, c.R, c.lambda_min_R, loop.disturbances);
+  const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
   CheckNonlinear(spec, claim, c, prover, &checks, &out);
   CheckChain(c, prover, &checks, &out.finite_time_proven);
   return true;
@@ -210,8 +212,8 @@ IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, 
                                                   const Eigen::MatrixXd& A_C) {
   auto loop = std::make_shared<const LoopUnderTest>(MakeLoop(spec, x_star, u_star, K, A_C));
   return [loop, K](const Eigen::MatrixXd& R, double lambda_min_R) -> DeltaBoundFunction {
-    auto prover = std::make_shared<const RemainderProver>(loop->f, loop->z_star, K, loop->A_C_used, R, lambda_min_R,
-                                                          loop->disturbances);
+    // Over the parameter box when the spec has ranges (MakeRemainderProver), as VerifyDesign.
+    auto prover = std::make_shared<const RemainderProver>(internal::MakeRemainderProver(*loop, K, R, lambda_min_R));
     return [loop, prover](double c) {
       const internal::DeltaEnclosure d = prover->Bound(c);
       return DeltaBound{d.value, d.bounded, d.detail};

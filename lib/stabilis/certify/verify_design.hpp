@@ -17,6 +17,19 @@
 //                μ by exact LDLᵀ or Rump's criterion (verify_certificate.hpp). When A, B are not
 //                rational (sin x* with x* ≠ 0), A_C is the stored matrix and the difference to the
 //                true linearisation is carried into δ̄.
+//  robust        when the spec's parameters carry ranges (model/spec.hpp), the box P of all ranges
+//                is the spec's (never the document's), and the stored claim must hold for every
+//                p ∈ P with the same fields: (L) N(p) = −(A_C(p)ᵀR + RA_C(p) + ψR) − φR ≻ 0 with
+//                A_C(p) = A(p) − B(p)K at the stored z* (the nominal linear checks above stay at
+//                the nominal p), proven by subdividing P — a ball enclosure of [A B] over each
+//                sub-box and Rump's criterion, bisection along the relatively widest parameter,
+//                worst first, up to VerifyOptions::robust_max_boxes sub-boxes — and refuted by an
+//                exact test at a sub-box's vertex (verify_internal/robust_checks.cpp); (N) δ̄(c) ≥
+//                sup ‖δ(e, d; p)‖ over Ω_c, the disturbances and p ∈ P, where
+//                δ(e, d; p) = f(z* + Me + (0, d_u); p) + d_x − A_C(p)e has no linear mismatch by
+//                construction but carries the offset f(z*; p) (z* is an equilibrium at the
+//                nominal p only). The region and the chain use that δ̄(c) as below. The sampled
+//                certificate is nominal: with ranges it is NOT PROVEN ("parameter ranges").
 //  nonlinear     δ̄ ≥ sup ‖δ‖ over Ω_c = {eᵀRe ≤ c} with the spec's disturbances, by the
 //                verifier's own enclosure (verify_internal/remainder_prover.hpp, Arb balls);
 //                ‖f(x*, u*)‖ ≤ δ̄ (a non-equilibrium must be covered); u* − Ke within the
@@ -112,9 +125,13 @@ struct DesignClaim {
 struct DesignVerification {
   VerificationReport report;
   bool exact_data = false;        // A and B at (x*, u*) are exact rationals
-  double residual_norm = 0;       // ‖f(x*, u*)‖, proven upper bound
+  double residual_norm = 0;       // ‖f(x*, u*)‖ (with ranges: its sup over P), proven upper bound
   std::optional<double> delta_bar_proven;  // the verifier's δ̄(c), when a region was checked
   std::optional<double> finite_time_proven;
+  // Robust claims only (the spec has parameter ranges): the parameter sub-boxes the linear part
+  // over P was proven on (the leaves of the subdivision), or, when it was not proven, how many
+  // sub-boxes were examined.
+  std::optional<int> robust_boxes;
 };
 
 // Verifies `claim` against `spec`. @throws InputError when the claim's sizes do not fit the
@@ -124,7 +141,8 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
 
 // The verifier's own δ̄(c) for a design in progress (CertificateOptions::independent_bound): the
 // enclosure VerifyDesign will check the stored δ̄ against, for the spec, x*, u*, K and the
-// designer's A_C (used only where A, B are not rational). @throws InputError as VerifyDesign.
+// designer's A_C (used only where A, B are not rational) — over the box of the spec's parameter
+// ranges when it has any, as VerifyDesign. @throws InputError as VerifyDesign.
 IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
                                                   const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
                                                   const Eigen::MatrixXd& A_C);

@@ -1,7 +1,7 @@
 // The checks of VerifyDesign (verify_design.hpp), by part: the document against the spec
-// (consistency_checks.cpp); the region's numbers, the remainder bound over Ω_c and the descent
-// to the attracting level (region_checks.cpp); both over the loop as the verifier sees it
-// (loop_under_test.cpp). Private to the verifier: include only from its .cpp files.
+// (consistency_checks.cpp); the linear part over the box of parameter ranges (robust_checks.cpp);
+// the region's numbers, the remainder bound over Ω_c and the descent to the attracting level
+// (region_checks.cpp); all over the loop as the verifier sees it (loop_under_test.cpp). Private to the verifier: include only from its .cpp files.
 #pragma once
 
 #include <ginac/ginac.h>
@@ -24,6 +24,7 @@ namespace stabilis::certify::verify::internal {
 
 using ParameterMap = std::map<GiNaC::ex, GiNaC::ex, GiNaC::ex_is_less>;
 using RealMatrix = std::vector<std::vector<Real>>;
+using BallMatrix = std::vector<std::vector<Ball>>;
 
 // Numbers in messages: all 17 digits (what is stored) or 6 (for reading).
 std::string Digits17(double x);
@@ -54,6 +55,12 @@ Real ConstantValue(const GiNaC::ex& e, const ParameterMap& parameters);
 
 // The loop the checks are about: the spec's f as the verifier's tree, the stored point and
 // gains as exact values, its own linearisation, and the A_C of the linear part.
+//
+// Robust mode (the spec has uncertain parameters, PlantSpec::UncertainParameters()): f_uncertain
+// is f over (x, u, p) with p the uncertain parameters in spec order as variables and every other
+// parameter at its definition — so a derived parameter whose definition uses an uncertain one
+// compiles to an expression of that variable, its dependence kept exactly — and the box P of
+// their ranges. f, lin and A_C_* stay the nominal ones (p at its value).
 struct LoopUnderTest {
   ExpressionTree f;
   std::vector<Real> z_star;
@@ -62,12 +69,23 @@ struct LoopUnderTest {
   bool exact = false;    // every entry of A_C_exact is rational
   RealMatrix A_C_used;   // the exact A_C, or the stored one when that is not rational
   internal::DisturbanceBounds disturbances;
+
+  ExpressionTree f_uncertain;                 // robust mode: n outputs over (x, u, p)
+  std::vector<Ball> parameter_box;            // P: one ball per uncertain parameter, ⊇ its range
+  std::vector<Real> parameter_lower, parameter_upper;  // the ranges' ends (exact when rational)
+  std::vector<std::string> parameter_names;   // spec names, in spec order
+  bool robust() const { return !parameter_box.empty(); }
 };
 
 // The loop for the spec and the stored x*, u*, K, with the stored A_C standing in for the exact
 // one when A, B are not rational.
 LoopUnderTest MakeLoop(const model::PlantSpec& spec, const Eigen::VectorXd& x_star, const Eigen::VectorXd& u_star,
                        const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_C_stored);
+// The remainder prover of the continuous certificate for `loop`: nominal, or over P in robust
+// mode (then with the verifier's A_C(p0) for the witnesses, remainder_prover.hpp).
+// @pre loop outlives the prover (it holds loop's trees by reference).
+RemainderProver MakeRemainderProver(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R,
+                                    double r_lo);
 
 // --- the document against the spec (consistency_checks.cpp) ---------------------------------
 // Each adds one check of Stage::kConsistency naming the fields it compared.
@@ -89,14 +107,26 @@ void CheckUncertainty(const model::PlantSpec& spec, const DesignClaim& claim, Ch
 void CheckLinearisation(const model::PlantSpec& spec, const DesignClaim& claim, const LoopUnderTest& loop,
                         Checks* checks);
 
+// Every symmetric matrix in the symmetrised ball matrix (X + Xᵀ)/2 is ≻ 0: Rump's criterion
+// (verify_definiteness.hpp) on its midpoint and radius (sampled_checks.cpp).
+DefinitenessResult ProveBallMatrixPositive(const BallMatrix& X);
+
+// --- the linear part over the parameter box (robust_checks.cpp) -------------------------------
+// @pre loop.robust(). Proves, for every p in P, N(p) = −(A_C(p)ᵀR + RA_C(p) + ψR) − φR ≻ 0 with
+// A_C(p) = A(p) − B(p)K and the stored ψ, R, φ, by subdividing P (method in robust_checks.cpp);
+// refutes it at a vertex of a sub-box where an exact (or rigorous) test fails. Adds the one check
+// "robust linear part" (Stage::kLinear) and sets out->robust_boxes. Returns whether it was proven.
+bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
+                       const VerifyOptions& options, Checks* checks, DesignVerification* out);
+
 // --- the region (region_checks.cpp) -----------------------------------------------------------
 // η, ε, c, radius, stay_radius, ultimate_c: the inequalities between the stored numbers, in
 // exact rational arithmetic. @pre ψ, λ bounds, φ, c, δ̄, η, ε and the region's numbers finite,
 // ψ, λ bounds, φ, c > 0.
 void CheckRegionNumbers(const ClaimedCertificate& c, Checks* checks);
 // δ̄ against the verifier's enclosure over Ω_c (refuted by a witness point where it fails), the
-// residual covered, the law within the input bounds on Ω_c. Sets out->residual_norm and
-// out->delta_bar_proven.
+// residual covered (over P when the prover is robust), the law within the input bounds on Ω_c.
+// Sets out->residual_norm and out->delta_bar_proven.
 void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, const ClaimedCertificate& c,
                     const RemainderProver& prover, Checks* checks, DesignVerification* out);
 // The stored descent: its shape, every link with the verifier's δ̄, the finite time (set in

@@ -40,8 +40,9 @@ Real ConstantValue(const GiNaC::ex& e, const ParameterMap& parameters) {
 LoopUnderTest MakeLoop(const model::PlantSpec& spec, const Eigen::VectorXd& x_star, const Eigen::VectorXd& u_star,
                        const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_C_stored) {
   const int n = spec.n(), m = spec.m();
-  LoopUnderTest loop{ExpressionTree::Compile(spec.dynamics, VariablesOf(spec), ParametersOf(spec)), {}, {}, {}, false,
-                     {}, {}};
+  LoopUnderTest loop;
+  const ParameterMap parameters = ParametersOf(spec);
+  loop.f = ExpressionTree::Compile(spec.dynamics, VariablesOf(spec), parameters);
   for (int k = 0; k < n; ++k) loop.z_star.emplace_back(Q(x_star(k)));
   for (int j = 0; j < m; ++j) loop.z_star.emplace_back(Q(u_star(j)));
   loop.lin = internal::LinearizeAt(loop.f, loop.z_star);
@@ -69,7 +70,37 @@ LoopUnderTest MakeLoop(const model::PlantSpec& spec, const Eigen::VectorXd& x_st
   }
   const model::UncertaintySpec& u = spec.uncertainty;
   loop.disturbances = {u.input_norm, u.state_norm, u.input_components, u.state_components};
+
+  // Robust mode: the uncertain parameters become variables after x and u. The compiler looks a
+  // symbol up among the variables before the parameter map, and every other parameter keeps its
+  // definition (a derived one over the others' symbols), so a derived parameter that uses an
+  // uncertain one compiles to an expression of that variable.
+  const std::vector<size_t> uncertain = spec.UncertainParameters();
+  if (!uncertain.empty()) {
+    std::vector<GiNaC::symbol> variables = VariablesOf(spec);
+    ParameterMap others = parameters;
+    for (size_t i : uncertain) {
+      const model::Parameter& p = spec.parameters[i];
+      variables.push_back(p.symbol);
+      others.erase(p.symbol);
+      Real lower = ConstantValue(p.range->lower, parameters), upper = ConstantValue(p.range->upper, parameters);
+      loop.parameter_box.push_back(Ball::Union(lower.ball(), upper.ball()));
+      loop.parameter_lower.push_back(std::move(lower));
+      loop.parameter_upper.push_back(std::move(upper));
+      loop.parameter_names.push_back(p.name);
+    }
+    loop.f_uncertain = ExpressionTree::Compile(spec.dynamics, variables, others);
+  }
   return loop;
+}
+
+RemainderProver MakeRemainderProver(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R,
+                                    double r_lo) {
+  if (!loop.robust()) return RemainderProver(loop.f, loop.z_star, K, loop.A_C_used, R, r_lo, loop.disturbances);
+  // Over P the linear part is A_C(p) itself (no stored matrix stands in for it): the witnesses at
+  // the nominal p use the verifier's A_C(p0), exact or a ball.
+  return RemainderProver(loop.f, loop.z_star, K, loop.A_C_exact, R, r_lo, loop.disturbances,
+                         ParameterBox{&loop.f_uncertain, loop.parameter_box});
 }
 
 }  // namespace stabilis::certify::verify::internal

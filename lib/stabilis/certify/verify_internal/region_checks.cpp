@@ -135,8 +135,10 @@ void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, cons
   // The residual f(x*, u*) enters δ̄; a non-equilibrium must be covered by it.
   const double residual = prover.ResidualNormUpper();
   out->residual_norm = residual;
+  // Robust mode: over every p in the box, where z* may be an equilibrium of the nominal p only.
+  const std::string what = prover.robust() ? "sup over the parameter box of |f(x*, u*; p)|" : "|f(x*, u*)|";
   checks->Add("delta_bar covers |f(x*, u*)|", residual <= c.delta_bar ? Outcome::kProven : Outcome::kUnproven,
-              "|f(x*, u*)| <= " + Digits6(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
+              what + " <= " + Digits6(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
                   Digits6(c.delta_bar),
               Stage::kNonlinear, {"certificate.delta_bar", "operating_point.x", "operating_point.u"});
   const internal::DeltaEnclosure bound = prover.Bound(c.c);

@@ -60,7 +60,28 @@ double QuantizeUp(double x) {
   return std::ldexp(std::ceil(std::ldexp(mantissa, 30)), exponent - 30);
 }
 
+// A parameter ball as a constant of the evaluation's number type: zero derivatives (exact zeros,
+// so that the jets skip them).
+Ball ParameterConstant(const Ball& p, const Ball&) { return p; }
+Dual<Ball> ParameterConstant(const Ball& p, const Dual<Ball>& like) {
+  Dual<Ball> d = FromRational(Rational(0), like);
+  d.value = p;
+  return d;
+}
+Taylor2<Ball> ParameterConstant(const Ball& p, const Taylor2<Ball>& like) {
+  Taylor2<Ball> t = FromRational(Rational(0), like);
+  t.value = p;
+  return t;
+}
+
 }  // namespace
+
+template <typename T>
+std::vector<T> RemainderProver::EvaluateOverBox(std::vector<T> z, const T& like) const {
+  if (!robust_) return f_.Evaluate(z, like);
+  for (const Ball& p : parameters_.box) z.push_back(ParameterConstant(p, like));
+  return parameters_.f->Evaluate(z, like);
+}
 
 PointLinearization LinearizeAt(const ExpressionTree& f, const std::vector<Real>& z_star) {
   const std::size_t nz = z_star.size();
@@ -84,19 +105,31 @@ PointLinearization LinearizeAt(const ExpressionTree& f, const std::vector<Real>&
 RemainderProver::RemainderProver(const ExpressionTree& f, const std::vector<Real>& z_star, const Eigen::MatrixXd& K,
                                  const std::vector<std::vector<Real>>& A_C, const Eigen::MatrixXd& R, double r_lo,
                                  const DisturbanceBounds& disturbances)
+    : RemainderProver(f, z_star, K, A_C, R, r_lo, disturbances, ParameterBox{}) {}
+
+RemainderProver::RemainderProver(const ExpressionTree& f, const std::vector<Real>& z_star, const Eigen::MatrixXd& K,
+                                 const std::vector<std::vector<Real>>& A_C, const Eigen::MatrixXd& R, double r_lo,
+                                 const DisturbanceBounds& disturbances, const ParameterBox& parameters)
     : f_(f), K_(K), R_(R), A_C_(A_C), r_lo_(r_lo), disturbances_(disturbances) {
   n_ = static_cast<int>(R.rows());
   m_ = static_cast<int>(K.rows());
   for (const Real& v : z_star) z_star_.push_back(v.ball());
+  robust_ = parameters.f != nullptr && !parameters.box.empty();
+  if (robust_) parameters_ = parameters;
 
-  // f(z*), and D = ∂f/∂z(z*)·M − A_C in exact arithmetic where possible.
+  // f(z*) (robust: over P), and D = ∂f/∂z(z*)·M − A_C in exact arithmetic where possible
+  // (robust: D ≡ 0, A_C(p) being ∂f/∂z(z*; p)·M by definition).
   const PointLinearization lin = LinearizeAt(f, z_star);
   std::vector<Ball> f0;
-  for (const Real& v : lin.f0) f0.push_back(v.ball());
+  if (robust_) {
+    f0 = EvaluateOverBox(z_star_, Ball(0.0));
+  } else {
+    for (const Real& v : lin.f0) f0.push_back(v.ball());
+  }
   f0_norm_upper_ = Up(NormUpper(f0));
   mismatch_zero_ = true;
   std::vector<Ball> mismatch;
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n_ && !robust_; ++i) {
     for (int k = 0; k < n_; ++k) {
       Real d = lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] -
                A_C[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
@@ -201,7 +234,7 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
     z.push_back(std::move(t));
   }
   const Taylor2<Ball> like{zero, std::vector<Ball>(n, zero), std::vector<Ball>(packed, zero)};
-  const std::vector<Taylor2<Ball>> jets = f_.Evaluate(z, like);
+  const std::vector<Taylor2<Ball>> jets = EvaluateOverBox(z, like);
 
   // Second-order term: t_i per component, the smaller of bounds (a) and (b).
   const Ball c_ball(c), r_lo(r_lo_);
@@ -286,7 +319,7 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
       zu.push_back(std::move(d));
     }
     const Dual<Ball> like_u{zero, std::vector<Ball>(m, zero)};
-    const std::vector<Dual<Ball>> b = f_.Evaluate(zu, like_u);
+    const std::vector<Dual<Ball>> b = EvaluateOverBox(zu, like_u);
     std::vector<double> magnitudes;
     for (const auto& row : b) {
       for (const Ball& entry : row.grad) magnitudes.push_back(entry.MagnitudeUpper());
@@ -305,8 +338,14 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
   out.bounded = std::isfinite(out.value);
   std::ostringstream text;
   text.precision(6);
-  text << "|f(x*,u*)| " << f0_norm_upper_ << " + linear " << linear << " + second order " << quadratic
-       << " + input " << input << " + state " << state_norm_upper_;
+  if (robust_) {
+    text << "over every p in the parameter box: sup_p |f(x*,u*;p)| " << f0_norm_upper_
+         << " + linear 0 (D = 0: A_C(p) = df/dz(z*;p) M by construction) + second order " << quadratic
+         << " + input " << input << " + state " << state_norm_upper_;
+  } else {
+    text << "|f(x*,u*)| " << f0_norm_upper_ << " + linear " << linear << " + second order " << quadratic
+         << " + input " << input << " + state " << state_norm_upper_;
+  }
   out.detail = text.str();
   return out;
 }

@@ -20,6 +20,15 @@
 // (Dual<Ball>), with ‖·‖₂ ≤ min(‖|B|‖_F, √(‖|B|‖₁ ‖|B|‖_∞)); the state disturbance adds its norm
 // bound. Every sum and product is a ball operation and the result is its upper end.
 //
+// Robust mode (the spec's parameters carry ranges; constructed with a ParameterBox): the bound
+// holds for every p in the box P at once. With A_C(p) = ∂f/∂z(z*; p)·M the mismatch D is
+// identically zero by construction, so
+//   r_i(e; p) = f_i(z*; p) + ½ eᵀ G_i(ξ_i; p) e,
+// with f(z*; p) — a constant offset, non-zero away from the nominal p when z* is an equilibrium
+// only there — enclosed over P by one ball evaluation, the Hessians over B_c × P (the parameters
+// enter the jets as ball constants with zero derivatives) and ∂f/∂u over the widened box × P.
+// The witnesses stay at the nominal p (a point of P): their values are ≤ sup over P as well.
+//
 // Lower bounds (for disproofs): ‖δ‖ evaluated in ball arithmetic at points e proven to lie in
 // Ω_c (principal axes, coordinate extremes, seeded random points on ∂Ω_c) with worst-case
 // admissible disturbances at each; any such value is ≤ sup ‖δ‖.
@@ -56,6 +65,13 @@ struct DeltaEnclosure {
   std::string detail;    // the terms, or which enclosure was unbounded
 };
 
+// The parameter box of robust mode: f over (x, u, p) and P, one ball per parameter (p in the
+// order of f's variables after x, u).
+struct ParameterBox {
+  const ExpressionTree* f = nullptr;  // n outputs over n + m + box.size() variables
+  std::vector<Ball> box;
+};
+
 class RemainderProver {
  public:
   // f: n outputs over (x, u); z_star = (x*, u*) and K (m × n) as stored (exact doubles); A_C the
@@ -64,6 +80,12 @@ class RemainderProver {
   RemainderProver(const ExpressionTree& f, const std::vector<Real>& z_star, const Eigen::MatrixXd& K,
                   const std::vector<std::vector<Real>>& A_C, const Eigen::MatrixXd& R, double r_lo,
                   const DisturbanceBounds& disturbances);
+  // Robust mode: as above, the bounds over every p in `parameters.box`; A_C is then only used for
+  // the witnesses (at the nominal p, where f is `f`). @pre parameters.f has n + m + box.size()
+  // variables and outlives the prover.
+  RemainderProver(const ExpressionTree& f, const std::vector<Real>& z_star, const Eigen::MatrixXd& K,
+                  const std::vector<std::vector<Real>>& A_C, const Eigen::MatrixXd& R, double r_lo,
+                  const DisturbanceBounds& disturbances, const ParameterBox& parameters);
 
   // A proven upper bound of sup ‖δ‖ over Ω_c and admissible disturbances.
   DeltaEnclosure Bound(double c) const;
@@ -74,15 +96,19 @@ class RemainderProver {
   std::vector<double> BoxHalfWidths(double c) const;
   // A proven upper bound of sup_{Ω_c} |k_jᵀ e| = √(c k_jᵀ R⁻¹ k_j) for row j of K.
   double GainReach(int j, double c) const;
-  // ‖f(x*, u*)‖₂, proven upper bound.
+  // ‖f(x*, u*)‖₂, proven upper bound (robust mode: of sup over p in P of ‖f(x*, u*; p)‖₂).
   double ResidualNormUpper() const { return f0_norm_upper_; }
   bool linear_part_exact() const { return mismatch_zero_; }
+  bool robust() const { return robust_; }
 
  private:
   // ‖δ‖ at one point of Ω_c with the worst of a few admissible disturbances (lower bound).
   double PointLowerBound(const Eigen::VectorXd& e) const;
   // Scales e into Ω_c provably (eᵀRe ≤ c in ball arithmetic); false if that fails.
   bool ScaleInto(double c, Eigen::VectorXd* e) const;
+  // f at z (n + m jets or balls) for every p in P in robust mode, at the nominal p otherwise.
+  template <typename T>
+  std::vector<T> EvaluateOverBox(std::vector<T> z, const T& like) const;
 
   const ExpressionTree& f_;
   int n_ = 0, m_ = 0;
@@ -98,6 +124,8 @@ class RemainderProver {
   double f0_norm_upper_ = 0;
   double mismatch_frobenius_ = 0;    // ‖|D|‖_F upper bound
   bool mismatch_zero_ = false;       // D = 0 exactly
+  bool robust_ = false;              // bounds over the parameter box
+  ParameterBox parameters_;          // robust mode only
 };
 
 }  // namespace stabilis::certify::verify::internal

@@ -17,8 +17,6 @@
 namespace stabilis::certify::verify::internal {
 namespace {
 
-using BallMatrix = std::vector<std::vector<Ball>>;
-
 double Up(double x) { return std::nextafter(x, std::numeric_limits<double>::infinity()); }
 
 BallMatrix Zeros(std::size_t rows, std::size_t cols) { return BallMatrix(rows, std::vector<Ball>(cols, Ball(0.0))); }
@@ -38,22 +36,6 @@ BallMatrix FromDoubles(const Eigen::MatrixXd& M) {
   for (Eigen::Index i = 0; i < M.rows(); ++i)
     for (Eigen::Index j = 0; j < M.cols(); ++j) out[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = Ball(M(i, j));
   return out;
-}
-
-// Every symmetric matrix in the (symmetrised) ball matrix X is ≻ 0: Rump's criterion on mid ± rad.
-DefinitenessResult ProveBallMatrixPositive(const BallMatrix& X) {
-  const auto n = static_cast<Eigen::Index>(X.size());
-  Eigen::MatrixXd mid(n, n), rad(n, n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const Ball s = (X[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] +
-                      X[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)]) *
-                     Ball(0.5);
-      mid(i, j) = s.Mid();
-      rad(i, j) = (s - Ball(mid(i, j))).MagnitudeUpper();
-    }
-  mid = (0.5 * (mid + mid.transpose())).eval();  // exact: the entries are already symmetric
-  return ProvePositiveDefiniteRigorous(mid, rad);
 }
 
 // exp([A B; 0 0] Tₛ) enclosed; returns Φ = e^(ATₛ) − ΓBK as balls.
@@ -196,6 +178,21 @@ class HoldProver {
 
 }  // namespace
 
+DefinitenessResult ProveBallMatrixPositive(const BallMatrix& X) {
+  const auto n = static_cast<Eigen::Index>(X.size());
+  Eigen::MatrixXd mid(n, n), rad(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Ball s = (X[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] +
+                      X[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)]) *
+                     Ball(0.5);
+      mid(i, j) = s.Mid();
+      rad(i, j) = (s - Ball(mid(i, j))).MagnitudeUpper();
+    }
+  mid = (0.5 * (mid + mid.transpose())).eval();  // exact: the entries are already symmetric
+  return ProvePositiveDefiniteRigorous(mid, rad);
+}
+
 HoldBoundFunction MakeIndependentHoldBound(std::shared_ptr<const LoopUnderTest> loop, const Eigen::MatrixXd& K,
                                            const Eigen::MatrixXd& R, double r_lo, double sample_period) {
   auto prover = std::make_shared<const RemainderProver>(loop->f, loop->z_star, K, loop->A_C_used, R, r_lo,
@@ -215,6 +212,12 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
                "status '" + s.status + "', certified " + (s.certified ? "true" : "false"), Stage::kInput,
                {"sampled_certificate.status", "sampled_certificate.certified"});
   if (!claims) return false;
+  if (!spec.UncertainParameters().empty()) {
+    // The zero-order-hold proof below is made at the nominal parameters only.
+    checks->Add("parameter ranges", Outcome::kUnproven,
+                "the sampled certificate is for the nominal parameters; it does not cover the spec's ranges",
+                Stage::kSampled, {"sampled_certificate"});
+  }
   const int n = spec.n(), m = spec.m();
   const auto n_ = static_cast<Eigen::Index>(n);
   checks->Fact("sampled period", s.sample_period == claim.sample_period && s.sample_period > 0,

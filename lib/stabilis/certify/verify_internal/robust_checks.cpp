@@ -1,0 +1,273 @@
+// The linear part of a robust certificate over the box P of the spec's parameter ranges
+// (design_checks.hpp, CheckRobustLinear; the claim is stated in verify_design.hpp).
+//
+// Claim (L): for every p ∈ P,
+//   N(p) = −(A_C(p)ᵀR + R A_C(p) + ψR) − φR ≻ 0,   A_C(p) = A(p) − B(p)K,  [A(p) B(p)] = ∂f/∂z(z*; p),
+// with the stored z* = (x*, u*), K, R, ψ, φ. Then L = eᵀRe obeys L̇ ≤ −φL + λ_max δ̄²/ψ for every p,
+// as in the nominal lemma. Method, a branch and bound over P:
+//  * enclosure — over a sub-box Q ⊆ P, [A B](Q) by forward mode over balls (Dual<Ball>: z at the
+//    stored point with unit gradients, p as the balls of Q with zero gradients), then A_C(Q) and
+//    N(Q) by ball operations, so that every entry encloses N(p)'s for all p ∈ Q at once; Rump's
+//    criterion (verify_definiteness.hpp) on its midpoint and radius proves N(p) ≻ 0 on all of Q.
+//  * bisection — a sub-box that is not proven is halved at the exact rational midpoint of the
+//    parameter whose width is largest relative to its full range (the first on ties). Unproven
+//    sub-boxes wait in a queue ordered by the smallest eigenvalue of their parent's midpoint
+//    matrix, worst first, so that a false claim meets the region where it fails early.
+//  * disproof — at each vertex of an unproven sub-box that is a point of P (its coordinates are
+//    exact ends of the ranges or split points), N(p) ≻ 0 is tested once: by exact LDLᵀ on the
+//    exact rational N(p) when the data are rational (A_C(p) from LinearizeAt over Real) and the
+//    options allow the exact path, otherwise by Rump's test on the point enclosure, whose
+//    witness vector disproves it. A failure is REFUTED naming the vertex.
+//  * budget — at most VerifyOptions::robust_max_boxes sub-boxes are examined; when they run out
+//    without a disproof the check is NOT PROVEN.
+// Cost per sub-box: one Dual<Ball> evaluation of f in n + m directions, O(n³) ball operations for
+// N and one Rump test (n³/3 flops); per vertex tested, one exact evaluation and an exact LDLᵀ.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <set>
+#include <sstream>
+
+#include "stabilis/certify/verify_definiteness.hpp"
+#include "stabilis/certify/verify_internal/design_checks.hpp"
+#include "stabilis/certify/verify_internal/jets.hpp"
+
+namespace stabilis::certify::verify::internal {
+namespace {
+
+// Vertices of one sub-box tested for a disproof at most (2^8: every vertex up to 8 uncertain
+// parameters; beyond, those that vary the first 8).
+constexpr unsigned long kMaxVerticesPerBox = 256;
+
+// A sub-box of P: [lo_k, hi_k] per parameter, exact rationals; an end is a point of P when it is
+// an exact end of the spec's range or a split point (an end enclosing an inexact range end lies
+// just outside P and is never tested for a disproof).
+struct RobustSubBox {
+  std::vector<Rational> lo, hi;
+  std::vector<bool> lo_in_p, hi_in_p;
+  double priority = -std::numeric_limits<double>::infinity();  // smaller is examined first
+};
+
+struct RobustBoxOrder {
+  bool operator()(const RobustSubBox& a, const RobustSubBox& b) const { return a.priority > b.priority; }
+};
+
+// N(p) over the balls `p` (one per uncertain parameter): the symmetric ball matrix whose entries
+// enclose N(p)'s entries for every p in the box.
+BallMatrix EncloseRobustN(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const ClaimedCertificate& c,
+                          const std::vector<Ball>& p) {
+  const std::size_t n = loop.z_star.size() - static_cast<std::size_t>(K.rows());
+  const std::size_t nz = loop.z_star.size();
+  const Ball zero(0.0);
+  std::vector<Dual<Ball>> z;
+  for (std::size_t k = 0; k < nz; ++k) {
+    Dual<Ball> d{loop.z_star[k].ball(), std::vector<Ball>(nz, zero)};
+    d.grad[k] = Ball(1.0);
+    z.push_back(std::move(d));
+  }
+  for (const Ball& value : p) z.push_back(Dual<Ball>{value, std::vector<Ball>(nz, zero)});
+  const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
+  const std::vector<Dual<Ball>> jacobian = loop.f_uncertain.Evaluate(z, like);
+  BallMatrix A_C(n, std::vector<Ball>(n, zero));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < n; ++k) {
+      Ball entry = jacobian[i].grad[k];
+      for (Eigen::Index j = 0; j < K.rows(); ++j) {
+        const double gain = K(j, static_cast<Eigen::Index>(k));
+        if (gain != 0) entry -= jacobian[i].grad[n + static_cast<std::size_t>(j)] * Ball(gain);
+      }
+      A_C[i][k] = std::move(entry);
+    }
+  }
+  const Ball shift = Ball(c.psi) + Ball(c.phi);  // exact sum of the stored ψ and φ
+  BallMatrix N(n, std::vector<Ball>(n, zero));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i; j < n; ++j) {
+      Ball s(0.0);
+      for (std::size_t k = 0; k < n; ++k) {
+        s += A_C[k][i] * Ball(c.R(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)));
+        s += Ball(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k))) * A_C[k][j];
+      }
+      N[i][j] = -(s + shift * Ball(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j))));
+      N[j][i] = N[i][j];
+    }
+  }
+  return N;
+}
+
+// The smallest eigenvalue of N's midpoint (floating point: an ordering, never a proof).
+double MidpointLambdaMin(const BallMatrix& N) {
+  const auto n = static_cast<Eigen::Index>(N.size());
+  Eigen::MatrixXd mid(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) mid(i, j) = N[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].Mid();
+  if (!mid.allFinite()) return -std::numeric_limits<double>::infinity();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(mid, Eigen::EigenvaluesOnly).eigenvalues()(0);
+}
+
+// N(p) ≻ 0 at one point p of P (exact rationals): exact LDLᵀ when N(p) is rational and `exact`,
+// otherwise Rump's test on its (thin) enclosure. kDisproven is a disproof at p.
+DefinitenessResult TestRobustVertex(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const ClaimedCertificate& c,
+                                    const std::vector<Rational>& p, bool exact) {
+  std::vector<Real> z = loop.z_star;
+  for (const Rational& value : p) z.emplace_back(value);
+  const PointLinearization lin = LinearizeAt(loop.f_uncertain, z);
+  const std::size_t n = loop.z_star.size() - static_cast<std::size_t>(K.rows());
+  RealMatrix A_C(n, std::vector<Real>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < n; ++k) {
+      Real entry = lin.J[i][k];
+      for (Eigen::Index j = 0; j < K.rows(); ++j) {
+        const double gain = K(j, static_cast<Eigen::Index>(k));
+        if (gain != 0) entry -= lin.J[i][n + static_cast<std::size_t>(j)] * Real(Q(gain));
+      }
+      A_C[i][k] = std::move(entry);
+    }
+  }
+  const Real shift = Real(Q(c.psi)) + Real(Q(c.phi));
+  RealMatrix N(n, std::vector<Real>(n));
+  bool rational = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i; j < n; ++j) {
+      Real s(Rational(0));
+      for (std::size_t k = 0; k < n; ++k) {
+        s += A_C[k][i] * Real(Q(c.R(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j))));
+        s += Real(Q(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)))) * A_C[k][j];
+      }
+      N[i][j] = -(s + shift * Real(Q(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)))));
+      N[j][i] = N[i][j];
+      rational = rational && N[i][j].IsExact();
+    }
+  }
+  if (rational && exact) {
+    ExactMatrix M(static_cast<int>(n), static_cast<int>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j)
+        M(static_cast<int>(i), static_cast<int>(j)) = GiNaC::numeric(N[i][j].rational().ToString().c_str());
+    return ProvePositiveDefiniteExact(M);
+  }
+  BallMatrix enclosure(n, std::vector<Ball>(n));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) enclosure[i][j] = N[i][j].ball();
+  return ProveBallMatrixPositive(enclosure);
+}
+
+std::string RationalForPeople(const Rational& q) {
+  const std::string exact = q.ToString();
+  const std::string approximate = Digits6(q.ToDoubleApproximation());
+  return exact == approximate ? exact : approximate + " (" + exact + ")";
+}
+
+}  // namespace
+
+bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
+                       const VerifyOptions& options, Checks* checks, DesignVerification* out) {
+  const std::vector<std::string> fields = {"certificate.R", "certificate.psi", "certificate.phi", "controller.K"};
+  const std::size_t q = loop.parameter_box.size();
+  std::string box_text;
+  for (std::size_t k = 0; k < q; ++k) {
+    box_text += (k ? ", " : "") + loop.parameter_names[k] + " in [" + Digits6(loop.parameter_lower[k].ball().Mid()) +
+                ", " + Digits6(loop.parameter_upper[k].ball().Mid()) + "]";
+  }
+  const std::string statement =
+      "for every p in the box (" + box_text + "): -(A_C(p)^T R + R A_C(p) + psi R) - phi R > 0";
+  if (!std::isfinite(c.psi) || !std::isfinite(c.phi) || !c.R.allFinite()) {
+    checks->Add("robust linear part", Outcome::kUnproven, statement + ": not attempted, psi, phi and R must be finite",
+                Stage::kLinear, fields);
+    out->robust_boxes = 0;
+    return false;
+  }
+  const bool exact = options.method == VerifyOptions::MethodChoice::kExact ||
+                     (options.method == VerifyOptions::MethodChoice::kAuto && c.R.rows() <= options.exact_max_n);
+
+  // P itself: exact ends where the ranges are rational, outward-rounded ends (not points of P)
+  // where they are not.
+  RobustSubBox full;
+  std::vector<double> full_width(q);
+  for (std::size_t k = 0; k < q; ++k) {
+    const Real& lower = loop.parameter_lower[k];
+    const Real& upper = loop.parameter_upper[k];
+    full.lo.push_back(lower.IsExact() ? lower.rational() : Q(lower.ball().Lower()));
+    full.hi.push_back(upper.IsExact() ? upper.rational() : Q(upper.ball().Upper()));
+    full.lo_in_p.push_back(lower.IsExact());
+    full.hi_in_p.push_back(upper.IsExact());
+    full_width[k] = (full.hi[k] - full.lo[k]).ToDoubleApproximation();
+  }
+  std::priority_queue<RobustSubBox, std::vector<RobustSubBox>, RobustBoxOrder> pending;
+  pending.push(std::move(full));
+  std::set<std::vector<std::string>> tested;  // vertices already tested, by their exact coordinates
+  int examined = 0, proven_boxes = 0;
+  double worst_estimate = std::numeric_limits<double>::infinity();
+  while (!pending.empty() && examined < options.robust_max_boxes) {
+    RobustSubBox box = pending.top();
+    pending.pop();
+    ++examined;
+    std::vector<Ball> balls;
+    for (std::size_t k = 0; k < q; ++k) balls.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
+    const BallMatrix N = EncloseRobustN(loop, K, c, balls);
+    if (ProveBallMatrixPositive(N).proven()) {
+      ++proven_boxes;
+      continue;
+    }
+    // A disproof at the sub-box's vertices that are points of P.
+    const unsigned long vertices = q >= 8 ? kMaxVerticesPerBox : (1ul << q);
+    for (unsigned long v = 0; v < vertices; ++v) {
+      std::vector<Rational> point;
+      std::vector<std::string> key;
+      bool in_p = true;
+      for (std::size_t k = 0; k < q && in_p; ++k) {
+        const bool upper = k < 64 && ((v >> k) & 1ul);
+        in_p = upper ? box.hi_in_p[k] : box.lo_in_p[k];
+        point.push_back(upper ? box.hi[k] : box.lo[k]);
+        key.push_back(point.back().ToString());
+      }
+      if (!in_p || !tested.insert(key).second) continue;
+      const DefinitenessResult at_vertex = TestRobustVertex(loop, K, c, point, exact);
+      if (at_vertex.outcome == Outcome::kDisproven) {
+        std::string where;
+        for (std::size_t k = 0; k < q; ++k) where += (k ? ", " : "") + loop.parameter_names[k] + " = " + RationalForPeople(point[k]);
+        checks->Add("robust linear part", Outcome::kDisproven,
+                    statement + " fails at the vertex " + where + " of a sub-box: " + at_vertex.detail, Stage::kLinear,
+                    fields);
+        out->robust_boxes = examined;
+        return false;
+      }
+    }
+    // Halve along the parameter of largest relative width, at the exact midpoint.
+    const double estimate = MidpointLambdaMin(N);
+    worst_estimate = std::min(worst_estimate, estimate);
+    std::size_t split = 0;
+    double widest = -1;
+    for (std::size_t k = 0; k < q; ++k) {
+      const double relative = (box.hi[k] - box.lo[k]).ToDoubleApproximation() / full_width[k];
+      if (relative > widest) widest = relative, split = k;
+    }
+    const Rational middle = (box.lo[split] + box.hi[split]) * Rational(1, 2);
+    RobustSubBox lower = box, upper = std::move(box);
+    lower.hi[split] = middle;
+    lower.hi_in_p[split] = true;
+    upper.lo[split] = middle;
+    upper.lo_in_p[split] = true;
+    lower.priority = upper.priority = estimate;
+    pending.push(std::move(lower));
+    pending.push(std::move(upper));
+  }
+  if (pending.empty()) {
+    checks->Add("robust linear part", Outcome::kProven,
+                statement + ", proven on " + std::to_string(proven_boxes) +
+                    " sub-boxes (Rump's criterion on the ball enclosure of N over each)",
+                Stage::kLinear, fields);
+    out->robust_boxes = proven_boxes;
+    return true;
+  }
+  std::ostringstream text;
+  text << statement << ": not proven within robust_max_boxes = " << options.robust_max_boxes << " sub-boxes ("
+       << proven_boxes << " proven, " << tested.size() << " vertices tested, none refutes it; the smallest midpoint "
+       << "eigenvalue met is " << Digits6(worst_estimate) << ")";
+  checks->Add("robust linear part", Outcome::kUnproven, text.str(), Stage::kLinear, fields);
+  out->robust_boxes = examined;
+  return false;
+}
+
+}  // namespace stabilis::certify::verify::internal
