@@ -24,8 +24,9 @@ namespace {
 // Two states, one input; a and b uncertain, g derived from b and entering B. f(0, 0; p) = 0 for
 // every p. A_C(p) is affine in (a, b), so min over P of λ_min(N(p), R) is attained at a vertex
 // (λ_min is concave along each coordinate line).
+// `a_factor` multiplies a in A (e.g. "*exp(1/10)": A is then not rational).
 std::string RobustPairSpec(const std::string& a_range, const std::string& b_range,
-                           const std::string& uncertainty = "") {
+                           const std::string& uncertainty = "", const std::string& a_factor = "") {
   return "stabilis: 1\n"
          "name: robust_pair\n"
          "parameters:\n"
@@ -35,7 +36,7 @@ std::string RobustPairSpec(const std::string& a_range, const std::string& b_rang
          "states: [x1, x2]\n"
          "inputs: [u]\n"
          "dynamics:\n"
-         "  x1: x2 - a*x1 + x1*x2/10\n"
+         "  x1: x2 - a" + a_factor + "*x1 + x1*x2/10\n"
          "  x2: -x1 + g*u - x2^2/5\n"
          "operating_point:\n"
          "  states: [0, 0]\n"
@@ -251,6 +252,7 @@ TEST(RobustVerify, APhiAboveAVertexValueIsRefutedAtThatVertex) {
   const CheckResult* robust = RobustFind(v, "robust linear part");
   ASSERT_NE(robust, nullptr);
   EXPECT_EQ(robust->outcome, Outcome::kDisproven);
+  EXPECT_NE(robust->detail.find("exact LDL"), std::string::npos) << robust->detail;  // rational data
   // The named vertex is one where N(p) ⪰ 0 fails in double too.
   bool named_a_failing_vertex = false;
   for (const auto& p : RobustVertices({{"a", {0.6, 1.4}}, {"b", {0.7, 1.3}}})) {
@@ -262,6 +264,54 @@ TEST(RobustVerify, APhiAboveAVertexValueIsRefutedAtThatVertex) {
     }
   }
   EXPECT_TRUE(named_a_failing_vertex) << robust->detail;
+}
+
+TEST(RobustVerify, NonRationalDataAreProvenAndRefutedInBallArithmetic) {
+  // A(p) holds a·e^(1/10): no exact rational N(p) at any vertex, so a disproof there is Rump's
+  // witness on the point enclosure, and the proof over the sub-boxes is unchanged.
+  const model::PlantSpec spec =
+      model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB, "", "*exp(1/10)"), "pair.yaml");
+  const RobustPair pair;
+  const DesignClaim probe = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
+  const Eigen::MatrixXd& R = probe.certificate->R;
+  const double phi_star = RobustPhiStar(spec, pair.K, R, pair.psi, {{"a", {0.6, 1.4}}, {"b", {0.7, 1.3}}});
+  ASSERT_GT(phi_star, 0);
+  const DesignVerification good = VerifyDesign(spec, RobustClaimFor(spec, pair.K, pair.psi, 0.9 * phi_star, 0.05));
+  EXPECT_TRUE(good.report.verified()) << good.report.FullReport();
+  EXPECT_FALSE(good.exact_data);
+  const DesignVerification bad = VerifyDesign(spec, RobustClaimFor(spec, pair.K, pair.psi, 1.05 * phi_star, 0.05));
+  EXPECT_EQ(bad.report.verdict, VerificationReport::Verdict::kRefuted) << bad.report.FullReport();
+  const CheckResult* robust = RobustFind(bad, "robust linear part");
+  ASSERT_NE(robust, nullptr);
+  EXPECT_EQ(robust->outcome, Outcome::kDisproven) << robust->detail;
+  EXPECT_NE(robust->detail.find("fails at the vertex a = "), std::string::npos) << robust->detail;
+  EXPECT_EQ(robust->detail.find("exact LDL"), std::string::npos) << robust->detail;
+}
+
+TEST(RobustVerify, TheSampledCertificateDoesNotClaimTheRanges) {
+  // A claimed sampled certificate (numbers irrelevant here): with ranges it cannot be verified,
+  // whatever its numbers, and says why; without ranges the check is absent.
+  const RobustPair pair;
+  for (const bool ranged : {true, false}) {
+    const model::PlantSpec spec =
+        model::ParsePlantSpec(ranged ? RobustPairSpec(kRangedA, kRangedB) : RobustPairSpec("1", "1"), "pair.yaml");
+    DesignClaim claim = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
+    ClaimedSampledCertificate sampled;
+    sampled.status = "certified";
+    sampled.certified = true;
+    claim.sampled = sampled;
+    const DesignVerification v = VerifyDesign(spec, claim);
+    EXPECT_FALSE(v.report.verified());
+    const CheckResult* check = RobustFind(v, "parameter ranges");
+    if (!ranged) {
+      EXPECT_EQ(check, nullptr);
+      continue;
+    }
+    ASSERT_NE(check, nullptr);
+    EXPECT_EQ(check->outcome, Outcome::kUnproven);
+    EXPECT_EQ(check->stage, Stage::kSampled);
+    EXPECT_NE(check->detail.find("nominal parameters"), std::string::npos) << check->detail;
+  }
 }
 
 TEST(RobustVerify, TheDerivedParameterFollowsItsUncertainBase) {
