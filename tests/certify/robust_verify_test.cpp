@@ -237,6 +237,30 @@ TEST(RobustVerify, ACorrectRobustClaimIsVerifiedOnSeveralSubBoxes) {
   EXPECT_EQ(tight.robust_boxes, 1);
 }
 
+TEST(RobustVerify, AClaimCloseToTheVertexValueNeedsMoreBoxesAndRunsOutOfASmallBudget) {
+  // φ a hair below the minimum over the vertices is true but tight at a vertex: the subdivision
+  // must close in on it. Within the default budget it is proven; with a budget of 4 sub-boxes it
+  // is NOT PROVEN (never refuted: no vertex fails).
+  const model::PlantSpec spec = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB), "pair.yaml");
+  const RobustPair pair;
+  const DesignClaim probe = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
+  const double phi_star = RobustPhiStar(spec, pair.K, probe.certificate->R, pair.psi,
+                                        {{"a", {0.6, 1.4}}, {"b", {0.7, 1.3}}});
+  const DesignClaim loose = RobustClaimFor(spec, pair.K, pair.psi, 0.9 * phi_star, 0.05);
+  const DesignClaim tight = RobustClaimFor(spec, pair.K, pair.psi, (1 - 1e-4) * phi_star, 0.05);
+  const DesignVerification v = VerifyDesign(spec, tight);
+  EXPECT_TRUE(v.report.verified()) << v.report.FullReport();
+  ASSERT_TRUE(v.robust_boxes.has_value());
+  EXPECT_GT(*v.robust_boxes, *VerifyDesign(spec, loose).robust_boxes);
+  ::testing::Test::RecordProperty("robust_boxes_at_1e-4", *v.robust_boxes);
+  VerifyOptions small;
+  small.robust_max_boxes = 4;
+  const DesignVerification w = VerifyDesign(spec, tight, small);
+  EXPECT_EQ(w.report.verdict, VerificationReport::Verdict::kNotProven) << w.report.FullReport();
+  EXPECT_EQ(w.robust_boxes, 4);
+  EXPECT_NE(RobustFind(w, "robust linear part")->detail.find("not proven within robust_max_boxes = 4"), std::string::npos);
+}
+
 TEST(RobustVerify, APhiAboveAVertexValueIsRefutedAtThatVertex) {
   const model::PlantSpec spec = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB), "pair.yaml");
   const RobustPair pair;
