@@ -226,7 +226,9 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
       const DefinitenessResult at_vertex = TestRobustVertex(loop, K, c, point, exact);
       if (at_vertex.outcome == Outcome::kDisproven) {
         std::string where;
-        for (std::size_t k = 0; k < q; ++k) where += (k ? ", " : "") + loop.parameter_names[k] + " = " + RationalForPeople(point[k]);
+        for (std::size_t k = 0; k < q; ++k) {
+          where += (k ? ", " : "") + loop.parameter_names[k] + " = " + RationalForPeople(point[k]);
+        }
         checks->Add("robust linear part", Outcome::kDisproven,
                     statement + " fails at the vertex " + where + " of a sub-box: " + at_vertex.detail, Stage::kLinear,
                     fields);
