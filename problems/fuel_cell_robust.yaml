@@ -40,9 +40,10 @@ uncertainty:
   input: [0.2, 0.2, 0.2]
   state: [5, 5, 5]
 # Certified pick: the diagonal gains and psi that minimise the interval-proved ultimate bound
-# over the whole parameter box
-# eps (finite-time level) under the paper's disturbances, with gains in [0.1, 100] and
-# |u_i| <= 2000 for ||x0|| <= 5*sqrt(3) (the paper's x0 = 5*1).
+# eps (finite-time level) over the whole parameter box under the paper's disturbances, with gains
+# in [0.1, 100] and |u_i| <= 2000 for ||x0|| <= 5*sqrt(3) (the paper's x0 = 5*1). `objective:
+# max_robust_margin` picks them for the largest margin instead (6.56x the ranges against 4.04x,
+# about a minute).
 controller:
   structure: {u1: [x1], u2: [x2], u3: [x3]}
   pick:

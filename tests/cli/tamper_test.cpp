@@ -166,6 +166,40 @@ TEST_F(Tamper, EveryFieldOfTheCertifiedFuelCellIsChecked) {
   ExpectEveryEditFails(doc, Problem("fuel_cell_certified.yaml"), edits);
 }
 
+// The robust certificate (issue 23): every claim now holds for all (Tm, VA, VC) in the spec's box,
+// so a claim true at the nominal parameters only must fail too: φ raised to the nominal φ (the
+// nominal checks pass it; only the proof over the box refutes it), and δ̄ lowered to just below the
+// verifier's bound over the box. The verifier takes the box from the spec, never from the
+// document's informational `robust` section, so editing that section changes nothing.
+TEST_F(Tamper, EveryFieldOfTheRobustFuelCellIsChecked) {
+  const RunResult d = RunStabilis("design " + Problem("fuel_cell_robust.yaml") + " -o " + Path("d"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  const json doc = json::parse(Slurp(Path("d/design.json")));
+  ASSERT_TRUE(doc["certificate"].contains("robust"));
+  const double phi_nominal = doc["certificate"]["robust"]["phi_nominal"].get<double>();
+  ASSERT_GT(phi_nominal, doc["certificate"]["phi"].get<double>() * 1.2);
+  std::vector<Edit> edits = CertificateEdits();
+  edits.push_back({"phi raised to the nominal phi", Set({"certificate", "phi"}, phi_nominal), "certificate.phi"});
+  edits.push_back({"phi raised halfway to the nominal phi",
+                   Set({"certificate", "phi"}, 0.5 * (phi_nominal + doc["certificate"]["phi"].get<double>())),
+                   "certificate.phi"});
+  edits.push_back({"delta_bar lowered by 1e-3", Scale({"certificate", "delta_bar"}, 1 - 1e-3), "certificate.delta_bar"});
+  ExpectEveryEditFails(doc, Problem("fuel_cell_robust.yaml"), edits);
+  // The informational robust section: shrinking the box it reports, or deleting it, leaves the
+  // claim what it was (still VERIFIED: the spec's box is what is proven).
+  json shrunk = doc;
+  for (json& p : shrunk["certificate"]["robust"]["parameters"]) p["lower"] = p["upper"] = p["nominal"];
+  int code = -1;
+  EXPECT_EQ(Verify(shrunk, Problem("fuel_cell_robust.yaml"), "shrunk.json", &code)["verdict"], "VERIFIED");
+  json removed = doc;
+  removed["certificate"].erase("robust");
+  EXPECT_EQ(Verify(removed, Problem("fuel_cell_robust.yaml"), "removed.json", &code)["verdict"], "VERIFIED");
+  // The nominal spec (the same plant without ranges) is a different spec: the design hash says so.
+  const json other = Verify(doc, Problem("fuel_cell_certified.yaml"), "other.json", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_EQ(other["first_failure_fields"][0], "spec.design_sha256") << other.dump(1);
+}
+
 // Irrational A and B (sin, cos of 0.5 rad), a trimmed torque and a bounded input: the verifier
 // works on the stored A_C with the mismatch in δ̄, and the trim's free input is checked through
 // the residual it leaves.

@@ -2,6 +2,8 @@
 // write the result.
 //   eigenvalues  pick the structured gains (NLopt) with the spec's `controller.pick` options,
 //                or the defaults over the spec's mask when the spec gives gains/eigenvalues;
+//                with --objective robust_margin (a spec with parameter ranges), then the gains
+//                and ψ for the largest robustness margin;
 //   psi          choose ψ ∈ (0, ψ_max) minimising the certified ε (or maximising the region),
 //                and report ε(ψ) sampled for a plot (Rubio 2018 Remark 2 is checked by it);
 //   alpha        choose α of the homotopy law (Borisevich & Schullerus eq. (13)) minimising the
@@ -73,8 +75,13 @@ int RunTune(const TuneArgs& args) {
   const LoadedPlant p = LoadPlant(args.spec, true);
   pipeline::TuneRequest request;
   request.parameter = args.param == "psi" ? pipeline::TuneParameter::kPsi : pipeline::TuneParameter::kEigenvalues;
+  if (args.objective == "robust_margin" && args.param != "eigenvalues") {
+    throw InputError({"--objective", 1, 1}, "robust_margin is an objective of --param eigenvalues (the gains and psi "
+                                            "together)");
+  }
   request.objective =
       args.objective == "region" ? certify::PsiObjective::kMaximizeRegion : certify::PsiObjective::kMinimizeEps;
+  request.robust_margin = args.objective == "robust_margin";
   request.command = g_command_line;
   request.progress = TerminalProgress();
   const pipeline::TuneOutcome outcome = pipeline::TuneDesign(p, request);
@@ -104,8 +111,9 @@ Command AddTuneCommand(CLI::App& parent) {
   app->add_option("--alpha-points", args->alpha_points, "for alpha: log-spaced samples of the curve (>= 3)");
   app->add_option(
          "--objective", args->objective,
-         "for psi: eps (smallest finite-time bound eps_T) | region (largest region radius)")
-      ->check(CLI::IsMember({"eps", "region"}));
+         "for psi: eps (smallest finite-time bound eps_T) | region (largest region radius); for eigenvalues on a "
+         "spec with parameter ranges: robust_margin (gains and psi for the largest robustness margin)")
+      ->check(CLI::IsMember({"eps", "region", "robust_margin"}));
   app->add_option("-o,--output", args->out_dir, "folder for design.json (alpha: alpha_tuning.json)");
   app->add_flag("--json", args->json, "print design.json (alpha: alpha_tuning.json) on stdout");
   return {app, [args] { return RunTune(*args); }};

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -95,6 +96,21 @@ class Problem {
     const Eigen::VectorXd violation = InputViolation(e.K);
     const double worst = violation.size() > 0 ? violation.maxCoeff() : -1.0;
     const Certificate& c = e.certificate;
+    if (options_.objective == CertifiedObjective::kMaxRobustMargin) {
+      // The margin is defined with or without a certificate on the spec's box (below 1 without).
+      if (!c.robust || c.R.size() == 0 || !(c.lambda_min_R > 0)) {
+        e.score = kNotCertifiedPenalty + std::abs(v(p) - 0.5);
+        return e;
+      }
+      RobustMarginOptions coarse;
+      coarse.bisection_steps = 6;
+      coarse.parameter_steps = 0;
+      const RobustMargin m = FindRobustMargin(model, c, o, coarse);
+      e.value = m.margin;
+      e.score = -std::log(std::max(m.margin, 1e-6));
+      e.certified = c.certified && worst <= 0.0 && InBox(v.head(p));
+      return e;
+    }
     const bool kmin = options_.objective == CertifiedObjective::kMinEps;
     const bool usable =
         c.certified && (kmin ? std::isfinite(c.eps_attracting) && c.eps_attracting >= 0.0
@@ -165,7 +181,12 @@ void InputLimitConstraints(unsigned m, double* result, unsigned dim, const doubl
 }  // namespace
 
 std::string CertifiedObjectiveToString(CertifiedObjective objective) {
-  return objective == CertifiedObjective::kMinEps ? "min_certified_eps" : "max_certified_region";
+  switch (objective) {
+    case CertifiedObjective::kMinEps: return "min_certified_eps";
+    case CertifiedObjective::kMaxRegion: return "max_certified_region";
+    case CertifiedObjective::kMaxRobustMargin: return "max_robust_margin";
+  }
+  return "max_certified_region";
 }
 
 bool StringToCertifiedObjective(const std::string& name, CertifiedObjective* objective) {
@@ -173,6 +194,8 @@ bool StringToCertifiedObjective(const std::string& name, CertifiedObjective* obj
     *objective = CertifiedObjective::kMinEps;
   else if (name == "max_certified_region")
     *objective = CertifiedObjective::kMaxRegion;
+  else if (name == "max_robust_margin")
+    *objective = CertifiedObjective::kMaxRobustMargin;
   else
     return false;
   return true;
@@ -346,7 +369,9 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
   }
 
   std::ostringstream message;
-  const std::string name = kmin ? "finite-time bound eps_T" : "region radius";
+  const std::string name = kmin ? "finite-time bound eps_T"
+                                : options.objective == CertifiedObjective::kMaxRobustMargin ? "robustness margin"
+                                                                                          : "region radius";
   if (!ctx.have_best) {
     result.K = K_start;
     result.psi = start.psi;

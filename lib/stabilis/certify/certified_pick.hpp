@@ -43,9 +43,13 @@ namespace stabilis::certify {
 enum class CertifiedObjective {
   kMinEps,     // smallest eps_attracting (the finite-time ultimate bound of ‖e‖²)
   kMaxRegion,  // largest region_radius
+  // Largest robustness margin (robust_certificate.hpp, FindRobustMargin with a coarse search) of
+  // a robust model; a point is returned only when it is also certified on the spec's box.
+  kMaxRobustMargin,
 };
 
-// "min_certified_eps", "max_certified_region" (the spec and CLI spelling of the pick objective).
+// "min_certified_eps", "max_certified_region", "max_robust_margin" (the spec and CLI spelling of
+// the pick objective).
 std::string CertifiedObjectiveToString(CertifiedObjective objective);
 // Returns false (and leaves *objective alone) for an unknown name.
 bool StringToCertifiedObjective(const std::string& name, CertifiedObjective* objective);

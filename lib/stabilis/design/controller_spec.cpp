@@ -231,11 +231,16 @@ class ControllerReader {
                                       "decay_bound", "damping_floor", "max_evaluations", "seed"});
     PickOptions& p = c.pick;
     if (const YAML::Node o = node["objective"]) {
-      if (o.IsScalar() && (o.Scalar() == "min_certified_eps" || o.Scalar() == "max_certified_region")) {
+      if (o.IsScalar() && (o.Scalar() == "min_certified_eps" || o.Scalar() == "max_certified_region" ||
+                           o.Scalar() == "max_robust_margin")) {
+        if (o.Scalar() == "max_robust_margin" && spec_.UncertainParameters().empty()) {
+          throw InputError(Where(file_, o), "objective max_robust_margin needs parameters with a range or "
+                                            "tolerance in the spec (there are none)");
+        }
         c.certified_objective = o.Scalar();
       } else if (!o.IsScalar() || !StringToPickObjective(o.Scalar(), &p.objective)) {
         throw InputError(Where(file_, o), "objective must be max_decay, min_gain_norm, max_damping_floor, "
-                                          "min_certified_eps or max_certified_region");
+                                          "min_certified_eps, max_certified_region or max_robust_margin");
       }
     }
     if (const YAML::Node b = node["gain_bounds"]) {

@@ -40,7 +40,8 @@ struct ControllerSpec {
   Eigen::MatrixXd gains;         // kGains: m×n
   Eigen::VectorXcd eigenvalues;  // kEigenvalues
   PickOptions pick;              // kPick (objective, bounds, limits)
-  // kPick with a certified objective ("min_certified_eps" | "max_certified_region"): the
+  // kPick with a certified objective ("min_certified_eps" | "max_certified_region" |
+  // "max_robust_margin", the last for specs with parameter ranges only): the
   // certify stage optimises gains and ψ jointly, starting from the `pick.objective` design
   // (largest decay margin). Empty for the spectral objectives.
   std::string certified_objective;

@@ -3,12 +3,16 @@
 #include <optional>
 #include <utility>
 
+#include "stabilis/analysis/spectrum.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
+#include "stabilis/certify/certified_pick.hpp"
+#include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/homotopy/homotopy_simulation.hpp"
 #include "stabilis/report/design_json.hpp"
+#include "stabilis/report/guarantee.hpp"
 #include "stabilis/report/homotopy_design_json.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
@@ -58,6 +62,32 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   certify::CertificateOptions copt;
   copt.psi = cert_spec.psi.value_or(0.0);
   copt.eta_form = cert_spec.eta_form;
+  const bool ranges = !p.spec.UncertainParameters().empty();
+  if (pick && request.robust_margin) {
+    if (!ranges) {
+      throw InputError({p.spec.file, 1, 1}, "--objective robust_margin needs parameters with a range or tolerance in "
+                                            "the spec (there are none)");
+    }
+    BeginStage(request.progress, "pick gains and psi for the largest robustness margin");
+    certify::CertifiedPickOptions cpo;
+    cpo.objective = certify::CertifiedObjective::kMaxRobustMargin;
+    cpo.bounds = controller->pick;
+    const certify::CertifiedPickResult r = certify::PickCertifiedGains(
+        MakeClosedLoopModel(p, out.design), p.lin.A, p.lin.B, out.design.mask, out.design.K,
+        -out.design.spectrum.spectral_abscissa, cert_spec.S, cpo);
+    out.design.K = r.K;
+    out.design.A_C = p.lin.A - p.lin.B * r.K;
+    out.design.spectrum = analysis::ComputeSpectrum(out.design.A_C);
+    out.design.accepted = r.certificate.certified;
+    out.design.message = r.message;
+    if (r.certificate.certified) copt.psi = r.psi;
+    tuning.objective = certify::CertifiedObjectiveToString(cpo.objective);
+    tuning.optimizer = r.optimizer;
+    tuning.evaluations = r.evaluations;
+    tuning.objective_before = r.objective_before;
+    tuning.objective_after = r.objective_after;
+    tuning.message = r.message;
+  }
   const certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d);
   if (request.parameter == TuneParameter::kPsi) {
     certify::PsiTuningOptions topt;
@@ -91,8 +121,13 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
   if (out.certificate) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
-  // A sampled controller's tuned design carries its sampled certificate, as `design` writes it.
-  if (controller->sample_period > 0) {
+  if (out.certificate && out.certificate->robust && out.certificate->R.size() > 0 &&
+      out.certificate->lambda_min_R > 0) {
+    out.certificate->robust->margin = certify::FindRobustMargin(cl, *out.certificate, copt);
+  }
+  // A sampled controller's tuned design carries its sampled certificate, as `design` writes it
+  // (not for a spec with ranges: the sampled certificate does not cover them).
+  if (controller->sample_period > 0 && !ranges) {
     out.sampled = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
@@ -217,6 +252,9 @@ std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spe
   }
   out += outcome.certificate ? "certificate:\n  " + outcome.certificate->BriefReport() + "\n"
                              : "certificate: none (no admissible psi); design.json has no certificate section\n";
+  if (outcome.certificate) {
+    if (const std::string r = report::RobustText(*outcome.certificate); !r.empty()) out += "  robust: " + r + "\n";
+  }
   return out;
 }
 

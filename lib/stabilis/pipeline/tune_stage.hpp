@@ -5,7 +5,9 @@
 //                 (certify::TunePsi, searching with the interval proof alone), then the chosen ψ
 //                 certified with the estimate too; ε(ψ) sampled for a plot (Rubio 2018 Remark 2);
 //   kEigenvalues  the structured gains picked by NLopt (design::DesignMode::kPick) with the
-//                 spec's `controller.pick` options, or the defaults over the spec's mask.
+//                 spec's `controller.pick` options, or the defaults over the spec's mask; with
+//                 robust_margin (a spec with ranges) then the gains and ψ for the largest
+//                 robustness margin, starting from that pick.
 // TuneHomotopyAlpha: the homotopy α (homotopy::TuneAlpha) for a homotopy spec, and
 // alpha_tuning.json (report::AlphaTuningToJson).
 #pragma once
@@ -33,6 +35,10 @@ enum class TuneParameter { kPsi, kEigenvalues };
 struct TuneRequest {
   TuneParameter parameter = TuneParameter::kPsi;
   certify::PsiObjective objective = certify::PsiObjective::kMinimizeEps;  // for kPsi
+  // kEigenvalues on a spec with parameter ranges: pick the structured gains and ψ together for the
+  // largest robustness margin (certify::PickCertifiedGains, max_robust_margin) instead of the
+  // spec's pick objective.
+  bool robust_margin = false;
   std::string command;  // the command line, for design.json's generator field
   Progress progress;    // kPsi: each ψ evaluation (progress.hpp)
 };
