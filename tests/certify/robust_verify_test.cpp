@@ -25,8 +25,10 @@ namespace {
 // every p. A_C(p) is affine in (a, b), so min over P of λ_min(N(p), R) is attained at a vertex
 // (λ_min is concave along each coordinate line).
 // `a_factor` multiplies a in A (e.g. "*exp(1/10)": A is then not rational).
+// `x2_extra` is added to ẋ2 (e.g. " + a*x2/2": a then moves two entries of A together).
 std::string RobustPairSpec(const std::string& a_range, const std::string& b_range,
-                           const std::string& uncertainty = "", const std::string& a_factor = "") {
+                           const std::string& uncertainty = "", const std::string& a_factor = "",
+                           const std::string& x2_extra = "") {
   return "stabilis: 1\n"
          "name: robust_pair\n"
          "parameters:\n"
@@ -37,7 +39,7 @@ std::string RobustPairSpec(const std::string& a_range, const std::string& b_rang
          "inputs: [u]\n"
          "dynamics:\n"
          "  x1: x2 - a" + a_factor + "*x1 + x1*x2/10\n"
-         "  x2: -x1 + g*u - x2^2/5\n"
+         "  x2: -x1 + g*u - x2^2/5" + x2_extra + "\n"
          "operating_point:\n"
          "  states: [0, 0]\n"
          "  inputs: [0]\n" +
@@ -209,56 +211,58 @@ double RobustPhiStar(const model::PlantSpec& spec, const Eigen::MatrixXd& K, con
   return phi;
 }
 
-TEST(RobustVerify, ACorrectRobustClaimIsVerifiedOnSeveralSubBoxes) {
+TEST(RobustVerify, ACorrectRobustClaimIsVerifiedByTheJacobianVerticesOnOneBox) {
   const model::PlantSpec spec = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB), "pair.yaml");
   const RobustPair pair;
   const DesignClaim probe = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
   const double phi_star = RobustPhiStar(spec, pair.K, probe.certificate->R, pair.psi,
                                         {{"a", {0.6, 1.4}}, {"b", {0.7, 1.3}}});
   ASSERT_GT(phi_star, 0) << "the nominal R must certify the whole box for this test";
-  const DesignClaim claim = RobustClaimFor(spec, pair.K, pair.psi, 0.9 * phi_star, 0.05);
-  const DesignVerification v = VerifyDesign(spec, claim);
-  EXPECT_TRUE(v.report.verified()) << v.report.FullReport();
-  ASSERT_TRUE(v.robust_boxes.has_value());
-  const CheckResult* robust = RobustFind(v, "robust linear part");
-  ASSERT_NE(robust, nullptr);
-  EXPECT_EQ(robust->stage, Stage::kLinear);
-  EXPECT_NE(robust->detail.find("a in [0.6, 1.4], b in [0.7, 1.3]"), std::string::npos) << robust->detail;
-  // 10 % below the vertex minimum, one ball enclosure over the whole box is too wide (it forgets
-  // that the entries move together): the proof needs the subdivision, and a budget of one box is
-  // not enough.
-  EXPECT_GT(*v.robust_boxes, 1);
-  EXPECT_NE(robust->detail.find("proven on " + std::to_string(*v.robust_boxes) + " sub-boxes"), std::string::npos);
-  VerifyOptions one_box;
-  one_box.robust_max_boxes = 1;
-  const DesignVerification tight = VerifyDesign(spec, claim, one_box);
-  EXPECT_EQ(tight.report.verdict, VerificationReport::Verdict::kNotProven) << tight.report.FullReport();
-  EXPECT_EQ(RobustFind(tight, "robust linear part")->outcome, Outcome::kUnproven);
-  EXPECT_EQ(tight.robust_boxes, 1);
+  // Each uncertain parameter moves one entry of [A B], so the box of the entries is exactly the
+  // image of P and its vertices are P's: even a claim 1e-4 below the vertex minimum is proven on
+  // the whole box at once, within a budget of one sub-box.
+  for (double fraction : {0.9, 1 - 1e-4}) {
+    const DesignClaim claim = RobustClaimFor(spec, pair.K, pair.psi, fraction * phi_star, 0.05);
+    VerifyOptions one_box;
+    one_box.robust_max_boxes = 1;
+    const DesignVerification v = VerifyDesign(spec, claim, one_box);
+    EXPECT_TRUE(v.report.verified()) << fraction << "\n" << v.report.FullReport();
+    ASSERT_TRUE(v.robust_boxes.has_value());
+    EXPECT_EQ(*v.robust_boxes, 1);
+    const CheckResult* robust = RobustFind(v, "robust linear part");
+    ASSERT_NE(robust, nullptr);
+    EXPECT_EQ(robust->stage, Stage::kLinear);
+    EXPECT_NE(robust->detail.find("a in [0.6, 1.4], b in [0.7, 1.3]"), std::string::npos) << robust->detail;
+    EXPECT_NE(robust->detail.find("proven on 1 sub-boxes"), std::string::npos) << robust->detail;
+  }
 }
 
-TEST(RobustVerify, AClaimCloseToTheVertexValueNeedsMoreBoxesAndRunsOutOfASmallBudget) {
-  // φ a hair below the minimum over the vertices is true but tight at a vertex: the subdivision
-  // must close in on it. Within the default budget it is proven; with a budget of 4 sub-boxes it
-  // is NOT PROVEN (never refuted: no vertex fails).
-  const model::PlantSpec spec = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB), "pair.yaml");
+TEST(RobustVerify, EntriesThatMoveTogetherNeedTheSubdivisionAndRunOutOfASmallBudget) {
+  // a moves A(1,1) and A(2,2) together: the box of the entries (which forgets that) holds
+  // closed loops no p gives, so a claim close to the vertex minimum needs sub-boxes. λ_min(N(p)) is
+  // still concave in (a, b) (N is affine in them), so the vertex minimum is the infimum.
+  const model::PlantSpec spec =
+      model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB, "", "", " + a*x2/2"), "pair.yaml");
   const RobustPair pair;
   const DesignClaim probe = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
   const double phi_star = RobustPhiStar(spec, pair.K, probe.certificate->R, pair.psi,
                                         {{"a", {0.6, 1.4}}, {"b", {0.7, 1.3}}});
+  ASSERT_GT(phi_star, 0);
   const DesignClaim loose = RobustClaimFor(spec, pair.K, pair.psi, 0.9 * phi_star, 0.05);
   const DesignClaim tight = RobustClaimFor(spec, pair.K, pair.psi, (1 - 1e-4) * phi_star, 0.05);
   const DesignVerification v = VerifyDesign(spec, tight);
   EXPECT_TRUE(v.report.verified()) << v.report.FullReport();
   ASSERT_TRUE(v.robust_boxes.has_value());
-  EXPECT_GT(*v.robust_boxes, *VerifyDesign(spec, loose).robust_boxes);
+  EXPECT_GT(*v.robust_boxes, 1);
+  EXPECT_GE(*v.robust_boxes, *VerifyDesign(spec, loose).robust_boxes);
   ::testing::Test::RecordProperty("robust_boxes_at_1e-4", *v.robust_boxes);
   VerifyOptions small;
-  small.robust_max_boxes = 4;
+  small.robust_max_boxes = 1;
   const DesignVerification w = VerifyDesign(spec, tight, small);
   EXPECT_EQ(w.report.verdict, VerificationReport::Verdict::kNotProven) << w.report.FullReport();
-  EXPECT_EQ(w.robust_boxes, 4);
-  EXPECT_NE(RobustFind(w, "robust linear part")->detail.find("not proven within robust_max_boxes = 4"), std::string::npos);
+  EXPECT_EQ(w.robust_boxes, 1);
+  EXPECT_EQ(RobustFind(w, "robust linear part")->outcome, Outcome::kUnproven);
+  EXPECT_NE(RobustFind(w, "robust linear part")->detail.find("not proven within robust_max_boxes = 1"), std::string::npos);
 }
 
 TEST(RobustVerify, APhiAboveAVertexValueIsRefutedAtThatVertex) {

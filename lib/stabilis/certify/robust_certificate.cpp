@@ -105,10 +105,17 @@ class LinearPart {
       E += h(q) * (dev_t + dev_t.transpose());
     }
     if (!W_c.allFinite() || !E.allFinite()) return -kInf;
+    // Only the parameters that vary over the box span vertices (a margin search holds the others).
+    std::vector<int> spans;
+    for (int q = 0; q < k_; ++q)
+      if (h(q) > 0) spans.push_back(q);
     double lowest = kInf, scale = W_c.norm();
-    for (long vertex = 0; vertex < (1L << k_); ++vertex) {
+    for (long vertex = 0; vertex < (1L << spans.size()); ++vertex) {
       Eigen::MatrixXd V = W_c;
-      for (int q = 0; q < k_; ++q) V += ((vertex >> q) & 1 ? h(q) : -h(q)) * D[static_cast<std::size_t>(q)];
+      for (std::size_t b = 0; b < spans.size(); ++b) {
+        const int q = spans[b];
+        V += ((vertex >> b) & 1 ? h(q) : -h(q)) * D[static_cast<std::size_t>(q)];
+      }
       scale = std::max(scale, V.norm());
       lowest = std::min(lowest,
                         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(V, Eigen::EigenvaluesOnly).eigenvalues()(0));
@@ -334,10 +341,14 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   };
   consider_point(box.nominal);
   std::priority_queue<SubBox> queue;
+  // The parameters that vary over the box (a margin search holds the others at their nominal values).
+  std::vector<int> spans;
+  for (int q = 0; q < box.size(); ++q)
+    if (box.upper(q) > box.lower(q)) spans.push_back(q);
   // The better of the interval form (first order in the width) and the centred form (second order).
   const auto lower_bound = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
     double best = part.BoxLower(lo, hi);
-    if (part.parameters() <= kMaxVertexParameters) best = std::max(best, part.CentredLower(lo, hi));
+    if (static_cast<int>(spans.size()) <= kMaxVertexParameters) best = std::max(best, part.CentredLower(lo, hi));
     const double entry_vertex = part.EntryVertexLower(lo, hi);
     if (!std::isnan(entry_vertex)) best = std::max(best, entry_vertex);
     return best;
@@ -345,11 +356,11 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   SubBox root{box.lower, box.upper, lower_bound(box.lower, box.upper)};
   consider_point(0.5 * (box.lower + box.upper));
   // The vertices: where the infimum sits for a monotone dependence, and a quick refutation.
-  if (part.parameters() <= kMaxVertexParameters) {
-    for (long vertex = 0; vertex < (1L << part.parameters()); ++vertex) {
+  if (static_cast<int>(spans.size()) <= kMaxVertexParameters) {
+    for (long vertex = 0; vertex < (1L << spans.size()); ++vertex) {
       Eigen::VectorXd p = box.lower;
-      for (int q = 0; q < part.parameters(); ++q)
-        if ((vertex >> q) & 1) p(q) = box.upper(q);
+      for (std::size_t b = 0; b < spans.size(); ++b)
+        if ((vertex >> b) & 1) p(spans[b]) = box.upper(spans[b]);
       consider_point(p);
     }
   }

@@ -9,6 +9,10 @@
 //    stored point with unit gradients, p as the balls of Q with zero gradients), then A_C(Q) and
 //    N(Q) by ball operations, so that every entry encloses N(p)'s for all p ∈ Q at once; Rump's
 //    criterion (verify_definiteness.hpp) on its midpoint and radius proves N(p) ≻ 0 on all of Q.
+//  * Jacobian vertices — when the enclosure alone does not prove it, J(p) for p ∈ Q lies in the box
+//    of [A B](Q)'s ball entries, the convex hull of that box's vertices (each varying entry at an
+//    end of its ball); N is affine in J and the positive definite cone is convex, so Rump's
+//    criterion at every vertex (at most 2^10) proves N(p) ≻ 0 on Q without the enclosure's loss.
 //  * bisection — a sub-box that is not proven is halved at the exact rational midpoint of the
 //    parameter whose width is largest relative to its full range (the first on ties). Unproven
 //    sub-boxes wait in a queue ordered by the smallest eigenvalue of their parent's midpoint
@@ -39,6 +43,8 @@ namespace {
 // Vertices of one sub-box tested for a disproof at most (2^8: every vertex up to 8 uncertain
 // parameters; beyond, those that vary the first 8).
 constexpr unsigned long kMaxVerticesPerBox = 256;
+// The Jacobian-vertex form checks 2^N vertices of the N entries of ∂f/∂z that vary over a sub-box.
+constexpr std::size_t kMaxVaryingEntries = 10;
 
 // A sub-box of P: [lo_k, hi_k] per parameter, exact rationals; an end is a point of P when it is
 // an exact end of the spec's range or a split point (an end enclosing an inexact range end lies
@@ -53,11 +59,9 @@ struct RobustBoxOrder {
   bool operator()(const RobustSubBox& a, const RobustSubBox& b) const { return a.priority > b.priority; }
 };
 
-// N(p) over the balls `p` (one per uncertain parameter): the symmetric ball matrix whose entries
-// enclose N(p)'s entries for every p in the box.
-BallMatrix EncloseRobustN(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const ClaimedCertificate& c,
-                          const std::vector<Ball>& p) {
-  const std::size_t n = loop.z_star.size() - static_cast<std::size_t>(K.rows());
+// [A B](Q) = ∂f/∂z(z*; p) for every p in the balls `p` (one per uncertain parameter): n rows of
+// n + m ball entries.
+BallMatrix EncloseRobustJacobian(const LoopUnderTest& loop, const std::vector<Ball>& p) {
   const std::size_t nz = loop.z_star.size();
   const Ball zero(0.0);
   std::vector<Dual<Ball>> z;
@@ -69,13 +73,23 @@ BallMatrix EncloseRobustN(const LoopUnderTest& loop, const Eigen::MatrixXd& K, c
   for (const Ball& value : p) z.push_back(Dual<Ball>{value, std::vector<Ball>(nz, zero)});
   const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
   const std::vector<Dual<Ball>> jacobian = loop.f_uncertain.Evaluate(z, like);
+  BallMatrix J;
+  for (const Dual<Ball>& row : jacobian) J.push_back(row.grad);
+  return J;
+}
+
+// N = −(A_CᵀR + RA_C + (ψ + φ)R) with A_C = J_x − J_u K, in ball arithmetic from the ball
+// matrix J (n rows of n + m): it encloses N for every Jacobian J encloses.
+BallMatrix RobustNFromJacobian(const BallMatrix& J, const Eigen::MatrixXd& K, const ClaimedCertificate& c) {
+  const std::size_t n = J.size();
+  const Ball zero(0.0);
   BallMatrix A_C(n, std::vector<Ball>(n, zero));
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t k = 0; k < n; ++k) {
-      Ball entry = jacobian[i].grad[k];
+      Ball entry = J[i][k];
       for (Eigen::Index j = 0; j < K.rows(); ++j) {
         const double gain = K(j, static_cast<Eigen::Index>(k));
-        if (gain != 0) entry -= jacobian[i].grad[n + static_cast<std::size_t>(j)] * Ball(gain);
+        if (gain != 0) entry -= J[i][n + static_cast<std::size_t>(j)] * Ball(gain);
       }
       A_C[i][k] = std::move(entry);
     }
@@ -94,6 +108,32 @@ BallMatrix EncloseRobustN(const LoopUnderTest& loop, const Eigen::MatrixXd& K, c
     }
   }
   return N;
+}
+
+// The Jacobian-vertex form over a sub-box Q: every J(p), p ∈ Q, lies in the box of J's ball
+// entries, which is the convex hull of its vertices (each varying entry at the lower or upper end
+// of its ball, as an exact double); N is affine in J and the positive definite matrices are a
+// convex cone, so N ≻ 0 at every vertex proves N(p) ≻ 0 on all of Q. Rump's criterion at each
+// vertex, on the thin enclosure of N there. False when an entry is not finite, more than
+// kMaxVaryingEntries entries vary, or a vertex is not proven.
+bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, const ClaimedCertificate& c) {
+  std::vector<std::pair<std::size_t, std::size_t>> varying;
+  for (std::size_t i = 0; i < J.size(); ++i) {
+    for (std::size_t a = 0; a < J[i].size(); ++a) {
+      if (!std::isfinite(J[i][a].Lower()) || !std::isfinite(J[i][a].Upper())) return false;
+      if (J[i][a].Upper() > J[i][a].Lower()) varying.emplace_back(i, a);
+    }
+  }
+  if (varying.empty() || varying.size() > kMaxVaryingEntries) return false;
+  BallMatrix vertex = J;
+  for (unsigned long v = 0; v < (1ul << varying.size()); ++v) {
+    for (std::size_t q = 0; q < varying.size(); ++q) {
+      const auto [i, a] = varying[q];
+      vertex[i][a] = Ball((v >> q) & 1ul ? J[i][a].Upper() : J[i][a].Lower());
+    }
+    if (!ProveBallMatrixPositive(RobustNFromJacobian(vertex, K, c)).proven()) return false;
+  }
+  return true;
 }
 
 // The smallest eigenvalue of N's midpoint (floating point: an ordering, never a proof).
@@ -205,8 +245,9 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
     ++examined;
     std::vector<Ball> balls;
     for (std::size_t k = 0; k < q; ++k) balls.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
-    const BallMatrix N = EncloseRobustN(loop, K, c, balls);
-    if (ProveBallMatrixPositive(N).proven()) {
+    const BallMatrix J = EncloseRobustJacobian(loop, balls);
+    const BallMatrix N = RobustNFromJacobian(J, K, c);
+    if (ProveBallMatrixPositive(N).proven() || ProveByJacobianVertices(J, K, c)) {
       ++proven_boxes;
       continue;
     }
@@ -258,7 +299,8 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
   if (pending.empty()) {
     checks->Add("robust linear part", Outcome::kProven,
                 statement + ", proven on " + std::to_string(proven_boxes) +
-                    " sub-boxes (Rump's criterion on the ball enclosure of N over each)",
+                    " sub-boxes (Rump's criterion on the ball enclosure of N over each, or at every vertex of "
+                    "the box of its Jacobian's entries)",
                 Stage::kLinear, fields);
     out->robust_boxes = proven_boxes;
     return true;
