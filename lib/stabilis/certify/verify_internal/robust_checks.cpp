@@ -18,7 +18,8 @@
 //    sub-boxes wait in a queue ordered by the smallest eigenvalue of their parent's midpoint
 //    matrix, worst first, so that a false claim meets the region where it fails early.
 //  * disproof — at each vertex of an unproven sub-box that is a point of P (its coordinates are
-//    exact ends of the ranges or split points), N(p) ≻ 0 is tested once: by exact LDLᵀ on the
+//    exact ends of the ranges or split points) where N(p) is not clearly positive definite in
+//    floating point (λ_min of its midpoint ≤ 1e-6 of its largest entry), N(p) ≻ 0 is tested once: by exact LDLᵀ on the
 //    exact rational N(p) when the data are rational (A_C(p) from LinearizeAt over Real) and the
 //    options allow the exact path, otherwise by Rump's test on the point enclosure, whose
 //    witness vector disproves it. A failure is REFUTED naming the vertex.
@@ -264,6 +265,15 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
         key.push_back(point.back().ToString());
       }
       if (!in_p || !tested.insert(key).second) continue;
+      // Only a vertex whose N(p) is not clearly positive definite in floating point can disprove
+      // the claim; the exact test (rational LDLᵀ) is kept for those.
+      std::vector<Ball> thin;
+      for (const Rational& value : point) thin.emplace_back(value);
+      const BallMatrix N_vertex = RobustNFromJacobian(EncloseRobustJacobian(loop, thin), K, c);
+      double scale = 0;
+      for (const auto& row : N_vertex)
+        for (const Ball& entry : row) scale = std::max(scale, std::abs(entry.Mid()));
+      if (MidpointLambdaMin(N_vertex) > 1e-6 * scale) continue;
       const DefinitenessResult at_vertex = TestRobustVertex(loop, K, c, point, exact);
       if (at_vertex.outcome == Outcome::kDisproven) {
         std::string where;
