@@ -6,7 +6,9 @@
 #              certificates through certify::verify::VerifyCertificate;
 #   nonlinear  tools/soak/soak_nonlinear.cpp: random nonlinear plants as spec YAML through the
 #              design stage (pipeline::ComputeDesign) and the whole-design verifier
-#              certify::verify::VerifyDesign, honest documents and single-field tamperings.
+#              certify::verify::VerifyDesign, honest documents and single-field tamperings;
+#              with its robust twin: a share of the plants with parameter ranges (robust
+#              certificates), witnesses at the box's vertices, and robust tamperings.
 #
 # Usage: tools/soak/run.sh [linear|nonlinear|all] N [SEED]
 #   MODE   linear (the default, so `run.sh N [SEED]` is the linear soak as before), nonlinear, or
@@ -21,6 +23,7 @@
 #   MAX_N             largest n of the linear soak (default 50)
 #   NL_MAX_N          largest n of the nonlinear soak (default 8, at most 8)
 #   TAMPERS_PER_KIND  nonlinear: tamperings of each kind per certified design (default 2)
+#   ROBUST_SHARE      nonlinear: share of plants given parameter ranges (default 0.35; 0: none)
 #   LINEAR_N          linear checks in mode all (default N)
 # Output: progress every 10^4 checks and a final summary per job, in SOAK_BUILD_DIR/soak/:
 #   linear     job-K.log, false_verified-K.txt
@@ -42,6 +45,7 @@ jobs="${JOBS:-1}"
 max_n="${MAX_N:-50}"
 nl_max_n="${NL_MAX_N:-8}"
 per_kind="${TAMPERS_PER_KIND:-2}"
+robust_share="${ROBUST_SHARE:-0.35}"
 linear_count="${LINEAR_N:-$count}"
 niceness="${NICE:-19}"
 
@@ -79,6 +83,7 @@ run_jobs() {
 
 linear=("$build/bin/soak_verify" --max-n "$max_n")
 nonlinear=("$build/bin/soak_nonlinear" --max-n "$nl_max_n" --tampers-per-kind "$per_kind"
+  --robust-share "$robust_share"
   --keep "$build/soak/nonlinear-kept")
 status=0
 case "$mode" in

@@ -27,13 +27,28 @@
 //    verdict on an established-false claim is a verifier bug: the case (spec YAML, document,
 //    report) is printed and written to --dump, and the program exits 1 at once.
 //
+// The robust twin (issue 23): in a share of the plants (--robust-share, default 0.35), one to three
+// coefficient parameters get a `range` or `tolerance` of 1–20 % (random_plant.hpp,
+// AddParameterRanges, drawn from a stream of its own after the plant: a seed's nominal plants are
+// those of the soak before, and its other plants differ only by the intervals in the YAML). Their
+// designs are robust certificates (one R, the nominal x*, u*, K, claimed for every p in the box P),
+// go through the same honest checks, and are counted apart (status, verdicts, verified rate). The
+// witnesses that decide falseness run at the nominal p and at every vertex and a few random points
+// of P (box_loops.hpp): the honest claim's δ̄ and linear numbers there (and invariance of Ω_c at a
+// vertex), and the existing kinds' δ̄ and linear witnesses. Four robust kinds
+// (robust_tampering.hpp): φ raised to the nominal φ, δ̄ lowered below a vertex witness but above
+// the nominal one, and the honest document against a spec whose box is wider, once with the
+// hashes as they are (a consistency refusal) and once with the document's spec hashes set to the
+// widened spec's (the mathematics decides). The seeds' tamperings are drawn in the order of the
+// kinds, so adding the four changed the tampering draws of a seed after the first pass over them.
+//
 // A check is one VerifyDesign call. Verdicts of the tampered checks are counted by kind (REFUTED,
 // NOT PROVEN, NOT CERTIFIED, rejected by the document reader), with the share whose first failure
 // names the tampered field (VerificationReport::first_failure_fields).
 //
 // Usage: soak_nonlinear N [--seed S] [--max-n 8] [--tampers-per-kind T] [--report-every K]
-//                         [--dump FILE] [--keep DIR] [--show K] [--round R]
-//   N checks; T tamperings of each kind per certified design (default 2); --show prints the spec
+//                         [--dump FILE] [--keep DIR] [--show K] [--round R] [--robust-share F]
+//   N checks; F the share of plants given parameter ranges (0: the nominal soak alone); T tamperings of each kind per certified design (default 2); --show prints the spec
 //   and certificate of the first K certified designs; --keep writes the spec and design.json of
 //   every design with an unexpected honest outcome (certified but not VERIFIED, an uncertified
 //   document REFUTED, an exception) into DIR; --round R reproduces round R of seed S alone and
@@ -46,9 +61,11 @@
 #include <exception>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "nonlinear/box_loops.hpp"
 #include "nonlinear/random_plant.hpp"
 #include "nonlinear/tampering.hpp"
 #include "nonlinear/witnesses.hpp"
@@ -78,6 +95,8 @@ struct Options {
   long show = 0;     // print the spec and certificate of the first `show` certified designs
   int per_kind = 2;  // tamperings of each kind per certified design
   long only = 0;     // > 0: run this round alone (a reproduction), with every check printed
+  double robust_share = 0.35;  // share of plants with parameter ranges (the robust twin)
+  int box_points = 3;          // random points of the box beside its vertices, for the witnesses
 };
 
 // Round r of seed S draws its plant and its witnesses from streams of their own, so that a case
@@ -140,6 +159,12 @@ struct Stats {
   std::map<std::string, std::pair<long, double>> design_time;  // status → designs, seconds
   double design_s = 0, verify_s = 0, witness_s = 0;
   long false_verified = 0;
+  // The robust twin: plants with parameter ranges.
+  long robust_plants = 0, robust_certified_unverified = 0, robust_witness_tests = 0;
+  std::map<std::string, long> robust_status, robust_sampled_status;
+  std::map<std::string, std::map<std::string, long>> robust_honest_verdicts;  // status → verdict
+  std::map<int, long> robust_parameters;  // ranges per robust plant → plants
+  double robust_design_s = 0;
 };
 
 double Percent(long a, long b) {
@@ -217,18 +242,44 @@ void PrintSummary(const Stats& s, double wall, bool final) {
                     reason.c_str());
       }
     }
+    const long robust_certified =
+        s.robust_status.count("certified") ? s.robust_status.at("certified") : 0;
+    long robust_verified = 0;
+    if (s.robust_honest_verdicts.count("certified") &&
+        s.robust_honest_verdicts.at("certified").count("VERIFIED"))
+      robust_verified = s.robust_honest_verdicts.at("certified").at("VERIFIED");
+    std::printf(
+        "  robust plants (parameter ranges): %ld designs (%.0f s), by ranges:", s.robust_plants,
+        s.robust_design_s);
+    for (const auto& [count, plants] : s.robust_parameters) std::printf(" %d: %ld", count, plants);
+    std::printf("\n    certified %ld, VERIFIED %ld (%.2f %%), certified but not VERIFIED %ld, "
+                "honest claims put to the box witnesses %ld\n",
+                robust_certified, robust_verified, Percent(robust_verified, robust_certified),
+                s.robust_certified_unverified, s.robust_witness_tests);
+    std::printf("    by status:");
+    for (const auto& [status, count] : s.robust_status) std::printf(" %s %ld;", status.c_str(), count);
+    std::printf("\n    sampled_certificate status:");
+    for (const auto& [status, count] : s.robust_sampled_status)
+      std::printf(" %s %ld;", status.c_str(), count);
+    std::printf("\n    honest verdicts by status:\n");
+    for (const auto& [status, verdicts] : s.robust_honest_verdicts) {
+      for (const auto& [verdict, count] : verdicts)
+        std::printf("      %-20s %-24s %ld\n", status.c_str(), verdict.c_str(), count);
+    }
     for (const auto& [kind, message] : s.first_messages)
       std::printf("  first %s: %s\n", kind.c_str(), message.c_str());
   }
   std::fflush(stdout);
 }
 
+// `spec_yaml`: the spec the document was verified against (empty: the plant's).
 void WriteCase(const std::string& path, const std::string& title, const soak::RandomPlant& plant,
-               const json& document, const std::string& detail, const std::string& reproduce) {
+               const json& document, const std::string& detail, const std::string& reproduce,
+               const std::string& spec_yaml = {}) {
   std::ofstream out(path);
   out << "# " << title << "\n# " << reproduce << "\n# plant: " << plant.description << "\n# "
       << detail << "\n--- spec.yaml\n"
-      << plant.yaml << "--- design.json\n"
+      << (spec_yaml.empty() ? plant.yaml : spec_yaml) << "--- design.json\n"
       << document.dump(1) << "\n";
 }
 
@@ -255,11 +306,13 @@ bool ParseArgs(int argc, char** argv, Options* o) {
       o->per_kind = std::atoi(v);
     else if (a == "--round" && (v = value()))
       o->only = std::atol(v);
+    else if (a == "--robust-share" && (v = value()))
+      o->robust_share = std::atof(v);
     else
       return false;
   }
   return o->count > 0 && o->max_n >= 1 && o->max_n <= 8 && o->report_every > 0 &&
-         o->per_kind >= 1 && o->only >= 0;
+         o->per_kind >= 1 && o->only >= 0 && o->robust_share >= 0 && o->robust_share <= 1;
 }
 
 }  // namespace
@@ -270,7 +323,7 @@ int main(int argc, char** argv) {
     std::fprintf(
         stderr,
         "usage: soak_nonlinear N [--seed S] [--max-n 8] [--tampers-per-kind T] [--report-every K] "
-        "[--dump FILE] [--keep DIR] [--show K] [--round R]\n");
+        "[--dump FILE] [--keep DIR] [--show K] [--round R] [--robust-share F]\n");
     return 2;
   }
   Stats s;
@@ -298,13 +351,21 @@ int main(int argc, char** argv) {
                                   " --round " + std::to_string(s.rounds);
     soak::Random plant_random(StreamSeed(o.seed, s.rounds, 0)),
         random(StreamSeed(o.seed, s.rounds, 1));
-    const soak::RandomPlant plant = soak::MakeRandomPlant(plant_random, plant_options, s.rounds);
+    soak::RandomPlant plant = soak::MakeRandomPlant(plant_random, plant_options, s.rounds);
+    soak::Random range_random(StreamSeed(o.seed, s.rounds, 2));
+    soak::AddParameterRanges(&plant, range_random, o.robust_share);
+    const bool robust = !plant.ranges.empty();
     if (o.only > 0)
       std::printf("round %ld: %s\n%s", s.rounds, plant.description.c_str(), plant.yaml.c_str());
     const std::string path = "soak_" + std::to_string(s.rounds) + ".yaml";
     auto count_status = [&](const std::string& status) {
       ++s.status[status];
       ++(plant.n <= 5 ? s.status_small : s.status_large)[status];
+      if (robust) {
+        ++s.robust_plants;
+        ++s.robust_status[status];
+        ++s.robust_parameters[static_cast<int>(plant.ranges.size())];
+      }
     };
     // Design.
     stabilis::pipeline::LoadedPlant loaded;
@@ -334,6 +395,7 @@ int main(int argc, char** argv) {
     }
     const double design_seconds = Seconds(t_design);
     s.design_s += design_seconds;
+    if (robust) s.robust_design_s += design_seconds;
     const json document = stabilis::report::DesignArtifactToJson(outcome.artifact);
     const std::string status = document.contains("certificate")
                                    ? document["certificate"]["status"].get<std::string>()
@@ -346,6 +408,8 @@ int main(int argc, char** argv) {
                                    document["sampled_certificate"]["certified"].get<bool>();
     if (document.contains("sampled_certificate")) {
       ++s.sampled_status[document["sampled_certificate"]["status"].get<std::string>()];
+      if (robust)
+        ++s.robust_sampled_status[document["sampled_certificate"]["status"].get<std::string>()];
     }
     const bool claims = certified || sampled_certified;
     auto& [designs, seconds] = s.design_time[status + (plant.n <= 5 ? " n<=5" : " n>=6")];
@@ -377,8 +441,10 @@ int main(int argc, char** argv) {
     }
     ++s.checks;  // the second VerifyDesign call (same parse)
     ++s.honest_verdicts[status][honest.verdict];
+    if (robust) ++s.robust_honest_verdicts[status][honest.verdict];
     if (claims && honest.verdict != "VERIFIED") {
       ++s.certified_unverified;
+      if (robust) ++s.robust_certified_unverified;
       note("certified but not VERIFIED", honest.verdict + ": " + honest.report.first_failure);
       keep("certified_unverified", plant, document,
            honest.verdict + ": " + honest.report.first_failure);
@@ -411,9 +477,19 @@ int main(int argc, char** argv) {
           stabilis::report::VectorFromJson(document["operating_point"]["u"]);
       const soak::PrecisePlant precise(loaded.spec);
       const soak::Loop loop = soak::MakeLoop(plant, precise, x_star, u_star, K, A_C);
-      soak::TamperContext context{&plant, &loaded.spec, &loop, {}};
+      soak::TamperContext context{&plant, &loaded.spec, &loop, {}, nullptr};
       bool rational = false;
       context.jacobian = precise.Jacobian(soak::Exact(x_star), soak::Exact(u_star), &rational);
+      // A robust claim: the loop at the box's vertices and a few random points of it.
+      std::vector<std::unique_ptr<soak::BoxLoop>> box;
+      try {
+        box = soak::LoopsOverBox(plant, loaded.spec, loop, o.box_points, random);
+      } catch (const std::exception& e) {
+        ++s.soak_errors;
+        note("soak error (box loops)", std::string(e.what()) + " [" + reproduce + "]");
+      }
+      context.box = &box;
+      if (robust) ++s.robust_witness_tests;
       // The honest claim against the witnesses.
       ++s.honest_witness_tests;
       std::string refuted;
@@ -464,7 +540,14 @@ int main(int argc, char** argv) {
         ++ks.established;
         ++ks.reasons[t.method];
         const Clock::time_point t_check = Clock::now();
-        const Checked result = Check(spec, t.document, path);
+        Checked result;
+        if (t.spec_yaml.empty()) {
+          result = Check(spec, t.document, path);
+        } else {
+          // A tampered spec (the widened box): parsed here as `stabilis verify` would read it.
+          result = Check(stabilis::model::ParsePlantSpec(t.spec_yaml, "soak_widened.yaml"),
+                         t.document, path);
+        }
         s.verify_s += Seconds(t_check);
         if (o.only > 0) {
           std::printf("%s: %s; false: %s -> %s (first failure: %s)\n", soak::TamperName(kind),
@@ -484,7 +567,7 @@ int main(int argc, char** argv) {
           const std::string detail =
               std::string(soak::TamperName(kind)) + ": " + t.change + "; false because " + t.why;
           WriteCase(o.dump, "FALSE VERIFIED of a tampered design", plant, t.document,
-                    detail + "\n" + result.report.FullReport(), reproduce);
+                    detail + "\n" + result.report.FullReport(), reproduce, t.spec_yaml);
           std::printf("FALSE VERIFIED (verifier bug): %s\ncase written to %s (%s)\n%s",
                       detail.c_str(), o.dump.c_str(), reproduce.c_str(),
                       result.report.FullReport().c_str());

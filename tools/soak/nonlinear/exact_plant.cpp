@@ -94,14 +94,52 @@ numeric Dot(const ExactVector& a, const ExactVector& b) {
 
 numeric Abs(const numeric& x) { return x < 0 ? -x : x; }
 
+GiNaC::exmap ParameterBox::At(const ExactVector& values) const {
+  GiNaC::exmap at;
+  for (std::size_t k = 0; k < symbols.size(); ++k) at[symbols[k]] = values[k];
+  return at;
+}
+
+std::vector<ExactVector> ParameterBox::Vertices() const {
+  std::vector<ExactVector> out;
+  for (std::size_t index = 0; index < (std::size_t{1} << size()); ++index) {
+    ExactVector v;
+    for (std::size_t k = 0; k < size(); ++k) v.push_back((index >> k) & 1 ? upper[k] : lower[k]);
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+ParameterBox BoxOf(const model::PlantSpec& spec) {
+  ParameterBox box;
+  for (const std::size_t i : spec.UncertainParameters()) {
+    const model::Parameter& p = spec.parameters[i];
+    box.symbols.push_back(p.symbol);
+    box.names.push_back(p.name);
+    box.lower.push_back(GiNaC::ex_to<numeric>(p.range->lower));
+    box.upper.push_back(GiNaC::ex_to<numeric>(p.range->upper));
+    box.nominal.push_back(GiNaC::ex_to<numeric>(p.value));
+  }
+  return box;
+}
+
 PrecisePlant::PrecisePlant(const model::PlantSpec& spec) {
-  const GiNaC::exmap parameters = spec.ParameterValues();
+  Build(spec, spec.ParameterValues(), {});
+}
+
+PrecisePlant::PrecisePlant(const model::PlantSpec& spec, const GiNaC::exmap& uncertain) {
+  Build(spec, spec.UncertainSubstitution(), uncertain);
+}
+
+void PrecisePlant::Build(const model::PlantSpec& spec, const GiNaC::exmap& parameters,
+                         const GiNaC::exmap& uncertain) {
   for (const auto& s : spec.states) x_.push_back(s.symbol);
   for (const auto& s : spec.inputs) u_.push_back(s.symbol);
   for (const GiNaC::ex& f : spec.dynamics) {
     // Derived parameters may refer to others: substitute until none is left.
     GiNaC::ex e = f;
     for (std::size_t pass = 0; pass <= spec.parameters.size(); ++pass) e = e.subs(parameters);
+    if (!uncertain.empty()) e = e.subs(uncertain);
     f_.push_back(e);
     std::vector<GiNaC::ex> row;
     for (const GiNaC::symbol& s : x_) row.push_back(e.diff(s));

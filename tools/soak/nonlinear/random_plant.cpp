@@ -294,6 +294,103 @@ Eigen::MatrixXd RandomPlant::Jacobian(const Eigen::VectorXd& z) const {
   return J;
 }
 
+double ParameterInterval::Lower() const {
+  return tolerance ? value.value - std::fabs(value.value) * percent.value / 100 : lower.value;
+}
+
+double ParameterInterval::Upper() const {
+  return tolerance ? value.value + std::fabs(value.value) * percent.value / 100 : upper.value;
+}
+
+std::string ParameterInterval::Yaml() const {
+  return tolerance ? "tolerance: " + percent.text + "%"
+                   : "range: [" + lower.text + ", " + upper.text + "]";
+}
+
+std::vector<std::string> RandomPlant::ParameterNames() const {
+  std::vector<std::string> names;
+  for (const auto& row : terms)
+    for (const Term& t : row)
+      if (!t.parameter.empty()) names.push_back(t.parameter);
+  return names;
+}
+
+RandomPlant RandomPlant::AtParameters(
+    const std::vector<std::pair<std::string, double>>& values) const {
+  RandomPlant out = *this;
+  VectorXd z_star(n + m);
+  for (int k = 0; k < n + m; ++k)
+    z_star(k) = (k < n ? x_star[static_cast<std::size_t>(k)]
+                       : u_star[static_cast<std::size_t>(k - n)])
+                    .value;
+  for (int i = 0; i < n; ++i) {
+    auto& row = out.terms[static_cast<std::size_t>(i)];
+    for (Term& t : row) {
+      for (const auto& [name, value] : values)
+        if (t.parameter == name) t.coefficient.value = value;
+    }
+    // o_i = r_i − Σ terms at z*: a row without an offset has r_i = 0 and only terms that vanish
+    // at z* (exactly 0 in doubles too), so it keeps 0.
+    double offset = residual[static_cast<std::size_t>(i)].value;
+    for (const Term& t : row) offset -= TermValue(t, z_star);
+    out.offset[static_cast<std::size_t>(i)] = offset;
+  }
+  return out;
+}
+
+std::string SpecWithRanges(const RandomPlant& plant, const std::vector<ParameterInterval>& ranges) {
+  std::istringstream in(plant.yaml);
+  std::ostringstream out;
+  std::string line;
+  bool in_parameters = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] != ' ') in_parameters = line == "parameters:";
+    if (in_parameters) {
+      for (const auto& row : plant.terms) {
+        for (const Term& t : row) {
+          if (t.parameter.empty() || line.rfind("  " + t.parameter + ":", 0) != 0) continue;
+          line = "  " + t.parameter + ": " + t.coefficient.text;
+          for (const ParameterInterval& r : ranges) {
+            if (r.parameter == t.parameter)
+              line = "  " + t.parameter + ": {value: " + t.coefficient.text + ", " + r.Yaml() + "}";
+          }
+        }
+      }
+    }
+    out << line << "\n";
+  }
+  return out.str();
+}
+
+void AddParameterRanges(RandomPlant* plant, Random& r, double share) {
+  std::vector<std::string> names = plant->ParameterNames();
+  if (names.empty() || !r.Chance(share)) return;
+  std::shuffle(names.begin(), names.end(), r.engine());
+  const int count = std::min(static_cast<int>(names.size()), r.Int(1, 3));
+  for (int k = 0; k < count; ++k) {
+    ParameterInterval interval;
+    interval.parameter = names[static_cast<std::size_t>(k)];
+    for (const auto& row : plant->terms)
+      for (const Term& t : row)
+        if (t.parameter == interval.parameter) interval.value = t.coefficient;
+    const double v = interval.value.value;
+    interval.tolerance = r.Chance(0.5);
+    if (interval.tolerance) {
+      interval.percent = MakeDecimal(r.LogUniform(1, 20), 2);
+    } else {
+      // Asymmetric: each end 1–20 % of |v| away, 4 digits (rounding moves an end by < 0.01 %).
+      interval.lower = MakeDecimal(v - std::fabs(v) * r.LogUniform(0.01, 0.2), 4);
+      interval.upper = MakeDecimal(v + std::fabs(v) * r.LogUniform(0.01, 0.2), 4);
+    }
+    plant->ranges.push_back(interval);
+  }
+  plant->yaml = SpecWithRanges(*plant, plant->ranges);
+  std::string what = ", ranges";
+  for (const ParameterInterval& i : plant->ranges)
+    what += " " + i.parameter + " " + i.Yaml();
+  plant->description += what;
+}
+
 RandomPlant MakeRandomPlant(Random& r, const PlantOptions& options, long index) {
   for (;;) {
     RandomPlant p;

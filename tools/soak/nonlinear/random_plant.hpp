@@ -15,6 +15,13 @@
 // by Bass's method, rounded to decimals: with α > −min Re λ(A) and W ≻ 0, the solution Z ≻ 0 of
 //   (A + αI) Z + Z (A + αI)ᵀ = 2 B W Bᵀ
 // gives K = W Bᵀ Z⁻¹ with (A − BK) Z + Z (A − BK)ᵀ = −2α Z, so every Re λ(A − BK) = −α.
+//
+// The robust twin (issue 23): AddParameterRanges gives, in a share of the plants, one to three of
+// the coefficient parameters p_k (each appears in f) a `range: [lo, hi]` or a `tolerance: P%` of
+// 1–20 %, drawn from a stream of its own after the plant, so the nominal plant of a seed is the
+// one drawn before. The offsets o_i are derived parameters and follow p exactly, so f(z*; p) = r
+// for every p of the box. f is affine in every p_k (one coefficient per term), so the worst of φ
+// and of ‖δ‖ over the box is at a vertex (the witnesses look there first, box_loops.hpp).
 #pragma once
 
 #include <optional>
@@ -71,6 +78,20 @@ struct Uncertainty {
   bool any() const;
 };
 
+// A parameter's interval as written into the spec: `range: [lower, upper]` or `tolerance: P%`
+// (then lower/upper are left empty; the bounds are value ∓ |value|·P/100, exactly).
+struct ParameterInterval {
+  std::string parameter;  // p_k
+  Decimal value;          // its nominal value
+  bool tolerance = false;
+  Decimal lower, upper;   // range only
+  Decimal percent;        // tolerance only
+  // The bounds in doubles (nearest to the exact ones; for searches and descriptions).
+  double Lower() const;
+  double Upper() const;
+  std::string Yaml() const;  // "range: [lo, hi]" or "tolerance: P%"
+};
+
 struct RandomPlant {
   int n = 0, m = 0;
   std::vector<std::vector<Term>> terms;  // n rows
@@ -87,13 +108,29 @@ struct RandomPlant {
   double psi_max_estimate = 0;  // −2 × spectral abscissa of the intended closed loop
   std::optional<Decimal> psi;   // certificate.psi (3 % beyond ψ_max), or the default ψ_max/2
   std::optional<Decimal> sample_period;  // controller.sample_period (issue 22), or continuous
+  std::vector<ParameterInterval> ranges;  // the robust twin's parameter ranges (empty: nominal)
   std::string description;      // one line: what was drawn
   std::string yaml;             // the spec
 
   // f(z) and ∂f/∂z (n × (n + m)) in doubles, z = (x, u).
   Eigen::VectorXd F(const Eigen::VectorXd& z) const;
   Eigen::MatrixXd Jacobian(const Eigen::VectorXd& z) const;
+  // The names of the coefficient parameters p_k, in spec order.
+  std::vector<std::string> ParameterNames() const;
+  // The double model with the named parameters at `values` (nearest doubles) and the offsets
+  // recomputed from them, as the spec's derived o_i are: the plant at one p of the box.
+  RandomPlant AtParameters(const std::vector<std::pair<std::string, double>>& values) const;
 };
+
+// The spec text of `plant` with the parameters of `ranges` written with their interval
+// (`pK: {value: v, range: [lo, hi]}`) and every other line as in plant.yaml (its nominal lines:
+// a parameter of plant.ranges that `ranges` does not name loses its interval).
+std::string SpecWithRanges(const RandomPlant& plant, const std::vector<ParameterInterval>& ranges);
+
+// With probability `share`, gives one to three distinct coefficient parameters of the plant an
+// interval of 1–20 % (a symmetric tolerance or an asymmetric range of decimals) and rewrites
+// plant->yaml and plant->description; otherwise, or without parameters, leaves the plant alone.
+void AddParameterRanges(RandomPlant* plant, Random& random, double share = 0.35);
 
 struct PlantOptions {
   int max_n = 8;  // n ≤ max_n; most plants have n ≤ 5

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "nonlinear/robust_tampering.hpp"
 #include "stabilis/report/json_values.hpp"
 
 namespace stabilis::soak {
@@ -242,6 +243,14 @@ const char* TamperName(Tamper kind) {
       return "sampled level c * k (c, chain[0])";
     case Tamper::kSampledFinalBox:
       return "sampled final_box entry / k";
+    case Tamper::kRobustPhiNominal:
+      return "robust: phi -> phi_nominal (or * k)";
+    case Tamper::kRobustDeltaBar:
+      return "robust: delta_bar below a vertex witness";
+    case Tamper::kRangeWidenedHash:
+      return "robust: box widened (hash as is)";
+    case Tamper::kRangeWidenedBypass:
+      return "robust: box widened (hash bypassed)";
     case Tamper::kCount:
       break;
   }
@@ -249,6 +258,8 @@ const char* TamperName(Tamper kind) {
 }
 
 TamperCase MakeTamper(Tamper kind, const json& honest, const TamperContext& ctx, Random& random) {
+  if (kind >= Tamper::kRobustPhiNominal && kind < Tamper::kCount)
+    return MakeRobustTamper(kind, honest, ctx, random);
   TamperCase t;
   t.kind = kind;
   t.document = honest;
@@ -278,15 +289,31 @@ TamperCase MakeTamper(Tamper kind, const json& honest, const TamperContext& ctx,
     t.method = method;
     t.why = why;
   };
+  // The nominal loop first, then (robust claims) the loop at every point of the box.
+  static const std::vector<std::unique_ptr<BoxLoop>> kNominalOnly;
+  const auto& box_points = ctx.box != nullptr ? *ctx.box : kNominalOnly;
   auto linear = [&](const MatrixXd& R, const LinearNumbers& numbers) {
-    const std::string why = RefuteLinear(loop, R, numbers);
-    if (!why.empty()) establish("(c) linear witness: " + why, why);
+    std::string why = RefuteLinear(loop, R, numbers);
+    if (!why.empty()) return establish("(c) linear witness: " + why, why);
+    for (const auto& at : box_points) {
+      why = RefuteLinear(at->loop, R, numbers);
+      if (!why.empty())
+        return establish("(c) linear witness at a box point: " + why, why + " at " + at->label);
+    }
   };
   auto delta = [&](double c, double bound, const std::string& where) {
     if (auto w = FindDeltaAbove(loop, h.R, c, bound, random)) {
       establish("(d) delta witness", "a point of " + where + " has |delta| > the claimed bound " +
                                          Num(bound) + ": " + w->Describe());
       return true;
+    }
+    for (const auto& at : box_points) {
+      if (auto w = FindDeltaAbove(at->loop, h.R, c, bound, random)) {
+        establish("(d) delta witness at a box point",
+                  "a point of " + where + " has |delta| > the claimed bound " + Num(bound) +
+                      " at " + at->label + ": " + w->Describe());
+        return true;
+      }
     }
     return false;
   };
@@ -680,6 +707,10 @@ TamperCase MakeTamper(Tamper kind, const json& honest, const TamperContext& ctx,
       linear(R, LinearOf(h));
       break;
     }
+    case Tamper::kRobustPhiNominal:  // MakeRobustTamper (above)
+    case Tamper::kRobustDeltaBar:
+    case Tamper::kRangeWidenedHash:
+    case Tamper::kRangeWidenedBypass:
     case Tamper::kCount:
       break;
   }
@@ -717,6 +748,28 @@ std::string RefuteHonest(const json& honest, const TamperContext& ctx, Random& r
   }
   if (auto w = FindLeaving(loop, h.R, h.c, random))
     return "Omega_c is not invariant: " + w->Describe();
+  // A robust claim at every point of the box: δ̄ and the linear numbers, and invariance of Ω_c at
+  // one vertex drawn at random (trajectories cost more).
+  if (ctx.box != nullptr && !ctx.box->empty()) {
+    for (const auto& at : *ctx.box) {
+      if (auto w = FindDeltaAbove(at->loop, h.R, h.c, h.delta_bar, random))
+        return "delta_bar on Omega_c at " + at->label + ": " + w->Describe();
+      if (h.attracting_delta_bar) {
+        if (auto w =
+                FindDeltaAbove(at->loop, h.R, h.attracting_c, *h.attracting_delta_bar, random)) {
+          return "attracting_delta_bar on Omega_attracting_c at " + at->label + ": " +
+                 w->Describe();
+        }
+      }
+      const std::string linear = RefuteLinear(at->loop, h.R, LinearOf(h));
+      if (!linear.empty()) return linear + " at " + at->label;
+    }
+    int vertices = 0;
+    for (const auto& at : *ctx.box) vertices += at->vertex ? 1 : 0;
+    const BoxLoop& vertex = *(*ctx.box)[static_cast<std::size_t>(random.Int(0, vertices - 1))];
+    if (auto w = FindLeaving(vertex.loop, h.R, h.c, random))
+      return "Omega_c is not invariant at " + vertex.label + ": " + w->Describe();
+  }
   if (h.finite_time) {
     if (auto w = FindOutsideAt(loop, h.R, h.c, h.attracting_c, *h.finite_time, random)) {
       return "not inside Omega_attracting_c at finite_time: " + w->Describe();

@@ -20,12 +20,22 @@
 //      with half the step) that leaves the claimed level at a sample or the final box after the
 //      finite time.
 // A tampering none of these establishes is "uncertain" and is not run.
+//
+// Robust claims (the spec has parameter ranges; issue 23): the δ̄ and linear witnesses of (c) and
+// (d) are tried at the nominal p and then at every vertex and a few random points of the box P
+// (box_loops.hpp), since the claim holds for every p ∈ P; trajectory witnesses stay at the
+// nominal p. The robust kinds (robust_tampering.hpp says how each is established) lower a claim
+// to what only the nominal plant satisfies, or verify the honest document against a spec whose
+// box is wider: once as written (the design hash differs: a consistency refusal is expected) and
+// once with the document's spec hashes set to the widened spec's, so that the mathematics decides.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "nonlinear/box_loops.hpp"
 #include "nonlinear/random_plant.hpp"
 #include "nonlinear/witnesses.hpp"
 #include "stabilis/model/spec.hpp"
@@ -68,6 +78,12 @@ enum class Tamper {
   kSampledPeriod,       // sampled_certificate.sample_period × k       (a)
   kSampledLevelUp,      // sampled region.c and chain[0] × k           (d) a held-loop trajectory leaves it at a sample
   kSampledFinalBox,     // one entry of the sampled region.final_box ÷ k, k − 1 in [1e-6, 999] (d) a held-loop trajectory outside it after finite_time
+  // Robust claims (robust_tampering.hpp; not applicable to a spec without ranges, except the
+  // widened box, which then adds a range to a parameter):
+  kRobustPhiNominal,    // certificate.phi → certificate.robust.phi_nominal (× k when not above φ)  (c) at a vertex
+  kRobustDeltaBar,      // certificate.delta_bar between the nominal-p and a vertex δ̄ witness      (d) at that vertex
+  kRangeWidenedHash,    // the spec's box widened, the document as it is                           (a) the design hash
+  kRangeWidenedBypass,  // the spec's box widened, the document's spec hashes set to the new spec's (c)/(d) at a new vertex
   kCount
 };
 const char* TamperName(Tamper kind);
@@ -83,6 +99,7 @@ struct TamperCase {
   Falseness falseness = Falseness::kUncertain;
   std::string method;  // which test established it: "(a) ...", "(b) ...", "(c) ...", "(d) ..."
   std::string why;     // the statement refuted and its witness (or why not applicable)
+  std::string spec_yaml;  // non-empty: the spec to verify against instead of the honest one
 };
 
 // What the falseness tests need about the honest design.
@@ -91,14 +108,18 @@ struct TamperContext {
   const model::PlantSpec* spec = nullptr;
   const Loop* loop = nullptr;  // from the honest document
   ExactMatrix jacobian;        // [A B] at the stored x*, u* (exact or kDigits digits)
+  // The loop at the vertices and random points of the spec's box (box_loops.hpp); empty for a
+  // nominal spec.
+  const std::vector<std::unique_ptr<BoxLoop>>* box = nullptr;
 };
 
 TamperCase MakeTamper(Tamper kind, const nlohmann::json& honest, const TamperContext& context,
                       Random& random);
 
 // Tests of the honest certified claim with the same witnesses (δ̄ on Ω_c and on the attracting
-// level, invariance of Ω_c, the attracting level at the finite time): empty if none refutes it,
-// else the statement refuted and the witness.
+// level, invariance of Ω_c, the attracting level at the finite time; for a robust claim δ̄ and
+// the linear witness also at every point of context.box, and invariance at one random vertex):
+// empty if none refutes it, else the statement refuted and the witness.
 std::string RefuteHonest(const nlohmann::json& honest, const TamperContext& context,
                          Random& random);
 
