@@ -378,7 +378,8 @@ void AddParameterRanges(RandomPlant* plant, Random& r, double share) {
     if (interval.tolerance) {
       interval.percent = MakeDecimal(r.LogUniform(1, 20), 2);
     } else {
-      // Asymmetric: each end 1–20 % of |v| away, 4 digits (rounding moves an end by < 0.01 %).
+      // Asymmetric: each end 1–20 % of |v| away, 4 digits (rounding moves an end by < 0.05 % of
+      // itself, so the value stays strictly inside).
       interval.lower = MakeDecimal(v - std::fabs(v) * r.LogUniform(0.01, 0.2), 4);
       interval.upper = MakeDecimal(v + std::fabs(v) * r.LogUniform(0.01, 0.2), 4);
     }
