@@ -545,8 +545,13 @@ int main(int argc, char** argv) {
           result = Check(spec, t.document, path);
         } else {
           // A tampered spec (the widened box): parsed here as `stabilis verify` would read it.
-          result = Check(stabilis::model::ParsePlantSpec(t.spec_yaml, "soak_widened.yaml"),
-                         t.document, path);
+          try {
+            result = Check(stabilis::model::ParsePlantSpec(t.spec_yaml, "soak_widened.yaml"),
+                           t.document, path);
+          } catch (const std::exception& e) {
+            result.verdict = "rejected (the tampered spec)";
+            result.report.first_failure = e.what();
+          }
         }
         s.verify_s += Seconds(t_check);
         if (o.only > 0) {
