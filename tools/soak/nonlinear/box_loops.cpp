@@ -24,8 +24,8 @@ std::unique_ptr<BoxLoop> LoopAt(const RandomPlant& plant, const model::PlantSpec
   out->p = std::move(p);
   out->plant = plant.AtParameters(values);
   out->precise = std::make_unique<PrecisePlant>(spec, box.At(out->p));
-  Loop loop = MakeLoop(out->plant, *out->precise, nominal.x_star, nominal.u_star, nominal.K,
-                       nominal.A_C);
+  Loop loop =
+      MakeLoop(out->plant, *out->precise, nominal.x_star, nominal.u_star, nominal.K, nominal.A_C);
   // The stored reading moved by the exact change of A − BK from p₀ to p (file comment).
   const std::size_t n = loop.A_C_true.size();
   Eigen::MatrixXd A_C(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
@@ -56,8 +56,7 @@ std::vector<std::unique_ptr<BoxLoop>> LoopsOverBox(const RandomPlant& plant,
   for (int point = 0; point < random_points; ++point) {
     ExactVector p;
     for (std::size_t k = 0; k < box.size(); ++k) {
-      const numeric q =
-          Exact(random.Uniform(box.lower[k].to_double(), box.upper[k].to_double()));
+      const numeric q = Exact(random.Uniform(box.lower[k].to_double(), box.upper[k].to_double()));
       // Rounding may put a draw on or beyond an end: the midpoint then (exactly inside).
       p.push_back(box.lower[k] < q && q < box.upper[k] ? q : (box.lower[k] + box.upper[k]) / 2);
     }

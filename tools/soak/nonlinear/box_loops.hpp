@@ -3,8 +3,8 @@
 // robust claim wherever in P it fails.
 //
 // A robust certificate keeps the nominal controller (x*, u*, K) and claims its numbers for every
-// p ∈ P with A_C(p) = A(p) − B(p)K, [A B](p) = ∂f/∂z(z*; p) (DESIGN.md; certify/robust_certificate.hpp).
-// The loop at p has
+// p ∈ P with A_C(p) = A(p) − B(p)K, [A B](p) = ∂f/∂z(z*; p) (DESIGN.md;
+// certify/robust_certificate.hpp). The loop at p has
 //   A_C_true(p)   = [A B](p) M exactly (rational when the data are), M = [I; −K] on the stored K;
 //   A_C_stored(p) = stored A_C + (A_C_true(p) − A_C_true(p₀)), the stored reading moved by the
 //                   same exact change (p₀ nominal),
@@ -29,12 +29,12 @@
 namespace stabilis::soak {
 
 struct BoxLoop {
-  std::string label;     // "vertex (p2 = 0.4415, p5 = -1.32)" or "random point (...)"
-  ExactVector p;         // the parameter point, exact, in ParameterBox order
+  std::string label;  // "vertex (p2 = 0.4415, p5 = -1.32)" or "random point (...)"
+  ExactVector p;      // the parameter point, exact, in ParameterBox order
   bool vertex = false;
-  RandomPlant plant;     // the double model at p
+  RandomPlant plant;  // the double model at p
   std::unique_ptr<PrecisePlant> precise;
-  Loop loop;             // points at plant and *precise: a BoxLoop does not move
+  Loop loop;  // points at plant and *precise: a BoxLoop does not move
 };
 
 // The loops at the vertices of the box of `spec` (which may be a widened spec of the same plant)

@@ -209,8 +209,8 @@ TamperCase MakeRobustTamper(Tamper kind, const json& honest, const TamperContext
         t.fields = {"spec." + key};
         const std::string wanted = key == "design_sha256" ? spec.design_hash : spec.hash;
         if (hashes[key].get<std::string>() != wanted)
-          establish("(a) not the widened spec's design hash", "the document's spec." + key +
-                                                                  " is not the widened spec's");
+          establish("(a) not the widened spec's design hash",
+                    "the document's spec." + key + " is not the widened spec's");
         break;
       }
       hashes["sha256"] = spec.hash;
@@ -232,8 +232,8 @@ TamperCase MakeRobustTamper(Tamper kind, const json& honest, const TamperContext
           break;
         }
         if (h.attracting_delta_bar) {
-          if (auto w = FindDeltaAbove(at->loop, h.R, *h.attracting_c, *h.attracting_delta_bar,
-                                      random)) {
+          if (auto w =
+                  FindDeltaAbove(at->loop, h.R, *h.attracting_c, *h.attracting_delta_bar, random)) {
             t.fields = {"certificate.region.attracting_delta_bar"};
             establish("(d) attracting delta witness at a vertex of the widened box",
                       "|delta| > attracting_delta_bar " + Num(*h.attracting_delta_bar) + " at " +
