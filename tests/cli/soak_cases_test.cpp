@@ -69,10 +69,11 @@ TEST_F(SoakCases, NoRegionStoresLinearNumbersThatHold) {
 
 // The robust soak (parameter ranges): when -(A_C(p)'R + R A_C(p) + psi R) is not positive definite
 // at a vertex of the box, design writes no_region (certified false) and keeps the nominal phi,
-// while verify reads every stored number over the box and refuted the honest document. Whichever
-// side settles what such a document claims, an honest design must not be REFUTED.
+// while verify read every stored number over the box and refuted the honest document. Such a
+// document claims nothing over the box: its linear numbers are the nominal plant's, and the
+// verdict is NOT CERTIFIED.
 TEST_F(SoakCases, ARobustNoRegionDocumentIsNotRefuted) {
-  for (const std::string& v : DesignAndVerify("robust_nominal_phi", 1, 1)) EXPECT_NE(v, "REFUTED");
+  for (const std::string& v : DesignAndVerify("robust_nominal_phi", 1, 1)) EXPECT_EQ(v, "NOT CERTIFIED");
 }
 
 }  // namespace

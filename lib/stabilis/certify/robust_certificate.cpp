@@ -180,15 +180,21 @@ class LinearPart {
   }
 
  private:
-  // [J](Q) as midpoints and radii; false when an entry is unbounded.
-  bool EncloseJacobian(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, Eigen::MatrixXd* mid,
-                       Eigen::MatrixXd* rad) const {
+  // [J](Q) = ∂f/∂z(z*; Q), row-major n × (n + m).
+  std::vector<Interval> JacobianOver(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
     std::vector<Interval> in;
     for (double v : z_star_) in.push_back(Interval(v));
     for (Eigen::Index k = 0; k < lo.size(); ++k) in.push_back(Interval(lo(k), hi(k)));
-    const int nz = n_ + m_;
-    std::vector<Interval> j(static_cast<std::size_t>(n_ * nz), Interval(0.0));
+    std::vector<Interval> j(static_cast<std::size_t>(n_ * (n_ + m_)), Interval(0.0));
     jacobian_.Evaluate(std::span<const Interval>(in), std::span<Interval>(j));
+    return j;
+  }
+
+  // [J](Q) as midpoints and radii; false when an entry is unbounded.
+  bool EncloseJacobian(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, Eigen::MatrixXd* mid,
+                       Eigen::MatrixXd* rad) const {
+    const int nz = n_ + m_;
+    const std::vector<Interval> j = JacobianOver(lo, hi);
     mid->resize(n_, nz);
     rad->resize(n_, nz);
     for (int i = 0; i < n_; ++i) {
@@ -207,12 +213,8 @@ class LinearPart {
   // [A_C](Q) = [J](Q)·M as midpoints and radii; false when an entry is unbounded.
   bool EncloseClosedLoop(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, Eigen::MatrixXd* mid_out,
                          Eigen::MatrixXd* rad_out) const {
-    std::vector<Interval> in;
-    for (double v : z_star_) in.push_back(Interval(v));
-    for (Eigen::Index k = 0; k < lo.size(); ++k) in.push_back(Interval(lo(k), hi(k)));
     const int nz = n_ + m_;
-    std::vector<Interval> j(static_cast<std::size_t>(n_ * nz), Interval(0.0));
-    jacobian_.Evaluate(std::span<const Interval>(in), std::span<Interval>(j));
+    const std::vector<Interval> j = JacobianOver(lo, hi);
     const auto J = [&](int i, int a) -> const Interval& { return j[static_cast<std::size_t>(i * nz + a)]; };
     Eigen::MatrixXd mid(n_, n_), rad(n_, n_);
     for (int i = 0; i < n_; ++i) {

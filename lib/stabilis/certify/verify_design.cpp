@@ -72,10 +72,19 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   report.bounds = linear_report.bounds;
   const bool linear_ok = linear_report.verified();
   for (CheckResult& check : linear_report.checks) report.Add(std::move(check));
-  // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
-  if (loop.robust()) internal::CheckRobustLinear(c, claim.K, loop, options, &checks, &out);
-
   const bool claims_region = c.certified || c.status == "certified";
+  // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
+  // A document that claims no region claims nothing over the box: its linear numbers are those of
+  // the nominal plant (the designer keeps the nominal φ when the box fails), checked above.
+  if (loop.robust()) {
+    if (claims_region) {
+      internal::CheckRobustLinear(c, claim.K, loop, options, &checks, &out);
+    } else {
+      report.notes.push_back("parameter ranges: the document claims no region, so its linear numbers are checked at the "
+                             "nominal parameters only");
+    }
+  }
+
   checks.Fact("certificate status", c.certified == (c.status == "certified"),
               "status '" + c.status + "', certified " + (c.certified ? "true" : "false"), Stage::kInput,
               {"certificate.status", "certificate.certified"});
