@@ -66,6 +66,14 @@ certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec) {
   return box;
 }
 
+void AdoptCertifiedPick(const certify::CertifiedPickResult& pick, const LoadedPlant& p, design::Design* d) {
+  d->K = pick.K;
+  d->A_C = p.lin.A - p.lin.B * pick.K;
+  d->spectrum = analysis::ComputeSpectrum(d->A_C);
+  d->accepted = pick.certificate.certified;
+  d->message = pick.message;
+}
+
 std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design::Design& d,
                                              const analysis::ControllabilityReport& ctrb,
                                              const certify::CertificateSpec& certificate) {
@@ -141,37 +149,35 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     cpo.bounds = controller->pick;
     const certify::CertifiedPickResult r = certify::PickCertifiedGains(
         MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, d.mask, d.K, -d.spectrum.spectral_abscissa, cert_spec.S, cpo);
-    d.K = r.K;
-    d.A_C = p.lin.A - p.lin.B * d.K;
-    d.spectrum = analysis::ComputeSpectrum(d.A_C);
-    d.accepted = r.certificate.certified;
-    d.message = r.message;
+    AdoptCertifiedPick(r, p, &d);
     if (r.certificate.certified) cert_spec.psi = r.psi;
     certified_pick = r;
   }
 
+  // The loop of the gains that ship, for every certificate below (none without a certificate).
+  const certify::ClosedLoopModel loop = request.certificate ? MakeClosedLoopModel(p, d) : certify::ClosedLoopModel{};
   if (request.certificate) {
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
-    out.certificate = certify::CertifyClosedLoop(MakeClosedLoopModel(p, d), cert_spec.S, ProvingOptions(p, d, copt, request.command));
+    out.certificate = certify::CertifyClosedLoop(loop, cert_spec.S, ProvingOptions(p, d, copt, request.command));
     out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
     certify::Certificate& c = *out.certificate;
     if (c.certified && std::isfinite(c.region_c) && c.region_c > 0 && c.ultimate_c < c.region_c) {
       // How far a proof of this shape could reach with this R (issue 21): sampled, informational.
       const certify::FalsificationBound f =
-          certify::FalsifyRegion(MakeClosedLoopModel(p, d), c.R, c.ultimate_c, c.region_c);
+          certify::FalsifyRegion(loop, c.R, c.ultimate_c, c.region_c);
       c.falsification_c = f.found ? f.level : 0.0;
       c.falsification_scanned_to = f.scanned_to;
     }
     if (c.robust && c.R.size() > 0 && c.lambda_min_R > 0) {
       // How far the ranges could grow with this R and ψ (designer's bound; issue 23).
-      c.robust->margin = certify::FindRobustMargin(MakeClosedLoopModel(p, d), c, copt);
+      c.robust->margin = certify::FindRobustMargin(loop, c, copt);
     }
   }
   const bool ranges = !p.spec.UncertainParameters().empty();
   if (request.certificate && controller->sample_period > 0 && !ranges) {
-    out.sampled = certify::CertifySampledLoop(MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, controller->sample_period,
+    out.sampled = certify::CertifySampledLoop(loop, p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
   out.warnings = DesignStageWarnings(p, d, out.controllability, cert_spec);

@@ -11,6 +11,7 @@
 
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/certify/sampled_certificate.hpp"
 #include "stabilis/design/designer.hpp"
@@ -63,6 +64,9 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
 // bounds, and the robust form's f over the uncertain parameters with their box when the spec has
 // ranges).
 certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design::Design& d);
+// The certified pick's gains as the design: K, A_C = A − BK, the spectrum, and accepted and the
+// message from the pick (ψ is the caller's to take, from pick.psi when certified).
+void AdoptCertifiedPick(const certify::CertifiedPickResult& pick, const LoadedPlant& p, design::Design* d);
 // The box of the spec's parameter ranges, in spec order, its exact ends rounded outward to doubles
 // (empty without ranges).
 certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec);

@@ -53,18 +53,8 @@ RobustStudy StudyRobustLoop(const LoadedPlant& p, const report::DesignArtifact& 
   out.box_checked = c.final_box.size() == n && c.final_box.minCoeff() > 1e3 * o.atol;
   if (out.box_checked) o.t_final = std::max(o.t_final, 1.5 * c.finite_time);
   out.t_final = o.t_final;
-  const model::UncertaintySpec& u = p.spec.uncertainty;
   const double hold = spec && spec->options.state.active() ? spec->options.state.hold : o.output_step;
-  if (spec && ChannelWithinBound(spec->options.input, u.input_norm) && ChannelWithinBound(spec->options.state, u.state_norm)) {
-    o.input = spec->options.input;
-    o.state = spec->options.state;
-    out.disturbances = "the simulation section's disturbances (they lie in the certified class)";
-  } else {
-    if (u.input_norm > 0) o.input = UniformWithinBound(u.input_norm, p.spec.m(), hold);
-    if (u.state_norm > 0) o.state = UniformWithinBound(u.state_norm, n, hold);
-    out.disturbances = u.input_norm > 0 || u.state_norm > 0 ? "uniform draws of the spec's uncertainty bounds"
-                                                            : "none (the spec has no uncertainty)";
-  }
+  out.disturbances = UseCertifiedDisturbances(p.spec, spec, hold, "", &o);
   const report::DesignLimits limits = d.LimitsOrNone();
   out.checked = true;
   for (std::size_t run = 0; run < draws.size(); ++run) {

@@ -62,20 +62,7 @@ SampledStudy StudySampledLoop(const LoadedPlant& p, const report::DesignArtifact
     out.box_checked = s.final_box.size() == n && s.final_box.minCoeff() > 1e3 * o.atol;
     if (out.box_checked) o.t_final = std::max(o.t_final, s.finite_time + 50 * s.sample_period);
     out.t_final = o.t_final;
-    const model::UncertaintySpec& u = p.spec.uncertainty;
-    const bool spec_channels = spec && ChannelWithinBound(spec->options.input, u.input_norm) &&
-                               ChannelWithinBound(spec->options.state, u.state_norm);
-    if (spec_channels) {
-      o.input = spec->options.input;
-      o.state = spec->options.state;
-      out.disturbances = "the simulation section's disturbances (they lie in the certified class)";
-    } else {
-      if (u.input_norm > 0) o.input = UniformWithinBound(u.input_norm, p.spec.m(), s.sample_period);
-      if (u.state_norm > 0) o.state = UniformWithinBound(u.state_norm, n, s.sample_period);
-      out.disturbances = u.input_norm > 0 || u.state_norm > 0
-                             ? "uniform draws of the spec's uncertainty bounds, held one period"
-                             : "none (the spec has no uncertainty)";
-    }
+    out.disturbances = UseCertifiedDisturbances(p.spec, spec, s.sample_period, ", held one period", &o);
     for (int run = 0; run < runs; ++run) {
       Eigen::VectorXd e(n);
       if (run == 0) e = e0; else boundary_start(&e);

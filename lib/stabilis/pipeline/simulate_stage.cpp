@@ -121,6 +121,21 @@ bool ChannelWithinBound(const sim::DisturbanceChannel& c, double bound) {
   return std::sqrt(sq) <= bound * (1 + 1e-12);
 }
 
+std::string UseCertifiedDisturbances(const model::PlantSpec& spec, const std::optional<sim::SimulationSpec>& simulation,
+                                     double hold, const std::string& hold_words, sim::SimulationOptions* options) {
+  const model::UncertaintySpec& u = spec.uncertainty;
+  if (simulation && ChannelWithinBound(simulation->options.input, u.input_norm) &&
+      ChannelWithinBound(simulation->options.state, u.state_norm)) {
+    options->input = simulation->options.input;
+    options->state = simulation->options.state;
+    return "the simulation section's disturbances (they lie in the certified class)";
+  }
+  if (u.input_norm > 0) options->input = UniformWithinBound(u.input_norm, spec.m(), hold);
+  if (u.state_norm > 0) options->state = UniformWithinBound(u.state_norm, spec.n(), hold);
+  return u.input_norm > 0 || u.state_norm > 0 ? "uniform draws of the spec's uncertainty bounds" + hold_words
+                                              : "none (the spec has no uncertainty)";
+}
+
 ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignArtifact& d,
                                   const sim::SimulationOptions& options) {
   ClaimCoverage out;

@@ -46,6 +46,13 @@ bool ChannelWithinBound(const sim::DisturbanceChannel& channel, double bound);
 // `hold`: a disturbance in the class a certificate assumes.
 sim::DisturbanceChannel UniformWithinBound(double bound, int dimension, double hold);
 
+// Sets options->input and ->state to disturbances in the class a certificate assumes: the
+// simulation section's channels when both lie in it, otherwise uniform draws of the spec's bounds
+// held for `hold`. Returns what was chosen in words (`hold_words` follows the uniform case's,
+// e.g. ", held one period").
+std::string UseCertifiedDisturbances(const model::PlantSpec& spec, const std::optional<sim::SimulationSpec>& simulation,
+                                     double hold, const std::string& hold_words, sim::SimulationOptions* options);
+
 ClaimCoverage CertificateClaimFor(const model::PlantSpec& spec, const report::DesignArtifact& design,
                                   const sim::SimulationOptions& options);
 

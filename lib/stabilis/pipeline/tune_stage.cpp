@@ -3,7 +3,6 @@
 #include <optional>
 #include <utility>
 
-#include "stabilis/analysis/spectrum.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
@@ -75,11 +74,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     const certify::CertifiedPickResult r = certify::PickCertifiedGains(
         MakeClosedLoopModel(p, out.design), p.lin.A, p.lin.B, out.design.mask, out.design.K,
         -out.design.spectrum.spectral_abscissa, cert_spec.S, cpo);
-    out.design.K = r.K;
-    out.design.A_C = p.lin.A - p.lin.B * r.K;
-    out.design.spectrum = analysis::ComputeSpectrum(out.design.A_C);
-    out.design.accepted = r.certificate.certified;
-    out.design.message = r.message;
+    AdoptCertifiedPick(r, p, &out.design);
     if (r.certificate.certified) copt.psi = r.psi;
     tuning.objective = certify::CertifiedObjectiveToString(cpo.objective);
     tuning.optimizer = r.optimizer;

@@ -35,12 +35,12 @@ enum class TuneParameter { kPsi, kEigenvalues };
 struct TuneRequest {
   TuneParameter parameter = TuneParameter::kPsi;
   certify::PsiObjective objective = certify::PsiObjective::kMinimizeEps;  // for kPsi
-  // kEigenvalues on a spec with parameter ranges: pick the structured gains and ψ together for the
-  // largest robustness margin (certify::PickCertifiedGains, max_robust_margin) instead of the
-  // spec's pick objective.
-  bool robust_margin = false;
   std::string command;  // the command line, for design.json's generator field
   Progress progress;    // kPsi: each ψ evaluation (progress.hpp)
+  // kEigenvalues on a spec with parameter ranges: pick the structured gains and ψ together for the
+  // largest robustness margin (certify::PickCertifiedGains, max_robust_margin) instead of the
+  // spec's pick objective. Last, so that aggregate initialisers of the fields above keep meaning.
+  bool robust_margin = false;
 };
 
 struct TuneOutcome {
