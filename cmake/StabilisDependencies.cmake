@@ -37,3 +37,11 @@ find_library(FLINT_LIBRARY flint REQUIRED)
 add_library(stabilis_arb INTERFACE)
 target_include_directories(stabilis_arb SYSTEM INTERFACE ${ARB_INCLUDE_DIR})
 target_link_libraries(stabilis_arb INTERFACE ${ARB_LIBRARY} ${FLINT_LIBRARY})
+
+# DSDP 5.8 (libdsdp-dev), the semidefinite programs of the robust certificate's common Lyapunov
+# search (certify/common_lyapunov.hpp). No pkg-config file or CMake config either.
+find_path(DSDP_INCLUDE_DIR dsdp5.h PATH_SUFFIXES dsdp REQUIRED)
+find_library(DSDP_LIBRARY dsdp REQUIRED)
+add_library(stabilis_dsdp INTERFACE)
+target_include_directories(stabilis_dsdp SYSTEM INTERFACE ${DSDP_INCLUDE_DIR})
+target_link_libraries(stabilis_dsdp INTERFACE ${DSDP_LIBRARY} LAPACK::LAPACK BLAS::BLAS)

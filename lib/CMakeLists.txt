@@ -23,7 +23,7 @@ target_include_directories(stabilis_core SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})
 target_compile_definitions(stabilis_core PUBLIC STABILIS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(stabilis_core
   PUBLIC Eigen3::Eigen PkgConfig::GINAC nlohmann_json::nlohmann_json Boost::headers
-  PRIVATE yaml-cpp stabilis_arb Ceres::ceres NLopt::nlopt PkgConfig::IPOPT stabilis_suitesparse
+  PRIVATE yaml-cpp stabilis_arb stabilis_dsdp Ceres::ceres NLopt::nlopt PkgConfig::IPOPT stabilis_suitesparse
           ${LAPACKE_LIBRARY} LAPACK::LAPACK BLAS::BLAS fmt::fmt Threads::Threads OpenSSL::Crypto
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared)

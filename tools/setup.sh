@@ -9,7 +9,7 @@ packages=(
   libginac-dev libcln-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libceres-dev coinor-libipopt-dev libnlopt-cxx-dev
-  libsuitesparse-dev libsundials-dev libboost-dev libflint-arb-dev
+  libsuitesparse-dev libsundials-dev libboost-dev libflint-arb-dev libdsdp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libssl-dev gnuplot-nox
   # the Python package (python/) and its tests; scipy only for the comparisons and benchmarks,

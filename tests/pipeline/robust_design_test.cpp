@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/report/design_json.hpp"
@@ -177,6 +178,7 @@ TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAbove) {
   certify::ClosedLoopModel model = MakeClosedLoopModel(*plant, outcome->design);
   certify::CertificateOptions options;
   options.psi = c.psi;
+  options.common_lyapunov = false;  // the margin is the same R's: no search for another
   model.parameters = c.robust->box.Scaled(0.95 * m.margin);
   EXPECT_TRUE(certify::CertifyClosedLoop(model, c.S, options).certified);
   model.parameters = c.robust->box.Scaled(1.05 * m.failed_at);
@@ -227,6 +229,120 @@ certificate:
   EXPECT_NEAR(b.worst_point(0), 1.5, 1e-12);
   EXPECT_NEAR(b.worst_point(1), 0.8, 1e-12);
   EXPECT_NEAR(o.certificate->robust->phi_nominal, 2 * (2 + 4) - 1, 1e-6);
+}
+
+// A stiffness known within ±33 % (k in [4, 8], ẍ + ẋ + (k + 4)x = u − 4x… with K = [4, 0]): at
+// ψ = 1/4 the R of S = I fails at k = 8, and a common R exists (closed-loop A_C(k) = [[0, 1],
+// [−(k + 4), −1]], affine in k, so the LMIs at the two vertices hold on the whole box; the largest
+// common shift is about 0.36 by tests/certify/common_lyapunov_test.cpp's grid).
+std::string SpringSpec(const std::string& range, const std::string& certificate) {
+  return "stabilis: 1\n"
+         "name: spring\n"
+         "parameters:\n"
+         "  k: {value: 6, range: " +
+         range +
+         "}\n"
+         "states: [x1, x2]\n"
+         "inputs: [u1]\n"
+         "dynamics:\n"
+         "  x1: x2\n"
+         "  x2: -k*x1 - x2 - x1^3/10 + u1\n"
+         "operating_point:\n"
+         "  states: [0, 0]\n"
+         "  inputs: [0]\n"
+         "controller:\n"
+         "  gains: [[4, 0]]\n" +
+         certificate;
+}
+Eigen::MatrixXd SpringClosedLoop(double k) {
+  Eigen::MatrixXd A(2, 2);
+  A << 0, 1, -(k + 4), -1;
+  return A;
+}
+double SpringPhi(double k, const Eigen::MatrixXd& R, double psi) {
+  const Eigen::MatrixXd A = SpringClosedLoop(k);
+  const Eigen::MatrixXd S = -(A.transpose() * R + R * A + psi * R);
+  return Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (S + S.transpose()), R,
+                                                                   Eigen::EigenvaluesOnly)
+      .eigenvalues()(0);
+}
+
+TEST(CommonLyapunovDesign, TheSpecsRFailsOnTheBoxAndTheProgramsRIsProvenAndVerified) {
+  // The premise, independently of the design path: the R of S = I at k = 6 fails at both ends.
+  const certify::LyapunovSolution nominal =
+      certify::SolveShiftedLyapunov(SpringClosedLoop(6), Eigen::MatrixXd::Identity(2, 2), 0.25);
+  ASSERT_LT(SpringPhi(4, nominal.R, 0.25), -0.15);
+  ASSERT_LT(SpringPhi(8, nominal.R, 0.25), -0.05);
+
+  const LoadedPlant plant = LoadPlant(
+      model::ParsePlantSpec(SpringSpec("[4, 8]", "certificate:\n  psi: 0.25\n"), "spring.yaml"),
+      true);
+  const DesignOutcome o = ComputeDesign(plant, {});
+  ASSERT_TRUE(o.certificate);
+  const certify::Certificate& c = *o.certificate;
+  ASSERT_TRUE(c.certified) << c.message;
+  EXPECT_NE(c.verification.find("VERIFIED"), std::string::npos) << c.verification;
+  ASSERT_TRUE(c.robust && c.robust->common_lyapunov);
+  const certify::CommonLyapunovRecord& record = *c.robust->common_lyapunov;
+  EXPECT_EQ(c.psi, 0.25);
+  EXPECT_FALSE(record.psi_lowered);
+  EXPECT_NEAR(record.shift_max, 0.3595, 0.01);
+  EXPECT_NEAR(record.beta, 0.5 * (record.shift_max - 0.25), 1e-12);
+  EXPECT_NE(c.S_rule.find("semidefinite program"), std::string::npos) << c.S_rule;
+  // S is the one the stored R solves at the nominal k, and it is positive definite.
+  const Eigen::MatrixXd A6 = SpringClosedLoop(6);
+  const Eigen::MatrixXd S_of_R = -(A6.transpose() * c.R + c.R * A6 + c.psi * c.R);
+  EXPECT_LT((S_of_R - c.S).norm(), 1e-9 * c.S.norm());
+  EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(c.S).info(), Eigen::Success);
+  // φ is below λ_min(S′(k), R) on a fine grid of k, and the grid's minimum (at k = 8) is within
+  // 0.1 % of it: the program's decay β is reached exactly at the vertex where the LMI binds.
+  double smallest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= 400; ++i) {
+    const double k = 4 + 4.0 * i / 400;
+    const double value = SpringPhi(k, c.R, c.psi);
+    EXPECT_LE(c.phi, value) << k;
+    smallest = std::min(smallest, value);
+  }
+  EXPECT_LT(smallest, c.phi * 1.001);
+  EXPECT_NEAR(smallest, record.beta, 0.02 * record.beta);
+  // design.json carries the record and reads back; the text says where the time went.
+  const nlohmann::json j = report::DesignArtifactToJson(o.artifact);
+  EXPECT_EQ(j["certificate"]["robust"]["common_lyapunov"]["samples"], record.samples);
+  EXPECT_EQ(report::DesignArtifactToJson(report::DesignArtifactFromJson(j, "spring.json")), j);
+  const std::string text = DesignOutcomeToText(o, plant);
+  EXPECT_NE(text.find("R from a semidefinite program"), std::string::npos) << text;
+  EXPECT_NE(text.find("robust timing: linear proof"), std::string::npos) << text;
+}
+
+TEST(CommonLyapunovDesign, AFreePsiIsLoweredBelowTheLargestCommonShift) {
+  // ψ = ψ_max/2 = 0.5 by default: beyond the largest common shift (≈ 0.36), so it is lowered.
+  const LoadedPlant plant =
+      LoadPlant(model::ParsePlantSpec(SpringSpec("[4, 8]", ""), "spring.yaml"), true);
+  const DesignOutcome o = ComputeDesign(plant, {});
+  ASSERT_TRUE(o.certificate && o.certificate->certified) << o.certificate->message;
+  const certify::Certificate& c = *o.certificate;
+  ASSERT_TRUE(c.robust && c.robust->common_lyapunov);
+  EXPECT_TRUE(c.robust->common_lyapunov->psi_lowered);
+  EXPECT_NEAR(c.robust->common_lyapunov->psi_requested, 0.5, 1e-9);
+  EXPECT_NEAR(c.psi, 0.5 * c.robust->common_lyapunov->shift_max, 1e-12);
+  for (double k : {4.0, 6.0, 8.0}) EXPECT_LE(c.phi, SpringPhi(k, c.R, c.psi));
+}
+
+TEST(CommonLyapunovDesign, WithoutACommonRTheMessageSaysWhy) {
+  // k in [2, 10]: A_C at the two vertices has no common quadratic Lyapunov function (the
+  // Shorten–Narendra test of common_lyapunov_test.cpp fails for w = 6 and w = 14).
+  const LoadedPlant plant = LoadPlant(
+      model::ParsePlantSpec(SpringSpec("[2, 10]", "certificate:\n  psi: 0.25\n"), "spring.yaml"),
+      true);
+  const DesignOutcome o = ComputeDesign(plant, {});
+  ASSERT_TRUE(o.certificate);
+  EXPECT_FALSE(o.certificate->certified);
+  EXPECT_NE(o.certificate->message.find(
+                "the search for a common R: the semidefinite program finds no common R"),
+            std::string::npos)
+      << o.certificate->message;
+  ASSERT_TRUE(o.certificate->robust);
+  EXPECT_FALSE(o.certificate->robust->common_lyapunov);
 }
 
 }  // namespace

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
+#include "stabilis/certify/common_lyapunov.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 
@@ -547,18 +549,57 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   }
   Certificate base;
   if (!SolveAndNumber(model.A_C, S, psi, options.lyapunov, &base)) return base;
+  // The robust form: φ_P over the parameter box bounds φ from below (robust_certificate.hpp). When
+  // the R of S is not proven there, a semidefinite program proposes a common R (common_lyapunov.hpp).
+  std::optional<RobustLinearBound> robust_linear;
+  double linear_seconds = 0.0;
+  std::optional<CommonLyapunovRecord> common;
+  std::string common_failure;
+  if (model.robust()) {
+    const auto started = std::chrono::steady_clock::now();
+    robust_linear = BoundRobustLinear(model, base.R, base.psi, model.parameters);
+    linear_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (options.common_lyapunov && !(robust_linear->bounded && robust_linear->phi_lower > 0)) {
+      CommonLyapunovOptions search;
+      search.psi_free = options.psi == 0.0;
+      const CommonLyapunovResult found = SearchCommonLyapunov(model, base.psi, search);
+      Certificate again;
+      if (!found.found) {
+        common_failure = found.message;
+      } else {
+        // The S that the common R solves at the nominal parameters (positive definite: the nominal
+        // point is in the box), so that the claim keeps its shape A_CᵀR + RA_C + ψR = −S.
+        const Eigen::MatrixXd S_common = -(model.A_C.transpose() * found.R + found.R * model.A_C + found.psi * found.R);
+        if (!SolveAndNumber(model.A_C, 0.5 * (S_common + S_common.transpose()), found.psi, options.lyapunov, &again)) {
+          common_failure = "the common R of the semidefinite program: " + again.message;
+        } else {
+          const auto proving = std::chrono::steady_clock::now();
+          RobustLinearBound proof = BoundRobustLinear(model, again.R, again.psi, model.parameters);
+          const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - proving).count();
+          if (proof.bounded && proof.phi_lower > 0) {
+            base = again;
+            robust_linear = proof;
+            linear_seconds = seconds;
+            common = found.record;
+            base.S_rule = "a common Lyapunov function of the parameter box, from a semidefinite program over " +
+                          std::to_string(found.record.samples) + " points of it (the R of the spec's S is not proven there)";
+          } else {
+            common_failure = "the common R of the semidefinite program, re-solved from its S, was not proven over the box";
+          }
+        }
+      }
+    }
+  }
   const std::string warning = base.message;
   const RemainderBounder bounder(model, base.R);
-  // The robust form: φ_P over the parameter box bounds φ from below (robust_certificate.hpp).
-  std::optional<RobustLinearBound> robust_linear;
-  if (model.robust()) robust_linear = BoundRobustLinear(model, base.R, base.psi, model.parameters);
   double margin = options.relative_margin;
   Certificate c;
   for (int attempt = 0;; ++attempt) {
     c = base;
     if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
     if (robust_linear) {
-      c.robust = RobustRecord{model.parameters, c.phi, *robust_linear, bounder.ResidualNormUpper(), std::nullopt};
+      c.robust = RobustRecord{model.parameters, c.phi, *robust_linear, bounder.ResidualNormUpper(),
+                              linear_seconds, common, std::nullopt};
       const double phi_robust = robust_linear->phi_lower * (1 - std::max(margin, 1e-6));
       if (!robust_linear->bounded || !(phi_robust > 0)) {
         c.status = Certificate::Status::kNoRegion;
@@ -582,6 +623,7 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
                 std::to_string(robust_linear->boxes) + " sub-boxes is " + Number(robust_linear->phi_lower) +
                 ", the smallest value found " + Number(robust_linear->phi_upper) + " at p = (" + at + ")";
         }
+        if (!common_failure.empty()) why += "; the search for a common R: " + common_failure;
         c.message = warning + "not certified over the parameter box (" + DescribeParameterBox(model.parameters) + "): " + why;
         return c;  // φ stays the nominal one: what the stored R proves at the nominal parameters
       }

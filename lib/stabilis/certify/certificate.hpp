@@ -141,6 +141,10 @@ struct CertificateOptions {
   CertificateProver prove;
   int prove_attempts = 4;
   std::string time_unit = "s";  // the unit of t in `message` (the spec's time_unit); no number changes
+  // A robust model whose R (from S) is not proven over the box gets a semidefinite search for a
+  // common R (common_lyapunov.hpp); S becomes the one that R solves. ψ may then be lowered when it
+  // was not given (psi = 0).
+  bool common_lyapunov = true;
 
   bool IsValid(std::string* error) const;
 };

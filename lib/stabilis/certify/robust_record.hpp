@@ -41,12 +41,29 @@ struct RobustScalePoint {
   double ultimate_c = 0.0;  // η(region_c)/φ
 };
 
+// How a common Lyapunov function was found (common_lyapunov.hpp), when the nominal R failed.
+struct CommonLyapunovRecord {
+  int samples = 0;              // parameter points in the last program
+  int solves = 0;               // semidefinite programs solved
+  int rounds = 0;               // programs with points added by a failed proof (0: the first held)
+  double shift_max = 0.0;       // the largest ψ + β found feasible at the samples
+  double beta = 0.0;            // the decay asked at the samples beyond ψ
+  double condition = 0.0;       // κ(R) the program reached
+  double psi_requested = 0.0;   // ψ before the search (the record's ψ may be lower when ψ was free)
+  bool psi_lowered = false;
+  double sdp_seconds = 0.0;     // wall time in the solver
+  double proof_seconds = 0.0;   // wall time in the branch and bound of the candidates
+};
+
 // The robust part of a Certificate.
 struct RobustRecord {
   ParameterBox box;              // the claim holds for every p in it
   double phi_nominal = 0.0;      // φ at the nominal parameters, rounded as the nominal claim's
   RobustLinearBound linear;      // the designer's branch and bound of φ_P on `box`
   double residual_norm = 0.0;    // sup over the box of ‖f(x*, u*; p)‖ (an upper bound)
+  double linear_seconds = 0.0;   // wall time of the branch and bound that proved `linear`
+  // Set when the nominal R failed on the box and a semidefinite program found the R recorded.
+  std::optional<CommonLyapunovRecord> common_lyapunov;
   std::optional<RobustMargin> margin;  // set by the design stage (FindRobustMargin)
 };
 

@@ -161,7 +161,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
     out.certificate = certify::CertifyClosedLoop(loop, cert_spec.S, ProvingOptions(p, d, copt, request.command));
-    out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
+    if (out.certificate->S_rule.empty()) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
     certify::Certificate& c = *out.certificate;
     if (c.certified && std::isfinite(c.region_c) && c.region_c > 0 && c.ultimate_c < c.region_c) {
       // How far a proof of this shape could reach with this R (issue 21): sampled, informational.
@@ -203,6 +203,18 @@ std::string DesignEigenvalueText(std::complex<double> z) {
   return fmt::format("{:.6g}{:+.6g}i", z.real(), z.imag());
 }
 
+// Where the robust certificate's time went (issue 23 asks for the split): not in design.json or
+// the reports, which are the same on every run.
+std::string RobustTiming(const certify::Certificate& c) {
+  if (!c.robust) return "";
+  std::string out = fmt::format("linear proof {:.3g} s ({} sub-boxes)", c.robust->linear_seconds, c.robust->linear.boxes);
+  if (const auto& common = c.robust->common_lyapunov) {
+    out += fmt::format("; common R: semidefinite programs {:.3g} s ({} solves over {} points), candidate proofs {:.3g} s",
+                       common->sdp_seconds, common->solves, common->samples, common->proof_seconds);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant& p) {
@@ -231,10 +243,12 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     out += "  " + certificate->message + "\n";
     if (const std::string t = report::TightnessText(*certificate); !t.empty()) out += "  tightness: " + t + "\n";
     if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
+    if (const std::string t = RobustTiming(*certificate); !t.empty()) out += "  robust timing: " + t + "\n";
   } else if (certificate) {
     out += "certificate: " + certify::CertificateStatusToString(certificate->status) + " — " + certificate->message + "\n";
     out += "  linear part: " + report::FormalNumbers(*certificate) + "\n";
     if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
+    if (const std::string t = RobustTiming(*certificate); !t.empty()) out += "  robust timing: " + t + "\n";
     if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
   }
   if (const std::optional<certify::SampledCertificate>& s = outcome.sampled) {

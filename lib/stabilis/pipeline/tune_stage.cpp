@@ -115,7 +115,9 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   } else {
     out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
   }
-  if (out.certificate) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
+  if (out.certificate && out.certificate->S_rule.empty()) {
+    out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
+  }
   if (out.certificate && out.certificate->robust && out.certificate->R.size() > 0 &&
       out.certificate->lambda_min_R > 0) {
     out.certificate->robust->margin = certify::FindRobustMargin(cl, *out.certificate, copt);

@@ -363,6 +363,18 @@ json RobustToJson(const certify::RobustRecord& r) {
               {"sub_boxes", r.linear.boxes},
               {"bounded", r.linear.bounded},
               {"residual_norm", DoubleToJson(r.residual_norm)}};
+  if (const auto& c = r.common_lyapunov) {
+    // Wall times are left out: a design.json is the same document on every run.
+    out["common_lyapunov"] = {{"method", "semidefinite program (DSDP) over sample points of the box, proven by the branch and bound"},
+                              {"samples", c->samples},
+                              {"solves", c->solves},
+                              {"rounds", c->rounds},
+                              {"shift_max", DoubleToJson(c->shift_max)},
+                              {"beta", DoubleToJson(c->beta)},
+                              {"condition", DoubleToJson(c->condition)},
+                              {"psi_requested", DoubleToJson(c->psi_requested)},
+                              {"psi_lowered", c->psi_lowered}};
+  }
   if (const auto& m = r.margin) {
     out["margin"] = {{"scale", DoubleToJson(m->margin)},
                      {"failed_at", DoubleToJson(m->failed_at)},
@@ -401,6 +413,19 @@ certify::RobustRecord RobustFromJson(const FieldReader& r) {
   out.linear.boxes = r.Int("sub_boxes", 0);
   out.linear.bounded = r.Bool("bounded");
   out.residual_norm = r.Double("residual_norm");
+  if (r.Has("common_lyapunov")) {
+    const FieldReader c = r.Section("common_lyapunov");
+    certify::CommonLyapunovRecord common;
+    common.samples = c.Int("samples", 0);
+    common.solves = c.Int("solves", 0);
+    common.rounds = c.Int("rounds", 0);
+    common.shift_max = c.Double("shift_max");
+    common.beta = c.Double("beta");
+    common.condition = c.Double("condition");
+    common.psi_requested = c.Double("psi_requested");
+    common.psi_lowered = c.Bool("psi_lowered");
+    out.common_lyapunov = common;
+  }
   if (r.Has("margin")) {
     const FieldReader m = r.Section("margin");
     certify::RobustMargin margin;

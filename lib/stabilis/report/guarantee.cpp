@@ -105,6 +105,13 @@ std::string RobustText(const certify::Certificate& c) {
     out += fmt::format("phi over the box {} (nominal {}; lowest near {}; {} sub-boxes); |f(x*, u*; p)| <= {}", G(c.phi),
                        G(r.phi_nominal), worst, r.linear.boxes, G(r.residual_norm));
   }
+  if (const auto& common = r.common_lyapunov) {
+    out += fmt::format("; R from a semidefinite program (a common Lyapunov function at {} points of the box, "
+                       "condition number {}, decay {} beyond psi at them{})",
+                       common->samples, G(common->condition), G(common->beta),
+                       common->psi_lowered ? fmt::format("; psi lowered from {} to {}", G(common->psi_requested), G(c.psi))
+                                           : std::string());
+  }
   if (const auto& m = r.margin) {
     if (m->at_least) {
       out += fmt::format("; margin: at least {}x the ranges (the search stops there)", G(m->margin));
