@@ -185,6 +185,18 @@ TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAbove) {
   EXPECT_FALSE(certify::CertifyClosedLoop(model, c.S, options).certified);
 }
 
+TEST_F(RobustFixture, ACommonRSearchedPerScaleExtendsTheMargin) {
+  // With the R of S = I the margin of these gains is about 4x the ±10 % ranges; a common R found by
+  // the semidefinite program for each scaled box reaches 5.43x (ψ stays the pick's: it is given).
+  const certify::Certificate& c = *outcome->certificate;
+  ASSERT_TRUE(c.robust && c.robust->margin && c.robust->margin->common);
+  const certify::CommonRobustMargin& common = *c.robust->margin->common;
+  EXPECT_GT(common.margin, 1.3 * c.robust->margin->margin);
+  EXPECT_GE(common.margin, 5.0);
+  EXPECT_LT(common.margin, 5.9);
+  EXPECT_GT(common.failed_at, common.margin);
+}
+
 TEST_F(RobustFixture, DesignJsonCarriesTheRobustPartAndReadsBack) {
   const nlohmann::json j = report::DesignArtifactToJson(outcome->artifact);
   ASSERT_TRUE(j["certificate"].contains("robust"));
@@ -285,7 +297,7 @@ TEST(CommonLyapunovDesign, TheSpecsRFailsOnTheBoxAndTheProgramsRIsProvenAndVerif
   ASSERT_TRUE(c.robust && c.robust->common_lyapunov);
   const certify::CommonLyapunovRecord& record = *c.robust->common_lyapunov;
   EXPECT_EQ(c.psi, 0.25);
-  EXPECT_FALSE(record.psi_lowered);
+  EXPECT_FALSE(record.psi_changed);
   EXPECT_NEAR(record.shift_max, 0.3595, 0.01);
   EXPECT_NEAR(record.beta, 0.5 * (record.shift_max - 0.25), 1e-12);
   EXPECT_NE(c.S_rule.find("semidefinite program"), std::string::npos) << c.S_rule;
@@ -309,22 +321,35 @@ TEST(CommonLyapunovDesign, TheSpecsRFailsOnTheBoxAndTheProgramsRIsProvenAndVerif
   const nlohmann::json j = report::DesignArtifactToJson(o.artifact);
   EXPECT_EQ(j["certificate"]["robust"]["common_lyapunov"]["samples"], record.samples);
   EXPECT_EQ(report::DesignArtifactToJson(report::DesignArtifactFromJson(j, "spring.json")), j);
+  // The margin with a common R searched per scale is at least this R's, and a design of the spec
+  // with the ranges scaled just below it certifies (what the number promises).
+  ASSERT_TRUE(c.robust->margin && c.robust->margin->common);
+  const certify::CommonRobustMargin& common = *c.robust->margin->common;
+  EXPECT_GE(common.margin, c.robust->margin->margin);
+  EXPECT_FALSE(common.at_least);
+  const double s = 0.97 * common.margin;
+  const std::string scaled_range = "[" + Digits(6 - 2 * s) + ", " + Digits(6 + 2 * s) + "]";
+  const DesignOutcome wider = ComputeDesign(
+      LoadPlant(model::ParsePlantSpec(SpringSpec(scaled_range, "certificate:\n  psi: 0.25\n"), "wider.yaml"), true),
+      {});
+  EXPECT_TRUE(wider.certificate && wider.certificate->certified) << scaled_range;
   const std::string text = DesignOutcomeToText(o, plant);
   EXPECT_NE(text.find("R from a semidefinite program"), std::string::npos) << text;
   EXPECT_NE(text.find("robust timing: linear proof"), std::string::npos) << text;
 }
 
-TEST(CommonLyapunovDesign, AFreePsiIsLoweredBelowTheLargestCommonShift) {
-  // ψ = ψ_max/2 = 0.5 by default: beyond the largest common shift (≈ 0.36), so it is lowered.
+TEST(CommonLyapunovDesign, AFreePsiIsBalancedWithTheDecayBelowTheLargestCommonShift) {
+  // ψ not given: the search sets ψ = β = 0.45·s_max (ψ_max/2 = 0.5 would be beyond s_max ≈ 0.36).
   const LoadedPlant plant =
       LoadPlant(model::ParsePlantSpec(SpringSpec("[4, 8]", ""), "spring.yaml"), true);
   const DesignOutcome o = ComputeDesign(plant, {});
   ASSERT_TRUE(o.certificate && o.certificate->certified) << o.certificate->message;
   const certify::Certificate& c = *o.certificate;
   ASSERT_TRUE(c.robust && c.robust->common_lyapunov);
-  EXPECT_TRUE(c.robust->common_lyapunov->psi_lowered);
+  EXPECT_TRUE(c.robust->common_lyapunov->psi_changed);
   EXPECT_NEAR(c.robust->common_lyapunov->psi_requested, 0.5, 1e-9);
-  EXPECT_NEAR(c.psi, 0.5 * c.robust->common_lyapunov->shift_max, 1e-12);
+  EXPECT_NEAR(c.psi, 0.45 * c.robust->common_lyapunov->shift_max, 1e-12);
+  EXPECT_NEAR(c.robust->common_lyapunov->beta, c.psi, 1e-12);
   for (double k : {4.0, 6.0, 8.0}) EXPECT_LE(c.phi, SpringPhi(k, c.R, c.psi));
 }
 

@@ -521,75 +521,65 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const CertificateOpt
   return CertifyClosedLoop(model, Eigen::MatrixXd::Identity(model.A_C.rows(), model.A_C.rows()), options);
 }
 
-Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixXd& S,
-                              const CertificateOptions& options) {
-  const char* fn = "CertifyClosedLoop";
-  model.Validate();
-  std::string error;
-  if (!options.IsValid(&error)) throw PreconditionError(std::string(fn) + ": " + error);
-  if (options.eta_form != EtaForm::kNorm) {
-    throw PreconditionError(std::string(fn) + ": models support eta_form = norm only");
-  }
-  const Eigen::Index n = model.A_C.rows();
-  CheckSquare(fn, "S", S, n);
+namespace {
 
-  double psi = options.psi;
-  if (psi == 0.0) {
-    const double alpha = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_C, false).eigenvalues().real().maxCoeff();
-    if (!(alpha < 0.0)) {
-      Certificate c;
-      c.S = S;
-      c.psi_max = -2.0 * alpha;
-      c.status = Certificate::Status::kNoSolution;
-      c.message = "no certificate: A_C has an eigenvalue with real part " + Number(alpha) +
-                  " >= 0, so no psi > 0 is admissible";
-      return c;
-    }
-    psi = -alpha;  // half of psi_max = -2 alpha
-  }
+// The start of a certificate from one R: its linear numbers and, for a robust model, the branch and
+// bound of φ_P over the box (with how long it took, and how a common R was found, when it was).
+struct LinearStart {
   Certificate base;
-  if (!SolveAndNumber(model.A_C, S, psi, options.lyapunov, &base)) return base;
-  // The robust form: φ_P over the parameter box bounds φ from below (robust_certificate.hpp). When
-  // the R of S is not proven there, a semidefinite program proposes a common R (common_lyapunov.hpp).
   std::optional<RobustLinearBound> robust_linear;
   double linear_seconds = 0.0;
   std::optional<CommonLyapunovRecord> common;
-  std::string common_failure;
-  if (model.robust()) {
-    const auto started = std::chrono::steady_clock::now();
-    robust_linear = BoundRobustLinear(model, base.R, base.psi, model.parameters);
-    linear_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    if (options.common_lyapunov && !(robust_linear->bounded && robust_linear->phi_lower > 0)) {
-      CommonLyapunovOptions search;
-      search.psi_free = options.psi == 0.0;
-      const CommonLyapunovResult found = SearchCommonLyapunov(model, base.psi, search);
-      Certificate again;
-      if (!found.found) {
-        common_failure = found.message;
-      } else {
-        // The S that the common R solves at the nominal parameters (positive definite: the nominal
-        // point is in the box), so that the claim keeps its shape A_CᵀR + RA_C + ψR = −S.
-        const Eigen::MatrixXd S_common = -(model.A_C.transpose() * found.R + found.R * model.A_C + found.psi * found.R);
-        if (!SolveAndNumber(model.A_C, 0.5 * (S_common + S_common.transpose()), found.psi, options.lyapunov, &again)) {
-          common_failure = "the common R of the semidefinite program: " + again.message;
-        } else {
-          const auto proving = std::chrono::steady_clock::now();
-          RobustLinearBound proof = BoundRobustLinear(model, again.R, again.psi, model.parameters);
-          const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - proving).count();
-          if (proof.bounded && proof.phi_lower > 0) {
-            base = again;
-            robust_linear = proof;
-            linear_seconds = seconds;
-            common = found.record;
-            base.S_rule = "a common Lyapunov function of the parameter box, from a semidefinite program over " +
-                          std::to_string(found.record.samples) + " points of it (the R of the spec's S is not proven there)";
-          } else {
-            common_failure = "the common R of the semidefinite program, re-solved from its S, was not proven over the box";
-          }
-        }
-      }
-    }
+  std::string common_failure;  // why the search for a common R found none ("" when not searched)
+};
+
+double SecondsSince(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// A common R from the semidefinite search (common_lyapunov.hpp), re-solved from the S it solves at
+// the nominal parameters (positive definite: the nominal point is in the box), so that the claim
+// keeps its shape A_CᵀR + RA_C + ψR = −S, and proven over the box. False with *failure set when the
+// search or the proof fails.
+bool CommonLyapunovStart(const ClosedLoopModel& model, const CertificateOptions& options, double psi,
+                         const std::string& reason, LinearStart* start, std::string* failure) {
+  CommonLyapunovOptions search;
+  search.psi_free = options.psi == 0.0;
+  const CommonLyapunovResult found = SearchCommonLyapunov(model, psi, search);
+  if (!found.found) {
+    *failure = found.message;
+    return false;
   }
+  const Eigen::MatrixXd S_common = -(model.A_C.transpose() * found.R + found.R * model.A_C + found.psi * found.R);
+  Certificate again;
+  if (!SolveAndNumber(model.A_C, 0.5 * (S_common + S_common.transpose()), found.psi, options.lyapunov, &again)) {
+    *failure = "the common R of the semidefinite program: " + again.message;
+    return false;
+  }
+  const auto proving = std::chrono::steady_clock::now();
+  RobustLinearBound proof = BoundRobustLinear(model, again.R, again.psi, model.parameters);
+  const double seconds = SecondsSince(proving);
+  if (!(proof.bounded && proof.phi_lower > 0)) {
+    *failure = "the common R of the semidefinite program, re-solved from its S, was not proven over the box";
+    return false;
+  }
+  again.S_rule = "a common Lyapunov function of the parameter box, from a semidefinite program over " +
+                 std::to_string(found.record.samples) + " points of it (" + reason + ")";
+  start->base = std::move(again);
+  start->robust_linear = std::move(proof);
+  start->linear_seconds = seconds;
+  start->common = found.record;
+  start->common_failure.clear();
+  return true;
+}
+
+// The rest of CertifyClosedLoop from one start: the rounding, the region, and the prover's loop.
+Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& options, const LinearStart& start) {
+  const Certificate& base = start.base;
+  const std::optional<RobustLinearBound>& robust_linear = start.robust_linear;
+  const double linear_seconds = start.linear_seconds;
+  const std::optional<CommonLyapunovRecord>& common = start.common;
+  const std::string& common_failure = start.common_failure;
   const std::string warning = base.message;
   const RemainderBounder bounder(model, base.R);
   double margin = options.relative_margin;
@@ -659,6 +649,63 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
     }
     margin *= 1000;
   }
+}
+
+}  // namespace
+
+Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixXd& S,
+                              const CertificateOptions& options) {
+  const char* fn = "CertifyClosedLoop";
+  model.Validate();
+  std::string error;
+  if (!options.IsValid(&error)) throw PreconditionError(std::string(fn) + ": " + error);
+  if (options.eta_form != EtaForm::kNorm) {
+    throw PreconditionError(std::string(fn) + ": models support eta_form = norm only");
+  }
+  const Eigen::Index n = model.A_C.rows();
+  CheckSquare(fn, "S", S, n);
+
+  double psi = options.psi;
+  if (psi == 0.0) {
+    const double alpha = Eigen::EigenSolver<Eigen::MatrixXd>(model.A_C, false).eigenvalues().real().maxCoeff();
+    if (!(alpha < 0.0)) {
+      Certificate c;
+      c.S = S;
+      c.psi_max = -2.0 * alpha;
+      c.status = Certificate::Status::kNoSolution;
+      c.message = "no certificate: A_C has an eigenvalue with real part " + Number(alpha) +
+                  " >= 0, so no psi > 0 is admissible";
+      return c;
+    }
+    psi = -alpha;  // half of psi_max = -2 alpha
+  }
+  LinearStart start;
+  if (!SolveAndNumber(model.A_C, S, psi, options.lyapunov, &start.base)) return start.base;
+  // The robust form: φ_P over the parameter box bounds φ from below (robust_certificate.hpp). When
+  // the R of S is not proven there, a semidefinite program proposes a common R (common_lyapunov.hpp).
+  if (!model.robust()) return CertifyFrom(model, options, start);
+  const auto started = std::chrono::steady_clock::now();
+  start.robust_linear = BoundRobustLinear(model, start.base.R, start.base.psi, model.parameters);
+  start.linear_seconds = SecondsSince(started);
+  const bool linear_holds = start.robust_linear->bounded && start.robust_linear->phi_lower > 0;
+  if (!options.common_lyapunov) return CertifyFrom(model, options, start);
+  if (!linear_holds) {
+    std::string failure;
+    CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S is not proven there", &start, &failure);
+    start.common_failure = failure;
+    return CertifyFrom(model, options, start);
+  }
+  // The R of S holds on the box but may prove no region there; another R may.
+  Certificate c = CertifyFrom(model, options, start);
+  if (c.certified || c.status != Certificate::Status::kNoRegion) return c;
+  LinearStart other;
+  std::string failure;
+  if (!CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S proves no region there", &other,
+                           &failure)) {
+    return c;
+  }
+  Certificate with_common = CertifyFrom(model, options, other);
+  return with_common.certified ? with_common : c;
 }
 
 }  // namespace stabilis::certify

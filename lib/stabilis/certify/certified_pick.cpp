@@ -92,6 +92,9 @@ class Problem {
     model.A_C = A_ - B_ * e.K;
     CertificateOptions o = certificate_options_;
     o.psi = e.psi;
+    // Candidates are scored with the spec's S: a semidefinite search per candidate would cost more
+    // than the score is worth (the design certifies the pick's K again, with the search).
+    o.common_lyapunov = false;
     e.certificate = CertifyClosedLoop(model, S_, o);
     const Eigen::VectorXd violation = InputViolation(e.K);
     const double worst = violation.size() > 0 ? violation.maxCoeff() : -1.0;

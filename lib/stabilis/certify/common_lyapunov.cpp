@@ -352,20 +352,20 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
     }
     if (!(lo > 0)) lo = std::numeric_limits<double>::min();
     out.record.shift_max = lo;
-    double use_psi = psi;
-    if (lo <= psi) {
-      if (!options.psi_free) {
-        sdp_seconds += sdp::Seconds(started);
-        out.message = "the semidefinite program finds a common R for the " +
-                      std::to_string(samples.size()) +
-                      " sample points of the box only for psi + decay < " + sdp::Number(lo) +
-                      " (psi = " + sdp::Number(psi) + "; give certificate.psi below it)";
-        break;
-      }
-      use_psi = 0.5 * lo;
-      out.record.psi_lowered = true;
+    double use_psi = psi, beta = options.decay_fraction * (lo - psi);
+    if (options.psi_free) {
+      // ψ and the decay β enter the region's test η(c) < φc and the ultimate level η/φ as the
+      // product ψβ (η ∝ 1/ψ, φ ≥ β): for ψ + β ≤ s_max it is largest at ψ = β, here 0.9·s_max/2
+      // (a tenth kept from the edge of feasibility, as decay_fraction keeps half for a given ψ).
+      use_psi = beta = 0.45 * lo;
+      out.record.psi_changed = use_psi != psi;
+    } else if (lo <= psi) {
+      sdp_seconds += sdp::Seconds(started);
+      out.message = "the semidefinite program finds a common R for the " + std::to_string(samples.size()) +
+                    " sample points of the box only for psi + decay < " + sdp::Number(lo) + " (psi = " +
+                    sdp::Number(psi) + "; give certificate.psi below it)";
+      break;
     }
-    const double beta = options.decay_fraction * (lo - use_psi);
     out.record.beta = beta;
     ++out.record.solves;
     LyapunovLmiSolution best = MinimiseLyapunovCondition(A, use_psi + beta);

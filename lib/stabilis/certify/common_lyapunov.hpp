@@ -13,7 +13,8 @@
 // (feasible ⟺ t* > 0); no s ≥ −2 max_v α(A_v) can be feasible (α the spectral abscissa), which
 // caps the bisection and, when ψ alone reaches it, proves that no R exists for that ψ. At the
 // certificate's shift s = ψ + β (β = `decay_fraction`·(s_max − ψ), the decay asked at the samples
-// beyond ψ) R is the best-conditioned solution: minimise γ s.t. LMI(s), I ⪯ R ⪯ γI. With S′(p) ⪰ βR
+// beyond ψ; with ψ free, ψ = β = 0.45·s_max, which maximises the product ψβ that the region's test
+// and the ultimate level depend on, a tenth away from infeasibility) R is the best-conditioned solution: minimise γ s.t. LMI(s), I ⪯ R ⪯ γI. With S′(p) ⪰ βR
 // at the samples, λ_min(S′(p), R) ≥ β there; BoundRobustLinear then bounds it over the whole box.
 // When that proof fails, the point where it found λ_min smallest and the centre of its tightest
 // sub-box join the samples and the program runs again (`cutting_rounds` times at most).
@@ -66,7 +67,7 @@ struct CommonLyapunovOptions {
   int bisection_steps = 12;     // on the shift
   double decay_fraction = 0.5;  // β = this · (s_max − ψ)
   int cutting_rounds = 4;       // programs re-run with the proof's worst points added
-  bool psi_free = false;        // ψ was not given: when LMI(ψ) is infeasible, lower ψ to s_max/2
+  bool psi_free = false;         // ψ was not given: ψ = β = 0.45·s_max (the file comment)
   RobustLinearOptions linear;   // the proof of each candidate
 
   bool IsValid(std::string* error) const;
@@ -75,7 +76,7 @@ struct CommonLyapunovOptions {
 struct CommonLyapunovResult {
   bool found = false;           // R proven over the box: linear.bounded and linear.phi_lower > 0
   Eigen::MatrixXd R;            // the candidate (the last one, when not found)
-  double psi = 0.0;             // the shift the candidate is for (the given ψ, or the lowered one)
+  double psi = 0.0;              // the shift the candidate is for (the given ψ, or the one chosen)
   RobustLinearBound linear;     // the proof of the last candidate
   CommonLyapunovRecord record;  // the numbers for design.json and people
   std::string message;          // why not found ("" when found)

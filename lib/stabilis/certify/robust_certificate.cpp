@@ -314,7 +314,9 @@ bool RobustLinearOptions::IsValid(std::string* error) const {
 bool RobustMarginOptions::IsValid(std::string* error) const {
   std::string problem;
   if (!(s_max >= 1) || !std::isfinite(s_max)) problem = "s_max must be finite and >= 1";
-  else if (bisection_steps < 0 || parameter_steps < 0) problem = "bisection_steps and parameter_steps must be >= 0";
+  else if (bisection_steps < 0 || parameter_steps < 0 || common_steps < 0) {
+    problem = "bisection_steps, parameter_steps and common_steps must be >= 0";
+  }
   else if (!linear.IsValid(&problem)) {}
   if (problem.empty()) return true;
   if (error) *error = "RobustMarginOptions: " + problem;
@@ -496,6 +498,44 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
     }
   } else if (full.size() == 1 && out.margin > 0) {
     out.limiting_parameter = full.names[0];
+  }
+  if (options.search_common_R) {
+    CommonRobustMargin common;
+    ClosedLoopModel scaled = model;
+    CertificateOptions designer = certificate_options;
+    designer.prove = nullptr;  // the designer's bounds, as for the margin above
+    designer.independent_bound = nullptr;
+    designer.estimate = false;
+    designer.common_lyapunov = true;
+    const auto holds_somehow = [&](double s) {
+      ++common.evaluations;
+      const ParameterBox box = full.Scaled(s);
+      if (checker.Check(box).holds) return true;
+      scaled.parameters = box;
+      return CertifyClosedLoop(scaled, certificate.S, designer).certified;
+    };
+    double good = out.margin, bad = kInf;
+    if (out.at_least) {
+      good = options.s_max;
+    } else {
+      for (double s = std::max(2 * good, std::min(1.0, out.failed_at)); std::isfinite(s);) {
+        if (!holds_somehow(s)) {
+          bad = s;
+          break;
+        }
+        good = s;
+        if (good >= options.s_max) break;
+        s = std::min(2 * good, options.s_max);
+      }
+    }
+    for (int k = 0; k < options.common_steps && std::isfinite(bad); ++k) {
+      const double mid = good > 0 ? 0.5 * (good + bad) : 0.5 * bad;
+      (holds_somehow(mid) ? good : bad) = mid;
+    }
+    common.margin = good;
+    common.failed_at = bad;
+    common.at_least = !std::isfinite(bad);
+    out.common = common;
   }
   return out;
 }

@@ -62,12 +62,19 @@ struct RobustMarginOptions {
   // Coarser than a certificate's: fewer sub-boxes give a lower φ_P, so a scale found to hold
   // still holds (the margin errs low, never high).
   RobustLinearOptions linear{256, 1e-2};
+  // Also the margin that `design` would reach on a spec with the ranges scaled: at each scale the
+  // certificate's R first, then the semidefinite search for a common R (common_lyapunov.hpp) with
+  // ψ as certificate_options has it (0: free), by CertifyClosedLoop without the verifier. From the
+  // margin above, doubling, then `common_steps` bisection steps.
+  bool search_common_R = false;
+  int common_steps = 5;
 
   bool IsValid(std::string* error) const;
 };
 
 // The margin of the certificate's R, ψ and linear numbers (Certificate::robust holds φ at the
-// nominal parameters) for the robust model. @pre model.robust(), the certificate has R and its
+// nominal parameters) for the robust model, and with `search_common_R` the margin with an R
+// searched per scale (RobustMargin::common). @pre model.robust(), the certificate has R and its
 // numbers (CertifyClosedLoop's result, certified or not). @throws PreconditionError otherwise.
 RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& certificate,
                               const CertificateOptions& certificate_options, const RobustMarginOptions& options = {});

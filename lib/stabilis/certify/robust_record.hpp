@@ -22,6 +22,14 @@ struct RobustLinearBound {
   std::string detail;             // the failing enclosure when not bounded
 };
 
+// The margin when each scaled box may have its own R (RobustMarginOptions::search_common_R).
+struct CommonRobustMargin {
+  double margin = 0.0;          // the largest s found to hold with the certificate's R or a searched one
+  double failed_at = 0.0;       // the smallest s found to fail (+inf: none up to s_max)
+  bool at_least = false;
+  int evaluations = 0;          // scaled boxes tried
+};
+
 struct RobustMargin {
   double margin = 0.0;          // the largest s found to hold (0: not even s → 0⁺ was found)
   double failed_at = 0.0;       // the smallest s found to fail (+inf: none up to s_max)
@@ -30,6 +38,7 @@ struct RobustMargin {
   std::vector<double> parameter_margins;   // per parameter (s_max when none failed), or empty
   std::string limited_by;       // at failed_at: "linear part" (φ_P ≤ 0) or "region" (no level)
   int evaluations = 0;          // certificates attempted
+  std::optional<CommonRobustMargin> common;  // set when searched
 };
 
 // The certificate on one scaled box (ScanRobustScale).
@@ -49,8 +58,8 @@ struct CommonLyapunovRecord {
   double shift_max = 0.0;       // the largest ψ + β found feasible at the samples
   double beta = 0.0;            // the decay asked at the samples beyond ψ
   double condition = 0.0;       // κ(R) the program reached
-  double psi_requested = 0.0;   // ψ before the search (the record's ψ may be lower when ψ was free)
-  bool psi_lowered = false;
+  double psi_requested = 0.0;   // ψ before the search (with ψ free, the certificate's may differ)
+  bool psi_changed = false;
   double sdp_seconds = 0.0;     // wall time in the solver
   double proof_seconds = 0.0;   // wall time in the branch and bound of the candidates
 };

@@ -172,7 +172,9 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     }
     if (c.robust && c.R.size() > 0 && c.lambda_min_R > 0) {
       // How far the ranges could grow with this R and ψ (designer's bound; issue 23).
-      c.robust->margin = certify::FindRobustMargin(loop, c, copt);
+      certify::RobustMarginOptions margin;
+      margin.search_common_R = true;  // and with an R of its own per scale, as a design would
+      c.robust->margin = certify::FindRobustMargin(loop, c, copt, margin);
     }
   }
   const bool ranges = !p.spec.UncertainParameters().empty();

@@ -120,7 +120,9 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
   }
   if (out.certificate && out.certificate->robust && out.certificate->R.size() > 0 &&
       out.certificate->lambda_min_R > 0) {
-    out.certificate->robust->margin = certify::FindRobustMargin(cl, *out.certificate, copt);
+    certify::RobustMarginOptions margin;
+    margin.search_common_R = true;
+    out.certificate->robust->margin = certify::FindRobustMargin(cl, *out.certificate, copt, margin);
   }
   // A sampled controller's tuned design carries its sampled certificate, as `design` writes it
   // (not for a spec with ranges: the sampled certificate does not cover them).

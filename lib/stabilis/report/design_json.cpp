@@ -373,7 +373,7 @@ json RobustToJson(const certify::RobustRecord& r) {
                               {"beta", DoubleToJson(c->beta)},
                               {"condition", DoubleToJson(c->condition)},
                               {"psi_requested", DoubleToJson(c->psi_requested)},
-                              {"psi_lowered", c->psi_lowered}};
+                              {"psi_changed", c->psi_changed}};
   }
   if (const auto& m = r.margin) {
     out["margin"] = {{"scale", DoubleToJson(m->margin)},
@@ -383,6 +383,12 @@ json RobustToJson(const certify::RobustRecord& r) {
                      {"limiting_parameter", m->limiting_parameter},
                      {"parameter_margins", DoublesToJson(m->parameter_margins)},
                      {"evaluations", m->evaluations}};
+    if (const auto& c = m->common) {
+      out["margin"]["common_R"] = {{"scale", DoubleToJson(c->margin)},
+                                   {"failed_at", DoubleToJson(c->failed_at)},
+                                   {"at_least", c->at_least},
+                                   {"evaluations", c->evaluations}};
+    }
   }
   return out;
 }
@@ -423,7 +429,7 @@ certify::RobustRecord RobustFromJson(const FieldReader& r) {
     common.beta = c.Double("beta");
     common.condition = c.Double("condition");
     common.psi_requested = c.Double("psi_requested");
-    common.psi_lowered = c.Bool("psi_lowered");
+    common.psi_changed = c.Bool("psi_changed");
     out.common_lyapunov = common;
   }
   if (r.Has("margin")) {
@@ -436,6 +442,15 @@ certify::RobustRecord RobustFromJson(const FieldReader& r) {
     margin.limiting_parameter = m.String("limiting_parameter");
     margin.parameter_margins = m.Doubles("parameter_margins");
     margin.evaluations = m.Int("evaluations", 0);
+    if (m.Has("common_R")) {
+      const FieldReader c = m.Section("common_R");
+      certify::CommonRobustMargin common;
+      common.margin = c.Double("scale");
+      common.failed_at = c.Double("failed_at");
+      common.at_least = c.Bool("at_least");
+      common.evaluations = c.Int("evaluations", 0);
+      margin.common = common;
+    }
     out.margin = margin;
   }
   return out;

@@ -109,7 +109,7 @@ std::string RobustText(const certify::Certificate& c) {
     out += fmt::format("; R from a semidefinite program (a common Lyapunov function at {} points of the box, "
                        "condition number {}, decay {} beyond psi at them{})",
                        common->samples, G(common->condition), G(common->beta),
-                       common->psi_lowered ? fmt::format("; psi lowered from {} to {}", G(common->psi_requested), G(c.psi))
+                       common->psi_changed ? fmt::format("; psi {} instead of {}, balanced with the decay", G(c.psi), G(common->psi_requested))
                                            : std::string());
   }
   if (const auto& m = r.margin) {
@@ -126,6 +126,16 @@ std::string RobustText(const certify::Certificate& c) {
         each += fmt::format("{}{} {}x", k ? ", " : "", r.box.names[k], G(m->parameter_margins[k]));
       }
       out += fmt::format("; limiting parameter {} (each range alone: {})", m->limiting_parameter, each);
+    }
+    if (const auto& common = m->common) {
+      if (common->at_least) {
+        out += fmt::format("; with a common R searched for each scaled box: at least {}x", G(common->margin));
+      } else if (common->margin > m->margin) {
+        out += fmt::format("; with a common R searched for each scaled box: {}x (fails at {}x)", G(common->margin),
+                           G(common->failed_at));
+      } else {
+        out += "; a common R searched for larger boxes does not extend it";
+      }
     }
   }
   return out;
