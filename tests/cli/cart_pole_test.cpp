@@ -1,0 +1,104 @@
+// problems/cart_pole.yaml end to end (issue 21, "regions for unstable open loops"): the bundled
+// cart-pole's design is certified by an interval proof and verified; its certified level keeps
+// the share of the falsification level measured when the problem was added; the shape the spec
+// picks (S = I) certifies a larger ball than `S: scaled`, as its comment says; and the spec's x0
+// starts on the boundary of the certified region, where the report checks the claim.
+//
+// The measured figures (this build, Release): c = 7.3354e-6, c_f = 0.29271, so c/c_f = 2.506e-5
+// and √(c/c_f) = 5.006e-3; ball radius 5.819e-4 with S = I against 4.531e-4 with S: scaled. The
+// bounds below are 0.8 × those ratios: a change that costs the certificate a fifth of its share
+// fails here. They are far below the issue's targets (c ≥ 0.25 c_f, 0.5 in radius), which the
+// present proof does not reach.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/cli_test_util.hpp"
+
+namespace stabilis::testing {
+namespace {
+
+using CartPole = ScratchDirTest;
+
+// The certificate section of `stabilis design SPEC -o DIR`'s design.json (exit 0 expected).
+nlohmann::json CartPoleCertificate(const std::string& spec, const std::string& dir) {
+  const RunResult d = RunStabilis("design " + spec + " -o " + dir);
+  EXPECT_EQ(d.exit_code, 0) << d.out << d.err;
+  return nlohmann::json::parse(Slurp(dir + "/design.json"))["certificate"];
+}
+
+TEST_F(CartPole, DesignIsCertifiedByAnIntervalProofAndVerified) {
+  const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("a"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  EXPECT_NE(d.out.find("certificate: certified"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("falsification level"), std::string::npos) << d.out;
+  const nlohmann::json doc = nlohmann::json::parse(Slurp(Path("a/design.json")));
+  const nlohmann::json& c = doc["certificate"];
+  EXPECT_TRUE(c["certified"].get<bool>());
+  EXPECT_EQ(c["status"], "certified");
+  EXPECT_EQ(c["bound"], "interval_proof");
+  EXPECT_GT(c["region"]["c"].get<double>(), 0.0);
+  EXPECT_GT(c["region"]["radius"].get<double>(), 0.0);
+  // The placed spectrum is the issue's, -5, -4, -3, -2 (real), to the placement's accuracy.
+  const nlohmann::json& modes = doc["closed_loop"]["spectrum"]["modes"];
+  ASSERT_EQ(modes.size(), 4u);
+  for (std::size_t k = 0; k < modes.size(); ++k) {
+    EXPECT_NEAR(modes[k]["re"].get<double>(), -5.0 + static_cast<double>(k), 1e-9);
+    EXPECT_EQ(modes[k]["im"].get<double>(), 0.0);
+  }
+  const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " +
+                                  Path("a/design.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
+  const RunResult text = RunStabilis("verify " + Path("a/design.json"));
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_EQ(text.out.rfind("VERIFIED", 0), 0u) << text.out;
+}
+
+TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
+  const nlohmann::json c = CartPoleCertificate(Problem("cart_pole.yaml"), Path("f"));
+  const double level = c["region"]["c"].get<double>();
+  const double falsification = c["region"]["falsification_c"].get<double>();
+  ASSERT_GT(falsification, 0.0) << "the scan found no level with V' >= 0";
+  EXPECT_GT(c["region"]["falsification_scanned_to"].get<double>(), level);
+  // Soundness (sampled): no failing level inside the certified one.
+  EXPECT_LT(level, falsification);
+  const double ratio = level / falsification;
+  EXPECT_GE(ratio, 0.8 * 2.506e-5) << "c/c_f = " << ratio;
+  EXPECT_GE(std::sqrt(ratio), 0.8 * 5.006e-3) << "radius ratio = " << std::sqrt(ratio);
+}
+
+TEST_F(CartPole, IdentityShapeCertifiesALargerBallThanScaled) {
+  std::string spec = Slurp(Problem("cart_pole.yaml"));
+  const std::string identity = "  S: identity\n";
+  const std::size_t at = spec.find(identity);
+  ASSERT_NE(at, std::string::npos) << "the spec no longer picks S = I";
+  spec.replace(at, identity.size(), "  S: scaled\n");
+  const std::string scaled_spec = WriteText("cart_pole_scaled.yaml", spec);
+  const double with_identity =
+      CartPoleCertificate(Problem("cart_pole.yaml"), Path("i"))["region"]["radius"];
+  const double with_scaled = CartPoleCertificate(scaled_spec, Path("s"))["region"]["radius"];
+  ASSERT_GT(with_scaled, 0.0);
+  // Measured 5.819e-4 / 4.531e-4 = 1.28 at the spec's ψ = 0.5.
+  EXPECT_GT(with_identity, 1.15 * with_scaled) << with_identity << " against " << with_scaled;
+}
+
+TEST_F(CartPole, SimulationStartsOnTheBoundaryOfTheCertifiedRegion) {
+  ASSERT_EQ(RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("d")).exit_code, 0);
+  const RunResult s = RunStabilis("simulate --json " + Problem("cart_pole.yaml") + " --design " +
+                                  Path("d/design.json"));
+  ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
+  const nlohmann::json check =
+      nlohmann::json::parse(s.out)["proposed"]["nominal_metrics"]["certificate_check"];
+  ASSERT_TRUE(check["checked"].get<bool>()) << check.dump();
+  EXPECT_TRUE(check["initial_in_region"].get<bool>());
+  EXPECT_TRUE(check["held"].get<bool>());
+  // eᵀRe/c starts at 0.9978 and only falls: the start lies on the boundary, within 1 %.
+  EXPECT_GT(check["max_region_level"].get<double>(), 0.99);
+  EXPECT_LE(check["max_region_level"].get<double>(), 1.0);
+}
+
+}  // namespace
+}  // namespace stabilis::testing
