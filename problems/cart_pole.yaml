@@ -4,9 +4,9 @@ name: cart_pole
 title: Cart-pole balanced upright, placed spectrum -2, -3, -4, -5
 source: >-
   A. G. Barto, R. S. Sutton, C. W. Anderson, Neuronlike adaptive elements that can solve difficult
-  learning control problems, IEEE Trans. SMC 13 (1983) 834-846 (model and parameters, friction
-  dropped); R. V. Florian, Correct equations for the dynamics of the cart-pole system, Center for
-  Cognitive and Neural Studies, Romania, 2007, eqs. (21)-(23) without friction
+  learning control problems, IEEE Trans. SMC 13 (1983) 834-846 (model and parameters); R. V.
+  Florian, Correct equations for the dynamics of the cart-pole system, Center for Cognitive and
+  Neural Studies, Romania, 2007 (the derivation); both without friction
 notes: >
   A cart of mass M on a horizontal track, pushed by the force F, carries a uniform pole of mass m
   and half-length l (pivot to centre of mass; inertia about the centre m l^2/3) on a frictionless
@@ -16,15 +16,22 @@ notes: >
   (M+m) x'' + m l cos(theta) theta'' - m l sin(theta) theta'^2 = F and
   cos(theta) x'' + (4/3) l theta'' - g sin(theta) = 0; solved for x'' and theta'' (Cramer's rule,
   the determinant m l^2 ((4/3)(M+m) - m cos(theta)^2) > 0 for every theta) they are the dynamics
-  below, Florian's eqs. (21) and (23) with the friction terms dropped and theta's sign as here.
-  M = 1 kg, m = 0.1 kg, l = 0.5 m, g = 9.81 m/s2 are Barto et al.'s (and OpenAI Gym's CartPole).
+  below: Barto et al.'s and Florian's equations with the friction terms dropped, in their signs
+  (theta'' = (g sin(theta) - cos(theta) (F + m l theta'^2 sin(theta))/(M+m)) /
+  (l (4/3 - m cos(theta)^2/(M+m))), x'' = (F + m l (theta'^2 sin(theta) - theta'' cos(theta)))/(M+m),
+  multiplied out).
+  M = 1 kg, m = 0.1 kg and l = 0.5 m are Barto et al.'s (and OpenAI Gym's CartPole); g = 9.81 m/s2
+  (they take 9.8).
   Upright at rest is an unstable equilibrium (open-loop eigenvalues 0, 0 and +-3.974 1/s), so the
   certified region is a region-of-attraction estimate of the stabilised upright position, not of a
   plant that was stable already. The state bounds are the track (+-2.4 m, Barto et al.'s), the
   pole above the horizontal (+-pi/2) and rates of 2 m/s and 4 rad/s, the scales of a balancing
   manoeuvre; only `S: scaled` reads them (S = diag(1/s_i^2), s_i half a bound's width), and the
   certificate below uses S = I, which certifies the larger region. No disturbance class is given,
-  so the ultimate bound is the point itself.
+  so the ultimate bound is the point itself. The certified region is far smaller than what the law
+  does (it balances a pole released at rest from 0.9 rad in simulation) and than the
+  falsification level of its own R (the Tightness line): the losses are the proof's, not the
+  plant's.
 parameters:
   M: {value: 1.0, unit: kg, description: cart mass}
   m: {value: 0.1, unit: kg, description: pole mass}
