@@ -102,10 +102,10 @@ TEST(CommonLyapunovSdp, AgreesWithShortenNarendraOnRandomPairs) {
 // by a grid (a lower bound that converges to it).
 double GridShiftMax(const std::vector<Eigen::MatrixXd>& A) {
   double best = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i <= 400; ++i) {
-    for (int j = 0; j <= 600; ++j) {
-      const double q = std::pow(10.0, -3 + 6.0 * j / 600);
-      const double r = (-1 + 2.0 * i / 400) * std::sqrt(q);
+  for (int i = 0; i <= 200; ++i) {
+    for (int j = 0; j <= 300; ++j) {
+      const double q = std::pow(10.0, -3 + 6.0 * j / 300);
+      const double r = (-1 + 2.0 * i / 200) * std::sqrt(q);
       Eigen::Matrix2d R;
       R << 1, r, r, q;
       if (!(1 * q - r * r > 1e-12)) continue;

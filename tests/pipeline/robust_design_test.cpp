@@ -178,7 +178,7 @@ TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAbove) {
   certify::ClosedLoopModel model = MakeClosedLoopModel(*plant, outcome->design);
   certify::CertificateOptions options;
   options.psi = c.psi;
-  options.common_lyapunov = false;  // the margin is the same R's: no search for another
+  options.common_lyapunov = certify::CertificateOptions::CommonSearch::kOff;  // the margin is the same R's: no search for another
   model.parameters = c.robust->box.Scaled(0.95 * m.margin);
   EXPECT_TRUE(certify::CertifyClosedLoop(model, c.S, options).certified);
   model.parameters = c.robust->box.Scaled(1.05 * m.failed_at);

@@ -148,6 +148,7 @@ bool CertificateOptions::IsValid(std::string* error) const {
   else if (!interval_proof && !estimate) text << "interval_proof and estimate are both off";
   else if (!lyapunov.IsValid(&inner)) text << "lyapunov: " << inner;
   else if (!region.IsValid(&inner)) text << "region: " << inner;
+  else if (!robust_linear.IsValid(&inner)) text << "robust_linear: " << inner;
   else if (!estimate_options.IsValid(&inner)) text << "estimate_options: " << inner;
   else if (!(relative_margin > 0.0 && relative_margin < 0.01)) text << "relative_margin = " << relative_margin << ", expected in (0, 0.01)";
   else if (prove_attempts < 1) text << "prove_attempts = " << prove_attempts << ", expected >= 1";
@@ -545,6 +546,7 @@ bool CommonLyapunovStart(const ClosedLoopModel& model, const CertificateOptions&
                          const std::string& reason, LinearStart* start, std::string* failure) {
   CommonLyapunovOptions search;
   search.psi_free = options.psi == 0.0;
+  search.linear = options.robust_linear;
   const CommonLyapunovResult found = SearchCommonLyapunov(model, psi, search);
   if (!found.found) {
     *failure = found.message;
@@ -557,7 +559,7 @@ bool CommonLyapunovStart(const ClosedLoopModel& model, const CertificateOptions&
     return false;
   }
   const auto proving = std::chrono::steady_clock::now();
-  RobustLinearBound proof = BoundRobustLinear(model, again.R, again.psi, model.parameters);
+  RobustLinearBound proof = BoundRobustLinear(model, again.R, again.psi, model.parameters, options.robust_linear);
   const double seconds = SecondsSince(proving);
   if (!(proof.bounded && proof.phi_lower > 0)) {
     *failure = "the common R of the semidefinite program, re-solved from its S, was not proven over the box";
@@ -685,10 +687,10 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   // the R of S is not proven there, a semidefinite program proposes a common R (common_lyapunov.hpp).
   if (!model.robust()) return CertifyFrom(model, options, start);
   const auto started = std::chrono::steady_clock::now();
-  start.robust_linear = BoundRobustLinear(model, start.base.R, start.base.psi, model.parameters);
+  start.robust_linear = BoundRobustLinear(model, start.base.R, start.base.psi, model.parameters, options.robust_linear);
   start.linear_seconds = SecondsSince(started);
   const bool linear_holds = start.robust_linear->bounded && start.robust_linear->phi_lower > 0;
-  if (!options.common_lyapunov) return CertifyFrom(model, options, start);
+  if (options.common_lyapunov == CertificateOptions::CommonSearch::kOff) return CertifyFrom(model, options, start);
   if (!linear_holds) {
     std::string failure;
     CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S is not proven there", &start, &failure);
@@ -697,7 +699,10 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   }
   // The R of S holds on the box but may prove no region there; another R may.
   Certificate c = CertifyFrom(model, options, start);
-  if (c.certified || c.status != Certificate::Status::kNoRegion) return c;
+  if (c.certified || options.common_lyapunov != CertificateOptions::CommonSearch::kWhenNotCertified ||
+      (c.status != Certificate::Status::kNoRegion && c.status != Certificate::Status::kEstimateOnly)) {
+    return c;
+  }
   LinearStart other;
   std::string failure;
   if (!CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S proves no region there", &other,

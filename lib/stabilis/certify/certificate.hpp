@@ -141,10 +141,12 @@ struct CertificateOptions {
   CertificateProver prove;
   int prove_attempts = 4;
   std::string time_unit = "s";  // the unit of t in `message` (the spec's time_unit); no number changes
-  // A robust model whose R (from S) is not proven over the box gets a semidefinite search for a
-  // common R (common_lyapunov.hpp); S becomes the one that R solves. ψ may then be lowered when it
-  // was not given (psi = 0).
-  bool common_lyapunov = true;
+  // A robust model whose R (from S) is not proven over the box, or proves no region there, gets a
+  // semidefinite search for a common R (common_lyapunov.hpp); S becomes the one that R solves, and
+  // ψ, when it was not given (psi = 0), is chosen with the decay the search asks.
+  enum class CommonSearch { kOff, kWhenLinearFails, kWhenNotCertified };
+  CommonSearch common_lyapunov = CommonSearch::kWhenNotCertified;
+  RobustLinearOptions robust_linear;  // the branch and bound of φ_P over the box (robust models)
 
   bool IsValid(std::string* error) const;
 };

@@ -94,7 +94,7 @@ class Problem {
     o.psi = e.psi;
     // Candidates are scored with the spec's S: a semidefinite search per candidate would cost more
     // than the score is worth (the design certifies the pick's K again, with the search).
-    o.common_lyapunov = false;
+    o.common_lyapunov = CertificateOptions::CommonSearch::kOff;
     e.certificate = CertifyClosedLoop(model, S_, o);
     const Eigen::VectorXd violation = InputViolation(e.K);
     const double worst = violation.size() > 0 ? violation.maxCoeff() : -1.0;

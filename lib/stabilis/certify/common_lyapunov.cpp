@@ -283,7 +283,9 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
   out.psi = psi;
   out.record.psi_requested = psi;
 
-  // The samples: the nominal point and the vertices (a seeded draw of them when there are many).
+  // The samples: the nominal point and the vertices; with more vertices than max_vertices, each
+  // parameter's two ends with the others nominal and a seeded draw of max_vertices vertices (the
+  // proof decides, and the points where it finds λ_min smallest join the next round).
   std::vector<int> spans;
   for (int q = 0; q < box.size(); ++q)
     if (box.upper(q) > box.lower(q)) spans.push_back(q);
@@ -294,11 +296,15 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
       if ((bits >> b) & 1ULL) p(spans[b]) = box.upper(spans[b]);
     return p;
   };
-  if (spans.size() < 63 &&
-      (1ULL << spans.size()) <= static_cast<unsigned long long>(options.max_vertices)) {
-    for (unsigned long long bits = 0; bits < (1ULL << spans.size()); ++bits)
-      samples.push_back(vertex(bits));
+  if (spans.size() < 63 && (1ULL << spans.size()) <= static_cast<unsigned long long>(options.max_vertices)) {
+    for (unsigned long long bits = 0; bits < (1ULL << spans.size()); ++bits) samples.push_back(vertex(bits));
   } else {
+    for (int q : spans) {
+      for (double end : {box.lower(q), box.upper(q)}) {
+        samples.push_back(box.nominal);
+        samples.back()(q) = end;
+      }
+    }
     std::mt19937_64 draw(23);
     for (int k = 0; k < options.max_vertices; ++k) samples.push_back(vertex(draw()));
   }

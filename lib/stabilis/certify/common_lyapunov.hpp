@@ -4,8 +4,9 @@
 // robust_certificate.hpp. The SDP proposes; the proof (and after it the independent verifier,
 // which is handed only the stored R) decides.
 //
-// The program, over the samples p_1..p_N of the box (its vertices, the nominal point, and the
-// points where an earlier proof found λ_min smallest): for a shift s,
+// The program, over the samples p_1..p_N of the box (the nominal point, its vertices or, with many
+// parameters, each one's two ends and a seeded draw of vertices, and the points where an earlier
+// proof found λ_min smallest): for a shift s,
 //   LMI(s):  −(A_vᵀR + RA_v + sR) ⪰ 0  (A_v = A_C(p_v), every v),   I ⪯ R ⪯ γI.
 // Feasibility in s is monotone (a larger s asks more of every A_v), so the largest feasible shift
 // s_max is found by bisection on
@@ -14,8 +15,9 @@
 // caps the bisection and, when ψ alone reaches it, proves that no R exists for that ψ. At the
 // certificate's shift s = ψ + β (β = `decay_fraction`·(s_max − ψ), the decay asked at the samples
 // beyond ψ; with ψ free, ψ = β = 0.45·s_max, which maximises the product ψβ that the region's test
-// and the ultimate level depend on, a tenth away from infeasibility) R is the best-conditioned solution: minimise γ s.t. LMI(s), I ⪯ R ⪯ γI. With S′(p) ⪰ βR
-// at the samples, λ_min(S′(p), R) ≥ β there; BoundRobustLinear then bounds it over the whole box.
+// and the ultimate level depend on, a tenth away from infeasibility) R is the best-conditioned
+// solution: minimise γ s.t. LMI(s), I ⪯ R ⪯ γI. With S′(p) ⪰ βR at the samples, λ_min(S′(p), R) ≥ β
+// there; BoundRobustLinear then bounds it over the whole box.
 // When that proof fails, the point where it found λ_min smallest and the centre of its tightest
 // sub-box join the samples and the program runs again (`cutting_rounds` times at most).
 //
@@ -62,11 +64,12 @@ std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
                                                   const std::vector<Eigen::VectorXd>& points);
 
 struct CommonLyapunovOptions {
-  int max_vertices = 1024;  // the box's vertices as samples; above this many, a seeded draw of them
+  int max_vertices = 32;         // all vertices up to this many; else each parameter's two ends
+                                 // (others nominal) and a seeded draw of this many vertices
   double max_condition = 1e4;   // κ(R) ≤ this in the feasibility programs
-  int bisection_steps = 12;     // on the shift
+  int bisection_steps = 8;       // on the shift (to 2^-8 of -2 max_v alpha(A_v))
   double decay_fraction = 0.5;  // β = this · (s_max − ψ)
-  int cutting_rounds = 4;       // programs re-run with the proof's worst points added
+  int cutting_rounds = 6;        // programs re-run with the proof's worst points added
   bool psi_free = false;         // ψ was not given: ψ = β = 0.45·s_max (the file comment)
   RobustLinearOptions linear;   // the proof of each candidate
 

@@ -172,7 +172,7 @@ PsiTuningResult TunePsi(const ClosedLoopModel& model, const Eigen::MatrixXd& S,
     PsiEvaluation e;
     CertificateOptions o = certificate_options;
     o.psi = psi;
-    o.common_lyapunov = false;  // ε(ψ) with the spec's S: the curve is of one shape
+    o.common_lyapunov = CertificateOptions::CommonSearch::kOff;  // ε(ψ) with the spec's S: the curve is of one shape
     e.certificate = CertifyClosedLoop(model, S, o);
     e.value = region ? 0.0 : kInfPsiScore;
     if (!e.certificate.certified) return e;

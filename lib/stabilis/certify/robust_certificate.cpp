@@ -499,14 +499,17 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
   } else if (full.size() == 1 && out.margin > 0) {
     out.limiting_parameter = full.names[0];
   }
-  if (options.search_common_R) {
+  // Only above a certified box: each scale costs a semidefinite search and a region's proof, which
+  // is worth it to say how far a certificate reaches, not to look for one below the spec's box.
+  if (options.search_common_R && certificate.certified) {
     CommonRobustMargin common;
     ClosedLoopModel scaled = model;
     CertificateOptions designer = certificate_options;
     designer.prove = nullptr;  // the designer's bounds, as for the margin above
     designer.independent_bound = nullptr;
     designer.estimate = false;
-    designer.common_lyapunov = true;
+    // A search when the linear part fails only: one program per scale, not two.
+    designer.common_lyapunov = CertificateOptions::CommonSearch::kWhenLinearFails;
     const auto holds_somehow = [&](double s) {
       ++common.evaluations;
       const ParameterBox box = full.Scaled(s);

@@ -43,13 +43,6 @@
 
 namespace stabilis::certify {
 
-struct RobustLinearOptions {
-  int max_boxes = 2048;         // sub-boxes at most
-  double relative_gap = 1e-3;   // stop when upper − lower ≤ relative_gap·|upper|
-
-  bool IsValid(std::string* error) const;
-};
-
 // Branch and bound for φ_P on `box` (the file comment). @pre model.robust(), R n×n symmetric
 // positive definite, ψ > 0. @throws PreconditionError for invalid options or sizes.
 RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
@@ -65,9 +58,9 @@ struct RobustMarginOptions {
   // Also the margin that `design` would reach on a spec with the ranges scaled: at each scale the
   // certificate's R first, then the semidefinite search for a common R (common_lyapunov.hpp) with
   // ψ as certificate_options has it (0: free), by CertifyClosedLoop without the verifier. From the
-  // margin above, doubling, then `common_steps` bisection steps.
+  // margin above, doubling, then `common_steps` bisection steps; only for a certified certificate.
   bool search_common_R = false;
-  int common_steps = 5;
+  int common_steps = 4;
 
   bool IsValid(std::string* error) const;
 };

@@ -12,6 +12,14 @@
 
 namespace stabilis::certify {
 
+// The branch and bound of robust_certificate.hpp (BoundRobustLinear).
+struct RobustLinearOptions {
+  int max_boxes = 2048;         // sub-boxes at most
+  double relative_gap = 1e-3;   // stop when upper − lower ≤ relative_gap·|upper|
+
+  bool IsValid(std::string* error) const;
+};
+
 struct RobustLinearBound {
   bool bounded = false;           // every enclosure was finite
   double phi_lower = 0.0;         // ≤ inf over the box of λ_min(S′(p), R)
