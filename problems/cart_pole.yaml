@@ -58,20 +58,20 @@ controller:
   structure: full
   eigenvalues: [-2, -3, -4, -5]
 # S = I against `S: scaled` (the bounds' half-widths 2.4, pi/2, 2, 4), both with the spectrum
-# above, on psi from 0.2 to 1.2: S = I certifies the larger ball (radius 26-37 % larger) and an
-# Omega_c of about twice the volume, at the price of a 9 % smaller extent in theta alone; its level
-# is also nearer the falsification level (c/c_f 2.5e-5 against 1.7e-5). psi = 0.5 gives the
-# largest ball of both (S = I: radius 5.82e-4 against 2.53e-4 at the default psi = psi_max/2 = 2;
-# scaled: 4.53e-4 at 0.5, 1.71e-4 at 2). Measured with this build; problems/README.md.
+# above: S = I certifies the larger ball (radius 5.68e-3 against 4.30e-3 at psi = 0.5) and its
+# level is nearer the falsification level (c/c_f 2.4e-3 against 1.5e-3). psi = 0.5 gives the
+# largest ball (5.41e-3 at 0.3, 5.25e-3 at 1, 2.71e-3 at the default psi = psi_max/2 = 2).
+# Measured with this build (after the remainder bound weighed each curvature by its own
+# coordinates' reach, which raised c 95x from 7.3e-6); problems/README.md.
 certificate:
   psi: 0.5
   S: identity
 # The classic release: the pole tilted, everything at rest, started on the boundary of the
-# certified Omega_c = {e'Re <= c}: theta0 = 0.9989 sqrt(c/R_theta,theta) with the design's
-# c = 7.335e-6 and R_theta,theta = 18.32, so that the report checks the certificate's level and
+# certified Omega_c = {e'Re <= c}: theta0 = sqrt(0.998 c/R_theta,theta) with the design's
+# c = 6.985e-4 and R_theta,theta = 18.32, so that the report checks the certificate's level and
 # envelope along a run that starts where the claim is weakest. No disturbance class: one run.
 simulation:
-  x0: [0, 0.000632, 0, 0]
+  x0: [0, 0.006168, 0, 0]
   t_final: 6
   output_step: 1e-3
   monte_carlo: 1

@@ -209,6 +209,36 @@ TEST(RegionTest, ProofBoundsSampledDisturbedRemainders) {
   }
 }
 
+// The designer's twin of VerifyRemainder.AnInputsCurvatureIsWeighedByTheLawsReach: ẋ1 = −x1 + x2 +
+// u³, ẋ2 = −x2 + u, u = −(x1 − x2), R long along e1 = e2. sup ‖δ‖ over Ω_c is reach³ (reach =
+// √(c kᵀR⁻¹k)); bound (d) in z over the law's reach gives 3 reach³, where the box's image of u
+// (10× the reach here) or the norms of e would give hundreds of times that.
+TEST(RegionTest, AnInputsCurvatureIsWeighedByTheLawsReach) {
+  GiNaC::symbol x1("x1"), x2("x2"), u("u");
+  ClosedLoopModel model;
+  model.f = {-x1 + x2 + GiNaC::pow(u, 3), -x2 + u};
+  model.x = {x1, x2};
+  model.u = {u};
+  model.x_star = Eigen::Vector2d::Zero();
+  model.u_star = Eigen::VectorXd::Zero(1);
+  model.K = Eigen::RowVector2d(1.0, -1.0);
+  model.A_C.resize(2, 2);
+  model.A_C << -1.0, 1.0, -1.0, 0.0;
+  Eigen::MatrixXd R(2, 2);
+  R << 1, -0.98, -0.98, 1;
+  const RemainderBounder bounder(model, R);
+  const double k_Rinv_k = (model.K * R.inverse() * model.K.transpose())(0, 0);
+  for (double level : {1e-4, 1e-2, 1.0}) {
+    const double reach = std::sqrt(level * k_Rinv_k);
+    const double truth = reach * reach * reach;
+    const DeltaBound proof = bounder.Prove(level);
+    ASSERT_TRUE(proof.bounded) << proof.detail;
+    EXPECT_GE(proof.value, truth * (1 - 1e-9)) << level;
+    EXPECT_LE(proof.value, 3 * truth * (1 + 1e-6)) << level << ": " << proof.detail;
+    EXPECT_NEAR(bounder.GainReach(level)(0), reach, 1e-9 * reach);
+  }
+}
+
 // A pole at x = 1/2 inside the box makes the enclosure unbounded: the proof fails there honestly and
 // the region stays inside |e| < 1/2.
 TEST(RegionTest, PoleInsideTheBoxFailsTheProofHonestly) {

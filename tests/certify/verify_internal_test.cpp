@@ -280,5 +280,46 @@ TEST(VerifyRemainder, AMismatchedClosedLoopMatrixEntersTheBound) {
   EXPECT_GE(prover.WitnessLowerBound(1.0), 1.1 * (1 - 1e-8));
 }
 
+// An input's curvature when K spreads it over the states: ẋ1 = −x1 + x2 + u³, ẋ2 = −x2 + u with
+// u = −(x1 − x2) and an R whose ellipsoid is long along e1 = e2, where the law is nearly zero. The
+// remainder is (u³, 0), so sup ‖δ‖ over Ω_c is reach³ with reach = √(c kᵀR⁻¹k) = |u|'s largest value.
+// The bound in z = (x, u) over the law's reach (not the box's image, 10× wider here, nor the
+// norms of e) is ½·6·reach·reach² = 3 reach³: the verifier must be within that factor.
+const char* kCubicInputPlant = R"(stabilis: 1
+name: cubic_input
+states: [x1, x2]
+inputs: [u]
+dynamics:
+  x1: -x1 + x2 + u^3
+  x2: -x2 + u
+operating_point:
+  states: [0, 0]
+  inputs: [0]
+)";
+
+TEST(VerifyRemainder, AnInputsCurvatureIsWeighedByTheLawsReach) {
+  const Compiled c = CompileSpec(kCubicInputPlant);
+  const std::vector<Real> z_star = {Real(Rational(0)), Real(Rational(0)), Real(Rational(0))};
+  Eigen::MatrixXd K(1, 2);
+  K << 1, -1;
+  const std::vector<std::vector<Real>> A_C = {{Real(Rational(-1)), Real(Rational(1))},
+                                              {Real(Rational(-1)), Real(Rational(0))}};
+  Eigen::MatrixXd R(2, 2);
+  R << 1, -0.98, -0.98, 1;
+  const RemainderProver prover(c.tree, z_star, K, A_C, R, 0.0199999, DisturbanceBounds{});
+  ASSERT_TRUE(prover.linear_part_exact());
+  const double k_Rinv_k = (K * R.inverse() * K.transpose())(0, 0);
+  for (double level : {1e-4, 1e-2, 1.0}) {
+    const double reach = std::sqrt(level * k_Rinv_k);
+    const double truth = reach * reach * reach;
+    const DeltaEnclosure upper = prover.Bound(level);
+    ASSERT_TRUE(upper.bounded) << upper.detail;
+    EXPECT_GE(upper.value, truth * (1 - 1e-9)) << level;
+    EXPECT_LE(upper.value, 3 * truth * (1 + 1e-6)) << level << ": " << upper.detail;
+    EXPECT_LE(prover.WitnessLowerBound(level), upper.value) << level;
+    EXPECT_GE(prover.WitnessLowerBound(level), 0.5 * truth) << level;
+  }
+}
+
 }  // namespace
 }  // namespace stabilis::certify::verify::internal

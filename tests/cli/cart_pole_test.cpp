@@ -4,8 +4,9 @@
 // picks (S = I) certifies a larger ball than `S: scaled`, as its comment says; and the spec's x0
 // starts on the boundary of the certified region, where the report checks the claim.
 //
-// The measured figures (this build, Release): c = 7.3354e-6, c_f = 0.29271, so c/c_f = 2.506e-5
-// and √(c/c_f) = 5.006e-3; ball radius 5.819e-4 with S = I against 4.531e-4 with S: scaled. The
+// The measured figures (this build, Release): c = 6.9854e-4, c_f = 0.29271, so c/c_f = 2.386e-3
+// and √(c/c_f) = 4.885e-2; ball radius 5.678e-3 with S = I against 4.304e-3 with S: scaled (before
+// the remainder bound weighed each curvature by its own coordinates' reach: c = 7.335e-6). The
 // bounds below are 0.8 × those ratios: a change that costs the certificate a fifth of its share
 // fails here. They are far below the targets (c ≥ 0.25 c_f, 0.5 in radius), which the
 // present proof does not reach.
@@ -66,8 +67,8 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
   // Soundness (sampled): no failing level inside the certified one.
   EXPECT_LT(level, falsification);
   const double ratio = level / falsification;
-  EXPECT_GE(ratio, 0.8 * 2.506e-5) << "c/c_f = " << ratio;
-  EXPECT_GE(std::sqrt(ratio), 0.8 * 5.006e-3) << "radius ratio = " << std::sqrt(ratio);
+  EXPECT_GE(ratio, 0.8 * 2.386e-3) << "c/c_f = " << ratio;
+  EXPECT_GE(std::sqrt(ratio), 0.8 * 4.885e-2) << "radius ratio = " << std::sqrt(ratio);
 }
 
 TEST_F(CartPole, IdentityShapeCertifiesALargerBallThanScaled) {
@@ -81,7 +82,7 @@ TEST_F(CartPole, IdentityShapeCertifiesALargerBallThanScaled) {
       CartPoleCertificate(Problem("cart_pole.yaml"), Path("i"))["region"]["radius"];
   const double with_scaled = CartPoleCertificate(scaled_spec, Path("s"))["region"]["radius"];
   ASSERT_GT(with_scaled, 0.0);
-  // Measured 5.819e-4 / 4.531e-4 = 1.28 at the spec's ψ = 0.5.
+  // Measured 5.678e-3 / 4.304e-3 = 1.32 at the spec's ψ = 0.5.
   EXPECT_GT(with_identity, 1.15 * with_scaled) << with_identity << " against " << with_scaled;
 }
 

@@ -277,16 +277,32 @@ DeltaBound RemainderBounder::Prove(double c) const {
   for (int k = 0; k < n_; ++k) e_box[k] = Interval(-w(k), w(k));
   std::vector<Interval> z_box(nz, Interval(0.0));
   for (int k = 0; k < n_; ++k) z_box[k] = Interval(model_.x_star(k)) + e_box[k];
+  // u = u* − K e over Ω_c: the box's image Σ_k |K_jk| w_k, intersected with the law's reach
+  // √(c k_jᵀR⁻¹k_j) (the exact range of k_jᵀe over the ellipsoid; much smaller when K mixes states
+  // of different scales).
+  const Eigen::VectorXd reach = GainReach(c);
   for (int j = 0; j < m_; ++j) {
     Interval uj(model_.u_star(j));
     for (int k = 0; k < n_; ++k) uj = uj - Interval(model_.K(j, k)) * e_box[k];
-    z_box[n_ + j] = uj;
+    const Interval law = Interval(model_.u_star(j)) + Interval(-reach(j), reach(j));
+    z_box[n_ + j] = boost::numeric::overlap(uj, law) ? boost::numeric::intersect(uj, law) : uj;
   }
 
-  // Second-order term, per component i the smaller of two rigorous bounds of ½ sup |eᵀ Mᵀ H_i(ξ) M e|:
+  // Second-order term, per component i the smallest of three rigorous bounds of ½ sup |eᵀ Mᵀ H_i(ξ) M e|:
   //  (a) ½ ‖H̄_i‖_F κ c  (magnitudes of the enclosures, ‖Me‖² ≤ κ c);
   //  (b) ½ (max |λ(G_i, R)| + ‖Δ_i‖_F / λ_min(R)) c, with the interval matrix [G_i] = Mᵀ [H_i] M
-  //      = mid G_i ± Δ_i (pulled back to e; exact for constant Hessians up to the eigenvalue margin).
+  //      = mid G_i ± Δ_i (pulled back to e; exact for constant Hessians up to the eigenvalue margin);
+  //  (c) ½ Σ_pq |[G_i]|_pq w_p w_q, w the half-widths of the box around Ω_c (|e_p| ≤ w_p there): it
+  //      weighs each curvature by its own coordinates' reach, where (a) and (b) take whole norms;
+  //  (d) ½ Σ_ab |[H_i]|_ab v_a v_b in z = (x, u), v the reach of (Me)_a over Ω_c (w for the states,
+  //      the input's interval above for the inputs): (c) before the pull-back through K, which an
+  //      input's curvature needs when K spreads it over every state.
+  Eigen::VectorXd v(nz);
+  for (int k = 0; k < n_; ++k) v(k) = w(k);
+  for (int j = 0; j < m_; ++j) {
+    const Interval& uj = z_box[n_ + j];
+    v(n_ + j) = std::max(OutwardRounding::Up(uj.upper() - model_.u_star(j)), OutwardRounding::Up(model_.u_star(j) - uj.lower()));
+  }
   std::vector<Interval> h(static_cast<std::size_t>(hessian_program_.num_outputs()), Interval(0.0));
   {
     const std::vector<Interval> zp = WithParameters(z_box);
@@ -314,6 +330,13 @@ DeltaBound RemainderBounder::Prove(double c) const {
       }
     }
     const double bound_a = (Interval(0.5 * kappa_) * Interval(c) * Interval(UpperNorm(entries))).upper();
+    Interval in_z(0.0);
+    for (int a = 0; a < nz; ++a) {
+      for (int b = 0; b < nz; ++b) {
+        in_z = in_z + Interval(Magnitude(H[static_cast<std::size_t>(a * nz + b)])) * Interval(v(a)) * Interval(v(b));
+      }
+    }
+    const double bound_d = (Interval(0.5) * in_z).upper();
     // [G] = Mᵀ [H] M in interval arithmetic.
     Eigen::MatrixXd G_mid(n_, n_);
     std::vector<double> radii;
@@ -333,6 +356,14 @@ DeltaBound RemainderBounder::Prove(double c) const {
                                  OutwardRounding::Up(G_mid(p, q) - g.lower())));
       }
     }
+    Interval coordinatewise(0.0);
+    for (int p = 0; p < n_; ++p) {
+      for (int q = 0; q < n_; ++q) {
+        const double magnitude = OutwardRounding::Up(std::abs(G_mid(p, q)) + radii[static_cast<std::size_t>(p * n_ + q)]);
+        coordinatewise = coordinatewise + Interval(magnitude) * Interval(w(p)) * Interval(w(q));
+      }
+    }
+    const double bound_c = (Interval(0.5) * coordinatewise).upper();
     G_mid = 0.5 * (G_mid + G_mid.transpose());
     const Eigen::VectorXd lambda =
         Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>(G_mid, R_, Eigen::EigenvaluesOnly).eigenvalues();
@@ -341,6 +372,8 @@ DeltaBound RemainderBounder::Prove(double c) const {
     const double spread = (Interval(UpperNorm(radii)) / Interval(lambda_min_R_)).upper();
     const double bound_b = (Interval(0.5) * Interval(c) * (Interval(spectral) + Interval(spread))).upper();
     quad[i] = std::isfinite(bound_b) ? std::min(bound_a, bound_b) : bound_a;
+    if (std::isfinite(bound_c)) quad[i] = std::min(quad[i], bound_c);
+    if (std::isfinite(bound_d)) quad[i] = std::min(quad[i], bound_d);
   }
   const double quadratic = UpperNorm(quad);
 

@@ -231,10 +231,31 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
       t.value -= Ball(K_(j, static_cast<Eigen::Index>(k))) * e_box[k];
       t.grad[k] = Ball(-K_(j, static_cast<Eigen::Index>(k)));
     }
+    // On Omega_c, |k_j'e| <= sqrt(c k_j' R^-1 k_j) (GainReach): the box's image intersected with it.
+    const double reach = GainReach(j, c);
+    if (std::isfinite(reach)) {
+      const Ball& u_star = z_star_[n + static_cast<std::size_t>(j)];
+      const double lower = std::max(t.value.Lower(), (u_star - Ball(reach)).Lower());
+      const double upper = std::min(t.value.Upper(), (u_star + Ball(reach)).Upper());
+      if (lower <= upper) t.value = Ball::Hull(lower, upper);
+    }
     z.push_back(std::move(t));
   }
   const Taylor2<Ball> like{zero, std::vector<Ball>(n, zero), std::vector<Ball>(packed, zero)};
   const std::vector<Taylor2<Ball>> jets = EvaluateOverBox(z, like);
+  // The same box as jets in z = (x, u) itself, for bound (d): the Hessian before the pull-back
+  // through K, and v the reach of each coordinate of (e, -K e) over Omega_c.
+  const std::size_t packed_z = nz * (nz + 1) / 2;
+  std::vector<Taylor2<Ball>> z_own;
+  std::vector<double> v(nz);
+  for (std::size_t a = 0; a < nz; ++a) {
+    Taylor2<Ball> t{z[a].value, std::vector<Ball>(nz, zero), std::vector<Ball>(packed_z, zero)};
+    t.grad[a] = Ball(1.0);
+    v[a] = a < n ? w[a] : (z[a].value - z_star_[a]).MagnitudeUpper();
+    z_own.push_back(std::move(t));
+  }
+  const Taylor2<Ball> like_z{zero, std::vector<Ball>(nz, zero), std::vector<Ball>(packed_z, zero)};
+  const std::vector<Taylor2<Ball>> jets_z = EvaluateOverBox(z_own, like_z);
 
   // Second-order term: t_i per component, the smaller of bounds (a) and (b).
   const Ball c_ball(c), r_lo(r_lo_);
@@ -299,7 +320,27 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
         }
       }
     }
-    half_t.push_back(Ball(0.5) * c_ball * Ball(t));
+    // (c): |e'H e| <= sum_pq |H_pq| w_p w_q, each curvature weighed by its own coordinates' reach.
+    Ball coordinatewise(0.0);
+    for (std::size_t p = 0; p < n; ++p) {
+      for (std::size_t q = p; q < n; ++q) {
+        const Ball magnitude(jet.hess[Taylor2<Ball>::Index(p, q, n)].MagnitudeUpper());
+        coordinatewise += (p == q ? Ball(1.0) : Ball(2.0)) * magnitude * Ball(w[p]) * Ball(w[q]);
+      }
+    }
+    // (d): |(Me)'H_z (Me)| <= sum_ab |H_z,ab| v_a v_b, in z before the pull-back through K.
+    Ball in_z(0.0);
+    for (std::size_t a = 0; a < nz; ++a) {
+      for (std::size_t b = a; b < nz; ++b) {
+        const Ball magnitude(jets_z[static_cast<std::size_t>(i)].hess[Taylor2<Ball>::Index(a, b, nz)].MagnitudeUpper());
+        in_z += (a == b ? Ball(1.0) : Ball(2.0)) * magnitude * Ball(v[a]) * Ball(v[b]);
+      }
+    }
+    Ball best = Ball(0.5) * c_ball * Ball(t);
+    for (const Ball& other : {Ball(0.5) * coordinatewise, Ball(0.5) * in_z}) {
+      if (other.IsFinite() && other.Upper() < best.Upper()) best = other;
+    }
+    half_t.push_back(best);
   }
   const double quadratic = Up(NormUpper(half_t));
 
