@@ -180,42 +180,45 @@ std::string Number(double v) {
 }  // namespace
 }  // namespace sdp
 
+namespace sdp {
+namespace {
+
+// The two programs share R − I ⪰ 0 and the scaled Lyapunov blocks; they differ in the last
+// variable: kSlack: t in −(AᵀR + RA + sR)/‖·‖ ⪰ tI with cap·I − R ⪰ 0; kCondition: γ in γI − R ⪰ 0.
+enum class LastVariable { kSlack, kCondition };
+LmiProgram LyapunovProgram(const std::vector<Eigen::MatrixXd>& A, double shift, LastVariable last,
+                           double cap) {
+  const int n = static_cast<int>(A[0].rows());
+  const std::vector<Eigen::MatrixXd> basis = RBasis(n);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n), Z = Eigen::MatrixXd::Zero(n, n);
+  const bool slack = last == LastVariable::kSlack;
+  LmiProgram program(n);
+  std::vector<Eigen::MatrixXd> minus_basis;
+  for (const Eigen::MatrixXd& E : basis) minus_basis.push_back(-E);
+  program.AddBlock(-I, minus_basis, Z);  // R − I ⪰ 0
+  program.AddBlock(slack ? Eigen::MatrixXd(cap * I) : Z, basis,
+                   slack ? Z : Eigen::MatrixXd(-I));  // cap·I or γI − R ⪰ 0
+  for (const Eigen::MatrixXd& a : A) {  // −(AᵀR + RA + sR)/‖A + s/2‖ (− tI) ⪰ 0
+    const double scale = 1.0 / std::max((a + 0.5 * shift * I).norm(), 1e-300);
+    program.AddBlock(Z, LyapunovImages(a, shift, scale, basis), slack ? I : Z);
+  }
+  return program;
+}
+
+}  // namespace
+}  // namespace sdp
+
 LyapunovLmiSolution MaximiseLyapunovSlack(const std::vector<Eigen::MatrixXd>& A, double shift,
                                           double cap) {
   sdp::CheckSizes("MaximiseLyapunovSlack", A);
   if (!(cap > 1) || !std::isfinite(shift))
     throw PreconditionError("MaximiseLyapunovSlack: cap must be > 1");
-  const int n = static_cast<int>(A[0].rows());
-  const std::vector<Eigen::MatrixXd> basis = sdp::RBasis(n);
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n), Z = Eigen::MatrixXd::Zero(n, n);
-  sdp::LmiProgram program(n);
-  std::vector<Eigen::MatrixXd> minus_basis;
-  for (const Eigen::MatrixXd& E : basis) minus_basis.push_back(-E);
-  program.AddBlock(-I, minus_basis, Z);  // R − I ⪰ 0
-  program.AddBlock(cap * I, basis, Z);   // cap·I − R ⪰ 0
-  for (const Eigen::MatrixXd& a : A) {   // −(AᵀR + RA + sR)/‖·‖ − tI ⪰ 0
-    const double scale = 1.0 / std::max((a + 0.5 * shift * I).norm(), 1e-300);
-    program.AddBlock(Z, sdp::LyapunovImages(a, shift, scale, basis), I);
-  }
-  return program.Solve(1.0);
+  return sdp::LyapunovProgram(A, shift, sdp::LastVariable::kSlack, cap).Solve(1.0);
 }
 
 LyapunovLmiSolution MinimiseLyapunovCondition(const std::vector<Eigen::MatrixXd>& A, double shift) {
   sdp::CheckSizes("MinimiseLyapunovCondition", A);
-  const int n = static_cast<int>(A[0].rows());
-  const std::vector<Eigen::MatrixXd> basis = sdp::RBasis(n);
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n), Z = Eigen::MatrixXd::Zero(n, n);
-  sdp::LmiProgram program(n);
-  std::vector<Eigen::MatrixXd> minus_basis;
-  for (const Eigen::MatrixXd& E : basis) minus_basis.push_back(-E);
-  program.AddBlock(-I, minus_basis, Z);  // R − I ⪰ 0
-  program.AddBlock(Z, basis, -I);        // γI − R ⪰ 0
-  for (const Eigen::MatrixXd& a : A) {
-    const double scale = 1.0 / std::max((a + 0.5 * shift * I).norm(), 1e-300);
-    program.AddBlock(Z, sdp::LyapunovImages(a, shift, scale, basis), Z);
-  }
-  LyapunovLmiSolution out = program.Solve(-1.0);
-  return out;
+  return sdp::LyapunovProgram(A, shift, sdp::LastVariable::kCondition, 0.0).Solve(-1.0);
 }
 
 std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
@@ -296,8 +299,10 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
       if ((bits >> b) & 1ULL) p(spans[b]) = box.upper(spans[b]);
     return p;
   };
-  if (spans.size() < 63 && (1ULL << spans.size()) <= static_cast<unsigned long long>(options.max_vertices)) {
-    for (unsigned long long bits = 0; bits < (1ULL << spans.size()); ++bits) samples.push_back(vertex(bits));
+  if (spans.size() < 63 &&
+      (1ULL << spans.size()) <= static_cast<unsigned long long>(options.max_vertices)) {
+    for (unsigned long long bits = 0; bits < (1ULL << spans.size()); ++bits)
+      samples.push_back(vertex(bits));
   } else {
     for (int q : spans) {
       for (double end : {box.lower(q), box.upper(q)}) {
@@ -367,9 +372,10 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
       out.record.psi_changed = use_psi != psi;
     } else if (lo <= psi) {
       sdp_seconds += sdp::Seconds(started);
-      out.message = "the semidefinite program finds a common R for the " + std::to_string(samples.size()) +
-                    " sample points of the box only for psi + decay < " + sdp::Number(lo) + " (psi = " +
-                    sdp::Number(psi) + "; give certificate.psi below it)";
+      out.message = "the semidefinite program finds a common R for the " +
+                    std::to_string(samples.size()) +
+                    " sample points of the box only for psi + decay < " + sdp::Number(lo) +
+                    " (psi = " + sdp::Number(psi) + "; give certificate.psi below it)";
       break;
     }
     out.record.beta = beta;
