@@ -221,40 +221,6 @@ LyapunovLmiSolution MinimiseLyapunovCondition(const std::vector<Eigen::MatrixXd>
   return sdp::LyapunovProgram(A, shift, sdp::LastVariable::kCondition, 0.0).Solve(-1.0);
 }
 
-std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
-                                                  const std::vector<Eigen::VectorXd>& points) {
-  if (!model.robust())
-    throw PreconditionError("ClosedLoopMatricesAt: the model has no parameter box");
-  const int n = static_cast<int>(model.x.size()), m = static_cast<int>(model.u.size());
-  std::vector<GiNaC::symbol> zp = model.x;
-  zp.insert(zp.end(), model.u.begin(), model.u.end());
-  const std::vector<GiNaC::symbol> z = zp;
-  zp.insert(zp.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
-  std::vector<GiNaC::ex> jacobian;
-  for (int i = 0; i < n; ++i)
-    for (const GiNaC::symbol& s : z)
-      jacobian.push_back(model.f_uncertain[static_cast<std::size_t>(i)].diff(s));
-  const ExpressionProgram program = ExpressionProgram::Compile(jacobian, zp);
-  std::vector<double> in;
-  for (int k = 0; k < n; ++k) in.push_back(model.x_star(k));
-  for (int j = 0; j < m; ++j) in.push_back(model.u_star(j));
-  const std::size_t fixed = in.size();
-  std::vector<Eigen::MatrixXd> out;
-  std::vector<double> j(static_cast<std::size_t>(n * (n + m)));
-  for (const Eigen::VectorXd& p : points) {
-    if (p.size() != model.parameters.size())
-      throw PreconditionError("ClosedLoopMatricesAt: a point of the wrong size");
-    in.resize(fixed);
-    for (Eigen::Index q = 0; q < p.size(); ++q) in.push_back(p(q));
-    program.Evaluate(std::span<const double>(in), std::span<double>(j));
-    Eigen::MatrixXd J(n, n + m);
-    for (int i = 0; i < n; ++i)
-      for (int a = 0; a < n + m; ++a) J(i, a) = j[static_cast<std::size_t>(i * (n + m) + a)];
-    out.push_back(J.leftCols(n) - J.rightCols(m) * model.K);
-  }
-  return out;
-}
-
 bool CommonLyapunovOptions::IsValid(std::string* error) const {
   std::string problem;
   if (max_vertices < 1)
@@ -315,8 +281,8 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
   }
 
   double sdp_seconds = 0, proof_seconds = 0;
+  std::vector<Eigen::MatrixXd> A = ClosedLoopMatricesAt(model, samples);  // A_C at each sample
   for (int round = 0;; ++round) {
-    const std::vector<Eigen::MatrixXd> A = ClosedLoopMatricesAt(model, samples);
     out.record.samples = static_cast<int>(samples.size());
     out.record.rounds = round;
     // No R exists for a shift at or beyond −2α(A_v) at any sample.
@@ -410,10 +376,12 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
                   sdp::Number(out.linear.phi_upper) + " at p = (" +
                   sdp::Vector(out.linear.worst_point) + ")";
     if (round >= options.cutting_rounds) break;
-    samples.push_back(out.linear.worst_point);
+    std::vector<Eigen::VectorXd> added{out.linear.worst_point};
     if (out.linear.tightest_lower.size() == box.size()) {
-      samples.push_back(0.5 * (out.linear.tightest_lower + out.linear.tightest_upper));
+      added.push_back(0.5 * (out.linear.tightest_lower + out.linear.tightest_upper));
     }
+    for (Eigen::MatrixXd& a : ClosedLoopMatricesAt(model, added)) A.push_back(std::move(a));
+    samples.insert(samples.end(), added.begin(), added.end());
   }
   out.record.sdp_seconds = sdp_seconds;
   out.record.proof_seconds = proof_seconds;

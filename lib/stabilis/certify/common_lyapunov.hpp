@@ -58,11 +58,6 @@ LyapunovLmiSolution MaximiseLyapunovSlack(const std::vector<Eigen::MatrixXd>& A,
 // minimise γ s.t. −(A_vᵀR + RA_v + shift·R) ⪰ 0 for every v, I ⪯ R ⪯ γI. @pre as above.
 LyapunovLmiSolution MinimiseLyapunovCondition(const std::vector<Eigen::MatrixXd>& A, double shift);
 
-// A_C(p) = ∂f/∂z(z*; p)·M at each point (the robust model's Jacobian, compiled once).
-// @pre model.robust(), each point of the box's size.
-std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
-                                                  const std::vector<Eigen::VectorXd>& points);
-
 struct CommonLyapunovOptions {
   int max_vertices = 32;         // all vertices up to this many; else each parameter's two ends
                                  // (others nominal) and a seeded draw of this many vertices

@@ -21,6 +21,42 @@ constexpr int kMaxVertexParameters = 10;
 // The entry-vertex form enumerates 2^N vertices of the N entries of ∂f/∂z that vary.
 constexpr int kMaxVaryingEntries = 10;
 
+// ∂f/∂z of the robust model, row-major n × (n + m), and the variables (x, u, p) it is compiled over.
+std::vector<GiNaC::ex> RobustJacobian(const ClosedLoopModel& model) {
+  std::vector<GiNaC::symbol> z = model.x;
+  z.insert(z.end(), model.u.begin(), model.u.end());
+  std::vector<GiNaC::ex> jacobian;
+  for (const GiNaC::ex& f : model.f_uncertain)
+    for (const GiNaC::symbol& s : z) jacobian.push_back(f.diff(s));
+  return jacobian;
+}
+std::vector<GiNaC::symbol> RobustVariables(const ClosedLoopModel& model) {
+  std::vector<GiNaC::symbol> zp = model.x;
+  zp.insert(zp.end(), model.u.begin(), model.u.end());
+  zp.insert(zp.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
+  return zp;
+}
+
+// A_C(p) = J(z*; p)·M from the compiled Jacobian, z* = (x*, u*) as `z_star`.
+Eigen::MatrixXd ClosedLoopAt(const ExpressionProgram& jacobian, const ClosedLoopModel& model,
+                             const std::vector<double>& z_star, const Eigen::VectorXd& p) {
+  const int n = static_cast<int>(model.x.size()), nz = n + static_cast<int>(model.u.size());
+  std::vector<double> in = z_star;
+  for (Eigen::Index k = 0; k < p.size(); ++k) in.push_back(p(k));
+  std::vector<double> j(static_cast<std::size_t>(n * nz));
+  jacobian.Evaluate(std::span<const double>(in), std::span<double>(j));
+  Eigen::MatrixXd J(n, nz);
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < nz; ++a) J(i, a) = j[static_cast<std::size_t>(i * nz + a)];
+  return J.leftCols(n) - J.rightCols(nz - n) * model.K;
+}
+
+std::vector<double> OperatingPoint(const ClosedLoopModel& model) {
+  std::vector<double> z(model.x_star.data(), model.x_star.data() + model.x_star.size());
+  z.insert(z.end(), model.u_star.data(), model.u_star.data() + model.u_star.size());
+  return z;
+}
+
 // ∂f/∂z over (z, p) compiled once, and R's Cholesky factor: the pieces of every sub-box bound.
 // With R = LLᵀ and Ã(p) = Lᵀ A_C(p) L⁻ᵀ,
 //   W(p) = L⁻¹ S′(p) L⁻ᵀ = −(Ã(p) + Ã(p)ᵀ) − ψI,
@@ -31,13 +67,9 @@ class LinearPart {
   LinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi) : model_(model), psi_(psi) {
     n_ = static_cast<int>(model.x.size());
     m_ = static_cast<int>(model.u.size());
-    std::vector<GiNaC::symbol> zp = model.x;
-    zp.insert(zp.end(), model.u.begin(), model.u.end());
-    const std::vector<GiNaC::symbol> z = zp;
-    zp.insert(zp.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
-    std::vector<GiNaC::ex> jacobian, slopes;
-    for (int i = 0; i < n_; ++i)
-      for (const GiNaC::symbol& s : z) jacobian.push_back(model.f_uncertain[static_cast<std::size_t>(i)].diff(s));
+    const std::vector<GiNaC::symbol> zp = RobustVariables(model);
+    const std::vector<GiNaC::ex> jacobian = RobustJacobian(model);
+    std::vector<GiNaC::ex> slopes;
     k_ = model.parameters.size();
     for (const GiNaC::symbol& q : model.parameters.symbols)
       for (const GiNaC::ex& e : jacobian) slopes.push_back(e.diff(q));
@@ -53,8 +85,7 @@ class LinearPart {
     M_.resize(n_ + m_, n_);
     M_.topRows(n_).setIdentity();
     if (m_ > 0) M_.bottomRows(m_) = -model.K;
-    for (int k = 0; k < n_; ++k) z_star_.push_back(model.x_star(k));
-    for (int j = 0; j < m_; ++j) z_star_.push_back(model.u_star(j));
+    z_star_ = OperatingPoint(model);
   }
 
   // λ_min(S′(p), R) at one p.
@@ -237,16 +268,7 @@ class LinearPart {
 
   // L⁻¹ S′(p) L⁻ᵀ = −(Ã + Ãᵀ) − ψI at one p.
   Eigen::MatrixXd ScaledAt(const Eigen::VectorXd& p) const {
-    std::vector<double> in = z_star_;
-    for (Eigen::Index k = 0; k < p.size(); ++k) in.push_back(p(k));
-    const int nz = n_ + m_;
-    std::vector<double> j(static_cast<std::size_t>(n_ * nz));
-    jacobian_.Evaluate(std::span<const double>(in), std::span<double>(j));
-    Eigen::MatrixXd J(n_, nz);
-    for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < nz; ++a) J(i, a) = j[static_cast<std::size_t>(i * nz + a)];
-    const Eigen::MatrixXd A_C = J.leftCols(n_) - J.rightCols(m_) * model_.K;
-    const Eigen::MatrixXd A_t = L_t_ * A_C * L_inv_t_;
+    const Eigen::MatrixXd A_t = L_t_ * ClosedLoopAt(jacobian_, model_, z_star_, p) * L_inv_t_;
     return -(A_t + A_t.transpose()) - psi_ * Eigen::MatrixXd::Identity(n_, n_);
   }
 
@@ -401,6 +423,19 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   out.tightest_upper = worst.hi;
   out.bounded = std::isfinite(worst.lower);
   if (!out.bounded) out.detail = "an enclosure of df/dz over a parameter sub-box is unbounded";
+  return out;
+}
+
+std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
+                                                  const std::vector<Eigen::VectorXd>& points) {
+  if (!model.robust()) throw PreconditionError("ClosedLoopMatricesAt: the model has no parameter box");
+  const ExpressionProgram jacobian = ExpressionProgram::Compile(RobustJacobian(model), RobustVariables(model));
+  const std::vector<double> z_star = OperatingPoint(model);
+  std::vector<Eigen::MatrixXd> out;
+  for (const Eigen::VectorXd& p : points) {
+    if (p.size() != model.parameters.size()) throw PreconditionError("ClosedLoopMatricesAt: a point of the wrong size");
+    out.push_back(ClosedLoopAt(jacobian, model, z_star, p));
+  }
   return out;
 }
 

@@ -80,6 +80,12 @@ std::vector<RobustScalePoint> ScanRobustScale(const ClosedLoopModel& model, cons
                                               const std::vector<double>& scales,
                                               const RobustLinearOptions& linear = {256, 1e-2});
 
+// A_C(p) = ∂f/∂z(z*; p)·M at each point (the robust model's Jacobian, compiled once per call, as
+// the branch and bound evaluates it). @pre model.robust(), each point of the box's size.
+// @throws PreconditionError otherwise.
+std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
+                                                  const std::vector<Eigen::VectorXd>& points);
+
 // "VA in [6.2, 6.8], VC in [11.66, 14.26]": the box for people.
 std::string DescribeParameterBox(const ParameterBox& box);
 
