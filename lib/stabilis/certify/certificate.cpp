@@ -348,9 +348,12 @@ void CertifyRegion(const ClosedLoopModel& model, const RemainderBounder& bounder
     if (!verifier.bounded) return verifier;
     if (verifier.value > designer.value) {
       designer.detail += "; the verifier's enclosure " + Number(verifier.value) + " is larger and is used";
-      // With 2^-40 to spare: the claim must not hinge on the verifier's last bits.
-      designer.value = verifier.value * (1 + 0x1p-40);
     }
+    // With 1e-9 to spare over the verifier's, whichever bound is larger: the claim must not hinge
+    // on the verifier's enclosure widths, which move with the expressions' term order from process
+    // to process (3e-12 relative on the cart-pole, whose designer's bound, equal to the verifier's
+    // up to those digits, was refuted by a `verify` run in another process).
+    designer.value = std::max(designer.value, verifier.value * (1 + 1e-9));
     return designer;
   };
   // The certificate is for the unclipped law: no level where u* − Ke reaches an input bound.
@@ -540,10 +543,11 @@ double SecondsSince(std::chrono::steady_clock::time_point since) {
 
 // A common R from the semidefinite search (common_lyapunov.hpp), re-solved from the S it solves at
 // the nominal parameters (positive definite: the nominal point is in the box), so that the claim
-// keeps its shape A_CᵀR + RA_C + ψR = −S, and proven over the box. False with *failure set when the
-// search or the proof fails.
+// keeps its shape A_CᵀR + RA_C + ψR = −S, and proven over the box. False, with only
+// start->common_failure set, when the search or the proof fails.
 bool CommonLyapunovStart(const ClosedLoopModel& model, const CertificateOptions& options, double psi,
-                         const std::string& reason, LinearStart* start, std::string* failure) {
+                         const std::string& reason, LinearStart* start) {
+  std::string* failure = &start->common_failure;
   CommonLyapunovOptions search;
   search.psi_free = options.psi == 0.0;
   search.linear = options.robust_linear;
@@ -571,7 +575,7 @@ bool CommonLyapunovStart(const ClosedLoopModel& model, const CertificateOptions&
   start->robust_linear = std::move(proof);
   start->linear_seconds = seconds;
   start->common = found.record;
-  start->common_failure.clear();
+  failure->clear();
   return true;
 }
 
@@ -692,9 +696,7 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
   const bool linear_holds = start.robust_linear->bounded && start.robust_linear->phi_lower > 0;
   if (options.common_lyapunov == CertificateOptions::CommonSearch::kOff) return CertifyFrom(model, options, start);
   if (!linear_holds) {
-    std::string failure;
-    CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S is not proven there", &start, &failure);
-    start.common_failure = failure;
+    CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S is not proven there", &start);
     return CertifyFrom(model, options, start);
   }
   // The R of S holds on the box but may prove no region there; another R may.
@@ -704,9 +706,7 @@ Certificate CertifyClosedLoop(const ClosedLoopModel& model, const Eigen::MatrixX
     return c;
   }
   LinearStart other;
-  std::string failure;
-  if (!CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S proves no region there", &other,
-                           &failure)) {
+  if (!CommonLyapunovStart(model, options, start.base.psi, "the R of the spec's S proves no region there", &other)) {
     return c;
   }
   Certificate with_common = CertifyFrom(model, options, other);
