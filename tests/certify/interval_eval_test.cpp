@@ -108,6 +108,45 @@ TEST(IntervalEvalTest, SharesCommonSubexpressions) {
   EXPECT_EQ(program.num_outputs(), 3);
 }
 
+// GiNaC writes a sum inside a product (or under a power) with either sign, by a term order that
+// changes from process to process: −3·D⁻¹·(a sin b − b cos a) in one run, 3·D⁻¹·(b cos a − a sin b)
+// in another. Held here, both forms live in one process; they must compile to one program and
+// enclose to the same digits, or a certificate's last digits (and a level search's decisions)
+// would move from run to run.
+TEST(IntervalEvalTest, EitherSignGiNaCGivesASumCompilesToOneProgram) {
+  GiNaC::symbol a("a"), b("b"), d("d");
+  const GiNaC::ex D = GiNaC::add(GiNaC::exvector{GiNaC::ex(4), -3 * GiNaC::pow(GiNaC::cos(d), 2)}).hold();
+  const GiNaC::ex minus_D = GiNaC::add(GiNaC::exvector{GiNaC::ex(-4), 3 * GiNaC::pow(GiNaC::cos(d), 2)}).hold();
+  const GiNaC::ex S = a * GiNaC::sin(b) - b * GiNaC::cos(a);
+  const GiNaC::ex one = GiNaC::mul(GiNaC::exvector{GiNaC::ex(-3), GiNaC::power(D, -1).hold(), S}).hold();
+  const GiNaC::ex other = GiNaC::mul(GiNaC::exvector{GiNaC::ex(-3), GiNaC::power(minus_D, -1).hold(), -S}).hold();
+  const GiNaC::ex odd = GiNaC::mul(GiNaC::exvector{GiNaC::ex(3), GiNaC::power(-S, 3).hold(), GiNaC::sin(-S)}).hold();
+  const GiNaC::ex odd_other = GiNaC::mul(GiNaC::exvector{GiNaC::ex(3), GiNaC::power(S, 3).hold(), GiNaC::sin(S)}).hold();
+  ASSERT_FALSE(one.is_equal(other));
+  const GiNaC::exmap at = {{a, GiNaC::numeric(3, 10)}, {b, GiNaC::numeric(-7, 10)}, {d, GiNaC::numeric(1, 5)}};
+  ASSERT_NEAR(GiNaC::ex_to<GiNaC::numeric>((one - other).subs(at).evalf()).to_double(), 0.0, 1e-15);
+  ASSERT_NEAR(GiNaC::ex_to<GiNaC::numeric>((odd - odd_other).subs(at).evalf()).to_double(), 0.0, 1e-15);
+  const ExpressionProgram p1 = ExpressionProgram::Compile({one, odd}, {a, b, d});
+  const ExpressionProgram p2 = ExpressionProgram::Compile({other, odd_other}, {a, b, d});
+  EXPECT_EQ(p1.num_nodes(), p2.num_nodes());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> centre(-1.0, 1.0), width(0.0, 0.3);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Interval> box;
+    for (int k = 0; k < 3; ++k) {
+      const double c = centre(rng), w = width(rng);
+      box.emplace_back(c - w, c + w);
+    }
+    Interval e1[2] = {Interval(0.0), Interval(0.0)}, e2[2] = {Interval(0.0), Interval(0.0)};
+    p1.Evaluate(std::span<const Interval>(box), std::span<Interval>(e1, 2));
+    p2.Evaluate(std::span<const Interval>(box), std::span<Interval>(e2, 2));
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(e1[k].lower(), e2[k].lower()) << trial << " output " << k;
+      EXPECT_EQ(e1[k].upper(), e2[k].upper()) << trial << " output " << k;
+    }
+  }
+}
+
 TEST(IntervalEvalTest, RejectsUnknownSymbolsAndFunctions) {
   GiNaC::symbol x("x"), z("z");
   EXPECT_THROW(ExpressionProgram::Compile({x + z}, {x}), InputError);

@@ -128,6 +128,39 @@ operating_point:
   inputs: [0]
 )";
 
+// GiNaC writes a sum inside a product (or under an odd power or function) with either sign, by a
+// term order that changes from process to process. Held here, both forms live in one process;
+// the verifier must compile them to one tree, enclosing to the same digits, or its δ̄ (and with it
+// the designer's level search, which takes the larger of the two) moves from run to run.
+TEST(VerifyExpressionTree, EitherSignGiNaCGivesASumCompilesToOneTree) {
+  GiNaC::symbol a("a"), b("b"), d("d");
+  const GiNaC::ex D = GiNaC::add(GiNaC::exvector{GiNaC::ex(4), -3 * GiNaC::pow(GiNaC::cos(d), 2)}).hold();
+  const GiNaC::ex minus_D = GiNaC::add(GiNaC::exvector{GiNaC::ex(-4), 3 * GiNaC::pow(GiNaC::cos(d), 2)}).hold();
+  const GiNaC::ex S = a * GiNaC::sin(b) - b * GiNaC::cos(a);
+  const std::vector<GiNaC::ex> one = {
+      GiNaC::mul(GiNaC::exvector{GiNaC::ex(-3), GiNaC::power(D, -1).hold(), S}).hold(),
+      GiNaC::mul(GiNaC::exvector{GiNaC::ex(3), GiNaC::power(-S, 3).hold(), GiNaC::sin(-S)}).hold()};
+  const std::vector<GiNaC::ex> other = {
+      GiNaC::mul(GiNaC::exvector{GiNaC::ex(-3), GiNaC::power(minus_D, -1).hold(), -S}).hold(),
+      GiNaC::mul(GiNaC::exvector{GiNaC::ex(3), GiNaC::power(S, 3).hold(), GiNaC::sin(S)}).hold()};
+  ASSERT_FALSE(one[0].is_equal(other[0]));
+  const std::vector<GiNaC::symbol> variables = {a, b, d};
+  const ExpressionTree t1 = ExpressionTree::Compile(one, variables, {});
+  const ExpressionTree t2 = ExpressionTree::Compile(other, variables, {});
+  EXPECT_EQ(t1.num_nodes(), t2.num_nodes());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> centre(-1.0, 1.0), width(0.0, 0.3);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Ball> box;
+    for (int k = 0; k < 3; ++k) box.push_back(Ball::Around(centre(rng), width(rng)));
+    const std::vector<Ball> v1 = t1.Evaluate(box, Ball(0.0)), v2 = t2.Evaluate(box, Ball(0.0));
+    for (std::size_t k = 0; k < v1.size(); ++k) {
+      EXPECT_EQ(v1[k].Lower(), v2[k].Lower()) << trial << " output " << k;
+      EXPECT_EQ(v1[k].Upper(), v2[k].Upper()) << trial << " output " << k;
+    }
+  }
+}
+
 TEST(VerifyExpressionTree, ExactValuesAndGradientsAgreeWithGiNaC) {
   const Compiled c = CompileSpec(kRationalPlant);
   const std::vector<Rational> point = {Rational(2, 5), Rational(-7, 3), Rational(5, 11)};

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "stabilis/model/error.hpp"
+#include "stabilis/model/internal/stable_order.hpp"
 
 namespace stabilis::certify {
 
@@ -130,7 +131,101 @@ class ExpressionCompiler {
     }
   }
 
-  int Visit(const GiNaC::ex& e) {
+  // The node of e, with every sign the expression's form leaves to GiNaC taken out (see Signed).
+  int Visit(const GiNaC::ex& e) { return Materialise(VisitSigned(e)); }
+
+ private:
+  // A node and a sign: the expression is −node when `negative`. GiNaC writes a sum inside a
+  // product, or under an odd power or function, with either sign, by its process-dependent term
+  // order (−3·D⁻¹·(a − b) in one run, 3·D⁻¹·(b − a) in another). The program is built from
+  // sign-free nodes: numbers by magnitude, a sum's sign fixed by its first term in StableOrder,
+  // and a product's, an odd power's and an odd function's sign passed outwards, so that both
+  // forms give the same nodes, and every enclosure the same digits, in every process.
+  struct Signed {
+    int id = -1;
+    bool negative = false;
+  };
+
+  Signed VisitSigned(const GiNaC::ex& e) {
+    if (auto it = signed_memo_.find(e); it != signed_memo_.end()) return it->second;
+    const Signed result = BuildSigned(e);
+    signed_memo_.emplace(e, result);
+    return result;
+  }
+
+  int Negated(int id) {
+    using Op = ExpressionProgram::Op;
+    if (auto it = negated_.find(id); it != negated_.end()) return it->second;
+    const int minus_one = Plain(GiNaC::ex(-1));
+    ExpressionProgram::Node node;
+    node.op = Op::kMul;
+    const int negated = Push(node, {minus_one, id});
+    negated_.emplace(id, negated);
+    return negated;
+  }
+
+  int Materialise(const Signed& s) { return s.negative ? Negated(s.id) : s.id; }
+
+  Signed BuildSigned(const GiNaC::ex& e) {
+    using Op = ExpressionProgram::Op;
+    if (GiNaC::is_a<GiNaC::numeric>(e) && GiNaC::ex_to<GiNaC::numeric>(e).is_real()) {
+      const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(e);
+      return {Plain(GiNaC::ex(GiNaC::abs(n))), n.is_negative()};
+    }
+    if (GiNaC::is_a<GiNaC::add>(e)) {
+      std::vector<Signed> terms;
+      for (const GiNaC::ex& operand : order_.SortedOperands(e)) terms.push_back(VisitSigned(operand));
+      const bool flip = terms.front().negative;
+      std::vector<int> args;
+      for (const Signed& t : terms) args.push_back(t.negative != flip ? Negated(t.id) : t.id);
+      ExpressionProgram::Node node;
+      node.op = Op::kAdd;
+      return {Push(node, args), flip};
+    }
+    if (GiNaC::is_a<GiNaC::mul>(e)) {
+      bool negative = false;
+      std::vector<int> args;
+      for (const GiNaC::ex& operand : order_.SortedOperands(e)) {
+        const Signed factor = VisitSigned(operand);
+        negative = negative != factor.negative;
+        const ExpressionProgram::Node& n = program_.nodes_[static_cast<std::size_t>(factor.id)];
+        if (n.op == Op::kConst && n.value == 1.0 && n.enclosure.lower() == 1.0 && n.enclosure.upper() == 1.0) {
+          continue;  // a product's ±1
+        }
+        args.push_back(factor.id);
+      }
+      if (args.empty()) return {Plain(GiNaC::ex(1)), negative};
+      if (args.size() == 1) return {args[0], negative};
+      ExpressionProgram::Node node;
+      node.op = Op::kMul;
+      return {Push(node, args), negative};
+    }
+    if (GiNaC::is_a<GiNaC::power>(e) && GiNaC::is_a<GiNaC::numeric>(e.op(1)) &&
+        FitsInt(GiNaC::ex_to<GiNaC::numeric>(e.op(1)))) {
+      const Signed base = VisitSigned(e.op(0));
+      ExpressionProgram::Node node;
+      node.op = Op::kPowInt;
+      node.index = GiNaC::ex_to<GiNaC::numeric>(e.op(1)).to_int();
+      return {Push(node, {base.id}), base.negative && node.index % 2 != 0};
+    }
+    if (GiNaC::is_a<GiNaC::function>(e) && e.nops() == 1) {
+      const std::string name = GiNaC::ex_to<GiNaC::function>(e).get_name();
+      static const std::map<std::string, std::pair<Op, bool>> kSymmetric = {
+          {"sin", {Op::kSin, true}},   {"tan", {Op::kTan, true}},   {"tanh", {Op::kTanh, true}},
+          {"sinh", {Op::kSinh, true}}, {"atan", {Op::kAtan, true}}, {"cos", {Op::kCos, false}},
+          {"cosh", {Op::kCosh, false}}, {"abs", {Op::kAbs, false}}};
+      if (auto it = kSymmetric.find(name); it != kSymmetric.end()) {
+        const Signed argument = VisitSigned(e.op(0));
+        ExpressionProgram::Node node;
+        node.op = it->second.first;
+        return {Push(node, {argument.id}), it->second.second && argument.negative};
+      }
+    }
+    return {Plain(e), false};
+  }
+
+  // The node of e as GiNaC writes it (numbers, inputs, constants, the other powers and functions).
+  int Plain(const GiNaC::ex& e) {
     using Op = ExpressionProgram::Op;
     auto found = memo_.find(e);
     if (found != memo_.end()) return found->second;
@@ -150,9 +245,6 @@ class ExpressionCompiler {
       node.enclosure = Interval(OutwardRounding::Down(d, 2), OutwardRounding::Up(d, 2));
     } else if (GiNaC::is_a<GiNaC::symbol>(e)) {
       Unsupported("symbol that is not an input", e);
-    } else if (GiNaC::is_a<GiNaC::add>(e) || GiNaC::is_a<GiNaC::mul>(e)) {
-      node.op = GiNaC::is_a<GiNaC::add>(e) ? Op::kAdd : Op::kMul;
-      for (std::size_t k = 0; k < e.nops(); ++k) args.push_back(Visit(e.op(k)));
     } else if (GiNaC::is_a<GiNaC::power>(e)) {
       const GiNaC::ex base = e.op(0);
       const GiNaC::ex expo = e.op(1);
@@ -192,7 +284,6 @@ class ExpressionCompiler {
     return id;
   }
 
- private:
   int Push(ExpressionProgram::Node node, const std::vector<int>& args) {
     node.first = static_cast<int>(program_.operands_.size());
     node.count = static_cast<int>(args.size());
@@ -203,6 +294,9 @@ class ExpressionCompiler {
 
   ExpressionProgram& program_;
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> memo_;
+  std::map<GiNaC::ex, Signed, GiNaC::ex_is_less> signed_memo_;
+  std::map<int, int> negated_;
+  model::internal::StableOrder order_;
 };
 
 ExpressionProgram ExpressionProgram::Compile(const std::vector<GiNaC::ex>& outputs,

@@ -1,6 +1,7 @@
 #include "stabilis/model/tape.hpp"
 
 #include "stabilis/model/error.hpp"
+#include "stabilis/model/internal/stable_order.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -189,76 +190,9 @@ class TapeCompiler {
          GiNaC::ex_to<GiNaC::basic>(e).class_name() + ")");
   }
 
-  // GiNaC orders the operands of sums and products by hash values seeded with addresses of
-  // type information, so their order changes from one process to the next. Operands are
-  // visited in the order of a key built from names and values only, which makes the tape
-  // (and the rounding of every result) the same in every run. GiNaC may also flip the sign of
-  // a sum inside a product (4000·(5u1 − 17x) or −4000·(17x − 5u1)); the key ignores the signs of
-  // numbers, so both forms are visited in the same order, and since IEEE negation is exact
-  // they round identically.
-  std::uint64_t StableKey(const GiNaC::ex& e) {
-    auto it = key_memo_.find(e);
-    if (it != key_memo_.end()) return it->second;
-    auto mix = [](std::uint64_t h, std::uint64_t k) {
-      std::uint64_t z = h + 0x9e3779b97f4a7c15ULL + (k << 6) + (k >> 2);
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-      return z ^ (z >> 31);
-    };
-    auto text = [](const std::string& s) { return std::hash<std::string>{}(s); };
-    std::uint64_t key = 0;
-    if (GiNaC::is_a<GiNaC::symbol>(e)) {
-      auto input = input_index_.find(e);
-      key = mix(text("symbol " + Print(e)), input == input_index_.end() ? ~0ULL : input->second);
-    } else if (GiNaC::is_a<GiNaC::numeric>(e)) {
-      key = text("number " + Print(GiNaC::abs(e)));
-    } else if (GiNaC::is_a<GiNaC::constant>(e)) {
-      key = text("constant " + Print(e));
-    } else if (GiNaC::is_a<GiNaC::mul>(e)) {
-      // −x and x get one key (so do x − y and y − x): the coefficient counts by its magnitude,
-      // and not at all when that is 1.
-      std::vector<std::uint64_t> children;
-      GiNaC::numeric coefficient = 1;
-      for (std::size_t i = 0; i < e.nops(); ++i) {
-        if (GiNaC::is_a<GiNaC::numeric>(e.op(i))) {
-          coefficient *= GiNaC::ex_to<GiNaC::numeric>(e.op(i));
-        } else {
-          children.push_back(StableKey(e.op(i)));
-        }
-      }
-      if (!GiNaC::abs(coefficient).is_equal(1)) children.push_back(StableKey(coefficient));
-      if (children.size() == 1) {
-        key = children[0];
-      } else {
-        std::sort(children.begin(), children.end());
-        key = text("mul");
-        for (std::uint64_t k : children) key = mix(key, k);
-      }
-    } else {
-      const bool commutative = GiNaC::is_a<GiNaC::add>(e);
-      std::string head = GiNaC::ex_to<GiNaC::basic>(e).class_name();
-      if (GiNaC::is_a<GiNaC::function>(e)) head += " " + GiNaC::ex_to<GiNaC::function>(e).get_name();
-      std::vector<std::uint64_t> children;
-      for (std::size_t i = 0; i < e.nops(); ++i) children.push_back(StableKey(e.op(i)));
-      if (commutative) std::sort(children.begin(), children.end());
-      key = text(head);
-      for (std::uint64_t k : children) key = mix(key, k);
-    }
-    key_memo_.emplace(e, key);
-    return key;
-  }
-
-  GiNaC::exvector SortedOperands(const GiNaC::ex& e) {
-    std::vector<std::pair<std::uint64_t, GiNaC::ex>> keyed;
-    for (std::size_t i = 0; i < e.nops(); ++i) keyed.emplace_back(StableKey(e.op(i)), e.op(i));
-    std::sort(keyed.begin(), keyed.end(), [](const auto& l, const auto& r) {
-      if (l.first != r.first) return l.first < r.first;
-      return GiNaC::ex_is_less()(l.second, r.second);
-    });
-    GiNaC::exvector sorted;
-    for (auto& [key, op] : keyed) sorted.push_back(op);
-    return sorted;
-  }
+  // Operands are visited in an order that is the same in every process (see StableOrder), which
+  // makes the tape, and the rounding of every result, the same in every run.
+  GiNaC::exvector SortedOperands(const GiNaC::ex& e) { return order_.SortedOperands(e); }
 
   // Splits a product (or any other expression, as a one-factor product) into k · Π factors.
   Term Decompose(const GiNaC::ex& e) {
@@ -579,7 +513,7 @@ class TapeCompiler {
   std::uint32_t num_inputs_;
   std::map<GiNaC::ex, std::uint32_t, GiNaC::ex_is_less> input_index_;
   std::map<GiNaC::ex, Operand, GiNaC::ex_is_less> memo_;
-  std::map<GiNaC::ex, std::uint64_t, GiNaC::ex_is_less> key_memo_;
+  internal::StableOrder order_{&input_index_};
   PowerCache power_cache_;
   std::vector<TapeInstruction> code_;  // SSA: instruction i defines register num_inputs_ + i
 };
