@@ -26,8 +26,9 @@ notes: >
   certified region is a region-of-attraction estimate of the stabilised upright position, not of a
   plant that was stable already. The state bounds are the track (+-2.4 m, Barto et al.'s), the
   pole above the horizontal (+-pi/2) and rates of 2 m/s and 4 rad/s, the scales of a balancing
-  manoeuvre; only `S: scaled` reads them (S = diag(1/s_i^2), s_i half a bound's width), and the
-  certificate below uses S = I, which certifies the larger region. No disturbance class is given,
+  manoeuvre; only `S: scaled` reads them (S = diag(1/s_i^2), s_i half a bound's width). The
+  certificate below searches the shape of V (`S: optimize`): S = I and the best-conditioned R of a
+  semidefinite program at five decays, each proven, the largest certified ball kept. No disturbance class is given,
   so the ultimate bound is the point itself. The certified region is far smaller than what the law
   does (it balances a pole released at rest from 0.9 rad in simulation) and than the
   falsification level of its own R (the Tightness line): the losses are the proof's, not the
@@ -57,21 +58,21 @@ operating_point:
 controller:
   structure: full
   eigenvalues: [-2, -3, -4, -5]
-# S = I against `S: scaled` (the bounds' half-widths 2.4, pi/2, 2, 4), both with the spectrum
-# above: S = I certifies the larger ball (radius 5.68e-3 against 4.30e-3 at psi = 0.5) and its
-# level is nearer the falsification level (c/c_f 2.4e-3 against 1.5e-3). psi = 0.5 gives the
-# largest ball (5.41e-3 at 0.3, 5.25e-3 at 1, 2.71e-3 at the default psi = psi_max/2 = 2).
-# Measured with this build (after the remainder bound weighed each curvature by its own
-# coordinates' reach, which raised c 95x from 7.3e-6); problems/README.md.
+# The shape: at psi = 0.5, S = I (R with kappa 449) certifies the ball 5.68e-3 and `S: scaled`
+# 4.30e-3; `S: optimize` keeps S = I as its baseline and tries the best-conditioned R of a
+# semidefinite program at decays 0.1..0.9 of psi_max - psi: at 0.3 (kappa(R) = 145) the ball is
+# 3.07e-2, 5.4x S = I's, and the pole's reach 5.5e-2 rad (3.2 deg) against 1.9e-2. psi = 0.5 gives
+# the largest ball here too (2.73e-2 at 0.2, 2.98e-2 at 1, 1.97e-2 at the default psi_max/2 = 2).
+# Measured with this build; problems/README.md.
 certificate:
   psi: 0.5
-  S: identity
+  S: optimize
 # The classic release: the pole tilted, everything at rest, started on the boundary of the
 # certified Omega_c = {e'Re <= c}: theta0 = sqrt(0.998 c/R_theta,theta) with the design's
-# c = 6.985e-4 and R_theta,theta = 18.32, so that the report checks the certificate's level and
+# c = 0.13614 and R_theta,theta = 124.50, so that the report checks the certificate's level and
 # envelope along a run that starts where the claim is weakest. No disturbance class: one run.
 simulation:
-  x0: [0, 0.006168, 0, 0]
+  x0: [0, 0.033035, 0, 0]
   t_final: 6
   output_step: 1e-3
   monte_carlo: 1

@@ -40,6 +40,16 @@ TEST(CertificateSpec, ReadsPsiSAndTheNormForm) {
   EXPECT_FALSE(ReadCertificateSpec(Spec("")).psi);
 }
 
+// `S: optimize` (issue 21): the design searches the shape; the spec's S stays I until then.
+TEST(CertificateSpec, OptimizeLeavesTheShapeToTheDesign) {
+  const CertificateSpec c = ReadCertificateSpec(Spec("certificate: {S: optimize}\n"));
+  EXPECT_EQ(c.S_rule, CertificateSpec::SRule::kOptimize);
+  EXPECT_TRUE(c.S.isIdentity());
+  EXPECT_EQ(DescribeS(Spec("certificate: {S: optimize}\n"), Eigen::VectorXd::Zero(2), c),
+            "S searched for the largest certified ball");
+  ExpectError("certificate: {S: optimise}\n", 7, 18, "'optimize'");
+}
+
 TEST(CertificateSpec, RefusalsArePositioned) {
   ExpectError("certificate: {psi: 0}\n", 7, 20, "psi must be > 0");
   ExpectError("certificate: {S: [[1, 2], [3, 1]]}\n", 7, 18, "symmetric");

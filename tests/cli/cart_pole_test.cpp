@@ -1,17 +1,20 @@
 // problems/cart_pole.yaml end to end (issue 21, "regions for unstable open loops"): the bundled
 // cart-pole's design is certified by an interval proof and verified; its certified level keeps
-// the share of the falsification level measured when the problem was added; the shape the spec
-// picks (S = I) certifies a larger ball than `S: scaled`, as its comment says; and the spec's x0
-// starts on the boundary of the certified region, where the report checks the claim.
+// the share of the falsification level measured when the problem was added; the shape search the
+// spec asks for (`S: optimize`) certifies a ball five times S = I's, and S = I a larger one than
+// `S: scaled`; and the spec's x0 starts on the boundary of the certified region, where the report
+// checks the claim.
 //
-// The measured figures (this build, Release): c = 6.9854e-4, c_f = 0.29271, so c/c_f = 2.386e-3
-// and √(c/c_f) = 4.885e-2; ball radius 5.678e-3 with S = I against 4.304e-3 with S: scaled (before
-// the remainder bound weighed each curvature by its own coordinates' reach: c = 7.335e-6). The
-// bounds below are 0.8 × those ratios: a change that costs the certificate a fifth of its share
-// fails here. They are far below the issue's targets (c ≥ 0.25 c_f, 0.5 in radius), which the
-// present proof does not reach.
+// The measured figures (this build, Release), at the spec's psi = 0.5: S = I gives c = 6.9854e-4
+// against c_f = 0.29271 (c/c_f = 2.386e-3) and the ball 5.678e-3; `S: scaled` the ball 4.304e-3;
+// the searched shape (the best-conditioned R at decay 0.3 (psi_max - psi), kappa(R) = 145) gives
+// c = 0.13614 against c_f = 24.403 (c/c_f = 5.579e-3, in radius 7.469e-2) and the ball 3.068e-2,
+// 5.40x S = I's. The bounds below are 0.8 x those figures: a change that costs a fifth fails
+// here. They are far below the issue's targets (c >= 0.25 c_f, 0.5 in radius), which the present
+// proof does not reach.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -67,19 +70,51 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
   // Soundness (sampled): no failing level inside the certified one.
   EXPECT_LT(level, falsification);
   const double ratio = level / falsification;
-  EXPECT_GE(ratio, 0.8 * 2.386e-3) << "c/c_f = " << ratio;
-  EXPECT_GE(std::sqrt(ratio), 0.8 * 4.885e-2) << "radius ratio = " << std::sqrt(ratio);
+  EXPECT_GE(ratio, 0.8 * 5.579e-3) << "c/c_f = " << ratio;
+  EXPECT_GE(std::sqrt(ratio), 0.8 * 7.469e-2) << "radius ratio = " << std::sqrt(ratio);
+}
+
+// `S: optimize`: S = I first, every candidate recorded, the chosen one the certified candidate
+// with the largest ball, that ball the certificate's, and 5.40x S = I's (measured).
+TEST_F(CartPole, ShapeSearchCertifiesAFiveTimesLargerBallThanSEqualsI) {
+  const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("o"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  EXPECT_NE(d.out.find("shape search: 6 shapes tried"), std::string::npos) << d.out;
+  const nlohmann::json c = nlohmann::json::parse(Slurp(Path("o/design.json")))["certificate"];
+  ASSERT_TRUE(c["certified"].get<bool>());
+  const nlohmann::json& search = c["shape_search"];
+  const nlohmann::json& candidates = search["candidates"];
+  ASSERT_EQ(candidates.size(), 6u);
+  EXPECT_EQ(candidates[0]["rule"], "S = I");
+  EXPECT_EQ(candidates[0]["status"], "certified");
+  const int chosen = search["chosen"].get<int>();
+  ASSERT_GT(chosen, 0) << "S = I kept";
+  double largest = 0.0;
+  for (const nlohmann::json& k : candidates) {
+    if (k["status"] == "certified") largest = std::max(largest, k["region_radius"].get<double>());
+  }
+  const double radius = c["region"]["radius"].get<double>();
+  EXPECT_EQ(candidates[static_cast<std::size_t>(chosen)]["region_radius"].get<double>(), largest);
+  EXPECT_EQ(radius, largest);
+  EXPECT_NEAR(search["radius_gain"].get<double>(), radius / candidates[0]["region_radius"].get<double>(), 1e-12);
+  EXPECT_GE(search["radius_gain"].get<double>(), 0.8 * 5.40);
+  EXPECT_GE(radius, 0.8 * 3.068e-2);
+  // The chosen R is a plain claim to the verifier: it proves the stored R, whatever chose it.
+  const RunResult v = RunStabilis("verify --json " + Path("o/design.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
 }
 
 TEST_F(CartPole, IdentityShapeCertifiesALargerBallThanScaled) {
   std::string spec = Slurp(Problem("cart_pole.yaml"));
-  const std::string identity = "  S: identity\n";
-  const std::size_t at = spec.find(identity);
-  ASSERT_NE(at, std::string::npos) << "the spec no longer picks S = I";
-  spec.replace(at, identity.size(), "  S: scaled\n");
+  const std::string optimize = "  S: optimize\n";
+  const std::size_t at = spec.find(optimize);
+  ASSERT_NE(at, std::string::npos) << "the spec no longer searches the shape";
+  spec.replace(at, optimize.size(), "  S: identity\n");
+  const std::string identity_spec = WriteText("cart_pole_identity.yaml", spec);
+  spec.replace(at, std::string("  S: identity\n").size(), "  S: scaled\n");
   const std::string scaled_spec = WriteText("cart_pole_scaled.yaml", spec);
-  const double with_identity =
-      CartPoleCertificate(Problem("cart_pole.yaml"), Path("i"))["region"]["radius"];
+  const double with_identity = CartPoleCertificate(identity_spec, Path("i"))["region"]["radius"];
   const double with_scaled = CartPoleCertificate(scaled_spec, Path("s"))["region"]["radius"];
   ASSERT_GT(with_scaled, 0.0);
   // Measured 5.678e-3 / 4.304e-3 = 1.32 at the spec's ψ = 0.5.
@@ -96,7 +131,7 @@ TEST_F(CartPole, SimulationStartsOnTheBoundaryOfTheCertifiedRegion) {
   ASSERT_TRUE(check["checked"].get<bool>()) << check.dump();
   EXPECT_TRUE(check["initial_in_region"].get<bool>());
   EXPECT_TRUE(check["held"].get<bool>());
-  // eᵀRe/c starts at 0.9978 and only falls: the start lies on the boundary, within 1 %.
+  // eᵀRe/c starts at 0.998 and only falls: the start lies on the boundary, within 1 %.
   EXPECT_GT(check["max_region_level"].get<double>(), 0.99);
   EXPECT_LE(check["max_region_level"].get<double>(), 1.0);
 }

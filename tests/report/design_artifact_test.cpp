@@ -109,6 +109,11 @@ DesignArtifact EverySection() {
   cert.final_box = Eigen::Vector2d(0.7, 0.9);
   cert.verification = "VERIFIED (exact)";
   cert.proof = "term by term";
+  certify::ShapeSearch& search = cert.shape_search.emplace();
+  search.candidates.push_back({"S = I", 0.0, 8.5, "no_region", 0.0, 0.0, 0.0});
+  search.candidates.push_back({"SDP R", 0.25, 1.5, "certified", 4.0, 1.2, 1.5});
+  search.candidates.push_back({"SDP R, no solve", 0.5, 0.0, "", 0.0, 0.0, 0.0});
+  search.chosen = 1;
   certify::SampledCertificate& sc = a.sampled_certificate.emplace();
   sc.status = certify::SampledCertificate::Status::kNoRegion;
   sc.sample_period = 1e-3;
@@ -142,6 +147,11 @@ TEST(DesignArtifact, EverySectionReadsBackAndWritesTheSameDocument) {
   EXPECT_EQ(DesignArtifactToJson(b), written);
   // The typed fields themselves, where a slip in one of the pair would show.
   EXPECT_EQ(b.generator.version, "9.9");
+  ASSERT_TRUE(b.certificate && b.certificate->shape_search);
+  ASSERT_EQ(b.certificate->shape_search->candidates.size(), 3u);
+  EXPECT_EQ(b.certificate->shape_search->chosen, 1);
+  EXPECT_EQ(b.certificate->shape_search->candidates[1].stay_radius, 1.5);
+  EXPECT_EQ(b.certificate->shape_search->candidates[2].status, "");
   EXPECT_EQ(b.spec.title, "A title");
   EXPECT_EQ(b.spec.design_sha256, "def456");
   EXPECT_EQ(b.spec.time_unit, "min");
@@ -270,6 +280,10 @@ TEST(DesignArtifact, ABadFieldIsAnInputErrorNamingIt) {
   doc = good;
   doc["sampled_certificate"]["region"].erase("excursions");
   EXPECT_NE(ReadError(doc).find("sampled_certificate.region.excursions': missing"), std::string::npos)
+      << ReadError(doc);
+  doc = good;
+  doc["certificate"]["shape_search"]["chosen"] = 3;
+  EXPECT_NE(ReadError(doc).find("certificate.shape_search.chosen': must index a candidate"), std::string::npos)
       << ReadError(doc);
   // A region claimed without its descent (an early version-1 document) is refused, not half-checked.
   doc = good;

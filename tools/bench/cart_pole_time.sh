@@ -5,7 +5,8 @@
 # busy machine slows both alike, and the ratio cart_pole/fuel_cell is what to compare across
 # machines; the seconds are what the target is about. Also prints the cart-pole's certificate:
 # its status, level c and ball radius, the falsification level c_f and the ratios c/c_f and
-# sqrt(c/c_f) (issue 21's tightness targets: >= 0.25 and >= 0.5).
+# sqrt(c/c_f) (issue 21's tightness targets: >= 0.25 and >= 0.5), and the shape search's gain in
+# ball radius over S = I (the spec asks for `S: optimize`).
 # Usage: tools/bench/cart_pole_time.sh [BUILD_DIR] [REPEATS]   (median of REPEATS, default 7)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -42,4 +43,9 @@ if level > 0 and cf > 0:
           % (cf, ratio, "met" if ratio >= 0.25 else "MISSED", math.sqrt(ratio), "met" if math.sqrt(ratio) >= 0.5 else "MISSED"))
 else:
     print("no falsification level (no region, or the scan found no level with V' >= 0)")
+s = c.get("shape_search")
+if s:
+    base = s["candidates"][0]
+    print("shape search (S: optimize): %d shapes, chosen %d, ball %.4g against S = I's %.4g (gain %.3gx)"
+          % (len(s["candidates"]), s["chosen"], r.get("radius", 0.0), base["region_radius"], s["radius_gain"]))
 PY

@@ -30,6 +30,7 @@
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/certify/robust_record.hpp"
+#include "stabilis/certify/shape_record.hpp"
 #include "stabilis/certify/verify_certificate.hpp"
 #include "stabilis/linalg/dense.hpp"
 
@@ -103,6 +104,8 @@ struct Certificate {
   // The robust form (a model with uncertain parameters): φ is then φ_P over the box and δ̄ the
   // bound over it (robust_certificate.hpp); empty for a nominal certificate.
   std::optional<RobustRecord> robust;
+  // `certificate.S: optimize`: the shapes tried and the one chosen (shape_search.hpp).
+  std::optional<ShapeSearch> shape_search;
 
   // ‖e(t)‖² bound: μ e^(−φt) ‖e0‖² + ε (valid for e0 ∈ Ω_c).
   double Envelope(double t, double e0_squared_norm) const;

@@ -29,6 +29,8 @@ CertificateSpec ReadCertificateSpec(const model::PlantSpec& spec) {
     c.S_rule = CertificateSpec::SRule::kGiven;
     if (s.IsScalar() && s.Scalar() == "identity") {
       c.S_rule = CertificateSpec::SRule::kIdentity;
+    } else if (s.IsScalar() && s.Scalar() == "optimize") {
+      c.S_rule = CertificateSpec::SRule::kOptimize;  // searched by the design (shape_search.hpp)
     } else if (s.IsScalar() && s.Scalar() == "scaled") {
       c.S_rule = CertificateSpec::SRule::kScaled;  // resolved at the operating point
     } else if (s.IsSequence() && static_cast<int>(s.size()) == n && s[0].IsScalar()) {
@@ -47,7 +49,7 @@ CertificateSpec ReadCertificateSpec(const model::PlantSpec& spec) {
       Eigen::LLT<Eigen::MatrixXd> llt(c.S);
       if (llt.info() != Eigen::Success) throw InputError(Where(file, s), "S must be positive definite");
     } else {
-      throw InputError(Where(file, s), "S must be 'identity', 'scaled', a list of " + std::to_string(n) +
+      throw InputError(Where(file, s), "S must be 'identity', 'scaled', 'optimize', a list of " + std::to_string(n) +
                                            " diagonal entries, or " + std::to_string(n) + " rows");
     }
   }
@@ -108,6 +110,7 @@ std::string DescribeS(const model::PlantSpec& spec, const Eigen::VectorXd& x_sta
   switch (c.S_rule) {
     case CertificateSpec::SRule::kIdentity: return "S = I";
     case CertificateSpec::SRule::kGiven: return "S as given in the spec";
+    case CertificateSpec::SRule::kOptimize: return "S searched for the largest certified ball";
     case CertificateSpec::SRule::kScaled: break;
   }
   const std::vector<StateScale> scales = StateScales(spec, x_star);

@@ -20,9 +20,9 @@
 namespace stabilis::certify {
 
 struct CertificateSpec {
-  enum class SRule { kIdentity, kGiven, kScaled };
+  enum class SRule { kIdentity, kGiven, kScaled, kOptimize };  // kOptimize: shape_search.hpp
   std::optional<double> psi;
-  Eigen::MatrixXd S;  // n×n, symmetric positive definite (checked); kScaled: I until resolved
+  Eigen::MatrixXd S;  // n×n, symmetric positive definite (checked); kScaled: I until resolved; kOptimize: I
   SRule S_rule = SRule::kIdentity;
   SourcePosition S_where;  // of `S:` (the section's, or the spec's first line, without one)
   EtaForm eta_form = EtaForm::kNorm;

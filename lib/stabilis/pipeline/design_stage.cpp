@@ -12,6 +12,7 @@
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/falsification.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
+#include "stabilis/certify/shape_search.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/pipeline/point_findings.hpp"
@@ -160,7 +161,13 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
-    out.certificate = certify::CertifyClosedLoop(loop, cert_spec.S, ProvingOptions(p, d, copt, request.command));
+    if (cert_spec.S_rule == certify::CertificateSpec::SRule::kOptimize) {
+      certify::ShapeSearchResult searched =
+          certify::OptimizeCertificateShape(loop, ProvingOptions(p, d, copt, request.command));
+      out.certificate = std::move(searched.certificate);
+    } else {
+      out.certificate = certify::CertifyClosedLoop(loop, cert_spec.S, ProvingOptions(p, d, copt, request.command));
+    }
     if (out.certificate->S_rule.empty()) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
     certify::Certificate& c = *out.certificate;
     if (c.certified && std::isfinite(c.region_c) && c.region_c > 0 && c.ultimate_c < c.region_c) {
@@ -242,6 +249,7 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     out += "  guarantee: " + report::GuaranteeHeadline(*certificate, p.spec) + "\n";
     out += "  formal: " + report::FormalNumbers(*certificate) + "\n";
     if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
+    if (const std::string t = report::ShapeSearchText(*certificate); !t.empty()) out += "  shape search: " + t + "\n";
     out += "  " + certificate->message + "\n";
     if (const std::string t = report::TightnessText(*certificate); !t.empty()) out += "  tightness: " + t + "\n";
     if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
@@ -252,6 +260,7 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
     if (const std::string t = RobustTiming(*certificate); !t.empty()) out += "  robust timing: " + t + "\n";
     if (!certificate->S_rule.empty()) out += "  shape: " + certificate->S_rule + "\n";
+    if (const std::string t = report::ShapeSearchText(*certificate); !t.empty()) out += "  shape search: " + t + "\n";
   }
   if (const std::optional<certify::SampledCertificate>& s = outcome.sampled) {
     out += fmt::format("sampled certificate (zero-order hold, Ts = {:.6g} {}): {}{}\n", s->sample_period, tu,

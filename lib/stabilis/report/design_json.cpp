@@ -507,6 +507,32 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     if (c.final_box.size() != n) BadField(r.path, "certificate.region.final_box", "needs one entry per state");
   }
   if (r.Has("robust")) c.robust = RobustFromJson(r.Section("robust"));
+  if (r.Has("shape_search")) {
+    const FieldReader s = r.Section("shape_search");
+    certify::ShapeSearch search;
+    const json& candidates = s.Required("candidates");
+    if (!candidates.is_array() || candidates.empty()) {
+      BadField(s.path, s.where + "candidates", "must be a non-empty list");
+    }
+    for (const json& item : candidates) {
+      const FieldReader k{item, s.path, s.where + "candidates."};
+      certify::ShapeCandidate candidate;
+      candidate.rule = k.String("rule");
+      candidate.decay = k.Double("decay");
+      candidate.kappa = k.Double("kappa_R");
+      candidate.status = k.String("status");
+      candidate.region_c = k.Double("region_c");
+      candidate.region_radius = k.Double("region_radius");
+      candidate.stay_radius = k.Double("stay_radius");
+      search.candidates.push_back(candidate);
+    }
+    search.chosen = s.Int("chosen", 0);
+    if (search.chosen < 0 || search.chosen >= static_cast<int>(search.candidates.size())) {
+      BadField(s.path, s.where + "chosen", "must index a candidate");
+    }
+    search.radius_gain = s.Double("radius_gain");
+    c.shape_search = search;
+  }
   return c;
 }
 
@@ -708,6 +734,24 @@ json CertificateToJson(const certify::Certificate& c) {
               {"claim", kContinuousClaim}};
   if (!c.verification.empty()) out["verification"] = c.verification;
   if (c.robust) out["robust"] = RobustToJson(*c.robust);
+  if (const auto& search = c.shape_search) {
+    // Informational (the verifier proves the stored R whatever chose it); no wall times.
+    json candidates = json::array();
+    for (const certify::ShapeCandidate& k : search->candidates) {
+      candidates.push_back({{"rule", k.rule},
+                            {"decay", DoubleToJson(k.decay)},
+                            {"kappa_R", DoubleToJson(k.kappa)},
+                            {"status", k.status},
+                            {"region_c", DoubleToJson(k.region_c)},
+                            {"region_radius", DoubleToJson(k.region_radius)},
+                            {"stay_radius", DoubleToJson(k.stay_radius)}});
+    }
+    out["shape_search"] = {{"method", "S = I and the best-conditioned R of a semidefinite program (DSDP) at several decays, "
+                                      "each certified; the largest certified ball chosen"},
+                           {"candidates", candidates},
+                           {"chosen", search->chosen},
+                           {"radius_gain", DoubleToJson(search->radius_gain)}};
+  }
   return out;
 }
 

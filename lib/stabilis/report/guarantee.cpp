@@ -82,6 +82,29 @@ std::string TightnessText(const certify::Certificate& c) {
                      G(std::sqrt(c.region_c / c.falsification_c)));
 }
 
+std::string ShapeSearchText(const certify::Certificate& c) {
+  if (!c.shape_search) return "";
+  const certify::ShapeSearch& s = *c.shape_search;
+  std::string tried;
+  for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+    const certify::ShapeCandidate& x = s.candidates[k];
+    const std::string name = k == 0 ? "S = I" : fmt::format("SDP R at decay {}", G(x.decay));
+    std::string what;
+    if (x.status.empty()) {
+      what = "no R (the program did not solve)";
+    } else if (x.region_radius > 0) {
+      what = fmt::format("kappa(R) = {}, ball {}", G(x.kappa), G(x.region_radius));
+    } else {
+      what = fmt::format("kappa(R) = {}, {}", G(x.kappa), x.status);
+    }
+    tried += fmt::format("{}{}: {}{}", k ? "; " : "", name, what, static_cast<int>(k) == s.chosen ? " (chosen)" : "");
+  }
+  std::string gain = s.radius_gain > 0 ? fmt::format("; the chosen ball is {}x S = I's", G(s.radius_gain))
+                                       : std::string("; S = I certified no ball");
+  return fmt::format("{} shapes tried, each proven by the region proof and the verifier ({}){}", s.candidates.size(),
+                     tried, gain);
+}
+
 std::string RobustText(const certify::Certificate& c) {
   if (!c.robust) return "";
   const certify::RobustRecord& r = *c.robust;

@@ -31,5 +31,8 @@ std::string TightnessText(const certify::Certificate& certificate);
 // is lowest, the sub-boxes, and the margin with its limiting parameter; "" for a nominal
 // certificate.
 std::string RobustText(const certify::Certificate& certificate);
+// The shape search (`certificate.S: optimize`) in one line (plain text): the shapes tried, each
+// one's κ(R), status and ball radius, and the gain of the chosen one over S = I; "" without one.
+std::string ShapeSearchText(const certify::Certificate& certificate);
 
 }  // namespace stabilis::report

@@ -1,0 +1,66 @@
+// `certificate.S: optimize` (issue 21, "optimise the shape") on the paper's plants: the search
+// keeps S = I as its baseline and fallback, proposes R by a semidefinite program, and proves each
+// candidate; what it picks is an ordinary claim that `stabilis verify` proves from the spec, K
+// and the stored R.
+//
+// Measured (this build, Release): the paper's fuel cell at its psi = 0.1 with S = I certifies no
+// region (eta(c) >= phi c on every level); the best-conditioned R (kappa(R) = 1) at every decay
+// tried certifies the ball 379.2 Pa, the chosen one at 0.3 (psi_max - psi). The paper's
+// manipulator at psi = 0.1 certifies no region with any shape: the enclosure of f2's second
+// derivatives is unbounded above the smallest level, whatever R's shape.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/cli_test_util.hpp"
+
+namespace stabilis::testing {
+namespace {
+
+class ShapeSearch : public ScratchDirTest {
+ protected:
+  // problems/NAME.yaml with its `S: identity` replaced by `S: optimize`.
+  std::string OptimizedSpec(const std::string& name) const {
+    std::string spec = Slurp(Problem(name + ".yaml"));
+    const std::string identity = "  S: identity\n";
+    const std::size_t at = spec.find(identity);
+    EXPECT_NE(at, std::string::npos) << name << " no longer picks S = I";
+    if (at != std::string::npos) spec.replace(at, identity.size(), "  S: optimize\n");
+    return WriteText(name + "_optimize.yaml", spec);
+  }
+};
+
+TEST_F(ShapeSearch, ThePapersFuelCellIsCertifiedAtItsPsiWithASearchedShape) {
+  const std::string spec = OptimizedSpec("fuel_cell");
+  const RunResult d = RunStabilis("design " + spec + " -o " + Path("f"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  EXPECT_NE(d.out.find("S = I certified no ball"), std::string::npos) << d.out;
+  const nlohmann::json c = nlohmann::json::parse(Slurp(Path("f/design.json")))["certificate"];
+  ASSERT_TRUE(c["certified"].get<bool>()) << c["message"];
+  EXPECT_EQ(c["psi"].get<double>(), 0.1);
+  const nlohmann::json& search = c["shape_search"];
+  EXPECT_EQ(search["candidates"][0]["status"], "no_region");
+  EXPECT_GT(search["chosen"].get<int>(), 0);
+  EXPECT_EQ(search["radius_gain"].get<double>(), 0.0);
+  EXPECT_GE(c["region"]["radius"].get<double>(), 0.8 * 379.2);
+  const RunResult v = RunStabilis("verify --json " + Path("f/design.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
+}
+
+TEST_F(ShapeSearch, WithNoShapeCertifiedSEqualsIStaysAndSaysSo) {
+  const std::string spec = OptimizedSpec("manipulator");
+  const RunResult d = RunStabilis("design " + spec + " -o " + Path("m"));
+  EXPECT_EQ(d.exit_code, 1) << d.out << d.err;  // designed, not certified
+  const nlohmann::json c = nlohmann::json::parse(Slurp(Path("m/design.json")))["certificate"];
+  EXPECT_FALSE(c["certified"].get<bool>());
+  EXPECT_EQ(c["S_rule"], "S = I");
+  const nlohmann::json& search = c["shape_search"];
+  EXPECT_EQ(search["chosen"].get<int>(), 0);
+  EXPECT_EQ(search["radius_gain"].get<double>(), 0.0);
+  for (const nlohmann::json& k : search["candidates"]) EXPECT_NE(k["status"], "certified") << k.dump();
+}
+
+}  // namespace
+}  // namespace stabilis::testing
