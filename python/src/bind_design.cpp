@@ -78,12 +78,14 @@ nlohmann::json Verify(const Design& design, const Problem& problem, const std::s
 }
 
 std::shared_ptr<Design> Tune(const Problem& problem, const std::string& param, const std::string& objective) {
-  if (param != "psi" && param != "eigenvalues") {
-    throw py::value_error("param must be 'psi' or 'eigenvalues' (tune_alpha() tunes a homotopy problem's alpha), got '" +
-                          param + "'");
+  if (param != "psi" && param != "eigenvalues" && param != "region") {
+    throw py::value_error("param must be 'psi', 'region' or 'eigenvalues' (tune_alpha() tunes a homotopy problem's "
+                          "alpha), got '" + param + "'");
   }
   pipeline::TuneRequest request;
-  request.parameter = param == "psi" ? pipeline::TuneParameter::kPsi : pipeline::TuneParameter::kEigenvalues;
+  request.parameter = param == "psi"      ? pipeline::TuneParameter::kPsi
+                      : param == "region" ? pipeline::TuneParameter::kRegion
+                                          : pipeline::TuneParameter::kEigenvalues;
   if (!certify::StringToPsiObjective(objective, &request.objective)) {
     throw py::value_error("objective must be 'min_eps' or 'max_region', got '" + objective + "'");
   }

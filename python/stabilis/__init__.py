@@ -352,9 +352,11 @@ def tune(problem, param="psi", objective="min_eps"):
     """Optimises one design parameter and certifies the result (``stabilis tune``).
 
     ``param='psi'``: psi in (0, psi_max) minimising the certified epsilon (``objective=
-    'min_eps'``) or maximising the certified region (``'max_region'``); ``param='eigenvalues'``:
+    'min_eps'``) or maximising the certified region (``'max_region'``); ``param='region'``: psi
+    and the certificate's shape together for the largest certified ball (the shape search of
+    ``certificate.S: optimize`` at each psi; ``objective`` is not used); ``param='eigenvalues'``:
     the structured gains picked by NLopt. Returns a :class:`Design` whose document has a
-    ``tuning`` section (with the epsilon(psi) curve)."""
+    ``tuning`` section (with the objective's curve against psi)."""
     return _stabilis._tune(_as_problem(problem), param, objective)
 
 

@@ -10,6 +10,7 @@
 // derivatives is unbounded above the smallest level, whatever R's shape.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -60,6 +61,37 @@ TEST_F(ShapeSearch, WithNoShapeCertifiedSEqualsIStaysAndSaysSo) {
   EXPECT_EQ(search["chosen"].get<int>(), 0);
   EXPECT_EQ(search["radius_gain"].get<double>(), 0.0);
   for (const nlohmann::json& k : search["candidates"]) EXPECT_NE(k["status"], "certified") << k.dump();
+}
+
+// `tune --param region`: ψ and the shape together. On the cart-pole it finds (measured) the ball
+// 3.077e-2 at ψ = 0.704 (0.176 ψ_max), a hair above the spec's ψ = 0.5 with `S: optimize`, 3.068e-2.
+TEST_F(ShapeSearch, TuneRegionChoosesPsiAndTheShapeForTheLargestBall) {
+  const RunResult t = RunStabilis("tune " + Problem("cart_pole.yaml") + " --param region -o " + Path("t"));
+  ASSERT_EQ(t.exit_code, 0) << t.out << t.err;
+  EXPECT_NE(t.out.find("largest certified ball"), std::string::npos) << t.out;
+  const nlohmann::json doc = nlohmann::json::parse(Slurp(Path("t/design.json")));
+  const nlohmann::json& tuning = doc["tuning"];
+  EXPECT_EQ(tuning["param"], "region");
+  EXPECT_TRUE(tuning["ok"].get<bool>());
+  EXPECT_EQ(tuning["evaluations"].get<int>(), 14);
+  const double psi = tuning["psi_best"].get<double>(), psi_max = tuning["psi_max"].get<double>();
+  EXPECT_GT(psi, 0.0);
+  EXPECT_LT(psi, psi_max);
+  double best = 0.0, previous = 0.0;
+  for (const nlohmann::json& point : tuning["curve"]) {
+    EXPECT_GE(point[0].get<double>(), previous);  // sorted by psi
+    previous = point[0].get<double>();
+    best = std::max(best, point[1].get<double>());
+  }
+  EXPECT_EQ(tuning["objective_best"].get<double>(), best);
+  const nlohmann::json& c = doc["certificate"];
+  ASSERT_TRUE(c["certified"].get<bool>());
+  EXPECT_EQ(c["psi"].get<double>(), psi);
+  EXPECT_TRUE(c.contains("shape_search"));
+  EXPECT_GE(c["region"]["radius"].get<double>(), 0.8 * 3.077e-2);
+  const RunResult v = RunStabilis("verify --json " + Path("t/design.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
 }
 
 }  // namespace

@@ -208,6 +208,18 @@ def test_tune_psi_matches_cli(tmp_path):
     assert tuned.document["certificate"] == cli["certificate"]
 
 
+def test_tune_region_matches_cli(tmp_path):
+    name = "cart_pole"
+    tuned = stabilis.tune(problem_path(name), "region")
+    run_cli("tune", problem_path(name), "--param", "region", "-o", str(tmp_path))
+    with open(tmp_path / "design.json") as f:
+        cli = json.load(f)
+    assert tuned.document["tuning"] == cli["tuning"]
+    assert tuned.document["tuning"]["param"] == "region"
+    assert tuned.document["certificate"] == cli["certificate"]
+    assert cli["certificate"]["certified"]
+
+
 def test_tune_sample_period_matches_cli(tmp_path):
     name = "fuel_cell_embedded"
     tuned = stabilis.tune_sample_period(problem_path(name), points=4)

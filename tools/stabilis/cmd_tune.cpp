@@ -6,6 +6,8 @@
 //                and ψ for the largest robustness margin;
 //   psi          choose ψ ∈ (0, ψ_max) minimising the certified ε (or maximising the region),
 //                and report ε(ψ) sampled for a plot (Rubio 2018 Remark 2 is checked by it);
+//   region       choose ψ and the certificate's shape (S = I or an SDP's best-conditioned R, as
+//                `certificate.S: optimize`) together for the largest certified ball;
 //   alpha        choose α of the homotopy law (Borisevich & Schullerus eq. (13)) minimising the
 //                time λ needs to reach 1 subject to max |u_i| ≤ u_max_i (the spec's `homotopy`
 //                section), print the trade-off curve (α, time to λ = 1 or "never", max |u|) and
@@ -74,7 +76,9 @@ int RunTune(const TuneArgs& args) {
   if (args.param == "sample_period") return RunTuneSamplePeriod(args);
   const LoadedPlant p = LoadPlant(args.spec, true);
   pipeline::TuneRequest request;
-  request.parameter = args.param == "psi" ? pipeline::TuneParameter::kPsi : pipeline::TuneParameter::kEigenvalues;
+  request.parameter = args.param == "psi"      ? pipeline::TuneParameter::kPsi
+                      : args.param == "region" ? pipeline::TuneParameter::kRegion
+                                               : pipeline::TuneParameter::kEigenvalues;
   if (args.objective == "robust_margin" && args.param != "eigenvalues") {
     throw InputError({"--objective", 1, 1}, "robust_margin is an objective of --param eigenvalues (the gains and psi "
                                             "together)");
@@ -102,9 +106,9 @@ Command AddTuneCommand(CLI::App& parent) {
   auto args = std::make_shared<TuneArgs>();
   CLI::App* app = parent.add_subcommand("tune", "Optimise psi, alpha or the structured gains and write the result");
   app->add_option("SPEC", args->spec, "plant spec (YAML) with a controller section")->required();
-  app->add_option("--param", args->param, "psi | alpha | eigenvalues | sample_period")
+  app->add_option("--param", args->param, "psi | region | alpha | eigenvalues | sample_period")
       ->required()
-      ->check(CLI::IsMember({"psi", "alpha", "eigenvalues", "sample_period"}));
+      ->check(CLI::IsMember({"psi", "region", "alpha", "eigenvalues", "sample_period"}));
   app->add_option("--points", args->points, "for sample_period: periods on the trade-off curve (>= 3)");
   app->add_option("--alpha-min", args->alpha_min, "for alpha: smallest alpha tried (default: spec alpha / 100)");
   app->add_option("--alpha-max", args->alpha_max, "for alpha: largest alpha tried (default: spec alpha * 100)");

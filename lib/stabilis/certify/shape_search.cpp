@@ -2,10 +2,12 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "stabilis/certify/common_lyapunov.hpp"
+#include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
 namespace {
@@ -90,6 +92,62 @@ ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const C
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.certificate.shape_search = result.search;
   return result;
+}
+
+RegionTuningResult TuneRegion(const ClosedLoopModel& model, const CertificateOptions& search_options,
+                              const ShapeSearchOptions& shapes, int grid, int refinements) {
+  if (grid < 3 || refinements < 0) throw PreconditionError("TuneRegion: needs grid >= 3 and refinements >= 0");
+  RegionTuningResult r;
+  r.optimizer = fmt::format("log grid of {} psi in (0.02, 0.9) psi_max, then {} golden-section steps in log psi; "
+                            "at each psi the shape search (S = I and {} SDP shapes)",
+                            grid, refinements, shapes.decay_fractions.size());
+  r.psi_max = -2.0 * model.A_C.eigenvalues().real().maxCoeff();
+  if (!(r.psi_max > 0)) {
+    r.message = fmt::format("no admissible psi: the closed loop's spectral abscissa is {:.6g} >= 0",
+                            -r.psi_max / 2);
+    return r;
+  }
+  auto ball = [&](double psi) {
+    CertificateOptions o = search_options;
+    o.psi = psi;
+    const Certificate c = OptimizeCertificateShape(model, o, shapes).certificate;
+    ++r.evaluations;
+    const double radius = c.certified ? c.region_radius : 0.0;
+    r.curve.emplace_back(psi, radius);
+    return radius;
+  };
+  std::vector<double> psis, radii;
+  for (int k = 0; k < grid; ++k) {
+    psis.push_back(r.psi_max * 0.02 * std::pow(0.9 / 0.02, static_cast<double>(k) / (grid - 1)));
+    radii.push_back(ball(psis.back()));
+  }
+  const auto best = static_cast<int>(std::max_element(radii.begin(), radii.end()) - radii.begin());
+  r.psi_best = psis[static_cast<std::size_t>(best)];
+  r.radius_best = radii[static_cast<std::size_t>(best)];
+  r.interior_maximum = best > 0 && best < grid - 1;
+  if (r.radius_best > 0 && r.interior_maximum) {
+    // Golden section in log ψ on the bracket around the best grid point.
+    double a = std::log(psis[static_cast<std::size_t>(best - 1)]), b = std::log(psis[static_cast<std::size_t>(best + 1)]);
+    const double g = (std::sqrt(5.0) - 1) / 2;
+    double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    double f1 = ball(std::exp(x1)), f2 = ball(std::exp(x2));
+    for (int k = 2; k < refinements; ++k) {
+      if (f1 >= f2) {
+        b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = ball(std::exp(x1));
+      } else {
+        a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = ball(std::exp(x2));
+      }
+    }
+    for (const auto& [psi, radius] : r.curve) {
+      if (radius > r.radius_best) r.psi_best = psi, r.radius_best = radius;
+    }
+  }
+  std::sort(r.curve.begin(), r.curve.end());
+  r.ok = r.radius_best > 0;
+  r.message = r.ok ? fmt::format("the largest certified ball, {:.6g}, at psi = {:.6g} ({:.3g} psi_max)", r.radius_best,
+                                 r.psi_best, r.psi_best / r.psi_max)
+                   : "no psi of the grid certified a region with any shape tried";
+  return r;
 }
 
 }  // namespace stabilis::certify

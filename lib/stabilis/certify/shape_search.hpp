@@ -34,4 +34,23 @@ struct ShapeSearchResult {
 ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const CertificateOptions& options,
                                            const ShapeSearchOptions& search = {});
 
+// `stabilis tune --param region`: ψ and the shape together for the largest certified ball. ψ on a
+// log grid of (0, ψ_max), `grid` points from 2 % to 90 % of ψ_max, then a golden-section search
+// in log ψ between the best point's neighbours (`refinements` steps); at each ψ the ball of
+// OptimizeCertificateShape. The search runs with `search_options` as given (the caller leaves the
+// verifier out of it and certifies the result: the tune stage does).
+struct RegionTuningResult {
+  bool ok = false;           // some ψ certified a ball
+  double psi_best = 0.0;
+  double radius_best = 0.0;  // the search's ball at psi_best
+  double psi_max = 0.0;      // −2 × spectral abscissa of A_C
+  std::vector<std::pair<double, double>> curve;  // (ψ, ball radius; 0 where none), sorted by ψ
+  bool interior_maximum = false;                 // the best grid point is not an end of the grid
+  int evaluations = 0;                           // shape searches run
+  std::string optimizer;
+  std::string message;
+};
+RegionTuningResult TuneRegion(const ClosedLoopModel& model, const CertificateOptions& search_options,
+                              const ShapeSearchOptions& shapes = {}, int grid = 8, int refinements = 6);
+
 }  // namespace stabilis::certify

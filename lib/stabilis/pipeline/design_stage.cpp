@@ -128,6 +128,14 @@ design::DesignOptions DesignOptionsFor(const LoadedPlant& p) {
   return options;
 }
 
+certify::Certificate CertifyWithTheSpecsShape(const certify::ClosedLoopModel& loop, const certify::CertificateSpec& spec,
+                                              const certify::CertificateOptions& options) {
+  if (spec.S_rule == certify::CertificateSpec::SRule::kOptimize) {
+    return certify::OptimizeCertificateShape(loop, options).certificate;
+  }
+  return certify::CertifyClosedLoop(loop, spec.S, options);
+}
+
 DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) {
   const auto controller = design::ReadControllerSpec(p.spec);
   if (!controller) throw InputError({p.spec.file, 1, 1}, "the spec has no 'controller' section to design from");
@@ -161,13 +169,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
-    if (cert_spec.S_rule == certify::CertificateSpec::SRule::kOptimize) {
-      certify::ShapeSearchResult searched =
-          certify::OptimizeCertificateShape(loop, ProvingOptions(p, d, copt, request.command));
-      out.certificate = std::move(searched.certificate);
-    } else {
-      out.certificate = certify::CertifyClosedLoop(loop, cert_spec.S, ProvingOptions(p, d, copt, request.command));
-    }
+    out.certificate = CertifyWithTheSpecsShape(loop, cert_spec, ProvingOptions(p, d, copt, request.command));
     if (out.certificate->S_rule.empty()) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
     certify::Certificate& c = *out.certificate;
     if (c.certified && std::isfinite(c.region_c) && c.region_c > 0 && c.ultimate_c < c.region_c) {

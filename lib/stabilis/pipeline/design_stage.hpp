@@ -11,6 +11,7 @@
 
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/certify/sampled_certificate.hpp"
@@ -37,6 +38,11 @@ struct DesignOutcome {
   analysis::ControllabilityReport controllability;  // of the exact linearization (A, B)
   std::vector<std::string> warnings;  // DesignStageWarnings, also design.json's `warnings`
 };
+
+// The certificate of `loop` with the spec's shape: S as the spec gives it, or, for
+// `certificate.S: optimize`, the shape search's choice (certify/shape_search.hpp).
+certify::Certificate CertifyWithTheSpecsShape(const certify::ClosedLoopModel& loop, const certify::CertificateSpec& spec,
+                                              const certify::CertificateOptions& options);
 
 // What a user should be warned about in a design (one line each, in the spec's names): the
 // designer's (design::DesignWarnings: an unstable requested spectrum, a Schur-path placement and

@@ -111,9 +111,31 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     copt.psi = r.psi_best;
     // No admissible ψ: nothing was solved, so there is no certificate to write (not a
     // "numerical failure" with ψ = 0 and an empty R).
-    if (r.ok) out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
+    if (r.ok) out.certificate = CertifyWithTheSpecsShape(cl, cert_spec, ProvingOptions(p, d, copt, request.command));
+  } else if (request.parameter == TuneParameter::kRegion) {
+    BeginStage(request.progress, "tune psi and the shape for the largest certified ball");
+    certify::CertificateOptions search = copt;
+    search.estimate = false;
+    out.region = certify::TuneRegion(cl, search);
+    const certify::RegionTuningResult& r = *out.region;
+    tuning.param = "region";
+    tuning.objective = "ball_radius";
+    tuning.optimizer = r.optimizer;
+    tuning.evaluations = r.evaluations;
+    tuning.ok = r.ok;
+    tuning.psi_best = r.psi_best;
+    tuning.objective_best = r.radius_best;
+    tuning.psi_max = r.psi_max;
+    tuning.interior_minimum = r.interior_maximum;
+    tuning.curve = r.curve;
+    tuning.message = r.message;
+    if (r.psi_max > 0) {
+      BeginStage(request.progress, "certify the chosen psi and shape");
+      copt.psi = r.ok ? r.psi_best : r.psi_max / 2;
+      out.certificate = certify::OptimizeCertificateShape(cl, ProvingOptions(p, d, copt, request.command)).certificate;
+    }
   } else {
-    out.certificate = certify::CertifyClosedLoop(cl, cert_spec.S, ProvingOptions(p, d, copt, request.command));
+    out.certificate = CertifyWithTheSpecsShape(cl, cert_spec, ProvingOptions(p, d, copt, request.command));
   }
   if (out.certificate && out.certificate->S_rule.empty()) {
     out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
@@ -229,7 +251,14 @@ AlphaTuneOutcome TuneHomotopyAlpha(const homotopy::HomotopyProblem& problem, con
 std::string TuneOutcomeToText(const TuneOutcome& outcome, const std::string& spec_name) {
   const report::TuningRecord& tuning = *outcome.artifact.tuning;
   std::string out = fmt::format("tune {} of {}\n", tuning.param, spec_name);
-  if (tuning.param == "psi") {
+  if (tuning.param == "region") {
+    out += fmt::format("  largest certified ball: {:.6g} at psi = {:.6g} (psi_max = {:.6g}); {} shape searches by {}\n",
+                       tuning.objective_best, tuning.psi_best, tuning.psi_max, tuning.evaluations, tuning.optimizer);
+    out += "  " + tuning.message + "\n";
+    if (outcome.certificate) {
+      if (const std::string t = report::ShapeSearchText(*outcome.certificate); !t.empty()) out += "  at that psi: " + t + "\n";
+    }
+  } else if (tuning.param == "psi") {
     // The objective by its name: the finite-time bound ε_T (ε at the attracting level, which
     // ‖e‖² stays below after the finite time), or the region's ball radius.
     const bool region =

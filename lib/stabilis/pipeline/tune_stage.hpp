@@ -4,6 +4,10 @@
 //   kPsi          ψ ∈ (0, ψ_max) minimising the certified ε or maximising the region
 //                 (certify::TunePsi, searching with the interval proof alone), then the chosen ψ
 //                 certified with the estimate too; ε(ψ) sampled for a plot (Rubio 2018 Remark 2);
+//   kRegion       ψ and the certificate's shape together for the largest certified ball
+//                 (certify::TuneRegion, the shape search of `certificate.S: optimize` at each ψ,
+//                 designer's proofs alone), then the chosen ψ's shape search certified with the
+//                 verifier; the ball against ψ for a plot;
 //   kEigenvalues  the structured gains picked by NLopt (design::DesignMode::kPick) with the
 //                 spec's `controller.pick` options, or the defaults over the spec's mask; with
 //                 robust_margin (a spec with ranges) then the gains and ψ for the largest
@@ -21,6 +25,7 @@
 #include "stabilis/certify/certificate.hpp"
 #include "stabilis/certify/psi_tuning.hpp"
 #include "stabilis/certify/sampled_certificate.hpp"
+#include "stabilis/certify/shape_search.hpp"
 #include "stabilis/design/designer.hpp"
 #include "stabilis/homotopy/alpha_tuning.hpp"
 #include "stabilis/homotopy/homotopy_problem.hpp"
@@ -30,7 +35,7 @@
 
 namespace stabilis::pipeline {
 
-enum class TuneParameter { kPsi, kEigenvalues };
+enum class TuneParameter { kPsi, kEigenvalues, kRegion };
 
 struct TuneRequest {
   TuneParameter parameter = TuneParameter::kPsi;
@@ -49,6 +54,7 @@ struct TuneOutcome {
   // then has no `certificate` section, and `tuning.message` says why.
   std::optional<certify::Certificate> certificate;
   std::optional<certify::PsiTuningResult> psi;  // kPsi
+  std::optional<certify::RegionTuningResult> region;  // kRegion
   std::optional<certify::SampledCertificate> sampled;  // controller.sample_period > 0
   report::DesignArtifact artifact;  // design.json, its `tuning` section included
   // The design met its request and the certificate holds (proven by the verifier).

@@ -608,7 +608,7 @@ TuningRecord TuningFromJson(const FieldReader& r) {
     t.bounds_respected = r.Bool("bounds_respected");
     return t;
   }
-  if (t.param != "psi") BadField(r.path, "tuning.param", "unknown value '" + t.param + "'");
+  if (t.param != "psi" && t.param != "region") BadField(r.path, "tuning.param", "unknown value '" + t.param + "'");
   t.ok = r.Bool("ok");
   t.psi_best = r.Double("psi_best");
   t.objective_best = r.Double("objective_best");
