@@ -6,7 +6,8 @@
 #   fuel cell   the bundled fuel_cell_robust.yaml's plant with its certified pick replaced by the
 #               gains it picks (so that every k designs the same K), 2 % tolerances on the first k
 #               of Tm, VA, VC, Rm, Ac, Nm, Fm, Pop;
-#   manipulator manipulator_embedded.yaml with 20 % on the first k of J1, J2, J3, m1, m2, m3, l1, g.
+#   manipulator manipulator_embedded.yaml with 20 % on the first k of J1, J2, J3, m1, m2, m3, l1, g;
+#   mass_chain  tools/bench/specs/mass_chain.yaml (12 parameters) with 2 % on the first k = 1..12.
 # Each row: k, the sub-boxes of the designer's bound, the certificate's status, the time with ranges,
 # the nominal time and their ratio.
 # Usage: tools/bench/robust_time.sh [BUILD_DIR] [REPEATS]
@@ -72,5 +73,14 @@ mnames=(J1 J2 J3 m1 m2 m3 l1 g)
 for k in 1 2 4 8; do
   with_ranges "$here/problems/manipulator_embedded.yaml" "$work/m_$k.yaml" "20%" "${mnames[@]:0:$k}"
   report manipulator "$k" "$work/m_$k.yaml" "$m_nominal"
+done
+# 12 uncertain parameters: the three-cart chain (tools/bench/specs/mass_chain.yaml), 2 % on the
+# first k of its masses, springs, dampers and hardening coefficients.
+chain="$here/tools/bench/specs/mass_chain.yaml"
+c_nominal=$(best "$bin" design "$chain" -o "$work/out")
+cnames=(m1 m2 m3 k1 k2 k3 c1 c2 c3 kn1 kn2 kn3)
+for k in 1 2 4 8 12; do
+  with_ranges "$chain" "$work/c_$k.yaml" "2%" "${cnames[@]:0:$k}"
+  report mass_chain "$k" "$work/c_$k.yaml" "$c_nominal"
 done
 echo "target: manipulator with 8 uncertain parameters <= 10 s for the whole design process"

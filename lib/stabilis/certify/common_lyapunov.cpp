@@ -84,7 +84,7 @@ class LmiProgram {
     if (ok) ok = DSDPSetDualObjective(dsdp, vars_, sign) == 0;
     if (ok) {
       DSDPSetStandardMonitor(dsdp, 0);
-      DSDPSetGapTolerance(dsdp, 1e-8);
+      DSDPSetGapTolerance(dsdp, 1e-6);
       DSDPSetMaxIts(dsdp, 300);
       ok = DSDPSetup(dsdp) == 0 && DSDPSolve(dsdp) == 0;
     }
@@ -282,6 +282,9 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
 
   double sdp_seconds = 0, proof_seconds = 0;
   std::vector<Eigen::MatrixXd> A = ClosedLoopMatricesAt(model, samples);  // A_C at each sample
+  // A round only adds samples, so a shift infeasible in one round stays so in the next, and the
+  // last round's feasible shift, when it still is, is within the bisection's resolution of s_max.
+  double previous_lo = 0.0, previous_hi = sdp::kInf;
   for (int round = 0;; ++round) {
     out.record.samples = static_cast<int>(samples.size());
     out.record.rounds = round;
@@ -301,7 +304,7 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
       const LyapunovLmiSolution s = MaximiseLyapunovSlack(A, shift, options.max_condition);
       return s.solved && s.objective > 1e-9;
     };
-    double lo = 0.0, hi = cap;  // feasible below lo (0: not yet known), infeasible at hi
+    double lo = 0.0, hi = std::min(cap, previous_hi);  // feasible below lo (0: not yet known), infeasible at hi
     if (!(cap > 0)) {
       out.message =
           "A_C(p) at p = (" + sdp::Vector(samples[static_cast<std::size_t>(worst_sample)]) +
@@ -316,18 +319,25 @@ CommonLyapunovResult SearchCommonLyapunov(const ClosedLoopModel& model, double p
                     sdp::Number(cap) + " is needed)";
       break;
     }
-    if (!feasible(std::numeric_limits<double>::min())) {
+    if (previous_lo > 0 && previous_lo < hi && feasible(previous_lo)) {
+      lo = previous_lo;  // still feasible: s_max is in [lo, hi], as narrow as the last bisection left it
+    } else if (!feasible(std::numeric_limits<double>::min())) {
       sdp_seconds += sdp::Seconds(started);
       out.message = "the semidefinite program finds no common R with condition number <= " +
                     sdp::Number(options.max_condition) + " for the " +
                     std::to_string(samples.size()) + " sample points of the box, at any shift";
       break;
     }
-    for (int step = 0; step < options.bisection_steps; ++step) {
-      const double mid = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
-      (feasible(mid) ? lo : hi) = mid;
+    if (lo == 0.0) {
+      if (previous_lo > 0 && previous_lo < hi) hi = previous_lo;  // refuted just above
+      for (int step = 0; step < options.bisection_steps; ++step) {
+        const double mid = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
+        (feasible(mid) ? lo : hi) = mid;
+      }
     }
     if (!(lo > 0)) lo = std::numeric_limits<double>::min();
+    previous_lo = lo;
+    previous_hi = hi;
     out.record.shift_max = lo;
     double use_psi = psi, beta = options.decay_fraction * (lo - psi);
     if (options.psi_free) {

@@ -76,6 +76,9 @@ ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const C
       // The proof decides; the optimised estimate of δ̄ (its fallback, and most of a certification's
       // time) is left to S = I, whose certificate stays when no candidate proves a region.
       o.estimate = false;
+      // The candidate is this R or nothing: S = I's certificate has had the common-R search of a
+      // robust model already, and a search here would replace the R the rule names.
+      o.common_lyapunov = CertificateOptions::CommonSearch::kOff;
       Certificate c = CertifyClosedLoop(model, S, o);
       c.S_rule = rule;
       result.search.candidates.push_back(Summary(c, rule, decay));

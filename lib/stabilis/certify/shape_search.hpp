@@ -9,7 +9,11 @@
 // S′ = −(A_CᵀR + RA_C + ψR) ⪰ βR: the certificate re-solves R from S′ and proves its region by the
 // usual interval proof and independent verifier. The SDP proposes; the proof decides. The chosen
 // candidate is the certified one with the largest ball radius (any certified one beats any other
-// status; with none certified, S = I stays).
+// status; with none certified, S = I stays). Candidates are proven without the optimised estimate
+// of δ̄ (the estimate only ever gives an uncertified fallback, and is most of a certification's
+// time; S = I keeps it). For a model with parameter ranges the SDP sees A_C at the nominal
+// parameters only; each candidate is then proven over the box like any R (and S = I's certificate
+// has had the common-R search of common_lyapunov.hpp, which candidates do not repeat).
 #pragma once
 
 #include <string>
