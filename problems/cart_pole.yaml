@@ -61,7 +61,7 @@ controller:
 # The shape: at psi = 0.5, S = I (R with kappa 449) certifies the ball 5.68e-3 and `S: scaled`
 # 4.30e-3; `S: optimize` keeps S = I as its baseline and tries the best-conditioned R of a
 # semidefinite program at decays 0.1..0.9 of psi_max - psi: at 0.3 (kappa(R) = 145) the ball is
-# 3.07e-2, 5.4x S = I's, and the pole's reach 5.5e-2 rad (3.2 deg) against 1.9e-2. psi = 0.5 gives
+# 3.09e-2, 5.4x S = I's, and the pole's reach 5.5e-2 rad (3.2 deg) against 1.9e-2. psi = 0.5 gives
 # the largest ball here too (2.73e-2 at 0.2, 2.98e-2 at 1, 1.97e-2 at the default psi_max/2 = 2).
 # Measured with this build; problems/README.md.
 certificate:
@@ -69,10 +69,10 @@ certificate:
   S: optimize
 # The classic release: the pole tilted, everything at rest, started on the boundary of the
 # certified Omega_c = {e'Re <= c}: theta0 = sqrt(0.998 c/R_theta,theta) with the design's
-# c = 0.13614 and R_theta,theta = 124.50, so that the report checks the certificate's level and
+# c = 0.13781 and R_theta,theta = 124.52, so that the report checks the certificate's level and
 # envelope along a run that starts where the claim is weakest. No disturbance class: one run.
 simulation:
-  x0: [0, 0.033035, 0, 0]
+  x0: [0, 0.033234, 0, 0]
   t_final: 6
   output_step: 1e-3
   monte_carlo: 1

@@ -8,8 +8,8 @@
 // The measured figures (this build, Release), at the spec's psi = 0.5: S = I gives c = 6.9854e-4
 // against c_f = 0.29271 (c/c_f = 2.386e-3) and the ball 5.678e-3; `S: scaled` the ball 4.304e-3;
 // the searched shape (the best-conditioned R at decay 0.3 (psi_max - psi), kappa(R) = 145) gives
-// c = 0.13614 against c_f = 24.403 (c/c_f = 5.579e-3, in radius 7.469e-2) and the ball 3.068e-2,
-// 5.40x S = I's. The bounds below are 0.8 x those figures: a change that costs a fifth fails
+// c = 0.13781 against c_f = 24.544 (c/c_f = 5.615e-3, in radius 7.493e-2) and the ball 3.086e-2,
+// 5.44x S = I's. The bounds below are 0.8 x those figures: a change that costs a fifth fails
 // here. They are far below the targets (c >= 0.25 c_f, 0.5 in radius), which the present
 // proof does not reach.
 #include <gtest/gtest.h>
@@ -70,12 +70,12 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
   // Soundness (sampled): no failing level inside the certified one.
   EXPECT_LT(level, falsification);
   const double ratio = level / falsification;
-  EXPECT_GE(ratio, 0.8 * 5.579e-3) << "c/c_f = " << ratio;
-  EXPECT_GE(std::sqrt(ratio), 0.8 * 7.469e-2) << "radius ratio = " << std::sqrt(ratio);
+  EXPECT_GE(ratio, 0.8 * 5.615e-3) << "c/c_f = " << ratio;
+  EXPECT_GE(std::sqrt(ratio), 0.8 * 7.493e-2) << "radius ratio = " << std::sqrt(ratio);
 }
 
 // `S: optimize`: S = I first, every candidate recorded, the chosen one the certified candidate
-// with the largest ball, that ball the certificate's, and 5.40x S = I's (measured).
+// with the largest ball, that ball the certificate's, and 5.44x S = I's (measured).
 TEST_F(CartPole, ShapeSearchCertifiesAFiveTimesLargerBallThanSEqualsI) {
   const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("o"));
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
@@ -97,8 +97,8 @@ TEST_F(CartPole, ShapeSearchCertifiesAFiveTimesLargerBallThanSEqualsI) {
   EXPECT_EQ(candidates[static_cast<std::size_t>(chosen)]["region_radius"].get<double>(), largest);
   EXPECT_EQ(radius, largest);
   EXPECT_NEAR(search["radius_gain"].get<double>(), radius / candidates[0]["region_radius"].get<double>(), 1e-12);
-  EXPECT_GE(search["radius_gain"].get<double>(), 0.8 * 5.40);
-  EXPECT_GE(radius, 0.8 * 3.068e-2);
+  EXPECT_GE(search["radius_gain"].get<double>(), 0.8 * 5.44);
+  EXPECT_GE(radius, 0.8 * 3.086e-2);
   // The chosen R is a plain claim to the verifier: it proves the stored R, whatever chose it.
   const RunResult v = RunStabilis("verify --json " + Path("o/design.json"));
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;

@@ -64,7 +64,8 @@ TEST_F(ShapeSearch, WithNoShapeCertifiedSEqualsIStaysAndSaysSo) {
 }
 
 // `tune --param region`: ψ and the shape together. On the cart-pole it finds (measured) the ball
-// 3.077e-2 at ψ = 0.704 (0.176 ψ_max), a hair above the spec's ψ = 0.5 with `S: optimize`, 3.068e-2.
+// 3.077e-2 at ψ = 0.704 (0.176 ψ_max); the spec's ψ = 0.5 with `S: optimize` gives 3.086e-2, which
+// the grid and the golden section between its points do not land on (the ball is flat in ψ there).
 TEST_F(ShapeSearch, TuneRegionChoosesPsiAndTheShapeForTheLargestBall) {
   const RunResult t = RunStabilis("tune " + Problem("cart_pole.yaml") + " --param region -o " + Path("t"));
   ASSERT_EQ(t.exit_code, 0) << t.out << t.err;
