@@ -237,10 +237,10 @@ TEST(RobustVerify, ACorrectRobustClaimIsVerifiedByTheJacobianVerticesOnOneBox) {
   }
 }
 
-TEST(RobustVerify, EntriesThatMoveTogetherNeedTheSubdivisionAndRunOutOfASmallBudget) {
-  // a moves A(1,1) and A(2,2) together: the box of the entries (which forgets that) holds
-  // closed loops no p gives, so a claim close to the vertex minimum needs sub-boxes. λ_min(N(p)) is
-  // still concave in (a, b) (N is affine in them), so the vertex minimum is the infimum.
+TEST(RobustVerify, EntriesThatMoveTogetherAreProvenOnOneBoxByTheCentredForm) {
+  // a moves A(1,1) and A(2,2) together: the box of the entries (which forgets that) holds closed
+  // loops no p gives. N is affine in (a, b), so the centred form's deviation is 0 and its vertex
+  // test is exact: a claim 1e-4 below the vertex minimum is proven on the whole box at once.
   const model::PlantSpec spec =
       model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB, "", "", " + a*x2/2"), "pair.yaml");
   const RobustPair pair;
@@ -248,14 +248,34 @@ TEST(RobustVerify, EntriesThatMoveTogetherNeedTheSubdivisionAndRunOutOfASmallBud
   const double phi_star = RobustPhiStar(spec, pair.K, probe.certificate->R, pair.psi,
                                         {{"a", {0.6, 1.4}}, {"b", {0.7, 1.3}}});
   ASSERT_GT(phi_star, 0);
-  const DesignClaim loose = RobustClaimFor(spec, pair.K, pair.psi, 0.9 * phi_star, 0.05);
   const DesignClaim tight = RobustClaimFor(spec, pair.K, pair.psi, (1 - 1e-4) * phi_star, 0.05);
+  VerifyOptions one_box;
+  one_box.robust_max_boxes = 1;
+  const DesignVerification v = VerifyDesign(spec, tight, one_box);
+  EXPECT_TRUE(v.report.verified()) << v.report.FullReport();
+  EXPECT_EQ(v.robust_boxes, 1);
+}
+
+TEST(RobustVerify, ANonlinearDependenceNeedsTheSubdivisionAndRunsOutOfASmallBudget) {
+  // a enters as a^3: the centred form's deviation is second order in the box's width, not 0, so a
+  // claim 1e-3 below the smallest λ_min(S'(p), R) found on a 41 x 41 grid needs sub-boxes.
+  const model::PlantSpec spec = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB, "", "^3"), "pair.yaml");
+  const RobustPair pair;
+  const DesignClaim probe = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
+  double phi_grid = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= 40; ++i) {
+    for (int j = 0; j <= 40; ++j) {
+      const std::map<std::string, double> p = {{"a", 0.6 + 0.8 * i / 40.0}, {"b", 0.7 + 0.6 * j / 40.0}};
+      phi_grid = std::min(phi_grid, RobustPhiAt(RobustClosedLoop(spec, p, pair.K), probe.certificate->R, pair.psi));
+    }
+  }
+  ASSERT_GT(phi_grid, 0);
+  const DesignClaim tight = RobustClaimFor(spec, pair.K, pair.psi, (1 - 1e-3) * phi_grid, 0.05);
   const DesignVerification v = VerifyDesign(spec, tight);
   EXPECT_TRUE(v.report.verified()) << v.report.FullReport();
   ASSERT_TRUE(v.robust_boxes.has_value());
   EXPECT_GT(*v.robust_boxes, 1);
-  EXPECT_GE(*v.robust_boxes, *VerifyDesign(spec, loose).robust_boxes);
-  ::testing::Test::RecordProperty("robust_boxes_at_1e-4", *v.robust_boxes);
+  ::testing::Test::RecordProperty("robust_boxes_at_1e-3", *v.robust_boxes);
   VerifyOptions small;
   small.robust_max_boxes = 1;
   const DesignVerification w = VerifyDesign(spec, tight, small);

@@ -589,12 +589,6 @@ Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& 
   const std::string warning = base.message;
   const RemainderBounder bounder(model, base.R);
   double margin = options.relative_margin;
-  // φ over the box is claimed below the designer's bound by this much (relative). The designer's
-  // bound can be as sharp as the minimum itself (attained at a vertex of the box), where N(p) =
-  // S′(p) − φR is singular and no subdivision of the verifier's proves N ≻ 0: when the verifier
-  // leaves the robust linear part unproven, the claim steps down this ladder before the margins grow.
-  static constexpr double kRobustPhiBackoff[] = {1e-6, 1e-3, 1e-2, 5e-2};
-  std::size_t backoff = 0;
   Certificate c;
   for (int attempt = 0;; ++attempt) {
     c = base;
@@ -602,7 +596,7 @@ Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& 
     if (robust_linear) {
       c.robust = RobustRecord{model.parameters, c.phi, *robust_linear, bounder.ResidualNormUpper(),
                               linear_seconds, common, std::nullopt};
-      const double phi_robust = robust_linear->phi_lower * (1 - std::max(margin, kRobustPhiBackoff[backoff]));
+      const double phi_robust = robust_linear->phi_lower * (1 - std::max(margin, 1e-6));
       if (!robust_linear->bounded || !(phi_robust > 0)) {
         c.status = Certificate::Status::kNoRegion;
         c.certified = false;
@@ -648,12 +642,6 @@ Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& 
                                    report.first_failure_stage == verify::Stage::kInput);
       if (!linear_refuted || attempt + 1 >= options.prove_attempts || margin * 1000 >= 0.1) return c;
       margin *= 1000;
-      continue;
-    }
-    if (robust_linear && report.verdict == verify::VerificationReport::Verdict::kNotProven &&
-        report.first_failure_stage == verify::Stage::kLinear && backoff + 1 < std::size(kRobustPhiBackoff)) {
-      ++backoff;
-      --attempt;  // a step down the ladder is not one of the prove_attempts
       continue;
     }
     // A document that disagrees with its spec is not a matter of margins.

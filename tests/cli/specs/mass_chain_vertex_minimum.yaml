@@ -1,7 +1,7 @@
 # tools/bench/specs/mass_chain.yaml with 2 % on m1, m2, m3 and k1: the designer's bound of phi over
 # the box is the minimum itself, at the vertex (m1, m2, m3, k1) = (1.02, 0.816, 0.612, 3.92), where
-# S'(p) - phi R is singular, and the verifier cannot prove a claim there by any subdivision. Claimed
-# 1 % below it, it verifies (tests/cli/robust_claim_test.cpp).
+# S'(p) - phi R is singular; the verifier's centred form proves the claim 1e-6 below it, where its
+# first-order forms could not (tests/cli/robust_claim_test.cpp).
 stabilis: 1
 name: mass_chain_vertex_minimum
 title: Three carts on hardening springs, full state feedback

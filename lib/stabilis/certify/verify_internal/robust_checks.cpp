@@ -137,6 +137,124 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
   return true;
 }
 
+// The centred (mean-value) form of N over the sub-box Q = [lo, hi], p_c its exact midpoint,
+// t = p − p_c with |t_k| ≤ h_k: N(p) − N(p_c) = Σ_k t_k ∫₀¹ ∂N/∂p_k(p_c + s t) ds, and every ∂N/∂p_k
+// on Q lies in the box D_k(Q) of its ball enclosure (convex, so the integral does too). Writing
+// that integral as D_k(p_c) + Δ_k, |Δ_k| ≤ |D_k(Q) − D_k(p_c)| entrywise,
+//   N(p) = [N(p_c) + Σ_k t_k D_k(p_c)] + Σ_k t_k Δ_k,   ‖Σ_k t_k Δ_k‖₂ ≤ E = Σ_k h_k ‖ |Δ_k| ‖_F.
+// The bracket is affine in t and the positive definite matrices are a convex cone, so when
+// bracket − E·I passes Rump's criterion at every vertex t ∈ {±h}^q, N(p) ≻ 0 on all of Q. The
+// loss E is second order in the box's width (Δ_k is first order), against the first order of the
+// enclosure of N(Q) entry by entry: the designer's centred form (robust_certificate.cpp), by the
+// verifier's own jets. D_k = −(∂A_Cᵀ/∂p_k R + R ∂A_C/∂p_k), ∂A_C/∂p_k = ∂J_x/∂p_k − ∂J_u/∂p_k K from
+// second-order jets of f in (z, p), z at the stored point. Up to kMaxCentredParameters varying
+// parameters (2^q vertices).
+constexpr std::size_t kMaxCentredParameters = 10;
+
+// ∂A_C/∂p_k (n × n ball matrices, one per parameter) from jets of f in (z, p) over the balls `p`.
+std::vector<BallMatrix> ClosedLoopSlopes(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const std::vector<Ball>& p) {
+  const std::size_t nz = loop.z_star.size(), q = p.size(), d = nz + q, packed = d * (d + 1) / 2;
+  const std::size_t n = nz - static_cast<std::size_t>(K.rows());
+  const Ball zero(0.0);
+  std::vector<Taylor2<Ball>> v;
+  for (std::size_t k = 0; k < nz; ++k) {
+    Taylor2<Ball> t{loop.z_star[k].ball(), std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
+    t.grad[k] = Ball(1.0);
+    v.push_back(std::move(t));
+  }
+  for (std::size_t k = 0; k < q; ++k) {
+    Taylor2<Ball> t{p[k], std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
+    t.grad[nz + k] = Ball(1.0);
+    v.push_back(std::move(t));
+  }
+  const Taylor2<Ball> like{zero, std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
+  const std::vector<Taylor2<Ball>> rows = loop.f_uncertain.Evaluate(v, like);
+  std::vector<BallMatrix> slopes(q, BallMatrix(n, std::vector<Ball>(n, zero)));
+  for (std::size_t k = 0; k < q; ++k) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t a = 0; a < n; ++a) {
+        Ball entry = rows[i].hess[Taylor2<Ball>::Index(a, nz + k, d)];
+        for (Eigen::Index j = 0; j < K.rows(); ++j) {
+          const double gain = K(j, static_cast<Eigen::Index>(a));
+          if (gain != 0) entry -= rows[i].hess[Taylor2<Ball>::Index(n + static_cast<std::size_t>(j), nz + k, d)] * Ball(gain);
+        }
+        slopes[k][i][a] = std::move(entry);
+      }
+    }
+  }
+  return slopes;
+}
+
+// −(dAᵀR + R dA) in ball arithmetic.
+BallMatrix LyapunovSlope(const BallMatrix& dA, const Eigen::MatrixXd& R) {
+  const std::size_t n = dA.size();
+  BallMatrix D(n, std::vector<Ball>(n, Ball(0.0)));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      Ball s(0.0);
+      for (std::size_t r = 0; r < n; ++r) {
+        s += dA[r][i] * Ball(R(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j)));
+        s += Ball(R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(r))) * dA[r][j];
+      }
+      D[i][j] = -s;
+    }
+  }
+  return D;
+}
+
+bool ProveByCentredForm(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const ClaimedCertificate& c,
+                        const std::vector<Rational>& lo, const std::vector<Rational>& hi) {
+  const std::size_t q = lo.size();
+  std::vector<std::size_t> spans;
+  std::vector<Ball> centre, box, half;
+  for (std::size_t k = 0; k < q; ++k) {
+    centre.emplace_back((lo[k] + hi[k]) * Rational(1, 2));
+    box.push_back(Ball::Union(Ball(lo[k]), Ball(hi[k])));
+    half.emplace_back((hi[k] - lo[k]) * Rational(1, 2));
+    if (!(hi[k] - lo[k]).IsZero()) spans.push_back(k);
+  }
+  if (spans.empty() || spans.size() > kMaxCentredParameters) return false;
+  const std::vector<BallMatrix> at_centre = ClosedLoopSlopes(loop, K, centre), over_box = ClosedLoopSlopes(loop, K, box);
+  const std::size_t n = static_cast<std::size_t>(c.R.rows());
+  std::vector<BallMatrix> D;
+  Ball spread(0.0);  // E, rounded up by the ball operations
+  for (std::size_t k : spans) {
+    D.push_back(LyapunovSlope(at_centre[k], c.R));
+    // |Δ_k| ≤ |dA(Q) − dA(p_c)|ᵀ|R| + |R||dA(Q) − dA(p_c)| entrywise; its Frobenius norm.
+    BallMatrix deviation(n, std::vector<Ball>(n, Ball(0.0)));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t a = 0; a < n; ++a) deviation[i][a] = Ball((over_box[k][i][a] - at_centre[k][i][a]).MagnitudeUpper());
+    Ball frobenius_squared(0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        Ball s(0.0);
+        for (std::size_t r = 0; r < n; ++r) {
+          s += deviation[r][i] * Ball(std::abs(c.R(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j))));
+          s += Ball(std::abs(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(r)))) * deviation[r][j];
+        }
+        const double magnitude = s.MagnitudeUpper();
+        if (!std::isfinite(magnitude)) return false;
+        frobenius_squared += Ball(magnitude) * Ball(magnitude);
+      }
+    }
+    spread += Sqrt(Ball(frobenius_squared.Upper())) * half[k];
+  }
+  const double shift = spread.Upper();
+  if (!std::isfinite(shift)) return false;
+  BallMatrix base = RobustNFromJacobian(EncloseRobustJacobian(loop, centre), K, c);
+  for (std::size_t i = 0; i < n; ++i) base[i][i] -= Ball(shift);
+  for (unsigned long v = 0; v < (1ul << spans.size()); ++v) {
+    BallMatrix N = base;
+    for (std::size_t s = 0; s < spans.size(); ++s) {
+      const Ball t = (v >> s) & 1ul ? half[spans[s]] : -half[spans[s]];
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < n; ++j) N[i][j] += t * D[s][i][j];
+    }
+    if (!ProveBallMatrixPositive(N).proven()) return false;
+  }
+  return true;
+}
+
 // The smallest eigenvalue of N's midpoint (floating point: an ordering, never a proof).
 double MidpointLambdaMin(const BallMatrix& N) {
   const auto n = static_cast<Eigen::Index>(N.size());
@@ -248,7 +366,8 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
     for (std::size_t k = 0; k < q; ++k) balls.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
     const BallMatrix J = EncloseRobustJacobian(loop, balls);
     const BallMatrix N = RobustNFromJacobian(J, K, c);
-    if (ProveBallMatrixPositive(N).proven() || ProveByJacobianVertices(J, K, c)) {
+    if (ProveBallMatrixPositive(N).proven() || ProveByCentredForm(loop, K, c, box.lo, box.hi) ||
+        ProveByJacobianVertices(J, K, c)) {
       ++proven_boxes;
       continue;
     }
