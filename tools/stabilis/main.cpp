@@ -1,8 +1,6 @@
 // The `stabilis` command line: one binary, one subcommand per pipeline stage (DESIGN.md).
-#include <dlfcn.h>
 #include <fmt/core.h>
 
-#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <vector>
@@ -12,27 +10,8 @@
 #include "stabilis/design/designer.hpp"
 #include "stabilis/model/error.hpp"
 
-namespace {
-
-// OpenBLAS (Debian's BLAS here) starts one thread per core and spins them on every call. The
-// CLI's BLAS calls are small (the semidefinite programs' blocks are n x n; a design's Lyapunov
-// solves are n <= tens) or gain nothing from a second thread (`stabilis lyap` at n = 800: 0.81 s
-// with two threads, 0.82 s with one), while the spinning costs CPU that a second job on the other
-// core wants (the 12-parameter robust benchmark: 24.4 s wall and 32.5 s CPU with two threads,
-// 24.0 s and 23.9 s with one). So the CLI runs OpenBLAS on one thread, set
-// here before any other thread exists (the call is not safe once they do), unless the user
-// chose a thread count; without OpenBLAS underneath, the symbol is absent and nothing happens.
-void OneBlasThreadUnlessChosen() {
-  if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr || std::getenv("OMP_NUM_THREADS") != nullptr) return;
-  using SetThreads = void (*)(int);
-  if (void* symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<SetThreads>(symbol)(1);
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace stabilis::cli;
-  OneBlasThreadUnlessChosen();
   CLI::App app{"Stabilis: design controllers for nonlinear plants and prove them stable"};
   app.set_version_flag("--version", std::string("stabilis ") + STABILIS_VERSION);
   app.require_subcommand(1);
