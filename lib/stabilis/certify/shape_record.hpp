@@ -22,7 +22,6 @@ struct ShapeSearch {
   int chosen = 0;
   // region_radius(chosen) / region_radius(S = I); 0 when S = I certified no region.
   double radius_gain = 0.0;
-  double seconds = 0.0;  // wall time of the whole search (for people; not in design.json)
 };
 
 }  // namespace stabilis::certify

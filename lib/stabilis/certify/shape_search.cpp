@@ -3,7 +3,6 @@
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "stabilis/certify/common_lyapunov.hpp"
@@ -42,18 +41,16 @@ bool Better(const Certificate& a, const Certificate& b) {
 
 }  // namespace
 
-ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const CertificateOptions& options,
-                                           const ShapeSearchOptions& search) {
-  const auto start = std::chrono::steady_clock::now();
+Certificate OptimizeCertificateShape(const ClosedLoopModel& model, const CertificateOptions& options,
+                                     const ShapeSearchOptions& shapes) {
   const int n = static_cast<int>(model.A_C.rows());
-  ShapeSearchResult result;
-  result.certificate = CertifyClosedLoop(model, Eigen::MatrixXd::Identity(n, n), options);
-  result.certificate.S_rule = "S = I";
-  result.search.candidates.push_back(Summary(result.certificate, "S = I", 0.0));
-  const Certificate baseline = result.certificate;
-  const double psi = baseline.psi, psi_max = baseline.psi_max;
-  if (baseline.status != Certificate::Status::kNoSolution && psi > 0 && psi_max > psi) {
-    for (double f : search.decay_fractions) {
+  Certificate best = CertifyClosedLoop(model, Eigen::MatrixXd::Identity(n, n), options);
+  best.S_rule = "S = I";
+  ShapeSearch search;
+  search.candidates.push_back(Summary(best, "S = I", 0.0));
+  const double psi = best.psi, psi_max = best.psi_max;
+  if (best.status != Certificate::Status::kNoSolution && psi > 0 && psi_max > psi) {
+    for (double f : shapes.decay_fractions) {
       if (!(f > 0 && f < 1)) continue;
       const double decay = f * (psi_max - psi);
       const LyapunovLmiSolution sdp = MinimiseLyapunovCondition({model.A_C}, psi + decay);
@@ -65,7 +62,7 @@ ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const C
         ShapeCandidate failed;
         failed.rule = rule + ": the program did not solve (" + sdp.status + ")";  // status "" says so
         failed.decay = decay;
-        result.search.candidates.push_back(failed);
+        search.candidates.push_back(failed);
         continue;
       }
       const Eigen::MatrixXd R = 0.5 * (sdp.R + sdp.R.transpose());
@@ -81,20 +78,18 @@ ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const C
       o.common_lyapunov = CertificateOptions::CommonSearch::kOff;
       Certificate c = CertifyClosedLoop(model, S, o);
       c.S_rule = rule;
-      result.search.candidates.push_back(Summary(c, rule, decay));
-      if (Better(c, result.certificate)) {
-        result.certificate = std::move(c);
-        result.search.chosen = static_cast<int>(result.search.candidates.size()) - 1;
+      search.candidates.push_back(Summary(c, rule, decay));
+      if (Better(c, best)) {
+        best = std::move(c);
+        search.chosen = static_cast<int>(search.candidates.size()) - 1;
       }
     }
   }
-  const ShapeCandidate& base = result.search.candidates.front();
-  const ShapeCandidate& chosen = result.search.candidates[static_cast<std::size_t>(result.search.chosen)];
-  result.search.radius_gain = base.region_radius > 0 ? chosen.region_radius / base.region_radius : 0.0;
-  result.search.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.certificate.shape_search = result.search;
-  return result;
+  const ShapeCandidate& base = search.candidates.front();
+  const ShapeCandidate& chosen = search.candidates[static_cast<std::size_t>(search.chosen)];
+  search.radius_gain = base.region_radius > 0 ? chosen.region_radius / base.region_radius : 0.0;
+  best.shape_search = std::move(search);
+  return best;
 }
 
 RegionTuningResult TuneRegion(const ClosedLoopModel& model, const CertificateOptions& search_options,
@@ -113,7 +108,7 @@ RegionTuningResult TuneRegion(const ClosedLoopModel& model, const CertificateOpt
   auto ball = [&](double psi) {
     CertificateOptions o = search_options;
     o.psi = psi;
-    const Certificate c = OptimizeCertificateShape(model, o, shapes).certificate;
+    const Certificate c = OptimizeCertificateShape(model, o, shapes);
     ++r.evaluations;
     const double radius = c.certified ? c.region_radius : 0.0;
     r.curve.emplace_back(psi, radius);

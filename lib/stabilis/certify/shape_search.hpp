@@ -29,14 +29,10 @@ struct ShapeSearchOptions {
   std::vector<double> decay_fractions = {0.1, 0.3, 0.5, 0.7, 0.9};
 };
 
-struct ShapeSearchResult {
-  Certificate certificate;  // the chosen candidate's, S_rule saying which
-  ShapeSearch search;
-};
-
-// @throws InputError for an invalid model or options (as CertifyClosedLoop).
-ShapeSearchResult OptimizeCertificateShape(const ClosedLoopModel& model, const CertificateOptions& options,
-                                           const ShapeSearchOptions& search = {});
+// The chosen candidate's certificate (S_rule saying which), with every candidate in its
+// shape_search. @throws InputError for an invalid model or options (as CertifyClosedLoop).
+Certificate OptimizeCertificateShape(const ClosedLoopModel& model, const CertificateOptions& options,
+                                     const ShapeSearchOptions& shapes = {});
 
 // `stabilis tune --param region`: ψ and the shape together for the largest certified ball. ψ on a
 // log grid of (0, ψ_max), `grid` points from 2 % to 90 % of ψ_max, then a golden-section search

@@ -131,7 +131,7 @@ design::DesignOptions DesignOptionsFor(const LoadedPlant& p) {
 certify::Certificate CertifyWithTheSpecsShape(const certify::ClosedLoopModel& loop, const certify::CertificateSpec& spec,
                                               const certify::CertificateOptions& options) {
   if (spec.S_rule == certify::CertificateSpec::SRule::kOptimize) {
-    return certify::OptimizeCertificateShape(loop, options).certificate;
+    return certify::OptimizeCertificateShape(loop, options);
   }
   return certify::CertifyClosedLoop(loop, spec.S, options);
 }

@@ -132,7 +132,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     if (r.psi_max > 0) {
       BeginStage(request.progress, "certify the chosen psi and shape");
       copt.psi = r.ok ? r.psi_best : r.psi_max / 2;
-      out.certificate = certify::OptimizeCertificateShape(cl, ProvingOptions(p, d, copt, request.command)).certificate;
+      out.certificate = certify::OptimizeCertificateShape(cl, ProvingOptions(p, d, copt, request.command));
     }
   } else {
     out.certificate = CertifyWithTheSpecsShape(cl, cert_spec, ProvingOptions(p, d, copt, request.command));

@@ -151,8 +151,13 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
 // parameters (2^q vertices).
 constexpr std::size_t kMaxCentredParameters = 10;
 
-// ∂A_C/∂p_k (n × n ball matrices, one per parameter) from jets of f in (z, p) over the balls `p`.
-std::vector<BallMatrix> ClosedLoopSlopes(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const std::vector<Ball>& p) {
+// Second-order jets of f in (z, p) over the balls `p`, z at the stored point: [A B] (their
+// gradients in z, as EncloseRobustJacobian gives it) and ∂A_C/∂p_k (n × n, one per parameter).
+struct ClosedLoopJets {
+  BallMatrix J;
+  std::vector<BallMatrix> slopes;
+};
+ClosedLoopJets ClosedLoopSlopes(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const std::vector<Ball>& p) {
   const std::size_t nz = loop.z_star.size(), q = p.size(), d = nz + q, packed = d * (d + 1) / 2;
   const std::size_t n = nz - static_cast<std::size_t>(K.rows());
   const Ball zero(0.0);
@@ -169,7 +174,10 @@ std::vector<BallMatrix> ClosedLoopSlopes(const LoopUnderTest& loop, const Eigen:
   }
   const Taylor2<Ball> like{zero, std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
   const std::vector<Taylor2<Ball>> rows = loop.f_uncertain.Evaluate(v, like);
-  std::vector<BallMatrix> slopes(q, BallMatrix(n, std::vector<Ball>(n, zero)));
+  ClosedLoopJets out;
+  for (const Taylor2<Ball>& row : rows) out.J.emplace_back(row.grad.begin(), row.grad.begin() + static_cast<std::ptrdiff_t>(nz));
+  std::vector<BallMatrix>& slopes = out.slopes;
+  slopes.assign(q, BallMatrix(n, std::vector<Ball>(n, zero)));
   for (std::size_t k = 0; k < q; ++k) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t a = 0; a < n; ++a) {
@@ -182,7 +190,7 @@ std::vector<BallMatrix> ClosedLoopSlopes(const LoopUnderTest& loop, const Eigen:
       }
     }
   }
-  return slopes;
+  return out;
 }
 
 // −(dAᵀR + R dA) in ball arithmetic.
@@ -214,7 +222,9 @@ bool ProveByCentredForm(const LoopUnderTest& loop, const Eigen::MatrixXd& K, con
     if (!(hi[k] - lo[k]).IsZero()) spans.push_back(k);
   }
   if (spans.empty() || spans.size() > kMaxCentredParameters) return false;
-  const std::vector<BallMatrix> at_centre = ClosedLoopSlopes(loop, K, centre), over_box = ClosedLoopSlopes(loop, K, box);
+  const ClosedLoopJets centre_jets = ClosedLoopSlopes(loop, K, centre);
+  const std::vector<BallMatrix>& at_centre = centre_jets.slopes;
+  const std::vector<BallMatrix> over_box = ClosedLoopSlopes(loop, K, box).slopes;
   const std::size_t n = static_cast<std::size_t>(c.R.rows());
   std::vector<BallMatrix> D;
   Ball spread(0.0);  // E, rounded up by the ball operations
@@ -241,7 +251,7 @@ bool ProveByCentredForm(const LoopUnderTest& loop, const Eigen::MatrixXd& K, con
   }
   const double shift = spread.Upper();
   if (!std::isfinite(shift)) return false;
-  BallMatrix base = RobustNFromJacobian(EncloseRobustJacobian(loop, centre), K, c);
+  BallMatrix base = RobustNFromJacobian(centre_jets.J, K, c);
   for (std::size_t i = 0; i < n; ++i) base[i][i] -= Ball(shift);
   for (unsigned long v = 0; v < (1ul << spans.size()); ++v) {
     BallMatrix N = base;
