@@ -112,7 +112,8 @@ void BindLyapunov(py::module_& m) {
                              "ok, or ill-conditioned with a forward error estimate below 1e-8")
       .def_readonly("psi_max", &LyapunovSolution::psi_max, "-2 max Re eig(A_C): the solution exists for psi < psi_max")
       .def_readonly("spectral_abscissa", &LyapunovSolution::spectral_abscissa)
-      .def_readonly("sep", &LyapunovSolution::sep_estimate, "estimate of sep(A~^T, -A~), A~ = A_C + psi/2 I (SLICOT SB03MD)")
+      .def_readonly("sep", &LyapunovSolution::sep_estimate, "sep(A~^T, -A~) in the 2-norm over symmetric X, A~ = A_C + psi/2 I: 1 / lambda_max(H), A~^T H + H A~ = -I "
+                    "(Hewer & Kenney 1988), so ||R||_2 <= ||S||_2 / sep")
       .def_readonly("condition", &LyapunovSolution::condition_estimate)
       .def_readonly("residual", &LyapunovSolution::scaled_residual,
                     "||A_C^T R + R A_C + psi R + S||_F / ((2||A_C||_F + |psi|) ||R||_F + ||S||_F)")
@@ -135,7 +136,7 @@ void BindLyapunov(py::module_& m) {
 Bartels-Stewart on the balanced real Schur form, with iterative refinement when needed. Returns a
 LyapunovSolution; numerical trouble (no solution because some Re eig(A_C) >= -psi/2, an
 ill-conditioned equation) is its status, not an exception. S must be symmetric to rounding.
-estimate_sep=False skips the sep / condition estimate (a few extra triangular solves): then sep,
+estimate_sep=False skips sep and the condition (one extra triangular solve and a Lanczos run): then sep,
 condition and forward_error are NaN and refinement runs only when LAPACK rescaled.)doc");
   m.def(
       "_lyap", [](const py::handle& A, const py::handle& Q) { return SolveShifted(A, Q, 0.0, "A", "Q", true); },

@@ -264,10 +264,15 @@ TEST(LyapunovHardCases, NearBoundaryEigenvalueIsRefinedAndNamed) {
     SCOPED_TRACE(::testing::Message() << "gap = " << gap << ": " << sol.BriefReport());
     ASSERT_NE(sol.status, Status::kNoSolution);
     EXPECT_GT(sol.condition_estimate, 0.1 / gap);
-    EXPECT_GE(sol.refinement_steps, 1);  // cond × residual > refine_above for every gap here
     const double error = ForwardError(sol.R, reference);
     EXPECT_LE(error, 8.0 * n * kU * sol.condition_estimate);  // the a-priori bound
-    EXPECT_LE(error, 8.0 * kU);                               // what refinement actually reaches
+    if (gap <= 1e-8) {
+      EXPECT_GE(sol.refinement_steps, 1);  // cond × residual > refine_above
+      EXPECT_LE(error, 8.0 * kU);          // what refinement actually reaches
+    } else if (sol.refinement_steps == 0) {  // gap 1e-4: cond 2.6e5, the first solve is accurate enough
+      EXPECT_LE(sol.forward_error_estimate, LyapunovOptions{}.refine_above);
+      EXPECT_LE(error, sol.forward_error_estimate);
+    }
     EXPECT_LE(error, 10.0 * sol.forward_error_estimate);
     EXPECT_NEAR(sol.psi_max, psi + gap, 1e-6 * gap + 1e-14);
     if (sol.status == Status::kIllConditioned) {

@@ -183,6 +183,61 @@ TEST(Lyapunov, SepEstimateTracksTheKroneckerSingularValue) {
   }
 }
 
+double TwoNorm(const MatrixXd& M) { return M.jacobiSvd().singularValues()(0); }
+
+// sep₂ = 1 / λ_max(H), H the solution for S = I: the identity attains the norm of the inverse
+// operator, every other symmetric S obeys ‖R‖₂ ≤ ‖S‖₂ / sep, and sep ≤ 2|Re λ̃| with equality for a
+// normal matrix. Orders 5 and 40 take the dense eigenvalue route, 120 the Lanczos one.
+TEST(Lyapunov, SepIsTheExactTwoNormSeparationOverSymmetricMatrices) {
+  LyapunovOptions unbalanced;
+  unbalanced.balance = false;
+  const double psi = 0.2;
+  for (int n : {5, 40, 120}) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    const MatrixXd A = RandomWithAbscissa(n, -0.3, 50 + n, 3.0);
+    const LyapunovSolution identity = SolveShiftedLyapunov(A, MatrixXd::Identity(n, n), psi, unbalanced);
+    ASSERT_TRUE(identity.ok()) << identity.message;
+    EXPECT_NEAR(TwoNorm(identity.R) * identity.sep_estimate, 1.0, 1e-9);
+    std::mt19937_64 rng(n);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (int trial = 0; trial < 3; ++trial) {
+      MatrixXd G(n, n);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) G(i, j) = normal(rng);
+      const MatrixXd S = G + G.transpose();  // indefinite
+      const LyapunovSolution sol = SolveShiftedLyapunov(A, S, psi, unbalanced);
+      ASSERT_TRUE(sol.ok()) << sol.message;
+      EXPECT_EQ(sol.sep_estimate, identity.sep_estimate);  // a property of the operator alone
+      EXPECT_LE(TwoNorm(sol.R), TwoNorm(S) / sol.sep_estimate * (1.0 + 1e-9));
+    }
+    const Eigen::VectorXcd lambda = A.eigenvalues();
+    EXPECT_LE(identity.sep_estimate, 2.0 * (lambda.real().array() + 0.5 * psi).abs().minCoeff() * (1.0 + 1e-9));
+    EXPECT_LE(identity.condition_estimate,
+              2.0 * TwoNorm(A + 0.5 * psi * MatrixXd::Identity(n, n)) / identity.sep_estimate * (1.0 + 1e-9));
+    // A normal matrix with the same abscissa: sep = 2 |Re λ̃|_min exactly.
+    const MatrixXd symmetric = 0.5 * (A + A.transpose());
+    const Eigen::VectorXd mu = Eigen::SelfAdjointEigenSolver<MatrixXd>(symmetric).eigenvalues();
+    const LyapunovSolution normal_sol =
+        SolveShiftedLyapunov(symmetric, MatrixXd::Identity(n, n), 2.0 * (-mu.maxCoeff()) - 0.1, unbalanced);
+    ASSERT_TRUE(normal_sol.ok()) << normal_sol.message;
+    EXPECT_NEAR(normal_sol.sep_estimate, 0.1, 1e-9);
+  }
+}
+
+TEST(KroneckerLyapunov, SepAgreesWithTheSchurSolversOwn) {
+  LyapunovOptions unbalanced;
+  unbalanced.balance = false;
+  for (int n : {3, 9, 24}) {
+    const MatrixXd A = RandomWithAbscissa(n, -0.25, 70 + n, 2.0);
+    const MatrixXd S = RandomSpd(n, 80 + n);
+    const LyapunovSolution kron = SolveShiftedLyapunovKronecker(A, S, 0.1);
+    const LyapunovSolution bs = SolveShiftedLyapunov(A, S, 0.1, unbalanced);
+    ASSERT_TRUE(kron.ok() && bs.ok());
+    EXPECT_NEAR(kron.sep_estimate / bs.sep_estimate, 1.0, 1e-10) << "n = " << n;
+    EXPECT_NEAR(kron.condition_estimate / bs.condition_estimate, 1.0, 1e-10) << "n = " << n;
+  }
+}
+
 TEST(Lyapunov, SepEstimateCanBeSwitchedOff) {
   LyapunovOptions options;
   options.estimate_sep = false;

@@ -4,7 +4,7 @@
 //
 // For n ∈ {10, 100, 400, 800, 1200}: BM_SchurOnly (LAPACK dgees with vectors), BM_Lyapunov
 // (SolveShiftedLyapunov, sep estimate off: the work scipy and SLICOT's `lyap` do), BM_LyapunovSep
-// (with the SB03MD-style sep estimate, the default), BM_MatrixMarketIo (read A + write R), and the
+// (with sep₂ = 1 / λ_max(H) and the condition, the default), BM_MatrixMarketIo (read A + write R), and the
 // cost of issue 16's balancing + refinement against the solver before it (balance off, refinement
 // never), both timed alternately in every iteration so that the ratio `vs_old` is from one run:
 // BM_LyapunovBalancedVsOld (the default: balanced, refined only when cond × residual asks, which a

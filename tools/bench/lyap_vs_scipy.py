@@ -145,7 +145,7 @@ def main():
             if n == 1200:
                 checks.append(("n=1200: <= 0.25 x scipy", solve / s_lyap <= 0.25, solve / s_lyap))
         print("\n'stabilis' = SolveShiftedLyapunov without sep (the work scipy/SB03MD JOB='X' do); '+sep' adds "
-              "the SB03MD-style sep estimate (the default).")
+              "sep₂ = 1 / lambda_max(H) and the 2-norm condition (the default: one more triangular solve).")
 
         if 800 in sizes:
             if os.access(stabilis, os.X_OK):

@@ -10,7 +10,7 @@
 
 #include "stabilis/certify/internal/lyapunov_balancing.hpp"
 #include "stabilis/certify/internal/lyapunov_common.hpp"
-#include "stabilis/certify/internal/norm1_estimate.hpp"
+#include "stabilis/certify/internal/symmetric_lanczos.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -146,21 +146,17 @@ LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::SparseMatrix<double>
   const Eigen::Map<const Eigen::MatrixXd> R(x.data(), n, n);
   solution.R = 0.5 * (R + R.transpose());
 
-  if (options.estimate_sep) {
-    Eigen::VectorXd rhs(n * n);
-    auto apply = [&](Eigen::Ref<Eigen::VectorXd> v, bool transpose) {
-      rhs = v;
-      lu.Solve(rhs.data(), v.data(), transpose);
-    };
-    const double est = internal::EstimateOneNorm(static_cast<int>(n * n), apply);
-    double k_norm = 0.0;
-    for (Index c = 0; c < K.outerSize(); ++c) {
-      double col = 0.0;
-      for (SparseMatrix::InnerIterator it(K, c); it; ++it) col += std::abs(it.value());
-      k_norm = std::max(k_norm, col);
+  if (options.estimate_sep) {  // sep₂ = 1 / λ_max(H), H = Ω⁻¹(−I) (Hewer & Kenney; see lyapunov.hpp)
+    const Eigen::VectorXd minus_identity = -Eigen::Map<const Eigen::VectorXd>(
+        Eigen::MatrixXd::Identity(n, n).eval().data(), n * n);
+    Eigen::VectorXd h(n * n);
+    if (lu.Solve(minus_identity.data(), h.data(), false) == UMFPACK_OK) {
+      const Eigen::Map<const Eigen::MatrixXd> H(h.data(), n, n);
+      const double h_norm = internal::LargestEigenvalueOfUpper(0.5 * (H + H.transpose()));
+      const Eigen::MatrixXd A_shifted = A_dense + 0.5 * psi * Eigen::MatrixXd::Identity(n, n);
+      solution.sep_estimate = h_norm > 0.0 && std::isfinite(h_norm) ? 1.0 / h_norm : 0.0;
+      solution.condition_estimate = 2.0 * internal::SpectralNorm(A_shifted) * h_norm;
     }
-    solution.sep_estimate = 1.0 / est;
-    solution.condition_estimate = k_norm * est;
   }
   internal::FinishSolution(A_dense, S, psi, /*perturbed=*/false, options.max_condition, options.max_scaled_residual,
                            &solution);

@@ -7,9 +7,11 @@
 // no Schur form, no triangular solves. Dense A_C gives ≈ 2n³ non-zeros and the LU fills in, so it
 // is meant for n ≲ 60 (dense) or sparse A_C of moderate order; max_unknowns bounds n².
 //
-// Figures: scaled_residual as in lyapunov.hpp; sep_estimate = 1 / ‖K⁻¹‖₁ of the full Kronecker
-// matrix K (Higham's estimator over UMFPACK solves with K and Kᵀ); condition_estimate = ‖K‖₁ ·
-// ‖K⁻¹‖₁. The existence check uses the eigenvalues of A_C from Eigen::EigenSolver (dense).
+// Figures: scaled_residual as in lyapunov.hpp; sep_estimate = sep₂ = 1 / λ_max(H) of the
+// unbalanced equation, H from one more UMFPACK solve with −vec I (the same quantity as the Schur
+// solver's, see lyapunov.hpp, reached without a Schur form; the two share only the dense
+// symmetric eigenvalue / SVD call that reads λ_max and ‖A_C + ψ/2 I‖₂ off the n×n results);
+// condition_estimate = 2‖A_C + ψ/2 I‖₂ / sep₂. The existence check uses the eigenvalues of A_C from Eigen::EigenSolver (dense).
 #pragma once
 
 #include <Eigen/SparseCore>

@@ -200,7 +200,7 @@ LyapunovSolution SolveShiftedLyapunov(const MatrixXd& A_C, const MatrixXd& S_giv
   MatrixXd R_b = solver.Solve(S_b, &st);
   solution.scale = st.scale;
   const bool perturbed = st.perturbed;  // a property of T: corrections perturb the same small systems
-  if (options.estimate_sep) solver.EstimateSep(&solution.sep_estimate, &solution.condition_estimate);
+  if (options.estimate_sep) solver.ComputeSep(&solution.sep_estimate, &solution.condition_estimate);
   const double s_b_norm = S_b.norm();
   MatrixXd E_b = DoubleResidual(A_b, R_b, S_b, psi);
   // A residual computed in double is known only to ~u of its terms (it can even round to 0), so the

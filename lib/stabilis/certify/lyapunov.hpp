@@ -35,11 +35,18 @@
 // Accuracy figures returned with every solution:
 //   * scaled_residual = ‖A_CᵀR + RA_C + ψR + S‖_F / ((2‖A_C‖_F + |ψ|)‖R‖_F + ‖S‖_F), ≈ 1e-16 for a
 //     backward-stable solve regardless of conditioning;
-//   * sep_estimate ≈ sep(Ãᵀ, −Ã) = 1 / ‖Ω⁻¹‖₁ of the balanced equation, Ω(X) = T̃ᵀX + XT̃ on
-//     symmetric X, estimated as in SLICOT SB03MD (JOB = 'S') with Higham's 1-norm estimator (a few
-//     extra triangular solves); sep → 0 as an eigenvalue approaches the boundary Re λ = −ψ/2
-//     (λ_i + λ_j + ψ → 0) and also, with every eigenvalue far from it, for a strongly non-normal A_C;
-//   * condition_estimate = 2‖T̃‖₁ / sep_estimate, the relative condition of the balanced equation;
+//   * sep_estimate = sep₂(Ãᵀ, −Ã) = min over symmetric X of ‖ÃᵀX + XÃ‖₂ / ‖X‖₂ for the balanced
+//     equation (Ã = A_b + ψ/2 I). −Ω⁻¹ is a positive map, so for symmetric C with ‖C‖₂ ≤ 1
+//     (−I ⪯ C ⪯ I) the solution of ÃᵀX + XÃ = −C lies between −H and H, H solving
+//     ÃᵀH + HÃ = −I: ‖Ω⁻¹‖₂ = ‖H‖₂ exactly and sep₂ = 1 / λ_max(H) (Hewer & Kenney, SIAM J.
+//     Control Optim. 26(2), 1988). One extra triangular solve and a Lanczos run on H (≈ 1/15 of
+//     the Schur time at n = 800), exact up to rounding and the Lanczos tolerance — where SLICOT
+//     SB03MD's 1-norm estimate costs 4–5 solves and may be 3× off. So ‖R‖₂ ≤ ‖S‖₂ / sep₂ for every
+//     symmetric S; sep → 0 as an eigenvalue approaches the boundary Re λ = −ψ/2 (sep₂ ≤ 2|Re λ̃|
+//     for every eigenvalue λ̃ of Ã) and also, with every eigenvalue far from it, for a strongly
+//     non-normal A_C;
+//   * condition_estimate = 2‖Ã‖₂ / sep₂ ≥ ‖Ω‖₂ ‖Ω⁻¹‖₂, the relative 2-norm condition of the
+//     balanced equation (‖Ã‖₂ by Lanczos on ÃᵀÃ);
 //   * forward_error_estimate ≈ ‖R − R_exact‖_F / ‖R‖_F: without refinement condition_estimate ×
 //     max(balanced scaled residual, u) (a first-order bound); after refinement the relative size of
 //     the last correction ΔR (in the original coordinates), which estimates the error of the
@@ -87,7 +94,8 @@ struct LyapunovOptions {
   int lapack_min_n = 32;
   // Order below which the recursive blocked triangular solver uses the unblocked kernel.
   int block_size = 48;
-  // Estimate sep (≈ 4–5 extra triangular solves, ~10–20 % of the Schur time). Off: NaN figures.
+  // Compute sep₂ and the condition (one extra triangular solve and two Lanczos runs, ≈ 7 % of the
+  // Schur time at n = 800). Off: NaN figures.
   bool estimate_sep = true;
   // condition_estimate above this makes the status kIllConditioned (R is still returned).
   double max_condition = 1e12;

@@ -20,9 +20,8 @@ std::string ConditionCause(const LyapunovSolution& s, const IllConditioningEvide
   std::string text = fmt::format("condition estimate {:.3g} > max_condition, sep = {:.3g}", s.condition_estimate,
                                  s.sep_estimate);
   if (evidence == nullptr) return text;
-  // sep ≤ min |λ̃i + λ̃j| always, with near equality for a normal A_C; the 1-norm estimate can be up
-  // to ~3× high. A sep within 10× of the smallest operator eigenvalue is explained by that
-  // eigenvalue; a sep far below it is the non-normality of A_C.
+  // sep₂ ≤ 2 min |Re λ̃| = min |λ̃i + λ̃j| always, with equality for a normal A_C. A sep within 10×
+  // of it is explained by that eigenvalue; a sep far below it is the non-normality of A_C.
   if (s.sep_estimate >= 0.1 * evidence->pair_gap) {
     text += fmt::format(
         ": an eigenvalue is near the boundary Re = -psi/2 = {:.6g}: lambda = {} gives |lambda + conj(lambda) + psi| "

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "stabilis/certify/internal/lyapunov_common.hpp"
-#include "stabilis/certify/internal/norm1_estimate.hpp"
+#include "stabilis/certify/internal/symmetric_lanczos.hpp"
 
 namespace stabilis::certify::internal {
 namespace {
@@ -20,21 +20,6 @@ blasint I(Index i) { return static_cast<blasint>(i); }
 // Triangular solve Tᵀ X + X T = scale·C on the upper triangle of C, by the chosen kernel.
 TriangularSolveStatus SolveTriangular(const MatrixXd& T, Eigen::Ref<MatrixXd> C, bool blocked, int block_size) {
   return blocked ? SolveTriangularLyapunovRecursive(T, C, block_size) : SolveTriangularLyapunovUnblocked(T, C);
-}
-
-// 1-norm of the symmetric matrix whose `upper` (or lower) triangle V holds (LAPACK dlansy '1').
-double SymmetricOneNorm(const MatrixXd& V, bool upper) {
-  const Index n = V.rows();
-  Eigen::VectorXd col(n);
-  col.setZero();
-  for (Index j = 0; j < n; ++j)
-    for (Index i = 0; i < n; ++i) {
-      const bool in_triangle = upper ? i <= j : i >= j;
-      if (!in_triangle) continue;
-      col(j) += std::abs(V(i, j));
-      if (i != j) col(i) += std::abs(V(i, j));
-    }
-  return col.maxCoeff();
 }
 
 }  // namespace
@@ -85,38 +70,18 @@ MatrixXd SchurLyapunovSolver::Solve(const MatrixXd& C, TriangularSolveStatus* st
   return R;
 }
 
-// Each product symmetrizes the estimator's vector from its heavier triangle (as SB03MD) and applies
-// Ω⁻¹ (or its adjoint X ↦ solution of T̃X + XT̃ᵀ = V, computed on the reversed matrix U = P T̃ᵀ P,
-// which is again quasi-triangular: P T̃ P = Uᵀ).
-void SchurLyapunovSolver::EstimateSep(double* sep, double* condition) const {
+// sep₂ by Hewer & Kenney's identity: −Ω⁻¹ is a positive map, so over symmetric C with ‖C‖₂ ≤ 1
+// (−I ⪯ C ⪯ I) the solutions satisfy −H ⪯ Ω⁻¹(−C) ⪯ H with H = Ω⁻¹(−I) ≻ 0, and
+// ‖Ω⁻¹‖₂ = ‖H‖₂ = λ_max(H) exactly. One triangular solve and a Lanczos run; ‖T̃‖₂ by Lanczos on T̃ᵀT̃.
+void SchurLyapunovSolver::ComputeSep(double* sep, double* condition) const {
   const MatrixXd& T = schur_.T;
   const Index n = T.rows();
-  const MatrixXd U = T.transpose().reverse();
-  double scale = 1.0;
-  MatrixXd work(n, n);
-  auto apply = [&](Eigen::Ref<Eigen::VectorXd> x, bool transpose) {
-    Eigen::Map<MatrixXd> V(x.data(), n, n);
-    const bool upper = SymmetricOneNorm(V, true) >= SymmetricOneNorm(V, false);
-    if (upper) {
-      work = V;
-    } else {
-      work = V.transpose();  // the lower triangle becomes the upper one
-    }
-    MirrorUpperToLower(work);
-    if (transpose) work = work.reverse().eval();  // P V P
-    const TriangularSolveStatus st = SolveTriangular(transpose ? U : T, work, use_lapack_, block_size_);
-    scale = std::min(scale, st.scale);
-    MirrorUpperToLower(work);
-    if (transpose) {
-      V = work.reverse();
-    } else {
-      V = work;
-    }
-  };
-  const double est = EstimateOneNorm(static_cast<int>(n * n), apply);
-  const double t_norm = T.cwiseAbs().colwise().sum().maxCoeff();
-  *sep = est > 0.0 ? scale / est : std::numeric_limits<double>::infinity();
-  *condition = 2.0 * t_norm * est / scale;
+  MatrixXd H = -MatrixXd::Identity(n, n);
+  const TriangularSolveStatus st = SolveTriangular(T, H, use_lapack_, block_size_);  // H = scale · Ω⁻¹(−I)
+  const double h_norm = LargestEigenvalueOfUpper(H) / st.scale;
+  const double t_norm = SpectralNorm(T);
+  *sep = h_norm > 0.0 && std::isfinite(h_norm) ? 1.0 / h_norm : 0.0;
+  *condition = 2.0 * t_norm * h_norm;
 }
 
 }  // namespace stabilis::certify::internal

@@ -27,9 +27,11 @@ class SchurLyapunovSolver {
   // triangular solver's scale and perturbation flag; X is already divided by the scale.
   Eigen::MatrixXd Solve(const Eigen::MatrixXd& C, TriangularSolveStatus* status) const;
 
-  // SLICOT SB03MD's estimate of sep(T̃ᵀ, −T̃) = 1 / ‖Ω⁻¹‖₁ over symmetric X, Ω(X) = T̃ᵀX + XT̃
-  // (Higham's 1-norm estimator, ≈ 4–5 triangular solves); condition = 2‖T̃‖₁ / sep.
-  void EstimateSep(double* sep, double* condition) const;
+  // sep₂(T̃ᵀ, −T̃) = min over symmetric X of ‖T̃ᵀX + XT̃‖₂ / ‖X‖₂ = 1 / λ_max(H), H solving
+  // T̃ᵀH + HT̃ = −I (Hewer & Kenney, SIAM J. Control Optim. 26(2), 1988): one triangular solve
+  // and a Lanczos run, exact up to rounding and the Lanczos tolerance. condition = 2‖T̃‖₂ / sep₂
+  // bounds the 2-norm condition ‖Ω‖₂‖Ω⁻¹‖₂ of Ω(X) = T̃ᵀX + XT̃ on symmetric X.
+  void ComputeSep(double* sep, double* condition) const;
 
  private:
   RealSchurForm schur_;
