@@ -4,8 +4,11 @@
 #include <cctype>
 #include <cmath>
 #include <complex>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <sstream>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -21,6 +24,34 @@ namespace {
 using Complex = std::complex<double>;
 using internal::AdmissibleSubspaces;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// From this order the starts of the eigenvector iteration run on threads of their own: each costs
+// O(n⁴) per sweep, while a thread costs ~50 µs to start (n = 50: 3 starts, 330 -> 190 ms on 2 cores).
+constexpr int kParallelStartsMinN = 16;
+
+// run(0), …, run(starts − 1): on up to `starts` threads for large n, in turn otherwise. The first
+// exception thrown by a run is rethrown after all have finished.
+void RunStarts(int starts, int n, const std::function<void(int)>& run) {
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (starts == 1 || n < kParallelStartsMinN || cores < 2) {
+    for (int start = 0; start < starts; ++start) run(start);
+    return;
+  }
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(starts));
+  auto guarded = [&](int start) {
+    try {
+      run(start);
+    } catch (...) {
+      errors[static_cast<std::size_t>(start)] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int start = 1; start < starts; ++start) pool.emplace_back(guarded, start);
+  guarded(0);
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
 
 std::string FormatPole(Complex p) {
   std::ostringstream out;
@@ -364,16 +395,21 @@ PolePlacementResult PlacePoles(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
       // Rank B = 1 fixes every eigenvector (S_j is a line): one start, no sweeps.
       const int sweeps = r == 1 ? 0 : options.max_iterations;
       const int starts = r == 1 ? 1 : options.num_starts;
+      std::vector<Eigen::MatrixXd> tries(static_cast<std::size_t>(starts));
+      std::vector<internal::EigenvectorIterationSummary> outcomes(tries.size());
+      RunStarts(starts, n, [&](int start) {
+        const auto k = static_cast<std::size_t>(start);
+        tries[k] = internal::InitialEigenvectors(subspaces, n, static_cast<unsigned>(start));
+        outcomes[k] = internal::ImproveEigenvectors(subspaces, rule, sweeps, options.tolerance, &tries[k]);
+      });
+      // The pick reads the starts in order, so it does not depend on which thread finished first.
       singular = true;
-      for (int start = 0; start < starts; ++start) {
-        Eigen::MatrixXd X_try =
-            internal::InitialEigenvectors(subspaces, n, static_cast<unsigned>(start));
-        const internal::EigenvectorIterationSummary s =
-            internal::ImproveEigenvectors(subspaces, rule, sweeps, options.tolerance, &X_try);
+      for (std::size_t k = 0; k < tries.size(); ++k) {
+        const internal::EigenvectorIterationSummary& s = outcomes[k];
         if (s.singular || (!singular && s.final_log_abs_det <= summary.final_log_abs_det)) continue;
         singular = false;
         summary = s;
-        X = std::move(X_try);
+        X = std::move(tries[k]);
       }
       result.iterations = summary.sweeps;
       if (singular) {

@@ -35,7 +35,8 @@
 // has none, and its X is singular; that case reaches the Schur path through the singular X.
 //
 // Cost: n rank-revealing QRs for the subspaces (O(n⁴) in all); each TY sweep O(n⁴/2) flops
-// (times num_starts)
+// (times num_starts; from n = 16 the starts run on threads of their own, and the pick reads them
+// in order, so the result does not depend on the thread count)
 // because X⁻¹ is kept by rank-two Woodbury updates instead of a QR per update (O(n⁵) per
 // sweep in scipy); one LU per sweep against drift. See internal/eigenvector_iteration.hpp.
 //
