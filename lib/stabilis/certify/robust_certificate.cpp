@@ -57,6 +57,47 @@ std::vector<double> OperatingPoint(const ClosedLoopModel& model) {
   return z;
 }
 
+// min over s ∈ {±1}^k of λ_min(W + Σ_q s_q steps[q]) (λ_min is concave, so this is its minimum over
+// the box of the t_q ∈ [−1, 1]), less a slack τ of a few n·u of the magnitudes. The vertex the
+// first-order expansion at W predicts (s_q = −sign vᵀ steps[q] v, v the eigenvector of λ_min(W))
+// gives a first minimum m; every vertex V is then cleared by a Cholesky factorisation of
+// V − (m − τ)I, and only those it does not clear get an eigenvalue solve (which may lower m). So
+// the result is what an eigenvalue solve at every vertex gives, up to τ and the factorisation's
+// rounding (≈ n(n+1)u‖V‖, within the callers' allowances), at a Cholesky's cost for most vertices
+// (2⁸ vertices of 6 × 6: 1 or 2 solves instead of 256). *scale gets the largest ‖V‖_F met.
+double MinEigenvalueOverVertices(const Eigen::MatrixXd& W, const std::vector<Eigen::MatrixXd>& steps, double* scale) {
+  const Eigen::Index n = W.rows();
+  const auto k = steps.size();
+  const auto vertex = [&](unsigned long bits) {
+    Eigen::MatrixXd V = W;
+    for (std::size_t q = 0; q < k; ++q) V += ((bits >> q) & 1 ? 1.0 : -1.0) * steps[q];
+    return V;
+  };
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> at_centre(W);
+  const Eigen::VectorXd v = at_centre.eigenvectors().col(0);
+  unsigned long predicted = 0;
+  for (std::size_t q = 0; q < k; ++q)
+    if (v.dot(steps[q] * v) < 0) predicted |= 1UL << q;
+  double lowest =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(vertex(predicted), Eigen::EigenvaluesOnly).eigenvalues()(0);
+  Eigen::LLT<Eigen::MatrixXd> cholesky(n);
+  double largest = W.norm(), tau = 0.0;
+  for (unsigned long bits = 0; bits < (1UL << k); ++bits) {
+    Eigen::MatrixXd V = vertex(bits);
+    const double norm = V.norm();
+    largest = std::max(largest, norm);
+    tau = std::max(tau, 4.0 * static_cast<double>(n) * kEps * (norm + std::abs(lowest)));
+    if (bits == predicted) continue;
+    V.diagonal().array() -= lowest - tau;
+    cholesky.compute(V);
+    if (cholesky.info() == Eigen::Success) continue;
+    V.diagonal().array() += lowest - tau;
+    lowest = std::min(lowest, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(V, Eigen::EigenvaluesOnly).eigenvalues()(0));
+  }
+  *scale = largest;
+  return lowest - tau - 2.0 * static_cast<double>(n * (n + 1)) * kEps * (largest + std::abs(lowest));
+}
+
 // ∂f/∂z over (z, p) compiled once, and R's Cholesky factor: the pieces of every sub-box bound.
 // With R = LLᵀ and Ã(p) = Lᵀ A_C(p) L⁻ᵀ,
 //   W(p) = L⁻¹ S′(p) L⁻ᵀ = −(Ã(p) + Ã(p)ᵀ) − ψI,
@@ -140,17 +181,10 @@ class LinearPart {
     std::vector<int> spans;
     for (int q = 0; q < k_; ++q)
       if (h(q) > 0) spans.push_back(q);
-    double lowest = kInf, scale = W_c.norm();
-    for (long vertex = 0; vertex < (1L << spans.size()); ++vertex) {
-      Eigen::MatrixXd V = W_c;
-      for (std::size_t b = 0; b < spans.size(); ++b) {
-        const int q = spans[b];
-        V += ((vertex >> b) & 1 ? h(q) : -h(q)) * D[static_cast<std::size_t>(q)];
-      }
-      scale = std::max(scale, V.norm());
-      lowest = std::min(lowest,
-                        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(V, Eigen::EigenvaluesOnly).eigenvalues()(0));
-    }
+    std::vector<Eigen::MatrixXd> steps;
+    for (int q : spans) steps.push_back(h(q) * D[static_cast<std::size_t>(q)]);
+    double scale = 0.0;
+    const double lowest = MinEigenvalueOverVertices(W_c, steps, &scale);
     // E's own rounding and the eigensolver's error: a few n·u of the magnitudes.
     return lowest - E.norm() * (1 + 1e-12) - 10.0 * (n_ + k_ + 2) * kEps * scale;
   }
@@ -181,13 +215,8 @@ class LinearPart {
       step.push_back(-J_rad(i, a) * (one + one.transpose()));
       magnitude += step.back().cwiseAbs();
     }
-    double lowest = kInf;
-    for (long vertex = 0; vertex < (1L << varying.size()); ++vertex) {
-      Eigen::MatrixXd V = W_mid;
-      for (std::size_t q = 0; q < step.size(); ++q) V += ((vertex >> q) & 1 ? 1.0 : -1.0) * step[q];
-      lowest = std::min(lowest,
-                        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(V, Eigen::EigenvaluesOnly).eigenvalues()(0));
-    }
+    double ignored = 0.0;
+    const double lowest = MinEigenvalueOverVertices(W_mid, step, &ignored);
     // The rounding of the products and the eigensolver's error: a few n·u of the magnitudes.
     const Eigen::MatrixXd reach = L_t_abs_ * ((J_mid.cwiseAbs() + J_rad) * M_.cwiseAbs()) * L_inv_t_abs_;
     return lowest - 10.0 * (n_ + m_ + 2) * kEps * (reach.norm() + magnitude.norm());
