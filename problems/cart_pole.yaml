@@ -69,7 +69,7 @@ certificate:
   S: optimize
 # The classic release: the pole tilted, everything at rest, started on the boundary of the
 # certified Omega_c = {e'Re <= c}: theta0 = sqrt(0.998 c/R_theta,theta) with the design's
-# c = 0.13781 and R_theta,theta = 124.52, so that the report checks the certificate's level and
+# c = 0.13780 and R_theta,theta = 124.52, so that the report checks the certificate's level and
 # envelope along a run that starts where the claim is weakest. No disturbance class: one run.
 simulation:
   x0: [0, 0.033234, 0, 0]

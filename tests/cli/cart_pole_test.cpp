@@ -8,7 +8,7 @@
 // The measured figures (this build, Release), at the spec's psi = 0.5: S = I gives c = 6.9854e-4
 // against c_f = 0.29271 (c/c_f = 2.386e-3) and the ball 5.678e-3; `S: scaled` the ball 4.304e-3;
 // the searched shape (the best-conditioned R at decay 0.3 (psi_max - psi), kappa(R) = 145) gives
-// c = 0.13781 against c_f = 24.544 (c/c_f = 5.615e-3, in radius 7.493e-2) and the ball 3.086e-2,
+// c = 0.13780 against c_f = 24.544 (c/c_f = 5.615e-3, in radius 7.493e-2) and the ball 3.086e-2,
 // 5.44x S = I's. The bounds below are 0.8 x those figures: a change that costs a fifth fails
 // here. They are far below the targets (c >= 0.25 c_f, 0.5 in radius), which the present
 // proof does not reach.

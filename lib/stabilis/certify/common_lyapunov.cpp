@@ -1,5 +1,6 @@
 #include "stabilis/certify/common_lyapunov.hpp"
 
+#include <cblas.h>
 #include <dsdp5.h>
 
 #include <algorithm>
@@ -26,6 +27,29 @@ std::mutex& DsdpMutex() {
   static std::mutex mutex;
   return mutex;
 }
+
+// One OpenBLAS thread while it lives. DSDP's answer depends on the BLAS thread count: OpenBLAS's
+// threaded kernels round differently, the program's optimum is not unique to more than ~1e-7, and
+// the region's bisection downstream turns that into other digits of a certified level (the
+// cart-pole's shape search: κ(R) 144.65830 with two threads, 144.65826 with one, and c 0.1378066
+// against 0.1378034). The programs are small (n × n blocks), so one thread costs nothing, and the
+// same spec gives the same design on every machine. Lowering the count creates no thread, and
+// restoring it recreates none (OpenBLAS keeps its pool); other threads' BLAS calls meanwhile run
+// on one thread, which only slows them.
+class OneBlasThread {
+ public:
+  OneBlasThread() : previous_(openblas_get_num_threads()) {
+    if (previous_ > 1) openblas_set_num_threads(1);
+  }
+  ~OneBlasThread() {
+    if (previous_ > 1) openblas_set_num_threads(previous_);
+  }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+
+ private:
+  int previous_;
+};
 
 // Packed lower triangle, DSDP's format: entry (i, j), i ≥ j, at i(i+1)/2 + j.
 std::vector<double> Packed(const Eigen::MatrixXd& M) {
@@ -62,6 +86,7 @@ class LmiProgram {
   // maximise `sign`·(the last variable). Returns R and the last variable's value.
   LyapunovLmiSolution Solve(double sign) {
     const std::lock_guard<std::mutex> lock(DsdpMutex());
+    const OneBlasThread one_thread;
     LyapunovLmiSolution out;
     DSDP dsdp = nullptr;
     SDPCone cone = nullptr;
