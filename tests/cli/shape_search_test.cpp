@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -93,6 +94,33 @@ TEST_F(ShapeSearch, TuneRegionChoosesPsiAndTheShapeForTheLargestBall) {
   const RunResult v = RunStabilis("verify --json " + Path("t/design.json"));
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
+}
+
+}  // namespace
+}  // namespace stabilis::testing
+
+namespace stabilis::testing {
+namespace {
+
+// The semidefinite programs' digits used to follow OpenBLAS's thread count (the cart-pole's
+// certified level 0.1378066 with two threads, 0.1378034 with one); the same spec must give the same
+// certificate on every machine.
+TEST_F(ShapeSearch, TheCertificateDoesNotDependOnTheBlasThreadCount) {
+  const char* before = std::getenv("OPENBLAS_NUM_THREADS");
+  const std::string saved = before ? before : "";
+  nlohmann::json certificates[2];
+  const char* counts[2] = {"1", "2"};
+  for (int k = 0; k < 2; ++k) {
+    ::setenv("OPENBLAS_NUM_THREADS", counts[k], 1);
+    const std::string out = Path(std::string("t") + counts[k]);
+    const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + out);
+    ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+    certificates[k] = nlohmann::json::parse(Slurp(out + "/design.json"))["certificate"];
+  }
+  if (before) ::setenv("OPENBLAS_NUM_THREADS", saved.c_str(), 1);
+  else ::unsetenv("OPENBLAS_NUM_THREADS");
+  ASSERT_GT(certificates[0]["shape_search"]["chosen"].get<int>(), 0);  // an R from the program
+  EXPECT_EQ(certificates[0], certificates[1]);
 }
 
 }  // namespace
