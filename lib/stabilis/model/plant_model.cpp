@@ -1,8 +1,12 @@
 #include "stabilis/model/plant_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace stabilis::model {
 namespace {
@@ -20,6 +24,149 @@ ExprMatrix Map(const ExprMatrix& M, const GiNaC::exmap& values) {
   for (size_t k = 0; k < M.entries.size(); ++k) out.entries[k] = M.entries[k].subs(values);
   return out;
 }
+
+// The plain text of an expression in the same form in every process. GiNaC prints sums and
+// products in its internal order, which follows hashes seeded by type-information addresses (so it
+// changes with the address-space layout), and it may keep a sum inside a product with either sign
+// (4000·(5u1 − 17x) or −4000·(17x − 5u1)). Here operands are sorted by their own (sign-free) text,
+// a sum inside a product carries the sign of its first term outwards, and the syntax is GiNaC's
+// (x^(-1), sqrt(x), no spaces), so reports and `stabilis check` read the same from run to run.
+class StablePrinter {
+ public:
+  std::string Print(const GiNaC::ex& e) {
+    if (GiNaC::is_a<GiNaC::add>(e)) return Sum(e);
+    bool negative = false;
+    const std::string text = Unsigned(e, &negative);
+    return negative ? "-" + text : text;
+  }
+
+ private:
+  static std::string Atom(const GiNaC::ex& e) {
+    std::ostringstream out;
+    out << e;
+    return out.str();
+  }
+
+  // The terms of a sum, each as (negative, text of its magnitude), in the order of the text of their
+  // symbols (the coefficient left out, so that x^2, x*y, y^2 read in that order), a number last.
+  std::vector<std::pair<bool, std::string>> Terms(const GiNaC::ex& e) {
+    struct Term {
+      std::string key;
+      bool negative = false;
+      std::string text;
+    };
+    std::vector<Term> terms;
+    for (std::size_t i = 0; i < e.nops(); ++i) {
+      Term t;
+      t.text = Unsigned(e.op(i), &t.negative);
+      t.key = t.text;
+      if (GiNaC::is_a<GiNaC::numeric>(e.op(i))) {
+        t.key = "~";  // after every name
+      } else if (GiNaC::is_a<GiNaC::mul>(e.op(i))) {
+        GiNaC::ex symbols = 1;
+        for (std::size_t k = 0; k < e.op(i).nops(); ++k)
+          if (!GiNaC::is_a<GiNaC::numeric>(e.op(i).op(k))) symbols *= e.op(i).op(k);
+        bool ignored = false;
+        t.key = Unsigned(symbols, &ignored);
+      }
+      terms.push_back(std::move(t));
+    }
+    std::sort(terms.begin(), terms.end(),
+              [](const Term& l, const Term& r) { return l.key != r.key ? l.key < r.key : l.text < r.text; });
+    std::vector<std::pair<bool, std::string>> out;
+    for (Term& t : terms) out.emplace_back(t.negative, std::move(t.text));
+    return out;
+  }
+
+  static std::string Join(const std::vector<std::pair<bool, std::string>>& terms, bool flip) {
+    std::string out;
+    for (std::size_t i = 0; i < terms.size(); ++i) {
+      const bool minus = terms[i].first != flip;
+      if (i == 0) out += minus ? "-" : "";
+      else out += minus ? "-" : "+";
+      out += terms[i].second;
+    }
+    return out;
+  }
+
+  std::string Sum(const GiNaC::ex& e) { return Join(Terms(e), false); }
+
+  // A factor's text, parenthesised where GiNaC would; *negative gets the sign a sum inside it gave
+  // up (a sum, or a sum to an odd integer power).
+  std::string Factor(const GiNaC::ex& e, bool* negative) {
+    if (GiNaC::is_a<GiNaC::add>(e)) {
+      const auto terms = Terms(e);
+      *negative = terms.front().first;
+      return "(" + Join(terms, *negative) + ")";
+    }
+    return Unsigned(e, negative);
+  }
+
+  // e's magnitude as text, its sign in *negative (false unless e is a negative number, a product
+  // with a negative coefficient, or a sign given up by a sum inside it).
+  std::string Unsigned(const GiNaC::ex& e, bool* negative) {
+    *negative = false;
+    if (GiNaC::is_a<GiNaC::numeric>(e)) {
+      const GiNaC::numeric& v = GiNaC::ex_to<GiNaC::numeric>(e);
+      if (v.is_real() && v.is_negative()) {
+        *negative = true;
+        return Atom(-v);
+      }
+      return Atom(e);
+    }
+    if (GiNaC::is_a<GiNaC::add>(e)) return "(" + Sum(e) + ")";
+    if (GiNaC::is_a<GiNaC::mul>(e)) {
+      std::vector<std::string> factors;
+      std::string coefficient;
+      for (std::size_t i = 0; i < e.nops(); ++i) {
+        bool flipped = false;
+        if (GiNaC::is_a<GiNaC::numeric>(e.op(i))) {
+          coefficient = Unsigned(e.op(i), &flipped);
+        } else {
+          factors.push_back(Factor(e.op(i), &flipped));
+        }
+        *negative = *negative != flipped;
+      }
+      std::sort(factors.begin(), factors.end());
+      std::string out = coefficient == "1" ? "" : coefficient;
+      for (const std::string& f : factors) out += (out.empty() ? "" : "*") + f;
+      return out;
+    }
+    if (GiNaC::is_a<GiNaC::power>(e)) {
+      const GiNaC::ex base = e.op(0), exponent = e.op(1);
+      bool base_negative = false;
+      std::string base_text;
+      if (exponent.info(GiNaC::info_flags::integer)) {
+        base_text = Factor(base, &base_negative);
+        *negative = base_negative && exponent.info(GiNaC::info_flags::odd);
+      } else {
+        base_text = Print(base);
+        if (exponent.is_equal(GiNaC::numeric(1, 2))) return "sqrt(" + base_text + ")";
+        if (!GiNaC::is_a<GiNaC::symbol>(base) && !GiNaC::is_a<GiNaC::function>(base)) base_text = "(" + base_text + ")";
+      }
+      if (GiNaC::is_a<GiNaC::mul>(base) || GiNaC::is_a<GiNaC::power>(base) ||
+          (GiNaC::is_a<GiNaC::numeric>(base) && !GiNaC::ex_to<GiNaC::numeric>(base).is_pos_integer())) {
+        if (base_text.front() != '(') base_text = "(" + base_text + ")";
+      }
+      const bool plain = exponent.info(GiNaC::info_flags::posint);
+      return base_text + "^" + (plain ? Atom(exponent) : "(" + Atom(exponent) + ")");
+    }
+    if (GiNaC::is_a<GiNaC::function>(e)) {
+      const std::string name = GiNaC::ex_to<GiNaC::function>(e).get_name();
+      static const char* const kOdd[] = {"sin", "tan", "sinh", "tanh", "asin", "atan", "asinh", "atanh"};
+      if (e.nops() == 1 && std::find(std::begin(kOdd), std::end(kOdd), name) != std::end(kOdd)) {
+        // f(−a) = −f(a): the argument's sign goes outwards like a sum's inside a product.
+        std::string argument = Factor(e.op(0), negative);
+        if (GiNaC::is_a<GiNaC::add>(e.op(0))) argument = argument.substr(1, argument.size() - 2);
+        return name + "(" + argument + ")";
+      }
+      std::string out = name + "(";
+      for (std::size_t i = 0; i < e.nops(); ++i) out += (i ? "," : "") + Print(e.op(i));
+      return out + ")";
+    }
+    return Atom(e);  // symbols, constants
+  }
+};
 
 }  // namespace
 
@@ -107,9 +254,9 @@ bool PlantModel::IsRational(const ExprMatrix& M) {
 }
 
 std::string PlantModel::ToText(const GiNaC::ex& e, TextFormat format) {
-  std::ostringstream out;
-  if (format == TextFormat::kLatex) out << GiNaC::latex;
-  out << e;
+  if (format == TextFormat::kPlain) return StablePrinter().Print(e);
+  std::ostringstream out;  // LaTeX: GiNaC's own order (which may change from run to run)
+  out << GiNaC::latex << e;
   return out.str();
 }
 
