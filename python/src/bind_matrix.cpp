@@ -1,6 +1,8 @@
 // Matrix-level numerics, in python-control / scipy's conventions where those exist:
 //   place(A, B, poles, method)      design::PlacePoles (KNV / Tits–Yang, Schur fallback)
 //   shifted_lyap(A_C, S, psi)       certify::SolveShiftedLyapunov: A_Cᵀ R + R A_C + ψ R = −S
+//   _dlyap(A, Q)                    python-control's dlyap, A X Aᵀ − X + Q = 0 (certify::SolveShiftedStein
+//                                   with Φ = Aᵀ, ψ = 0); the Python front raises on no solution
 //   _lyap(A, Q)                     python-control's lyap, A X + X Aᵀ + Q = 0 (= the above with
 //                                   A_C = Aᵀ, ψ = 0); the Python front raises on no solution
 //   ctrb(A, B), controllability(A, B)
@@ -16,6 +18,7 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/analysis/spectrum.hpp"
 #include "stabilis/certify/lyapunov.hpp"
+#include "stabilis/certify/stein.hpp"
 #include "stabilis/design/pole_placement.hpp"
 
 namespace stabilis::python {
@@ -140,6 +143,32 @@ estimate_sep=False skips sep and the condition (one extra triangular solve and a
 condition and forward_error are NaN and refinement runs only when LAPACK rescaled.)doc");
   m.def(
       "_lyap", [](const py::handle& A, const py::handle& Q) { return SolveShifted(A, Q, 0.0, "A", "Q", true); },
+      py::arg("A"), py::arg("Q"));
+  // python-control's dlyap(A, Q): A X Aᵀ − X + Q = 0, the Stein solver with Φ = Aᵀ, γ = 1 (ψ = 0).
+  m.def(
+      "_dlyap",
+      [](const py::handle& A_in, const py::handle& Q_in) {
+        Eigen::MatrixXd A = ToSquareMatrix(A_in, "A");
+        const Eigen::MatrixXd Q = ToMatrix(Q_in, "Q");
+        if (Q.rows() != A.rows() || Q.cols() != A.cols()) {
+          throw py::value_error(
+              fmt::format("Q must be {}x{} like A, got shape ({}, {})", A.rows(), A.cols(), Q.rows(), Q.cols()));
+        }
+        A.transposeInPlace();
+        certify::SteinSolution s;
+        {
+          py::gil_scoped_release release;
+          s = certify::SolveShiftedStein(A, Q, 0.0, 1.0);
+        }
+        py::dict d;
+        d["X"] = ToNumpy(s.R);
+        d["status"] = certify::SteinStatusToString(s.status);
+        d["message"] = s.message;
+        d["spectral_radius"] = s.spectral_radius;
+        d["residual"] = s.scaled_residual;
+        d["refinement_steps"] = s.refinement_steps;
+        return d;
+      },
       py::arg("A"), py::arg("Q"));
 }
 

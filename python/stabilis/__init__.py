@@ -45,7 +45,7 @@ from . import _stabilis
 
 __all__ = [
     "InputError", "UncontrollableModeError", "NumericalError",
-    "place", "lyap", "shifted_lyap", "ctrb", "obsv", "controllability",
+    "place", "lyap", "dlyap", "shifted_lyap", "ctrb", "obsv", "controllability",
     "Problem", "CheckReport", "Design", "Verification", "Simulation", "HomotopySimulation",
     "design", "verify", "simulate", "tune", "tune_alpha", "tune_sample_period", "export",
 ]
@@ -123,6 +123,23 @@ def lyap(A, Q):
     if not solution.usable:
         raise NumericalError(f"lyap: {solution.status}: {solution.message}", solution)
     return solution.R
+
+
+def dlyap(A, Q):
+    """X with A X A^T - X + Q = 0 (python-control's ``dlyap(A, Q)``; scipy's
+    ``solve_discrete_lyapunov(A, Q)``).
+
+    Solved by the shifted Stein solver of the sampled certificate (Bartels-Stewart on the real
+    Schur form, recursive blocked triangular solve, refinement when needed) with Phi = A^T and no
+    shift. Differs from python-control: A must be Schur stable (spectral radius < 1, the case of
+    a positive definite X for Q > 0); otherwise :class:`NumericalError` is raised (with the
+    spectral radius in ``solution``), as it is when the residual check fails. Q must be symmetric
+    to rounding.
+    """
+    solution = Record(_stabilis._dlyap(A, Q))
+    if solution.status != "ok":
+        raise NumericalError(f"dlyap: {solution.status}: {solution.message}", solution)
+    return solution.X
 
 
 def obsv(A, C):

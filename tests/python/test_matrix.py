@@ -108,6 +108,44 @@ def test_lyap_refuses_unstable_a_and_asymmetric_q():
         stabilis.lyap(-np.eye(2), np.array([[1.0, 0.5], [0.0, 1.0]]))
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_dlyap_has_python_control_meaning(seed):
+    rng = np.random.default_rng(300 + seed)
+    n = 9 + 20 * seed  # 9 ... 69: Eigen's Schur form below 32, LAPACK's above
+    M = rng.standard_normal((n, n))
+    A = 0.9 * M / np.abs(np.linalg.eigvals(M)).max()  # spectral radius 0.9
+    G = rng.standard_normal((n, n))
+    Q = G @ G.T
+    X = stabilis.dlyap(A, Q)
+    residual = np.linalg.norm(A @ X @ A.T - X + Q) / ((np.linalg.norm(A) ** 2 + 1) * np.linalg.norm(X) + np.linalg.norm(Q))
+    assert residual < 1e-14
+    assert np.array_equal(X, X.T)
+    assert np.linalg.eigvalsh(X).min() > 0
+
+
+def test_dlyap_against_scipy():
+    scipy_linalg = pytest.importorskip("scipy.linalg", reason="scipy is not installed (the suite does not need it)")
+    rng = np.random.default_rng(7)
+    n = 40
+    M = rng.standard_normal((n, n))
+    A = 0.95 * M / np.abs(np.linalg.eigvals(M)).max()
+    Q = np.eye(n) + 0.1 * (lambda G: G @ G.T)(rng.standard_normal((n, n)))
+    X = stabilis.dlyap(A, Q)
+    reference = scipy_linalg.solve_discrete_lyapunov(A, Q)
+    assert np.linalg.norm(X - reference) / np.linalg.norm(reference) < 1e-10
+
+
+def test_dlyap_refuses_a_not_schur_stable_and_asymmetric_q():
+    with pytest.raises(stabilis.NumericalError) as info:
+        stabilis.dlyap(np.diag([0.5, 1.2]), np.eye(2))
+    assert info.value.solution.status == "no_solution"
+    assert info.value.solution.spectral_radius == pytest.approx(1.2)
+    with pytest.raises(ValueError, match="symmetric"):
+        stabilis.dlyap(0.5 * np.eye(2), np.array([[1.0, 0.5], [0.0, 1.0]]))
+    with pytest.raises(ValueError, match="Q must be 2x2"):
+        stabilis.dlyap(0.5 * np.eye(2), np.eye(3))
+
+
 def test_shifted_lyap_figures_and_no_solution_is_a_value():
     A_C = np.array([[-3.0, 1.0], [0.0, -1.0]])
     S = np.eye(2)
