@@ -47,6 +47,10 @@ TEST(PlantText, ReadsLikeGiNaCsOwnSyntax) {
   EXPECT_EQ(Text(GiNaC::pow(x + y, -1)), "(x+y)^(-1)");
   EXPECT_EQ(Text(GiNaC::sin(x) + GiNaC::exp(-y)), "exp(-y)+sin(x)");
   EXPECT_EQ(Text(ex(-3)), "-3");
+  EXPECT_EQ(Text(GiNaC::pow(x + y, GiNaC::numeric(1, 3))), "(x+y)^(1/3)");
+  EXPECT_EQ(Text(GiNaC::power(GiNaC::mul(exvector{x + y, Pop}).hold(), -1).hold()), "((x+y)*Pop)^(-1)");
+  EXPECT_EQ(Text(GiNaC::pow(ex(3), GiNaC::numeric(-1, 2))), "1/3*sqrt(3)");  // GiNaC rationalises it
+  EXPECT_EQ(Text(GiNaC::pow(x, GiNaC::numeric(-1, 2))), "x^(-1/2)");
 }
 
 }  // namespace

@@ -147,8 +147,8 @@ LyapunovSolution SolveShiftedLyapunovKronecker(const Eigen::SparseMatrix<double>
   solution.R = 0.5 * (R + R.transpose());
 
   if (options.estimate_sep) {  // sep₂ = 1 / λ_max(H), H = Ω⁻¹(−I) (Hewer & Kenney; see lyapunov.hpp)
-    const Eigen::VectorXd minus_identity = -Eigen::Map<const Eigen::VectorXd>(
-        Eigen::MatrixXd::Identity(n, n).eval().data(), n * n);
+    const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(n, n);
+    const Eigen::VectorXd minus_identity = -Eigen::Map<const Eigen::VectorXd>(identity.data(), n * n);
     Eigen::VectorXd h(n * n);
     if (lu.Solve(minus_identity.data(), h.data(), false) == UMFPACK_OK) {
       const Eigen::Map<const Eigen::MatrixXd> H(h.data(), n, n);

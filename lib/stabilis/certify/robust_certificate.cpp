@@ -63,8 +63,9 @@ std::vector<double> OperatingPoint(const ClosedLoopModel& model) {
 // gives a first minimum m; every vertex V is then cleared by a Cholesky factorisation of
 // V − (m − τ)I, and only those it does not clear get an eigenvalue solve (which may lower m). So
 // the result is what an eigenvalue solve at every vertex gives, up to τ and the factorisation's
-// rounding (≈ n(n+1)u‖V‖, within the callers' allowances), at a Cholesky's cost for most vertices
-// (2⁸ vertices of 6 × 6: 1 or 2 solves instead of 256). *scale gets the largest ‖V‖_F met.
+// rounding (≈ n(n+1)u‖V‖, within the callers' allowances), at a Cholesky's cost for the vertices it
+// clears (the mass chain's 8 parameters: the linear proof 1.38 -> 0.27 s, the same bounds).
+// *scale gets the largest ‖V‖_F met.
 double MinEigenvalueOverVertices(const Eigen::MatrixXd& W, const std::vector<Eigen::MatrixXd>& steps, double* scale) {
   const Eigen::Index n = W.rows();
   const auto k = steps.size();

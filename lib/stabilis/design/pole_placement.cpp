@@ -26,7 +26,8 @@ using internal::AdmissibleSubspaces;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // From this order the starts of the eigenvector iteration run on threads of their own: each costs
-// O(n⁴) per sweep, while a thread costs ~50 µs to start (n = 50: 3 starts, 330 -> 190 ms on 2 cores).
+// O(n⁴) per sweep, while a thread costs tens of µs to start (n = 50, m = 10: 3 starts, 326 -> 209 ms on
+// 2 cores).
 constexpr int kParallelStartsMinN = 16;
 
 // run(0), …, run(starts − 1): on up to `starts` threads for large n, in turn otherwise. The first

@@ -134,20 +134,21 @@ class StablePrinter {
     }
     if (GiNaC::is_a<GiNaC::power>(e)) {
       const GiNaC::ex base = e.op(0), exponent = e.op(1);
-      bool base_negative = false;
+      const bool integer = exponent.info(GiNaC::info_flags::integer);
       std::string base_text;
-      if (exponent.info(GiNaC::info_flags::integer)) {
+      if (integer) {  // an odd power keeps the sign a sum base gives up; Factor wraps a sum
+        bool base_negative = false;
         base_text = Factor(base, &base_negative);
         *negative = base_negative && exponent.info(GiNaC::info_flags::odd);
       } else {
         base_text = Print(base);
         if (exponent.is_equal(GiNaC::numeric(1, 2))) return "sqrt(" + base_text + ")";
-        if (!GiNaC::is_a<GiNaC::symbol>(base) && !GiNaC::is_a<GiNaC::function>(base)) base_text = "(" + base_text + ")";
       }
-      if (GiNaC::is_a<GiNaC::mul>(base) || GiNaC::is_a<GiNaC::power>(base) ||
-          (GiNaC::is_a<GiNaC::numeric>(base) && !GiNaC::ex_to<GiNaC::numeric>(base).is_pos_integer())) {
-        if (base_text.front() != '(') base_text = "(" + base_text + ")";
-      }
+      const bool atom = GiNaC::is_a<GiNaC::symbol>(base) || GiNaC::is_a<GiNaC::function>(base) ||
+                        GiNaC::is_a<GiNaC::constant>(base) ||
+                        (GiNaC::is_a<GiNaC::numeric>(base) && GiNaC::ex_to<GiNaC::numeric>(base).is_pos_integer());
+      const bool wrapped_by_factor = integer && GiNaC::is_a<GiNaC::add>(base);
+      if (!atom && !wrapped_by_factor) base_text = "(" + base_text + ")";
       const bool plain = exponent.info(GiNaC::info_flags::posint);
       return base_text + "^" + (plain ? Atom(exponent) : "(" + Atom(exponent) + ")");
     }
