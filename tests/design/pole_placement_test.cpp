@@ -189,6 +189,19 @@ TEST(PolePlacementTest, OptimisationBeatsTheStartingEigenvectors) {
   EXPECT_LT(tuned.eigenvector_condition, start.eigenvector_condition);
 }
 
+TEST(PolePlacementTest, StartsOnThreadsGiveOneGainEveryCall) {
+  // From n = 16 the three starts run on threads of their own and are picked in order: whichever
+  // thread finishes first, the gain is the same to the bit.
+  const System s = RandomSystem(24, 4, 5, 91);
+  const PolePlacementResult first = PlacePoles(s.A, s.B, s.poles);
+  ExpectPlaced(s, first, true);
+  for (int call = 0; call < 5; ++call) {
+    const PolePlacementResult again = PlacePoles(s.A, s.B, s.poles);
+    EXPECT_TRUE(again.K == first.K) << "call " << call;
+    EXPECT_EQ(again.iterations, first.iterations);
+  }
+}
+
 TEST(PolePlacementTest, RepeatedPolesUpToRankB) {
   System s = RandomSystem(6, 3, 0, 5);
   s.poles.resize(6);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <sstream>
+#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -47,8 +48,17 @@ void RunStarts(int starts, int n, const std::function<void(int)>& run) {
     }
   };
   std::vector<std::thread> pool;
-  for (int start = 1; start < starts; ++start) pool.emplace_back(guarded, start);
+  int serial_from = starts;  // the starts no thread could be made for run here, after the first
+  for (int start = 1; start < starts; ++start) {
+    try {
+      pool.emplace_back(guarded, start);
+    } catch (const std::system_error&) {
+      serial_from = start;
+      break;
+    }
+  }
   guarded(0);
+  for (int start = serial_from; start < starts; ++start) guarded(start);
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
