@@ -28,6 +28,10 @@ TEST(PlantText, EitherSignGiNaCGivesASumPrintsAlike) {
   const ex odd = GiNaC::mul(exvector{ex(3), GiNaC::power(-S, 3).hold(), GiNaC::sin(-S).hold()}).hold();
   const ex odd_other = GiNaC::mul(exvector{ex(3), GiNaC::power(S, 3).hold(), GiNaC::sin(S).hold()}).hold();
   EXPECT_EQ(Text(odd), Text(odd_other));
+  const ex a_minus_b = GiNaC::add(exvector{a, -b}).hold(), b_minus_a = GiNaC::add(exvector{b, -a}).hold();
+  EXPECT_EQ(Text(GiNaC::cos(a_minus_b).hold()), Text(GiNaC::cos(b_minus_a).hold()));
+  EXPECT_EQ(Text(GiNaC::abs(a_minus_b).hold()), Text(GiNaC::abs(b_minus_a).hold()));
+  EXPECT_EQ("-" + Text(GiNaC::sin(a_minus_b).hold()), Text(GiNaC::sin(b_minus_a).hold()));  // odd: the sign goes out
   // An even power drops the sign; the operands of a sum and a product print in one order.
   EXPECT_EQ(Text(GiNaC::power(-S, 2).hold()), Text(GiNaC::power(S, 2).hold()));
   EXPECT_EQ(Text(GiNaC::add(exvector{a, -b, d}).hold()), Text(GiNaC::add(exvector{d, a, -b}).hold()));

@@ -161,6 +161,13 @@ class StablePrinter {
         if (GiNaC::is_a<GiNaC::add>(e.op(0))) argument = argument.substr(1, argument.size() - 2);
         return name + "(" + argument + ")";
       }
+      static const char* const kEven[] = {"cos", "cosh", "abs"};
+      if (e.nops() == 1 && std::find(std::begin(kEven), std::end(kEven), name) != std::end(kEven)) {
+        bool dropped = false;  // f(−a) = f(a): the argument's sign goes
+        std::string argument = Factor(e.op(0), &dropped);
+        if (GiNaC::is_a<GiNaC::add>(e.op(0))) argument = argument.substr(1, argument.size() - 2);
+        return name + "(" + argument + ")";
+      }
       std::string out = name + "(";
       for (std::size_t i = 0; i < e.nops(); ++i) out += (i ? "," : "") + Print(e.op(i));
       return out + ")";
