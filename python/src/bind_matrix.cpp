@@ -45,15 +45,20 @@ design::PolePlacementResult Place(const py::handle& A_in, const py::handle& B_in
   return design::PlacePoles(A, B, poles, options);
 }
 
+// ValueError unless S (named s_name) has the shape of the square A (named a_name).
+void RequireShapeOf(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, const char* a_name, const char* s_name) {
+  if (S.rows() != A.rows() || S.cols() != A.cols()) {
+    throw py::value_error(fmt::format("{} must be {}x{} like {}, got shape ({}, {})", s_name, A.rows(), A.cols(), a_name,
+                                      S.rows(), S.cols()));
+  }
+}
+
 certify::LyapunovSolution SolveShifted(const py::handle& A_in, const py::handle& S_in, double psi, const char* a_name,
                                        const char* s_name, bool transpose_a, bool estimate_sep = true) {
   Eigen::MatrixXd A = ToSquareMatrix(A_in, a_name);
   if (transpose_a) A.transposeInPlace();
   Eigen::MatrixXd S = S_in.is_none() ? Eigen::MatrixXd::Identity(A.rows(), A.rows()) : ToMatrix(S_in, s_name);
-  if (S.rows() != A.rows() || S.cols() != A.cols()) {
-    throw py::value_error(fmt::format("{} must be {}x{} like {}, got shape ({}, {})", s_name, A.rows(), A.cols(), a_name,
-                                      S.rows(), S.cols()));
-  }
+  RequireShapeOf(A, S, a_name, s_name);
   const double norm = S.norm();
   const double asymmetry = norm > 0 ? (S - S.transpose()).norm() / norm : 0.0;
   if (asymmetry > certify::LyapunovSymmetryTolerance(S.rows())) {
@@ -150,10 +155,7 @@ condition and forward_error are NaN and refinement runs only when LAPACK rescale
       [](const py::handle& A_in, const py::handle& Q_in) {
         Eigen::MatrixXd A = ToSquareMatrix(A_in, "A");
         const Eigen::MatrixXd Q = ToMatrix(Q_in, "Q");
-        if (Q.rows() != A.rows() || Q.cols() != A.cols()) {
-          throw py::value_error(
-              fmt::format("Q must be {}x{} like A, got shape ({}, {})", A.rows(), A.cols(), Q.rows(), Q.cols()));
-        }
+        RequireShapeOf(A, Q, "A", "Q");
         A.transposeInPlace();
         certify::SteinSolution s;
         {

@@ -39,8 +39,8 @@
 //     equation (Ã = A_b + ψ/2 I). −Ω⁻¹ is a positive map, so for symmetric C with ‖C‖₂ ≤ 1
 //     (−I ⪯ C ⪯ I) the solution of ÃᵀX + XÃ = −C lies between −H and H, H solving
 //     ÃᵀH + HÃ = −I: ‖Ω⁻¹‖₂ = ‖H‖₂ exactly and sep₂ = 1 / λ_max(H) (Hewer & Kenney, SIAM J.
-//     Control Optim. 26(2), 1988). One extra triangular solve and a Lanczos run on H (≈ 1/15 of
-//     the Schur time at n = 800), exact up to rounding and the Lanczos tolerance — where SLICOT
+//     Control Optim. 26(2), 1988). One extra triangular solve and a Lanczos run on H (27–48 ms at
+//     n = 800 in tools/bench/python_bench.py, about a tenth of the Schur form's time), exact up to rounding and the Lanczos tolerance — where SLICOT
 //     SB03MD's 1-norm estimate costs 4–5 solves and may be 3× off. So ‖R‖₂ ≤ ‖S‖₂ / sep₂ for every
 //     symmetric S; sep → 0 as an eigenvalue approaches the boundary Re λ = −ψ/2 (sep₂ ≤ 2|Re λ̃|
 //     for every eigenvalue λ̃ of Ã) and also, with every eigenvalue far from it, for a strongly
@@ -94,8 +94,8 @@ struct LyapunovOptions {
   int lapack_min_n = 32;
   // Order below which the recursive blocked triangular solver uses the unblocked kernel.
   int block_size = 48;
-  // Compute sep₂ and the condition (one extra triangular solve and two Lanczos runs, ≈ 7 % of the
-  // Schur time at n = 800). Off: NaN figures.
+  // Compute sep₂ and the condition (one extra triangular solve and two Lanczos runs, about a tenth
+  // of the Schur form's time at n = 800). Off: NaN figures.
   bool estimate_sep = true;
   // condition_estimate above this makes the status kIllConditioned (R is still returned).
   double max_condition = 1e12;

@@ -58,16 +58,14 @@ class StablePrinter {
     std::vector<Term> terms;
     for (std::size_t i = 0; i < e.nops(); ++i) {
       Term t;
-      t.text = Unsigned(e.op(i), &t.negative);
-      t.key = t.text;
-      if (GiNaC::is_a<GiNaC::numeric>(e.op(i))) {
-        t.key = "~";  // after every name
-      } else if (GiNaC::is_a<GiNaC::mul>(e.op(i))) {
-        GiNaC::ex symbols = 1;
-        for (std::size_t k = 0; k < e.op(i).nops(); ++k)
-          if (!GiNaC::is_a<GiNaC::numeric>(e.op(i).op(k))) symbols *= e.op(i).op(k);
-        bool ignored = false;
-        t.key = Unsigned(symbols, &ignored);
+      if (GiNaC::is_a<GiNaC::mul>(e.op(i))) {
+        const Product p = ProductOf(e.op(i));
+        t.negative = p.negative;
+        t.text = p.Text();
+        t.key = p.factors;
+      } else {
+        t.text = Unsigned(e.op(i), &t.negative);
+        t.key = GiNaC::is_a<GiNaC::numeric>(e.op(i)) ? "~" : t.text;  // "~": after every name
       }
       terms.push_back(std::move(t));
     }
@@ -102,6 +100,33 @@ class StablePrinter {
     return Unsigned(e, negative);
   }
 
+  // A product's magnitude: its coefficient's text ("1" omitted) and its other factors' texts in
+  // their order, with the sign they all give up.
+  struct Product {
+    std::string coefficient, factors;
+    bool negative = false;
+    std::string Text() const {
+      if (coefficient.empty() || coefficient == "1") return factors;
+      return factors.empty() ? coefficient : coefficient + "*" + factors;
+    }
+  };
+  Product ProductOf(const GiNaC::ex& e) {
+    Product p;
+    std::vector<std::string> factors;
+    for (std::size_t i = 0; i < e.nops(); ++i) {
+      bool flipped = false;
+      if (GiNaC::is_a<GiNaC::numeric>(e.op(i))) {
+        p.coefficient = Unsigned(e.op(i), &flipped);
+      } else {
+        factors.push_back(Factor(e.op(i), &flipped));
+      }
+      p.negative = p.negative != flipped;
+    }
+    std::sort(factors.begin(), factors.end());
+    for (const std::string& f : factors) p.factors += (p.factors.empty() ? "" : "*") + f;
+    return p;
+  }
+
   // e's magnitude as text, its sign in *negative (false unless e is a negative number, a product
   // with a negative coefficient, or a sign given up by a sum inside it).
   std::string Unsigned(const GiNaC::ex& e, bool* negative) {
@@ -116,21 +141,9 @@ class StablePrinter {
     }
     if (GiNaC::is_a<GiNaC::add>(e)) return "(" + Sum(e) + ")";
     if (GiNaC::is_a<GiNaC::mul>(e)) {
-      std::vector<std::string> factors;
-      std::string coefficient;
-      for (std::size_t i = 0; i < e.nops(); ++i) {
-        bool flipped = false;
-        if (GiNaC::is_a<GiNaC::numeric>(e.op(i))) {
-          coefficient = Unsigned(e.op(i), &flipped);
-        } else {
-          factors.push_back(Factor(e.op(i), &flipped));
-        }
-        *negative = *negative != flipped;
-      }
-      std::sort(factors.begin(), factors.end());
-      std::string out = coefficient == "1" ? "" : coefficient;
-      for (const std::string& f : factors) out += (out.empty() ? "" : "*") + f;
-      return out;
+      const Product p = ProductOf(e);
+      *negative = p.negative;
+      return p.Text();
     }
     if (GiNaC::is_a<GiNaC::power>(e)) {
       const GiNaC::ex base = e.op(0), exponent = e.op(1);
@@ -154,18 +167,17 @@ class StablePrinter {
     }
     if (GiNaC::is_a<GiNaC::function>(e)) {
       const std::string name = GiNaC::ex_to<GiNaC::function>(e).get_name();
+      // f(−a) = −f(a) for an odd f: the argument's sign goes outwards, as a sum's inside a product;
+      // f(−a) = f(a) for an even f: it is dropped.
       static const char* const kOdd[] = {"sin", "tan", "sinh", "tanh", "asin", "atan", "asinh", "atanh"};
-      if (e.nops() == 1 && std::find(std::begin(kOdd), std::end(kOdd), name) != std::end(kOdd)) {
-        // f(−a) = −f(a): the argument's sign goes outwards like a sum's inside a product.
-        std::string argument = Factor(e.op(0), negative);
-        if (GiNaC::is_a<GiNaC::add>(e.op(0))) argument = argument.substr(1, argument.size() - 2);
-        return name + "(" + argument + ")";
-      }
       static const char* const kEven[] = {"cos", "cosh", "abs"};
-      if (e.nops() == 1 && std::find(std::begin(kEven), std::end(kEven), name) != std::end(kEven)) {
-        bool dropped = false;  // f(−a) = f(a): the argument's sign goes
-        std::string argument = Factor(e.op(0), &dropped);
-        if (GiNaC::is_a<GiNaC::add>(e.op(0))) argument = argument.substr(1, argument.size() - 2);
+      const bool odd = std::find(std::begin(kOdd), std::end(kOdd), name) != std::end(kOdd);
+      const bool even = std::find(std::begin(kEven), std::end(kEven), name) != std::end(kEven);
+      if (e.nops() == 1 && (odd || even)) {
+        bool argument_negative = false;
+        std::string argument = Factor(e.op(0), &argument_negative);
+        if (GiNaC::is_a<GiNaC::add>(e.op(0))) argument = argument.substr(1, argument.size() - 2);  // Factor's parentheses
+        *negative = odd && argument_negative;
         return name + "(" + argument + ")";
       }
       std::string out = name + "(";
