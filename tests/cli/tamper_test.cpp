@@ -163,6 +163,16 @@ TEST_F(Tamper, EveryFieldOfTheCertifiedFuelCellIsChecked) {
   edits.push_back({"x* moved", Set({"operating_point", "x", "0"}, 1.0), "operating_point.x"});
   edits.push_back({"u* moved", Set({"operating_point", "u", "1"}, 0.5), "operating_point.u"});
   edits.push_back({"uncertainty input lowered", Scale({"uncertainty", "input", "0"}, 0.5), "uncertainty"});
+  // The direct decrease proof's claim (certify/decrease_region.hpp), with its own rate and level.
+  ASSERT_TRUE(doc["certificate"].contains("decrease")) << "the fuel cell's design has a direct decrease proof";
+  const std::string c = "certificate", dec = "decrease";
+  edits.push_back({"decrease c x 10", Scale({c, dec, "c"}, 10), "certificate.decrease.c"});
+  edits.push_back({"decrease phi' x 5", Scale({c, dec, "phi"}, 5), "certificate.decrease.phi"});
+  edits.push_back({"decrease eta / 10", Scale({c, dec, "eta"}, 0.1), "certificate.decrease.eta"});
+  edits.push_back({"decrease w_bar / 10", Scale({c, dec, "w_bar"}, 0.1), "certificate.decrease.w_bar"});
+  edits.push_back({"decrease ultimate_c lowered", Scale({c, dec, "ultimate_c"}, 1 / 1.01), "certificate.decrease.ultimate_c"});
+  edits.push_back({"decrease eps lowered", Scale({c, dec, "eps"}, 1 / 1.01), "certificate.decrease.eps"});
+  edits.push_back({"decrease radius raised", Scale({c, dec, "radius"}, 1.01), "certificate.decrease.radius"});
   ExpectEveryEditFails(doc, Problem("fuel_cell_certified.yaml"), edits);
 }
 

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "stabilis/certify/decrease_record.hpp"
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/region.hpp"
 #include "stabilis/certify/robust_record.hpp"
@@ -106,6 +107,9 @@ struct Certificate {
   std::optional<RobustRecord> robust;
   // `certificate.S: optimize`: the shapes tried and the one chosen (shape_search.hpp).
   std::optional<ShapeSearch> shape_search;
+  // The direct decrease proof of a region with the same R (decrease_region.hpp): its own rate φ′,
+  // level and ultimate bound; empty when not attempted (a robust model, no R).
+  std::optional<DecreaseRecord> decrease;
 
   // ‖e(t)‖² bound: μ e^(−φt) ‖e0‖² + ε (valid for e0 ∈ Ω_c).
   double Envelope(double t, double e0_squared_norm) const;

@@ -260,6 +260,57 @@ Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
   return w;
 }
 
+std::vector<Interval> RemainderBounder::ZBox(double c) const {
+  const Eigen::VectorXd w = BoxHalfWidths(c);
+  std::vector<Interval> z_box(static_cast<std::size_t>(n_ + m_), Interval(0.0));
+  for (int k = 0; k < n_; ++k) z_box[k] = Interval(model_.x_star(k)) + Interval(-w(k), w(k));
+  // u = u* − K e over Ω_c: the box's image Σ_k |K_jk| w_k, intersected with the law's reach
+  // √(c k_jᵀR⁻¹k_j) (the exact range of k_jᵀe over the ellipsoid; much smaller when K mixes states
+  // of different scales).
+  const Eigen::VectorXd reach = GainReach(c);
+  for (int j = 0; j < m_; ++j) {
+    Interval uj(model_.u_star(j));
+    for (int k = 0; k < n_; ++k) uj = uj - Interval(model_.K(j, k)) * Interval(-w(k), w(k));
+    const Interval law = Interval(model_.u_star(j)) + Interval(-reach(j), reach(j));
+    z_box[n_ + j] = boost::numeric::overlap(uj, law) ? boost::numeric::intersect(uj, law) : uj;
+  }
+  return z_box;
+}
+
+double RemainderBounder::InputTerm(std::span<const Interval> z_box) const {
+  if (m_ == 0 || !(model_.input_bound > 0.0)) return 0.0;
+  std::vector<Interval> zu(z_box.begin(), z_box.end());
+  for (int j = 0; j < m_; ++j) zu[n_ + j] = zu[n_ + j] + Interval(-model_.input_bound, model_.input_bound);
+  std::vector<Interval> b(static_cast<std::size_t>(n_ * m_), Interval(0.0));
+  const std::vector<Interval> zup = WithParameters(zu);
+  input_jacobian_program_.Evaluate(std::span<const Interval>(zup), std::span<Interval>(b));
+  std::vector<double> mags;
+  for (const Interval& v : b) mags.push_back(Magnitude(v));
+  const double b_norm = UpperNorm(mags);
+  if (!std::isfinite(b_norm)) return kUnbounded;
+  return (Interval(model_.input_bound) * Interval(b_norm)).upper();
+}
+
+DeltaBound RemainderBounder::DisturbanceBound(double c) const {
+  DeltaBound result;
+  result.value = kUnbounded;
+  if (!(c >= 0.0) || !std::isfinite(c) || !std::isfinite(f0_norm_)) {
+    result.detail = "the level is not finite, or f is not finite at the operating point";
+    return result;
+  }
+  const double input_term = InputTerm(ZBox(c));
+  if (!std::isfinite(input_term)) {
+    result.detail = "enclosure of df/du over the box is unbounded";
+    return result;
+  }
+  result.value = (Interval(f0_norm_) + Interval(input_term) + Interval(model_.state_bound)).upper();
+  result.bounded = std::isfinite(result.value);
+  std::ostringstream text;
+  text << "|f(x*,u*)| " << f0_norm_ << " + input " << input_term << " + state " << model_.state_bound;
+  result.detail = text.str();
+  return result;
+}
+
 DeltaBound RemainderBounder::Prove(double c) const {
   DeltaBound result;
   result.value = kUnbounded;
@@ -273,20 +324,7 @@ DeltaBound RemainderBounder::Prove(double c) const {
   }
   const int nz = n_ + m_;
   const Eigen::VectorXd w = BoxHalfWidths(c);
-  std::vector<Interval> e_box(n_, Interval(0.0));
-  for (int k = 0; k < n_; ++k) e_box[k] = Interval(-w(k), w(k));
-  std::vector<Interval> z_box(nz, Interval(0.0));
-  for (int k = 0; k < n_; ++k) z_box[k] = Interval(model_.x_star(k)) + e_box[k];
-  // u = u* − K e over Ω_c: the box's image Σ_k |K_jk| w_k, intersected with the law's reach
-  // √(c k_jᵀR⁻¹k_j) (the exact range of k_jᵀe over the ellipsoid; much smaller when K mixes states
-  // of different scales).
-  const Eigen::VectorXd reach = GainReach(c);
-  for (int j = 0; j < m_; ++j) {
-    Interval uj(model_.u_star(j));
-    for (int k = 0; k < n_; ++k) uj = uj - Interval(model_.K(j, k)) * e_box[k];
-    const Interval law = Interval(model_.u_star(j)) + Interval(-reach(j), reach(j));
-    z_box[n_ + j] = boost::numeric::overlap(uj, law) ? boost::numeric::intersect(uj, law) : uj;
-  }
+  const std::vector<Interval> z_box = ZBox(c);
 
   // Second-order term, per component i the smallest of three rigorous bounds of ½ sup |eᵀ Mᵀ H_i(ξ) M e|:
   //  (a) ½ ‖H̄_i‖_F κ c  (magnitudes of the enclosures, ‖Me‖² ≤ κ c);
@@ -382,21 +420,10 @@ DeltaBound RemainderBounder::Prove(double c) const {
   const double linear = linear_mismatch_ == 0.0 ? 0.0 : (Interval(linear_mismatch_) * Interval(e_max)).upper();
 
   // Input disturbance: ‖∂f/∂u‖_F over the box widened by ±input_bound in every input.
-  double input_term = 0.0;
-  if (m_ > 0 && model_.input_bound > 0.0) {
-    std::vector<Interval> zu = z_box;
-    for (int j = 0; j < m_; ++j) zu[n_ + j] = zu[n_ + j] + Interval(-model_.input_bound, model_.input_bound);
-    std::vector<Interval> b(static_cast<std::size_t>(n_ * m_), Interval(0.0));
-    const std::vector<Interval> zup = WithParameters(zu);
-    input_jacobian_program_.Evaluate(std::span<const Interval>(zup), std::span<Interval>(b));
-    std::vector<double> mags;
-    for (const Interval& v : b) mags.push_back(Magnitude(v));
-    const double b_norm = UpperNorm(mags);
-    if (!std::isfinite(b_norm)) {
-      result.detail = "enclosure of df/du over the box is unbounded";
-      return result;
-    }
-    input_term = (Interval(model_.input_bound) * Interval(b_norm)).upper();
+  const double input_term = InputTerm(z_box);
+  if (!std::isfinite(input_term)) {
+    result.detail = "enclosure of df/du over the box is unbounded";
+    return result;
   }
 
   Interval total = Interval(f0_norm_) + Interval(linear) + Interval(quadratic) + Interval(input_term) +

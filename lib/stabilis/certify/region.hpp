@@ -139,6 +139,10 @@ class RemainderBounder {
   // the robust form, over that box times the parameter box, with the linear term zero by the
   // definition of A_C(p)).
   DeltaBound Prove(double c) const;
+  // Rigorous bound of the part of δ that does not vanish with e: ‖f(x*, u*)‖ + input_bound ·
+  // ‖[∂f/∂u](Z_c ⊕ d_u-box)‖_F + state_bound, over the box around Ω_c (decrease_region.hpp: the
+  // linearisation remainder is then carried by the Jacobian over Ω_c instead).
+  DeltaBound DisturbanceBound(double c) const;
   // The robust form's parameter box (a copy of the model's, or a scaled one for the margin
   // search). @pre the model is robust and `box` has its parameters.
   void SetParameterBox(const ParameterBox& box);
@@ -185,6 +189,10 @@ class RemainderBounder {
   std::vector<Interval> p_box_;             // the parameter box (robust form), appended to z boxes
   std::vector<double> p_nominal_;           // appended to z points
 
+  // Z_c = z* + M·B_c intersected with the law's reach (the box every enclosure is taken over).
+  std::vector<Interval> ZBox(double c) const;
+  // input_bound · ‖[∂f/∂u](z_box ⊕ d_u-box)‖_F (+inf when unbounded; 0 without an input bound).
+  double InputTerm(std::span<const Interval> z_box) const;
   // z (a box or a point) followed by the parameters (their box or nominal values).
   std::vector<Interval> WithParameters(std::span<const Interval> z_box) const;
   std::vector<double> WithParameters(std::span<const double> z) const;

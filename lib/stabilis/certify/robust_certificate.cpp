@@ -456,6 +456,74 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   return out;
 }
 
+LinearDecision DecideRobustLinear(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
+                                  const ParameterBox& box, double target, const SubBoxTest& meets,
+                                  const PointTest& member, int max_boxes) {
+  if (!model.robust() || box.size() != model.parameters.size() || max_boxes < 1) {
+    throw PreconditionError("DecideRobustLinear: the model has no parameter box of that size, or max_boxes < 1");
+  }
+  if (R.rows() != static_cast<Eigen::Index>(model.x.size()) || R.cols() != R.rows() || !(psi > 0)) {
+    throw PreconditionError("DecideRobustLinear: R must be n x n and psi > 0");
+  }
+  const LinearPart part(model, R, psi);
+  LinearDecision out;
+  const Eigen::VectorXd width = (box.upper - box.lower).cwiseMax(std::numeric_limits<double>::min());
+  std::vector<int> spans;
+  for (int q = 0; q < box.size(); ++q)
+    if (box.upper(q) > box.lower(q)) spans.push_back(q);
+  const auto lower_bound = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    double best = part.BoxLower(lo, hi);
+    if (best >= target) return best;
+    if (static_cast<int>(spans.size()) <= kMaxVertexParameters) best = std::max(best, part.CentredLower(lo, hi));
+    if (best >= target) return best;
+    const double entry_vertex = part.EntryVertexLower(lo, hi);
+    if (!std::isnan(entry_vertex)) best = std::max(best, entry_vertex);
+    return best;
+  };
+  // A member point below the target ends the search (the claim is false in floating point).
+  const auto consider_point = [&](const Eigen::VectorXd& p) {
+    if (!member(p)) return;
+    const double v = part.PointValue(p);
+    if (v < out.worst_value) {
+      out.worst_value = v;
+      out.worst_point = p;
+    }
+    if (!(v >= target)) out.refuted = true;
+  };
+  std::priority_queue<SubBox> queue;
+  // Examines one sub-box: done when it misses the set or its bound reaches the target.
+  const auto examine = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    ++out.boxes;
+    if (!meets(lo, hi)) {
+      ++out.discarded;
+      return;
+    }
+    consider_point(0.5 * (lo + hi));
+    const double lower = lower_bound(lo, hi);
+    if (!(lower >= target)) queue.push(SubBox{lo, hi, std::isnan(lower) ? -kInf : lower});
+  };
+  consider_point(box.nominal);
+  examine(box.lower, box.upper);
+  while (!queue.empty() && !out.refuted && out.boxes < max_boxes) {
+    SubBox parent = queue.top();
+    queue.pop();
+    Eigen::Index axis = 0;
+    (parent.hi - parent.lo).cwiseQuotient(width).maxCoeff(&axis);
+    const double cut = 0.5 * (parent.lo(axis) + parent.hi(axis));
+    if (!(cut > parent.lo(axis) && cut < parent.hi(axis))) {  // cannot split further
+      queue.push(parent);
+      break;
+    }
+    Eigen::VectorXd left_hi = parent.hi, right_lo = parent.lo;
+    left_hi(axis) = cut;
+    right_lo(axis) = cut;
+    examine(parent.lo, left_hi);
+    examine(right_lo, parent.hi);
+  }
+  out.proven = queue.empty() && !out.refuted;
+  return out;
+}
+
 std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
                                                   const std::vector<Eigen::VectorXd>& points) {
   if (!model.robust()) throw PreconditionError("ClosedLoopMatricesAt: the model has no parameter box");

@@ -33,6 +33,8 @@
 // interval bounds only (the verifier proves the claim at s = 1).
 #pragma once
 
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -47,6 +49,27 @@ namespace stabilis::certify {
 // positive definite, ψ > 0. @throws PreconditionError for invalid options or sizes.
 RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
                                     const ParameterBox& box, const RobustLinearOptions& options = {});
+
+// The decision form of the branch and bound, for sets other than a whole box (the decrease proof
+// over an ellipsoid, decrease_region.hpp): is λ_min(S′(p), R) ≥ target for every p of the set
+// inside `box`? `meets(lo, hi)` may answer false only for a sub-box that misses the set, and
+// `member(p)` says whether a point is in it. Sub-boxes are examined worst lower bound first and
+// halved along the parameter of largest width relative to the box; a sub-box whose lower bound
+// reaches the target, or that misses the set, is done.
+struct LinearDecision {
+  bool proven = false;    // every sub-box that meets the set has a lower bound ≥ target
+  bool refuted = false;   // a member point with λ_min(S′(p), R) < target (floating point, not a proof)
+  double worst_value = std::numeric_limits<double>::infinity();  // the smallest value at member points
+  Eigen::VectorXd worst_point;
+  int boxes = 0;          // sub-boxes examined
+  int discarded = 0;      // of them, missing the set
+};
+using SubBoxTest = std::function<bool(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi)>;
+using PointTest = std::function<bool(const Eigen::VectorXd& p)>;
+// @pre as BoundRobustLinear, max_boxes ≥ 1. @throws PreconditionError otherwise.
+LinearDecision DecideRobustLinear(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
+                                  const ParameterBox& box, double target, const SubBoxTest& meets,
+                                  const PointTest& member, int max_boxes);
 
 struct RobustMarginOptions {
   double s_max = 16.0;        // the search stops there (the margin is then "at least s_max")

@@ -116,6 +116,10 @@ bool VerifyOptions::IsValid(std::string* error) const {
     *error = "VerifyOptions::robust_max_boxes = " + std::to_string(robust_max_boxes) + " must be >= 1";
     return false;
   }
+  if (decrease_max_boxes < 1) {
+    *error = "VerifyOptions::decrease_max_boxes = " + std::to_string(decrease_max_boxes) + " must be >= 1";
+    return false;
+  }
   return true;
 }
 

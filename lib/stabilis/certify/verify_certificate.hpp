@@ -71,6 +71,9 @@ struct VerifyOptions {
   // ball evaluation of [A B](p) and one Rump test); when they run out without a disproof the
   // check is NOT PROVEN. Must be >= 1.
   int robust_max_boxes = 4096;
+  // Sub-boxes of the box around Ω_c the direct decrease proof examines at most (each one
+  // Dual<Ball> evaluation of ∂f/∂z and one Rump test, more at the Jacobian's vertices). Must be >= 1.
+  int decrease_max_boxes = 40000;
 
   // False with a message naming the field when an option is out of range.
   bool IsValid(std::string* error) const;

@@ -153,6 +153,15 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
   CheckNonlinear(spec, claim, c, prover, &checks, &out);
   CheckChain(c, prover, &checks, &out.finite_time_proven);
+  if (c.decrease) {
+    if (loop.robust()) {
+      checks.Fact("decrease: nominal model", false,
+                  "the direct decrease claim is proven for the nominal parameters only, and the spec has ranges",
+                  Stage::kRegion, {"certificate.decrease"});
+    } else {
+      internal::CheckDecrease(c, claim.K, loop, prover, options, &checks);
+    }
+  }
   return true;
 }
 

@@ -10,6 +10,7 @@
 #include "stabilis/analysis/controllability.hpp"
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
+#include "stabilis/certify/decrease_region.hpp"
 #include "stabilis/certify/falsification.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/certify/shape_search.hpp"
@@ -165,6 +166,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
 
   // The loop of the gains that ship, for every certificate below (none without a certificate).
   const certify::ClosedLoopModel loop = request.certificate ? MakeClosedLoopModel(p, d) : certify::ClosedLoopModel{};
+  std::string decrease_note;  // why the direct decrease proof's level is not claimed, when it is not
   if (request.certificate) {
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
@@ -179,6 +181,21 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       c.falsification_c = f.found ? f.level : 0.0;
       c.falsification_scanned_to = f.scanned_to;
     }
+    if (c.certified && !c.robust && std::isfinite(c.region_c)) {
+      // The direct decrease proof with the same R (issue 21), kept only when the independent
+      // verifier proves it together with everything else of the document.
+      std::optional<certify::DecreaseRecord> decrease = certify::FindDecreaseRegion(loop, c);
+      if (decrease && decrease->region_c > 0) {
+        c.decrease = decrease;
+        const certify::CertificateOptions proving = ProvingOptions(p, d, copt, request.command);
+        const certify::verify::VerificationReport report = proving.prove(c);
+        if (!report.verified()) {
+          c.decrease.reset();
+          decrease_note = "the direct decrease proof's level " + fmt::format("{:.6g}", decrease->region_c) +
+                              " was not proven by the verifier (" + report.first_failure + "); only the Rubio route's region is claimed";
+        }
+      }
+    }
     if (c.robust && c.R.size() > 0 && c.lambda_min_R > 0) {
       // How far the ranges could grow with this R and ψ (designer's bound; issue 23).
       certify::RobustMarginOptions margin;
@@ -192,6 +209,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
                                               SampledProvingOptions(p, d, {}, request.command));
   }
   out.warnings = DesignStageWarnings(p, d, out.controllability, cert_spec);
+  if (!decrease_note.empty()) out.warnings.push_back(decrease_note);
   if (request.certificate && controller->sample_period > 0 && ranges) {
     out.warnings.push_back("no sampled certificate: it does not cover parameter ranges yet, and the spec has them "
                            "(the continuous certificate does)");
@@ -254,6 +272,7 @@ std::string DesignOutcomeToText(const DesignOutcome& outcome, const LoadedPlant&
     if (const std::string t = report::ShapeSearchText(*certificate); !t.empty()) out += "  shape search: " + t + "\n";
     out += "  " + certificate->message + "\n";
     if (const std::string t = report::TightnessText(*certificate); !t.empty()) out += "  tightness: " + t + "\n";
+    if (const std::string t = report::DecreaseText(*certificate); !t.empty()) out += "  decrease proof: " + t + "\n";
     if (const std::string r = report::RobustText(*certificate); !r.empty()) out += "  robust: " + r + "\n";
     if (const std::string t = RobustTiming(*certificate); !t.empty()) out += "  robust timing: " + t + "\n";
   } else if (certificate) {

@@ -204,6 +204,7 @@ void CertificateSection(Page* page) {
   if (!c.S_rule.empty()) md += "Shape: " + c.S_rule + " in A_CᵀR + RA_C + ψR = −S.\n\n";
   if (const std::string t = report::ShapeSearchText(c); !t.empty()) md += "Shape search: " + t + ".\n\n";
   if (const std::string t = report::TightnessText(c); !t.empty()) md += "Tightness: " + t + ".\n\n";
+  if (const std::string t = report::DecreaseText(c); !t.empty()) md += "Direct decrease proof: " + t + ".\n\n";
   md += "How δ̄ was bounded: " + c.proof + "\n\n";
   md += fmt::format("`stabilis verify` re-derives all of it from the spec and K ({}{}): **{}**.\n\n",
                     certify::verify::MethodToString(v.report.method),

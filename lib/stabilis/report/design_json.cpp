@@ -1,5 +1,7 @@
 #include "stabilis/report/design_json.hpp"
 
+#include "stabilis/certify/decrease_region.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -533,6 +535,23 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     search.radius_gain = s.Double("radius_gain");
     c.shape_search = search;
   }
+  if (r.Has("decrease")) {
+    const FieldReader s = r.Section("decrease");
+    certify::DecreaseRecord d;
+    d.rate = s.Double("phi");
+    d.region_c = s.Double("c");
+    d.region_radius = s.Double("radius");
+    d.disturbance_bound = s.Double("w_bar");
+    d.eta = s.Double("eta");
+    d.ultimate_c = s.Double("ultimate_c");
+    d.eps = s.Double("eps");
+    d.boxes = s.Int("boxes", 0);
+    d.discarded = s.Int("boxes_outside", 0);
+    d.levels = s.Int("levels", 0);
+    d.limited_by_cap = s.Bool("limited_by_cap", false);
+    d.limited_by = s.String("limited_by", "");
+    c.decrease = d;
+  }
   return c;
 }
 
@@ -751,6 +770,24 @@ json CertificateToJson(const certify::Certificate& c) {
                            {"candidates", candidates},
                            {"chosen", search->chosen},
                            {"radius_gain", DoubleToJson(search->radius_gain)}};
+  }
+  if (const auto& d = c.decrease) {
+    out["decrease"] = {{"method", certify::DescribeDecreaseMethod()},
+                       {"claim", "e(0) in Omega_c = {e'Re <= c} stays in Omega_c, e'Re(t) <= exp(-phi*t) e'Re(0) + eta/phi, "
+                                 "||e(t)||^2 <= mu*exp(-phi*t)*||e(0)||^2 + eps, with this phi, c, eta and eps and the "
+                                 "certificate's R and mu"},
+                       {"phi", DoubleToJson(d->rate)},
+                       {"c", DoubleToJson(d->region_c)},
+                       {"radius", DoubleToJson(d->region_radius)},
+                       {"w_bar", DoubleToJson(d->disturbance_bound)},
+                       {"eta", DoubleToJson(d->eta)},
+                       {"ultimate_c", DoubleToJson(d->ultimate_c)},
+                       {"eps", DoubleToJson(d->eps)},
+                       {"boxes", d->boxes},
+                       {"boxes_outside", d->discarded},
+                       {"levels", d->levels},
+                       {"limited_by_cap", d->limited_by_cap},
+                       {"limited_by", d->limited_by}};
   }
   return out;
 }
@@ -1029,6 +1066,10 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
     cert.attracting_delta_bar = c.attracting_delta_bar;
     cert.eps_attracting = c.eps_attracting;
     cert.final_box = StdVector(c.final_box);
+  }
+  if (const auto& d = c.decrease) {
+    cert.decrease = certify::verify::ClaimedCertificate::Decrease{d->rate, d->region_c, d->region_radius,
+                                                                  d->disturbance_bound, d->eta, d->ultimate_c, d->eps};
   }
   return claim;
 }

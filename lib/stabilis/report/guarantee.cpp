@@ -82,6 +82,23 @@ std::string TightnessText(const certify::Certificate& c) {
                      G(std::sqrt(c.region_c / c.falsification_c)));
 }
 
+std::string DecreaseText(const certify::Certificate& c) {
+  if (!c.certified || !c.decrease || !(c.decrease->region_c > 0)) return "";
+  const certify::DecreaseRecord& d = *c.decrease;
+  std::string out = fmt::format(
+      "Omega_c = {{e'Re <= {}}} (ball radius {}), {}x the level above, with V' <= -phi' V + eta there (phi' = {}, "
+      "eta = {}, ultimate level {}, eps = {}): the Jacobian of the closed loop satisfies "
+      "-(J(e)'R + R J(e) + (psi + phi')R) >= 0 at every e in Omega_c (proven by interval branch and bound over the "
+      "box around Omega_c, and by the verifier)",
+      G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps));
+  if (c.falsification_c > 0) {
+    out += fmt::format("; {} of the falsification level c_f (in radius {})", G(d.region_c / c.falsification_c),
+                       G(std::sqrt(d.region_c / c.falsification_c)));
+  }
+  if (!d.limited_by.empty()) out += "; larger levels: " + d.limited_by;
+  return out;
+}
+
 std::string ShapeSearchText(const certify::Certificate& c) {
   if (!c.shape_search) return "";
   const certify::ShapeSearch& s = *c.shape_search;

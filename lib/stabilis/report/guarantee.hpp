@@ -27,6 +27,9 @@ std::string FormalNumbers(const certify::Certificate& certificate);
 // text: "certified c = … is 0.52 of the falsification level c_f = … (radius 0.72 of √c_f's
 // ball) …"; "" when it was not run.
 std::string TightnessText(const certify::Certificate& certificate);
+// The direct decrease proof's region (certify/decrease_region.hpp) against the Rubio route's level
+// and the falsification level; "" when the certificate has none.
+std::string DecreaseText(const certify::Certificate& certificate);
 // The robust part in one line (plain text): the box, φ over it against the nominal φ and where it
 // is lowest, the sub-boxes, and the margin with its limiting parameter; "" for a nominal
 // certificate.

@@ -119,6 +119,23 @@ DefinitenessResult ProveBallMatrixPositive(const BallMatrix& X);
 bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
                        const VerifyOptions& options, Checks* checks, DesignVerification* out);
 
+// N = −(A_CᵀR + RA_C + (ψ + φ)R), A_C = J_x − J_u K, in ball arithmetic from the ball matrix J
+// (n rows of n + m) and the claim's ψ, φ, R: it encloses N for every Jacobian J encloses.
+BallMatrix RobustNFromJacobian(const BallMatrix& J, const Eigen::MatrixXd& K, const ClaimedCertificate& c);
+// N ≻ 0 for every J in the box of J's ball entries, by Rump's criterion at each vertex of the
+// entries that vary (at most 10 of them; false otherwise, or when a vertex is not proven).
+bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, const ClaimedCertificate& c);
+
+// --- the direct decrease proof (decrease_checks.cpp) --------------------------------------------
+// @pre c.decrease, the linear part verified (λ bounds of R proven). Proves claim (D) of
+// certify/decrease_region.hpp for the stored numbers: the exact inequalities between them, w̄
+// against the prover's DisturbanceBound over Ω_c, and −(J(e)ᵀR + RJ(e) + (ψ + φ′)R) ≻ 0 for every
+// e in Ω_c by subdividing the box around it (sub-boxes that provably miss Ω_c dropped; Rump's
+// criterion on the ball enclosure of N over each sub-box, or at the vertices of its Jacobian's
+// entries). Adds the checks of Stage::kRegion named "decrease: …". Returns whether all held.
+bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
+                   const RemainderProver& prover, const VerifyOptions& options, Checks* checks);
+
 // --- the region (region_checks.cpp) -----------------------------------------------------------
 // η, ε, c, radius, stay_radius, ultimate_c: the inequalities between the stored numbers, in
 // exact rational arithmetic. @pre ψ, λ bounds, φ, c, δ̄, η, ε and the region's numbers finite,

@@ -194,6 +194,73 @@ double RemainderProver::GainReach(int j, double c) const {
   return Up(Sqrt(Ball(c) * q));
 }
 
+std::vector<Ball> RemainderProver::BoxValues(double c) const {
+  const std::size_t n = static_cast<std::size_t>(n_);
+  const std::vector<double> w = BoxHalfWidths(c);
+  std::vector<Ball> values;
+  for (std::size_t k = 0; k < n; ++k) values.push_back(z_star_[k] + Ball::Around(0.0, w[k]));
+  for (int j = 0; j < m_; ++j) {
+    Ball u = z_star_[n + static_cast<std::size_t>(j)];
+    for (std::size_t k = 0; k < n; ++k) {
+      if (K_(j, static_cast<Eigen::Index>(k)) != 0) u -= Ball(K_(j, static_cast<Eigen::Index>(k))) * Ball::Around(0.0, w[k]);
+    }
+    // On Omega_c, |k_j'e| <= sqrt(c k_j' R^-1 k_j) (GainReach): the box's image intersected with it.
+    const double reach = GainReach(j, c);
+    if (std::isfinite(reach)) {
+      const Ball& u_star = z_star_[n + static_cast<std::size_t>(j)];
+      const double lower = std::max(u.Lower(), (u_star - Ball(reach)).Lower());
+      const double upper = std::min(u.Upper(), (u_star + Ball(reach)).Upper());
+      if (lower <= upper) u = Ball::Hull(lower, upper);
+    }
+    values.push_back(std::move(u));
+  }
+  return values;
+}
+
+double RemainderProver::InputTerm(const std::vector<Ball>& values) const {
+  if (m_ == 0 || !(input_norm_upper_ > 0)) return 0.0;
+  const std::size_t n = static_cast<std::size_t>(n_), m = static_cast<std::size_t>(m_);
+  const Ball zero(0.0);
+  std::vector<Dual<Ball>> zu;
+  for (std::size_t k = 0; k < n; ++k) zu.push_back({values[k], std::vector<Ball>(m, zero)});
+  for (std::size_t j = 0; j < m; ++j) {
+    const double widen = disturbances_.input.empty() ? input_norm_upper_ : NextUp(disturbances_.input[j]);
+    Dual<Ball> d{values[n + j] + Ball::Around(0.0, widen), std::vector<Ball>(m, zero)};
+    d.grad[j] = Ball(1.0);
+    zu.push_back(std::move(d));
+  }
+  const Dual<Ball> like_u{zero, std::vector<Ball>(m, zero)};
+  const std::vector<Dual<Ball>> b = EvaluateOverBox(zu, like_u);
+  std::vector<double> magnitudes;
+  for (const auto& row : b) {
+    for (const Ball& entry : row.grad) magnitudes.push_back(entry.MagnitudeUpper());
+  }
+  const double b_norm = MatrixNormUpper(magnitudes, n_, m_);
+  if (!std::isfinite(b_norm)) return kNoEnclosure;
+  return Up(Ball(b_norm) * Ball(input_norm_upper_));
+}
+
+DeltaEnclosure RemainderProver::DisturbanceBound(double c) const {
+  DeltaEnclosure out;
+  out.value = kNoEnclosure;
+  if (!(c >= 0) || !std::isfinite(c) || !r_inverse_ok_ || !std::isfinite(f0_norm_upper_)) {
+    out.detail = "not enclosed: the level is not finite, R^-1 or f(x*, u*) could not be enclosed";
+    return out;
+  }
+  const double input = InputTerm(BoxValues(c));
+  if (!std::isfinite(input)) {
+    out.detail = "the enclosure of df/du over the box around Omega_c widened by the input disturbance is unbounded";
+    return out;
+  }
+  out.value = Up(Ball(f0_norm_upper_) + Ball(input) + Ball(state_norm_upper_));
+  out.bounded = std::isfinite(out.value);
+  std::ostringstream text;
+  text.precision(6);
+  text << "|f(x*,u*)| " << f0_norm_upper_ << " + input " << input << " + state " << state_norm_upper_;
+  out.detail = text.str();
+  return out;
+}
+
 DeltaEnclosure RemainderProver::Bound(double c) const {
   DeltaEnclosure out;
   out.value = kNoEnclosure;
@@ -211,33 +278,22 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
   }
   const std::size_t n = static_cast<std::size_t>(n_), nz = static_cast<std::size_t>(n_ + m_);
   const std::vector<double> w = BoxHalfWidths(c);
-  std::vector<Ball> e_box;
-  for (double wk : w) e_box.push_back(Ball::Around(0.0, wk));
+  const std::vector<Ball> values = BoxValues(c);
 
   // z over the box as second-order jets in e: x_k = x*_k + e_k, u_j = u*_j − Σ_k K_jk e_k.
   const Ball zero(0.0);
   const std::size_t packed = n * (n + 1) / 2;
   std::vector<Taylor2<Ball>> z;
   for (std::size_t k = 0; k < n; ++k) {
-    Taylor2<Ball> t{z_star_[k] + e_box[k], std::vector<Ball>(n, zero), std::vector<Ball>(packed, zero)};
+    Taylor2<Ball> t{values[k], std::vector<Ball>(n, zero), std::vector<Ball>(packed, zero)};
     t.grad[k] = Ball(1.0);
     z.push_back(std::move(t));
   }
   for (int j = 0; j < m_; ++j) {
-    Taylor2<Ball> t{z_star_[n + static_cast<std::size_t>(j)], std::vector<Ball>(n, zero),
+    Taylor2<Ball> t{values[n + static_cast<std::size_t>(j)], std::vector<Ball>(n, zero),
                     std::vector<Ball>(packed, zero)};
     for (std::size_t k = 0; k < n; ++k) {
-      if (K_(j, static_cast<Eigen::Index>(k)) == 0) continue;
-      t.value -= Ball(K_(j, static_cast<Eigen::Index>(k))) * e_box[k];
-      t.grad[k] = Ball(-K_(j, static_cast<Eigen::Index>(k)));
-    }
-    // On Omega_c, |k_j'e| <= sqrt(c k_j' R^-1 k_j) (GainReach): the box's image intersected with it.
-    const double reach = GainReach(j, c);
-    if (std::isfinite(reach)) {
-      const Ball& u_star = z_star_[n + static_cast<std::size_t>(j)];
-      const double lower = std::max(t.value.Lower(), (u_star - Ball(reach)).Lower());
-      const double upper = std::min(t.value.Upper(), (u_star + Ball(reach)).Upper());
-      if (lower <= upper) t.value = Ball::Hull(lower, upper);
+      if (K_(j, static_cast<Eigen::Index>(k)) != 0) t.grad[k] = Ball(-K_(j, static_cast<Eigen::Index>(k)));
     }
     z.push_back(std::move(t));
   }
@@ -348,29 +404,10 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
   const double linear = mismatch_zero_ ? 0.0 : Up(Ball(mismatch_frobenius_) * Sqrt(c_ball / r_lo));
 
   // Input disturbance through ∂f/∂u over the box widened by the input bound.
-  double input = 0.0;
-  if (m_ > 0 && input_norm_upper_ > 0) {
-    const std::size_t m = static_cast<std::size_t>(m_);
-    std::vector<Dual<Ball>> zu;
-    for (std::size_t k = 0; k < n; ++k) zu.push_back({z[k].value, std::vector<Ball>(m, zero)});
-    for (std::size_t j = 0; j < m; ++j) {
-      const double widen = disturbances_.input.empty() ? input_norm_upper_ : NextUp(disturbances_.input[j]);
-      Dual<Ball> d{z[n + j].value + Ball::Around(0.0, widen), std::vector<Ball>(m, zero)};
-      d.grad[j] = Ball(1.0);
-      zu.push_back(std::move(d));
-    }
-    const Dual<Ball> like_u{zero, std::vector<Ball>(m, zero)};
-    const std::vector<Dual<Ball>> b = EvaluateOverBox(zu, like_u);
-    std::vector<double> magnitudes;
-    for (const auto& row : b) {
-      for (const Ball& entry : row.grad) magnitudes.push_back(entry.MagnitudeUpper());
-    }
-    const double b_norm = MatrixNormUpper(magnitudes, n_, m_);
-    if (!std::isfinite(b_norm)) {
-      out.detail = "the enclosure of df/du over the box around Omega_c widened by the input disturbance is unbounded";
-      return out;
-    }
-    input = Up(Ball(b_norm) * Ball(input_norm_upper_));
+  const double input = InputTerm(values);
+  if (!std::isfinite(input)) {
+    out.detail = "the enclosure of df/du over the box around Omega_c widened by the input disturbance is unbounded";
+    return out;
   }
   (void)nz;
 

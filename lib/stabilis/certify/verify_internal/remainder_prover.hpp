@@ -89,6 +89,9 @@ class RemainderProver {
 
   // A proven upper bound of sup ‖δ‖ over Ω_c and admissible disturbances.
   DeltaEnclosure Bound(double c) const;
+  // A proven upper bound of the terms of δ that do not vanish with e: ‖f(z*)‖ + the input and
+  // state disturbance terms over Ω_c (the direct decrease proof's w̄).
+  DeltaEnclosure DisturbanceBound(double c) const;
   // A proven lower bound of that supremum (≥ 0), from `random_points` seeded points plus the
   // deterministic ones (2n principal axes and 2n coordinate extremes of Ω_c).
   double WitnessLowerBound(double c, int random_points = 24, unsigned seed = 1) const;
@@ -102,6 +105,10 @@ class RemainderProver {
   bool robust() const { return robust_; }
 
  private:
+  // The box of z over Ω_c: x* + B_c and u* − K·B_c intersected with the law's reach.
+  std::vector<Ball> BoxValues(double c) const;
+  // ‖∂f/∂u‖₂ ‖d_u‖ over `values` widened by the input bound (+inf when unbounded).
+  double InputTerm(const std::vector<Ball>& values) const;
   // ‖δ‖ at one point of Ω_c with the worst of a few admissible disturbances (lower bound).
   double PointLowerBound(const Eigen::VectorXd& e) const;
   // Scales e into Ω_c provably (eᵀRe ≤ c in ball arithmetic); false if that fails.

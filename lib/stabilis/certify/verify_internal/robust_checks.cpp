@@ -79,6 +79,8 @@ BallMatrix EncloseRobustJacobian(const LoopUnderTest& loop, const std::vector<Ba
   return J;
 }
 
+}  // namespace
+
 // N = −(A_CᵀR + RA_C + (ψ + φ)R) with A_C = J_x − J_u K, in ball arithmetic from the ball
 // matrix J (n rows of n + m): it encloses N for every Jacobian J encloses.
 BallMatrix RobustNFromJacobian(const BallMatrix& J, const Eigen::MatrixXd& K, const ClaimedCertificate& c) {
@@ -136,6 +138,8 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
   }
   return true;
 }
+
+namespace {
 
 // The centred (mean-value) form of N over the sub-box Q = [lo, hi], p_c its exact midpoint,
 // t = p − p_c with |t_k| ≤ h_k: N(p) − N(p_c) = Σ_k t_k ∫₀¹ ∂N/∂p_k(p_c + s t) ds, and every ∂N/∂p_k

@@ -1,0 +1,206 @@
+// The verifier's proof of the direct decrease claim (design_checks.hpp, CheckDecrease; the
+// mathematics is in certify/decrease_region.hpp). Independent of the designer's branch and bound:
+// its own derivatives (Dual<Ball> forward mode over the spec's expression tree), Arb balls, its
+// own subdivision and its own test of which sub-boxes miss Ω_c.
+//
+// Coordinates: e = Ty, T = I here (any invertible T is sound; see CheckDecrease), Ω_c = {yᵀGy ≤ c}
+// with G = TᵀRT, and the box around it the prover's B_c.
+// Over a sub-box Y = [lo, hi] of that box, E = T·Y and z = z* + M·E in ball arithmetic
+// (x_k = x*_k + E_k, u_j = u*_j − Σ_k K_jk E_k) with unit gradients in z gives a ball matrix that
+// holds ∂f/∂z(z* + Me) for every e = Ty, y ∈ Y, and RobustNFromJacobian with φ′ in φ's place encloses
+// N(e) = −(J(e)ᵀR + RJ(e) + (ψ + φ′)R). A sub-box is proven by Rump's criterion on that enclosure,
+// or at the vertices of its Jacobian's varying entries (ProveByJacobianVertices); otherwise it is
+// halved along its widest coordinate. A sub-box misses Ω_c when
+//   mᵀGm − 2|Gm|ᵀh > c   (m its centre, h its half-widths; yᵀGy = mᵀGm + 2(Gm)ᵀt + tᵀGt, tᵀGt ≥ 0),
+// evaluated in ball arithmetic, lower end against c. Cost per sub-box: one Dual<Ball> evaluation
+// of f in n + m directions, O(n³) ball operations and one Rump test.
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "stabilis/certify/verify_internal/design_checks.hpp"
+#include "stabilis/certify/verify_internal/jets.hpp"
+
+namespace stabilis::certify::verify::internal {
+namespace {
+
+struct StateBox {
+  std::vector<double> lo, hi;
+};
+
+// Provably no point y of the box has yᵀGy ≤ c (G as balls).
+bool MissesTheEllipsoid(const StateBox& box, const BallMatrix& G, double c) {
+  const std::size_t n = box.lo.size();
+  std::vector<Ball> mid, half;
+  for (std::size_t k = 0; k < n; ++k) {
+    mid.push_back((Ball(box.lo[k]) + Ball(box.hi[k])) * Ball(0.5));
+    half.push_back((Ball(box.hi[k]) - Ball(box.lo[k])) * Ball(0.5));
+  }
+  Ball lower(0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    Ball row(0.0);
+    for (std::size_t j = 0; j < n; ++j) row += G[i][j] * mid[j];
+    lower += mid[i] * row - Ball(2.0) * Ball(row.MagnitudeUpper()) * half[i];
+  }
+  return lower.Lower() > c;
+}
+
+// ∂f/∂z over z* + M·T·Y: n rows of n + m ball entries.
+BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& T,
+                              const StateBox& box) {
+  const std::size_t n = box.lo.size(), nz = loop.z_star.size();
+  const Ball zero(0.0);
+  std::vector<Ball> y, e(n, zero);
+  for (std::size_t k = 0; k < n; ++k) y.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t j = 0; j < n; ++j) {
+      const double t = T(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j));
+      if (t != 0) e[k] += Ball(t) * y[j];
+    }
+  std::vector<Dual<Ball>> z;
+  for (std::size_t a = 0; a < nz; ++a) {
+    Ball value = loop.z_star[a].ball();
+    if (a < n) {
+      value += e[a];
+    } else {
+      for (std::size_t k = 0; k < n; ++k) {
+        const double gain = K(static_cast<Eigen::Index>(a - n), static_cast<Eigen::Index>(k));
+        if (gain != 0) value -= Ball(gain) * e[k];
+      }
+    }
+    Dual<Ball> d{value, std::vector<Ball>(nz, zero)};
+    d.grad[a] = Ball(1.0);
+    z.push_back(std::move(d));
+  }
+  const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
+  const std::vector<Dual<Ball>> rows = loop.f.Evaluate(z, like);
+  BallMatrix J;
+  for (const Dual<Ball>& row : rows) J.push_back(row.grad);
+  return J;
+}
+
+}  // namespace
+
+bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
+                   const RemainderProver& prover, const VerifyOptions& options, Checks* checks) {
+  const ClaimedCertificate::Decrease& d = *c.decrease;
+  const std::vector<std::string> fields = {"certificate.decrease.phi", "certificate.decrease.c", "certificate.R",
+                                           "certificate.psi", "controller.K"};
+  const bool finite = std::isfinite(d.phi) && std::isfinite(d.c) && std::isfinite(d.radius) && std::isfinite(d.w_bar) &&
+                      std::isfinite(d.eta) && std::isfinite(d.ultimate_c) && std::isfinite(d.eps) && d.phi > 0 &&
+                      d.c > 0 && d.w_bar >= 0 && d.radius >= 0;
+  checks->Fact("decrease: numbers", finite,
+               finite ? "phi' = " + Digits17(d.phi) + " > 0, c = " + Digits17(d.c) + " > 0, every number finite"
+                      : "phi' and c must be finite and > 0, w_bar, radius >= 0 and every number finite",
+               Stage::kRegion, {"certificate.decrease"});
+  if (!finite) return false;
+  bool all = true;
+  const auto fact = [&](std::string name, bool holds, std::string detail, std::vector<std::string> names) {
+    checks->Fact(std::move(name), holds, std::move(detail), Stage::kRegion, std::move(names));
+    all = all && holds;
+  };
+  const Rational psi = Q(c.psi), r_lo = Q(c.lambda_min_R), r_hi = Q(c.lambda_max_R), phi = Q(d.phi);
+  const Rational w = Q(d.w_bar), eta = Q(d.eta), level = Q(d.c);
+  const Rational eta_needed = r_hi * w * w / psi;
+  fact("decrease: eta >= lambda_max(R) w_bar^2 / psi", eta_needed <= eta,
+       "needs " + Digits6(eta_needed.ToDoubleApproximation()) + ", claimed " + Digits17(d.eta),
+       {"certificate.decrease.eta", "certificate.decrease.w_bar"});
+  fact("decrease: eta < phi' c (Omega_c is invariant)", eta < phi * level,
+       "eta/(phi' c) = " + Digits17((eta / (phi * level)).ToDoubleApproximation()) + " (exact rationals)",
+       {"certificate.decrease.eta", "certificate.decrease.c"});
+  fact("decrease: eta / phi' <= ultimate_c", eta / phi <= Q(d.ultimate_c),
+       "needs " + Digits6((eta / phi).ToDoubleApproximation()) + ", claimed " + Digits17(d.ultimate_c),
+       {"certificate.decrease.ultimate_c"});
+  fact("decrease: eps >= eta / (lambda_min(R) phi')", eta / (r_lo * phi) <= Q(d.eps),
+       "needs " + Digits6((eta / (r_lo * phi)).ToDoubleApproximation()) + ", claimed " + Digits17(d.eps),
+       {"certificate.decrease.eps"});
+  fact("decrease: radius^2 lambda_max(R) <= c", Q(d.radius) * Q(d.radius) * r_hi <= level,
+       "the ball of radius " + Digits6(d.radius) + " lies in Omega_c", {"certificate.decrease.radius"});
+
+  const DeltaEnclosure disturbance = prover.DisturbanceBound(d.c);
+  const bool covered = disturbance.bounded && disturbance.value <= d.w_bar;
+  checks->Add("decrease: w_bar >= residual and disturbance terms over Omega_c",
+              covered ? Outcome::kProven : Outcome::kUnproven,
+              (disturbance.bounded ? "the verifier's bound " + Digits6(disturbance.value) + " (" + disturbance.detail +
+                                         "), claimed " + Digits17(d.w_bar)
+                                   : disturbance.detail),
+              Stage::kRegion, {"certificate.decrease.w_bar", "certificate.decrease.c"});
+  all = all && covered;
+
+  // −(J(e)ᵀR + RJ(e) + (ψ + φ′)R) ≻ 0 on Ω_c, by subdivision of the box around it.
+  ClaimedCertificate at = c;
+  at.phi = d.phi;
+  // In the state coordinates themselves: the Jacobian depends on few of them in most plants, and
+  // halving those shrinks its enclosure fastest (e = Ty with T = L⁻ᵀ took 1.9x the sub-boxes on
+  // the cart-pole).
+  const Eigen::Index n = c.R.rows();
+  const Eigen::MatrixXd T = Eigen::MatrixXd::Identity(n, n);
+  BallMatrix G(static_cast<std::size_t>(n), std::vector<Ball>(static_cast<std::size_t>(n), Ball(0.0)));
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) G[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = Ball(c.R(i, j));
+  StateBox root;
+  for (double wk : prover.BoxHalfWidths(d.c)) root.lo.push_back(-wk), root.hi.push_back(wk);
+  // e = 0 is in Ω_c: N(0) = S′ − φ′R, where a φ′ beyond what R certifies is refuted at once.
+  {
+    StateBox origin;
+    origin.lo.assign(static_cast<std::size_t>(n), 0.0);
+    origin.hi.assign(static_cast<std::size_t>(n), 0.0);
+    const DefinitenessResult at_origin = ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, T, origin), K, at));
+    if (at_origin.outcome == Outcome::kDisproven) {
+      checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kDisproven,
+                  "-(A_C^T R + R A_C + (psi + phi')R) is not positive definite at e = 0: " + at_origin.detail,
+                  Stage::kRegion, fields);
+      return false;
+    }
+  }
+  std::vector<StateBox> pending{root};
+  int examined = 0, proven = 0, outside = 0;
+  bool bounded = true;
+  while (!pending.empty() && examined < options.decrease_max_boxes) {
+    StateBox box = std::move(pending.back());
+    pending.pop_back();
+    ++examined;
+    if (MissesTheEllipsoid(box, G, d.c)) {
+      ++outside;
+      continue;
+    }
+    const BallMatrix J = JacobianOverStates(loop, K, T, box);
+    for (const auto& row : J)
+      for (const Ball& entry : row) bounded = bounded && entry.IsFinite();
+    if (ProveBallMatrixPositive(RobustNFromJacobian(J, K, at)).proven() || ProveByJacobianVertices(J, K, at)) {
+      ++proven;
+      continue;
+    }
+    std::size_t split = 0;
+    double widest = -1;
+    for (std::size_t k = 0; k < box.lo.size(); ++k) {
+      const double relative = (box.hi[k] - box.lo[k]) / (root.hi[k] - root.lo[k]);
+      if (relative > widest) widest = relative, split = k;
+    }
+    const double middle = 0.5 * (box.lo[split] + box.hi[split]);
+    if (!(middle > box.lo[split] && middle < box.hi[split])) {
+      pending.push_back(std::move(box));  // cannot be split further: stays unproven
+      break;
+    }
+    StateBox upper = box;
+    box.hi[split] = middle;
+    upper.lo[split] = middle;
+    pending.push_back(std::move(upper));
+    pending.push_back(std::move(box));
+  }
+  const std::string statement = "for every e in Omega_c = {e'Re <= " + Digits6(d.c) +
+                                "}: -(J(e)^T R + R J(e) + (psi + phi')R) > 0, J(e) = df/dz(z* + Me) M";
+  std::ostringstream text;
+  if (pending.empty()) {
+    text << statement << ", proven on " << proven << " sub-boxes (" << outside << " more lie outside Omega_c)";
+  } else {
+    text << statement << ": not proven within decrease_max_boxes = " << options.decrease_max_boxes << " sub-boxes ("
+         << proven << " proven, " << outside << " outside Omega_c"
+         << (bounded ? "" : "; an enclosure of df/dz is unbounded: a pole or a domain boundary in the box") << ")";
+  }
+  checks->Add("decrease: the Jacobian condition over Omega_c", pending.empty() ? Outcome::kProven : Outcome::kUnproven,
+              text.str(), Stage::kRegion, fields);
+  return all && pending.empty();
+}
+
+}  // namespace stabilis::certify::verify::internal
