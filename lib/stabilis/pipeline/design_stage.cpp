@@ -192,7 +192,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
         if (!report.verified()) {
           c.decrease.reset();
           decrease_note = "the direct decrease proof's level " + fmt::format("{:.6g}", decrease->region_c) +
-                              " was not proven by the verifier (" + report.first_failure + "); only the Rubio route's region is claimed";
+                              " was not proven by the verifier (" + report.first_failure + "); only the certificate's own region is claimed";
         }
       }
     }

@@ -87,7 +87,7 @@ std::string DecreaseText(const certify::Certificate& c) {
   const certify::DecreaseRecord& d = *c.decrease;
   std::string out = fmt::format(
       "Omega_c = {{e'Re <= {}}} (ball radius {}), {}x the level above, with V' <= -phi' V + eta there (phi' = {}, "
-      "eta = {}, ultimate level {}, eps = {}): the Jacobian of the closed loop satisfies "
+      "eta = {}, ultimate level {}, level bound eps_c = {}): the Jacobian of the closed loop satisfies "
       "-(J(e)'R + R J(e) + (psi + phi')R) >= 0 at every e in Omega_c (proven by interval branch and bound over the "
       "box around Omega_c, and by the verifier)",
       G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps));
