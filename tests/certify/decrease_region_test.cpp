@@ -27,8 +27,8 @@ ClosedLoopModel QuadraticLoop(double k, double input_bound = 0) {
   return model;
 }
 
-// J(e) = 2e − k and R = r, so N(e) = −r(2(2e − k) + ψ + φ′) ≥ 0 exactly for e ≤ (2k − ψ − φ′)/4:
-// the proven level is r((2k − ψ − φ′)/4)², approached from below by the bisection.
+// J(e) = 2e − k and R = r, so N(e) = −r(2(2e − k) + θ + φ′) ≥ 0 exactly for e ≤ (2k − θ − φ′)/4,
+// with θ = φ′ here (no disturbance): the proven level is r((2k − 2φ′)/4)², approached from below.
 TEST(DecreaseRegion, ReachesTheLevelOfTheJacobianConditionInClosedForm) {
   const double k = 3, psi = 1;
   CertificateOptions options;
@@ -38,8 +38,9 @@ TEST(DecreaseRegion, ReachesTheLevelOfTheJacobianConditionInClosedForm) {
   const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticLoop(k), c);
   ASSERT_TRUE(d.has_value());
   const double r = c.R(0, 0), rate = d->rate;
-  EXPECT_NEAR(rate, 0.25 * c.phi, 1e-8 * c.phi);
-  const double e_max = (2 * k - psi - rate) / 4, exact = r * e_max * e_max;
+  EXPECT_NEAR(rate, 0.1 * c.phi, 1e-8 * c.phi);
+  EXPECT_EQ(d->young_weight, rate);
+  const double e_max = (2 * k - 2 * rate) / 4, exact = r * e_max * e_max;
   EXPECT_LE(d->region_c, exact * (1 + 1e-9)) << "never beyond the exact level";
   EXPECT_GE(d->region_c, exact * 0.9) << d->limited_by;
   // Here the Rubio route reaches further (c < ψφr, e < √5): V̇/V = 2(e − k) averages the Jacobian
@@ -65,7 +66,7 @@ TEST(DecreaseRegion, TheDisturbanceSetsTheUltimateLevel) {
   ASSERT_GT(d->region_c, 0) << d->limited_by;
   EXPECT_GE(d->disturbance_bound, delta);
   EXPECT_LE(d->disturbance_bound, delta * 1.02);
-  EXPECT_GE(d->eta, c.lambda_max_R * delta * delta / psi);
+  EXPECT_GE(d->eta, c.lambda_max_R * delta * delta / d->young_weight);
   EXPECT_NEAR(d->ultimate_c, d->eta / d->rate, 1e-8 * d->ultimate_c);
   EXPECT_LT(d->ultimate_c, d->region_c);
   EXPECT_NEAR(d->eps, d->eta / (c.lambda_min_R * d->rate), 1e-8 * d->eps);

@@ -74,11 +74,12 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
   EXPECT_GE(std::sqrt(ratio), 0.8 * 7.493e-2) << "radius ratio = " << std::sqrt(ratio);
 }
 
-// The direct decrease proof (certify/decrease_region.hpp) with the same R: its level is 9.72x the
-// Rubio route's (c = 1.3397 against 0.13780), 5.46e-2 of c_f (0.234 in radius), at the rate
-// phi' = phi/4 = 0.2625, measured with this build; the bounds are 0.8x. Sound against the sampled
-// falsification level, and proven by the verifier with the rest of the document.
-TEST_F(CartPole, TheDirectDecreaseProofReachesTenTimesTheLevel) {
+// The direct decrease proof (certify/decrease_region.hpp) with the same R: its level is 16.4x the
+// Rubio route's (c = 2.2531 against 0.13780), 9.18e-2 of c_f (0.303 in radius), at the rate
+// phi' = phi/10 = 0.105 with the Young weight theta = phi', measured with this build; the bounds
+// are 0.8x. Sound against the sampled falsification level, and proven by the verifier with the
+// rest of the document.
+TEST_F(CartPole, TheDirectDecreaseProofReachesSixteenTimesTheLevel) {
   const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("d"));
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("decrease proof: "), std::string::npos) << d.out;
@@ -88,9 +89,10 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesTenTimesTheLevel) {
   const double level = dec["c"].get<double>(), rubio = c["region"]["c"].get<double>();
   const double falsification = c["region"]["falsification_c"].get<double>();
   EXPECT_LT(level, falsification) << "sampled V' >= 0 inside the proven region";
-  EXPECT_GE(level / rubio, 0.8 * 9.72);
-  EXPECT_GE(level / falsification, 0.8 * 5.46e-2);
-  EXPECT_NEAR(dec["phi"].get<double>(), 0.25 * c["phi"].get<double>(), 1e-8);
+  EXPECT_GE(level / rubio, 0.8 * 16.35);
+  EXPECT_GE(level / falsification, 0.8 * 9.18e-2);
+  EXPECT_NEAR(dec["phi"].get<double>(), 0.1 * c["phi"].get<double>(), 1e-8);
+  EXPECT_EQ(dec["theta"].get<double>(), dec["phi"].get<double>()) << "no disturbance: the Young weight is phi'";
   EXPECT_LT(dec["ultimate_c"].get<double>(), 1e-20) << "no disturbance: only the residual's rounding";
   const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + Path("d/design.json"));
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;

@@ -169,6 +169,7 @@ TEST_F(Tamper, EveryFieldOfTheCertifiedFuelCellIsChecked) {
   edits.push_back({"decrease c x 10", Scale({c, dec, "c"}, 10), "certificate.decrease.c"});
   edits.push_back({"decrease phi' x 5", Scale({c, dec, "phi"}, 5), "certificate.decrease.phi"});
   edits.push_back({"decrease eta / 10", Scale({c, dec, "eta"}, 0.1), "certificate.decrease.eta"});
+  edits.push_back({"decrease theta / 10", Scale({c, dec, "theta"}, 0.1), "certificate.decrease.theta"});
   edits.push_back({"decrease w_bar / 10", Scale({c, dec, "w_bar"}, 0.1), "certificate.decrease.w_bar"});
   edits.push_back({"decrease ultimate_c lowered", Scale({c, dec, "ultimate_c"}, 1 / 1.01), "certificate.decrease.ultimate_c"});
   edits.push_back({"decrease eps lowered", Scale({c, dec, "eps"}, 1 / 1.01), "certificate.decrease.eps"});

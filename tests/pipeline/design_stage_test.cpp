@@ -230,7 +230,9 @@ TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
                                key == "/certificate/lyapunov_residual" || key == "/certificate/region/c_proof" ||
                                key == "/certificate/region/c_estimate" ||
                                key == "/certificate/region/falsification_c" ||
-                               key == "/certificate/region/falsification_scanned_to";
+                               key == "/certificate/region/falsification_scanned_to" ||
+                               key == "/certificate/decrease/boxes" || key == "/certificate/decrease/boxes_outside" ||
+                               key == "/certificate/decrease/levels";
     if (wanted && !informational && it.value().is_number()) leaves.emplace_back(key);
   }
   ASSERT_GT(leaves.size(), 40u);

@@ -8,10 +8,11 @@ namespace stabilis::certify {
 
 struct DecreaseRecord {
   double rate = 0.0;               // φ′: V̇ ≤ −φ′V + η on Ω_c
+  double young_weight = 0.0;       // θ > 0: 2eᵀRw ≤ θV + wᵀRw/θ, so N(e) carries θ + φ′ and η = λ_max w̄²/θ
   double region_c = 0.0;           // Ω_c = {eᵀRe ≤ c} (0: no level proven)
   double region_radius = 0.0;      // √(c/λ_max(R)): the largest ball inside Ω_c
   double disturbance_bound = 0.0;  // w̄ ≥ ‖f(x*,u*)‖ + input and state disturbance terms over Ω_c
-  double eta = 0.0;                // λ_max(R) w̄²/ψ
+  double eta = 0.0;                // λ_max(R) w̄²/θ
   double ultimate_c = 0.0;         // η/φ′: trajectories from Ω_c enter {eᵀRe ≤ ultimate_c}
   double eps = 0.0;                // η/(λ_min(R) φ′): the level bound on ‖e‖² as t → ∞
   int boxes = 0;                   // sub-boxes examined by the designer's proof at region_c

@@ -7,16 +7,18 @@
 //   f_cl(e, d) = [f(z* + Me) − f(z*)] + w(e, d),   w = f(z*) + [f(z* + Me + (0, d_u)) − f(z* + Me)] + d_x.
 // Ω_c is convex and contains 0, so f(z* + Me) − f(z*) = J̄(e) e with J̄(e) = ∫₀¹ J(te) dt, an average
 // of Jacobians at points of Ω_c.
-// Claim (D): for every e ∈ Ω_c,  N(e) = −(J(e)ᵀR + RJ(e) + (ψ + φ′)R) ⪰ 0.
+// Claim (D): for every e ∈ Ω_c,  N(e) = −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ⪰ 0,  θ > 0.
 // Then N is ⪰ 0 for J̄(e) too (the condition is linear in J and the cone is convex), so on Ω_c
-//   V̇ = 2eᵀR J̄(e) e + 2eᵀRw ≤ −(ψ + φ′)V + 2eᵀRw ≤ −φ′V + λ_max(R) w̄²/ψ = −φ′V + η
-// (Young: 2eᵀRw ≤ ψV + wᵀRw/ψ), with w̄ ≥ ‖w‖ over Ω_c and admissible d
+//   V̇ = 2eᵀR J̄(e) e + 2eᵀRw ≤ −(θ + φ′)V + 2eᵀRw ≤ −φ′V + λ_max(R) w̄²/θ = −φ′V + η
+// (Young with the weight θ: 2eᵀRw ≤ θV + wᵀRw/θ), with w̄ ≥ ‖w‖ over Ω_c and admissible d
 // (RemainderBounder::DisturbanceBound). With η < φ′c, Ω_c is invariant and
 // L(t) ≤ e^(−φ′t) L(0) + η/φ′: the claim shape of the certificate (μ, φ′, ultimate level η/φ′,
 // ε′ = η/(λ_min(R) φ′), region c), with the remainder inside the Jacobian instead of in η.
 // Compared with the Rubio route (certificate.hpp), nothing of the nonlinearity is squared: at
 // e = 0, N(0) = S′ − φ′R with S′ = −(A_CᵀR + RA_C + ψR), positive semidefinite for every φ′ ≤ φ, and
-// the region ends where the Jacobian stops satisfying the Lyapunov inequality with this R.
+// the region ends where the Jacobian stops satisfying the Lyapunov inequality with this R. The
+// weight θ trades the two: θ = φ′ asks least of the Jacobian (the plant without disturbances,
+// where w is the residual's rounding), θ = ψ (the certificate's own choice) least of η.
 //
 // Proof (the designer's): DecideRobustLinear (robust_certificate.hpp) over the box around Ω_c,
 // with the state error e in the role of the uncertain parameters — the model f(x + e, u − Ke) over
@@ -24,6 +26,7 @@
 // of eᵀRe over a box [m − h, m + h]: mᵀRm − 2|Rm|ᵀh, as tᵀRt ≥ 0), the interval, centred and
 // entry-vertex forms on the others. The level is searched by doubling and bisection in log c.
 // The claim is re-proven by the independent verifier with its own enclosures (verify_design.hpp).
+
 #pragma once
 
 #include <optional>
@@ -36,7 +39,7 @@
 namespace stabilis::certify {
 
 struct DecreaseRegionOptions {
-  double rate_fraction = 0.25;  // φ′ = rate_fraction · φ, in (0, 1)
+  double rate_fraction = 0.1;   // φ′ = rate_fraction · φ, in (0, 1)
   int max_boxes = 1500;         // sub-boxes per level at most
   int growth_steps = 30;        // doubling (or halving) steps of the level at most
   int bisection_steps = 6;      // on log c between the last level that holds and the first that fails
@@ -47,7 +50,7 @@ struct DecreaseRegionOptions {
 };
 
 // The largest level found with claim (D) and η < φ′c for the certificate's R, ψ, φ and λ(R) on the
-// nominal `model`; std::nullopt for a robust model, a certificate without R and positive φ, or
+// nominal `model`, with θ = φ′, and with θ = ψ too when the disturbance limited that search; std::nullopt for a robust model, a certificate without R and positive φ, or
 // φ′ that rounds to 0. region_c = 0 when no level holds (limited_by says why).
 // @throws PreconditionError for invalid options.
 std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, const Certificate& certificate,

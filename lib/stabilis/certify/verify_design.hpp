@@ -81,11 +81,11 @@ struct ClaimedCertificate {
   std::optional<double> eps_attracting;       // the ultimate bound on ‖e‖² once there
   std::vector<double> final_box;              // |e_k| ≤ final_box[k] on Ω_attracting_c
   // The direct decrease proof (certificate.decrease; certify/decrease_region.hpp), with the R,
-  // ψ, λ bounds and μ above: for every e in Ω_c, −(J(e)ᵀR + RJ(e) + (ψ + φ′)R) ⪰ 0, with
-  // η ≥ λ_max(R) w̄²/ψ, w̄ ≥ the residual and disturbance terms over Ω_c, η < φ′c, ultimate_c ≥ η/φ′,
+  // λ bounds and μ above: for every e in Ω_c, −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ⪰ 0, with
+  // η ≥ λ_max(R) w̄²/θ, w̄ ≥ the residual and disturbance terms over Ω_c, η < φ′c, ultimate_c ≥ η/φ′,
   // eps ≥ η/(λ_min(R) φ′), radius ≤ √(c/λ_max(R)).
   struct Decrease {
-    double phi = 0, c = 0, radius = 0, w_bar = 0, eta = 0, ultimate_c = 0, eps = 0;
+    double phi = 0, theta = 0, c = 0, radius = 0, w_bar = 0, eta = 0, ultimate_c = 0, eps = 0;
   };
   std::optional<Decrease> decrease;
 };

@@ -539,6 +539,7 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     const FieldReader s = r.Section("decrease");
     certify::DecreaseRecord d;
     d.rate = s.Double("phi");
+    d.young_weight = s.Double("theta");
     d.region_c = s.Double("c");
     d.region_radius = s.Double("radius");
     d.disturbance_bound = s.Double("w_bar");
@@ -777,6 +778,7 @@ json CertificateToJson(const certify::Certificate& c) {
                                  "||e(t)||^2 <= mu*exp(-phi*t)*||e(0)||^2 + eps, with this phi, c, eta and eps and the "
                                  "certificate's R and mu"},
                        {"phi", DoubleToJson(d->rate)},
+                       {"theta", DoubleToJson(d->young_weight)},
                        {"c", DoubleToJson(d->region_c)},
                        {"radius", DoubleToJson(d->region_radius)},
                        {"w_bar", DoubleToJson(d->disturbance_bound)},
@@ -1068,8 +1070,9 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
     cert.final_box = StdVector(c.final_box);
   }
   if (const auto& d = c.decrease) {
-    cert.decrease = certify::verify::ClaimedCertificate::Decrease{d->rate, d->region_c, d->region_radius,
-                                                                  d->disturbance_bound, d->eta, d->ultimate_c, d->eps};
+    cert.decrease = certify::verify::ClaimedCertificate::Decrease{d->rate,        d->young_weight,      d->region_c,
+                                                                  d->region_radius, d->disturbance_bound, d->eta,
+                                                                  d->ultimate_c,    d->eps};
   }
   return claim;
 }

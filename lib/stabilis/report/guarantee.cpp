@@ -88,9 +88,10 @@ std::string DecreaseText(const certify::Certificate& c) {
   std::string out = fmt::format(
       "Omega_c = {{e'Re <= {}}} (ball radius {}), {}x the level above, with V' <= -phi' V + eta there (phi' = {}, "
       "eta = {}, ultimate level {}, level bound eps_c = {}): the Jacobian of the closed loop satisfies "
-      "-(J(e)'R + R J(e) + (psi + phi')R) >= 0 at every e in Omega_c (proven by interval branch and bound over the "
-      "box around Omega_c, and by the verifier)",
-      G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps));
+      "-(J(e)'R + R J(e) + (theta + phi')R) >= 0 at every e in Omega_c, theta = {} (proven by interval branch and bound "
+      "over the box around Omega_c, and by the verifier)",
+      G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps),
+      G(d.young_weight));
   if (c.falsification_c > 0) {
     out += fmt::format("; {} of the falsification level c_f (in radius {})", G(d.region_c / c.falsification_c),
                        G(std::sqrt(d.region_c / c.falsification_c)));

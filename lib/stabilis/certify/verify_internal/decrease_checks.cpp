@@ -7,8 +7,8 @@
 // with G = TᵀRT, and the box around it the prover's B_c.
 // Over a sub-box Y = [lo, hi] of that box, E = T·Y and z = z* + M·E in ball arithmetic
 // (x_k = x*_k + E_k, u_j = u*_j − Σ_k K_jk E_k) with unit gradients in z gives a ball matrix that
-// holds ∂f/∂z(z* + Me) for every e = Ty, y ∈ Y, and RobustNFromJacobian with φ′ in φ's place encloses
-// N(e) = −(J(e)ᵀR + RJ(e) + (ψ + φ′)R). A sub-box is proven by Rump's criterion on that enclosure,
+// holds ∂f/∂z(z* + Me) for every e = Ty, y ∈ Y, and RobustNFromJacobian with θ, φ′ for ψ, φ encloses
+// N(e) = −(J(e)ᵀR + RJ(e) + (θ + φ′)R). A sub-box is proven by Rump's criterion on that enclosure,
 // or at the vertices of its Jacobian's varying entries (ProveByJacobianVertices); otherwise it is
 // halved along its widest coordinate. A sub-box misses Ω_c when
 //   mᵀGm − 2|Gm|ᵀh > c   (m its centre, h its half-widths; yᵀGy = mᵀGm + 2(Gm)ᵀt + tᵀGt, tᵀGt ≥ 0),
@@ -84,14 +84,14 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
 bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
                    const RemainderProver& prover, const VerifyOptions& options, Checks* checks) {
   const ClaimedCertificate::Decrease& d = *c.decrease;
-  const std::vector<std::string> fields = {"certificate.decrease.phi", "certificate.decrease.c", "certificate.R",
-                                           "certificate.psi", "controller.K"};
-  const bool finite = std::isfinite(d.phi) && std::isfinite(d.c) && std::isfinite(d.radius) && std::isfinite(d.w_bar) &&
+  const std::vector<std::string> fields = {"certificate.decrease.phi", "certificate.decrease.theta",
+                                           "certificate.decrease.c", "certificate.R", "controller.K"};
+  const bool finite = std::isfinite(d.phi) && std::isfinite(d.theta) && d.theta > 0 && std::isfinite(d.c) && std::isfinite(d.radius) && std::isfinite(d.w_bar) &&
                       std::isfinite(d.eta) && std::isfinite(d.ultimate_c) && std::isfinite(d.eps) && d.phi > 0 &&
                       d.c > 0 && d.w_bar >= 0 && d.radius >= 0;
   checks->Fact("decrease: numbers", finite,
                finite ? "phi' = " + Digits17(d.phi) + " > 0, c = " + Digits17(d.c) + " > 0, every number finite"
-                      : "phi' and c must be finite and > 0, w_bar, radius >= 0 and every number finite",
+                      : "phi', theta and c must be finite and > 0, w_bar, radius >= 0 and every number finite",
                Stage::kRegion, {"certificate.decrease"});
   if (!finite) return false;
   bool all = true;
@@ -99,12 +99,12 @@ bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const 
     checks->Fact(std::move(name), holds, std::move(detail), Stage::kRegion, std::move(names));
     all = all && holds;
   };
-  const Rational psi = Q(c.psi), r_lo = Q(c.lambda_min_R), r_hi = Q(c.lambda_max_R), phi = Q(d.phi);
+  const Rational theta = Q(d.theta), r_lo = Q(c.lambda_min_R), r_hi = Q(c.lambda_max_R), phi = Q(d.phi);
   const Rational w = Q(d.w_bar), eta = Q(d.eta), level = Q(d.c);
-  const Rational eta_needed = r_hi * w * w / psi;
-  fact("decrease: eta >= lambda_max(R) w_bar^2 / psi", eta_needed <= eta,
+  const Rational eta_needed = r_hi * w * w / theta;
+  fact("decrease: eta >= lambda_max(R) w_bar^2 / theta", eta_needed <= eta,
        "needs " + Digits6(eta_needed.ToDoubleApproximation()) + ", claimed " + Digits17(d.eta),
-       {"certificate.decrease.eta", "certificate.decrease.w_bar"});
+       {"certificate.decrease.eta", "certificate.decrease.w_bar", "certificate.decrease.theta"});
   fact("decrease: eta < phi' c (Omega_c is invariant)", eta < phi * level,
        "eta/(phi' c) = " + Digits17((eta / (phi * level)).ToDoubleApproximation()) + " (exact rationals)",
        {"certificate.decrease.eta", "certificate.decrease.c"});
@@ -127,8 +127,10 @@ bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const 
               Stage::kRegion, {"certificate.decrease.w_bar", "certificate.decrease.c"});
   all = all && covered;
 
-  // −(J(e)ᵀR + RJ(e) + (ψ + φ′)R) ≻ 0 on Ω_c, by subdivision of the box around it.
+  // −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 on Ω_c, by subdivision of the box around it
+  // (RobustNFromJacobian forms ψ + φ: θ and φ′ stand in for them).
   ClaimedCertificate at = c;
+  at.psi = d.theta;
   at.phi = d.phi;
   // In the state coordinates themselves: the Jacobian depends on few of them in most plants, and
   // halving those shrinks its enclosure fastest (e = Ty with T = L⁻ᵀ took 1.9x the sub-boxes on
@@ -148,7 +150,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const 
     const DefinitenessResult at_origin = ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, T, origin), K, at));
     if (at_origin.outcome == Outcome::kDisproven) {
       checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kDisproven,
-                  "-(A_C^T R + R A_C + (psi + phi')R) is not positive definite at e = 0: " + at_origin.detail,
+                  "-(A_C^T R + R A_C + (theta + phi')R) is not positive definite at e = 0: " + at_origin.detail,
                   Stage::kRegion, fields);
       return false;
     }
@@ -189,7 +191,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const 
     pending.push_back(std::move(box));
   }
   const std::string statement = "for every e in Omega_c = {e'Re <= " + Digits6(d.c) +
-                                "}: -(J(e)^T R + R J(e) + (psi + phi')R) > 0, J(e) = df/dz(z* + Me) M";
+                                "}: -(J(e)^T R + R J(e) + (theta + phi')R) > 0, J(e) = df/dz(z* + Me) M";
   std::ostringstream text;
   if (pending.empty()) {
     text << statement << ", proven on " << proven << " sub-boxes (" << outside << " more lie outside Omega_c)";

@@ -129,8 +129,8 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
 // --- the direct decrease proof (decrease_checks.cpp) --------------------------------------------
 // @pre c.decrease, the linear part verified (λ bounds of R proven). Proves claim (D) of
 // certify/decrease_region.hpp for the stored numbers: the exact inequalities between them, w̄
-// against the prover's DisturbanceBound over Ω_c, and −(J(e)ᵀR + RJ(e) + (ψ + φ′)R) ≻ 0 for every
-// e in Ω_c by subdividing the box around it (sub-boxes that provably miss Ω_c dropped; Rump's
+// against the prover's DisturbanceBound over Ω_c, and −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 for every
+// e in Ω_c (θ the claim's Young weight) by subdividing the box around it (sub-boxes that provably miss Ω_c dropped; Rump's
 // criterion on the ball enclosure of N over each sub-box, or at the vertices of its Jacobian's
 // entries). Adds the checks of Stage::kRegion named "decrease: …". Returns whether all held.
 bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,

@@ -128,13 +128,40 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
     }
   }
   if (varying.empty() || varying.size() > kMaxVaryingEntries) return false;
-  BallMatrix vertex = J;
-  for (unsigned long v = 0; v < (1ul << varying.size()); ++v) {
-    for (std::size_t q = 0; q < varying.size(); ++q) {
-      const auto [i, a] = varying[q];
-      vertex[i][a] = Ball((v >> q) & 1ul ? J[i][a].Upper() : J[i][a].Lower());
+  // N is affine in J: N at the corner with every varying entry at its lower end, plus, for each
+  // entry moved to its upper end, the step −w(v R_i· + R_·i vᵀ), w the entry's width, R_i· row i of R
+  // (R_·i its column) and v = e_a (a state column) or −K_jᵀ (input j's column), in ball arithmetic.
+  const std::size_t n = J.size();
+  BallMatrix corner = J;
+  for (const auto& [i, a] : varying) corner[i][a] = Ball(J[i][a].Lower());
+  const BallMatrix base = RobustNFromJacobian(corner, K, c);
+  std::vector<BallMatrix> steps;
+  for (const auto& [i, a] : varying) {
+    const Ball width = Ball(J[i][a].Upper()) - Ball(J[i][a].Lower());
+    std::vector<Ball> v(n, Ball(0.0));
+    if (a < n) {
+      v[a] = Ball(1.0);
+    } else {
+      for (std::size_t k = 0; k < n; ++k) v[k] = Ball(-K(static_cast<Eigen::Index>(a - n), static_cast<Eigen::Index>(k)));
     }
-    if (!ProveBallMatrixPositive(RobustNFromJacobian(vertex, K, c)).proven()) return false;
+    BallMatrix step(n, std::vector<Ball>(n, Ball(0.0)));
+    for (std::size_t p = 0; p < n; ++p) {
+      for (std::size_t q = 0; q < n; ++q) {
+        const Ball r_pi(c.R(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(i)));
+        const Ball r_iq(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(q)));
+        step[p][q] = -(width * (v[p] * r_iq + r_pi * v[q]));
+      }
+    }
+    steps.push_back(std::move(step));
+  }
+  for (unsigned long bits = 0; bits < (1ul << varying.size()); ++bits) {
+    BallMatrix vertex = base;
+    for (std::size_t q = 0; q < varying.size(); ++q) {
+      if (!((bits >> q) & 1ul)) continue;
+      for (std::size_t p = 0; p < n; ++p)
+        for (std::size_t r = 0; r < n; ++r) vertex[p][r] += steps[q][p][r];
+    }
+    if (!ProveBallMatrixPositive(vertex).proven()) return false;
   }
   return true;
 }
