@@ -159,7 +159,10 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
                   "the direct decrease claim is proven for the nominal parameters only, and the spec has ranges",
                   Stage::kRegion, {"certificate.decrease"});
     } else {
-      internal::CheckDecrease(c, claim.K, loop, prover, options, &checks);
+      // The subdivision is the verifier's costliest check: not run once the verdict is decided.
+      const bool decided = std::any_of(report.checks.begin(), report.checks.end(),
+                                       [](const CheckResult& check) { return check.outcome != Outcome::kProven; });
+      internal::CheckDecrease(c, claim.K, loop, prover, options, !decided, &checks);
     }
   }
   return true;

@@ -82,7 +82,7 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
 }  // namespace
 
 bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
-                   const RemainderProver& prover, const VerifyOptions& options, Checks* checks) {
+                   const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks) {
   const ClaimedCertificate::Decrease& d = *c.decrease;
   const std::vector<std::string> fields = {"certificate.decrease.phi", "certificate.decrease.theta",
                                            "certificate.decrease.c", "certificate.R", "controller.K"};
@@ -126,6 +126,11 @@ bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const 
                                    : disturbance.detail),
               Stage::kRegion, {"certificate.decrease.w_bar", "certificate.decrease.c"});
   all = all && covered;
+  if (!all || !subdivide) {
+    checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kUnproven,
+                "not attempted: an earlier check of the document failed", Stage::kRegion, fields);
+    return false;
+  }
 
   // −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 on Ω_c, by subdivision of the box around it
   // (RobustNFromJacobian forms ψ + φ: θ and φ′ stand in for them).

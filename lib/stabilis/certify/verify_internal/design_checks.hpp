@@ -132,9 +132,11 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
 // against the prover's DisturbanceBound over Ω_c, and −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 for every
 // e in Ω_c (θ the claim's Young weight) by subdividing the box around it (sub-boxes that provably miss Ω_c dropped; Rump's
 // criterion on the ball enclosure of N over each sub-box, or at the vertices of its Jacobian's
-// entries). Adds the checks of Stage::kRegion named "decrease: …". Returns whether all held.
+// entries). Adds the checks of Stage::kRegion named "decrease: …". Without `subdivide`, or when a
+// number or w̄ fails, the subdivision is not attempted (the check says so, NOT PROVEN): the caller
+// passes false once an earlier check has failed. Returns whether all held.
 bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
-                   const RemainderProver& prover, const VerifyOptions& options, Checks* checks);
+                   const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks);
 
 // --- the region (region_checks.cpp) -----------------------------------------------------------
 // η, ε, c, radius, stay_radius, ultimate_c: the inequalities between the stored numbers, in
