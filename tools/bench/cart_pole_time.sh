@@ -43,6 +43,12 @@ if level > 0 and cf > 0:
           % (cf, ratio, "met" if ratio >= 0.25 else "MISSED", math.sqrt(ratio), "met" if math.sqrt(ratio) >= 0.5 else "MISSED"))
 else:
     print("no falsification level (no region, or the scan found no level with V' >= 0)")
+d = c.get("decrease")
+if d and d.get("c", 0) > 0 and cf > 0:
+    ratio = d["c"] / cf
+    print("direct decrease proof: c = %.4g (%.3gx the level above), phi' = %.4g: c/c_f = %.3g (target >= 0.25: %s), "
+          "radius ratio = %.3g (target >= 0.5: %s)" % (d["c"], d["c"] / level if level > 0 else 0, d["phi"], ratio,
+          "met" if ratio >= 0.25 else "MISSED", math.sqrt(ratio), "met" if math.sqrt(ratio) >= 0.5 else "MISSED"))
 s = c.get("shape_search")
 if s:
     base = s["candidates"][0]
