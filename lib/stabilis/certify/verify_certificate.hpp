@@ -74,6 +74,10 @@ struct VerifyOptions {
   // Sub-boxes of the box around Ω_c the direct decrease proof examines at most (each one
   // Dual<Ball> evaluation of ∂f/∂z and one Rump test, more at the Jacobian's vertices). Must be >= 1.
   int decrease_max_boxes = 40000;
+  // The document's linear part and its direct decrease claim only, not the region, remainder
+  // and chain of the certificate: for the designer, which adds a decrease record to a document
+  // whose other claims the verifier has proven already. `stabilis verify` never sets it.
+  bool decrease_only = false;
 
   // False with a message naming the field when an option is out of range.
   bool IsValid(std::string* error) const;

@@ -73,6 +73,22 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   const bool linear_ok = linear_report.verified();
   for (CheckResult& check : linear_report.checks) report.Add(std::move(check));
   const bool claims_region = c.certified || c.status == "certified";
+  if (options.decrease_only) {
+    report.notes.push_back("only the linear part and the direct decrease claim were checked");
+    if (!c.decrease || !claims_region || loop.robust()) {
+      checks.Fact("decrease: claimed", false, "the document has no direct decrease claim on a nominal certified design",
+                  Stage::kRegion, {"certificate.decrease"});
+      return true;
+    }
+    if (!linear_ok || !(c.lambda_min_R > 0)) {
+      checks.Add("decrease: the Jacobian condition over Omega_c", Outcome::kUnproven,
+                 "not attempted: the linear part did not verify", Stage::kRegion, {"certificate.decrease"});
+      return true;
+    }
+    const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
+    internal::CheckDecrease(c, claim.K, loop, prover, options, true, &checks);
+    return true;
+  }
   // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
   // A document that claims no region claims nothing over the box: its linear numbers are those of
   // the nominal plant (the designer keeps the nominal φ when the box fails), checked above.

@@ -187,8 +187,14 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       std::optional<certify::DecreaseRecord> decrease = certify::FindDecreaseRegion(loop, c);
       if (decrease && decrease->region_c > 0) {
         c.decrease = decrease;
-        const certify::CertificateOptions proving = ProvingOptions(p, d, copt, request.command);
-        const certify::verify::VerificationReport report = proving.prove(c);
+        // The rest of the document was verified with the certificate; this checks the record.
+        certify::verify::VerifyOptions only;
+        only.decrease_only = true;
+        const report::DesignArtifact a =
+            report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d, &c, request.command, nullptr, {}, {}});
+        const certify::verify::VerificationReport report =
+            certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), p.spec.file + " (design)"), only)
+                .report;
         if (!report.verified()) {
           c.decrease.reset();
           decrease_note = "the direct decrease proof's level " + fmt::format("{:.6g}", decrease->region_c) +
