@@ -18,6 +18,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "cli/cli_test_util.hpp"
 
@@ -97,6 +98,42 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesSixteenTimesTheLevel) {
   const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + Path("d/design.json"));
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
+}
+
+// An input bound caps the decrease region where the law would clip: |F| <= 8 N allows
+// c <= 8^2 / (k R^-1 k') = 1.36 (k R^-1 k' = 47.08 with this R), below the unbounded 2.25 and above
+// the Rubio route's 0.138. The designer stops at that level; a document that claims 2.25 there (the
+// Jacobian condition holds up to it) is refused by the input-bound check alone.
+TEST_F(CartPole, AnInputBoundCapsTheDecreaseRegionAndTheVerifierHoldsIt) {
+  std::string spec = Slurp(Problem("cart_pole.yaml"));
+  const std::string force = "description: horizontal force on the cart}";
+  const std::size_t at = spec.find(force);
+  ASSERT_NE(at, std::string::npos) << "the spec's input line changed";
+  spec.replace(at, force.size(), "description: horizontal force on the cart, bounds: [-8, 8]}");
+  const std::string bounded = WriteText("cart_pole_bounded.yaml", spec);
+  const RunResult d = RunStabilis("design " + bounded + " -o " + Path("b"));
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  nlohmann::json doc = nlohmann::json::parse(Slurp(Path("b/design.json")));
+  const nlohmann::json& c = doc["certificate"];
+  ASSERT_TRUE(c.contains("decrease")) << c.dump(1);
+  const double level = c["decrease"]["c"].get<double>();
+  EXPECT_TRUE(c["decrease"]["limited_by_cap"].get<bool>()) << c["decrease"].dump(1);
+  EXPECT_LE(level, 64.0 / 47.0);
+  EXPECT_GE(level, 0.9 * 64.0 / 47.1);
+  const RunResult v = RunStabilis("verify --json --spec " + bounded + " " + Path("b/design.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
+
+  doc["certificate"]["decrease"]["c"] = 2.25;
+  const std::string edited = WriteText("b/edited.json", doc.dump(1));
+  const RunResult e = RunStabilis("verify --json --spec " + bounded + " " + edited);
+  EXPECT_EQ(e.exit_code, 1) << e.out << e.err;
+  const nlohmann::json r = nlohmann::json::parse(e.out);
+  EXPECT_EQ(r["verdict"], "NOT PROVEN") << e.out;
+  EXPECT_EQ(r["first_failure"].get<std::string>().rfind("the law stays within the bounds of F on the decrease region", 0), 0u)
+      << e.out;
+  const auto fields = r["first_failure_fields"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.decrease.c"), fields.end()) << e.out;
 }
 
 // `S: optimize`: S = I first, every candidate recorded, the chosen one the certified candidate

@@ -86,7 +86,7 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
       return true;
     }
     const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
-    internal::CheckDecrease(c, claim.K, loop, prover, options, true, &checks);
+    internal::CheckDecrease(c, claim, loop, prover, options, true, &checks);
     return true;
   }
   // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
@@ -167,7 +167,7 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
     return true;
   }
   const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
-  CheckNonlinear(spec, claim, c, prover, &checks, &out);
+  CheckNonlinear(claim, c, prover, &checks, &out);
   CheckChain(c, prover, &checks, &out.finite_time_proven);
   if (c.decrease) {
     if (loop.robust()) {
@@ -178,7 +178,7 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
       // The subdivision is the verifier's costliest check: not run once the verdict is decided.
       const bool decided = std::any_of(report.checks.begin(), report.checks.end(),
                                        [](const CheckResult& check) { return check.outcome != Outcome::kProven; });
-      internal::CheckDecrease(c, claim.K, loop, prover, options, !decided, &checks);
+      internal::CheckDecrease(c, claim, loop, prover, options, !decided, &checks);
     }
   }
   return true;

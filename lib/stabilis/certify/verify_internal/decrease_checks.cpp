@@ -81,8 +81,9 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
 
 }  // namespace
 
-bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
+bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const LoopUnderTest& loop,
                    const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks) {
+  const Eigen::MatrixXd& K = claim.K;
   const ClaimedCertificate::Decrease& d = *c.decrease;
   const std::vector<std::string> fields = {"certificate.decrease.phi", "certificate.decrease.theta",
                                            "certificate.decrease.c", "certificate.R", "controller.K"};
@@ -126,6 +127,9 @@ bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const 
                                    : disturbance.detail),
               Stage::kRegion, {"certificate.decrease.w_bar", "certificate.decrease.c"});
   all = all && covered;
+  // The decrease region is larger than the Rubio route's: the law must stay unclipped on it too.
+  const bool unclipped = CheckLawWithinInputBounds(claim, prover, d.c, "the decrease region", "certificate.decrease.c", checks);
+  all = all && unclipped;
   if (!all || !subdivide) {
     checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kUnproven,
                 "not attempted: an earlier check of the document failed", Stage::kRegion, fields);

@@ -129,13 +129,15 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
 // --- the direct decrease proof (decrease_checks.cpp) --------------------------------------------
 // @pre c.decrease, the linear part verified (λ bounds of R proven). Proves claim (D) of
 // certify/decrease_region.hpp for the stored numbers: the exact inequalities between them, w̄
-// against the prover's DisturbanceBound over Ω_c, and −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 for every
-// e in Ω_c (θ the claim's Young weight) by subdividing the box around it (sub-boxes that provably miss Ω_c dropped; Rump's
-// criterion on the ball enclosure of N over each sub-box, or at the vertices of its Jacobian's
-// entries). Adds the checks of Stage::kRegion named "decrease: …". Without `subdivide`, or when a
-// number or w̄ fails, the subdivision is not attempted (the check says so, NOT PROVEN): the caller
-// passes false once an earlier check has failed. Returns whether all held.
-bool CheckDecrease(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
+// against the prover's DisturbanceBound over Ω_c, the law within the input bounds on Ω_c
+// (CheckLawWithinInputBounds), and −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 for every e in Ω_c (θ the
+// claim's Young weight) by subdividing the box around it (sub-boxes that provably miss Ω_c
+// dropped; Rump's criterion on the ball enclosure of N over each sub-box, or at the vertices of its
+// Jacobian's entries). Adds the checks of Stage::kRegion named "decrease: …" (and the input-bound
+// checks). Without `subdivide`, or when a number, w̄ or an input bound fails, the subdivision is
+// not attempted (the check says so, NOT PROVEN): the caller passes false once an earlier check has
+// failed. Returns whether all held.
+bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const LoopUnderTest& loop,
                    const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks);
 
 // --- the region (region_checks.cpp) -----------------------------------------------------------
@@ -146,8 +148,13 @@ void CheckRegionNumbers(const ClaimedCertificate& c, Checks* checks);
 // δ̄ against the verifier's enclosure over Ω_c (refuted by a witness point where it fails), the
 // residual covered (over P when the prover is robust), the law within the input bounds on Ω_c.
 // Sets out->residual_norm and out->delta_bar_proven.
-void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, const ClaimedCertificate& c,
-                    const RemainderProver& prover, Checks* checks, DesignVerification* out);
+void CheckNonlinear(const DesignClaim& claim, const ClaimedCertificate& c, const RemainderProver& prover,
+                    Checks* checks, DesignVerification* out);
+// u* ∓ max over {eᵀRe ≤ level} of |k_jᵀe| inside every finite input bound (the embedded
+// controller clips there, which no certificate covers), one check per bounded input, named
+// "the law stays within the bounds of INPUT on REGION" and naming level_field. Returns whether all held.
+bool CheckLawWithinInputBounds(const DesignClaim& claim, const RemainderProver& prover, double level,
+                               const std::string& region, const std::string& level_field, Checks* checks);
 // The stored descent: its shape, every link with the verifier's δ̄, the finite time (set in
 // *time_proven), the final radius and box, δ̄ and ε at the attracting level.
 void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Checks* checks,

@@ -129,9 +129,31 @@ void CheckChain(const ClaimedCertificate& c, const RemainderProver& prover, Chec
   }
 }
 
-void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, const ClaimedCertificate& c,
-                    const RemainderProver& prover, Checks* checks, DesignVerification* out) {
-  const int m = spec.m();
+bool CheckLawWithinInputBounds(const DesignClaim& claim, const RemainderProver& prover, double level,
+                               const std::string& region, const std::string& level_field, Checks* checks) {
+  // The embedded controller clips to the input bounds: on Ω_c it must never reach them.
+  bool all = true;
+  for (Eigen::Index j = 0; j < claim.K.rows(); ++j) {
+    if (!claim.has_limits || (claim.u_min(j) == -kUnlimited && claim.u_max(j) == kUnlimited)) continue;
+    const double reach = prover.GainReach(static_cast<int>(j), level);
+    const Ball lo = Ball(claim.u_star(j)) - Ball(reach), hi = Ball(claim.u_star(j)) + Ball(reach);
+    // Only the finite bounds are compared (a NaN bound compares false and is not inside).
+    const bool inside = std::isfinite(reach) &&
+                        (claim.u_min(j) == -kUnlimited || DefinitelyLessEqual(Ball(claim.u_min(j)), lo)) &&
+                        (claim.u_max(j) == kUnlimited || DefinitelyLessEqual(hi, Ball(claim.u_max(j))));
+    all = all && inside;
+    checks->Add("the law stays within the bounds of " + claim.inputs[static_cast<std::size_t>(j)] + " on " + region,
+                inside ? Outcome::kProven : Outcome::kUnproven,
+                "u* -/+ max |k'e| = [" + Digits6(lo.Lower()) + ", " + Digits6(hi.Upper()) + "] against [" +
+                    Digits6(claim.u_min(j)) + ", " + Digits6(claim.u_max(j)) + "]" +
+                    (inside ? "" : ": the embedded controller would clip inside " + region + ", which the certificate does not cover"),
+                Stage::kNonlinear, {"limits.u_min", "limits.u_max", level_field, "controller.K"});
+  }
+  return all;
+}
+
+void CheckNonlinear(const DesignClaim& claim, const ClaimedCertificate& c, const RemainderProver& prover,
+                    Checks* checks, DesignVerification* out) {
   // The residual f(x*, u*) enters δ̄; a non-equilibrium must be covered by it.
   const double residual = prover.ResidualNormUpper();
   out->residual_norm = residual;
@@ -162,22 +184,7 @@ void CheckNonlinear(const model::PlantSpec& spec, const DesignClaim& claim, cons
                   Stage::kNonlinear, delta_fields);
     }
   }
-  // The embedded controller clips to the input bounds: on Ω_c it must never reach them.
-  for (int j = 0; j < m; ++j) {
-    if (!claim.has_limits || (claim.u_min(j) == -kUnlimited && claim.u_max(j) == kUnlimited)) continue;
-    const double reach = prover.GainReach(j, c.c);
-    const Ball lo = Ball(claim.u_star(j)) - Ball(reach), hi = Ball(claim.u_star(j)) + Ball(reach);
-    // Only the finite bounds are compared (a NaN bound compares false and is not inside).
-    const bool inside = std::isfinite(reach) &&
-                        (claim.u_min(j) == -kUnlimited || DefinitelyLessEqual(Ball(claim.u_min(j)), lo)) &&
-                        (claim.u_max(j) == kUnlimited || DefinitelyLessEqual(hi, Ball(claim.u_max(j))));
-    checks->Add("the law stays within the bounds of " + claim.inputs[static_cast<std::size_t>(j)] + " on Omega_c",
-                inside ? Outcome::kProven : Outcome::kUnproven,
-                "u* -/+ max |k'e| = [" + Digits6(lo.Lower()) + ", " + Digits6(hi.Upper()) + "] against [" +
-                    Digits6(claim.u_min(j)) + ", " + Digits6(claim.u_max(j)) + "]" +
-                    (inside ? "" : ": the embedded controller would clip inside Omega_c, which the certificate does not cover"),
-                Stage::kNonlinear, {"limits.u_min", "limits.u_max", "certificate.region.c", "controller.K"});
-  }
+  CheckLawWithinInputBounds(claim, prover, c.c, "Omega_c", "certificate.region.c", checks);
 }
 
 }  // namespace stabilis::certify::verify::internal
