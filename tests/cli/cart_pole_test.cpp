@@ -75,12 +75,15 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
   EXPECT_GE(std::sqrt(ratio), 0.8 * 7.493e-2) << "radius ratio = " << std::sqrt(ratio);
 }
 
-// The direct decrease proof (certify/decrease_region.hpp) with the same R: its level is 16.4x the
-// Rubio route's (c = 2.2531 against 0.13780), 9.18e-2 of c_f (0.303 in radius), at the rate
-// phi' = phi/10 = 0.105 with the Young weight theta = phi', measured with this build; the bounds
-// are 0.8x. Sound against the sampled falsification level, and proven by the verifier with the
-// rest of the document.
-TEST_F(CartPole, TheDirectDecreaseProofReachesSixteenTimesTheLevel) {
+// The direct decrease proof (certify/decrease_region.hpp) with the same R: its level is 25.8x the
+// Rubio route's (c = 3.5509 against 0.13780), 0.1447 of c_f, at the rate phi' = phi/10 = 0.105 with
+// the Young weight theta = phi', measured with this build; the bounds are 0.8x. Its sub-boxes are in
+// the three components of z the cart-pole's Jacobian depends on (theta, theta_dot, F; in e itself it
+// reached 2.2531 within the same 1500 sub-boxes). Sound against the sampled falsification level and
+// against the sampled limit of the Jacobian condition itself, -(J'R + RJ) >= (theta + phi')R at
+// every point, c = 3.8 (4.2 for theta + phi' -> 0), and proven by the verifier with the rest of the
+// document; a level 1.5x the proven one, beyond that limit, is not.
+TEST_F(CartPole, TheDirectDecreaseProofReachesTwentyFiveTimesTheLevel) {
   const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("d"));
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("decrease proof: "), std::string::npos) << d.out;
@@ -90,14 +93,34 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesSixteenTimesTheLevel) {
   const double level = dec["c"].get<double>(), rubio = c["region"]["c"].get<double>();
   const double falsification = c["region"]["falsification_c"].get<double>();
   EXPECT_LT(level, falsification) << "sampled V' >= 0 inside the proven region";
-  EXPECT_GE(level / rubio, 0.8 * 16.35);
-  EXPECT_GE(level / falsification, 0.8 * 9.18e-2);
+  EXPECT_GE(level / rubio, 0.8 * 25.77);
+  EXPECT_GE(level / falsification, 0.8 * 0.1447);
+  EXPECT_LE(level, 3.8) << "beyond the sampled limit of the Jacobian condition";
   EXPECT_NEAR(dec["phi"].get<double>(), 0.1 * c["phi"].get<double>(), 1e-8);
   EXPECT_EQ(dec["theta"].get<double>(), dec["phi"].get<double>()) << "no disturbance: the Young weight is phi'";
   EXPECT_LT(dec["ultimate_c"].get<double>(), 1e-20) << "no disturbance: only the residual's rounding";
   const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + Path("d/design.json"));
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
-  EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
+  const nlohmann::json verdict = nlohmann::json::parse(v.out);
+  EXPECT_EQ(verdict["verdict"], "VERIFIED");
+  bool reduced = false;
+  for (const nlohmann::json& check : verdict["checks"]) {
+    if (check["name"] == "decrease: the Jacobian condition over Omega_c") {
+      reduced = check["detail"].get<std::string>().find("3 components of z that df/dz depends on: theta, theta_dot, F") !=
+                std::string::npos;
+    }
+  }
+  EXPECT_TRUE(reduced) << v.out;
+  // Past the Jacobian condition's own limit the verifier's subdivision must not prove it.
+  nlohmann::json doc = nlohmann::json::parse(Slurp(Path("d/design.json")));
+  doc["certificate"]["decrease"]["c"] = 1.5 * level;
+  const std::string edited = WriteText("d/edited.json", doc.dump(1));
+  const RunResult e = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + edited);
+  EXPECT_EQ(e.exit_code, 1) << e.out << e.err;
+  const nlohmann::json refused = nlohmann::json::parse(e.out);
+  EXPECT_TRUE(refused["verdict"] == "NOT PROVEN" || refused["verdict"] == "REFUTED") << e.out;
+  const auto fields = refused["first_failure_fields"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.decrease.c"), fields.end()) << e.out;
 }
 
 // An input bound caps the decrease region where the law would clip: |F| <= 8 N allows

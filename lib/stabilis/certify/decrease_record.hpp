@@ -20,6 +20,9 @@ struct DecreaseRecord {
   int levels = 0;                  // levels tried by the search
   bool limited_by_cap = false;     // region_c is the cap (the input bounds or the scanned range)
   std::string limited_by;          // why no larger level was proven, for people
+  // The components of z = (x, u) the sub-boxes were of, when the Jacobian depends on fewer than n
+  // ("theta, theta_dot, F"); empty: the state error e itself.
+  std::string subdivided_in;
 };
 
 }  // namespace stabilis::certify

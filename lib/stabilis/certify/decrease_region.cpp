@@ -13,37 +13,53 @@
 namespace stabilis::certify {
 namespace {
 
-// f(x + Ty, u − KTy) over (x, u, y), T = L⁻ᵀ with R = LLᵀ: its Jacobian in z = (x, u) at z* is
-// J(Ty) = ∂f/∂z(z* + MTy), the coordinates y in the role of the robust machinery's uncertain
-// parameters. In y, Ω_c is the ball ‖y‖² ≤ c (up to T's rounding), whatever the states' units, and
-// the law's deviation −KTy over a box of y is close to its true reach over the ball.
-ClosedLoopModel ShiftedByTheError(const ClosedLoopModel& model, const Eigen::MatrixXd& T) {
+// f(z + E·Ty) over (x, u, y): E is (n + m) × k, T = L⁻ᵀ with LLᵀ the shape of Ω_c's image in the k
+// coordinates. With E = M = [I; −K] (k = n) and R = LLᵀ, that is f(x + Ty, u − KTy), whose Jacobian
+// in z at z* is J(Ty) = ∂f/∂z(z* + MTy). With E the unit columns of the k < n components ∂f/∂z
+// depends on (JacobianComponents) and LLᵀ = Q⁻¹, Q = PR⁻¹Pᵀ (P the rows of M for them), the
+// Jacobian at z* + E·Ty is J(e) for every e with Pe = Ty: the other components do not enter it.
+// The coordinates y play the robust machinery's uncertain parameters; in y, the image of Ω_c is
+// the ball ‖y‖² ≤ c (up to T's rounding), whatever the states' units.
+ClosedLoopModel ShiftedByTheError(const ClosedLoopModel& model, const Eigen::MatrixXd& E, const Eigen::MatrixXd& T) {
   ClosedLoopModel shifted = model;
-  const int n = static_cast<int>(model.x.size()), m = static_cast<int>(model.u.size());
+  const int n = static_cast<int>(model.x.size()), k = static_cast<int>(T.rows());
   ParameterBox& box = shifted.parameters;
-  for (int k = 0; k < n; ++k) {
-    box.names.push_back("y" + std::to_string(k + 1));
+  for (int i = 0; i < k; ++i) {
+    box.names.push_back("y" + std::to_string(i + 1));
     box.symbols.emplace_back(box.names.back());
   }
-  std::vector<GiNaC::ex> e(static_cast<std::size_t>(n), GiNaC::ex(0));
-  for (int k = 0; k < n; ++k) {
-    for (int j = 0; j < n; ++j) {
-      if (T(k, j) != 0) e[static_cast<std::size_t>(k)] += GiNaC::numeric(T(k, j)) * box.symbols[static_cast<std::size_t>(j)];
-    }
-  }
+  const Eigen::MatrixXd ET = E * T;
   GiNaC::exmap shift;
-  for (int k = 0; k < n; ++k) shift[model.x[static_cast<std::size_t>(k)]] = model.x[static_cast<std::size_t>(k)] + e[static_cast<std::size_t>(k)];
-  for (int j = 0; j < m; ++j) {
-    GiNaC::ex u = model.u[static_cast<std::size_t>(j)];
-    for (int k = 0; k < n; ++k) {
-      if (model.K(j, k) != 0) u -= GiNaC::numeric(model.K(j, k)) * e[static_cast<std::size_t>(k)];
+  for (Eigen::Index a = 0; a < ET.rows(); ++a) {
+    GiNaC::ex v = 0;
+    for (Eigen::Index j = 0; j < k; ++j) {
+      if (ET(a, j) != 0) v += GiNaC::numeric(ET(a, j)) * box.symbols[static_cast<std::size_t>(j)];
     }
-    shift[model.u[static_cast<std::size_t>(j)]] = u;
+    if (v.is_zero()) continue;
+    const GiNaC::symbol& z = a < n ? model.x[static_cast<std::size_t>(a)] : model.u[static_cast<std::size_t>(a - n)];
+    shift[z] = z + v;
   }
   shifted.f_uncertain.clear();
   for (const GiNaC::ex& f : model.f) shifted.f_uncertain.push_back(f.subs(shift));
-  box.nominal = box.lower = box.upper = Eigen::VectorXd::Zero(n);
+  box.nominal = box.lower = box.upper = Eigen::VectorXd::Zero(k);
   return shifted;
+}
+
+// The components of z = (x, u) that occur in some ∂f_i/∂z_b (exactly, symbolically).
+std::vector<int> JacobianComponents(const ClosedLoopModel& model) {
+  const int n = static_cast<int>(model.x.size()), m = static_cast<int>(model.u.size());
+  std::vector<GiNaC::symbol> z(model.x.begin(), model.x.end());
+  z.insert(z.end(), model.u.begin(), model.u.end());
+  std::vector<GiNaC::ex> jacobian;
+  for (const GiNaC::ex& f : model.f)
+    for (const GiNaC::symbol& b : z) jacobian.push_back(f.diff(b));
+  std::vector<int> used;
+  for (int a = 0; a < n + m; ++a) {
+    const bool occurs = std::any_of(jacobian.begin(), jacobian.end(),
+                                    [&](const GiNaC::ex& entry) { return entry.has(z[static_cast<std::size_t>(a)]); });
+    if (occurs) used.push_back(a);
+  }
+  return used;
 }
 
 // Rounds x up (down) by `margin` relative and two ulps (an exact 0 stays 0).
@@ -63,7 +79,8 @@ bool DecreaseRegionOptions::IsValid(std::string* error) const {
 
 std::string DescribeDecreaseMethod() {
   return "direct decrease: -(J(e)'R + R J(e) + (theta + phi')R) >= 0 for every e in Omega_c (J the closed loop's "
-         "Jacobian, by branch and bound over the box around Omega_c), so V' <= -phi' V + lambda_max(R) w^2/theta (theta the "
+         "Jacobian, by branch and bound over the box around Omega_c, or around its image in the components of (x, u) "
+         "that J depends on: subdivided_in), so V' <= -phi' V + lambda_max(R) w^2/theta (theta the "
          "weight of Young's inequality on 2e'Rw) with "
          "w the residual and disturbance terms only";
 }
@@ -83,12 +100,53 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   if (!(rate > 0)) return std::nullopt;
 
   const Eigen::MatrixXd R = 0.5 * (c.R + c.R.transpose());
-  const Eigen::LLT<Eigen::MatrixXd> llt(R);
+  if (Eigen::LLT<Eigen::MatrixXd>(R).info() != Eigen::Success) return std::nullopt;
+  // The subdivision's coordinates: the components of z that ∂f/∂z depends on when they are fewer
+  // than n (the image of Ω_c in them is {v : vᵀQ⁻¹v ≤ c}, Q = PR⁻¹Pᵀ), else e itself (Q = R⁻¹).
+  const int m = static_cast<int>(model.u.size());
+  const std::vector<int> used = JacobianComponents(model);
+  Eigen::MatrixXd shape, E;  // the image of Ω_c is {vᵀ shape v ≤ c}, and z = z* + E v
+  if (!used.empty() && static_cast<int>(used.size()) < n) {
+    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(used.size()), n);
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const int a = used[static_cast<std::size_t>(i)];
+      if (a < n) P(i, a) = 1.0;
+      else P.row(i) = -model.K.row(a - n);
+    }
+    const Eigen::MatrixXd Q = P * R.ldlt().solve(P.transpose());
+    const Eigen::LLT<Eigen::MatrixXd> q(0.5 * (Q + Q.transpose()));
+    const Eigen::VectorXd d = q.matrixLLT().diagonal();
+    if (q.info() == Eigen::Success && Q.allFinite() && d.minCoeff() > 1e-6 * d.maxCoeff()) {
+      shape = q.solve(Eigen::MatrixXd::Identity(Q.rows(), Q.cols()));
+      shape = 0.5 * (shape + shape.transpose());
+      E = Eigen::MatrixXd::Zero(n + m, P.rows());
+      for (Eigen::Index i = 0; i < P.rows(); ++i) E(used[static_cast<std::size_t>(i)], i) = 1.0;
+    }
+  }
+  if (shape.size() == 0) {
+    shape = R;
+    E.resize(n + m, n);
+    E << Eigen::MatrixXd::Identity(n, n), -model.K;
+  }
+  const Eigen::Index dim = shape.rows();
+  const Eigen::LLT<Eigen::MatrixXd> llt(shape);
   if (llt.info() != Eigen::Success) return std::nullopt;
-  const Eigen::MatrixXd T = llt.matrixU().solve(Eigen::MatrixXd::Identity(n, n));  // L⁻ᵀ
-  const Eigen::MatrixXd G = T.transpose() * R * T;  // ≈ I: Ω_c = {yᵀGy ≤ c}
+  // In the components themselves (T = I), which halving shrinks the Jacobian's enclosure fastest
+  // (on the cart-pole's θ, θ', F: 3.55 at 1500 sub-boxes against 3.08 with T = L⁻ᵀ); in e, the
+  // R-scaled y = Lᵀe (T = L⁻ᵀ), where the states' units differ.
+  const bool reduced = E.cols() < n;
+  std::string subdivided_in;
+  if (reduced) {
+    for (int a : used) {
+      const GiNaC::symbol& z = a < n ? model.x[static_cast<std::size_t>(a)] : model.u[static_cast<std::size_t>(a - n)];
+      subdivided_in += (subdivided_in.empty() ? "" : ", ") + z.get_name();
+    }
+  }
+  const Eigen::MatrixXd T = reduced ? Eigen::MatrixXd::Identity(dim, dim).eval()
+                                    : llt.matrixU().solve(Eigen::MatrixXd::Identity(dim, dim)).eval();  // L⁻ᵀ
+  const Eigen::MatrixXd G = T.transpose() * shape * T;  // the image of Ω_c is {yᵀGy ≤ c}
   const Eigen::MatrixXd G_abs = G.cwiseAbs();
-  const ClosedLoopModel shifted = ShiftedByTheError(model, T);
+  const ClosedLoopModel shifted = ShiftedByTheError(model, E, T);
   const RemainderBounder bounder(model, c.R);
   const double cap = std::min(options.level_cap, bounder.InputBoundLevel(options.relative_margin));
 
@@ -96,6 +154,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   const auto search = [&](double theta) {
     DecreaseRecord out;
     out.rate = rate;
+    out.subdivided_in = subdivided_in;
     out.young_weight = theta;
     struct Level {
       bool holds = false;
@@ -127,8 +186,8 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
       // The box around the ball, widened for G ≠ I in the last bits (|y_k|² ≤ c (G⁻¹)_kk).
       ParameterBox box = shifted.parameters;
       const Eigen::MatrixXd G_inv = G.inverse();
-      box.upper.resize(n);
-      for (int k = 0; k < n; ++k) box.upper(k) = RaiseBy(std::sqrt(level * G_inv(k, k)), 1e-9);
+      box.upper.resize(dim);
+      for (Eigen::Index k = 0; k < dim; ++k) box.upper(k) = RaiseBy(std::sqrt(level * G_inv(k, k)), 1e-9);
       box.lower = -box.upper;
       const double reach = RaiseBy(level, options.relative_margin);
       // A sub-box misses Ω_c when mᵀGm − 2|Gm|ᵀh > c (tᵀGt ≥ 0 for t = y − m), with the rounding of
@@ -137,7 +196,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
         const Eigen::VectorXd mid = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
         const Eigen::VectorXd Gm = G * mid;
         const double lower = mid.dot(Gm) - 2.0 * Gm.cwiseAbs().dot(h);
-        const double rounding = 4.0 * (n + 2) * std::numeric_limits<double>::epsilon() *
+        const double rounding = 4.0 * (static_cast<double>(dim) + 2) * std::numeric_limits<double>::epsilon() *
                                 (mid.cwiseAbs().dot(G_abs * mid.cwiseAbs()) + 2.0 * (G_abs * mid.cwiseAbs()).dot(h));
         return !(lower - rounding > reach);
       };

@@ -24,7 +24,11 @@
 // with the state error e in the role of the uncertain parameters — the model f(x + e, u − Ke) over
 // (x, u, e), whose Jacobian in z at z* is J(e) — sub-boxes that miss Ω_c discarded (a lower bound
 // of eᵀRe over a box [m − h, m + h]: mᵀRm − 2|Rm|ᵀh, as tᵀRt ≥ 0), the interval, centred and
-// entry-vertex forms on the others. The level is searched by doubling and bisection in log c.
+// entry-vertex forms on the others. When ∂f/∂z depends on only k < n components of z (the symbols
+// that occur in it), the box is of those components v = Pe instead (P the rows of M = [I; −K] for
+// them), over the image of Ω_c, {v : vᵀ(PR⁻¹Pᵀ)⁻¹v ≤ c}: the cart-pole's Jacobian depends on θ,
+// θ' and F only, a spring chain's on the positions. The level is searched by doubling and
+// bisection in log c.
 // The claim is re-proven by the independent verifier with its own enclosures (verify_design.hpp).
 
 #pragma once

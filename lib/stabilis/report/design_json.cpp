@@ -551,6 +551,7 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     d.levels = s.Int("levels", 0);
     d.limited_by_cap = s.Bool("limited_by_cap", false);
     d.limited_by = s.String("limited_by", "");
+    d.subdivided_in = s.String("subdivided_in", "");
     c.decrease = d;
   }
   return c;
@@ -789,7 +790,8 @@ json CertificateToJson(const certify::Certificate& c) {
                        {"boxes_outside", d->discarded},
                        {"levels", d->levels},
                        {"limited_by_cap", d->limited_by_cap},
-                       {"limited_by", d->limited_by}};
+                       {"limited_by", d->limited_by},
+                       {"subdivided_in", d->subdivided_in}};
   }
   return out;
 }

@@ -89,9 +89,11 @@ std::string DecreaseText(const certify::Certificate& c) {
       "Omega_c = {{e'Re <= {}}} (ball radius {}), {}x the level above, with V' <= -phi' V + eta there (phi' = {}, "
       "eta = {}, ultimate level {}, level bound eps_c = {}): the Jacobian of the closed loop satisfies "
       "-(J(e)'R + R J(e) + (theta + phi')R) >= 0 at every e in Omega_c, theta = {} (proven by interval branch and bound "
-      "over the box around Omega_c, and by the verifier)",
+      "over the box around {}, and by the verifier)",
       G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps),
-      G(d.young_weight));
+      G(d.young_weight),
+      d.subdivided_in.empty() ? std::string("Omega_c")
+                              : "the image of Omega_c in (" + d.subdivided_in + "), the components of (x, u) that J depends on");
   if (c.falsification_c > 0) {
     out += fmt::format("; {} of the falsification level c_f (in radius {})", G(d.region_c / c.falsification_c),
                        G(std::sqrt(d.region_c / c.falsification_c)));

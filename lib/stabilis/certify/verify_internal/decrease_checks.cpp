@@ -14,9 +14,16 @@
 //   mᵀGm − 2|Gm|ᵀh > c   (m its centre, h its half-widths; yᵀGy = mᵀGm + 2(Gm)ᵀt + tᵀGt, tᵀGt ≥ 0),
 // evaluated in ball arithmetic, lower end against c. Cost per sub-box: one Dual<Ball> evaluation
 // of f in n + m directions, O(n³) ball operations and one Rump test.
+// When ∂f/∂z depends on only k < n components of z (found by JacobianVariables), the subdivision
+// runs in those k components instead (ReducedCoordinates): the other components take their whole
+// range over Ω_c, so the claim proven is the same whichever components are chosen.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "stabilis/certify/verify_internal/design_checks.hpp"
 #include "stabilis/certify/verify_internal/jets.hpp"
@@ -45,6 +52,23 @@ bool MissesTheEllipsoid(const StateBox& box, const BallMatrix& G, double c) {
   return lower.Lower() > c;
 }
 
+// ∂f/∂z over the ball values z (n + m of them): n rows of n + m ball entries.
+BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& values) {
+  const std::size_t nz = values.size();
+  const Ball zero(0.0);
+  std::vector<Dual<Ball>> z;
+  for (std::size_t a = 0; a < nz; ++a) {
+    Dual<Ball> d{values[a], std::vector<Ball>(nz, zero)};
+    d.grad[a] = Ball(1.0);
+    z.push_back(std::move(d));
+  }
+  const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
+  const std::vector<Dual<Ball>> rows = loop.f.Evaluate(z, like);
+  BallMatrix J;
+  for (const Dual<Ball>& row : rows) J.push_back(row.grad);
+  return J;
+}
+
 // ∂f/∂z over z* + M·T·Y: n rows of n + m ball entries.
 BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& T,
                               const StateBox& box) {
@@ -57,7 +81,7 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
       const double t = T(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j));
       if (t != 0) e[k] += Ball(t) * y[j];
     }
-  std::vector<Dual<Ball>> z;
+  std::vector<Ball> values;
   for (std::size_t a = 0; a < nz; ++a) {
     Ball value = loop.z_star[a].ball();
     if (a < n) {
@@ -68,16 +92,130 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
         if (gain != 0) value -= Ball(gain) * e[k];
       }
     }
-    Dual<Ball> d{value, std::vector<Ball>(nz, zero)};
-    d.grad[a] = Ball(1.0);
-    z.push_back(std::move(d));
+    values.push_back(std::move(value));
   }
-  const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
-  const std::vector<Dual<Ball>> rows = loop.f.Evaluate(z, like);
-  BallMatrix J;
-  for (const Dual<Ball>& row : rows) J.push_back(row.grad);
-  return J;
+  return JacobianAtValues(loop, values);
 }
+
+// The components of z = (x, u) that ∂f/∂z depends on over B (the box of z over Ω_c): with every
+// component spread over its range, a component that, pinned at z*, leaves every entry as wide
+// (to 1e-9 relative) is left out; so is one that, spread alone, leaves every entry as narrow as at
+// z*. A guess, not a proof: the reduced subdivision gives the left-out components their whole
+// range B, so a wrong guess costs sub-boxes, never soundness.
+std::vector<std::size_t> JacobianVariables(const LoopUnderTest& loop, const std::vector<Ball>& range) {
+  const std::size_t nz = loop.z_star.size();
+  std::vector<Ball> point;
+  for (const Real& v : loop.z_star) point.push_back(v.ball());
+  const BallMatrix J0 = JacobianAtValues(loop, point), J_all = JacobianAtValues(loop, range);
+  const auto width = [](const Ball& b) { return b.Upper() - b.Lower(); };
+  std::vector<std::size_t> used;
+  for (std::size_t a = 0; a < nz; ++a) {
+    std::vector<Ball> alone = point, pinned = range;
+    alone[a] = range[a];
+    pinned[a] = point[a];
+    const BallMatrix J_alone = JacobianAtValues(loop, alone), J_pinned = JacobianAtValues(loop, pinned);
+    bool depends = false;
+    for (std::size_t i = 0; i < J0.size() && !depends; ++i)
+      for (std::size_t b = 0; b < J0[i].size() && !depends; ++b) {
+        const double scale = std::max(std::abs(J0[i][b].Mid()), std::abs(J_all[i][b].Mid()));
+        depends = !(width(J_alone[i][b]) <= 4.0 * width(J0[i][b]) + 1e-12 * scale) ||
+                  !(width(J_pinned[i][b]) >= (1 - 1e-9) * width(J_all[i][b]));
+      }
+    if (depends) used.push_back(a);
+  }
+  return used;
+}
+
+// Subdivision in the k < n components v = P e of z − z* that ∂f/∂z depends on (P the rows of
+// M = [I; −K] for them): the image of Ω_c is {v : vᵀ(PR⁻¹Pᵀ)⁻¹v ≤ c}. Sub-boxes V of v:
+//  * root: |v_a| ≤ the prover's half-width (a state) or GainReach (an input), both rigorous;
+//  * ∂f/∂z over V: the components in V, every other component over its whole range over Ω_c;
+//  * V misses the image when, for a multiplier λ (any λ is sound; the one of the nearest point
+//    in floating point is used), 2 min_{v∈V} λᵀv − gᵀR⁻¹g > c with g = Pᵀλ, because
+//    eᵀRe ≥ 2λᵀPe − (Pᵀλ)ᵀR⁻¹(Pᵀλ) for every e (the square |R^½e − R^−½Pᵀλ|² ≥ 0).
+class ReducedCoordinates {
+ public:
+  ReducedCoordinates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R,
+                     const RemainderProver& prover, double c, std::vector<std::size_t> used)
+      : loop_(loop), K_(K), prover_(prover), c_(c), used_(std::move(used)), range_(prover.BoxValues(c)) {
+    const Eigen::Index n = K.cols(), k = static_cast<Eigen::Index>(used_.size());
+    P_ = Eigen::MatrixXd::Zero(k, n);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const std::size_t a = used_[static_cast<std::size_t>(i)];
+      if (a < static_cast<std::size_t>(n)) P_(i, static_cast<Eigen::Index>(a)) = 1.0;
+      else P_.row(i) = -K.row(static_cast<Eigen::Index>(a) - n);
+    }
+    if (k == 0) return;  // ∂f/∂z constant: nothing to subdivide in, the caller keeps e
+    const Eigen::MatrixXd Q = P_ * R.ldlt().solve(P_.transpose());
+    const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (Q + Q.transpose()));
+    usable_ = llt.info() == Eigen::Success && Q.allFinite();
+    if (usable_) {
+      Q_inv_ = llt.solve(Eigen::MatrixXd::Identity(k, k));
+      const Eigen::VectorXd d = llt.matrixLLT().diagonal();
+      usable_ = Q_inv_.allFinite() && d.minCoeff() > 1e-6 * d.maxCoeff();  // P of full row rank, well conditioned
+    }
+    const std::vector<double> half = prover.BoxHalfWidths(c);
+    for (std::size_t a : used_) {
+      const double w = a < static_cast<std::size_t>(n) ? half[a] : prover.GainReach(static_cast<int>(a) - static_cast<int>(n), c);
+      usable_ = usable_ && std::isfinite(w);
+      root_.lo.push_back(-w);
+      root_.hi.push_back(w);
+    }
+  }
+  bool usable() const { return usable_; }
+  const StateBox& root() const { return root_; }
+
+  BallMatrix Jacobian(const StateBox& box) const {
+    std::vector<Ball> values = range_;
+    for (std::size_t i = 0; i < used_.size(); ++i) {
+      const std::size_t a = used_[i];
+      values[a] = loop_.z_star[a].ball() + Ball::Union(Ball(box.lo[i]), Ball(box.hi[i]));
+    }
+    return JacobianAtValues(loop_, values);
+  }
+
+  bool Misses(const StateBox& box) const {
+    const Eigen::Index k = static_cast<Eigen::Index>(used_.size()), n = K_.cols();
+    Eigen::VectorXd mid(k), half(k);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      mid(i) = 0.5 * (box.lo[static_cast<std::size_t>(i)] + box.hi[static_cast<std::size_t>(i)]);
+      half(i) = 0.5 * (box.hi[static_cast<std::size_t>(i)] - box.lo[static_cast<std::size_t>(i)]);
+    }
+    const Eigen::VectorXd s = Q_inv_ * mid;
+    const double nearest = s.dot(mid) - s.cwiseAbs().dot(half), size = s.dot(mid);
+    if (!(nearest > 0 && size > 0)) return false;
+    const Eigen::VectorXd lambda = (nearest / size) * s;
+    Ball linear(0.0);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double end = lambda(i) >= 0 ? box.lo[static_cast<std::size_t>(i)] : box.hi[static_cast<std::size_t>(i)];
+      linear += Ball(lambda(i)) * Ball(end);
+    }
+    std::vector<Ball> g(static_cast<std::size_t>(n), Ball(0.0));
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const std::size_t a = used_[static_cast<std::size_t>(i)];
+      if (a < static_cast<std::size_t>(n)) {
+        g[a] += Ball(lambda(i));
+      } else {
+        for (Eigen::Index j = 0; j < n; ++j) {
+          const double gain = K_(static_cast<Eigen::Index>(a) - n, j);
+          if (gain != 0) g[static_cast<std::size_t>(j)] -= Ball(lambda(i)) * Ball(gain);
+        }
+      }
+    }
+    return (Ball(2.0) * linear - prover_.RInverseForm(g)).Lower() > c_;
+  }
+
+ private:
+  const LoopUnderTest& loop_;
+  const Eigen::MatrixXd& K_;
+  const RemainderProver& prover_;
+  double c_;
+  std::vector<std::size_t> used_;
+  std::vector<Ball> range_;
+  Eigen::MatrixXd P_, Q_inv_;
+  StateBox root_;
+  bool usable_ = false;
+};
 
 }  // namespace
 
@@ -164,6 +302,12 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
       return false;
     }
   }
+  // Fewer coordinates when ∂f/∂z depends on fewer than n components of z (the cart-pole's on θ,
+  // θ' and F; a spring chain's on the positions): the same claim, sub-boxes of lower dimension.
+  const std::vector<std::size_t> used = JacobianVariables(loop, prover.BoxValues(d.c));
+  const ReducedCoordinates reduced(loop, K, c.R, prover, d.c, used);
+  const bool reduce = used.size() < static_cast<std::size_t>(n) && reduced.usable();
+  if (reduce) root = reduced.root();
   std::vector<StateBox> pending{root};
   int examined = 0, proven = 0, outside = 0;
   bool bounded = true;
@@ -171,11 +315,11 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     StateBox box = std::move(pending.back());
     pending.pop_back();
     ++examined;
-    if (MissesTheEllipsoid(box, G, d.c)) {
+    if (reduce ? reduced.Misses(box) : MissesTheEllipsoid(box, G, d.c)) {
       ++outside;
       continue;
     }
-    const BallMatrix J = JacobianOverStates(loop, K, T, box);
+    const BallMatrix J = reduce ? reduced.Jacobian(box) : JacobianOverStates(loop, K, T, box);
     for (const auto& row : J)
       for (const Ball& entry : row) bounded = bounded && entry.IsFinite();
     if (ProveBallMatrixPositive(RobustNFromJacobian(J, K, at)).proven() || ProveByJacobianVertices(J, K, at)) {
@@ -199,8 +343,17 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     pending.push_back(std::move(upper));
     pending.push_back(std::move(box));
   }
+  std::string coordinates;
+  if (reduce) {
+    for (std::size_t a : used) {
+      coordinates += (coordinates.empty() ? "" : ", ") +
+                     (a < static_cast<std::size_t>(n) ? claim.states[a] : claim.inputs[a - static_cast<std::size_t>(n)]);
+    }
+    coordinates = " (subdivided in the " + std::to_string(used.size()) + " components of z that df/dz depends on: " +
+                  coordinates + ")";
+  }
   const std::string statement = "for every e in Omega_c = {e'Re <= " + Digits6(d.c) +
-                                "}: -(J(e)^T R + R J(e) + (theta + phi')R) > 0, J(e) = df/dz(z* + Me) M";
+                                "}: -(J(e)^T R + R J(e) + (theta + phi')R) > 0, J(e) = df/dz(z* + Me) M" + coordinates;
   std::ostringstream text;
   if (pending.empty()) {
     text << statement << ", proven on " << proven << " sub-boxes (" << outside << " more lie outside Omega_c)";

@@ -194,6 +194,17 @@ double RemainderProver::GainReach(int j, double c) const {
   return Up(Sqrt(Ball(c) * q));
 }
 
+Ball RemainderProver::RInverseForm(const std::vector<Ball>& g) const {
+  if (!r_inverse_ok_ || g.size() != static_cast<std::size_t>(n_)) return Ball::Unbounded();
+  Ball q(0.0);
+  for (int a = 0; a < n_; ++a) {
+    Ball row(0.0);
+    for (int b = 0; b < n_; ++b) row += r_inverse_[static_cast<std::size_t>(a * n_ + b)] * g[static_cast<std::size_t>(b)];
+    q += g[static_cast<std::size_t>(a)] * row;
+  }
+  return q;
+}
+
 std::vector<Ball> RemainderProver::BoxValues(double c) const {
   const std::size_t n = static_cast<std::size_t>(n_);
   const std::vector<double> w = BoxHalfWidths(c);

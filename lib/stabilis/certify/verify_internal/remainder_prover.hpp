@@ -103,10 +103,12 @@ class RemainderProver {
   double ResidualNormUpper() const { return f0_norm_upper_; }
   bool linear_part_exact() const { return mismatch_zero_; }
   bool robust() const { return robust_; }
-
- private:
   // The box of z over Ω_c: x* + B_c and u* − K·B_c intersected with the law's reach.
   std::vector<Ball> BoxValues(double c) const;
+  // gᵀR⁻¹g enclosed, for n balls g (Ball::Unbounded() when R⁻¹ could not be enclosed).
+  Ball RInverseForm(const std::vector<Ball>& g) const;
+
+ private:
   // ‖∂f/∂u‖₂ ‖d_u‖ over `values` widened by the input bound (+inf when unbounded).
   double InputTerm(const std::vector<Ball>& values) const;
   // ‖δ‖ at one point of Ω_c with the worst of a few admissible disturbances (lower bound).
