@@ -185,9 +185,9 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       // The direct decrease proof with the same R (issue 21), kept only when the independent
       // verifier proves it together with everything else of the document.
       std::optional<certify::DecreaseRecord> decrease = certify::FindDecreaseRegion(loop, c);
-      if (decrease && decrease->region_c > 0) {
-        c.decrease = decrease;
-        // The rest of the document was verified with the certificate; this checks the record.
+      // The rest of the document was verified with the certificate; this checks the record.
+      const auto verified = [&](const certify::DecreaseRecord& record, std::string* failure) {
+        c.decrease = record;
         certify::verify::VerifyOptions only;
         only.decrease_only = true;
         const report::DesignArtifact a =
@@ -195,10 +195,35 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
         const certify::verify::VerificationReport report =
             certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), p.spec.file + " (design)"), only)
                 .report;
-        if (!report.verified()) {
-          c.decrease.reset();
-          decrease_note = "the direct decrease proof's level " + fmt::format("{:.6g}", decrease->region_c) +
-                              " was not proven by the verifier (" + report.first_failure + "); only the certificate's own region is claimed";
+        *failure = report.first_failure;
+        return report.verified();
+      };
+      if (decrease && decrease->region_c > 0) {
+        std::string failure;
+        if (!verified(*decrease, &failure)) {
+          // The designer's forms (centred, entry-vertex) reach further than the verifier's own in
+          // some plants: a lower level, found again under a cap, may still be proven by it.
+          const double refused = decrease->region_c;
+          std::optional<certify::DecreaseRecord> lower;
+          std::string ignored;
+          for (double fraction : {0.7, 0.4, 0.15}) {
+            certify::DecreaseRegionOptions capped;
+            capped.level_cap = fraction * refused;
+            std::optional<certify::DecreaseRecord> next = certify::FindDecreaseRegion(loop, c, capped);
+            if (next && next->region_c > 0 && verified(*next, &ignored)) {
+              next->limited_by_cap = false;
+              next->limited_by = fmt::format("the verifier's proof (the designer's level {:.6g} was not proven by it)", refused);
+              lower = std::move(next);
+              break;
+            }
+          }
+          if (lower) {
+            c.decrease = std::move(lower);
+          } else {
+            c.decrease.reset();
+            decrease_note = "the direct decrease proof's level " + fmt::format("{:.6g}", refused) +
+                            " was not proven by the verifier (" + failure + "), nor lower levels; only the certificate's own region is claimed";
+          }
         }
       }
     }
