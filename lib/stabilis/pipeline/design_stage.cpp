@@ -190,6 +190,10 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
         c.decrease = record;
         certify::verify::VerifyOptions only;
         only.decrease_only = true;
+        // A quarter of `verify`'s budget: the bundled claims take under 2,000 sub-boxes, and a
+        // refused level (retried lower below) costs the whole budget. What is proven here is
+        // proven by `verify` too (the same subdivision, with more room).
+        only.decrease_max_boxes = certify::verify::VerifyOptions{}.decrease_max_boxes / 4;
         const report::DesignArtifact a =
             report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d, &c, request.command, nullptr, {}, {}});
         const certify::verify::VerificationReport report =
