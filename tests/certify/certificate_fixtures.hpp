@@ -1,5 +1,6 @@
 // The PEM fuel cell of Rubio 2018 (Section 4.1) as a ClosedLoopModel, with its data as exact
-// rationals, and the same right-hand side written out in plain C++ for independent checks.
+// rationals, and the same right-hand side written out in plain C++ for independent checks; and
+// the scalar ẋ = x² + u, whose regions are known in closed form.
 #pragma once
 
 #include <ginac/ginac.h>
@@ -48,6 +49,22 @@ inline Eigen::Vector3d FuelCellF(const Eigen::Vector3d& x, const Eigen::Vector3d
   return {a * u(0) - a * 2 * k * u(2) + a * (-u(0) / P + 2 * k * u(2) / P) * x(0),
           c * u(1) - c * k * u(2) + c * (-u(1) / P + k * u(2) / P) * x(1),
           c * 2 * k * u(2) + c * (-u(1) / P - 2 * k * u(2) / P) * x(2)};
+}
+
+// ẋ = x² + u under u = −k x (x* = u* = 0, A_C = −k), with input and state disturbance bounds.
+inline ClosedLoopModel QuadraticModel(double k, double input_bound = 0, double state_bound = 0) {
+  static const GiNaC::symbol x("x"), u("u");
+  ClosedLoopModel model;
+  model.f = {GiNaC::pow(x, 2) + u};
+  model.x = {x};
+  model.u = {u};
+  model.x_star = Eigen::VectorXd::Zero(1);
+  model.u_star = Eigen::VectorXd::Zero(1);
+  model.K = Eigen::MatrixXd::Constant(1, 1, k);
+  model.A_C = Eigen::MatrixXd::Constant(1, 1, -k);
+  model.input_bound = input_bound;
+  model.state_bound = state_bound;
+  return model;
 }
 
 }  // namespace stabilis::certify::testing

@@ -7,25 +7,14 @@
 #include <cmath>
 
 #include "stabilis/certify/certificate.hpp"
+#include "certify/certificate_fixtures.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
 namespace {
 
 // ẋ = x² + u under u = −k x (x* = u* = 0), A_C = −k.
-ClosedLoopModel QuadraticLoop(double k, double input_bound = 0) {
-  static const GiNaC::symbol x("x"), u("u");
-  ClosedLoopModel model;
-  model.f = {GiNaC::pow(x, 2) + u};
-  model.x = {x};
-  model.u = {u};
-  model.x_star = Eigen::VectorXd::Zero(1);
-  model.u_star = Eigen::VectorXd::Zero(1);
-  model.K = Eigen::MatrixXd::Constant(1, 1, k);
-  model.A_C = Eigen::MatrixXd::Constant(1, 1, -k);
-  model.input_bound = input_bound;
-  return model;
-}
+using testing::QuadraticModel;
 
 // J(e) = 2e − k and R = r, so N(e) = −r(2(2e − k) + θ + φ′) ≥ 0 exactly for e ≤ (2k − θ − φ′)/4,
 // with θ = φ′ here (no disturbance): the proven level is r((2k − 2φ′)/4)², approached from below.
@@ -33,9 +22,9 @@ TEST(DecreaseRegion, ReachesTheLevelOfTheJacobianConditionInClosedForm) {
   const double k = 3, psi = 1;
   CertificateOptions options;
   options.psi = psi;
-  const Certificate c = CertifyClosedLoop(QuadraticLoop(k), options);
+  const Certificate c = CertifyClosedLoop(QuadraticModel(k), options);
   ASSERT_TRUE(c.certified) << c.message;
-  const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticLoop(k), c);
+  const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticModel(k), c);
   ASSERT_TRUE(d.has_value());
   const double r = c.R(0, 0), rate = d->rate;
   EXPECT_NEAR(rate, 0.1 * c.phi, 1e-8 * c.phi);
@@ -60,8 +49,8 @@ TEST(DecreaseRegion, TheDisturbanceSetsTheUltimateLevel) {
   const double k = 3, psi = 1, delta = 0.05;
   CertificateOptions options;
   options.psi = psi;
-  const Certificate c = CertifyClosedLoop(QuadraticLoop(k, delta), options);
-  const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticLoop(k, delta), c);
+  const Certificate c = CertifyClosedLoop(QuadraticModel(k, delta), options);
+  const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticModel(k, delta), c);
   ASSERT_TRUE(d.has_value());
   ASSERT_GT(d->region_c, 0) << d->limited_by;
   EXPECT_GE(d->disturbance_bound, delta);
@@ -77,9 +66,9 @@ TEST(DecreaseRegion, ALargeDisturbanceLeavesNoLevelAndSaysWhy) {
   const double k = 3, psi = 1, delta = 3;
   CertificateOptions options;
   options.psi = psi;
-  const Certificate c = CertifyClosedLoop(QuadraticLoop(k, delta), options);
+  const Certificate c = CertifyClosedLoop(QuadraticModel(k, delta), options);
   ASSERT_GT(c.R.size(), 0);
-  const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticLoop(k, delta), c);
+  const std::optional<DecreaseRecord> d = FindDecreaseRegion(QuadraticModel(k, delta), c);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(d->region_c, 0.0);
   EXPECT_FALSE(d->limited_by.empty());
@@ -87,13 +76,13 @@ TEST(DecreaseRegion, ALargeDisturbanceLeavesNoLevelAndSaysWhy) {
 
 TEST(DecreaseRegion, RefusesWhatItCannotProveAndBadOptions) {
   Certificate none;
-  EXPECT_FALSE(FindDecreaseRegion(QuadraticLoop(3), none).has_value()) << "no R";
+  EXPECT_FALSE(FindDecreaseRegion(QuadraticModel(3), none).has_value()) << "no R";
   CertificateOptions options;
   options.psi = 1;
-  const Certificate c = CertifyClosedLoop(QuadraticLoop(3), options);
+  const Certificate c = CertifyClosedLoop(QuadraticModel(3), options);
   DecreaseRegionOptions bad;
   bad.rate_fraction = 1.5;
-  EXPECT_THROW(FindDecreaseRegion(QuadraticLoop(3), c, bad), PreconditionError);
+  EXPECT_THROW(FindDecreaseRegion(QuadraticModel(3), c, bad), PreconditionError);
 }
 
 }  // namespace

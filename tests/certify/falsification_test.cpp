@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "certify/certificate_fixtures.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -13,25 +14,12 @@ namespace {
 
 // ẋ = x² + u under u = −k x (x* = u* = 0): V = r e², V̇ = 2 r e²(e − k) ≥ 0 exactly for e ≥ k,
 // so the first level with V̇ ≥ 0 is c_f = r k² (the points e = ±√(c/r) are both sampled).
-ClosedLoopModel Quadratic(double k, double input_bound = 0, double state_bound = 0) {
-  static const GiNaC::symbol x("x"), u("u");
-  ClosedLoopModel model;
-  model.f = {GiNaC::pow(x, 2) + u};
-  model.x = {x};
-  model.u = {u};
-  model.x_star = Eigen::VectorXd::Zero(1);
-  model.u_star = Eigen::VectorXd::Zero(1);
-  model.K = Eigen::MatrixXd::Constant(1, 1, k);
-  model.A_C = Eigen::MatrixXd::Constant(1, 1, -k);
-  model.input_bound = input_bound;
-  model.state_bound = state_bound;
-  return model;
-}
+using testing::QuadraticModel;
 
 TEST(Falsification, FindsTheLevelWhereTheDecreaseEndsInClosedForm) {
   const double k = 3, r = 0.5;
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
-  const FalsificationBound f = FalsifyRegion(Quadratic(k), R, 0.0, 0.1);
+  const FalsificationBound f = FalsifyRegion(QuadraticModel(k), R, 0.0, 0.1);
   ASSERT_TRUE(f.found) << f.method;
   EXPECT_NEAR(f.level / (r * k * k), 1.0, 1e-3) << f.method;
   EXPECT_GE(f.level, r * k * k) << "never below the true level: each failing sample is a witness";
@@ -49,7 +37,7 @@ TEST(Falsification, TheWorstInputDisturbanceMovesTheLevelDown) {
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
   const double e_low = (k - std::sqrt(k * k - 4 * delta)) / 2, e_high = (k + std::sqrt(k * k - 4 * delta)) / 2;
   const double ultimate = r * e_low * e_low * 1.01;  // just above the band where V̇ ≥ 0 near 0
-  const FalsificationBound f = FalsifyRegion(Quadratic(k, delta), R, ultimate, ultimate * 1.5);
+  const FalsificationBound f = FalsifyRegion(QuadraticModel(k, delta), R, ultimate, ultimate * 1.5);
   ASSERT_TRUE(f.found) << f.method;
   EXPECT_NEAR(f.level / (r * e_high * e_high), 1.0, 1e-3) << f.method;
   EXPECT_LT(f.level, r * k * k);
@@ -58,7 +46,7 @@ TEST(Falsification, TheWorstInputDisturbanceMovesTheLevelDown) {
 // A certificate that claims beyond the level is contradicted.
 TEST(Falsification, AClaimBeyondTheLevelIsContradicted) {
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 0.5);
-  const FalsificationBound f = FalsifyRegion(Quadratic(3), R, 0.0, 100.0);
+  const FalsificationBound f = FalsifyRegion(QuadraticModel(3), R, 0.0, 100.0);
   ASSERT_TRUE(f.found);
   EXPECT_TRUE(f.contradicts_certificate) << "c_f = " << f.level << " < the claimed 100";
 }
@@ -79,7 +67,7 @@ TEST(Falsification, AGloballyDecreasingLoopHasNoLevel) {
 }
 
 TEST(Falsification, BadInputIsAPreconditionError) {
-  const ClosedLoopModel model = Quadratic(3);
+  const ClosedLoopModel model = QuadraticModel(3);
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 0.5);
   EXPECT_THROW(FalsifyRegion(model, Eigen::MatrixXd::Constant(1, 1, -1), 0.0, 1.0), PreconditionError);
   EXPECT_THROW(FalsifyRegion(model, Eigen::MatrixXd::Identity(2, 2), 0.0, 1.0), PreconditionError);

@@ -25,7 +25,32 @@
 namespace stabilis::testing {
 namespace {
 
-using CartPole = ScratchDirTest;
+class CartPole : public ScratchDirTest {
+ protected:
+  // The bundled spec with `from` replaced by `to`, written as NAME (empty, and a failure, when the
+  // spec no longer holds `from`).
+  std::string SpecWith(const std::string& from, const std::string& to, const std::string& name) {
+    std::string spec = Slurp(Problem("cart_pole.yaml"));
+    const std::size_t at = spec.find(from);
+    if (at == std::string::npos) {
+      ADD_FAILURE() << "the spec no longer holds '" << from << "'";
+      return "";
+    }
+    return WriteText(name, spec.replace(at, from.size(), to));
+  }
+
+  // `verify --json --spec SPEC` of `doc` written as NAME, expected to fail (exit 1) with a first
+  // failure that names certificate.decrease.c; its JSON.
+  nlohmann::json VerifyRefusingTheDecreaseLevel(const std::string& spec, const nlohmann::json& doc,
+                                                const std::string& name) {
+    const RunResult e = RunStabilis("verify --json --spec " + spec + " " + WriteText(name, doc.dump(1)));
+    EXPECT_EQ(e.exit_code, 1) << e.out << e.err;
+    const nlohmann::json refused = nlohmann::json::parse(e.out);
+    const auto fields = refused["first_failure_fields"].get<std::vector<std::string>>();
+    EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.decrease.c"), fields.end()) << e.out;
+    return refused;
+  }
+};
 
 // The certificate section of `stabilis design SPEC -o DIR`'s design.json (exit 0 expected).
 nlohmann::json CartPoleCertificate(const std::string& spec, const std::string& dir) {
@@ -114,13 +139,8 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesTwentyFiveTimesTheLevel) {
   // Past the Jacobian condition's own limit the verifier's subdivision must not prove it.
   nlohmann::json doc = nlohmann::json::parse(Slurp(Path("d/design.json")));
   doc["certificate"]["decrease"]["c"] = 1.5 * level;
-  const std::string edited = WriteText("d/edited.json", doc.dump(1));
-  const RunResult e = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + edited);
-  EXPECT_EQ(e.exit_code, 1) << e.out << e.err;
-  const nlohmann::json refused = nlohmann::json::parse(e.out);
-  EXPECT_TRUE(refused["verdict"] == "NOT PROVEN" || refused["verdict"] == "REFUTED") << e.out;
-  const auto fields = refused["first_failure_fields"].get<std::vector<std::string>>();
-  EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.decrease.c"), fields.end()) << e.out;
+  const nlohmann::json refused = VerifyRefusingTheDecreaseLevel(Problem("cart_pole.yaml"), doc, "d/edited.json");
+  EXPECT_TRUE(refused["verdict"] == "NOT PROVEN" || refused["verdict"] == "REFUTED") << refused.dump(1);
 }
 
 // An input bound caps the decrease region where the law would clip: |F| <= 8 N allows
@@ -128,12 +148,9 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesTwentyFiveTimesTheLevel) {
 // the Rubio route's 0.138. The designer stops at that level; a document that claims 2.25 there (the
 // Jacobian condition holds up to it) is refused by the input-bound check alone.
 TEST_F(CartPole, AnInputBoundCapsTheDecreaseRegionAndTheVerifierHoldsIt) {
-  std::string spec = Slurp(Problem("cart_pole.yaml"));
-  const std::string force = "description: horizontal force on the cart}";
-  const std::size_t at = spec.find(force);
-  ASSERT_NE(at, std::string::npos) << "the spec's input line changed";
-  spec.replace(at, force.size(), "description: horizontal force on the cart, bounds: [-8, 8]}");
-  const std::string bounded = WriteText("cart_pole_bounded.yaml", spec);
+  const std::string bounded = SpecWith("description: horizontal force on the cart}",
+                                       "description: horizontal force on the cart, bounds: [-8, 8]}", "cart_pole_bounded.yaml");
+  ASSERT_FALSE(bounded.empty());
   const RunResult d = RunStabilis("design " + bounded + " -o " + Path("b"));
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   nlohmann::json doc = nlohmann::json::parse(Slurp(Path("b/design.json")));
@@ -148,15 +165,10 @@ TEST_F(CartPole, AnInputBoundCapsTheDecreaseRegionAndTheVerifierHoldsIt) {
   EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
 
   doc["certificate"]["decrease"]["c"] = 2.25;
-  const std::string edited = WriteText("b/edited.json", doc.dump(1));
-  const RunResult e = RunStabilis("verify --json --spec " + bounded + " " + edited);
-  EXPECT_EQ(e.exit_code, 1) << e.out << e.err;
-  const nlohmann::json r = nlohmann::json::parse(e.out);
-  EXPECT_EQ(r["verdict"], "NOT PROVEN") << e.out;
+  const nlohmann::json r = VerifyRefusingTheDecreaseLevel(bounded, doc, "b/edited.json");
+  EXPECT_EQ(r["verdict"], "NOT PROVEN") << r.dump(1);
   EXPECT_EQ(r["first_failure"].get<std::string>().rfind("the law stays within the bounds of F on the decrease region", 0), 0u)
-      << e.out;
-  const auto fields = r["first_failure_fields"].get<std::vector<std::string>>();
-  EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.decrease.c"), fields.end()) << e.out;
+      << r.dump(1);
 }
 
 // `S: optimize`: S = I first, every candidate recorded, the chosen one the certified candidate
@@ -191,14 +203,9 @@ TEST_F(CartPole, ShapeSearchCertifiesAFiveTimesLargerBallThanSEqualsI) {
 }
 
 TEST_F(CartPole, IdentityShapeCertifiesALargerBallThanScaled) {
-  std::string spec = Slurp(Problem("cart_pole.yaml"));
-  const std::string optimize = "  S: optimize\n";
-  const std::size_t at = spec.find(optimize);
-  ASSERT_NE(at, std::string::npos) << "the spec no longer searches the shape";
-  spec.replace(at, optimize.size(), "  S: identity\n");
-  const std::string identity_spec = WriteText("cart_pole_identity.yaml", spec);
-  spec.replace(at, std::string("  S: identity\n").size(), "  S: scaled\n");
-  const std::string scaled_spec = WriteText("cart_pole_scaled.yaml", spec);
+  const std::string identity_spec = SpecWith("  S: optimize\n", "  S: identity\n", "cart_pole_identity.yaml");
+  const std::string scaled_spec = SpecWith("  S: optimize\n", "  S: scaled\n", "cart_pole_scaled.yaml");
+  ASSERT_FALSE(identity_spec.empty() || scaled_spec.empty());
   const double with_identity = CartPoleCertificate(identity_spec, Path("i"))["region"]["radius"];
   const double with_scaled = CartPoleCertificate(scaled_spec, Path("s"))["region"]["radius"];
   ASSERT_GT(with_scaled, 0.0);

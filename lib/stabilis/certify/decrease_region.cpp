@@ -146,6 +146,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
                                     : llt.matrixU().solve(Eigen::MatrixXd::Identity(dim, dim)).eval();  // L⁻ᵀ
   const Eigen::MatrixXd G = T.transpose() * shape * T;  // the image of Ω_c is {yᵀGy ≤ c}
   const Eigen::MatrixXd G_abs = G.cwiseAbs();
+  const Eigen::MatrixXd G_inv = G.inverse();  // the box around {yᵀGy ≤ c}: |y_k|² ≤ c (G⁻¹)_kk
   const ClosedLoopModel shifted = ShiftedByTheError(model, E, T);
   const RemainderBounder bounder(model, c.R);
   const double cap = std::min(options.level_cap, bounder.InputBoundLevel(options.relative_margin));
@@ -185,7 +186,6 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
       }
       // The box around the ball, widened for G ≠ I in the last bits (|y_k|² ≤ c (G⁻¹)_kk).
       ParameterBox box = shifted.parameters;
-      const Eigen::MatrixXd G_inv = G.inverse();
       box.upper.resize(dim);
       for (Eigen::Index k = 0; k < dim; ++k) box.upper(k) = RaiseBy(std::sqrt(level * G_inv(k, k)), 1e-9);
       box.lower = -box.upper;

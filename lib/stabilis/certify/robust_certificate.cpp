@@ -223,6 +223,20 @@ class LinearPart {
     return lowest - 10.0 * (n_ + m_ + 2) * kEps * (reach.norm() + magnitude.norm());
   }
 
+  // The best lower bound of λ_min(S′(p), R) over [lo, hi] of the interval form (first order in the
+  // width), the centred form (second order; with `centred` only: 2^k vertices) and the entry-vertex
+  // form, tried in that order; returned as soon as it reaches `enough`.
+  double Lower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, bool centred,
+               double enough = std::numeric_limits<double>::infinity()) const {
+    double best = BoxLower(lo, hi);
+    if (best >= enough) return best;
+    if (centred) best = std::max(best, CentredLower(lo, hi));
+    if (best >= enough) return best;
+    const double entry_vertex = EntryVertexLower(lo, hi);
+    if (!std::isnan(entry_vertex)) best = std::max(best, entry_vertex);
+    return best;
+  }
+
   // A lower bound of λ_min(S′(p), R) over the box [lo, hi] by the interval form (first order in
   // the width; −inf when an enclosure is unbounded).
   double BoxLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
@@ -317,6 +331,39 @@ struct SubBox {
   bool operator<(const SubBox& other) const { return lower > other.lower; }  // smallest lower on top
 };
 
+// The parameters that vary over the box (a margin search holds the others at their nominal values).
+std::vector<int> VaryingParameters(const ParameterBox& box) {
+  std::vector<int> spans;
+  for (int q = 0; q < box.size(); ++q)
+    if (box.upper(q) > box.lower(q)) spans.push_back(q);
+  return spans;
+}
+
+// Halves `parent` across its widest side relative to `width` (the root box's sides); false when
+// that side cannot be split in floating point.
+bool Bisect(const SubBox& parent, const Eigen::VectorXd& width, SubBox* left, SubBox* right) {
+  Eigen::Index axis = 0;
+  (parent.hi - parent.lo).cwiseQuotient(width).maxCoeff(&axis);
+  const double cut = 0.5 * (parent.lo(axis) + parent.hi(axis));
+  if (!(cut > parent.lo(axis) && cut < parent.hi(axis))) return false;
+  *left = parent;
+  *right = parent;
+  left->hi(axis) = cut;
+  right->lo(axis) = cut;
+  return true;
+}
+
+// The preconditions of the branch and bounds below, in `caller`'s name.
+void RequireParameterBox(const char* caller, const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
+                         const ParameterBox& box) {
+  if (!model.robust() || box.size() != model.parameters.size()) {
+    throw PreconditionError(std::string(caller) + ": the model has no parameter box of that size");
+  }
+  if (R.rows() != static_cast<Eigen::Index>(model.x.size()) || R.cols() != R.rows() || !(psi > 0)) {
+    throw PreconditionError(std::string(caller) + ": R must be n x n and psi > 0");
+  }
+}
+
 // The certificate's R, ψ and linear numbers checked on one parameter box: φ_P there (capped by the
 // nominal φ) and the largest invariant level with the remainder bound over the box.
 class ScaleChecker {
@@ -379,12 +426,7 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
                                     const ParameterBox& box, const RobustLinearOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw PreconditionError("BoundRobustLinear: " + error);
-  if (!model.robust() || box.size() != model.parameters.size()) {
-    throw PreconditionError("BoundRobustLinear: the model has no parameter box of that size");
-  }
-  if (R.rows() != static_cast<Eigen::Index>(model.x.size()) || R.cols() != R.rows() || !(psi > 0)) {
-    throw PreconditionError("BoundRobustLinear: R must be n x n and psi > 0");
-  }
+  RequireParameterBox("BoundRobustLinear", model, R, psi, box);
   const LinearPart part(model, R, psi);
   RobustLinearBound out;
   const Eigen::VectorXd width = (box.upper - box.lower).cwiseMax(std::numeric_limits<double>::min());
@@ -397,22 +439,12 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   };
   consider_point(box.nominal);
   std::priority_queue<SubBox> queue;
-  // The parameters that vary over the box (a margin search holds the others at their nominal values).
-  std::vector<int> spans;
-  for (int q = 0; q < box.size(); ++q)
-    if (box.upper(q) > box.lower(q)) spans.push_back(q);
-  // The better of the interval form (first order in the width) and the centred form (second order).
-  const auto lower_bound = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-    double best = part.BoxLower(lo, hi);
-    if (static_cast<int>(spans.size()) <= kMaxVertexParameters) best = std::max(best, part.CentredLower(lo, hi));
-    const double entry_vertex = part.EntryVertexLower(lo, hi);
-    if (!std::isnan(entry_vertex)) best = std::max(best, entry_vertex);
-    return best;
-  };
-  SubBox root{box.lower, box.upper, lower_bound(box.lower, box.upper)};
+  const std::vector<int> spans = VaryingParameters(box);
+  const bool centred = static_cast<int>(spans.size()) <= kMaxVertexParameters;
+  SubBox root{box.lower, box.upper, part.Lower(box.lower, box.upper, centred)};
   consider_point(0.5 * (box.lower + box.upper));
   // The vertices: where the infimum sits for a monotone dependence, and a quick refutation.
-  if (static_cast<int>(spans.size()) <= kMaxVertexParameters) {
+  if (centred) {
     for (long vertex = 0; vertex < (1L << spans.size()); ++vertex) {
       Eigen::VectorXd p = box.lower;
       for (std::size_t b = 0; b < spans.size(); ++b)
@@ -429,18 +461,13 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
     if (gap <= options.relative_gap * std::abs(out.phi_upper) || count >= options.max_boxes || !(out.phi_upper > 0)) break;
     SubBox parent = worst;
     queue.pop();
-    Eigen::Index axis = 0;
-    (parent.hi - parent.lo).cwiseQuotient(width).maxCoeff(&axis);
-    const double cut = 0.5 * (parent.lo(axis) + parent.hi(axis));
-    if (!(cut > parent.lo(axis) && cut < parent.hi(axis))) {  // cannot split further
+    SubBox left, right;
+    if (!Bisect(parent, width, &left, &right)) {  // cannot split further
       queue.push(parent);
       break;
     }
-    SubBox left = parent, right = parent;
-    left.hi(axis) = cut;
-    right.lo(axis) = cut;
     for (SubBox* child : {&left, &right}) {
-      child->lower = lower_bound(child->lo, child->hi);
+      child->lower = part.Lower(child->lo, child->hi, centred);
       consider_point(0.5 * (child->lo + child->hi));
       queue.push(*child);
     }
@@ -459,27 +486,12 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
 LinearDecision DecideRobustLinear(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi,
                                   const ParameterBox& box, double target, const SubBoxTest& meets,
                                   const PointTest& member, int max_boxes) {
-  if (!model.robust() || box.size() != model.parameters.size() || max_boxes < 1) {
-    throw PreconditionError("DecideRobustLinear: the model has no parameter box of that size, or max_boxes < 1");
-  }
-  if (R.rows() != static_cast<Eigen::Index>(model.x.size()) || R.cols() != R.rows() || !(psi > 0)) {
-    throw PreconditionError("DecideRobustLinear: R must be n x n and psi > 0");
-  }
+  if (max_boxes < 1) throw PreconditionError("DecideRobustLinear: max_boxes < 1");
+  RequireParameterBox("DecideRobustLinear", model, R, psi, box);
   const LinearPart part(model, R, psi);
   LinearDecision out;
   const Eigen::VectorXd width = (box.upper - box.lower).cwiseMax(std::numeric_limits<double>::min());
-  std::vector<int> spans;
-  for (int q = 0; q < box.size(); ++q)
-    if (box.upper(q) > box.lower(q)) spans.push_back(q);
-  const auto lower_bound = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-    double best = part.BoxLower(lo, hi);
-    if (best >= target) return best;
-    if (static_cast<int>(spans.size()) <= kMaxVertexParameters) best = std::max(best, part.CentredLower(lo, hi));
-    if (best >= target) return best;
-    const double entry_vertex = part.EntryVertexLower(lo, hi);
-    if (!std::isnan(entry_vertex)) best = std::max(best, entry_vertex);
-    return best;
-  };
+  const bool centred = static_cast<int>(VaryingParameters(box).size()) <= kMaxVertexParameters;
   // A member point below the target ends the search (the claim is false in floating point).
   const auto consider_point = [&](const Eigen::VectorXd& p) {
     if (!member(p)) return;
@@ -499,7 +511,7 @@ LinearDecision DecideRobustLinear(const ClosedLoopModel& model, const Eigen::Mat
       return;
     }
     consider_point(0.5 * (lo + hi));
-    const double lower = lower_bound(lo, hi);
+    const double lower = part.Lower(lo, hi, centred, target);
     if (!(lower >= target)) queue.push(SubBox{lo, hi, std::isnan(lower) ? -kInf : lower});
   };
   consider_point(box.nominal);
@@ -507,18 +519,13 @@ LinearDecision DecideRobustLinear(const ClosedLoopModel& model, const Eigen::Mat
   while (!queue.empty() && !out.refuted && out.boxes < max_boxes) {
     SubBox parent = queue.top();
     queue.pop();
-    Eigen::Index axis = 0;
-    (parent.hi - parent.lo).cwiseQuotient(width).maxCoeff(&axis);
-    const double cut = 0.5 * (parent.lo(axis) + parent.hi(axis));
-    if (!(cut > parent.lo(axis) && cut < parent.hi(axis))) {  // cannot split further
+    SubBox left, right;
+    if (!Bisect(parent, width, &left, &right)) {  // cannot split further
       queue.push(parent);
       break;
     }
-    Eigen::VectorXd left_hi = parent.hi, right_lo = parent.lo;
-    left_hi(axis) = cut;
-    right_lo(axis) = cut;
-    examine(parent.lo, left_hi);
-    examine(right_lo, parent.hi);
+    examine(left.lo, left.hi);
+    examine(right.lo, right.hi);
   }
   out.proven = queue.empty() && !out.refuted;
   return out;

@@ -3,15 +3,15 @@
 // its own derivatives (Dual<Ball> forward mode over the spec's expression tree), Arb balls, its
 // own subdivision and its own test of which sub-boxes miss Ω_c.
 //
-// Coordinates: e = Ty, T = I here (any invertible T is sound; see CheckDecrease), Ω_c = {yᵀGy ≤ c}
-// with G = TᵀRT, and the box around it the prover's B_c.
-// Over a sub-box Y = [lo, hi] of that box, E = T·Y and z = z* + M·E in ball arithmetic
-// (x_k = x*_k + E_k, u_j = u*_j − Σ_k K_jk E_k) with unit gradients in z gives a ball matrix that
-// holds ∂f/∂z(z* + Me) for every e = Ty, y ∈ Y, and RobustNFromJacobian with θ, φ′ for ψ, φ encloses
+// Coordinates: the state error e itself, Ω_c = {eᵀRe ≤ c}, and the box around it the prover's B_c
+// (e = Ty with T = L⁻ᵀ took 1.9x the sub-boxes on the cart-pole).
+// Over a sub-box E = [lo, hi] of that box, z = z* + M·E in ball arithmetic (x_k = x*_k + E_k,
+// u_j = u*_j − Σ_k K_jk E_k) with unit gradients in z gives a ball matrix that holds ∂f/∂z(z* + Me)
+// for every e ∈ E, and RobustNFromJacobian with θ, φ′ for ψ, φ encloses
 // N(e) = −(J(e)ᵀR + RJ(e) + (θ + φ′)R). A sub-box is proven by Rump's criterion on that enclosure,
 // or at the vertices of its Jacobian's varying entries (ProveByJacobianVertices); otherwise it is
 // halved along its widest coordinate. A sub-box misses Ω_c when
-//   mᵀGm − 2|Gm|ᵀh > c   (m its centre, h its half-widths; yᵀGy = mᵀGm + 2(Gm)ᵀt + tᵀGt, tᵀGt ≥ 0),
+//   mᵀRm − 2|Rm|ᵀh > c   (m its centre, h its half-widths; eᵀRe = mᵀRm + 2(Rm)ᵀt + tᵀRt, tᵀRt ≥ 0),
 // evaluated in ball arithmetic, lower end against c. Cost per sub-box: one Dual<Ball> evaluation
 // of f in n + m directions, O(n³) ball operations and one Rump test.
 // When ∂f/∂z depends on only k < n components of z (found by JacobianVariables), the subdivision
@@ -69,18 +69,11 @@ BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& 
   return J;
 }
 
-// ∂f/∂z over z* + M·T·Y: n rows of n + m ball entries.
-BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& T,
-                              const StateBox& box) {
+// ∂f/∂z over z* + M·E: n rows of n + m ball entries.
+BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const StateBox& box) {
   const std::size_t n = box.lo.size(), nz = loop.z_star.size();
-  const Ball zero(0.0);
-  std::vector<Ball> y, e(n, zero);
-  for (std::size_t k = 0; k < n; ++k) y.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t j = 0; j < n; ++j) {
-      const double t = T(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j));
-      if (t != 0) e[k] += Ball(t) * y[j];
-    }
+  std::vector<Ball> e;
+  for (std::size_t k = 0; k < n; ++k) e.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
   std::vector<Ball> values;
   for (std::size_t a = 0; a < nz; ++a) {
     Ball value = loop.z_star[a].ball();
@@ -129,15 +122,16 @@ std::vector<std::size_t> JacobianVariables(const LoopUnderTest& loop, const std:
 // Subdivision in the k < n components v = P e of z − z* that ∂f/∂z depends on (P the rows of
 // M = [I; −K] for them): the image of Ω_c is {v : vᵀ(PR⁻¹Pᵀ)⁻¹v ≤ c}. Sub-boxes V of v:
 //  * root: |v_a| ≤ the prover's half-width (a state) or GainReach (an input), both rigorous;
-//  * ∂f/∂z over V: the components in V, every other component over its whole range over Ω_c;
+//  * ∂f/∂z over V: the components in V, every other component over its whole range over Ω_c
+//    (`range`, the prover's BoxValues);
 //  * V misses the image when, for a multiplier λ (any λ is sound; the one of the nearest point
 //    in floating point is used), 2 min_{v∈V} λᵀv − gᵀR⁻¹g > c with g = Pᵀλ, because
 //    eᵀRe ≥ 2λᵀPe − (Pᵀλ)ᵀR⁻¹(Pᵀλ) for every e (the square |R^½e − R^−½Pᵀλ|² ≥ 0).
 class ReducedCoordinates {
  public:
   ReducedCoordinates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R,
-                     const RemainderProver& prover, double c, std::vector<std::size_t> used)
-      : loop_(loop), K_(K), prover_(prover), c_(c), used_(std::move(used)), range_(prover.BoxValues(c)) {
+                     const RemainderProver& prover, double c, std::vector<std::size_t> used, std::vector<Ball> range)
+      : loop_(loop), K_(K), prover_(prover), c_(c), used_(std::move(used)), range_(std::move(range)) {
     const Eigen::Index n = K.cols(), k = static_cast<Eigen::Index>(used_.size());
     P_ = Eigen::MatrixXd::Zero(k, n);
     for (Eigen::Index i = 0; i < k; ++i) {
@@ -279,11 +273,8 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   ClaimedCertificate at = c;
   at.psi = d.theta;
   at.phi = d.phi;
-  // In the state coordinates themselves: the Jacobian depends on few of them in most plants, and
-  // halving those shrinks its enclosure fastest (e = Ty with T = L⁻ᵀ took 1.9x the sub-boxes on
-  // the cart-pole).
+  // In the state coordinates themselves: halving them shrinks the Jacobian's enclosure fastest.
   const Eigen::Index n = c.R.rows();
-  const Eigen::MatrixXd T = Eigen::MatrixXd::Identity(n, n);
   BallMatrix G(static_cast<std::size_t>(n), std::vector<Ball>(static_cast<std::size_t>(n), Ball(0.0)));
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j) G[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = Ball(c.R(i, j));
@@ -294,7 +285,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     StateBox origin;
     origin.lo.assign(static_cast<std::size_t>(n), 0.0);
     origin.hi.assign(static_cast<std::size_t>(n), 0.0);
-    const DefinitenessResult at_origin = ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, T, origin), K, at));
+    const DefinitenessResult at_origin = ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, origin), K, at));
     if (at_origin.outcome == Outcome::kDisproven) {
       checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kDisproven,
                   "-(A_C^T R + R A_C + (theta + phi')R) is not positive definite at e = 0: " + at_origin.detail,
@@ -304,8 +295,9 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   }
   // Fewer coordinates when ∂f/∂z depends on fewer than n components of z (the cart-pole's on θ,
   // θ' and F; a spring chain's on the positions): the same claim, sub-boxes of lower dimension.
-  const std::vector<std::size_t> used = JacobianVariables(loop, prover.BoxValues(d.c));
-  const ReducedCoordinates reduced(loop, K, c.R, prover, d.c, used);
+  const std::vector<Ball> range = prover.BoxValues(d.c);
+  const std::vector<std::size_t> used = JacobianVariables(loop, range);
+  const ReducedCoordinates reduced(loop, K, c.R, prover, d.c, used, range);
   const bool reduce = used.size() < static_cast<std::size_t>(n) && reduced.usable();
   if (reduce) root = reduced.root();
   std::vector<StateBox> pending{root};
@@ -319,7 +311,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
       ++outside;
       continue;
     }
-    const BallMatrix J = reduce ? reduced.Jacobian(box) : JacobianOverStates(loop, K, T, box);
+    const BallMatrix J = reduce ? reduced.Jacobian(box) : JacobianOverStates(loop, K, box);
     for (const auto& row : J)
       for (const Ball& entry : row) bounded = bounded && entry.IsFinite();
     if (ProveBallMatrixPositive(RobustNFromJacobian(J, K, at)).proven() || ProveByJacobianVertices(J, K, at)) {
