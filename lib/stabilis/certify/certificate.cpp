@@ -149,6 +149,7 @@ bool CertificateOptions::IsValid(std::string* error) const {
   else if (!lyapunov.IsValid(&inner)) text << "lyapunov: " << inner;
   else if (!region.IsValid(&inner)) text << "region: " << inner;
   else if (!robust_linear.IsValid(&inner)) text << "robust_linear: " << inner;
+  else if (common_cutting_rounds < 0) text << "common_cutting_rounds must be >= 0";
   else if (!estimate_options.IsValid(&inner)) text << "estimate_options: " << inner;
   else if (!(relative_margin > 0.0 && relative_margin < 0.01)) text << "relative_margin = " << relative_margin << ", expected in (0, 0.01)";
   else if (prove_attempts < 1) text << "prove_attempts = " << prove_attempts << ", expected >= 1";
@@ -550,6 +551,7 @@ bool CommonLyapunovStart(const ClosedLoopModel& model, const CertificateOptions&
   std::string* failure = &start->common_failure;
   CommonLyapunovOptions search;
   search.psi_free = options.psi == 0.0;
+  search.cutting_rounds = options.common_cutting_rounds;
   search.linear = options.robust_linear;
   const CommonLyapunovResult found = SearchCommonLyapunov(model, psi, search);
   if (!found.found) {
@@ -595,7 +597,20 @@ Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& 
     if (!RoundLinearNumbers(model.A_C, margin, &c)) return c;
     if (robust_linear) {
       c.robust = RobustRecord{model.parameters, c.phi, *robust_linear, bounder.ResidualNormUpper(),
-                              linear_seconds, common, std::nullopt};
+                              linear_seconds, common, std::nullopt, std::nullopt};
+      if (const std::vector<Interval>& shift = bounder.EquilibriumShift(); !shift.empty()) {
+        MovingEquilibriumRecord& e = c.robust->equilibrium.emplace();
+        const auto n = static_cast<Eigen::Index>(shift.size());
+        e.lower.resize(n);
+        e.upper.resize(n);
+        Interval sum(0.0);
+        for (Eigen::Index k = 0; k < n; ++k) {
+          e.lower(k) = shift[static_cast<std::size_t>(k)].lower();
+          e.upper(k) = shift[static_cast<std::size_t>(k)].upper();
+          sum = sum + boost::numeric::square(Interval(Magnitude(shift[static_cast<std::size_t>(k)])));
+        }
+        e.displacement = boost::numeric::sqrt(sum).upper();
+      }
       const double phi_robust = robust_linear->phi_lower * (1 - std::max(margin, 1e-6));
       if (!robust_linear->bounded || !(phi_robust > 0)) {
         c.status = Certificate::Status::kNoRegion;
@@ -629,6 +644,10 @@ Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& 
     if (c.robust && c.certified) {
       c.message += "; for every parameter in the box " + DescribeParameterBox(model.parameters) +
                    " (phi over the box " + Number(c.phi) + ", at the nominal parameters " + Number(c.robust->phi_nominal) + ")";
+      if (c.robust->equilibrium) {
+        c.message += ", about the closed loop's own equilibrium x_e(p), |x_e(p) - x*| <= " +
+                     Number(c.robust->equilibrium->displacement) + " (Omega_c and the ultimate bound are centred there)";
+      }
     }
     if (!options.prove) return c;
     const verify::VerificationReport report = options.prove(c);

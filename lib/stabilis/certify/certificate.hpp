@@ -153,6 +153,7 @@ struct CertificateOptions {
   // ψ, when it was not given (psi = 0), is chosen with the decay the search asks.
   enum class CommonSearch { kOff, kWhenLinearFails, kWhenNotCertified };
   CommonSearch common_lyapunov = CommonSearch::kWhenNotCertified;
+  int common_cutting_rounds = 6;  // CommonLyapunovOptions::cutting_rounds of that search (≥ 0)
   RobustLinearOptions robust_linear;  // the branch and bound of φ_P over the box (robust models)
 
   bool IsValid(std::string* error) const;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -172,6 +173,7 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
     std::vector<double> f0_mag(n_);
     for (int i = 0; i < n_; ++i) f0_mag[i] = Magnitude(f0[i]);
     f0_norm_ = UpperNorm(f0_mag);
+    offset_norm_ = f0_norm_;
   }
 
   const ExpressionProgram jacobian_program = ExpressionProgram::Compile(jacobian, z);
@@ -201,7 +203,20 @@ void RemainderBounder::SetParameterBox(const ParameterBox& box) {
   f_box_program_.Evaluate(std::span<const Interval>(zp), std::span<Interval>(f0));
   std::vector<double> f0_mag(n_);
   for (int i = 0; i < n_; ++i) f0_mag[i] = Magnitude(f0[i]);
-  f0_norm_ = UpperNorm(f0_mag);
+  offset_norm_ = f0_norm_ = UpperNorm(f0_mag);
+  shift_.clear();
+  moving_failure_.clear();
+  if (model_.moving_equilibrium) {
+    // About x_e(p), where F(x_e(p); p) = 0: no constant term, every box shifted by X_e − x*.
+    const EquilibriumEnclosure equilibrium = EncloseEquilibrium(model_, box);
+    if (equilibrium.enclosed) {
+      for (int k = 0; k < n_; ++k) shift_.push_back(Interval(equilibrium.lower(k), equilibrium.upper(k)));
+      f0_norm_ = 0.0;
+    } else {
+      moving_failure_ = equilibrium.detail;
+      f0_norm_ = kUnbounded;
+    }
+  }
 }
 
 std::vector<Interval> RemainderBounder::WithParameters(std::span<const Interval> z_box) const {
@@ -223,7 +238,14 @@ double RemainderBounder::InputBoundLevel(double margin) const {
   const double kappa = R_.norm() * R_inv_.norm();
   const double slack = margin + 10 * n_ * std::numeric_limits<double>::epsilon() * kappa;
   for (int j = 0; j < m_; ++j) {
-    const double room = std::min(model_.u_max(j) - model_.u_star(j), model_.u_star(j) - model_.u_min(j));
+    // The moving form's law is u* − Kξ − K e, ξ = x_e(p) − x*: the command's centre moves by −Kξ.
+    Interval centre(model_.u_star(j));
+    for (int k = 0; k < n_ && !shift_.empty(); ++k)
+      if (model_.K(j, k) != 0) centre = centre - Interval(model_.K(j, k)) * shift_[k];
+    const double room =
+        shift_.empty() ? std::min(model_.u_max(j) - model_.u_star(j), model_.u_star(j) - model_.u_min(j))
+                       : std::min(OutwardRounding::Down(model_.u_max(j) - centre.upper()),
+                                  OutwardRounding::Down(centre.lower() - model_.u_min(j)));
     if (!std::isfinite(room)) continue;
     if (!(room > 0)) return 0.0;
     const Eigen::RowVectorXd k = model_.K.row(j);
@@ -263,15 +285,24 @@ Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
 std::vector<Interval> RemainderBounder::ZBox(double c) const {
   const Eigen::VectorXd w = BoxHalfWidths(c);
   std::vector<Interval> z_box(static_cast<std::size_t>(n_ + m_), Interval(0.0));
-  for (int k = 0; k < n_; ++k) z_box[k] = Interval(model_.x_star(k)) + Interval(-w(k), w(k));
+  // The moving form's centre z_e(p) = (x* + ξ, u* − Kξ) with ξ ∈ shift_.
+  std::vector<Interval> x_centre, u_centre;
+  for (int k = 0; k < n_; ++k) x_centre.push_back(Interval(model_.x_star(k)) + (shift_.empty() ? Interval(0.0) : shift_[k]));
+  for (int j = 0; j < m_; ++j) {
+    Interval uj(model_.u_star(j));
+    for (int k = 0; k < n_ && !shift_.empty(); ++k)
+      if (model_.K(j, k) != 0) uj = uj - Interval(model_.K(j, k)) * shift_[k];
+    u_centre.push_back(uj);
+  }
+  for (int k = 0; k < n_; ++k) z_box[k] = x_centre[k] + Interval(-w(k), w(k));
   // u = u* − K e over Ω_c: the box's image Σ_k |K_jk| w_k, intersected with the law's reach
   // √(c k_jᵀR⁻¹k_j) (the exact range of k_jᵀe over the ellipsoid; much smaller when K mixes states
   // of different scales).
   const Eigen::VectorXd reach = GainReach(c);
   for (int j = 0; j < m_; ++j) {
-    Interval uj(model_.u_star(j));
+    Interval uj = u_centre[j];
     for (int k = 0; k < n_; ++k) uj = uj - Interval(model_.K(j, k)) * Interval(-w(k), w(k));
-    const Interval law = Interval(model_.u_star(j)) + Interval(-reach(j), reach(j));
+    const Interval law = u_centre[j] + Interval(-reach(j), reach(j));
     z_box[n_ + j] = boost::numeric::overlap(uj, law) ? boost::numeric::intersect(uj, law) : uj;
   }
   return z_box;
@@ -316,6 +347,10 @@ DeltaBound RemainderBounder::Prove(double c) const {
   result.value = kUnbounded;
   if (!(c >= 0.0) || !std::isfinite(c)) {
     result.detail = "level c = " + std::to_string(c) + " is not a finite value >= 0";
+    return result;
+  }
+  if (!moving_failure_.empty()) {
+    result.detail = "the moving equilibrium: " + moving_failure_;
     return result;
   }
   if (!std::isfinite(f0_norm_) || !std::isfinite(linear_mismatch_)) {
@@ -431,7 +466,9 @@ DeltaBound RemainderBounder::Prove(double c) const {
   result.value = total.upper();
   result.bounded = std::isfinite(result.value);
   std::ostringstream text;
-  if (model_.robust()) {
+  if (model_.robust() && !shift_.empty()) {
+    text << "about the moving equilibrium x_e(p) (F(x_e(p); p) = 0) + linear mismatch 0 (against A_C(p) at x_e(p))";
+  } else if (model_.robust()) {
     text << "|f(x*,u*;p)| over the parameter box " << f0_norm_ << " + linear mismatch 0 (against A_C(p))";
   } else {
     text << "|f(x*,u*)| " << f0_norm_ << " + linear mismatch " << linear;

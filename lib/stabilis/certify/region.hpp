@@ -103,6 +103,12 @@ struct ClosedLoopModel {
   Eigen::VectorXd u_min, u_max;
   std::vector<GiNaC::ex> f_uncertain;  // robust form only: n expressions over x, u, parameters.symbols
   ParameterBox parameters;             // empty: the nominal model
+  // Robust form only: the certificate is about e = x − x_e(p), x_e(p) the closed loop's own
+  // equilibrium at p (moving_equilibrium.hpp), instead of e = x − x* with the offset f(x*, u*; p)
+  // in δ̄. Every bound then runs over the box X_e(P) ∋ x_e(p) that Krawczyk's test proves for the
+  // box at hand and this K (recomputed, never carried over), the linear part over
+  // z ∈ (X_e, u* − K(X_e − x*)) × P, and the remainder has no constant term: F(x_e(p); p) = 0.
+  bool moving_equilibrium = false;
 
   bool robust() const { return !parameters.empty(); }
   // @throws InputError ("ClosedLoopModel: …") naming the inconsistent dimension or bound.
@@ -161,8 +167,12 @@ class RemainderBounder {
   double InputBoundLevel(double margin) const;
   // Half-widths √(c k_jᵀ R⁻¹ k_j) of the law's deviation −K e over Ω_c, one per input (rounded up).
   Eigen::VectorXd GainReach(double c) const;
-  // ‖f(x*, u*)‖ (interval upper bound).
-  double ResidualNormUpper() const { return f0_norm_; }
+  // ‖f(x*, u*)‖ (interval upper bound; robust form: its sup over the box, also in the moving form,
+  // where δ̄ does not carry it).
+  double ResidualNormUpper() const { return offset_norm_; }
+  // The moving form's enclosure of x_e(p) − x* over the box (empty otherwise, or when Krawczyk's
+  // test failed; then every bound is unbounded).
+  const std::vector<Interval>& EquilibriumShift() const { return shift_; }
   // Enclosures over a box of z = (x, u) (n + m intervals) of f (n entries) and of the second
   // partials ∂²f_i/∂z_a∂z_b (a ≤ b, row-major per i): for bounds over other sets than the box
   // around Ω_c (the sampled certificate's hold, sampled_certificate.hpp).
@@ -179,7 +189,10 @@ class RemainderBounder {
   Eigen::MatrixXd M_;                       // [I; −K]
   double lambda_min_R_ = 0.0;
   double kappa_ = 0.0;                      // λ_max(MᵀM, R), inflated
-  double f0_norm_ = 0.0;                    // ‖f(x*, u*)‖ (interval upper bound)
+  double f0_norm_ = 0.0;                    // the constant term of δ̄: ‖f(x*, u*)‖, 0 in the moving form
+  double offset_norm_ = 0.0;                // ‖f(x*, u*)‖ (robust: sup over the box), as reported
+  std::vector<Interval> shift_;             // moving form: x_e(p) − x* over the box
+  std::string moving_failure_;              // moving form: why the equilibrium was not enclosed
   double linear_mismatch_ = 0.0;            // ‖J M − A_C‖₂ (inflated)
   ExpressionProgram f_program_;             // f(z), nominal
   // Over (z, p) in the robust form, over z otherwise:

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <sstream>
 
 #include "stabilis/certify/interval_eval.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
@@ -20,6 +22,8 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kMaxVertexParameters = 10;
 // The entry-vertex form enumerates 2^N vertices of the N entries of ∂f/∂z that vary.
 constexpr int kMaxVaryingEntries = 10;
+// From this many varying parameters on, the margin's common-R search is shortened.
+constexpr int kManyParameters = 8;
 
 // ∂f/∂z of the robust model, row-major n × (n + m), and the variables (x, u, p) it is compiled over.
 std::vector<GiNaC::ex> RobustJacobian(const ClosedLoopModel& model) {
@@ -104,9 +108,16 @@ double MinEigenvalueOverVertices(const Eigen::MatrixXd& W, const std::vector<Eig
 //   W(p) = L⁻¹ S′(p) L⁻ᵀ = −(Ã(p) + Ã(p)ᵀ) − ψI,
 // so an enclosure of A_C carries into W through |Lᵀ| · |L⁻ᵀ| (a factor about √κ(R)), not through
 // |L⁻¹| |R| |L⁻ᵀ| (about κ(R)).
+//
+// Moving form (ClosedLoopModel::moving_equilibrium): A_C(p) = J(z_e(p); p)·M at the loop's own
+// equilibrium, z_e(p) = (x_e(p), u* − K(x_e(p) − x*)) ∈ Z_e = (X_e, u* − K(X_e − x*)) with X_e
+// Krawczyk's enclosure over `box`; every enclosure runs over Z_e × Q (Z_e is not subdivided, so
+// the bound converges to the infimum over Z_e × P, a little below φ_P), the centred form is off
+// (it would need x_e's own derivative in p), and point values are at Newton's x_e(p).
 class LinearPart {
  public:
-  LinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi) : model_(model), psi_(psi) {
+  LinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& R, double psi, const ParameterBox& box)
+      : model_(model), psi_(psi) {
     n_ = static_cast<int>(model.x.size());
     m_ = static_cast<int>(model.u.size());
     const std::vector<GiNaC::symbol> zp = RobustVariables(model);
@@ -128,7 +139,21 @@ class LinearPart {
     M_.topRows(n_).setIdentity();
     if (m_ > 0) M_.bottomRows(m_) = -model.K;
     z_star_ = OperatingPoint(model);
+    for (double v : z_star_) z_box_.push_back(Interval(v));
+    if (model.moving_equilibrium) {
+      const EquilibriumEnclosure equilibrium = equilibrium_.emplace(model).Enclose(box);
+      enclosed_ = equilibrium.enclosed;
+      for (int k = 0; k < n_ && enclosed_; ++k) {
+        const Interval xi(equilibrium.lower(k), equilibrium.upper(k));
+        z_box_[k] = z_box_[k] + xi;
+        for (int j = 0; j < m_; ++j)
+          if (model.K(j, k) != 0) z_box_[n_ + j] = z_box_[n_ + j] - Interval(model.K(j, k)) * xi;
+      }
+    }
   }
+
+  // False in the moving form when the equilibrium could not be enclosed (every bound is −inf).
+  bool enclosed() const { return enclosed_; }
 
   // λ_min(S′(p), R) at one p.
   double PointValue(const Eigen::VectorXd& p) const {
@@ -143,6 +168,7 @@ class LinearPart {
   // minimum over the box is at a vertex; Weyl's inequality takes ‖E‖_F off. −inf when an
   // enclosure is unbounded; used for up to kMaxVertexParameters parameters.
   double CentredLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+    if (model_.moving_equilibrium) return -kInf;
     const Eigen::VectorXd centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
     const Eigen::MatrixXd W_c = ScaledAt(centre);
     std::vector<double> in = z_star_;
@@ -198,6 +224,7 @@ class LinearPart {
   // J(p), p ∈ Q); loses only the correlation between entries. Used when at most
   // kMaxVaryingEntries entries vary; NaN otherwise (−inf when an enclosure is unbounded).
   double EntryVertexLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+    if (!enclosed_) return -kInf;
     Eigen::MatrixXd J_mid, J_rad;
     if (!EncloseJacobian(lo, hi, &J_mid, &J_rad)) return -kInf;
     std::vector<std::pair<int, int>> varying;
@@ -240,6 +267,7 @@ class LinearPart {
   // A lower bound of λ_min(S′(p), R) over the box [lo, hi] by the interval form (first order in
   // the width; −inf when an enclosure is unbounded).
   double BoxLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+    if (!enclosed_) return -kInf;
     Eigen::MatrixXd mid, rad;
     if (!EncloseClosedLoop(lo, hi, &mid, &rad)) return -kInf;
     const Eigen::MatrixXd A_t = L_t_ * mid * L_inv_t_;
@@ -255,10 +283,9 @@ class LinearPart {
   }
 
  private:
-  // [J](Q) = ∂f/∂z(z*; Q), row-major n × (n + m).
+  // [J](Q) = ∂f/∂z(z*; Q) (moving form: over Z_e × Q), row-major n × (n + m).
   std::vector<Interval> JacobianOver(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
-    std::vector<Interval> in;
-    for (double v : z_star_) in.push_back(Interval(v));
+    std::vector<Interval> in = z_box_;
     for (Eigen::Index k = 0; k < lo.size(); ++k) in.push_back(Interval(lo(k), hi(k)));
     std::vector<Interval> j(static_cast<std::size_t>(n_ * (n_ + m_)), Interval(0.0));
     jacobian_.Evaluate(std::span<const Interval>(in), std::span<Interval>(j));
@@ -310,14 +337,27 @@ class LinearPart {
     return true;
   }
 
-  // L⁻¹ S′(p) L⁻ᵀ = −(Ã + Ãᵀ) − ψI at one p.
+  // L⁻¹ S′(p) L⁻ᵀ = −(Ã + Ãᵀ) − ψI at one p (moving form: at Newton's z_e(p)).
   Eigen::MatrixXd ScaledAt(const Eigen::VectorXd& p) const {
-    const Eigen::MatrixXd A_t = L_t_ * ClosedLoopAt(jacobian_, model_, z_star_, p) * L_inv_t_;
+    const Eigen::MatrixXd A_t = L_t_ * ClosedLoopAt(jacobian_, model_, PointFor(p), p) * L_inv_t_;
     return -(A_t + A_t.transpose()) - psi_ * Eigen::MatrixXd::Identity(n_, n_);
+  }
+
+  // z* or, in the moving form, Newton's z_e(p).
+  std::vector<double> PointFor(const Eigen::VectorXd& p) const {
+    if (!model_.moving_equilibrium) return z_star_;
+    const Eigen::VectorXd x_e = equilibrium_->At(p);
+    std::vector<double> z(x_e.data(), x_e.data() + n_);
+    const Eigen::VectorXd u = model_.u_star - model_.K * (x_e - model_.x_star);
+    z.insert(z.end(), u.data(), u.data() + m_);
+    return z;
   }
 
   const ClosedLoopModel& model_;
   double psi_ = 0;
+  bool enclosed_ = true;
+  std::optional<LoopEquilibrium> equilibrium_;  // the moving form only
+  std::vector<Interval> z_box_;  // z* as points, or Z_e in the moving form
   int n_ = 0, m_ = 0, k_ = 0;
   ExpressionProgram jacobian_, slopes_;  // ∂f/∂z, and ∂²f/∂z∂p_k (k-major)
   Eigen::MatrixXd L_t_, L_inv_t_, L_t_abs_, L_inv_t_abs_;  // Lᵀ, L⁻ᵀ and their magnitudes
@@ -427,7 +467,7 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   std::string error;
   if (!options.IsValid(&error)) throw PreconditionError("BoundRobustLinear: " + error);
   RequireParameterBox("BoundRobustLinear", model, R, psi, box);
-  const LinearPart part(model, R, psi);
+  const LinearPart part(model, R, psi, box);
   RobustLinearBound out;
   const Eigen::VectorXd width = (box.upper - box.lower).cwiseMax(std::numeric_limits<double>::min());
   auto consider_point = [&](const Eigen::VectorXd& p) {
@@ -440,11 +480,11 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   consider_point(box.nominal);
   std::priority_queue<SubBox> queue;
   const std::vector<int> spans = VaryingParameters(box);
-  const bool centred = static_cast<int>(spans.size()) <= kMaxVertexParameters;
+  const bool centred = static_cast<int>(spans.size()) <= kMaxVertexParameters && !model.moving_equilibrium;
   SubBox root{box.lower, box.upper, part.Lower(box.lower, box.upper, centred)};
   consider_point(0.5 * (box.lower + box.upper));
   // The vertices: where the infimum sits for a monotone dependence, and a quick refutation.
-  if (centred) {
+  if (static_cast<int>(spans.size()) <= kMaxVertexParameters) {
     for (long vertex = 0; vertex < (1L << spans.size()); ++vertex) {
       Eigen::VectorXd p = box.lower;
       for (std::size_t b = 0; b < spans.size(); ++b)
@@ -479,7 +519,10 @@ RobustLinearBound BoundRobustLinear(const ClosedLoopModel& model, const Eigen::M
   out.tightest_lower = worst.lo;
   out.tightest_upper = worst.hi;
   out.bounded = std::isfinite(worst.lower);
-  if (!out.bounded) out.detail = "an enclosure of df/dz over a parameter sub-box is unbounded";
+  if (!out.bounded) {
+    out.detail = part.enclosed() ? "an enclosure of df/dz over a parameter sub-box is unbounded"
+                                 : "the closed loop's equilibrium x_e(p) could not be enclosed over the box";
+  }
   return out;
 }
 
@@ -488,7 +531,7 @@ LinearDecision DecideRobustLinear(const ClosedLoopModel& model, const Eigen::Mat
                                   const PointTest& member, int max_boxes) {
   if (max_boxes < 1) throw PreconditionError("DecideRobustLinear: max_boxes < 1");
   RequireParameterBox("DecideRobustLinear", model, R, psi, box);
-  const LinearPart part(model, R, psi);
+  const LinearPart part(model, R, psi, box);
   LinearDecision out;
   const Eigen::VectorXd width = (box.upper - box.lower).cwiseMax(std::numeric_limits<double>::min());
   const bool centred = static_cast<int>(VaryingParameters(box).size()) <= kMaxVertexParameters;
@@ -536,10 +579,20 @@ std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
   if (!model.robust()) throw PreconditionError("ClosedLoopMatricesAt: the model has no parameter box");
   const ExpressionProgram jacobian = ExpressionProgram::Compile(RobustJacobian(model), RobustVariables(model));
   const std::vector<double> z_star = OperatingPoint(model);
+  const int n = static_cast<int>(model.x.size());
+  std::optional<LoopEquilibrium> equilibrium;
+  if (model.moving_equilibrium) equilibrium.emplace(model);
   std::vector<Eigen::MatrixXd> out;
   for (const Eigen::VectorXd& p : points) {
     if (p.size() != model.parameters.size()) throw PreconditionError("ClosedLoopMatricesAt: a point of the wrong size");
-    out.push_back(ClosedLoopAt(jacobian, model, z_star, p));
+    std::vector<double> z = z_star;
+    if (model.moving_equilibrium) {  // at the loop's own equilibrium (Newton's)
+      const Eigen::VectorXd x_e = equilibrium->At(p);
+      const Eigen::VectorXd u = model.u_star - model.K * (x_e - model.x_star);
+      z.assign(x_e.data(), x_e.data() + n);
+      z.insert(z.end(), u.data(), u.data() + u.size());
+    }
+    out.push_back(ClosedLoopAt(jacobian, model, z, p));
   }
   return out;
 }
@@ -650,6 +703,12 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
     designer.estimate = false;
     // A search when the linear part fails only: one program per scale, not two.
     designer.common_lyapunov = CertificateOptions::CommonSearch::kWhenLinearFails;
+    // From 8 varying parameters on, each program has 2^8 vertex samples or more to weigh: the
+    // informational margin then takes fewer cutting rounds and bisection steps (it errs low: a
+    // scale it cannot prove is reported as failed, never one it has not proven as held).
+    const bool many = static_cast<int>(VaryingParameters(full).size()) >= kManyParameters;
+    if (many) designer.common_cutting_rounds = std::min(designer.common_cutting_rounds, 2);
+    const int common_steps = many ? std::min(options.common_steps, 2) : options.common_steps;
     const auto holds_somehow = [&](double s) {
       ++common.evaluations;
       const ParameterBox box = full.Scaled(s);
@@ -671,7 +730,7 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
         s = std::min(2 * good, options.s_max);
       }
     }
-    for (int k = 0; k < options.common_steps && std::isfinite(bad); ++k) {
+    for (int k = 0; k < common_steps && std::isfinite(bad); ++k) {
       const double mid = good > 0 ? 0.5 * (good + bad) : 0.5 * bad;
       (holds_somehow(mid) ? good : bad) = mid;
     }

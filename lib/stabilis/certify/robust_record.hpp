@@ -72,6 +72,14 @@ struct CommonLyapunovRecord {
   double proof_seconds = 0.0;   // wall time in the branch and bound of the candidates
 };
 
+// The moving form's equilibrium (ClosedLoopModel::moving_equilibrium, moving_equilibrium.hpp):
+// for every p in the box the closed loop has exactly one equilibrium x_e(p) with
+// x_e(p) − x* ∈ [lower, upper] (Krawczyk's test), and the certificate is about e = x − x_e(p).
+struct MovingEquilibriumRecord {
+  Eigen::VectorXd lower, upper;
+  double displacement = 0.0;   // ≥ sup ‖x_e(p) − x*‖₂ over the box
+};
+
 // The robust part of a Certificate.
 struct RobustRecord {
   ParameterBox box;              // the claim holds for every p in it
@@ -82,6 +90,7 @@ struct RobustRecord {
   // Set when the nominal R failed on the box and a semidefinite program found the R recorded.
   std::optional<CommonLyapunovRecord> common_lyapunov;
   std::optional<RobustMargin> margin;  // set by the design stage (FindRobustMargin)
+  std::optional<MovingEquilibriumRecord> equilibrium;  // the moving form only
 };
 
 }  // namespace stabilis::certify

@@ -36,7 +36,7 @@ GiNaC::numeric ToNumeric(const internal::Rational& q) { return GiNaC::numeric(q.
 // The continuous certificate's checks; returns whether the document claims a region (or a
 // certificate at all), as VerificationReport::Conclude takes it.
 bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, const VerifyOptions& options,
-                      const LoopUnderTest& loop, Checks& checks, DesignVerification& out) {
+                      LoopUnderTest& loop, Checks& checks, DesignVerification& out) {
   const int n = spec.n();
   VerificationReport& report = out.report;
   if (!claim.certificate) {
@@ -92,7 +92,13 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
   // A document that claims no region claims nothing over the box: its linear numbers are those of
   // the nominal plant (the designer keeps the nominal φ when the box fails), checked above.
+  if (c.equilibrium && !loop.robust()) {
+    checks.Fact("moving equilibrium", false, "the document claims a moving equilibrium, and the spec has no parameter ranges",
+                Stage::kInput, {"certificate.robust.equilibrium"});
+  }
   if (loop.robust()) {
+    // The moving form: its box proven first, for every bound after it is taken about x_e(p).
+    if (claims_region && c.equilibrium) internal::CheckMovingEquilibrium(c, claim.K, &loop, &checks);
     if (claims_region) {
       internal::CheckRobustLinear(c, claim.K, loop, options, &checks, &out);
     } else {
@@ -227,7 +233,7 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
   CheckController(spec, claim, controller, &checks);
   CheckLimits(spec, claim, controller, &checks);
   CheckUncertainty(spec, claim, &checks);
-  const LoopUnderTest loop = MakeLoop(spec, claim.x_star, claim.u_star, claim.K, claim.A_C);
+  LoopUnderTest loop = MakeLoop(spec, claim.x_star, claim.u_star, claim.K, claim.A_C);
   out.exact_data = loop.exact;
   CheckLinearisation(spec, claim, loop, &checks);
   const bool claims_continuous = VerifyContinuous(spec, claim, options, loop, checks, out);
@@ -246,8 +252,15 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
 
 IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
                                                   const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
-                                                  const Eigen::MatrixXd& A_C) {
-  auto loop = std::make_shared<const LoopUnderTest>(MakeLoop(spec, x_star, u_star, K, A_C));
+                                                  const Eigen::MatrixXd& A_C, const Eigen::VectorXd& shift_lower,
+                                                  const Eigen::VectorXd& shift_upper) {
+  LoopUnderTest own = MakeLoop(spec, x_star, u_star, K, A_C);
+  if (own.robust() && shift_lower.size() == x_star.size() && shift_upper.size() == x_star.size()) {
+    for (Eigen::Index k = 0; k < x_star.size(); ++k) {
+      own.equilibrium_shift.push_back(internal::Ball::Hull(shift_lower(k), shift_upper(k)));
+    }
+  }
+  auto loop = std::make_shared<const LoopUnderTest>(std::move(own));
   return [loop, K](const Eigen::MatrixXd& R, double lambda_min_R) -> DeltaBoundFunction {
     // Over the parameter box when the spec has ranges (MakeRemainderProver), as VerifyDesign.
     auto prover = std::make_shared<const RemainderProver>(internal::MakeRemainderProver(*loop, K, R, lambda_min_R));

@@ -88,6 +88,15 @@ struct ClaimedCertificate {
     double phi = 0, theta = 0, c = 0, radius = 0, w_bar = 0, eta = 0, ultimate_c = 0, eps = 0;
   };
   std::optional<Decrease> decrease;
+  // The moving form of a robust claim (certificate.robust.equilibrium; certify/moving_equilibrium.hpp):
+  // for every p in the box the closed loop has one equilibrium x_e(p) with x_e(p) − x* in
+  // [lower, upper] and ‖x_e(p) − x*‖₂ ≤ displacement, and the certificate (Ω_c, δ̄, ε) is about
+  // e = x − x_e(p).
+  struct Equilibrium {
+    std::vector<double> lower, upper;
+    double displacement = 0;
+  };
+  std::optional<Equilibrium> equilibrium;
 };
 
 // The sampled certificate of a claim (design.json `sampled_certificate`, issue 22; the
@@ -150,10 +159,13 @@ DesignVerification VerifyDesign(const model::PlantSpec& spec, const DesignClaim&
 // The verifier's own δ̄(c) for a design in progress (CertificateOptions::independent_bound): the
 // enclosure VerifyDesign will check the stored δ̄ against, for the spec, x*, u*, K and the
 // designer's A_C (used only where A, B are not rational) — over the box of the spec's parameter
-// ranges when it has any, as VerifyDesign. @throws InputError as VerifyDesign.
+// ranges when it has any, as VerifyDesign. A moving form's claim passes the designer's box of
+// x_e(p) − x* (`shift_lower`, `shift_upper`, n each), which VerifyDesign proves before it bounds
+// δ about x_e(p) over it. @throws InputError as VerifyDesign.
 IndependentBoundFactory IndependentRemainderBound(const model::PlantSpec& spec, const Eigen::VectorXd& x_star,
                                                   const Eigen::VectorXd& u_star, const Eigen::MatrixXd& K,
-                                                  const Eigen::MatrixXd& A_C);
+                                                  const Eigen::MatrixXd& A_C, const Eigen::VectorXd& shift_lower = {},
+                                                  const Eigen::VectorXd& shift_upper = {});
 
 // The verifier's own ζ̄ over a hold of `sample_period` s for a sampled design in progress
 // (SampledCertificateOptions::independent_hold). @throws InputError as VerifyDesign.

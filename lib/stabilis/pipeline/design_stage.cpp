@@ -12,6 +12,7 @@
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/decrease_region.hpp"
 #include "stabilis/certify/falsification.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/certify/shape_search.hpp"
 #include "stabilis/certify/verify_design.hpp"
@@ -45,6 +46,29 @@ certify::ClosedLoopModel MakeClosedLoopModel(const LoadedPlant& p, const design:
     for (const GiNaC::ex& f : p.spec.dynamics) cl.f_uncertain.push_back(f.subs(substitution));
   }
   return cl;
+}
+
+certify::Certificate CertifyAboutTheEquilibrium(
+    certify::ClosedLoopModel* loop, const LoadedPlant& p, const design::Design& d, const certify::CertificateOptions& copt,
+    const std::string& command,
+    const std::function<certify::Certificate(const certify::ClosedLoopModel&, const certify::CertificateOptions&)>& certify) {
+  certify::Certificate about_x_star = certify(*loop, ProvingOptions(p, d, copt, command));
+  if (about_x_star.certified) return about_x_star;
+  const std::optional<certify::ClosedLoopModel> moving = MovingForm(*loop);
+  if (!moving) return about_x_star;
+  certify::Certificate about_x_e = certify(*moving, ProvingOptions(p, d, copt, command, true));
+  if (!about_x_e.certified) return about_x_star;
+  *loop = *moving;
+  return about_x_e;
+}
+
+std::optional<certify::ClosedLoopModel> MovingForm(const certify::ClosedLoopModel& loop) {
+  if (!loop.robust() || loop.moving_equilibrium || !(certify::EncloseEquilibrium(loop, loop.parameters).offset > 0)) {
+    return std::nullopt;
+  }
+  certify::ClosedLoopModel moving = loop;
+  moving.moving_equilibrium = true;
+  return moving;
 }
 
 certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec) {
@@ -95,8 +119,15 @@ std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design:
 }
 
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
-                                           certify::CertificateOptions options, const std::string& command) {
-  options.independent_bound = certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C);
+                                           certify::CertificateOptions options, const std::string& command,
+                                           bool moving) {
+  Eigen::VectorXd shift_lower, shift_upper;
+  if (const certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d); moving && cl.robust()) {
+    const certify::EquilibriumEnclosure e = certify::EncloseEquilibrium(cl, cl.parameters);
+    if (e.enclosed) shift_lower = e.lower, shift_upper = e.upper;
+  }
+  options.independent_bound =
+      certify::verify::IndependentRemainderBound(p.spec, p.point.x, p.point.u, d.K, d.A_C, shift_lower, shift_upper);
   options.time_unit = p.spec.time_unit;
   options.prove = [&p, &d, command](const certify::Certificate& candidate) {
     // The document that would be written, read back as the verifier reads it.
@@ -165,13 +196,17 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
   }
 
   // The loop of the gains that ship, for every certificate below (none without a certificate).
-  const certify::ClosedLoopModel loop = request.certificate ? MakeClosedLoopModel(p, d) : certify::ClosedLoopModel{};
+  certify::ClosedLoopModel loop = request.certificate ? MakeClosedLoopModel(p, d) : certify::ClosedLoopModel{};
   std::string decrease_note;  // why the direct decrease proof's level is not claimed, when it is not
   if (request.certificate) {
     certify::CertificateOptions copt;
     copt.psi = cert_spec.psi.value_or(0.0);
     copt.eta_form = cert_spec.eta_form;
-    out.certificate = CertifyWithTheSpecsShape(loop, cert_spec, ProvingOptions(p, d, copt, request.command));
+    out.certificate = CertifyAboutTheEquilibrium(
+        &loop, p, d, copt, request.command,
+        [&](const certify::ClosedLoopModel& l, const certify::CertificateOptions& o) {
+          return CertifyWithTheSpecsShape(l, cert_spec, o);
+        });
     if (out.certificate->S_rule.empty()) out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);
     certify::Certificate& c = *out.certificate;
     if (c.certified && std::isfinite(c.region_c) && c.region_c > 0 && c.ultimate_c < c.region_c) {

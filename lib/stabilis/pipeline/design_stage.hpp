@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -80,9 +81,24 @@ certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec);
 // `options` with the independent verifier wired in (certify::CertificateOptions::
 // independent_bound and ::prove): the certificate is certified only when `stabilis verify`
 // proves the design.json that would be written (with `command` as its generator). `p` and `d`
-// must outlive the options.
+// must outlive the options. `moving`: the certificate of the moving form (ClosedLoopModel::
+// moving_equilibrium), whose box of x_e(p) the verifier's bound then runs over.
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
-                                           certify::CertificateOptions options, const std::string& command);
+                                           certify::CertificateOptions options, const std::string& command,
+                                           bool moving = false);
+
+// The closed loop with the moving form switched on, when the spec has ranges and x* is not an
+// equilibrium for every p of the box (f(x*, u*; p) not identically 0 over it); nullopt otherwise.
+std::optional<certify::ClosedLoopModel> MovingForm(const certify::ClosedLoopModel& loop);
+
+// `certify(loop, options)` about x*; with ranges, when that is not certified and x* moves with p,
+// the same about each plant's own equilibrium x_e(p) (MovingForm), which is kept when it is
+// certified — then *loop becomes the moving form, for the margin and whatever follows. The
+// options are ProvingOptions(p, d, copt, command) for the form tried.
+certify::Certificate CertifyAboutTheEquilibrium(
+    certify::ClosedLoopModel* loop, const LoadedPlant& p, const design::Design& d, const certify::CertificateOptions& copt,
+    const std::string& command,
+    const std::function<certify::Certificate(const certify::ClosedLoopModel&, const certify::CertificateOptions&)>& certify);
 
 // The sampled twin of ProvingOptions: certified only when the verifier proves the
 // sampled_certificate section that would be written.

@@ -262,8 +262,20 @@ void RobustSection(Page* page) {
         "the box of all of them at once, with one R: the remainder is bounded over the region times the box, and "
         "φ is the smallest λ_min(S′(p), R), S′(p) = −(A_C(p)ᵀR + RA_C(p) + ψR), over the box (branch and bound over "
         "sub-boxes with interval, centred and Jacobian-vertex forms; lib/stabilis/certify/robust_certificate.hpp). "
-        "The controller stays the nominal one: x*, u* and K are not re-trimmed at p, so where the operating point is "
-        "an equilibrium only at the nominal p, f(x*, u*; p) is carried as a constant disturbance.\n\n";
+        "The controller stays the nominal one: x*, u* and K are not re-trimmed at p. ";
+  if (const auto& e = rr.equilibrium) {
+    md += fmt::format(
+        "The operating point is an equilibrium only at the nominal p, and the certificate about x* with "
+        "f(x*, u*; p) as a constant disturbance did not hold; so the certificate is about each plant's own equilibrium "
+        "x_e(p) under the law, e = x − x_e(p) (the moving form, lib/stabilis/certify/moving_equilibrium.hpp). "
+        "Krawczyk's test proves that for every p in the box there is exactly one x_e(p) in a box around x*, with "
+        "‖x_e(p) − x*‖ ≤ {}; the linear part is proven over that box, δ has no constant term, and Ω_c, ε and the "
+        "ultimate box are centred on x_e(p). `stabilis verify` repeats Krawczyk's test in ball arithmetic.\n\n",
+        Num(e->displacement));
+  } else {
+    md += "Where the operating point is an equilibrium only at the nominal p, f(x*, u*; p) is carried as a constant "
+          "disturbance.\n\n";
+  }
   md += "| parameter | nominal | lower | upper |\n|---|---|---|---|\n";
   for (int k = 0; k < rr.box.size(); ++k) {
     md += fmt::format("| {} | {} | {} | {} |\n", rr.box.names[static_cast<std::size_t>(k)], Num(rr.box.nominal(k)),
@@ -550,7 +562,9 @@ StateFeedbackReport BuildStateFeedbackReport(LoadedPlant plant, const ReportRequ
     for (int k = 0; k <= 24; ++k) scales.push_back(top * k / 24);
     certify::CertificateOptions options;
     options.psi = c.psi;
-    r.robust_scan = certify::ScanRobustScale(MakeClosedLoopModel(p, r.design.design), c, options, scales);
+    certify::ClosedLoopModel loop = MakeClosedLoopModel(p, r.design.design);
+    loop.moving_equilibrium = c.robust->equilibrium.has_value();
+    r.robust_scan = certify::ScanRobustScale(loop, c, options, scales);
     if (c.certified) r.robust_study = StudyRobustLoop(p, r.design.artifact, c);
   }
   if (r.design.sampled) {

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <random>
 
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/model/plant_model.hpp"
+#include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/pipeline/simulate_stage.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 #include "stabilis/sim/controller.hpp"
@@ -56,17 +58,28 @@ RobustStudy StudyRobustLoop(const LoadedPlant& p, const report::DesignArtifact& 
   const double hold = spec && spec->options.state.active() ? spec->options.state.hold : o.output_step;
   out.disturbances = UseCertifiedDisturbances(p.spec, spec, hold, "", &o);
   const report::DesignLimits limits = d.LimitsOrNone();
+  // The moving form's claim is about x − x_e(p): each run starts from x_e(p) + e and is measured
+  // against x_e(p) (Newton's, in floating point, as every simulated number is).
+  std::optional<certify::ClosedLoopModel> moving;
+  if (c.robust->equilibrium) {
+    design::Design gains;
+    gains.K = d.controller.K;
+    gains.A_C = p.lin.A - p.lin.B * gains.K;
+    moving = MakeClosedLoopModel(p, gains);
+    moving->moving_equilibrium = true;
+  }
   out.checked = true;
   for (std::size_t run = 0; run < draws.size(); ++run) {
     std::vector<double> values(draws[run].data(), draws[run].data() + k);
     const model::PlantModel plant(p.spec.AtUncertainValues(values));
     const sim::ClosedLoopSimulator simulator(plant, d.x_star);
+    const Eigen::VectorXd centre = moving ? certify::EquilibriumAt(*moving, draws[run]) : d.x_star;
     Eigen::VectorXd e(n);
     for (int i = 0; i < n; ++i) e(i) = normal(rng);
     e *= std::sqrt(c.region_c / e.dot(c.R * e)) * (1 - 1e-6);
     sim::RuntimeStateFeedback controller({d.controller.K, d.x_star, d.u_star, limits.u_min, limits.u_max,
                                           limits.rate_limit, 0.0});
-    const sim::SimulationResult r = simulator.Run(controller, d.x_star + e, o, 5000 + run);
+    const sim::SimulationResult r = simulator.Run(controller, centre + e, o, 5000 + run);
     ++out.runs;
     if (r.status != sim::SimulationResult::Status::kOk && out.failure.empty()) out.failure = r.message;
     bool inside = r.status == sim::SimulationResult::Status::kOk;
@@ -74,7 +87,7 @@ RobustStudy StudyRobustLoop(const LoadedPlant& p, const report::DesignArtifact& 
     const sim::Trajectory& tr = r.trajectory;
     for (std::size_t s = 1; s < tr.size(); ++s) {
       Eigen::VectorXd es(n);
-      for (int i = 0; i < n; ++i) es(i) = tr.X(s, i) - d.x_star(i);
+      for (int i = 0; i < n; ++i) es(i) = tr.X(s, i) - centre(i);
       level_ratio = std::max(level_ratio, es.dot(c.R * es) / c.region_c);
       if (out.box_checked && tr.t[s] >= c.finite_time) {
         for (int i = 0; i < n; ++i) box_ratio = std::max(box_ratio, std::abs(es(i)) / c.final_box(i));

@@ -83,7 +83,14 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     tuning.objective_after = r.objective_after;
     tuning.message = r.message;
   }
-  const certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d);
+  certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d);
+  // The certificate of the tuned design, with the spec's shape: about x*, or about x_e(p).
+  const auto certify_as_designed = [&](const certify::CertificateOptions& o) {
+    return CertifyAboutTheEquilibrium(&cl, p, d, o, request.command,
+                                      [&](const certify::ClosedLoopModel& l, const certify::CertificateOptions& with) {
+                                        return CertifyWithTheSpecsShape(l, cert_spec, with);
+                                      });
+  };
   if (request.parameter == TuneParameter::kPsi) {
     certify::PsiTuningOptions topt;
     topt.objective = request.objective;
@@ -111,7 +118,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     copt.psi = r.psi_best;
     // No admissible ψ: nothing was solved, so there is no certificate to write (not a
     // "numerical failure" with ψ = 0 and an empty R).
-    if (r.ok) out.certificate = CertifyWithTheSpecsShape(cl, cert_spec, ProvingOptions(p, d, copt, request.command));
+    if (r.ok) out.certificate = certify_as_designed(copt);
   } else if (request.parameter == TuneParameter::kRegion) {
     BeginStage(request.progress, "tune psi and the shape for the largest certified ball");
     certify::CertificateOptions search = copt;
@@ -135,7 +142,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
       out.certificate = certify::OptimizeCertificateShape(cl, ProvingOptions(p, d, copt, request.command));
     }
   } else {
-    out.certificate = CertifyWithTheSpecsShape(cl, cert_spec, ProvingOptions(p, d, copt, request.command));
+    out.certificate = certify_as_designed(copt);
   }
   if (out.certificate && out.certificate->S_rule.empty()) {
     out.certificate->S_rule = certify::DescribeS(p.spec, p.point.x, cert_spec);

@@ -377,6 +377,13 @@ json RobustToJson(const certify::RobustRecord& r) {
                               {"psi_requested", DoubleToJson(c->psi_requested)},
                               {"psi_changed", c->psi_changed}};
   }
+  if (const auto& e = r.equilibrium) {
+    out["equilibrium"] = {{"form", "moving"},
+                          {"method", "Krawczyk's test over the parameter box"},
+                          {"lower", VectorToJson(e->lower)},
+                          {"upper", VectorToJson(e->upper)},
+                          {"displacement", DoubleToJson(e->displacement)}};
+  }
   if (const auto& m = r.margin) {
     out["margin"] = {{"scale", DoubleToJson(m->margin)},
                      {"failed_at", DoubleToJson(m->failed_at)},
@@ -433,6 +440,18 @@ certify::RobustRecord RobustFromJson(const FieldReader& r) {
     common.psi_requested = c.Double("psi_requested");
     common.psi_changed = c.Bool("psi_changed");
     out.common_lyapunov = common;
+  }
+  if (r.Has("equilibrium")) {
+    const FieldReader e = r.Section("equilibrium");
+    if (e.String("form") != "moving") BadField(e.path, e.where + "form", "must be 'moving'");
+    certify::MovingEquilibriumRecord equilibrium;
+    equilibrium.lower = e.Vector("lower");
+    equilibrium.upper = e.Vector("upper");
+    equilibrium.displacement = e.Double("displacement");
+    if (equilibrium.lower.size() != equilibrium.upper.size()) {
+      BadField(e.path, e.where + "upper", "needs as many entries as lower");
+    }
+    out.equilibrium = equilibrium;
   }
   if (r.Has("margin")) {
     const FieldReader m = r.Section("margin");
@@ -1070,6 +1089,11 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
     cert.attracting_delta_bar = c.attracting_delta_bar;
     cert.eps_attracting = c.eps_attracting;
     cert.final_box = StdVector(c.final_box);
+  }
+  if (c.robust && c.robust->equilibrium) {
+    const certify::MovingEquilibriumRecord& e = *c.robust->equilibrium;
+    cert.equilibrium = certify::verify::ClaimedCertificate::Equilibrium{StdVector(e.lower), StdVector(e.upper),
+                                                                        e.displacement};
   }
   if (const auto& d = c.decrease) {
     cert.decrease = certify::verify::ClaimedCertificate::Decrease{d->rate,        d->young_weight,      d->region_c,

@@ -24,20 +24,27 @@ std::string Guarantee(const certify::Certificate& c, const model::PlantSpec& spe
     return "no guarantee: " + certify::CertificateStatusToString(c.status) + " (" + c.message + ")";
   }
   const std::string unit = CommonUnit(spec);
-  const std::string e = markdown ? "‖x − x*‖" : "||x - x*||";
+  // The moving form is about the loop's own equilibrium x_e(p), not about x*.
+  const bool moving = c.robust && c.robust->equilibrium;
+  const std::string centre = moving ? "x_e" : "x*";
+  const std::string e = markdown ? "‖x − " + centre + "‖" : "||x - " + centre + "||";
   const std::string le = markdown ? "≤" : "<=", minus = markdown ? "−" : "-";
   std::string box;
   for (int k = 0; k < spec.n() && k < c.final_box.size(); ++k) {
     const auto& s = spec.states[static_cast<std::size_t>(k)];
     const std::string& name = s.name;
-    box += fmt::format("{}|{} {} {}*| {} {}{}", k == 0 ? "" : ", ", name, minus, name, le, G(c.final_box(k)),
-                       s.unit.empty() ? "" : " " + s.unit);
+    box += fmt::format("{}|{} {} {}{}| {} {}{}", k == 0 ? "" : ", ", name, minus, name, moving ? "_e" : "*", le,
+                       G(c.final_box(k)), s.unit.empty() ? "" : " " + s.unit);
   }
   std::string plants;
   if (c.robust) {  // the robust form: every plant of the parameter box
     std::string names;
     for (std::size_t k = 0; k < c.robust->box.names.size(); ++k) names += (k ? ", " : "") + c.robust->box.names[k];
     plants = ", for every value of " + names + " in the spec's ranges";
+    if (moving) {
+      plants += fmt::format("; x_e is that plant's own equilibrium under the law, {} {} {}{}",
+                            markdown ? "‖x_e − x*‖" : "||x_e - x*||", le, G(c.robust->equilibrium->displacement), unit);
+    }
   }
   return fmt::format(
       "from every start with {} {} {}{}, the error stays within {} {} {}{}; after {} {} it is inside {} {} {}{} "
@@ -147,6 +154,17 @@ std::string RobustText(const certify::Certificate& c) {
   } else {
     out += fmt::format("phi over the box {} (nominal {}; lowest near {}; {} sub-boxes); |f(x*, u*; p)| <= {}", G(c.phi),
                        G(r.phi_nominal), worst, r.linear.boxes, G(r.residual_norm));
+  }
+  if (const auto& e = r.equilibrium) {
+    std::string shift;
+    for (Eigen::Index k = 0; k < e->lower.size(); ++k) {
+      if (e->lower(k) == 0 && e->upper(k) == 0) continue;
+      if (std::max(std::abs(e->lower(k)), std::abs(e->upper(k))) < 1e-9 * e->displacement) continue;
+      shift += fmt::format("{}state {} in [{}, {}]", shift.empty() ? "" : ", ", k + 1, G(e->lower(k)), G(e->upper(k)));
+    }
+    out += fmt::format("; about the loop's own equilibrium x_e(p) (Krawczyk's test: one for every p, with x_e - x*: {}; "
+                       "|x_e - x*| <= {}), so |f(x*, u*; p)| is not in delta_bar",
+                       shift.empty() ? "0" : shift, G(e->displacement));
   }
   if (const auto& common = r.common_lyapunov) {
     out += fmt::format("; R from a semidefinite program (a common Lyapunov function at {} points of the box, "

@@ -75,6 +75,13 @@ struct LoopUnderTest {
   std::vector<Real> parameter_lower, parameter_upper;  // the ranges' ends (exact when rational)
   std::vector<std::string> parameter_names;   // spec names, in spec order
   bool robust() const { return !parameter_box.empty(); }
+  // The moving form (robust mode), set by CheckMovingEquilibrium once it has proven the document's
+  // box: x_e(p) − x* ∈ equilibrium_shift for every p ∈ P (n balls); empty otherwise. The linear
+  // part and δ̄ are then about e = x − x_e(p).
+  std::vector<Ball> equilibrium_shift;
+  bool moving() const { return !equilibrium_shift.empty(); }
+  // z over which the linear part's Jacobian is enclosed: z*, or (x* + shift, u* − K·shift).
+  std::vector<Ball> JacobianCentre(const Eigen::MatrixXd& K) const;
 };
 
 // The loop for the spec and the stored x*, u*, K, with the stored A_C standing in for the exact
@@ -112,6 +119,14 @@ void CheckLinearisation(const model::PlantSpec& spec, const DesignClaim& claim, 
 DefinitenessResult ProveBallMatrixPositive(const BallMatrix& X);
 
 // --- the linear part over the parameter box (robust_checks.cpp) -------------------------------
+// @pre loop->robust() and c.equilibrium. Krawczyk's test (certify/moving_equilibrium.hpp has the
+// theorem) on the document's box X = x* + [lower, upper], in ball arithmetic over P, with the
+// verifier's own Y: K(X) inside the interior of X proves that for every p ∈ P the closed loop
+// f(x, u* − K(x − x*); p) has exactly one equilibrium in X; and the document's displacement is
+// ≥ the box's largest ‖x − x*‖₂. Adds the check "moving equilibrium" (Stage::kNonlinear); when
+// proven, sets loop->equilibrium_shift. Returns whether it was proven.
+bool CheckMovingEquilibrium(const ClaimedCertificate& c, const Eigen::MatrixXd& K, LoopUnderTest* loop, Checks* checks);
+
 // @pre loop.robust(). Proves, for every p in P, N(p) = −(A_C(p)ᵀR + RA_C(p) + ψR) − φR ≻ 0 with
 // A_C(p) = A(p) − B(p)K and the stored ψ, R, φ, by subdividing P (method in robust_checks.cpp);
 // refutes it at a vertex of a sub-box where an exact (or rigorous) test fails. Adds the one check

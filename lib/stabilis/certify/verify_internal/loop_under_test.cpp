@@ -100,7 +100,21 @@ RemainderProver MakeRemainderProver(const LoopUnderTest& loop, const Eigen::Matr
   // Over P the linear part is A_C(p) itself (no stored matrix stands in for it): the witnesses at
   // the nominal p use the verifier's A_C(p0), exact or a ball.
   return RemainderProver(loop.f, loop.z_star, K, loop.A_C_exact, R, r_lo, loop.disturbances,
-                         ParameterBox{&loop.f_uncertain, loop.parameter_box});
+                         ParameterBox{&loop.f_uncertain, loop.parameter_box, loop.equilibrium_shift});
+}
+
+std::vector<Ball> LoopUnderTest::JacobianCentre(const Eigen::MatrixXd& K) const {
+  std::vector<Ball> z;
+  for (const Real& v : z_star) z.push_back(v.ball());
+  const std::size_t n = equilibrium_shift.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    z[k] += equilibrium_shift[k];
+    for (Eigen::Index j = 0; j < K.rows(); ++j) {
+      const double gain = K(j, static_cast<Eigen::Index>(k));
+      if (gain != 0) z[n + static_cast<std::size_t>(j)] -= Ball(gain) * equilibrium_shift[k];
+    }
+  }
+  return z;
 }
 
 }  // namespace stabilis::certify::verify::internal

@@ -136,7 +136,9 @@ bool CheckLawWithinInputBounds(const DesignClaim& claim, const RemainderProver& 
   for (Eigen::Index j = 0; j < claim.K.rows(); ++j) {
     if (!claim.has_limits || (claim.u_min(j) == -kUnlimited && claim.u_max(j) == kUnlimited)) continue;
     const double reach = prover.GainReach(static_cast<int>(j), level);
-    const Ball lo = Ball(claim.u_star(j)) - Ball(reach), hi = Ball(claim.u_star(j)) + Ball(reach);
+    // The law's centre: u*, or u* − K(x_e(p) − x*) over the moving form's box.
+    const Ball centre = prover.LawCentre(static_cast<int>(j));
+    const Ball lo = centre - Ball(reach), hi = centre + Ball(reach);
     // Only the finite bounds are compared (a NaN bound compares false and is not inside).
     const bool inside = std::isfinite(reach) &&
                         (claim.u_min(j) == -kUnlimited || DefinitelyLessEqual(Ball(claim.u_min(j)), lo)) &&
@@ -144,7 +146,7 @@ bool CheckLawWithinInputBounds(const DesignClaim& claim, const RemainderProver& 
     all = all && inside;
     checks->Add("the law stays within the bounds of " + claim.inputs[static_cast<std::size_t>(j)] + " on " + region,
                 inside ? Outcome::kProven : Outcome::kUnproven,
-                "u* -/+ max |k'e| = [" + Digits6(lo.Lower()) + ", " + Digits6(hi.Upper()) + "] against [" +
+                std::string(prover.moving() ? "u* - K(x_e(p) - x*)" : "u*") + " -/+ max |k'e| = [" + Digits6(lo.Lower()) + ", " + Digits6(hi.Upper()) + "] against [" +
                     Digits6(claim.u_min(j)) + ", " + Digits6(claim.u_max(j)) + "]" +
                     (inside ? "" : ": the embedded controller would clip inside " + region + ", which the certificate does not cover"),
                 Stage::kNonlinear, {"limits.u_min", "limits.u_max", level_field, "controller.K"});
@@ -159,7 +161,12 @@ void CheckNonlinear(const DesignClaim& claim, const ClaimedCertificate& c, const
   out->residual_norm = residual;
   // Robust mode: over every p in the box, where z* may be an equilibrium of the nominal p only.
   const std::string what = prover.robust() ? "sup over the parameter box of |f(x*, u*; p)|" : "|f(x*, u*)|";
-  checks->Add("delta_bar covers |f(x*, u*)|", residual <= c.delta_bar ? Outcome::kProven : Outcome::kUnproven,
+  if (prover.moving()) {
+    checks->Add("delta_bar covers |f(x*, u*)|", Outcome::kProven,
+                "the claim is about the moving equilibrium x_e(p), where f vanishes (" + what + " <= " +
+                    Digits6(residual) + " is not part of delta)",
+                Stage::kNonlinear, {"certificate.delta_bar", "certificate.robust.equilibrium"});
+  } else checks->Add("delta_bar covers |f(x*, u*)|", residual <= c.delta_bar ? Outcome::kProven : Outcome::kUnproven,
               what + " <= " + Digits6(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
                   Digits6(c.delta_bar),
               Stage::kNonlinear, {"certificate.delta_bar", "operating_point.x", "operating_point.u"});

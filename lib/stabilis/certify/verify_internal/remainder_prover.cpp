@@ -116,6 +116,16 @@ RemainderProver::RemainderProver(const ExpressionTree& f, const std::vector<Real
   for (const Real& v : z_star) z_star_.push_back(v.ball());
   robust_ = parameters.f != nullptr && !parameters.box.empty();
   if (robust_) parameters_ = parameters;
+  centre_ = z_star_;
+  if (robust_ && parameters.shift.size() == static_cast<std::size_t>(n_)) {
+    centre_shift_ = parameters.shift;
+    for (int k = 0; k < n_; ++k) {
+      centre_[static_cast<std::size_t>(k)] += centre_shift_[static_cast<std::size_t>(k)];
+      for (int j = 0; j < m_; ++j) {
+        if (K(j, k) != 0) centre_[static_cast<std::size_t>(n_ + j)] -= Ball(K(j, k)) * centre_shift_[static_cast<std::size_t>(k)];
+      }
+    }
+  }
 
   // f(z*) (robust: over P), and D = ∂f/∂z(z*)·M − A_C in exact arithmetic where possible
   // (robust: D ≡ 0, A_C(p) being ∂f/∂z(z*; p)·M by definition).
@@ -127,6 +137,7 @@ RemainderProver::RemainderProver(const ExpressionTree& f, const std::vector<Real
     for (const Real& v : lin.f0) f0.push_back(v.ball());
   }
   f0_norm_upper_ = Up(NormUpper(f0));
+  constant_upper_ = moving() ? 0.0 : f0_norm_upper_;
   mismatch_zero_ = true;
   std::vector<Ball> mismatch;
   for (int i = 0; i < n_ && !robust_; ++i) {
@@ -209,16 +220,16 @@ std::vector<Ball> RemainderProver::BoxValues(double c) const {
   const std::size_t n = static_cast<std::size_t>(n_);
   const std::vector<double> w = BoxHalfWidths(c);
   std::vector<Ball> values;
-  for (std::size_t k = 0; k < n; ++k) values.push_back(z_star_[k] + Ball::Around(0.0, w[k]));
+  for (std::size_t k = 0; k < n; ++k) values.push_back(centre_[k] + Ball::Around(0.0, w[k]));
   for (int j = 0; j < m_; ++j) {
-    Ball u = z_star_[n + static_cast<std::size_t>(j)];
+    Ball u = centre_[n + static_cast<std::size_t>(j)];
     for (std::size_t k = 0; k < n; ++k) {
       if (K_(j, static_cast<Eigen::Index>(k)) != 0) u -= Ball(K_(j, static_cast<Eigen::Index>(k))) * Ball::Around(0.0, w[k]);
     }
     // On Omega_c, |k_j'e| <= sqrt(c k_j' R^-1 k_j) (GainReach): the box's image intersected with it.
     const double reach = GainReach(j, c);
     if (std::isfinite(reach)) {
-      const Ball& u_star = z_star_[n + static_cast<std::size_t>(j)];
+      const Ball& u_star = centre_[n + static_cast<std::size_t>(j)];
       const double lower = std::max(u.Lower(), (u_star - Ball(reach)).Lower());
       const double upper = std::min(u.Upper(), (u_star + Ball(reach)).Upper());
       if (lower <= upper) u = Ball::Hull(lower, upper);
@@ -263,7 +274,7 @@ DeltaEnclosure RemainderProver::DisturbanceBound(double c) const {
     out.detail = "the enclosure of df/du over the box around Omega_c widened by the input disturbance is unbounded";
     return out;
   }
-  out.value = Up(Ball(f0_norm_upper_) + Ball(input) + Ball(state_norm_upper_));
+  out.value = Up(Ball(constant_upper_) + Ball(input) + Ball(state_norm_upper_));
   out.bounded = std::isfinite(out.value);
   std::ostringstream text;
   text.precision(6);
@@ -318,7 +329,7 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
   for (std::size_t a = 0; a < nz; ++a) {
     Taylor2<Ball> t{z[a].value, std::vector<Ball>(nz, zero), std::vector<Ball>(packed_z, zero)};
     t.grad[a] = Ball(1.0);
-    v[a] = a < n ? w[a] : (z[a].value - z_star_[a]).MagnitudeUpper();
+    v[a] = a < n ? w[a] : (z[a].value - centre_[a]).MagnitudeUpper();
     z_own.push_back(std::move(t));
   }
   const Taylor2<Ball> like_z{zero, std::vector<Ball>(nz, zero), std::vector<Ball>(packed_z, zero)};
@@ -422,12 +433,16 @@ DeltaEnclosure RemainderProver::Bound(double c) const {
   }
   (void)nz;
 
-  const Ball total = Ball(f0_norm_upper_) + Ball(linear) + Ball(quadratic) + Ball(input) + Ball(state_norm_upper_);
+  const Ball total = Ball(constant_upper_) + Ball(linear) + Ball(quadratic) + Ball(input) + Ball(state_norm_upper_);
   out.value = Up(total);
   out.bounded = std::isfinite(out.value);
   std::ostringstream text;
   text.precision(6);
-  if (robust_) {
+  if (moving()) {
+    text << "over every p in the parameter box, about the moving equilibrium x_e(p): constant term 0 (f vanishes "
+         << "there) + linear 0 (A_C(p) = df/dz(z_e(p);p) M) + second order " << quadratic << " + input " << input
+         << " + state " << state_norm_upper_;
+  } else if (robust_) {
     text << "over every p in the parameter box: sup_p |f(x*,u*;p)| " << f0_norm_upper_
          << " + linear 0 (D = 0: A_C(p) = df/dz(z*;p) M by construction) + second order " << quadratic
          << " + input " << input << " + state " << state_norm_upper_;
@@ -501,7 +516,8 @@ double RemainderProver::PointLowerBound(const Eigen::VectorXd& e) const {
 }
 
 double RemainderProver::WitnessLowerBound(double c, int random_points, unsigned seed) const {
-  if (!(c > 0) || !std::isfinite(c)) return 0.0;
+  // The witnesses evaluate δ about x* at the nominal p; the moving form's δ is about x_e(p).
+  if (!(c > 0) || !std::isfinite(c) || moving()) return 0.0;
   std::vector<Eigen::VectorXd> points;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(R_);
   for (int k = 0; k < n_; ++k) {

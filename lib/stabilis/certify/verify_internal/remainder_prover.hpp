@@ -67,9 +67,15 @@ struct DeltaEnclosure {
 
 // The parameter box of robust mode: f over (x, u, p) and P, one ball per parameter (p in the
 // order of f's variables after x, u).
+//
+// The moving form (certify/moving_equilibrium.hpp): with `shift` (n balls) proven to hold
+// x_e(p) − x* for every p ∈ P, the bounds are about e = x − x_e(p): the box of z over Ω_c is
+// centred on Z_e = (x* + shift, u* − K·shift) instead of z*, and δ has no constant term
+// (f(x_e(p), u* − K(x_e(p) − x*); p) = 0). The witnesses, which are about x*, are then not used.
 struct ParameterBox {
   const ExpressionTree* f = nullptr;  // n outputs over n + m + box.size() variables
   std::vector<Ball> box;
+  std::vector<Ball> shift;            // the moving form only (else empty)
 };
 
 class RemainderProver {
@@ -103,6 +109,9 @@ class RemainderProver {
   double ResidualNormUpper() const { return f0_norm_upper_; }
   bool linear_part_exact() const { return mismatch_zero_; }
   bool robust() const { return robust_; }
+  bool moving() const { return !centre_shift_.empty(); }
+  // The law's command at the centre of the bounds: u*_j, or u*_j − k_jᵀ·shift in the moving form.
+  Ball LawCentre(int j) const { return centre_[static_cast<std::size_t>(n_ + j)]; }
   // The box of z over Ω_c: x* + B_c and u* − K·B_c intersected with the law's reach.
   std::vector<Ball> BoxValues(double c) const;
   // gᵀR⁻¹g enclosed, for n balls g (Ball::Unbounded() when R⁻¹ could not be enclosed).
@@ -122,6 +131,8 @@ class RemainderProver {
   const ExpressionTree& f_;
   int n_ = 0, m_ = 0;
   std::vector<Ball> z_star_;
+  std::vector<Ball> centre_;          // z*, or Z_e in the moving form
+  std::vector<Ball> centre_shift_;    // the moving form's shift (empty: fixed)
   Eigen::MatrixXd K_, R_;
   std::vector<std::vector<Real>> A_C_;
   double r_lo_ = 0;
@@ -131,6 +142,7 @@ class RemainderProver {
   std::vector<Ball> r_inverse_;      // R⁻¹, row-major, enclosed
   bool r_inverse_ok_ = false;
   double f0_norm_upper_ = 0;
+  double constant_upper_ = 0;        // the constant term of the bounds: f0_norm_upper_, 0 in the moving form
   double mismatch_frobenius_ = 0;    // ‖|D|‖_F upper bound
   bool mismatch_zero_ = false;       // D = 0 exactly
   bool robust_ = false;              // bounds over the parameter box

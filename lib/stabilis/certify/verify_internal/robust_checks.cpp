@@ -62,12 +62,14 @@ struct RobustBoxOrder {
 
 // [A B](Q) = ∂f/∂z(z*; p) for every p in the balls `p` (one per uncertain parameter): n rows of
 // n + m ball entries.
-BallMatrix EncloseRobustJacobian(const LoopUnderTest& loop, const std::vector<Ball>& p) {
+// In the moving form, z ranges over the proven box of z_e(p) instead (LoopUnderTest::JacobianCentre).
+BallMatrix EncloseRobustJacobian(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const std::vector<Ball>& p) {
   const std::size_t nz = loop.z_star.size();
   const Ball zero(0.0);
+  const std::vector<Ball> centre = loop.JacobianCentre(K);
   std::vector<Dual<Ball>> z;
   for (std::size_t k = 0; k < nz; ++k) {
-    Dual<Ball> d{loop.z_star[k].ball(), std::vector<Ball>(nz, zero)};
+    Dual<Ball> d{centre[k], std::vector<Ball>(nz, zero)};
     d.grad[k] = Ball(1.0);
     z.push_back(std::move(d));
   }
@@ -243,6 +245,8 @@ BallMatrix LyapunovSlope(const BallMatrix& dA, const Eigen::MatrixXd& R) {
 
 bool ProveByCentredForm(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const ClaimedCertificate& c,
                         const std::vector<Rational>& lo, const std::vector<Rational>& hi) {
+  // Its jets hold z at z*: not for the moving form, whose z_e(p) moves with p.
+  if (loop.moving()) return false;
   const std::size_t q = lo.size();
   std::vector<std::size_t> spans;
   std::vector<Ball> centre, box, half;
@@ -361,6 +365,98 @@ std::string RationalForPeople(const Rational& q) {
 
 }  // namespace
 
+bool CheckMovingEquilibrium(const ClaimedCertificate& c, const Eigen::MatrixXd& K, LoopUnderTest* loop, Checks* checks) {
+  const ClaimedCertificate::Equilibrium& e = *c.equilibrium;
+  const std::vector<std::string> fields = {"certificate.robust.equilibrium", "controller.K", "operating_point.x"};
+  const std::size_t nz = loop->z_star.size(), n = nz - static_cast<std::size_t>(K.rows());
+  const auto fail = [&](const std::string& why) {
+    checks->Add("moving equilibrium", Outcome::kUnproven, why, Stage::kNonlinear, fields);
+    return false;
+  };
+  if (e.lower.size() != n || e.upper.size() != n) return fail("the document's box has the wrong size");
+  // X = x* + [lower, upper], its exact ends enclosed: lo_in ≤ every end below, hi_in ≥ every end above.
+  std::vector<Ball> X;
+  std::vector<double> inner_lo(n), inner_hi(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(e.lower[k] <= e.upper[k]) || !std::isfinite(e.lower[k]) || !std::isfinite(e.upper[k])) {
+      return fail("the document's box is not a finite box");
+    }
+    const Ball lo = loop->z_star[k].ball() + Ball(e.lower[k]), hi = loop->z_star[k].ball() + Ball(e.upper[k]);
+    inner_lo[k] = lo.Upper();  // K(X) must lie above this, strictly
+    inner_hi[k] = hi.Lower();  // and below this
+    X.push_back(Ball::Hull(lo.Lower(), hi.Upper()));
+  }
+  const Ball zero(0.0);
+  // F(x; p) = f(x, u* − K(x − x*); p) over the balls x (with ∂F/∂x as the jets' gradients) and P.
+  const auto evaluate = [&](const std::vector<Ball>& x) {
+    std::vector<Dual<Ball>> z;
+    for (std::size_t k = 0; k < n; ++k) {
+      Dual<Ball> d{x[k], std::vector<Ball>(n, zero)};
+      d.grad[k] = Ball(1.0);
+      z.push_back(std::move(d));
+    }
+    for (Eigen::Index j = 0; j < K.rows(); ++j) {
+      Dual<Ball> u{loop->z_star[n + static_cast<std::size_t>(j)].ball(), std::vector<Ball>(n, zero)};
+      for (std::size_t k = 0; k < n; ++k) {
+        const double gain = K(j, static_cast<Eigen::Index>(k));
+        if (gain == 0) continue;
+        u.value -= Ball(gain) * (x[k] - loop->z_star[k].ball());
+        u.grad[k] = Ball(-gain);
+      }
+      z.push_back(std::move(u));
+    }
+    for (const Ball& p : loop->parameter_box) z.push_back(Dual<Ball>{p, std::vector<Ball>(n, zero)});
+    return loop->f_uncertain.Evaluate(z, Dual<Ball>{zero, std::vector<Ball>(n, zero)});
+  };
+  std::vector<Ball> x_tilde;
+  for (std::size_t k = 0; k < n; ++k) x_tilde.push_back(Ball(X[k].Mid()));
+  const std::vector<Dual<Ball>> at_tilde = evaluate(x_tilde);
+  // Y: the floating-point inverse of the midpoint Jacobian at x̃ (any Y serves the theorem).
+  Eigen::MatrixXd J_mid(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < n; ++k) J_mid(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = at_tilde[i].grad[k].Mid();
+  const Eigen::MatrixXd Y = J_mid.allFinite() ? Eigen::MatrixXd(J_mid.partialPivLu().inverse()) : J_mid;
+  if (!Y.allFinite()) return fail("the closed loop's Jacobian at the box's midpoint is not invertible in floating point");
+  const std::vector<Dual<Ball>> over_box = evaluate(X);
+  bool inside = true;
+  std::size_t failing = 0;
+  double failing_lo = 0, failing_hi = 0;
+  for (std::size_t i = 0; i < n && inside; ++i) {
+    Ball k_i = x_tilde[i];
+    for (std::size_t q = 0; q < n; ++q) k_i -= Ball(Y(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(q))) * at_tilde[q].value;
+    for (std::size_t k = 0; k < n; ++k) {
+      Ball entry(i == k ? 1.0 : 0.0);
+      for (std::size_t q = 0; q < n; ++q) {
+        entry -= Ball(Y(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(q))) * over_box[q].grad[k];
+      }
+      k_i += entry * (X[k] - x_tilde[k]);
+    }
+    inside = k_i.Lower() > inner_lo[i] && k_i.Upper() < inner_hi[i];
+    if (!inside) failing = i, failing_lo = k_i.Lower(), failing_hi = k_i.Upper();
+  }
+  if (!inside) {
+    return fail("Krawczyk's test fails on the document's box: K(X) for state " + std::to_string(failing + 1) + " is [" + Digits6(failing_lo) + ", " + Digits6(failing_hi) +
+                "], not inside X = [" + Digits6(inner_lo[failing]) + ", " + Digits6(inner_hi[failing]) + "]");
+  }
+  // The document's displacement bounds ‖x − x*‖₂ over the box.
+  Ball squares(0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double magnitude = std::max(std::abs(e.lower[k]), std::abs(e.upper[k]));
+    squares += Ball(magnitude) * Ball(magnitude);
+  }
+  const Ball largest = Sqrt(squares);
+  if (!DefinitelyLessEqual(largest, Ball(e.displacement))) {
+    return fail("the document's displacement " + Digits17(e.displacement) + " is below the box's largest |x_e - x*|, " +
+                Digits6(largest.Upper()));
+  }
+  checks->Add("moving equilibrium", Outcome::kProven,
+              "for every p in the parameter box the closed loop has exactly one equilibrium x_e(p) in x* + the "
+              "document's box (Krawczyk's test in ball arithmetic), |x_e(p) - x*| <= " + Digits6(e.displacement),
+              Stage::kNonlinear, fields);
+  for (std::size_t k = 0; k < n; ++k) loop->equilibrium_shift.push_back(Ball::Hull(e.lower[k], e.upper[k]));
+  return true;
+}
+
 bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, const LoopUnderTest& loop,
                        const VerifyOptions& options, Checks* checks, DesignVerification* out) {
   const std::vector<std::string> fields = {"certificate.R", "certificate.psi", "certificate.phi", "controller.K"};
@@ -371,7 +467,8 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
                 ", " + Digits6(loop.parameter_upper[k].ball().Mid()) + "]";
   }
   const std::string statement =
-      "for every p in the box (" + box_text + "): -(A_C(p)^T R + R A_C(p) + psi R) - phi R > 0";
+      "for every p in the box (" + box_text + "): -(A_C(p)^T R + R A_C(p) + psi R) - phi R > 0" +
+      (loop.moving() ? std::string(", A_C(p) at the closed loop's equilibrium x_e(p) (every z_e in its proven box)") : "");
   if (!std::isfinite(c.psi) || !std::isfinite(c.phi) || !c.R.allFinite()) {
     checks->Add("robust linear part", Outcome::kUnproven, statement + ": not attempted, psi, phi and R must be finite",
                 Stage::kLinear, fields);
@@ -405,15 +502,16 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
     ++examined;
     std::vector<Ball> balls;
     for (std::size_t k = 0; k < q; ++k) balls.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
-    const BallMatrix J = EncloseRobustJacobian(loop, balls);
+    const BallMatrix J = EncloseRobustJacobian(loop, K, balls);
     const BallMatrix N = RobustNFromJacobian(J, K, c);
     if (ProveBallMatrixPositive(N).proven() || ProveByCentredForm(loop, K, c, box.lo, box.hi) ||
         ProveByJacobianVertices(J, K, c)) {
       ++proven_boxes;
       continue;
     }
-    // A disproof at the sub-box's vertices that are points of P.
-    const unsigned long vertices = q >= 8 ? kMaxVerticesPerBox : (1ul << q);
+    // A disproof at the sub-box's vertices that are points of P (about z*: not in the moving
+    // form, whose z_e(p) at a vertex is known only as a box).
+    const unsigned long vertices = loop.moving() ? 0ul : q >= 8 ? kMaxVerticesPerBox : (1ul << q);
     for (unsigned long v = 0; v < vertices; ++v) {
       std::vector<Rational> point;
       std::vector<std::string> key;
@@ -429,7 +527,7 @@ bool CheckRobustLinear(const ClaimedCertificate& c, const Eigen::MatrixXd& K, co
       // the claim; the exact test (rational LDLᵀ) is kept for those.
       std::vector<Ball> thin;
       for (const Rational& value : point) thin.emplace_back(value);
-      const BallMatrix N_vertex = RobustNFromJacobian(EncloseRobustJacobian(loop, thin), K, c);
+      const BallMatrix N_vertex = RobustNFromJacobian(EncloseRobustJacobian(loop, K, thin), K, c);
       double scale = 0;
       for (const auto& row : N_vertex)
         for (const Ball& entry : row) scale = std::max(scale, std::abs(entry.Mid()));
