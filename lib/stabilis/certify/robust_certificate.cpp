@@ -22,8 +22,9 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kMaxVertexParameters = 10;
 // The entry-vertex form enumerates 2^N vertices of the N entries of ∂f/∂z that vary.
 constexpr int kMaxVaryingEntries = 10;
-// From this many varying parameters on, the margin's common-R search is shortened.
-constexpr int kManyParameters = 8;
+// From this many varying parameters on (2^6 vertices, more than a program samples), the margin's
+// common-R search is shortened.
+constexpr int kManyParameters = 6;
 
 // ∂f/∂z of the robust model, row-major n × (n + m), and the variables (x, u, p) it is compiled over.
 std::vector<GiNaC::ex> RobustJacobian(const ClosedLoopModel& model) {
@@ -703,9 +704,10 @@ RobustMargin FindRobustMargin(const ClosedLoopModel& model, const Certificate& c
     designer.estimate = false;
     // A search when the linear part fails only: one program per scale, not two.
     designer.common_lyapunov = CertificateOptions::CommonSearch::kWhenLinearFails;
-    // From 8 varying parameters on, each program has 2^8 vertex samples or more to weigh: the
-    // informational margin then takes fewer cutting rounds and bisection steps (it errs low: a
-    // scale it cannot prove is reported as failed, never one it has not proven as held).
+    // From 6 varying parameters on, each failing scale runs every cutting round of programs over
+    // 2k + 32 samples (about 2.4 s on the manipulator): the informational margin then takes fewer
+    // cutting rounds and bisection steps (it errs low: a scale it cannot prove is reported as
+    // failed, never one it has not proven as held).
     const bool many = static_cast<int>(VaryingParameters(full).size()) >= kManyParameters;
     if (many) designer.common_cutting_rounds = std::min(designer.common_cutting_rounds, 2);
     const int common_steps = many ? std::min(options.common_steps, 2) : options.common_steps;

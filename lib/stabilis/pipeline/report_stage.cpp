@@ -269,7 +269,8 @@ void RobustSection(Page* page) {
         "f(x*, u*; p) as a constant disturbance did not hold; so the certificate is about each plant's own equilibrium "
         "x_e(p) under the law, e = x − x_e(p) (the moving form, lib/stabilis/certify/moving_equilibrium.hpp). "
         "Krawczyk's test proves that for every p in the box there is exactly one x_e(p) in a box around x*, with "
-        "‖x_e(p) − x*‖ ≤ {}; the linear part is proven over that box, δ has no constant term, and Ω_c, ε and the "
+        "‖x_e(p) − x*‖ ≤ {}; the linear part is proven over that box (the interval and Jacobian-vertex forms: the "
+        "centred form would need x_e's own derivative in p), δ has no constant term, and Ω_c, ε and the "
         "ultimate box are centred on x_e(p). `stabilis verify` repeats Krawczyk's test in ball arithmetic.\n\n",
         Num(e->displacement));
   } else {
