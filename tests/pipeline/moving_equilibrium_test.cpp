@@ -12,6 +12,7 @@
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/report/design_json.hpp"
+#include "stabilis/report/export.hpp"
 #include "stabilis/model/plant_model.hpp"
 #include "stabilis/sim/closed_loop.hpp"
 #include "stabilis/sim/controller.hpp"
@@ -202,6 +203,13 @@ TEST_F(MovingPendulum, TheVerifierProvesItAndCatchesEachEditOfTheEquilibrium) {
   const certify::verify::DesignVerification u = Verify(understated);
   EXPECT_FALSE(u.report.verified());
   EXPECT_NE(Failing(u).find("displacement"), std::string::npos) << Failing(u);
+}
+
+TEST_F(MovingPendulum, TheExportedHeaderSaysTheRegionIsAboutTheLoopsOwnEquilibrium) {
+  const std::string header = report::ExportDesign({&outcome->artifact, "0", "test"}, report::ExportFormat::kCHeader);
+  EXPECT_NE(header.find("e = x - x_e(p)"), std::string::npos);
+  EXPECT_EQ(header.find("e = x - x_star"), std::string::npos);
+  EXPECT_NE(header.find("|x_e(p) - x_star| <="), std::string::npos);
 }
 
 }  // namespace

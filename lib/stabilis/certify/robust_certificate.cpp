@@ -156,9 +156,11 @@ class LinearPart {
   // False in the moving form when the equilibrium could not be enclosed (every bound is −inf).
   bool enclosed() const { return enclosed_; }
 
-  // λ_min(S′(p), R) at one p.
+  // λ_min(S′(p), R) at one p (+inf, no information, where the moving form's Newton fails).
   double PointValue(const Eigen::VectorXd& p) const {
-    const Eigen::MatrixXd W = ScaledAt(p);
+    const std::vector<double> z = PointFor(p);
+    if (z.empty()) return kInf;
+    const Eigen::MatrixXd W = ScaledAt(z, p);
     if (!W.allFinite()) return -kInf;
     return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(W, Eigen::EigenvaluesOnly).eigenvalues()(0);
   }
@@ -171,7 +173,7 @@ class LinearPart {
   double CentredLower(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
     if (model_.moving_equilibrium) return -kInf;
     const Eigen::VectorXd centre = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
-    const Eigen::MatrixXd W_c = ScaledAt(centre);
+    const Eigen::MatrixXd W_c = ScaledAt(z_star_, centre);
     std::vector<double> in = z_star_;
     for (Eigen::Index q = 0; q < centre.size(); ++q) in.push_back(centre(q));
     const int nz = n_ + m_;
@@ -338,16 +340,18 @@ class LinearPart {
     return true;
   }
 
-  // L⁻¹ S′(p) L⁻ᵀ = −(Ã + Ãᵀ) − ψI at one p (moving form: at Newton's z_e(p)).
-  Eigen::MatrixXd ScaledAt(const Eigen::VectorXd& p) const {
-    const Eigen::MatrixXd A_t = L_t_ * ClosedLoopAt(jacobian_, model_, PointFor(p), p) * L_inv_t_;
+  // L⁻¹ S′(p) L⁻ᵀ = −(Ã + Ãᵀ) − ψI at one p, the Jacobian taken at z (PointFor(p)).
+  Eigen::MatrixXd ScaledAt(const std::vector<double>& z, const Eigen::VectorXd& p) const {
+    const Eigen::MatrixXd A_t = L_t_ * ClosedLoopAt(jacobian_, model_, z, p) * L_inv_t_;
     return -(A_t + A_t.transpose()) - psi_ * Eigen::MatrixXd::Identity(n_, n_);
   }
 
-  // z* or, in the moving form, Newton's z_e(p).
+  // z* or, in the moving form, Newton's z_e(p) (empty when it does not converge).
   std::vector<double> PointFor(const Eigen::VectorXd& p) const {
     if (!model_.moving_equilibrium) return z_star_;
-    const Eigen::VectorXd x_e = equilibrium_->At(p);
+    bool converged = false;
+    const Eigen::VectorXd x_e = equilibrium_->At(p, &converged);
+    if (!converged) return {};
     std::vector<double> z(x_e.data(), x_e.data() + n_);
     const Eigen::VectorXd u = model_.u_star - model_.K * (x_e - model_.x_star);
     z.insert(z.end(), u.data(), u.data() + m_);

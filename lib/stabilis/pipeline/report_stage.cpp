@@ -285,6 +285,7 @@ void RobustSection(Page* page) {
   md += "\n" + report::RobustText(c) + ".\n\n";
   json entry = {{"phi_nominal", DoubleToJson(rr.phi_nominal)}, {"phi_box", DoubleToJson(c.phi)},
                 {"sub_boxes", rr.linear.boxes}};
+  if (const auto& e = rr.equilibrium) entry["equilibrium_displacement"] = DoubleToJson(e->displacement);
   if (const auto& m = rr.margin) {
     entry["margin"] = DoubleToJson(m->margin);
     entry["margin_limited_by"] = m->limited_by;

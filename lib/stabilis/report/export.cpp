@@ -47,6 +47,7 @@ struct CertificateSummary {
   bool present = false, certified = false;
   std::string status, bound, claim;
   double psi = 0, mu = 0, phi = 0, eps = 0, c = 0, radius = 0;
+  double moving_displacement = -1;  // ≥ 0: the moving form (about each plant's own x_e(p))
 };
 
 CertificateSummary Summarize(const DesignArtifact& d) {
@@ -64,6 +65,7 @@ CertificateSummary Summarize(const DesignArtifact& d) {
   s.eps = c.eps;
   s.c = c.region_c;
   s.radius = c.region_radius;
+  if (c.robust && c.robust->equilibrium) s.moving_displacement = c.robust->equilibrium->displacement;
   return s;
 }
 
@@ -96,8 +98,15 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
                     "  psi = {:.6g}, mu = {:.6g}, phi = {:.6g}, level bound eps_c = {:.6g} "
                     "(|e(t)|^2 <= mu exp(-phi t) |e(0)|^2 + eps_c in the region)\n",
                     c.psi, c.mu, c.phi, c.eps);
-    s += line + fmt::format("  region: e' R e <= c = {:.6g} (contains the ball |e| <= {:.6g}), e = x - x_star\n",
-                            c.c, c.radius);
+    if (c.moving_displacement >= 0) {
+      s += line + fmt::format("  region: e' R e <= c = {:.6g} (contains the ball |e| <= {:.6g}), e = x - x_e(p), x_e(p)\n",
+                              c.c, c.radius);
+      s += line + fmt::format("  each plant's own equilibrium under this law, |x_e(p) - x_star| <= {:.6g}\n",
+                              c.moving_displacement);
+    } else {
+      s += line + fmt::format("  region: e' R e <= c = {:.6g} (contains the ball |e| <= {:.6g}), e = x - x_star\n",
+                              c.c, c.radius);
+    }
     s += line + "  bound on the remainder: " + c.bound +
          (c.bound == "interval_proof" ? " (interval arithmetic: a proof)" : " (not a proof)") + "\n";
     if (!c.claim.empty()) s += line + "  claim: " + c.claim + "\n";
