@@ -212,6 +212,25 @@ INSTANTIATE_TEST_SUITE_P(Problems, EveryBundledProblem, ::testing::ValuesIn(Prob
 // Hostile numbers in any numeric field of a certified document (NaN, ±inf, 0, negative, huge,
 // subnormal) give a verdict, never a crash: FLINT aborts on a rational from NaN or a division by
 // zero, so the verifier must test before it converts.
+// The direct decrease proof on a spring chain (n = 6, the Jacobian a function of the three
+// positions): the level the designer's centred branch and bound reaches is proven by the
+// verifier's own centred form over the same components, with no retry at a lower level.
+TEST(DecreaseOnAChain, TheVerifiersCentredFormProvesTheDesignersLevel) {
+  const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/spring_chain_3.yaml", true);
+  const DesignOutcome outcome = ComputeDesign(plant, {});
+  ASSERT_TRUE(outcome.certificate && outcome.certificate->certified);
+  const certify::Certificate& c = *outcome.certificate;
+  ASSERT_TRUE(c.decrease.has_value());
+  // 1.813 (0.14 of the falsification level 12.96); the verifier without the centred form proved
+  // only the retry at 0.7 of it (1.27).
+  EXPECT_GT(c.decrease->region_c, 1.7);
+  EXPECT_EQ(c.decrease->subdivided_in, "q1, q2, q3");
+  const report::DesignArtifact doc =
+      report::DesignArtifactFromText(report::DesignArtifactToJson(outcome.artifact).dump(), "chain.json");
+  const certify::verify::DesignVerification v = certify::verify::VerifyDesign(plant.spec, report::ClaimOf(doc, "chain"));
+  EXPECT_TRUE(v.report.verified());
+}
+
 TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
   const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/problems/fuel_cell_certified.yaml", true);
   const DesignOutcome outcome = ComputeDesign(plant, {});

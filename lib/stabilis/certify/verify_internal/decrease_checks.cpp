@@ -168,6 +168,30 @@ class ReducedCoordinates {
     return JacobianAtValues(loop_, values);
   }
 
+  // The centred form over V (ProveCentredVertices), second order in V's widths where the ball
+  // enclosure and the vertex form are first order: with v the k components and w the others,
+  // J(v, w) = J(v_c, w) + Σ_q (v − v_c)_q ∂J/∂v_q(ξ, w) for each fixed w, the slopes enclosed over
+  // V (and w over its range) by second-order jets of f in every component of z; the balls of
+  // J(v_c, ·) and of the slopes at v_c cover w (they are thin when ∂f/∂z depends on v alone).
+  bool ProveCentred(const StateBox& box, const ClaimedCertificate& at) const {
+    const std::size_t k = used_.size();
+    if (k == 0 || k > kMaxCentredComponents) return false;
+    std::vector<Ball> centre = range_, over = range_, half;
+    for (std::size_t i = 0; i < k; ++i) {
+      const std::size_t a = used_[i];
+      const Ball lo(box.lo[i]), hi(box.hi[i]);
+      centre[a] = loop_.z_star[a].ball() + (lo + hi) * Ball(0.5);
+      over[a] = loop_.z_star[a].ball() + Ball::Union(lo, hi);
+      half.push_back((hi - lo) * Ball(0.5));
+    }
+    BallMatrix J_centre;
+    std::vector<BallMatrix> dA_centre, dA_over;
+    Slopes(centre, &J_centre, &dA_centre);
+    BallMatrix ignored;
+    Slopes(over, &ignored, &dA_over);
+    return ProveCentredVertices(RobustNFromJacobian(J_centre, K_, at), dA_centre, dA_over, half, at.R);
+  }
+
   bool Misses(const StateBox& box) const {
     const Eigen::Index k = static_cast<Eigen::Index>(used_.size()), n = K_.cols();
     Eigen::VectorXd mid(k), half(k);
@@ -200,6 +224,42 @@ class ReducedCoordinates {
   }
 
  private:
+  static constexpr std::size_t kMaxCentredComponents = 10;  // 2^k vertices
+
+  // ∂f/∂z at the ball values z (J, n rows of n + m) and, per subdivided component v_q, the slope
+  // of A_C = J_x − J_u K along it: ∂²f_i/∂z_a∂v_q (a a state) − Σ_j ∂²f_i/∂u_j∂v_q K_ja.
+  void Slopes(const std::vector<Ball>& values, BallMatrix* J, std::vector<BallMatrix>* dA) const {
+    const std::size_t d = values.size(), packed = d * (d + 1) / 2;
+    const std::size_t n = static_cast<std::size_t>(K_.cols());
+    const Ball zero(0.0);
+    std::vector<Taylor2<Ball>> z;
+    for (std::size_t a = 0; a < d; ++a) {
+      Taylor2<Ball> t{values[a], std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
+      t.grad[a] = Ball(1.0);
+      z.push_back(std::move(t));
+    }
+    const Taylor2<Ball> like{zero, std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
+    const std::vector<Taylor2<Ball>> rows = loop_.f.Evaluate(z, like);
+    J->clear();
+    for (const Taylor2<Ball>& row : rows) J->push_back(row.grad);
+    const auto H = [&](std::size_t i, std::size_t a, std::size_t b) -> const Ball& {
+      return rows[i].hess[Taylor2<Ball>::Index(std::min(a, b), std::max(a, b), d)];
+    };
+    dA->assign(used_.size(), BallMatrix(n, std::vector<Ball>(n, zero)));
+    for (std::size_t q = 0; q < used_.size(); ++q) {
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t a = 0; a < n; ++a) {
+          Ball entry = H(i, a, used_[q]);
+          for (Eigen::Index j = 0; j < K_.rows(); ++j) {
+            const double gain = K_(j, static_cast<Eigen::Index>(a));
+            if (gain != 0) entry -= H(i, n + static_cast<std::size_t>(j), used_[q]) * Ball(gain);
+          }
+          (*dA)[q][i][a] = std::move(entry);
+        }
+      }
+    }
+  }
+
   const LoopUnderTest& loop_;
   const Eigen::MatrixXd& K_;
   const RemainderProver& prover_;
@@ -314,7 +374,8 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     const BallMatrix J = reduce ? reduced.Jacobian(box) : JacobianOverStates(loop, K, box);
     for (const auto& row : J)
       for (const Ball& entry : row) bounded = bounded && entry.IsFinite();
-    if (ProveBallMatrixPositive(RobustNFromJacobian(J, K, at)).proven() || ProveByJacobianVertices(J, K, at)) {
+    if (ProveBallMatrixPositive(RobustNFromJacobian(J, K, at)).proven() || ProveByJacobianVertices(J, K, at) ||
+        (reduce && reduced.ProveCentred(box, at))) {
       ++proven;
       continue;
     }

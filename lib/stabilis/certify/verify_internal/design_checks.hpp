@@ -140,6 +140,18 @@ BallMatrix RobustNFromJacobian(const BallMatrix& J, const Eigen::MatrixXd& K, co
 // N ≻ 0 for every J in the box of J's ball entries, by Rump's criterion at each vertex of the
 // entries that vary (at most 10 of them; false otherwise, or when a vertex is not proven).
 bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, const ClaimedCertificate& c);
+// −(dAᵀR + R dA) in ball arithmetic: the slope of N = −(A_CᵀR + RA_C + sR) along a direction in
+// which A_C moves by dA.
+BallMatrix LyapunovSlope(const BallMatrix& dA, const Eigen::MatrixXd& R);
+// The centred (mean-value) form's vertex test over a box of q directions t (|t_k| ≤ half[k]):
+// with N(t) = N_centre + Σ_k t_k ∫₀¹ D_k(s t) ds and every slope's A_C-part in dA_box[k] over the
+// box (dA_centre[k] at its centre, both n × n balls), N(t) ≻ 0 on the whole box when
+// N_centre + Σ_k t_k LyapunovSlope(dA_centre[k]) − E·I passes Rump's criterion at each of the 2^q
+// vertices, E = Σ_k half[k] ‖|Δ_k|ᵀ|R| + |R||Δ_k|‖_F and |Δ_k| ≤ |dA_box[k] − dA_centre[k]|.
+// Ball entries of N_centre or of the slopes (a spread that does not move with t) are covered as
+// balls. False when an enclosure is unbounded, q = 0 or q > 16, or a vertex is not proven.
+bool ProveCentredVertices(const BallMatrix& N_centre, const std::vector<BallMatrix>& dA_centre,
+                          const std::vector<BallMatrix>& dA_box, const std::vector<Ball>& half, const Eigen::MatrixXd& R);
 
 // --- the direct decrease proof (decrease_checks.cpp) --------------------------------------------
 // @pre c.decrease, the linear part verified (λ bounds of R proven). Proves claim (D) of

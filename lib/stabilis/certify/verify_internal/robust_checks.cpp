@@ -168,6 +168,66 @@ bool ProveByJacobianVertices(const BallMatrix& J, const Eigen::MatrixXd& K, cons
   return true;
 }
 
+// −(dAᵀR + R dA) in ball arithmetic (design_checks.hpp).
+BallMatrix LyapunovSlope(const BallMatrix& dA, const Eigen::MatrixXd& R) {
+  const std::size_t n = dA.size();
+  BallMatrix D(n, std::vector<Ball>(n, Ball(0.0)));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      Ball s(0.0);
+      for (std::size_t r = 0; r < n; ++r) {
+        s += dA[r][i] * Ball(R(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j)));
+        s += Ball(R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(r))) * dA[r][j];
+      }
+      D[i][j] = -s;
+    }
+  }
+  return D;
+}
+
+bool ProveCentredVertices(const BallMatrix& N_centre, const std::vector<BallMatrix>& dA_centre,
+                          const std::vector<BallMatrix>& dA_box, const std::vector<Ball>& half, const Eigen::MatrixXd& R) {
+  const std::size_t n = N_centre.size(), q = dA_centre.size();
+  if (q == 0 || q > 16 || dA_box.size() != q || half.size() != q) return false;
+  std::vector<BallMatrix> D;
+  Ball spread(0.0);  // E, rounded up by the ball operations
+  for (std::size_t k = 0; k < q; ++k) {
+    D.push_back(LyapunovSlope(dA_centre[k], R));
+    // |Δ_k| ≤ |dA(Q) − dA(centre)|ᵀ|R| + |R||dA(Q) − dA(centre)| entrywise; its Frobenius norm.
+    BallMatrix deviation(n, std::vector<Ball>(n, Ball(0.0)));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t a = 0; a < n; ++a) deviation[i][a] = Ball((dA_box[k][i][a] - dA_centre[k][i][a]).MagnitudeUpper());
+    Ball frobenius_squared(0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        Ball s(0.0);
+        for (std::size_t r = 0; r < n; ++r) {
+          s += deviation[r][i] * Ball(std::abs(R(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j))));
+          s += Ball(std::abs(R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(r)))) * deviation[r][j];
+        }
+        const double magnitude = s.MagnitudeUpper();
+        if (!std::isfinite(magnitude)) return false;
+        frobenius_squared += Ball(magnitude) * Ball(magnitude);
+      }
+    }
+    spread += Sqrt(Ball(frobenius_squared.Upper())) * half[k];
+  }
+  const double shift = spread.Upper();
+  if (!std::isfinite(shift)) return false;
+  BallMatrix base = N_centre;
+  for (std::size_t i = 0; i < n; ++i) base[i][i] -= Ball(shift);
+  for (unsigned long v = 0; v < (1ul << q); ++v) {
+    BallMatrix N = base;
+    for (std::size_t k = 0; k < q; ++k) {
+      const Ball t = (v >> k) & 1ul ? half[k] : -half[k];
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < n; ++j) N[i][j] += t * D[k][i][j];
+    }
+    if (!ProveBallMatrixPositive(N).proven()) return false;
+  }
+  return true;
+}
+
 namespace {
 
 // The centred (mean-value) form of N over the sub-box Q = [lo, hi], p_c its exact midpoint,
@@ -226,23 +286,6 @@ ClosedLoopJets ClosedLoopSlopes(const LoopUnderTest& loop, const Eigen::MatrixXd
   return out;
 }
 
-// −(dAᵀR + R dA) in ball arithmetic.
-BallMatrix LyapunovSlope(const BallMatrix& dA, const Eigen::MatrixXd& R) {
-  const std::size_t n = dA.size();
-  BallMatrix D(n, std::vector<Ball>(n, Ball(0.0)));
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) {
-      Ball s(0.0);
-      for (std::size_t r = 0; r < n; ++r) {
-        s += dA[r][i] * Ball(R(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j)));
-        s += Ball(R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(r))) * dA[r][j];
-      }
-      D[i][j] = -s;
-    }
-  }
-  return D;
-}
-
 bool ProveByCentredForm(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const ClaimedCertificate& c,
                         const std::vector<Rational>& lo, const std::vector<Rational>& hi) {
   // Its jets hold z at z*: not for the moving form, whose z_e(p) moves with p.
@@ -258,46 +301,15 @@ bool ProveByCentredForm(const LoopUnderTest& loop, const Eigen::MatrixXd& K, con
   }
   if (spans.empty() || spans.size() > kMaxCentredParameters) return false;
   const ClosedLoopJets centre_jets = ClosedLoopSlopes(loop, K, centre);
-  const std::vector<BallMatrix>& at_centre = centre_jets.slopes;
   const std::vector<BallMatrix> over_box = ClosedLoopSlopes(loop, K, box).slopes;
-  const std::size_t n = static_cast<std::size_t>(c.R.rows());
-  std::vector<BallMatrix> D;
-  Ball spread(0.0);  // E, rounded up by the ball operations
+  std::vector<BallMatrix> at_centre_spans, over_box_spans;
+  std::vector<Ball> half_spans;
   for (std::size_t k : spans) {
-    D.push_back(LyapunovSlope(at_centre[k], c.R));
-    // |Δ_k| ≤ |dA(Q) − dA(p_c)|ᵀ|R| + |R||dA(Q) − dA(p_c)| entrywise; its Frobenius norm.
-    BallMatrix deviation(n, std::vector<Ball>(n, Ball(0.0)));
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t a = 0; a < n; ++a) deviation[i][a] = Ball((over_box[k][i][a] - at_centre[k][i][a]).MagnitudeUpper());
-    Ball frobenius_squared(0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = 0; j < n; ++j) {
-        Ball s(0.0);
-        for (std::size_t r = 0; r < n; ++r) {
-          s += deviation[r][i] * Ball(std::abs(c.R(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(j))));
-          s += Ball(std::abs(c.R(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(r)))) * deviation[r][j];
-        }
-        const double magnitude = s.MagnitudeUpper();
-        if (!std::isfinite(magnitude)) return false;
-        frobenius_squared += Ball(magnitude) * Ball(magnitude);
-      }
-    }
-    spread += Sqrt(Ball(frobenius_squared.Upper())) * half[k];
+    at_centre_spans.push_back(centre_jets.slopes[k]);
+    over_box_spans.push_back(over_box[k]);
+    half_spans.push_back(half[k]);
   }
-  const double shift = spread.Upper();
-  if (!std::isfinite(shift)) return false;
-  BallMatrix base = RobustNFromJacobian(centre_jets.J, K, c);
-  for (std::size_t i = 0; i < n; ++i) base[i][i] -= Ball(shift);
-  for (unsigned long v = 0; v < (1ul << spans.size()); ++v) {
-    BallMatrix N = base;
-    for (std::size_t s = 0; s < spans.size(); ++s) {
-      const Ball t = (v >> s) & 1ul ? half[spans[s]] : -half[spans[s]];
-      for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t j = 0; j < n; ++j) N[i][j] += t * D[s][i][j];
-    }
-    if (!ProveBallMatrixPositive(N).proven()) return false;
-  }
-  return true;
+  return ProveCentredVertices(RobustNFromJacobian(centre_jets.J, K, c), at_centre_spans, over_box_spans, half_spans, c.R);
 }
 
 // The smallest eigenvalue of N's midpoint (floating point: an ordering, never a proof).
