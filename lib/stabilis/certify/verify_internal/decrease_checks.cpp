@@ -229,17 +229,10 @@ class ReducedCoordinates {
   // ∂f/∂z at the ball values z (J, n rows of n + m) and, per subdivided component v_q, the slope
   // of A_C = J_x − J_u K along it: ∂²f_i/∂z_a∂v_q (a a state) − Σ_j ∂²f_i/∂u_j∂v_q K_ja.
   void Slopes(const std::vector<Ball>& values, BallMatrix* J, std::vector<BallMatrix>* dA) const {
-    const std::size_t d = values.size(), packed = d * (d + 1) / 2;
+    const std::size_t d = values.size();
     const std::size_t n = static_cast<std::size_t>(K_.cols());
     const Ball zero(0.0);
-    std::vector<Taylor2<Ball>> z;
-    for (std::size_t a = 0; a < d; ++a) {
-      Taylor2<Ball> t{values[a], std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
-      t.grad[a] = Ball(1.0);
-      z.push_back(std::move(t));
-    }
-    const Taylor2<Ball> like{zero, std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
-    const std::vector<Taylor2<Ball>> rows = loop_.f.Evaluate(z, like);
+    const std::vector<Taylor2<Ball>> rows = JetsInEveryComponent(loop_.f, values);
     J->clear();
     for (const Taylor2<Ball>& row : rows) J->push_back(row.grad);
     const auto H = [&](std::size_t i, std::size_t a, std::size_t b) -> const Ball& {

@@ -16,6 +16,7 @@
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/certify/verify_internal/ball.hpp"
 #include "stabilis/certify/verify_internal/expression_tree.hpp"
+#include "stabilis/certify/verify_internal/jets.hpp"
 #include "stabilis/certify/verify_internal/real.hpp"
 #include "stabilis/certify/verify_internal/remainder_prover.hpp"
 #include "stabilis/design/controller_spec.hpp"
@@ -88,6 +89,10 @@ struct LoopUnderTest {
 // one when A, B are not rational.
 LoopUnderTest MakeLoop(const model::PlantSpec& spec, const Eigen::VectorXd& x_star, const Eigen::VectorXd& u_star,
                        const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_C_stored);
+// f's second-order jets in every component of z at the ball values z (n + m of them): each
+// output's value, ∂f/∂z and every ∂²f/∂z_a∂z_b (Taylor2's packed order), for every z in the balls.
+std::vector<Taylor2<Ball>> JetsInEveryComponent(const ExpressionTree& f, const std::vector<Ball>& values);
+
 // The remainder prover of the continuous certificate for `loop`: nominal, or over P in robust
 // mode (then with the verifier's A_C(p0) for the witnesses, remainder_prover.hpp).
 // @pre loop outlives the prover (it holds loop's trees by reference).

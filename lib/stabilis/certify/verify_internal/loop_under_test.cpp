@@ -103,6 +103,18 @@ RemainderProver MakeRemainderProver(const LoopUnderTest& loop, const Eigen::Matr
                          ParameterBox{&loop.f_uncertain, loop.parameter_box, loop.equilibrium_shift});
 }
 
+std::vector<Taylor2<Ball>> JetsInEveryComponent(const ExpressionTree& f, const std::vector<Ball>& values) {
+  const std::size_t d = values.size(), packed = d * (d + 1) / 2;
+  const Ball zero(0.0);
+  std::vector<Taylor2<Ball>> z;
+  for (std::size_t a = 0; a < d; ++a) {
+    Taylor2<Ball> t{values[a], std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)};
+    t.grad[a] = Ball(1.0);
+    z.push_back(std::move(t));
+  }
+  return f.Evaluate(z, Taylor2<Ball>{zero, std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)});
+}
+
 std::vector<Ball> LoopUnderTest::JacobianCentre(const Eigen::MatrixXd& K) const {
   std::vector<Ball> z;
   for (const Real& v : z_star) z.push_back(v.ball());

@@ -131,17 +131,9 @@ class HoldProver {
       return out;
     }
     out.enclosure_holds = true;
-    const std::size_t nz = static_cast<std::size_t>(n_ + m_), packed = nz * (nz + 1) / 2;
+    const std::size_t nz = static_cast<std::size_t>(n_ + m_);
     const std::vector<Ball> box = Box(c, r);
-    const Ball zero(0.0);
-    std::vector<Taylor2<Ball>> z;
-    for (std::size_t a = 0; a < nz; ++a) {
-      Taylor2<Ball> t{box[a], std::vector<Ball>(nz, zero), std::vector<Ball>(packed, zero)};
-      t.grad[a] = Ball(1.0);
-      z.push_back(std::move(t));
-    }
-    const Taylor2<Ball> like{zero, std::vector<Ball>(nz, zero), std::vector<Ball>(packed, zero)};
-    const std::vector<Taylor2<Ball>> jets = loop_.f.Evaluate(z, like);
+    const std::vector<Taylor2<Ball>> jets = JetsInEveryComponent(loop_.f, box);
     const std::vector<double> h = prover_.BoxHalfWidths(c);
     std::vector<Ball> w;
     for (int k = 0; k < n_; ++k) w.emplace_back(Up(h[static_cast<std::size_t>(k)] + r[static_cast<std::size_t>(k)]));
