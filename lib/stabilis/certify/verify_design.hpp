@@ -30,6 +30,12 @@
 //                construction but carries the offset f(z*; p) (z* is an equilibrium at the
 //                nominal p only). The region and the chain use that δ̄(c) as below. The sampled
 //                certificate is nominal: with ranges it is NOT PROVEN ("parameter ranges").
+//                The moving form (certificate.robust.equilibrium, certify/moving_equilibrium.hpp)
+//                is about e = x − x_e(p) instead: Krawczyk's test in ball arithmetic first proves
+//                that for every p ∈ P the loop has one equilibrium x_e(p) in x* + the stored box,
+//                and that the stored displacement bounds ‖x_e − x*‖; (L) is then proven with
+//                [A B] over the box of z_e(p) (no centred form and no vertex disproof: z_e(p) is
+//                known only as a box), and (N) about z_e(p), over that box, without the offset.
 //  nonlinear     δ̄ ≥ sup ‖δ‖ over Ω_c = {eᵀRe ≤ c} with the spec's disturbances, by the
 //                verifier's own enclosure (verify_internal/remainder_prover.hpp, Arb balls);
 //                ‖f(x*, u*)‖ ≤ δ̄ (a non-equilibrium must be covered); u* − Ke within the
