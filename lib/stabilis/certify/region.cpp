@@ -287,7 +287,9 @@ std::vector<Interval> RemainderBounder::ZBox(double c) const {
   std::vector<Interval> z_box(static_cast<std::size_t>(n_ + m_), Interval(0.0));
   // The moving form's centre z_e(p) = (x* + ξ, u* − Kξ) with ξ ∈ shift_.
   std::vector<Interval> x_centre, u_centre;
-  for (int k = 0; k < n_; ++k) x_centre.push_back(Interval(model_.x_star(k)) + (shift_.empty() ? Interval(0.0) : shift_[k]));
+  for (int k = 0; k < n_; ++k) {
+    x_centre.push_back(shift_.empty() ? Interval(model_.x_star(k)) : Interval(model_.x_star(k)) + shift_[k]);
+  }
   for (int j = 0; j < m_; ++j) {
     Interval uj(model_.u_star(j));
     for (int k = 0; k < n_ && !shift_.empty(); ++k)
