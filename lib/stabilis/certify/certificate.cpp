@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "stabilis/certify/common_lyapunov.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 
@@ -598,18 +599,8 @@ Certificate CertifyFrom(const ClosedLoopModel& model, const CertificateOptions& 
     if (robust_linear) {
       c.robust = RobustRecord{model.parameters, c.phi, *robust_linear, bounder.ResidualNormUpper(),
                               linear_seconds, common, std::nullopt, std::nullopt};
-      if (const std::vector<Interval>& shift = bounder.EquilibriumShift(); !shift.empty()) {
-        MovingEquilibriumRecord& e = c.robust->equilibrium.emplace();
-        const auto n = static_cast<Eigen::Index>(shift.size());
-        e.lower.resize(n);
-        e.upper.resize(n);
-        Interval sum(0.0);
-        for (Eigen::Index k = 0; k < n; ++k) {
-          e.lower(k) = shift[static_cast<std::size_t>(k)].lower();
-          e.upper(k) = shift[static_cast<std::size_t>(k)].upper();
-          sum = sum + boost::numeric::square(Interval(Magnitude(shift[static_cast<std::size_t>(k)])));
-        }
-        e.displacement = boost::numeric::sqrt(sum).upper();
+      if (const EquilibriumEnclosure* e = bounder.Equilibrium()) {
+        c.robust->equilibrium = MovingEquilibriumRecord{e->lower, e->upper, e->displacement};
       }
       const double phi_robust = robust_linear->phi_lower * (1 - std::max(margin, 1e-6));
       if (!robust_linear->bounded || !(phi_robust > 0)) {

@@ -106,16 +106,9 @@ double UpperTwoNorm(const std::vector<Interval>& v) {
 
 }  // namespace
 
-LoopEquilibrium::LoopEquilibrium(const ClosedLoopModel& model) : model_(&model) {
+LoopEquilibrium::LoopEquilibrium(const ClosedLoopModel& model) : model_(model) {
   if (!model.robust()) throw PreconditionError("LoopEquilibrium: a robust model is needed");
-  programs_ = std::make_unique<Programs>(model);
-}
-LoopEquilibrium::~LoopEquilibrium() = default;
-LoopEquilibrium::LoopEquilibrium(LoopEquilibrium&&) noexcept = default;
-LoopEquilibrium& LoopEquilibrium::operator=(LoopEquilibrium&&) noexcept = default;
-
-Eigen::VectorXd EquilibriumAt(const ClosedLoopModel& model, const Eigen::VectorXd& p, bool* converged) {
-  return LoopEquilibrium(model).At(p, converged);
+  programs_ = std::make_shared<const Programs>(model);
 }
 
 EquilibriumEnclosure EncloseEquilibrium(const ClosedLoopModel& model, const ParameterBox& box) {
@@ -123,26 +116,59 @@ EquilibriumEnclosure EncloseEquilibrium(const ClosedLoopModel& model, const Para
 }
 
 Eigen::VectorXd LoopEquilibrium::At(const Eigen::VectorXd& p, bool* converged) const {
-  if (p.size() != model_->parameters.size()) throw PreconditionError("LoopEquilibrium::At: a point of the wrong size");
-  return NewtonAt(*model_, *programs_, p, converged);
+  if (p.size() != model_.parameters.size()) throw PreconditionError("LoopEquilibrium::At: a point of the wrong size");
+  return NewtonAt(model_, *programs_, p, converged);
+}
+
+std::vector<double> LoopEquilibrium::PointAt(const Eigen::VectorXd& p) const {
+  bool converged = false;
+  const Eigen::VectorXd x = At(p, &converged);
+  if (!converged) return {};
+  const Eigen::VectorXd u = model_.u_star - model_.K * (x - model_.x_star);
+  std::vector<double> z(x.data(), x.data() + x.size());
+  z.insert(z.end(), u.data(), u.data() + u.size());
+  return z;
+}
+
+std::vector<Interval> LoopEquilibrium::ZBox(const EquilibriumEnclosure& enclosure) const {
+  const int n = programs_->n, m = programs_->m;
+  if (!enclosure.enclosed || enclosure.lower.size() != n) throw PreconditionError("LoopEquilibrium::ZBox: no enclosure");
+  std::vector<Interval> z;
+  for (int k = 0; k < n; ++k) z.push_back(Interval(model_.x_star(k)) + Interval(enclosure.lower(k), enclosure.upper(k)));
+  for (int j = 0; j < m; ++j) {
+    Interval u(model_.u_star(j));
+    for (int k = 0; k < n; ++k)
+      if (model_.K(j, k) != 0) u = u - Interval(model_.K(j, k)) * Interval(enclosure.lower(k), enclosure.upper(k));
+    z.push_back(u);
+  }
+  return z;
+}
+
+double LoopEquilibrium::Offset(const ParameterBox& box) const {
+  if (box.size() != model_.parameters.size()) {
+    throw PreconditionError("LoopEquilibrium::Offset: a box over the model's parameters is needed");
+  }
+  const int n = programs_->n;
+  std::vector<Interval> P, x_star;
+  for (int k = 0; k < box.size(); ++k) P.push_back(Interval(box.lower(k), box.upper(k)));
+  for (int k = 0; k < n; ++k) x_star.push_back(Interval(model_.x_star(k)));
+  std::vector<Interval> f(static_cast<std::size_t>(n), Interval(0.0));
+  programs_->f.Evaluate(std::span<const Interval>(LoopInputs(model_, x_star, P)), std::span<Interval>(f));
+  return UpperTwoNorm(f);
 }
 
 EquilibriumEnclosure LoopEquilibrium::Enclose(const ParameterBox& box) const {
-  if (box.size() != model_->parameters.size()) {
+  if (box.size() != model_.parameters.size()) {
     throw PreconditionError("LoopEquilibrium::Enclose: a box over the model's parameters is needed");
   }
-  const ClosedLoopModel& model = *model_;
+  const ClosedLoopModel& model = model_;
   const LoopPrograms& programs = *programs_;
   const int n = programs.n, m = programs.m;
   EquilibriumEnclosure out;
   out.displacement = std::numeric_limits<double>::infinity();
   std::vector<Interval> P;
   for (int k = 0; k < box.size(); ++k) P.push_back(Interval(box.lower(k), box.upper(k)));
-  std::vector<Interval> x_star;
-  for (int k = 0; k < n; ++k) x_star.push_back(Interval(model.x_star(k)));
-  std::vector<Interval> f(static_cast<std::size_t>(n), Interval(0.0));
-  programs.f.Evaluate(std::span<const Interval>(LoopInputs(model, x_star, P)), std::span<Interval>(f));
-  out.offset = UpperTwoNorm(f);
+  out.offset = Offset(box);
 
   bool converged = false;
   const Eigen::VectorXd centre = 0.5 * (box.lower + box.upper);

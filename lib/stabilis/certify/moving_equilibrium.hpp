@@ -43,31 +43,36 @@ struct EquilibriumEnclosure {
 };
 
 // F and its Jacobian compiled once for one loop (model, K, x*, u*), for many boxes and points.
+// Holds its own copy of the model, so it may outlive and be copied apart from the caller's.
 class LoopEquilibrium {
  public:
   // @pre model.robust(). @throws PreconditionError otherwise.
   explicit LoopEquilibrium(const ClosedLoopModel& model);
-  ~LoopEquilibrium();
-  LoopEquilibrium(LoopEquilibrium&&) noexcept;
-  LoopEquilibrium& operator=(LoopEquilibrium&&) noexcept;
 
   // The enclosure of x_e(p) over `box` (the model's parameters). @throws PreconditionError for a
   // box of another size.
   EquilibriumEnclosure Enclose(const ParameterBox& box) const;
+  // ≥ sup ‖f(x*, u*; p)‖₂ over `box`: 0 exactly when x* is an equilibrium of every plant there
+  // (then x_e(p) = x* and there is nothing for the moving form to do).
+  double Offset(const ParameterBox& box) const;
   // x_e(p) by Newton's method from x* in floating point (not a proof; for point values, the
   // robust study's starting points and the branch and bound's upper bounds). *converged (may be
   // null) says whether ‖F‖ fell to a few ulps of the data within 50 steps.
   Eigen::VectorXd At(const Eigen::VectorXd& p, bool* converged = nullptr) const;
+  // z_e(p) = (x_e(p), u* − K(x_e(p) − x*)) from At; empty when Newton's method did not converge.
+  std::vector<double> PointAt(const Eigen::VectorXd& p) const;
+  // The box of z_e(p) for an enclosure (n + m intervals): (x* + [ξ], u* − K[ξ]).
+  // @pre enclosure.enclosed.
+  std::vector<Interval> ZBox(const EquilibriumEnclosure& enclosure) const;
 
   struct Programs;  // compiled F and ∂f/∂z (moving_equilibrium.cpp)
 
  private:
-  const ClosedLoopModel* model_;
-  std::unique_ptr<Programs> programs_;
+  ClosedLoopModel model_;
+  std::shared_ptr<const Programs> programs_;
 };
 
-// One-off forms of the above. @pre model.robust(), `box`/`p` of its parameters' size.
+// LoopEquilibrium(model).Enclose(box), once. @pre model.robust(), `box` of its parameters' size.
 EquilibriumEnclosure EncloseEquilibrium(const ClosedLoopModel& model, const ParameterBox& box);
-Eigen::VectorXd EquilibriumAt(const ClosedLoopModel& model, const Eigen::VectorXd& p, bool* converged = nullptr);
 
 }  // namespace stabilis::certify

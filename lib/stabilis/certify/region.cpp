@@ -156,8 +156,11 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   f_box_program_ = ExpressionProgram::Compile(f_box, zp);
   hessian_program_ = ExpressionProgram::Compile(hessian, zp);
   input_jacobian_program_ = ExpressionProgram::Compile(input_jacobian, zp);
+  for (int k = 0; k < n_; ++k) centre_.push_back(Interval(model.x_star(k)));
+  for (int j = 0; j < m_; ++j) centre_.push_back(Interval(model.u_star(j)));
   if (model.robust()) {
     for (Eigen::Index k = 0; k < model.parameters.nominal.size(); ++k) p_nominal_.push_back(model.parameters.nominal(k));
+    if (model.moving_equilibrium) loop_equilibrium_ = std::make_shared<const LoopEquilibrium>(model);
     SetParameterBox(model.parameters);  // sets f0_norm_ over the box
   }
 
@@ -204,16 +207,18 @@ void RemainderBounder::SetParameterBox(const ParameterBox& box) {
   std::vector<double> f0_mag(n_);
   for (int i = 0; i < n_; ++i) f0_mag[i] = Magnitude(f0[i]);
   offset_norm_ = f0_norm_ = UpperNorm(f0_mag);
-  shift_.clear();
+  equilibrium_.reset();
   moving_failure_.clear();
-  if (model_.moving_equilibrium) {
-    // About x_e(p), where F(x_e(p); p) = 0: no constant term, every box shifted by X_e − x*.
-    const EquilibriumEnclosure equilibrium = EncloseEquilibrium(model_, box);
-    if (equilibrium.enclosed) {
-      for (int k = 0; k < n_; ++k) shift_.push_back(Interval(equilibrium.lower(k), equilibrium.upper(k)));
+  centre_ = z_point;
+  if (loop_equilibrium_) {
+    // About x_e(p), where F(x_e(p); p) = 0: no constant term, every box centred on Z_e.
+    auto equilibrium = std::make_shared<const EquilibriumEnclosure>(loop_equilibrium_->Enclose(box));
+    if (equilibrium->enclosed) {
+      centre_ = loop_equilibrium_->ZBox(*equilibrium);
+      equilibrium_ = std::move(equilibrium);
       f0_norm_ = 0.0;
     } else {
-      moving_failure_ = equilibrium.detail;
+      moving_failure_ = equilibrium->detail;
       f0_norm_ = kUnbounded;
     }
   }
@@ -239,13 +244,11 @@ double RemainderBounder::InputBoundLevel(double margin) const {
   const double slack = margin + 10 * n_ * std::numeric_limits<double>::epsilon() * kappa;
   for (int j = 0; j < m_; ++j) {
     // The moving form's law is u* − Kξ − K e, ξ = x_e(p) − x*: the command's centre moves by −Kξ.
-    Interval centre(model_.u_star(j));
-    for (int k = 0; k < n_ && !shift_.empty(); ++k)
-      if (model_.K(j, k) != 0) centre = centre - Interval(model_.K(j, k)) * shift_[k];
+    const Interval& centre = centre_[static_cast<std::size_t>(n_ + j)];
     const double room =
-        shift_.empty() ? std::min(model_.u_max(j) - model_.u_star(j), model_.u_star(j) - model_.u_min(j))
-                       : std::min(OutwardRounding::Down(model_.u_max(j) - centre.upper()),
-                                  OutwardRounding::Down(centre.lower() - model_.u_min(j)));
+        !equilibrium_ ? std::min(model_.u_max(j) - model_.u_star(j), model_.u_star(j) - model_.u_min(j))
+                      : std::min(OutwardRounding::Down(model_.u_max(j) - centre.upper()),
+                                 OutwardRounding::Down(centre.lower() - model_.u_min(j)));
     if (!std::isfinite(room)) continue;
     if (!(room > 0)) return 0.0;
     const Eigen::RowVectorXd k = model_.K.row(j);
@@ -285,26 +288,17 @@ Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {
 std::vector<Interval> RemainderBounder::ZBox(double c) const {
   const Eigen::VectorXd w = BoxHalfWidths(c);
   std::vector<Interval> z_box(static_cast<std::size_t>(n_ + m_), Interval(0.0));
-  // The moving form's centre z_e(p) = (x* + ξ, u* − Kξ) with ξ ∈ shift_.
-  std::vector<Interval> x_centre, u_centre;
-  for (int k = 0; k < n_; ++k) {
-    x_centre.push_back(shift_.empty() ? Interval(model_.x_star(k)) : Interval(model_.x_star(k)) + shift_[k]);
-  }
-  for (int j = 0; j < m_; ++j) {
-    Interval uj(model_.u_star(j));
-    for (int k = 0; k < n_ && !shift_.empty(); ++k)
-      if (model_.K(j, k) != 0) uj = uj - Interval(model_.K(j, k)) * shift_[k];
-    u_centre.push_back(uj);
-  }
-  for (int k = 0; k < n_; ++k) z_box[k] = x_centre[k] + Interval(-w(k), w(k));
+  // Centred on z* (points), or on the moving form's Z_e = (x* + ξ, u* − Kξ).
+  for (int k = 0; k < n_; ++k) z_box[k] = centre_[k] + Interval(-w(k), w(k));
   // u = u* − K e over Ω_c: the box's image Σ_k |K_jk| w_k, intersected with the law's reach
   // √(c k_jᵀR⁻¹k_j) (the exact range of k_jᵀe over the ellipsoid; much smaller when K mixes states
   // of different scales).
   const Eigen::VectorXd reach = GainReach(c);
   for (int j = 0; j < m_; ++j) {
-    Interval uj = u_centre[j];
+    const Interval& centre = centre_[static_cast<std::size_t>(n_ + j)];
+    Interval uj = centre;
     for (int k = 0; k < n_; ++k) uj = uj - Interval(model_.K(j, k)) * Interval(-w(k), w(k));
-    const Interval law = u_centre[j] + Interval(-reach(j), reach(j));
+    const Interval law = centre + Interval(-reach(j), reach(j));
     z_box[n_ + j] = boost::numeric::overlap(uj, law) ? boost::numeric::intersect(uj, law) : uj;
   }
   return z_box;
@@ -468,7 +462,7 @@ DeltaBound RemainderBounder::Prove(double c) const {
   result.value = total.upper();
   result.bounded = std::isfinite(result.value);
   std::ostringstream text;
-  if (model_.robust() && !shift_.empty()) {
+  if (equilibrium_) {
     text << "about the moving equilibrium x_e(p) (F(x_e(p); p) = 0) + linear mismatch 0 (against A_C(p) at x_e(p))";
   } else if (model_.robust()) {
     text << "|f(x*,u*;p)| over the parameter box " << f0_norm_ << " + linear mismatch 0 (against A_C(p))";

@@ -61,6 +61,9 @@
 
 namespace stabilis::certify {
 
+class LoopEquilibrium;          // moving_equilibrium.hpp
+struct EquilibriumEnclosure;
+
 // The uncertain parameters of a robust certificate (issue 23; the spec's `range` / `tolerance`):
 // p ∈ [lower, upper] componentwise, about the nominal values the design is made at. Empty for a
 // nominal model.
@@ -170,9 +173,9 @@ class RemainderBounder {
   // ‖f(x*, u*)‖ (interval upper bound; robust form: its sup over the box, also in the moving form,
   // where δ̄ does not carry it).
   double ResidualNormUpper() const { return offset_norm_; }
-  // The moving form's enclosure of x_e(p) − x* over the box (empty otherwise, or when Krawczyk's
-  // test failed; then every bound is unbounded).
-  const std::vector<Interval>& EquilibriumShift() const { return shift_; }
+  // The moving form's enclosure of x_e(p) over the box (moving_equilibrium.hpp); null otherwise,
+  // or when Krawczyk's test failed (then every bound is unbounded).
+  const EquilibriumEnclosure* Equilibrium() const { return equilibrium_.get(); }
   // Enclosures over a box of z = (x, u) (n + m intervals) of f (n entries) and of the second
   // partials ∂²f_i/∂z_a∂z_b (a ≤ b, row-major per i): for bounds over other sets than the box
   // around Ω_c (the sampled certificate's hold, sampled_certificate.hpp).
@@ -191,7 +194,9 @@ class RemainderBounder {
   double kappa_ = 0.0;                      // λ_max(MᵀM, R), inflated
   double f0_norm_ = 0.0;                    // the constant term of δ̄: ‖f(x*, u*)‖, 0 in the moving form
   double offset_norm_ = 0.0;                // ‖f(x*, u*)‖ (robust: sup over the box), as reported
-  std::vector<Interval> shift_;             // moving form: x_e(p) − x* over the box
+  std::vector<Interval> centre_;            // the bounds' centre: z* (points), or Z_e in the moving form
+  std::shared_ptr<const LoopEquilibrium> loop_equilibrium_;  // the moving form only
+  std::shared_ptr<const EquilibriumEnclosure> equilibrium_;  // its enclosure over the box, when it holds
   std::string moving_failure_;              // moving form: why the equilibrium was not enclosed
   double linear_mismatch_ = 0.0;            // ‖J M − A_C‖₂ (inflated)
   ExpressionProgram f_program_;             // f(z), nominal

@@ -144,12 +144,7 @@ class LinearPart {
     if (model.moving_equilibrium) {
       const EquilibriumEnclosure equilibrium = equilibrium_.emplace(model).Enclose(box);
       enclosed_ = equilibrium.enclosed;
-      for (int k = 0; k < n_ && enclosed_; ++k) {
-        const Interval xi(equilibrium.lower(k), equilibrium.upper(k));
-        z_box_[k] = z_box_[k] + xi;
-        for (int j = 0; j < m_; ++j)
-          if (model.K(j, k) != 0) z_box_[n_ + j] = z_box_[n_ + j] - Interval(model.K(j, k)) * xi;
-      }
+      if (enclosed_) z_box_ = equilibrium_->ZBox(equilibrium);
     }
   }
 
@@ -348,14 +343,7 @@ class LinearPart {
 
   // z* or, in the moving form, Newton's z_e(p) (empty when it does not converge).
   std::vector<double> PointFor(const Eigen::VectorXd& p) const {
-    if (!model_.moving_equilibrium) return z_star_;
-    bool converged = false;
-    const Eigen::VectorXd x_e = equilibrium_->At(p, &converged);
-    if (!converged) return {};
-    std::vector<double> z(x_e.data(), x_e.data() + n_);
-    const Eigen::VectorXd u = model_.u_star - model_.K * (x_e - model_.x_star);
-    z.insert(z.end(), u.data(), u.data() + m_);
-    return z;
+    return model_.moving_equilibrium ? equilibrium_->PointAt(p) : z_star_;
   }
 
   const ClosedLoopModel& model_;
@@ -584,19 +572,14 @@ std::vector<Eigen::MatrixXd> ClosedLoopMatricesAt(const ClosedLoopModel& model,
   if (!model.robust()) throw PreconditionError("ClosedLoopMatricesAt: the model has no parameter box");
   const ExpressionProgram jacobian = ExpressionProgram::Compile(RobustJacobian(model), RobustVariables(model));
   const std::vector<double> z_star = OperatingPoint(model);
-  const int n = static_cast<int>(model.x.size());
   std::optional<LoopEquilibrium> equilibrium;
   if (model.moving_equilibrium) equilibrium.emplace(model);
   std::vector<Eigen::MatrixXd> out;
   for (const Eigen::VectorXd& p : points) {
     if (p.size() != model.parameters.size()) throw PreconditionError("ClosedLoopMatricesAt: a point of the wrong size");
-    std::vector<double> z = z_star;
-    if (model.moving_equilibrium) {  // at the loop's own equilibrium (Newton's)
-      const Eigen::VectorXd x_e = equilibrium->At(p);
-      const Eigen::VectorXd u = model.u_star - model.K * (x_e - model.x_star);
-      z.assign(x_e.data(), x_e.data() + n);
-      z.insert(z.end(), u.data(), u.data() + u.size());
-    }
+    // At the loop's own equilibrium (Newton's; x* where it does not converge, a sample only).
+    std::vector<double> z = equilibrium ? equilibrium->PointAt(p) : z_star;
+    if (z.empty()) z = z_star;
     out.push_back(ClosedLoopAt(jacobian, model, z, p));
   }
   return out;

@@ -56,14 +56,14 @@ certify::Certificate CertifyAboutTheEquilibrium(
   if (about_x_star.certified) return about_x_star;
   const std::optional<certify::ClosedLoopModel> moving = MovingForm(*loop);
   if (!moving) return about_x_star;
-  certify::Certificate about_x_e = certify(*moving, ProvingOptions(p, d, copt, command, true));
+  certify::Certificate about_x_e = certify(*moving, ProvingOptions(p, d, copt, command, &*moving));
   if (!about_x_e.certified) return about_x_star;
   *loop = *moving;
   return about_x_e;
 }
 
 std::optional<certify::ClosedLoopModel> MovingForm(const certify::ClosedLoopModel& loop) {
-  if (!loop.robust() || loop.moving_equilibrium || !(certify::EncloseEquilibrium(loop, loop.parameters).offset > 0)) {
+  if (!loop.robust() || loop.moving_equilibrium || !(certify::LoopEquilibrium(loop).Offset(loop.parameters) > 0)) {
     return std::nullopt;
   }
   certify::ClosedLoopModel moving = loop;
@@ -120,10 +120,10 @@ std::vector<std::string> DesignStageWarnings(const LoadedPlant& p, const design:
 
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
                                            certify::CertificateOptions options, const std::string& command,
-                                           bool moving) {
+                                           const certify::ClosedLoopModel* moving) {
   Eigen::VectorXd shift_lower, shift_upper;
-  if (const certify::ClosedLoopModel cl = MakeClosedLoopModel(p, d); moving && cl.robust()) {
-    const certify::EquilibriumEnclosure e = certify::EncloseEquilibrium(cl, cl.parameters);
+  if (moving) {
+    const certify::EquilibriumEnclosure e = certify::EncloseEquilibrium(*moving, moving->parameters);
     if (e.enclosed) shift_lower = e.lower, shift_upper = e.upper;
   }
   options.independent_bound =

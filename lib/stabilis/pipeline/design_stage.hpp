@@ -81,11 +81,11 @@ certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec);
 // `options` with the independent verifier wired in (certify::CertificateOptions::
 // independent_bound and ::prove): the certificate is certified only when `stabilis verify`
 // proves the design.json that would be written (with `command` as its generator). `p` and `d`
-// must outlive the options. `moving`: the certificate of the moving form (ClosedLoopModel::
-// moving_equilibrium), whose box of x_e(p) the verifier's bound then runs over.
+// must outlive the options. `moving` (may be null): the moving form's loop (ClosedLoopModel::
+// moving_equilibrium, d's gains), whose box of x_e(p) the verifier's bound then runs over.
 certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::Design& d,
                                            certify::CertificateOptions options, const std::string& command,
-                                           bool moving = false);
+                                           const certify::ClosedLoopModel* moving = nullptr);
 
 // The closed loop with the moving form switched on, when the spec has ranges and x* is not an
 // equilibrium for every p of the box (f(x*, u*; p) not identically 0 over it); nullopt otherwise.

@@ -60,20 +60,19 @@ RobustStudy StudyRobustLoop(const LoadedPlant& p, const report::DesignArtifact& 
   const report::DesignLimits limits = d.LimitsOrNone();
   // The moving form's claim is about x − x_e(p): each run starts from x_e(p) + e and is measured
   // against x_e(p) (Newton's, in floating point, as every simulated number is).
-  std::optional<certify::ClosedLoopModel> moving;
+  std::optional<certify::LoopEquilibrium> moving;
   if (c.robust->equilibrium) {
     design::Design gains;
     gains.K = d.controller.K;
     gains.A_C = p.lin.A - p.lin.B * gains.K;
-    moving = MakeClosedLoopModel(p, gains);
-    moving->moving_equilibrium = true;
+    moving.emplace(MakeClosedLoopModel(p, gains));
   }
   out.checked = true;
   for (std::size_t run = 0; run < draws.size(); ++run) {
     std::vector<double> values(draws[run].data(), draws[run].data() + k);
     const model::PlantModel plant(p.spec.AtUncertainValues(values));
     const sim::ClosedLoopSimulator simulator(plant, d.x_star);
-    const Eigen::VectorXd centre = moving ? certify::EquilibriumAt(*moving, draws[run]) : d.x_star;
+    const Eigen::VectorXd centre = moving ? moving->At(draws[run]) : d.x_star;
     Eigen::VectorXd e(n);
     for (int i = 0; i < n; ++i) e(i) = normal(rng);
     e *= std::sqrt(c.region_c / e.dot(c.R * e)) * (1 - 1e-6);

@@ -81,8 +81,9 @@ struct LoopUnderTest {
   // part and δ̄ are then about e = x − x_e(p).
   std::vector<Ball> equilibrium_shift;
   bool moving() const { return !equilibrium_shift.empty(); }
-  // z over which the linear part's Jacobian is enclosed: z*, or (x* + shift, u* − K·shift).
-  std::vector<Ball> JacobianCentre(const Eigen::MatrixXd& K) const;
+  // The centre of the linear part's and δ̄'s enclosures: z*, or the moving form's box of z_e(p),
+  // (x* + shift, u* − K·shift).
+  std::vector<Ball> ZCentre(const Eigen::MatrixXd& K) const;
 };
 
 // The loop for the spec and the stored x*, u*, K, with the stored A_C standing in for the exact

@@ -100,7 +100,8 @@ RemainderProver MakeRemainderProver(const LoopUnderTest& loop, const Eigen::Matr
   // Over P the linear part is A_C(p) itself (no stored matrix stands in for it): the witnesses at
   // the nominal p use the verifier's A_C(p0), exact or a ball.
   return RemainderProver(loop.f, loop.z_star, K, loop.A_C_exact, R, r_lo, loop.disturbances,
-                         ParameterBox{&loop.f_uncertain, loop.parameter_box, loop.equilibrium_shift});
+                         ParameterBox{&loop.f_uncertain, loop.parameter_box,
+                                      loop.moving() ? loop.ZCentre(K) : std::vector<Ball>{}});
 }
 
 std::vector<Taylor2<Ball>> JetsInEveryComponent(const ExpressionTree& f, const std::vector<Ball>& values) {
@@ -115,7 +116,7 @@ std::vector<Taylor2<Ball>> JetsInEveryComponent(const ExpressionTree& f, const s
   return f.Evaluate(z, Taylor2<Ball>{zero, std::vector<Ball>(d, zero), std::vector<Ball>(packed, zero)});
 }
 
-std::vector<Ball> LoopUnderTest::JacobianCentre(const Eigen::MatrixXd& K) const {
+std::vector<Ball> LoopUnderTest::ZCentre(const Eigen::MatrixXd& K) const {
   std::vector<Ball> z;
   for (const Real& v : z_star) z.push_back(v.ball());
   const std::size_t n = equilibrium_shift.size();

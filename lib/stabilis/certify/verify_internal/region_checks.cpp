@@ -166,10 +166,12 @@ void CheckNonlinear(const DesignClaim& claim, const ClaimedCertificate& c, const
                 "the claim is about the moving equilibrium x_e(p), where f vanishes (" + what + " <= " +
                     Digits6(residual) + " is not part of delta)",
                 Stage::kNonlinear, {"certificate.delta_bar", "certificate.robust.equilibrium"});
-  } else checks->Add("delta_bar covers |f(x*, u*)|", residual <= c.delta_bar ? Outcome::kProven : Outcome::kUnproven,
-              what + " <= " + Digits6(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
-                  Digits6(c.delta_bar),
-              Stage::kNonlinear, {"certificate.delta_bar", "operating_point.x", "operating_point.u"});
+  } else {
+    checks->Add("delta_bar covers |f(x*, u*)|", residual <= c.delta_bar ? Outcome::kProven : Outcome::kUnproven,
+                what + " <= " + Digits6(residual) + (residual == 0 ? " (an equilibrium)" : "") + ", delta_bar " +
+                    Digits6(c.delta_bar),
+                Stage::kNonlinear, {"certificate.delta_bar", "operating_point.x", "operating_point.u"});
+  }
   const internal::DeltaEnclosure bound = prover.Bound(c.c);
   out->delta_bar_proven = bound.value;
   const std::vector<std::string> delta_fields = {"certificate.delta_bar", "certificate.region.c", "uncertainty"};

@@ -116,16 +116,8 @@ RemainderProver::RemainderProver(const ExpressionTree& f, const std::vector<Real
   for (const Real& v : z_star) z_star_.push_back(v.ball());
   robust_ = parameters.f != nullptr && !parameters.box.empty();
   if (robust_) parameters_ = parameters;
-  centre_ = z_star_;
-  if (robust_ && parameters.shift.size() == static_cast<std::size_t>(n_)) {
-    centre_shift_ = parameters.shift;
-    for (int k = 0; k < n_; ++k) {
-      centre_[static_cast<std::size_t>(k)] += centre_shift_[static_cast<std::size_t>(k)];
-      for (int j = 0; j < m_; ++j) {
-        if (K(j, k) != 0) centre_[static_cast<std::size_t>(n_ + j)] -= Ball(K(j, k)) * centre_shift_[static_cast<std::size_t>(k)];
-      }
-    }
-  }
+  moving_ = robust_ && parameters.centre.size() == z_star_.size();
+  centre_ = moving_ ? parameters.centre : z_star_;
 
   // f(z*) (robust: over P), and D = ∂f/∂z(z*)·M − A_C in exact arithmetic where possible
   // (robust: D ≡ 0, A_C(p) being ∂f/∂z(z*; p)·M by definition).

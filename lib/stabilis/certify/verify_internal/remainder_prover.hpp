@@ -68,14 +68,14 @@ struct DeltaEnclosure {
 // The parameter box of robust mode: f over (x, u, p) and P, one ball per parameter (p in the
 // order of f's variables after x, u).
 //
-// The moving form (certify/moving_equilibrium.hpp): with `shift` (n balls) proven to hold
-// x_e(p) − x* for every p ∈ P, the bounds are about e = x − x_e(p): the box of z over Ω_c is
-// centred on Z_e = (x* + shift, u* − K·shift) instead of z*, and δ has no constant term
-// (f(x_e(p), u* − K(x_e(p) − x*); p) = 0). The witnesses, which are about x*, are then not used.
+// The moving form (certify/moving_equilibrium.hpp): with `centre` (n + m balls) proven to hold
+// z_e(p) = (x_e(p), u* − K(x_e(p) − x*)) for every p ∈ P (LoopUnderTest::ZCentre), the
+// bounds are about e = x − x_e(p): the box of z over Ω_c is centred on it instead of z*, and δ
+// has no constant term (f(z_e(p); p) = 0). The witnesses, which are about x*, are then not used.
 struct ParameterBox {
   const ExpressionTree* f = nullptr;  // n outputs over n + m + box.size() variables
   std::vector<Ball> box;
-  std::vector<Ball> shift;            // the moving form only (else empty)
+  std::vector<Ball> centre;           // the moving form only (else empty)
 };
 
 class RemainderProver {
@@ -109,7 +109,7 @@ class RemainderProver {
   double ResidualNormUpper() const { return f0_norm_upper_; }
   bool linear_part_exact() const { return mismatch_zero_; }
   bool robust() const { return robust_; }
-  bool moving() const { return !centre_shift_.empty(); }
+  bool moving() const { return moving_; }
   // The law's command at the centre of the bounds: u*_j, or u*_j − k_jᵀ·shift in the moving form.
   Ball LawCentre(int j) const { return centre_[static_cast<std::size_t>(n_ + j)]; }
   // The box of z over Ω_c: x* + B_c and u* − K·B_c intersected with the law's reach.
@@ -132,7 +132,7 @@ class RemainderProver {
   int n_ = 0, m_ = 0;
   std::vector<Ball> z_star_;
   std::vector<Ball> centre_;          // z*, or Z_e in the moving form
-  std::vector<Ball> centre_shift_;    // the moving form's shift (empty: fixed)
+  bool moving_ = false;               // centred on the moving form's box of z_e(p)
   Eigen::MatrixXd K_, R_;
   std::vector<std::vector<Real>> A_C_;
   double r_lo_ = 0;

@@ -62,11 +62,11 @@ struct RobustBoxOrder {
 
 // [A B](Q) = ∂f/∂z(z*; p) for every p in the balls `p` (one per uncertain parameter): n rows of
 // n + m ball entries.
-// In the moving form, z ranges over the proven box of z_e(p) instead (LoopUnderTest::JacobianCentre).
+// In the moving form, z ranges over the proven box of z_e(p) instead (LoopUnderTest::ZCentre).
 BallMatrix EncloseRobustJacobian(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const std::vector<Ball>& p) {
   const std::size_t nz = loop.z_star.size();
   const Ball zero(0.0);
-  const std::vector<Ball> centre = loop.JacobianCentre(K);
+  const std::vector<Ball> centre = loop.ZCentre(K);
   std::vector<Dual<Ball>> z;
   for (std::size_t k = 0; k < nz; ++k) {
     Dual<Ball> d{centre[k], std::vector<Ball>(nz, zero)};
