@@ -2,12 +2,36 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
 #include <random>
 
 #include "stabilis/model/error.hpp"
 
 namespace stabilis::certify {
 namespace {
+
+// The inline ulp steps of the rounding policy give std::nextafter's value for every double: the
+// special values, both signs of zero, the subnormal and overflow edges, and random bit patterns.
+TEST(OutwardRounding, StepsExactlyAsNextafter) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> values = {0.0, -0.0, inf, -inf, std::numeric_limits<double>::denorm_min(),
+                                -std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::min(),
+                                -std::numeric_limits<double>::min(), std::numeric_limits<double>::max(),
+                                -std::numeric_limits<double>::max(), 1.0, -1.0, 0.1, -3.5e300};
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 100000; ++k) values.push_back(std::bit_cast<double>(rng()));
+  for (const double v : values) {
+    if (std::isnan(v)) {
+      EXPECT_TRUE(std::isnan(OutwardRounding::NextUp(v)) && std::isnan(OutwardRounding::NextDown(v)));
+      continue;
+    }
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(OutwardRounding::NextUp(v)),
+              std::bit_cast<std::uint64_t>(std::nextafter(v, inf))) << v;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(OutwardRounding::NextDown(v)),
+              std::bit_cast<std::uint64_t>(std::nextafter(v, -inf))) << v;
+  }
+}
 
 // Every sampled value of f over the box must lie inside the enclosure (inclusion property).
 void ExpectEnclosesSamples(const GiNaC::ex& f, const std::vector<GiNaC::symbol>& x,

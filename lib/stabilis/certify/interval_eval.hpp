@@ -11,7 +11,7 @@
 //
 // Rounding. The enclosures do not switch the FPU rounding mode (that needs -frounding-math to be
 // safe under optimisation). Instead OutwardRounding computes every operation in the default
-// round-to-nearest mode and moves the result one ulp outward (std::nextafter): IEEE 754 +, −, ×,
+// round-to-nearest mode and moves the result one ulp outward (as std::nextafter): IEEE 754 +, −, ×,
 // ÷ and sqrt are correctly rounded (error ≤ ½ ulp), so one ulp outward encloses the exact
 // value. exp, log, sin, cos, tan, tanh, … come from glibc, whose documented error on x86-64 is at
 // most 2 ulp for these functions; they are moved 3 ulp outward.
@@ -29,8 +29,10 @@
 
 #include <ginac/ginac.h>
 
+#include <bit>
 #include <boost/numeric/interval.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <string>
@@ -43,12 +45,22 @@ namespace stabilis::certify {
 struct OutwardRounding {
   using unprotected_rounding = OutwardRounding;
 
+  // std::nextafter(v, +∞), the same value for every double (NaN and +∞ stay, −∞ gives −DBL_MAX,
+  // ±0 the least subnormal) but inline: glibc's out-of-line call, which also maintains errno,
+  // took a quarter of a robust gain pick's time.
+  static double NextUp(double v) {
+    if (!(v < std::numeric_limits<double>::infinity())) return v;
+    if (v == 0.0) return std::numeric_limits<double>::denorm_min();
+    const auto bits = std::bit_cast<std::uint64_t>(v);
+    return std::bit_cast<double>(v > 0.0 ? bits + 1 : bits - 1);  // the magnitude up or down one ulp
+  }
+  static double NextDown(double v) { return -NextUp(-v); }
   static double Down(double v, int ulps = 1) {
-    for (int k = 0; k < ulps; ++k) v = std::nextafter(v, -std::numeric_limits<double>::infinity());
+    for (int k = 0; k < ulps; ++k) v = NextDown(v);
     return v;
   }
   static double Up(double v, int ulps = 1) {
-    for (int k = 0; k < ulps; ++k) v = std::nextafter(v, std::numeric_limits<double>::infinity());
+    for (int k = 0; k < ulps; ++k) v = NextUp(v);
     return v;
   }
 
