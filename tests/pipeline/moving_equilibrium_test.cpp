@@ -7,10 +7,12 @@
 
 #include <cmath>
 
+#include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/pipeline/tune_stage.hpp"
 #include "stabilis/report/design_json.hpp"
 #include "stabilis/report/export.hpp"
 #include "stabilis/model/plant_model.hpp"
@@ -210,6 +212,54 @@ TEST_F(MovingPendulum, TheExportedHeaderSaysTheRegionIsAboutTheLoopsOwnEquilibri
   EXPECT_NE(header.find("e = x - x_e(p)"), std::string::npos);
   EXPECT_EQ(header.find("e = x - x_star"), std::string::npos);
   EXPECT_NE(header.find("|x_e(p) - x_star| <="), std::string::npos);
+}
+
+// The certified gain pick scores its candidates as `design` certifies them: about x*, then about
+// x_e(p). On this spec no candidate is certified about x* (the offset is ≥ 1.7 rad/s² for every K),
+// so a pick that tried the form about x* alone would find no certified point at all.
+TEST_F(MovingPendulum, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEquilibrium) {
+  certify::CertifiedPickOptions options;
+  options.objective = certify::CertifiedObjective::kMaxRobustMargin;
+  options.bounds.gain_lower = 0;
+  options.bounds.gain_upper = 100;
+  options.max_evaluations = 24;
+  options.restarts = 0;
+  const design::Design& d = outcome->design;
+  const double psi = outcome->certificate->psi;
+  const certify::CertifiedPickResult r = certify::PickCertifiedGains(
+      MakeClosedLoopModel(*plant, d), plant->lin.A, plant->lin.B, d.mask, d.K, psi, Eigen::MatrixXd::Identity(2, 2),
+      options);
+  ASSERT_TRUE(r.certificate.certified) << r.message;
+  ASSERT_TRUE(r.certificate.robust && r.certificate.robust->equilibrium) << "not the moving form";
+  // The returned point is certified on the spec's box, so its margin is at least 1 (the design's
+  // own ψ with S = I is not: its R is a common one from the semidefinite search, which the pick
+  // does not run per candidate).
+  EXPECT_GE(r.objective_after, 1.0) << r.message;
+  EXPECT_GE(r.objective_after, r.objective_before) << r.message;
+  // The returned certificate holds on the spec's box about x_e(p) for the returned K.
+  certify::ClosedLoopModel loop = MakeClosedLoopModel(*plant, d);
+  loop.K = r.K;
+  loop.A_C = plant->lin.A - plant->lin.B * r.K;
+  loop.moving_equilibrium = true;
+  certify::CertificateOptions o;
+  o.psi = r.psi;
+  o.estimate = false;
+  o.common_lyapunov = certify::CertificateOptions::CommonSearch::kOff;
+  EXPECT_TRUE(certify::CertifyClosedLoop(loop, Eigen::MatrixXd::Identity(2, 2), o).certified);
+}
+
+// `tune --param psi` searches ψ about x_e(p) when no ψ certifies the form about x* (none does
+// here), and the tuned design is certified and verified about x_e(p) like `design`'s.
+TEST_F(MovingPendulum, TuningPsiSearchesAboutTheLoopsOwnEquilibriumWhenTheFixedFormHasNone) {
+  TuneRequest request;
+  request.parameter = TuneParameter::kPsi;
+  const TuneOutcome tuned = TuneDesign(*plant, request);
+  ASSERT_TRUE(tuned.psi && tuned.psi->ok) << (tuned.psi ? tuned.psi->message : "no psi search");
+  ASSERT_TRUE(tuned.ok()) << (tuned.certificate ? tuned.certificate->message : "no certificate");
+  EXPECT_TRUE(tuned.certificate->robust && tuned.certificate->robust->equilibrium);
+  EXPECT_DOUBLE_EQ(tuned.certificate->psi, tuned.psi->psi_best);
+  const certify::verify::DesignVerification v = Verify(report::DesignArtifactToJson(tuned.artifact));
+  EXPECT_TRUE(v.report.verified()) << Failing(v);
 }
 
 }  // namespace

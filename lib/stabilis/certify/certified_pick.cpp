@@ -4,10 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <nlopt.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <vector>
 
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 
@@ -51,6 +53,10 @@ class Problem {
     certificate_options_ = options.certificate;
     certificate_options_.estimate = false;
     certificate_options_.interval_proof = true;
+    // The moving form (moving_equilibrium.hpp) is open to a candidate when some plant of the box
+    // does not have x* as its equilibrium: f(x*, u*; p) does not depend on K, so this holds for
+    // every candidate or for none.
+    moving_ = model.robust() && !model.moving_equilibrium && LoopEquilibrium(model).Offset(model.parameters) > 0;
   }
 
   double SpectralAbscissa(const Eigen::MatrixXd& K) const {
@@ -96,19 +102,41 @@ class Problem {
     // than the score is worth (the design certifies the pick's K again, with the search).
     o.common_lyapunov = CertificateOptions::CommonSearch::kOff;
     e.certificate = CertifyClosedLoop(model, S_, o);
+    std::optional<RobustMargin> margin_found;  // when the choice below needed it
+    if (!e.certificate.certified && moving_) {
+      // As `design` certifies (pipeline::CertifyAboutTheEquilibrium): about x* first, about each
+      // plant's own equilibrium x_e(p) when that fails. An uncertified moving form is kept for the
+      // margin only when the form about x* has no margin to score.
+      ClosedLoopModel about_x_e = model;
+      about_x_e.moving_equilibrium = true;
+      Certificate moved = CertifyClosedLoop(about_x_e, S_, o);
+      const bool margin = options_.objective == CertifiedObjective::kMaxRobustMargin;
+      if (moved.certified || (margin && Scoreable(moved) && !Scoreable(e.certificate))) {
+        model = std::move(about_x_e);
+        e.certificate = std::move(moved);
+      } else if (margin && Scoreable(moved)) {
+        // Neither is certified on the spec's box: score the larger of the two margins.
+        RobustMargin fixed = FindRobustMargin(model, e.certificate, o, CoarseMargin());
+        RobustMargin about = FindRobustMargin(about_x_e, moved, o, CoarseMargin());
+        if (about.margin > fixed.margin) {
+          model = std::move(about_x_e);
+          e.certificate = std::move(moved);
+          margin_found = std::move(about);
+        } else {
+          margin_found = std::move(fixed);
+        }
+      }
+    }
     const Eigen::VectorXd violation = InputViolation(e.K);
     const double worst = violation.size() > 0 ? violation.maxCoeff() : -1.0;
     const Certificate& c = e.certificate;
     if (options_.objective == CertifiedObjective::kMaxRobustMargin) {
       // The margin is defined with or without a certificate on the spec's box (below 1 without).
-      if (!c.robust || c.R.size() == 0 || !(c.lambda_min_R > 0)) {
+      if (!Scoreable(c)) {
         e.score = kNotCertifiedPenalty + std::abs(v(p) - 0.5);
         return e;
       }
-      RobustMarginOptions coarse;
-      coarse.bisection_steps = 6;
-      coarse.parameter_steps = 0;
-      const RobustMargin m = FindRobustMargin(model, c, o, coarse);
+      const RobustMargin m = margin_found ? *margin_found : FindRobustMargin(model, c, o, CoarseMargin());
       e.value = m.margin;
       e.score = -std::log(std::max(m.margin, 1e-6));
       e.certified = c.certified && worst <= 0.0 && InBox(v.head(p));
@@ -131,6 +159,15 @@ class Problem {
     return e;
   }
 
+  // A robustness margin can be found from c (below 1 when c is not certified on the spec's box).
+  static bool Scoreable(const Certificate& c) { return c.robust && c.R.size() > 0 && c.lambda_min_R > 0; }
+  static RobustMarginOptions CoarseMargin() {
+    RobustMarginOptions coarse;
+    coarse.bisection_steps = 6;
+    coarse.parameter_steps = 0;
+    return coarse;
+  }
+
   void set_scale(double scale) { scale_ = scale; }
   int evaluations() const { return evaluations_; }
 
@@ -144,6 +181,7 @@ class Problem {
   CertificateOptions certificate_options_;
   double scale_ = 1.0;  // spectral scale of the plant, for the non-Hurwitz penalty
   int evaluations_ = 0;
+  bool moving_ = false;  // the moving form may be tried (the constructor)
 };
 
 struct RunContext {
