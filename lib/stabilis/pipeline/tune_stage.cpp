@@ -102,6 +102,14 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
       topt.progress = [&request](int done, int budget) { request.progress("tune psi", done, budget); };
     }
     out.psi = certify::TunePsi(cl, cert_spec.S, search, topt);
+    // As `design` certifies: about x* first, about each plant's own equilibrium x_e(p) when no ψ
+    // certifies the form about x* (a spec with ranges whose plants do not all rest at x*).
+    if (!out.psi->ok) {
+      if (const std::optional<certify::ClosedLoopModel> moving = MovingForm(cl)) {
+        certify::PsiTuningResult about_x_e = certify::TunePsi(*moving, cert_spec.S, search, topt);
+        if (about_x_e.ok) out.psi = std::move(about_x_e);
+      }
+    }
     BeginStage(request.progress, "certify the chosen psi");
     const certify::PsiTuningResult& r = *out.psi;
     tuning.param = "psi";
@@ -124,6 +132,12 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     certify::CertificateOptions search = copt;
     search.estimate = false;
     out.region = certify::TuneRegion(cl, search);
+    if (!out.region->ok) {  // as for ψ above
+      if (const std::optional<certify::ClosedLoopModel> moving = MovingForm(cl)) {
+        certify::RegionTuningResult about_x_e = certify::TuneRegion(*moving, search);
+        if (about_x_e.ok) out.region = std::move(about_x_e), cl = *moving;
+      }
+    }
     const certify::RegionTuningResult& r = *out.region;
     tuning.param = "region";
     tuning.objective = "ball_radius";
@@ -139,7 +153,8 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     if (r.psi_max > 0) {
       BeginStage(request.progress, "certify the chosen psi and shape");
       copt.psi = r.ok ? r.psi_best : r.psi_max / 2;
-      out.certificate = certify::OptimizeCertificateShape(cl, ProvingOptions(p, d, copt, request.command));
+      out.certificate = certify::OptimizeCertificateShape(
+          cl, ProvingOptions(p, d, copt, request.command, cl.moving_equilibrium ? &cl : nullptr));
     }
   } else {
     out.certificate = certify_as_designed(copt);
