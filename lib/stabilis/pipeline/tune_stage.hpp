@@ -12,6 +12,10 @@
 //                 spec's `controller.pick` options, or the defaults over the spec's mask; with
 //                 robust_margin (a spec with ranges) then the gains and ψ for the largest
 //                 robustness margin, starting from that pick.
+// On a spec with ranges whose plants do not all rest at x*, every search runs as `design`
+// certifies (CertifyAboutTheEquilibrium): kPsi and kRegion search about x* and, when nothing is
+// certified there, about each plant's own equilibrium x_e(p); the certified pick scores each
+// candidate the same way.
 // TuneHomotopyAlpha: the homotopy α (homotopy::TuneAlpha) for a homotopy spec, and
 // alpha_tuning.json (report::AlphaTuningToJson).
 #pragma once
