@@ -195,6 +195,13 @@ TEST_F(Tamper, EveryFieldOfTheRobustFuelCellIsChecked) {
                    Set({"certificate", "phi"}, 0.5 * (phi_nominal + doc["certificate"]["phi"].get<double>())),
                    "certificate.phi"});
   edits.push_back({"delta_bar lowered by 1e-3", Scale({"certificate", "delta_bar"}, 1 - 1e-3), "certificate.delta_bar"});
+  // The direct decrease proof over the box (its Jacobian condition for every p, w_bar with
+  // f(x*, u*; p) and the disturbances over it). A level or a rate raised is refused too, but only
+  // after the verifier's whole sub-box budget (tens of seconds): the nominal twin above holds those.
+  ASSERT_TRUE(doc["certificate"].contains("decrease")) << "the robust fuel cell's design has a direct decrease proof";
+  const std::string c = "certificate", dec = "decrease";
+  edits.push_back({"decrease w_bar / 10", Scale({c, dec, "w_bar"}, 0.1), "certificate.decrease.w_bar"});
+  edits.push_back({"decrease eta / 10", Scale({c, dec, "eta"}, 0.1), "certificate.decrease.eta"});
   ExpectEveryEditFails(doc, Problem("fuel_cell_robust.yaml"), edits);
   // The informational robust section: shrinking the box it reports, or deleting it, leaves the
   // claim what it was (still VERIFIED: the spec's box is what is proven).

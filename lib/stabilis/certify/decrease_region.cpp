@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "stabilis/certify/interval_eval.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 
@@ -20,38 +21,72 @@ namespace {
 // Jacobian at z* + E·Ty is J(e) for every e with Pe = Ty: the other components do not enter it.
 // The coordinates y play the robust machinery's uncertain parameters; in y, the image of Ω_c is
 // the ball ‖y‖² ≤ c (up to T's rounding), whatever the states' units.
-ClosedLoopModel ShiftedByTheError(const ClosedLoopModel& model, const Eigen::MatrixXd& E, const Eigen::MatrixXd& T) {
+// A robust model keeps its own parameters p first (f is then f(x, u; p)), and in the moving form
+// the shift ξ = x_e(p) − x* follows them as parameters over Krawczyk's box `shift` (z = z* + Mξ +
+// E·Ty, ξ not tied to p: looser, never unsound); y comes last. The result is a model about z*.
+ClosedLoopModel ShiftedByTheError(const ClosedLoopModel& model, const Eigen::MatrixXd& E, const Eigen::MatrixXd& T,
+                                  const EquilibriumEnclosure* shift) {
   ClosedLoopModel shifted = model;
+  shifted.moving_equilibrium = false;
   const int n = static_cast<int>(model.x.size()), k = static_cast<int>(T.rows());
   ParameterBox& box = shifted.parameters;
+  if (!model.robust()) box = ParameterBox{};
+  const int first_shift = box.size();
+  std::vector<double> lower(box.lower.data(), box.lower.data() + box.size());
+  std::vector<double> upper(box.upper.data(), box.upper.data() + box.size());
+  std::vector<double> nominal(box.nominal.data(), box.nominal.data() + box.size());
+  if (shift) {
+    for (int i = 0; i < n; ++i) {
+      box.names.push_back("xi" + std::to_string(i + 1));
+      box.symbols.emplace_back(box.names.back());
+      lower.push_back(std::min(shift->lower(i), 0.0));
+      upper.push_back(std::max(shift->upper(i), 0.0));
+      nominal.push_back(0.0);
+    }
+  }
+  const int first_y = static_cast<int>(box.symbols.size());
   for (int i = 0; i < k; ++i) {
     box.names.push_back("y" + std::to_string(i + 1));
     box.symbols.emplace_back(box.names.back());
+    lower.push_back(0.0), upper.push_back(0.0), nominal.push_back(0.0);
   }
   const Eigen::MatrixXd ET = E * T;
-  GiNaC::exmap shift;
+  GiNaC::exmap substitution;
   for (Eigen::Index a = 0; a < ET.rows(); ++a) {
     GiNaC::ex v = 0;
     for (Eigen::Index j = 0; j < k; ++j) {
-      if (ET(a, j) != 0) v += GiNaC::numeric(ET(a, j)) * box.symbols[static_cast<std::size_t>(j)];
+      if (ET(a, j) != 0) v += GiNaC::numeric(ET(a, j)) * box.symbols[static_cast<std::size_t>(first_y + j)];
+    }
+    if (shift) {  // (Mξ)_a: ξ_a for a state, −Σ_l K_jl ξ_l for input j
+      for (int l = 0; l < n; ++l) {
+        const double weight = a < n ? (a == l ? 1.0 : 0.0) : -model.K(a - n, l);
+        if (weight != 0) v += GiNaC::numeric(weight) * box.symbols[static_cast<std::size_t>(first_shift + l)];
+      }
     }
     if (v.is_zero()) continue;
     const GiNaC::symbol& z = a < n ? model.x[static_cast<std::size_t>(a)] : model.u[static_cast<std::size_t>(a - n)];
-    shift[z] = z + v;
+    substitution[z] = z + v;
   }
+  const std::vector<GiNaC::ex>& f = model.robust() ? model.f_uncertain : model.f;
   shifted.f_uncertain.clear();
-  for (const GiNaC::ex& f : model.f) shifted.f_uncertain.push_back(f.subs(shift));
-  box.nominal = box.lower = box.upper = Eigen::VectorXd::Zero(k);
+  for (const GiNaC::ex& fi : f) shifted.f_uncertain.push_back(fi.subs(substitution));
+  const auto to_vector = [](const std::vector<double>& v) {
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  box.lower = to_vector(lower);
+  box.upper = to_vector(upper);
+  box.nominal = to_vector(nominal);
   return shifted;
 }
 
-// The components of z = (x, u) that occur in some ∂f_i/∂z_b (exactly, symbolically).
+// The components of z = (x, u) that occur in some ∂f_i/∂z_b (exactly, symbolically; for every p).
 std::vector<int> JacobianComponents(const ClosedLoopModel& model) {
   const int n = static_cast<int>(model.x.size()), m = static_cast<int>(model.u.size());
   std::vector<GiNaC::symbol> z(model.x.begin(), model.x.end());
   z.insert(z.end(), model.u.begin(), model.u.end());
   std::vector<GiNaC::ex> jacobian;
-  for (const GiNaC::ex& f : model.f)
+  // Over (x, u, p) with ranges: a term whose coefficient is 0 at the nominal p still counts.
+  for (const GiNaC::ex& f : model.robust() ? model.f_uncertain : model.f)
     for (const GiNaC::symbol& b : z) jacobian.push_back(f.diff(b));
   std::vector<int> used;
   for (int a = 0; a < n + m; ++a) {
@@ -92,7 +127,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   model.Validate();
   const int n = static_cast<int>(model.x.size());
   const Certificate& c = certificate;
-  if (model.robust() || c.R.rows() != n || c.R.cols() != n || !(c.phi > 0) || !(c.psi > 0) ||
+  if (c.R.rows() != n || c.R.cols() != n || !(c.phi > 0) || !(c.psi > 0) ||
       !(c.lambda_min_R > 0) || !(c.lambda_max_R >= c.lambda_min_R)) {
     return std::nullopt;
   }
@@ -147,8 +182,14 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   const Eigen::MatrixXd G = T.transpose() * shape * T;  // the image of Ω_c is {yᵀGy ≤ c}
   const Eigen::MatrixXd G_abs = G.cwiseAbs();
   const Eigen::MatrixXd G_inv = G.inverse();  // the box around {yᵀGy ≤ c}: |y_k|² ≤ c (G⁻¹)_kk
-  const ClosedLoopModel shifted = ShiftedByTheError(model, E, T);
   const RemainderBounder bounder(model, c.R);
+  // The moving form needs its equilibrium enclosed (the bounder's Krawczyk test, over the box).
+  const EquilibriumEnclosure* shift = model.moving_equilibrium ? bounder.Equilibrium() : nullptr;
+  if (model.moving_equilibrium && !shift) return std::nullopt;
+  const ClosedLoopModel shifted = ShiftedByTheError(model, E, T, shift);
+  const int first_y = shifted.parameters.size() - static_cast<int>(dim);
+  // The constant term of w: ‖f(x*, u*; p)‖ over the box, none about x_e(p) (F(x_e(p); p) = 0).
+  const double residual = shift ? 0.0 : bounder.ResidualNormUpper();
   const double cap = std::min(options.level_cap, bounder.InputBoundLevel(options.relative_margin));
 
   // The level search with the Young weight θ: N(e) = −(JᵀR + RJ + (θ + φ′)R), η = λ_max w̄²/θ.
@@ -174,7 +215,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
       }
       // Stored with the residual counted twice: the verifier's enclosure of ‖f(x*, u*)‖, a value
       // that rounding dominates at an equilibrium, may differ from this one by a factor.
-      result.w = RaiseBy(w.value + bounder.ResidualNormUpper(), 1e-2);
+      result.w = RaiseBy(w.value + residual, 1e-2);
       // In interval arithmetic first: a residual of a few ulps makes η subnormal, where a relative
       // margin alone does not round up.
       result.eta = RaiseBy(
@@ -185,14 +226,17 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
         return result;
       }
       // The box around the ball, widened for G ≠ I in the last bits (|y_k|² ≤ c (G⁻¹)_kk).
+      // (The parameters p and the shift ξ, when there are any, come first, over their own box.)
       ParameterBox box = shifted.parameters;
-      box.upper.resize(dim);
-      for (Eigen::Index k = 0; k < dim; ++k) box.upper(k) = RaiseBy(std::sqrt(level * G_inv(k, k)), 1e-9);
-      box.lower = -box.upper;
+      for (Eigen::Index k = 0; k < dim; ++k) {
+        box.upper(first_y + k) = RaiseBy(std::sqrt(level * G_inv(k, k)), 1e-9);
+        box.lower(first_y + k) = -box.upper(first_y + k);
+      }
       const double reach = RaiseBy(level, options.relative_margin);
       // A sub-box misses Ω_c when mᵀGm − 2|Gm|ᵀh > c (tᵀGt ≥ 0 for t = y − m), with the rounding of
       // the floating-point evaluation taken off.
-      const SubBoxTest meets = [&](const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+      const SubBoxTest meets = [&](const Eigen::VectorXd& lo_all, const Eigen::VectorXd& hi_all) {
+        const Eigen::VectorXd lo = lo_all.tail(dim), hi = hi_all.tail(dim);
         const Eigen::VectorXd mid = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
         const Eigen::VectorXd Gm = G * mid;
         const double lower = mid.dot(Gm) - 2.0 * Gm.cwiseAbs().dot(h);
@@ -200,14 +244,17 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
                                 (mid.cwiseAbs().dot(G_abs * mid.cwiseAbs()) + 2.0 * (G_abs * mid.cwiseAbs()).dot(h));
         return !(lower - rounding > reach);
       };
-      const PointTest member = [&](const Eigen::VectorXd& y) { return y.dot(G * y) <= level; };
+      const PointTest member = [&](const Eigen::VectorXd& point) {
+        const Eigen::VectorXd y = point.tail(dim);
+        return y.dot(G * y) <= level;
+      };
       result.decision = DecideRobustLinear(shifted, R, theta, box, rate, meets, member, options.max_boxes);
       result.holds = result.decision.proven;
       if (!result.holds) {
         if (result.decision.refuted) {
-          result.why = fmt::format("the Jacobian condition fails at a point of Omega_c (smallest lambda_min(S'(e), R) "
+          result.why = fmt::format("the Jacobian condition fails at a point of Omega_c{} (smallest lambda_min(S'(e), R) "
                                    "{:.6g} < phi' = {:.6g})",
-                                   result.decision.worst_value, rate);
+                                   shift ? " and of the box of x_e" : "", result.decision.worst_value, rate);
         } else {
           result.why = fmt::format("not proven within {} sub-boxes", options.max_boxes);
         }

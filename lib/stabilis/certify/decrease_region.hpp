@@ -53,9 +53,14 @@ struct DecreaseRegionOptions {
   bool IsValid(std::string* error) const;
 };
 
-// The largest level found with claim (D) and η < φ′c for the certificate's R, ψ, φ and λ(R) on the
-// nominal `model`, with θ = φ′, and with θ = ψ too when the disturbance limited that search; std::nullopt for a robust model, a certificate without R and positive φ, or
-// φ′ that rounds to 0. region_c = 0 when no level holds (limited_by says why).
+// The largest level found with claim (D) and η < φ′c for the certificate's R, ψ, φ and λ(R) on
+// `model`, with θ = φ′, and with θ = ψ too when the disturbance limited that search; std::nullopt
+// for a certificate without R and positive φ, φ′ that rounds to 0, or a moving form whose
+// equilibrium is not enclosed. region_c = 0 when no level holds (limited_by says why).
+// A robust model: (D) for every p in the box too, J(e; p) = ∂f/∂z(z* + Me; p)·M, the parameters
+// subdivided with the state coordinates, and w̄ with ‖f(x*, u*; p)‖ over the box. The moving form:
+// e = x − x_e(p), J at z_e(p) + Me with z_e(p) ∈ Z_e (Krawczyk's box, not tied to p), w̄ without
+// the constant term.
 // @throws PreconditionError for invalid options.
 std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, const Certificate& certificate,
                                                  const DecreaseRegionOptions& options = {});

@@ -75,8 +75,8 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   const bool claims_region = c.certified || c.status == "certified";
   if (options.decrease_only) {
     report.notes.push_back("only the linear part and the direct decrease claim were checked");
-    if (!c.decrease || !claims_region || loop.robust()) {
-      checks.Fact("decrease: claimed", false, "the document has no direct decrease claim on a nominal certified design",
+    if (!c.decrease || !claims_region) {
+      checks.Fact("decrease: claimed", false, "the document has no direct decrease claim on a certified design",
                   Stage::kRegion, {"certificate.decrease"});
       return true;
     }
@@ -85,6 +85,8 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
                  "not attempted: the linear part did not verify", Stage::kRegion, {"certificate.decrease"});
       return true;
     }
+    // The moving form's box first: the decrease claim is about x_e(p) too.
+    if (loop.robust() && c.equilibrium && !internal::CheckMovingEquilibrium(c, claim.K, &loop, &checks)) return true;
     const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
     internal::CheckDecrease(c, claim, loop, prover, options, true, &checks);
     return true;
@@ -176,16 +178,11 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
   CheckNonlinear(claim, c, prover, &checks, &out);
   CheckChain(c, prover, &checks, &out.finite_time_proven);
   if (c.decrease) {
-    if (loop.robust()) {
-      checks.Fact("decrease: nominal model", false,
-                  "the direct decrease claim is proven for the nominal parameters only, and the spec has ranges",
-                  Stage::kRegion, {"certificate.decrease"});
-    } else {
-      // The subdivision is the verifier's costliest check: not run once the verdict is decided.
-      const bool decided = std::any_of(report.checks.begin(), report.checks.end(),
-                                       [](const CheckResult& check) { return check.outcome != Outcome::kProven; });
-      internal::CheckDecrease(c, claim, loop, prover, options, !decided, &checks);
-    }
+    // The subdivision is the verifier's costliest check: not run once the verdict is decided. With
+    // parameter ranges it covers every p of the box (and, in the moving form, is about x_e(p)).
+    const bool decided = std::any_of(report.checks.begin(), report.checks.end(),
+                                     [](const CheckResult& check) { return check.outcome != Outcome::kProven; });
+    internal::CheckDecrease(c, claim, loop, prover, options, !decided, &checks);
   }
   return true;
 }

@@ -216,7 +216,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       c.falsification_c = f.found ? f.level : 0.0;
       c.falsification_scanned_to = f.scanned_to;
     }
-    if (c.certified && !c.robust && std::isfinite(c.region_c)) {
+    if (c.certified && std::isfinite(c.region_c)) {
       // The direct decrease proof with the same R (issue 21), kept only when the independent
       // verifier proves it together with everything else of the document.
       std::optional<certify::DecreaseRecord> decrease = certify::FindDecreaseRegion(loop, c);

@@ -95,9 +95,10 @@ std::string DecreaseText(const certify::Certificate& c) {
   std::string out = fmt::format(
       "Omega_c = {{e'Re <= {}}} (ball radius {}), {}x the level above, with V' <= -phi' V + eta there (phi' = {}, "
       "eta = {}, ultimate level {}, level bound eps_c = {}): the Jacobian of the closed loop satisfies "
-      "-(J(e)'R + R J(e) + (theta + phi')R) >= 0 at every e in Omega_c, theta = {} (proven by interval branch and bound "
+      "-(J(e)'R + R J(e) + (theta + phi')R) >= 0 at every e in Omega_c{}, theta = {} (proven by interval branch and bound "
       "over the box around {}, and by the verifier)",
       G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps),
+      !c.robust ? "" : c.robust->equilibrium ? " and every parameter in the box, e = x - x_e(p)" : " and every parameter in the box",
       G(d.young_weight),
       d.subdivided_in.empty() ? std::string("Omega_c")
                               : "the image of Omega_c in (" + d.subdivided_in + "), the components of (x, u) that J depends on");

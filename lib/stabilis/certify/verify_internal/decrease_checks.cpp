@@ -17,6 +17,10 @@
 // When ∂f/∂z depends on only k < n components of z (found by JacobianVariables), the subdivision
 // runs in those k components instead (ReducedCoordinates): the other components take their whole
 // range over Ω_c, so the claim proven is the same whichever components are chosen.
+// Parameter ranges: f over (x, u, p), the parameters of the spec's box as more coordinates of each
+// sub-box (after the states', subdivided with them, never tested against Ω_c), so the claim is
+// proven for every p too. The moving form: every z is about the proven box of z_e(p)
+// (LoopUnderTest::ZCentre), not tied to p (sound, looser), and w̄ has no constant term.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -37,7 +41,7 @@ struct StateBox {
 
 // Provably no point y of the box has yᵀGy ≤ c (G as balls).
 bool MissesTheEllipsoid(const StateBox& box, const BallMatrix& G, double c) {
-  const std::size_t n = box.lo.size();
+  const std::size_t n = G.size();  // the state coordinates (the parameters' follow them)
   std::vector<Ball> mid, half;
   for (std::size_t k = 0; k < n; ++k) {
     mid.push_back((Ball(box.lo[k]) + Ball(box.hi[k])) * Ball(0.5));
@@ -52,8 +56,10 @@ bool MissesTheEllipsoid(const StateBox& box, const BallMatrix& G, double c) {
   return lower.Lower() > c;
 }
 
-// ∂f/∂z over the ball values z (n + m of them): n rows of n + m ball entries.
-BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& values) {
+// ∂f/∂z over the ball values z (n + m of them) and, with parameter ranges, over the parameter balls
+// p (one per parameter; f over (x, u, p)): n rows of n + m ball entries.
+BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& values, const std::vector<Ball>& p,
+                            bool nominal = false) {
   const std::size_t nz = values.size();
   const Ball zero(0.0);
   std::vector<Dual<Ball>> z;
@@ -62,21 +68,40 @@ BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& 
     d.grad[a] = Ball(1.0);
     z.push_back(std::move(d));
   }
+  const bool over_p = loop.robust() && !nominal;
+  if (over_p) {
+    for (const Ball& q : p) z.push_back(Dual<Ball>{q, std::vector<Ball>(nz, zero)});
+  }
   const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
-  const std::vector<Dual<Ball>> rows = loop.f.Evaluate(z, like);
+  const std::vector<Dual<Ball>> rows = over_p ? loop.f_uncertain.Evaluate(z, like) : loop.f.Evaluate(z, like);
   BallMatrix J;
   for (const Dual<Ball>& row : rows) J.push_back(row.grad);
   return J;
 }
 
-// ∂f/∂z over z* + M·E: n rows of n + m ball entries.
-BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const StateBox& box) {
-  const std::size_t n = box.lo.size(), nz = loop.z_star.size();
+// The parameter coordinates of a sub-box (those after the first `first`), as balls.
+std::vector<Ball> ParametersOf(const StateBox& box, std::size_t first) {
+  std::vector<Ball> p;
+  for (std::size_t q = first; q < box.lo.size(); ++q) p.push_back(Ball::Union(Ball(box.lo[q]), Ball(box.hi[q])));
+  return p;
+}
+
+// ∂f/∂z over z_c + M·E (z_c = z*, or the moving form's box of z_e(p)) and the sub-box's parameters,
+// or with `nominal` over z* + M·E at the spec's nominal parameters (f): n rows of n + m ball entries.
+BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const StateBox& box,
+                              bool nominal = false) {
+  const std::size_t n = static_cast<std::size_t>(K.cols()), nz = loop.z_star.size();
+  std::vector<Ball> centre;
+  if (nominal) {
+    for (const Real& v : loop.z_star) centre.push_back(v.ball());
+  } else {
+    centre = loop.ZCentre(K);
+  }
   std::vector<Ball> e;
   for (std::size_t k = 0; k < n; ++k) e.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
   std::vector<Ball> values;
   for (std::size_t a = 0; a < nz; ++a) {
-    Ball value = loop.z_star[a].ball();
+    Ball value = centre[a];
     if (a < n) {
       value += e[a];
     } else {
@@ -87,7 +112,7 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
     }
     values.push_back(std::move(value));
   }
-  return JacobianAtValues(loop, values);
+  return JacobianAtValues(loop, values, ParametersOf(box, n), nominal);
 }
 
 // The components of z = (x, u) that ∂f/∂z depends on over B (the box of z over Ω_c): with every
@@ -99,14 +124,15 @@ std::vector<std::size_t> JacobianVariables(const LoopUnderTest& loop, const std:
   const std::size_t nz = loop.z_star.size();
   std::vector<Ball> point;
   for (const Real& v : loop.z_star) point.push_back(v.ball());
-  const BallMatrix J0 = JacobianAtValues(loop, point), J_all = JacobianAtValues(loop, range);
+  const std::vector<Ball>& p = loop.parameter_box;
+  const BallMatrix J0 = JacobianAtValues(loop, point, p), J_all = JacobianAtValues(loop, range, p);
   const auto width = [](const Ball& b) { return b.Upper() - b.Lower(); };
   std::vector<std::size_t> used;
   for (std::size_t a = 0; a < nz; ++a) {
     std::vector<Ball> alone = point, pinned = range;
     alone[a] = range[a];
     pinned[a] = point[a];
-    const BallMatrix J_alone = JacobianAtValues(loop, alone), J_pinned = JacobianAtValues(loop, pinned);
+    const BallMatrix J_alone = JacobianAtValues(loop, alone, p), J_pinned = JacobianAtValues(loop, pinned, p);
     bool depends = false;
     for (std::size_t i = 0; i < J0.size() && !depends; ++i)
       for (std::size_t b = 0; b < J0[i].size() && !depends; ++b) {
@@ -131,7 +157,8 @@ class ReducedCoordinates {
  public:
   ReducedCoordinates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R,
                      const RemainderProver& prover, double c, std::vector<std::size_t> used, std::vector<Ball> range)
-      : loop_(loop), K_(K), prover_(prover), c_(c), used_(std::move(used)), range_(std::move(range)) {
+      : loop_(loop), K_(K), prover_(prover), c_(c), used_(std::move(used)), range_(std::move(range)),
+        centre_(loop.ZCentre(K)) {
     const Eigen::Index n = K.cols(), k = static_cast<Eigen::Index>(used_.size());
     P_ = Eigen::MatrixXd::Zero(k, n);
     for (Eigen::Index i = 0; i < k; ++i) {
@@ -163,9 +190,9 @@ class ReducedCoordinates {
     std::vector<Ball> values = range_;
     for (std::size_t i = 0; i < used_.size(); ++i) {
       const std::size_t a = used_[i];
-      values[a] = loop_.z_star[a].ball() + Ball::Union(Ball(box.lo[i]), Ball(box.hi[i]));
+      values[a] = centre_[a] + Ball::Union(Ball(box.lo[i]), Ball(box.hi[i]));
     }
-    return JacobianAtValues(loop_, values);
+    return JacobianAtValues(loop_, values, ParametersOf(box, used_.size()));
   }
 
   // The centred form over V (ProveCentredVertices), second order in V's widths where the ball
@@ -180,15 +207,17 @@ class ReducedCoordinates {
     for (std::size_t i = 0; i < k; ++i) {
       const std::size_t a = used_[i];
       const Ball lo(box.lo[i]), hi(box.hi[i]);
-      centre[a] = loop_.z_star[a].ball() + (lo + hi) * Ball(0.5);
-      over[a] = loop_.z_star[a].ball() + Ball::Union(lo, hi);
+      centre[a] = centre_[a] + (lo + hi) * Ball(0.5);
+      over[a] = centre_[a] + Ball::Union(lo, hi);
       half.push_back((hi - lo) * Ball(0.5));
     }
+    // The parameters, like the components not subdivided, as balls over the sub-box's range.
+    const std::vector<Ball> p = ParametersOf(box, k);
     BallMatrix J_centre;
     std::vector<BallMatrix> dA_centre, dA_over;
-    Slopes(centre, &J_centre, &dA_centre);
+    Slopes(centre, p, &J_centre, &dA_centre);
     BallMatrix ignored;
-    Slopes(over, &ignored, &dA_over);
+    Slopes(over, p, &ignored, &dA_over);
     return ProveCentredVertices(RobustNFromJacobian(J_centre, K_, at), dA_centre, dA_over, half, at.R);
   }
 
@@ -227,14 +256,17 @@ class ReducedCoordinates {
   static constexpr std::size_t kMaxCentredComponents = 10;  // 2^k vertices
 
   // ∂f/∂z at the ball values z (J, n rows of n + m) and, per subdivided component v_q, the slope
-  // of A_C = J_x − J_u K along it: ∂²f_i/∂z_a∂v_q (a a state) − Σ_j ∂²f_i/∂u_j∂v_q K_ja.
-  void Slopes(const std::vector<Ball>& values, BallMatrix* J, std::vector<BallMatrix>* dA) const {
-    const std::size_t d = values.size();
+  // of A_C = J_x − J_u K along it: ∂²f_i/∂z_a∂v_q (a a state) − Σ_j ∂²f_i/∂u_j∂v_q K_ja; with
+  // parameter ranges, over the parameter balls p (jets in them too, which only the rows' sizes see).
+  void Slopes(const std::vector<Ball>& z, const std::vector<Ball>& p, BallMatrix* J, std::vector<BallMatrix>* dA) const {
+    std::vector<Ball> values = z;
+    values.insert(values.end(), p.begin(), p.end());
+    const std::size_t d = values.size(), nz = z.size();
     const std::size_t n = static_cast<std::size_t>(K_.cols());
     const Ball zero(0.0);
-    const std::vector<Taylor2<Ball>> rows = JetsInEveryComponent(loop_.f, values);
+    const std::vector<Taylor2<Ball>> rows = JetsInEveryComponent(loop_.robust() ? loop_.f_uncertain : loop_.f, values);
     J->clear();
-    for (const Taylor2<Ball>& row : rows) J->push_back(row.grad);
+    for (const Taylor2<Ball>& row : rows) J->emplace_back(row.grad.begin(), row.grad.begin() + static_cast<std::ptrdiff_t>(nz));
     const auto H = [&](std::size_t i, std::size_t a, std::size_t b) -> const Ball& {
       return rows[i].hess[Taylor2<Ball>::Index(std::min(a, b), std::max(a, b), d)];
     };
@@ -259,6 +291,7 @@ class ReducedCoordinates {
   double c_;
   std::vector<std::size_t> used_;
   std::vector<Ball> range_;
+  std::vector<Ball> centre_;  // z*, or the moving form's box of z_e(p)
   Eigen::MatrixXd P_, Q_inv_;
   StateBox root_;
   bool usable_ = false;
@@ -333,15 +366,19 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     for (Eigen::Index j = 0; j < n; ++j) G[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = Ball(c.R(i, j));
   StateBox root;
   for (double wk : prover.BoxHalfWidths(d.c)) root.lo.push_back(-wk), root.hi.push_back(wk);
-  // e = 0 is in Ω_c: N(0) = S′ − φ′R, where a φ′ beyond what R certifies is refuted at once.
-  {
+  // e = 0 is in Ω_c: N(0) = S′ − φ′R, where a φ′ beyond what R certifies is refuted at once. With
+  // ranges at the nominal parameters, which are in the box (an enclosure over the box that is not
+  // positive refutes nothing); not in the moving form, where e = 0 is z_e(p0), known as a box only.
+  if (!loop.moving()) {
     StateBox origin;
     origin.lo.assign(static_cast<std::size_t>(n), 0.0);
     origin.hi.assign(static_cast<std::size_t>(n), 0.0);
-    const DefinitenessResult at_origin = ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, origin), K, at));
+    const DefinitenessResult at_origin =
+        ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, origin, true), K, at));
     if (at_origin.outcome == Outcome::kDisproven) {
       checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kDisproven,
-                  "-(A_C^T R + R A_C + (theta + phi')R) is not positive definite at e = 0: " + at_origin.detail,
+                  "-(A_C^T R + R A_C + (theta + phi')R) is not positive definite at e = 0" +
+                      std::string(loop.robust() ? " and the nominal parameters: " : ": ") + at_origin.detail,
                   Stage::kRegion, fields);
       return false;
     }
@@ -353,6 +390,8 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   const ReducedCoordinates reduced(loop, K, c.R, prover, d.c, used, range);
   const bool reduce = used.size() < static_cast<std::size_t>(n) && reduced.usable();
   if (reduce) root = reduced.root();
+  // The parameters last, over the spec's box (LoopUnderTest::parameter_box ⊇ each range).
+  for (const Ball& q : loop.parameter_box) root.lo.push_back(q.Lower()), root.hi.push_back(q.Upper());
   std::vector<StateBox> pending{root};
   int examined = 0, proven = 0, outside = 0;
   bool bounded = true;
@@ -398,8 +437,10 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     coordinates = " (subdivided in the " + std::to_string(used.size()) + " components of z that df/dz depends on: " +
                   coordinates + ")";
   }
-  const std::string statement = "for every e in Omega_c = {e'Re <= " + Digits6(d.c) +
-                                "}: -(J(e)^T R + R J(e) + (theta + phi')R) > 0, J(e) = df/dz(z* + Me) M" + coordinates;
+  const std::string about = loop.moving() ? "z_e(p) + Me" : "z* + Me";
+  const std::string statement =
+      "for every e in Omega_c = {e'Re <= " + Digits6(d.c) + "}" + (loop.robust() ? " and every p in the box" : "") +
+      ": -(J(e)^T R + R J(e) + (theta + phi')R) > 0, J(e) = df/dz(" + about + ") M" + coordinates;
   std::ostringstream text;
   if (pending.empty()) {
     text << statement << ", proven on " << proven << " sub-boxes (" << outside << " more lie outside Omega_c)";
