@@ -186,6 +186,18 @@ TEST_F(MovingPendulum, TheVerifierProvesItAndCatchesEachEditOfTheEquilibrium) {
   ASSERT_TRUE(honest["certificate"]["robust"].contains("equilibrium"));
   const certify::verify::DesignVerification v = Verify(honest);
   EXPECT_TRUE(v.report.verified()) << Failing(v);
+  // The direct decrease proof is claimed about x_e(p) too, and proven for every p of the box.
+  ASSERT_TRUE(honest["certificate"].contains("decrease"));
+  EXPECT_GT(honest["certificate"]["decrease"]["c"].get<double>(), 10 * honest["certificate"]["region"]["c"].get<double>());
+  bool decrease_proven = false;
+  for (const auto& check : v.report.checks) {
+    if (check.name == "decrease: the Jacobian condition over Omega_c") {
+      decrease_proven = check.outcome == certify::verify::Outcome::kProven &&
+                        check.detail.find("every p in the box") != std::string::npos &&
+                        check.detail.find("z_e(p) + Me") != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(decrease_proven);
   // The box shrunk so that it misses the equilibria of the light bob: Krawczyk's test fails.
   nlohmann::json shrunk = honest;
   auto& e = shrunk["certificate"]["robust"]["equilibrium"];

@@ -47,6 +47,11 @@
 //                verifier's δ̄(c_j), so Ω_{attracting_c} is reached within
 //                T = Σ ln((c_j − η_j/φ)/(c_{j+1} − η_j/φ))/φ ≤ finite_time (ball arithmetic);
 //                the final radius, box and ε there.
+//  decrease      (certificate.decrease, certify/decrease_region.hpp) the stored numbers exactly,
+//                w̄ by the prover, and −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 on Ω_c by the verifier's
+//                own subdivision (verify_internal/decrease_checks.cpp); with ranges for every
+//                p ∈ P as well (the parameters subdivided with the states, f over (x, u, p)), and
+//                in the moving form about the proven box of z_e(p).
 //
 // Verdict (VerificationReport): VERIFIED only when every check is proven; REFUTED when one is
 // false (an exact comparison, an exact definiteness test, or a point of Ω_c where ‖δ‖ exceeds
