@@ -181,7 +181,7 @@ TEST_F(MovingPendulum, CertifiedAboutTheLoopsOwnEquilibriumWhereTheFixedFormFail
   EXPECT_LT(e.displacement, c.region_radius);
 }
 
-TEST_F(MovingPendulum, TheVerifierProvesItAndCatchesEachEditOfTheEquilibrium) {
+TEST_F(MovingPendulum, TheVerifierProvesItCatchesEachEditOfTheEquilibriumAndTheHeaderSaysSo) {
   const nlohmann::json honest = Document();
   ASSERT_TRUE(honest["certificate"]["robust"].contains("equilibrium"));
   const certify::verify::DesignVerification v = Verify(honest);
@@ -217,27 +217,37 @@ TEST_F(MovingPendulum, TheVerifierProvesItAndCatchesEachEditOfTheEquilibrium) {
   const certify::verify::DesignVerification u = Verify(understated);
   EXPECT_FALSE(u.report.verified());
   EXPECT_NE(Failing(u).find("displacement"), std::string::npos) << Failing(u);
-}
-
-TEST_F(MovingPendulum, TheExportedHeaderSaysTheRegionIsAboutTheLoopsOwnEquilibrium) {
+  // The exported header says the region is about the loop's own equilibrium. (One test with the
+  // above: each test of the fixture is a process of its own that designs the pendulum again.)
   const std::string header = report::ExportDesign({&outcome->artifact, "0", "test"}, report::ExportFormat::kCHeader);
   EXPECT_NE(header.find("e = x - x_e(p)"), std::string::npos);
   EXPECT_EQ(header.find("e = x - x_star"), std::string::npos);
   EXPECT_NE(header.find("|x_e(p) - x_star| <="), std::string::npos);
 }
 
+
 // The certified gain pick scores its candidates as `design` certifies them: about x*, then about
 // x_e(p). On this spec no candidate is certified about x* (the offset is ≥ 1.7 rad/s² for every K),
 // so a pick that tried the form about x* alone would find no certified point at all.
-TEST_F(MovingPendulum, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEquilibrium) {
+// The pendulum's spec and its gains without a certificate (the tests below need no design's).
+LoadedPlant Pendulum() {
+  return LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/pendulum_mass_range.yaml", true);
+}
+
+TEST(MovingPendulumPick, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEquilibrium) {
+  const LoadedPlant loaded = Pendulum();
+  const LoadedPlant* plant = &loaded;
+  DesignRequest gains_only;
+  gains_only.certificate = false;
+  const DesignOutcome designed = ComputeDesign(loaded, gains_only);
   certify::CertifiedPickOptions options;
   options.objective = certify::CertifiedObjective::kMaxRobustMargin;
   options.bounds.gain_lower = 0;
   options.bounds.gain_upper = 100;
   options.max_evaluations = 24;
   options.restarts = 0;
-  const design::Design& d = outcome->design;
-  const double psi = outcome->certificate->psi;
+  const design::Design& d = designed.design;
+  const double psi = 0.0;  // ψ_max/2 at the start
   const certify::CertifiedPickResult r = certify::PickCertifiedGains(
       MakeClosedLoopModel(*plant, d), plant->lin.A, plant->lin.B, d.mask, d.K, psi, Eigen::MatrixXd::Identity(2, 2),
       options);
@@ -262,16 +272,19 @@ TEST_F(MovingPendulum, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEquili
 
 // `tune --param psi` searches ψ about x_e(p) when no ψ certifies the form about x* (none does
 // here), and the tuned design is certified and verified about x_e(p) like `design`'s.
-TEST_F(MovingPendulum, TuningPsiSearchesAboutTheLoopsOwnEquilibriumWhenTheFixedFormHasNone) {
+TEST(MovingPendulumTune, TuningPsiSearchesAboutTheLoopsOwnEquilibriumWhenTheFixedFormHasNone) {
+  const LoadedPlant plant = Pendulum();
   TuneRequest request;
   request.parameter = TuneParameter::kPsi;
-  const TuneOutcome tuned = TuneDesign(*plant, request);
+  const TuneOutcome tuned = TuneDesign(plant, request);
   ASSERT_TRUE(tuned.psi && tuned.psi->ok) << (tuned.psi ? tuned.psi->message : "no psi search");
   ASSERT_TRUE(tuned.ok()) << (tuned.certificate ? tuned.certificate->message : "no certificate");
   EXPECT_TRUE(tuned.certificate->robust && tuned.certificate->robust->equilibrium);
   EXPECT_DOUBLE_EQ(tuned.certificate->psi, tuned.psi->psi_best);
-  const certify::verify::DesignVerification v = Verify(report::DesignArtifactToJson(tuned.artifact));
-  EXPECT_TRUE(v.report.verified()) << Failing(v);
+  const report::DesignArtifact parsed =
+      report::DesignArtifactFromText(report::DesignArtifactToJson(tuned.artifact).dump(), "tuned.json");
+  const certify::verify::DesignVerification v = certify::verify::VerifyDesign(plant.spec, report::ClaimOf(parsed, "tuned.json"));
+  EXPECT_TRUE(v.report.verified()) << v.report.first_failure;
 }
 
 }  // namespace

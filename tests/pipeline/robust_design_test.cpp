@@ -79,7 +79,11 @@ struct RobustFixture : ::testing::Test {
 LoadedPlant* RobustFixture::plant = nullptr;
 DesignOutcome* RobustFixture::outcome = nullptr;
 
-TEST_F(RobustFixture, TheBoxIsTheSpecsRanges) {
+// Each test of the fixture runs in a process of its own (ctest), so every TEST_F pays the design:
+// a test that needs only the spec does not use the fixture.
+TEST(RobustBox, TheBoxIsTheSpecsRanges) {
+  const LoadedPlant loaded = LoadPlant(model::ParsePlantSpec(RobustFuelCell(), "robust.yaml"), true);
+  const LoadedPlant* plant = &loaded;
   const certify::ParameterBox box = UncertainParameterBox(plant->spec);
   ASSERT_EQ(box.names, (std::vector<std::string>{"Tm", "VA", "VC"}));
   EXPECT_LE(box.lower(0), 317.7);
@@ -163,7 +167,7 @@ TEST_F(RobustFixture, DeltaBarCoversTheRemainderAtEveryParameter) {
   EXPECT_GT(worst, 0.2 * c.delta_bar) << worst << " of " << c.delta_bar;
 }
 
-TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAbove) {
+TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAboveAndACommonRPerScaleExtendsIt) {
   const certify::Certificate& c = *outcome->certificate;
   ASSERT_TRUE(c.robust && c.robust->margin);
   const certify::RobustMargin& m = *c.robust->margin;
@@ -183,13 +187,11 @@ TEST_F(RobustFixture, TheMarginHoldsBelowAndFailsAbove) {
   EXPECT_TRUE(certify::CertifyClosedLoop(model, c.S, options).certified);
   model.parameters = c.robust->box.Scaled(1.05 * m.failed_at);
   EXPECT_FALSE(certify::CertifyClosedLoop(model, c.S, options).certified);
-}
 
-TEST_F(RobustFixture, ACommonRSearchedPerScaleExtendsTheMargin) {
-  // With the R of S = I the margin of these gains is about 4x the ±10 % ranges; a common R found by
-  // the semidefinite program for each scaled box reaches 5.43x (ψ stays the pick's: it is given).
-  const certify::Certificate& c = *outcome->certificate;
-  ASSERT_TRUE(c.robust && c.robust->margin && c.robust->margin->common);
+  // A common R searched per scale extends it. With the R of S = I the margin of these gains is
+  // about 4x the ±10 % ranges; a common R found by the semidefinite program for each scaled box
+  // reaches 5.43x (ψ stays the pick's: it is given).
+  ASSERT_TRUE(c.robust->margin->common);
   const certify::CommonRobustMargin& common = *c.robust->margin->common;
   EXPECT_GT(common.margin, 1.3 * c.robust->margin->margin);
   EXPECT_GE(common.margin, 5.0);
