@@ -53,10 +53,8 @@ class Problem {
     certificate_options_ = options.certificate;
     certificate_options_.estimate = false;
     certificate_options_.interval_proof = true;
-    // The moving form (moving_equilibrium.hpp) is open to a candidate when some plant of the box
-    // does not have x* as its equilibrium: f(x*, u*; p) does not depend on K, so this holds for
-    // every candidate or for none.
-    moving_ = model.robust() && !model.moving_equilibrium && LoopEquilibrium(model).Offset(model.parameters) > 0;
+    // The moving form is open to every candidate or to none (MovingFormOf does not depend on K).
+    moving_ = MovingFormOf(model).has_value();
   }
 
   double SpectralAbscissa(const Eigen::MatrixXd& K) const {
@@ -181,7 +179,7 @@ class Problem {
   CertificateOptions certificate_options_;
   double scale_ = 1.0;  // spectral scale of the plant, for the non-Hurwitz penalty
   int evaluations_ = 0;
-  bool moving_ = false;  // the moving form may be tried (the constructor)
+  bool moving_ = false;  // the moving form may be tried (MovingFormOf)
 };
 
 struct RunContext {

@@ -115,6 +115,15 @@ EquilibriumEnclosure EncloseEquilibrium(const ClosedLoopModel& model, const Para
   return LoopEquilibrium(model).Enclose(box);
 }
 
+std::optional<ClosedLoopModel> MovingFormOf(const ClosedLoopModel& loop) {
+  if (!loop.robust() || loop.moving_equilibrium || !(LoopEquilibrium(loop).Offset(loop.parameters) > 0)) {
+    return std::nullopt;
+  }
+  ClosedLoopModel moving = loop;
+  moving.moving_equilibrium = true;
+  return moving;
+}
+
 Eigen::VectorXd LoopEquilibrium::At(const Eigen::VectorXd& p, bool* converged) const {
   if (p.size() != model_.parameters.size()) throw PreconditionError("LoopEquilibrium::At: a point of the wrong size");
   return NewtonAt(model_, *programs_, p, converged);

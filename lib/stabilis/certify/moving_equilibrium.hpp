@@ -26,6 +26,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "stabilis/certify/region.hpp"
@@ -74,5 +75,11 @@ class LoopEquilibrium {
 
 // LoopEquilibrium(model).Enclose(box), once. @pre model.robust(), `box` of its parameters' size.
 EquilibriumEnclosure EncloseEquilibrium(const ClosedLoopModel& model, const ParameterBox& box);
+
+// The loop with the moving form switched on, when it has ranges, is not in the moving form already
+// and x* is not an equilibrium for every p of its box (f(x*, u*; p) not identically 0 there; the
+// test does not depend on K); std::nullopt otherwise. Every path that certifies about x* and then
+// about x_e(p) asks this (the design and tune stages, the certified pick).
+std::optional<ClosedLoopModel> MovingFormOf(const ClosedLoopModel& loop);
 
 }  // namespace stabilis::certify

@@ -54,21 +54,12 @@ certify::Certificate CertifyAboutTheEquilibrium(
     const std::function<certify::Certificate(const certify::ClosedLoopModel&, const certify::CertificateOptions&)>& certify) {
   certify::Certificate about_x_star = certify(*loop, ProvingOptions(p, d, copt, command));
   if (about_x_star.certified) return about_x_star;
-  const std::optional<certify::ClosedLoopModel> moving = MovingForm(*loop);
+  const std::optional<certify::ClosedLoopModel> moving = certify::MovingFormOf(*loop);
   if (!moving) return about_x_star;
   certify::Certificate about_x_e = certify(*moving, ProvingOptions(p, d, copt, command, &*moving));
   if (!about_x_e.certified) return about_x_star;
   *loop = *moving;
   return about_x_e;
-}
-
-std::optional<certify::ClosedLoopModel> MovingForm(const certify::ClosedLoopModel& loop) {
-  if (!loop.robust() || loop.moving_equilibrium || !(certify::LoopEquilibrium(loop).Offset(loop.parameters) > 0)) {
-    return std::nullopt;
-  }
-  certify::ClosedLoopModel moving = loop;
-  moving.moving_equilibrium = true;
-  return moving;
 }
 
 certify::ParameterBox UncertainParameterBox(const model::PlantSpec& spec) {

@@ -87,12 +87,8 @@ certify::CertificateOptions ProvingOptions(const LoadedPlant& p, const design::D
                                            certify::CertificateOptions options, const std::string& command,
                                            const certify::ClosedLoopModel* moving = nullptr);
 
-// The closed loop with the moving form switched on, when the spec has ranges and x* is not an
-// equilibrium for every p of the box (f(x*, u*; p) not identically 0 over it); nullopt otherwise.
-std::optional<certify::ClosedLoopModel> MovingForm(const certify::ClosedLoopModel& loop);
-
 // `certify(loop, options)` about x*; with ranges, when that is not certified and x* moves with p,
-// the same about each plant's own equilibrium x_e(p) (MovingForm), which is kept when it is
+// the same about each plant's own equilibrium x_e(p) (certify::MovingFormOf), which is kept when it is
 // certified — then *loop becomes the moving form, for the margin and whatever follows. The
 // options are ProvingOptions(p, d, copt, command) for the form tried.
 certify::Certificate CertifyAboutTheEquilibrium(

@@ -5,6 +5,7 @@
 
 #include "stabilis/certify/certificate_spec.hpp"
 #include "stabilis/certify/certified_pick.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/design/controller_spec.hpp"
 #include "stabilis/model/error.hpp"
@@ -105,7 +106,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     // As `design` certifies: about x* first, about each plant's own equilibrium x_e(p) when no ψ
     // certifies the form about x* (a spec with ranges whose plants do not all rest at x*).
     if (!out.psi->ok) {
-      if (const std::optional<certify::ClosedLoopModel> moving = MovingForm(cl)) {
+      if (const std::optional<certify::ClosedLoopModel> moving = certify::MovingFormOf(cl)) {
         certify::PsiTuningResult about_x_e = certify::TunePsi(*moving, cert_spec.S, search, topt);
         if (about_x_e.ok) out.psi = std::move(about_x_e);
       }
@@ -133,7 +134,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     search.estimate = false;
     out.region = certify::TuneRegion(cl, search);
     if (!out.region->ok) {  // as for ψ above
-      if (const std::optional<certify::ClosedLoopModel> moving = MovingForm(cl)) {
+      if (const std::optional<certify::ClosedLoopModel> moving = certify::MovingFormOf(cl)) {
         certify::RegionTuningResult about_x_e = certify::TuneRegion(*moving, search);
         if (about_x_e.ok) out.region = std::move(about_x_e), cl = *moving;
       }

@@ -56,10 +56,9 @@ bool MissesTheEllipsoid(const StateBox& box, const BallMatrix& G, double c) {
   return lower.Lower() > c;
 }
 
-// ∂f/∂z over the ball values z (n + m of them) and, with parameter ranges, over the parameter balls
-// p (one per parameter; f over (x, u, p)): n rows of n + m ball entries.
-BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& values, const std::vector<Ball>& p,
-                            bool nominal = false) {
+// ∂f/∂z over the ball values z (n + m of them) and the parameter balls p (one per parameter, f over
+// (x, u, p)), or at the spec's nominal parameters (f) when p is empty: n rows of n + m ball entries.
+BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& values, const std::vector<Ball>& p) {
   const std::size_t nz = values.size();
   const Ball zero(0.0);
   std::vector<Dual<Ball>> z;
@@ -68,12 +67,9 @@ BallMatrix JacobianAtValues(const LoopUnderTest& loop, const std::vector<Ball>& 
     d.grad[a] = Ball(1.0);
     z.push_back(std::move(d));
   }
-  const bool over_p = loop.robust() && !nominal;
-  if (over_p) {
-    for (const Ball& q : p) z.push_back(Dual<Ball>{q, std::vector<Ball>(nz, zero)});
-  }
+  for (const Ball& q : p) z.push_back(Dual<Ball>{q, std::vector<Ball>(nz, zero)});
   const Dual<Ball> like{zero, std::vector<Ball>(nz, zero)};
-  const std::vector<Dual<Ball>> rows = over_p ? loop.f_uncertain.Evaluate(z, like) : loop.f.Evaluate(z, like);
+  const std::vector<Dual<Ball>> rows = p.empty() ? loop.f.Evaluate(z, like) : loop.f_uncertain.Evaluate(z, like);
   BallMatrix J;
   for (const Dual<Ball>& row : rows) J.push_back(row.grad);
   return J;
@@ -86,17 +82,11 @@ std::vector<Ball> ParametersOf(const StateBox& box, std::size_t first) {
   return p;
 }
 
-// ∂f/∂z over z_c + M·E (z_c = z*, or the moving form's box of z_e(p)) and the sub-box's parameters,
-// or with `nominal` over z* + M·E at the spec's nominal parameters (f): n rows of n + m ball entries.
-BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const StateBox& box,
-                              bool nominal = false) {
+// ∂f/∂z over z_c + M·E (z_c = z*, or the moving form's box of z_e(p)) and the sub-box's parameters
+// (a box with the state coordinates only: at the nominal parameters): n rows of n + m ball entries.
+BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const StateBox& box) {
   const std::size_t n = static_cast<std::size_t>(K.cols()), nz = loop.z_star.size();
-  std::vector<Ball> centre;
-  if (nominal) {
-    for (const Real& v : loop.z_star) centre.push_back(v.ball());
-  } else {
-    centre = loop.ZCentre(K);
-  }
+  const std::vector<Ball> centre = loop.ZCentre(K);
   std::vector<Ball> e;
   for (std::size_t k = 0; k < n; ++k) e.push_back(Ball::Union(Ball(box.lo[k]), Ball(box.hi[k])));
   std::vector<Ball> values;
@@ -112,7 +102,7 @@ BallMatrix JacobianOverStates(const LoopUnderTest& loop, const Eigen::MatrixXd& 
     }
     values.push_back(std::move(value));
   }
-  return JacobianAtValues(loop, values, ParametersOf(box, n), nominal);
+  return JacobianAtValues(loop, values, ParametersOf(box, n));
 }
 
 // The components of z = (x, u) that ∂f/∂z depends on over B (the box of z over Ω_c): with every
@@ -264,7 +254,7 @@ class ReducedCoordinates {
     const std::size_t d = values.size(), nz = z.size();
     const std::size_t n = static_cast<std::size_t>(K_.cols());
     const Ball zero(0.0);
-    const std::vector<Taylor2<Ball>> rows = JetsInEveryComponent(loop_.robust() ? loop_.f_uncertain : loop_.f, values);
+    const std::vector<Taylor2<Ball>> rows = JetsInEveryComponent(p.empty() ? loop_.f : loop_.f_uncertain, values);
     J->clear();
     for (const Taylor2<Ball>& row : rows) J->emplace_back(row.grad.begin(), row.grad.begin() + static_cast<std::ptrdiff_t>(nz));
     const auto H = [&](std::size_t i, std::size_t a, std::size_t b) -> const Ball& {
@@ -373,8 +363,8 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     StateBox origin;
     origin.lo.assign(static_cast<std::size_t>(n), 0.0);
     origin.hi.assign(static_cast<std::size_t>(n), 0.0);
-    const DefinitenessResult at_origin =
-        ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, origin, true), K, at));
+    // (`origin` has no parameter coordinates: at the nominal parameters; z_c = z* out of the moving form.)
+    const DefinitenessResult at_origin = ProveBallMatrixPositive(RobustNFromJacobian(JacobianOverStates(loop, K, origin), K, at));
     if (at_origin.outcome == Outcome::kDisproven) {
       checks->Add("decrease: the Jacobian condition over Omega_c", Outcome::kDisproven,
                   "-(A_C^T R + R A_C + (theta + phi')R) is not positive definite at e = 0" +
