@@ -2,6 +2,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+# The fixtures, per module, whose shared set-up is a design (see gtest_discover_tests below).
+set(STABILIS_SHARED_SETUP_SUITES_pipeline RobustFixture MovingPendulum)
 foreach(dir IN LISTS test_dirs)
   if(NOT IS_DIRECTORY ${dir})
     continue()
@@ -26,7 +28,22 @@ foreach(dir IN LISTS test_dirs)
     add_dependencies(test_${module} stabilis)  # these tests run the binary
   endif()
   stabilis_unity(test_${module})  # cmake/StabilisBuildSpeed.cmake
-  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  # A suite whose SetUpTestSuite designs once (a fixture of several TEST_F) runs as one ctest entry:
+  # discovered one test per process, each process would design again (43 s of ASan CPU per robust
+  # fuel-cell design). Its tests still run and report one by one inside that entry.
+  set(shared_setup_filter "")
+  foreach(suite IN LISTS STABILIS_SHARED_SETUP_SUITES_${module})
+    string(APPEND shared_setup_filter ":${suite}.*")
+    add_test(NAME ${module}.${suite} COMMAND test_${module} --gtest_filter=${suite}.*)
+    set_tests_properties(${module}.${suite} PROPERTIES LABELS ${module})
+  endforeach()
+  if(shared_setup_filter)
+    string(SUBSTRING "${shared_setup_filter}" 1 -1 shared_setup_filter)
+    gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${shared_setup_filter}"
+                         PROPERTIES LABELS ${module})
+  else()
+    gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  endif()
 endforeach()
 
 # The verifier's internal arithmetic is tested directly (tests/certify/verify_internal_test.cpp).

@@ -217,8 +217,7 @@ TEST_F(MovingPendulum, TheVerifierProvesItCatchesEachEditOfTheEquilibriumAndTheH
   const certify::verify::DesignVerification u = Verify(understated);
   EXPECT_FALSE(u.report.verified());
   EXPECT_NE(Failing(u).find("displacement"), std::string::npos) << Failing(u);
-  // The exported header says the region is about the loop's own equilibrium. (One test with the
-  // above: each test of the fixture is a process of its own that designs the pendulum again.)
+  // The exported header says the region is about the loop's own equilibrium.
   const std::string header = report::ExportDesign({&outcome->artifact, "0", "test"}, report::ExportFormat::kCHeader);
   EXPECT_NE(header.find("e = x - x_e(p)"), std::string::npos);
   EXPECT_EQ(header.find("e = x - x_star"), std::string::npos);

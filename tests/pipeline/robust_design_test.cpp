@@ -79,8 +79,8 @@ struct RobustFixture : ::testing::Test {
 LoadedPlant* RobustFixture::plant = nullptr;
 DesignOutcome* RobustFixture::outcome = nullptr;
 
-// Each test of the fixture runs in a process of its own (ctest), so every TEST_F pays the design:
-// a test that needs only the spec does not use the fixture.
+// The fixture's tests run as one ctest entry, designing once (tests/CMakeLists.txt,
+// STABILIS_SHARED_SETUP_SUITES_pipeline); a test that needs only the spec does not use the fixture.
 TEST(RobustBox, TheBoxIsTheSpecsRanges) {
   const LoadedPlant loaded = LoadPlant(model::ParsePlantSpec(RobustFuelCell(), "robust.yaml"), true);
   const LoadedPlant* plant = &loaded;
