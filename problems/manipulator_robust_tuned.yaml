@@ -2,9 +2,12 @@
 # robustness margin (issue 23: "the margin of the paper's gains, and of tuned gains"). Each
 # candidate is certified as `design` certifies: about x*, then about each plant's own equilibrium
 # x_e(p) (the trimmed u3* = -m3 g holds x5 only at the nominal m3), and scored by its margin.
+# The margin alone picks soft vertical-joint gains: a 2.16x margin, but the heaviest m3 sags the
+# joint by 62 mm. The pick is therefore held to |x5_e(p) - x5*| <= 5 mm over the box, proven for
+# each candidate by Krawczyk's enclosure of x_e(p).
 stabilis: 1
 name: manipulator_robust_tuned
-title: Three-link cylindrical manipulator, masses and inertias within 20 %, gains picked for the largest robustness margin
+title: Three-link cylindrical manipulator, masses and inertias within 20 %, gains picked for the largest robustness margin with the vertical sag within 5 mm
 source: "J. J. Rubio, ISA Trans. 74 (2018) 155-164, eqs. (49)-(52), Table 3"
 notes: >
   x1 = link-1 angle, x2 = its rate, x3 = link-2 radial position, x4 = its rate, x5 = link-3
@@ -57,6 +60,7 @@ controller:
     input_limits: [3000, 3000, 3000]
     state_radius: 5
     seed: 1
+    equilibrium_shift_limits: {x5: 0.005}
 certificate:
   psi: 0.1
   S: identity

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "stabilis/certify/certified_pick.hpp"
 #include "stabilis/certify/moving_equilibrium.hpp"
@@ -267,6 +268,64 @@ TEST(MovingPendulumPick, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEqui
   o.estimate = false;
   o.common_lyapunov = certify::CertificateOptions::CommonSearch::kOff;
   EXPECT_TRUE(certify::CertifyClosedLoop(loop, Eigen::MatrixXd::Identity(2, 2), o).certified);
+}
+
+// The pick with a bound on where the loop rests: the unconstrained pick's proven shift of θ_e(m)
+// from x*, halved, is a limit it must then meet, proven by the enclosure of the returned K and
+// holding at Newton's equilibria of the lightest and heaviest bob.
+TEST(MovingPendulumPick, ShiftLimitsBoundWhereThePickedLoopRestsOverTheBox) {
+  const LoadedPlant loaded = Pendulum();
+  DesignRequest gains_only;
+  gains_only.certificate = false;
+  const design::Design d = ComputeDesign(loaded, gains_only).design;
+  const certify::ClosedLoopModel model = MakeClosedLoopModel(loaded, d);
+  certify::CertifiedPickOptions options;
+  options.objective = certify::CertifiedObjective::kMaxRobustMargin;
+  options.bounds.gain_lower = 0;
+  options.bounds.gain_upper = 100;
+  options.max_evaluations = 24;
+  options.restarts = 0;
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
+  const auto pick = [&](const certify::CertifiedPickOptions& o) {
+    return certify::PickCertifiedGains(model, loaded.lin.A, loaded.lin.B, d.mask, d.K, 0.0, I, o);
+  };
+  const auto theta_shift = [&](const Eigen::MatrixXd& K) {
+    certify::ClosedLoopModel loop = model;
+    loop.K = K;
+    loop.A_C = loaded.lin.A - loaded.lin.B * K;
+    const certify::EquilibriumEnclosure e = certify::EncloseEquilibrium(loop, loop.parameters);
+    EXPECT_TRUE(e.enclosed) << e.detail;
+    return std::max(-e.lower(0), e.upper(0));
+  };
+  const certify::CertifiedPickResult free = pick(options);
+  ASSERT_TRUE(free.certificate.certified) << free.message;
+  EXPECT_EQ(free.equilibrium_shift.size(), 0);  // not asked for
+  const double free_shift = theta_shift(free.K);
+  ASSERT_GT(free_shift, 0.0);
+
+  options.equilibrium_shift_limits = Eigen::Vector2d(0.5 * free_shift, std::numeric_limits<double>::infinity());
+  const certify::CertifiedPickResult held = pick(options);
+  ASSERT_TRUE(held.certificate.certified) << held.message;
+  ASSERT_EQ(held.equilibrium_shift.size(), 2);
+  EXPECT_LE(held.equilibrium_shift(0), 0.5 * free_shift) << held.message;
+  EXPECT_LE(theta_shift(held.K), 0.5 * free_shift * (1 + 1e-12));
+  EXPECT_NE(held.message.find("theta"), std::string::npos) << held.message;
+  certify::ClosedLoopModel loop = model;
+  loop.K = held.K;
+  loop.A_C = loaded.lin.A - loaded.lin.B * held.K;
+  const certify::LoopEquilibrium rest(loop);
+  for (double m : {loop.parameters.lower(0), loop.parameters.upper(0)}) {
+    bool converged = false;
+    const Eigen::VectorXd x_e = rest.At(Eigen::VectorXd::Constant(1, m), &converged);
+    ASSERT_TRUE(converged);
+    EXPECT_LE(std::abs(x_e(0) - loop.x_star(0)), held.equilibrium_shift(0)) << m;
+  }
+
+  // A limit no gain within the bounds meets: nothing is returned as certified.
+  options.equilibrium_shift_limits(0) = 1e-9;
+  const certify::CertifiedPickResult none = pick(options);
+  EXPECT_FALSE(none.certificate.certified);
+  EXPECT_NE(none.message.find("shift limits"), std::string::npos) << none.message;
 }
 
 // `tune --param psi` searches ψ about x_e(p) when no ψ certifies the form about x* (none does

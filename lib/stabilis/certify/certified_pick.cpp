@@ -21,6 +21,7 @@ constexpr double kInfScore = std::numeric_limits<double>::infinity();
 // Scores of certified points are logarithms (|score| < 750); these penalties lie above all of them
 // and order the failures: not certified < not Hurwitz. A penalty is added to a distance so that
 // COBYLA's linear models still point back towards the feasible set.
+constexpr double kBeyondShiftLimitsPenalty = 1e3;
 constexpr double kNotCertifiedPenalty = 1e4;
 constexpr double kNotHurwitzPenalty = 1e5;
 
@@ -42,6 +43,7 @@ struct PickEvaluation {
   double psi = 0.0;
   Eigen::MatrixXd K;
   Certificate certificate;
+  Eigen::VectorXd shift;  // sup |x_e(p) − x*| per state, when the options limit it
 };
 
 class Problem {
@@ -81,6 +83,34 @@ class Problem {
 
   // v = (free gains, t); ψ = t·ψ_max(K).
   PickEvaluation Evaluate(const Eigen::VectorXd& v) {
+    ClosedLoopModel model;
+    PickEvaluation e = EvaluateCertificate(v, &model);
+    const Eigen::VectorXd& limits = options_.equilibrium_shift_limits;
+    if (limits.size() == 0 || !(e.score < kBeyondShiftLimitsPenalty)) return e;
+    // A scored point: where does its loop rest over the box?
+    e.shift = Eigen::VectorXd::Zero(limits.size());  // x_e(p) = x* for every p when !moving_
+    if (e.certificate.robust && e.certificate.robust->equilibrium) {
+      const MovingEquilibriumRecord& r = *e.certificate.robust->equilibrium;
+      e.shift = r.lower.cwiseAbs().cwiseMax(r.upper.cwiseAbs());
+    } else if (moving_) {
+      const EquilibriumEnclosure enclosure = EncloseEquilibrium(model, model.parameters);
+      e.shift = enclosure.enclosed ? enclosure.lower.cwiseAbs().cwiseMax(enclosure.upper.cwiseAbs()).eval()
+                                   : Eigen::VectorXd::Constant(limits.size(), kInfScore);
+    }
+    double excess = 0.0;  // the largest shift/limit over the limited states
+    for (Eigen::Index k = 0; k < limits.size(); ++k) {
+      if (std::isfinite(limits(k))) excess = std::max(excess, e.shift(k) / limits(k));
+    }
+    if (excess > 1.0) {
+      e.score = kBeyondShiftLimitsPenalty + (std::isfinite(excess) ? std::log(excess) : 1e2);
+      e.certified = false;
+    }
+    return e;
+  }
+
+  // The point's certificate and score without the shift limits; *model gets the loop it was
+  // scored in (about x* or about x_e(p)).
+  PickEvaluation EvaluateCertificate(const Eigen::VectorXd& v, ClosedLoopModel* scored) {
     ++evaluations_;
     const int p = static_cast<int>(v.size()) - 1;
     PickEvaluation e;
@@ -91,7 +121,8 @@ class Problem {
       return e;
     }
     e.psi = v(p) * (-2.0 * alpha);
-    ClosedLoopModel model = model_;
+    ClosedLoopModel& model = *scored;
+    model = model_;
     model.K = e.K;
     model.A_C = A_ - B_ * e.K;
     CertificateOptions o = certificate_options_;
@@ -297,6 +328,14 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
   if (options.max_evaluations < 2 * (dim + 1))
     Fail("max_evaluations = " + std::to_string(options.max_evaluations) + ", expected >= " +
          std::to_string(2 * (dim + 1)) + " for " + std::to_string(p) + " free gains and psi");
+  const Eigen::VectorXd& limits = options.equilibrium_shift_limits;
+  if (limits.size() > 0) {
+    if (limits.size() != n)
+      Fail("equilibrium_shift_limits has " + std::to_string(limits.size()) + " entries, expected " + std::to_string(n));
+    if (!(limits.array() > 0).all())
+      Fail("every equilibrium_shift_limits entry must be > 0 (+inf where unlimited)");
+    if (!model_template.robust()) Fail("equilibrium_shift_limits need a model with parameter ranges");
+  }
   {
     ClosedLoopModel probe = model_template;
     probe.K = K_start;
@@ -318,6 +357,7 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
   v_start(p) = std::clamp(t_start, lo_t, hi_t);
 
   CertifiedPickResult result;
+  result.equilibrium_shift_limits = limits;
   const bool kmin = options.objective == CertifiedObjective::kMinEps;
   // The start exactly as given (ψ_start itself, unclamped when admissible).
   Eigen::VectorXd v_given = v_start;
@@ -421,6 +461,7 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
             << (start.certificate.message.empty() ? "" : " (" + start.certificate.message + ")")
             << " and none of " << result.evaluations
             << " evaluations within the gain bounds and input limits"
+            << (limits.size() > 0 ? " and the equilibrium shift limits" : "")
             << " gave an interval-proved certificate";
     result.message = message.str();
     return result;
@@ -429,15 +470,29 @@ CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
   result.psi = ctx.best.psi;
   result.certificate = ctx.best.certificate;
   result.objective_after = ctx.best.value;
+  result.equilibrium_shift = ctx.best.shift;
   result.improved = start.certified ? (kmin ? result.objective_after < result.objective_before
                                             : result.objective_after > result.objective_before)
                                     : true;
   message << name << " "
-          << (start.certified ? Num(result.objective_before) : std::string("(start not certified)"))
+          << (start.certified ? Num(result.objective_before)
+                              : std::string(limits.size() > 0 ? "(start not certified within the shift limits)"
+                                                              : "(start not certified)"))
           << " -> " << result.objective_after << " at psi = " << result.psi
           << " (psi_max = " << result.certificate.psi_max << "), " << result.evaluations
           << " evaluations, interval proof";
   if (!result.improved) message << "; no improvement over the start";
+  if (limits.size() > 0) {
+    // The limited states' proven shifts (the others are not part of the claim).
+    message << "; proven sup |x_e(p) - x*| over the box:";
+    bool first = true;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (!std::isfinite(limits(k))) continue;
+      message << (first ? " " : ", ") << model_template.x[static_cast<std::size_t>(k)].get_name() << " "
+              << Num(result.equilibrium_shift(k)) << " (limit " << Num(limits(k)) << ")";
+      first = false;
+    }
+  }
   result.message = message.str();
   return result;
 }

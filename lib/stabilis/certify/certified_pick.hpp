@@ -70,6 +70,11 @@ struct CertifiedPickOptions {
   // Certificate options of each evaluation; psi, estimate (false) and interval_proof (true) are
   // overridden.
   CertificateOptions certificate;
+  // Robust models: the largest |x_e(p) − x*|_k allowed over the box, per state (+inf where
+  // unlimited); empty for none. A point is returned only when the Krawczyk enclosure of x_e(p)
+  // (moving_equilibrium.hpp) proves every bound; one beyond them scores a penalty that grows with
+  // the excess, below that of an uncertified point.
+  Eigen::VectorXd equilibrium_shift_limits;
 
   // Names the first offending field, its value and the bound.
   bool IsValid(std::string* error) const;
@@ -86,6 +91,10 @@ struct CertifiedPickResult {
   bool improved = false;  // objective_after strictly better than objective_before
   std::string optimizer;  // e.g. "NLopt LN_COBYLA(150) + 3 seeded LN_COBYLA restarts(50)"
   int evaluations = 0;    // certificate evaluations, all runs
+  // With equilibrium_shift_limits: sup |x_e(p) − x*|_k over the box for K, proven (rounded
+  // outward; +inf where not enclosed). Empty otherwise.
+  Eigen::VectorXd equilibrium_shift;
+  Eigen::VectorXd equilibrium_shift_limits;  // the options' limits (empty without)
   std::string message;    // one line for people
 };
 
@@ -98,8 +107,9 @@ struct CertifiedPickResult {
 //      clamped to [t_margin, 1 − t_margin].
 // @throws stabilis::InputError for invalid options, inconsistent sizes, non-finite data, an empty
 // mask,
-//         K_start non-zero outside the mask, input_limits of the wrong size, psi_start < 0, or an
-//         invalid model.
+//         K_start non-zero outside the mask, input_limits of the wrong size, psi_start < 0, an
+//         invalid model, or equilibrium_shift_limits of the wrong size, with an entry that is not
+//         > 0, or on a model without ranges.
 CertifiedPickResult PickCertifiedGains(const ClosedLoopModel& model_template,
                                        const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                        const design::GainMask& mask, const Eigen::MatrixXd& K_start,

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <limits>
 #include <regex>
 
@@ -228,7 +229,8 @@ class ControllerReader {
 
   void ReadPick(const YAML::Node& node, ControllerSpec& c) {
     CheckedKeys(file_, node, "pick", {"objective", "gain_bounds", "input_limits", "state_radius",
-                                      "decay_bound", "damping_floor", "max_evaluations", "seed"});
+                                      "decay_bound", "damping_floor", "max_evaluations", "seed",
+                                      "equilibrium_shift_limits"});
     PickOptions& p = c.pick;
     if (const YAML::Node o = node["objective"]) {
       if (o.IsScalar() && (o.Scalar() == "min_certified_eps" || o.Scalar() == "max_certified_region" ||
@@ -263,8 +265,33 @@ class ControllerReader {
       p.max_evaluations = static_cast<int>(ScalarDouble(file_, node["max_evaluations"], "max_evaluations"));
     }
     if (node["seed"]) p.seed = static_cast<std::uint64_t>(ScalarDouble(file_, node["seed"], "seed"));
+    if (const YAML::Node limits = node["equilibrium_shift_limits"]) ReadShiftLimits(limits, c);
     std::string error;
     if (!p.IsValid(&error)) throw InputError(Where(file_, node), error);
+  }
+
+  // {state: largest |x_e(p) − x*| over the box}, for the certified objectives on specs with ranges.
+  void ReadShiftLimits(const YAML::Node& node, ControllerSpec& c) {
+    if (c.certified_objective.empty()) {
+      throw InputError(Where(file_, node), "equilibrium_shift_limits need a certified objective (min_certified_eps, "
+                                           "max_certified_region or max_robust_margin): only those prove x_e(p)");
+    }
+    if (spec_.UncertainParameters().empty()) {
+      throw InputError(Where(file_, node), "equilibrium_shift_limits need parameters with a range or tolerance in "
+                                           "the spec (there are none: the loop rests at x* itself)");
+    }
+    if (!node.IsMap() || node.size() == 0) {
+      throw InputError(Where(file_, node), "equilibrium_shift_limits must map states to bounds, e.g. {x1: 0.01}");
+    }
+    c.equilibrium_shift_limits = Eigen::VectorXd::Constant(spec_.n(), std::numeric_limits<double>::infinity());
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const int k = State(it->first);
+      const double bound = ScalarDouble(file_, it->second, "an equilibrium shift limit");
+      if (!(bound > 0) || !std::isfinite(bound)) {
+        throw InputError(Where(file_, it->second), "an equilibrium shift limit must be a finite value > 0 (units of the state)");
+      }
+      c.equilibrium_shift_limits(k) = bound;
+    }
   }
 
   const model::PlantSpec& spec_;

@@ -45,6 +45,11 @@ struct ControllerSpec {
   // certify stage optimises gains and ψ jointly, starting from the `pick.objective` design
   // (largest decay margin). Empty for the spectral objectives.
   std::string certified_objective;
+  // With a certified objective on a spec with ranges: the largest |x_e(p) − x*|_k allowed, per
+  // state, over the box (+inf where unlimited; empty when not given). The closed loop of a plant
+  // off its nominal parameters rests at x_e(p), not x*; a pick that softens the gains lets it
+  // drift, and these bound it (proven by the equilibrium's enclosure, moving_equilibrium.hpp).
+  Eigen::VectorXd equilibrium_shift_limits;
   double sample_period = 0;      // s; 0 = continuous
   Eigen::VectorXd rate_limits;   // m entries, +inf where unlimited (empty until read)
   SourcePosition where;          // of the section, for messages

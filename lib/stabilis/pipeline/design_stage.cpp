@@ -179,6 +179,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
     certify::CertifiedPickOptions cpo;
     certify::StringToCertifiedObjective(controller->certified_objective, &cpo.objective);
     cpo.bounds = controller->pick;
+    cpo.equilibrium_shift_limits = controller->equilibrium_shift_limits;
     const certify::CertifiedPickResult r = certify::PickCertifiedGains(
         MakeClosedLoopModel(p, d), p.lin.A, p.lin.B, d.mask, d.K, -d.spectrum.spectral_abscissa, cert_spec.S, cpo);
     AdoptCertifiedPick(r, p, &d);

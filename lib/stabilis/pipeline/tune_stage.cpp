@@ -72,6 +72,7 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     certify::CertifiedPickOptions cpo;
     cpo.objective = certify::CertifiedObjective::kMaxRobustMargin;
     cpo.bounds = controller->pick;
+    cpo.equilibrium_shift_limits = controller->equilibrium_shift_limits;
     const certify::CertifiedPickResult r = certify::PickCertifiedGains(
         MakeClosedLoopModel(p, out.design), p.lin.A, p.lin.B, out.design.mask, out.design.K,
         -out.design.spectrum.spectral_abscissa, cert_spec.S, cpo);

@@ -204,14 +204,20 @@ design::PickResult PickFromJson(const FieldReader& r) {
 
 json CertifiedPickToJson(const CertifiedPickRecord& c) {
   const certify::CertifiedPickResult& r = c.result;
-  return {{"objective", c.objective},
-          {"optimizer", r.optimizer},
-          {"evaluations", r.evaluations},
-          {"objective_before", DoubleToJson(r.objective_before)},
-          {"objective_after", DoubleToJson(r.objective_after)},
-          {"improved", r.improved},
-          {"psi", DoubleToJson(r.psi)},
-          {"message", r.message}};
+  json out = {{"objective", c.objective},
+              {"optimizer", r.optimizer},
+              {"evaluations", r.evaluations},
+              {"objective_before", DoubleToJson(r.objective_before)},
+              {"objective_after", DoubleToJson(r.objective_after)},
+              {"improved", r.improved},
+              {"psi", DoubleToJson(r.psi)},
+              {"message", r.message}};
+  if (r.equilibrium_shift_limits.size() > 0) {
+    // Per state: the spec's limit on sup |x_e(p) − x*| over the box, and the proven sup for K.
+    out["equilibrium_shift"] = {{"limits", VectorToJson(r.equilibrium_shift_limits)},
+                                {"proven", VectorToJson(r.equilibrium_shift)}};
+  }
+  return out;
 }
 
 CertifiedPickRecord CertifiedPickFromJson(const FieldReader& r) {
@@ -224,6 +230,11 @@ CertifiedPickRecord CertifiedPickFromJson(const FieldReader& r) {
   c.result.improved = r.Bool("improved");
   c.result.psi = r.Double("psi");
   c.result.message = r.String("message");
+  if (r.Has("equilibrium_shift")) {
+    const FieldReader shift = r.Section("equilibrium_shift");
+    c.result.equilibrium_shift_limits = shift.Vector("limits");
+    c.result.equilibrium_shift = shift.Vector("proven");
+  }
   return c;
 }
 

@@ -64,7 +64,9 @@ struct DesignLimits {
 // `controller.certified_pick`: K picked on the interval-proved certificate.
 struct CertifiedPickRecord {
   std::string objective;  // the spec's pick.certified
-  certify::CertifiedPickResult result;  // optimizer, evaluations, objectives, improved, psi, message
+  // optimizer, evaluations, objectives, improved, psi, message; the equilibrium shift (limits and
+  // the proven sup per state) when the spec limits it
+  certify::CertifiedPickResult result;
 };
 
 // Section `controller`.
