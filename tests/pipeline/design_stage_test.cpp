@@ -231,6 +231,21 @@ TEST(DecreaseOnAChain, TheVerifiersCentredFormProvesTheDesignersLevel) {
   EXPECT_TRUE(v.report.verified());
 }
 
+// The same without reduced coordinates: every fuel-cell state enters the Jacobian, and four
+// parameter ranges join the state coordinates. The verifier's centred form over (e, p) proves the
+// designer's level 4.73e4; with the ball and vertex forms alone it refused it after its whole
+// budget and proved only the retry at 0.7 of it (3.31e4).
+TEST(DecreaseOverRanges, TheVerifiersCentredFormInTheStatesAndParametersProvesTheDesignersLevel) {
+  const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/fuel_cell_four_ranges.yaml", true);
+  const DesignOutcome outcome = ComputeDesign(plant, {});
+  ASSERT_TRUE(outcome.certificate && outcome.certificate->certified) << outcome.certificate->message;
+  const certify::Certificate& c = *outcome.certificate;
+  ASSERT_TRUE(c.robust && c.decrease.has_value());
+  EXPECT_TRUE(c.decrease->subdivided_in.empty()) << c.decrease->subdivided_in;  // the state coordinates
+  EXPECT_EQ(c.decrease->limited_by.find("verifier"), std::string::npos) << c.decrease->limited_by;
+  EXPECT_GT(c.decrease->region_c, 4.5e4);
+}
+
 TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
   const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/problems/fuel_cell_certified.yaml", true);
   const DesignOutcome outcome = ComputeDesign(plant, {});
