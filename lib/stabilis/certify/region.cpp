@@ -502,6 +502,25 @@ double RemainderBounder::DeltaNormAt(const Eigen::VectorXd& e) const {
   return value;
 }
 
+namespace {
+
+// Local searches of the estimate, from its best samples.
+constexpr int kEstimateLocalStarts = 5;
+
+// The steps α_a = φ_d^−(a+1) of the R_d sequence (Roberts 2018): x_k = frac(½ + k α), φ_d the
+// positive root of x^(d+1) = x + 1 (the golden ratio for d = 1). Low discrepancy in every
+// dimension, with no table of primes.
+std::vector<double> SequenceSteps(unsigned dim) {
+  double phi = 2.0;
+  for (int i = 0; i < 64; ++i) phi = std::pow(1.0 + phi, 1.0 / (dim + 1.0));
+  std::vector<double> alpha(dim);
+  double power = 1.0;
+  for (unsigned a = 0; a < dim; ++a) alpha[a] = (power /= phi);
+  return alpha;
+}
+
+}  // namespace
+
 DeltaBound RemainderBounder::Estimate(double c, const EstimateOptions& options) const {
   DeltaBound result;
   result.value = kUnbounded;
@@ -548,25 +567,50 @@ DeltaBound RemainderBounder::Estimate(double c, const EstimateOptions& options) 
       if (value > best) best = value, best_v = v;
     }
   }
-  nlopt::srand(options.seed);
-  nlopt::opt global(nlopt::GN_MLSL_LDS, dim);
-  nlopt::opt local(dim >= 2 ? nlopt::LN_BOBYQA : nlopt::LN_COBYLA, dim);
-  local.set_xtol_rel(options.local_xtol_rel);
-  local.set_maxeval(std::max(20, options.max_evaluations / 20));
-  global.set_local_optimizer(local);
-  global.set_lower_bounds(std::vector<double>(dim, -1.0));
-  global.set_upper_bounds(std::vector<double>(dim, 1.0));
-  global.set_max_objective(objective, &context);
-  global.set_maxeval(options.max_evaluations);
-  std::vector<double> v = best_v;
-  double value = best;
-  std::string status = "ok";
-  try {
-    global.optimize(v, value);
-  } catch (const std::exception& ex) {
-    status = std::string("NLopt stopped: ") + ex.what();
+  // A low-discrepancy sample of half the budget (the R_d sequence), then local searches from the
+  // best few points with the rest. NLopt's GN_MLSL_LDS did the same with a local search wherever
+  // no better sample lay near, at a bookkeeping cost quadratic in the sample count (70 % of a
+  // pendulum's whole design).
+  const int samples = options.max_evaluations / 2;
+  const int starts = std::min(kEstimateLocalStarts, std::max(1, samples));
+  std::vector<std::pair<double, std::vector<double>>> top;  // the best `starts` samples, best first
+  const auto keep = [&](double value, const std::vector<double>& v) {
+    if (static_cast<int>(top.size()) == starts && !(value > top.back().first)) return;
+    const auto at = std::find_if(top.begin(), top.end(), [&](const auto& entry) { return value > entry.first; });
+    top.insert(at, {value, v});
+    if (static_cast<int>(top.size()) > starts) top.pop_back();
+  };
+  keep(best, best_v);
+  const std::vector<double> alpha = SequenceSteps(dim);
+  std::vector<double> v(dim);
+  for (int k = 1; k <= samples; ++k) {
+    const double index = static_cast<double>(k + options.seed % 1024);
+    for (unsigned a = 0; a < dim; ++a) {
+      const double unit = 0.5 + index * alpha[a];
+      v[a] = 2.0 * (unit - std::floor(unit)) - 1.0;
+    }
+    const double value = objective(dim, v.data(), nullptr, &context);
+    if (value < 1e300) keep(value, v);
   }
-  if (value > best && value < 1e300) best = value, best_v = v;
+  std::string status = "ok";
+  const int local_budget = std::max(20, (options.max_evaluations - samples) / starts);
+  for (const auto& [start_value, start] : top) {
+    nlopt::opt local(dim >= 2 ? nlopt::LN_BOBYQA : nlopt::LN_COBYLA, dim);
+    local.set_xtol_rel(options.local_xtol_rel);
+    local.set_maxeval(local_budget);
+    local.set_lower_bounds(std::vector<double>(dim, -1.0));
+    local.set_upper_bounds(std::vector<double>(dim, 1.0));
+    local.set_max_objective(objective, &context);
+    std::vector<double> x = start;
+    double value = start_value;
+    try {
+      local.optimize(x, value);
+    } catch (const std::exception& ex) {
+      status = std::string("NLopt stopped: ") + ex.what();
+    }
+    if (value > best && value < 1e300) best = value, best_v = x;
+    if (start_value > best && start_value < 1e300) best = start_value, best_v = start;
+  }
   if (saw_non_finite) {
     result.detail = "delta is not finite somewhere in the region (" + status + ")";
     return result;
@@ -574,8 +618,8 @@ DeltaBound RemainderBounder::Estimate(double c, const EstimateOptions& options) 
   result.value = best * options.safety_factor;
   result.bounded = std::isfinite(result.value);
   std::ostringstream text;
-  text << "GN_MLSL_LDS+" << (dim >= 2 ? "LN_BOBYQA" : "LN_COBYLA") << " max |delta| = " << best << " ("
-       << status << ")";
+  text << "R_d sample(" << samples << ")+" << top.size() << "x" << (dim >= 2 ? "LN_BOBYQA" : "LN_COBYLA")
+       << " max |delta| = " << best << " (" << status << ")";
   result.detail = text.str();
   return result;
 }

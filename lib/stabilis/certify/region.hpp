@@ -30,8 +30,8 @@
 //    honestly (bounded = false) where an enclosure is unbounded (a pole or a log/sqrt domain
 //    boundary inside the box).
 //  * estimate (RemainderBounder::Estimate): sup over Ω_c of ‖r(e)‖ + input_bound·‖∂f/∂u(z* + Me)‖₂ +
-//    state_bound by NLopt global optimisation (GN_MLSL_LDS, a Sobol low-discrepancy multistart,
-//    with LN_BOBYQA local searches; LN_COBYLA when n = 1) over the unit cube mapped radially onto Ω_c. It is a lower
+//    state_bound by a multistart (half the budget on the R_d low-discrepancy sequence, the rest on
+//    NLopt LN_BOBYQA local searches from the best five points; LN_COBYLA when n = 1) over the unit cube mapped radially onto Ω_c. It is a lower
 //    estimate of the true supremum, not a bound; certificates resting on it say so.
 //
 // Region (FindLargestRegion). Lemma (certificate.hpp): if η(c) = λ_max(R) δ̄(c)²/ψ < φ c, then on
@@ -127,9 +127,9 @@ struct DeltaBound {
 
 // Options of the NLopt estimate of sup ‖δ‖ over Ω_c.
 struct EstimateOptions {
-  int max_evaluations = 4000;     // objective evaluations per level c (MLSL total budget)
+  int max_evaluations = 4000;     // objective evaluations per level c (samples and local searches)
   double local_xtol_rel = 1e-8;   // relative x tolerance of each LN_BOBYQA local search
-  unsigned seed = 12345;          // NLopt's random seed (nlopt::srand), for reproducibility
+  unsigned seed = 12345;          // the sample sequence starts at index 1 + seed mod 1024
   double safety_factor = 1.0;     // the estimate is multiplied by this (≥ 1)
 
   bool IsValid(std::string* error) const;
