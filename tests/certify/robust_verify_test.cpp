@@ -336,30 +336,41 @@ TEST(RobustVerify, NonRationalDataAreProvenAndRefutedInBallArithmetic) {
   EXPECT_EQ(robust->detail.find("exact LDL"), std::string::npos) << robust->detail;
 }
 
-TEST(RobustVerify, TheSampledCertificateDoesNotClaimTheRanges) {
-  // A claimed sampled certificate (numbers irrelevant here): with ranges it cannot be verified,
-  // whatever its numbers, and says why; without ranges the check is absent.
+TEST(RobustVerify, TheHoldsRemainderCoversEveryPlantOfTheBox) {
+  // The sampled certificate keeps the nominal Φ; ζ = f(z; p) − A e − B v must then carry each
+  // plant's departure from A, B. At the vertex a = 1.4, b = 1.3 (g = 2.1 against 1.5) that departure
+  // is first order in e: on a small level it dwarfs the nominal ζ̄ (second order), and the
+  // verifier's ζ̄ over the box must still hold it.
   const RobustPair pair;
-  for (const bool ranged : {true, false}) {
-    const model::PlantSpec spec =
-        model::ParsePlantSpec(ranged ? RobustPairSpec(kRangedA, kRangedB) : RobustPairSpec("1", "1"), "pair.yaml");
-    DesignClaim claim = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
-    ClaimedSampledCertificate sampled;
-    sampled.status = "certified";
-    sampled.certified = true;
-    claim.sampled = sampled;
-    const DesignVerification v = VerifyDesign(spec, claim);
-    EXPECT_FALSE(v.report.verified());
-    const CheckResult* check = RobustFind(v, "parameter ranges");
-    if (!ranged) {
-      EXPECT_EQ(check, nullptr);
-      continue;
-    }
-    ASSERT_NE(check, nullptr);
-    EXPECT_EQ(check->outcome, Outcome::kUnproven);
-    EXPECT_EQ(check->stage, Stage::kSampled);
-    EXPECT_NE(check->detail.find("nominal parameters"), std::string::npos) << check->detail;
-  }
+  const model::PlantSpec ranged = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB), "pair.yaml");
+  const model::PlantSpec nominal = model::ParsePlantSpec(RobustPairSpec("1", "1"), "pair.yaml");
+  const Eigen::VectorXd x_star = Eigen::VectorXd::Zero(2), u_star = Eigen::VectorXd::Zero(1);
+  const Eigen::MatrixXd A = (Eigen::MatrixXd(2, 2) << -1, 1, -1, 0).finished();
+  const Eigen::MatrixXd B = (Eigen::MatrixXd(2, 1) << 0, 1.5).finished();
+  const Eigen::MatrixXd A_C = A - B * pair.K;
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(2, 2);
+  const double Ts = 0.01, c = 1e-4;
+  const std::vector<double> r{0.005, 0.005};  // Ts sup|f| over the hold's box is below 5e-4
+  const auto zeta = [&](const model::PlantSpec& spec) {
+    return IndependentHoldBound(spec, x_star, u_star, pair.K, A_C, Ts)(R, 1.0)(c, r);
+  };
+  const auto [zeta_ranged, ranged_encloses] = zeta(ranged);
+  const auto [zeta_nominal, nominal_encloses] = zeta(nominal);
+  ASSERT_TRUE(ranged_encloses && nominal_encloses);
+  // ‖ζ‖ at points of Ω_c (e = √c (cos t, sin t)), v = −K e, for the box's vertices.
+  double largest = 0;
+  for (double a : {0.6, 1.4})
+    for (double b : {0.7, 1.3})
+      for (int k = 0; k < 64; ++k) {
+        const double t = 2 * M_PI * k / 64;
+        const Eigen::Vector2d e(std::sqrt(c) * std::cos(t), std::sqrt(c) * std::sin(t));
+        const double v = -(pair.K * e)(0), g = 2 * b - 0.5;
+        const Eigen::Vector2d f(e(1) - a * e(0) + e(0) * e(1) / 10, -e(0) + g * v - e(1) * e(1) / 5);
+        const Eigen::Vector2d z = f - A * e - B * Eigen::VectorXd::Constant(1, v);
+        largest = std::max(largest, z.norm());
+      }
+  EXPECT_GT(largest, 10 * zeta_nominal);  // the nominal bound would not hold the box's plants
+  EXPECT_GE(zeta_ranged, largest);
 }
 
 TEST(RobustVerify, TheDerivedParameterFollowsItsUncertainBase) {

@@ -12,6 +12,7 @@
 
 #include "stabilis/certify/lyapunov.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
+#include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/report/design_json.hpp"
 
@@ -370,6 +371,51 @@ TEST(CommonLyapunovDesign, WithoutACommonRTheMessageSaysWhy) {
       << o.certificate->message;
   ASSERT_TRUE(o.certificate->robust);
   EXPECT_FALSE(o.certificate->robust->common_lyapunov);
+}
+
+// A small plant with ranges under the sampled controller: x1' = x2 − a x1 + x1 x2/10,
+// x2' = −x1 + g u − x2²/5 with g = 2b − 1/2, held at Ts = 0.01 with K = [1 2].
+std::string SampledPair(const std::string& a_range) {
+  return "stabilis: 1\nname: sampled_pair\nparameters:\n  a: " + a_range +
+         "\n  b: {value: 1, range: [0.98, 1.02]}\n  g: 2*b - 1/2\nstates: [x1, x2]\ninputs: [u]\n"
+         "dynamics:\n  x1: x2 - a*x1 + x1*x2/10\n  x2: -x1 + g*u - x2^2/5\n"
+         "operating_point: {states: [0, 0], inputs: [0]}\n"
+         "controller: {gains: [[1, 2]], sample_period: 0.01}\n";
+}
+
+// The zero-order-hold certificate over the ranges (sampled_certificate.hpp): Φ at the nominal
+// plant, each plant's departure in ζ̄. `design` certifies it, the verifier proves it from the
+// spec's box, and the same document against a spec whose range of a is wider is not verified:
+// its excursion and its ζ̄ no longer cover the plants of the box.
+TEST(SampledOverRanges, CertifiedForTheBoxAndNotForAWiderOne) {
+  const LoadedPlant plant = LoadPlant(model::ParsePlantSpec(SampledPair("{value: 1, range: [0.98, 1.02]}"), "pair.yaml"), true);
+  const DesignOutcome outcome = ComputeDesign(plant, {});
+  ASSERT_TRUE(outcome.sampled.has_value());
+  const certify::SampledCertificate& s = *outcome.sampled;
+  ASSERT_TRUE(s.certified) << s.message << " / " << s.verification;
+  EXPECT_NE(s.message.find("for every parameter in the box"), std::string::npos) << s.message;
+  for (const std::string& w : outcome.warnings) EXPECT_EQ(w.find("sampled"), std::string::npos) << w;
+
+  const nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
+  const auto verify = [&](const model::PlantSpec& spec) {
+    report::DesignArtifact parsed = report::DesignArtifactFromText(doc.dump(), "pair.json");
+    certify::verify::DesignClaim claim = report::ClaimOf(parsed, "pair.json");
+    claim.spec_sha256 = spec.hash;  // the document names this spec: only the box differs
+    claim.spec_design_sha256 = spec.design_hash;
+    claim.certificate.reset();      // the sampled section alone
+    return certify::verify::VerifyDesign(spec, claim);
+  };
+  const certify::verify::DesignVerification held = verify(plant.spec);
+  EXPECT_TRUE(held.report.verified()) << held.report.FullReport();
+  const model::PlantSpec wide = model::ParsePlantSpec(SampledPair("{value: 1, range: [0.5, 1.5]}"), "pair.yaml");
+  const certify::verify::DesignVerification v = verify(wide);
+  EXPECT_FALSE(v.report.verified());
+  // The hold's enclosure and ζ̄ are both taken over the spec's box: neither holds for the wider one.
+  for (const auto& check : v.report.checks) {
+    if (check.name == "hold excursion" || check.name.rfind("zeta_bar", 0) == 0) {
+      EXPECT_NE(check.outcome, certify::verify::Outcome::kProven) << check.name << ": " << check.detail;
+    }
+  }
 }
 
 }  // namespace

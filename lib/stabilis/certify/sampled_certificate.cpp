@@ -23,9 +23,26 @@ constexpr double kSampledUnbounded = std::numeric_limits<double>::infinity();
 // widths, the enclosures of f and its Hessians and ‖f(x*, u*)‖.
 class HoldRemainder {
  public:
-  HoldRemainder(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const Eigen::MatrixXd& R, double Ts)
+  // A, B: the nominal linearisation Φ is made from; with parameter ranges ζ also carries
+  // (∂f/∂z(z*; p) − [A B]) w over the box (the plant's first-order departure from A, B).
+  HoldRemainder(const ClosedLoopModel& model, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& R,
+                double Ts)
       : model_(model), bounder_(model, R), Ts_(Ts), n_(static_cast<int>(model.x.size())),
-        m_(static_cast<int>(model.u.size())), b_norm_(B.norm() * (1 + 1e-12)) {}
+        m_(static_cast<int>(model.u.size())), b_norm_(B.norm() * (1 + 1e-12)) {
+    if (model.robust()) {
+      std::vector<Interval> z_star;
+      for (int k = 0; k < n_; ++k) z_star.push_back(Interval(model.x_star(k)));
+      for (int j = 0; j < m_; ++j) z_star.push_back(Interval(model.u_star(j)));
+      std::vector<Interval> J;
+      bounder_.EncloseJacobian(z_star, &J);
+      mismatch_ = Eigen::MatrixXd(n_, n_ + m_);
+      for (int i = 0; i < n_; ++i)
+        for (int a = 0; a < n_ + m_; ++a) {
+          const double nominal = a < n_ ? A(i, a) : B(i, a - n_);
+          mismatch_(i, a) = Magnitude(J[static_cast<std::size_t>(i * (n_ + m_) + a)] - Interval(nominal));
+        }
+    }
+  }
 
   struct Value {
     double zeta_bar = kSampledUnbounded;
@@ -92,8 +109,15 @@ class HoldRemainder {
     }
     Interval quad_norm(0.0);
     for (double q : quad) quad_norm = quad_norm + boost::numeric::square(Interval(q));
+    // Parameter ranges: |(∂f/∂z(z*; p) − [A B]) w|_i ≤ Σ_a |ΔJ_ia| w_a over the box.
+    Interval linear_norm(0.0);
+    for (Eigen::Index i = 0; i < mismatch_.rows(); ++i) {
+      Interval row(0.0);
+      for (int a = 0; a < nz; ++a) row = row + Interval(mismatch_(i, a)) * Interval(w[a]);
+      linear_norm = linear_norm + boost::numeric::square(Interval(row.upper()));
+    }
     out.zeta_bar = (Interval(bounder_.ResidualNormUpper()) + Interval(b_norm_) * Interval(du) +
-                    boost::numeric::sqrt(quad_norm) + Interval(dx))
+                    boost::numeric::sqrt(linear_norm) + boost::numeric::sqrt(quad_norm) + Interval(dx))
                        .upper();
     out.excursion = r;
     out.bounded = std::isfinite(out.zeta_bar);
@@ -109,6 +133,7 @@ class HoldRemainder {
   double Ts_;
   int n_, m_;
   double b_norm_;
+  Eigen::MatrixXd mismatch_;  // |∂f/∂z(z*; P) − [A B]| entrywise, upper ends (empty without ranges)
 };
 
 // Linear numbers at Tₛ: Φ, R, ρ, ν, g, rounded outward by `margin`.
@@ -228,9 +253,10 @@ double AttractedLevel(double beta, double contraction) {
 }
 
 // The region, the chain and the final box for the linear numbers in `s`.
-void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const SampledCertificateOptions& options,
+void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                   const SampledCertificateOptions& options,
                    double margin, SampledCertificate* s) {
-  const HoldRemainder hold(model, B, s->R, s->sample_period);
+  const HoldRemainder hold(model, A, B, s->R, s->sample_period);
   const HoldBoundFunction verifier =
       options.independent_hold ? options.independent_hold(s->R, s->lambda_min_R) : HoldBoundFunction();
   auto evaluate = [&](double c) { return Evaluate(hold, *s, c, margin, verifier); };
@@ -302,8 +328,11 @@ void NonlinearPart(const ClosedLoopModel& model, const Eigen::MatrixXd& B, const
   s->status = SampledCertificate::Status::kCertified;
   s->certified = !options.prove;
   s->message = fmt::format("sampled loop at Ts = {:.6g} {}: ||Phi||_R <= {:.6g}, region c = {:.6g} (radius {:.4g}), "
-                           "ultimate level {:.4g}",
-                           s->sample_period, options.time_unit, s->contraction, s->region_c, s->radius, s->ultimate_c);
+                           "ultimate level {:.4g}{}",
+                           s->sample_period, options.time_unit, s->contraction, s->region_c, s->radius, s->ultimate_c,
+                           model.robust() ? "; for every parameter in the box (Phi at the nominal parameters, the "
+                                            "plant's departure from it in zeta_bar)"
+                                          : "");
 }
 
 // Whether any region is found at Tₛ (the bisection's predicate; no prover).
@@ -316,7 +345,7 @@ bool Certifies(const ClosedLoopModel& model, const Eigen::MatrixXd& A, const Eig
   quick.independent_hold = nullptr;
   quick.chain_steps = 0;
   quick.region.bisection_steps = 0;
-  NonlinearPart(model, B, quick, options.relative_margin, &lin.cert);
+  NonlinearPart(model, A, B, quick, options.relative_margin, &lin.cert);
   return lin.cert.status == SampledCertificate::Status::kCertified;
 }
 
@@ -360,7 +389,7 @@ SampledCertificate CertifySampledLoop(const ClosedLoopModel& model, const Eigen:
   for (int attempt = 0; attempt < std::max(1, options.prove_attempts); ++attempt, margin *= 1000) {
     SampledLinear lin = LinearPart(A, B, model.K, sample_period, options.psi, margin, options.time_unit);
     out = lin.cert;
-    if (lin.ok) NonlinearPart(model, B, options, margin, &out);
+    if (lin.ok) NonlinearPart(model, A, B, options, margin, &out);
     if (out.status != SampledCertificate::Status::kCertified || !options.prove) {
       // Wider margins that lose the region say less than the verifier's reason for the narrower one.
       if (refused) out = *refused;

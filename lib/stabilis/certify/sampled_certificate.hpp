@@ -32,6 +32,15 @@
 // componentwise, so after finite_time = Tₛ Σ k_j every |e_k(t)| stays below final_box_k =
 // √(c_N (R⁻¹)_kk) + r_k(c_N), for all t, not only at the samples.
 //
+// Parameter ranges (issue 23; model.robust()). Φ, R, ρ, ν and g stay those of the nominal A, B;
+// the plant f(x, u; p) of every p in the box P departs from them inside ζ:
+//   ζ = f(z*; p) + (∂f/∂z(z*; p) − [A B]) w + B d_u + (Lagrange remainder in z) + d_x,
+// so ζ̄ takes ‖f(x*, u*; p)‖, the first-order departure Σ_a |∂f_i/∂z_a(z*; P) − [A B]_ia| w_a and
+// the Hessians over E × (V ⊕ d_u) × P, and the a-priori enclosure sup |f| over the same box. The
+// argument above then holds for each fixed p ∈ P (and for p varying in P in time, since every bound
+// holds pointwise). The departure is first order in w: it does not vanish with the level, so ranges
+// certify only while √λ_max g·‖ΔJ‖ stays below 1 − ρ.
+//
 // The largest certified Tₛ is found by bisection on the certifying function above (ψ = ψ_max/2 at
 // every Tₛ); it is the largest period this method certifies, not a property of the plant.
 #pragma once

@@ -29,7 +29,8 @@
 //                δ(e, d; p) = f(z* + Me + (0, d_u); p) + d_x − A_C(p)e has no linear mismatch by
 //                construction but carries the offset f(z*; p) (z* is an equilibrium at the
 //                nominal p only). The region and the chain use that δ̄(c) as below. The sampled
-//                certificate is nominal: with ranges it is NOT PROVEN ("parameter ranges").
+//                certificate keeps the nominal Φ; with ranges its hold's enclosure and ζ̄ are
+//                taken over the spec's box, ζ̄ with the departure |∂f/∂z(z*; P) − [A B]| w.
 //                The moving form (certificate.robust.equilibrium, certify/moving_equilibrium.hpp)
 //                is about e = x − x_e(p) instead: Krawczyk's test in ball arithmetic first proves
 //                that for every p ∈ P the loop has one equilibrium x_e(p) in x* + the stored box,

@@ -265,17 +265,15 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       c.robust->margin = certify::FindRobustMargin(loop, c, copt, margin);
     }
   }
-  const bool ranges = !p.spec.UncertainParameters().empty();
-  if (request.certificate && controller->sample_period > 0 && !ranges) {
-    out.sampled = certify::CertifySampledLoop(loop, p.lin.A, p.lin.B, controller->sample_period,
+  if (request.certificate && controller->sample_period > 0) {
+    // About x* with the nominal Φ (with ranges, ζ̄ carries each plant's departure from it).
+    certify::ClosedLoopModel held = loop;
+    held.moving_equilibrium = false;
+    out.sampled = certify::CertifySampledLoop(held, p.lin.A, p.lin.B, controller->sample_period,
                                               SampledProvingOptions(p, d, {}, request.command));
   }
   out.warnings = DesignStageWarnings(p, d, out.controllability, cert_spec);
   if (!decrease_note.empty()) out.warnings.push_back(decrease_note);
-  if (request.certificate && controller->sample_period > 0 && ranges) {
-    out.warnings.push_back("no sampled certificate: it does not cover parameter ranges yet, and the spec has them "
-                           "(the continuous certificate does)");
-  }
   out.artifact = report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d,
                                              out.certificate ? &*out.certificate : nullptr, request.command,
                                              certified_pick ? &*certified_pick : nullptr,

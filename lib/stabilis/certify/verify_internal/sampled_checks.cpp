@@ -99,6 +99,35 @@ class HoldProver {
     for (int i = 0; i < n_; ++i)
       for (int j = 0; j < m_; ++j) b += Square(loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(n_ + j)].ball());
     b_frobenius_ = Sqrt(b).Upper();
+    // Parameter ranges: the plant over the spec's box P (f over (x, u, p)); ζ then carries
+    // ‖f(x*, u*; p)‖ and the first-order departure |∂f/∂z(z*; P) − [A B]| from the nominal A, B.
+    if (loop.robust()) {
+      std::vector<Ball> at;
+      for (const Real& value : loop.z_star) at.push_back(value.ball());
+      at.insert(at.end(), loop.parameter_box.begin(), loop.parameter_box.end());
+      const std::vector<Taylor2<Ball>> jets = JetsInEveryComponent(loop.f_uncertain, at);
+      Ball offset(0.0);
+      departure_.assign(static_cast<std::size_t>(n_), std::vector<double>(static_cast<std::size_t>(n_ + m_), 0.0));
+      for (int i = 0; i < n_; ++i) {
+        offset += Square(Ball(jets[static_cast<std::size_t>(i)].value.MagnitudeUpper()));
+        for (int a = 0; a < n_ + m_; ++a) {
+          const Ball d = jets[static_cast<std::size_t>(i)].grad[static_cast<std::size_t>(a)] -
+                         loop.lin.J[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)].ball();
+          departure_[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)] = d.MagnitudeUpper();
+        }
+      }
+      residual_ = Sqrt(offset).Upper();
+    } else {
+      residual_ = prover.ResidualNormUpper();
+    }
+  }
+
+  // f (nominal), or f over (x, u, p) with the spec's box appended to z.
+  std::vector<Ball> F(const std::vector<Ball>& z) const {
+    if (!loop_.robust()) return loop_.f.Evaluate(z, Ball(0.0));
+    std::vector<Ball> zp = z;
+    zp.insert(zp.end(), loop_.parameter_box.begin(), loop_.parameter_box.end());
+    return loop_.f_uncertain.Evaluate(zp, Ball(0.0));
   }
 
   // Box of the hold from Ω_c with excursion r: x* + (h + r), u* + (g + d_u).
@@ -112,7 +141,7 @@ class HoldProver {
 
   // Whether Tₛ (sup |f_k| + d̄_x,k) ≤ r_k on the box of (c, r); `need` gets the left sides.
   bool Encloses(double c, const std::vector<double>& r, std::vector<double>* need) const {
-    const std::vector<Ball> f = loop_.f.Evaluate(Box(c, r), Ball(0.0));
+    const std::vector<Ball> f = F(Box(c, r));
     bool ok = true;
     need->assign(static_cast<std::size_t>(n_), 0.0);
     for (int k = 0; k < n_; ++k) {
@@ -132,8 +161,10 @@ class HoldProver {
     }
     out.enclosure_holds = true;
     const std::size_t nz = static_cast<std::size_t>(n_ + m_);
-    const std::vector<Ball> box = Box(c, r);
-    const std::vector<Taylor2<Ball>> jets = JetsInEveryComponent(loop_.f, box);
+    std::vector<Ball> box = Box(c, r);
+    if (loop_.robust()) box.insert(box.end(), loop_.parameter_box.begin(), loop_.parameter_box.end());
+    const std::size_t d = box.size();  // nz, and the parameters after z with ranges
+    const std::vector<Taylor2<Ball>> jets = JetsInEveryComponent(loop_.robust() ? loop_.f_uncertain : loop_.f, box);
     const std::vector<double> h = prover_.BoxHalfWidths(c);
     std::vector<Ball> w;
     for (int k = 0; k < n_; ++k) w.emplace_back(Up(h[static_cast<std::size_t>(k)] + r[static_cast<std::size_t>(k)]));
@@ -143,12 +174,18 @@ class HoldProver {
       Ball q(0.0);
       for (std::size_t a = 0; a < nz; ++a)
         for (std::size_t b = a; b < nz; ++b) {
-          const Ball& H = jets[static_cast<std::size_t>(i)].hess[Taylor2<Ball>::Index(a, b, nz)];
+          const Ball& H = jets[static_cast<std::size_t>(i)].hess[Taylor2<Ball>::Index(a, b, d)];
           q += (a == b ? Ball(0.5) : Ball(1.0)) * Ball(H.MagnitudeUpper()) * w[a] * w[b];
         }
       quad += Square(q);
     }
-    const Ball zeta = Ball(prover_.ResidualNormUpper()) + Ball(b_frobenius_) * Ball(du_) + Sqrt(quad) + Ball(dx_norm_);
+    Ball departure(0.0);  // ‖(∂f/∂z(z*; P) − [A B]) w‖, with ranges
+    for (const std::vector<double>& row : departure_) {
+      Ball sum(0.0);
+      for (std::size_t a = 0; a < nz; ++a) sum += Ball(row[a]) * w[a];
+      departure += Square(sum);
+    }
+    const Ball zeta = Ball(residual_) + Ball(b_frobenius_) * Ball(du_) + Sqrt(departure) + Sqrt(quad) + Ball(dx_norm_);
     if (zeta.IsFinite()) out.zeta_bar = zeta.Upper();
     else out.detail = "an enclosure of f or of its second derivatives over the hold's box is unbounded";
     return out;
@@ -165,7 +202,9 @@ class HoldProver {
   double Ts_;
   int n_, m_;
   double du_ = 0, dx_norm_ = 0, b_frobenius_ = 0;
+  double residual_ = 0;  // ≥ ‖f(x*, u*)‖, over the box with ranges
   std::vector<double> dx_;
+  std::vector<std::vector<double>> departure_;  // |∂f/∂z(z*; P) − [A B]| upper ends (ranges only)
 };
 
 }  // namespace
@@ -204,12 +243,6 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
                "status '" + s.status + "', certified " + (s.certified ? "true" : "false"), Stage::kInput,
                {"sampled_certificate.status", "sampled_certificate.certified"});
   if (!claims) return false;
-  if (!spec.UncertainParameters().empty()) {
-    // The zero-order-hold proof below is made at the nominal parameters only.
-    checks->Add("parameter ranges", Outcome::kUnproven,
-                "the sampled certificate is for the nominal parameters; it does not cover the spec's ranges",
-                Stage::kSampled, {"sampled_certificate"});
-  }
   const int n = spec.n(), m = spec.m();
   const auto n_ = static_cast<Eigen::Index>(n);
   checks->Fact("sampled period", s.sample_period == claim.sample_period && s.sample_period > 0,
@@ -308,7 +341,9 @@ bool CheckSampled(const model::PlantSpec& spec, const DesignClaim& claim, const 
               top.enclosure_holds ? "Ts (sup |f| + d_x) <= r on the box around Omega_c widened by r" : top.detail,
               Stage::kSampled, {"sampled_certificate.excursion", "sampled_certificate.region.c"});
   checks->Add("zeta_bar >= sup |zeta| over the hold", top.zeta_bar <= s.zeta_bar ? Outcome::kProven : Outcome::kUnproven,
-              "the verifier's zeta_bar <= " + Digits6(top.zeta_bar) + ", claimed " + Digits6(s.zeta_bar) +
+              "the verifier's zeta_bar <= " + Digits6(top.zeta_bar) +
+                  (loop.robust() ? " over the spec's parameter box (the plant's departure from A, B included)" : "") +
+                  ", claimed " + Digits6(s.zeta_bar) +
                   (top.detail.empty() ? "" : " (" + top.detail + ")"),
               Stage::kSampled, {"sampled_certificate.zeta_bar", "sampled_certificate.region.c"});
   // √λ_max g ζ̄ < (1 − ρ)√c ⟺ λ_max g² ζ̄² < (1 − ρ)² c, exact on the stored numbers.
