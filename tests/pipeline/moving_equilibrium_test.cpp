@@ -234,18 +234,24 @@ LoadedPlant Pendulum() {
   return LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/pendulum_mass_range.yaml", true);
 }
 
-TEST(MovingPendulumPick, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEquilibrium) {
-  const LoadedPlant loaded = Pendulum();
-  const LoadedPlant* plant = &loaded;
-  DesignRequest gains_only;
-  gains_only.certificate = false;
-  const DesignOutcome designed = ComputeDesign(loaded, gains_only);
+// A short margin pick (24 evaluations, no restarts) with gains in [0, 100].
+certify::CertifiedPickOptions MarginPick() {
   certify::CertifiedPickOptions options;
   options.objective = certify::CertifiedObjective::kMaxRobustMargin;
   options.bounds.gain_lower = 0;
   options.bounds.gain_upper = 100;
   options.max_evaluations = 24;
   options.restarts = 0;
+  return options;
+}
+
+TEST(MovingPendulumPick, TheCertifiedPickScoresItsCandidatesAboutTheLoopsOwnEquilibrium) {
+  const LoadedPlant loaded = Pendulum();
+  const LoadedPlant* plant = &loaded;
+  DesignRequest gains_only;
+  gains_only.certificate = false;
+  const DesignOutcome designed = ComputeDesign(loaded, gains_only);
+  const certify::CertifiedPickOptions options = MarginPick();
   const design::Design& d = designed.design;
   const double psi = 0.0;  // ψ_max/2 at the start
   const certify::CertifiedPickResult r = certify::PickCertifiedGains(
@@ -279,12 +285,7 @@ TEST(MovingPendulumPick, ShiftLimitsBoundWhereThePickedLoopRestsOverTheBox) {
   gains_only.certificate = false;
   const design::Design d = ComputeDesign(loaded, gains_only).design;
   const certify::ClosedLoopModel model = MakeClosedLoopModel(loaded, d);
-  certify::CertifiedPickOptions options;
-  options.objective = certify::CertifiedObjective::kMaxRobustMargin;
-  options.bounds.gain_lower = 0;
-  options.bounds.gain_upper = 100;
-  options.max_evaluations = 24;
-  options.restarts = 0;
+  certify::CertifiedPickOptions options = MarginPick();
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
   const auto pick = [&](const certify::CertifiedPickOptions& o) {
     return certify::PickCertifiedGains(model, loaded.lin.A, loaded.lin.B, d.mask, d.K, 0.0, I, o);

@@ -15,6 +15,7 @@
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/report/design_json.hpp"
+#include "stabilis/report/export.hpp"
 
 namespace stabilis::pipeline {
 namespace {
@@ -395,6 +396,11 @@ TEST(SampledOverRanges, CertifiedForTheBoxAndNotForAWiderOne) {
   ASSERT_TRUE(s.certified) << s.message << " / " << s.verification;
   EXPECT_NE(s.message.find("for every parameter in the box"), std::string::npos) << s.message;
   for (const std::string& w : outcome.warnings) EXPECT_EQ(w.find("sampled"), std::string::npos) << w;
+  // The header the controller embeds names the box for both certificates.
+  const std::string header = report::ExportDesign({&outcome.artifact, "0", "test"}, report::ExportFormat::kCHeader);
+  EXPECT_NE(header.find("for every parameter in the spec's box: a in [0.98, 1.02], b in [0.98, 1.02]"), std::string::npos)
+      << header;
+  EXPECT_NE(header.find("for every parameter in the same box (Phi at the nominal parameters)"), std::string::npos) << header;
 
   const nlohmann::json doc = report::DesignArtifactToJson(outcome.artifact);
   const auto verify = [&](const model::PlantSpec& spec) {

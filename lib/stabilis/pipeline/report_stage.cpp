@@ -349,6 +349,7 @@ void SampledSection(Page* page) {
   const certify::SampledCertificate& s = *r.design.sampled;
   const auto& names_x = r.plant.model->state_names();
   const std::string& tu = r.plant.spec.time_unit;
+  const bool ranges = !r.plant.spec.UncertainParameters().empty();  // the runs below are nominal
   std::string& md = page->md;
   md += fmt::format("## Sampled controller (zero-order hold, Ts = {} {})\n\n", Num(s.sample_period), tu);
   md += "The certificate above is for the continuous law. The embedded controller computes u = u* − K(x(kTs) − x*) "
@@ -376,9 +377,9 @@ void SampledSection(Page* page) {
     }
     md += fmt::format("**Proven for the sampled loop:** from every e(0) with eᵀRe ≤ {} (the ball ‖e‖ ≤ {} lies inside), "
                       "e(kTs) stays in that set, is inside eᵀRe ≤ {} after {} {}, and from then on, at every instant "
-                      "and not only at the samples, {}.\n\n",
+                      "and not only at the samples, {}{}.\n\n",
                       Num(s.region_c), Num(s.radius), Num(s.attracting_c), Num(s.finite_time), tu,
-                      fmt::join(box, ", "));
+                      fmt::join(box, ", "), ranges ? "; for every plant of the spec's parameter box" : "");
   }
   if (s.largest_sample_period > 0) {
     md += fmt::format("Largest Ts this method certifies (bisection, ψ = ψ_max/2 at each Ts): **{} {}**, {} × the "
@@ -387,10 +388,11 @@ void SampledSection(Page* page) {
   }
   if (const std::optional<SampledStudy>& st = r.sampled_study) {
     if (st->checked) {
-      md += fmt::format("Against the runtime's sampled controller on the nonlinear plant ({} {} each, disturbances: {}): "
+      md += fmt::format("Against the runtime's sampled controller on the nonlinear plant{} ({} {} each, disturbances: {}): "
                         "{} of {} runs from the boundary of the region stayed inside the proven sets (largest "
                         "eᵀRe/c at the samples after the start {}; {}).{}\n\n",
-                        Num(st->t_final), tu, st->disturbances, st->held, st->runs, Num(st->max_level_ratio),
+                        ranges ? " at the nominal parameters" : "", Num(st->t_final), tu, st->disturbances, st->held,
+                        st->runs, Num(st->max_level_ratio),
                         st->box_checked ? "largest |e_k|/final_box_k after the finite time " + Num(st->max_box_ratio)
                                         : "the final box lies below 1000 × the integrator's atol and is not checked",
                         st->failure.empty() ? "" : " A run did not finish: " + st->failure);

@@ -48,6 +48,7 @@ struct CertificateSummary {
   std::string status, bound, claim;
   double psi = 0, mu = 0, phi = 0, eps = 0, c = 0, radius = 0;
   double moving_displacement = -1;  // ≥ 0: the moving form (about each plant's own x_e(p))
+  std::string box;  // "m in [0.45, 0.55], ..." when the claim is for the spec's parameter box
 };
 
 CertificateSummary Summarize(const DesignArtifact& d) {
@@ -66,6 +67,13 @@ CertificateSummary Summarize(const DesignArtifact& d) {
   s.c = c.region_c;
   s.radius = c.region_radius;
   if (c.robust && c.robust->equilibrium) s.moving_displacement = c.robust->equilibrium->displacement;
+  if (c.robust) {
+    const certify::ParameterBox& box = c.robust->box;
+    for (int k = 0; k < box.size(); ++k) {
+      s.box += fmt::format("{}{} in [{:.6g}, {:.6g}]", k > 0 ? ", " : "", box.names[static_cast<std::size_t>(k)],
+                           box.lower(k), box.upper(k));
+    }
+  }
   return s;
 }
 
@@ -110,6 +118,7 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
     s += line + "  bound on the remainder: " + c.bound +
          (c.bound == "interval_proof" ? " (interval arithmetic: a proof)" : " (not a proof)") + "\n";
     if (!c.claim.empty()) s += line + "  claim: " + c.claim + "\n";
+    if (!c.box.empty()) s += line + "  for every parameter in the spec's box: " + c.box + "\n";
     s += line + "  re-check with: stabilis verify DESIGN.json --spec " + d.spec.file + "\n";
   }
   if (d.sampled_certificate) {
@@ -126,6 +135,8 @@ std::string Banner(const ExportInput& in, const std::string& open, const std::st
     std::string box;
     for (double v : sc.final_box) box += (box.empty() ? "" : ", ") + fmt::format("{:.4g}", v);
     s += line + "  then |x - x_star| <= [" + box + "] for all t, between samples too.\n";
+    // With ranges the sampled certificate is over the spec's box as well (Phi of the nominal plant).
+    if (!c.box.empty()) s += line + "  for every parameter in the same box (Phi at the nominal parameters).\n";
     s += line + fmt::format("  largest Ts the method certifies: {:.4g} {}; rate limits are not covered.\n",
                             sc.largest_sample_period, d.spec.time_unit);
   }
