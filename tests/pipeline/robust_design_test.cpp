@@ -14,6 +14,7 @@
 #include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
+#include "stabilis/pipeline/tune_stage.hpp"
 #include "stabilis/report/design_json.hpp"
 #include "stabilis/report/export.hpp"
 
@@ -413,6 +414,13 @@ TEST(SampledOverRanges, CertifiedForTheBoxAndNotForAWiderOne) {
   };
   const certify::verify::DesignVerification held = verify(plant.spec);
   EXPECT_TRUE(held.report.verified()) << held.report.FullReport();
+  // `tune` writes the same sampled certificate as `design`.
+  TuneRequest psi;
+  psi.parameter = TuneParameter::kPsi;
+  const TuneOutcome tuned = TuneDesign(plant, psi);
+  ASSERT_TRUE(tuned.sampled.has_value());
+  EXPECT_TRUE(tuned.sampled->certified) << tuned.sampled->message;
+  EXPECT_EQ(tuned.sampled->region_c, s.region_c);  // the same K and period: the same certificate
   const model::PlantSpec wide = model::ParsePlantSpec(SampledPair("{value: 1, range: [0.5, 1.5]}"), "pair.yaml");
   const certify::verify::DesignVerification v = verify(wide);
   EXPECT_FALSE(v.report.verified());

@@ -144,6 +144,14 @@ certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, c
   return options;
 }
 
+certify::SampledCertificate CertifySampledAsDesigned(const LoadedPlant& p, const design::Design& d,
+                                                     const certify::ClosedLoopModel& loop, const std::string& command) {
+  certify::ClosedLoopModel held = loop;
+  held.moving_equilibrium = false;
+  return certify::CertifySampledLoop(held, p.lin.A, p.lin.B, d.controller.sample_period,
+                                     SampledProvingOptions(p, d, {}, command));
+}
+
 design::DesignOptions DesignOptionsFor(const LoadedPlant& p) {
   design::DesignOptions options;
   options.state_names = p.model->state_names();
@@ -265,13 +273,7 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
       c.robust->margin = certify::FindRobustMargin(loop, c, copt, margin);
     }
   }
-  if (request.certificate && controller->sample_period > 0) {
-    // About x* with the nominal Φ (with ranges, ζ̄ carries each plant's departure from it).
-    certify::ClosedLoopModel held = loop;
-    held.moving_equilibrium = false;
-    out.sampled = certify::CertifySampledLoop(held, p.lin.A, p.lin.B, controller->sample_period,
-                                              SampledProvingOptions(p, d, {}, request.command));
-  }
+  if (request.certificate && controller->sample_period > 0) out.sampled = CertifySampledAsDesigned(p, d, loop, request.command);
   out.warnings = DesignStageWarnings(p, d, out.controllability, cert_spec);
   if (!decrease_note.empty()) out.warnings.push_back(decrease_note);
   out.artifact = report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d,

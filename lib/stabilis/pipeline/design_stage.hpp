@@ -102,4 +102,10 @@ certify::SampledCertificateOptions SampledProvingOptions(const LoadedPlant& p, c
                                                         certify::SampledCertificateOptions options,
                                                         const std::string& command);
 
+// The sampled certificate `design` and `tune` write for the loop of d at the controller's period:
+// about x* (in the fixed form, even when the continuous certificate is about x_e(p)), proven with
+// SampledProvingOptions; with ranges each plant's departure from the nominal Φ is in ζ̄.
+certify::SampledCertificate CertifySampledAsDesigned(const LoadedPlant& p, const design::Design& d,
+                                                     const certify::ClosedLoopModel& loop, const std::string& command);
+
 }  // namespace stabilis::pipeline

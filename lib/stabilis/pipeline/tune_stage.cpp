@@ -171,11 +171,8 @@ TuneOutcome TuneDesign(const LoadedPlant& p, const TuneRequest& request) {
     out.certificate->robust->margin = certify::FindRobustMargin(cl, *out.certificate, copt, margin);
   }
   // A sampled controller's tuned design carries its sampled certificate, as `design` writes it
-  // (not for a spec with ranges: the sampled certificate does not cover them).
-  if (controller->sample_period > 0 && !ranges) {
-    out.sampled = certify::CertifySampledLoop(cl, p.lin.A, p.lin.B, controller->sample_period,
-                                              SampledProvingOptions(p, d, {}, request.command));
-  }
+  // (about x*, with ranges each plant's departure from the nominal Φ in ζ̄).
+  if (controller->sample_period > 0) out.sampled = CertifySampledAsDesigned(p, d, cl, request.command);
   out.artifact = report::MakeDesignArtifact(
       {&p.spec, p.model.get(), &p.point, &p.lin, &d, out.certificate ? &*out.certificate : nullptr, request.command,
        nullptr, {}, DesignStageWarnings(p, d, *controllability, cert_spec),
