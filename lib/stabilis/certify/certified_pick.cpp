@@ -88,13 +88,15 @@ class Problem {
     const Eigen::VectorXd& limits = options_.equilibrium_shift_limits;
     if (limits.size() == 0 || !(e.score < kBeyondShiftLimitsPenalty)) return e;
     // A scored point: where does its loop rest over the box?
+    const auto largest = [](const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) -> Eigen::VectorXd {
+      return lower.cwiseAbs().cwiseMax(upper.cwiseAbs());
+    };
     e.shift = Eigen::VectorXd::Zero(limits.size());  // x_e(p) = x* for every p when !moving_
     if (e.certificate.robust && e.certificate.robust->equilibrium) {
-      const MovingEquilibriumRecord& r = *e.certificate.robust->equilibrium;
-      e.shift = r.lower.cwiseAbs().cwiseMax(r.upper.cwiseAbs());
+      e.shift = largest(e.certificate.robust->equilibrium->lower, e.certificate.robust->equilibrium->upper);
     } else if (moving_) {
       const EquilibriumEnclosure enclosure = EncloseEquilibrium(model, model.parameters);
-      e.shift = enclosure.enclosed ? enclosure.lower.cwiseAbs().cwiseMax(enclosure.upper.cwiseAbs()).eval()
+      e.shift = enclosure.enclosed ? largest(enclosure.lower, enclosure.upper)
                                    : Eigen::VectorXd::Constant(limits.size(), kInfScore);
     }
     double excess = 0.0;  // the largest shift/limit over the limited states

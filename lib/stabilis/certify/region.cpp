@@ -143,12 +143,11 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   const std::vector<GiNaC::ex>& f_box = model.robust() ? model.f_uncertain : model.f;
   std::vector<GiNaC::symbol> zp = z;
   zp.insert(zp.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
-  std::vector<GiNaC::ex> jacobian, hessian, input_jacobian, box_jacobian;
+  std::vector<GiNaC::ex> jacobian, hessian, input_jacobian;
   for (int i = 0; i < n_; ++i) {
     for (int a = 0; a < nz; ++a) {
       jacobian.push_back(model.f[i].diff(z[a]));
       const GiNaC::ex d = f_box[i].diff(z[a]);
-      if (model.robust()) box_jacobian.push_back(d);
       for (int b = a; b < nz; ++b) hessian.push_back(d.diff(z[b]));
     }
     for (int j = 0; j < m_; ++j) input_jacobian.push_back(f_box[i].diff(model.u[j]));
@@ -157,7 +156,6 @@ RemainderBounder::RemainderBounder(const ClosedLoopModel& model, const Eigen::Ma
   f_box_program_ = ExpressionProgram::Compile(f_box, zp);
   hessian_program_ = ExpressionProgram::Compile(hessian, zp);
   input_jacobian_program_ = ExpressionProgram::Compile(input_jacobian, zp);
-  if (model.robust()) box_jacobian_program_ = ExpressionProgram::Compile(box_jacobian, zp);
   for (int k = 0; k < n_; ++k) centre_.push_back(Interval(model.x_star(k)));
   for (int j = 0; j < m_; ++j) centre_.push_back(Interval(model.u_star(j)));
   if (model.robust()) {
@@ -283,9 +281,19 @@ void RemainderBounder::EncloseHessian(std::span<const Interval> z_box, std::vect
 
 void RemainderBounder::EncloseJacobian(std::span<const Interval> z_box, std::vector<Interval>* jacobian) const {
   if (!model_.robust()) throw PreconditionError("RemainderBounder::EncloseJacobian: for the robust form only");
-  jacobian->assign(static_cast<std::size_t>(box_jacobian_program_.num_outputs()), Interval(0.0));
-  const std::vector<Interval> zp = WithParameters(z_box);
-  box_jacobian_program_.Evaluate(std::span<const Interval>(zp), std::span<Interval>(*jacobian));
+  // Compiled here, not with the other programs: one sampled hold asks for it once, and the
+  // continuous certificate's bounders (one per candidate of a pick) never do.
+  std::vector<GiNaC::symbol> zp = model_.x;
+  zp.insert(zp.end(), model_.u.begin(), model_.u.end());
+  const std::size_t nz = zp.size();
+  zp.insert(zp.end(), model_.parameters.symbols.begin(), model_.parameters.symbols.end());
+  std::vector<GiNaC::ex> derivatives;
+  for (const GiNaC::ex& f : model_.f_uncertain)
+    for (std::size_t a = 0; a < nz; ++a) derivatives.push_back(f.diff(zp[a]));
+  const ExpressionProgram program = ExpressionProgram::Compile(derivatives, zp);
+  jacobian->assign(derivatives.size(), Interval(0.0));
+  const std::vector<Interval> values = WithParameters(z_box);
+  program.Evaluate(std::span<const Interval>(values), std::span<Interval>(*jacobian));
 }
 
 Eigen::VectorXd RemainderBounder::BoxHalfWidths(double c) const {

@@ -182,7 +182,7 @@ class RemainderBounder {
   void EncloseF(std::span<const Interval> z_box, std::vector<Interval>* f) const;
   void EncloseHessian(std::span<const Interval> z_box, std::vector<Interval>* hessian) const;
   // Robust form only: ∂f_i/∂z_a over the box of z and the parameter box (n·(n + m) entries,
-  // row-major per i). @throws PreconditionError for a nominal model.
+  // row-major per i), compiled on each call. @throws PreconditionError for a nominal model.
   void EncloseJacobian(std::span<const Interval> z_box, std::vector<Interval>* jacobian) const;
 
   int n() const { return n_; }
@@ -207,7 +207,6 @@ class RemainderBounder {
   ExpressionProgram f_box_program_;         // f
   ExpressionProgram hessian_program_;       // ∂²f_i/∂z_a∂z_b, a ≤ b, row-major per i
   ExpressionProgram input_jacobian_program_;  // ∂f_i/∂u_j
-  ExpressionProgram box_jacobian_program_;    // ∂f_i/∂z_a over (z, p), robust form only
   std::vector<Interval> p_box_;             // the parameter box (robust form), appended to z boxes
   std::vector<double> p_nominal_;           // appended to z points
 

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "stabilis/certify/robust_certificate.hpp"
 #include "stabilis/model/error.hpp"
 #include "stabilis/report/json_values.hpp"
 #include "stabilis/report/markdown.hpp"
@@ -67,13 +68,7 @@ CertificateSummary Summarize(const DesignArtifact& d) {
   s.c = c.region_c;
   s.radius = c.region_radius;
   if (c.robust && c.robust->equilibrium) s.moving_displacement = c.robust->equilibrium->displacement;
-  if (c.robust) {
-    const certify::ParameterBox& box = c.robust->box;
-    for (int k = 0; k < box.size(); ++k) {
-      s.box += fmt::format("{}{} in [{:.6g}, {:.6g}]", k > 0 ? ", " : "", box.names[static_cast<std::size_t>(k)],
-                           box.lower(k), box.upper(k));
-    }
-  }
+  if (c.robust) s.box = certify::DescribeParameterBox(c.robust->box);
   return s;
 }
 
