@@ -1,6 +1,7 @@
 // The direct decrease proof of a region (certify/decrease_region.hpp, issue 21) where it is known
 // in closed form, against the Rubio route on the same R, and its refusals.
 #include "stabilis/certify/decrease_region.hpp"
+#include "stabilis/certify/decrease_shell.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,8 +18,11 @@ namespace {
 using testing::QuadraticModel;
 
 // J(e) = 2e − k and R = r, so N(e) = −r(2(2e − k) + θ + φ′) ≥ 0 exactly for e ≤ (2k − θ − φ′)/4,
-// with θ = φ′ here (no disturbance): the proven level is r((2k − 2φ′)/4)², approached from below.
-TEST(DecreaseRegion, ReachesTheLevelOfTheJacobianConditionInClosedForm) {
+// with θ = φ′ here (no disturbance): the Jacobian condition's level is r((k − φ′)/2)². Beyond it
+// the shell proof (decrease_shell.hpp) bounds V̇ itself: h(e) = 2re·e² + (2φ′ − 2k)re² ≤ 0 exactly
+// for e ≤ k − φ′ (and every e < 0), so the proven level is r(k − φ′)², four times the Jacobian
+// condition's and the exact limit of V̇ ≤ −φ′V; both approached from below.
+TEST(DecreaseRegion, ReachesTheExactLimitsOfTheJacobianConditionAndOfTheShellInClosedForm) {
   const double k = 3, psi = 1;
   CertificateOptions options;
   options.psi = psi;
@@ -29,18 +33,45 @@ TEST(DecreaseRegion, ReachesTheLevelOfTheJacobianConditionInClosedForm) {
   const double r = c.R(0, 0), rate = d->rate;
   EXPECT_NEAR(rate, 0.1 * c.phi, 1e-8 * c.phi);
   EXPECT_EQ(d->young_weight, rate);
-  const double e_max = (2 * k - 2 * rate) / 4, exact = r * e_max * e_max;
-  EXPECT_LE(d->region_c, exact * (1 + 1e-9)) << "never beyond the exact level";
-  EXPECT_GE(d->region_c, exact * 0.9) << d->limited_by;
-  // Here the Rubio route reaches further (c < ψφr, e < √5): V̇/V = 2(e − k) averages the Jacobian
-  // 2e − k over [0, e], and the pointwise condition loses that factor 2 in e. The direct route wins
-  // where the remainder's bound, not its average, is the loss (the cart-pole, tests/cli).
-  EXPECT_LT(d->region_c, c.region_c);
-  EXPECT_NE(d->limited_by.find("Jacobian condition fails"), std::string::npos) << d->limited_by;
+  const double jacobian = r * std::pow((k - rate) / 2, 2), shell = r * std::pow(k - rate, 2);
+  EXPECT_LE(d->inner_c, jacobian * (1 + 1e-9)) << "never beyond the exact level";
+  EXPECT_GE(d->inner_c, jacobian * 0.9);
+  EXPECT_LE(d->region_c, shell * (1 + 1e-9)) << "never beyond the exact level";
+  EXPECT_GE(d->region_c, shell * 0.9) << d->limited_by;
+  EXPECT_GT(d->shell_boxes, 0);
+  // The Rubio route stops at c < ψφr (e < √5): the shell, which keeps the cross term whole, passes it.
+  EXPECT_GT(d->region_c, c.region_c);
+  EXPECT_NE(d->limited_by.find("V' > -phi' V + eta at a point of the shell"), std::string::npos) << d->limited_by;
   // No disturbance and an exact equilibrium: only the enclosures' outward rounding is left.
   EXPECT_LT(d->disturbance_bound, 1e-100);
   EXPECT_LT(d->ultimate_c, 1e-100);
   EXPECT_NEAR(d->region_radius, std::sqrt(d->region_c / c.lambda_max_R), 1e-8 * d->region_radius);
+
+  // Without the shell the record stops at the Jacobian condition's level.
+  DecreaseRegionOptions no_shell;
+  no_shell.shell_max_boxes = 0;
+  const std::optional<DecreaseRecord> j = FindDecreaseRegion(QuadraticModel(k), c, no_shell);
+  ASSERT_TRUE(j.has_value());
+  EXPECT_EQ(j->inner_c, 0.0);
+  EXPECT_EQ(j->region_c, d->inner_c);
+  EXPECT_NE(j->limited_by.find("Jacobian condition fails"), std::string::npos) << j->limited_by;
+}
+
+// The shell prover alone on ẋ = x² + u: h(e) ≤ 0 holds exactly up to e = k − κ/2 (and for every
+// e < 0), so a shell ending below it is proven and one ending beyond it is refuted, never proven.
+TEST(DecreaseShell, ProvesBelowTheExactLimitAndRefutesBeyondIt) {
+  const double k = 3, r = 2, kappa = 0.5;
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
+  const ShellDecreaseProver prover(QuadraticModel(k), R);
+  const double limit = r * std::pow(k - kappa / 2, 2);
+  const ShellDecision below = prover.Decide(0.1 * limit, 0.98 * limit, kappa, 20000);
+  EXPECT_TRUE(below.proven);
+  EXPECT_FALSE(below.refuted);
+  EXPECT_LE(below.worst_value, 0.0);
+  const ShellDecision beyond = prover.Decide(0.1 * limit, 1.02 * limit, kappa, 20000);
+  EXPECT_FALSE(beyond.proven);
+  EXPECT_TRUE(beyond.refuted);
+  EXPECT_THROW(prover.Decide(limit, 0.5 * limit, kappa, 10), PreconditionError);
 }
 
 // An input disturbance d_u enters w through ∂f/∂u = 1: w̄ = δ, η = r δ²/ψ, and the level must

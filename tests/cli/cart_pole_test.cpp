@@ -100,27 +100,32 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
   EXPECT_GE(std::sqrt(ratio), 0.8 * 7.493e-2) << "radius ratio = " << std::sqrt(ratio);
 }
 
-// The direct decrease proof (certify/decrease_region.hpp) with the same R: its level is 25.8x the
-// Rubio route's (c = 3.5509 against 0.13780), 0.1447 of c_f, at the rate phi' = phi/10 = 0.105 with
-// the Young weight theta = phi', measured with this build; the bounds are 0.8x. Its sub-boxes are in
-// the three components of z the cart-pole's Jacobian depends on (theta, theta_dot, F; in e itself it
-// reached 2.2531 within the same 1500 sub-boxes). Sound against the sampled falsification level and
-// against the sampled limit of the Jacobian condition itself, -(J'R + RJ) >= (theta + phi')R at
-// every point, c = 3.8 (4.2 for theta + phi' -> 0), and proven by the verifier with the rest of the
-// document; a level 1.5x the proven one, beyond that limit, is not.
-TEST_F(CartPole, TheDirectDecreaseProofReachesTwentyFiveTimesTheLevel) {
+// The direct decrease proof (certify/decrease_region.hpp) with the same R. The Jacobian condition
+// holds to inner_c = 3.5509 (25.8x the Rubio route's 0.13780, 0.1447 of c_f; sub-boxes in the three
+// components of z the cart-pole's Jacobian depends on, theta, theta_dot, F), below its sampled limit
+// -(J'R + RJ) >= (theta + phi')R at every point, c = 3.8. The shell beyond it (decrease_shell.hpp)
+// reaches c = 17.639, 0.7187 of c_f (0.848 in radius; issue 21's target 0.25), within the designer's
+// 8000 sub-boxes, at the rate phi' = phi/10 = 0.105 with the Young weight theta = phi'; measured with
+// this build, the bounds are 0.8x. Sound against the sampled falsification level, proven by the
+// verifier with the rest of the document; an edited document is not: a level beyond c_f, an inner
+// level beyond the Jacobian condition's limit, or no inner level at all (the Jacobian condition
+// claimed on the whole Omega_c).
+TEST_F(CartPole, TheDirectDecreaseProofReachesSevenTenthsOfTheFalsificationLevel) {
   const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("d"));
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("decrease proof: "), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("on the shell 3.551 <= e'Re <= "), std::string::npos) << d.out;
   const nlohmann::json c = nlohmann::json::parse(Slurp(Path("d/design.json")))["certificate"];
   ASSERT_TRUE(c.contains("decrease")) << c.dump(1);
   const nlohmann::json& dec = c["decrease"];
-  const double level = dec["c"].get<double>(), rubio = c["region"]["c"].get<double>();
-  const double falsification = c["region"]["falsification_c"].get<double>();
+  const double level = dec["c"].get<double>(), inner = dec["inner_c"].get<double>();
+  const double rubio = c["region"]["c"].get<double>(), falsification = c["region"]["falsification_c"].get<double>();
   EXPECT_LT(level, falsification) << "sampled V' >= 0 inside the proven region";
-  EXPECT_GE(level / rubio, 0.8 * 25.77);
-  EXPECT_GE(level / falsification, 0.8 * 0.1447);
-  EXPECT_LE(level, 3.8) << "beyond the sampled limit of the Jacobian condition";
+  EXPECT_GE(inner / rubio, 0.8 * 25.77);
+  EXPECT_LE(inner, 3.8) << "beyond the sampled limit of the Jacobian condition";
+  EXPECT_GE(level / falsification, 0.8 * 0.7187);
+  EXPECT_GE(level / falsification, 0.25) << "issue 21's target";
+  EXPECT_GT(dec["shell_boxes"].get<int>(), 0);
   EXPECT_NEAR(dec["phi"].get<double>(), 0.1 * c["phi"].get<double>(), 1e-8);
   EXPECT_EQ(dec["theta"].get<double>(), dec["phi"].get<double>()) << "no disturbance: the Young weight is phi'";
   EXPECT_LT(dec["ultimate_c"].get<double>(), 1e-20) << "no disturbance: only the residual's rounding";
@@ -128,19 +133,35 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesTwentyFiveTimesTheLevel) {
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
   const nlohmann::json verdict = nlohmann::json::parse(v.out);
   EXPECT_EQ(verdict["verdict"], "VERIFIED");
-  bool reduced = false;
+  bool reduced = false, shell = false;
   for (const nlohmann::json& check : verdict["checks"]) {
     if (check["name"] == "decrease: the Jacobian condition over Omega_c") {
       reduced = check["detail"].get<std::string>().find("3 components of z that df/dz depends on: theta, theta_dot, F") !=
                 std::string::npos;
     }
+    if (check["name"] == "decrease: V' <= -phi' V + eta on the shell beyond the Jacobian condition") {
+      shell = check["outcome"] == "proven";
+    }
   }
   EXPECT_TRUE(reduced) << v.out;
-  // Past the Jacobian condition's own limit the verifier's subdivision must not prove it.
-  nlohmann::json doc = nlohmann::json::parse(Slurp(Path("d/design.json")));
-  doc["certificate"]["decrease"]["c"] = 1.5 * level;
-  const nlohmann::json refused = VerifyRefusingTheDecreaseLevel(Problem("cart_pole.yaml"), doc, "d/edited.json");
+  EXPECT_TRUE(shell) << v.out;
+  const nlohmann::json original = nlohmann::json::parse(Slurp(Path("d/design.json")));
+  // Past c_f (where sampled V' >= 0) the verifier's shell proof must not prove it.
+  nlohmann::json doc = original;
+  doc["certificate"]["decrease"]["c"] = 1.1 * falsification;
+  nlohmann::json refused = VerifyRefusingTheDecreaseLevel(Problem("cart_pole.yaml"), doc, "d/beyond.json");
   EXPECT_TRUE(refused["verdict"] == "NOT PROVEN" || refused["verdict"] == "REFUTED") << refused.dump(1);
+  // The Jacobian condition past its own limit, and on the whole region.
+  for (const double edited : {1.5 * inner, 0.0}) {
+    doc = original;
+    doc["certificate"]["decrease"]["inner_c"] = edited;
+    const RunResult e = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " +
+                                    WriteText("d/inner.json", doc.dump(1)));
+    EXPECT_EQ(e.exit_code, 1) << "inner_c = " << edited << ": " << e.out;
+    refused = nlohmann::json::parse(e.out);
+    EXPECT_EQ(refused["first_failure"].get<std::string>().rfind("decrease: the Jacobian condition over Omega_c", 0), 0u)
+        << refused.dump(1);
+  }
 }
 
 // An input bound caps the decrease region where the law would clip: |F| <= 8 N allows

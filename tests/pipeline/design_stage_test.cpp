@@ -266,7 +266,8 @@ TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {
                                key == "/certificate/region/falsification_c" ||
                                key == "/certificate/region/falsification_scanned_to" ||
                                key == "/certificate/decrease/boxes" || key == "/certificate/decrease/boxes_outside" ||
-                               key == "/certificate/decrease/levels";
+                               key == "/certificate/decrease/levels" || key == "/certificate/decrease/shell_boxes" ||
+                               key == "/certificate/decrease/shell_boxes_outside";
     if (wanted && !informational && it.value().is_number()) leaves.emplace_back(key);
   }
   ASSERT_GT(leaves.size(), 40u);

@@ -5,11 +5,14 @@
 //
 //   bench_decrease SPEC [BUDGET ...]     (default budgets 250 500 1000 1500 3000 6000 12000)
 //
-// One line per budget: the level c, c / c_f (the falsification level of the same R), the
+// Two tables. The Jacobian condition alone (the shell off), one line per budget: the level c, c / c_f (the falsification level of the same R), the
 // sub-boxes the designer examined at that level, what limited it, the designer's and the
 // verifier's seconds, and the verifier's verdict. The figure the issue asks for ("cost against the
 // subdivision depth"): how the level and the time grow with the budget, and where the level stops
-// growing (the Jacobian condition's own limit, not the enclosure's).
+// growing (the Jacobian condition's own limit, not the enclosure's). Then the shell proof beyond it
+// (decrease_shell.hpp; nominal models about a fixed z*) at the shell budgets 1000 … 32000 with
+// the default budget of the Jacobian condition: the level, c / c_f, the inner level, the shell's
+// sub-boxes, the seconds and the verdict.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -57,6 +60,7 @@ int main(int argc, char** argv) {
     for (const int budget : budgets) {
       certify::DecreaseRegionOptions options;
       options.max_boxes = budget;
+      options.shell_max_boxes = 0;
       const auto t0 = std::chrono::steady_clock::now();
       const std::optional<certify::DecreaseRecord> d = certify::FindDecreaseRegion(loop, c, options);
       const auto t1 = std::chrono::steady_clock::now();
@@ -76,6 +80,30 @@ int main(int argc, char** argv) {
       const double share = c.falsification_c > 0 ? d->region_c / c.falsification_c : 0.0;
       std::printf("%8d %12.6g %10.4g %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->boxes,
                   Seconds(t0, t1), Seconds(t1, t2), report.verified() ? "proven" : "NOT PROVEN", d->limited_by.c_str());
+    }
+    if (loop.robust() || loop.moving_equilibrium) return 0;
+    std::printf("\nthe shell beyond the Jacobian condition (its budget %d):\n", certify::DecreaseRegionOptions{}.max_boxes);
+    std::printf("%8s %12s %10s %12s %8s %10s %10s  %-10s %s\n", "shell", "c", "c/c_f", "inner_c", "boxes", "design_s",
+                "verify_s", "verifier", "limited by");
+    for (const int budget : {1000, 2000, 4000, 8000, 16000, 32000}) {
+      certify::DecreaseRegionOptions options;
+      options.shell_max_boxes = budget;
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::optional<certify::DecreaseRecord> d = certify::FindDecreaseRegion(loop, c, options);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (!d || !(d->region_c > 0)) continue;
+      c.decrease = d;
+      certify::verify::VerifyOptions only;
+      only.decrease_only = true;
+      const report::DesignArtifact a = report::MakeDesignArtifact(
+          {&p.spec, p.model.get(), &p.point, &p.lin, &outcome.design, &c, request.command, nullptr, {}, {}});
+      const certify::verify::VerificationReport report =
+          certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), "bench"), only).report;
+      const auto t2 = std::chrono::steady_clock::now();
+      const double share = c.falsification_c > 0 ? d->region_c / c.falsification_c : 0.0;
+      std::printf("%8d %12.6g %10.4g %12.6g %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->inner_c,
+                  d->shell_boxes, Seconds(t0, t1), Seconds(t1, t2), report.verified() ? "proven" : "NOT PROVEN",
+                  d->limited_by.c_str());
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_decrease: %s\n", e.what());

@@ -6,7 +6,8 @@
 # machines; the seconds are what the target is about. Also prints the cart-pole's certificate:
 # its status, level c and ball radius, the falsification level c_f and the ratios c/c_f and
 # sqrt(c/c_f) (issue 21's tightness targets: >= 0.25 and >= 0.5), and the shape search's gain in
-# ball radius over S = I (the spec asks for `S: optimize`).
+# ball radius over S = I (the spec asks for `S: optimize`); for the direct decrease proof also the
+# Jacobian condition's own level and the shell's sub-boxes beyond it.
 # Usage: tools/bench/cart_pole_time.sh [BUILD_DIR] [REPEATS]   (median of REPEATS, default 7)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -49,6 +50,9 @@ if d and d.get("c", 0) > 0 and cf > 0:
     print("direct decrease proof: c = %.4g (%.3gx the level above), phi' = %.4g: c/c_f = %.3g (target >= 0.25: %s), "
           "radius ratio = %.3g (target >= 0.5: %s)" % (d["c"], d["c"] / level if level > 0 else 0, d["phi"], ratio,
           "met" if ratio >= 0.25 else "MISSED", math.sqrt(ratio), "met" if math.sqrt(ratio) >= 0.5 else "MISSED"))
+    if d.get("inner_c", 0) > 0:
+        print("  of it: the Jacobian condition to c = %.4g (c/c_f = %.3g), the shell beyond it in %d sub-boxes"
+              % (d["inner_c"], d["inner_c"] / cf, d.get("shell_boxes", 0)))
 s = c.get("shape_search")
 if s:
     base = s["candidates"][0]

@@ -9,7 +9,9 @@
 # lib/stabilis/certify/region.hpp), so the cost grows with the n^3 second derivatives to compile
 # and enclose and with the falsification scan; the table also gives the certified level c, the
 # falsification level c_f and their ratio (the tightness of issue 21), and the direct decrease
-# proof's level (certificate.decrease), its ratio to c_f and the sub-boxes its proof took.
+# proof's level (certificate.decrease), its ratio to c_f and the sub-boxes its proof took, and, when
+# the shell proof took it past the Jacobian condition, that condition's level and the shell's
+# sub-boxes (decrease_shell.hpp).
 # Usage: tools/bench/region_dimension.sh [BUILD_DIR] [REPEATS]   (median of REPEATS, default 5)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -52,8 +54,8 @@ open(path, "w").write("\n".join(lines) + "\n")
 PY
 }
 
-printf "%3s %3s %12s %10s %-10s %12s %12s %10s %12s %10s %8s\n" N n "median (s)" "t/t(N=1)" status c c_f "c/c_f" \
-  "c_decrease" "c_d/c_f" "boxes"
+printf "%3s %3s %12s %10s %-10s %12s %12s %10s %12s %10s %8s %12s %8s\n" N n "median (s)" "t/t(N=1)" status c c_f "c/c_f" \
+  "c_decrease" "c_d/c_f" "boxes" "inner_c" "shell"
 for N in 1 2 3 4; do
   chain_spec "$N" "$scratch/chain_$N.yaml"
 done
@@ -66,12 +68,13 @@ for N in 1 2 3 4; do
   t=$(median "${times[@]}")
   t1=$(median "${base[@]}")
   "$bin" design "$scratch/chain_$N.yaml" -o "$scratch/out_$N" >/dev/null 2>&1 || true
-  read -r status c cf cd boxes < <(python3 -c "
+  read -r status c cf cd boxes inner shell < <(python3 -c "
 import json; c = json.load(open('$scratch/out_$N/design.json'))['certificate']
 r = c.get('region', {}); d = c.get('decrease', {})
-print(c['status'], r.get('c', 0), r.get('falsification_c', 0), d.get('c', 0), d.get('boxes', 0))")
-  printf "%3d %3d %12.3f %10.2f %-10s %12.4g %12.4g %10.3g %12.4g %10.3g %8d\n" "$N" "$((2 * N))" "$t" \
+print(c['status'], r.get('c', 0), r.get('falsification_c', 0), d.get('c', 0), d.get('boxes', 0), d.get('inner_c', 0),
+      d.get('shell_boxes', 0))")
+  printf "%3d %3d %12.3f %10.2f %-10s %12.4g %12.4g %10.3g %12.4g %10.3g %8d %12.4g %8d\n" "$N" "$((2 * N))" "$t" \
     "$(echo "$t $t1" | awk '{print $1 / $2}')" "$status" "$c" "$cf" \
     "$(echo "$c $cf" | awk '{print ($2 > 0) ? $1 / $2 : 0}')" "$cd" \
-    "$(echo "$cd $cf" | awk '{print ($2 > 0) ? $1 / $2 : 0}')" "$boxes"
+    "$(echo "$cd $cf" | awk '{print ($2 > 0) ? $1 / $2 : 0}')" "$boxes" "$inner" "$shell"
 done

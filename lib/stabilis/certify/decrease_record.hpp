@@ -23,6 +23,12 @@ struct DecreaseRecord {
   // The components of z = (x, u) the sub-boxes were of, when the Jacobian depends on fewer than n
   // ("theta, theta_dot, F"); empty: the state error e itself.
   std::string subdivided_in;
+  // The shell extension (decrease_shell.hpp): when inner_c > 0, the Jacobian condition holds on
+  // Ω_inner_c and V̇ itself is bounded on the shell inner_c ≤ eᵀRe ≤ region_c; 0: the Jacobian
+  // condition on the whole Ω_c.
+  double inner_c = 0.0;
+  int shell_boxes = 0;             // sub-boxes examined by the designer's shell proof at region_c
+  int shell_discarded = 0;         // of them, outside the shell
 };
 
 }  // namespace stabilis::certify

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "stabilis/certify/decrease_shell.hpp"
 #include "stabilis/certify/interval_eval.hpp"
 #include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/robust_certificate.hpp"
@@ -101,11 +102,93 @@ std::vector<int> JacobianComponents(const ClosedLoopModel& model) {
 double RaiseBy(double x, double margin) { return x == 0 ? 0.0 : OutwardRounding::Up(x * (1.0 + margin), 2); }
 double LowerBy(double x, double margin) { return OutwardRounding::Down(x * (1.0 - margin), 2); }
 
+constexpr const char* kSearchRange = "the search's range";
+
+// The shell extension (decrease_shell.hpp) of a record whose Jacobian condition holds on
+// Ω_{region_c}: doubling from that level while claim (S) and η < φ′c hold (and below `cap`), then
+// bisection on log c. `disturbance_at(level, θ)` gives w̄ and η there. The record keeps its
+// level when no larger one is proven; otherwise region_c, w̄, η, the ultimate level and ε move to
+// the new level and inner_c holds the old one.
+template <class DisturbanceAt>
+void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certificate,
+                      const DecreaseRegionOptions& options, double cap,
+                      const DisturbanceAt& disturbance_at, DecreaseRecord* record) {
+  // κ ≥ θ + φ′ (rounded up, as the verifier takes it: a larger κ asks more).
+  const double inner = record->region_c, kappa = OutwardRounding::Up(record->young_weight + record->rate);
+  struct Level {
+    bool holds = false;
+    double w = 0, eta = 0;
+    ShellDecision decision;
+    std::string why;
+  };
+  const auto test = [&](double level) {
+    Level out;
+    ++record->levels;
+    const auto w = disturbance_at(level, record->young_weight);
+    out.w = w.w, out.eta = w.eta, out.why = w.why;
+    if (!w.ok) return out;
+    out.decision = shell.Decide(inner, level, kappa, options.shell_max_boxes);
+    out.holds = out.decision.proven;
+    if (!out.holds) {
+      out.why = out.decision.refuted
+                    ? fmt::format("V' > -phi' V + eta at a point of the shell {:.6g} <= e'Re <= {:.6g} (the shell proof "
+                                  "beyond the Jacobian condition's level)",
+                                  inner, level)
+                    : fmt::format("the shell {:.6g} <= e'Re <= {:.6g}: not proven within {} sub-boxes", inner, level,
+                                  options.shell_max_boxes);
+    }
+    return out;
+  };
+  Level good, bad;
+  double good_c = inner, bad_c = 0;
+  for (int step = 0; step < options.growth_steps && good_c < cap; ++step) {
+    const double level = std::min(2.0 * good_c, cap);
+    Level next = test(level);
+    if (!next.holds) {
+      bad = next, bad_c = level;
+      break;
+    }
+    good = next, good_c = level;
+  }
+  if (bad_c > 0) {
+    for (int step = 0; step < options.shell_bisection_steps; ++step) {
+      // A first shell that ran out of sub-boxes without a refutation: thinner ones cost as much
+      // (the sub-boxes cover the whole sphere) and fail as well (the manipulator's six states:
+      // 4 % beyond the Jacobian condition's level was not proven within 8,000).
+      if (!(good_c > inner) && !bad.decision.refuted) break;
+      const double mid = std::sqrt(good_c * bad_c);
+      Level next = test(mid);
+      if (next.holds) good = next, good_c = mid;
+      else bad = next, bad_c = mid;
+    }
+  }
+  if (good_c > inner) {
+    record->inner_c = inner;
+    record->region_c = good_c;
+    record->region_radius = LowerBy(boost::numeric::sqrt(Interval(good_c) / Interval(certificate.lambda_max_R)).lower(),
+                                    options.relative_margin);
+    record->disturbance_bound = good.w;
+    record->eta = good.eta;
+    record->ultimate_c = RaiseBy((Interval(good.eta) / Interval(record->rate)).upper(), options.relative_margin);
+    record->eps = RaiseBy((Interval(good.eta) / (Interval(certificate.lambda_min_R) * Interval(record->rate))).upper(),
+                          options.relative_margin);
+    record->shell_boxes = good.decision.boxes;
+    record->shell_discarded = good.decision.discarded;
+    record->limited_by_cap = bad_c == 0 && good_c >= cap;
+  }
+  // Why no larger level: the shell's reason, after the Jacobian condition's when the shell added
+  // nothing.
+  const std::string why = bad_c > 0 ? bad.why : good_c >= cap ? "the level cap (the input bounds)" : "";
+  if (good_c > inner) record->limited_by = why;
+  else if (!why.empty()) record->limited_by += "; beyond it, " + why;
+}
+
 }  // namespace
 
 bool DecreaseRegionOptions::IsValid(std::string* error) const {
   if (!(rate_fraction > 0 && rate_fraction < 1)) *error = "rate_fraction must be in (0, 1)";
   else if (max_boxes < 1 || growth_steps < 1 || bisection_steps < 0) *error = "max_boxes and growth_steps must be >= 1, bisection_steps >= 0";
+  else if (shell_max_boxes < 0 || shell_bisection_steps < 0) *error = "shell_max_boxes and shell_bisection_steps must be >= 0";
   else if (!(level_cap > 0)) *error = "level_cap must be > 0";
   else if (!(relative_margin >= 0 && relative_margin < 1e-2)) *error = "relative_margin must be in [0, 1e-2)";
   else return true;
@@ -117,7 +200,9 @@ std::string DescribeDecreaseMethod() {
          "Jacobian, by branch and bound over the box around Omega_c, or around its image in the components of (x, u) "
          "that J depends on: subdivided_in), so V' <= -phi' V + lambda_max(R) w^2/theta (theta the "
          "weight of Young's inequality on 2e'Rw) with "
-         "w the residual and disturbance terms only";
+         "w the residual and disturbance terms only; with inner_c > 0 the Jacobian condition holds on "
+         "Omega_inner_c and, on the shell inner_c <= e'Re <= c, 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0 "
+         "(second-order Taylor forms over sub-boxes in R-scaled coordinates), which gives the same inequality there";
 }
 
 std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, const Certificate& certificate,
@@ -192,6 +277,35 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   const double residual = shift ? 0.0 : bounder.ResidualNormUpper();
   const double cap = std::min(options.level_cap, bounder.InputBoundLevel(options.relative_margin));
 
+  // w̄ over Ω_level and η = λ_max w̄²/θ, which must stay below φ′·level.
+  struct Disturbance {
+    bool ok = false;
+    double w = 0, eta = 0;
+    std::string why;
+  };
+  const auto disturbance_at = [&](double level, double theta) {
+    Disturbance out;
+    // The disturbance part first: it is cheap and fails below λ_max w̄²/(θ φ′).
+    const DeltaBound w = bounder.DisturbanceBound(level);
+    if (!w.bounded) {
+      out.why = "the residual and disturbance terms are not bounded: " + w.detail;
+      return out;
+    }
+    // Stored with the residual counted twice: the verifier's enclosure of ‖f(x*, u*)‖, a value
+    // that rounding dominates at an equilibrium, may differ from this one by a factor.
+    out.w = RaiseBy(w.value + residual, 1e-2);
+    // In interval arithmetic first: a residual of a few ulps makes η subnormal, where a relative
+    // margin alone does not round up.
+    out.eta = RaiseBy((Interval(c.lambda_max_R) * Interval(out.w) * Interval(out.w) / Interval(theta)).upper(),
+                      options.relative_margin);
+    if (!(out.eta < LowerBy(rate * level, options.relative_margin))) {
+      out.why = fmt::format("the disturbance terms: eta = {:.6g} >= phi' c = {:.6g}", out.eta, rate * level);
+      return out;
+    }
+    out.ok = true;
+    return out;
+  };
+
   // The level search with the Young weight θ: N(e) = −(JᵀR + RJ + (θ + φ′)R), η = λ_max w̄²/θ.
   const auto search = [&](double theta) {
     DecreaseRecord out;
@@ -207,24 +321,9 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
     const auto test = [&](double level) {
       Level result;
       ++out.levels;
-      // The disturbance part first: it is cheap and fails below λ_max w̄²/(θ φ′).
-      const DeltaBound w = bounder.DisturbanceBound(level);
-      if (!w.bounded) {
-        result.why = "the residual and disturbance terms are not bounded: " + w.detail;
-        return result;
-      }
-      // Stored with the residual counted twice: the verifier's enclosure of ‖f(x*, u*)‖, a value
-      // that rounding dominates at an equilibrium, may differ from this one by a factor.
-      result.w = RaiseBy(w.value + residual, 1e-2);
-      // In interval arithmetic first: a residual of a few ulps makes η subnormal, where a relative
-      // margin alone does not round up.
-      result.eta = RaiseBy(
-          (Interval(c.lambda_max_R) * Interval(result.w) * Interval(result.w) / Interval(theta)).upper(),
-          options.relative_margin);
-      if (!(result.eta < LowerBy(rate * level, options.relative_margin))) {
-        result.why = fmt::format("the disturbance terms: eta = {:.6g} >= phi' c = {:.6g}", result.eta, rate * level);
-        return result;
-      }
+      const Disturbance w = disturbance_at(level, theta);
+      result.w = w.w, result.eta = w.eta, result.why = w.why;
+      if (!w.ok) return result;
       // The box around the ball, widened for G ≠ I in the last bits (|y_k|² ≤ c (G⁻¹)_kk).
       // (The parameters p and the shift ξ, when there are any, come first, over their own box.)
       ParameterBox box = shifted.parameters;
@@ -316,7 +415,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
     out.boxes = good.decision.boxes;
     out.discarded = good.decision.discarded;
     out.limited_by_cap = !(bad_c > 0) && good_c >= cap;
-    out.limited_by = bad_c > 0 ? bad.why : (out.limited_by_cap ? "the level cap (the input bounds)" : "the search's range");
+    out.limited_by = bad_c > 0 ? bad.why : (out.limited_by_cap ? "the level cap (the input bounds)" : kSearchRange);
     return out;
   };
   // θ = φ′ asks the least of the Jacobian; θ = ψ the least of the disturbance (η's weight): the
@@ -327,6 +426,12 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
     other.levels += best.levels;
     if (other.region_c > best.region_c) best = other;
     else best.levels = other.levels;
+  }
+  // The shell where the Jacobian condition stopped at a level of its own (not at the cap, nor at
+  // the end of the search's range, as on a linear plant, where no level stops it).
+  if (best.region_c > 0 && !best.limited_by_cap && best.limited_by != kSearchRange && options.shell_max_boxes > 0 &&
+      !model.robust() && !model.moving_equilibrium) {
+    ExtendByTheShell(ShellDecreaseProver(model, R), c, options, cap, disturbance_at, &best);
   }
   return best;
 }

@@ -30,6 +30,11 @@
 // θ' and F only, a spring chain's on the positions. The level is searched by doubling and
 // bisection in log c.
 // The claim is re-proven by the independent verifier with its own enclosures (verify_design.hpp).
+//
+// Beyond the level where (D) stops, the nominal model about a fixed z* is taken further by the
+// shell proof (decrease_shell.hpp): V̇ itself bounded on inner_c ≤ eᵀRe ≤ c, the same inequality
+// V̇ ≤ −φ′V + η with the cross term kept whole. On the cart-pole (D) stops at c = 3.55, 0.145 of
+// the falsification level; the shell reaches 17.6, 0.72 of it.
 
 #pragma once
 
@@ -49,6 +54,11 @@ struct DecreaseRegionOptions {
   int bisection_steps = 6;      // on log c between the last level that holds and the first that fails
   double level_cap = std::numeric_limits<double>::infinity();  // no level above it is tried
   double relative_margin = 1e-9;  // η and the levels rounded by it, as the certificate's
+  // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level, nominal models
+  // with a fixed operating point: sub-boxes per level at most (0: no shell), and the bisection
+  // steps on log c after the doubling from that level.
+  int shell_max_boxes = 8000;
+  int shell_bisection_steps = 4;
 
   bool IsValid(std::string* error) const;
 };

@@ -74,6 +74,12 @@ struct VerifyOptions {
   // Sub-boxes of the box around Ω_c the direct decrease proof examines at most (each one
   // Dual<Ball> evaluation of ∂f/∂z and one Rump test, more at the Jacobian's vertices). Must be >= 1.
   int decrease_max_boxes = 40000;
+  // Sub-boxes of the shell proof beyond the Jacobian condition's level (certificate.decrease.inner_c
+  // > 0; each one Dual<Ball> and one second-order jet evaluation of f, about 100 µs on the
+  // cart-pole): twice the designer's own cap per level (DecreaseRegionOptions::shell_max_boxes),
+  // whose levels the verifier proved within 1.05x the designer's count on the cart-pole (about
+  // 8,100 sub-boxes against 7,691). Must be >= 1.
+  int decrease_shell_max_boxes = 16000;
   // The document's linear part and its direct decrease claim only, not the region, remainder
   // and chain of the certificate: for the designer, which adds a decrease record to a document
   // whose other claims the verifier has proven already. `stabilis verify` never sets it.

@@ -98,6 +98,9 @@ struct ClaimedCertificate {
   // eps ≥ η/(λ_min(R) φ′), radius ≤ √(c/λ_max(R)).
   struct Decrease {
     double phi = 0, theta = 0, c = 0, radius = 0, w_bar = 0, eta = 0, ultimate_c = 0, eps = 0;
+    // > 0: the Jacobian condition on Ω_inner_c and the shell inner_c ≤ eᵀRe ≤ c by V̇ itself
+    // (certify/decrease_shell.hpp); 0: the Jacobian condition on the whole Ω_c.
+    double inner_c = 0;
   };
   std::optional<Decrease> decrease;
   // The moving form of a robust claim (certificate.robust.equilibrium; certify/moving_equilibrium.hpp):

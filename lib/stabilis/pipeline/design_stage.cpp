@@ -229,6 +229,8 @@ DesignOutcome ComputeDesign(const LoadedPlant& p, const DesignRequest& request) 
         // refused level (retried lower below) costs the whole budget. What is proven here is
         // proven by `verify` too (the same subdivision, with more room).
         only.decrease_max_boxes = certify::verify::VerifyOptions{}.decrease_max_boxes / 4;
+        // The shell proof gets `verify`'s whole budget (VerifyOptions::decrease_shell_max_boxes,
+        // twice the designer's cap per level).
         const report::DesignArtifact a =
             report::MakeDesignArtifact({&p.spec, p.model.get(), &p.point, &p.lin, &d, &c, request.command, nullptr, {}, {}});
         const certify::verify::VerificationReport report =

@@ -582,6 +582,9 @@ certify::Certificate CertificateFromJson(const FieldReader& r, Eigen::Index n) {
     d.limited_by_cap = s.Bool("limited_by_cap", false);
     d.limited_by = s.String("limited_by", "");
     d.subdivided_in = s.String("subdivided_in", "");
+    d.inner_c = s.Double("inner_c", 0.0);
+    d.shell_boxes = s.Int("shell_boxes", 0);
+    d.shell_discarded = s.Int("shell_boxes_outside", 0);
     c.decrease = d;
   }
   return c;
@@ -821,7 +824,10 @@ json CertificateToJson(const certify::Certificate& c) {
                        {"levels", d->levels},
                        {"limited_by_cap", d->limited_by_cap},
                        {"limited_by", d->limited_by},
-                       {"subdivided_in", d->subdivided_in}};
+                       {"subdivided_in", d->subdivided_in},
+                       {"inner_c", DoubleToJson(d->inner_c)},
+                       {"shell_boxes", d->shell_boxes},
+                       {"shell_boxes_outside", d->shell_discarded}};
   }
   return out;
 }
@@ -1109,7 +1115,8 @@ certify::verify::DesignClaim ClaimOf(const DesignArtifact& a, const std::string&
   if (const auto& d = c.decrease) {
     cert.decrease = certify::verify::ClaimedCertificate::Decrease{d->rate,        d->young_weight,      d->region_c,
                                                                   d->region_radius, d->disturbance_bound, d->eta,
-                                                                  d->ultimate_c,    d->eps};
+                                                                  d->ultimate_c,    d->eps,
+                                                                  d->inner_c};
   }
   return claim;
 }

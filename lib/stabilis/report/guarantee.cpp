@@ -92,16 +92,27 @@ std::string TightnessText(const certify::Certificate& c) {
 std::string DecreaseText(const certify::Certificate& c) {
   if (!c.certified || !c.decrease || !(c.decrease->region_c > 0)) return "";
   const certify::DecreaseRecord& d = *c.decrease;
+  const bool shell = d.inner_c > 0;
+  const std::string jacobian_set = shell ? fmt::format("{{e'Re <= {}}}", G(d.inner_c)) : "Omega_c";
   std::string out = fmt::format(
       "Omega_c = {{e'Re <= {}}} (ball radius {}), {}x the level above, with V' <= -phi' V + eta there (phi' = {}, "
       "eta = {}, ultimate level {}, level bound eps_c = {}): the Jacobian of the closed loop satisfies "
-      "-(J(e)'R + R J(e) + (theta + phi')R) >= 0 at every e in Omega_c{}, theta = {} (proven by interval branch and bound "
+      "-(J(e)'R + R J(e) + (theta + phi')R) >= 0 at every e in {}{}, theta = {} (proven by interval branch and bound "
       "over the box around {}, and by the verifier)",
       G(d.region_c), G(d.region_radius), G(d.region_c / c.region_c), G(d.rate), G(d.eta), G(d.ultimate_c), G(d.eps),
+      jacobian_set,
       !c.robust ? "" : c.robust->equilibrium ? " and every parameter in the box, e = x - x_e(p)" : " and every parameter in the box",
       G(d.young_weight),
-      d.subdivided_in.empty() ? std::string("Omega_c")
-                              : "the image of Omega_c in (" + d.subdivided_in + "), the components of (x, u) that J depends on");
+      d.subdivided_in.empty() ? jacobian_set
+                              : "the image of " + jacobian_set + " in (" + d.subdivided_in +
+                                    "), the components of (x, u) that J depends on");
+  if (shell) {
+    out += fmt::format(
+        "; beyond it V' itself: 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0 on the shell {} <= e'Re <= {} "
+        "(proven by interval branch and bound in R-scaled coordinates with second-order Taylor forms, {} sub-boxes, and "
+        "by the verifier)",
+        G(d.inner_c), G(d.region_c), d.shell_boxes);
+  }
   if (c.falsification_c > 0) {
     out += fmt::format("; {} of the falsification level c_f (in radius {})", G(d.region_c / c.falsification_c),
                        G(std::sqrt(d.region_c / c.falsification_c)));

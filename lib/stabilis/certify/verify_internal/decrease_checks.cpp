@@ -23,6 +23,8 @@
 // sub-box (after the states', subdivided with them, never tested against Ω_c), so the claim is
 // proven for every p too. The moving form: every z is about the proven box of z_e(p)
 // (LoopUnderTest::ZCentre), not tied to p (sound, looser), and w̄ has no constant term.
+// A claim with inner_c > 0: the Jacobian condition on Ω_inner_c only, and the shell
+// inner_c ≤ eᵀRe ≤ c by V̇ itself (decrease_shell_checks.cpp), after it.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -355,10 +357,12 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
                                            "certificate.decrease.c", "certificate.R", "controller.K"};
   const bool finite = std::isfinite(d.phi) && std::isfinite(d.theta) && d.theta > 0 && std::isfinite(d.c) && std::isfinite(d.radius) && std::isfinite(d.w_bar) &&
                       std::isfinite(d.eta) && std::isfinite(d.ultimate_c) && std::isfinite(d.eps) && d.phi > 0 &&
-                      d.c > 0 && d.w_bar >= 0 && d.radius >= 0;
+                      d.c > 0 && d.w_bar >= 0 && d.radius >= 0 && std::isfinite(d.inner_c) && d.inner_c >= 0 &&
+                      d.inner_c < d.c;
   checks->Fact("decrease: numbers", finite,
                finite ? "phi' = " + Digits17(d.phi) + " > 0, c = " + Digits17(d.c) + " > 0, every number finite"
-                      : "phi', theta and c must be finite and > 0, w_bar, radius >= 0 and every number finite",
+                      : "phi', theta and c must be finite and > 0, w_bar, radius >= 0, 0 <= inner_c < c and every number "
+                        "finite",
                Stage::kRegion, {"certificate.decrease"});
   if (!finite) return false;
   bool all = true;
@@ -404,6 +408,8 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
 
   // −(J(e)ᵀR + RJ(e) + (θ + φ′)R) ≻ 0 on Ω_c, by subdivision of the box around it
   // (RobustNFromJacobian forms ψ + φ: θ and φ′ stand in for them).
+  // With a shell (inner_c > 0) the Jacobian condition is claimed on Ω_inner_c only.
+  const double jacobian_c = d.inner_c > 0 ? d.inner_c : d.c;
   ClaimedCertificate at = c;
   at.psi = d.theta;
   at.phi = d.phi;
@@ -413,7 +419,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j) G[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = Ball(c.R(i, j));
   StateBox root;
-  for (double wk : prover.BoxHalfWidths(d.c)) root.lo.push_back(-wk), root.hi.push_back(wk);
+  for (double wk : prover.BoxHalfWidths(jacobian_c)) root.lo.push_back(-wk), root.hi.push_back(wk);
   // e = 0 is in Ω_c: N(0) = S′ − φ′R, where a φ′ beyond what R certifies is refuted at once. With
   // ranges at the nominal parameters, which are in the box (an enclosure over the box that is not
   // positive refutes nothing); not in the moving form, where e = 0 is z_e(p0), known as a box only.
@@ -433,9 +439,9 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   }
   // Fewer coordinates when ∂f/∂z depends on fewer than n components of z (the cart-pole's on θ,
   // θ' and F; a spring chain's on the positions): the same claim, sub-boxes of lower dimension.
-  const std::vector<Ball> range = prover.BoxValues(d.c);
+  const std::vector<Ball> range = prover.BoxValues(jacobian_c);
   const std::vector<std::size_t> used = JacobianVariables(loop, range);
-  const ReducedCoordinates reduced(loop, K, c.R, prover, d.c, used, range);
+  const ReducedCoordinates reduced(loop, K, c.R, prover, jacobian_c, used, range);
   const bool reduce = used.size() < static_cast<std::size_t>(n) && reduced.usable();
   if (reduce) root = reduced.root();
   // The parameters last, over the spec's box (LoopUnderTest::parameter_box ⊇ each range).
@@ -447,7 +453,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
     StateBox box = std::move(pending.back());
     pending.pop_back();
     ++examined;
-    if (reduce ? reduced.Misses(box) : MissesTheEllipsoid(box, G, d.c)) {
+    if (reduce ? reduced.Misses(box) : MissesTheEllipsoid(box, G, jacobian_c)) {
       ++outside;
       continue;
     }
@@ -487,7 +493,7 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   }
   const std::string about = loop.moving() ? "z_e(p) + Me" : "z* + Me";
   const std::string statement =
-      "for every e in Omega_c = {e'Re <= " + Digits6(d.c) + "}" + (loop.robust() ? " and every p in the box" : "") +
+      "for every e in Omega_c = {e'Re <= " + Digits6(jacobian_c) + "}" + (loop.robust() ? " and every p in the box" : "") +
       ": -(J(e)^T R + R J(e) + (theta + phi')R) > 0, J(e) = df/dz(" + about + ") M" + coordinates;
   std::ostringstream text;
   if (pending.empty()) {
@@ -499,7 +505,19 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   }
   checks->Add("decrease: the Jacobian condition over Omega_c", pending.empty() ? Outcome::kProven : Outcome::kUnproven,
               text.str(), Stage::kRegion, fields);
-  return all && pending.empty();
+  if (!(d.inner_c > 0)) return all && pending.empty();
+  // The shell inner_c ≤ eᵀRe ≤ c by V̇ itself, with κ ≥ θ + φ′ (rounded up: a larger κ asks more).
+  std::string detail = "not attempted: the Jacobian condition on the inner level is not proven";
+  bool shell = false;
+  if (pending.empty()) {
+    const double kappa = std::nextafter(d.theta + d.phi, std::numeric_limits<double>::infinity());
+    shell = ProveDecreaseShell(loop, K, c.R, d.inner_c, d.c, kappa, options.decrease_shell_max_boxes, &detail);
+  }
+  checks->Add("decrease: V' <= -phi' V + eta on the shell beyond the Jacobian condition",
+              shell ? Outcome::kProven : Outcome::kUnproven, detail, Stage::kRegion,
+              {"certificate.decrease.inner_c", "certificate.decrease.c", "certificate.decrease.theta",
+               "certificate.decrease.phi", "certificate.R", "controller.K"});
+  return all && pending.empty() && shell;
 }
 
 }  // namespace stabilis::certify::verify::internal

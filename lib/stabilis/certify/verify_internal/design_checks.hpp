@@ -170,6 +170,11 @@ bool ProveCentredVertices(const BallMatrix& N_centre, const std::vector<BallMatr
 // checks). Without `subdivide`, or when a number, w̄ or an input bound fails, the subdivision is
 // not attempted (the check says so, NOT PROVEN): the caller passes false once an earlier check has
 // failed. Returns whether all held.
+// The shell claim of the direct decrease proof (decrease_shell_checks.cpp): h(e) ≤ 0 on
+// inner_c ≤ eᵀRe ≤ c for the nominal loop, κ = θ + φ′, by its own subdivision within max_boxes.
+// *detail says what was proven or why not.
+bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
+                        double c, double kappa, int max_boxes, std::string* detail);
 bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const LoopUnderTest& loop,
                    const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks);
 

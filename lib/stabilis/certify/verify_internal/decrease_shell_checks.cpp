@@ -1,0 +1,354 @@
+// The verifier's proof of the shell claim of the direct decrease proof (certify/decrease_shell.hpp
+// has the mathematics): for every e with c₀ ≤ eᵀRe ≤ c,
+//   h(e) = 2eᵀR [f(z* + Me) − f(z*)] + κ eᵀRe ≤ 0,   κ = θ + φ′.
+// Independent of the designer's branch and bound: the spec's expression tree, second-order jets
+// (Taylor2<Ball>) for the Hessians, Arb balls, its own coordinates and subdivision.
+//
+// Coordinates: w with e = Tw, T = L⁻ᵀV (R = LLᵀ, V the eigenvectors of L⁻¹(RJ₀ + J₀ᵀR)L⁻ᵀ with
+// J₀ = ∂f/∂z(z*)·M, all in floating point: any T is sound, this one makes h's quadratic part
+// diagonal, Σ λ′_k w_k² with λ′ = λ + κ). The shell in w is c₀ ≤ wᵀGw ≤ c with G = TᵀRT enclosed,
+// so that (1 − s)|w|² ≤ wᵀGw ≤ (1 + s)|w|² with s ≥ ‖G − I‖_F.
+// Over a sub-box W (centre m, half-widths r), h = q + p with q(w) = Σ λ′_k w_k² and
+// p(w) = wᵀDw + 2eᵀR r(e), r(e) = g(e) − J₀e, D = Tᵀ(RJ₀ + J₀ᵀR + κR)T − diag(λ′): Taylor's
+// theorem for p about m with the Hessian enclosed over the box,
+//   ∇p(m) = 2Dm + Tᵀ(2R r(e_m) + 2(J(e_m) − J₀)ᵀRe_m),
+//   ∇²p(W) ⊆ Tᵀ[2(RΔJ(E) + ΔJ(E)ᵀR) + 2Σ_i (RE)_i MᵀH_i(Z)M]T + 2D,
+// gives sup_W h ≤ p(m) + ½ Σ_{k≠l} |∇²p_kl| r_k r_l + Σ_k sup_{|t| ≤ r_k} [λ′_k(m_k + t)² + (∇p(m))_k t
+// + ½ sup(∇²p_kk) t²], each 1D maximum bounded by the tangent at a clamped maximiser (concave) or
+// taken at an end. A sub-box is discarded when it misses the shell, proven when that bound is ≤ 0,
+// and otherwise halved along its widest coordinate (depth first), within `max_boxes`.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "stabilis/certify/verify_internal/design_checks.hpp"
+#include "stabilis/certify/verify_internal/jets.hpp"
+
+namespace stabilis::certify::verify::internal {
+namespace {
+
+using BallVector = std::vector<Ball>;
+
+BallVector Times(const Eigen::MatrixXd& A, const BallVector& x) {
+  BallVector out(static_cast<std::size_t>(A.rows()), Ball(0.0));
+  for (Eigen::Index i = 0; i < A.rows(); ++i)
+    for (Eigen::Index j = 0; j < A.cols(); ++j)
+      if (A(i, j) != 0) out[static_cast<std::size_t>(i)] += Ball(A(i, j)) * x[static_cast<std::size_t>(j)];
+  return out;
+}
+
+Ball Dot(const BallVector& a, const BallVector& b) {
+  Ball s(0.0);
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+class ShellProver {
+ public:
+  ShellProver(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R_stored, double kappa)
+      : loop_(loop), n_(static_cast<std::size_t>(K.cols())), nz_(n_ + static_cast<std::size_t>(K.rows())), kappa_(kappa) {
+    const Eigen::Index n = K.cols(), m = K.rows();
+    R_ = 0.5 * (R_stored + R_stored.transpose());
+    M_.resize(n + m, n);
+    M_ << Eigen::MatrixXd::Identity(n, n), -K;
+    for (const Real& v : loop.z_star) z_star_.push_back(v.ball());
+    const std::vector<Taylor2<Ball>> at_star = JetsInEveryComponent(loop.f, z_star_);
+    Eigen::MatrixXd Jz(n, n + m);
+    for (std::size_t i = 0; i < n_; ++i) {
+      f_star_.push_back(at_star[i].value);
+      for (std::size_t a = 0; a < nz_; ++a) Jz(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(a)) = at_star[i].grad[a].Mid();
+    }
+    J0_ = Jz * M_;
+    const Eigen::LLT<Eigen::MatrixXd> llt(R_);
+    usable_ = llt.info() == Eigen::Success && J0_.allFinite();
+    if (!usable_) return;
+    const Eigen::MatrixXd L_inv_t = llt.matrixU().solve(Eigen::MatrixXd::Identity(n, n));
+    const Eigen::MatrixXd RJ = R_ * J0_;
+    const Eigen::MatrixXd quadratic = L_inv_t.transpose() * (RJ + RJ.transpose()) * L_inv_t;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (quadratic + quadratic.transpose()));
+    usable_ = eigen.info() == Eigen::Success;
+    if (!usable_) return;
+    T_ = L_inv_t * eigen.eigenvectors();
+    // λ′ = λ + κ as balls, D and G − I entry by entry.
+    const Ball k(kappa);
+    for (Eigen::Index i = 0; i < n; ++i) weight_.push_back(Ball(eigen.eigenvalues()(i)) + k);
+    std::vector<Ball> S(n_ * n_, Ball(0.0));  // RJ₀ + J₀ᵀR + κR
+    for (std::size_t a = 0; a < n_; ++a)
+      for (std::size_t b = 0; b < n_; ++b) {
+        Ball entry = k * Ball(R_(Index(a), Index(b)));
+        for (std::size_t l = 0; l < n_; ++l) {
+          entry += Ball(R_(Index(a), Index(l))) * Ball(J0_(Index(l), Index(b)));
+          entry += Ball(J0_(Index(l), Index(a))) * Ball(R_(Index(l), Index(b)));
+        }
+        S[a * n_ + b] = entry;
+      }
+    Ball spread(0.0);
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) {
+        Ball d(0.0), g(0.0);
+        for (std::size_t a = 0; a < n_; ++a)
+          for (std::size_t b = 0; b < n_; ++b) {
+            const Ball t = Ball(T_(Index(a), Index(i))) * Ball(T_(Index(b), Index(j)));
+            d += t * S[a * n_ + b];
+            g += t * Ball(R_(Index(a), Index(b)));
+          }
+        G_.push_back(g);
+        if (i == j) d -= weight_[i], g -= Ball(1.0);
+        D_.push_back(d);
+        spread += g * g;
+      }
+    for (std::size_t a = 0; a < nz_; ++a)
+      for (std::size_t j = 0; j < n_; ++j) {
+        Ball s(0.0);
+        for (std::size_t b = 0; b < n_; ++b)
+          if (M_(Index(a), Index(b)) != 0) s += Ball(M_(Index(a), Index(b))) * Ball(T_(Index(b), Index(j)));
+        MT_.push_back(s);
+      }
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) {
+        Ball p(0.0), q(0.0);
+        for (std::size_t b = 0; b < n_; ++b) {
+          p += Ball(T_(Index(b), Index(i))) * Ball(R_(Index(b), Index(j)));
+          q += Ball(J0_(Index(i), Index(b))) * Ball(T_(Index(b), Index(j)));
+        }
+        P_.push_back(p);
+        J0T_.push_back(q);
+      }
+    spread_ = Sqrt(spread).Upper();
+    usable_ = std::isfinite(spread_) && spread_ < 0.5;
+  }
+  bool usable() const { return usable_; }
+
+  struct Outcome {
+    bool proven = false, refuted = false;
+    int boxes = 0, proven_boxes = 0, outside = 0;
+  };
+
+  Outcome Prove(double inner_c, double c, int max_boxes) const {
+    Outcome out;
+    const Ball one_minus = Ball(1.0) - Ball(spread_), one_plus = Ball(1.0) + Ball(spread_);
+    // Every w of the shell has (1 − s)|w|² ≤ wᵀGw ≤ c.
+    const double half = std::nextafter(Sqrt(Ball(c) / one_minus).Upper(), kInfinity);
+    struct Box {
+      std::vector<double> lo, hi;
+    };
+    std::vector<Box> pending{Box{std::vector<double>(n_, -half), std::vector<double>(n_, half)}};
+    while (!pending.empty()) {
+      if (out.boxes >= max_boxes) return out;
+      Box box = std::move(pending.back());
+      pending.pop_back();
+      ++out.boxes;
+      Ball low(0.0), high(0.0);
+      for (std::size_t k = 0; k < n_; ++k) {
+        const double lo = box.lo[k], hi = box.hi[k];
+        const Ball near(lo > 0 ? lo : hi < 0 ? -hi : 0.0), far(std::max(-lo, hi));
+        low += near * near;
+        high += far * far;
+      }
+      if ((low * one_minus).Lower() > c || (high * one_plus).Upper() < inner_c) {
+        ++out.outside;
+        continue;
+      }
+      bool refuted = false;
+      std::vector<double> share;
+      if (Bound(box, inner_c, c, one_minus, one_plus, &refuted, &share)) {
+        ++out.proven_boxes;
+        continue;
+      }
+      if (refuted) {
+        out.refuted = true;
+        return out;
+      }
+      // Halve along the coordinate that carries the largest part of the bound (the widest when the
+      // bound was not formed).
+      std::size_t split = 0;
+      for (std::size_t k = 1; k < n_; ++k) {
+        const bool larger = share.size() == n_ ? share[k] > share[split]
+                                               : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
+        if (larger) split = k;
+      }
+      const double middle = 0.5 * (box.lo[split] + box.hi[split]);
+      if (!(middle > box.lo[split] && middle < box.hi[split])) return out;
+      Box upper = box;
+      box.hi[split] = middle;
+      upper.lo[split] = middle;
+      pending.push_back(std::move(upper));
+      pending.push_back(std::move(box));
+    }
+    out.proven = true;
+    return out;
+  }
+
+ private:
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  static Eigen::Index Index(std::size_t i) { return static_cast<Eigen::Index>(i); }
+
+  // f along z = z* + M T w, with the derivatives in w (the seeds' gradients are the columns of MT):
+  // a Dual at a point, second-order jets over a box.
+  template <class Jet>
+  std::vector<Jet> AlongW(const BallVector& w, Jet seed) const {
+    std::vector<Jet> z;
+    for (std::size_t a = 0; a < nz_; ++a) {
+      Jet t = seed;
+      t.value = z_star_[a];
+      for (std::size_t j = 0; j < n_; ++j) {
+        if (IsStructuralZero(MT_[a * n_ + j])) continue;
+        t.value += MT_[a * n_ + j] * w[j];
+        t.grad[j] = MT_[a * n_ + j];
+      }
+      z.push_back(std::move(t));
+    }
+    return loop_.f.Evaluate(z, seed);
+  }
+
+  // True when h ≤ 0 is proven on the box; *refuted when h > 0 at its centre, inside the shell.
+  // In w: h = Σ λ′_k w_k² + p, p(w) = wᵀDw + 2wᵀP r(w), P = TᵀR, r = g − J₀Tw, ΔJ = ∂g/∂w − J₀T:
+  //   ∇p = 2Dw + 2P r + 2ΔJᵀPᵀw,   ∇²p = 2D + 2(PΔJ + ΔJᵀPᵀ) + 2Σ_i (Pᵀw)_i ∇²g_i.
+  template <class Box>
+  bool Bound(const Box& box, double inner_c, double c, const Ball& one_minus, const Ball& one_plus, bool* refuted,
+             std::vector<double>* share) const {
+    BallVector Wm, W;
+    std::vector<Ball> radius;
+    for (std::size_t k = 0; k < n_; ++k) {
+      const Ball lo(box.lo[k]), hi(box.hi[k]);
+      Wm.push_back((lo + hi) * Ball(0.5));
+      W.push_back(Ball::Union(lo, hi));
+      radius.push_back((hi - lo) * Ball(0.5));
+    }
+    const Ball zero(0.0);
+    // At the centre: g, ∂g/∂w.
+    const std::vector<Dual<Ball>> centre = AlongW(Wm, Dual<Ball>{zero, BallVector(n_, zero)});
+    BallVector gm(n_, zero);
+    for (std::size_t i = 0; i < n_; ++i) gm[i] = centre[i].value - f_star_[i];
+    BallVector rm = gm, PtW(n_, zero), Pg(n_, zero);
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) {
+        rm[i] -= J0T_[i * n_ + j] * Wm[j];
+        PtW[i] += P_[j * n_ + i] * Wm[j];  // (Pᵀw)_i = (Re)_i
+      }
+    Ball hm = zero;
+    for (std::size_t k = 0; k < n_; ++k) {
+      Ball s = zero;
+      for (std::size_t i = 0; i < n_; ++i) s += P_[k * n_ + i] * gm[i];
+      Ball gw = zero;
+      for (std::size_t l = 0; l < n_; ++l) gw += G_[k * n_ + l] * Wm[l];
+      hm += Wm[k] * (Ball(2.0) * s + Ball(kappa_) * gw);
+    }
+    if (!hm.IsFinite()) return false;
+    Ball level(0.0);
+    for (const Ball& w : Wm) level += w * w;
+    if (hm.Lower() > 0 && (level * one_minus).Lower() >= inner_c && (level * one_plus).Upper() <= c) {
+      *refuted = true;
+      return false;
+    }
+    BallVector grad(n_, zero);
+    for (std::size_t k = 0; k < n_; ++k) {
+      Ball s = zero;
+      for (std::size_t l = 0; l < n_; ++l) s += D_[k * n_ + l] * Wm[l];
+      for (std::size_t i = 0; i < n_; ++i) {
+        s += P_[k * n_ + i] * rm[i];
+        s += (centre[i].grad[k] - J0T_[i * n_ + k]) * PtW[i];
+      }
+      grad[k] = Ball(2.0) * s;
+    }
+    // Over the box: ∂g/∂w and ∇²g_i.
+    const std::size_t packed = n_ * (n_ + 1) / 2;
+    const std::vector<Taylor2<Ball>> jets = AlongW(W, Taylor2<Ball>{zero, BallVector(n_, zero), BallVector(packed, zero)});
+    BallVector PtWbox(n_, zero), dJ(n_ * n_, zero);
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t j = 0; j < n_; ++j) {
+        PtWbox[i] += P_[j * n_ + i] * W[j];
+        dJ[i * n_ + j] = jets[i].grad[j] - J0T_[i * n_ + j];
+      }
+    std::vector<double> diagonal(n_, 0.0), part(n_, 0.0);
+    Ball bound = hm;
+    for (std::size_t k = 0; k < n_; ++k)
+      for (std::size_t l = k; l < n_; ++l) {
+        Ball entry = Ball(2.0) * (D_[k * n_ + l] + D_[l * n_ + k]) * Ball(0.5);
+        Ball s = zero;
+        for (std::size_t i = 0; i < n_; ++i) {
+          s += P_[k * n_ + i] * dJ[i * n_ + l] + P_[l * n_ + i] * dJ[i * n_ + k];
+          s += PtWbox[i] * jets[i].hess[Taylor2<Ball>::Index(k, l, n_)];
+        }
+        entry += Ball(2.0) * s;
+        if (!entry.IsFinite()) return false;
+        if (k == l) diagonal[k] = entry.Upper();
+        else {
+          const Ball term = Ball(entry.MagnitudeUpper()) * radius[k] * radius[l];  // both (k, l) and (l, k), halved
+          bound += term;
+          part[k] += 0.5 * term.Upper(), part[l] += 0.5 * term.Upper();
+        }
+      }
+    for (std::size_t k = 0; k < n_; ++k) {
+      if (!grad[k].IsFinite()) return false;
+      bound -= weight_[k] * Wm[k] * Wm[k];
+      // sup over |t| ≤ r of a(m + t)² + b t + c t² (a = sup λ′_k, b = mid ∇p_k, c = ½ sup ∇²p_kk),
+      // plus the gradient's radius times r.
+      const double a = weight_[k].Upper(), m = Wm[k].Mid(), b = grad[k].Mid(), c2 = 0.5 * diagonal[k];
+      const double rk = radius[k].Upper();
+      const Ball A(a), Mk(m), B(b), C(c2), Rk(rk);
+      const auto phi = [&](const Ball& t) { return A * (Mk + t) * (Mk + t) + B * t + C * t * t; };
+      double sup;
+      if ((A + C).Upper() < 0) {  // provably concave
+        const Ball t(std::clamp(-(2.0 * a * m + b) / (2.0 * (a + c2)), -rk, rk));
+        const Ball slope = Ball(2.0) * A * (Mk + t) + B + Ball(2.0) * C * t;
+        sup = (phi(t) + Ball(std::max((slope * (-Rk - t)).Upper(), (slope * (Rk - t)).Upper()))).Upper();
+      } else {
+        sup = std::max(phi(-Rk).Upper(), phi(Rk).Upper());
+      }
+      const Ball spread_k = Ball(std::max(grad[k].Upper() - b, b - grad[k].Lower())) * Rk;
+      bound += Ball(sup) + spread_k;
+      part[k] += sup - a * m * m + spread_k.Upper();
+    }
+    *share = std::move(part);
+    return bound.Upper() <= 0;
+  }
+
+  const LoopUnderTest& loop_;
+  std::size_t n_, nz_;
+  double kappa_;
+  Eigen::MatrixXd R_, M_, J0_, T_;
+  BallVector z_star_, f_star_, weight_, D_;
+  BallVector MT_, P_, J0T_, G_;  // M·T (nz × n), P = TᵀR, J₀T and G = TᵀRT (n × n), row-major
+  double spread_ = kInfinity;
+  bool usable_ = false;
+};
+
+}  // namespace
+
+bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
+                        double c, double kappa, int max_boxes, std::string* detail) {
+  std::ostringstream text;
+  text << "for every e with " << Digits6(inner_c) << " <= e'Re <= " << Digits6(c)
+       << ": 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0";
+  if (loop.robust() || loop.moving()) {
+    *detail = text.str() + ": not attempted (the shell proof is for the nominal loop about a fixed z*)";
+    return false;
+  }
+  if (!(inner_c > 0 && c > inner_c && kappa > 0)) {
+    *detail = text.str() + ": needs 0 < inner_c < c and theta + phi' > 0";
+    return false;
+  }
+  const ShellProver prover(loop, K, R, kappa);
+  if (!prover.usable()) {
+    *detail = text.str() + ": no coordinates (R not positive definite in floating point, or f not finite at z*)";
+    return false;
+  }
+  const ShellProver::Outcome out = prover.Prove(inner_c, c, max_boxes);
+  if (out.proven) {
+    text << ", proven on " << out.proven_boxes << " sub-boxes in R-scaled coordinates (" << out.outside
+         << " more miss the shell)";
+  } else if (out.refuted) {
+    text << ": refuted, h > 0 at a sub-box centre inside the shell";
+  } else {
+    text << ": not proven within " << max_boxes << " sub-boxes (" << out.proven_boxes << " proven, " << out.outside
+         << " outside the shell)";
+  }
+  *detail = text.str();
+  return out.proven;
+}
+
+}  // namespace stabilis::certify::verify::internal
