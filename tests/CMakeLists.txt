@@ -4,6 +4,7 @@ include(GoogleTest)
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 # The fixtures, per module, whose shared set-up is a design (see gtest_discover_tests below).
 set(STABILIS_SHARED_SETUP_SUITES_pipeline RobustFixture MovingPendulum)
+set(STABILIS_SHARED_SETUP_SUITES_cli CartPole)
 foreach(dir IN LISTS test_dirs)
   if(NOT IS_DIRECTORY ${dir})
     continue()

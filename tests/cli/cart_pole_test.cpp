@@ -10,8 +10,8 @@
 // the searched shape (the best-conditioned R at decay 0.3 (psi_max - psi), kappa(R) = 145) gives
 // c = 0.13780 against c_f = 24.544 (c/c_f = 5.615e-3, in radius 7.493e-2) and the ball 3.086e-2,
 // 5.44x S = I's. The bounds below are 0.8 x those figures: a change that costs a fifth fails
-// here. They are far below the issue's targets (c >= 0.25 c_f, 0.5 in radius), which the present
-// proof does not reach.
+// here. They are far below the issue's targets (c >= 0.25 c_f, 0.5 in radius); the direct decrease
+// proof with the same R meets them (its test below).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,6 +27,23 @@ namespace {
 
 class CartPole : public ScratchDirTest {
  protected:
+  // `design` of the bundled spec, once for the suite (ctest runs it as one process, see
+  // STABILIS_SHARED_SETUP_SUITES_cli in tests/CMakeLists.txt): the tests that read it share it,
+  // and write what they edit into their own scratch directory.
+  static void SetUpTestSuite() {
+    shared_ = std::filesystem::temp_directory_path() / ("stabilis_cart_pole_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(shared_);
+    std::filesystem::create_directories(shared_);
+    designed_ = new RunResult(RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + (shared_ / "d").string()));
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(shared_);
+    delete designed_;
+    designed_ = nullptr;
+  }
+  static const RunResult& Designed() { return *designed_; }
+  static std::string DesignedJson() { return (shared_ / "d" / "design.json").string(); }
+
   // The bundled spec with `from` replaced by `to`, written as NAME (empty, and a failure, when the
   // spec no longer holds `from`).
   std::string SpecWith(const std::string& from, const std::string& to, const std::string& name) {
@@ -50,6 +67,8 @@ class CartPole : public ScratchDirTest {
     EXPECT_NE(std::find(fields.begin(), fields.end(), "certificate.decrease.c"), fields.end()) << e.out;
     return refused;
   }
+  static inline std::filesystem::path shared_;
+  static inline RunResult* designed_ = nullptr;
 };
 
 // The certificate section of `stabilis design SPEC -o DIR`'s design.json (exit 0 expected).
@@ -60,11 +79,11 @@ nlohmann::json CartPoleCertificate(const std::string& spec, const std::string& d
 }
 
 TEST_F(CartPole, DesignIsCertifiedByAnIntervalProofAndVerified) {
-  const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("a"));
+  const RunResult& d = Designed();
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("certificate: certified"), std::string::npos) << d.out;
   EXPECT_NE(d.out.find("falsification level"), std::string::npos) << d.out;
-  const nlohmann::json doc = nlohmann::json::parse(Slurp(Path("a/design.json")));
+  const nlohmann::json doc = nlohmann::json::parse(Slurp(DesignedJson()));
   const nlohmann::json& c = doc["certificate"];
   EXPECT_TRUE(c["certified"].get<bool>());
   EXPECT_EQ(c["status"], "certified");
@@ -78,17 +97,17 @@ TEST_F(CartPole, DesignIsCertifiedByAnIntervalProofAndVerified) {
     EXPECT_NEAR(modes[k]["re"].get<double>(), -5.0 + static_cast<double>(k), 1e-9);
     EXPECT_EQ(modes[k]["im"].get<double>(), 0.0);
   }
-  const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " +
-                                  Path("a/design.json"));
+  const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + DesignedJson());
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
-  const RunResult text = RunStabilis("verify " + Path("a/design.json"));
+  const RunResult text = RunStabilis("verify " + DesignedJson());
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_EQ(text.out.rfind("VERIFIED", 0), 0u) << text.out;
 }
 
 TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
-  const nlohmann::json c = CartPoleCertificate(Problem("cart_pole.yaml"), Path("f"));
+  ASSERT_EQ(Designed().exit_code, 0) << Designed().err;
+  const nlohmann::json c = nlohmann::json::parse(Slurp(DesignedJson()))["certificate"];
   const double level = c["region"]["c"].get<double>();
   const double falsification = c["region"]["falsification_c"].get<double>();
   ASSERT_GT(falsification, 0.0) << "the scan found no level with V' >= 0";
@@ -104,18 +123,18 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
 // holds to inner_c = 3.5509 (25.8x the Rubio route's 0.13780, 0.1447 of c_f; sub-boxes in the three
 // components of z the cart-pole's Jacobian depends on, theta, theta_dot, F), below its sampled limit
 // -(J'R + RJ) >= (theta + phi')R at every point, c = 3.8. The shell beyond it (decrease_shell.hpp)
-// reaches c = 17.639, 0.7187 of c_f (0.848 in radius; issue 21's target 0.25), within the designer's
-// 8000 sub-boxes, at the rate phi' = phi/10 = 0.105 with the Young weight theta = phi'; measured with
-// this build, the bounds are 0.8x. Sound against the sampled falsification level, proven by the
+// reaches c = 12.473, 0.5082 of c_f (0.713 in radius; issue 21's target 0.25), within the designer's
+// 4000 sub-boxes per level (8000 reach 17.64, 0.72), at the rate phi' = phi/10 = 0.105 with the Young
+// weight theta = phi'; measured with this build, the bounds are 0.8x. Sound against the sampled falsification level, proven by the
 // verifier with the rest of the document; an edited document is not: a level beyond c_f, an inner
 // level beyond the Jacobian condition's limit, or no inner level at all (the Jacobian condition
 // claimed on the whole Omega_c).
-TEST_F(CartPole, TheDirectDecreaseProofReachesSevenTenthsOfTheFalsificationLevel) {
-  const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("d"));
+TEST_F(CartPole, TheDirectDecreaseProofReachesHalfTheFalsificationLevel) {
+  const RunResult& d = Designed();
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("decrease proof: "), std::string::npos) << d.out;
   EXPECT_NE(d.out.find("on the shell 3.551 <= e'Re <= "), std::string::npos) << d.out;
-  const nlohmann::json c = nlohmann::json::parse(Slurp(Path("d/design.json")))["certificate"];
+  const nlohmann::json c = nlohmann::json::parse(Slurp(DesignedJson()))["certificate"];
   ASSERT_TRUE(c.contains("decrease")) << c.dump(1);
   const nlohmann::json& dec = c["decrease"];
   const double level = dec["c"].get<double>(), inner = dec["inner_c"].get<double>();
@@ -123,13 +142,13 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesSevenTenthsOfTheFalsificationLevel
   EXPECT_LT(level, falsification) << "sampled V' >= 0 inside the proven region";
   EXPECT_GE(inner / rubio, 0.8 * 25.77);
   EXPECT_LE(inner, 3.8) << "beyond the sampled limit of the Jacobian condition";
-  EXPECT_GE(level / falsification, 0.8 * 0.7187);
+  EXPECT_GE(level / falsification, 0.8 * 0.5082);
   EXPECT_GE(level / falsification, 0.25) << "issue 21's target";
   EXPECT_GT(dec["shell_boxes"].get<int>(), 0);
   EXPECT_NEAR(dec["phi"].get<double>(), 0.1 * c["phi"].get<double>(), 1e-8);
   EXPECT_EQ(dec["theta"].get<double>(), dec["phi"].get<double>()) << "no disturbance: the Young weight is phi'";
   EXPECT_LT(dec["ultimate_c"].get<double>(), 1e-20) << "no disturbance: only the residual's rounding";
-  const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + Path("d/design.json"));
+  const RunResult v = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " + DesignedJson());
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
   const nlohmann::json verdict = nlohmann::json::parse(v.out);
   EXPECT_EQ(verdict["verdict"], "VERIFIED");
@@ -145,18 +164,18 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesSevenTenthsOfTheFalsificationLevel
   }
   EXPECT_TRUE(reduced) << v.out;
   EXPECT_TRUE(shell) << v.out;
-  const nlohmann::json original = nlohmann::json::parse(Slurp(Path("d/design.json")));
+  const nlohmann::json original = nlohmann::json::parse(Slurp(DesignedJson()));
   // Past c_f (where sampled V' >= 0) the verifier's shell proof must not prove it.
   nlohmann::json doc = original;
   doc["certificate"]["decrease"]["c"] = 1.1 * falsification;
-  nlohmann::json refused = VerifyRefusingTheDecreaseLevel(Problem("cart_pole.yaml"), doc, "d/beyond.json");
+  nlohmann::json refused = VerifyRefusingTheDecreaseLevel(Problem("cart_pole.yaml"), doc, "beyond.json");
   EXPECT_TRUE(refused["verdict"] == "NOT PROVEN" || refused["verdict"] == "REFUTED") << refused.dump(1);
   // The Jacobian condition past its own limit, and on the whole region.
   for (const double edited : {1.5 * inner, 0.0}) {
     doc = original;
     doc["certificate"]["decrease"]["inner_c"] = edited;
     const RunResult e = RunStabilis("verify --json --spec " + Problem("cart_pole.yaml") + " " +
-                                    WriteText("d/inner.json", doc.dump(1)));
+                                    WriteText("inner.json", doc.dump(1)));
     EXPECT_EQ(e.exit_code, 1) << "inner_c = " << edited << ": " << e.out;
     refused = nlohmann::json::parse(e.out);
     EXPECT_EQ(refused["first_failure"].get<std::string>().rfind("decrease: the Jacobian condition over Omega_c", 0), 0u)
@@ -195,10 +214,10 @@ TEST_F(CartPole, AnInputBoundCapsTheDecreaseRegionAndTheVerifierHoldsIt) {
 // `S: optimize`: S = I first, every candidate recorded, the chosen one the certified candidate
 // with the largest ball, that ball the certificate's, and 5.44x S = I's (measured).
 TEST_F(CartPole, ShapeSearchCertifiesAFiveTimesLargerBallThanSEqualsI) {
-  const RunResult d = RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("o"));
+  const RunResult& d = Designed();
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("shape search: 6 shapes tried"), std::string::npos) << d.out;
-  const nlohmann::json c = nlohmann::json::parse(Slurp(Path("o/design.json")))["certificate"];
+  const nlohmann::json c = nlohmann::json::parse(Slurp(DesignedJson()))["certificate"];
   ASSERT_TRUE(c["certified"].get<bool>());
   const nlohmann::json& search = c["shape_search"];
   const nlohmann::json& candidates = search["candidates"];
@@ -218,7 +237,7 @@ TEST_F(CartPole, ShapeSearchCertifiesAFiveTimesLargerBallThanSEqualsI) {
   EXPECT_GE(search["radius_gain"].get<double>(), 0.8 * 5.44);
   EXPECT_GE(radius, 0.8 * 3.086e-2);
   // The chosen R is a plain claim to the verifier: it proves the stored R, whatever chose it.
-  const RunResult v = RunStabilis("verify --json " + Path("o/design.json"));
+  const RunResult v = RunStabilis("verify --json " + DesignedJson());
   ASSERT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_EQ(nlohmann::json::parse(v.out)["verdict"], "VERIFIED");
 }
@@ -235,9 +254,8 @@ TEST_F(CartPole, IdentityShapeCertifiesALargerBallThanScaled) {
 }
 
 TEST_F(CartPole, SimulationStartsOnTheBoundaryOfTheCertifiedRegion) {
-  ASSERT_EQ(RunStabilis("design " + Problem("cart_pole.yaml") + " -o " + Path("d")).exit_code, 0);
-  const RunResult s = RunStabilis("simulate --json " + Problem("cart_pole.yaml") + " --design " +
-                                  Path("d/design.json"));
+  ASSERT_EQ(Designed().exit_code, 0) << Designed().err;
+  const RunResult s = RunStabilis("simulate --json " + Problem("cart_pole.yaml") + " --design " + DesignedJson());
   ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
   const nlohmann::json check =
       nlohmann::json::parse(s.out)["proposed"]["nominal_metrics"]["certificate_check"];

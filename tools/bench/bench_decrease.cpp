@@ -55,6 +55,15 @@ int main(int argc, char** argv) {
     const certify::ClosedLoopModel loop = pipeline::MakeClosedLoopModel(p, outcome.design);
     std::printf("spec %s: n = %d, Rubio route c = %.6g, falsification level c_f = %.6g\n", argv[1],
                 static_cast<int>(loop.x.size()), c.region_c, c.falsification_c);
+    // The record checked by the independent verifier as the design stage checks it.
+    const auto verify_record = [&](const certify::DecreaseRecord& record) {
+      c.decrease = record;
+      certify::verify::VerifyOptions only;
+      only.decrease_only = true;
+      const report::DesignArtifact a = report::MakeDesignArtifact(
+          {&p.spec, p.model.get(), &p.point, &p.lin, &outcome.design, &c, request.command, nullptr, {}, {}});
+      return certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), "bench"), only).report.verified();
+    };
     std::printf("%8s %12s %10s %8s %10s %10s  %-10s %s\n", "budget", "c", "c/c_f", "boxes", "design_s", "verify_s",
                 "verifier", "limited by");
     for (const int budget : budgets) {
@@ -69,17 +78,11 @@ int main(int argc, char** argv) {
                     d ? d->limited_by.c_str() : "no record");
         continue;
       }
-      c.decrease = d;
-      certify::verify::VerifyOptions only;
-      only.decrease_only = true;
-      const report::DesignArtifact a = report::MakeDesignArtifact(
-          {&p.spec, p.model.get(), &p.point, &p.lin, &outcome.design, &c, request.command, nullptr, {}, {}});
-      const certify::verify::VerificationReport report =
-          certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), "bench"), only).report;
+      const bool verified = verify_record(*d);
       const auto t2 = std::chrono::steady_clock::now();
       const double share = c.falsification_c > 0 ? d->region_c / c.falsification_c : 0.0;
       std::printf("%8d %12.6g %10.4g %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->boxes,
-                  Seconds(t0, t1), Seconds(t1, t2), report.verified() ? "proven" : "NOT PROVEN", d->limited_by.c_str());
+                  Seconds(t0, t1), Seconds(t1, t2), verified ? "proven" : "NOT PROVEN", d->limited_by.c_str());
     }
     if (loop.robust() || loop.moving_equilibrium) return 0;
     std::printf("\nthe shell beyond the Jacobian condition (its budget %d):\n", certify::DecreaseRegionOptions{}.max_boxes);
@@ -92,17 +95,11 @@ int main(int argc, char** argv) {
       const std::optional<certify::DecreaseRecord> d = certify::FindDecreaseRegion(loop, c, options);
       const auto t1 = std::chrono::steady_clock::now();
       if (!d || !(d->region_c > 0)) continue;
-      c.decrease = d;
-      certify::verify::VerifyOptions only;
-      only.decrease_only = true;
-      const report::DesignArtifact a = report::MakeDesignArtifact(
-          {&p.spec, p.model.get(), &p.point, &p.lin, &outcome.design, &c, request.command, nullptr, {}, {}});
-      const certify::verify::VerificationReport report =
-          certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), "bench"), only).report;
+      const bool verified = verify_record(*d);
       const auto t2 = std::chrono::steady_clock::now();
       const double share = c.falsification_c > 0 ? d->region_c / c.falsification_c : 0.0;
       std::printf("%8d %12.6g %10.4g %12.6g %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->inner_c,
-                  d->shell_boxes, Seconds(t0, t1), Seconds(t1, t2), report.verified() ? "proven" : "NOT PROVEN",
+                  d->shell_boxes, Seconds(t0, t1), Seconds(t1, t2), verified ? "proven" : "NOT PROVEN",
                   d->limited_by.c_str());
     }
   } catch (const std::exception& e) {

@@ -77,9 +77,9 @@ struct VerifyOptions {
   // Sub-boxes of the shell proof beyond the Jacobian condition's level (certificate.decrease.inner_c
   // > 0; each one Dual<Ball> and one second-order jet evaluation of f, about 100 µs on the
   // cart-pole): twice the designer's own cap per level (DecreaseRegionOptions::shell_max_boxes),
-  // whose levels the verifier proved within 1.05x the designer's count on the cart-pole (about
-  // 8,100 sub-boxes against 7,691). Must be >= 1.
-  int decrease_shell_max_boxes = 16000;
+  // whose levels the verifier proved within 1.1x the designer's count on the cart-pole (about
+  // 4,100 sub-boxes against 3,855 at the cap 4,000; 8,100 against 7,691 at 8,000). Must be >= 1.
+  int decrease_shell_max_boxes = 8000;
   // The document's linear part and its direct decrease claim only, not the region, remainder
   // and chain of the certificate: for the designer, which adds a decrease record to a document
   // whose other claims the verifier has proven already. `stabilis verify` never sets it.

@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace stabilis::report {
@@ -46,12 +47,24 @@ std::string Guarantee(const certify::Certificate& c, const model::PlantSpec& spe
                             markdown ? "‖x_e − x*‖" : "||x_e - x*||", le, G(c.robust->equilibrium->displacement), unit);
     }
   }
+  // The direct decrease proof's region, when it is larger and its ultimate level lies inside the
+  // certificate's own Ω_c: from Ω_d, V ≤ e^(−φ′t)(V(0) − η/φ′) + η/φ′ reaches c within
+  // ln((c_d − η/φ′)/(c − η/φ′))/φ′, and the certificate's claim takes over from there.
+  double start = c.region_radius, stay = c.stay_radius, time = c.finite_time;
+  std::string via;
+  if (const auto& d = c.decrease;
+      d && d->region_c > c.region_c && d->ultimate_c < c.region_c && d->rate > 0 && c.lambda_min_R > 0) {
+    start = d->region_radius;
+    stay = std::max(stay, std::sqrt(d->region_c / c.lambda_min_R) * (1 + 1e-12));
+    time += std::log((d->region_c - d->ultimate_c) / (c.region_c - d->ultimate_c)) / d->rate * (1 + 1e-12);
+    via = fmt::format(" Starts beyond the certificate's own ball ({} {} {}{}) rest on the direct decrease proof.", e, le,
+                      G(c.region_radius), unit);
+  }
   return fmt::format(
       "from every start with {} {} {}{}, the error stays within {} {} {}{}; after {} {} it is inside {} {} {}{} "
-      "({}) and stays there. For the continuous law u = u* {} K (x {} x*) under the spec's disturbances{}.",
-      e, le, G(c.region_radius), unit, e, le, G(c.stay_radius), unit, G(c.finite_time), spec.time_unit, e, le,
-      G(c.final_radius),
-      unit, box, minus, minus, plants);
+      "({}) and stays there. For the continuous law u = u* {} K (x {} x*) under the spec's disturbances{}.{}",
+      e, le, G(start), unit, e, le, G(stay), unit, G(time), spec.time_unit, e, le, G(c.final_radius), unit, box,
+      minus, minus, plants, via);
 }
 
 }  // namespace
