@@ -45,23 +45,11 @@ ShellDecreaseProver::ShellDecreaseProver(const ClosedLoopModel& model, const Eig
   M << Eigen::MatrixXd::Identity(n_, n_), -model.K;
   std::vector<GiNaC::symbol> z(model.x.begin(), model.x.end());
   z.insert(z.end(), model.u.begin(), model.u.end());
-  GiNaC::exmap at_star;
-  for (int a = 0; a < n_ + m_; ++a) at_star[z[static_cast<std::size_t>(a)]] = GiNaC::numeric(a < n_ ? model.x_star(a) : model.u_star(a - n_));
 
-  // J₀ = ∂f/∂z(z*)·M in floating point, then y = Lᵀe and the eigenvectors V of the quadratic part of
-  // h at e = 0 in y, L⁻¹(RJ₀ + J₀ᵀR)L⁻ᵀ: T = L⁻ᵀV.
-  std::vector<GiNaC::ex> jacobian;
-  for (const GiNaC::ex& fi : model.f)
-    for (const GiNaC::symbol& za : z) jacobian.push_back(fi.diff(za));
-  const ExpressionProgram at_point = ExpressionProgram::Compile(jacobian, z);
-  Eigen::VectorXd z_star(n_ + m_);
-  z_star << model.x_star, model.u_star;
-  std::vector<double> Jz(jacobian.size());
-  at_point.Evaluate(std::span<const double>(z_star.data(), static_cast<std::size_t>(z_star.size())), std::span<double>(Jz));
-  Eigen::MatrixXd Jzm(n_, n_ + m_);
-  for (int i = 0; i < n_; ++i)
-    for (int a = 0; a < n_ + m_; ++a) Jzm(i, a) = Jz[static_cast<std::size_t>(i * (n_ + m_) + a)];
-  const Eigen::MatrixXd J0 = Jzm * M;
+  // J₀: the model's A_C, the linearisation at z* (any matrix is sound: it only chooses the
+  // coordinates and splits h into q and p), then y = Lᵀe and the eigenvectors V of the quadratic
+  // part of h at e = 0 in y, L⁻¹(RJ₀ + J₀ᵀR)L⁻ᵀ: T = L⁻ᵀV.
+  const Eigen::MatrixXd& J0 = model.A_C;
   const Eigen::MatrixXd L_inv_t = llt.matrixU().solve(Eigen::MatrixXd::Identity(n_, n_));
   const Eigen::MatrixXd RJ = R_ * J0;
   const Eigen::MatrixXd quadratic = L_inv_t.transpose() * (RJ + RJ.transpose()) * L_inv_t;

@@ -17,7 +17,7 @@
 // Proof (the designer's; the verifier re-proves (S) with its own enclosures,
 // verify_internal/decrease_shell_checks.cpp): branch and bound in coordinates w with e = Tw,
 // T = L⁻ᵀV (R = LLᵀ; V the eigenvectors of h's quadratic part L⁻¹(RJ₀ + J₀ᵀR)L⁻ᵀ in y = Lᵀe, J₀ the
-// closed-loop Jacobian at z* in floating point — any T is sound, this one makes that part diagonal,
+// model's A_C, the closed-loop Jacobian at z* in floating point — any T is sound, this one makes that part diagonal,
 // Σ λ′_k w_k² with λ′ = λ + κ). The shell in w is c₀ ≤ wᵀGw ≤ c, G = TᵀRT = I + Δ enclosed, so
 // (1 − ‖Δ‖_F)|w|² ≤ wᵀGw ≤ (1 + ‖Δ‖_F)|w|². f along z = z* + MTw is differentiated in w exactly
 // (GiNaC) and its first and second derivatives are enclosed over each sub-box in interval

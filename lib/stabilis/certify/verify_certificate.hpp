@@ -76,9 +76,9 @@ struct VerifyOptions {
   int decrease_max_boxes = 40000;
   // Sub-boxes of the shell proof beyond the Jacobian condition's level (certificate.decrease.inner_c
   // > 0; each one Dual<Ball> and one second-order jet evaluation of f, about 100 µs on the
-  // cart-pole): twice the designer's own cap per level (DecreaseRegionOptions::shell_max_boxes),
-  // whose levels the verifier proved within 1.1x the designer's count on the cart-pole (about
-  // 4,100 sub-boxes against 3,855 at the cap 4,000; 8,100 against 7,691 at 8,000). Must be >= 1.
+  // cart-pole): twice the designer's own cap per level (DecreaseRegionOptions::shell_max_boxes).
+  // bench_decrease on the cart-pole: the levels of designer caps up to 4,000 are proven within it,
+  // those of 8,000 and more are not. Must be >= 1.
   int decrease_shell_max_boxes = 8000;
   // The document's linear part and its direct decrease claim only, not the region, remainder
   // and chain of the certificate: for the designer, which adds a decrease record to a document

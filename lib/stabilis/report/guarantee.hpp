@@ -7,6 +7,10 @@
 //   ‖x − x*‖ ≤ stay_radius (Ω_c is invariant); after finite_time it is inside
 //   ‖x − x*‖ ≤ final_radius, |x_k − x_k*| ≤ final_box_k, and stays there (Ω_attracting_c is
 //   invariant) — for the continuous law u = u* − K (x − x*) and the spec's disturbances.
+// When the certificate carries a direct decrease region (certify/decrease_region.hpp) larger than
+// Ω_c whose ultimate level lies inside Ω_c, the start ball and the stay bound are that region's,
+// and the finite time adds its entry time into Ω_c, ln((c_d − η/φ′)/(c − η/φ′))/φ′; the sentence
+// then says which starts rest on that proof.
 #pragma once
 
 #include <string>

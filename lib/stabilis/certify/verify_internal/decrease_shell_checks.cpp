@@ -5,7 +5,7 @@
 // (Taylor2<Ball>) for the Hessians, Arb balls, its own coordinates and subdivision.
 //
 // Coordinates: w with e = Tw, T = L⁻ᵀV (R = LLᵀ, V the eigenvectors of L⁻¹(RJ₀ + J₀ᵀR)L⁻ᵀ with
-// J₀ = ∂f/∂z(z*)·M, all in floating point: any T is sound, this one makes h's quadratic part
+// J₀ the midpoints of the verifier's A_C, all in floating point: any T is sound, this one makes h's quadratic part
 // diagonal, Σ λ′_k w_k² with λ′ = λ + κ). The shell in w is c₀ ≤ wᵀGw ≤ c with G = TᵀRT enclosed,
 // so that (1 − s)|w|² ≤ wᵀGw ≤ (1 + s)|w|² with s ≥ ‖G − I‖_F.
 // Over a sub-box W (centre m, half-widths r), h = q + p with q(w) = Σ λ′_k w_k² and
@@ -55,13 +55,12 @@ class ShellProver {
     M_.resize(n + m, n);
     M_ << Eigen::MatrixXd::Identity(n, n), -K;
     for (const Real& v : loop.z_star) z_star_.push_back(v.ball());
-    const std::vector<Taylor2<Ball>> at_star = JetsInEveryComponent(loop.f, z_star_);
-    Eigen::MatrixXd Jz(n, n + m);
-    for (std::size_t i = 0; i < n_; ++i) {
-      f_star_.push_back(at_star[i].value);
-      for (std::size_t a = 0; a < nz_; ++a) Jz(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(a)) = at_star[i].grad[a].Mid();
-    }
-    J0_ = Jz * M_;
+    f_star_ = loop.f.Evaluate(z_star_, Ball(0.0));
+    // J₀: the midpoints of the verifier's own A_C (any matrix is sound: it only chooses T).
+    J0_.resize(n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j)
+        J0_(i, j) = loop.A_C_used[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].ball().Mid();
     const Eigen::LLT<Eigen::MatrixXd> llt(R_);
     usable_ = llt.info() == Eigen::Success && J0_.allFinite();
     if (!usable_) return;
