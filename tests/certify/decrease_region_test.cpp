@@ -74,6 +74,49 @@ TEST(DecreaseShell, ProvesBelowTheExactLimitAndRefutesBeyondIt) {
   EXPECT_THROW(prover.Decide(limit, 0.5 * limit, kappa, 10), PreconditionError);
 }
 
+// The robust twin: ẋ = a x² + u for every a in [0.5, 2] (nominal 1), A_C(a) = −k for every a. The
+// worst a is 2 on both sides: the Jacobian condition holds exactly for e ≤ (k − φ′)/4 and h(e; a) =
+// 2rae·e² + (2φ′ − 2k)re² ≤ 0 for e ≤ (k − φ′)/2, so the levels are a quarter of the nominal ones.
+// The shell is subdivided in a too (the claim is for every a of the box); a shell proven at the
+// nominal a alone would pass the robust limit, which the test forbids.
+TEST(DecreaseRegion, TheShellOverAParameterRangeReachesTheWorstParametersExactLimit) {
+  const double k = 3, psi = 1;
+  ClosedLoopModel model = QuadraticModel(k);
+  static const GiNaC::symbol a("a");
+  model.f_uncertain = {a * GiNaC::pow(model.x[0], 2) + model.u[0]};
+  model.parameters.names = {"a"};
+  model.parameters.symbols = {a};
+  model.parameters.nominal = Eigen::VectorXd::Constant(1, 1.0);
+  model.parameters.lower = Eigen::VectorXd::Constant(1, 0.5);
+  model.parameters.upper = Eigen::VectorXd::Constant(1, 2.0);
+  ASSERT_TRUE(model.robust());
+  CertificateOptions options;
+  options.psi = psi;
+  const Certificate c = CertifyClosedLoop(model, options);
+  ASSERT_TRUE(c.certified) << c.message;
+  const std::optional<DecreaseRecord> d = FindDecreaseRegion(model, c);
+  ASSERT_TRUE(d.has_value());
+  const double r = c.R(0, 0), rate = d->rate;
+  const double jacobian = r * std::pow((k - rate) / 4, 2), shell = r * std::pow((k - rate) / 2, 2);
+  EXPECT_LE(d->inner_c, jacobian * (1 + 1e-9)) << "never beyond the exact level for a = 2";
+  EXPECT_GE(d->inner_c, jacobian * 0.9);
+  EXPECT_LE(d->region_c, shell * (1 + 1e-9)) << "never beyond the exact level for a = 2";
+  EXPECT_GE(d->region_c, shell * 0.9) << d->limited_by;
+  EXPECT_GT(d->shell_boxes, 0);
+
+  // The prover alone: below the limit for a = 2 proven, beyond it refuted (at the box's vertex a = 2,
+  // although the nominal a = 1 holds there).
+  const double kappa = 0.5, limit = r * std::pow((k - kappa / 2) / 2, 2);
+  const ShellDecreaseProver prover(model, c.R);
+  const ShellDecision below = prover.Decide(0.1 * limit, 0.98 * limit, kappa, 20000);
+  EXPECT_TRUE(below.proven);
+  const ShellDecision beyond = prover.Decide(0.1 * limit, 1.02 * limit, kappa, 20000);
+  EXPECT_FALSE(beyond.proven);
+  EXPECT_TRUE(beyond.refuted);
+  const ShellDecision nominal = ShellDecreaseProver(QuadraticModel(k), c.R).Decide(0.1 * limit, 1.02 * limit, kappa, 20000);
+  EXPECT_TRUE(nominal.proven) << "a = 1 alone holds up to four times the level";
+}
+
 // An input disturbance d_u enters w through ∂f/∂u = 1: w̄ = δ, η = r δ²/ψ, and the level must
 // exceed η/φ′; the ultimate level is η/φ′.
 TEST(DecreaseRegion, TheDisturbanceSetsTheUltimateLevel) {

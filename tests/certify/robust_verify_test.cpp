@@ -14,6 +14,7 @@
 
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/certify/verify_internal/ball.hpp"
+#include "stabilis/certify/verify_internal/design_checks.hpp"
 #include "stabilis/certify/verify_internal/expression_tree.hpp"
 #include "stabilis/certify/verify_internal/remainder_prover.hpp"
 #include "stabilis/model/spec.hpp"
@@ -546,6 +547,36 @@ TEST(RobustVerify, ASpecWithoutRangesGivesTheNominalResults) {
     EXPECT_EQ(bound(level).value, reference.Bound(level).value);
     EXPECT_EQ(bound(level).detail, reference.Bound(level).detail);
   }
+}
+
+// The verifier's shell proof (decrease_shell_checks.cpp) over a parameter range: ẋ = a x² + u with
+// a in [0.5, 2], u = −3x, R = 2, κ = 1/2. h(e; a) = 2re(a e² − 3e) + κre² ≤ 0 exactly for
+// e ≤ (3 − κ/2)/a, so the level r((3 − κ/2)/2)² holds for every a of the box and four times it
+// for the nominal a = 1 alone: a shell past the box's limit is not proven for the ranged spec,
+// whose nominal twin proves it.
+TEST(RobustVerify, TheShellProofHoldsForEveryParameterOfTheBoxAndNoFurther) {
+  const std::string text = "stabilis: 1\nname: ranged_square\nparameters:\n  a: A\nstates: [x]\ninputs: [u]\n"
+                           "dynamics:\n  x: a*x^2 + u\noperating_point:\n  states: [0]\n  inputs: [0]\n";
+  const auto with = [&](const std::string& a) { return std::string(text).replace(text.find("A\n"), 1, a); };
+  const model::PlantSpec ranged = model::ParsePlantSpec(with("{value: 1, range: [0.5, 2]}"), "square.yaml");
+  const model::PlantSpec nominal = model::ParsePlantSpec(with("1"), "square.yaml");
+  const Eigen::MatrixXd K = Eigen::MatrixXd::Constant(1, 1, 3.0), A_C = -K, R = Eigen::MatrixXd::Constant(1, 1, 2.0);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(1);
+  const internal::LoopUnderTest loop = internal::MakeLoop(ranged, zero, zero, K, A_C);
+  const internal::LoopUnderTest loop_nominal = internal::MakeLoop(nominal, zero, zero, K, A_C);
+  ASSERT_TRUE(loop.robust());
+  ASSERT_FALSE(loop_nominal.robust());
+  const double kappa = 0.5, limit = 2.0 * std::pow((3.0 - kappa / 2) / 2, 2);
+  std::string detail;
+  EXPECT_TRUE(internal::ProveDecreaseShell(loop, K, R, 0.1 * limit, 0.98 * limit, kappa, 20000, &detail)) << detail;
+  EXPECT_NE(detail.find("for every p in the box, proven on"), std::string::npos) << detail;
+  EXPECT_FALSE(internal::ProveDecreaseShell(loop, K, R, 0.1 * limit, 1.02 * limit, kappa, 20000, &detail)) << detail;
+  EXPECT_TRUE(internal::ProveDecreaseShell(loop_nominal, K, R, 0.1 * limit, 1.02 * limit, kappa, 20000, &detail))
+      << detail;
+  EXPECT_TRUE(internal::ProveDecreaseShell(loop_nominal, K, R, 0.1 * limit, 3.9 * limit, kappa, 20000, &detail))
+      << detail;
+  EXPECT_FALSE(internal::ProveDecreaseShell(loop_nominal, K, R, 0.1 * limit, 4.1 * limit, kappa, 20000, &detail))
+      << detail;
 }
 
 TEST(RobustVerify, TheBoxBudgetMustBePositive) {

@@ -202,6 +202,10 @@ TEST_F(Tamper, EveryFieldOfTheRobustFuelCellIsChecked) {
   const std::string c = "certificate", dec = "decrease";
   edits.push_back({"decrease w_bar / 10", Scale({c, dec, "w_bar"}, 0.1), "certificate.decrease.w_bar"});
   edits.push_back({"decrease eta / 10", Scale({c, dec, "eta"}, 0.1), "certificate.decrease.eta"});
+  // The shell over the parameter box (0.53 of c_f): its level raised 1.5x (w_bar still covers it)
+  // is not proven by the verifier's own subdivision of (w, p), about a second.
+  ASSERT_GT(doc[c][dec]["inner_c"].get<double>(), 0) << "the robust fuel cell's decrease region has a shell";
+  edits.push_back({"decrease c raised 1.5x past the shell", Scale({c, dec, "c"}, 1.5), "certificate.decrease.c"});
   ExpectEveryEditFails(doc, Problem("fuel_cell_robust.yaml"), edits);
   // The informational robust section: shrinking the box it reports, or deleting it, leaves the
   // claim what it was (still VERIFIED: the spec's box is what is proven).

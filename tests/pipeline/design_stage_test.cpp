@@ -234,7 +234,9 @@ TEST(DecreaseOnAChain, TheVerifiersCentredFormProvesTheDesignersLevel) {
 // The same without reduced coordinates: every fuel-cell state enters the Jacobian, and four
 // parameter ranges join the state coordinates. The verifier's centred form over (e, p) proves the
 // designer's level 4.73e4; with the ball and vertex forms alone it refused it after its whole
-// budget and proved only the retry at 0.7 of it (3.31e4).
+// budget and proved only the retry at 0.7 of it (3.31e4). Beyond it the shell over (w, p) reaches
+// 9.41e5, 0.74 of the falsification level, and the verifier's own subdivision proves it (the
+// design stage would otherwise have fallen back and said so in limited_by).
 TEST(DecreaseOverRanges, TheVerifiersCentredFormInTheStatesAndParametersProvesTheDesignersLevel) {
   const LoadedPlant plant = LoadPlant(std::string(STABILIS_SOURCE_DIR) + "/tests/cli/specs/fuel_cell_four_ranges.yaml", true);
   const DesignOutcome outcome = ComputeDesign(plant, {});
@@ -243,7 +245,12 @@ TEST(DecreaseOverRanges, TheVerifiersCentredFormInTheStatesAndParametersProvesTh
   ASSERT_TRUE(c.robust && c.decrease.has_value());
   EXPECT_TRUE(c.decrease->subdivided_in.empty()) << c.decrease->subdivided_in;  // the state coordinates
   EXPECT_EQ(c.decrease->limited_by.find("verifier"), std::string::npos) << c.decrease->limited_by;
-  EXPECT_GT(c.decrease->region_c, 4.5e4);
+  EXPECT_GT(c.decrease->inner_c, 4.5e4);
+  EXPECT_GT(c.decrease->region_c, 10 * c.decrease->inner_c) << c.decrease->limited_by;
+  ASSERT_GT(c.falsification_c, 0);
+  EXPECT_LT(c.decrease->region_c, c.falsification_c) << "sampled V' >= 0 inside the proven region";
+  EXPECT_GE(c.decrease->region_c / c.falsification_c, 0.8 * 0.7446);
+  EXPECT_GE(c.decrease->region_c / c.falsification_c, 0.25) << "issue 21's target";
 }
 
 TEST(VerifyDesignHostile, EveryNumericFieldTakesAnyValue) {

@@ -202,7 +202,8 @@ std::string DescribeDecreaseMethod() {
          "weight of Young's inequality on 2e'Rw) with "
          "w the residual and disturbance terms only; with inner_c > 0 the Jacobian condition holds on "
          "Omega_inner_c and, on the shell inner_c <= e'Re <= c, 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0 "
-         "(second-order Taylor forms over sub-boxes in R-scaled coordinates), which gives the same inequality there";
+         "(second-order Taylor forms over sub-boxes in R-scaled coordinates; with parameter ranges f(.; p) for every p "
+         "of the box, subdivided with them), which gives the same inequality there";
 }
 
 std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, const Certificate& certificate,
@@ -430,7 +431,7 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   // The shell where the Jacobian condition stopped at a level of its own (not at the cap, nor at
   // the end of the search's range, as on a linear plant, where no level stops it).
   if (best.region_c > 0 && !best.limited_by_cap && best.limited_by != kSearchRange && options.shell_max_boxes > 0 &&
-      !model.robust() && !model.moving_equilibrium) {
+      !model.moving_equilibrium) {
     ExtendByTheShell(ShellDecreaseProver(model, R), c, options, cap, disturbance_at, &best);
   }
   return best;

@@ -31,8 +31,8 @@
 // bisection in log c.
 // The claim is re-proven by the independent verifier with its own enclosures (verify_design.hpp).
 //
-// Beyond the level where (D) stops, the nominal model about a fixed z* is taken further by the
-// shell proof (decrease_shell.hpp): V̇ itself bounded on inner_c ≤ eᵀRe ≤ c, the same inequality
+// Beyond the level where (D) stops, a model about a fixed z* (nominal, or over its parameter box)
+// is taken further by the shell proof (decrease_shell.hpp): V̇ itself bounded on inner_c ≤ eᵀRe ≤ c, the same inequality
 // V̇ ≤ −φ′V + η with the cross term kept whole. On the cart-pole (D) stops at c = 3.55, 0.145 of
 // the falsification level; the shell reaches 12.5, 0.51 of it (17.6, 0.72, with twice the
 // sub-boxes per level).
@@ -55,8 +55,8 @@ struct DecreaseRegionOptions {
   int bisection_steps = 6;      // on log c between the last level that holds and the first that fails
   double level_cap = std::numeric_limits<double>::infinity();  // no level above it is tried
   double relative_margin = 1e-9;  // η and the levels rounded by it, as the certificate's
-  // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level, nominal models
-  // with a fixed operating point: sub-boxes per level at most (0: no shell), and the bisection
+  // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level, models with a
+  // fixed operating point (not the moving form): sub-boxes per level at most (0: no shell), and the bisection
   // steps on log c after the doubling from that level. 4,000 keeps the cart-pole's `design` at
   // 1.4 s (8,000: 1.9 s, and c/c_f 0.72 against 0.51).
   int shell_max_boxes = 4000;

@@ -31,11 +31,12 @@ double QuadraticSup(double a, double b, double c, double m, double r) {
 
 ShellDecreaseProver::ShellDecreaseProver(const ClosedLoopModel& model, const Eigen::MatrixXd& R) {
   model.Validate();
-  if (model.robust() || model.moving_equilibrium) {
-    throw PreconditionError("ShellDecreaseProver: the nominal model with a fixed operating point only");
+  if (model.moving_equilibrium) {
+    throw PreconditionError("ShellDecreaseProver: a fixed operating point only (not the moving form)");
   }
   n_ = static_cast<int>(model.x.size());
   m_ = static_cast<int>(model.u.size());
+  np_ = model.parameters.size();
   if (R.rows() != n_ || R.cols() != n_) throw PreconditionError("ShellDecreaseProver: R is not n x n");
   const std::size_t n = static_cast<std::size_t>(n_);
   R_ = 0.5 * (R + R.transpose());
@@ -61,6 +62,15 @@ ShellDecreaseProver::ShellDecreaseProver(const ClosedLoopModel& model, const Eig
   // f along z = z* + M T w as expressions of w (e = Tw, u = u* − K e), and their first and second
   // derivatives in w, exactly (GiNaC).
   for (int k = 0; k < n_; ++k) w_.emplace_back("w" + std::to_string(k + 1));
+  // The programs' inputs: w, then the uncertain parameters (a robust model).
+  std::vector<GiNaC::symbol> inputs = w_;
+  inputs.insert(inputs.end(), model.parameters.symbols.begin(), model.parameters.symbols.end());
+  const std::size_t np = static_cast<std::size_t>(np_);
+  for (int j = 0; j < np_; ++j) {
+    p_lower_.push_back(model.parameters.lower(j));
+    p_upper_.push_back(model.parameters.upper(j));
+    p_nominal_.push_back(model.parameters.nominal(j));
+  }
   std::vector<GiNaC::ex> e(n);
   for (std::size_t b = 0; b < n; ++b) {
     e[b] = 0;
@@ -72,22 +82,32 @@ ShellDecreaseProver::ShellDecreaseProver(const ClosedLoopModel& model, const Eig
     for (int b = 0; a >= n_ && b < n_; ++b) v -= GiNaC::numeric(model.K(a - n_, b)) * e[static_cast<std::size_t>(b)];
     along[z[static_cast<std::size_t>(a)]] = GiNaC::numeric(a < n_ ? model.x_star(a) : model.u_star(a - n_)) + v;
   }
-  std::vector<GiNaC::ex> outputs, gradients, hessians;
-  for (const GiNaC::ex& fi : model.f) outputs.push_back(fi.subs(along));
+  std::vector<GiNaC::ex> outputs, gradients, hessians, sensitivities, star;
+  const std::vector<GiNaC::ex>& f = model.robust() ? model.f_uncertain : model.f;
+  for (const GiNaC::ex& fi : f) outputs.push_back(fi.subs(along));
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t k = 0; k < n; ++k) gradients.push_back(outputs[i].diff(w_[k]));
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t k = 0; k < n; ++k)
       for (std::size_t l = k; l < n; ++l) hessians.push_back(gradients[i * n + k].diff(w_[l]));
+  // A robust model: ∂f/∂p along z* + MTw, and f(z*; p) with ∂f/∂p there, for the mean-value form
+  // in p of the centre's value.
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < np; ++j) sensitivities.push_back(outputs[i].diff(model.parameters.symbols[j]));
   std::vector<GiNaC::ex> first = outputs;
   first.insert(first.end(), gradients.begin(), gradients.end());
-  point_program_ = ExpressionProgram::Compile(first, w_);
+  first.insert(first.end(), sensitivities.begin(), sensitivities.end());
+  point_program_ = ExpressionProgram::Compile(first, inputs);
   std::vector<GiNaC::ex> second = gradients;
   second.insert(second.end(), hessians.begin(), hessians.end());
-  box_program_ = ExpressionProgram::Compile(second, w_);
-  std::vector<Interval> zero(n, Interval(0.0)), values(first.size());
-  point_program_.Evaluate(std::span<const Interval>(zero), std::span<Interval>(values));
-  f_star_.assign(values.begin(), values.begin() + n_);
+  box_program_ = ExpressionProgram::Compile(second, inputs);
+  GiNaC::exmap at_star;
+  for (std::size_t k = 0; k < n; ++k) at_star[w_[k]] = 0;
+  for (std::size_t i = 0; i < n; ++i) star.push_back(outputs[i].subs(at_star));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < np; ++j) star.push_back(sensitivities[i * np + j].subs(at_star));
+  std::vector<GiNaC::symbol> parameters(model.parameters.symbols.begin(), model.parameters.symbols.end());
+  star_program_ = ExpressionProgram::Compile(star, parameters);
 
   // P = TᵀR, J₀T, G = TᵀRT and D = Tᵀ(RJ₀ + J₀ᵀR)T − diag(λ), entry by entry in intervals.
   const auto at = [](const Eigen::MatrixXd& X, std::size_t i, std::size_t j) {
@@ -120,34 +140,58 @@ ShellDecreaseProver::ShellDecreaseProver(const ClosedLoopModel& model, const Eig
   g_spread_ = boost::numeric::sqrt(spread).upper();
 }
 
-double ShellDecreaseProver::ValueAt(const Eigen::VectorXd& w, double kappa) const {
+std::vector<Interval> ShellDecreaseProver::StarAt(const std::vector<Interval>& p) const {
+  std::vector<Interval> out(static_cast<std::size_t>(star_program_.num_outputs()));
+  star_program_.Evaluate(std::span<const Interval>(p), std::span<Interval>(out));
+  return out;
+}
+
+double ShellDecreaseProver::ValueAt(const Eigen::VectorXd& w, const std::vector<double>& p, double kappa) const {
   const std::size_t n = static_cast<std::size_t>(n_);
-  std::vector<double> values(static_cast<std::size_t>(point_program_.num_outputs()));
-  point_program_.Evaluate(std::span<const double>(w.data(), n), std::span<double>(values));
+  std::vector<double> in(w.data(), w.data() + n), values(static_cast<std::size_t>(point_program_.num_outputs()));
+  in.insert(in.end(), p.begin(), p.end());
+  point_program_.Evaluate(std::span<const double>(in), std::span<double>(values));
+  std::vector<double> star(static_cast<std::size_t>(star_program_.num_outputs()));
+  star_program_.Evaluate(std::span<const double>(p), std::span<double>(star));
   const Eigen::VectorXd e = T_ * w, Re = R_ * e;
   double h = kappa * e.dot(Re);
-  for (std::size_t i = 0; i < n; ++i) h += 2.0 * Re(static_cast<Eigen::Index>(i)) * (values[i] - boost::numeric::median(f_star_[i]));
+  for (std::size_t i = 0; i < n; ++i) h += 2.0 * Re(static_cast<Eigen::Index>(i)) * (values[i] - star[i]);
   return h;
 }
 
 bool ShellDecreaseProver::ProvenOn(const std::vector<double>& lo, const std::vector<double>& hi, double inner_c,
                                    double c, double kappa, BoxOutcome* outcome, std::vector<double>* share) const {
-  const std::size_t n = static_cast<std::size_t>(n_);
+  const std::size_t n = static_cast<std::size_t>(n_), np = static_cast<std::size_t>(np_);
   const Interval one_minus = Interval(1.0) - Interval(g_spread_), one_plus = Interval(1.0) + Interval(g_spread_);
-  std::vector<Interval> Wm(n), W(n);
-  std::vector<double> radius(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  // The programs' inputs: (w_m, p_m) at the centre, (w_m, P) and (W, P) over the parameter sub-box.
+  std::vector<Interval> Wm(n), W(n), centre(n + np), centre_box(n + np), whole(n + np), Pm(np), Pbox(np);
+  std::vector<double> radius(n), p_radius(np);
+  for (std::size_t k = 0; k < n + np; ++k) {
     const double mid = 0.5 * (lo[k] + hi[k]);
-    Wm[k] = PointInterval(mid);
-    W[k] = Interval(lo[k], hi[k]);
-    radius[k] = OutwardRounding::Up(std::max(mid - lo[k], hi[k] - mid));
+    const double r = OutwardRounding::Up(std::max(mid - lo[k], hi[k] - mid));
+    centre[k] = PointInterval(mid);
+    whole[k] = Interval(lo[k], hi[k]);
+    centre_box[k] = k < n ? centre[k] : whole[k];
+    if (k < n) Wm[k] = centre[k], W[k] = whole[k], radius[k] = r;
+    else Pm[k - n] = centre[k], Pbox[k - n] = whole[k], p_radius[k - n] = r;
   }
-  // At the centre: g = f − f(z*) and ∂g/∂w.
+  // At the centre: g = f − f(z*; p) and ∂g/∂w. Over a parameter sub-box, g by the mean-value form
+  // in p about p_m, g(w_m; p) ∈ g(w_m; p_m) + ∂g/∂p(w_m; P)(P − p_m), and ∂g/∂w over (w_m, P).
   std::vector<Interval> values(static_cast<std::size_t>(point_program_.num_outputs()));
-  point_program_.Evaluate(std::span<const Interval>(Wm), std::span<Interval>(values));
-  std::vector<Interval> g(n), r(n), PtW(n, Interval(0.0));
+  point_program_.Evaluate(std::span<const Interval>(centre), std::span<Interval>(values));
+  const std::vector<Interval> star = StarAt(Pm);
+  std::vector<Interval> g(n), r(n), PtW(n, Interval(0.0)), dg_dp(n * np, Interval(0.0));
+  for (std::size_t i = 0; i < n; ++i) g[i] = values[i] - star[i];
+  if (np > 0) {
+    point_program_.Evaluate(std::span<const Interval>(centre_box), std::span<Interval>(values));
+    const std::vector<Interval> star_box = StarAt(Pbox);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < np; ++j) {
+        dg_dp[i * np + j] = values[n + n * n + i * np + j] - star_box[n + i * np + j];
+        g[i] += dg_dp[i * np + j] * Interval(-p_radius[j], p_radius[j]);
+      }
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    g[i] = values[i] - f_star_[i];
     r[i] = g[i];
     for (std::size_t j = 0; j < n; ++j) {
       r[i] -= J0T_[i * n + j] * Wm[j];
@@ -164,10 +208,16 @@ bool ShellDecreaseProver::ProvenOn(const std::vector<double>& lo, const std::vec
   if (!IsBounded(hm)) return false;
   if ((level * one_minus).lower() >= inner_c && (level * one_plus).upper() <= c) {
     outcome->worst = std::max(outcome->worst, boost::numeric::median(hm) / boost::numeric::median(level));
-    if (hm.lower() > 0) {
+    if (hm.lower() > 0) {  // h > 0 at w_m for every p of the sub-box
       outcome->refuted = true;
       return false;
     }
+  }
+  share->assign(n + np, 0.0);
+  for (std::size_t j = 0; j < np; ++j) {  // the parameter's part of h's range at w_m: |2(Re_m)ᵀ ∂g/∂p_j| r_j
+    Interval s(0.0);
+    for (std::size_t i = 0; i < n; ++i) s += Interval(2.0) * PtW[i] * dg_dp[i * np + j];
+    (*share)[n + j] = Magnitude(s) * p_radius[j];
   }
   // ∇p(w_m) = 2Dw + 2Pr + 2ΔJᵀPᵀw, D = D₀ + κ(G − I).
   const auto D = [&](std::size_t k, std::size_t l) {
@@ -183,14 +233,13 @@ bool ShellDecreaseProver::ProvenOn(const std::vector<double>& lo, const std::vec
   }
   // Over the box: ∂g/∂w and ∇²g_i; ∇²p = 2D + 2(PΔJ + ΔJᵀPᵀ) + 2Σ_i (Pᵀw)_i ∇²g_i.
   std::vector<Interval> box(static_cast<std::size_t>(box_program_.num_outputs()));
-  box_program_.Evaluate(std::span<const Interval>(W), std::span<Interval>(box));
+  box_program_.Evaluate(std::span<const Interval>(whole), std::span<Interval>(box));
   const std::size_t hessian_at = n * n, packed = n * (n + 1) / 2;
   std::vector<Interval> PtWbox(n, Interval(0.0));
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j) PtWbox[i] += P_[j * n + i] * W[j];
   std::vector<double> diagonal(n, 0.0);
   Interval bound = hm;
-  share->assign(n, 0.0);
   for (std::size_t k = 0; k < n; ++k)
     for (std::size_t l = k; l < n; ++l) {
       Interval s(0.0);
@@ -227,16 +276,20 @@ ShellDecision ShellDecreaseProver::Decide(double inner_c, double c, double kappa
   }
   ShellDecision out;
   BoxOutcome outcome;
-  const std::size_t n = static_cast<std::size_t>(n_);
+  const std::size_t n = static_cast<std::size_t>(n_), np = static_cast<std::size_t>(np_);
 
-  // Cheap refutation first: h on the outer boundary, at fixed pseudo-random directions.
+  // Cheap refutation first: h on the outer boundary, at fixed pseudo-random directions (a robust
+  // model: every other one at a pseudo-random vertex of the parameter box, the rest at the nominal).
   std::mt19937 generator(20261225u);
   std::normal_distribution<double> normal;
+  std::bernoulli_distribution coin;
+  std::vector<double> p = p_nominal_;
   for (int k = 0; k < 256 * n_; ++k) {
     Eigen::VectorXd w(n_);
     for (int i = 0; i < n_; ++i) w(i) = normal(generator);
     w *= std::sqrt(c) / w.norm();
-    const double h = ValueAt(w, kappa);
+    for (std::size_t j = 0; j < np; ++j) p[j] = k % 2 == 0 ? p_nominal_[j] : coin(generator) ? p_upper_[j] : p_lower_[j];
+    const double h = ValueAt(w, p, kappa);
     outcome.worst = std::max(outcome.worst, h / c);
     if (h > 0) {
       out.refuted = true;
@@ -251,7 +304,10 @@ ShellDecision ShellDecreaseProver::Decide(double inner_c, double c, double kappa
   struct Box {
     std::vector<double> lo, hi;
   };
-  std::vector<Box> pending{Box{std::vector<double>(n, -half), std::vector<double>(n, half)}};
+  Box all{std::vector<double>(n, -half), std::vector<double>(n, half)};
+  all.lo.insert(all.lo.end(), p_lower_.begin(), p_lower_.end());
+  all.hi.insert(all.hi.end(), p_upper_.begin(), p_upper_.end());
+  std::vector<Box> pending{std::move(all)};
   std::vector<double> share;
   while (!pending.empty()) {
     if (out.boxes >= max_boxes) break;
@@ -273,8 +329,9 @@ ShellDecision ShellDecreaseProver::Decide(double inner_c, double c, double kappa
     if (outcome.refuted) break;
     // Halve along the coordinate with the largest part of the bound (the widest when none is known).
     std::size_t split = 0;
-    for (std::size_t k = 1; k < n; ++k) {
-      const bool larger = share.size() == n ? share[k] > share[split] : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
+    for (std::size_t k = 1; k < n + np; ++k) {
+      const bool larger = share.size() == n + np ? share[k] > share[split]
+                                                 : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
       if (larger) split = k;
     }
     const double middle = 0.5 * (box.lo[split] + box.hi[split]);

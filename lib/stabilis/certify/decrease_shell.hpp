@@ -39,7 +39,15 @@
 // Cost per sub-box: one interval evaluation of f and ∂f/∂w at the centre and one of ∂f/∂w and
 // ∂²f/∂w² over the box, O(n³) interval operations; the count grows steeply with n (six states: no
 // shell within 8,000 sub-boxes on the manipulator).
-// The nominal model with a fixed operating point only (no parameter ranges, no moving form).
+// A robust model (parameter ranges, a fixed operating point) claims (S) for every p of the box,
+// with g(e; p) = f(z* + Me; p) − f(z*; p) (the constant f(z*; p) stays in w, as in (D)): the
+// parameters are subdivided with w, every enclosure above is taken over the parameter sub-box P,
+// and the centre's value by the mean-value form in p about P's centre p_m,
+//   g(w_m; p) ∈ g(w_m; p_m) + [∂f/∂p(z* + MTw_m; P) − ∂f/∂p(z*; P)](P − p_m),
+// whose loss is of second order in P's width; a parameter's share of the bound, for the split, is
+// |2(Re_m)ᵀ ∂g/∂p_j| r_j. The sampled refutation takes every other point at a vertex of the box.
+// On fuel_cell_robust (three parameters at ±10 %) the shell takes the level from 0.035 to 0.53 of
+// the falsification level. Not the moving form (e about x_e(p)).
 #pragma once
 
 #include <limits>
@@ -62,12 +70,12 @@ struct ShellDecision {
 
 class ShellDecreaseProver {
  public:
-  // @pre the model is nominal with a fixed operating point (!robust(), !moving_equilibrium) and
+  // @pre the model has a fixed operating point (!moving_equilibrium; nominal or robust) and
   // validates; R n×n symmetric positive definite. @throws PreconditionError otherwise, InputError
   // from compiling unsupported expressions.
   ShellDecreaseProver(const ClosedLoopModel& model, const Eigen::MatrixXd& R);
 
-  // Claim (S) on c₀ ≤ eᵀRe ≤ c with κ = θ + φ′, within max_boxes sub-boxes.
+  // Claim (S) on c₀ ≤ eᵀRe ≤ c with κ = θ + φ′ (for every p of the box), within max_boxes sub-boxes.
   // @pre 0 < c₀ < c, κ > 0, max_boxes ≥ 1.
   ShellDecision Decide(double inner_c, double c, double kappa, int max_boxes) const;
 
@@ -76,20 +84,23 @@ class ShellDecreaseProver {
     bool refuted = false;
     double worst = -std::numeric_limits<double>::infinity();  // the largest h/|w|² at centres in the shell
   };
-  // h at w (floating point).
-  double ValueAt(const Eigen::VectorXd& w, double kappa) const;
-  // The bound of the file comment on one sub-box [lo, hi] of w: true when h ≤ 0 is proven there.
+  // h at w for the parameters p (floating point).
+  double ValueAt(const Eigen::VectorXd& w, const std::vector<double>& p, double kappa) const;
+  // f(z*; p) then ∂f/∂p(z*; p) (n·n_p, row-major) enclosed over p.
+  std::vector<Interval> StarAt(const std::vector<Interval>& p) const;
+  // The bound of the file comment on one sub-box [lo, hi] of (w, p): true when h ≤ 0 is proven there.
   // `share` gets each coordinate's part of the bound above h(w_m), for the choice of the split.
   bool ProvenOn(const std::vector<double>& lo, const std::vector<double>& hi, double inner_c, double c, double kappa,
                 BoxOutcome* outcome, std::vector<double>* share) const;
 
-  int n_ = 0, m_ = 0;
+  int n_ = 0, m_ = 0, np_ = 0;      // np_: the uncertain parameters (0: the nominal model)
   Eigen::MatrixXd R_, T_;           // T = L⁻ᵀV: e = Tw
   Eigen::VectorXd lambda_;          // the eigenvalues of h's quadratic part in y = Lᵀe, without κ
   std::vector<GiNaC::symbol> w_;
-  ExpressionProgram point_program_;  // w ↦ (f (n), ∂f/∂w (n·n)) along z = z* + MTw
-  ExpressionProgram box_program_;    // w ↦ (∂f/∂w (n·n), ∂²f/∂w² (n·n(n+1)/2, packed per i))
-  std::vector<Interval> f_star_;     // f(z*) enclosed
+  ExpressionProgram point_program_;  // (w, p) ↦ (f (n), ∂f/∂w (n·n), ∂f/∂p (n·n_p)) along z = z* + MTw
+  ExpressionProgram box_program_;    // (w, p) ↦ (∂f/∂w (n·n), ∂²f/∂w² (n·n(n+1)/2, packed per i))
+  ExpressionProgram star_program_;   // p ↦ (f(z*; p), ∂f/∂p(z*; p))
+  std::vector<double> p_lower_, p_upper_, p_nominal_;  // the parameter box
   std::vector<Interval> P_, J0T_, G_, D0_;  // TᵀR, J₀T, TᵀRT, Tᵀ(RJ₀ + J₀ᵀR)T − diag(λ); n×n row-major
   double g_spread_ = 0.0;            // ‖TᵀRT − I‖_F, rounded up
 };

@@ -121,10 +121,12 @@ std::string DecreaseText(const certify::Certificate& c) {
                                     "), the components of (x, u) that J depends on");
   if (shell) {
     out += fmt::format(
-        "; beyond it V' itself: 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0 on the shell {} <= e'Re <= {} "
-        "(proven by interval branch and bound in R-scaled coordinates with second-order Taylor forms, {} sub-boxes, and "
-        "by the verifier)",
-        G(d.inner_c), G(d.region_c), d.shell_boxes);
+        "; beyond it V' itself: 2e'R(f(z* + Me{}) + (theta + phi') e'Re <= 0 on the shell {} <= e'Re <= {}{} "
+        "(proven by interval branch and bound in R-scaled coordinates with second-order Taylor forms{}, {} sub-boxes, "
+        "and by the verifier)",
+        c.robust ? "; p) - f(z*; p)" : ") - f(z*)", G(d.inner_c), G(d.region_c),
+        c.robust ? " and every parameter in the box" : "", c.robust ? ", the parameters subdivided with them" : "",
+        d.shell_boxes);
   }
   if (c.falsification_c > 0) {
     out += fmt::format("; {} of the falsification level c_f (in radius {})", G(d.region_c / c.falsification_c),

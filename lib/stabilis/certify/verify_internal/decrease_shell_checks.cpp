@@ -16,7 +16,12 @@
 // gives sup_W h ≤ p(m) + ½ Σ_{k≠l} |∇²p_kl| r_k r_l + Σ_k sup_{|t| ≤ r_k} [λ′_k(m_k + t)² + (∇p(m))_k t
 // + ½ sup(∇²p_kk) t²], each 1D maximum bounded by the tangent at a clamped maximiser (concave) or
 // taken at an end. A sub-box is discarded when it misses the shell, proven when that bound is ≤ 0,
-// and otherwise halved along its widest coordinate (depth first), within `max_boxes`.
+// and otherwise halved along the coordinate with the largest part of the bound (depth first), within
+// `max_boxes`.
+// A robust loop (ranges, a fixed z*): h(e; p) with g = f(z* + Me; p) − f(z*; p), for every p of the
+// box P ⊇ the ranges, subdivided with w: the enclosures above over (W, P), the centre's value by
+// the mean-value form in p, g(w_m; p_m) + (∂f/∂p(z* + MTw_m; P) − ∂f/∂p(z*; P))(P − p_m) (Dual jets
+// seeded along w and p).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -32,30 +37,17 @@ namespace {
 
 using BallVector = std::vector<Ball>;
 
-BallVector Times(const Eigen::MatrixXd& A, const BallVector& x) {
-  BallVector out(static_cast<std::size_t>(A.rows()), Ball(0.0));
-  for (Eigen::Index i = 0; i < A.rows(); ++i)
-    for (Eigen::Index j = 0; j < A.cols(); ++j)
-      if (A(i, j) != 0) out[static_cast<std::size_t>(i)] += Ball(A(i, j)) * x[static_cast<std::size_t>(j)];
-  return out;
-}
-
-Ball Dot(const BallVector& a, const BallVector& b) {
-  Ball s(0.0);
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
-}
-
 class ShellProver {
  public:
   ShellProver(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R_stored, double kappa)
-      : loop_(loop), n_(static_cast<std::size_t>(K.cols())), nz_(n_ + static_cast<std::size_t>(K.rows())), kappa_(kappa) {
+      : loop_(loop), n_(static_cast<std::size_t>(K.cols())), nz_(n_ + static_cast<std::size_t>(K.rows())),
+        np_(loop.parameter_box.size()), kappa_(kappa) {
     const Eigen::Index n = K.cols(), m = K.rows();
     R_ = 0.5 * (R_stored + R_stored.transpose());
     M_.resize(n + m, n);
     M_ << Eigen::MatrixXd::Identity(n, n), -K;
     for (const Real& v : loop.z_star) z_star_.push_back(v.ball());
-    f_star_ = loop.f.Evaluate(z_star_, Ball(0.0));
+    for (const Ball& p : loop.parameter_box) p_lower_.push_back(p.Lower()), p_upper_.push_back(p.Upper());
     // J₀: the midpoints of the verifier's own A_C (any matrix is sound: it only chooses T).
     J0_.resize(n, n);
     for (Eigen::Index i = 0; i < n; ++i)
@@ -134,7 +126,10 @@ class ShellProver {
     struct Box {
       std::vector<double> lo, hi;
     };
-    std::vector<Box> pending{Box{std::vector<double>(n_, -half), std::vector<double>(n_, half)}};
+    Box all{std::vector<double>(n_, -half), std::vector<double>(n_, half)};
+    all.lo.insert(all.lo.end(), p_lower_.begin(), p_lower_.end());  // a robust loop: P ⊇ the ranges last
+    all.hi.insert(all.hi.end(), p_upper_.begin(), p_upper_.end());
+    std::vector<Box> pending{std::move(all)};
     while (!pending.empty()) {
       if (out.boxes >= max_boxes) return out;
       Box box = std::move(pending.back());
@@ -164,8 +159,8 @@ class ShellProver {
       // Halve along the coordinate that carries the largest part of the bound (the widest when the
       // bound was not formed).
       std::size_t split = 0;
-      for (std::size_t k = 1; k < n_; ++k) {
-        const bool larger = share.size() == n_ ? share[k] > share[split]
+      for (std::size_t k = 1; k < n_ + np_; ++k) {
+        const bool larger = share.size() == n_ + np_ ? share[k] > share[split]
                                                : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
         if (larger) split = k;
       }
@@ -185,22 +180,39 @@ class ShellProver {
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
   static Eigen::Index Index(std::size_t i) { return static_cast<Eigen::Index>(i); }
 
-  // f along z = z* + M T w, with the derivatives in w (the seeds' gradients are the columns of MT):
-  // a Dual at a point, second-order jets over a box.
+  // f along z = z* + M T w for the parameters p (a robust loop), with the derivatives in w (the
+  // seeds' gradients are the columns of MT), and in p too when the seed has n + n_p directions: a
+  // Dual at a point, second-order jets over a box.
   template <class Jet>
-  std::vector<Jet> AlongW(const BallVector& w, Jet seed) const {
+  static constexpr bool kJet = requires(Jet t) { t.grad; };
+  template <class Jet>
+  static Ball& ValueOf(Jet& t) {
+    if constexpr (kJet<Jet>) return t.value;
+    else return t;
+  }
+  template <class Jet>
+  std::vector<Jet> AlongW(const BallVector& w, const BallVector& p, Jet seed) const {
     std::vector<Jet> z;
     for (std::size_t a = 0; a < nz_; ++a) {
       Jet t = seed;
-      t.value = z_star_[a];
+      ValueOf(t) = z_star_[a];
       for (std::size_t j = 0; j < n_; ++j) {
         if (IsStructuralZero(MT_[a * n_ + j])) continue;
-        t.value += MT_[a * n_ + j] * w[j];
-        t.grad[j] = MT_[a * n_ + j];
+        ValueOf(t) += MT_[a * n_ + j] * w[j];
+        if constexpr (kJet<Jet>) t.grad[j] = MT_[a * n_ + j];
       }
       z.push_back(std::move(t));
     }
-    return loop_.f.Evaluate(z, seed);
+    if (np_ == 0) return loop_.f.Evaluate(z, seed);
+    for (std::size_t j = 0; j < np_; ++j) {
+      Jet t = seed;
+      ValueOf(t) = p[j];
+      if constexpr (kJet<Jet>) {
+        if (t.grad.size() == n_ + np_) t.grad[n_ + j] = Ball(1.0);
+      }
+      z.push_back(std::move(t));
+    }
+    return loop_.f_uncertain.Evaluate(z, seed);
   }
 
   // True when h ≤ 0 is proven on the box; *refuted when h > 0 at its centre, inside the shell.
@@ -209,19 +221,31 @@ class ShellProver {
   template <class Box>
   bool Bound(const Box& box, double inner_c, double c, const Ball& one_minus, const Ball& one_plus, bool* refuted,
              std::vector<double>* share) const {
-    BallVector Wm, W;
-    std::vector<Ball> radius;
-    for (std::size_t k = 0; k < n_; ++k) {
+    BallVector Wm, W, Pm, P;
+    std::vector<Ball> radius, p_radius;
+    for (std::size_t k = 0; k < n_ + np_; ++k) {
       const Ball lo(box.lo[k]), hi(box.hi[k]);
-      Wm.push_back((lo + hi) * Ball(0.5));
-      W.push_back(Ball::Union(lo, hi));
-      radius.push_back((hi - lo) * Ball(0.5));
+      (k < n_ ? Wm : Pm).push_back((lo + hi) * Ball(0.5));
+      (k < n_ ? W : P).push_back(Ball::Union(lo, hi));
+      (k < n_ ? radius : p_radius).push_back((hi - lo) * Ball(0.5));
     }
     const Ball zero(0.0);
-    // At the centre: g, ∂g/∂w.
-    const std::vector<Dual<Ball>> centre = AlongW(Wm, Dual<Ball>{zero, BallVector(n_, zero)});
-    BallVector gm(n_, zero);
-    for (std::size_t i = 0; i < n_; ++i) gm[i] = centre[i].value - f_star_[i];
+    // At the centre: g = f(z* + MTw_m; p) − f(z*; p) and ∂g/∂w. A robust loop over the parameter
+    // sub-box P: g by the mean-value form in p about its centre p_m,
+    // g ∈ g(w_m; p_m) + (∂f/∂p(z* + MTw_m; P) − ∂f/∂p(z*; P))(P − p_m), and ∂g/∂w over (w_m, P).
+    const BallVector origin(n_, zero);
+    const std::vector<Ball> at_centre = AlongW(Wm, Pm, zero), at_star = AlongW(origin, Pm, zero);
+    const std::vector<Dual<Ball>> centre = AlongW(Wm, P, Dual<Ball>{zero, BallVector(n_ + np_, zero)});
+    BallVector gm(n_, zero), dg_dp(n_ * np_, zero);
+    for (std::size_t i = 0; i < n_; ++i) gm[i] = at_centre[i] - at_star[i];
+    if (np_ > 0) {
+      const std::vector<Dual<Ball>> star = AlongW(origin, P, Dual<Ball>{zero, BallVector(n_ + np_, zero)});
+      for (std::size_t i = 0; i < n_; ++i)
+        for (std::size_t j = 0; j < np_; ++j) {
+          dg_dp[i * np_ + j] = centre[i].grad[n_ + j] - star[i].grad[n_ + j];
+          gm[i] += dg_dp[i * np_ + j] * Ball::Union(-p_radius[j], p_radius[j]);
+        }
+    }
     BallVector rm = gm, PtW(n_, zero), Pg(n_, zero);
     for (std::size_t i = 0; i < n_; ++i)
       for (std::size_t j = 0; j < n_; ++j) {
@@ -243,6 +267,12 @@ class ShellProver {
       *refuted = true;
       return false;
     }
+    std::vector<double> part(n_ + np_, 0.0);
+    for (std::size_t j = 0; j < np_; ++j) {  // the parameter's part of h's range at w_m: |2(Re_m)ᵀ ∂g/∂p_j| r_j
+      Ball s = zero;
+      for (std::size_t i = 0; i < n_; ++i) s += Ball(2.0) * PtW[i] * dg_dp[i * np_ + j];
+      part[n_ + j] = (Ball(s.MagnitudeUpper()) * p_radius[j]).Upper();
+    }
     BallVector grad(n_, zero);
     for (std::size_t k = 0; k < n_; ++k) {
       Ball s = zero;
@@ -255,14 +285,15 @@ class ShellProver {
     }
     // Over the box: ∂g/∂w and ∇²g_i.
     const std::size_t packed = n_ * (n_ + 1) / 2;
-    const std::vector<Taylor2<Ball>> jets = AlongW(W, Taylor2<Ball>{zero, BallVector(n_, zero), BallVector(packed, zero)});
+    const std::vector<Taylor2<Ball>> jets =
+        AlongW(W, P, Taylor2<Ball>{zero, BallVector(n_, zero), BallVector(packed, zero)});
     BallVector PtWbox(n_, zero), dJ(n_ * n_, zero);
     for (std::size_t i = 0; i < n_; ++i)
       for (std::size_t j = 0; j < n_; ++j) {
         PtWbox[i] += P_[j * n_ + i] * W[j];
         dJ[i * n_ + j] = jets[i].grad[j] - J0T_[i * n_ + j];
       }
-    std::vector<double> diagonal(n_, 0.0), part(n_, 0.0);
+    std::vector<double> diagonal(n_, 0.0);
     Ball bound = hm;
     for (std::size_t k = 0; k < n_; ++k)
       for (std::size_t l = k; l < n_; ++l) {
@@ -307,10 +338,11 @@ class ShellProver {
   }
 
   const LoopUnderTest& loop_;
-  std::size_t n_, nz_;
+  std::size_t n_, nz_, np_;  // np_: the uncertain parameters (0: the nominal loop)
   double kappa_;
   Eigen::MatrixXd R_, M_, J0_, T_;
-  BallVector z_star_, f_star_, weight_, D_;
+  BallVector z_star_, weight_, D_;
+  std::vector<double> p_lower_, p_upper_;  // the parameter box P (robust loops)
   BallVector MT_, P_, J0T_, G_;  // M·T (nz × n), P = TᵀR, J₀T and G = TᵀRT (n × n), row-major
   double spread_ = kInfinity;
   bool usable_ = false;
@@ -321,10 +353,11 @@ class ShellProver {
 bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
                         double c, double kappa, int max_boxes, std::string* detail) {
   std::ostringstream text;
-  text << "for every e with " << Digits6(inner_c) << " <= e'Re <= " << Digits6(c)
-       << ": 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0";
-  if (loop.robust() || loop.moving()) {
-    *detail = text.str() + ": not attempted (the shell proof is for the nominal loop about a fixed z*)";
+  text << "for every e with " << Digits6(inner_c) << " <= e'Re <= " << Digits6(c) << ": 2e'R(f(z* + Me"
+       << (loop.robust() ? "; p) - f(z*; p)" : ") - f(z*)") << ") + (theta + phi') e'Re <= 0"
+       << (loop.robust() ? " for every p in the box" : "");
+  if (loop.moving()) {
+    *detail = text.str() + ": not attempted (the shell proof is for a loop about a fixed z*, not the moving form)";
     return false;
   }
   if (!(inner_c > 0 && c > inner_c && kappa > 0)) {

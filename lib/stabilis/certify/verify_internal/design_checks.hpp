@@ -171,7 +171,9 @@ bool ProveCentredVertices(const BallMatrix& N_centre, const std::vector<BallMatr
 // not attempted (the check says so, NOT PROVEN): the caller passes false once an earlier check has
 // failed. Returns whether all held.
 // The shell claim of the direct decrease proof (decrease_shell_checks.cpp): h(e) ≤ 0 on
-// inner_c ≤ eᵀRe ≤ c for the nominal loop, κ = θ + φ′, by its own subdivision within max_boxes.
+// inner_c ≤ eᵀRe ≤ c for a loop about a fixed z* (nominal, or for every p of a robust loop's box:
+// the parameters subdivided with the coordinates), κ = θ + φ′, by its own subdivision within
+// max_boxes. Not the moving form.
 // *detail says what was proven or why not.
 bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
                         double c, double kappa, int max_boxes, std::string* detail);
