@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "certify/certificate_fixtures.hpp"
 #include "stabilis/model/error.hpp"
@@ -27,6 +29,45 @@ TEST(Falsification, FindsTheLevelWhereTheDecreaseEndsInClosedForm) {
   EXPECT_NEAR(r * f.witness(0) * f.witness(0), f.level, 1e-9 * f.level) << "the witness is on the level";
   EXPECT_FALSE(f.contradicts_certificate);
   EXPECT_GT(f.evaluations, 1000);
+}
+
+// A thin wedge: in six states, ẋ = A x + v (vᵀx)³ with A = −1000(I − vvᵀ) − vvᵀ/2 symmetric and
+// v = (1, …, 1)/√6, R = I. On |x|² = c, V̇ = 2xᵀAx + 2(vᵀx)⁴ is ≥ 0 exactly from c = 1/2 on, at
+// x = ±√c v, and only within an angle of about √(c/2000) of ±v there, which random points miss
+// (their angle to v is near 90°) and which none of R's axes (the unit vectors) is near. The
+// ascent preconditioned by V̇'s quadratic part (curvatures 1 and 2,000) climbs into it.
+TEST(Falsification, TheAscentFindsAThinWedgeThatSamplingMisses) {
+  const int n = 6;
+  std::vector<GiNaC::symbol> x;
+  for (int i = 0; i < n; ++i) x.emplace_back("x" + std::to_string(i + 1));
+  const GiNaC::symbol u("u");
+  const Eigen::VectorXd v = Eigen::VectorXd::Constant(n, 1.0 / std::sqrt(6.0));
+  const Eigen::MatrixXd A = -1000.0 * (Eigen::MatrixXd::Identity(n, n) - v * v.transpose()) - 0.5 * v * v.transpose();
+  GiNaC::ex along = 0;
+  for (int i = 0; i < n; ++i) along += x[i] / GiNaC::sqrt(GiNaC::numeric(6));
+  ClosedLoopModel model;
+  for (int i = 0; i < n; ++i) {
+    GiNaC::ex fi = GiNaC::pow(along, 3) / GiNaC::sqrt(GiNaC::numeric(6));
+    for (int j = 0; j < n; ++j) fi += GiNaC::numeric(A(i, j)) * x[j];
+    model.f.push_back(fi);
+  }
+  model.x = x;
+  model.u = {u};
+  model.x_star = Eigen::VectorXd::Zero(n);
+  model.u_star = Eigen::VectorXd::Zero(1);
+  model.K = Eigen::MatrixXd::Zero(1, n);
+  model.A_C = A;
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(n, n);
+  const FalsificationBound f = FalsifyRegion(model, R, 0.0, 1e-3);
+  ASSERT_TRUE(f.found) << f.method;
+  EXPECT_GE(f.level, 0.5) << "never below the true level";
+  EXPECT_LE(f.level, 0.5 * 1.01) << f.method;
+  EXPECT_GE(f.witness_vdot, 0.0);
+  EXPECT_NEAR(std::abs(v.dot(f.witness)) / f.witness.norm(), 1.0, 1e-3) << "the witness lies in the wedge";
+  FalsificationOptions sampling_only;
+  sampling_only.polish_starts = 0;
+  const FalsificationBound s = FalsifyRegion(model, R, 0.0, 1e-3, sampling_only);
+  EXPECT_TRUE(!s.found || s.level > 50 * f.level) << "sampling alone (44.3): " << s.method;
 }
 
 // With |d_u| ≤ δ the worst input disturbance is +δ·sign(e): V̇ = 2 r e (e² − k e + δ) ≥ 0 for

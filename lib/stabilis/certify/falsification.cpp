@@ -19,6 +19,9 @@ bool FalsificationOptions::IsValid(std::string* error) const {
   else if (!(growth > 1.0) || !std::isfinite(growth)) problem = fmt::format("growth = {}, expected > 1", growth);
   else if (!(max_ratio > 1.0) || !std::isfinite(max_ratio)) problem = fmt::format("max_ratio = {}, expected > 1", max_ratio);
   else if (bisection_steps < 0) problem = fmt::format("bisection_steps = {}, expected >= 0", bisection_steps);
+  else if (polish_starts < 0 || polish_iterations < 0) {
+    problem = fmt::format("polish_starts = {}, polish_iterations = {}, expected >= 0", polish_starts, polish_iterations);
+  }
   else return true;
   if (error) *error = "FalsificationOptions: " + problem;
   return false;
@@ -100,6 +103,7 @@ FalsificationBound FalsifyRegion(const ClosedLoopModel& model, const Eigen::Matr
     for (Eigen::Index k = 0; k < n; ++k) z(k) = normal(rng);
     if (z.norm() > 0) directions.push_back(L_inv_T * (z / z.norm()));
   }
+  const std::size_t random_directions = directions.size();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(R);
   for (Eigen::Index k = 0; k < n; ++k) {
     const Eigen::VectorXd v = eig.eigenvectors().col(k) / std::sqrt(eig.eigenvalues()(k));  // vᵀRv = 1
@@ -109,15 +113,73 @@ FalsificationBound FalsifyRegion(const ClosedLoopModel& model, const Eigen::Matr
 
   FalsificationBound out;
   Decrease vdot(model, R);
-  // The worst sample on level c: V̇ and its point.
+  // The worst sample on level c: V̇ and its point, after a local ascent of V̇ on the level set
+  // from the best `polish_starts` samples (the failing set can be a thin wedge that random points
+  // miss: on the six-state manipulator sampling alone put c_f at 3.29, the ascent at 0.267).
+  using Point = std::pair<double, Eigen::VectorXd>;
+  const auto value_at = [&](const Eigen::VectorXd& e) {
+    const double v = vdot(e);
+    ++out.evaluations;
+    return std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
+  };
+  // The ascent's preconditioner in y: P = V diag(1/|λ|) Vᵀ from the quadratic part of V̇ at e = 0,
+  // L⁻¹(RA_C + A_CᵀR)L⁻ᵀ = V diag(λ) Vᵀ, so that its fast and slow directions are climbed alike
+  // (without it the ascent crawls where R is ill-conditioned: the manipulator's λ span 1.05 to 3,708).
+  Eigen::MatrixXd precondition = Eigen::MatrixXd::Identity(n, n);
+  if (model.A_C.rows() == n && model.A_C.cols() == n && model.A_C.allFinite()) {
+    const Eigen::MatrixXd RA = R * model.A_C;
+    const Eigen::MatrixXd quadratic = L_inv_T.transpose() * (RA + RA.transpose()) * L_inv_T;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> q(0.5 * (quadratic + quadratic.transpose()));
+    const Eigen::VectorXd magnitude = q.eigenvalues().cwiseAbs();
+    if (q.info() == Eigen::Success && magnitude.maxCoeff() > 0) {
+      const Eigen::VectorXd inverse = magnitude.cwiseMax(1e-12 * magnitude.maxCoeff()).cwiseInverse();
+      precondition = q.eigenvectors() * inverse.asDiagonal() * q.eigenvectors().transpose();
+    }
+  }
   const auto worst_on = [&](double c) {
-    std::pair<double, Eigen::VectorXd> worst{-std::numeric_limits<double>::infinity(), Eigen::VectorXd()};
     const double scale = std::sqrt(c);
-    for (const Eigen::VectorXd& d : directions) {
-      const Eigen::VectorXd e = scale * d;
-      const double v = vdot(e);
-      ++out.evaluations;
-      if (!(v < worst.first)) worst = {std::isnan(v) ? std::numeric_limits<double>::infinity() : v, e};
+    std::vector<Point> best;  // the largest V̇ first, at most polish_starts of them
+    const std::size_t keep = static_cast<std::size_t>(std::max(options.polish_starts, 1));
+    Point worst{-std::numeric_limits<double>::infinity(), Eigen::VectorXd()};
+    for (std::size_t k = 0; k < directions.size(); ++k) {
+      Point p{value_at(scale * directions[k]), scale * directions[k]};
+      if (!(p.first < worst.first)) worst = p;
+      // The starts: random samples only (R's axes are where V̇'s quadratic part is stationary when
+      // S = I, so an ascent from them does not move).
+      if (k >= random_directions || (best.size() == keep && !(p.first > best.back().first))) continue;
+      best.insert(std::upper_bound(best.begin(), best.end(), p,
+                                   [](const Point& a, const Point& b) { return a.first > b.first; }),
+                  std::move(p));
+      if (best.size() > keep) best.pop_back();
+    }
+    for (std::size_t s = 0; s < best.size() && static_cast<int>(s) < options.polish_starts && worst.first < 0.0; ++s) {
+      // Ascent in y = Lᵀe on the sphere |y| = √c: forward-difference gradient, preconditioned,
+      // its tangential part, a step along it projected back onto the sphere, doubled after a gain,
+      // halved after a loss.
+      Eigen::VectorXd y = llt.matrixU() * best[s].second;
+      double value = best[s].first, step = 0.05 * scale;
+      for (int it = 0; it < options.polish_iterations && value < 0.0 && step > 1e-9 * scale; ++it) {
+        const double h = 1e-7 * scale;
+        Eigen::VectorXd gradient(n);
+        for (Eigen::Index k = 0; k < n && value < 0.0; ++k) {
+          Eigen::VectorXd yk = y;
+          yk(k) += h;
+          yk *= scale / yk.norm();
+          const double v = value_at(L_inv_T * yk);
+          if (v >= 0.0) y = yk, value = v;  // a witness already (on the level set)
+          gradient(k) = (v - value) / h;
+        }
+        if (value >= 0.0) break;
+        gradient = precondition * gradient;
+        gradient -= gradient.dot(y) / y.squaredNorm() * y;
+        if (!gradient.allFinite() || !(gradient.norm() > 0)) break;
+        Eigen::VectorXd trial = y + step * gradient / gradient.norm();
+        trial *= scale / trial.norm();
+        const double v = value_at(L_inv_T * trial);
+        if (v > value) y = trial, value = v, step *= 2.0;
+        else step *= 0.5;
+      }
+      if (value > worst.first) worst = {value, L_inv_T * y};
     }
     return worst;
   };
@@ -157,8 +219,9 @@ FalsificationBound FalsifyRegion(const ClosedLoopModel& model, const Eigen::Matr
   }
   out.method = fmt::format(
       "sampled: V' = 2e'R f_cl(e, d) under an admissible disturbance at {} points per level (random on the level set and R's "
-      "axes), levels x{:g} from the ultimate level, then {} bisection steps; {}",
-      directions.size(), options.growth, options.bisection_steps,
+      "axes) and a local ascent on the level set from the {} largest, levels x{:g} from the ultimate level, then {} "
+      "bisection steps; {}",
+      directions.size(), options.polish_starts, options.growth, options.bisection_steps,
       out.found ? fmt::format("V' >= 0 first at c = {:.6g} (V' = {:.3g} there)", out.level, out.witness_vdot)
                 : fmt::format("V' < 0 at every sample up to c = {:.6g}", out.scanned_to));
   return out;

@@ -17,7 +17,10 @@
 // `max_ratio`·c, each sampled at `samples` points e = √c′ L⁻ᵀz (R = LLᵀ, z uniform on the unit
 // sphere, a fixed seed) plus ±√c′ times each eigenvector of R scaled onto the level; at the first
 // level with a sample V̇ ≥ 0, bisection on log c′ between it and the last clean level
-// (`bisection_steps`). A sampled bound: it can miss the points where V̇ ≥ 0 first happens, so c_f
+// (`bisection_steps`). On each level, from the `polish_starts` samples with the largest V̇, a local
+// ascent of V̇ on the level set (forward-difference gradient in y = Lᵀe preconditioned by the inverse
+// magnitudes of V̇'s quadratic part at e = 0, projected on the sphere,
+// `polish_iterations` steps) looks for the failing set between the samples. A sampled bound: it can miss the points where V̇ ≥ 0 first happens, so c_f
 // may be too high (never too low: each failing sample is a witness, evaluated in doubles). A point
 // where f is not a finite number (outside its domain) fails too, with V̇ = +inf: no region proof
 // can contain it either.
@@ -35,6 +38,8 @@ struct FalsificationOptions {
   double growth = 2.0;        // factor between scanned levels (> 1)
   double max_ratio = 1e8;     // the scan ends at max_ratio · region_c (> 1)
   int bisection_steps = 12;   // on log c′ after the first failing level (≥ 0)
+  int polish_starts = 4;      // local ascents of V̇ on each level, from the best samples (≥ 0)
+  int polish_iterations = 40; // steps of each (≥ 0)
   unsigned seed = 20261224;   // of the sphere samples
   bool IsValid(std::string* error) const;
 };
