@@ -152,9 +152,8 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
   }
   if (bad_c > 0) {
     for (int step = 0; step < options.shell_bisection_steps; ++step) {
-      // A first shell that ran out of sub-boxes without a refutation: thinner ones cost as much
-      // (the sub-boxes cover the whole sphere) and fail as well (the manipulator's six states:
-      // 4 % beyond the Jacobian condition's level was not proven within 8,000).
+      // A first shell that ran out of sub-boxes without a refutation: thinner ones cost about as
+      // much (the sub-boxes cover the whole sphere) and fail as well.
       if (!(good_c > inner) && !bad.decision.refuted) break;
       const double mid = std::sqrt(good_c * bad_c);
       Level next = test(mid);

@@ -328,12 +328,22 @@ ShellDecision ShellDecreaseProver::Decide(double inner_c, double c, double kappa
     if (ProvenOn(box.lo, box.hi, inner_c, c, kappa, &outcome, &share)) continue;
     if (outcome.refuted) break;
     // Halve along the coordinate with the largest part of the bound (the widest when none is known).
-    std::size_t split = 0;
+    // A box that holds w = 0, when that coordinate is less than an eighth as wide as its widest one
+    // of w, along the widest instead: h vanishes at the origin, so such a box is never proven and is
+    // left only by cutting its part about the origin off into the inner ball. The bound's parts
+    // ignore that: on the manipulator they are ~1e-16 along the linear subsystem's coordinates, and
+    // the slabs through the origin were cut to widths of 1e-16 in the others (the thin shell
+    // 7.5e-4 <= e'Re <= 1.5e-3: 9,879 sub-boxes before, 1,527 with this rule; the verifier's 700).
+    bool inner_part = true;  // the box holds w = 0
+    for (std::size_t k = 0; k < n; ++k) inner_part = inner_part && box.lo[k] <= 0 && box.hi[k] >= 0;
+    std::size_t split = 0, widest = 0;
     for (std::size_t k = 1; k < n + np; ++k) {
       const bool larger = share.size() == n + np ? share[k] > share[split]
                                                  : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
       if (larger) split = k;
+      if (k < n && box.hi[k] - box.lo[k] > box.hi[widest] - box.lo[widest]) widest = k;
     }
+    if (inner_part && box.hi[split] - box.lo[split] < 0.125 * (box.hi[widest] - box.lo[widest])) split = widest;
     const double middle = 0.5 * (box.lo[split] + box.hi[split]);
     if (!(middle > box.lo[split] && middle < box.hi[split])) break;  // cannot be split: unproven
     Box upper = box;

@@ -157,13 +157,19 @@ class ShellProver {
         return out;
       }
       // Halve along the coordinate that carries the largest part of the bound (the widest when the
-      // bound was not formed).
-      std::size_t split = 0;
+      // bound was not formed); a box that holds w = 0 along its widest coordinate of w when the
+      // chosen one is less than an eighth as wide (h vanishes at the origin: such a box is left only
+      // by cutting its part about the origin off into the inner ball).
+      bool inner_part = true;  // the box holds w = 0
+      for (std::size_t k = 0; k < n_; ++k) inner_part = inner_part && box.lo[k] <= 0 && box.hi[k] >= 0;
+      std::size_t split = 0, widest = 0;
       for (std::size_t k = 1; k < n_ + np_; ++k) {
         const bool larger = share.size() == n_ + np_ ? share[k] > share[split]
-                                               : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
+                                                     : box.hi[k] - box.lo[k] > box.hi[split] - box.lo[split];
         if (larger) split = k;
+        if (k < n_ && box.hi[k] - box.lo[k] > box.hi[widest] - box.lo[widest]) widest = k;
       }
+      if (inner_part && box.hi[split] - box.lo[split] < 0.125 * (box.hi[widest] - box.lo[widest])) split = widest;
       const double middle = 0.5 * (box.lo[split] + box.hi[split]);
       if (!(middle > box.lo[split] && middle < box.hi[split])) return out;
       Box upper = box;
