@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "stabilis/certify/certificate.hpp"
 #include "certify/certificate_fixtures.hpp"
@@ -115,6 +117,38 @@ TEST(DecreaseRegion, TheShellOverAParameterRangeReachesTheWorstParametersExactLi
   EXPECT_TRUE(beyond.refuted);
   const ShellDecision nominal = ShellDecreaseProver(QuadraticModel(k), c.R).Decide(0.1 * limit, 1.02 * limit, kappa, 20000);
   EXPECT_TRUE(nominal.proven) << "a = 1 alone holds up to four times the level";
+}
+
+// ẋ1 = x1² + u (u = −k x1) beside five linear states ẋi = −xi, R = I: along the linear states the
+// bound's parts vanish to rounding, so the split rule alone would cut the sub-boxes through the
+// origin ever thinner in x1 (never proven there, h(0) = 0) while they stay as wide as the sphere
+// in the others, never inside the inner ball. A box that holds the origin is cut along its
+// widest coordinate instead, and the thin shell below h's limit e1 < k − κ/2 is proven within a
+// small budget.
+TEST(DecreaseShell, SubBoxesThroughTheOriginAreCutAlongTheirWidestCoordinate) {
+  const int n = 6;
+  const double k = 3, kappa = 0.5;
+  std::vector<GiNaC::symbol> x;
+  for (int i = 0; i < n; ++i) x.emplace_back("x" + std::to_string(i + 1));
+  const GiNaC::symbol u("u");
+  ClosedLoopModel model;
+  model.f.push_back(GiNaC::pow(x[0], 2) + u);
+  for (int i = 1; i < n; ++i) model.f.push_back(-x[i]);
+  model.x = x;
+  model.u = {u};
+  model.x_star = Eigen::VectorXd::Zero(n);
+  model.u_star = Eigen::VectorXd::Zero(1);
+  model.K = Eigen::MatrixXd::Zero(1, n);
+  model.K(0, 0) = k;
+  model.A_C = -Eigen::MatrixXd::Identity(n, n);
+  model.A_C(0, 0) = -k;
+  const ShellDecreaseProver prover(model, Eigen::MatrixXd::Identity(n, n));
+  const double limit = std::pow(k - kappa / 2, 2);  // h ≤ 0 for e1 ≤ k − κ/2 whatever the others
+  const ShellDecision thin = prover.Decide(0.2 * limit, 0.3 * limit, kappa, 3000);
+  EXPECT_TRUE(thin.proven) << thin.boxes << " sub-boxes";
+  EXPECT_GT(thin.discarded, 0) << "boxes about the origin end inside the inner ball";
+  const ShellDecision beyond = prover.Decide(0.2 * limit, 1.05 * limit, kappa, 3000);
+  EXPECT_FALSE(beyond.proven);
 }
 
 // An input disturbance d_u enters w through ∂f/∂u = 1: w̄ = δ, η = r δ²/ψ, and the level must

@@ -579,6 +579,29 @@ TEST(RobustVerify, TheShellProofHoldsForEveryParameterOfTheBoxAndNoFurther) {
       << detail;
 }
 
+// The verifier's twin of DecreaseShell.SubBoxesThroughTheOriginAreCutAlongTheirWidestCoordinate
+// (decrease_region_test.cpp): ẋ1 = x1² + u beside five linear states, R = I, a thin shell below h's
+// limit e1 < 3 − κ/2 within 3,000 sub-boxes (without the widest cut of the boxes through the origin
+// it runs out of them), and one beyond it not proven.
+TEST(RobustVerify, TheShellProofCutsSubBoxesThroughTheOriginAlongTheirWidestCoordinate) {
+  const model::PlantSpec spec = model::ParsePlantSpec(
+      "stabilis: 1\nname: square_and_five\nstates: [x1, x2, x3, x4, x5, x6]\ninputs: [u]\ndynamics:\n"
+      "  x1: x1^2 + u\n  x2: -x2\n  x3: -x3\n  x4: -x4\n  x5: -x5\n  x6: -x6\n"
+      "operating_point:\n  states: [0, 0, 0, 0, 0, 0]\n  inputs: [0]\n",
+      "square.yaml");
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(1, 6);
+  K(0, 0) = 3;
+  Eigen::MatrixXd A_C = -Eigen::MatrixXd::Identity(6, 6);
+  A_C(0, 0) = -3;
+  const Eigen::VectorXd x_star = Eigen::VectorXd::Zero(6), u_star = Eigen::VectorXd::Zero(1);
+  const internal::LoopUnderTest loop = internal::MakeLoop(spec, x_star, u_star, K, A_C);
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(6, 6);
+  const double kappa = 0.5, limit = std::pow(3 - kappa / 2, 2);
+  std::string detail;
+  EXPECT_TRUE(internal::ProveDecreaseShell(loop, K, R, 0.2 * limit, 0.3 * limit, kappa, 3000, &detail)) << detail;
+  EXPECT_FALSE(internal::ProveDecreaseShell(loop, K, R, 0.2 * limit, 1.05 * limit, kappa, 3000, &detail)) << detail;
+}
+
 TEST(RobustVerify, TheBoxBudgetMustBePositive) {
   VerifyOptions options;
   std::string error;

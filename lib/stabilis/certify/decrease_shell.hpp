@@ -38,7 +38,8 @@
 // proof).
 // Cost per sub-box: one interval evaluation of f and ∂f/∂w at the centre and one of ∂f/∂w and
 // ∂²f/∂w² over the box, O(n³) interval operations; the count grows steeply with n (the six-state
-// manipulator: 7.5e-4 ≤ eᵀRe ≤ 0.0202 within 4,000 sub-boxes, 0.20 within 13,500).
+// manipulator: 7.5e-4 ≤ eᵀRe ≤ 0.0202 within 4,000 sub-boxes; 0.20 within 13,500, which the
+// verifier's jets do not prove within 20,000).
 // A robust model (parameter ranges, a fixed operating point) claims (S) for every p of the box,
 // with g(e; p) = f(z* + Me; p) − f(z*; p) (the constant f(z*; p) stays in w, as in (D)): the
 // parameters are subdivided with w, every enclosure above is taken over the parameter sub-box P,
