@@ -32,10 +32,10 @@
 // The claim is re-proven by the independent verifier with its own enclosures (verify_design.hpp).
 //
 // Beyond the level where (D) stops, a model about a fixed z* (nominal, or over its parameter box)
-// is taken further by the shell proof (decrease_shell.hpp): V̇ itself bounded on inner_c ≤ eᵀRe ≤ c, the same inequality
-// V̇ ≤ −φ′V + η with the cross term kept whole. On the cart-pole (D) stops at c = 3.55, 0.145 of
-// the falsification level; the shell reaches 12.5, 0.51 of it (17.6, 0.72, with twice the
-// sub-boxes per level).
+// is taken further by the shell proof (decrease_shell.hpp): V̇ itself bounded on
+// inner_c ≤ eᵀRe ≤ c, the same inequality V̇ ≤ −φ′V + η with the cross term kept whole. On the
+// cart-pole (D) stops at c = 3.55, 0.154 of the falsification level 23.0; the shell reaches 12.5,
+// 0.54 of it (17.6 with twice the sub-boxes per level).
 
 #pragma once
 
