@@ -10,7 +10,7 @@
 // verifier's seconds, and the verifier's verdict. The figure the issue asks for ("cost against the
 // subdivision depth"): how the level and the time grow with the budget, and where the level stops
 // growing (the Jacobian condition's own limit, not the enclosure's). Then the shell proof beyond it
-// (decrease_shell.hpp; nominal models about a fixed z*) at the shell budgets 1000 … 32000 with
+// (decrease_shell.hpp; models about a fixed z*, nominal or over their parameter box) at the shell budgets 1000 … 32000 with
 // the default budget of the Jacobian condition: the level, c / c_f, the inner level, the shell's
 // sub-boxes, the seconds and the verdict.
 #include <chrono>
