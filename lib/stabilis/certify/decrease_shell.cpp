@@ -162,6 +162,7 @@ double ShellDecreaseProver::ValueAt(const Eigen::VectorXd& w, const std::vector<
 bool ShellDecreaseProver::ProvenOn(const std::vector<double>& lo, const std::vector<double>& hi, double inner_c,
                                    double c, double kappa, BoxOutcome* outcome, std::vector<double>* share) const {
   const std::size_t n = static_cast<std::size_t>(n_), np = static_cast<std::size_t>(np_);
+  share->clear();  // a bound not formed leaves no parts (the split then takes the widest coordinate)
   const Interval one_minus = Interval(1.0) - Interval(g_spread_), one_plus = Interval(1.0) + Interval(g_spread_);
   // The programs' inputs: (w_m, p_m) at the centre, (w_m, P) and (W, P) over the parameter sub-box.
   std::vector<Interval> Wm(n), W(n), centre(n + np), centre_box(n + np), whole(n + np), Pm(np), Pbox(np);

@@ -136,50 +136,54 @@ FalsificationBound FalsifyRegion(const ClosedLoopModel& model, const Eigen::Matr
       precondition = q.eigenvectors() * inverse.asDiagonal() * q.eigenvectors().transpose();
     }
   }
+  // Ascent in y = Lᵀe on the sphere |y| = √c from `from`: forward-difference gradient,
+  // preconditioned, its tangential part, a step along it projected back onto the sphere, doubled
+  // after a gain, halved after a loss; stops at the first V̇ ≥ 0 (a witness on the level set).
+  const auto ascend = [&](const Point& from, double c) {
+    const double scale = std::sqrt(c), h = 1e-7 * scale;
+    Eigen::VectorXd y = llt.matrixU() * from.second;
+    double value = from.first, step = 0.05 * scale;
+    for (int it = 0; it < options.polish_iterations && value < 0.0 && step > 1e-9 * scale; ++it) {
+      Eigen::VectorXd gradient(n);
+      for (Eigen::Index k = 0; k < n && value < 0.0; ++k) {
+        Eigen::VectorXd yk = y;
+        yk(k) += h;
+        yk *= scale / yk.norm();
+        const double v = value_at(L_inv_T * yk);
+        if (v >= 0.0) y = yk, value = v;
+        gradient(k) = (v - value) / h;
+      }
+      if (value >= 0.0) break;
+      gradient = precondition * gradient;
+      gradient -= gradient.dot(y) / y.squaredNorm() * y;
+      if (!gradient.allFinite() || !(gradient.norm() > 0)) break;
+      Eigen::VectorXd trial = y + step * gradient / gradient.norm();
+      trial *= scale / trial.norm();
+      const double v = value_at(L_inv_T * trial);
+      if (v > value) y = trial, value = v, step *= 2.0;
+      else step *= 0.5;
+    }
+    return Point{value, L_inv_T * y};
+  };
   const auto worst_on = [&](double c) {
     const double scale = std::sqrt(c);
+    const std::size_t keep = static_cast<std::size_t>(options.polish_starts);
     std::vector<Point> best;  // the largest V̇ first, at most polish_starts of them
-    const std::size_t keep = static_cast<std::size_t>(std::max(options.polish_starts, 1));
     Point worst{-std::numeric_limits<double>::infinity(), Eigen::VectorXd()};
     for (std::size_t k = 0; k < directions.size(); ++k) {
       Point p{value_at(scale * directions[k]), scale * directions[k]};
       if (!(p.first < worst.first)) worst = p;
       // The starts: random samples only (R's axes are where V̇'s quadratic part is stationary when
       // S = I, so an ascent from them does not move).
-      if (k >= random_directions || (best.size() == keep && !(p.first > best.back().first))) continue;
+      if (k >= random_directions || keep == 0 || (best.size() == keep && !(p.first > best.back().first))) continue;
       best.insert(std::upper_bound(best.begin(), best.end(), p,
                                    [](const Point& a, const Point& b) { return a.first > b.first; }),
                   std::move(p));
       if (best.size() > keep) best.pop_back();
     }
-    for (std::size_t s = 0; s < best.size() && static_cast<int>(s) < options.polish_starts && worst.first < 0.0; ++s) {
-      // Ascent in y = Lᵀe on the sphere |y| = √c: forward-difference gradient, preconditioned,
-      // its tangential part, a step along it projected back onto the sphere, doubled after a gain,
-      // halved after a loss.
-      Eigen::VectorXd y = llt.matrixU() * best[s].second;
-      double value = best[s].first, step = 0.05 * scale;
-      for (int it = 0; it < options.polish_iterations && value < 0.0 && step > 1e-9 * scale; ++it) {
-        const double h = 1e-7 * scale;
-        Eigen::VectorXd gradient(n);
-        for (Eigen::Index k = 0; k < n && value < 0.0; ++k) {
-          Eigen::VectorXd yk = y;
-          yk(k) += h;
-          yk *= scale / yk.norm();
-          const double v = value_at(L_inv_T * yk);
-          if (v >= 0.0) y = yk, value = v;  // a witness already (on the level set)
-          gradient(k) = (v - value) / h;
-        }
-        if (value >= 0.0) break;
-        gradient = precondition * gradient;
-        gradient -= gradient.dot(y) / y.squaredNorm() * y;
-        if (!gradient.allFinite() || !(gradient.norm() > 0)) break;
-        Eigen::VectorXd trial = y + step * gradient / gradient.norm();
-        trial *= scale / trial.norm();
-        const double v = value_at(L_inv_T * trial);
-        if (v > value) y = trial, value = v, step *= 2.0;
-        else step *= 0.5;
-      }
-      if (value > worst.first) worst = {value, L_inv_T * y};
+    for (std::size_t s = 0; s < best.size() && worst.first < 0.0; ++s) {
+      Point top = ascend(best[s], c);
+      if (top.first > worst.first) worst = std::move(top);
     }
     return worst;
   };
