@@ -258,9 +258,13 @@ TEST(RobustVerify, EntriesThatMoveTogetherAreProvenOnOneBoxByTheCentredForm) {
 }
 
 TEST(RobustVerify, ANonlinearDependenceNeedsTheSubdivisionAndRunsOutOfASmallBudget) {
-  // a enters as a^3: the centred form's deviation is second order in the box's width, not 0, so a
-  // claim 1e-3 below the smallest λ_min(S'(p), R) found on a 41 x 41 grid needs sub-boxes.
-  const model::PlantSpec spec = model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB, "", "^3"), "pair.yaml");
+  // a moves A(1,1) as -a^3 and A(2,2) as +a/10, in opposite senses: the box of the entries holds
+  // the corner (-0.6^3, 0.14), least stable, which no a gives, and the centred form's deviation is
+  // second order in the box's width, not 0, so a claim 1e-3 below the smallest λ_min(S'(p), R)
+  // found on a 41 x 41 grid needs sub-boxes. (With -a^3 alone the entry's range is exact,
+  // [-1.4^3, -0.6^3], and its vertex test proves the claim on one box.)
+  const model::PlantSpec spec =
+      model::ParsePlantSpec(RobustPairSpec(kRangedA, kRangedB, "", "^3", " + a*x2/10"), "pair.yaml");
   const RobustPair pair;
   const DesignClaim probe = RobustClaimFor(spec, pair.K, pair.psi, 0.1, 0.05);
   double phi_grid = std::numeric_limits<double>::infinity();

@@ -67,6 +67,50 @@ TEST(VerifyBall, BoundsEncloseTheExactValues) {
   EXPECT_FALSE(DefinitelyLess(Ball::Around(1.0, 1e-3), Ball(1.0)));
 }
 
+// An integer power over a wide ball is the interval of x^e, not Arb's midpoint-radius product,
+// which gives (0 ± r)² = 0 ± r² and (1 ± 1)³ = 1 ± 7. The manipulator's 1/(J13 + M x3²) over a
+// sub-box where x3 spans 0 was unbounded through the first (the verifier's shell proof took 2.3×
+// the designer's sub-boxes there).
+TEST(VerifyBall, IntegerPowersOfAWideBallAreTheirRange) {
+  const Ball across = Ball::Around(0.0, 0.3), right = Ball::Around(1.0, 1.0), left = Ball::Around(-2.0, 1.0);
+  EXPECT_GE(Power(across, 2).Lower(), 0.0);
+  EXPECT_NEAR(Power(across, 2).Upper(), 0.09, 1e-8);
+  EXPECT_GE(Square(across).Lower(), 0.0);
+  EXPECT_GE(Power(across, 4).Lower(), 0.0);
+  EXPECT_GE(Power(right, 3).Lower(), -1e-7);
+  EXPECT_NEAR(Power(right, 3).Upper(), 8.0, 1e-7);
+  // [-3, -1]² = [1, 9] and 1/[-3, -1] = [-1, -1/3], up to the radius's 30-bit rounding (Arb's mag_t).
+  EXPECT_NEAR(Power(left, 2).Lower(), 1.0, 1e-7);
+  EXPECT_NEAR(Power(left, 2).Upper(), 9.0, 1e-7);
+  EXPECT_NEAR(Power(left, -1).Lower(), -1.0, 1e-7);
+  EXPECT_NEAR(Power(left, -1).Upper(), -1.0 / 3.0, 1e-7);
+  EXPECT_FALSE(Power(across, -2).IsFinite());  // 1/x² with 0 in the ball stays unbounded
+  const Ball denominator = Ball(0.10785) + Ball(1.7) * Power(across, 2);
+  EXPECT_TRUE((Ball(1.0) / denominator).IsFinite());
+  // Every point's power lies inside, and a narrow ball keeps Arb's precision.
+  std::mt19937 generator(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double m = 2.0 * unit(generator), r = std::abs(unit(generator));
+    const Ball x = Ball::Around(m, r);
+    for (long e : {-3L, -2L, -1L, 2L, 3L, 4L, 5L}) {
+      const Ball y = Power(x, e);
+      if (!y.IsFinite()) {  // only 1/x^k over a ball that holds 0
+        EXPECT_TRUE(e < 0 && x.ContainsZero());
+        continue;
+      }
+      for (double t : {-1.0, -0.5, 0.0, 0.3, 1.0}) {
+        const double point = m + t * r;
+        if (e < 0 && point == 0.0) continue;
+        const Rational exact = Power(Rational::FromDouble(point), e);
+        EXPECT_TRUE(Brackets(y, exact)) << m << " +/- " << r << " ^ " << e << " at " << point;
+      }
+    }
+  }
+  const Ball narrow = Ball(1.0) / Ball(3.0);
+  EXPECT_GE(arb_rel_accuracy_bits(Power(narrow, 3).get()), 100);
+}
+
 TEST(VerifyReal, StaysExactWhereTheArithmeticAllows) {
   const Real x(Rational(4, 9));
   EXPECT_TRUE(Sqrt(x).IsExact());

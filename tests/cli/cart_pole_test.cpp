@@ -120,10 +120,10 @@ TEST_F(CartPole, CertifiedLevelKeepsItsShareOfTheFalsificationLevel) {
 }
 
 // The direct decrease proof (certify/decrease_region.hpp) with the same R. The Jacobian condition
-// holds to inner_c = 3.5509 (25.8x the Rubio route's 0.13780, 0.1447 of c_f; sub-boxes in the three
+// holds to inner_c = 3.5896 (26.05x the Rubio route's 0.13780, 0.156 of c_f; sub-boxes in the three
 // components of z the cart-pole's Jacobian depends on, theta, theta_dot, F), below its sampled limit
 // -(J'R + RJ) >= (theta + phi')R at every point, c = 3.8. The shell beyond it (decrease_shell.hpp)
-// reaches c = 12.473, 0.5418 of c_f = 23.02 (0.736 in radius; issue 21's target 0.25), within the designer's
+// reaches c = 12.608, 0.5477 of c_f = 23.02 (0.740 in radius; issue 21's target 0.25), within the designer's
 // 4000 sub-boxes per level (8000 reach 17.64, 0.72), at the rate phi' = phi/10 = 0.105 with the Young
 // weight theta = phi'; measured with this build, the bounds are 0.8x. Sound against the sampled falsification level, proven by the
 // verifier with the rest of the document; an edited document is not: a level beyond c_f, an inner
@@ -133,16 +133,16 @@ TEST_F(CartPole, TheDirectDecreaseProofReachesHalfTheFalsificationLevel) {
   const RunResult& d = Designed();
   ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
   EXPECT_NE(d.out.find("decrease proof: "), std::string::npos) << d.out;
-  EXPECT_NE(d.out.find("on the shell 3.551 <= e'Re <= "), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("on the shell 3.59 <= e'Re <= "), std::string::npos) << d.out;
   const nlohmann::json c = nlohmann::json::parse(Slurp(DesignedJson()))["certificate"];
   ASSERT_TRUE(c.contains("decrease")) << c.dump(1);
   const nlohmann::json& dec = c["decrease"];
   const double level = dec["c"].get<double>(), inner = dec["inner_c"].get<double>();
   const double rubio = c["region"]["c"].get<double>(), falsification = c["region"]["falsification_c"].get<double>();
   EXPECT_LT(level, falsification) << "sampled V' >= 0 inside the proven region";
-  EXPECT_GE(inner / rubio, 0.8 * 25.77);
+  EXPECT_GE(inner / rubio, 0.8 * 26.05);
   EXPECT_LE(inner, 3.8) << "beyond the sampled limit of the Jacobian condition";
-  EXPECT_GE(level / falsification, 0.8 * 0.5418);
+  EXPECT_GE(level / falsification, 0.8 * 0.5477);
   EXPECT_GE(level / falsification, 0.25) << "issue 21's target";
   EXPECT_GT(dec["shell_boxes"].get<int>(), 0);
   EXPECT_NEAR(dec["phi"].get<double>(), 0.1 * c["phi"].get<double>(), 1e-8);

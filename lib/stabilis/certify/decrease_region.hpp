@@ -34,8 +34,8 @@
 // Beyond the level where (D) stops, a model about a fixed z* (nominal, or over its parameter box)
 // is taken further by the shell proof (decrease_shell.hpp): V̇ itself bounded on
 // inner_c ≤ eᵀRe ≤ c, the same inequality V̇ ≤ −φ′V + η with the cross term kept whole. On the
-// cart-pole (D) stops at c = 3.55, 0.154 of the falsification level 23.0; the shell reaches 12.5,
-// 0.54 of it (17.6 with twice the sub-boxes per level).
+// cart-pole (D) stops at c = 3.59, 0.156 of the falsification level 23.0; the shell reaches 12.6,
+// 0.55 of it (17.6 with twice the sub-boxes per level).
 
 #pragma once
 

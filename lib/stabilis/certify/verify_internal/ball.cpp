@@ -186,13 +186,45 @@ Ball operator-(const Ball& a) {
 Ball operator*(const Ball& a, const Ball& b) { return Binary(a, b, arb_mul); }
 Ball operator/(const Ball& a, const Ball& b) { return Binary(a, b, arb_div); }
 
-Ball Power(const Ball& a, long e) {
+namespace {
+
+Ball PowerOfBall(const Ball& a, long e) {
   Ball r;
   fmpz_t z;
   fmpz_init(z);
   fmpz_set_si(z, e);
   arb_pow_fmpz(r.get(), a.get(), z, kBallPrecision);
   fmpz_clear(z);
+  return r;
+}
+
+}  // namespace
+
+// Arb's power is a midpoint-radius product, which over a wide ball loses what the interval of x^e
+// knows: (0 ± r)² comes back as 0 ± r² (so J13 + M x3² over a sub-box held 0, and the manipulator's
+// 1/(J13 + M x3²) was unbounded on every sub-box whose x3 spans 0), and (1 ± 1)³ as 1 ± 7. So the
+// result is intersected with the exact range of x^e over the ball's double endpoints [lo, hi]
+// (monotone on each side of 0): [lo^e, hi^e] for an odd e > 0, [min(|lo|, |hi|)^e or 0, max^e] for
+// an even one, the endpoints' hull for e < 0 when 0 ∉ [lo, hi]. Both are enclosures, hence their
+// intersection; a narrow ball keeps Arb's (the endpoints' hull is then the wider one).
+Ball Power(const Ball& a, long e) {
+  Ball r = PowerOfBall(a, e);
+  const double lo = a.Lower(), hi = a.Upper();
+  if (e == 0 || !r.IsFinite() || !std::isfinite(lo) || !std::isfinite(hi)) return r;
+  const bool spans_zero = lo <= 0 && hi >= 0;
+  if (e < 0 && spans_zero) return r;
+  Ball range = Ball::Union(PowerOfBall(Ball(lo), e), PowerOfBall(Ball(hi), e));
+  if (e > 0 && e % 2 == 0 && spans_zero) range = Ball::Union(Ball(0.0), range);
+  Ball both;
+  // The intersection is rounded to a ball again (its radius to 30 bits, Arb's mag_t), so where
+  // Arb's own ball was already the narrower, that one is kept.
+  if (arb_intersection(both.get(), r.get(), range.get(), kBallPrecision) &&
+      mag_cmp(arb_radref(both.get()), arb_radref(r.get())) < 0) {
+    r = both;
+  }
+  // That rounding leaves the hull [0, m] with a lower end of about −1e−10·m: an even power is
+  // clipped to its nonnegative part.
+  if (e > 0 && e % 2 == 0 && !r.IsNonnegative()) arb_nonnegative_part(r.get(), r.get());
   return r;
 }
 
@@ -204,7 +236,7 @@ Ball Power(const Ball& a, const Rational& q) {
   return r;
 }
 
-Ball Square(const Ball& a) { return Unary(a, arb_sqr); }
+Ball Square(const Ball& a) { return Power(a, 2); }
 Ball Sqrt(const Ball& a) { return a.IsNonnegative() ? Unary(a, arb_sqrt) : Ball::Unbounded(); }
 Ball Exp(const Ball& a) { return Unary(a, arb_exp); }
 Ball Log(const Ball& a) { return a.IsPositive() ? Unary(a, arb_log) : Ball::Unbounded(); }
