@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -52,6 +53,34 @@ void Compare(const json& want, const json& got, const std::string& where, std::v
   }
 }
 
+// Issue 21's target on the bundled problems, from the design the test has just produced: the
+// direct decrease proof's level (proven by the verifier in the design stage) against the sampled
+// falsification level of the same R, at least 0.8x its value measured with this build and at
+// least 0.25 where the target is met. Every proven level lies below the falsification level (a
+// sampled V' >= 0 inside it would mean an unsound proof). The robust manipulators (the moving
+// form, which has no shell proof yet) miss the target; their figures are held at 0.8x.
+void ExpectTheDecreaseLevelsShare(const std::string& name, const json& design) {
+  const std::map<std::string, double> measured = {
+      {"cart_pole", 0.5477},           {"fuel_cell_certified", 0.8452}, {"fuel_cell_embedded", 0.8452},
+      {"fuel_cell_robust", 0.5537},    {"manipulator_embedded", 0.7856}, {"manipulator_robust", 0.001181},
+      {"manipulator_robust_tuned", 0.005137}};
+  const json c = design.value("certificate", json::object());
+  const double falsification = c.value("region", json::object()).value("falsification_c", 0.0);
+  const bool decrease = c.contains("decrease") && c["decrease"].is_object();
+  const auto it = measured.find(name);
+  if (it != measured.end()) {
+    ASSERT_TRUE(decrease && falsification > 0) << name << ": no decrease record or no falsification level";
+  }
+  if (!decrease || !(falsification > 0)) return;
+  const double share = c["decrease"]["c"].get<double>() / falsification;
+  EXPECT_LT(share, 1.0) << name << ": sampled V' >= 0 inside the proven decrease region";
+  if (it == measured.end()) return;
+  EXPECT_GE(share, 0.8 * it->second) << name;
+  if (it->second >= 0.25) {
+    EXPECT_GE(share, 0.25) << name << ": issue 21's target";
+  }
+}
+
 class ReportsUpToDate : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ReportsUpToDate, SummaryMatchesWhatTheCodeProduces) {
@@ -86,6 +115,7 @@ TEST_P(ReportsUpToDate, SummaryMatchesWhatTheCodeProduces) {
   for (const auto& d : diffs) all += "  " + d + "\n";
   EXPECT_TRUE(diffs.empty()) << "reports/" << name << " is stale (run tools/make_reports.sh):\n" << all;
   for (const char* file : {"report.md", "design.json"}) EXPECT_TRUE(fs::exists(out / file)) << file;
+  ExpectTheDecreaseLevelsShare(name, Load(out / "design.json"));
 }
 
 std::vector<std::string> CheckedInReports() {

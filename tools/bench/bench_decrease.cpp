@@ -12,7 +12,8 @@
 // growing (the Jacobian condition's own limit, not the enclosure's). Then the shell proof beyond it
 // (decrease_shell.hpp; models about a fixed z*, nominal or over their parameter box) at the shell budgets 1000 … 32000 with
 // the default budget of the Jacobian condition: the level, c / c_f, the inner level, the shell's
-// sub-boxes, the seconds and the verdict.
+// sub-boxes, the seconds and the verdict (the verifier with its default budgets, which grow with
+// the dimension: VerifyOptions::decrease_shell_max_boxes).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
     for (const int budget : {1000, 2000, 4000, 8000, 16000, 32000}) {
       certify::DecreaseRegionOptions options;
       options.shell_max_boxes = budget;
+      options.shell_max_boxes_ceiling = budget;  // this budget in every dimension
       const auto t0 = std::chrono::steady_clock::now();
       const std::optional<certify::DecreaseRecord> d = certify::FindDecreaseRegion(loop, c, options);
       const auto t1 = std::chrono::steady_clock::now();

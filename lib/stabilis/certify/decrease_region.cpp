@@ -115,6 +115,7 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
                       const DisturbanceAt& disturbance_at, DecreaseRecord* record) {
   // κ ≥ θ + φ′ (rounded up, as the verifier takes it: a larger κ asks more).
   const double inner = record->region_c, kappa = OutwardRounding::Up(record->young_weight + record->rate);
+  const int budget = options.ShellBoxesFor(static_cast<int>(certificate.R.rows()));
   struct Level {
     bool holds = false;
     double w = 0, eta = 0;
@@ -127,7 +128,7 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
     const auto w = disturbance_at(level, record->young_weight);
     out.w = w.w, out.eta = w.eta, out.why = w.why;
     if (!w.ok) return out;
-    out.decision = shell.Decide(inner, level, kappa, options.shell_max_boxes);
+    out.decision = shell.Decide(inner, level, kappa, budget);
     out.holds = out.decision.proven;
     if (!out.holds) {
       out.why = out.decision.refuted
@@ -135,7 +136,7 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
                                   "beyond the Jacobian condition's level)",
                                   inner, level)
                     : fmt::format("the shell {:.6g} <= e'Re <= {:.6g}: not proven within {} sub-boxes", inner, level,
-                                  options.shell_max_boxes);
+                                  budget);
     }
     return out;
   };
@@ -184,10 +185,16 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
 
 }  // namespace
 
+int DecreaseRegionOptions::ShellBoxesFor(int n) const {
+  long boxes = shell_max_boxes;
+  for (int k = 4; k < n && boxes < shell_max_boxes_ceiling; ++k) boxes *= 2;
+  return static_cast<int>(std::max<long>(shell_max_boxes, std::min<long>(boxes, shell_max_boxes_ceiling)));
+}
+
 bool DecreaseRegionOptions::IsValid(std::string* error) const {
   if (!(rate_fraction > 0 && rate_fraction < 1)) *error = "rate_fraction must be in (0, 1)";
   else if (max_boxes < 1 || growth_steps < 1 || bisection_steps < 0) *error = "max_boxes and growth_steps must be >= 1, bisection_steps >= 0";
-  else if (shell_max_boxes < 0 || shell_bisection_steps < 0) *error = "shell_max_boxes and shell_bisection_steps must be >= 0";
+  else if (shell_max_boxes < 0 || shell_max_boxes_ceiling < 0 || shell_bisection_steps < 0) *error = "shell_max_boxes, shell_max_boxes_ceiling and shell_bisection_steps must be >= 0";
   else if (!(level_cap > 0)) *error = "level_cap must be > 0";
   else if (!(relative_margin >= 0 && relative_margin < 1e-2)) *error = "relative_margin must be in [0, 1e-2)";
   else return true;

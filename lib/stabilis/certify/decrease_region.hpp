@@ -56,12 +56,19 @@ struct DecreaseRegionOptions {
   double level_cap = std::numeric_limits<double>::infinity();  // no level above it is tried
   double relative_margin = 1e-9;  // η and the levels rounded by it, as the certificate's
   // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level, models with a
-  // fixed operating point (not the moving form): sub-boxes per level at most (0: no shell), and the bisection
-  // steps on log c after the doubling from that level. 4,000 keeps the cart-pole's `design` at
-  // 1.4 s (8,000: 1.9 s, and c/c_f 0.72 against 0.51).
+  // fixed operating point (not the moving form): sub-boxes per level at most in up to four states
+  // (0: no shell), doubled for each state beyond four up to shell_max_boxes_ceiling (ShellBoxesFor),
+  // and the bisection steps on log c after the doubling from that level. The sub-boxes cover a
+  // sphere of dimension n − 1, so their number at a given resolution grows geometrically with n.
+  // 4,000 keeps the cart-pole's `design` at 1.4 s (8,000: 1.9 s, and c/c_f 0.72 against 0.55);
+  // the manipulator (six states) gets 16,000: c/c_f 0.79 against 0.076 at 4,000.
   int shell_max_boxes = 4000;
+  int shell_max_boxes_ceiling = 16000;
   int shell_bisection_steps = 4;
 
+  // The shell's sub-boxes per level for n states: shell_max_boxes · 2^(n − 4) for n > 4, at most
+  // the ceiling (and never below shell_max_boxes).
+  int ShellBoxesFor(int n) const;
   bool IsValid(std::string* error) const;
 };
 

@@ -37,9 +37,12 @@
 // outer boundary or at a sub-box's centre inside the shell (floating point: a refutation, not a
 // proof).
 // Cost per sub-box: one interval evaluation of f and ∂f/∂w at the centre and one of ∂f/∂w and
-// ∂²f/∂w² over the box, O(n³) interval operations; the count grows steeply with n (the six-state
-// manipulator: 7.5e-4 ≤ eᵀRe ≤ 0.0202 within 4,000 sub-boxes; 0.20 within 13,500, which the
-// verifier's jets do not prove within 20,000).
+// ∂²f/∂w² over the box, O(n³) interval operations; the count grows steeply with n, hence a budget
+// per level that doubles per state beyond four (DecreaseRegionOptions::ShellBoxesFor). The
+// six-state manipulator: 7.2e-4 ≤ eᵀRe ≤ 0.0202 within 4,000 sub-boxes, ≤ 0.2095 within 16,000
+// (the verifier's own jets take 1.0–1.15x as many). A spring chain of six states does not prove
+// even 1.81 ≤ eᵀRe ≤ 1.2 · 1.81 within 64,000: the sub-boxes cover the whole sphere, whatever
+// the shell's thickness.
 // A robust model (parameter ranges, a fixed operating point) claims (S) for every p of the box,
 // with g(e; p) = f(z* + Me; p) − f(z*; p) (the constant f(z*; p) stays in w, as in (D)): the
 // parameters are subdivided with w, every enclosure above is taken over the parameter sub-box P,

@@ -120,8 +120,10 @@ bool VerifyOptions::IsValid(std::string* error) const {
     *error = "VerifyOptions::decrease_max_boxes = " + std::to_string(decrease_max_boxes) + " must be >= 1";
     return false;
   }
-  if (decrease_shell_max_boxes < 1) {
-    *error = "VerifyOptions::decrease_shell_max_boxes = " + std::to_string(decrease_shell_max_boxes) + " must be >= 1";
+  if (decrease_shell_max_boxes < 1 || decrease_shell_max_boxes_ceiling < 1) {
+    *error = "VerifyOptions::decrease_shell_max_boxes = " + std::to_string(decrease_shell_max_boxes) +
+             " and decrease_shell_max_boxes_ceiling = " + std::to_string(decrease_shell_max_boxes_ceiling) +
+             " must be >= 1";
     return false;
   }
   return true;

@@ -76,10 +76,13 @@ struct VerifyOptions {
   int decrease_max_boxes = 40000;
   // Sub-boxes of the shell proof beyond the Jacobian condition's level (certificate.decrease.inner_c
   // > 0; each one Dual<Ball> and one second-order jet evaluation of f, about 100 µs on the
-  // cart-pole): twice the designer's own cap per level (DecreaseRegionOptions::shell_max_boxes).
-  // bench_decrease on the cart-pole: the levels of designer caps up to 4,000 are proven within it,
-  // those of 8,000 and more are not. Must be >= 1.
+  // cart-pole) in up to four states, doubled for each state beyond four up to
+  // decrease_shell_max_boxes_ceiling (the sub-boxes cover a sphere of dimension n − 1): twice the
+  // designer's own caps per level (DecreaseRegionOptions::shell_max_boxes and its ceiling). The
+  // verifier takes 1.0–1.15x the designer's sub-boxes on the bundled shells (bench_decrease).
+  // Both must be >= 1.
   int decrease_shell_max_boxes = 8000;
+  int decrease_shell_max_boxes_ceiling = 32000;
   // The document's linear part and its direct decrease claim only, not the region, remainder
   // and chain of the certificate: for the designer, which adds a decrease record to a document
   // whose other claims the verifier has proven already. `stabilis verify` never sets it.
