@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "stabilis/certify/decrease_region.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/certify/verify_internal/ball.hpp"
 #include "stabilis/certify/verify_internal/design_checks.hpp"
@@ -602,8 +603,29 @@ TEST(RobustVerify, TheShellProofCutsSubBoxesThroughTheOriginAlongTheirWidestCoor
   const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(6, 6);
   const double kappa = 0.5, limit = std::pow(3 - kappa / 2, 2);
   std::string detail;
-  EXPECT_TRUE(internal::ProveDecreaseShell(loop, K, R, 0.2 * limit, 0.3 * limit, kappa, 3000, &detail)) << detail;
+  int boxes = -1;
+  EXPECT_TRUE(internal::ProveDecreaseShell(loop, K, R, 0.2 * limit, 0.3 * limit, kappa, 3000, &detail, &boxes))
+      << detail;
+  EXPECT_GT(boxes, 1);
+  EXPECT_LE(boxes, 3000);
   EXPECT_FALSE(internal::ProveDecreaseShell(loop, K, R, 0.2 * limit, 1.05 * limit, kappa, 3000, &detail)) << detail;
+}
+
+// The shell budgets double per state beyond four, up to their ceilings, and the verifier's is
+// twice the designer's in every dimension (what the designer proves within its budget, the
+// verifier, taking 1.0-1.15x its sub-boxes on the bundled shells, proves within its own).
+TEST(RobustVerify, TheShellBudgetsGrowWithTheStatesAndTheVerifiersIsTwiceTheDesigners) {
+  const VerifyOptions verifier;
+  const certify::DecreaseRegionOptions designer;
+  const std::vector<std::pair<int, int>> expected = {{1, 8000}, {4, 8000}, {5, 16000}, {6, 32000}, {8, 32000}};
+  for (const auto& [n, boxes] : expected) {
+    EXPECT_EQ(verifier.DecreaseShellBoxesFor(n), boxes) << n;
+    EXPECT_EQ(verifier.DecreaseShellBoxesFor(n), 2 * designer.ShellBoxesFor(n)) << n;
+  }
+  VerifyOptions small;
+  small.decrease_shell_max_boxes = 100;
+  small.decrease_shell_max_boxes_ceiling = 50;  // below the base: the base
+  EXPECT_EQ(small.DecreaseShellBoxesFor(9), 100);
 }
 
 TEST(RobustVerify, TheBoxBudgetMustBePositive) {

@@ -12,8 +12,9 @@
 // growing (the Jacobian condition's own limit, not the enclosure's). Then the shell proof beyond it
 // (decrease_shell.hpp; models about a fixed z*, nominal or over their parameter box) at the shell budgets 1000 … 32000 with
 // the default budget of the Jacobian condition: the level, c / c_f, the inner level, the shell's
-// sub-boxes, the seconds and the verdict (the verifier with its default budgets, which grow with
-// the dimension: VerifyOptions::decrease_shell_max_boxes).
+// sub-boxes, the verifier's (v_boxes: those its own shell proof examined), the seconds and the
+// verdict (the verifier with its default budgets, which grow with the dimension:
+// VerifyOptions::DecreaseShellBoxesFor).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -57,14 +58,15 @@ int main(int argc, char** argv) {
     std::printf("spec %s: n = %d, Rubio route c = %.6g, falsification level c_f = %.6g\n", argv[1],
                 static_cast<int>(loop.x.size()), c.region_c, c.falsification_c);
     // The record checked by the independent verifier as the design stage checks it.
-    const auto verify_record = [&](const certify::DecreaseRecord& record) {
+    const auto verification = [&](const certify::DecreaseRecord& record) {
       c.decrease = record;
       certify::verify::VerifyOptions only;
       only.decrease_only = true;
       const report::DesignArtifact a = report::MakeDesignArtifact(
           {&p.spec, p.model.get(), &p.point, &p.lin, &outcome.design, &c, request.command, nullptr, {}, {}});
-      return certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), "bench"), only).report.verified();
+      return certify::verify::VerifyDesign(p.spec, report::ClaimOf(report::AsWritten(a), "bench"), only);
     };
+    const auto verify_record = [&](const certify::DecreaseRecord& record) { return verification(record).report.verified(); };
     std::printf("%8s %12s %10s %8s %10s %10s  %-10s %s\n", "budget", "c", "c/c_f", "boxes", "design_s", "verify_s",
                 "verifier", "limited by");
     for (const int budget : budgets) {
@@ -87,8 +89,8 @@ int main(int argc, char** argv) {
     }
     if (loop.robust() || loop.moving_equilibrium) return 0;
     std::printf("\nthe shell beyond the Jacobian condition (its budget %d):\n", certify::DecreaseRegionOptions{}.max_boxes);
-    std::printf("%8s %12s %10s %12s %8s %10s %10s  %-10s %s\n", "shell", "c", "c/c_f", "inner_c", "boxes", "design_s",
-                "verify_s", "verifier", "limited by");
+    std::printf("%8s %12s %10s %12s %8s %8s %10s %10s  %-10s %s\n", "shell", "c", "c/c_f", "inner_c", "boxes", "v_boxes",
+                "design_s", "verify_s", "verifier", "limited by");
     for (const int budget : {1000, 2000, 4000, 8000, 16000, 32000}) {
       certify::DecreaseRegionOptions options;
       options.shell_max_boxes = budget;
@@ -97,12 +99,12 @@ int main(int argc, char** argv) {
       const std::optional<certify::DecreaseRecord> d = certify::FindDecreaseRegion(loop, c, options);
       const auto t1 = std::chrono::steady_clock::now();
       if (!d || !(d->region_c > 0)) continue;
-      const bool verified = verify_record(*d);
+      const certify::verify::DesignVerification v = verification(*d);
       const auto t2 = std::chrono::steady_clock::now();
       const double share = c.falsification_c > 0 ? d->region_c / c.falsification_c : 0.0;
-      std::printf("%8d %12.6g %10.4g %12.6g %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->inner_c,
-                  d->shell_boxes, Seconds(t0, t1), Seconds(t1, t2), verified ? "proven" : "NOT PROVEN",
-                  d->limited_by.c_str());
+      std::printf("%8d %12.6g %10.4g %12.6g %8d %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->inner_c,
+                  d->shell_boxes, v.decrease_shell_boxes.value_or(0), Seconds(t0, t1), Seconds(t1, t2),
+                  v.report.verified() ? "proven" : "NOT PROVEN", d->limited_by.c_str());
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_decrease: %s\n", e.what());

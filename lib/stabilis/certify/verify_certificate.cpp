@@ -4,6 +4,7 @@
 
 #include <cln/rational.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -127,6 +128,12 @@ bool VerifyOptions::IsValid(std::string* error) const {
     return false;
   }
   return true;
+}
+
+int VerifyOptions::DecreaseShellBoxesFor(int n) const {
+  long boxes = decrease_shell_max_boxes;
+  for (int k = 4; k < n && boxes < decrease_shell_max_boxes_ceiling; ++k) boxes *= 2;
+  return static_cast<int>(std::max<long>(decrease_shell_max_boxes, std::min<long>(boxes, decrease_shell_max_boxes_ceiling)));
 }
 
 std::string VerdictToString(VerificationReport::Verdict verdict) {

@@ -83,6 +83,9 @@ struct VerifyOptions {
   // Both must be >= 1.
   int decrease_shell_max_boxes = 8000;
   int decrease_shell_max_boxes_ceiling = 32000;
+  // The shell proof's budget for n states: decrease_shell_max_boxes · 2^(n − 4) for n > 4, at most
+  // the ceiling (never below decrease_shell_max_boxes).
+  int DecreaseShellBoxesFor(int n) const;
   // The document's linear part and its direct decrease claim only, not the region, remainder
   // and chain of the certificate: for the designer, which adds a decrease record to a document
   // whose other claims the verifier has proven already. `stabilis verify` never sets it.

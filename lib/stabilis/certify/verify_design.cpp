@@ -88,7 +88,7 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
     // The moving form's box first: the decrease claim is about x_e(p) too.
     if (loop.robust() && c.equilibrium && !internal::CheckMovingEquilibrium(c, claim.K, &loop, &checks)) return true;
     const RemainderProver prover = internal::MakeRemainderProver(loop, claim.K, c.R, c.lambda_min_R);
-    internal::CheckDecrease(c, claim, loop, prover, options, true, &checks);
+    internal::CheckDecrease(c, claim, loop, prover, options, true, &checks, &out.decrease_shell_boxes);
     return true;
   }
   // Parameter ranges: the same R, ψ, φ for every p in the box (the nominal checks above are at p0).
@@ -182,7 +182,7 @@ bool VerifyContinuous(const model::PlantSpec& spec, const DesignClaim& claim, co
     // parameter ranges it covers every p of the box (and, in the moving form, is about x_e(p)).
     const bool decided = std::any_of(report.checks.begin(), report.checks.end(),
                                      [](const CheckResult& check) { return check.outcome != Outcome::kProven; });
-    internal::CheckDecrease(c, claim, loop, prover, options, !decided, &checks);
+    internal::CheckDecrease(c, claim, loop, prover, options, !decided, &checks, &out.decrease_shell_boxes);
   }
   return true;
 }

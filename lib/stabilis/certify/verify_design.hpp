@@ -164,6 +164,9 @@ struct DesignVerification {
   // over P was proven on (the leaves of the subdivision), or, when it was not proven, how many
   // sub-boxes were examined.
   std::optional<int> robust_boxes;
+  // A decrease claim with a shell (certificate.decrease.inner_c > 0): the sub-boxes the verifier's
+  // shell proof examined, proven or not (bench_decrease sets them beside the designer's).
+  std::optional<int> decrease_shell_boxes;
 };
 
 // Verifies `claim` against `spec`. @throws InputError when the claim's sizes do not fit the

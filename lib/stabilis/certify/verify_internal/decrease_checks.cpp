@@ -350,7 +350,8 @@ class ReducedCoordinates {
 }  // namespace
 
 bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const LoopUnderTest& loop,
-                   const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks) {
+                   const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks,
+                   std::optional<int>* shell_boxes) {
   const Eigen::MatrixXd& K = claim.K;
   const ClaimedCertificate::Decrease& d = *c.decrease;
   const std::vector<std::string> fields = {"certificate.decrease.phi", "certificate.decrease.theta",
@@ -511,11 +512,10 @@ bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const 
   bool shell = false;
   if (pending.empty()) {
     const double kappa = std::nextafter(d.theta + d.phi, std::numeric_limits<double>::infinity());
-    // The budget in up to four states, doubled per state beyond four up to the ceiling.
-    long budget = options.decrease_shell_max_boxes;
-    for (Eigen::Index k = 4; k < K.cols() && budget < options.decrease_shell_max_boxes_ceiling; ++k) budget *= 2;
-    budget = std::max<long>(options.decrease_shell_max_boxes, std::min<long>(budget, options.decrease_shell_max_boxes_ceiling));
-    shell = ProveDecreaseShell(loop, K, c.R, d.inner_c, d.c, kappa, static_cast<int>(budget), &detail);
+    int boxes = 0;
+    shell = ProveDecreaseShell(loop, K, c.R, d.inner_c, d.c, kappa,
+                               options.DecreaseShellBoxesFor(static_cast<int>(K.cols())), &detail, &boxes);
+    *shell_boxes = boxes;
   }
   checks->Add("decrease: V' <= -phi' V + eta on the shell beyond the Jacobian condition",
               shell ? Outcome::kProven : Outcome::kUnproven, detail, Stage::kRegion,

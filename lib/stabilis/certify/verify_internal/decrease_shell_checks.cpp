@@ -357,7 +357,8 @@ class ShellProver {
 }  // namespace
 
 bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
-                        double c, double kappa, int max_boxes, std::string* detail) {
+                        double c, double kappa, int max_boxes, std::string* detail, int* boxes) {
+  if (boxes) *boxes = 0;
   std::ostringstream text;
   text << "for every e with " << Digits6(inner_c) << " <= e'Re <= " << Digits6(c) << ": 2e'R(f(z* + Me"
        << (loop.robust() ? "; p) - f(z*; p)" : ") - f(z*)") << ") + (theta + phi') e'Re <= 0"
@@ -376,6 +377,7 @@ bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, con
     return false;
   }
   const ShellProver::Outcome out = prover.Prove(inner_c, c, max_boxes);
+  if (boxes) *boxes = out.boxes;
   if (out.proven) {
     text << ", proven on " << out.proven_boxes << " sub-boxes in R-scaled coordinates (" << out.outside
          << " more miss the shell)";

@@ -174,11 +174,13 @@ bool ProveCentredVertices(const BallMatrix& N_centre, const std::vector<BallMatr
 // inner_c ≤ eᵀRe ≤ c for a loop about a fixed z* (nominal, or for every p of a robust loop's box:
 // the parameters subdivided with the coordinates), κ = θ + φ′, by its own subdivision within
 // max_boxes. Not the moving form.
-// *detail says what was proven or why not.
+// *detail says what was proven or why not; *boxes (when given) gets the sub-boxes examined.
 bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
-                        double c, double kappa, int max_boxes, std::string* detail);
+                        double c, double kappa, int max_boxes, std::string* detail, int* boxes = nullptr);
+// *shell_boxes: the shell proof's sub-boxes, when it ran.
 bool CheckDecrease(const ClaimedCertificate& c, const DesignClaim& claim, const LoopUnderTest& loop,
-                   const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks);
+                   const RemainderProver& prover, const VerifyOptions& options, bool subdivide, Checks* checks,
+                   std::optional<int>* shell_boxes);
 
 // --- the region (region_checks.cpp) -----------------------------------------------------------
 // η, ε, c, radius, stay_radius, ultimate_c: the inequalities between the stored numbers, in
