@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "stabilis/certify/certificate.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "certify/certificate_fixtures.hpp"
 #include "stabilis/model/error.hpp"
 
@@ -117,6 +118,56 @@ TEST(DecreaseRegion, TheShellOverAParameterRangeReachesTheWorstParametersExactLi
   EXPECT_TRUE(beyond.refuted);
   const ShellDecision nominal = ShellDecreaseProver(QuadraticModel(k), c.R).Decide(0.1 * limit, 1.02 * limit, kappa, 20000);
   EXPECT_TRUE(nominal.proven) << "a = 1 alone holds up to four times the level";
+}
+
+// The shell in the moving form: ẋ = x² + u + b, b ∈ [−1/2, 1/2] (nominal 0), u = −k x. The loop
+// rests at x_e(b) = (k − √(k² − 4b))/2, not at x* = 0; about it, g(e) = f(x_e + e) − f(x_e) =
+// (2x_e − k)e + e², so h(e; b) = 2re²(2x_e + e − k + κ/2) ≤ 0 exactly for e ≤ k − κ/2 − 2x_e(b),
+// and the Jacobian condition −r(2(2(x_e + e) − k) + κ) ≥ 0 for e ≤ (k − κ/2)/2 − x_e. With θ = φ′
+// (κ = 2φ′) both limits are worst at b = 1/2, and the shell's is four times the Jacobian
+// condition's level, or more. The prover takes the shift over Krawczyk's box [ξ_lo, ξ_hi] ⊇ the
+// range of x_e(b), so its level lies between the limit at ξ_hi and the one at x_e(1/2).
+TEST(DecreaseRegion, TheShellInTheMovingFormReachesTheLimitAboutTheWorstEquilibrium) {
+  const double k = 3, psi = 1, half = 0.5;
+  ClosedLoopModel model = QuadraticModel(k);
+  static const GiNaC::symbol b("b");
+  model.f_uncertain = {GiNaC::pow(model.x[0], 2) + model.u[0] + b};
+  model.parameters.names = {"b"};
+  model.parameters.symbols = {b};
+  model.parameters.nominal = Eigen::VectorXd::Constant(1, 0.0);
+  model.parameters.lower = Eigen::VectorXd::Constant(1, -half);
+  model.parameters.upper = Eigen::VectorXd::Constant(1, half);
+  const std::optional<ClosedLoopModel> moving = MovingFormOf(model);
+  ASSERT_TRUE(moving.has_value());
+  const EquilibriumEnclosure shift = EncloseEquilibrium(*moving, moving->parameters);
+  ASSERT_TRUE(shift.enclosed) << shift.detail;
+  const double x_e = (k - std::sqrt(k * k - 4 * half)) / 2, xi_hi = shift.upper(0);
+  ASSERT_GE(xi_hi, x_e);
+  CertificateOptions options;
+  options.psi = psi;
+  const Certificate c = CertifyClosedLoop(*moving, options);
+  ASSERT_TRUE(c.certified) << c.message;
+  const std::optional<DecreaseRecord> d = FindDecreaseRegion(*moving, c);
+  ASSERT_TRUE(d.has_value());
+  const double r = c.R(0, 0), rate = d->rate;
+  const auto shell_limit = [&](double xi) { return r * std::pow(k - rate - 2 * xi, 2); };
+  EXPECT_GT(d->inner_c, 0.0) << d->limited_by;
+  EXPECT_LE(d->inner_c, r * std::pow((k - rate) / 2 - x_e, 2) * (1 + 1e-9)) << "never beyond the exact level";
+  EXPECT_GT(d->shell_boxes, 0);
+  EXPECT_LE(d->region_c, shell_limit(x_e) * (1 + 1e-9)) << "never beyond the exact level for b = 1/2";
+  EXPECT_GE(d->region_c, 0.9 * shell_limit(xi_hi)) << d->limited_by;
+  EXPECT_GE(d->region_c, 4 * d->inner_c * 0.9);
+
+  // The prover alone: proven below the limit at ξ_hi, refuted beyond the one at x_e(1/2). The fixed
+  // form's shell (about x* = 0, g = e² − ke whatever b) goes on to e = k − κ/2: the shift matters.
+  const double kappa = 0.5;
+  const auto limit = [&](double xi) { return r * std::pow(k - kappa / 2 - 2 * xi, 2); };
+  const ShellDecreaseProver prover(WithTheShiftAsParameters(*moving, shift), c.R);
+  EXPECT_TRUE(prover.Decide(0.1 * limit(xi_hi), 0.98 * limit(xi_hi), kappa, 20000).proven);
+  const ShellDecision beyond = prover.Decide(0.1 * limit(xi_hi), 1.02 * limit(x_e), kappa, 20000);
+  EXPECT_FALSE(beyond.proven);
+  const ShellDecision fixed = ShellDecreaseProver(model, c.R).Decide(0.1 * limit(xi_hi), 1.02 * limit(x_e), kappa, 20000);
+  EXPECT_TRUE(fixed.proven);
 }
 
 // ẋ1 = x1² + u (u = −k x1) beside five linear states ẋi = −xi, R = I: along the linear states the

@@ -584,6 +584,42 @@ TEST(RobustVerify, TheShellProofHoldsForEveryParameterOfTheBoxAndNoFurther) {
       << detail;
 }
 
+// The verifier's shell proof in the moving form (twin of DecreaseRegion.TheShellInTheMovingForm…,
+// decrease_region_test.cpp): ẋ = x² + u + b, b in [−1/2, 1/2], u = −3x, R = 2, κ = 1/2. About the
+// loop's own equilibrium x_e(b) = (3 − √(9 − 4b))/2, h(e; b) = 2re²(2x_e + e − 3 + κ/2) ≤ 0 exactly
+// for e ≤ 3 − κ/2 − 2x_e(b). With the shift over a box Ξ ⊇ [x_e(−1/2), x_e(1/2)] the verifier proves
+// the level below the limit at Ξ's upper end, and not beyond the limit at x_e(1/2); the same spec
+// about x* (g = e² − 3e, b cancels) goes on to e = 3 − κ/2.
+TEST(RobustVerify, TheShellProofInTheMovingFormHoldsAboutEveryEquilibriumOfTheBox) {
+  const model::PlantSpec spec = model::ParsePlantSpec(
+      "stabilis: 1\nname: shifted_square\nparameters:\n  b: {value: 0, range: [-0.5, 0.5]}\nstates: [x]\n"
+      "inputs: [u]\ndynamics:\n  x: x^2 + u + b\noperating_point:\n  states: [0]\n  inputs: [0]\n",
+      "shifted.yaml");
+  const Eigen::MatrixXd K = Eigen::MatrixXd::Constant(1, 1, 3.0), A_C = -K, R = Eigen::MatrixXd::Constant(1, 1, 2.0);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(1);
+  const internal::LoopUnderTest fixed = internal::MakeLoop(spec, zero, zero, K, A_C);
+  internal::LoopUnderTest moving = fixed;
+  const double x_e_low = (3 - std::sqrt(9 + 4 * 0.5)) / 2, x_e_high = (3 - std::sqrt(9 - 4 * 0.5)) / 2;
+  const double xi_lo = -0.17, xi_hi = 0.18;
+  ASSERT_LT(xi_lo, x_e_low);
+  ASSERT_GT(xi_hi, x_e_high);
+  moving.equilibrium_shift = {internal::Ball::Union(internal::Ball(xi_lo), internal::Ball(xi_hi))};
+  ASSERT_TRUE(moving.moving());
+  const double kappa = 0.5, r = 2;
+  const auto limit = [&](double xi) { return r * std::pow(3 - kappa / 2 - 2 * xi, 2); };
+  std::string detail;
+  EXPECT_TRUE(internal::ProveDecreaseShell(moving, K, R, 0.1 * limit(xi_hi), 0.98 * limit(xi_hi), kappa, 20000,
+                                           &detail))
+      << detail;
+  EXPECT_NE(detail.find("f(z_e(p) + Me; p) - f(z_e(p); p)"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("proven on"), std::string::npos) << detail;
+  EXPECT_FALSE(internal::ProveDecreaseShell(moving, K, R, 0.1 * limit(xi_hi), 1.02 * limit(x_e_high), kappa, 20000,
+                                            &detail))
+      << detail;
+  EXPECT_TRUE(internal::ProveDecreaseShell(fixed, K, R, 0.1 * limit(xi_hi), 1.02 * limit(x_e_high), kappa, 20000, &detail))
+      << detail;
+}
+
 // The verifier's twin of DecreaseShell.SubBoxesThroughTheOriginAreCutAlongTheirWidestCoordinate
 // (decrease_region_test.cpp): ẋ1 = x1² + u beside five linear states, R = I, a thin shell below h's
 // limit e1 < 3 − κ/2 within 3,000 sub-boxes (without the widest cut of the boxes through the origin

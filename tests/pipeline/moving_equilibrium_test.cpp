@@ -199,6 +199,18 @@ TEST_F(MovingPendulum, TheVerifierProvesItCatchesEachEditOfTheEquilibriumAndTheH
     }
   }
   EXPECT_TRUE(decrease_proven);
+  // Beyond the Jacobian condition's level, the shell about x_e(p) (the shift over its proven box),
+  // which takes the level from 37 to 89 (0.28 of the falsification level), proven by the verifier.
+  const nlohmann::json& decrease = honest["certificate"]["decrease"];
+  ASSERT_GT(decrease["inner_c"].get<double>(), 0.0);
+  EXPECT_GT(decrease["c"].get<double>(), 2 * decrease["inner_c"].get<double>());
+  bool shell_proven = false;
+  for (const auto& check : v.report.checks) {
+    if (check.detail.find("f(z_e(p) + Me; p) - f(z_e(p); p)") != std::string::npos) {
+      shell_proven = check.outcome == certify::verify::Outcome::kProven;
+    }
+  }
+  EXPECT_TRUE(shell_proven) << v.report.FullReport();
   // The box shrunk so that it misses the equilibria of the light bob: Krawczyk's test fails.
   nlohmann::json shrunk = honest;
   auto& e = shrunk["certificate"]["robust"]["equilibrium"];

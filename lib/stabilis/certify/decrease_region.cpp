@@ -185,6 +185,14 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
 
 }  // namespace
 
+ClosedLoopModel WithTheShiftAsParameters(const ClosedLoopModel& model, const EquilibriumEnclosure& shift) {
+  if (!model.robust() || !shift.enclosed) {
+    throw PreconditionError("WithTheShiftAsParameters: needs a robust model and an enclosed equilibrium");
+  }
+  const Eigen::Index nz = static_cast<Eigen::Index>(model.x.size() + model.u.size());
+  return ShiftedByTheError(model, Eigen::MatrixXd(nz, 0), Eigen::MatrixXd(0, 0), &shift);
+}
+
 int DecreaseRegionOptions::ShellBoxesFor(int n) const {
   long boxes = shell_max_boxes;
   for (int k = 4; k < n && boxes < shell_max_boxes_ceiling; ++k) boxes *= 2;
@@ -209,7 +217,8 @@ std::string DescribeDecreaseMethod() {
          "w the residual and disturbance terms only; with inner_c > 0 the Jacobian condition holds on "
          "Omega_inner_c and, on the shell inner_c <= e'Re <= c, 2e'R(f(z* + Me) - f(z*)) + (theta + phi') e'Re <= 0 "
          "(second-order Taylor forms over sub-boxes in R-scaled coordinates; with parameter ranges f(.; p) for every p "
-         "of the box, subdivided with them), which gives the same inequality there";
+         "of the box, subdivided with them; in the moving form about z_e(p) instead of z*, the shift x_e(p) - x* "
+         "subdivided over its proven box like a parameter), which gives the same inequality there";
 }
 
 std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, const Certificate& certificate,
@@ -436,9 +445,11 @@ std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, c
   }
   // The shell where the Jacobian condition stopped at a level of its own (not at the cap, nor at
   // the end of the search's range, as on a linear plant, where no level stops it).
-  if (best.region_c > 0 && !best.limited_by_cap && best.limited_by != kSearchRange && options.shell_max_boxes > 0 &&
-      !model.moving_equilibrium) {
-    ExtendByTheShell(ShellDecreaseProver(model, R), c, options, cap, disturbance_at, &best);
+  // The moving form: about z* with the shift ξ = x_e(p) − x* as parameters over Krawczyk's box, so
+  // that g = f(z* + Mξ + Me; p) − f(z* + Mξ; p) is f(z_e(p) + Me; p) − f(z_e(p); p) at ξ = ξ(p).
+  if (best.region_c > 0 && !best.limited_by_cap && best.limited_by != kSearchRange && options.shell_max_boxes > 0) {
+    const ClosedLoopModel about = shift ? WithTheShiftAsParameters(model, *shift) : model;
+    ExtendByTheShell(ShellDecreaseProver(about, R), c, options, cap, disturbance_at, &best);
   }
   return best;
 }

@@ -55,8 +55,8 @@ struct DecreaseRegionOptions {
   int bisection_steps = 6;      // on log c between the last level that holds and the first that fails
   double level_cap = std::numeric_limits<double>::infinity();  // no level above it is tried
   double relative_margin = 1e-9;  // η and the levels rounded by it, as the certificate's
-  // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level, models with a
-  // fixed operating point (not the moving form): sub-boxes per level at most in up to four states
+  // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level (in the moving
+  // form about z_e(p), the shift over Krawczyk's box as more parameters): sub-boxes per level at most in up to four states
   // (0: no shell), doubled for each state beyond four up to shell_max_boxes_ceiling (ShellBoxesFor),
   // and the bisection steps on log c after the doubling from that level. The sub-boxes cover a
   // sphere of dimension n − 1, so their number at a given resolution grows geometrically with n.
@@ -72,6 +72,14 @@ struct DecreaseRegionOptions {
   bool IsValid(std::string* error) const;
 };
 
+struct EquilibriumEnclosure;  // moving_equilibrium.hpp
+
+// The moving form's loop as a robust model about z*: its parameters, then the shift ξ = x_e(p) − x*
+// as n more over `shift` (widened to hold 0), f(z* + Mξ + ·; p), not moving. A claim proven for
+// every (p, ξ) of that box holds about x_e(p) (ξ(p) is in it), for the shell prover
+// (decrease_shell.hpp) and the Jacobian condition alike. @pre model.robust(), shift.enclosed.
+ClosedLoopModel WithTheShiftAsParameters(const ClosedLoopModel& model, const EquilibriumEnclosure& shift);
+
 // The largest level found with claim (D) and η < φ′c for the certificate's R, ψ, φ and λ(R) on
 // `model`, with θ = φ′, and with θ = ψ too when the disturbance limited that search; std::nullopt
 // for a certificate without R and positive φ, φ′ that rounds to 0, or a moving form whose
@@ -79,7 +87,7 @@ struct DecreaseRegionOptions {
 // A robust model: (D) for every p in the box too, J(e; p) = ∂f/∂z(z* + Me; p)·M, the parameters
 // subdivided with the state coordinates, and w̄ with ‖f(x*, u*; p)‖ over the box. The moving form:
 // e = x − x_e(p), J at z_e(p) + Me with z_e(p) ∈ Z_e (Krawczyk's box, not tied to p), w̄ without
-// the constant term.
+// the constant term, and the shell's g = f(z_e + Me; p) − f(z_e; p) for every z_e ∈ Z_e.
 // @throws PreconditionError for invalid options.
 std::optional<DecreaseRecord> FindDecreaseRegion(const ClosedLoopModel& model, const Certificate& certificate,
                                                  const DecreaseRegionOptions& options = {});

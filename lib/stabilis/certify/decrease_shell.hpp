@@ -51,7 +51,13 @@
 // whose loss is of second order in P's width; a parameter's share of the bound, for the split, is
 // |2(Re_m)ᵀ ∂g/∂p_j| r_j. The sampled refutation takes every other point at a vertex of the box.
 // On fuel_cell_robust (three parameters at ±10 %) the shell takes the level from 0.035 to 0.53 of
-// the falsification level. Not the moving form (e about x_e(p)).
+// the falsification level. The moving form (e about x_e(p)) is the caller's: a robust model about z*
+// whose parameters end with the shift ξ over Krawczyk's box, f(z* + Mξ + ·; p), so that
+// g = f(z_e + Me; p) − f(z_e; p) for every z_e = z* + Mξ of the box, x_e(p) among them
+// (WithTheShiftAsParameters, decrease_region.hpp). On manipulator_robust (six masses and inertias at ±20 %) it
+// proves no shell within 16,000 sub-boxes, nor within 64,000: the box's width in p enters the
+// Hessian's enclosure through ΔJ(W, P), about 200 against the margin 0.8 of h/|w|², so the
+// sub-boxes must shrink relative to |w| itself; at ±5 % it takes the level from 5.4e-4 to 0.0127.
 #pragma once
 
 #include <limits>

@@ -120,12 +120,16 @@ std::string DecreaseText(const certify::Certificate& c) {
                               : "the image of " + jacobian_set + " in (" + d.subdivided_in +
                                     "), the components of (x, u) that J depends on");
   if (shell) {
+    const bool moving = c.robust && c.robust->equilibrium;
     out += fmt::format(
-        "; beyond it V' itself: 2e'R(f(z* + Me{}) + (theta + phi') e'Re <= 0 on the shell {} <= e'Re <= {}{} "
+        "; beyond it V' itself: 2e'R(f(z{} + Me{}) + (theta + phi') e'Re <= 0 on the shell {} <= e'Re <= {}{} "
         "(proven by interval branch and bound in R-scaled coordinates with second-order Taylor forms{}, {} sub-boxes, "
         "and by the verifier)",
-        c.robust ? "; p) - f(z*; p)" : ") - f(z*)", G(d.inner_c), G(d.region_c),
-        c.robust ? " and every parameter in the box" : "", c.robust ? ", the parameters subdivided with them" : "",
+        moving ? "_e(p)" : "*", !c.robust ? ") - f(z*)" : moving ? "; p) - f(z_e(p); p)" : "; p) - f(z*; p)",
+        G(d.inner_c), G(d.region_c), c.robust ? " and every parameter in the box" : "",
+        moving  ? ", the parameters and the shift x_e(p) - x* over its proven box subdivided with them"
+        : c.robust ? ", the parameters subdivided with them"
+                   : "",
         d.shell_boxes);
   }
   if (c.falsification_c > 0) {

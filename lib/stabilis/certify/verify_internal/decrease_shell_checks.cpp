@@ -21,7 +21,10 @@
 // A robust loop (ranges, a fixed z*): h(e; p) with g = f(z* + Me; p) − f(z*; p), for every p of the
 // box P ⊇ the ranges, subdivided with w: the enclosures above over (W, P), the centre's value by
 // the mean-value form in p, g(w_m; p_m) + (∂f/∂p(z* + MTw_m; P) − ∂f/∂p(z*; P))(P − p_m) (Dual jets
-// seeded along w and p).
+// seeded along w and p). The moving form (e = x − x_e(p)): g = f(z_e(p) + Me; p) − f(z_e(p); p) with
+// z_e(p) = z* + Mξ, the shift ξ taken as n more parameters over the box the verifier proved for
+// x_e(p) − x* (CheckMovingEquilibrium), not tied to p: a claim for every (p, ξ) of P × Ξ holds at
+// ξ = ξ(p). The mean-value term in ξ vanishes with w (∂g/∂ξ = (∂f/∂z(z_e + Me) − ∂f/∂z(z_e))M).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -41,13 +44,16 @@ class ShellProver {
  public:
   ShellProver(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R_stored, double kappa)
       : loop_(loop), n_(static_cast<std::size_t>(K.cols())), nz_(n_ + static_cast<std::size_t>(K.rows())),
-        np_(loop.parameter_box.size()), kappa_(kappa) {
+        n_ranges_(loop.parameter_box.size()), np_(n_ranges_ + loop.equilibrium_shift.size()), kappa_(kappa) {
     const Eigen::Index n = K.cols(), m = K.rows();
     R_ = 0.5 * (R_stored + R_stored.transpose());
     M_.resize(n + m, n);
     M_ << Eigen::MatrixXd::Identity(n, n), -K;
     for (const Real& v : loop.z_star) z_star_.push_back(v.ball());
     for (const Ball& p : loop.parameter_box) p_lower_.push_back(p.Lower()), p_upper_.push_back(p.Upper());
+    // The moving form: the shift ξ = x_e(p) − x* over its proven box, after the ranges (not tied to p:
+    // looser, never unsound).
+    for (const Ball& xi : loop.equilibrium_shift) p_lower_.push_back(xi.Lower()), p_upper_.push_back(xi.Upper());
     // J₀: the midpoints of the verifier's own A_C (any matrix is sound: it only chooses T).
     J0_.resize(n, n);
     for (Eigen::Index i = 0; i < n; ++i)
@@ -188,7 +194,8 @@ class ShellProver {
 
   // f along z = z* + M T w for the parameters p (a robust loop), with the derivatives in w (the
   // seeds' gradients are the columns of MT), and in p too when the seed has n + n_p directions: a
-  // Dual at a point, second-order jets over a box.
+  // Dual at a point, second-order jets over a box. In the moving form p ends with the shift ξ, and
+  // z = z* + Mξ + MTw (the gradient along ξ_l is M's column l).
   template <class Jet>
   static constexpr bool kJet = requires(Jet t) { t.grad; };
   template <class Jet>
@@ -207,10 +214,18 @@ class ShellProver {
         ValueOf(t) += MT_[a * n_ + j] * w[j];
         if constexpr (kJet<Jet>) t.grad[j] = MT_[a * n_ + j];
       }
+      for (std::size_t l = n_ranges_; l < np_; ++l) {  // (Mξ)_a
+        const double weight = M_(Index(a), Index(l - n_ranges_));
+        if (weight == 0) continue;
+        ValueOf(t) += Ball(weight) * p[l];
+        if constexpr (kJet<Jet>) {
+          if (t.grad.size() == n_ + np_) t.grad[n_ + l] = Ball(weight);
+        }
+      }
       z.push_back(std::move(t));
     }
     if (np_ == 0) return loop_.f.Evaluate(z, seed);
-    for (std::size_t j = 0; j < np_; ++j) {
+    for (std::size_t j = 0; j < n_ranges_; ++j) {
       Jet t = seed;
       ValueOf(t) = p[j];
       if constexpr (kJet<Jet>) {
@@ -344,7 +359,8 @@ class ShellProver {
   }
 
   const LoopUnderTest& loop_;
-  std::size_t n_, nz_, np_;  // np_: the uncertain parameters (0: the nominal loop)
+  // n_ranges_: the uncertain parameters (0: the nominal loop); np_: with the moving form's n shifts
+  std::size_t n_, nz_, n_ranges_, np_;
   double kappa_;
   Eigen::MatrixXd R_, M_, J0_, T_;
   BallVector z_star_, weight_, D_;
@@ -360,13 +376,11 @@ bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, con
                         double c, double kappa, int max_boxes, std::string* detail, int* boxes) {
   if (boxes) *boxes = 0;
   std::ostringstream text;
-  text << "for every e with " << Digits6(inner_c) << " <= e'Re <= " << Digits6(c) << ": 2e'R(f(z* + Me"
-       << (loop.robust() ? "; p) - f(z*; p)" : ") - f(z*)") << ") + (theta + phi') e'Re <= 0"
-       << (loop.robust() ? " for every p in the box" : "");
-  if (loop.moving()) {
-    *detail = text.str() + ": not attempted (the shell proof is for a loop about a fixed z*, not the moving form)";
-    return false;
-  }
+  const std::string about = loop.moving() ? "z_e(p)" : "z*";
+  text << "for every e with " << Digits6(inner_c) << " <= e'Re <= " << Digits6(c) << ": 2e'R(f(" << about << " + Me"
+       << (loop.robust() ? "; p) - f(" + about + "; p)" : ") - f(z*)") << ") + (theta + phi') e'Re <= 0"
+       << (loop.robust() ? " for every p in the box" : "")
+       << (loop.moving() ? " (z_e(p) = z* + M xi, xi over the proven box of x_e(p) - x*)" : "");
   if (!(inner_c > 0 && c > inner_c && kappa > 0)) {
     *detail = text.str() + ": needs 0 < inner_c < c and theta + phi' > 0";
     return false;

@@ -172,8 +172,9 @@ bool ProveCentredVertices(const BallMatrix& N_centre, const std::vector<BallMatr
 // failed. Returns whether all held.
 // The shell claim of the direct decrease proof (decrease_shell_checks.cpp): h(e) ≤ 0 on
 // inner_c ≤ eᵀRe ≤ c for a loop about a fixed z* (nominal, or for every p of a robust loop's box:
-// the parameters subdivided with the coordinates), κ = θ + φ′, by its own subdivision within
-// max_boxes. Not the moving form.
+// the parameters subdivided with the coordinates) or, in the moving form, about z_e(p) with the
+// shift over loop.equilibrium_shift subdivided like a parameter, κ = θ + φ′, by its own subdivision
+// within max_boxes.
 // *detail says what was proven or why not; *boxes (when given) gets the sub-boxes examined.
 bool ProveDecreaseShell(const LoopUnderTest& loop, const Eigen::MatrixXd& K, const Eigen::MatrixXd& R, double inner_c,
                         double c, double kappa, int max_boxes, std::string* detail, int* boxes = nullptr);
