@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -200,6 +201,31 @@ TEST(DecreaseShell, SubBoxesThroughTheOriginAreCutAlongTheirWidestCoordinate) {
   EXPECT_GT(thin.discarded, 0) << "boxes about the origin end inside the inner ball";
   const ShellDecision beyond = prover.Decide(0.2 * limit, 1.05 * limit, kappa, 3000);
   EXPECT_FALSE(beyond.proven);
+
+  // The level search: a first shell (twice the inner level) that runs out of sub-boxes without a
+  // refutation is followed by one thinner shell (√2 times), and no more when that one runs out too.
+  // Here the thinner shell costs about as much (some 600 sub-boxes), so 400 prove neither, and 800
+  // reach 4x the inner level.
+  CertificateOptions options;
+  options.psi = 1;
+  const Certificate c = CertifyClosedLoop(model, options);
+  ASSERT_TRUE(c.certified) << c.message;
+  DecreaseRegionOptions no_shell, small, enough;
+  no_shell.shell_max_boxes = 0;
+  small.shell_max_boxes = small.shell_max_boxes_ceiling = 400;
+  enough.shell_max_boxes = enough.shell_max_boxes_ceiling = 800;
+  const std::optional<DecreaseRecord> jacobian = FindDecreaseRegion(model, c, no_shell);
+  const std::optional<DecreaseRecord> starved = FindDecreaseRegion(model, c, small);
+  const std::optional<DecreaseRecord> fed = FindDecreaseRegion(model, c, enough);
+  ASSERT_TRUE(jacobian && starved && fed);
+  EXPECT_EQ(starved->region_c, jacobian->region_c);
+  EXPECT_EQ(starved->inner_c, 0.0);
+  EXPECT_EQ(starved->levels, jacobian->levels + 2) << starved->limited_by;
+  char thinner[64];
+  std::snprintf(thinner, sizeof thinner, "<= e'Re <= %.6g: not proven within 400", std::sqrt(2.0) * jacobian->region_c);
+  EXPECT_NE(starved->limited_by.find(thinner), std::string::npos) << starved->limited_by;
+  EXPECT_EQ(fed->inner_c, jacobian->region_c);
+  EXPECT_GT(fed->region_c, 3.9 * fed->inner_c) << fed->limited_by;
 }
 
 // An input disturbance d_u enters w through ∂f/∂u = 1: w̄ = δ, η = r δ²/ψ, and the level must

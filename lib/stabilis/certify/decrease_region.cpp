@@ -152,10 +152,17 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
     good = next, good_c = level;
   }
   if (bad_c > 0) {
+    bool thinner_tried = false;
     for (int step = 0; step < options.shell_bisection_steps; ++step) {
-      // A first shell that ran out of sub-boxes without a refutation: thinner ones cost about as
-      // much (the sub-boxes cover the whole sphere) and fail as well.
-      if (!(good_c > inner) && !bad.decision.refuted) break;
+      // A first shell that ran out of sub-boxes without a refutation: one thinner shell is tried,
+      // no more. The sub-boxes cover the whole sphere, so a thinner shell costs less only where the
+      // box count depends on the thickness: the four-state spring chain proves 1.05x its inner level
+      // on 2,015 sub-boxes and 2x on 4,455 (budget 4,000); the robust manipulator fails 1.1x and 2x
+      // alike within 16,000.
+      if (!(good_c > inner) && !bad.decision.refuted) {
+        if (thinner_tried) break;
+        thinner_tried = true;
+      }
       const double mid = std::sqrt(good_c * bad_c);
       Level next = test(mid);
       if (next.holds) good = next, good_c = mid;
