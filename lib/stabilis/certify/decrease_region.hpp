@@ -56,8 +56,8 @@ struct DecreaseRegionOptions {
   double level_cap = std::numeric_limits<double>::infinity();  // no level above it is tried
   double relative_margin = 1e-9;  // η and the levels rounded by it, as the certificate's
   // The shell extension (decrease_shell.hpp) beyond the Jacobian condition's level (in the moving
-  // form about z_e(p), the shift over Krawczyk's box as more parameters): sub-boxes per level at most in up to four states
-  // (0: no shell), doubled for each state beyond four up to shell_max_boxes_ceiling (ShellBoxesFor),
+  // form about z_e(p), the shift over Krawczyk's box as more parameters): sub-boxes per level at
+  // most in up to four states (0: no shell), doubled for each state beyond four up to shell_max_boxes_ceiling (ShellBoxesFor),
   // and the bisection steps on log c after the doubling from that level. The sub-boxes cover a
   // sphere of dimension n − 1, so their number at a given resolution grows geometrically with n.
   // 4,000 keeps the cart-pole's `design` at 1.4 s (8,000: 1.9 s, and c/c_f 0.72 against 0.55);

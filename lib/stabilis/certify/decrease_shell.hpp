@@ -54,8 +54,8 @@
 // the falsification level. The moving form (e about x_e(p)) is the caller's: a robust model about z*
 // whose parameters end with the shift ξ over Krawczyk's box, f(z* + Mξ + ·; p), so that
 // g = f(z_e + Me; p) − f(z_e; p) for every z_e = z* + Mξ of the box, x_e(p) among them
-// (WithTheShiftAsParameters, decrease_region.hpp). On manipulator_robust (six masses and inertias at ±20 %) it
-// proves no shell within 16,000 sub-boxes, nor within 64,000: the box's width in p enters the
+// (WithTheShiftAsParameters, decrease_region.hpp). On manipulator_robust (six masses and inertias
+// at ±20 %) it proves no shell within 16,000 sub-boxes, nor within 64,000: the box's width in p enters the
 // Hessian's enclosure through ΔJ(W, P), about 200 against the margin 0.8 of h/|w|², so the
 // sub-boxes must shrink relative to |w| itself; at ±5 % it takes the level from 5.4e-4 to 0.0127.
 #pragma once
