@@ -204,8 +204,8 @@ TEST(DecreaseShell, SubBoxesThroughTheOriginAreCutAlongTheirWidestCoordinate) {
 
   // The level search: a first shell (twice the inner level) that runs out of sub-boxes without a
   // refutation is followed by one thinner shell (√2 times), and no more when that one runs out too.
-  // Here the thinner shell costs about as much (some 600 sub-boxes), so 400 prove neither, and 800
-  // reach 4x the inner level.
+  // Here the thinner shell costs about as much as the first, so 400 sub-boxes prove neither, and
+  // 800 reach 4x the inner level.
   CertificateOptions options;
   options.psi = 1;
   const Certificate c = CertifyClosedLoop(model, options);

@@ -204,6 +204,8 @@ TEST_F(MovingPendulum, TheVerifierProvesItCatchesEachEditOfTheEquilibriumAndTheH
   const nlohmann::json& decrease = honest["certificate"]["decrease"];
   ASSERT_GT(decrease["inner_c"].get<double>(), 0.0);
   EXPECT_GT(decrease["c"].get<double>(), 2 * decrease["inner_c"].get<double>());
+  EXPECT_GE(decrease["c"].get<double>(), 0.25 * honest["certificate"]["region"]["falsification_c"].get<double>())
+      << "issue 21's target";
   bool shell_proven = false;
   for (const auto& check : v.report.checks) {
     if (check.detail.find("f(z_e(p) + Me; p) - f(z_e(p); p)") != std::string::npos) {

@@ -58,7 +58,8 @@ void Compare(const json& want, const json& got, const std::string& where, std::v
 // falsification level of the same R, at least 0.8x its value measured with this build and at
 // least 0.25 where the target is met. Every proven level lies below the falsification level (a
 // sampled V' >= 0 inside it would mean an unsound proof). The robust manipulators (the moving
-// form, which has no shell proof yet) miss the target; their figures are held at 0.8x.
+// form at ±20 %, where the shell proves nothing within its budget) miss the target; their figures
+// are held at 0.8x.
 void ExpectTheDecreaseLevelsShare(const std::string& name, const json& design) {
   const std::map<std::string, double> measured = {
       {"cart_pole", 0.5477},           {"fuel_cell_certified", 0.8452}, {"fuel_cell_embedded", 0.8452},

@@ -10,7 +10,8 @@
 // verifier's seconds, and the verifier's verdict. The figure the issue asks for ("cost against the
 // subdivision depth"): how the level and the time grow with the budget, and where the level stops
 // growing (the Jacobian condition's own limit, not the enclosure's). Then the shell proof beyond it
-// (decrease_shell.hpp; models about a fixed z*, nominal or over their parameter box) at the shell budgets 1000 … 32000 with
+// (decrease_shell.hpp; nominal, over the parameter box, or in the moving form about x_e(p) when the
+// certificate is) at the shell budgets 1000 … 64000 with
 // the default budget of the Jacobian condition: the level, c / c_f, the inner level, the shell's
 // sub-boxes, the verifier's (v_boxes: those its own shell proof examined), the seconds and the
 // verdict (the verifier with its default budgets, which grow with the dimension:
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "stabilis/certify/decrease_region.hpp"
+#include "stabilis/certify/moving_equilibrium.hpp"
 #include "stabilis/certify/verify_design.hpp"
 #include "stabilis/pipeline/design_stage.hpp"
 #include "stabilis/report/design_json.hpp"
@@ -54,7 +56,11 @@ int main(int argc, char** argv) {
       return 1;
     }
     certify::Certificate c = *outcome.certificate;
-    const certify::ClosedLoopModel loop = pipeline::MakeClosedLoopModel(p, outcome.design);
+    // About x_e(p) when the certificate is (the design stage's order: about x*, then the moving form).
+    const certify::ClosedLoopModel fixed = pipeline::MakeClosedLoopModel(p, outcome.design);
+    const std::optional<certify::ClosedLoopModel> moving =
+        c.robust && c.robust->equilibrium ? certify::MovingFormOf(fixed) : std::nullopt;
+    const certify::ClosedLoopModel& loop = moving ? *moving : fixed;
     std::printf("spec %s: n = %d, Rubio route c = %.6g, falsification level c_f = %.6g\n", argv[1],
                 static_cast<int>(loop.x.size()), c.region_c, c.falsification_c);
     // The record checked by the independent verifier as the design stage checks it.
@@ -87,11 +93,10 @@ int main(int argc, char** argv) {
       std::printf("%8d %12.6g %10.4g %8d %10.3f %10.3f  %-10s %s\n", budget, d->region_c, share, d->boxes,
                   Seconds(t0, t1), Seconds(t1, t2), verified ? "proven" : "NOT PROVEN", d->limited_by.c_str());
     }
-    if (loop.robust() || loop.moving_equilibrium) return 0;
     std::printf("\nthe shell beyond the Jacobian condition (its budget %d):\n", certify::DecreaseRegionOptions{}.max_boxes);
     std::printf("%8s %12s %10s %12s %8s %8s %10s %10s  %-10s %s\n", "shell", "c", "c/c_f", "inner_c", "boxes", "v_boxes",
                 "design_s", "verify_s", "verifier", "limited by");
-    for (const int budget : {1000, 2000, 4000, 8000, 16000, 32000}) {
+    for (const int budget : {1000, 2000, 4000, 8000, 16000, 32000, 64000}) {
       certify::DecreaseRegionOptions options;
       options.shell_max_boxes = budget;
       options.shell_max_boxes_ceiling = budget;  // this budget in every dimension

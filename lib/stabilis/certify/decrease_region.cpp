@@ -156,9 +156,9 @@ void ExtendByTheShell(const ShellDecreaseProver& shell, const Certificate& certi
     for (int step = 0; step < options.shell_bisection_steps; ++step) {
       // A first shell that ran out of sub-boxes without a refutation: one thinner shell is tried,
       // no more. The sub-boxes cover the whole sphere, so a thinner shell costs less only where the
-      // box count depends on the thickness: the four-state spring chain proves 1.05x its inner level
-      // on 2,015 sub-boxes and 2x on 4,455 (budget 4,000); the robust manipulator fails 1.1x and 2x
-      // alike within 16,000.
+      // box count depends on the thickness: the four-state spring chain of region_dimension.sh
+      // fails 2x its inner level within 4,000 and proves √2x (0.223 -> 0.392 of c_f); the robust
+      // manipulator fails both (moving_shell.sh).
       if (!(good_c > inner) && !bad.decision.refuted) {
         if (thinner_tried) break;
         thinner_tried = true;

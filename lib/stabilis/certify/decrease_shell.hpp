@@ -55,9 +55,11 @@
 // whose parameters end with the shift ξ over Krawczyk's box, f(z* + Mξ + ·; p), so that
 // g = f(z_e + Me; p) − f(z_e; p) for every z_e = z* + Mξ of the box, x_e(p) among them
 // (WithTheShiftAsParameters, decrease_region.hpp). On manipulator_robust (six masses and inertias
-// at ±20 %) it proves no shell within 16,000 sub-boxes, nor within 64,000: the box's width in p enters the
-// Hessian's enclosure through ΔJ(W, P), about 200 against the margin 0.8 of h/|w|², so the
-// sub-boxes must shrink relative to |w| itself; at ±5 % it takes the level from 5.4e-4 to 0.0127.
+// at ±20 %) it proves no shell within 64,000 sub-boxes per level, while with the shift alone (the
+// ranges held at nominal) it proves as the nominal loop does: the ranges' width enters the
+// enclosures of ∂g/∂w and of the Hessian over the parameter sub-box, far beyond the decrease margin
+// near the inner level, so the sub-boxes must shrink relative to |w| itself. At ±5 % it takes the
+// level from 5.4e-4 to 0.0127 within 16,000 (tools/bench/moving_shell.sh).
 #pragma once
 
 #include <limits>
